@@ -1,0 +1,1 @@
+//! coronagraph (to be written)

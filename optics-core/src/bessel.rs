@@ -1,0 +1,63 @@
+//! Bessel functions of the first kind of integer order, `J_n(x)`, from Bessel's integral
+//! `J_n(x) = (1/pi) int_0^pi cos(n t - x sin t) dt`. The integrand is smooth and periodic, so
+//! the trapezoid rule converges exponentially: with `M` nodes the error falls like
+//! `(e x / 2M)^(2M)`; [`bessel_j`] picks `M` from `|x|` so that it is below 1e-15 for
+//! `|x| <= 100`. Used for the Airy pattern and the Jacobi-Anger expansion of a sine-wave phase,
+//! `exp(i a sin t) = sum_n J_n(a) exp(i n t)`.
+
+use std::f64::consts::PI;
+
+/// `J_n(x)` for integer order `n` (negative orders by `J_{-n} = (-1)^n J_n`).
+pub fn bessel_j(n: i32, x: f64) -> f64 {
+    let m = 32 + (2.0 * x.abs()) as usize + 2 * n.unsigned_abs() as usize;
+    // Trapezoid over the full period [0, 2 pi) of cos(n t - x sin t) / (2 pi).
+    let h = 2.0 * PI / m as f64;
+    let s: f64 = (0..m)
+        .map(|k| {
+            let t = k as f64 * h;
+            (n as f64 * t - x * t.sin()).cos()
+        })
+        .sum();
+    s / m as f64
+}
+
+/// `J_0(x)`.
+pub fn j0(x: f64) -> f64 {
+    bessel_j(0, x)
+}
+
+/// `J_1(x)`.
+pub fn j1(x: f64) -> f64 {
+    bessel_j(1, x)
+}
+
+/// The Airy intensity of a clear circular pupil at `r` lambda/D, normalised to 1 on axis:
+/// `(2 J_1(pi r) / (pi r))^2`.
+pub fn airy_intensity(r: f64) -> f64 {
+    if r.abs() < 1e-12 {
+        return 1.0;
+    }
+    let z = PI * r;
+    (2.0 * j1(z) / z).powi(2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_values() {
+        // Abramowitz & Stegun table 9.1.
+        assert!((j0(1.0) - 0.765_197_686_557_966_6).abs() < 1e-15);
+        assert!((j1(1.0) - 0.440_050_585_744_933_5).abs() < 1e-15);
+        assert!((bessel_j(2, 5.0) - 0.046_565_116_277_752_2).abs() < 1e-14);
+        // First zero of J1: 3.831705970207512.
+        assert!(j1(3.831_705_970_207_512).abs() < 1e-14);
+        assert!((bessel_j(-1, 0.3) + j1(0.3)).abs() < 1e-16);
+    }
+
+    #[test]
+    fn airy_first_dark_ring() {
+        assert!(airy_intensity(1.219_669_891_266_504_5) < 1e-28);
+    }
+}

@@ -1,0 +1,163 @@
+//! Square sampling of one optical plane.
+//!
+//! A [`Grid`] is `n x n` pixels of side `pixel_scale`, in units of the pupil diameter `D` for a
+//! pupil plane and of `lambda/D` for a focal plane. Pixel `(row, col)` has coordinates
+//! `x = (col - origin) * pixel_scale`, `y = (row - origin) * pixel_scale`: **columns run along
+//! +x, rows along +y** (row 0 at the bottom, as FITS viewers such as DS9 display it). The
+//! coordinates of pixel centres come from here only.
+
+use crate::error::{check_positive, check_size, Error, Result};
+
+/// Largest grid side accepted (keeps a complex field under 2 GiB).
+pub const MAX_GRID_SIZE: usize = 16384;
+
+/// Which plane a grid samples, and therefore the unit of its coordinates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Plane {
+    /// Pupil plane: coordinates in units of the pupil diameter `D`.
+    Pupil,
+    /// Focal plane: coordinates in units of `lambda/D`.
+    Focal,
+}
+
+/// A square sampling of one plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    n: usize,
+    pixel_scale: f64,
+    origin: f64,
+    plane: Plane,
+}
+
+impl Grid {
+    /// A pupil-plane grid of `n` pixels of `pixel_scale` D, centred: the origin of x, y lies at
+    /// the centre of the array (index `(n - 1) / 2`, between pixels for even `n`).
+    pub fn pupil(n: usize, pixel_scale: f64) -> Result<Self> {
+        Self::new(n, pixel_scale, (n as f64 - 1.0) / 2.0, Plane::Pupil)
+    }
+
+    /// A pupil grid whose `n` pixels span exactly one pupil diameter (`pixel_scale = 1/n`).
+    pub fn pupil_across(n: usize) -> Result<Self> {
+        check_size("pupil_pixels", n, 1, MAX_GRID_SIZE)?;
+        Self::pupil(n, 1.0 / n as f64)
+    }
+
+    /// A focal-plane grid of `n` pixels of `pixel_scale` lambda/D with the FFT convention: the
+    /// optical axis (zero frequency) is at index `n / 2` (as after `fftshift`).
+    pub fn focal(n: usize, pixel_scale: f64) -> Result<Self> {
+        Self::new(n, pixel_scale, (n / 2) as f64, Plane::Focal)
+    }
+
+    /// A focal grid whose optical axis is at the array centre `(n - 1) / 2` (symmetric sampling,
+    /// used by the MFT of small focal-plane masks).
+    pub fn focal_centred(n: usize, pixel_scale: f64) -> Result<Self> {
+        Self::new(n, pixel_scale, (n as f64 - 1.0) / 2.0, Plane::Focal)
+    }
+
+    /// A general grid. `origin` is the (possibly fractional) index of the coordinate origin.
+    pub fn new(n: usize, pixel_scale: f64, origin: f64, plane: Plane) -> Result<Self> {
+        check_size("grid size", n, 1, MAX_GRID_SIZE)?;
+        check_positive("pixel_scale", pixel_scale)?;
+        if !origin.is_finite() {
+            return Err(Error::OutOfRange {
+                name: "grid origin",
+                value: origin,
+                allowed: "finite".into(),
+            });
+        }
+        Ok(Self {
+            n,
+            pixel_scale,
+            origin,
+            plane,
+        })
+    }
+
+    /// Number of pixels along each side.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Side of one pixel, in D (pupil) or lambda/D (focal).
+    pub fn pixel_scale(&self) -> f64 {
+        self.pixel_scale
+    }
+
+    /// Fractional index of the coordinate origin.
+    pub fn origin(&self) -> f64 {
+        self.origin
+    }
+
+    /// The plane sampled.
+    pub fn plane(&self) -> Plane {
+        self.plane
+    }
+
+    /// Coordinate of pixel centre `index` along either axis.
+    #[inline]
+    pub fn coord(&self, index: usize) -> f64 {
+        (index as f64 - self.origin) * self.pixel_scale
+    }
+
+    /// Coordinates of all pixel centres along one axis.
+    pub fn coords(&self) -> Vec<f64> {
+        (0..self.n).map(|i| self.coord(i)).collect()
+    }
+
+    /// Fractional index of coordinate `c` (inverse of [`Grid::coord`]).
+    #[inline]
+    pub fn index_of(&self, c: f64) -> f64 {
+        c / self.pixel_scale + self.origin
+    }
+
+    /// Full width covered by the grid, `n * pixel_scale`.
+    pub fn extent(&self) -> f64 {
+        self.n as f64 * self.pixel_scale
+    }
+
+    /// Checks that `other` equals this grid (same size, scale, origin and plane).
+    pub fn check_same(&self, other: &Grid, context: &'static str) -> Result<()> {
+        if self.n == other.n
+            && self.plane == other.plane
+            && (self.pixel_scale - other.pixel_scale).abs() <= 1e-12 * self.pixel_scale
+            && (self.origin - other.origin).abs() <= 1e-9
+        {
+            Ok(())
+        } else {
+            Err(Error::GridMismatch {
+                context,
+                expected: format!("{self:?}"),
+                found: format!("{other:?}"),
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pupil_grid_is_centred_and_spans_one_diameter() {
+        let g = Grid::pupil_across(512).unwrap();
+        assert!((g.coord(0) + g.coord(511)).abs() < 1e-15);
+        assert!((g.extent() - 1.0).abs() < 1e-15);
+        assert!((g.coord(0) - (-0.5 + 0.5 / 512.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn focal_grid_has_axis_at_half_n() {
+        let g = Grid::focal(2048, 0.25).unwrap();
+        assert_eq!(g.coord(1024), 0.0);
+        assert_eq!(g.coord(1028), 1.0);
+        assert!((g.index_of(-2.0) - 1016.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_grids_are_rejected() {
+        assert!(Grid::pupil(0, 1.0).is_err());
+        assert!(Grid::pupil(8, -1.0).is_err());
+        assert!(Grid::pupil(8, f64::NAN).is_err());
+        assert!(Grid::focal(MAX_GRID_SIZE + 1, 1.0).is_err());
+    }
+}

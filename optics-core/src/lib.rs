@@ -1,0 +1,66 @@
+//! # optics-core
+//!
+//! The shared abstractions of snwfc-rs: a [`Grid`] per plane, a complex [`Wavefront`], the
+//! [`OpticalElement`] and [`Propagator`] traits (HCIPy-style `forward` / `backward`, backward
+//! being the adjoint), a unitary zero-padded [`FftPropagator`], a [`MftPropagator`]
+//! (Soummer et al. 2007) for any focal sampling, [`FocalPoints`] for the exact field at a few
+//! points, Bessel functions, and the robust statistics the paper's contrast uses.
+//!
+//! ## Quick start: the PSF of a square pupil
+//! ```
+//! use optics_core::{Grid, Wavefront, FftPropagator};
+//! let pupil = Grid::pupil_across(32).unwrap();
+//! let wf = Wavefront::flat(pupil, 1.65e-6).unwrap();
+//! let fft = FftPropagator::with_beam_ratio(&pupil, 4.0).unwrap();
+//! let psf = fft.intensity(&wf).unwrap();
+//! // Unitary: the focal power equals the pupil power.
+//! assert!((psf.sum() - wf.power()).abs() < 1e-9 * wf.power());
+//! // The peak sits on the optical axis, at index N/2.
+//! assert_eq!(fft.output_grid_ref().coord(64), 0.0);
+//! ```
+//!
+//! ## Conventions
+//! - Arrays are indexed `[row, col]` = `[y, x]`; columns run along +x and rows along +y (row 0 at
+//!   the bottom, as DS9 shows a FITS image).
+//! - Pupil coordinates in units of the pupil diameter `D`, focal coordinates in `lambda/D`.
+//! - Phase in radians; lengths in metres (nm only in configs and reports). A reflective DM
+//!   surface `s` gives the phase `4 pi s / lambda`.
+//! - Angles counter-clockwise from +x (degrees in configs, radians inside).
+//! - Fourier convention: `F(u, v) = dx du sum E(x, y) exp(-2 pi i (u x + v y))`, unitary for
+//!   the FFT ([`propagator`] module docs). With this sign, a pupil phase
+//!   `a sin(2 pi (u0 x + v0 y))` puts its `+1` copy at `(u0, v0)` lambda/D.
+//! - Contrast = intensity / peak of the matching non-coronagraphic image.
+
+pub mod bessel;
+pub mod element;
+pub mod error;
+pub mod fft;
+pub mod grid;
+pub mod mft;
+pub mod points;
+pub mod propagator;
+pub mod stats;
+pub mod wavefront;
+
+#[cfg(feature = "testkit")]
+pub mod testkit;
+
+pub use element::{AmplitudeMask, OpticalElement, PhaseScreen, System};
+pub use error::{Error, Result};
+pub use fft::{FftPropagator, FftScratch};
+pub use grid::{Grid, Plane};
+pub use mft::{MftPropagator, MftScratch};
+pub use points::{disc_points, FocalPoints};
+pub use propagator::Propagator;
+pub use stats::{mad_sigma, mean, median, robust_sigma, RobustStd};
+pub use wavefront::Wavefront;
+
+/// Re-exported so downstream crates use the same complex type.
+pub use num_complex::Complex64;
+
+impl FftPropagator {
+    /// The focal grid (same as [`Propagator::output_grid`], without importing the trait).
+    pub fn output_grid_ref(&self) -> &Grid {
+        <Self as Propagator>::output_grid(self)
+    }
+}

@@ -1,0 +1,72 @@
+//! Test support shared by every crate (feature `testkit`): proptest strategies, a naive DFT
+//! reference and a field comparison.
+
+use crate::grid::Grid;
+use crate::wavefront::Wavefront;
+use ndarray::Array2;
+use num_complex::Complex64;
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use std::f64::consts::PI;
+
+/// A pseudo-random complex field (uniform real and imaginary parts in [-1, 1]) from `seed`.
+pub fn random_field(n: usize, seed: u64) -> Array2<Complex64> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    Array2::from_shape_fn((n, n), |_| {
+        Complex64::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0))
+    })
+}
+
+/// The propagator convention evaluated by brute force: `F(u_k, v_l) = norm * sum E exp(-2 pi i
+/// (u x + v y))` on every pixel of `focal`, with `norm = dx du`.
+pub fn naive_dft(wf: &Wavefront, focal: &Grid) -> Array2<Complex64> {
+    let g = wf.grid();
+    let norm = g.pixel_scale() * focal.pixel_scale();
+    let m = focal.n();
+    Array2::from_shape_fn((m, m), |(ky, kx)| {
+        let (u, v) = (focal.coord(kx), focal.coord(ky));
+        let mut s = Complex64::default();
+        for ((r, c), e) in wf.field.indexed_iter() {
+            let ph = -2.0 * PI * (u * g.coord(c) + v * g.coord(r));
+            s += e * Complex64::from_polar(1.0, ph);
+        }
+        s * norm
+    })
+}
+
+/// Largest `|a - b|` over two fields, divided by the largest `|b|`.
+pub fn max_relative_difference(a: &Array2<Complex64>, b: &Array2<Complex64>) -> f64 {
+    let scale = b.iter().map(|c| c.norm()).fold(0.0, f64::max).max(1e-300);
+    a.iter()
+        .zip(b.iter())
+        .map(|(x, y)| (x - y).norm())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+/// Panics unless the two fields agree to `tol` relative to the peak of `b`.
+pub fn assert_field_close(a: &Array2<Complex64>, b: &Array2<Complex64>, tol: f64) {
+    assert_eq!(a.dim(), b.dim(), "field shapes differ");
+    let d = max_relative_difference(a, b);
+    assert!(d <= tol, "fields differ by {d:e} relative to the peak (tolerance {tol:e})");
+}
+
+/// Strategy: a pupil size in `lo..=hi` and a seed.
+pub fn pupil_size_and_seed(lo: usize, hi: usize) -> impl Strategy<Value = (usize, u64)> {
+    (lo..=hi, any::<u64>())
+}
+
+/// Strategy: a sine wave `(amplitude rad, angle deg, cpa, phase rad)` with cpa in
+/// `cpa_lo..cpa_hi`.
+pub fn sine_wave_params(
+    max_amplitude: f64,
+    cpa_lo: f64,
+    cpa_hi: f64,
+) -> impl Strategy<Value = (f64, f64, f64, f64)> {
+    (
+        0.0..max_amplitude,
+        -180.0..180.0f64,
+        cpa_lo..cpa_hi,
+        -PI..PI,
+    )
+}

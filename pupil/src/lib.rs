@@ -1,0 +1,1 @@
+//! pupil (to be written)

@@ -1,0 +1,1 @@
+//! scc (to be written)

@@ -1,0 +1,1 @@
+//! snwfc (to be written)

@@ -1,0 +1,1 @@
+//! wfs (to be written)
