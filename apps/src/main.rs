@@ -1,1 +1,71 @@
-fn main() {}
+//! `snwfc`: the command-line program of snwfc-rs.
+//!
+//! Subcommands run the paper's experiments (Gerard & Marois 2016) from TOML configs and write
+//! `summary.json`, FITS and PNG images, CSV tables into an output folder. Bad input gives one
+//! line on stderr and exit code 2, and no output file.
+
+mod cmd;
+mod config;
+mod output;
+mod progress;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+/// High-contrast imaging optics: the super-Nyquist wavefront control experiments.
+#[derive(Parser, Debug)]
+#[command(name = "snwfc", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// The config file and the output folder every experiment takes.
+#[derive(clap::Args, Debug, Clone)]
+pub struct RunArgs {
+    /// TOML configuration file.
+    #[arg(long)]
+    pub config: PathBuf,
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// No progress bars.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Deterministic three-sine-wave speckle nulling (paper section 2.1-2.2, Table 1).
+    Null(RunArgs),
+    /// The image of a pupil with any set of sine waves.
+    Psf(RunArgs),
+    /// The laboratory bench in simulation: SHWFS closed loop, DM, noisy camera (section 2.3).
+    Lab(RunArgs),
+    /// Expected Shack-Hartmann slopes of a set of sine waves (eq. 4-5).
+    Slopes(RunArgs),
+    /// GPI pupil and APLC images and contrast curves (section 3).
+    Coronagraph(RunArgs),
+    /// Super-Nyquist wavefront control with the self-coherent camera (section 3).
+    Scc(RunArgs),
+    /// Performance report: timings of the hot paths.
+    Bench(cmd::bench::BenchArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Null(a) => cmd::null::run(a),
+        Command::Psf(a) => cmd::psf::run(a),
+        Command::Lab(a) => cmd::lab::run(a),
+        Command::Slopes(a) => cmd::slopes::run(a),
+        Command::Coronagraph(a) => cmd::coronagraph::run(a),
+        Command::Scc(a) => cmd::scc::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
+    };
+    if let Err(e) = result {
+        let msg = format!("{e:#}").replace('\n', " ");
+        eprintln!("snwfc: error: {msg}");
+        std::process::exit(2);
+    }
+}

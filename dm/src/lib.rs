@@ -1,1 +1,33 @@
-//! dm (to be written)
+//! # dm
+//!
+//! Deformable mirrors: the sine waves of the paper's eq. 5 and sets of them as phase elements
+//! ([`sine`]); Fourier sine/cosine mode sets for the SCC interaction matrix ([`modes`]); actuator
+//! DMs with influence functions, such as the 11x11 ALPAO DM97 of the lab and a 32x32 DM
+//! ([`actuator`]).
+//!
+//! ```
+//! use dm::{SineWave, SineWaveSet, Origin};
+//! use optics_core::Grid;
+//! let spot = SineWave::new(0.13, 1.0, 4.0, 0.0).unwrap();
+//! let set = SineWaveSet::new(vec![spot], Origin::Corner);
+//! let phase = set.phase_map(&Grid::pupil_across(64).unwrap()).unwrap();
+//! assert!(phase.iter().all(|p| p.abs() <= 0.13 + 1e-12));
+//! ```
+//!
+//! ## Conventions
+//! Phase in radians, angles counter-clockwise from +x, x along columns and y along rows (up).
+//! A reflective DM surface `s` (metres) gives the wavefront phase `4 pi s / lambda`.
+
+pub mod actuator;
+pub mod error;
+pub mod modes;
+pub mod sine;
+
+pub use error::{Error, Result};
+pub use sine::{Origin, SineWave, SineWaveSet};
+
+/// Wavefront phase (radians) of a reflective surface displacement `surface` (metres) at
+/// `wavelength` (metres): `4 pi s / lambda` (reflection doubles the path).
+pub fn surface_to_phase(surface: f64, wavelength: f64) -> f64 {
+    4.0 * std::f64::consts::PI * surface / wavelength
+}

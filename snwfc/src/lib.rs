@@ -1,1 +1,10 @@
-//! snwfc (to be written)
+//! # snwfc
+//!
+//! The paper's three experiments composed from the lower crates:
+//! [`null`] (deterministic three-sine-wave speckle nulling, section 2.1-2.2, Table 1),
+//! [`lab`] (the NRC bench in simulation, section 2.3) and [`super_nyquist`] (super-Nyquist
+//! wavefront control with the self-coherent camera behind a GPI-like APLC, section 3).
+
+pub mod lab;
+pub mod null;
+pub mod super_nyquist;

@@ -1,0 +1,9 @@
+//! `snwfc lab`: not built yet (see the open issues).
+
+use crate::RunArgs;
+use anyhow::{bail, Result};
+
+/// Runs the subcommand.
+pub fn run(_args: &RunArgs) -> Result<()> {
+    bail!("snwfc lab is not available yet in this build")
+}

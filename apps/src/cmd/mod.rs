@@ -1,0 +1,18 @@
+//! One module per subcommand: each loads and validates its config fully before it creates the
+//! output folder, so bad input leaves no file behind.
+
+pub mod bench;
+pub mod coronagraph;
+pub mod lab;
+pub mod null;
+pub mod psf;
+pub mod scc;
+pub mod slopes;
+
+use anyhow::{Context, Result};
+use std::path::Path;
+
+/// Creates the output folder (after validation succeeded).
+pub fn create_out_dir(out: &Path) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))
+}

@@ -1,0 +1,9 @@
+//! `snwfc psf`: being written.
+
+use crate::RunArgs;
+use anyhow::{bail, Result};
+
+/// Runs the subcommand.
+pub fn run(_args: &RunArgs) -> Result<()> {
+    bail!("snwfc psf is not available yet in this build")
+}

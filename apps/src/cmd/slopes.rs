@@ -1,0 +1,9 @@
+//! `snwfc slopes`: not built yet (see the open issues).
+
+use crate::RunArgs;
+use anyhow::{bail, Result};
+
+/// Runs the subcommand.
+pub fn run(_args: &RunArgs) -> Result<()> {
+    bail!("snwfc slopes is not available yet in this build")
+}

@@ -1,0 +1,27 @@
+//! TOML configuration loading: strict (`deny_unknown_fields` on every config struct), with
+//! one-line error messages that name the file, the line and the field.
+
+use anyhow::{Context, Result};
+use serde::de::DeserializeOwned;
+use std::path::Path;
+
+/// Reads and parses a TOML config into `T`; the error is a single line.
+pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read config {}", path.display()))?;
+    parse(&text).map_err(|e| anyhow::anyhow!("config {}: {e}", path.display()))
+}
+
+/// Parses TOML text into `T`; the error message is one line (with the line number).
+pub fn parse<T: DeserializeOwned>(text: &str) -> std::result::Result<T, String> {
+    toml::from_str::<T>(text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+        let msg = e.message().replace('\n', " ");
+        match line {
+            Some(l) => format!("line {l}: {msg}"),
+            None => msg,
+        }
+    })
+}

@@ -1,0 +1,1 @@
+//! Actuator DMs with influence functions (issue 3). Not yet written.

@@ -1,0 +1,226 @@
+//! Sine waves on the DM (paper eq. 5):
+//!
+//! `Phi(x, y) = a sin(2 pi cpa (x cos(alpha) - y sin(alpha)) - phi)`
+//!
+//! with `a` the semi-amplitude of the wavefront phase in radians (not the `0.5 a sin` of some
+//! of the first author's lab scripts), `alpha` the position angle, `cpa` cycles per aperture
+//! and `phi` the phase; `x, y` in units of the pupil diameter.
+//!
+//! **The origin is physics, not bookkeeping.** The paper's footnote to eq. 4 puts the origin at
+//! the lower-left corner of the pupil with y up ([`Origin::Corner`]); the pupil centre
+//! ([`Origin::Centre`]) is the other choice. Moving the origin by `(0.5, 0.5)` D shifts each
+//! sine's phase by `2 pi cpa (cos a - sin a) / 2`, which changes the speckle's phase against the
+//! star's Airy ring at the point of interest, hence the achievable null.
+//!
+//! **Where the copies land.** With the Fourier sign of `optics-core` and y up, the copies of
+//! eq. 5 sit at `+-cpa (cos alpha, -sin alpha)` lambda/D: the `+1` copy (coefficient
+//! `J_1(a) e^{-i phi}`) at position angle `-alpha`. See [`SineWave::copy_position`].
+
+use crate::error::{Error, Result};
+use ndarray::{Array2, Axis, Zip};
+use num_complex::Complex64;
+use optics_core::{Grid, PhaseScreen};
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// Where `x = y = 0` is for eq. 5.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Origin {
+    /// Lower-left corner of the pupil's bounding square, y up (the paper's footnote to eq. 4).
+    Corner,
+    /// The pupil centre.
+    Centre,
+}
+
+impl Origin {
+    /// Name used in configs and reports (`corner` or `centre`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Origin::Corner => "corner",
+            Origin::Centre => "centre",
+        }
+    }
+
+    /// Offset added to centre-based grid coordinates to get this origin's coordinates.
+    pub fn offset(self) -> f64 {
+        match self {
+            Origin::Corner => 0.5,
+            Origin::Centre => 0.0,
+        }
+    }
+}
+
+/// One sine wave of eq. 5.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SineWave {
+    /// Semi-amplitude `a` of the wavefront phase, radians (>= 0).
+    pub amplitude: f64,
+    /// Position angle `alpha`, radians, counter-clockwise from +x.
+    pub angle: f64,
+    /// Cycles per aperture (>= 0).
+    pub cpa: f64,
+    /// Phase `phi`, radians.
+    pub phase: f64,
+}
+
+impl SineWave {
+    /// A validated sine wave; `angle_deg` in degrees, the others as in the fields.
+    pub fn new(amplitude: f64, angle_deg: f64, cpa: f64, phase: f64) -> Result<Self> {
+        let bad = |name, value: f64, allowed: &str| Error::OutOfRange {
+            name,
+            value,
+            allowed: allowed.into(),
+        };
+        if !(amplitude.is_finite() && amplitude >= 0.0) {
+            return Err(bad("amplitude", amplitude, "finite and >= 0 (radians)"));
+        }
+        if !angle_deg.is_finite() {
+            return Err(bad("angle", angle_deg, "finite (degrees)"));
+        }
+        if !(cpa.is_finite() && cpa >= 0.0) {
+            return Err(bad("cpa", cpa, "finite and >= 0"));
+        }
+        if !phase.is_finite() {
+            return Err(bad("phase", phase, "finite (radians)"));
+        }
+        Ok(Self {
+            amplitude,
+            angle: angle_deg.to_radians(),
+            cpa,
+            phase,
+        })
+    }
+
+    /// Wave vector `(kx, ky)` in cycles per D: `cpa (cos alpha, -sin alpha)`.
+    pub fn wave_vector(&self) -> (f64, f64) {
+        (self.cpa * self.angle.cos(), -self.cpa * self.angle.sin())
+    }
+
+    /// Position of the `+1` copy in the focal plane, lambda/D (the `-1` copy is opposite).
+    pub fn copy_position(&self) -> (f64, f64) {
+        self.wave_vector()
+    }
+
+    /// The argument `2 pi cpa (x cos a - y sin a) - phi` at origin-based coordinates.
+    #[inline]
+    pub fn argument(&self, x: f64, y: f64) -> f64 {
+        let (kx, ky) = self.wave_vector();
+        2.0 * PI * (kx * x + ky * y) - self.phase
+    }
+
+    /// `Phi(x, y)` at origin-based coordinates (units of D).
+    #[inline]
+    pub fn value(&self, x: f64, y: f64) -> f64 {
+        self.amplitude * self.argument(x, y).sin()
+    }
+
+    /// `(dPhi/dx, dPhi/dy)` at origin-based coordinates, radians per D.
+    pub fn gradient(&self, x: f64, y: f64) -> (f64, f64) {
+        let (kx, ky) = self.wave_vector();
+        let c = self.amplitude * self.argument(x, y).cos() * 2.0 * PI;
+        (c * kx, c * ky)
+    }
+
+    /// Errors if `cpa` is at or beyond `nyquist` (set by `what`).
+    pub fn check_nyquist(&self, nyquist: f64, what: &str) -> Result<()> {
+        if self.cpa >= nyquist {
+            Err(Error::AboveNyquist {
+                cpa: self.cpa,
+                nyquist,
+                what: what.to_string(),
+            })
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// A set of sine waves summed into one phase map, with the origin of eq. 5.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SineWaveSet {
+    /// The waves.
+    pub waves: Vec<SineWave>,
+    /// The origin of x, y.
+    pub origin: Origin,
+}
+
+impl SineWaveSet {
+    /// A set with the given origin.
+    pub fn new(waves: Vec<SineWave>, origin: Origin) -> Self {
+        Self { waves, origin }
+    }
+
+    /// Checks every wave against the Nyquist limit of a grid sampling one pupil diameter with
+    /// `1 / pixel_scale` pixels (`cpa < pixels / 2`; the copy must fit in the image).
+    pub fn check_grid(&self, grid: &Grid) -> Result<()> {
+        let nyquist = 0.5 / grid.pixel_scale();
+        for w in &self.waves {
+            w.check_nyquist(
+                nyquist,
+                &format!("a pupil sampled with {} pixels", 1.0 / grid.pixel_scale()),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// The summed phase map on `grid` (radians), `[row (y), col (x)]`.
+    pub fn phase_map(&self, grid: &Grid) -> Result<Array2<f64>> {
+        self.check_grid(grid)?;
+        let n = grid.n();
+        let off = self.origin.offset();
+        let mut out = Array2::zeros((n, n));
+        out.axis_iter_mut(Axis(0))
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(r, mut row)| {
+                let y = grid.coord(r) + off;
+                for (c, v) in row.iter_mut().enumerate() {
+                    let x = grid.coord(c) + off;
+                    *v = self.waves.iter().map(|w| w.value(x, y)).sum();
+                }
+            });
+        Ok(out)
+    }
+
+    /// The phase map as an optical element.
+    pub fn element(&self, grid: &Grid) -> Result<PhaseScreen> {
+        Ok(PhaseScreen::new(*grid, self.phase_map(grid)?)?)
+    }
+
+    /// `amplitude * exp(i Phi)` on `grid`: the pupil field of a grey pupil times this set.
+    pub fn pupil_field(&self, grid: &Grid, amplitude: &Array2<f64>) -> Result<Array2<Complex64>> {
+        let phase = self.phase_map(grid)?;
+        let mut out = Array2::zeros(phase.dim());
+        Zip::from(&mut out)
+            .and(amplitude)
+            .and(&phase)
+            .par_for_each(|o, &a, &p| *o = Complex64::from_polar(a, p));
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn origin_shift_changes_phase_by_the_documented_amount() {
+        let w = SineWave::new(1.0, 28.7, 2.95, 0.0).unwrap();
+        // Corner coordinates of the pupil centre are (0.5, 0.5).
+        let shift = w.argument(0.5, 0.5) - w.argument(0.0, 0.0);
+        let expected = 2.0 * PI * 2.95 * (w.angle.cos() - w.angle.sin()) / 2.0;
+        assert!((shift - expected).abs() < 1e-12);
+        assert!((expected - 3.70).abs() < 0.05, "paper-notes: about 3.7 rad, got {expected}");
+    }
+
+    #[test]
+    fn invalid_waves_are_rejected() {
+        assert!(SineWave::new(-0.1, 0.0, 1.0, 0.0).is_err());
+        assert!(SineWave::new(0.1, f64::NAN, 1.0, 0.0).is_err());
+        assert!(SineWave::new(0.1, 0.0, -1.0, 0.0).is_err());
+        assert!(SineWave::new(0.1, 0.0, 1.0, f64::INFINITY).is_err());
+        let g = Grid::pupil_across(16).unwrap();
+        let set = SineWaveSet::new(vec![SineWave::new(0.1, 0.0, 8.0, 0.0).unwrap()], Origin::Centre);
+        assert!(matches!(set.phase_map(&g), Err(Error::AboveNyquist { .. })));
+    }
+}

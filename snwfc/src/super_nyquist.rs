@@ -1,0 +1,1 @@
+//! super_nyquist: being written.
