@@ -1,1 +1,1 @@
-//! coronagraph (to be written)
+//! # coronagraph (issue 4): being written.

@@ -32,6 +32,7 @@
 //! - Contrast = intensity / peak of the matching non-coronagraphic image.
 
 pub mod bessel;
+pub mod detector;
 pub mod element;
 pub mod error;
 pub mod fft;
@@ -39,8 +40,10 @@ pub mod grid;
 pub mod mft;
 pub mod points;
 pub mod propagator;
+pub mod screens;
 pub mod stats;
 pub mod wavefront;
+pub mod zernike;
 
 #[cfg(feature = "testkit")]
 pub mod testkit;

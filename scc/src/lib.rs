@@ -1,1 +1,1 @@
-//! scc (to be written)
+//! # scc (issue 5): being written.

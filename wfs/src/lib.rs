@@ -1,1 +1,1 @@
-//! wfs (to be written)
+//! # wfs (issue 3): being written.

@@ -1,0 +1,1 @@
+//! Detector models: photon, read, dark and background noise (issue 3). Being written.

@@ -1,0 +1,1 @@
+//! Zernike polynomials (Noll order) and their least-squares removal (issue 4). Being written.
