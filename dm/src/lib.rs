@@ -23,6 +23,7 @@ pub mod error;
 pub mod modes;
 pub mod sine;
 
+pub use actuator::{fit_sines, ActuatorDm, ActuatorDmConfig, SineFit, StrokePolicy, StrokeReport};
 pub use error::{Error, Result};
 pub use sine::{Origin, SineWave, SineWaveSet};
 
