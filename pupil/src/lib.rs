@@ -25,3 +25,4 @@ pub mod obstructed;
 pub use circular::{circular_pupil, Circular};
 pub use error::{Error, Result};
 pub use grey::{as_element, grey_mask, open_area, Aperture};
+pub use obstructed::{gpi, ObstructedAperture, Spider};
