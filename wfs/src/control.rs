@@ -1,0 +1,534 @@
+//! The closed loop of the lab (paper section 2.3): "we apply sine waves to the DM in a closed
+//! loop procedure, using the expected SHWFS slopes for the desired sine wave ... After
+//! calibrating a flat wavefront with the reference slopes from closing the loop on zeros".
+//!
+//! - **Interaction matrix** by poking: column `k` is the numeric slopes (eq. 4, edge integrals on
+//!   the [`EdgeLattice`]) of the wavefront phase `4 pi s_k / lambda` of actuator `k` poked by
+//!   `poke` metres of surface, divided by `poke` (slopes per metre of command).
+//! - **Reconstructor** through faer's thin SVD `M = U S V^T`: `R = V F(S) U^T` with the filter of
+//!   a truncated SVD (`1/s` for `s >= cutoff s_max`, else 0) or of Tikhonov
+//!   (`s / (s^2 + (lambda s_max)^2)`).
+//! - **Integrator**: `c <- c - g R e` with `e = (s_measured - s_reference) - s_target`, the
+//!   target being the closed-form slopes of the requested sine waves.
+//!
+//! Two residuals are reported per iteration: `residual_slope_rms`, the rms of `M R e` (the part
+//! of the slope error the DM can correct, which the integrator drives to zero geometrically,
+//! `(1 - g)^k` without noise), and `total_residual_slope_rms`, the rms of `e` itself, which
+//! tends to the DM's fitting error (a 97-actuator DM cannot make a pure sine). The achieved
+//! sine amplitude and phase on the DM ([`ClosedLoop::achieved_sines`]) show the same fitting
+//! error in the units of eq. 5.
+
+use crate::error::{check_range, Error, Result};
+use crate::shack_hartmann::{rms, EdgeLattice, ShackHartmann, Slopes};
+use dm::{fit_sines, ActuatorDm, SineFit, SineWaveSet};
+use faer::Mat;
+use ndarray::Array2;
+use optics_core::Grid;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use std::f64::consts::PI;
+
+/// How the reconstructor regularises the inverse of the interaction matrix.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Regularisation {
+    /// Keep singular values `s >= relative_cutoff * s_max` (in [0, 1)).
+    TruncatedSvd {
+        /// Relative cutoff.
+        relative_cutoff: f64,
+    },
+    /// Tikhonov with `lambda = relative_lambda * s_max` (>= 0).
+    Tikhonov {
+        /// Relative regularisation.
+        relative_lambda: f64,
+    },
+}
+
+impl Default for Regularisation {
+    /// Truncated SVD at 1e-3 of the largest singular value.
+    fn default() -> Self {
+        Regularisation::TruncatedSvd {
+            relative_cutoff: 1e-3,
+        }
+    }
+}
+
+/// Slopes per metre of command for every actuator: `2 n_used x n_actuators`, row-major.
+#[derive(Debug, Clone)]
+pub struct InteractionMatrix {
+    rows: usize,
+    cols: usize,
+    /// Row-major values.
+    values: Vec<f64>,
+}
+
+impl InteractionMatrix {
+    /// Number of measurements (`2 n_used`).
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Number of actuators.
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Element `(measurement, actuator)`.
+    pub fn get(&self, r: usize, c: usize) -> f64 {
+        self.values[r * self.cols + c]
+    }
+
+    /// `out = M c`.
+    pub fn apply(&self, c: &[f64], out: &mut [f64]) {
+        for (o, row) in out.iter_mut().zip(self.values.chunks_exact(self.cols)) {
+            *o = row.iter().zip(c).map(|(a, b)| a * b).sum();
+        }
+    }
+}
+
+/// The DM as the sensor sees it: influence functions on the edge lattice, precomputed.
+#[derive(Debug, Clone)]
+pub struct DmOnSensor {
+    sensor: ShackHartmann,
+    lattice: EdgeLattice,
+    /// Influence of each grid column (and row: the geometry is square) at each lattice line.
+    influence: Array2<f64>,
+    /// `4 pi / lambda`.
+    phase_per_metre: f64,
+}
+
+impl DmOnSensor {
+    /// Precomputes the influence functions of `dm` on the sensor's edge lattice at `wavelength`
+    /// (metres). The DM and sensor share the pupil: lattice corner coordinates `t` are the DM's
+    /// centred coordinates `t - 1/2`.
+    pub fn new(
+        sensor: &ShackHartmann,
+        lattice: &EdgeLattice,
+        dm: &ActuatorDm,
+        wavelength: f64,
+    ) -> Result<Self> {
+        check_range("wavelength", wavelength, 1e-9, 1e-3)?;
+        let coords: Vec<f64> = sensor
+            .lattice_coords(lattice)
+            .iter()
+            .map(|t| t - 0.5)
+            .collect();
+        Ok(Self {
+            sensor: sensor.clone(),
+            lattice: *lattice,
+            influence: dm.influence_1d(&coords),
+            phase_per_metre: 4.0 * PI / wavelength,
+        })
+    }
+
+    /// The wavefront phase (radians) of `commands` on the edge lattice.
+    pub fn phase(&self, dm: &ActuatorDm, commands: &[f64]) -> Array2<f64> {
+        let mut p = dm.surface_from(&self.influence, &self.influence, commands);
+        p.mapv_inplace(|s| s * self.phase_per_metre);
+        p
+    }
+
+    /// Noiseless slopes of `commands`, written into `out`.
+    pub fn slopes_into(&self, dm: &ActuatorDm, commands: &[f64], out: &mut Slopes) {
+        let p = self.phase(dm, commands);
+        self.sensor.numeric_slopes_into(&self.lattice, &p, out);
+    }
+
+    /// The interaction matrix by poking every actuator by `poke` metres of surface.
+    pub fn interaction_matrix(&self, dm: &ActuatorDm, poke: f64) -> Result<InteractionMatrix> {
+        check_range("poke", poke, 1e-12, dm.config().max_stroke)?;
+        let na = dm.n_actuators();
+        let nu = self.sensor.n_used();
+        let mut values = vec![0.0; 2 * nu * na];
+        let mut c = vec![0.0; na];
+        let mut s = Slopes::zeros(nu);
+        for k in 0..na {
+            c.fill(0.0);
+            c[k] = poke;
+            self.slopes_into(dm, &c, &mut s);
+            for i in 0..nu {
+                values[i * na + k] = s.x[i] / poke;
+                values[(nu + i) * na + k] = s.y[i] / poke;
+            }
+        }
+        Ok(InteractionMatrix {
+            rows: 2 * nu,
+            cols: na,
+            values,
+        })
+    }
+}
+
+/// A regularised inverse of the interaction matrix: commands (metres) per slope.
+#[derive(Debug, Clone)]
+pub struct Reconstructor {
+    rows: usize,
+    cols: usize,
+    /// `n_actuators x 2 n_used`, row-major.
+    values: Vec<f64>,
+    singular_values: Vec<f64>,
+    modes_kept: usize,
+}
+
+impl Reconstructor {
+    /// `R = V F(S) U^T` from faer's thin SVD of `im`.
+    pub fn new(im: &InteractionMatrix, regularisation: Regularisation) -> Result<Self> {
+        match regularisation {
+            Regularisation::TruncatedSvd { relative_cutoff } => {
+                check_range("relative_cutoff", relative_cutoff, 0.0, 0.999_999)?;
+            }
+            Regularisation::Tikhonov { relative_lambda } => {
+                check_range("relative_lambda", relative_lambda, 0.0, 1e3)?;
+            }
+        }
+        let m = Mat::<f64>::from_fn(im.rows, im.cols, |r, c| im.get(r, c));
+        let svd = m.thin_svd().map_err(|e| Error::LinearAlgebra {
+            context: "reconstructor SVD",
+            reason: format!("{e:?}"),
+        })?;
+        let s = svd.S().column_vector();
+        let k = s.nrows();
+        let sv: Vec<f64> = (0..k).map(|i| s[i]).collect();
+        let smax = sv.first().copied().unwrap_or(0.0);
+        if smax.is_nan() || smax <= 0.0 {
+            return Err(Error::LinearAlgebra {
+                context: "reconstructor",
+                reason: "the interaction matrix is zero (no actuator is seen by the sensor)".into(),
+            });
+        }
+        let filter: Vec<f64> = sv
+            .iter()
+            .map(|&si| match regularisation {
+                Regularisation::TruncatedSvd { relative_cutoff } => {
+                    if si >= relative_cutoff * smax && si > 0.0 {
+                        1.0 / si
+                    } else {
+                        0.0
+                    }
+                }
+                Regularisation::Tikhonov { relative_lambda } => {
+                    let l = relative_lambda * smax;
+                    si / (si * si + l * l)
+                }
+            })
+            .collect();
+        let modes_kept = filter.iter().filter(|f| **f != 0.0).count();
+        let (u, v) = (svd.U(), svd.V());
+        let (na, nm) = (im.cols, im.rows);
+        let mut values = vec![0.0; na * nm];
+        for a in 0..na {
+            let row = &mut values[a * nm..(a + 1) * nm];
+            for (j, &f) in filter.iter().enumerate() {
+                if f == 0.0 {
+                    continue;
+                }
+                let vf = v[(a, j)] * f;
+                for (r, out) in row.iter_mut().enumerate() {
+                    *out += vf * u[(r, j)];
+                }
+            }
+        }
+        Ok(Self {
+            rows: na,
+            cols: nm,
+            values,
+            singular_values: sv,
+            modes_kept,
+        })
+    }
+
+    /// Singular values of the interaction matrix, largest first.
+    pub fn singular_values(&self) -> &[f64] {
+        &self.singular_values
+    }
+
+    /// Number of modes with a non-zero filter.
+    pub fn modes_kept(&self) -> usize {
+        self.modes_kept
+    }
+
+    /// `out = R e` (commands in metres for slopes `e`).
+    pub fn apply(&self, e: &[f64], out: &mut [f64]) {
+        for (o, row) in out.iter_mut().zip(self.values.chunks_exact(self.cols)) {
+            *o = row.iter().zip(e).map(|(a, b)| a * b).sum();
+        }
+    }
+
+    /// Number of actuators.
+    pub fn n_actuators(&self) -> usize {
+        self.rows
+    }
+}
+
+/// Parameters of the closed loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopConfig {
+    /// Wavelength of the sensor and the DM phase, metres (the lab: 655 nm).
+    pub wavelength: f64,
+    /// Poke for the interaction matrix, metres of surface.
+    pub poke: f64,
+    /// Reconstructor regularisation.
+    pub regularisation: Regularisation,
+    /// Integrator gain, in (0, 2) (stable for a well-conditioned loop).
+    pub gain: f64,
+    /// Gaussian noise per measured slope, radians per D rms (>= 0); 0 for a noiseless sensor.
+    pub slope_noise: f64,
+    /// Frames averaged for the reference slopes of the flat DM (>= 1).
+    pub reference_frames: usize,
+    /// Seed of the sensor noise (ChaCha8).
+    pub seed: u64,
+}
+
+impl Default for LoopConfig {
+    /// 655 nm, 10 nm poke, truncated SVD 1e-3, gain 0.5, noiseless, 10 reference frames, seed 1.
+    fn default() -> Self {
+        Self {
+            wavelength: 655e-9,
+            poke: 10e-9,
+            regularisation: Regularisation::default(),
+            gain: 0.5,
+            slope_noise: 0.0,
+            reference_frames: 10,
+            seed: 1,
+        }
+    }
+}
+
+impl LoopConfig {
+    /// Validates every parameter (named in the error).
+    pub fn validate(&self) -> Result<()> {
+        check_range("wavelength", self.wavelength, 1e-9, 1e-3)?;
+        check_range("poke", self.poke, 1e-12, 1e-3)?;
+        check_range("gain", self.gain, 1e-6, 1.999)?;
+        check_range("slope_noise", self.slope_noise, 0.0, 1e6)?;
+        if self.reference_frames == 0 || self.reference_frames > 100_000 {
+            return Err(Error::OutOfRange {
+                name: "reference_frames",
+                value: self.reference_frames as f64,
+                allowed: "an integer in [1, 100000]".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What one run of the loop did.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct LoopReport {
+    /// Integrator steps taken.
+    pub iterations: usize,
+    /// Rms of the correctable slope error `M R e`, rad/D: before each step, then after the last.
+    pub residual_slope_rms: Vec<f64>,
+    /// Rms of the whole slope error `e` (includes the DM fitting error), same sampling.
+    pub total_residual_slope_rms: Vec<f64>,
+    /// Actuator clips summed over the steps.
+    pub clipped: usize,
+}
+
+/// The lab's SHWFS + DM closed loop.
+#[derive(Debug, Clone)]
+pub struct ClosedLoop {
+    config: LoopConfig,
+    sensor: ShackHartmann,
+    dm: ActuatorDm,
+    model: DmOnSensor,
+    im: InteractionMatrix,
+    recon: Reconstructor,
+    reference: Vec<f64>,
+    rng: ChaCha8Rng,
+    noise: Option<Normal<f64>>,
+    buf_slopes: Slopes,
+}
+
+impl ClosedLoop {
+    /// Builds the loop: interaction matrix by poking, reconstructor, and reference slopes from
+    /// the flat DM (averaged over `reference_frames` noisy frames). The DM is left flat.
+    pub fn new(
+        sensor: &ShackHartmann,
+        lattice: &EdgeLattice,
+        dm: ActuatorDm,
+        config: LoopConfig,
+    ) -> Result<Self> {
+        config.validate()?;
+        let model = DmOnSensor::new(sensor, lattice, &dm, config.wavelength)?;
+        let im = model.interaction_matrix(&dm, config.poke)?;
+        let recon = Reconstructor::new(&im, config.regularisation)?;
+        let noise = if config.slope_noise > 0.0 {
+            Some(
+                Normal::new(0.0, config.slope_noise).map_err(|e| Error::OutOfRange {
+                    name: "slope_noise",
+                    value: config.slope_noise,
+                    allowed: format!("a valid standard deviation ({e})"),
+                })?,
+            )
+        } else {
+            None
+        };
+        let mut lp = Self {
+            config,
+            sensor: sensor.clone(),
+            model,
+            im,
+            recon,
+            reference: vec![0.0; 2 * sensor.n_used()],
+            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            noise,
+            buf_slopes: Slopes::zeros(sensor.n_used()),
+            dm,
+        };
+        lp.dm.flatten();
+        let mut acc = vec![0.0; 2 * sensor.n_used()];
+        for _ in 0..config.reference_frames {
+            let s = lp.measure_raw();
+            acc.iter_mut().zip(&s).for_each(|(a, b)| *a += b);
+        }
+        let f = config.reference_frames as f64;
+        lp.reference = acc.into_iter().map(|a| a / f).collect();
+        Ok(lp)
+    }
+
+    /// The loop's parameters.
+    pub fn config(&self) -> &LoopConfig {
+        &self.config
+    }
+
+    /// The sensor.
+    pub fn sensor(&self) -> &ShackHartmann {
+        &self.sensor
+    }
+
+    /// The DM in its current state.
+    pub fn dm(&self) -> &ActuatorDm {
+        &self.dm
+    }
+
+    /// Mutable access to the DM (e.g. to flatten it between experiments).
+    pub fn dm_mut(&mut self) -> &mut ActuatorDm {
+        &mut self.dm
+    }
+
+    /// The interaction matrix.
+    pub fn interaction_matrix(&self) -> &InteractionMatrix {
+        &self.im
+    }
+
+    /// The reconstructor.
+    pub fn reconstructor(&self) -> &Reconstructor {
+        &self.recon
+    }
+
+    /// The reference slopes of the flat DM.
+    pub fn reference(&self) -> &[f64] {
+        &self.reference
+    }
+
+    /// Target slopes for a sine-wave set: the eq. 4 closed form. Errors if a wave is at or
+    /// beyond the DM's Nyquist frequency.
+    pub fn target_for(&self, set: &SineWaveSet) -> Result<Vec<f64>> {
+        self.dm.check_sines(set)?;
+        Ok(self.sensor.closed_form_slopes(set).to_vector())
+    }
+
+    /// One sensor frame of the current DM: numeric slopes plus the sensor noise (no reference
+    /// subtracted).
+    pub fn measure_raw(&mut self) -> Vec<f64> {
+        self.model
+            .slopes_into(&self.dm, self.dm.commands(), &mut self.buf_slopes);
+        let mut v = self.buf_slopes.to_vector();
+        if let Some(n) = self.noise {
+            for s in &mut v {
+                *s += n.sample(&mut self.rng);
+            }
+        }
+        v
+    }
+
+    /// Measured slopes minus the reference.
+    pub fn measure(&mut self) -> Vec<f64> {
+        let mut v = self.measure_raw();
+        v.iter_mut().zip(&self.reference).for_each(|(a, r)| *a -= r);
+        v
+    }
+
+    /// One integrator step towards `target` (a vector `[x..., y...]`); returns the rms of the
+    /// correctable and of the whole error before the step, and the number of clipped
+    /// actuators.
+    pub fn step(&mut self, target: &[f64]) -> Result<(f64, f64, usize)> {
+        if target.len() != self.reference.len() {
+            return Err(Error::Shape {
+                what: "target slopes",
+                expected: format!("{}", self.reference.len()),
+                found: format!("{}", target.len()),
+            });
+        }
+        let mut e = self.measure();
+        e.iter_mut().zip(target).for_each(|(a, t)| *a -= t);
+        let mut dc = vec![0.0; self.dm.n_actuators()];
+        self.recon.apply(&e, &mut dc);
+        let mut seen = vec![0.0; e.len()];
+        self.im.apply(&dc, &mut seen);
+        let g = self.config.gain;
+        let next: Vec<f64> = self
+            .dm
+            .commands()
+            .iter()
+            .zip(&dc)
+            .map(|(c, d)| c - g * d)
+            .collect();
+        let report = self.dm.set_commands(&next)?;
+        Ok((rms(&seen), rms(&e), report.clipped))
+    }
+
+    /// Runs `iterations` steps towards `target` from the DM's current state.
+    pub fn run(&mut self, target: &[f64], iterations: usize) -> Result<LoopReport> {
+        let mut rep = LoopReport::default();
+        for _ in 0..iterations {
+            let (seen, total, clipped) = self.step(target)?;
+            rep.residual_slope_rms.push(seen);
+            rep.total_residual_slope_rms.push(total);
+            rep.clipped += clipped;
+            rep.iterations += 1;
+        }
+        let (seen, total) = self.residual(target);
+        rep.residual_slope_rms.push(seen);
+        rep.total_residual_slope_rms.push(total);
+        Ok(rep)
+    }
+
+    /// The noiseless residual of the current DM against `target`: (correctable, whole) rms.
+    pub fn residual(&self, target: &[f64]) -> (f64, f64) {
+        let mut s = Slopes::zeros(self.sensor.n_used());
+        self.model.slopes_into(&self.dm, self.dm.commands(), &mut s);
+        let mut flat = Slopes::zeros(self.sensor.n_used());
+        self.model
+            .slopes_into(&self.dm, &vec![0.0; self.dm.n_actuators()], &mut flat);
+        let e: Vec<f64> = s
+            .to_vector()
+            .iter()
+            .zip(flat.to_vector())
+            .zip(target)
+            .map(|((a, f), t)| a - f - t)
+            .collect();
+        let mut dc = vec![0.0; self.dm.n_actuators()];
+        self.recon.apply(&e, &mut dc);
+        let mut seen = vec![0.0; e.len()];
+        self.im.apply(&dc, &mut seen);
+        (rms(&seen), rms(&e))
+    }
+
+    /// The DM's wavefront phase (radians) on a pupil `grid` (centred coordinates).
+    pub fn dm_phase(&self, grid: &Grid) -> Array2<f64> {
+        self.dm.phase_map(grid, self.config.wavelength)
+    }
+
+    /// The achieved amplitude and phase of each wave of `set` on the DM: least-squares
+    /// projection of the DM phase on `grid`, weighted by `weight` (the pupil).
+    pub fn achieved_sines(
+        &self,
+        set: &SineWaveSet,
+        grid: &Grid,
+        weight: &Array2<f64>,
+    ) -> Result<Vec<SineFit>> {
+        Ok(fit_sines(grid, weight, &self.dm_phase(grid), set)?)
+    }
+}

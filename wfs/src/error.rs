@@ -1,0 +1,59 @@
+//! Errors of the `wfs` crate: each variant names the offending parameter and its allowed range.
+
+use thiserror::Error;
+
+/// Errors raised by the Shack-Hartmann model and the closed loop.
+#[non_exhaustive]
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum Error {
+    /// A real-valued parameter is out of range (or NaN).
+    #[error("{name} = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        /// Parameter name as the user knows it.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// Allowed range.
+        allowed: String,
+    },
+    /// An array does not have the shape the sensor expects.
+    #[error("{what} has shape {found}, expected {expected}")]
+    Shape {
+        /// Which array.
+        what: &'static str,
+        /// The expected shape, as text.
+        expected: String,
+        /// The shape found.
+        found: String,
+    },
+    /// A linear-algebra step failed.
+    #[error("linear algebra failed in {context}: {reason}")]
+    LinearAlgebra {
+        /// Where.
+        context: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// An error from the DM crate.
+    #[error(transparent)]
+    Dm(#[from] dm::Error),
+    /// An error from optics-core.
+    #[error(transparent)]
+    Core(#[from] optics_core::Error),
+}
+
+/// Result type of `wfs`.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks `value` is finite and within `[min, max]`.
+pub(crate) fn check_range(name: &'static str, value: f64, min: f64, max: f64) -> Result<f64> {
+    if value.is_finite() && value >= min && value <= max {
+        Ok(value)
+    } else {
+        Err(Error::OutOfRange {
+            name,
+            value,
+            allowed: format!("finite, in [{min}, {max}]"),
+        })
+    }
+}
