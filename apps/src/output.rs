@@ -92,6 +92,14 @@ impl HeaderCard {
             comment,
         }
     }
+    /// A logical card.
+    pub fn logical(keyword: &'static str, value: bool, comment: &'static str) -> Self {
+        Self {
+            keyword,
+            value: HeaderValue::Bool(value),
+            comment,
+        }
+    }
     /// An integer card.
     pub fn int(keyword: &'static str, value: i64, comment: &'static str) -> Self {
         Self {
@@ -251,15 +259,15 @@ pub fn image_png_bytes(image: &Array2<f64>, opts: &ImagePlot) -> Result<Vec<u8>>
     }
     // Display at most 800 px: each display pixel shows the maximum of the image pixels it
     // covers, so faint-but-real structure (a speckle) is not lost to decimation.
-    let side = 800usize.min(rows.max(cols)).max(200);
-    let (w, h) = (side as u32 + 190, side as u32 + 90);
+    let side = 800usize.min(rows.max(cols)).max(560);
+    let (w, h) = (side as u32 + 240, side as u32 + 90);
     let mut buf = vec![0u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE)?;
         let (main, bar) = root.split_horizontally(side as u32 + 90);
         let mut chart = ChartBuilder::on(&main)
-            .caption(opts.title, ("sans-serif", 18))
+            .caption(opts.title, ("sans-serif", 16))
             .margin(8)
             .x_label_area_size(38)
             .y_label_area_size(52)
@@ -301,9 +309,18 @@ pub fn image_png_bytes(image: &Array2<f64>, opts: &ImagePlot) -> Result<Vec<u8>>
         let mut cb = ChartBuilder::on(&bar)
             .margin_top(34)
             .margin_bottom(46)
-            .margin_right(10)
+            .margin_right(60)
             .y_label_area_size(62)
             .build_cartesian_2d(0.0..1.0, lo..hi)?;
+        let steps = 200;
+        for i in 0..steps {
+            let a = lo + (hi - lo) * i as f64 / steps as f64;
+            let b = lo + (hi - lo) * (i + 1) as f64 / steps as f64;
+            cb.draw_series(std::iter::once(Rectangle::new(
+                [(0.25, a), (1.0, b)],
+                colour(i as f64 / (steps - 1) as f64).filled(),
+            )))?;
+        }
         cb.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
@@ -313,16 +330,9 @@ pub fn image_png_bytes(image: &Array2<f64>, opts: &ImagePlot) -> Result<Vec<u8>>
                 opts.bar_label.to_string()
             })
             .label_style(("sans-serif", 12))
+            // Trailing spaces keep the right-aligned tick labels clear of the bar.
+            .y_label_formatter(&|v| format!("{v:.1}    "))
             .draw()?;
-        let steps = 200;
-        for i in 0..steps {
-            let a = lo + (hi - lo) * i as f64 / steps as f64;
-            let b = lo + (hi - lo) * (i + 1) as f64 / steps as f64;
-            cb.draw_series(std::iter::once(Rectangle::new(
-                [(0.0, a), (1.0, b)],
-                colour(i as f64 / (steps - 1) as f64).filled(),
-            )))?;
-        }
         root.present()?;
     }
     encode_png(&buf, w, h)

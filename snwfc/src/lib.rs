@@ -13,6 +13,7 @@
 pub mod error;
 pub mod lab;
 pub mod null;
+pub mod psf;
 pub mod super_nyquist;
 
 pub use error::{Error, Result};

@@ -117,5 +117,6 @@ fn fits_cards(s: &NullSummary, wavelength: f64) -> Vec<HeaderCard> {
         HeaderCard::text("ORIGIN5", s.origin.origin().name(), "origin of eq. 5"),
         HeaderCard::text("CASE", s.case.clone(), "nulling case"),
         HeaderCard::int("PUPILPX", s.pupil_pixels as i64, "pupil pixels across"),
+        HeaderCard::logical("NOISELES", true, "noiseless simulation"),
     ]
 }

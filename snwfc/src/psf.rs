@@ -1,0 +1,132 @@
+//! The image of a grey circular pupil with any set of sine waves of eq. 5 (`snwfc psf`).
+
+use crate::error::{config_error, Result};
+use crate::null::{OriginChoice, SineSpec};
+use dm::SineWaveSet;
+use ndarray::Array2;
+use optics_core::{FftPropagator, Grid, Wavefront};
+use serde::{Deserialize, Serialize};
+
+/// Configuration of `snwfc psf`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PsfConfig {
+    /// Image side in pixels.
+    pub image_size: usize,
+    /// Pixels per lambda/D (>= 2); `image_size / beam_ratio` must be an integer.
+    pub beam_ratio: f64,
+    /// Supersampling of the grey pupil.
+    #[serde(default = "default_supersampling")]
+    pub supersampling: usize,
+    /// Wavelength, metres (FITS headers).
+    #[serde(default = "default_wavelength")]
+    pub wavelength_m: f64,
+    /// Origin of eq. 5.
+    #[serde(default = "default_origin")]
+    pub origin: OriginChoice,
+    /// Sine waves on the DM (none: the clear pupil's Airy pattern).
+    #[serde(default)]
+    pub sine_waves: Vec<SineSpec>,
+    /// Half width of the PNG view, lambda/D.
+    #[serde(default = "default_view")]
+    pub view_half_width_lambda_d: f64,
+}
+
+fn default_supersampling() -> usize {
+    10
+}
+fn default_wavelength() -> f64 {
+    655e-9
+}
+fn default_origin() -> OriginChoice {
+    OriginChoice::Corner
+}
+fn default_view() -> f64 {
+    16.0
+}
+
+/// `summary.json` of `snwfc psf`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PsfSummary {
+    /// Peak intensity (unitary FFT: pupil power = total focal power).
+    pub peak: f64,
+    /// Total focal-plane power.
+    pub total_power: f64,
+    /// Focal pixel, lambda/D.
+    pub lambda_d_per_pixel: f64,
+    /// Pupil pixels across.
+    pub pupil_pixels: usize,
+    /// Image size.
+    pub image_size: usize,
+    /// Origin of eq. 5.
+    pub origin: OriginChoice,
+    /// Number of sine waves.
+    pub sine_waves: usize,
+    /// Wall time, seconds.
+    pub runtime_s: f64,
+}
+
+impl PsfConfig {
+    /// Validates the config and returns the pupil grid.
+    pub fn validate(&self) -> Result<Grid> {
+        if !(self.beam_ratio.is_finite() && (2.0..=64.0).contains(&self.beam_ratio)) {
+            return Err(config_error("beam_ratio", self.beam_ratio, "finite, in [2, 64]"));
+        }
+        if !(16..=8192).contains(&self.image_size) {
+            return Err(config_error("image_size", self.image_size, "an integer in [16, 8192]"));
+        }
+        let p = self.image_size as f64 / self.beam_ratio;
+        if (p - p.round()).abs() > 1e-9 {
+            return Err(config_error("beam_ratio", self.beam_ratio, format!("a divisor of image_size {} giving an integer pupil size", self.image_size)));
+        }
+        pupil::grey::check_supersampling(self.supersampling)
+            .map_err(|_| config_error("supersampling", self.supersampling, "an integer in [1, 64]"))?;
+        if !(self.wavelength_m.is_finite() && self.wavelength_m > 0.0) {
+            return Err(config_error("wavelength_m", self.wavelength_m, "finite and > 0"));
+        }
+        if !(self.view_half_width_lambda_d.is_finite() && self.view_half_width_lambda_d > 0.0) {
+            return Err(config_error("view_half_width_lambda_d", self.view_half_width_lambda_d, "finite and > 0"));
+        }
+        let p = p.round() as usize;
+        for (i, w) in self.sine_waves.iter().enumerate() {
+            let wave = w.wave(&format!("sine_waves[{i}]"))?;
+            let nyquist = p as f64 / 2.0;
+            if wave.cpa >= nyquist {
+                return Err(config_error(format!("sine_waves[{i}].cpa"), wave.cpa, format!("< {nyquist} (the Nyquist limit of a {p}-pixel pupil)")));
+            }
+        }
+        Ok(Grid::pupil_across(p)?)
+    }
+}
+
+/// Computes the PSF (intensity, unitary normalisation) and its summary.
+pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
+    let start = std::time::Instant::now();
+    let grid = config.validate()?;
+    let amplitude = pupil::circular_pupil(&grid, config.supersampling)?;
+    let waves = config
+        .sine_waves
+        .iter()
+        .enumerate()
+        .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
+        .collect::<Result<Vec<_>>>()?;
+    let field = SineWaveSet::new(waves, config.origin.origin()).pupil_field(&grid, &amplitude)?;
+    let wf = Wavefront::from_field(field, grid, config.wavelength_m)?;
+    let fft = FftPropagator::new(&grid, config.image_size)?;
+    let img = fft.intensity(&wf)?;
+    if img.iter().any(|v| !v.is_finite()) {
+        return Err(optics_core::Error::NonFinite { stage: "psf image" }.into());
+    }
+    let peak = img.iter().cloned().fold(0.0, f64::max);
+    let summary = PsfSummary {
+        peak,
+        total_power: img.sum(),
+        lambda_d_per_pixel: 1.0 / config.beam_ratio,
+        pupil_pixels: grid.n(),
+        image_size: config.image_size,
+        origin: config.origin,
+        sine_waves: config.sine_waves.len(),
+        runtime_s: start.elapsed().as_secs_f64(),
+    };
+    Ok((img, summary))
+}
