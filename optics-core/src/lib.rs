@@ -48,6 +48,7 @@ pub mod zernike;
 #[cfg(feature = "testkit")]
 pub mod testkit;
 
+pub use detector::Detector;
 pub use element::{AmplitudeMask, OpticalElement, PhaseScreen, System};
 pub use error::{Error, Result};
 pub use fft::{FftPropagator, FftScratch};
