@@ -1,0 +1,115 @@
+//! `snwfc null` and `snwfc psf` from the command line: outputs of a small run, and bad input
+//! (one line on stderr naming the field, exit code 2, no panic, no output file).
+
+use std::path::Path;
+use std::process::Command;
+
+const SMALL: &str = r#"
+case = "small"
+image_size = 256
+beam_ratio = 4.0
+supersampling = 4
+[spot]
+amplitude_rad = 0.13
+angle_deg = 1.0
+cpa = 4.0
+[speckle]
+amplitude_rad = 0.064
+angle_deg = 28.7
+cpa = 2.95
+[scan]
+max_alternations = 3
+"#;
+
+fn run(sub: &str, config: &str, dir: &Path) -> (i32, String, String) {
+    let cfg = dir.join("config.toml");
+    std::fs::write(&cfg, config).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args([sub, "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn small_null_run_writes_every_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, _, err) = run("null", SMALL, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let out = dir.path().join("out");
+    for f in ["summary.json", "before.fits", "after.fits", "before.png", "after.png", "phase_scan.csv", "phase_scan.png"] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in ["case", "point_of_interest_lambda_d", "anti_speckle", "fudge_factor", "initial_amplitude_eq1_rad", "initial_amplitude_bessel_rad", "initial_contrast", "final_contrast", "figure_of_merit", "origin", "evaluations", "runtime_s"] {
+        assert!(s.get(key).is_some(), "summary lacks {key}");
+    }
+    for key in ["cpa", "angle_deg", "phase_rad", "amplitude_rad"] {
+        assert!(s["anti_speckle"].get(key).is_some());
+    }
+    for key in ["point", "pixel", "disc"] {
+        assert!(s["final_contrast"][key].as_f64().unwrap() <= s["initial_contrast"][key].as_f64().unwrap() * 10.0);
+    }
+    assert_eq!(s["origin"], "corner");
+    let fits = std::fs::read(out.join("after.fits")).unwrap();
+    assert_eq!(fits.len() % 2880, 0);
+    let head = String::from_utf8_lossy(&fits[..2880]).to_string();
+    assert!(head.contains("BEAMRAT") && head.contains("BUNIT") && head.contains("NAXIS1  =                  256"));
+    // No temporary file is left behind.
+    assert!(std::fs::read_dir(&out).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".tmp")));
+}
+
+#[test]
+fn psf_run_writes_its_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = "image_size = 256\nbeam_ratio = 8.0\nsupersampling = 4\n";
+    let (code, _, err) = run("psf", cfg, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["lambda_d_per_pixel"].as_f64().unwrap(), 0.125);
+    // Unitary FFT: total power = pupil power sum(t^2), about pi/4 * 32^2 = 804 for this 32-px
+    // pupil; grey edge pixels (t^2 < t) and the 128-sample binary circle behind a 4x
+    // supersampling put it 1.6% lower, so allow 3%.
+    let p = s["total_power"].as_f64().unwrap();
+    let area = std::f64::consts::FRAC_PI_4 * 1024.0;
+    assert!((p - area).abs() < 0.03 * area && p < area, "{p}");
+    assert!(s["peak"].as_f64().unwrap() > 0.0);
+}
+
+fn assert_rejected(sub: &str, config: &str, field: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, stdout, err) = run(sub, config, dir.path());
+    assert_eq!(code, 2, "exit code for {field}: {err}");
+    assert!(err.contains(field), "stderr should name {field}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(stdout.is_empty());
+    assert!(!dir.path().join("out").exists(), "no output on bad input");
+}
+
+#[test]
+fn bad_null_configs_are_rejected_with_one_line() {
+    assert_rejected("null", &SMALL.replace("amplitude_rad = 0.064", "amplitude_rad = -0.064"), "speckle.amplitude_rad");
+    assert_rejected("null", &SMALL.replace("cpa = 4.0", "cpa = 70.0"), "spot.cpa");
+    assert_rejected("null", &SMALL.replace("beam_ratio = 4.0", "beam_ratio = 1.5"), "beam_ratio");
+    assert_rejected("null", &SMALL.replace("angle_deg = 28.7", "angle_deg = nan"), "speckle.angle_deg");
+    assert_rejected("null", &SMALL.replace("supersampling = 4", "supersampling = 4\nsupersampleing = 3"), "supersampleing");
+    assert_rejected("null", &SMALL.replace("[scan]", "[scan]\nfudge_min = 3.0"), "fudge");
+    assert_rejected("null", "case = 'x'\n", "spot");
+}
+
+#[test]
+fn bad_psf_configs_are_rejected_with_one_line() {
+    let base = "image_size = 256\nbeam_ratio = 8.0\nsupersampling = 4\n";
+    assert_rejected("psf", &base.replace("8.0", "1.0"), "beam_ratio");
+    assert_rejected("psf", &base.replace("8.0", "5.0"), "beam_ratio");
+    assert_rejected("psf", &format!("{base}[[sine_waves]]\namplitude_rad = 0.1\nangle_deg = 0.0\ncpa = 40.0\n"), "sine_waves[0].cpa");
+    assert_rejected("psf", &format!("{base}[[sine_waves]]\namplitude_rad = inf\nangle_deg = 0.0\ncpa = 4.0\n"), "sine_waves[0].amplitude_rad");
+}
