@@ -32,3 +32,4 @@ pub use sine::{Origin, SineWave, SineWaveSet};
 pub fn surface_to_phase(surface: f64, wavelength: f64) -> f64 {
     4.0 * std::f64::consts::PI * surface / wavelength
 }
+pub use modes::{FourierMode, FourierModeSet, Quadrature};

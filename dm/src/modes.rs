@@ -1,1 +1,288 @@
-//! Fourier sine/cosine DM mode sets for the SCC interaction matrix (issue 5). Not yet written.
+//! Fourier sine/cosine DM mode sets for the SCC interaction matrix (paper section 3).
+//!
+//! The paper builds its reference images from "sines and cosines (each with zero phase) at
+//! every lambda/D interval within a symmetric half-Nyquist region (offset by 0.5 lambda/D to
+//! preserve symmetry)". A [`FourierModeSet`] is that set: spatial frequencies
+//!
+//! `f = p d + q d_perp`, `p in {o, o + 1, ..., N_act/2 - (1 - o)}`,
+//! `q in {-N_act/2 + o, ..., N_act/2 - o}`
+//!
+//! with `d = (cos theta, sin theta)` the direction of the half plane, `d_perp` its normal and
+//! `o` the offset (0.5 in the paper), so a 32x32 DM gives 16 x 32 = 512 frequencies and
+//! 1024 modes. Each frequency carries a sine and a cosine of unit phase amplitude,
+//!
+//! `phi_sin(x, y) = sin(2 pi (fx x + fy y))`, `phi_cos(x, y) = cos(2 pi (fx x + fy y))`,
+//!
+//! with `x, y` in units of D from the **pupil centre**. With optics-core's Fourier sign, a
+//! small phase `a phi` puts its `+1` copy at `+f` lambda/D and its `-1` copy at `-f`, so the
+//! sine and cosine of one frequency give both quadratures of the field at `+f`: the set
+//! controls amplitude and phase in the half dark hole `f . d > 0` (and its mirror image).
+//!
+//! These are Fourier modes of a perfect DM (no influence functions or fitting error, as the
+//! paper's simulation); the DM command is `sum_m c_m a phi_m` with `a` the mode amplitude.
+
+use crate::error::{Error, Result};
+use ndarray::Array2;
+use optics_core::Grid;
+use std::f64::consts::PI;
+
+/// Sine or cosine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Quadrature {
+    /// `sin(2 pi f . x)`.
+    Sin,
+    /// `cos(2 pi f . x)`.
+    Cos,
+}
+
+/// One Fourier mode: a spatial frequency (cycles per D) and a quadrature.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FourierMode {
+    /// Frequency along x, cycles per D (its `+1` copy lands at `fx` lambda/D).
+    pub fx: f64,
+    /// Frequency along y, cycles per D.
+    pub fy: f64,
+    /// Sine or cosine.
+    pub quadrature: Quadrature,
+}
+
+impl FourierMode {
+    /// The unit-amplitude phase of the mode at pupil coordinates `(x, y)` (D, from the centre).
+    #[inline]
+    pub fn value(&self, x: f64, y: f64) -> f64 {
+        let arg = 2.0 * PI * (self.fx * x + self.fy * y);
+        match self.quadrature {
+            Quadrature::Sin => arg.sin(),
+            Quadrature::Cos => arg.cos(),
+        }
+    }
+
+    /// `|f|`, cycles per D (= the distance of its copies from the axis, lambda/D).
+    pub fn radius(&self) -> f64 {
+        self.fx.hypot(self.fy)
+    }
+
+    /// The unit-amplitude phase map on `grid` (radians per radian of mode amplitude).
+    pub fn phase_map(&self, grid: &Grid) -> Array2<f64> {
+        let n = grid.n();
+        let (ex, ey) = (self.exponentials(grid, true), self.exponentials(grid, false));
+        Array2::from_shape_fn((n, n), |(r, c)| {
+            let z = ey[r] * ex[c];
+            match self.quadrature {
+                Quadrature::Sin => z.im,
+                Quadrature::Cos => z.re,
+            }
+        })
+    }
+
+    /// `exp(2 pi i fx x_c)` per column (`along_x`) or `exp(2 pi i fy y_r)` per row: the mode is
+    /// `Im` (sine) or `Re` (cosine) of their outer product, which makes it cheap to generate.
+    pub fn exponentials(&self, grid: &Grid, along_x: bool) -> Vec<num_complex::Complex64> {
+        let f = if along_x { self.fx } else { self.fy };
+        (0..grid.n())
+            .map(|i| num_complex::Complex64::from_polar(1.0, 2.0 * PI * f * grid.coord(i)))
+            .collect()
+    }
+}
+
+/// A half-Nyquist set of Fourier modes (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FourierModeSet {
+    n_act: usize,
+    direction: f64,
+    offset: f64,
+    modes: Vec<FourierMode>,
+}
+
+impl FourierModeSet {
+    /// The half-Nyquist set of a DM with `n_act` actuators across (2 to 256), for the half
+    /// plane in the direction `direction_deg` (degrees, counter-clockwise from +x), on a grid of
+    /// frequencies offset by `offset` cycles per D (in `[0, 1)`; 0.5 in the paper). Modes are
+    /// ordered by frequency (`p` outer, `q` inner), the sine before the cosine of each.
+    pub fn half_nyquist(n_act: usize, direction_deg: f64, offset: f64) -> Result<Self> {
+        if !(2..=256).contains(&n_act) {
+            return Err(Error::OutOfRange {
+                name: "n_act",
+                value: n_act as f64,
+                allowed: "2 to 256 actuators across".into(),
+            });
+        }
+        if !direction_deg.is_finite() {
+            return Err(Error::OutOfRange {
+                name: "direction",
+                value: direction_deg,
+                allowed: "finite (degrees)".into(),
+            });
+        }
+        if !(offset.is_finite() && (0.0..1.0).contains(&offset)) {
+            return Err(Error::OutOfRange {
+                name: "mode offset",
+                value: offset,
+                allowed: "[0, 1) cycles per D".into(),
+            });
+        }
+        let half = n_act as f64 / 2.0;
+        let theta = direction_deg.to_radians();
+        let (c, s) = (theta.cos(), theta.sin());
+        // Along the half-plane direction: strictly positive frequencies below N/2.
+        let along: Vec<f64> = (0..)
+            .map(|k| k as f64 + offset)
+            .skip_while(|p| *p <= 0.0)
+            .take_while(|p| *p < half)
+            .collect();
+        // Across: the symmetric range (-N/2, N/2).
+        let across: Vec<f64> = (0..n_act + 1)
+            .map(|k| -half + offset + k as f64)
+            .filter(|q| *q > -half && *q < half)
+            .collect();
+        let mut modes = Vec::with_capacity(2 * along.len() * across.len());
+        for p in &along {
+            for q in &across {
+                let fx = p * c - q * s;
+                let fy = p * s + q * c;
+                for quadrature in [Quadrature::Sin, Quadrature::Cos] {
+                    modes.push(FourierMode { fx, fy, quadrature });
+                }
+            }
+        }
+        Ok(Self {
+            n_act,
+            direction: direction_deg,
+            offset,
+            modes,
+        })
+    }
+
+    /// The same set with only the modes whose frequency satisfies `keep`.
+    pub fn filtered(mut self, keep: impl Fn(&FourierMode) -> bool) -> Self {
+        self.modes.retain(|m| keep(m));
+        self
+    }
+
+    /// Actuators across the DM.
+    pub fn n_act(&self) -> usize {
+        self.n_act
+    }
+
+    /// Direction of the half plane, degrees.
+    pub fn direction_deg(&self) -> f64 {
+        self.direction
+    }
+
+    /// Offset of the frequency grid, cycles per D.
+    pub fn offset(&self) -> f64 {
+        self.offset
+    }
+
+    /// The modes.
+    pub fn modes(&self) -> &[FourierMode] {
+        &self.modes
+    }
+
+    /// Number of modes.
+    pub fn len(&self) -> usize {
+        self.modes.len()
+    }
+
+    /// Whether the set is empty.
+    pub fn is_empty(&self) -> bool {
+        self.modes.is_empty()
+    }
+
+    /// The phase `amplitude * sum_m coefficients[m] phi_m` on `grid` (radians when `amplitude`
+    /// is the mode amplitude in radians). Errors if the lengths differ or a value is not finite.
+    pub fn phase(&self, grid: &Grid, coefficients: &[f64], amplitude: f64) -> Result<Array2<f64>> {
+        if coefficients.len() != self.modes.len() {
+            return Err(Error::OutOfRange {
+                name: "coefficients",
+                value: coefficients.len() as f64,
+                allowed: format!("exactly {} values, one per mode", self.modes.len()),
+            });
+        }
+        if !amplitude.is_finite() || coefficients.iter().any(|c| !c.is_finite()) {
+            return Err(Error::OutOfRange {
+                name: "coefficients",
+                value: f64::NAN,
+                allowed: "finite values".into(),
+            });
+        }
+        let n = grid.n();
+        let mut out = Array2::zeros((n, n));
+        // Sin and cos of one frequency share their exponentials: sum c_s Im(z) + c_c Re(z).
+        let mut i = 0;
+        while i < self.modes.len() {
+            let m = self.modes[i];
+            let pair = i + 1 < self.modes.len()
+                && self.modes[i + 1].fx == m.fx
+                && self.modes[i + 1].fy == m.fy;
+            let (cs, cc, step) = match (m.quadrature, pair) {
+                (Quadrature::Sin, true) => (coefficients[i], coefficients[i + 1], 2),
+                (Quadrature::Cos, true) => (coefficients[i + 1], coefficients[i], 2),
+                (Quadrature::Sin, false) => (coefficients[i], 0.0, 1),
+                (Quadrature::Cos, false) => (0.0, coefficients[i], 1),
+            };
+            if cs != 0.0 || cc != 0.0 {
+                let (ex, ey) = (m.exponentials(grid, true), m.exponentials(grid, false));
+                for (r, mut row) in out.rows_mut().into_iter().enumerate() {
+                    for (c, v) in row.iter_mut().enumerate() {
+                        let z = ey[r] * ex[c];
+                        *v += amplitude * (cs * z.im + cc * z.re);
+                    }
+                }
+            }
+            i += step;
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_set_has_1024_modes_in_the_half_plane() {
+        let set = FourierModeSet::half_nyquist(32, 0.0, 0.5).unwrap();
+        assert_eq!(set.len(), 1024);
+        assert!(set.modes().iter().all(|m| m.fx > 0.0 && m.fx < 16.0 && m.fy.abs() < 16.0));
+        // Offset 0.5: no frequency on the axes, symmetric in fy.
+        let sum_fy: f64 = set.modes().iter().map(|m| m.fy).sum();
+        assert!(sum_fy.abs() < 1e-9);
+        assert!(set.modes().iter().all(|m| (m.fx.fract() - 0.5).abs() < 1e-12));
+    }
+
+    #[test]
+    fn rotated_set_points_along_its_direction() {
+        let set = FourierModeSet::half_nyquist(8, 90.0, 0.5).unwrap();
+        assert_eq!(set.len(), 2 * 4 * 8);
+        assert!(set.modes().iter().all(|m| m.fy > 0.0));
+    }
+
+    #[test]
+    fn phase_sum_matches_mode_maps() {
+        let grid = Grid::pupil_across(24).unwrap();
+        let set = FourierModeSet::half_nyquist(4, 30.0, 0.5).unwrap();
+        let coeffs: Vec<f64> = (0..set.len()).map(|i| (i as f64 * 0.37).sin()).collect();
+        let sum = set.phase(&grid, &coeffs, 0.2).unwrap();
+        let mut direct = Array2::<f64>::zeros((24, 24));
+        for (m, c) in set.modes().iter().zip(&coeffs) {
+            direct = direct + m.phase_map(&grid) * (0.2 * c);
+        }
+        let err = (&sum - &direct).iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(err < 1e-12, "{err}");
+        // A direct evaluation agrees with the separable one.
+        let m = set.modes()[3];
+        let map = m.phase_map(&grid);
+        assert!((map[[5, 7]] - m.value(grid.coord(7), grid.coord(5))).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        assert!(FourierModeSet::half_nyquist(1, 0.0, 0.5).is_err());
+        assert!(FourierModeSet::half_nyquist(32, f64::NAN, 0.5).is_err());
+        assert!(FourierModeSet::half_nyquist(32, 0.0, 1.0).is_err());
+        let set = FourierModeSet::half_nyquist(4, 0.0, 0.5).unwrap();
+        let grid = Grid::pupil_across(8).unwrap();
+        assert!(set.phase(&grid, &[1.0], 1.0).is_err());
+    }
+}
