@@ -1,1 +1,50 @@
-//! # coronagraph (issue 4): being written.
+//! # coronagraph
+//!
+//! The apodized pupil Lyot coronagraph (APLC) of the paper's section 3 ("We used the GPI
+//! aperture and apodized Lyot coronagraph (APLC) design"), for any pupil and any occulting disk:
+//! - [`FocalPlaneMask`]: a hard-edged occulting disk sampled for MFTs (GPI H: 5.6 lambda/D);
+//! - [`design_apodizer`]: the apodizer as the eigenfunction of pupil -> mask -> pupil with the
+//!   largest eigenvalue (Soummer, Aime & Falloon 2003), by an exact faer eigen-solve;
+//! - [`LyotStop`]: any stop on a Lyot grid that may exceed the pupil (SCC hole);
+//! - [`Aplc`]: the semi-analytic propagation (Soummer et al. 2007), the Lyot-plane field of any
+//!   entrance field, the image through one FFT;
+//! - [`PerfectCoronagraph`]: the ideal reference;
+//! - [`contrast`]: radial profiles and annulus means of normalised images.
+//!
+//! ## Quick start: an APLC on a small obscured pupil
+//! ```
+//! use coronagraph::{design_apodizer, Aplc, DesignCriterion, FocalPlaneMask, LyotStop};
+//! use optics_core::{AmplitudeMask, Grid};
+//! let grid = Grid::pupil_across(48).unwrap();
+//! let pupil = AmplitudeMask::new(grid, pupil::gpi::pupil(&grid, 2).unwrap()).unwrap();
+//! let fpm = FocalPlaneMask::occulting_disk(4.0, 3.0).unwrap();
+//! let design = design_apodizer(&pupil, &fpm, DesignCriterion::LargestEigenvalue, 3).unwrap();
+//! assert!(design.eigenvalue > 0.5 && design.eigenvalue < 1.0);
+//! let stop = LyotStop::gpi_080m12_04(&grid, 2).unwrap();
+//! let aplc = Aplc::new(pupil, design.apodizer, fpm, stop, 4 * 48).unwrap();
+//! let star = aplc.image(&aplc.entrance(1.65e-6).unwrap()).unwrap();
+//! let peak = aplc.reference_peak(1.65e-6).unwrap();
+//! assert!(star.iter().cloned().fold(0.0, f64::max) < 0.1 * peak);
+//! ```
+//!
+//! ## Conventions
+//! Pupil-plane lengths in units of D, focal in lambda/D, arrays `[row (y), col (x)]` with y up
+//! (optics-core). The propagation convention is optics-core's (`F = dx du sum E exp(-2 pi i u
+//! x)`), so the MFT and the zero-padded FFT agree sample for sample. Contrast = intensity / the
+//! peak of the image with the focal mask removed ([`Aplc::reference_peak`]).
+
+pub mod aplc;
+pub mod apodizer;
+pub mod contrast;
+pub mod error;
+pub mod fpm;
+pub mod lyot;
+pub mod perfect;
+
+pub use aplc::{lyot_grid_for, Aplc, AplcScratch};
+pub use apodizer::{design_apodizer, Apodizer, ApodizerDesign, DesignCriterion};
+pub use contrast::{annulus_mean, annulus_values, radial_profile, RadialBin};
+pub use error::{Error, Result};
+pub use fpm::FocalPlaneMask;
+pub use lyot::LyotStop;
+pub use perfect::PerfectCoronagraph;

@@ -1,0 +1,347 @@
+//! The apodized pupil Lyot coronagraph by the semi-analytic method (Soummer et al. 2007):
+//! since the occulting disk `b` is small, the field after it is `(1 - b) F`, and back in the
+//! Lyot plane
+//!
+//! `E_Lyot = E_apodized - MFT^H[ b MFT[E_apodized] ]`,
+//!
+//! two small MFTs onto the mask's samples instead of two full-size FFTs. The final image through
+//! the Lyot stop is one zero-padded [`FftPropagator`] at the image size (paper section 3: pupil
+//! 253 px, image 1012 x 1012, 4 px per lambda/D).
+//!
+//! ## Planes and grids
+//! - entrance grid: the pupil-plane grid of the entrance pupil and the apodizer (`P x P`);
+//! - Lyot grid: same pixel scale, `L >= P` pixels, centred on the entrance grid (`L - P` even),
+//!   so a stop may extend beyond the geometric pupil (the SCC reference hole, issue 5); outside
+//!   the entrance grid the Lyot field is the back-propagated masked part alone;
+//! - image grid: `N x N`, `N >= L`, focal pixel `1 / (N dx)` lambda/D, axis at index `N / 2`.
+//!
+//! ## Fields
+//! The *entrance field* passed to every method is the field on the entrance grid before the
+//! apodizer, pupil amplitude included: `P` for a perfect star ([`Aplc::entrance`]), or
+//! `P (1 + a) exp(i phi)` with aberrations. The apodizer multiplies it.
+//!
+//! Contrast is normalised to [`Aplc::reference_peak`]: the peak of the image of the unaberrated
+//! star with the focal-plane mask removed (apodizer and Lyot stop in place), i.e. the off-axis
+//! PSF a planet far from the mask would give.
+
+use crate::apodizer::Apodizer;
+use crate::error::{Error, Result};
+use crate::fpm::FocalPlaneMask;
+use crate::lyot::LyotStop;
+use ndarray::{s, Array2, Zip};
+use num_complex::Complex64;
+use optics_core::{
+    AmplitudeMask, FftPropagator, FftScratch, Grid, MftPropagator, MftScratch, Plane, Wavefront,
+};
+
+/// An APLC: entrance pupil, apodizer, occulting disk, Lyot stop, image size.
+pub struct Aplc {
+    pupil: AmplitudeMask,
+    apodizer: Apodizer,
+    fpm: FocalPlaneMask,
+    lyot_stop: LyotStop,
+    lyot_grid: Grid,
+    image_size: usize,
+    /// Entrance grid -> mask samples.
+    mft_pupil: MftPropagator,
+    /// Lyot grid -> mask samples (only `backward` is used); `None` when `L == P`.
+    mft_lyot: Option<MftPropagator>,
+    fft: FftPropagator,
+}
+
+/// Reusable buffers of [`Aplc`]; the `*_with_scratch` calls do not allocate.
+pub struct AplcScratch {
+    apodized: Wavefront,
+    focal: Wavefront,
+    lyot: Wavefront,
+    stopped: Wavefront,
+    mft_pupil: MftScratch,
+    mft_lyot: Option<MftScratch>,
+    fft: FftScratch,
+}
+
+impl Aplc {
+    /// Builds the coronagraph. The apodizer lives on the pupil's grid; the Lyot stop's grid is
+    /// the Lyot grid (see the module docs); `image_size` is the side of the final image (at
+    /// least the Lyot grid's side). The mask must fit the image's field of view.
+    pub fn new(
+        pupil: AmplitudeMask,
+        apodizer: Apodizer,
+        fpm: FocalPlaneMask,
+        lyot_stop: LyotStop,
+        image_size: usize,
+    ) -> Result<Self> {
+        let grid = *pupil.grid();
+        grid.check_same(apodizer.grid(), "Aplc apodizer")?;
+        let lyot_grid = *lyot_stop.grid();
+        check_lyot_grid(&grid, &lyot_grid)?;
+        let fft = FftPropagator::new(&lyot_grid, image_size)?;
+        let field = image_size as f64 * fft.output_grid_ref().pixel_scale();
+        if fpm.diameter() > field {
+            return Err(Error::OutOfRange {
+                name: "focal mask diameter",
+                value: fpm.diameter(),
+                allowed: format!("at most the image field of view, {field} lambda/D"),
+            });
+        }
+        let mft_pupil = MftPropagator::new(&grid, fpm.grid())?;
+        let mft_lyot = if lyot_grid.n() == grid.n() {
+            None
+        } else {
+            Some(MftPropagator::new(&lyot_grid, fpm.grid())?)
+        };
+        Ok(Self {
+            pupil,
+            apodizer,
+            fpm,
+            lyot_stop,
+            lyot_grid,
+            image_size,
+            mft_pupil,
+            mft_lyot,
+            fft,
+        })
+    }
+
+    /// The same coronagraph with another Lyot stop (e.g. the SCC's stop with its reference
+    /// hole); the stop may live on a larger Lyot grid. Rebuilds the propagators.
+    pub fn with_lyot_stop(self, lyot_stop: LyotStop) -> Result<Self> {
+        Self::new(
+            self.pupil,
+            self.apodizer,
+            self.fpm,
+            lyot_stop,
+            self.image_size,
+        )
+    }
+
+    /// The entrance-pupil grid.
+    pub fn pupil_grid(&self) -> &Grid {
+        self.pupil.grid()
+    }
+
+    /// The Lyot-plane grid.
+    pub fn lyot_grid(&self) -> &Grid {
+        &self.lyot_grid
+    }
+
+    /// The image grid (`N x N`, lambda/D, axis at `N / 2`).
+    pub fn image_grid(&self) -> &Grid {
+        self.fft.output_grid_ref()
+    }
+
+    /// The entrance pupil.
+    pub fn pupil(&self) -> &AmplitudeMask {
+        &self.pupil
+    }
+
+    /// The apodizer.
+    pub fn apodizer(&self) -> &Apodizer {
+        &self.apodizer
+    }
+
+    /// The focal-plane mask.
+    pub fn focal_mask(&self) -> &FocalPlaneMask {
+        &self.fpm
+    }
+
+    /// The Lyot stop.
+    pub fn lyot_stop(&self) -> &LyotStop {
+        &self.lyot_stop
+    }
+
+    /// The image propagator (Lyot grid -> image grid), e.g. to image another Lyot-plane field.
+    pub fn image_propagator(&self) -> &FftPropagator {
+        &self.fft
+    }
+
+    /// The unaberrated entrance field: the pupil amplitude `P` at `wavelength` (m).
+    pub fn entrance(&self, wavelength: f64) -> Result<Wavefront> {
+        Ok(Wavefront::from_field(
+            self.pupil.transmission.mapv(|t| Complex64::new(t, 0.0)),
+            *self.pupil.grid(),
+            wavelength,
+        )?)
+    }
+
+    /// Buffers for the `*_with_scratch` calls.
+    pub fn make_scratch(&self, wavelength: f64) -> Result<AplcScratch> {
+        Ok(AplcScratch {
+            apodized: Wavefront::zeros(*self.pupil.grid(), wavelength)?,
+            focal: Wavefront::zeros(*self.fpm.grid(), wavelength)?,
+            lyot: Wavefront::zeros(self.lyot_grid, wavelength)?,
+            stopped: Wavefront::zeros(self.lyot_grid, wavelength)?,
+            mft_pupil: self.mft_pupil.make_scratch(),
+            mft_lyot: self.mft_lyot.as_ref().map(|m| m.make_scratch()),
+            fft: self.fft.make_scratch(),
+        })
+    }
+
+    fn check_entrance(&self, entrance: &Wavefront) -> Result<()> {
+        Ok(self
+            .pupil
+            .grid()
+            .check_same(entrance.grid(), "Aplc entrance field")?)
+    }
+
+    /// Writes the apodized field and the Lyot-plane field (before the stop) into `s`.
+    fn lyot_core(&self, entrance: &Wavefront, s: &mut AplcScratch, with_mask: bool) -> Result<()> {
+        self.check_entrance(entrance)?;
+        let wl = entrance.wavelength();
+        retag(&mut s.apodized, wl)?;
+        retag(&mut s.focal, wl)?;
+        retag(&mut s.lyot, wl)?;
+        Zip::from(&mut s.apodized.field)
+            .and(&entrance.field)
+            .and(self.apodizer.transmission())
+            .for_each(|o, &e, &a| *o = e * a);
+        let (p, l) = (self.pupil.grid().n(), self.lyot_grid.n());
+        let off = (l - p) / 2;
+        if with_mask {
+            self.mft_pupil
+                .forward_with_scratch(&s.apodized, &mut s.focal, &mut s.mft_pupil)?;
+            Zip::from(&mut s.focal.field)
+                .and(self.fpm.blocked())
+                .for_each(|f, &b| *f *= b);
+            match (&self.mft_lyot, &mut s.mft_lyot) {
+                (Some(m), Some(ms)) => m.backward_with_scratch(&s.focal, &mut s.lyot, ms)?,
+                _ => {
+                    self.mft_pupil
+                        .backward_with_scratch(&s.focal, &mut s.lyot, &mut s.mft_pupil)?
+                }
+            }
+            s.lyot.field.mapv_inplace(|v| -v);
+        } else {
+            s.lyot.field.fill(Complex64::default());
+        }
+        let mut window = s.lyot.field.slice_mut(s![off..off + p, off..off + p]);
+        window += &s.apodized.field;
+        Ok(())
+    }
+
+    /// The Lyot-plane field before the stop, for any entrance field, into `lyot` (which must be
+    /// on [`Aplc::lyot_grid`]). Does not allocate.
+    pub fn lyot_field_with_scratch(
+        &self,
+        entrance: &Wavefront,
+        lyot: &mut Wavefront,
+        s: &mut AplcScratch,
+    ) -> Result<()> {
+        self.lyot_grid.check_same(lyot.grid(), "Aplc Lyot field")?;
+        self.lyot_core(entrance, s, true)?;
+        lyot.field.assign(&s.lyot.field);
+        retag(lyot, entrance.wavelength())
+    }
+
+    /// The Lyot-plane field before the stop (allocating convenience).
+    pub fn lyot_field(&self, entrance: &Wavefront) -> Result<Wavefront> {
+        let mut s = self.make_scratch(entrance.wavelength())?;
+        self.lyot_core(entrance, &mut s, true)?;
+        Ok(s.lyot)
+    }
+
+    fn apply_stop(&self, s: &mut AplcScratch) -> Result<()> {
+        retag(&mut s.stopped, s.lyot.wavelength())?;
+        Zip::from(&mut s.stopped.field)
+            .and(&s.lyot.field)
+            .and(self.lyot_stop.transmission())
+            .for_each(|o, &e, &t| *o = e * t);
+        Ok(())
+    }
+
+    /// The coronagraphic image intensity into `out` (`N x N`). Does not allocate.
+    pub fn image_with_scratch(
+        &self,
+        entrance: &Wavefront,
+        out: &mut Array2<f64>,
+        s: &mut AplcScratch,
+    ) -> Result<()> {
+        self.lyot_core(entrance, s, true)?;
+        self.apply_stop(s)?;
+        Ok(self
+            .fft
+            .intensity_with_scratch(&s.stopped, out, &mut s.fft)?)
+    }
+
+    /// The complex coronagraphic focal field into `out` (on [`Aplc::image_grid`]).
+    pub fn focal_field_with_scratch(
+        &self,
+        entrance: &Wavefront,
+        out: &mut Wavefront,
+        s: &mut AplcScratch,
+    ) -> Result<()> {
+        self.lyot_core(entrance, s, true)?;
+        self.apply_stop(s)?;
+        retag(out, entrance.wavelength())?;
+        Ok(self.fft.forward_with_scratch(&s.stopped, out, &mut s.fft)?)
+    }
+
+    /// The coronagraphic image (allocating convenience).
+    pub fn image(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        let mut s = self.make_scratch(entrance.wavelength())?;
+        let mut out = Array2::zeros((self.image_size, self.image_size));
+        self.image_with_scratch(entrance, &mut out, &mut s)?;
+        Ok(out)
+    }
+
+    /// The image with the focal-plane mask removed (apodizer and Lyot stop in place).
+    pub fn image_without_mask(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        let mut s = self.make_scratch(entrance.wavelength())?;
+        self.lyot_core(entrance, &mut s, false)?;
+        self.apply_stop(&mut s)?;
+        let mut out = Array2::zeros((self.image_size, self.image_size));
+        self.fft
+            .intensity_with_scratch(&s.stopped, &mut out, &mut s.fft)?;
+        Ok(out)
+    }
+
+    /// The contrast normalisation: the peak of [`Aplc::image_without_mask`] for the
+    /// unaberrated entrance field.
+    pub fn reference_peak(&self, wavelength: f64) -> Result<f64> {
+        let img = self.image_without_mask(&self.entrance(wavelength)?)?;
+        Ok(img.iter().fold(0.0, |a: f64, v| a.max(*v)))
+    }
+}
+
+/// Re-labels a buffer's wavelength without touching its samples (grids already match).
+fn retag(wf: &mut Wavefront, wavelength: f64) -> Result<()> {
+    if wf.wavelength() != wavelength {
+        let grid = *wf.grid();
+        let field = std::mem::take(&mut wf.field);
+        *wf = Wavefront::from_field(field, grid, wavelength)?;
+    }
+    Ok(())
+}
+
+/// A Lyot grid for an entrance grid: same pixel scale, `lyot_pixels` (>= the entrance side,
+/// same parity) pixels, centred on it.
+pub fn lyot_grid_for(pupil: &Grid, lyot_pixels: usize) -> Result<Grid> {
+    let g = Grid::pupil(lyot_pixels, pupil.pixel_scale())?;
+    check_lyot_grid(pupil, &g)?;
+    Ok(g)
+}
+
+fn check_lyot_grid(pupil: &Grid, lyot: &Grid) -> Result<()> {
+    let ok = lyot.plane() == Plane::Pupil
+        && pupil.plane() == Plane::Pupil
+        && lyot.n() >= pupil.n()
+        && (lyot.n() - pupil.n()) % 2 == 0
+        && (lyot.pixel_scale() - pupil.pixel_scale()).abs() <= 1e-12 * pupil.pixel_scale()
+        && (lyot.origin() - (lyot.n() as f64 - 1.0) / 2.0).abs() < 1e-9
+        && (pupil.origin() - (pupil.n() as f64 - 1.0) / 2.0).abs() < 1e-9;
+    if ok {
+        Ok(())
+    } else {
+        Err(Error::Geometry {
+            context: "Lyot grid",
+            reason: format!(
+                "must be a centred pupil grid with the entrance pixel scale and at least as many \
+                 pixels, of the same parity (entrance {} px of {} D, Lyot {} px of {} D)",
+                pupil.n(),
+                pupil.pixel_scale(),
+                lyot.n(),
+                lyot.pixel_scale()
+            ),
+        })
+    }
+}
