@@ -1,1 +1,64 @@
-//! # scc (issue 5): being written.
+//! # scc
+//!
+//! The self-coherent camera (Baudoz et al. 2006; Mazoyer et al. 2014) as used by the paper's
+//! section 3 for super-Nyquist wavefront control:
+//! - [`geometry`]: the off-axis reference hole in the Lyot stop (Mazoyer's `epsilon0 > 1.5 D`,
+//!   `D_R < 1.22 sqrt(2) / N_act D`) and the MTF side lobe, with the check that the image's
+//!   sampling holds it ([`SidebandReport::wraps`]);
+//! - [`model`]: the (apodized) Lyot coronagraph with the SCC stop as a linear map from the
+//!   entrance field to two small Lyot-plane windows, and the SCC image;
+//! - [`extract`]: `I-` extraction (FFT, side-lobe mask, inverse FFT), full and partial;
+//! - [`region`]: half dark holes (either side of the star or of the super-Nyquist spot) and the
+//!   paper's robust-std contrast;
+//! - [`calibration`]: the interaction matrix of sine/cosine DM modes by the exact linear
+//!   response, the regularised least squares through faer, the correction;
+//! - [`cache`]: the calibration saved keyed by a SHA-256 of the configuration, verified by a
+//!   checksum of its contents.
+//!
+//! ## Quick start: a classical Lyot coronagraph with an SCC on a small clear pupil
+//! ```
+//! use scc::{CoronagraphMaps, ReferenceHole, SccModel};
+//! use optics_core::{AmplitudeMask, Grid};
+//! let grid = Grid::pupil_across(32).unwrap();
+//! let pupil = pupil::circular_pupil(&grid, 4).unwrap();
+//! let fpm_grid = Grid::focal(13, 0.5).unwrap();
+//! let fpm = ndarray::Array2::from_shape_fn((13, 13), |(r, c)| {
+//!     if fpm_grid.coord(r).hypot(fpm_grid.coord(c)) < 2.0 { 1.0 } else { 0.0 }
+//! });
+//! let maps = CoronagraphMaps {
+//!     pupil: AmplitudeMask::new(grid, pupil.clone()).unwrap(),
+//!     apodizer: ndarray::Array2::ones((32, 32)),
+//!     fpm_grid,
+//!     fpm_blocked: fpm,
+//!     lyot_stop: pupil.mapv(|t| if t > 0.999 { 1.0 } else { 0.0 }),
+//! };
+//! let hole = ReferenceHole::new(1.6, 0.1, 0.0).unwrap();
+//! let model = SccModel::new(maps, hole, 6 * 32, 1.65e-6, None).unwrap();
+//! assert!(!model.sideband().wraps);
+//! let image = model.image(&model.entrance(), true).unwrap();
+//! assert!(image.iter().all(|v| v.is_finite()));
+//! ```
+//!
+//! ## Conventions
+//! optics-core's: arrays `[row (y), col (x)]` with y up, pupil lengths in D, focal in lambda/D,
+//! `F = dx du sum E exp(-2 pi i u x)`; phases in radians (wavefront), the DM command a
+//! wavefront phase. rustfft's unnormalised transforms for the image's transfer function.
+
+pub mod cache;
+pub mod calibration;
+pub mod error;
+pub mod extract;
+pub mod fourier;
+pub mod geometry;
+pub mod model;
+pub mod region;
+
+pub use cache::{CacheKey, CacheStatus};
+pub use calibration::{
+    interaction_matrix_by_differences, InteractionMatrix, LinearResponse, Regularisation, Solution,
+};
+pub use error::{Error, Result};
+pub use extract::Extractor;
+pub use geometry::{ReferenceHole, SidebandReport};
+pub use model::{occulting_disk, CoronagraphMaps, SccModel};
+pub use region::{contrast, mean_contrast, HalfDarkHole, Region};

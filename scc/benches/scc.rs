@@ -1,0 +1,2 @@
+//! Criterion benches of the SCC hot paths (filled below).
+fn main() {}

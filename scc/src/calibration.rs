@@ -1,0 +1,533 @@
+//! The SCC interaction matrix, its regularised least-squares inverse and the correction
+//! (paper section 3; Mazoyer et al. 2014).
+//!
+//! **Interaction matrix.** Column `m` is the measurement `[Re I-, Im I-]` over the dark hole
+//! of DM mode `m` at the reference amplitude `a` (21 nm in the paper). The SCC's `I-` is
+//! linear in the pupil-plane field, so the column is computed *exactly* from the linear
+//! response ([`LinearResponse`]): with `E0` the calibration entrance field and
+//! `dE = i a phi_m E0` (the first-order change of `E0 exp(i a phi_m)`),
+//!
+//! `column_m = S[ (I(E0 + dE) - I(E0 - dE)) / 2 ]`, `S` the extraction operator,
+//!
+//! and, since only the pupil-hole pairs of Lyot-plane pixels reach the side-lobe mask, the
+//! transfer function there is
+//!
+//! `T(j) = e^{-2 pi i h (jx + jy) / N} [ Q(j) + conj Q(-j) ]`,
+//! `Q(j) = sum_{n in hole} dE_pupil[n - j] conj E0_hole[n] + E0_pupil[n - j] conj dE_hole[n]`,
+//!
+//! a small linear cross-correlation (`P + hs - 1` pixels a side) computed with FFTs of a
+//! smooth size near 270 for the paper's size, instead of two 1012^2 FFTs per mode. The
+//! circular wrap of the `N`-point transform is kept exactly (both lobes are folded in), so a
+//! wrapping side lobe is calibrated as the extraction will see it. A property test checks this
+//! path against the straightforward one (two full SCC images per mode, full FFT extraction);
+//! [`interaction_matrix_by_differences`] is that straightforward path, with the nonlinear
+//! `E0 exp(+-i a phi)`.
+//!
+//! **Least squares.** With `R` the interaction matrix (`2 n_pix x n_modes`) and `y` a target
+//! measurement, the coefficients minimising `|R c + y|^2` are `c = -S y` with
+//! `S = f(R^T R) R^T`, `R^T R = V diag(lambda) V^T` (faer's self-adjoint eigendecomposition)
+//! and the stated regularisation ([`Regularisation`]): truncation `f = 1/lambda` for
+//! `lambda > rcond lambda_max`, else 0 (Gerard's `pinv(R R^T, rcond=1e-4)`), or Tikhonov
+//! `f = 1 / (lambda + alpha lambda_max)`. `S` is stored, so a correction is one
+//! matrix-vector product ([`Solution::coefficients`], deterministic: one dot product per
+//! coefficient, whatever the thread count).
+
+use crate::error::{out_of_range, Error, Result};
+use crate::extract::{ExtractScratch, Extractor};
+use crate::fourier::{smooth_size, Fft2, Fft2Scratch};
+use crate::model::{LyotScratch, SccModel};
+use dm::{FourierModeSet, Quadrature};
+use faer::{Accum, Mat, MatRef, Par, Side};
+use ndarray::Array2;
+use num_complex::Complex64;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+
+/// How the least squares is regularised (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Regularisation {
+    /// Pseudo-inverse of `R^T R` with eigenvalues below `rcond * lambda_max` dropped.
+    Truncated {
+        /// Relative cut, in (0, 1).
+        rcond: f64,
+    },
+    /// Tikhonov: `(R^T R + alpha lambda_max I)^-1 R^T`.
+    Tikhonov {
+        /// Relative damping `alpha`, in (0, 1).
+        relative: f64,
+    },
+}
+
+impl Regularisation {
+    /// Validates the parameter (in (0, 1)).
+    pub fn validate(&self) -> Result<()> {
+        let (name, v) = match self {
+            Regularisation::Truncated { rcond } => ("regularisation.rcond", *rcond),
+            Regularisation::Tikhonov { relative } => ("regularisation.relative", *relative),
+        };
+        if !(v.is_finite() && v > 0.0 && v < 1.0) {
+            return Err(out_of_range(name, v, "(0, 1)"));
+        }
+        Ok(())
+    }
+
+    /// A short description for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            Regularisation::Truncated { rcond } => {
+                format!("truncated eigenvalues of R^T R below {rcond:e} x max")
+            }
+            Regularisation::Tikhonov { relative } => {
+                format!("Tikhonov, alpha = {relative:e} x max eigenvalue of R^T R")
+            }
+        }
+    }
+}
+
+/// The interaction matrix, column-major `2 n_pix x n_modes`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InteractionMatrix {
+    rows: usize,
+    cols: usize,
+    data: Vec<f64>,
+}
+
+impl InteractionMatrix {
+    /// Wraps column-major data.
+    pub fn from_columns(rows: usize, cols: usize, data: Vec<f64>) -> Result<Self> {
+        if data.len() != rows * cols || rows == 0 || cols == 0 {
+            return Err(out_of_range(
+                "interaction matrix",
+                data.len() as f64,
+                format!("{rows} x {cols} values"),
+            ));
+        }
+        Ok(Self { rows, cols, data })
+    }
+
+    /// Measurements per mode (`2 n_pix`).
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Modes.
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Column `m`.
+    pub fn column(&self, m: usize) -> &[f64] {
+        &self.data[m * self.rows..(m + 1) * self.rows]
+    }
+
+    /// Column-major data.
+    pub fn data(&self) -> &[f64] {
+        &self.data
+    }
+
+    /// `R c` for coefficients `c`.
+    pub fn apply(&self, c: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.rows];
+        for (m, cm) in c.iter().enumerate() {
+            for (o, r) in out.iter_mut().zip(self.column(m)) {
+                *o += cm * r;
+            }
+        }
+        out
+    }
+}
+
+/// The stored least-squares solution `S` (`n_modes x n_meas`, row-major) and its spectrum.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    modes: usize,
+    meas: usize,
+    data: Vec<f64>,
+    eigenvalues: Vec<f64>,
+    kept: usize,
+    regularisation: Regularisation,
+}
+
+impl Solution {
+    /// `S = f(R^T R) R^T` (module docs).
+    pub fn new(im: &InteractionMatrix, regularisation: Regularisation) -> Result<Self> {
+        regularisation.validate()?;
+        if im.data.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite {
+                stage: "interaction matrix",
+            });
+        }
+        let (rows, cols) = (im.rows, im.cols);
+        let r = MatRef::from_column_major_slice(&im.data, rows, cols);
+        let mut g = Mat::<f64>::zeros(cols, cols);
+        faer::linalg::matmul::matmul(&mut g, Accum::Replace, r.transpose(), r, 1.0, Par::rayon(0));
+        let evd = g
+            .self_adjoint_eigen(Side::Lower)
+            .map_err(|e| Error::LinearAlgebra {
+                context: "SCC least squares",
+                reason: format!("eigendecomposition of R^T R: {e:?}"),
+            })?;
+        let lambda: Vec<f64> = evd.S().column_vector().iter().copied().collect();
+        let lmax = lambda.iter().cloned().fold(0.0, f64::max);
+        if !(lmax > 0.0) {
+            return Err(Error::LinearAlgebra {
+                context: "SCC least squares",
+                reason: "the interaction matrix is zero: the modes do not reach the dark hole"
+                    .into(),
+            });
+        }
+        let filter: Vec<f64> = lambda
+            .iter()
+            .map(|&l| match regularisation {
+                Regularisation::Truncated { rcond } => {
+                    if l > rcond * lmax {
+                        1.0 / l
+                    } else {
+                        0.0
+                    }
+                }
+                Regularisation::Tikhonov { relative } => 1.0 / (l.max(0.0) + relative * lmax),
+            })
+            .collect();
+        let kept = match regularisation {
+            Regularisation::Truncated { .. } => filter.iter().filter(|f| **f > 0.0).count(),
+            Regularisation::Tikhonov { .. } => cols,
+        };
+        let u = evd.U();
+        let w = Mat::<f64>::from_fn(cols, cols, |i, k| u[(i, k)] * filter[k]);
+        let mut t = Mat::<f64>::zeros(cols, cols);
+        faer::linalg::matmul::matmul(
+            &mut t,
+            Accum::Replace,
+            &w,
+            u.transpose(),
+            1.0,
+            Par::rayon(0),
+        );
+        // S^T = R T (T symmetric): its columns are the rows of S, contiguous.
+        let mut st = Mat::<f64>::zeros(rows, cols);
+        faer::linalg::matmul::matmul(&mut st, Accum::Replace, r, &t, 1.0, Par::rayon(0));
+        let mut data = Vec::with_capacity(rows * cols);
+        for m in 0..cols {
+            data.extend(st.col(m).iter().copied());
+        }
+        let mut eigenvalues = lambda;
+        eigenvalues.reverse();
+        Ok(Self {
+            modes: cols,
+            meas: rows,
+            data,
+            eigenvalues,
+            kept,
+            regularisation,
+        })
+    }
+
+    /// Rebuilds a stored solution (from a cache), checking the sizes.
+    pub fn from_parts(
+        modes: usize,
+        meas: usize,
+        data: Vec<f64>,
+        eigenvalues: Vec<f64>,
+        kept: usize,
+        regularisation: Regularisation,
+    ) -> Result<Self> {
+        if data.len() != modes * meas || eigenvalues.len() != modes || kept > modes {
+            return Err(out_of_range(
+                "solution",
+                data.len() as f64,
+                format!("{modes} x {meas} values and {modes} eigenvalues"),
+            ));
+        }
+        Ok(Self {
+            modes,
+            meas,
+            data,
+            eigenvalues,
+            kept,
+            regularisation,
+        })
+    }
+
+    /// Number of modes.
+    pub fn modes(&self) -> usize {
+        self.modes
+    }
+
+    /// Measurement length.
+    pub fn measurements(&self) -> usize {
+        self.meas
+    }
+
+    /// Row-major `S`.
+    pub fn data(&self) -> &[f64] {
+        &self.data
+    }
+
+    /// Eigenvalues of `R^T R`, descending.
+    pub fn eigenvalues(&self) -> &[f64] {
+        &self.eigenvalues
+    }
+
+    /// Eigenvalues kept (all for Tikhonov).
+    pub fn kept(&self) -> usize {
+        self.kept
+    }
+
+    /// The regularisation.
+    pub fn regularisation(&self) -> Regularisation {
+        self.regularisation
+    }
+
+    /// `S y`: the least-squares coefficients of `y` on the modes (apply `-S y` to cancel
+    /// `y`). One dot product per coefficient, in parallel over coefficients: the same bytes
+    /// for any thread count.
+    pub fn coefficients(&self, y: &[f64]) -> Result<Vec<f64>> {
+        if y.len() != self.meas {
+            return Err(out_of_range(
+                "measurement",
+                y.len() as f64,
+                format!("{} values", self.meas),
+            ));
+        }
+        Ok(self
+            .data
+            .par_chunks(self.meas)
+            .map(|row| row.iter().zip(y).map(|(a, b)| a * b).sum())
+            .collect())
+    }
+}
+
+/// The exact linear-response calibration (module docs).
+pub struct LinearResponse<'a> {
+    model: &'a SccModel,
+    extractor: &'a Extractor,
+    e0: Array2<Complex64>,
+    fft: Fft2,
+    x0: Vec<Complex64>,
+    y0: Vec<Complex64>,
+    /// Per mask pixel: flat index of `Q(j)` and of `Q(-j)` in the correlation, and the factor.
+    gather: Vec<(Option<usize>, Option<usize>, Complex64)>,
+}
+
+/// Per-thread buffers of [`LinearResponse`].
+pub struct ResponseScratch {
+    lyot: LyotScratch,
+    entrance: Array2<Complex64>,
+    x: Vec<Complex64>,
+    y: Vec<Complex64>,
+    fft: Fft2Scratch,
+    spectrum: Vec<Complex64>,
+    dh: Vec<Complex64>,
+    extract: ExtractScratch,
+}
+
+impl<'a> LinearResponse<'a> {
+    /// The linear response of `model` around the calibration entrance field `e0` (entrance
+    /// grid, pupil amplitude included: e.g. `P exp(i phi_plate)`), measured by `extractor`.
+    pub fn new(
+        model: &'a SccModel,
+        extractor: &'a Extractor,
+        e0: Array2<Complex64>,
+    ) -> Result<Self> {
+        let p = model.grid().n();
+        let hs = model.hole_side();
+        let f = smooth_size(p + hs - 1);
+        let fft = Fft2::new(f);
+        let mut ls = model.make_scratch();
+        model.lyot_windows(&e0, true, &mut ls)?;
+        let mut fs = fft.make_scratch();
+        let mut x0 = vec![Complex64::default(); f * f];
+        let mut y0 = vec![Complex64::default(); f * f];
+        place(&ls.pupil, &mut x0, f);
+        place(&ls.hole, &mut y0, f);
+        fft.forward(&mut x0, p, &mut fs);
+        fft.forward(&mut y0, hs, &mut fs);
+        let n = model.image_size() as isize;
+        let (dr, dc) = model.hole_origin();
+        let h = (n / 2) as f64;
+        let (pi, hsi, fi) = (p as isize, hs as isize, f as isize);
+        // Q(j): t = j - delta (mod N) in [-(P-1), hs-1]; the value sits at (-t) mod F.
+        let locate = |jy: isize, jx: isize| -> Option<usize> {
+            let rep = |j: isize, d: isize| -> Option<isize> {
+                let t = (j - d).rem_euclid(n);
+                [t, t - n]
+                    .into_iter()
+                    .find(|t| *t >= -(pi - 1) && *t <= hsi - 1)
+            };
+            let (ty, tx) = (rep(jy, dr)?, rep(jx, dc)?);
+            Some(((-ty).rem_euclid(fi) * fi + (-tx).rem_euclid(fi)) as usize)
+        };
+        let gather = extractor
+            .mask()
+            .iter()
+            .map(|&(jy, jx, _)| {
+                let (jy, jx) = (jy as isize, jx as isize);
+                let factor = Complex64::from_polar(
+                    1.0 / (f * f) as f64,
+                    -2.0 * PI * h * (jx + jy) as f64 / n as f64,
+                );
+                (locate(jy, jx), locate(-jy, -jx), factor)
+            })
+            .collect();
+        Ok(Self {
+            model,
+            extractor,
+            e0,
+            fft,
+            x0,
+            y0,
+            gather,
+        })
+    }
+
+    /// Buffers for [`LinearResponse::response`].
+    pub fn make_scratch(&self) -> ResponseScratch {
+        let f = self.fft.n();
+        let p = self.model.grid().n();
+        ResponseScratch {
+            lyot: self.model.make_scratch(),
+            entrance: Array2::zeros((p, p)),
+            x: vec![Complex64::default(); f * f],
+            y: vec![Complex64::default(); f * f],
+            fft: self.fft.make_scratch(),
+            spectrum: vec![Complex64::default(); self.gather.len()],
+            dh: vec![Complex64::default(); self.extractor.pixels().len()],
+            extract: self.extractor.make_scratch(),
+        }
+    }
+
+    /// The linear `I-` response (dark-hole pixels) to an entrance perturbation `de`, into
+    /// `s.dh` (returned). Sequential, no allocation.
+    pub fn response<'s>(
+        &self,
+        de: &Array2<Complex64>,
+        s: &'s mut ResponseScratch,
+    ) -> Result<&'s [Complex64]> {
+        let p = self.model.grid().n();
+        let hs = self.model.hole_side();
+        let f = self.fft.n();
+        self.model.lyot_windows(de, true, &mut s.lyot)?;
+        s.x.fill(Complex64::default());
+        s.y.fill(Complex64::default());
+        place(&s.lyot.pupil, &mut s.x, f);
+        place(&s.lyot.hole, &mut s.y, f);
+        self.fft.forward(&mut s.x, p, &mut s.fft);
+        self.fft.forward(&mut s.y, hs, &mut s.fft);
+        for (((x, y), x0), y0) in s.x.iter_mut().zip(&s.y).zip(&self.x0).zip(&self.y0) {
+            *x = *x * y0.conj() + x0 * y.conj();
+        }
+        self.fft.inverse(&mut s.x, f, &mut s.fft);
+        for (o, (i1, i2, factor)) in s.spectrum.iter_mut().zip(&self.gather) {
+            let q1 = i1.map_or(Complex64::default(), |i| s.x[i]);
+            let q2 = i2.map_or(Complex64::default(), |i| s.x[i].conj());
+            *o = (q1 + q2) * factor;
+        }
+        self.extractor
+            .dh_from_spectrum(&s.spectrum, &mut s.dh, &mut s.extract)?;
+        Ok(&s.dh)
+    }
+
+    /// The calibration entrance field.
+    pub fn e0(&self) -> &Array2<Complex64> {
+        &self.e0
+    }
+
+    /// The interaction matrix of `modes` at amplitude `amplitude_rad` (radians of wavefront
+    /// phase), in parallel over modes; `progress` is called once per mode.
+    pub fn interaction_matrix(
+        &self,
+        modes: &FourierModeSet,
+        amplitude_rad: f64,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<InteractionMatrix> {
+        check_amplitude(amplitude_rad)?;
+        let npix = self.extractor.pixels().len();
+        let rows = 2 * npix;
+        let mut data = vec![0.0; rows * modes.len()];
+        let grid = *self.model.grid();
+        let results: Vec<Result<()>> = data
+            .par_chunks_mut(rows)
+            .zip(modes.modes().par_iter())
+            .map_init(
+                || self.make_scratch(),
+                |s, (col, mode)| {
+                    let ex = mode.exponentials(&grid, true);
+                    let ey = mode.exponentials(&grid, false);
+                    let i_amp = Complex64::new(0.0, amplitude_rad);
+                    for ((r, c), d) in s.entrance.indexed_iter_mut() {
+                        let z = ey[r] * ex[c];
+                        let phi = match mode.quadrature {
+                            Quadrature::Sin => z.im,
+                            Quadrature::Cos => z.re,
+                        };
+                        *d = self.e0[[r, c]] * i_amp * phi;
+                    }
+                    let de = std::mem::take(&mut s.entrance);
+                    let out = self.response(&de, s).map(|v| {
+                        for (k, z) in v.iter().enumerate() {
+                            col[k] = z.re;
+                            col[npix + k] = z.im;
+                        }
+                    });
+                    s.entrance = de;
+                    progress();
+                    out
+                },
+            )
+            .collect();
+        for r in results {
+            r?;
+        }
+        InteractionMatrix::from_columns(rows, modes.len(), data)
+    }
+}
+
+fn check_amplitude(a: f64) -> Result<()> {
+    if !(a.is_finite() && a > 0.0 && a < 1.0) {
+        return Err(out_of_range(
+            "reference amplitude",
+            a,
+            "(0, 1) radian of wavefront phase",
+        ));
+    }
+    Ok(())
+}
+
+fn place(src: &Array2<Complex64>, dst: &mut [Complex64], f: usize) {
+    for ((r, c), v) in src.indexed_iter() {
+        dst[r * f + c] = *v;
+    }
+}
+
+/// The straightforward interaction matrix: for each mode, the SCC images of
+/// `E0 exp(+i a phi)` and `E0 exp(-i a phi)` through the full model, each extracted, and half
+/// their difference. Two full images per mode: the reference the fast path is tested against.
+pub fn interaction_matrix_by_differences(
+    model: &SccModel,
+    extractor: &Extractor,
+    e0: &Array2<Complex64>,
+    modes: &FourierModeSet,
+    amplitude_rad: f64,
+) -> Result<InteractionMatrix> {
+    check_amplitude(amplitude_rad)?;
+    let npix = extractor.pixels().len();
+    let mut data = Vec::with_capacity(2 * npix * modes.len());
+    for mode in modes.modes() {
+        let phi = mode.phase_map(model.grid());
+        let mut col = vec![Complex64::default(); npix];
+        for sign in [1.0, -1.0] {
+            let e = ndarray::Zip::from(e0)
+                .and(&phi)
+                .map_collect(|e, p| e * Complex64::from_polar(1.0, sign * amplitude_rad * p));
+            let img = model.image(&e, true)?;
+            let v = extractor.extract_dh(&img)?;
+            for (c, z) in col.iter_mut().zip(&v) {
+                *c += 0.5 * sign * z;
+            }
+        }
+        data.extend(col.iter().map(|z| z.re));
+        data.extend(col.iter().map(|z| z.im));
+    }
+    InteractionMatrix::from_columns(2 * npix, modes.len(), data)
+}

@@ -1,0 +1,66 @@
+//! Errors of the `scc` crate: each names the parameter, its value and the allowed range.
+
+use thiserror::Error;
+
+/// Errors raised by the SCC geometry, extraction, calibration and cache.
+#[non_exhaustive]
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A parameter is out of its allowed range.
+    #[error("{name} = {value} is out of range: allowed {allowed}")]
+    OutOfRange {
+        /// Parameter name as the user knows it.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// Allowed range.
+        allowed: String,
+    },
+    /// A geometric requirement fails (hole overlapping the stop, region outside the image...).
+    #[error("{context}: {reason}")]
+    Geometry {
+        /// What was being built.
+        context: &'static str,
+        /// Why it is impossible, with the numbers.
+        reason: String,
+    },
+    /// A linear-algebra step failed.
+    #[error("linear algebra failed in {context}: {reason}")]
+    LinearAlgebra {
+        /// Where.
+        context: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// A calibration cache file cannot be used (it is then recomputed by the caller).
+    #[error("calibration cache {path}: {reason}")]
+    Cache {
+        /// The cache file.
+        path: String,
+        /// Why it was rejected (missing, other configuration, corrupted, truncated).
+        reason: String,
+    },
+    /// A NaN or infinity appeared in a stage.
+    #[error("non-finite value (NaN or infinity) produced in stage '{stage}'")]
+    NonFinite {
+        /// The stage.
+        stage: &'static str,
+    },
+    /// From optics-core.
+    #[error(transparent)]
+    Core(#[from] optics_core::Error),
+    /// From dm.
+    #[error(transparent)]
+    Dm(#[from] dm::Error),
+}
+
+/// Result type of `scc`.
+pub type Result<T> = std::result::Result<T, Error>;
+
+pub(crate) fn out_of_range(name: &'static str, value: f64, allowed: impl Into<String>) -> Error {
+    Error::OutOfRange {
+        name,
+        value,
+        allowed: allowed.into(),
+    }
+}

@@ -1,0 +1,289 @@
+//! `I-` extraction (paper section 3; Mazoyer et al. 2014): the Fourier transform of the SCC
+//! image, a mask on one side lobe of the transfer function, the inverse transform.
+//!
+//! `I- = IFFT[ M FFT[I] ] / N^2` (rustfft conventions, [`crate::fourier`]). The lobe kept is
+//! the one at `+epsilon0` (in FFT index units, `epsilon0 / dx` pixels), where the transfer
+//! function is the cross-correlation `sum_n E_pupil[n - j] conj(E_hole[n])`: so `I-` is linear
+//! in the pupil field, and when the mask holds the whole lobe and nothing else,
+//! `I- = A_pupil conj(A_hole)` exactly (tested).
+//!
+//! Two implementations of the same operator:
+//! - [`Extractor::extract_full`]: the straightforward full 2D FFT, mask, full inverse FFT;
+//! - [`Extractor::mask_spectrum`] + [`Extractor::dh_from_spectrum`]: only what the solve needs.
+//!   Forward: all `N` row FFTs, then column FFTs for the mask's columns only (about a quarter).
+//!   Inverse: row FFTs for the mask's rows only, then column FFTs for the dark hole's columns
+//!   only, keeping the dark-hole pixels. For the paper's size that is about 1,300 + 400
+//!   one-dimensional FFTs of 1012 points instead of 4 x 1012.
+
+use crate::error::{Error, Result};
+use crate::fourier::Fft2;
+use crate::geometry::SidebandReport;
+use crate::region::Region;
+use ndarray::Array2;
+use num_complex::Complex64;
+use rayon::prelude::*;
+use rustfft::{Fft, FftPlanner};
+use std::sync::Arc;
+
+/// The `I-` extraction operator for one side-lobe mask and one dark-hole region.
+pub struct Extractor {
+    n: usize,
+    forward: Arc<dyn Fft<f64>>,
+    inverse: Arc<dyn Fft<f64>>,
+    scratch_len: usize,
+    /// `(row jy, col jx, weight)`, sorted by column then row.
+    mask: Vec<(usize, usize, f64)>,
+    /// `(jx, start, end)` ranges of `mask` per column.
+    mask_cols: Vec<(usize, usize, usize)>,
+    /// Per mask row: `(jy, [(jx, mask index)])`.
+    mask_rows: Vec<(usize, Vec<(usize, usize)>)>,
+    /// Dark-hole pixels `(row, col)`, by column then row.
+    dh: Vec<(usize, usize)>,
+    /// `(kx, start, end)` ranges of `dh` per column.
+    dh_cols: Vec<(usize, usize, usize)>,
+    sideband: SidebandReport,
+}
+
+/// Buffers of [`Extractor::dh_from_spectrum`] (so the calibration loop never allocates).
+pub struct ExtractScratch {
+    fft: Vec<Complex64>,
+    line: Vec<Complex64>,
+    partial: Vec<Complex64>,
+}
+
+impl Extractor {
+    /// An extractor for an `n x n` image, a side-lobe mask `(row, col, weight)` in FFT index
+    /// units and a dark-hole `region` (on the same image).
+    pub fn new(
+        n: usize,
+        mut mask: Vec<(usize, usize, f64)>,
+        region: &Region,
+        sideband: SidebandReport,
+    ) -> Result<Self> {
+        if region.image_size() != n || mask.is_empty() || mask.iter().any(|m| m.0 >= n || m.1 >= n)
+        {
+            return Err(Error::Geometry {
+                context: "I- extractor",
+                reason: format!("mask and dark hole must lie on the {n}x{n} image"),
+            });
+        }
+        mask.sort_by_key(|(jy, jx, _)| (*jx, *jy));
+        mask.dedup_by_key(|m| (m.0, m.1));
+        let mut mask_cols = Vec::new();
+        let mut start = 0;
+        for i in 1..=mask.len() {
+            if i == mask.len() || mask[i].1 != mask[start].1 {
+                mask_cols.push((mask[start].1, start, i));
+                start = i;
+            }
+        }
+        let mut by_row: std::collections::BTreeMap<usize, Vec<(usize, usize)>> = Default::default();
+        for (i, (jy, jx, _)) in mask.iter().enumerate() {
+            by_row.entry(*jy).or_default().push((*jx, i));
+        }
+        let mask_rows: Vec<_> = by_row.into_iter().collect();
+        let dh = region.pixels().to_vec();
+        let mut dh_cols = Vec::new();
+        let mut start = 0;
+        for i in 1..=dh.len() {
+            if i == dh.len() || dh[i].1 != dh[start].1 {
+                dh_cols.push((dh[start].1, start, i));
+                start = i;
+            }
+        }
+        let mut planner = FftPlanner::new();
+        let forward = planner.plan_fft_forward(n);
+        let inverse = planner.plan_fft_inverse(n);
+        let scratch_len = forward
+            .get_inplace_scratch_len()
+            .max(inverse.get_inplace_scratch_len());
+        Ok(Self {
+            n,
+            forward,
+            inverse,
+            scratch_len,
+            mask,
+            mask_cols,
+            mask_rows,
+            dh,
+            dh_cols,
+            sideband,
+        })
+    }
+
+    /// Image side.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// The mask `(row, col, weight)`, by column.
+    pub fn mask(&self) -> &[(usize, usize, f64)] {
+        &self.mask
+    }
+
+    /// The dark-hole pixels `(row, col)` in measurement order.
+    pub fn pixels(&self) -> &[(usize, usize)] {
+        &self.dh
+    }
+
+    /// The side-lobe report.
+    pub fn sideband(&self) -> &SidebandReport {
+        &self.sideband
+    }
+
+    /// Buffers for [`Extractor::dh_from_spectrum`].
+    pub fn make_scratch(&self) -> ExtractScratch {
+        ExtractScratch {
+            fft: vec![Complex64::default(); self.scratch_len],
+            line: vec![Complex64::default(); self.n],
+            partial: vec![Complex64::default(); self.mask_rows.len() * self.dh_cols.len()],
+        }
+    }
+
+    /// The straightforward `I-` over the whole image: full FFT, mask, full inverse FFT.
+    pub fn extract_full(&self, image: &Array2<f64>) -> Array2<Complex64> {
+        let n = self.n;
+        let f = Fft2::new(n);
+        let mut s = f.make_scratch();
+        let mut data: Vec<Complex64> = image.iter().map(|v| Complex64::new(*v, 0.0)).collect();
+        f.forward(&mut data, n, &mut s);
+        let mut masked = vec![Complex64::default(); n * n];
+        for (jy, jx, w) in &self.mask {
+            masked[jy * n + jx] = data[jy * n + jx] * *w;
+        }
+        f.inverse(&mut masked, n, &mut s);
+        let norm = 1.0 / (n as f64 * n as f64);
+        Array2::from_shape_fn((n, n), |(r, c)| masked[r * n + c] * norm)
+    }
+
+    /// The transfer function `FFT[image]` at the mask's pixels (unweighted, mask order), into
+    /// `out`. Row FFTs of the whole image, column FFTs of the mask's columns only; parallel.
+    pub fn mask_spectrum(&self, image: &Array2<f64>, out: &mut [Complex64]) -> Result<()> {
+        let n = self.n;
+        if image.dim() != (n, n) || out.len() != self.mask.len() {
+            return Err(Error::Geometry {
+                context: "I- extraction",
+                reason: format!(
+                    "image must be {n}x{n} and the output {} long",
+                    self.mask.len()
+                ),
+            });
+        }
+        let ncols = self.mask_cols.len();
+        let mut rows = vec![Complex64::default(); n * ncols];
+        let fwd = &self.forward;
+        let len = self.scratch_len;
+        rows.par_chunks_mut(ncols)
+            .zip(image.axis_iter(ndarray::Axis(0)).into_par_iter())
+            .for_each_init(
+                || {
+                    (
+                        vec![Complex64::default(); n],
+                        vec![Complex64::default(); len],
+                    )
+                },
+                |(line, scratch), (dst, src)| {
+                    for (l, v) in line.iter_mut().zip(src.iter()) {
+                        *l = Complex64::new(*v, 0.0);
+                    }
+                    fwd.process_with_scratch(line, scratch);
+                    for (d, (jx, _, _)) in dst.iter_mut().zip(&self.mask_cols) {
+                        *d = line[*jx];
+                    }
+                },
+            );
+        // Split `out` into the per-column ranges.
+        let mut chunks: Vec<&mut [Complex64]> = Vec::with_capacity(ncols);
+        let mut rest = out;
+        for (_, s, e) in &self.mask_cols {
+            let (a, b) = rest.split_at_mut(e - s);
+            chunks.push(a);
+            rest = b;
+        }
+        let rows = &rows;
+        chunks.into_par_iter().enumerate().for_each_init(
+            || {
+                (
+                    vec![Complex64::default(); n],
+                    vec![Complex64::default(); len],
+                )
+            },
+            |(line, scratch), (ci, dst)| {
+                for (ky, l) in line.iter_mut().enumerate() {
+                    *l = rows[ky * ncols + ci];
+                }
+                fwd.process_with_scratch(line, scratch);
+                let (_, s, _) = self.mask_cols[ci];
+                for (k, d) in dst.iter_mut().enumerate() {
+                    *d = line[self.mask[s + k].0];
+                }
+            },
+        );
+        Ok(())
+    }
+
+    /// `I-` at the dark-hole pixels (measurement order) from the transfer function at the mask
+    /// pixels (`spectrum`, mask order, unweighted): `IFFT[M spectrum] / N^2`, with row FFTs for
+    /// the mask's rows and column FFTs for the dark hole's columns only. Sequential, no
+    /// allocation.
+    pub fn dh_from_spectrum(
+        &self,
+        spectrum: &[Complex64],
+        out: &mut [Complex64],
+        s: &mut ExtractScratch,
+    ) -> Result<()> {
+        let n = self.n;
+        if spectrum.len() != self.mask.len() || out.len() != self.dh.len() {
+            return Err(Error::Geometry {
+                context: "I- extraction",
+                reason: format!(
+                    "spectrum must be {} long and the output {}",
+                    self.mask.len(),
+                    self.dh.len()
+                ),
+            });
+        }
+        let nr = self.mask_rows.len();
+        for (ri, (_, list)) in self.mask_rows.iter().enumerate() {
+            s.line.fill(Complex64::default());
+            for (jx, mi) in list {
+                s.line[*jx] = spectrum[*mi] * self.mask[*mi].2;
+            }
+            self.inverse.process_with_scratch(&mut s.line, &mut s.fft);
+            for (di, (kx, _, _)) in self.dh_cols.iter().enumerate() {
+                s.partial[di * nr + ri] = s.line[*kx];
+            }
+        }
+        let norm = 1.0 / (n as f64 * n as f64);
+        for (di, (_, start, end)) in self.dh_cols.iter().enumerate() {
+            s.line.fill(Complex64::default());
+            for (ri, (jy, _)) in self.mask_rows.iter().enumerate() {
+                s.line[*jy] = s.partial[di * nr + ri];
+            }
+            self.inverse.process_with_scratch(&mut s.line, &mut s.fft);
+            for p in *start..*end {
+                out[p] = s.line[self.dh[p].0] * norm;
+            }
+        }
+        Ok(())
+    }
+
+    /// `I-` at the dark-hole pixels of an image (allocating convenience of the fast path).
+    pub fn extract_dh(&self, image: &Array2<f64>) -> Result<Vec<Complex64>> {
+        let mut spec = vec![Complex64::default(); self.mask.len()];
+        self.mask_spectrum(image, &mut spec)?;
+        let mut out = vec![Complex64::default(); self.dh.len()];
+        let mut s = self.make_scratch();
+        self.dh_from_spectrum(&spec, &mut out, &mut s)?;
+        Ok(out)
+    }
+
+    /// The measurement vector `[Re I-, Im I-]` of complex dark-hole values.
+    pub fn measurement(values: &[Complex64]) -> Vec<f64> {
+        values
+            .iter()
+            .map(|v| v.re)
+            .chain(values.iter().map(|v| v.im))
+            .collect()
+    }
+}

@@ -1,0 +1,657 @@
+//! The coronagraph with the SCC Lyot stop, as a linear map from the entrance field to two
+//! small Lyot-plane windows, and the SCC image (paper section 3).
+//!
+//! The coronagraph is a (apodized) Lyot coronagraph computed semi-analytically (Soummer et al.
+//! 2007): with `a` the apodizer and `b` the blocked fraction of the focal-plane mask,
+//!
+//! `E_Lyot = a E - MFT^H[ b MFT[a E] ]`.
+//!
+//! Only two parts of the Lyot plane pass the SCC stop: the stop's opening inside the pupil
+//! window (`P x P`, the entrance grid) and the reference hole, outside the geometric pupil,
+//! where the field is the back-propagated light of the mask alone, `-MFT^H[b MFT[a E]]`. So an
+//! [`SccModel`] keeps the field on these two windows only ([`SccModel::lyot_windows`]): the
+//! hole's window is about 16 x 16 pixels, and the light outside both is never computed.
+//!
+//! The image is `|A|^2` with `A` the zero-padded FFT of both windows on an `N x N` grid (the
+//! same pixel scale, so `N / P` pixels per lambda/D, axis at `N / 2`), normalised like
+//! optics-core's unitary propagator: `A = (1/N) sum_n E_n exp(2 pi i h n / N) exp(-2 pi i k n / N)`
+//! with `h = N / 2`. Only the rows that hold the windows are transformed in the first pass.
+//!
+//! The model is generic over the coronagraph's maps: a clear apodizer and an occulting disk
+//! give a classical Lyot coronagraph (used by the fast tests on a clear pupil), the numerically
+//! designed apodizer of the `coronagraph` crate the paper's APLC.
+
+use crate::error::{out_of_range, Error, Result};
+use crate::extract::Extractor;
+use crate::geometry::{ReferenceHole, SidebandReport};
+use crate::region::Region;
+use ndarray::linalg::general_mat_mul;
+use ndarray::{Array2, Zip};
+use num_complex::Complex64;
+use optics_core::{AmplitudeMask, Grid, MftPropagator, MftScratch, Plane, Wavefront};
+use rayon::prelude::*;
+use rustfft::{Fft, FftPlanner};
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// The coronagraph's maps, all on the entrance grid except the focal-plane mask.
+#[derive(Debug, Clone)]
+pub struct CoronagraphMaps {
+    /// Entrance pupil (amplitude, on the entrance grid).
+    pub pupil: AmplitudeMask,
+    /// Apodizer transmission (entrance grid); all ones for a classical Lyot coronagraph.
+    pub apodizer: Array2<f64>,
+    /// Grid of the focal-plane mask samples (a focal grid, lambda/D).
+    pub fpm_grid: Grid,
+    /// Blocked fraction of each focal-plane mask sample, in [0, 1].
+    pub fpm_blocked: Array2<f64>,
+    /// Lyot stop transmission on the entrance grid (the SCC hole is added by the model).
+    pub lyot_stop: Array2<f64>,
+}
+
+impl CoronagraphMaps {
+    /// A classical Lyot coronagraph: `pupil` (entrance grid), no apodizer, a hard occulting
+    /// disk of `fpm_diameter` lambda/D (in [0.5, 64]) sampled at `samples_per_lambda_d` (in
+    /// [2, 32]) with 8x8 supersampled edges, and the Lyot stop `lyot_stop`.
+    pub fn lyot(
+        pupil: AmplitudeMask,
+        lyot_stop: Array2<f64>,
+        fpm_diameter: f64,
+        samples_per_lambda_d: f64,
+    ) -> Result<Self> {
+        let (fpm_grid, fpm_blocked) = occulting_disk(fpm_diameter, samples_per_lambda_d)?;
+        let p = pupil.grid().n();
+        Ok(Self {
+            pupil,
+            apodizer: Array2::ones((p, p)),
+            fpm_grid,
+            fpm_blocked,
+            lyot_stop,
+        })
+    }
+}
+
+/// A hard occulting disk of `diameter` lambda/D on an odd focal grid (a sample on the axis) at
+/// `samples_per_lambda_d`: the grid and the blocked fraction of each sample.
+pub fn occulting_disk(diameter: f64, samples_per_lambda_d: f64) -> Result<(Grid, Array2<f64>)> {
+    if !(diameter.is_finite() && (0.5..=64.0).contains(&diameter)) {
+        return Err(out_of_range("fpm_diameter", diameter, "[0.5, 64] lambda/D"));
+    }
+    if !(samples_per_lambda_d.is_finite() && (2.0..=32.0).contains(&samples_per_lambda_d)) {
+        return Err(out_of_range(
+            "fpm_samples_per_lambda_d",
+            samples_per_lambda_d,
+            "[2, 32]",
+        ));
+    }
+    let half = (0.5 * diameter * samples_per_lambda_d).ceil() as usize + 1;
+    let side = 2 * half + 1;
+    let du = 1.0 / samples_per_lambda_d;
+    let grid = Grid::focal(side, du)?;
+    let s = 8;
+    let r2 = 0.25 * diameter * diameter;
+    let blocked = Array2::from_shape_fn((side, side), |(r, c)| {
+        let mut k = 0;
+        for i in 0..s {
+            for j in 0..s {
+                let u = grid.coord(c) + du * (-0.5 + (j as f64 + 0.5) / s as f64);
+                let v = grid.coord(r) + du * (-0.5 + (i as f64 + 0.5) / s as f64);
+                if u * u + v * v < r2 {
+                    k += 1;
+                }
+            }
+        }
+        k as f64 / (s * s) as f64
+    });
+    Ok((grid, blocked))
+}
+
+/// Supersampling of the grey reference hole's edge pixels.
+const HOLE_SUPERSAMPLING: usize = 8;
+
+/// One transformed row of the padded image array: its index and its sources.
+#[derive(Debug, Clone, Copy)]
+struct RowSource {
+    row: usize,
+    pupil_row: Option<usize>,
+    hole_row: Option<usize>,
+}
+
+/// The SCC coronagraph (module docs).
+pub struct SccModel {
+    grid: Grid,
+    wavelength: f64,
+    pupil: Array2<f64>,
+    apodizer: Array2<f64>,
+    fpm_grid: Grid,
+    blocked: Array2<f64>,
+    mft: MftPropagator,
+    stop: Array2<f64>,
+    hole: ReferenceHole,
+    hole_origin: (isize, isize),
+    hole_side: usize,
+    hole_stop: Array2<f64>,
+    /// `hs x M`: `sqrt(dx du) exp(+2 pi i v_l y_r)`.
+    hole_by: Array2<Complex64>,
+    /// `M x hs`: `sqrt(dx du) exp(+2 pi i u_k x_c)`.
+    hole_bx_t: Array2<Complex64>,
+    n: usize,
+    offset: usize,
+    rows: Vec<RowSource>,
+    shift: Vec<Complex64>,
+    fft: Arc<dyn Fft<f64>>,
+    stop_radius_px: f64,
+    hole_radius_px: f64,
+    sideband: SidebandReport,
+    mask: Vec<(usize, usize, f64)>,
+}
+
+/// Buffers of [`SccModel::lyot_windows`]; after a call `pupil` and `hole` hold the stopped
+/// Lyot-plane fields of the two windows.
+pub struct LyotScratch {
+    apodized: Wavefront,
+    focal: Wavefront,
+    back: Wavefront,
+    mft: MftScratch,
+    hole_tmp: Array2<Complex64>,
+    /// Stopped field on the pupil window (`P x P`).
+    pub pupil: Array2<Complex64>,
+    /// Stopped field on the hole window (`hs x hs`).
+    pub hole: Array2<Complex64>,
+}
+
+impl SccModel {
+    /// Builds the model. `image_size` is `N` (>= the pupil grid, the hole must fit the
+    /// `N x N` pupil-plane extent); `sideband_radius_d` is the radius of the mask cut around
+    /// the MTF side lobe (default: the lobe's radius, capped so that the mask stays clear of
+    /// the central peak). Errors name the parameter: a hole overlapping the stop, a hole
+    /// outside the sampled extent, a mask overlapping the central peak.
+    pub fn new(
+        maps: CoronagraphMaps,
+        hole: ReferenceHole,
+        image_size: usize,
+        wavelength: f64,
+        sideband_radius_d: Option<f64>,
+    ) -> Result<Self> {
+        let grid = *maps.pupil.grid();
+        let p = grid.n();
+        if grid.plane() != Plane::Pupil {
+            return Err(Error::Geometry {
+                context: "SCC model",
+                reason: "the entrance grid must be a pupil-plane grid".into(),
+            });
+        }
+        for (name, a) in [("apodizer", &maps.apodizer), ("lyot_stop", &maps.lyot_stop)] {
+            if a.dim() != (p, p) || a.iter().any(|v| !v.is_finite()) {
+                return Err(Error::Geometry {
+                    context: "SCC model",
+                    reason: format!("the {name} must be a finite {p}x{p} map on the entrance grid"),
+                });
+            }
+        }
+        if maps.fpm_grid.plane() != Plane::Focal
+            || maps.fpm_blocked.dim() != (maps.fpm_grid.n(), maps.fpm_grid.n())
+        {
+            return Err(Error::Geometry {
+                context: "SCC model",
+                reason: "the focal-plane mask must be a square map on its focal grid".into(),
+            });
+        }
+        if !(wavelength.is_finite() && wavelength > 0.0) {
+            return Err(out_of_range("wavelength", wavelength, "> 0 m"));
+        }
+        let n = image_size;
+        if n < p || n > optics_core::grid::MAX_GRID_SIZE {
+            return Err(out_of_range(
+                "image_size",
+                n as f64,
+                format!("[{p}, {}] pixels", optics_core::grid::MAX_GRID_SIZE),
+            ));
+        }
+        let dx = grid.pixel_scale();
+        let origin = grid.origin();
+        // Stop extent from the sampled map (pixel centres with non-zero transmission).
+        let mut stop_radius_px: f64 = 0.0;
+        for ((r, c), v) in maps.lyot_stop.indexed_iter() {
+            if *v != 0.0 {
+                stop_radius_px = stop_radius_px.max((r as f64 - origin).hypot(c as f64 - origin));
+            }
+        }
+        if stop_radius_px == 0.0 {
+            return Err(Error::Geometry {
+                context: "SCC model",
+                reason: "the Lyot stop is closed everywhere".into(),
+            });
+        }
+        hole.check_clear_of_stop(stop_radius_px * dx, dx)?;
+        // Hole window.
+        let (hx, hy) = hole.centre();
+        let (cx, cy) = (origin + hx / dx, origin + hy / dx);
+        let rad = 0.5 * hole.diameter_d() / dx;
+        let c0 = (cx - rad).floor() as isize - 1;
+        let r0 = (cy - rad).floor() as isize - 1;
+        let hs = ((2.0 * rad).ceil() as usize) + 4;
+        let pi = p as isize;
+        let overlaps = |a0: isize| a0 < pi && a0 + hs as isize > 0;
+        if overlaps(c0) && overlaps(r0) {
+            return Err(Error::Geometry {
+                context: "reference hole",
+                reason: format!(
+                    "the hole at ({hx:.3}, {hy:.3}) D lies inside the entrance grid (+-{:.3} D); \
+                     move it farther out",
+                    0.5 * p as f64 * dx
+                ),
+            });
+        }
+        let offset = (n - p) / 2;
+        let fits = |a0: isize| {
+            let s = offset as isize + a0;
+            s >= 0 && s + hs as isize <= n as isize
+        };
+        if !(fits(c0) && fits(r0)) {
+            return Err(Error::Geometry {
+                context: "reference hole",
+                reason: format!(
+                    "the hole at {:.3} D lies outside the pupil-plane extent of a {n}-pixel image \
+                     (+-{:.3} D); raise image_size (the sampling)",
+                    hole.separation_d(),
+                    0.5 * n as f64 * dx
+                ),
+            });
+        }
+        let s = HOLE_SUPERSAMPLING;
+        let mut hole_radius_px: f64 = 0.0;
+        let hole_stop = Array2::from_shape_fn((hs, hs), |(r, c)| {
+            let (px, py) = ((c0 + c as isize) as f64, (r0 + r as isize) as f64);
+            let mut inside = 0;
+            for i in 0..s {
+                for j in 0..s {
+                    let ox = px - 0.5 + (j as f64 + 0.5) / s as f64;
+                    let oy = py - 0.5 + (i as f64 + 0.5) / s as f64;
+                    if (ox - cx).hypot(oy - cy) < rad {
+                        inside += 1;
+                    }
+                }
+            }
+            inside as f64 / (s * s) as f64
+        });
+        for ((r, c), v) in hole_stop.indexed_iter() {
+            if *v > 0.0 {
+                let (px, py) = ((c0 + c as isize) as f64, (r0 + r as isize) as f64);
+                hole_radius_px = hole_radius_px.max((px - cx).hypot(py - cy));
+            }
+        }
+        // Back-propagation matrices onto the hole window.
+        let fg = maps.fpm_grid;
+        let m = fg.n();
+        let scale = (dx * fg.pixel_scale()).sqrt();
+        let hole_by = Array2::from_shape_fn((hs, m), |(r, l)| {
+            let y = ((r0 + r as isize) as f64 - origin) * dx;
+            Complex64::from_polar(scale, 2.0 * PI * fg.coord(l) * y)
+        });
+        let hole_bx_t = Array2::from_shape_fn((m, hs), |(k, c)| {
+            let x = ((c0 + c as isize) as f64 - origin) * dx;
+            Complex64::from_polar(scale, 2.0 * PI * fg.coord(k) * x)
+        });
+        // Rows of the padded array that hold data.
+        let mut rows: Vec<RowSource> = Vec::new();
+        let hole_rows = (offset as isize + r0) as usize..(offset as isize + r0) as usize + hs;
+        for row in 0..n {
+            let pupil_row = (offset..offset + p).contains(&row).then(|| row - offset);
+            let hole_row = hole_rows.contains(&row).then(|| row - hole_rows.start);
+            if pupil_row.is_some() || hole_row.is_some() {
+                rows.push(RowSource {
+                    row,
+                    pupil_row,
+                    hole_row,
+                });
+            }
+        }
+        let h = (n / 2) as f64;
+        let shift = (0..n)
+            .map(|i| Complex64::from_polar(1.0, 2.0 * PI * h * i as f64 / n as f64))
+            .collect();
+        let fft = FftPlanner::new().plan_fft_forward(n);
+        // Side lobe and its extraction mask.
+        let centre_px = (hx / dx, hy / dx);
+        let lobe_px = stop_radius_px + hole_radius_px + 1.0;
+        let central_px = 2.0 * stop_radius_px;
+        let clearance_px = hole.separation_d() / dx - central_px - 1.0;
+        let mask_px = match sideband_radius_d {
+            None => lobe_px.min(clearance_px),
+            Some(r) => {
+                if !(r.is_finite() && r > 0.0 && r / dx <= clearance_px && r / dx < 0.5 * n as f64)
+                {
+                    return Err(out_of_range(
+                        "sideband_radius_d",
+                        r,
+                        format!(
+                            "(0, {:.4}] D: the mask must stay clear of the central MTF peak \
+                             (radius {:.4} D) and of its own wrap",
+                            (clearance_px * dx).min(0.5 * n as f64 * dx),
+                            central_px * dx
+                        ),
+                    ));
+                }
+                r / dx
+            }
+        };
+        if mask_px <= 1.0 {
+            return Err(Error::Geometry {
+                context: "reference hole",
+                reason: format!(
+                    "the MTF side lobe at {:.4} D overlaps the central peak (radius {:.4} D): \
+                     reference_hole.separation_d must exceed about {:.4} D",
+                    hole.separation_d(),
+                    central_px * dx,
+                    (central_px + lobe_px) * dx
+                ),
+            });
+        }
+        let sideband = SidebandReport::new(
+            (hx, hy),
+            stop_radius_px * dx,
+            hole_radius_px * dx,
+            mask_px * dx,
+            0.5 * n as f64 * dx,
+        );
+        let mut mask = Vec::new();
+        let reach = mask_px.ceil() as isize + 1;
+        let (ic, jc) = (centre_px.1.round() as isize, centre_px.0.round() as isize);
+        for dy in -reach..=reach {
+            for dxp in -reach..=reach {
+                let (jy, jx) = (ic + dy, jc + dxp);
+                if (jy as f64 - centre_px.1).hypot(jx as f64 - centre_px.0) <= mask_px {
+                    let wrap = |j: isize| j.rem_euclid(n as isize) as usize;
+                    mask.push((wrap(jy), wrap(jx), 1.0));
+                }
+            }
+        }
+        mask.sort_by_key(|(jy, jx, _)| (*jx, *jy));
+        let mft = MftPropagator::new(&grid, &fg)?;
+        Ok(Self {
+            grid,
+            wavelength,
+            pupil: maps.pupil.transmission.clone(),
+            apodizer: maps.apodizer,
+            fpm_grid: fg,
+            blocked: maps.fpm_blocked,
+            mft,
+            stop: maps.lyot_stop,
+            hole,
+            hole_origin: (r0, c0),
+            hole_side: hs,
+            hole_stop,
+            hole_by,
+            hole_bx_t,
+            n,
+            offset,
+            rows,
+            shift,
+            fft,
+            stop_radius_px,
+            hole_radius_px,
+            sideband,
+            mask,
+        })
+    }
+
+    /// The entrance grid (`P x P`).
+    pub fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    /// The image grid (`N x N`, `P / N`... i.e. `1 / (N dx)` lambda/D per pixel, axis at `N/2`).
+    pub fn image_grid(&self) -> Grid {
+        Grid::focal(self.n, 1.0 / (self.n as f64 * self.grid.pixel_scale()))
+            .expect("validated sizes")
+    }
+
+    /// Image side `N`.
+    pub fn image_size(&self) -> usize {
+        self.n
+    }
+
+    /// Focal pixels per lambda/D.
+    pub fn beam_ratio(&self) -> f64 {
+        self.n as f64 * self.grid.pixel_scale()
+    }
+
+    /// Wavelength, m.
+    pub fn wavelength(&self) -> f64 {
+        self.wavelength
+    }
+
+    /// The entrance pupil amplitude.
+    pub fn pupil(&self) -> &Array2<f64> {
+        &self.pupil
+    }
+
+    /// The reference hole.
+    pub fn hole(&self) -> &ReferenceHole {
+        &self.hole
+    }
+
+    /// Where the side lobe lies, and whether it wraps.
+    pub fn sideband(&self) -> &SidebandReport {
+        &self.sideband
+    }
+
+    /// The extraction mask: `(row, col, weight)` FFT indices of the side lobe, by column.
+    pub fn sideband_mask(&self) -> &[(usize, usize, f64)] {
+        &self.mask
+    }
+
+    /// Outer radius of the sampled Lyot stop, D.
+    pub fn stop_radius_d(&self) -> f64 {
+        self.stop_radius_px * self.grid.pixel_scale()
+    }
+
+    /// Radius of the sampled hole, D.
+    pub fn hole_radius_d(&self) -> f64 {
+        self.hole_radius_px * self.grid.pixel_scale()
+    }
+
+    /// Side of the hole window, pixels.
+    pub fn hole_side(&self) -> usize {
+        self.hole_side
+    }
+
+    /// `(row, col)` of the hole window's first pixel relative to the pupil window's.
+    pub fn hole_origin(&self) -> (isize, isize) {
+        self.hole_origin
+    }
+
+    /// The unaberrated entrance field `P` (real pupil amplitude).
+    pub fn entrance(&self) -> Array2<Complex64> {
+        self.pupil.mapv(|t| Complex64::new(t, 0.0))
+    }
+
+    /// The extractor of `I-` for this model's side lobe and a dark-hole `region`.
+    pub fn extractor(&self, region: &Region) -> Result<Extractor> {
+        Extractor::new(self.n, self.mask.clone(), region, self.sideband)
+    }
+
+    /// Buffers for [`SccModel::lyot_windows`].
+    pub fn make_scratch(&self) -> LyotScratch {
+        let p = self.grid.n();
+        let m = self.fpm_grid.n();
+        let wl = self.wavelength;
+        LyotScratch {
+            apodized: Wavefront::zeros(self.grid, wl).expect("valid grid"),
+            focal: Wavefront::zeros(self.fpm_grid, wl).expect("valid grid"),
+            back: Wavefront::zeros(self.grid, wl).expect("valid grid"),
+            mft: self.mft.make_scratch(),
+            hole_tmp: Array2::zeros((self.hole_side, m)),
+            pupil: Array2::zeros((p, p)),
+            hole: Array2::zeros((self.hole_side, self.hole_side)),
+        }
+    }
+
+    /// The stopped Lyot-plane fields of `entrance` (on the entrance grid, pupil amplitude
+    /// included) on the pupil window and the hole window, into `s.pupil` and `s.hole`. Linear
+    /// in `entrance`. `with_fpm = false` removes the focal-plane mask (no light reaches the
+    /// hole then). Does not allocate.
+    pub fn lyot_windows(
+        &self,
+        entrance: &Array2<Complex64>,
+        with_fpm: bool,
+        s: &mut LyotScratch,
+    ) -> Result<()> {
+        let p = self.grid.n();
+        if entrance.dim() != (p, p) {
+            return Err(Error::Geometry {
+                context: "SCC entrance field",
+                reason: format!("expected {p}x{p}, found {:?}", entrance.dim()),
+            });
+        }
+        Zip::from(&mut s.apodized.field)
+            .and(entrance)
+            .and(&self.apodizer)
+            .for_each(|o, &e, &a| *o = e * a);
+        if !with_fpm {
+            Zip::from(&mut s.pupil)
+                .and(&s.apodized.field)
+                .and(&self.stop)
+                .for_each(|o, &e, &t| *o = e * t);
+            s.hole.fill(Complex64::default());
+            return Ok(());
+        }
+        self.mft
+            .forward_with_scratch(&s.apodized, &mut s.focal, &mut s.mft)?;
+        Zip::from(&mut s.focal.field)
+            .and(&self.blocked)
+            .for_each(|f, &b| *f *= b);
+        self.mft
+            .backward_with_scratch(&s.focal, &mut s.back, &mut s.mft)?;
+        Zip::from(&mut s.pupil)
+            .and(&s.apodized.field)
+            .and(&s.back.field)
+            .and(&self.stop)
+            .for_each(|o, &e, &b, &t| *o = (e - b) * t);
+        let one = Complex64::new(1.0, 0.0);
+        let zero = Complex64::default();
+        general_mat_mul(one, &self.hole_by, &s.focal.field, zero, &mut s.hole_tmp);
+        general_mat_mul(-one, &s.hole_tmp, &self.hole_bx_t, zero, &mut s.hole);
+        Zip::from(&mut s.hole)
+            .and(&self.hole_stop)
+            .for_each(|h, &t| *h *= t);
+        Ok(())
+    }
+
+    /// The focal-plane field `A` (`N x N`, axis at `N/2`, `[row (y), col (x)]`) of the two
+    /// stopped windows (`hole = None` closes the hole).
+    pub fn focal_field(
+        &self,
+        pupil: &Array2<Complex64>,
+        hole: Option<&Array2<Complex64>>,
+    ) -> Array2<Complex64> {
+        let n = self.n;
+        let t = self.transform(pupil, hole);
+        let mut out = Array2::zeros((n, n));
+        let inv = 1.0 / n as f64;
+        out.axis_iter_mut(ndarray::Axis(0))
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(ky, mut row)| {
+                for (kx, v) in row.iter_mut().enumerate() {
+                    *v = t[kx * n + ky] * inv;
+                }
+            });
+        out
+    }
+
+    /// The image `|A|^2` of the two stopped windows into `out` (`N x N`).
+    pub fn image_of_windows(
+        &self,
+        pupil: &Array2<Complex64>,
+        hole: Option<&Array2<Complex64>>,
+        out: &mut Array2<f64>,
+    ) -> Result<()> {
+        let n = self.n;
+        if out.dim() != (n, n) {
+            return Err(Error::Geometry {
+                context: "SCC image",
+                reason: format!("output must be {n}x{n}"),
+            });
+        }
+        let t = self.transform(pupil, hole);
+        let inv = 1.0 / (n as f64 * n as f64);
+        out.axis_iter_mut(ndarray::Axis(0))
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(ky, mut row)| {
+                for (kx, v) in row.iter_mut().enumerate() {
+                    *v = t[kx * n + ky].norm_sqr() * inv;
+                }
+            });
+        Ok(())
+    }
+
+    /// The SCC image of an entrance field (hole open or closed).
+    pub fn image(&self, entrance: &Array2<Complex64>, hole_open: bool) -> Result<Array2<f64>> {
+        let mut s = self.make_scratch();
+        self.lyot_windows(entrance, true, &mut s)?;
+        let mut out = Array2::zeros((self.n, self.n));
+        self.image_of_windows(&s.pupil, hole_open.then_some(&s.hole), &mut out)?;
+        Ok(out)
+    }
+
+    /// The contrast normalisation: the peak of the image of the unaberrated entrance field
+    /// with the focal-plane mask removed and the hole closed (apodizer and stop in place).
+    pub fn reference_peak(&self) -> Result<f64> {
+        let mut s = self.make_scratch();
+        self.lyot_windows(&self.entrance(), false, &mut s)?;
+        let mut out = Array2::zeros((self.n, self.n));
+        self.image_of_windows(&s.pupil, None, &mut out)?;
+        Ok(out.iter().fold(0.0, |a: f64, v| a.max(*v)))
+    }
+
+    /// The column-major spectrum `t[kx * N + ky]` of the padded windows.
+    fn transform(
+        &self,
+        pupil: &Array2<Complex64>,
+        hole: Option<&Array2<Complex64>>,
+    ) -> Vec<Complex64> {
+        let n = self.n;
+        let p = self.grid.n();
+        let o = self.offset;
+        let (r0, c0) = self.hole_origin;
+        let hole_c = (o as isize + c0) as usize;
+        let _ = r0;
+        let fft = &self.fft;
+        let len = fft.get_inplace_scratch_len();
+        let mut rows = vec![Complex64::default(); self.rows.len() * n];
+        rows.par_chunks_mut(n)
+            .zip(self.rows.par_iter())
+            .for_each_init(
+                || vec![Complex64::default(); len],
+                |scratch, (buf, src)| {
+                    let sy = self.shift[src.row];
+                    if let Some(pr) = src.pupil_row {
+                        for c in 0..p {
+                            buf[o + c] = pupil[[pr, c]] * self.shift[o + c] * sy;
+                        }
+                    }
+                    if let (Some(hr), Some(h)) = (src.hole_row, hole) {
+                        for c in 0..self.hole_side {
+                            buf[hole_c + c] += h[[hr, c]] * self.shift[hole_c + c] * sy;
+                        }
+                    }
+                    fft.process_with_scratch(buf, scratch);
+                },
+            );
+        let mut t = vec![Complex64::default(); n * n];
+        let rows_ref = &rows;
+        t.par_chunks_mut(n).enumerate().for_each_init(
+            || vec![Complex64::default(); len],
+            |scratch, (kx, col)| {
+                for (i, src) in self.rows.iter().enumerate() {
+                    col[src.row] = rows_ref[i * n + kx];
+                }
+                fft.process_with_scratch(col, scratch);
+            },
+        );
+        t
+    }
+}
