@@ -56,8 +56,10 @@ pub use grid::{Grid, Plane};
 pub use mft::{MftPropagator, MftScratch};
 pub use points::{disc_points, FocalPoints};
 pub use propagator::Propagator;
+pub use screens::{weighted_mean, weighted_rms, PowerLawScreen, RmsBand, Screen};
 pub use stats::{mad_sigma, mean, median, robust_sigma, RobustStd};
 pub use wavefront::Wavefront;
+pub use zernike::{noll_to_nm, ZernikeBasis};
 
 /// Re-exported so downstream crates use the same complex type.
 pub use num_complex::Complex64;
