@@ -21,6 +21,31 @@ pub fn bessel_j(n: i32, x: f64) -> f64 {
     s / m as f64
 }
 
+/// `[J_0(x), J_1(x), ..., J_{n_max}(x)]` in one pass of the same trapezoid rule: with nodes
+/// `t_k`, `J_n(x) = (1/M) sum_k Re(e^{i n t_k} e^{-i x sin t_k})`, the powers `e^{i n t_k}`
+/// by recurrence, so all orders cost `M (n_max + 1)` complex products instead of
+/// `M (n_max + 1)` cosines. Agrees with [`bessel_j`] to ~1e-15.
+pub fn bessel_j_all(n_max: usize, x: f64) -> Vec<f64> {
+    let m = 32 + (2.0 * x.abs()) as usize + 2 * n_max;
+    let h = 2.0 * PI / m as f64;
+    let mut out = vec![0.0; n_max + 1];
+    for k in 0..m {
+        let t = k as f64 * h;
+        let (s, c) = (-x * t.sin()).sin_cos();
+        let base = num_complex::Complex64::new(c, s);
+        let step = num_complex::Complex64::from_polar(1.0, t);
+        let mut z = base;
+        for o in out.iter_mut() {
+            *o += z.re;
+            z *= step;
+        }
+    }
+    for o in out.iter_mut() {
+        *o /= m as f64;
+    }
+    out
+}
+
 /// `J_0(x)`.
 pub fn j0(x: f64) -> f64 {
     bessel_j(0, x)
@@ -54,6 +79,16 @@ mod tests {
         // First zero of J1: 3.831705970207512.
         assert!(j1(3.831_705_970_207_512).abs() < 1e-14);
         assert!((bessel_j(-1, 0.3) + j1(0.3)).abs() < 1e-16);
+    }
+
+    #[test]
+    fn all_orders_at_once_agree_with_each_order() {
+        for &x in &[0.0, 0.13, 0.9, 1.77, 5.0, 12.0] {
+            let all = bessel_j_all(30, x);
+            for (n, v) in all.iter().enumerate() {
+                assert!((v - bessel_j(n as i32, x)).abs() < 1e-14, "J_{n}({x})");
+            }
+        }
     }
 
     #[test]

@@ -20,8 +20,8 @@ use std::f64::consts::PI;
 pub struct FocalPoints {
     grid: Grid,
     points: Vec<(f64, f64)>,
-    /// `kx[k][j] = dx exp(-2 pi i u_k x_j)`.
-    kx: Array2<Complex64>,
+    /// `kx_t[j][k] = dx exp(-2 pi i u_k x_j)` (transposed for one matrix product).
+    kx_t: Array2<Complex64>,
     /// `ky[k][i] = dx exp(-2 pi i v_k y_i)`.
     ky: Array2<Complex64>,
 }
@@ -36,7 +36,7 @@ impl FocalPoints {
         let dx = grid.pixel_scale();
         let p = grid.n();
         let coords = grid.coords();
-        let kx = Array2::from_shape_fn((points.len(), p), |(k, j)| {
+        let kx_t = Array2::from_shape_fn((p, points.len()), |(j, k)| {
             Complex64::from_polar(dx, -2.0 * PI * points[k].0 * coords[j])
         });
         let ky = Array2::from_shape_fn((points.len(), p), |(k, i)| {
@@ -45,7 +45,7 @@ impl FocalPoints {
         Ok(Self {
             grid: *grid,
             points: points.to_vec(),
-            kx,
+            kx_t,
             ky,
         })
     }
@@ -61,20 +61,27 @@ impl FocalPoints {
         Ok(self.field_of(&wf.field))
     }
 
-    /// The focal field at every point for a raw pupil array on this grid (rows = y).
+    /// The focal field at every point for a raw pupil array on this grid (rows = y): one
+    /// complex matrix product `S = E K_x^T` (`P x K`, BLAS-like `zgemm`), then
+    /// `F_k = sum_i K_y[k][i] S[i][k]`.
     pub fn field_of(&self, pupil_field: &Array2<Complex64>) -> Vec<Complex64> {
-        (0..self.points.len())
+        let k = self.points.len();
+        let mut s = Array2::zeros((pupil_field.nrows(), k));
+        ndarray::linalg::general_mat_mul(
+            Complex64::new(1.0, 0.0),
+            pupil_field,
+            &self.kx_t,
+            Complex64::new(0.0, 0.0),
+            &mut s,
+        );
+        (0..k)
             .into_par_iter()
-            .map(|k| {
-                let kx = self.kx.row(k);
-                let ky = self.ky.row(k);
-                pupil_field
-                    .outer_iter()
-                    .zip(ky.iter())
-                    .map(|(row, wy)| {
-                        let s: Complex64 = row.iter().zip(kx.iter()).map(|(e, w)| e * w).sum();
-                        s * wy
-                    })
+            .map(|kk| {
+                self.ky
+                    .row(kk)
+                    .iter()
+                    .zip(s.column(kk).iter())
+                    .map(|(w, v)| w * v)
                     .sum()
             })
             .collect()

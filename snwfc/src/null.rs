@@ -31,7 +31,7 @@ use crate::error::{config_error, Error, Result};
 use dm::{Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::bessel::{bessel_j, j0, j1};
+use optics_core::bessel::{bessel_j, bessel_j_all, j0, j1};
 use optics_core::{disc_points, FftPropagator, FocalPoints, Grid, Wavefront};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -554,12 +554,17 @@ impl NullEngine {
     /// The focal field at every point for anti-speckle amplitude `a` and phase `phi`.
     pub fn fields(&self, a: f64, phi: f64) -> Vec<Complex64> {
         let width = (2 * self.n_max + 1) as usize;
-        let weights: Vec<Complex64> = (0..width)
-            .map(|i| {
-                let n = i as i32 - self.n_max;
-                Complex64::from_polar(bessel_j(n, a), -(n as f64) * phi)
-            })
-            .collect();
+        let j = bessel_j_all(self.n_max as usize, a);
+        let step = Complex64::from_polar(1.0, -phi);
+        let mut weights = vec![Complex64::default(); width];
+        let mut z = Complex64::new(1.0, 0.0); // e^{-i n phi}
+        let mid = self.n_max as usize;
+        for n in 0..=mid {
+            let sign = if n % 2 == 0 { 1.0 } else { -1.0 }; // J_{-n} = (-1)^n J_n
+            weights[mid + n] = z * j[n];
+            weights[mid - n] = z.conj() * (sign * j[n]);
+            z *= step;
+        }
         self.coeff
             .outer_iter()
             .map(|row| row.iter().zip(&weights).map(|(c, w)| c * w).sum())
@@ -677,6 +682,19 @@ pub struct NullSummary {
     pub evaluations: usize,
     /// Wall time of the run (seconds).
     pub runtime_s: f64,
+    /// Wall time per stage: `setup` (pupil, engine), `scans`, `images` (seconds).
+    pub stage_times_s: StageTimes,
+}
+
+/// Wall time per stage of a nulling run, seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StageTimes {
+    /// Grey pupil, waves and the engine's precomputed DFTs.
+    pub setup: f64,
+    /// Initial amplitudes, phase curve and every scan.
+    pub scans: f64,
+    /// The two full-size images.
+    pub images: f64,
 }
 
 /// Everything a run produces.
@@ -700,49 +718,49 @@ pub fn paper_anti_speckle(case: &str) -> Option<(f64, f64, f64, f64)> {
     }
 }
 
-fn ring_radius(order: usize, bessel_order: i32) -> f64 {
-    // The order-th zero (1-based) of J_n(pi r), n = 1 (dark) or 2 (bright ring maxima), by
-    // bracketing on a fine grid then bisection.
+/// The first `count` zeros of `J_n(pi r)` for `r > 0.3` (n = 1: dark rings; n = 2: bright-ring
+/// maxima of the Airy pattern), by bracketing on a 0.01 grid and bisection.
+fn bessel_zeros(bessel_order: i32, count: usize) -> Vec<f64> {
     let f = |r: f64| bessel_j(bessel_order, PI * r);
-    let mut count = 0;
-    let mut r = 0.3;
+    let mut zeros = Vec::with_capacity(count);
     let step = 0.01;
-    while r < 50.0 {
-        if f(r) * f(r + step) < 0.0 {
-            count += 1;
-            if count == order {
-                let (mut lo, mut hi) = (r, r + step);
-                for _ in 0..100 {
-                    let mid = 0.5 * (lo + hi);
-                    if f(lo) * f(mid) <= 0.0 {
-                        hi = mid;
-                    } else {
-                        lo = mid;
-                    }
+    let mut r = 0.3;
+    let mut fr = f(r);
+    while zeros.len() < count && r < 1000.0 {
+        let fnext = f(r + step);
+        if fr * fnext < 0.0 {
+            let (mut lo, mut hi) = (r, r + step);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if f(lo) * f(mid) <= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
                 }
-                return 0.5 * (lo + hi);
             }
+            zeros.push(0.5 * (lo + hi));
         }
         r += step;
+        fr = fnext;
     }
-    f64::NAN
+    zeros
 }
 
 fn nearest_ring(r: f64, bessel_order: i32) -> f64 {
-    (1..40)
-        .map(|k| ring_radius(k, bessel_order))
+    bessel_zeros(bessel_order, r.ceil() as usize + 3)
+        .into_iter()
         .min_by(|a, b| (a - r).abs().total_cmp(&(b - r).abs()))
         .unwrap_or(f64::NAN)
 }
 
 /// The dark rings (zeros of `J1(pi r)`) of a clear circular pupil, lambda/D.
 pub fn dark_rings(count: usize) -> Vec<f64> {
-    (1..=count).map(|k| ring_radius(k, 1)).collect()
+    bessel_zeros(1, count)
 }
 
 /// The bright rings (maxima, zeros of `J2(pi r)`) of a clear circular pupil, lambda/D.
 pub fn bright_rings(count: usize) -> Vec<f64> {
-    (1..=count).map(|k| ring_radius(k, 2)).collect()
+    bessel_zeros(2, count)
 }
 
 /// The prepared experiment: grid, pupil, waves and the evaluation engine.
@@ -763,6 +781,14 @@ pub struct NullSetup {
     pub poi: (f64, f64),
     /// Spot + speckle pupil field.
     pub base: Array2<Complex64>,
+    /// The spot's copy on the point of interest's side, lambda/D.
+    pub spot_copy: (f64, f64),
+    /// Initial amplitude of the exact first-order cancellation ([`bessel_amplitude`]).
+    pub a_bessel: f64,
+    /// Initial amplitude of eq. 1 as printed ([`eq1_amplitude`]).
+    pub a_eq1: f64,
+    /// The initial amplitude the scans start from (per `initial_amplitude`).
+    pub a0: f64,
     /// The evaluation engine.
     pub engine: NullEngine,
 }
@@ -787,9 +813,35 @@ impl NullSetup {
         let pixel = ((poi.0 * q).round() / q, (poi.1 * q).round() / q);
         let mut points = vec![(0.0, 0.0), poi, pixel];
         points.extend(disc_points(poi, config.disc_radius_lambda_d, 1.0 / q));
-        let a_max = 3.0 * config.scan.fudge_max.max(1.0);
-        let n_max = 20 + 2 * a_max.ceil() as i32;
-        let engine = NullEngine::new(&grid, &base, &anti, origin, points, n_max)?;
+
+        // Initial amplitudes: exact cancellation, and eq. 1 from the spot+speckle image.
+        let a_bessel = bessel_amplitude(spot.amplitude, speckle.amplitude).ok_or_else(|| {
+            config_error(
+                "spot.amplitude_rad/speckle.amplitude_rad",
+                format!("{}/{}", spot.amplitude, speckle.amplitude),
+                "amplitudes for which J1(a_spot) J1(a) = J1(a_speckle) J0(a_spot) J0(a) has a solution a < 2.4 (a_speckle small against a_spot)",
+            )
+        })?;
+        let (sx, sy) = spot.copy_position();
+        let spot_copy = (sign * sx, sign * sy);
+        let two = FocalPoints::new(&grid, &[(0.0, 0.0), spot_copy, poi])?.field_of(&base);
+        let im_spot = two[1].norm_sqr() / two[0].norm_sqr();
+        let im_speckle = two[2].norm_sqr() / two[0].norm_sqr();
+        let a_eq1 = eq1_amplitude(speckle.amplitude, im_spot, im_speckle);
+        let a0 = match config.initial_amplitude {
+            InitialAmplitude::Bessel => a_bessel,
+            InitialAmplitude::Eq1 => a_eq1,
+        };
+        if !(a0.is_finite() && a0 * config.scan.fudge_max <= 20.0) {
+            return Err(config_error("scan.fudge_max", config.scan.fudge_max, format!("fudge_max x initial amplitude {a0} <= 20 rad")));
+        }
+        // Truncate Jacobi-Anger where |J_n(a_max)| < 1e-17 (two more orders for margin).
+        let a_max = a0 * config.scan.fudge_max;
+        let mut n_max = a_max.ceil() as i32 + 1;
+        while bessel_j(n_max, a_max).abs() > 1e-17 {
+            n_max += 1;
+        }
+        let engine = NullEngine::new(&grid, &base, &anti, origin, points, n_max + 2)?;
         Ok(Self {
             config: config.clone(),
             grid,
@@ -799,6 +851,10 @@ impl NullSetup {
             anti,
             poi,
             base,
+            spot_copy,
+            a_bessel,
+            a_eq1,
+            a0,
             engine,
         })
     }
@@ -839,32 +895,12 @@ pub fn run(config: &NullConfig) -> Result<NullResult> {
 pub fn run_with_progress(config: &NullConfig, progress: &mut dyn FnMut(&str)) -> Result<NullResult> {
     let start = std::time::Instant::now();
     let setup = NullSetup::new(config)?;
+    let t_setup = start.elapsed().as_secs_f64();
     progress("setup");
     let sc = config.scan;
     let fom = config.figure_of_merit;
 
-    // Initial amplitudes.
-    let bessel = bessel_amplitude(setup.spot.amplitude, setup.speckle.amplitude).ok_or_else(|| {
-        config_error(
-            "spot.amplitude_rad/speckle.amplitude_rad",
-            format!("{}/{}", setup.spot.amplitude, setup.speckle.amplitude),
-            "amplitudes for which J1(a_spot) J1(a) = J1(a_speckle) J0(a_spot) J0(a) has a solution a < 2.4 (a_speckle small against a_spot)",
-        )
-    })?;
-    let spot_copy = {
-        let (x, y) = setup.spot.copy_position();
-        let s = config.side.sign();
-        (s * x, s * y)
-    };
-    let fp = FocalPoints::new(&setup.grid, &[(0.0, 0.0), spot_copy, setup.poi])?;
-    let two = fp.field_of(&setup.base);
-    let im_spot = two[1].norm_sqr() / two[0].norm_sqr();
-    let im_speckle = two[2].norm_sqr() / two[0].norm_sqr();
-    let eq1 = eq1_amplitude(setup.speckle.amplitude, im_spot, im_speckle);
-    let a0 = match config.initial_amplitude {
-        InitialAmplitude::Bessel => bessel,
-        InitialAmplitude::Eq1 => eq1,
-    };
+    let (bessel, eq1, a0, spot_copy) = (setup.a_bessel, setup.a_eq1, setup.a0, setup.spot_copy);
     let initial = setup.engine.contrasts(0.0, 0.0);
 
     // Dense noiseless phase curve at the initial amplitude (Fig. 5a).
@@ -914,10 +950,12 @@ pub fn run_with_progress(config: &NullConfig, progress: &mut dyn FnMut(&str)) ->
         .expect("at least one pass");
     let single_pass = passes[0].clone();
 
+    let t_scans = start.elapsed().as_secs_f64();
     let fft = FftPropagator::new(&setup.grid, config.image_size)?;
     let before = setup.image(&fft, None)?;
     let after = setup.image(&fft, Some((chosen.fudge_factor * a0, chosen.phase_rad)))?;
     progress("images");
+    let t_images = start.elapsed().as_secs_f64();
 
     let q = config.beam_ratio;
     let pixel = setup.engine.points()[2];
@@ -966,6 +1004,11 @@ pub fn run_with_progress(config: &NullConfig, progress: &mut dyn FnMut(&str)) ->
         supersampling: config.supersampling,
         evaluations,
         runtime_s: start.elapsed().as_secs_f64(),
+        stage_times_s: StageTimes {
+            setup: t_setup,
+            scans: t_scans - t_setup,
+            images: t_images - t_scans,
+        },
     };
     Ok(NullResult {
         summary,
