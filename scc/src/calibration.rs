@@ -151,7 +151,41 @@ pub struct Solution {
 impl Solution {
     /// `S = f(R^T R) R^T` (module docs).
     pub fn new(im: &InteractionMatrix, regularisation: Regularisation) -> Result<Self> {
+        Self::weighted(im, regularisation, None)
+    }
+
+    /// The weighted least squares `min |W (R c + y)|^2` with `W = diag(weights)` (one weight
+    /// per measurement): `S = f(R^T W^2 R) R^T W^2`, so [`Solution::coefficients`] still takes
+    /// the raw measurement. Weighting each pixel by `1 / |A_ref|` turns the `I-` residual into
+    /// the speckle-field residual, i.e. the intensity ([`reference_weights`]).
+    pub fn weighted(
+        im: &InteractionMatrix,
+        regularisation: Regularisation,
+        weights: Option<&[f64]>,
+    ) -> Result<Self> {
         regularisation.validate()?;
+        if let Some(w) = weights {
+            if w.len() != im.rows || w.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                return Err(out_of_range(
+                    "weights",
+                    w.len() as f64,
+                    format!("{} finite positive values", im.rows),
+                ));
+            }
+            let mut scaled = im.clone();
+            for col in scaled.data.chunks_mut(im.rows) {
+                for (v, wi) in col.iter_mut().zip(w) {
+                    *v *= wi;
+                }
+            }
+            let mut s = Self::weighted(&scaled, regularisation, None)?;
+            for row in s.data.chunks_mut(im.rows) {
+                for (v, wi) in row.iter_mut().zip(w) {
+                    *v *= wi;
+                }
+            }
+            return Ok(s);
+        }
         if im.data.iter().any(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
                 stage: "interaction matrix",
@@ -530,4 +564,48 @@ pub fn interaction_matrix_by_differences(
         data.extend(col.iter().map(|z| z.im));
     }
     InteractionMatrix::from_columns(2 * npix, modes.len(), data)
+}
+
+/// Per-measurement weights `1 / max(|A_ref|, floor max |A_ref|)` from the reference field at
+/// the dark-hole pixels (measurement order, repeated for the real and imaginary parts).
+pub fn reference_weights(reference: &[Complex64], floor: f64) -> Vec<f64> {
+    let max = reference.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let w: Vec<f64> = reference
+        .iter()
+        .map(|z| max / z.norm().max(floor * max).max(f64::MIN_POSITIVE))
+        .collect();
+    w.iter().chain(w.iter()).copied().collect()
+}
+
+/// The stored calibration: the modes, their reference amplitude and the least-squares
+/// solution, i.e. everything a correction needs.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    /// The DM modes of the interaction matrix.
+    pub modes: FourierModeSet,
+    /// Reference amplitude of the modes, radians of wavefront phase.
+    pub amplitude_rad: f64,
+    /// The least-squares solution.
+    pub solution: Solution,
+}
+
+impl Controller {
+    /// The mode coefficients (in units of the reference amplitude) that cancel the measured
+    /// `y = [Re I-, Im I-]`: `-gain S y`.
+    pub fn coefficients(&self, y: &[f64], gain: f64) -> Result<Vec<f64>> {
+        if !(gain.is_finite() && gain > 0.0 && gain <= 2.0) {
+            return Err(out_of_range("gain", gain, "(0, 2]"));
+        }
+        Ok(self
+            .solution
+            .coefficients(y)?
+            .into_iter()
+            .map(|c| -gain * c)
+            .collect())
+    }
+
+    /// The DM phase (radians of wavefront) of `coefficients` on `grid`.
+    pub fn phase(&self, grid: &optics_core::Grid, coefficients: &[f64]) -> Result<Array2<f64>> {
+        Ok(self.modes.phase(grid, coefficients, self.amplitude_rad)?)
+    }
 }

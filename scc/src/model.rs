@@ -588,6 +588,19 @@ impl SccModel {
         Ok(())
     }
 
+    /// The reference (hole) field in the image plane at `pixels` for an entrance field.
+    pub fn reference_field(
+        &self,
+        entrance: &Array2<Complex64>,
+        pixels: &[(usize, usize)],
+    ) -> Result<Vec<Complex64>> {
+        let mut s = self.make_scratch();
+        self.lyot_windows(entrance, true, &mut s)?;
+        let zero = Array2::zeros(s.pupil.dim());
+        let a = self.focal_field(&zero, Some(&s.hole));
+        Ok(pixels.iter().map(|&(r, c)| a[[r, c]]).collect())
+    }
+
     /// The SCC image of an entrance field (hole open or closed).
     pub fn image(&self, entrance: &Array2<Complex64>, hole_open: bool) -> Result<Array2<f64>> {
         let mut s = self.make_scratch();

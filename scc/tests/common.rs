@@ -19,9 +19,30 @@ pub fn lyot_model(p: usize, n: usize, stop: f64, fpm: f64, hole: ReferenceHole) 
     SccModel::new(maps, hole, n, 1.65e-6, None).unwrap()
 }
 
+/// As [`lyot_model`] with a smooth `(1 - 4 r^2)^2` apodizer (low coronagraphic floor, so the
+/// aberrations dominate the dark hole).
+pub fn apodized_model(p: usize, n: usize, stop: f64, fpm: f64, hole: ReferenceHole) -> SccModel {
+    let grid = Grid::pupil_across(p).unwrap();
+    let pupil = pupil::circular_pupil(&grid, 4).unwrap();
+    let stop_map = pupil::grey_mask(&grid, &pupil::Circular::new(stop).unwrap(), 4).unwrap();
+    let mut maps =
+        CoronagraphMaps::lyot(AmplitudeMask::new(grid, pupil).unwrap(), stop_map, fpm, 4.0)
+            .unwrap();
+    maps.apodizer = Array2::from_shape_fn((p, p), |(r, c)| {
+        let rho2 = 4.0 * (grid.coord(r).powi(2) + grid.coord(c).powi(2));
+        (1.0 - rho2).max(0.0).powi(2)
+    });
+    SccModel::new(maps, hole, n, 1.65e-6, None).unwrap()
+}
+
 /// A deterministic pseudo-random phase screen of `rms` radians with frequencies up to `fmax`
 /// cycles per D (a sum of sines, amplitude ~ 1/f), on the model's entrance grid.
 pub fn phase_screen(model: &SccModel, rms: f64, fmax: f64, seed: u64) -> Array2<f64> {
+    band_screen(model, rms, 0.0, fmax, seed)
+}
+
+/// As [`phase_screen`] with frequencies in `[fmin, fmax]` only.
+pub fn band_screen(model: &SccModel, rms: f64, fmin: f64, fmax: f64, seed: u64) -> Array2<f64> {
     let grid = *model.grid();
     let p = grid.n();
     let mut state = seed
@@ -37,7 +58,10 @@ pub fn phase_screen(model: &SccModel, rms: f64, fmax: f64, seed: u64) -> Array2<
     let k = fmax.floor() as i64;
     for fy in -k..=k {
         for fx in 0..=k {
-            if (fx == 0 && fy <= 0) || (fx as f64).hypot(fy as f64) > fmax {
+            if (fx == 0 && fy <= 0)
+                || (fx as f64).hypot(fy as f64) > fmax
+                || (fx as f64).hypot(fy as f64) < fmin
+            {
                 continue;
             }
             let f = (fx as f64).hypot(fy as f64);
