@@ -192,15 +192,6 @@ pub enum Scale {
 }
 
 impl Scale {
-    /// A log scale spanning `decades` below the image maximum.
-    pub fn log_from_max(image: &Array2<f64>, decades: f64) -> Self {
-        let hi = image.iter().cloned().fold(f64::MIN_POSITIVE, f64::max);
-        Scale::Log {
-            lo: hi * 10f64.powf(-decades),
-            hi,
-        }
-    }
-
     fn normalise(self, v: f64) -> f64 {
         match self {
             Scale::Log { lo, hi } => {
@@ -503,7 +494,7 @@ mod tests {
             bar_label: "contrast",
             axis_label: "lambda/D",
             extent: (-8.0, 8.0),
-            scale: Scale::log_from_max(&img, 6.0),
+            scale: Scale::Log { lo: 1e-6, hi: 1.0 },
         };
         let png = image_png_bytes(&img, &opts).unwrap();
         assert_eq!(&png[1..4], b"PNG");

@@ -1,19 +1,221 @@
-//! `snwfc bench`: the performance report (grows with issue 6).
+//! `snwfc bench`: the performance report. One row per hot path: median and minimum wall time
+//! over repeated runs, and, where a comparison tool is available in the same run (FFTW through
+//! `bench/fftw.sh`), its time and the ratio. Writes a terminal table and `bench.json` with the
+//! machine (cores, CPU model) and versions. Speed is measured here and in the criterion
+//! benches, never in tests.
 
-use anyhow::{bail, Result};
+use crate::RunArgs;
+use anyhow::{bail, Context, Result};
+use ndarray::Array2;
+use optics_core::{FftPropagator, Grid, Wavefront};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
 
 /// Arguments of `snwfc bench`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct BenchArgs {
     /// Output folder for bench.json.
     #[arg(long, default_value = "out/bench")]
-    pub out: std::path::PathBuf,
-    /// Repetitions per row.
-    #[arg(long, default_value_t = 5)]
+    pub out: PathBuf,
+    /// Repetitions per row (median and minimum are reported).
+    #[arg(long, default_value_t = 7)]
     pub repeats: usize,
+    /// Path of the FFTW comparison program built by `bench/fftw.sh` (rows without it report
+    /// no comparison).
+    #[arg(long)]
+    pub fftw: Option<PathBuf>,
+    /// Only rows whose name contains this text.
+    #[arg(long)]
+    pub only: Option<String>,
+}
+
+/// One row of the report.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    /// Hot path.
+    pub name: String,
+    /// Median over the repeats, milliseconds.
+    pub median_ms: f64,
+    /// Minimum, milliseconds.
+    pub min_ms: f64,
+    /// Repeats.
+    pub repeats: usize,
+    /// The comparison tool, if measured.
+    pub compared_with: Option<String>,
+    /// Its median, milliseconds.
+    pub other_median_ms: Option<f64>,
+    /// Ours over theirs (below 1 is faster).
+    pub ratio: Option<f64>,
+    /// What bounds the row.
+    pub note: String,
+}
+
+/// The machine and versions.
+#[derive(Debug, Clone, Serialize)]
+pub struct Machine {
+    /// Logical cores available.
+    pub cores: usize,
+    /// CPU model from /proc/cpuinfo.
+    pub cpu: String,
+    /// rayon threads used.
+    pub rayon_threads: usize,
+    /// snwfc-rs version.
+    pub version: String,
+}
+
+/// `bench.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// The machine.
+    pub machine: Machine,
+    /// The rows.
+    pub rows: Vec<Row>,
+}
+
+fn time<F: FnMut() -> Result<()>>(repeats: usize, mut f: F) -> Result<(f64, f64)> {
+    f()?; // warm-up (plans, page faults)
+    let mut t = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let s = Instant::now();
+        f()?;
+        t.push(s.elapsed().as_secs_f64() * 1e3);
+    }
+    t.sort_by(f64::total_cmp);
+    Ok((t[t.len() / 2], t[0]))
+}
+
+fn fftw(path: &PathBuf, n: usize, threads: usize, repeats: usize) -> Result<f64> {
+    let out = std::process::Command::new(path)
+        .args([n.to_string(), threads.to_string(), repeats.to_string()])
+        .output()
+        .with_context(|| format!("cannot run {}", path.display()))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    let med = text
+        .split_whitespace()
+        .find_map(|w| w.strip_prefix("med_ms="))
+        .with_context(|| format!("unexpected FFTW output: {text}"))?;
+    Ok(med.parse()?)
+}
+
+fn machine() -> Machine {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into());
+    Machine {
+        cores: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        cpu,
+        rayon_threads: rayon::current_num_threads(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+    }
 }
 
 /// Runs the benchmarks.
-pub fn run(_args: &BenchArgs) -> Result<()> {
-    bail!("snwfc bench is not available yet in this build")
+pub fn run(args: &BenchArgs) -> Result<()> {
+    if args.repeats == 0 || args.repeats > 1000 {
+        bail!("repeats = {} is out of range: allowed an integer in [1, 1000]", args.repeats);
+    }
+    let wanted = |name: &str| args.only.as_deref().is_none_or(|o| name.contains(o));
+    let reps = args.repeats;
+    let threads = rayon::current_num_threads();
+    let mut rows = Vec::new();
+
+    if wanted("fft_2048_c64") {
+        let g = Grid::pupil_across(2048)?;
+        let field = optics_core::Complex64::new(0.5, 0.25);
+        let wf = Wavefront::from_field(Array2::from_elem((2048, 2048), field), g, 1e-6)?;
+        let fft = FftPropagator::new(&g, 2048)?;
+        let mut s = fft.make_scratch();
+        let mut out = fft.output_wavefront(1e-6)?;
+        let (med, min) = time(reps, || Ok(fft.forward_with_scratch(&wf, &mut out, &mut s)?))?;
+        let other = match &args.fftw {
+            Some(p) => Some(fftw(p, 2048, threads, reps.max(5))?),
+            None => None,
+        };
+        rows.push(Row {
+            name: "fft_2048_c64 (full 2D FFT, normalised, phase factors)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps,
+            compared_with: other.map(|_| format!("FFTW_MEASURE {threads} thread(s)")),
+            other_median_ms: other,
+            ratio: other.map(|o| med / o),
+            note: "memory bandwidth: 3 passes over 64 MiB plus rustfft's per-row work".into(),
+        });
+    }
+    if wanted("psf_512_in_2048") {
+        let g = Grid::pupil_across(512)?;
+        let a = pupil::circular_pupil(&g, 10)?;
+        let wf = Wavefront::from_field(a.mapv(|v| optics_core::Complex64::new(v, 0.0)), g, 1e-6)?;
+        let fft = FftPropagator::new(&g, 2048)?;
+        let mut s = fft.make_scratch();
+        let mut out = Array2::zeros((2048, 2048));
+        let (med, min) = time(reps, || Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?))?;
+        let other = match &args.fftw {
+            Some(p) => Some(fftw(p, 2048, 1, reps.max(5))?),
+            None => None,
+        };
+        rows.push(Row {
+            name: "psf_512_in_2048 (pad, FFT, |.|^2)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps,
+            compared_with: other.map(|_| "one FFTW 2048^2 FFT, 1 thread".into()),
+            other_median_ms: other,
+            ratio: other.map(|o| med / o),
+            note: "only the 512 non-zero rows in the first pass; |.|^2 fused into the last".into(),
+        });
+    }
+    if wanted("null_table1") {
+        let dir = std::env::temp_dir().join(format!("snwfc-bench-{}", std::process::id()));
+        std::fs::create_dir_all(&dir)?;
+        let cfg = dir.join("airy-ring.toml");
+        std::fs::write(&cfg, toml::to_string(&snwfc::null::NullConfig::airy_ring())?)?;
+        let run_args = RunArgs {
+            config: cfg,
+            out: dir.join("out"),
+            quiet: true,
+        };
+        let (med, min) = time(reps.min(5), || super::null::run(&run_args))?;
+        let _ = std::fs::remove_dir_all(&dir);
+        rows.push(Row {
+            name: "null_table1_airy (end to end, images written)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps.min(5),
+            compared_with: None,
+            other_median_ms: None,
+            ratio: None,
+            note: "grey pupil, 2 x 2048^2 images and 64 MiB of FITS; the scans cost microseconds per step".into(),
+        });
+    }
+
+    let report = Report {
+        machine: machine(),
+        rows,
+    };
+    println!(
+        "snwfc bench: {} ({} cores, {} rayon threads), snwfc-rs {}",
+        report.machine.cpu, report.machine.cores, report.machine.rayon_threads, report.machine.version
+    );
+    println!("{:<58} {:>11} {:>11} {:>13} {:>7}", "row", "median ms", "min ms", "other ms", "ratio");
+    for r in &report.rows {
+        println!(
+            "{:<58} {:>11.2} {:>11.2} {:>13} {:>7}",
+            r.name,
+            r.median_ms,
+            r.min_ms,
+            r.other_median_ms.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into()),
+            r.ratio.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into())
+        );
+    }
+    super::create_out_dir(&args.out)?;
+    crate::output::write_json(&args.out.join("bench.json"), &report)?;
+    Ok(())
 }
