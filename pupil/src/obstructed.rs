@@ -234,7 +234,7 @@ impl ObstructedAperture {
                 value: self.outer_diameter,
                 allowed: format!(
                     "at most the array's extent {} D (the aperture must fit the grid)",
-                    grid.extent()
+                    (grid.extent() * 1e9).round() / 1e9
                 ),
             });
         }
