@@ -1,0 +1,64 @@
+//! The APLC hot paths at the paper's section 3 size: one propagation (253-px GPI pupil,
+//! 5.6 lambda/D mask by MFT, 1012 x 1012 image by one FFT) and the apodizer design.
+//! Goal (issue 4): one propagation under 40 ms. Benchmarks never assert times.
+
+use coronagraph::{design_apodizer, Aplc, DesignCriterion, FocalPlaneMask, LyotStop};
+use criterion::{criterion_group, criterion_main, Criterion};
+use ndarray::Array2;
+use optics_core::{AmplitudeMask, Grid};
+
+fn gpi_aplc() -> (Aplc, AmplitudeMask, FocalPlaneMask) {
+    let grid = Grid::pupil_across(253).unwrap();
+    let pupil = AmplitudeMask::new(grid, pupil::gpi::pupil(&grid, 4).unwrap()).unwrap();
+    let fpm = FocalPlaneMask::occulting_disk(5.6, 6.0).unwrap();
+    let d = design_apodizer(
+        &pupil,
+        &fpm,
+        DesignCriterion::MaxPeakThroughput { candidates: 8 },
+        4,
+    )
+    .unwrap();
+    let stop = LyotStop::gpi_080m12_04(&grid, 4).unwrap();
+    let aplc = Aplc::new(pupil.clone(), d.apodizer, fpm.clone(), stop, 1012).unwrap();
+    (aplc, pupil, fpm)
+}
+
+fn bench(c: &mut Criterion) {
+    let (aplc, pupil, fpm) = gpi_aplc();
+    let wl = 1.65e-6;
+    let star = aplc.entrance(wl).unwrap();
+    let mut s = aplc.make_scratch(wl).unwrap();
+    let mut img = Array2::zeros((1012, 1012));
+    let mut g = c.benchmark_group("aplc_gpi_253_to_1012");
+    g.sample_size(20);
+    g.bench_function("image", |b| {
+        b.iter(|| aplc.image_with_scratch(&star, &mut img, &mut s).unwrap())
+    });
+    let mut lyot = optics_core::Wavefront::zeros(*aplc.lyot_grid(), wl).unwrap();
+    g.bench_function("lyot_field_only", |b| {
+        b.iter(|| {
+            aplc.lyot_field_with_scratch(&star, &mut lyot, &mut s)
+                .unwrap()
+        })
+    });
+    g.sample_size(10);
+    g.bench_function("apodizer_design_6_per_lambda_d", |b| {
+        b.iter(|| {
+            design_apodizer(
+                &pupil,
+                &fpm,
+                DesignCriterion::MaxPeakThroughput { candidates: 8 },
+                4,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    /// The APLC benchmarks.
+    benches,
+    bench
+);
+criterion_main!(benches);
