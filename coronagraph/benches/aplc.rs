@@ -2,6 +2,9 @@
 //! 5.6 lambda/D mask by MFT, 1012 x 1012 image by one FFT) and the apodizer design.
 //! Goal (issue 4): one propagation under 40 ms. Benchmarks never assert times.
 
+// `criterion_group!` defines a public function that cannot carry a doc comment.
+#![allow(missing_docs)]
+
 use coronagraph::{design_apodizer, Aplc, DesignCriterion, FocalPlaneMask, LyotStop};
 use criterion::{criterion_group, criterion_main, Criterion};
 use ndarray::Array2;
@@ -56,9 +59,5 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(
-    /// The APLC benchmarks.
-    benches,
-    bench
-);
+criterion_group!(benches, bench);
 criterion_main!(benches);
