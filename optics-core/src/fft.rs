@@ -24,8 +24,8 @@ use rustfft::{Fft, FftPlanner};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-/// Columns gathered per block in the column pass (8 columns of 2048 c64 = 256 KiB).
-const BLOCK: usize = 8;
+/// Columns gathered per block in the column pass (16 columns of 2048 c64 = 512 KiB).
+const BLOCK: usize = 16;
 /// Tile side of the final blocked transpose.
 const TILE: usize = 32;
 
