@@ -246,8 +246,28 @@ fn gpi_aplc_diffraction_floor_in_the_super_nyquist_dark_hole() {
     let peak2 = lyot_only.reference_peak(WL).unwrap();
     let c2 = annulus_mean(&img2, ig, peak2, 5.0, 15.0);
     assert!(c2 > 10.0 * c5_15, "classical Lyot {c2:e} vs APLC {c5_15:e}");
-    // Real, max 1, zero outside the pupil.
+    // The defining property at the paper's size: with the stop equal to the pupil, the Lyot
+    // field where the pupil is open is (1 - Lambda) times the apodized field.
     let a = d.apodizer.transmission();
+    let same_stop = LyotStop::new(g, pupil.transmission.clone()).unwrap();
+    let aplc_p = Aplc::new(
+        pupil.clone(),
+        d.apodizer.clone(),
+        FocalPlaneMask::occulting_disk(5.6, 6.0).unwrap(),
+        same_stop,
+        1012,
+    )
+    .unwrap();
+    let lyot = aplc_p.lyot_field(&star).unwrap();
+    let mut worst = 0.0f64;
+    for ((r, c), t) in pupil.transmission.indexed_iter() {
+        if *t == 1.0 {
+            let expected = (1.0 - d.eigenvalue) * a[[r, c]];
+            worst = worst.max((lyot.field[[r, c]] - Complex64::new(expected, 0.0)).norm());
+        }
+    }
+    assert!(worst < 1e-6, "paper-size eigen property off by {worst:e}");
+    // Real, max 1, zero outside the pupil.
     assert!((a.iter().cloned().fold(f64::MIN, f64::max) - 1.0).abs() < 1e-12);
     for (t, v) in pupil.transmission.iter().zip(a.iter()) {
         if *t == 0.0 {
