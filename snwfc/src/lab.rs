@@ -617,6 +617,9 @@ pub struct LabSummary {
     pub runtime_s: f64,
 }
 
+/// A named curve of `(phase, contrast)` points.
+pub type NamedCurve = (String, Vec<(f64, f64)>);
+
 /// The run's outputs: summary, images, curves.
 #[derive(Debug, Clone)]
 pub struct LabResult {
@@ -634,7 +637,7 @@ pub struct LabResult {
     pub scan: Vec<ScanPoint>,
     /// Noiseless simulation curves (Fig. 5a) of the Airy-ring and dark-ring cases: (name,
     /// (phase, pixel contrast)).
-    pub noiseless_curves: Vec<(String, Vec<(f64, f64)>)>,
+    pub noiseless_curves: Vec<NamedCurve>,
     /// Camera pixel scale, lambda/D.
     pub pixel_scale: f64,
 }
@@ -855,7 +858,7 @@ pub fn build_loop(cfg: &LabConfig) -> Result<ClosedLoop> {
 /// Noiseless phase curves of Table 1's Airy-ring and dark-ring cases at the camera's sampling
 /// (pixel figure of merit, at each case's exact-cancellation amplitude), for the Fig. 5a/5b
 /// overlay. Uses [`crate::null::NullSetup`].
-pub fn noiseless_curves(cfg: &LabConfig) -> Result<Vec<(String, Vec<(f64, f64)>)>> {
+pub fn noiseless_curves(cfg: &LabConfig) -> Result<Vec<NamedCurve>> {
     let mut out = Vec::new();
     for base in [NullConfig::airy_ring(), NullConfig::dark_ring()] {
         let nc = NullConfig {

@@ -2,7 +2,7 @@
 //! 97-actuator DM and the 29 x 29 sensor, one loop iteration, and the slopes. Goal (not
 //! asserted): one loop iteration under 1 ms.
 
-use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use criterion::{black_box, criterion_main, Criterion};
 use dm::{ActuatorDm, Origin, SineWave, SineWaveSet};
 use wfs::{
     ClosedLoop, DmOnSensor, EdgeLattice, EdgeRule, LoopConfig, Reconstructor, Regularisation,
@@ -55,5 +55,8 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// Criterion's generated group function lives in a private module, so it needs no docs.
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
+criterion_main!(group::benches);
