@@ -129,6 +129,11 @@ impl LensletImager {
         f.mapv(|z| z.norm_sqr())
     }
 
+    /// Noiseless centroid slopes ([`LensletImager::slopes`] without noise).
+    pub fn slopes_noiseless(&self, amplitude: &Array2<f64>, phase: &Array2<f64>) -> Result<Slopes> {
+        self.slopes::<rand_chacha::ChaCha8Rng>(amplitude, phase, None)
+    }
+
     /// Slopes (radians per D) by centroiding every used subaperture's spot; `amplitude` and
     /// `phase` are `pupil_pixels()` square maps on `Grid::pupil_across(pupil_pixels())`
     /// (rows = y up). With `noise`, each spot is a noisy frame drawn from `rng`.
