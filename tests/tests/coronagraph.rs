@@ -353,3 +353,53 @@ proptest! {
         prop_assert!(max_relative_difference(&lab.field, &expected) < 1e-12);
     }
 }
+
+/// The allocation-free paths agree with the allocating ones, with a scratch reused across
+/// different fields (stale contents must not leak), and the complex focal field squares to the
+/// image.
+#[test]
+fn scratch_paths_agree_with_allocating_paths() {
+    let n = 40;
+    let pupil = gpi_pupil(n, 2);
+    let g = *pupil.grid();
+    let fpm = FocalPlaneMask::occulting_disk(4.0, 4.0).unwrap();
+    let d = design_apodizer(&pupil, &fpm, DesignCriterion::LargestEigenvalue, 1).unwrap();
+    let lg = lyot_grid_for(&g, 60).unwrap();
+    let stop = LyotStop::gpi_080m12_04(&lg, 2).unwrap();
+    let aplc = Aplc::new(pupil, d.apodizer, fpm, stop, 160).unwrap();
+    let mut s = aplc.make_scratch(WL).unwrap();
+    let mut img = Array2::zeros((160, 160));
+    let mut focal = Wavefront::zeros(*aplc.image_grid(), WL).unwrap();
+    let mut lyot = Wavefront::zeros(*aplc.lyot_grid(), WL).unwrap();
+    for seed in [1u64, 2, 3] {
+        let mut e = aplc.entrance(WL).unwrap();
+        let noise = random_field(n, seed);
+        ndarray::Zip::from(&mut e.field)
+            .and(&noise)
+            .for_each(|x, y| *x *= Complex64::new(1.0, 0.0) + 0.3 * y);
+        aplc.image_with_scratch(&e, &mut img, &mut s).unwrap();
+        let fresh = aplc.image(&e).unwrap();
+        let peak = fresh.iter().cloned().fold(0.0, f64::max);
+        let diff = img
+            .iter()
+            .zip(fresh.iter())
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(diff <= 1e-14 * peak, "image paths differ by {diff:e}");
+        aplc.focal_field_with_scratch(&e, &mut focal, &mut s)
+            .unwrap();
+        let diff = focal
+            .field
+            .iter()
+            .zip(fresh.iter())
+            .map(|(f, i)| (f.norm_sqr() - i).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            diff <= 1e-12 * peak,
+            "focal field and image differ by {diff:e}"
+        );
+        aplc.lyot_field_with_scratch(&e, &mut lyot, &mut s).unwrap();
+        let alloc = aplc.lyot_field(&e).unwrap();
+        assert!(max_relative_difference(&lyot.field, &alloc.field) < 1e-15);
+    }
+}
