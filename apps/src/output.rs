@@ -278,9 +278,13 @@ pub fn image_png_bytes(image: &Array2<f64>, opts: &ImagePlot) -> Result<Vec<u8>>
             for px in 0..pw {
                 // Image rows covered by this display pixel (row 0 at the bottom).
                 let r0 = ((ph - 1 - py) as usize * rows) / ph as usize;
-                let r1 = (((ph - py) as usize * rows) / ph as usize).max(r0 + 1).min(rows);
+                let r1 = (((ph - py) as usize * rows) / ph as usize)
+                    .max(r0 + 1)
+                    .min(rows);
                 let c0 = (px as usize * cols) / pw as usize;
-                let c1 = (((px + 1) as usize * cols) / pw as usize).max(c0 + 1).min(cols);
+                let c1 = (((px + 1) as usize * cols) / pw as usize)
+                    .max(c0 + 1)
+                    .min(cols);
                 let mut v = f64::NEG_INFINITY;
                 for r in r0..r1 {
                     for c in c0..c1 {
@@ -378,8 +382,12 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
     if all.is_empty() {
         bail!("nothing to plot in '{}'", opts.title);
     }
-    let (mut x0, mut x1) = all.iter().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
-    let (mut y0, mut y1) = all.iter().fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
+    let (mut x0, mut x1) = all
+        .iter()
+        .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
+    let (mut y0, mut y1) = all
+        .iter()
+        .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
     if x1 <= x0 {
         x0 -= 0.5;
         x1 += 0.5;
@@ -406,8 +414,7 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
             .x_label_area_size(44)
             .y_label_area_size(80);
         if opts.log_y {
-            let mut chart =
-                builder.build_cartesian_2d(x0..x1, (y0 / 1.5..y1 * 1.5).log_scale())?;
+            let mut chart = builder.build_cartesian_2d(x0..x1, (y0 / 1.5..y1 * 1.5).log_scale())?;
             chart
                 .configure_mesh()
                 .x_desc(opts.x_label)
@@ -420,7 +427,9 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
                 chart
                     .draw_series(LineSeries::new(pts(c), col.stroke_width(2)))?
                     .label(c.label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                    });
             }
             chart
                 .configure_series_labels()
@@ -442,7 +451,9 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
                 chart
                     .draw_series(LineSeries::new(pts(c), col.stroke_width(2)))?
                     .label(c.label)
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
+                    });
             }
             chart
                 .configure_series_labels()
@@ -468,7 +479,11 @@ mod tests {
     #[test]
     fn fits_round_trips_through_fitsio_pure() {
         let img = Array2::from_shape_fn((3, 5), |(r, c)| r as f64 * 10.0 + c as f64);
-        let bytes = fits_bytes(&img, &[HeaderCard::float("BEAMRAT", 4.0, "pixels per lambda/D")]).unwrap();
+        let bytes = fits_bytes(
+            &img,
+            &[HeaderCard::float("BEAMRAT", 4.0, "pixels per lambda/D")],
+        )
+        .unwrap();
         assert_eq!(bytes.len() % 2880, 0);
         let parsed = fitsio_pure::hdu::parse_fits(&bytes).unwrap();
         let hdu = &parsed.hdus[0];
@@ -498,8 +513,20 @@ mod tests {
         };
         let png = image_png_bytes(&img, &opts).unwrap();
         assert_eq!(&png[1..4], b"PNG");
-        let c = Curve { label: "a", points: vec![(0.0, 1e-3), (1.0, 1e-5)] };
-        let png = line_png_bytes(&[c], &LinePlot { title: "t", x_label: "x", y_label: "y", log_y: true }).unwrap();
+        let c = Curve {
+            label: "a",
+            points: vec![(0.0, 1e-3), (1.0, 1e-5)],
+        };
+        let png = line_png_bytes(
+            &[c],
+            &LinePlot {
+                title: "t",
+                x_label: "x",
+                y_label: "y",
+                log_y: true,
+            },
+        )
+        .unwrap();
         assert_eq!(&png[1..4], b"PNG");
     }
 }

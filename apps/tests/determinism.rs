@@ -26,20 +26,31 @@ fn without_timings(v: serde_json::Value) -> serde_json::Value {
                 .map(|(k, v)| (k, without_timings(v)))
                 .collect(),
         ),
-        serde_json::Value::Array(a) => serde_json::Value::Array(a.into_iter().map(without_timings).collect()),
+        serde_json::Value::Array(a) => {
+            serde_json::Value::Array(a.into_iter().map(without_timings).collect())
+        }
         other => other,
     }
 }
 
 fn assert_same_outputs(a: &Path, b: &Path) {
-    let mut names: Vec<_> = std::fs::read_dir(a).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let mut names: Vec<_> = std::fs::read_dir(a)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     names.sort();
     assert!(!names.is_empty());
     for name in names {
         let n = name.to_string_lossy().to_string();
-        let (x, y) = (std::fs::read(a.join(&name)).unwrap(), std::fs::read(b.join(&name)).unwrap());
+        let (x, y) = (
+            std::fs::read(a.join(&name)).unwrap(),
+            std::fs::read(b.join(&name)).unwrap(),
+        );
         if n.ends_with(".json") {
-            let (x, y): (serde_json::Value, serde_json::Value) = (serde_json::from_slice(&x).unwrap(), serde_json::from_slice(&y).unwrap());
+            let (x, y): (serde_json::Value, serde_json::Value) = (
+                serde_json::from_slice(&x).unwrap(),
+                serde_json::from_slice(&y).unwrap(),
+            );
             assert_eq!(without_timings(x), without_timings(y), "{n} differs");
         } else if n.ends_with(".fits") || n.ends_with(".csv") {
             assert!(x == y, "{n} differs between runs");
@@ -51,7 +62,11 @@ fn check(sub: &str, config: &str) {
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("c.toml");
     std::fs::write(&cfg, config).unwrap();
-    let (one, two, again) = (dir.path().join("t1"), dir.path().join("t2"), dir.path().join("t2b"));
+    let (one, two, again) = (
+        dir.path().join("t1"),
+        dir.path().join("t2"),
+        dir.path().join("t2b"),
+    );
     run(sub, &cfg, &one, "1");
     run(sub, &cfg, &two, "2");
     run(sub, &cfg, &again, "2");

@@ -15,19 +15,33 @@ fn check_file(path: &Path) {
     }
     let bytes = std::fs::read(path).unwrap();
     if name.ends_with(".fits") {
-        assert!(!bytes.is_empty() && bytes.len() % 2880 == 0, "{name}: truncated FITS ({} bytes)", bytes.len());
-        let parsed = fitsio_pure::hdu::parse_fits(&bytes).unwrap_or_else(|e| panic!("{name}: invalid FITS {e:?}"));
-        fitsio_pure::image::read_image_physical(&bytes, &parsed.hdus[0]).unwrap_or_else(|e| panic!("{name}: bad data {e:?}"));
+        assert!(
+            !bytes.is_empty() && bytes.len() % 2880 == 0,
+            "{name}: truncated FITS ({} bytes)",
+            bytes.len()
+        );
+        let parsed = fitsio_pure::hdu::parse_fits(&bytes)
+            .unwrap_or_else(|e| panic!("{name}: invalid FITS {e:?}"));
+        fitsio_pure::image::read_image_physical(&bytes, &parsed.hdus[0])
+            .unwrap_or_else(|e| panic!("{name}: bad data {e:?}"));
     } else if name.ends_with(".png") {
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name}: not a PNG");
-        assert_eq!(&bytes[bytes.len() - 8..bytes.len() - 4], b"IEND", "{name}: truncated PNG");
+        assert_eq!(
+            &bytes[bytes.len() - 8..bytes.len() - 4],
+            b"IEND",
+            "{name}: truncated PNG"
+        );
     } else if name.ends_with(".json") {
-        serde_json::from_slice::<serde_json::Value>(&bytes).unwrap_or_else(|e| panic!("{name}: invalid JSON {e}"));
+        serde_json::from_slice::<serde_json::Value>(&bytes)
+            .unwrap_or_else(|e| panic!("{name}: invalid JSON {e}"));
     } else if name.ends_with(".csv") {
         let text = String::from_utf8(bytes).unwrap();
         assert!(text.ends_with('\n'), "{name}: truncated CSV");
         let cols = text.lines().next().unwrap().split(',').count();
-        assert!(text.lines().all(|l| l.split(',').count() == cols), "{name}: ragged CSV");
+        assert!(
+            text.lines().all(|l| l.split(',').count() == cols),
+            "{name}: ragged CSV"
+        );
     }
 }
 
@@ -40,7 +54,9 @@ fn sigkill_at_random_moments_leaves_only_valid_files() {
     let mut state: u64 = 0x5eed;
     let mut killed_mid_write = 0;
     for trial in 0..12 {
-        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let delay_ms = 150 + (state >> 33) % 1500;
         let out = dir.path().join(format!("out{trial}"));
         let mut child = Command::new(env!("CARGO_BIN_EXE_snwfc"))

@@ -44,26 +44,59 @@ fn small_null_run_writes_every_output() {
     let (code, _, err) = run("null", SMALL, dir.path());
     assert_eq!(code, 0, "{err}");
     let out = dir.path().join("out");
-    for f in ["summary.json", "before.fits", "after.fits", "before.png", "after.png", "phase_scan.csv", "phase_scan.png"] {
+    for f in [
+        "summary.json",
+        "before.fits",
+        "after.fits",
+        "before.png",
+        "after.png",
+        "phase_scan.csv",
+        "phase_scan.png",
+    ] {
         assert!(out.join(f).is_file(), "missing {f}");
     }
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    for key in ["case", "point_of_interest_lambda_d", "anti_speckle", "fudge_factor", "initial_amplitude_eq1_rad", "initial_amplitude_bessel_rad", "initial_contrast", "final_contrast", "figure_of_merit", "origin", "evaluations", "runtime_s"] {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "case",
+        "point_of_interest_lambda_d",
+        "anti_speckle",
+        "fudge_factor",
+        "initial_amplitude_eq1_rad",
+        "initial_amplitude_bessel_rad",
+        "initial_contrast",
+        "final_contrast",
+        "figure_of_merit",
+        "origin",
+        "evaluations",
+        "runtime_s",
+    ] {
         assert!(s.get(key).is_some(), "summary lacks {key}");
     }
     for key in ["cpa", "angle_deg", "phase_rad", "amplitude_rad"] {
         assert!(s["anti_speckle"].get(key).is_some());
     }
     for key in ["point", "pixel", "disc"] {
-        assert!(s["final_contrast"][key].as_f64().unwrap() <= s["initial_contrast"][key].as_f64().unwrap() * 10.0);
+        assert!(
+            s["final_contrast"][key].as_f64().unwrap()
+                <= s["initial_contrast"][key].as_f64().unwrap() * 10.0
+        );
     }
     assert_eq!(s["origin"], "corner");
     let fits = std::fs::read(out.join("after.fits")).unwrap();
     assert_eq!(fits.len() % 2880, 0);
     let head = String::from_utf8_lossy(&fits[..2880]).to_string();
-    assert!(head.contains("BEAMRAT") && head.contains("BUNIT") && head.contains("NAXIS1  =                  256"));
+    assert!(
+        head.contains("BEAMRAT")
+            && head.contains("BUNIT")
+            && head.contains("NAXIS1  =                  256")
+    );
     // No temporary file is left behind.
-    assert!(std::fs::read_dir(&out).unwrap().all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".tmp")));
+    assert!(std::fs::read_dir(&out).unwrap().all(|e| !e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .ends_with(".tmp")));
 }
 
 #[test]
@@ -72,7 +105,10 @@ fn psf_run_writes_its_summary() {
     let cfg = "image_size = 256\nbeam_ratio = 8.0\nsupersampling = 4\n";
     let (code, _, err) = run("psf", cfg, dir.path());
     assert_eq!(code, 0, "{err}");
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap(),
+    )
+    .unwrap();
     assert_eq!(s["lambda_d_per_pixel"].as_f64().unwrap(), 0.125);
     // Unitary FFT: total power = pupil power sum(t^2), about pi/4 * 32^2 = 804 for this 32-px
     // pupil; grey edge pixels (t^2 < t) and the 128-sample binary circle behind a 4x
@@ -96,12 +132,36 @@ fn assert_rejected(sub: &str, config: &str, field: &str) {
 
 #[test]
 fn bad_null_configs_are_rejected_with_one_line() {
-    assert_rejected("null", &SMALL.replace("amplitude_rad = 0.064", "amplitude_rad = -0.064"), "speckle.amplitude_rad");
-    assert_rejected("null", &SMALL.replace("cpa = 4.0", "cpa = 70.0"), "spot.cpa");
-    assert_rejected("null", &SMALL.replace("beam_ratio = 4.0", "beam_ratio = 1.5"), "beam_ratio");
-    assert_rejected("null", &SMALL.replace("angle_deg = 28.7", "angle_deg = nan"), "speckle.angle_deg");
-    assert_rejected("null", &SMALL.replace("supersampling = 4", "supersampling = 4\nsupersampleing = 3"), "supersampleing");
-    assert_rejected("null", &SMALL.replace("[scan]", "[scan]\nfudge_min = 3.0"), "fudge");
+    assert_rejected(
+        "null",
+        &SMALL.replace("amplitude_rad = 0.064", "amplitude_rad = -0.064"),
+        "speckle.amplitude_rad",
+    );
+    assert_rejected(
+        "null",
+        &SMALL.replace("cpa = 4.0", "cpa = 70.0"),
+        "spot.cpa",
+    );
+    assert_rejected(
+        "null",
+        &SMALL.replace("beam_ratio = 4.0", "beam_ratio = 1.5"),
+        "beam_ratio",
+    );
+    assert_rejected(
+        "null",
+        &SMALL.replace("angle_deg = 28.7", "angle_deg = nan"),
+        "speckle.angle_deg",
+    );
+    assert_rejected(
+        "null",
+        &SMALL.replace("supersampling = 4", "supersampling = 4\nsupersampleing = 3"),
+        "supersampleing",
+    );
+    assert_rejected(
+        "null",
+        &SMALL.replace("[scan]", "[scan]\nfudge_min = 3.0"),
+        "fudge",
+    );
     assert_rejected("null", "case = 'x'\n", "spot");
 }
 
@@ -110,6 +170,14 @@ fn bad_psf_configs_are_rejected_with_one_line() {
     let base = "image_size = 256\nbeam_ratio = 8.0\nsupersampling = 4\n";
     assert_rejected("psf", &base.replace("8.0", "1.0"), "beam_ratio");
     assert_rejected("psf", &base.replace("8.0", "5.0"), "beam_ratio");
-    assert_rejected("psf", &format!("{base}[[sine_waves]]\namplitude_rad = 0.1\nangle_deg = 0.0\ncpa = 40.0\n"), "sine_waves[0].cpa");
-    assert_rejected("psf", &format!("{base}[[sine_waves]]\namplitude_rad = inf\nangle_deg = 0.0\ncpa = 4.0\n"), "sine_waves[0].amplitude_rad");
+    assert_rejected(
+        "psf",
+        &format!("{base}[[sine_waves]]\namplitude_rad = 0.1\nangle_deg = 0.0\ncpa = 40.0\n"),
+        "sine_waves[0].cpa",
+    );
+    assert_rejected(
+        "psf",
+        &format!("{base}[[sine_waves]]\namplitude_rad = inf\nangle_deg = 0.0\ncpa = 4.0\n"),
+        "sine_waves[0].amplitude_rad",
+    );
 }

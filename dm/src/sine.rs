@@ -210,7 +210,10 @@ mod tests {
         let shift = w.argument(0.5, 0.5) - w.argument(0.0, 0.0);
         let expected = 2.0 * PI * 2.95 * (w.angle.cos() - w.angle.sin()) / 2.0;
         assert!((shift - expected).abs() < 1e-12);
-        assert!((expected - 3.70).abs() < 0.05, "paper-notes: about 3.7 rad, got {expected}");
+        assert!(
+            (expected - 3.70).abs() < 0.05,
+            "paper-notes: about 3.7 rad, got {expected}"
+        );
     }
 
     #[test]
@@ -220,7 +223,10 @@ mod tests {
         assert!(SineWave::new(0.1, 0.0, -1.0, 0.0).is_err());
         assert!(SineWave::new(0.1, 0.0, 1.0, f64::INFINITY).is_err());
         let g = Grid::pupil_across(16).unwrap();
-        let set = SineWaveSet::new(vec![SineWave::new(0.1, 0.0, 8.0, 0.0).unwrap()], Origin::Centre);
+        let set = SineWaveSet::new(
+            vec![SineWave::new(0.1, 0.0, 8.0, 0.0).unwrap()],
+            Origin::Centre,
+        );
         assert!(matches!(set.phase_map(&g), Err(Error::AboveNyquist { .. })));
     }
 }

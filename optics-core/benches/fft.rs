@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the hot paths of optics-core: a 2048x2048 c64 FFT-based PSF.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_main, Criterion};
 use optics_core::{FftPropagator, Grid, Wavefront};
 
 fn psf_2048(c: &mut Criterion) {
@@ -12,10 +12,15 @@ fn psf_2048(c: &mut Criterion) {
     let mut group = c.benchmark_group("psf");
     group.sample_size(10);
     group.bench_function("psf_512_in_2048", |b| {
-        b.iter(|| fft.intensity_with_scratch(&wf, &mut out, &mut scratch).unwrap())
+        b.iter(|| {
+            fft.intensity_with_scratch(&wf, &mut out, &mut scratch)
+                .unwrap()
+        })
     });
     group.finish();
 }
 
-criterion_group!(benches, psf_2048);
-criterion_main!(benches);
+mod group {
+    criterion::criterion_group!(benches, super::psf_2048);
+}
+criterion_main!(group::benches);

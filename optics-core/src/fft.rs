@@ -196,7 +196,12 @@ impl FftPropagator {
     }
 
     /// Final pass: `out[ky][kx] = f(cols[kx][ky] * b[kx] * b[ky])`, blocked transpose.
-    fn finish<T: Send>(&self, cols: &[Complex64], out: &mut [T], f: impl Fn(Complex64) -> T + Sync) {
+    fn finish<T: Send>(
+        &self,
+        cols: &[Complex64],
+        out: &mut [T],
+        f: impl Fn(Complex64) -> T + Sync,
+    ) {
         let n = self.n;
         let b = &self.b;
         out.par_chunks_mut(n * TILE)
@@ -225,8 +230,10 @@ impl FftPropagator {
         to: &mut Wavefront,
         scratch: &mut FftScratch,
     ) -> Result<()> {
-        self.input.check_same(from.grid(), "FftPropagator::forward input")?;
-        self.output.check_same(to.grid(), "FftPropagator::forward output")?;
+        self.input
+            .check_same(from.grid(), "FftPropagator::forward input")?;
+        self.output
+            .check_same(to.grid(), "FftPropagator::forward output")?;
         self.check_scratch(scratch)?;
         self.forward_core(&from.field, scratch);
         let out = to
@@ -245,7 +252,8 @@ impl FftPropagator {
         out: &mut Array2<f64>,
         scratch: &mut FftScratch,
     ) -> Result<()> {
-        self.input.check_same(from.grid(), "FftPropagator::intensity input")?;
+        self.input
+            .check_same(from.grid(), "FftPropagator::intensity input")?;
         self.check_scratch(scratch)?;
         if out.dim() != (self.n, self.n) || !out.is_standard_layout() {
             return Err(Error::GridMismatch {
@@ -281,8 +289,10 @@ impl FftPropagator {
         to: &mut Wavefront,
         scratch: &mut FftScratch,
     ) -> Result<()> {
-        self.output.check_same(from.grid(), "FftPropagator::backward input")?;
-        self.input.check_same(to.grid(), "FftPropagator::backward output")?;
+        self.output
+            .check_same(from.grid(), "FftPropagator::backward input")?;
+        self.input
+            .check_same(to.grid(), "FftPropagator::backward output")?;
         self.check_scratch(scratch)?;
         let (p, n, off) = (self.p, self.n, self.offset);
         let ifft = &self.inverse_fft;

@@ -74,8 +74,10 @@ impl MftPropagator {
         to: &mut Wavefront,
         s: &mut MftScratch,
     ) -> Result<()> {
-        self.input.check_same(from.grid(), "MftPropagator::forward input")?;
-        self.output.check_same(to.grid(), "MftPropagator::forward output")?;
+        self.input
+            .check_same(from.grid(), "MftPropagator::forward input")?;
+        self.output
+            .check_same(to.grid(), "MftPropagator::forward output")?;
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
         general_mat_mul(one, &self.a, &from.field, zero, &mut s.forward);
@@ -90,8 +92,10 @@ impl MftPropagator {
         to: &mut Wavefront,
         s: &mut MftScratch,
     ) -> Result<()> {
-        self.output.check_same(from.grid(), "MftPropagator::backward input")?;
-        self.input.check_same(to.grid(), "MftPropagator::backward output")?;
+        self.output
+            .check_same(from.grid(), "MftPropagator::backward input")?;
+        self.input
+            .check_same(to.grid(), "MftPropagator::backward output")?;
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
         general_mat_mul(one, &self.a_h, &from.field, zero, &mut s.backward);

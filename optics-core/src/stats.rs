@@ -114,8 +114,8 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let d = Normal::new(3.0, 2.0).unwrap();
         let mut v: Vec<f64> = (0..20000).map(|_| d.sample(&mut rng)).collect();
-        for i in 0..200 {
-            v[i] = 1e6; // 1% wild outliers
+        for x in v.iter_mut().take(200) {
+            *x = 1e6; // 1% wild outliers
         }
         let b = robust_sigma(&v);
         let m = mad_sigma(&v);

@@ -48,7 +48,10 @@ pub fn max_relative_difference(a: &Array2<Complex64>, b: &Array2<Complex64>) -> 
 pub fn assert_field_close(a: &Array2<Complex64>, b: &Array2<Complex64>, tol: f64) {
     assert_eq!(a.dim(), b.dim(), "field shapes differ");
     let d = max_relative_difference(a, b);
-    assert!(d <= tol, "fields differ by {d:e} relative to the peak (tolerance {tol:e})");
+    assert!(
+        d <= tol,
+        "fields differ by {d:e} relative to the peak (tolerance {tol:e})"
+    );
 }
 
 /// Strategy: a pupil size in `lo..=hi` and a seed.

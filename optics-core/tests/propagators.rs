@@ -4,9 +4,7 @@
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::testkit::{assert_field_close, naive_dft, random_field};
-use optics_core::{
-    FftPropagator, FocalPoints, Grid, MftPropagator, Propagator, Wavefront,
-};
+use optics_core::{FftPropagator, FocalPoints, Grid, MftPropagator, Propagator, Wavefront};
 use proptest::prelude::*;
 
 fn inner(a: &Array2<Complex64>, b: &Array2<Complex64>) -> Complex64 {

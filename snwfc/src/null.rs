@@ -54,11 +54,15 @@ pub struct SineSpec {
 impl SineSpec {
     /// The validated [`SineWave`]; errors name `field.amplitude_rad` etc.
     pub fn wave(&self, field: &str) -> Result<SineWave> {
-        SineWave::new(self.amplitude_rad, self.angle_deg, self.cpa, self.phase_rad).map_err(|e| match e {
-            dm::Error::OutOfRange { name, value, allowed } => {
-                config_error(format!("{field}.{}", spec_field(name)), value, allowed)
+        SineWave::new(self.amplitude_rad, self.angle_deg, self.cpa, self.phase_rad).map_err(|e| {
+            match e {
+                dm::Error::OutOfRange {
+                    name,
+                    value,
+                    allowed,
+                } => config_error(format!("{field}.{}", spec_field(name)), value, allowed),
+                other => Error::Dm(other),
             }
-            other => Error::Dm(other),
         })
     }
 }
@@ -290,17 +294,28 @@ impl NullConfig {
     /// Pupil pixels across (`image_size / beam_ratio`, validated to be an integer).
     pub fn pupil_pixels(&self) -> Result<usize> {
         if !(self.beam_ratio.is_finite() && (2.0..=64.0).contains(&self.beam_ratio)) {
-            return Err(config_error("beam_ratio", self.beam_ratio, "finite, in [2, 64]"));
+            return Err(config_error(
+                "beam_ratio",
+                self.beam_ratio,
+                "finite, in [2, 64]",
+            ));
         }
         if !(16..=8192).contains(&self.image_size) {
-            return Err(config_error("image_size", self.image_size, "an integer in [16, 8192]"));
+            return Err(config_error(
+                "image_size",
+                self.image_size,
+                "an integer in [16, 8192]",
+            ));
         }
         let p = self.image_size as f64 / self.beam_ratio;
         if (p - p.round()).abs() > 1e-9 {
             return Err(config_error(
                 "beam_ratio",
                 self.beam_ratio,
-                format!("a divisor of image_size {} giving an integer pupil size", self.image_size),
+                format!(
+                    "a divisor of image_size {} giving an integer pupil size",
+                    self.image_size
+                ),
             ));
         }
         Ok(p.round() as usize)
@@ -309,8 +324,9 @@ impl NullConfig {
     /// Validates every field; called by [`run`] before any work.
     pub fn validate(&self) -> Result<()> {
         let p = self.pupil_pixels()?;
-        pupil::grey::check_supersampling(self.supersampling)
-            .map_err(|_| config_error("supersampling", self.supersampling, "an integer in [1, 64]"))?;
+        pupil::grey::check_supersampling(self.supersampling).map_err(|_| {
+            config_error("supersampling", self.supersampling, "an integer in [1, 64]")
+        })?;
         let nyquist = p as f64 / 2.0;
         for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
             let w = spec.wave(name)?;
@@ -320,41 +336,86 @@ impl NullConfig {
                 return Err(config_error(
                     format!("{name}.cpa"),
                     w.cpa,
-                    format!("< {} (half the Nyquist limit {nyquist} of a {p}-pixel pupil)", nyquist / 2.0),
+                    format!(
+                        "< {} (half the Nyquist limit {nyquist} of a {p}-pixel pupil)",
+                        nyquist / 2.0
+                    ),
                 ));
             }
             if w.amplitude > 3.0 {
-                return Err(config_error(format!("{name}.amplitude_rad"), w.amplitude, "in [0, 3] radians"));
+                return Err(config_error(
+                    format!("{name}.amplitude_rad"),
+                    w.amplitude,
+                    "in [0, 3] radians",
+                ));
             }
         }
-        if !(self.disc_radius_lambda_d.is_finite() && self.disc_radius_lambda_d > 0.0 && self.disc_radius_lambda_d <= 5.0) {
-            return Err(config_error("disc_radius_lambda_d", self.disc_radius_lambda_d, "finite, in (0, 5]"));
+        if !(self.disc_radius_lambda_d.is_finite()
+            && self.disc_radius_lambda_d > 0.0
+            && self.disc_radius_lambda_d <= 5.0)
+        {
+            return Err(config_error(
+                "disc_radius_lambda_d",
+                self.disc_radius_lambda_d,
+                "finite, in (0, 5]",
+            ));
         }
         if !(self.wavelength_m.is_finite() && self.wavelength_m > 0.0) {
-            return Err(config_error("wavelength_m", self.wavelength_m, "finite and > 0"));
+            return Err(config_error(
+                "wavelength_m",
+                self.wavelength_m,
+                "finite and > 0",
+            ));
         }
         let s = &self.scan;
-        if !(s.fudge_min.is_finite() && s.fudge_max.is_finite() && 0.0 < s.fudge_min && s.fudge_min < s.fudge_max && s.fudge_max <= 10.0) {
-            return Err(config_error("scan.fudge_min/fudge_max", format!("{}/{}", s.fudge_min, s.fudge_max), "0 < fudge_min < fudge_max <= 10"));
+        if !(s.fudge_min.is_finite()
+            && s.fudge_max.is_finite()
+            && 0.0 < s.fudge_min
+            && s.fudge_min < s.fudge_max
+            && s.fudge_max <= 10.0)
+        {
+            return Err(config_error(
+                "scan.fudge_min/fudge_max",
+                format!("{}/{}", s.fudge_min, s.fudge_max),
+                "0 < fudge_min < fudge_max <= 10",
+            ));
         }
-        for (name, v) in [("scan.phase_points", s.phase_points), ("scan.fudge_points", s.fudge_points)] {
+        for (name, v) in [
+            ("scan.phase_points", s.phase_points),
+            ("scan.fudge_points", s.fudge_points),
+        ] {
             if !(3..=10_000).contains(&v) {
                 return Err(config_error(name, v, "an integer in [3, 10000]"));
             }
         }
-        for (name, v) in [("scan.phase_levels", s.phase_levels), ("scan.fudge_levels", s.fudge_levels)] {
+        for (name, v) in [
+            ("scan.phase_levels", s.phase_levels),
+            ("scan.fudge_levels", s.fudge_levels),
+        ] {
             if !(1..=30).contains(&v) {
                 return Err(config_error(name, v, "an integer in [1, 30]"));
             }
         }
         if s.max_alternations > 1000 {
-            return Err(config_error("scan.max_alternations", s.max_alternations, "an integer in [0, 1000]"));
+            return Err(config_error(
+                "scan.max_alternations",
+                s.max_alternations,
+                "an integer in [0, 1000]",
+            ));
         }
         if !(s.tolerance.is_finite() && (0.0..1.0).contains(&s.tolerance)) {
-            return Err(config_error("scan.tolerance", s.tolerance, "finite, in [0, 1)"));
+            return Err(config_error(
+                "scan.tolerance",
+                s.tolerance,
+                "finite, in [0, 1)",
+            ));
         }
         if !(2..=100_000).contains(&s.curve_points) {
-            return Err(config_error("scan.curve_points", s.curve_points, "an integer in [2, 100000]"));
+            return Err(config_error(
+                "scan.curve_points",
+                s.curve_points,
+                "an integer in [2, 100000]",
+            ));
         }
         Ok(())
     }
@@ -421,7 +482,13 @@ pub struct Scan {
 
 /// Minimises `f` over `[lo, hi]`: `points` evenly spaced samples, then `levels - 1` times the
 /// same number of samples over one coarse step either side of the best (clamped to the range).
-pub fn scan_coarse_to_fine(f: impl FnMut(f64) -> f64, lo: f64, hi: f64, points: usize, levels: usize) -> Scan {
+pub fn scan_coarse_to_fine(
+    f: impl FnMut(f64) -> f64,
+    lo: f64,
+    hi: f64,
+    points: usize,
+    levels: usize,
+) -> Scan {
     scan_impl(f, lo, hi, points.max(2), levels.max(1), false)
 }
 
@@ -439,7 +506,14 @@ fn wrap_phase(x: f64) -> f64 {
     }
 }
 
-fn scan_impl(mut f: impl FnMut(f64) -> f64, lo: f64, hi: f64, points: usize, levels: usize, periodic: bool) -> Scan {
+fn scan_impl(
+    mut f: impl FnMut(f64) -> f64,
+    lo: f64,
+    hi: f64,
+    points: usize,
+    levels: usize,
+    periodic: bool,
+) -> Scan {
     let mut curve = Vec::new();
     let mut best = (lo, f64::INFINITY);
     let mut eval = |x: f64, curve: &mut Vec<(f64, f64)>, best: &mut (f64, f64)| {
@@ -833,7 +907,11 @@ impl NullSetup {
             InitialAmplitude::Eq1 => a_eq1,
         };
         if !(a0.is_finite() && a0 * config.scan.fudge_max <= 20.0) {
-            return Err(config_error("scan.fudge_max", config.scan.fudge_max, format!("fudge_max x initial amplitude {a0} <= 20 rad")));
+            return Err(config_error(
+                "scan.fudge_max",
+                config.scan.fudge_max,
+                format!("fudge_max x initial amplitude {a0} <= 20 rad"),
+            ));
         }
         // Truncate Jacobi-Anger where |J_n(a_max)| < 1e-17 (two more orders for margin).
         let a_max = a0 * config.scan.fudge_max;
@@ -861,7 +939,9 @@ impl NullSetup {
 
     /// The figure of merit for amplitude `a` and phase `phi`.
     pub fn merit(&self, a: f64, phi: f64) -> f64 {
-        self.engine.contrasts(a, phi).get(self.config.figure_of_merit)
+        self.engine
+            .contrasts(a, phi)
+            .get(self.config.figure_of_merit)
     }
 
     /// The contrast image (own on-axis peak = 1) for a given anti-speckle (`None`: without it).
@@ -873,14 +953,17 @@ impl NullSetup {
             w.phase = phi;
             waves.push(w);
         }
-        let field = SineWaveSet::new(waves, self.config.origin.origin()).pupil_field(&self.grid, &self.amplitude)?;
+        let field = SineWaveSet::new(waves, self.config.origin.origin())
+            .pupil_field(&self.grid, &self.amplitude)?;
         let wf = Wavefront::from_field(field, self.grid, self.config.wavelength_m)?;
         let mut img = fft.intensity(&wf)?;
         let c = self.config.image_size / 2;
         let peak = img[[c, c]];
         img.mapv_inplace(|v| v / peak);
         if img.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Core(optics_core::Error::NonFinite { stage: "nulling image" }));
+            return Err(Error::Core(optics_core::Error::NonFinite {
+                stage: "nulling image",
+            }));
         }
         Ok(img)
     }
@@ -892,7 +975,10 @@ pub fn run(config: &NullConfig) -> Result<NullResult> {
 }
 
 /// [`run`], reporting each finished stage name to `progress`.
-pub fn run_with_progress(config: &NullConfig, progress: &mut dyn FnMut(&str)) -> Result<NullResult> {
+pub fn run_with_progress(
+    config: &NullConfig,
+    progress: &mut dyn FnMut(&str),
+) -> Result<NullResult> {
     let start = std::time::Instant::now();
     let setup = NullSetup::new(config)?;
     let t_setup = start.elapsed().as_secs_f64();
@@ -920,7 +1006,13 @@ pub fn run_with_progress(config: &NullConfig, progress: &mut dyn FnMut(&str)) ->
     for pass in 1..=(1 + sc.max_alternations) {
         let ps = scan_phase(|p| setup.merit(f * a0, p), sc.phase_points, sc.phase_levels);
         phi = ps.best;
-        let fs = scan_coarse_to_fine(|x| setup.merit(x * a0, phi), sc.fudge_min, sc.fudge_max, sc.fudge_points, sc.fudge_levels);
+        let fs = scan_coarse_to_fine(
+            |x| setup.merit(x * a0, phi),
+            sc.fudge_min,
+            sc.fudge_max,
+            sc.fudge_points,
+            sc.fudge_levels,
+        );
         evaluations += ps.evaluations + fs.evaluations;
         // Keep the previous fudge factor if the scan found nothing better (it samples a grid).
         let current = setup.merit(f * a0, phi);
@@ -1025,11 +1117,23 @@ mod tests {
     #[test]
     fn anti_speckle_geometry_is_exact() {
         let c = NullConfig::airy_ring();
-        let (cpa, ang) = anti_speckle_geometry(&c.spot.wave("spot").unwrap(), &c.speckle.wave("speckle").unwrap());
-        assert!((cpa - 1.951).abs() < 1e-3 && (ang - 136.35).abs() < 0.01, "{cpa} {ang}");
+        let (cpa, ang) = anti_speckle_geometry(
+            &c.spot.wave("spot").unwrap(),
+            &c.speckle.wave("speckle").unwrap(),
+        );
+        assert!(
+            (cpa - 1.951).abs() < 1e-3 && (ang - 136.35).abs() < 0.01,
+            "{cpa} {ang}"
+        );
         let c = NullConfig::dark_ring();
-        let (cpa, ang) = anti_speckle_geometry(&c.spot.wave("spot").unwrap(), &c.speckle.wave("speckle").unwrap());
-        assert!((cpa - 2.358).abs() < 1e-3 && (ang - 143.45).abs() < 0.01, "{cpa} {ang}");
+        let (cpa, ang) = anti_speckle_geometry(
+            &c.spot.wave("spot").unwrap(),
+            &c.speckle.wave("speckle").unwrap(),
+        );
+        assert!(
+            (cpa - 2.358).abs() < 1e-3 && (ang - 143.45).abs() < 0.01,
+            "{cpa} {ang}"
+        );
     }
 
     #[test]

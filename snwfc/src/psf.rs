@@ -70,29 +70,57 @@ impl PsfConfig {
     /// Validates the config and returns the pupil grid.
     pub fn validate(&self) -> Result<Grid> {
         if !(self.beam_ratio.is_finite() && (2.0..=64.0).contains(&self.beam_ratio)) {
-            return Err(config_error("beam_ratio", self.beam_ratio, "finite, in [2, 64]"));
+            return Err(config_error(
+                "beam_ratio",
+                self.beam_ratio,
+                "finite, in [2, 64]",
+            ));
         }
         if !(16..=8192).contains(&self.image_size) {
-            return Err(config_error("image_size", self.image_size, "an integer in [16, 8192]"));
+            return Err(config_error(
+                "image_size",
+                self.image_size,
+                "an integer in [16, 8192]",
+            ));
         }
         let p = self.image_size as f64 / self.beam_ratio;
         if (p - p.round()).abs() > 1e-9 {
-            return Err(config_error("beam_ratio", self.beam_ratio, format!("a divisor of image_size {} giving an integer pupil size", self.image_size)));
+            return Err(config_error(
+                "beam_ratio",
+                self.beam_ratio,
+                format!(
+                    "a divisor of image_size {} giving an integer pupil size",
+                    self.image_size
+                ),
+            ));
         }
-        pupil::grey::check_supersampling(self.supersampling)
-            .map_err(|_| config_error("supersampling", self.supersampling, "an integer in [1, 64]"))?;
+        pupil::grey::check_supersampling(self.supersampling).map_err(|_| {
+            config_error("supersampling", self.supersampling, "an integer in [1, 64]")
+        })?;
         if !(self.wavelength_m.is_finite() && self.wavelength_m > 0.0) {
-            return Err(config_error("wavelength_m", self.wavelength_m, "finite and > 0"));
+            return Err(config_error(
+                "wavelength_m",
+                self.wavelength_m,
+                "finite and > 0",
+            ));
         }
         if !(self.view_half_width_lambda_d.is_finite() && self.view_half_width_lambda_d > 0.0) {
-            return Err(config_error("view_half_width_lambda_d", self.view_half_width_lambda_d, "finite and > 0"));
+            return Err(config_error(
+                "view_half_width_lambda_d",
+                self.view_half_width_lambda_d,
+                "finite and > 0",
+            ));
         }
         let p = p.round() as usize;
         for (i, w) in self.sine_waves.iter().enumerate() {
             let wave = w.wave(&format!("sine_waves[{i}]"))?;
             let nyquist = p as f64 / 2.0;
             if wave.cpa >= nyquist {
-                return Err(config_error(format!("sine_waves[{i}].cpa"), wave.cpa, format!("< {nyquist} (the Nyquist limit of a {p}-pixel pupil)")));
+                return Err(config_error(
+                    format!("sine_waves[{i}].cpa"),
+                    wave.cpa,
+                    format!("< {nyquist} (the Nyquist limit of a {p}-pixel pupil)"),
+                ));
             }
         }
         Ok(Grid::pupil_across(p)?)

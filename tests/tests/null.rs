@@ -42,10 +42,16 @@ fn pixel_merit_equals_the_fft_image() {
     let (a, phi) = (0.9, 0.4);
     let img = setup.image(&fft, Some((a, phi))).unwrap();
     let px = setup.engine.points()[2];
-    let (col, row) = ((px.0 * 4.0).round() as i64 + 256, (px.1 * 4.0).round() as i64 + 256);
+    let (col, row) = (
+        (px.0 * 4.0).round() as i64 + 256,
+        (px.1 * 4.0).round() as i64 + 256,
+    );
     let from_fft = img[[row as usize, col as usize]];
     let from_engine = setup.engine.contrasts(a, phi).pixel;
-    assert!((from_fft - from_engine).abs() < 1e-9 * from_engine, "{from_fft} vs {from_engine}");
+    assert!(
+        (from_fft - from_engine).abs() < 1e-9 * from_engine,
+        "{from_fft} vs {from_engine}"
+    );
 }
 
 fn brute_force_minimum(setup: &NullSetup, a0: f64, fom: FigureOfMerit) -> f64 {
@@ -83,7 +89,11 @@ fn table1_cases_at_full_size() {
             let setup = NullSetup::new(&c).unwrap();
             let brute = brute_force_minimum(&setup, s.initial_amplitude_bessel_rad, fom);
             let found = s.final_contrast.get(fom);
-            assert!(found <= brute * (1.0 + 1e-6) + 1e-18, "{} {fom:?}: scan {found:e} vs brute force {brute:e}", s.case);
+            assert!(
+                found <= brute * (1.0 + 1e-6) + 1e-18,
+                "{} {fom:?}: scan {found:e} vs brute force {brute:e}",
+                s.case
+            );
             // The alternation never ends worse than the paper's single pass.
             assert!(found <= s.single_pass.contrast.get(fom) * (1.0 + 1e-12));
             // Nulling lowers the figure of merit.

@@ -17,7 +17,8 @@ fn grey_pupil_field(p: usize) -> (Grid, ndarray::Array2<f64>) {
 #[test]
 fn airy_rings_of_the_grey_pupil() {
     let (g, a) = grey_pupil_field(512);
-    let wf = Wavefront::from_field(a.mapv(|v| num_complex::Complex64::new(v, 0.0)), g, 1e-6).unwrap();
+    let wf =
+        Wavefront::from_field(a.mapv(|v| num_complex::Complex64::new(v, 0.0)), g, 1e-6).unwrap();
     let radii: Vec<f64> = (0..=2000).map(|i| 1.0 + i as f64 * 0.0005).collect();
     let mut pts: Vec<(f64, f64)> = vec![(0.0, 0.0)];
     // Along a direction away from the axes (no special symmetry).
@@ -26,19 +27,27 @@ fn airy_rings_of_the_grey_pupil() {
     let i = FocalPoints::new(&g, &pts).unwrap().intensity(&wf).unwrap();
     let peak = i[0];
     let prof: Vec<f64> = i[1..].iter().map(|v| v / peak).collect();
-    let (k_dark, _) = prof[..900]
-        .iter()
-        .enumerate()
-        .fold((0, f64::MAX), |acc, (k, v)| if *v < acc.1 { (k, *v) } else { acc });
+    let (k_dark, _) =
+        prof[..900].iter().enumerate().fold(
+            (0, f64::MAX),
+            |acc, (k, v)| if *v < acc.1 { (k, *v) } else { acc },
+        );
     let dark = radii[k_dark];
     assert!((dark - 1.2197).abs() / 1.2197 < 0.01, "dark ring at {dark}");
-    let (k_bright, v_bright) = prof[900..]
-        .iter()
-        .enumerate()
-        .fold((0, 0.0), |acc, (k, v)| if *v > acc.1 { (k + 900, *v) } else { acc });
+    let (k_bright, v_bright) =
+        prof[900..].iter().enumerate().fold(
+            (0, 0.0),
+            |acc, (k, v)| if *v > acc.1 { (k + 900, *v) } else { acc },
+        );
     let bright = radii[k_bright];
-    assert!((bright - 1.635).abs() / 1.635 < 0.01, "bright ring at {bright}");
-    assert!((v_bright - 0.0175).abs() / 0.0175 < 0.01, "bright ring peak {v_bright}");
+    assert!(
+        (bright - 1.635).abs() / 1.635 < 0.01,
+        "bright ring at {bright}"
+    );
+    assert!(
+        (v_bright - 0.0175).abs() / 0.0175 < 0.01,
+        "bright ring peak {v_bright}"
+    );
 }
 
 proptest! {

@@ -109,7 +109,9 @@ fn machine() -> Machine {
         })
         .unwrap_or_else(|| "unknown".into());
     Machine {
-        cores: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
+        cores: std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1),
         cpu,
         rayon_threads: rayon::current_num_threads(),
         version: env!("CARGO_PKG_VERSION").to_string(),
@@ -119,7 +121,10 @@ fn machine() -> Machine {
 /// Runs the benchmarks.
 pub fn run(args: &BenchArgs) -> Result<()> {
     if args.repeats == 0 || args.repeats > 1000 {
-        bail!("repeats = {} is out of range: allowed an integer in [1, 1000]", args.repeats);
+        bail!(
+            "repeats = {} is out of range: allowed an integer in [1, 1000]",
+            args.repeats
+        );
     }
     let wanted = |name: &str| args.only.as_deref().is_none_or(|o| name.contains(o));
     let reps = args.repeats;
@@ -133,7 +138,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let fft = FftPropagator::new(&g, 2048)?;
         let mut s = fft.make_scratch();
         let mut out = fft.output_wavefront(1e-6)?;
-        let (med, min) = time(reps, || Ok(fft.forward_with_scratch(&wf, &mut out, &mut s)?))?;
+        let (med, min) = time(
+            reps,
+            || Ok(fft.forward_with_scratch(&wf, &mut out, &mut s)?),
+        )?;
         let other = match &args.fftw {
             Some(p) => Some(fftw(p, 2048, threads, reps.max(5))?),
             None => None,
@@ -156,7 +164,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let fft = FftPropagator::new(&g, 2048)?;
         let mut s = fft.make_scratch();
         let mut out = Array2::zeros((2048, 2048));
-        let (med, min) = time(reps, || Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?))?;
+        let (med, min) = time(reps, || {
+            Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?)
+        })?;
         let other = match &args.fftw {
             Some(p) => Some(fftw(p, 2048, 1, reps.max(5))?),
             None => None,
@@ -176,7 +186,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let dir = std::env::temp_dir().join(format!("snwfc-bench-{}", std::process::id()));
         std::fs::create_dir_all(&dir)?;
         let cfg = dir.join("airy-ring.toml");
-        std::fs::write(&cfg, toml::to_string(&snwfc::null::NullConfig::airy_ring())?)?;
+        std::fs::write(
+            &cfg,
+            toml::to_string(&snwfc::null::NullConfig::airy_ring())?,
+        )?;
         let run_args = RunArgs {
             config: cfg,
             out: dir.join("out"),
@@ -202,17 +215,27 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     };
     println!(
         "snwfc bench: {} ({} cores, {} rayon threads), snwfc-rs {}",
-        report.machine.cpu, report.machine.cores, report.machine.rayon_threads, report.machine.version
+        report.machine.cpu,
+        report.machine.cores,
+        report.machine.rayon_threads,
+        report.machine.version
     );
-    println!("{:<58} {:>11} {:>11} {:>13} {:>7}", "row", "median ms", "min ms", "other ms", "ratio");
+    println!(
+        "{:<58} {:>11} {:>11} {:>13} {:>7}",
+        "row", "median ms", "min ms", "other ms", "ratio"
+    );
     for r in &report.rows {
         println!(
             "{:<58} {:>11.2} {:>11.2} {:>13} {:>7}",
             r.name,
             r.median_ms,
             r.min_ms,
-            r.other_median_ms.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into()),
-            r.ratio.map(|v| format!("{v:.2}")).unwrap_or_else(|| "-".into())
+            r.other_median_ms
+                .map(|v| format!("{v:.2}"))
+                .unwrap_or_else(|| "-".into()),
+            r.ratio
+                .map(|v| format!("{v:.2}"))
+                .unwrap_or_else(|| "-".into())
         );
     }
     super::create_out_dir(&args.out)?;

@@ -14,5 +14,6 @@ use std::path::Path;
 
 /// Creates the output folder (after validation succeeded).
 pub fn create_out_dir(out: &Path) -> Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create output folder {}", out.display()))
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("cannot create output folder {}", out.display()))
 }

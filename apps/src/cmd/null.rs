@@ -16,7 +16,11 @@ const VIEW_HALF_WIDTH: f64 = 8.0;
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: NullConfig = crate::config::load(&args.config)?;
     config.validate()?;
-    let pb = crate::progress::bar(3 + config.scan.max_alternations as u64, "nulling", args.quiet);
+    let pb = crate::progress::bar(
+        3 + config.scan.max_alternations as u64,
+        "nulling",
+        args.quiet,
+    );
     let result = snwfc::null::run_with_progress(&config, &mut |_| pb.inc(1))?;
     pb.finish_and_clear();
     super::create_out_dir(&args.out)?;
@@ -25,8 +29,16 @@ pub fn run(args: &RunArgs) -> Result<()> {
     output::write_fits(&args.out.join("before.fits"), &result.before, &cards)?;
     output::write_fits(&args.out.join("after.fits"), &result.after, &cards)?;
     for (name, img, title) in [
-        ("before.png", &result.before, format!("{}: spot + speckle", s.case)),
-        ("after.png", &result.after, format!("{}: spot + speckle + anti-speckle", s.case)),
+        (
+            "before.png",
+            &result.before,
+            format!("{}: spot + speckle", s.case),
+        ),
+        (
+            "after.png",
+            &result.after,
+            format!("{}: spot + speckle + anti-speckle", s.case),
+        ),
     ] {
         let (view, half) = crop(img, s.beam_ratio, VIEW_HALF_WIDTH);
         output::write_image_png(
@@ -46,7 +58,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
         .iter()
         .map(|(p, c)| vec![*p, c.point, c.pixel, c.disc])
         .collect();
-    output::write_csv(&args.out.join("phase_scan.csv"), &["phase_rad", "point", "pixel", "disc"], &rows)?;
+    output::write_csv(
+        &args.out.join("phase_scan.csv"),
+        &["phase_rad", "point", "pixel", "disc"],
+        &rows,
+    )?;
     let curve = |label, f: fn(&snwfc::null::Contrasts) -> f64| Curve {
         label,
         points: result.phase_curve.iter().map(|(p, c)| (*p, f(c))).collect(),
@@ -59,7 +75,11 @@ pub fn run(args: &RunArgs) -> Result<()> {
             curve("disc r = 0.5 lambda/D", |c| c.disc),
         ],
         &LinePlot {
-            title: &format!("{}: contrast vs anti-speckle phase (a = {:.3} rad)", s.case, s.anti_speckle.amplitude_rad / s.fudge_factor),
+            title: &format!(
+                "{}: contrast vs anti-speckle phase (a = {:.3} rad)",
+                s.case,
+                s.anti_speckle.amplitude_rad / s.fudge_factor
+            ),
             x_label: "anti-speckle phase (rad)",
             y_label: "contrast at the point of interest",
             log_y: true,
@@ -95,7 +115,9 @@ pub fn run(args: &RunArgs) -> Result<()> {
 pub fn crop(img: &Array2<f64>, beam_ratio: f64, half_width: f64) -> (Array2<f64>, f64) {
     let n = img.nrows();
     let c = n / 2;
-    let h = ((half_width * beam_ratio).round() as usize).min(c.saturating_sub(1)).max(1);
+    let h = ((half_width * beam_ratio).round() as usize)
+        .min(c.saturating_sub(1))
+        .max(1);
     let view = img.slice(s![c - h..=c + h, c - h..=c + h]).to_owned();
     (view, h as f64 / beam_ratio)
 }
@@ -103,7 +125,11 @@ pub fn crop(img: &Array2<f64>, beam_ratio: f64, half_width: f64) -> (Array2<f64>
 fn fits_cards(s: &NullSummary, wavelength: f64) -> Vec<HeaderCard> {
     let n = s.image_size as f64;
     vec![
-        HeaderCard::text("BUNIT", "contrast", "intensity / on-axis peak of the same image"),
+        HeaderCard::text(
+            "BUNIT",
+            "contrast",
+            "intensity / on-axis peak of the same image",
+        ),
         HeaderCard::float("BEAMRAT", s.beam_ratio, "pixels per lambda/D"),
         HeaderCard::float("WAVELEN", wavelength, "wavelength (m), FITS headers only"),
         HeaderCard::float("CDELT1", 1.0 / s.beam_ratio, "lambda/D per pixel along x"),

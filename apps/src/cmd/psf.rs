@@ -24,10 +24,18 @@ pub fn run(args: &RunArgs) -> Result<()> {
         HeaderCard::float("CRPIX2", n / 2.0 + 1.0, "optical axis pixel (1-based)"),
         HeaderCard::text("CUNIT1", "lambda/D", ""),
         HeaderCard::text("CUNIT2", "lambda/D", ""),
-        HeaderCard::int("PUPILPX", summary.pupil_pixels as i64, "pupil pixels across"),
+        HeaderCard::int(
+            "PUPILPX",
+            summary.pupil_pixels as i64,
+            "pupil pixels across",
+        ),
     ];
     let mut intensity_cards = cards.clone();
-    intensity_cards.push(HeaderCard::text("BUNIT", "intensity", "unitary FFT: sum = pupil power"));
+    intensity_cards.push(HeaderCard::text(
+        "BUNIT",
+        "intensity",
+        "unitary FFT: sum = pupil power",
+    ));
     output::write_fits(&args.out.join("psf.fits"), &img, &intensity_cards)?;
     let contrast = img.mapv(|v| v / summary.peak);
     cards.push(HeaderCard::text("BUNIT", "contrast", "intensity / peak"));
