@@ -65,7 +65,10 @@ impl FourierMode {
     /// The unit-amplitude phase map on `grid` (radians per radian of mode amplitude).
     pub fn phase_map(&self, grid: &Grid) -> Array2<f64> {
         let n = grid.n();
-        let (ex, ey) = (self.exponentials(grid, true), self.exponentials(grid, false));
+        let (ex, ey) = (
+            self.exponentials(grid, true),
+            self.exponentials(grid, false),
+        );
         Array2::from_shape_fn((n, n), |(r, c)| {
             let z = ey[r] * ex[c];
             match self.quadrature {
@@ -244,11 +247,17 @@ mod tests {
     fn paper_set_has_1024_modes_in_the_half_plane() {
         let set = FourierModeSet::half_nyquist(32, 0.0, 0.5).unwrap();
         assert_eq!(set.len(), 1024);
-        assert!(set.modes().iter().all(|m| m.fx > 0.0 && m.fx < 16.0 && m.fy.abs() < 16.0));
+        assert!(set
+            .modes()
+            .iter()
+            .all(|m| m.fx > 0.0 && m.fx < 16.0 && m.fy.abs() < 16.0));
         // Offset 0.5: no frequency on the axes, symmetric in fy.
         let sum_fy: f64 = set.modes().iter().map(|m| m.fy).sum();
         assert!(sum_fy.abs() < 1e-9);
-        assert!(set.modes().iter().all(|m| (m.fx.fract() - 0.5).abs() < 1e-12));
+        assert!(set
+            .modes()
+            .iter()
+            .all(|m| (m.fx.fract() - 0.5).abs() < 1e-12));
     }
 
     #[test]

@@ -203,7 +203,7 @@ impl Solution {
             })?;
         let lambda: Vec<f64> = evd.S().column_vector().iter().copied().collect();
         let lmax = lambda.iter().cloned().fold(0.0, f64::max);
-        if !(lmax > 0.0) {
+        if lmax.is_nan() || lmax <= 0.0 {
             return Err(Error::LinearAlgebra {
                 context: "SCC least squares",
                 reason: "the interaction matrix is zero: the modes do not reach the dark hole"
@@ -385,9 +385,7 @@ impl<'a> LinearResponse<'a> {
         let locate = |jy: isize, jx: isize| -> Option<usize> {
             let rep = |j: isize, d: isize| -> Option<isize> {
                 let t = (j - d).rem_euclid(n);
-                [t, t - n]
-                    .into_iter()
-                    .find(|t| *t >= -(pi - 1) && *t <= hsi - 1)
+                [t, t - n].into_iter().find(|t| *t > -pi && *t < hsi)
             };
             let (ty, tx) = (rep(jy, dr)?, rep(jx, dc)?);
             Some(((-ty).rem_euclid(fi) * fi + (-tx).rem_euclid(fi)) as usize)

@@ -261,8 +261,8 @@ impl Extractor {
                 s.line[*jy] = s.partial[di * nr + ri];
             }
             self.inverse.process_with_scratch(&mut s.line, &mut s.fft);
-            for p in *start..*end {
-                out[p] = s.line[self.dh[p].0] * norm;
+            for (o, px) in out[*start..*end].iter_mut().zip(&self.dh[*start..*end]) {
+                *o = s.line[px.0] * norm;
             }
         }
         Ok(())

@@ -26,13 +26,23 @@ pub enum Error {
     /// From dm.
     #[error(transparent)]
     Dm(#[from] dm::Error),
+    /// From scc (issue 5).
+    #[error(transparent)]
+    Scc(#[from] scc::Error),
+    /// From coronagraph (issue 5).
+    #[error(transparent)]
+    Coronagraph(#[from] coronagraph::Error),
 }
 
 /// Result type of `snwfc`.
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// A configuration error for `field`.
-pub fn config_error(field: impl Into<String>, value: impl ToString, allowed: impl Into<String>) -> Error {
+pub fn config_error(
+    field: impl Into<String>,
+    value: impl ToString,
+    allowed: impl Into<String>,
+) -> Error {
     Error::Config {
         field: field.into(),
         value: value.to_string(),

@@ -1,0 +1,167 @@
+//! `snwfc scc` end to end on a small config: every output, the summary keys, the calibration
+//! cache (reused, then rejected when corrupted or from another configuration), and bad input:
+//! one line on stderr, exit code 2, no panic, no output file.
+
+use std::path::Path;
+use std::process::Command;
+
+const SMALL: &str = include_str!("../../configs/scc-small.toml");
+
+fn run(config: &str, dir: &Path, out: &str) -> std::process::Output {
+    let cfg = dir.join("config.toml");
+    std::fs::write(&cfg, config).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args(["scc", "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(dir.join(out))
+        .output()
+        .unwrap()
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn small_run_writes_outputs_and_reuses_a_verified_cache() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(SMALL, dir.path(), "out");
+    assert!(
+        o.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let out = dir.path().join("out");
+    for f in [
+        "summary.json",
+        "before.fits",
+        "after.fits",
+        "before.png",
+        "after.png",
+        "dark_hole.fits",
+        "dark_hole.png",
+        "dm_phase.fits",
+        "contrast.csv",
+        "contrast.png",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let s = summary(&out);
+    for k in [
+        "raw_contrast",
+        "corrected_contrast",
+        "gain",
+        "iterations",
+        "modes",
+        "dark_hole",
+        "reference_hole",
+        "sidelobe_wraps",
+        "calibration_s",
+        "correction_s",
+        "runtime_s",
+    ] {
+        assert!(!s[k].is_null(), "summary lacks {k}");
+    }
+    for k in ["pixels", "x_range_lambda_d", "y_range_lambda_d"] {
+        assert!(!s["dark_hole"][k].is_null(), "dark_hole lacks {k}");
+    }
+    assert!(!s["reference_hole"]["separation_d"].is_null());
+    assert!(!s["reference_hole"]["diameter_d"].is_null());
+    // Beam ratio 4, hole at 1.5 D along x: the side lobe wraps, and the summary says so.
+    assert_eq!(s["sidelobe_wraps"].as_bool(), Some(true));
+    let (raw, cor) = (
+        s["raw_contrast"].as_f64().unwrap(),
+        s["corrected_contrast"].as_f64().unwrap(),
+    );
+    assert!(
+        raw > 0.0
+            && cor > 0.0
+            && (s["gain"].as_f64().unwrap() - raw / cor).abs() < 1e-9 * raw / cor
+    );
+    assert!(
+        s["cache"].as_str().unwrap().starts_with("computed"),
+        "{}",
+        s["cache"]
+    );
+    let first = std::fs::read(out.join("after.fits")).unwrap();
+    // Second run: the cache is reused and the result is the same bytes.
+    let o = run(SMALL, dir.path(), "out");
+    assert!(o.status.success());
+    let s2 = summary(&out);
+    assert_eq!(s2["cache"].as_str(), Some("reused"));
+    assert!(std::fs::read(out.join("after.fits")).unwrap() == first);
+    // Corrupt the cache: detected, reported, recomputed, same result.
+    let cache_dir = out.join("cache");
+    let file = std::fs::read_dir(&cache_dir)
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    let mut bytes = std::fs::read(&file).unwrap();
+    let at = bytes.len() / 2;
+    bytes[at] ^= 0x40;
+    std::fs::write(&file, &bytes).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args(["scc", "--config"])
+        .arg(dir.path().join("config.toml"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("corrupted"), "stderr: {err}");
+    let s3 = summary(&out);
+    assert!(s3["cache"].as_str().unwrap().contains("corrupted"));
+    assert!(std::fs::read(out.join("after.fits")).unwrap() == first);
+    // Truncated: detected too.
+    let bytes = std::fs::read(&file).unwrap();
+    std::fs::write(&file, &bytes[..bytes.len() - 8]).unwrap();
+    assert!(run(SMALL, dir.path(), "out").status.success());
+    assert!(summary(&out)["cache"]
+        .as_str()
+        .unwrap()
+        .contains("truncated"));
+}
+
+fn bad(config: &str, needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(config, dir.path(), "out");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
+    assert!(err.contains(needle), "{needle:?} not in {err}");
+    assert!(!err.contains("panicked"));
+    assert!(
+        !dir.path().join("out").exists(),
+        "output folder created on bad input"
+    );
+}
+
+#[test]
+fn bad_input_is_one_line_exit_2_and_no_output() {
+    bad(
+        &format!("{SMALL}\n[reference_hole]\nseparation_d = 0.5\n"),
+        "overlaps the Lyot stop",
+    );
+    bad(
+        &format!("{SMALL}\n[phase_plate]\ncpa_factor = 1.9\n"),
+        "outside the image",
+    );
+    bad(
+        &format!("{SMALL}\n[phase_plate]\ncpa_factor = 0.4\n"),
+        "phase_plate.cpa_factor",
+    );
+    bad(&format!("{SMALL}\nbogus = 1\n"), "bogus");
+    bad(
+        &format!("{SMALL}\n[control]\ngain = -1.0\n"),
+        "control.gain",
+    );
+}
