@@ -182,6 +182,47 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             note: "only the 512 non-zero rows in the first pass; |.|^2 fused into the last".into(),
         });
     }
+    if wanted("aplc") {
+        // The paper's section 3 size: 253-px GPI pupil, 5.6 lambda/D mask, 1012^2 image.
+        let g = Grid::pupil_across(253)?;
+        let pupil_map = pupil::gpi::pupil(&g, 4)?;
+        let mask = optics_core::AmplitudeMask::new(g, pupil_map)?;
+        let fpm = coronagraph::FocalPlaneMask::occulting_disk(5.6, 6.0)?;
+        let criterion = coronagraph::DesignCriterion::MaxPeakThroughput { candidates: 8 };
+        let (design_med, design_min) = time(reps.min(3), || {
+            coronagraph::design_apodizer(&mask, &fpm, criterion, 6)?;
+            Ok(())
+        })?;
+        let design = coronagraph::design_apodizer(&mask, &fpm, criterion, 6)?;
+        let stop = coronagraph::LyotStop::gpi_080m12_04(&g, 4)?;
+        let aplc = coronagraph::Aplc::new(mask, design.apodizer.clone(), fpm, stop, 1012)?;
+        let entrance = aplc.entrance(1.65e-6)?;
+        let mut scratch = aplc.make_scratch(1.65e-6)?;
+        let mut img = Array2::zeros((1012, 1012));
+        let (med, min) = time(reps, || {
+            Ok(aplc.image_with_scratch(&entrance, &mut img, &mut scratch)?)
+        })?;
+        rows.push(Row {
+            name: "aplc_gpi_253_in_1012 (apodizer, MFT mask, Lyot, image)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps,
+            compared_with: None,
+            other_median_ms: None,
+            ratio: None,
+            note: "one 1012^2 FFT for the image; the 5.6 lambda/D mask by MFT".into(),
+        });
+        rows.push(Row {
+            name: "apodizer_design_gpi (eigen-solver, 949 unknowns)".into(),
+            median_ms: design_med,
+            min_ms: design_min,
+            repeats: reps.min(3),
+            compared_with: None,
+            other_median_ms: None,
+            ratio: None,
+            note: "dense symmetric eigenproblem (faer) on the focal-mask samples".into(),
+        });
+    }
     if wanted("null_table1") {
         let dir = std::env::temp_dir().join(format!("snwfc-bench-{}", std::process::id()));
         std::fs::create_dir_all(&dir)?;
