@@ -165,3 +165,41 @@ fn bad_input_is_one_line_exit_2_and_no_output() {
         "control.gain",
     );
 }
+
+fn run_threads(config: &Path, out: &Path, threads: &str) {
+    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .env("RAYON_NUM_THREADS", threads)
+        .args(["scc", "--quiet", "--config"])
+        .arg(config)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn same_seed_same_bytes_across_thread_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("config.toml");
+    // No cache, so each run calibrates with its own thread count.
+    std::fs::write(&cfg, format!("{SMALL}\n[cache]\nenabled = false\n")).unwrap();
+    let (a, b) = (dir.path().join("t1"), dir.path().join("t2"));
+    run_threads(&cfg, &a, "1");
+    run_threads(&cfg, &b, "2");
+    for f in ["before.fits", "after.fits", "dm_phase.fits", "contrast.csv"] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        assert!(x == y, "{f} differs between 1 and 2 threads");
+    }
+    let strip = |p: &Path| {
+        let mut s = summary(p);
+        for k in ["calibration_s", "correction_s", "runtime_s", "modes_per_s"] {
+            s.as_object_mut().unwrap().remove(k);
+        }
+        s
+    };
+    assert_eq!(strip(&a), strip(&b));
+}

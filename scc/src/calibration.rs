@@ -195,12 +195,12 @@ impl Solution {
         let r = MatRef::from_column_major_slice(&im.data, rows, cols);
         let mut g = Mat::<f64>::zeros(cols, cols);
         faer::linalg::matmul::matmul(&mut g, Accum::Replace, r.transpose(), r, 1.0, Par::rayon(0));
-        let evd = g
-            .self_adjoint_eigen(Side::Lower)
-            .map_err(|e| Error::LinearAlgebra {
+        let evd = single_threaded(|| g.self_adjoint_eigen(Side::Lower)).map_err(|e| {
+            Error::LinearAlgebra {
                 context: "SCC least squares",
                 reason: format!("eigendecomposition of R^T R: {e:?}"),
-            })?;
+            }
+        })?;
         let lambda: Vec<f64> = evd.S().column_vector().iter().copied().collect();
         let lmax = lambda.iter().cloned().fold(0.0, f64::max);
         if lmax.is_nan() || lmax <= 0.0 {
@@ -512,6 +512,16 @@ impl<'a> LinearResponse<'a> {
             r?;
         }
         InteractionMatrix::from_columns(rows, modes.len(), data)
+    }
+}
+
+/// Runs `f` on a one-thread rayon pool, so that faer's factorisations (which split their
+/// reductions by the number of threads) give the same bytes whatever `RAYON_NUM_THREADS` is.
+/// Falls back to the current pool if a pool cannot be built.
+pub fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
+        Ok(pool) => pool.install(f),
+        Err(_) => f(),
     }
 }
 

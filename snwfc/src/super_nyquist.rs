@@ -783,7 +783,8 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
                 candidates: c.apodizer_candidates,
             }
         };
-        let d = design_apodizer(&pupil_mask, &fpm, crit, 6)?;
+        // One thread: the eigen-solve's bytes must not depend on the thread count.
+        let d = scc::single_threaded(|| design_apodizer(&pupil_mask, &fpm, crit, 6))?;
         (d.apodizer.transmission().clone(), d.eigenvalue)
     } else {
         (Array2::ones((c.pupil_pixels, c.pupil_pixels)), 0.0)
