@@ -18,7 +18,10 @@
 //!    in contrast units (over the peak of the same image, as in the paper);
 //! 4. the scan stops after the phase iteration (scan level) whose best value reaches the noise
 //!    floor (`floor_factor` times the model's floor), like the lab "after two phase iterations we
-//!    reached the SC detector noise floor ... and so we did not do any amplitude iterations".
+//!    reached the SC detector noise floor ... and so we did not do any amplitude iterations";
+//!    if the phase iterations end above the floor, amplitude iterations (the fudge factor of
+//!    eq. 1, coarse to fine in `[fudge_min, fudge_max]` at the best phase) follow, with the same
+//!    stopping rule.
 //!
 //! ## The 88 nm
 //! We read the paper's anti-speckle amplitude "88 nm" as **wavefront** (optical path): at 655 nm
@@ -218,6 +221,15 @@ pub struct LabScanConfig {
     pub floor_factor: f64,
     /// Samples of the noiseless simulation curves (Fig. 5a overlay).
     pub curve_points: usize,
+    /// Amplitude (fudge-factor) iterations when the phase scan did not reach the floor (0: the
+    /// lab's phase-only procedure).
+    pub max_fudge_iterations: usize,
+    /// Fudge factors per amplitude iteration.
+    pub fudge_points: usize,
+    /// Smallest fudge factor (paper: 0.5).
+    pub fudge_min: f64,
+    /// Largest fudge factor (paper: 2).
+    pub fudge_max: f64,
 }
 
 impl Default for LabScanConfig {
@@ -227,6 +239,10 @@ impl Default for LabScanConfig {
             max_phase_iterations: 5,
             floor_factor: 1.0,
             curve_points: 181,
+            max_fudge_iterations: 3,
+            fudge_points: 9,
+            fudge_min: 0.5,
+            fudge_max: 2.0,
         }
     }
 }
@@ -391,6 +407,20 @@ impl LabConfig {
         size("scan.max_phase_iterations", s.max_phase_iterations, 1, 30)?;
         range("scan.floor_factor", s.floor_factor, 0.0, 1e6)?;
         size("scan.curve_points", s.curve_points, 2, 100_000)?;
+        size("scan.max_fudge_iterations", s.max_fudge_iterations, 0, 30)?;
+        size("scan.fudge_points", s.fudge_points, 3, 10_000)?;
+        if !(s.fudge_min.is_finite()
+            && s.fudge_max.is_finite()
+            && 0.0 < s.fudge_min
+            && s.fudge_min < s.fudge_max
+            && s.fudge_max <= 10.0)
+        {
+            return Err(config_error(
+                "scan.fudge_min/fudge_max",
+                format!("{}/{}", s.fudge_min, s.fudge_max),
+                "0 < fudge_min < fudge_max <= 10",
+            ));
+        }
         for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
             let wave = spec.wave(name)?;
             if wave.amplitude > 3.0 {
@@ -587,6 +617,10 @@ pub struct LabSummary {
     pub noise_floor_measured_contrast: f64,
     /// Phase iterations (scan levels) done.
     pub phase_iterations: usize,
+    /// Amplitude (fudge-factor) iterations done (0 when the phase scan reached the floor).
+    pub fudge_iterations: usize,
+    /// The fudge factor applied to the anti-speckle amplitude (1 without amplitude iterations).
+    pub fudge_factor: f64,
     /// Whether the scan reached `floor_factor` times the noise floor.
     pub reached_noise_floor: bool,
     /// Camera exposures taken by the scan.
@@ -635,6 +669,9 @@ pub struct LabResult {
     pub after_noiseless: Array2<f64>,
     /// The measured phase scan (Fig. 5b).
     pub scan: Vec<ScanPoint>,
+    /// The measured amplitude scan, if any: (fudge factor, noisy pixel, noisy disc, noiseless
+    /// point) contrasts at the best phase.
+    pub fudge_scan: Vec<[f64; 4]>,
     /// Noiseless simulation curves (Fig. 5a) of the Airy-ring and dark-ring cases: (name,
     /// (phase, pixel contrast)).
     pub noiseless_curves: Vec<NamedCurve>,
@@ -924,7 +961,8 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
             "amplitudes for which J1(a_spot) J1(a) = J1(a_speckle) J0(a_spot) J0(a) has a solution a < 2.4",
         )
     })?;
-    let anti_at = |phi: f64| SineWave::new(a_anti, anti_angle, anti_cpa, phi);
+    let anti_with = |fudge: f64, phi: f64| SineWave::new(fudge * a_anti, anti_angle, anti_cpa, phi);
+    let anti_at = |phi: f64| anti_with(1.0, phi);
     // The noise floor of the images the scan reads: the anti-speckle takes its share of the
     // peak (J0(a_anti)^2), so the floor in contrast units is computed for the three waves.
     let floor = {
@@ -979,8 +1017,40 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
         }
     }
 
+    // 3b. Amplitude iterations (eq. 1's fudge factor), only if the phase scan did not reach the
+    // floor (the lab reached it and did none).
+    let mut fudge_scan = Vec::new();
+    let mut fudge = (1.0, best.1);
+    let mut fudge_iterations = 0;
+    if !reached {
+        let (mut lo, mut hi) = (sc.fudge_min, sc.fudge_max);
+        for _ in 0..sc.max_fudge_iterations {
+            let step = (hi - lo) / (sc.fudge_points - 1) as f64;
+            for i in 0..sc.fudge_points {
+                let f = lo + i as f64 * step;
+                let set = SineWaveSet::new(vec![spot, speckle, anti_with(f, best.0)?], origin);
+                let t = lp.target_for(&set).map_err(wfs_error)?;
+                lp.run(&t, cfg.control.iterations_per_setting)
+                    .map_err(wfs_error)?;
+                let ex = camera.expose_points(&camera.field(&lp.dm_phase(&camera.grid)), &mut rng);
+                fudge_scan.push([f, ex.noisy.pixel, ex.noisy.disc, ex.noiseless.point]);
+                if ex.noisy.pixel < fudge.1 {
+                    fudge = (f, ex.noisy.pixel);
+                }
+            }
+            fudge_iterations += 1;
+            progress("amplitude iteration");
+            if fudge.1 <= sc.floor_factor * floor {
+                reached = true;
+                break;
+            }
+            lo = (fudge.0 - step).max(sc.fudge_min);
+            hi = (fudge.0 + step).min(sc.fudge_max);
+        }
+    }
+
     // 4. Final: close the loop from the flat DM on the three waves at the best phase.
-    let three = SineWaveSet::new(vec![spot, speckle, anti_at(best.0)?], origin);
+    let three = SineWaveSet::new(vec![spot, speckle, anti_with(fudge.0, best.0)?], origin);
     let target = lp.target_for(&three).map_err(wfs_error)?;
     lp.dm_mut().flatten();
     let rep3 = lp
@@ -1021,12 +1091,14 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
         noise_floor_disc_contrast: floor_disc,
         noise_floor_measured_contrast: measured_floor,
         phase_iterations,
+        fudge_iterations,
+        fudge_factor: fudge.0,
         reached_noise_floor: reached,
         scan_evaluations: scan.len(),
         anti_speckle: AntiSpeckleSummary {
-            amplitude_nm: to_nm(a_anti, cfg.wavelength_m),
-            amplitude_surface_nm: 0.5 * to_nm(a_anti, cfg.wavelength_m),
-            amplitude_rad: a_anti,
+            amplitude_nm: to_nm(fudge.0 * a_anti, cfg.wavelength_m),
+            amplitude_surface_nm: 0.5 * to_nm(fudge.0 * a_anti, cfg.wavelength_m),
+            amplitude_rad: fudge.0 * a_anti,
             phase_rad: best.0,
             cpa: anti_cpa,
             angle_deg: anti_angle,
@@ -1053,6 +1125,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
         before_noiseless,
         after_noiseless,
         scan,
+        fudge_scan,
         noiseless_curves,
         pixel_scale: du,
     })

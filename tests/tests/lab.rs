@@ -48,6 +48,8 @@ fn lab_nulling_reaches_the_noise_floor_like_the_paper() {
         "brightest scan point {worst}"
     );
     assert!(s.reached_noise_floor);
+    // Like the lab: the floor came within the phase iterations, no amplitude iterations.
+    assert_eq!(s.fudge_iterations, 0);
     assert!(
         (1..=3).contains(&s.phase_iterations),
         "{} phase iterations",
@@ -95,4 +97,35 @@ fn lab_run_is_seeded() {
     cfg.seed = 2;
     let c = run(&cfg).unwrap();
     assert_ne!(a.after, c.after);
+}
+
+/// When the phase iterations end above the floor, amplitude (fudge-factor) iterations follow at
+/// the best phase, and they never make the figure of merit worse than the phase scan's best.
+#[test]
+fn amplitude_iterations_follow_when_the_floor_is_not_reached() {
+    let mut cfg = LabConfig::paper();
+    cfg.camera.pupil_pixels = 64;
+    cfg.scan.max_phase_iterations = 1;
+    // With the centre origin the speckle adds to the star's Airy ring at the point of interest
+    // (initial contrast ~4e-3) and one phase iteration cannot reach the floor.
+    cfg.origin = snwfc::null::OriginChoice::Centre;
+    let res = run(&cfg).unwrap();
+    let s = &res.summary;
+    assert_eq!(s.phase_iterations, 1);
+    assert!(s.initial_contrast.point > 5.0 * s.noise_floor_contrast);
+    assert!((1..=cfg.scan.max_fudge_iterations).contains(&s.fudge_iterations));
+    assert_eq!(
+        res.fudge_scan.len(),
+        s.fudge_iterations * cfg.scan.fudge_points
+    );
+    // Stopping early means the floor was reached by an amplitude iteration.
+    assert!(s.fudge_iterations == cfg.scan.max_fudge_iterations || s.reached_noise_floor);
+    let best_phase = res
+        .scan
+        .iter()
+        .map(|p| p.contrast_pixel)
+        .fold(f64::MAX, f64::min);
+    let best_fudge = res.fudge_scan.iter().map(|r| r[1]).fold(f64::MAX, f64::min);
+    assert!(best_fudge <= best_phase || (s.fudge_factor - 1.0).abs() < 1e-12);
+    assert!(res.fudge_scan.iter().all(|r| (0.5..=2.0).contains(&r[0])));
 }

@@ -7,7 +7,8 @@
 //!   `before_noiseless.fits` / `after_noiseless.fits`,
 //! - `before.png` / `after.png` (linear scale with negative values, like Fig. 4),
 //! - `phase_scan.csv` (the measured scan, Fig. 5b), `noiseless_curves.csv` (Fig. 5a) and
-//!   `phase_scan.png` with both on the same axes.
+//!   `phase_scan.png` with both on the same axes; `fudge_scan.csv` when amplitude iterations
+//!   were needed (the phase scan ended above the noise floor).
 
 use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
 use crate::RunArgs;
@@ -101,6 +102,19 @@ pub fn run(args: &RunArgs) -> Result<()> {
         ],
         &rows,
     )?;
+    if !result.fudge_scan.is_empty() {
+        let rows: Vec<Vec<f64>> = result.fudge_scan.iter().map(|r| r.to_vec()).collect();
+        output::write_csv(
+            &args.out.join("fudge_scan.csv"),
+            &[
+                "fudge_factor",
+                "contrast_pixel",
+                "contrast_disc",
+                "contrast_point_noiseless",
+            ],
+            &rows,
+        )?;
+    }
     let names: Vec<&str> = result
         .noiseless_curves
         .iter()
