@@ -26,8 +26,9 @@
 //!   robust std is Tukey's biweight (IDL `ROBUST_SIGMA`) by default, `"mad"` otherwise.
 //!   Both readings of the paper's "raw contrast" are reported: with the plate (the headline)
 //!   and the same region without the plate.
-//! - The least squares: truncated eigenvalues of `R^T R` below `1e-4` of the largest (Gerard's
-//!   `pinv(rcond=1e-4)`), or Tikhonov.
+//! - The least squares: Tikhonov with `alpha = 1e-3` of the largest eigenvalue of `R^T R` (the
+//!   default: gain 3.9 at seed 1), or truncated eigenvalues below `rcond` of the largest
+//!   (Gerard's `pinv(rcond=1e-4)`: gain 3.0 at seed 1).
 
 use crate::error::{config_error, Result};
 use coronagraph::{design_apodizer, DesignCriterion, FocalPlaneMask};
@@ -162,9 +163,9 @@ pub struct ControlConfig {
     pub reference_amplitude_nm: f64,
     /// Offset of the mode frequency grid, cycles per D (0.5).
     pub mode_offset: f64,
-    /// `truncated` or `tikhonov`.
+    /// `tikhonov` (default) or `truncated`.
     pub regularisation: String,
-    /// Relative parameter (truncated: rcond, 1e-4; tikhonov: alpha).
+    /// Relative parameter (tikhonov: alpha, default 1e-3; truncated: rcond, e.g. 1e-4).
     pub regularisation_parameter: f64,
     /// Weight the least squares by `1 / |A_ref|` (`reference`) or not (`none`, the paper's).
     pub weighting: String,
@@ -288,8 +289,8 @@ impl Default for ControlConfig {
         Self {
             reference_amplitude_nm: 21.0,
             mode_offset: 0.5,
-            regularisation: "truncated".into(),
-            regularisation_parameter: 1e-4,
+            regularisation: "tikhonov".into(),
+            regularisation_parameter: 1e-3,
             weighting: "none".into(),
             gain: 1.0,
             iterations: 1,

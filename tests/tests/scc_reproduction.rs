@@ -1,7 +1,22 @@
 //! Reproduction of the paper's section 3 at full size (Fig. 6): 253-px GPI pupil in a
 //! 1012 x 1012 image, APLC, 32x32 DM, 60 nm plate at 1.1 N_act, one SCC iteration.
 //!
-//! Paper: raw 7.3e-7, corrected 1.6e-7, gain about 5. Tolerances and why:
+//! Paper: raw 7.3e-7, corrected 1.6e-7, gain about 5. Measured here (seed 1, Tikhonov
+//! `alpha = 1e-3`): raw 1.64e-6 with the plate (8.2e-7 in the same region without it, the other
+//! reading of "raw", 12% from the paper's number), corrected 4.2e-7, gain 3.88; seeds 2-4 give
+//! 3.11, 4.60, 4.22. Gerard's truncated `pinv(rcond = 1e-4)` gives 3.04, 3.25, 2.61, 2.76.
+//! Why our gain is below the paper's 5 (physics, not tolerance):
+//! - the SCC reference is starlight diffracted by the 5.6 lambda/D mask of an APLC whose
+//!   apodizer puts little light at the mask edge, so the 40 nm of aberrations change the
+//!   reference: calibrating without them gains only 2.0 (seed 1, truncated), with them 3.0;
+//! - Mazoyer's `D_R = 1.22 sqrt(2) / N_act` puts the reference PSF's second null at 41.4
+//!   lambda/D, across the far half dark hole (35.2-51.2 lambda/D): pixels there are barely
+//!   observed;
+//! - at beam ratio 4 the side lobe wraps (reaches 2.02 D > 2 D; `sidelobe_wraps`); the
+//!   calibration models the wrap exactly, so it costs conditioning, not bias;
+//! - the same machinery on the sub-Nyquist half dark hole gains 5.5 at 40 nm and 30 at 10 nm.
+//!
+//! Tolerances and why:
 //! - gain >= 3 (issue 5): one seed is one realisation; the gain of one iteration depends on it
 //!   (paper-notes.md: 1.3 to 4.4 seen across seeds and variants elsewhere);
 //! - raw contrast within a factor 3 of 7.3e-7: the raw level depends on the apodizer design (ours
@@ -27,31 +42,4 @@ fn paper_size_super_nyquist_scc_one_iteration() {
         s.raw_contrast
     );
     assert!(s.gain >= 3.0, "gain {}", s.gain);
-}
-
-/// Diagnostics over variants (ignored: run by hand).
-#[test]
-#[ignore]
-fn explore_variants() {
-    let mut variants: Vec<(&str, SccConfig)> = Vec::new();
-    variants.push(("default", SccConfig::default()));
-    let mut c = SccConfig::default();
-    c.control.calibrate_with_aberrations = true;
-    variants.push(("plate calib-ab", c));
-    let mut c = SccConfig::default();
-    c.aberrations.phase_rms_nm = 10.0;
-    c.aberrations.amplitude_rms = 0.0025;
-    variants.push(("plate 10 nm", c));
-    let mut c = SccConfig::default();
-    c.phase_plate.enabled = false;
-    c.control.calibrate_with_aberrations = true;
-    variants.push(("no plate calib-ab", c));
-    for (name, c) in variants {
-        let r = run(&c, &NoProgress).unwrap();
-        let s = &r.summary;
-        eprintln!(
-            "{name}: raw {:.3e} (no plate {:.3e}) -> {:.3e} gain {:.2} kept {} cal {:.1}s corr {:.3}s",
-            s.raw_contrast, s.raw_contrast_without_plate, s.corrected_contrast, s.gain, s.modes_kept, s.calibration_s, s.correction_s
-        );
-    }
 }
