@@ -327,7 +327,7 @@ pub fn image_png_bytes(image: &Array2<f64>, opts: &ImagePlot) -> Result<Vec<u8>>
             .label_style(("sans-serif", 12))
             // Trailing spaces keep the right-aligned tick labels clear of the bar.
             .y_label_formatter(&|v| {
-                if log || v == 0.0 || (1e-2..1e4).contains(&v.abs()) {
+                if log || *v == 0.0 || (1e-2..1e4).contains(&v.abs()) {
                     format!("{v:.1}    ")
                 } else {
                     format!("{v:.1e}    ")
