@@ -223,6 +223,114 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             note: "dense symmetric eigenproblem (faer) on the focal-mask samples".into(),
         });
     }
+    if wanted("shwfs") || wanted("loop") {
+        use dm::{ActuatorDm, Origin, SineWave, SineWaveSet};
+        use wfs::{
+            ClosedLoop, DmOnSensor, EdgeLattice, EdgeRule, LoopConfig, Reconstructor,
+            Regularisation, ShackHartmann,
+        };
+        let sensor = ShackHartmann::lab();
+        let lattice = EdgeLattice::new(4, EdgeRule::Simpson)?;
+        let dm97 = ActuatorDm::alpao_dm97();
+        let set = SineWaveSet::new(
+            vec![
+                SineWave::new(0.13, 1.0, 4.0, 0.0)?,
+                SineWave::new(0.064, 28.7, 2.95, 0.0)?,
+            ],
+            Origin::Corner,
+        );
+        let (med, min) = time(reps, || {
+            std::hint::black_box(sensor.closed_form_slopes(&set));
+            Ok(())
+        })?;
+        rows.push(Row {
+            name: "shwfs_slopes_closed_form (2 waves, 29x29)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps,
+            compared_with: None,
+            other_median_ms: None,
+            ratio: None,
+            note: "eq. 4 closed form: two sinc factors per subaperture".into(),
+        });
+        let fine = EdgeLattice::new(16, EdgeRule::Simpson)?;
+        let phase = sensor.sample_sine_set(&fine, &set);
+        let (med, min) = time(reps, || {
+            std::hint::black_box(sensor.numeric_slopes(&fine, &phase)?);
+            Ok(())
+        })?;
+        rows.push(Row {
+            name: "shwfs_slopes_numeric (16 intervals per subaperture)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps,
+            compared_with: None,
+            other_median_ms: None,
+            ratio: None,
+            note: "exact edge integrals of the sampled phase".into(),
+        });
+        let (med, min) = time(reps, || {
+            let model = DmOnSensor::new(&sensor, &lattice, &dm97, 655e-9)?;
+            let im = model.interaction_matrix(&dm97, 10e-9)?;
+            std::hint::black_box(Reconstructor::new(&im, Regularisation::default())?);
+            Ok(())
+        })?;
+        rows.push(Row {
+            name: "loop_interaction_matrix_and_reconstructor (97 act)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps,
+            compared_with: None,
+            other_median_ms: None,
+            ratio: None,
+            note: "97 pokes and a thin SVD (faer) of 1330 x 97".into(),
+        });
+        let mut lp = ClosedLoop::new(
+            &sensor,
+            &lattice,
+            dm97.clone(),
+            LoopConfig {
+                slope_noise: 0.1,
+                ..Default::default()
+            },
+        )?;
+        let target = lp.target_for(&set)?;
+        let (med, min) = time(reps.max(50), || {
+            std::hint::black_box(lp.step(&target)?);
+            Ok(())
+        })?;
+        rows.push(Row {
+            name: "loop_iteration (measure, reconstruct, integrate)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps.max(50),
+            compared_with: None,
+            other_median_ms: None,
+            ratio: None,
+            note: "one matrix-vector product and the DM surface on the sensor lattice".into(),
+        });
+    }
+    if wanted("lab") {
+        let run_args = RunArgs {
+            config: PathBuf::from("configs/lab.toml"),
+            out: std::env::temp_dir().join(format!("snwfc-bench-lab-{}", std::process::id())),
+            quiet: true,
+        };
+        if run_args.config.is_file() {
+            let (med, min) = time(reps.min(3), || super::lab::run(&run_args))?;
+            let _ = std::fs::remove_dir_all(&run_args.out);
+            rows.push(Row {
+                name: "lab_run (snwfc lab, configs/lab.toml)".into(),
+                median_ms: med,
+                min_ms: min,
+                repeats: reps.min(3),
+                compared_with: None,
+                other_median_ms: None,
+                ratio: None,
+                note: "closed loops for each phase step, noisy camera images".into(),
+            });
+        }
+    }
     if wanted("null_table1") {
         let dir = std::env::temp_dir().join(format!("snwfc-bench-{}", std::process::id()));
         std::fs::create_dir_all(&dir)?;
