@@ -209,31 +209,47 @@ impl FourierModeSet {
                 allowed: "finite values".into(),
             });
         }
+        // phase = Re( sum_f w_f exp(2 pi i fy y) exp(2 pi i fx x) ), w_f = c_cos - i c_sin;
+        // grouped by fy, the sum is a product of a (P x n_fy) and an (n_fy x P) matrix:
+        // separable for the axis-aligned sets (32 x P^2 products instead of 1024 x P^2).
         let n = grid.n();
-        let mut out = Array2::zeros((n, n));
-        // Sin and cos of one frequency share their exponentials: sum c_s Im(z) + c_c Re(z).
-        let mut i = 0;
-        while i < self.modes.len() {
-            let m = self.modes[i];
-            let pair = i + 1 < self.modes.len()
-                && self.modes[i + 1].fx == m.fx
-                && self.modes[i + 1].fy == m.fy;
-            let (cs, cc, step) = match (m.quadrature, pair) {
-                (Quadrature::Sin, true) => (coefficients[i], coefficients[i + 1], 2),
-                (Quadrature::Cos, true) => (coefficients[i + 1], coefficients[i], 2),
-                (Quadrature::Sin, false) => (coefficients[i], 0.0, 1),
-                (Quadrature::Cos, false) => (0.0, coefficients[i], 1),
+        let mut groups: Vec<(f64, Vec<num_complex::Complex64>)> = Vec::new();
+        for (m, c) in self.modes.iter().zip(coefficients) {
+            if *c == 0.0 {
+                continue;
+            }
+            let w = match m.quadrature {
+                Quadrature::Sin => num_complex::Complex64::new(0.0, -c * amplitude),
+                Quadrature::Cos => num_complex::Complex64::new(c * amplitude, 0.0),
             };
-            if cs != 0.0 || cc != 0.0 {
-                let (ex, ey) = (m.exponentials(grid, true), m.exponentials(grid, false));
-                for (r, mut row) in out.rows_mut().into_iter().enumerate() {
-                    for (c, v) in row.iter_mut().enumerate() {
-                        let z = ey[r] * ex[c];
-                        *v += amplitude * (cs * z.im + cc * z.re);
-                    }
+            let ex = m.exponentials(grid, true);
+            let idx = match groups.iter().position(|(fy, _)| *fy == m.fy) {
+                Some(i) => i,
+                None => {
+                    groups.push((m.fy, vec![num_complex::Complex64::default(); n]));
+                    groups.len() - 1
+                }
+            };
+            for (g, e) in groups[idx].1.iter_mut().zip(&ex) {
+                *g += w * e;
+            }
+        }
+        let ey: Vec<Vec<num_complex::Complex64>> = groups
+            .iter()
+            .map(|(fy, _)| {
+                (0..n)
+                    .map(|r| num_complex::Complex64::from_polar(1.0, 2.0 * PI * fy * grid.coord(r)))
+                    .collect()
+            })
+            .collect();
+        let mut out = Array2::zeros((n, n));
+        for (r, mut row) in out.rows_mut().into_iter().enumerate() {
+            for ((_, x), e) in groups.iter().zip(&ey) {
+                let ey_r = e[r];
+                for (v, xc) in row.iter_mut().zip(x) {
+                    *v += (ey_r * xc).re;
                 }
             }
-            i += step;
         }
         Ok(out)
     }
@@ -280,6 +296,18 @@ mod tests {
         let err = (&sum - &direct).iter().fold(0.0f64, |a, v| a.max(v.abs()));
         assert!(err < 1e-12, "{err}");
         // A direct evaluation agrees with the separable one.
+        // The separable (axis-aligned) case agrees too.
+        let set0 = FourierModeSet::half_nyquist(4, 0.0, 0.5).unwrap();
+        let c0: Vec<f64> = (0..set0.len()).map(|i| (i as f64 * 0.91).cos()).collect();
+        let sum0 = set0.phase(&grid, &c0, 0.3).unwrap();
+        let mut direct0 = Array2::<f64>::zeros((24, 24));
+        for (m, c) in set0.modes().iter().zip(&c0) {
+            direct0 = direct0 + m.phase_map(&grid) * (0.3 * c);
+        }
+        let err0 = (&sum0 - &direct0)
+            .iter()
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!(err0 < 1e-12, "{err0}");
         let m = set.modes()[3];
         let map = m.phase_map(&grid);
         assert!((map[[5, 7]] - m.value(grid.coord(7), grid.coord(5))).abs() < 1e-12);
