@@ -55,11 +55,12 @@ proptest! {
 
     /// A sine wave's copies land at `cpa` lambda/D along its wave vector, with intensity ratio
     /// `(J1(a)/J0(a))^2` to 1%. The cpa is put on a dark ring of the star (the 10th to 19th,
-    /// and a = 0.05..0.6) so the star's own field at `+-k` is zero and the `-1` order's wing at
+    /// and a = 0.2..0.6: below 0.2 rad the copy's field is under 10x the star's halo field
+    /// beside the ring, and the halo can move the copy's local maximum by a pixel) so the star's own field at `+-k` is zero and the `-1` order's wing at
     /// `2k` is below 0.3% of the core field: at small cpa the star's halo and the wings change
     /// the ratio by several percent (5% at the 2nd dark ring), which is physics, not error.
     #[test]
-    fn sine_wave_copies(a in 0.05f64..0.6, angle in -180.0f64..180.0, ring in 10usize..20, phase in -3.1f64..3.1, corner in any::<bool>()) {
+    fn sine_wave_copies(a in 0.2f64..0.6, angle in -180.0f64..180.0, ring in 10usize..20, phase in -3.1f64..3.1, corner in any::<bool>()) {
         let (g, amp) = grey_pupil_field(128);
         let cpa = snwfc::null::dark_rings(ring)[ring - 1];
         let w = SineWave::new(a, angle, cpa, phase).unwrap();
