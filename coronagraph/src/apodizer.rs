@@ -217,7 +217,7 @@ pub fn design_apodizer(
         let pa = p * &psi;
         let peak_tp = (pa.sum() / p.sum()).powi(2);
         candidates.push((values[col], peak_tp));
-        if best.as_ref().map_or(true, |(t, _, _)| peak_tp > *t) {
+        if best.as_ref().is_none_or(|(t, _, _)| peak_tp > *t) {
             best = Some((peak_tp, col, psi));
         }
     }
