@@ -24,8 +24,9 @@ use rustfft::{Fft, FftPlanner};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-/// Columns gathered per block in the column pass (16 columns of 2048 c64 = 512 KiB).
-const BLOCK: usize = 16;
+/// Columns gathered per block in the column pass (8 columns of 2048 c64 = 256 KiB: the
+/// fastest of 4-64 measured here).
+const BLOCK: usize = 8;
 /// Tile side of the final blocked transpose.
 const TILE: usize = 32;
 
