@@ -331,6 +331,81 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             });
         }
     }
+    if wanted("scc") {
+        let path = PathBuf::from("configs/scc-gpi.toml");
+        if path.is_file() {
+            use snwfc::super_nyquist::{run as scc_run, NoProgress, SccConfig};
+            let mut config: SccConfig = crate::config::load(&path)?;
+            config.cache.enabled = false;
+            let cold_reps = reps.clamp(1, 2);
+            let mut calibration = Vec::new();
+            let mut correction = Vec::new();
+            let (med, min) = time(cold_reps, || {
+                let r = scc_run(&config, &NoProgress)?;
+                calibration.push(r.summary.calibration_s * 1e3);
+                correction.push(r.summary.correction_s * 1e3);
+                Ok(())
+            })?;
+            let stats = |v: &mut Vec<f64>| {
+                v.sort_by(f64::total_cmp);
+                (v[v.len() / 2], v[0])
+            };
+            let (cal_med, cal_min) = stats(&mut calibration);
+            let (cor_med, cor_min) = stats(&mut correction);
+            let modes_note =
+                "interaction matrix from the exact linear response, parallel over modes";
+            for (name, med, min, note) in [
+                (
+                    "scc_calibration (paper size, 944 modes)",
+                    cal_med,
+                    cal_min,
+                    modes_note,
+                ),
+                (
+                    "scc_correction_step (I-, least squares, DM, image)",
+                    cor_med,
+                    cor_min,
+                    "one 123 MB matrix-vector product plus two images",
+                ),
+                (
+                    "scc_run_cold (whole snwfc scc, no cache)",
+                    med,
+                    min,
+                    "dominated by the calibration",
+                ),
+            ] {
+                rows.push(Row {
+                    name: name.into(),
+                    median_ms: med,
+                    min_ms: min,
+                    repeats: cold_reps,
+                    compared_with: None,
+                    other_median_ms: None,
+                    ratio: None,
+                    note: note.into(),
+                });
+            }
+            let dir = std::env::temp_dir().join(format!("snwfc-bench-scc-{}", std::process::id()));
+            config.cache.enabled = true;
+            config.cache.dir = Some(dir.clone());
+            scc_run(&config, &NoProgress)?; // fills the cache
+            let (med, min) = time(reps.min(3), || {
+                scc_run(&config, &NoProgress)?;
+                Ok(())
+            })?;
+            let _ = std::fs::remove_dir_all(&dir);
+            rows.push(Row {
+                name: "scc_run_cached (whole snwfc scc, calibration cached)".into(),
+                median_ms: med,
+                min_ms: min,
+                repeats: reps.min(3),
+                compared_with: None,
+                other_median_ms: None,
+                ratio: None,
+                note: "reading and checking the 113 MB cache, aberrations, images".into(),
+            });
+        }
+    }
     if wanted("null_table1") {
         let dir = std::env::temp_dir().join(format!("snwfc-bench-{}", std::process::id()));
         std::fs::create_dir_all(&dir)?;
