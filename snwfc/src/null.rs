@@ -293,32 +293,7 @@ impl NullConfig {
 
     /// Pupil pixels across (`image_size / beam_ratio`, validated to be an integer).
     pub fn pupil_pixels(&self) -> Result<usize> {
-        if !(self.beam_ratio.is_finite() && (2.0..=64.0).contains(&self.beam_ratio)) {
-            return Err(config_error(
-                "beam_ratio",
-                self.beam_ratio,
-                "finite, in [2, 64]",
-            ));
-        }
-        if !(16..=8192).contains(&self.image_size) {
-            return Err(config_error(
-                "image_size",
-                self.image_size,
-                "an integer in [16, 8192]",
-            ));
-        }
-        let p = self.image_size as f64 / self.beam_ratio;
-        if (p - p.round()).abs() > 1e-9 {
-            return Err(config_error(
-                "beam_ratio",
-                self.beam_ratio,
-                format!(
-                    "a divisor of image_size {} giving an integer pupil size",
-                    self.image_size
-                ),
-            ));
-        }
-        Ok(p.round() as usize)
+        pupil_pixels(self.image_size, self.beam_ratio)
     }
 
     /// Validates every field; called by [`run`] before any work.
@@ -419,6 +394,30 @@ impl NullConfig {
         }
         Ok(())
     }
+}
+
+/// Pupil pixels across for an `image_size` image at `beam_ratio` pixels per lambda/D,
+/// validated: beam ratio finite in [2, 64], image size in [16, 8192], and an integer ratio.
+pub fn pupil_pixels(image_size: usize, beam_ratio: f64) -> Result<usize> {
+    if !(beam_ratio.is_finite() && (2.0..=64.0).contains(&beam_ratio)) {
+        return Err(config_error("beam_ratio", beam_ratio, "finite, in [2, 64]"));
+    }
+    if !(16..=8192).contains(&image_size) {
+        return Err(config_error(
+            "image_size",
+            image_size,
+            "an integer in [16, 8192]",
+        ));
+    }
+    let p = image_size as f64 / beam_ratio;
+    if (p - p.round()).abs() > 1e-9 {
+        return Err(config_error(
+            "beam_ratio",
+            beam_ratio,
+            format!("a divisor of image_size {image_size} giving an integer pupil size"),
+        ));
+    }
+    Ok(p.round() as usize)
 }
 
 /// The anti-speckle's `(cpa, angle_deg)`: `k_anti = k_speckle - k_spot` exactly, so its copy

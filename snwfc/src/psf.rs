@@ -69,31 +69,7 @@ pub struct PsfSummary {
 impl PsfConfig {
     /// Validates the config and returns the pupil grid.
     pub fn validate(&self) -> Result<Grid> {
-        if !(self.beam_ratio.is_finite() && (2.0..=64.0).contains(&self.beam_ratio)) {
-            return Err(config_error(
-                "beam_ratio",
-                self.beam_ratio,
-                "finite, in [2, 64]",
-            ));
-        }
-        if !(16..=8192).contains(&self.image_size) {
-            return Err(config_error(
-                "image_size",
-                self.image_size,
-                "an integer in [16, 8192]",
-            ));
-        }
-        let p = self.image_size as f64 / self.beam_ratio;
-        if (p - p.round()).abs() > 1e-9 {
-            return Err(config_error(
-                "beam_ratio",
-                self.beam_ratio,
-                format!(
-                    "a divisor of image_size {} giving an integer pupil size",
-                    self.image_size
-                ),
-            ));
-        }
+        let p = crate::null::pupil_pixels(self.image_size, self.beam_ratio)?;
         pupil::grey::check_supersampling(self.supersampling).map_err(|_| {
             config_error("supersampling", self.supersampling, "an integer in [1, 64]")
         })?;
@@ -111,7 +87,6 @@ impl PsfConfig {
                 "finite and > 0",
             ));
         }
-        let p = p.round() as usize;
         for (i, w) in self.sine_waves.iter().enumerate() {
             let wave = w.wave(&format!("sine_waves[{i}]"))?;
             let nyquist = p as f64 / 2.0;

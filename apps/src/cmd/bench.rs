@@ -51,6 +51,22 @@ pub struct Row {
     pub note: String,
 }
 
+impl Row {
+    /// A row without a comparison tool.
+    fn ours(name: &str, median_ms: f64, min_ms: f64, repeats: usize, note: &str) -> Self {
+        Self {
+            name: name.into(),
+            median_ms,
+            min_ms,
+            repeats,
+            compared_with: None,
+            other_median_ms: None,
+            ratio: None,
+            note: note.into(),
+        }
+    }
+}
+
 /// The machine and versions.
 #[derive(Debug, Clone, Serialize)]
 pub struct Machine {
@@ -202,26 +218,20 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let (med, min) = time(reps, || {
             Ok(aplc.image_with_scratch(&entrance, &mut img, &mut scratch)?)
         })?;
-        rows.push(Row {
-            name: "aplc_gpi_253_in_1012 (apodizer, MFT mask, Lyot, image)".into(),
-            median_ms: med,
-            min_ms: min,
-            repeats: reps,
-            compared_with: None,
-            other_median_ms: None,
-            ratio: None,
-            note: "one 1012^2 FFT for the image; the 5.6 lambda/D mask by MFT".into(),
-        });
-        rows.push(Row {
-            name: "apodizer_design_gpi (eigen-solver, 949 unknowns)".into(),
-            median_ms: design_med,
-            min_ms: design_min,
-            repeats: reps.min(3),
-            compared_with: None,
-            other_median_ms: None,
-            ratio: None,
-            note: "dense symmetric eigenproblem (faer) on the focal-mask samples".into(),
-        });
+        rows.push(Row::ours(
+            "aplc_gpi_253_in_1012 (apodizer, MFT mask, Lyot, image)",
+            med,
+            min,
+            reps,
+            "one 1012^2 FFT for the image; the 5.6 lambda/D mask by MFT",
+        ));
+        rows.push(Row::ours(
+            "apodizer_design_gpi (eigen-solver, 949 unknowns)",
+            design_med,
+            design_min,
+            reps.min(3),
+            "dense symmetric eigenproblem (faer) on the focal-mask samples",
+        ));
     }
     if wanted("shwfs") || wanted("loop") {
         use dm::{ActuatorDm, Origin, SineWave, SineWaveSet};
@@ -243,48 +253,39 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             std::hint::black_box(sensor.closed_form_slopes(&set));
             Ok(())
         })?;
-        rows.push(Row {
-            name: "shwfs_slopes_closed_form (2 waves, 29x29)".into(),
-            median_ms: med,
-            min_ms: min,
-            repeats: reps,
-            compared_with: None,
-            other_median_ms: None,
-            ratio: None,
-            note: "eq. 4 closed form: two sinc factors per subaperture".into(),
-        });
+        rows.push(Row::ours(
+            "shwfs_slopes_closed_form (2 waves, 29x29)",
+            med,
+            min,
+            reps,
+            "eq. 4 closed form: two sinc factors per subaperture",
+        ));
         let fine = EdgeLattice::new(16, EdgeRule::Simpson)?;
         let phase = sensor.sample_sine_set(&fine, &set);
         let (med, min) = time(reps, || {
             std::hint::black_box(sensor.numeric_slopes(&fine, &phase)?);
             Ok(())
         })?;
-        rows.push(Row {
-            name: "shwfs_slopes_numeric (16 intervals per subaperture)".into(),
-            median_ms: med,
-            min_ms: min,
-            repeats: reps,
-            compared_with: None,
-            other_median_ms: None,
-            ratio: None,
-            note: "exact edge integrals of the sampled phase".into(),
-        });
+        rows.push(Row::ours(
+            "shwfs_slopes_numeric (16 intervals per subaperture)",
+            med,
+            min,
+            reps,
+            "exact edge integrals of the sampled phase",
+        ));
         let (med, min) = time(reps, || {
             let model = DmOnSensor::new(&sensor, &lattice, &dm97, 655e-9)?;
             let im = model.interaction_matrix(&dm97, 10e-9)?;
             std::hint::black_box(Reconstructor::new(&im, Regularisation::default())?);
             Ok(())
         })?;
-        rows.push(Row {
-            name: "loop_interaction_matrix_and_reconstructor (97 act)".into(),
-            median_ms: med,
-            min_ms: min,
-            repeats: reps,
-            compared_with: None,
-            other_median_ms: None,
-            ratio: None,
-            note: "97 pokes and a thin SVD (faer) of 1330 x 97".into(),
-        });
+        rows.push(Row::ours(
+            "loop_interaction_matrix_and_reconstructor (97 act)",
+            med,
+            min,
+            reps,
+            "97 pokes and a thin SVD (faer) of 1330 x 97",
+        ));
         let mut lp = ClosedLoop::new(
             &sensor,
             &lattice,
@@ -299,16 +300,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             std::hint::black_box(lp.step(&target)?);
             Ok(())
         })?;
-        rows.push(Row {
-            name: "loop_iteration (measure, reconstruct, integrate)".into(),
-            median_ms: med,
-            min_ms: min,
-            repeats: reps.max(50),
-            compared_with: None,
-            other_median_ms: None,
-            ratio: None,
-            note: "one matrix-vector product and the DM surface on the sensor lattice".into(),
-        });
+        rows.push(Row::ours(
+            "loop_iteration (measure, reconstruct, integrate)",
+            med,
+            min,
+            reps.max(50),
+            "one matrix-vector product and the DM surface on the sensor lattice",
+        ));
     }
     if wanted("lab") {
         let run_args = RunArgs {
@@ -319,16 +317,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         if run_args.config.is_file() {
             let (med, min) = time(reps.min(3), || super::lab::run(&run_args))?;
             let _ = std::fs::remove_dir_all(&run_args.out);
-            rows.push(Row {
-                name: "lab_run (snwfc lab, configs/lab.toml)".into(),
-                median_ms: med,
-                min_ms: min,
-                repeats: reps.min(3),
-                compared_with: None,
-                other_median_ms: None,
-                ratio: None,
-                note: "closed loops for each phase step, noisy camera images".into(),
-            });
+            rows.push(Row::ours(
+                "lab_run (snwfc lab, configs/lab.toml)",
+                med,
+                min,
+                reps.min(3),
+                "closed loops for each phase step, noisy camera images",
+            ));
         }
     }
     if wanted("scc") {
@@ -374,16 +369,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                     "dominated by the calibration",
                 ),
             ] {
-                rows.push(Row {
-                    name: name.into(),
-                    median_ms: med,
-                    min_ms: min,
-                    repeats: cold_reps,
-                    compared_with: None,
-                    other_median_ms: None,
-                    ratio: None,
-                    note: note.into(),
-                });
+                rows.push(Row::ours(name, med, min, cold_reps, note));
             }
             let dir = std::env::temp_dir().join(format!("snwfc-bench-scc-{}", std::process::id()));
             config.cache.enabled = true;
@@ -394,16 +380,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 Ok(())
             })?;
             let _ = std::fs::remove_dir_all(&dir);
-            rows.push(Row {
-                name: "scc_run_cached (whole snwfc scc, calibration cached)".into(),
-                median_ms: med,
-                min_ms: min,
-                repeats: reps.min(3),
-                compared_with: None,
-                other_median_ms: None,
-                ratio: None,
-                note: "reading and checking the 113 MB cache, aberrations, images".into(),
-            });
+            rows.push(Row::ours(
+                "scc_run_cached (whole snwfc scc, calibration cached)",
+                med,
+                min,
+                reps.min(3),
+                "reading and checking the 113 MB cache, aberrations, images",
+            ));
         }
     }
     if wanted("null_table1") {
@@ -421,16 +404,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         };
         let (med, min) = time(reps.min(5), || super::null::run(&run_args))?;
         let _ = std::fs::remove_dir_all(&dir);
-        rows.push(Row {
-            name: "null_table1_airy (end to end, images written)".into(),
-            median_ms: med,
-            min_ms: min,
-            repeats: reps.min(5),
-            compared_with: None,
-            other_median_ms: None,
-            ratio: None,
-            note: "grey pupil, 2 x 2048^2 images and 64 MiB of FITS; the scans cost microseconds per step".into(),
-        });
+        rows.push(Row::ours("null_table1_airy (end to end, images written)", med, min, reps.min(5), "grey pupil, 2 x 2048^2 images and 64 MiB of FITS; the scans cost microseconds per step"));
     }
 
     let report = Report {
