@@ -110,6 +110,39 @@ impl HeaderCard {
     }
 }
 
+/// The cards that place a focal-plane image (`n x n`, optical axis at index `n / 2`) in
+/// lambda/D for DS9 and astropy: `BEAMRAT`, `WAVELEN`, `CDELT1/2`, `CRPIX1/2` (1-based),
+/// `CRVAL1/2`, `CUNIT1/2`.
+pub fn focal_plane_cards(n: usize, beam_ratio: f64, wavelength: f64) -> Vec<HeaderCard> {
+    let axis = n as f64 / 2.0 + 1.0;
+    vec![
+        HeaderCard::float("BEAMRAT", beam_ratio, "pixels per lambda/D"),
+        HeaderCard::float("WAVELEN", wavelength, "wavelength (m)"),
+        HeaderCard::float("CDELT1", 1.0 / beam_ratio, "lambda/D per pixel along x"),
+        HeaderCard::float("CDELT2", 1.0 / beam_ratio, "lambda/D per pixel along y"),
+        HeaderCard::float("CRPIX1", axis, "optical axis pixel (1-based)"),
+        HeaderCard::float("CRPIX2", axis, "optical axis pixel (1-based)"),
+        HeaderCard::float("CRVAL1", 0.0, "lambda/D"),
+        HeaderCard::float("CRVAL2", 0.0, "lambda/D"),
+        HeaderCard::text("CUNIT1", "lambda/D", ""),
+        HeaderCard::text("CUNIT2", "lambda/D", ""),
+    ]
+}
+
+/// The central `+-half_width` lambda/D of a focal image whose axis is at index `n / 2`;
+/// returns the view and the coordinate of its outermost pixel centres.
+pub fn crop_focal(img: &Array2<f64>, beam_ratio: f64, half_width: f64) -> (Array2<f64>, f64) {
+    let n = img.nrows();
+    let c = n / 2;
+    let h = ((half_width * beam_ratio).round() as usize)
+        .min(c.saturating_sub(1))
+        .max(1);
+    let view = img
+        .slice(ndarray::s![c - h..=c + h, c - h..=c + h])
+        .to_owned();
+    (view, h as f64 / beam_ratio)
+}
+
 /// Encodes `image` (`[row, col]`, row 0 written first, i.e. shown at the bottom by DS9) as a
 /// FITS primary HDU of 64-bit floats with the given header cards.
 pub fn fits_bytes(image: &Array2<f64>, cards: &[HeaderCard]) -> Result<Vec<u8>> {

@@ -18,7 +18,7 @@ use coronagraph::{
     annulus_mean, design_apodizer, radial_profile, Aplc, Apodizer, ApodizerDesign, DesignCriterion,
     FocalPlaneMask, LyotStop, RadialBin,
 };
-use ndarray::{s, Array2, Zip};
+use ndarray::{Array2, Zip};
 use num_complex::Complex64;
 use optics_core::{weighted_rms, AmplitudeMask, Grid, PowerLawScreen, RmsBand, ZernikeBasis};
 use pupil::{gpi, ObstructedAperture};
@@ -574,16 +574,6 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
 }
 
 /// The central `2 half + 1` lambda/D of an image (axis at N / 2).
-fn crop(img: &Array2<f64>, beam_ratio: f64, half: f64) -> (Array2<f64>, f64) {
-    let n = img.nrows();
-    let h = ((half * beam_ratio).round() as usize).min(n / 2 - 1);
-    let c = n / 2;
-    (
-        img.slice(s![c - h..=c + h, c - h..=c + h]).to_owned(),
-        h as f64 / beam_ratio,
-    )
-}
-
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: CoronagraphConfig = crate::config::load(&args.config)?;
@@ -646,7 +636,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             "APLC with section 3 aberrations",
         ),
     ] {
-        let (v, half) = crop(img, s.beam_ratio, view);
+        let (v, half) = output::crop_focal(img, s.beam_ratio, view);
         output::write_image_png(
             &out.join(name),
             &v,

@@ -62,7 +62,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             ),
         ),
     ] {
-        let (view, half) = super::null::crop(img, q, VIEW_HALF_WIDTH);
+        let (view, half) = output::crop_focal(img, q, VIEW_HALF_WIDTH);
         output::write_image_png(
             &args.out.join(name),
             &view,
@@ -202,28 +202,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
 }
 
 fn fits_cards(s: &LabSummary, beam_ratio: f64, n: usize, wavelength: f64) -> Vec<HeaderCard> {
-    vec![
-        HeaderCard::text(
-            "BUNIT",
-            "contrast",
-            "calibrated e- / axis pixel of the same image",
-        ),
-        HeaderCard::float("BEAMRAT", beam_ratio, "pixels per lambda/D"),
-        HeaderCard::float("WAVELEN", wavelength, "wavelength (m)"),
-        HeaderCard::float("CDELT1", 1.0 / beam_ratio, "lambda/D per pixel along x"),
-        HeaderCard::float("CDELT2", 1.0 / beam_ratio, "lambda/D per pixel along y"),
-        HeaderCard::float(
-            "CRPIX1",
-            n as f64 / 2.0 + 1.0,
-            "optical axis pixel (1-based)",
-        ),
-        HeaderCard::float(
-            "CRPIX2",
-            n as f64 / 2.0 + 1.0,
-            "optical axis pixel (1-based)",
-        ),
-        HeaderCard::text("CUNIT1", "lambda/D", ""),
-        HeaderCard::text("CUNIT2", "lambda/D", ""),
+    let mut cards = vec![HeaderCard::text(
+        "BUNIT",
+        "contrast",
+        "calibrated e- / axis pixel of the same image",
+    )];
+    cards.extend(output::focal_plane_cards(n, beam_ratio, wavelength));
+    cards.extend([
         HeaderCard::text("ORIGIN5", s.origin.origin().name(), "origin of eq. 5"),
         HeaderCard::float(
             "NOISEFLR",
@@ -236,5 +221,6 @@ fn fits_cards(s: &LabSummary, beam_ratio: f64, n: usize, wavelength: f64) -> Vec
             "axis pixel electrons (noiseless)",
         ),
         HeaderCard::int("SEED", s.seed as i64, "noise seed"),
-    ]
+    ]);
+    cards
 }

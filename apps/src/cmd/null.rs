@@ -6,7 +6,6 @@
 use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
 use crate::RunArgs;
 use anyhow::Result;
-use ndarray::{s, Array2};
 use snwfc::null::{NullConfig, NullSummary};
 
 /// Half width of the PNG views, lambda/D.
@@ -40,7 +39,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
             format!("{}: spot + speckle + anti-speckle", s.case),
         ),
     ] {
-        let (view, half) = crop(img, s.beam_ratio, VIEW_HALF_WIDTH);
+        let (view, half) = output::crop_focal(img, s.beam_ratio, VIEW_HALF_WIDTH);
         output::write_image_png(
             &args.out.join(name),
             &view,
@@ -110,39 +109,22 @@ pub fn run(args: &RunArgs) -> Result<()> {
     Ok(())
 }
 
-/// The central `+-half_width` lambda/D of a focal image whose axis is at index `n/2`; returns
-/// the view and the coordinate of its outermost pixel centres.
-pub fn crop(img: &Array2<f64>, beam_ratio: f64, half_width: f64) -> (Array2<f64>, f64) {
-    let n = img.nrows();
-    let c = n / 2;
-    let h = ((half_width * beam_ratio).round() as usize)
-        .min(c.saturating_sub(1))
-        .max(1);
-    let view = img.slice(s![c - h..=c + h, c - h..=c + h]).to_owned();
-    (view, h as f64 / beam_ratio)
-}
-
 fn fits_cards(s: &NullSummary, wavelength: f64) -> Vec<HeaderCard> {
-    let n = s.image_size as f64;
-    vec![
-        HeaderCard::text(
-            "BUNIT",
-            "contrast",
-            "intensity / on-axis peak of the same image",
-        ),
-        HeaderCard::float("BEAMRAT", s.beam_ratio, "pixels per lambda/D"),
-        HeaderCard::float("WAVELEN", wavelength, "wavelength (m), FITS headers only"),
-        HeaderCard::float("CDELT1", 1.0 / s.beam_ratio, "lambda/D per pixel along x"),
-        HeaderCard::float("CDELT2", 1.0 / s.beam_ratio, "lambda/D per pixel along y"),
-        HeaderCard::float("CRPIX1", n / 2.0 + 1.0, "optical axis pixel (1-based)"),
-        HeaderCard::float("CRPIX2", n / 2.0 + 1.0, "optical axis pixel (1-based)"),
-        HeaderCard::float("CRVAL1", 0.0, "lambda/D"),
-        HeaderCard::float("CRVAL2", 0.0, "lambda/D"),
-        HeaderCard::text("CUNIT1", "lambda/D", ""),
-        HeaderCard::text("CUNIT2", "lambda/D", ""),
+    let mut cards = vec![HeaderCard::text(
+        "BUNIT",
+        "contrast",
+        "intensity / on-axis peak of the same image",
+    )];
+    cards.extend(output::focal_plane_cards(
+        s.image_size,
+        s.beam_ratio,
+        wavelength,
+    ));
+    cards.extend([
         HeaderCard::text("ORIGIN5", s.origin.origin().name(), "origin of eq. 5"),
         HeaderCard::text("CASE", s.case.clone(), "nulling case"),
         HeaderCard::int("PUPILPX", s.pupil_pixels as i64, "pupil pixels across"),
         HeaderCard::logical("NOISELES", true, "noiseless simulation"),
-    ]
+    ]);
+    cards
 }

@@ -13,23 +13,13 @@ pub fn run(args: &RunArgs) -> Result<()> {
     config.validate()?;
     let (img, summary) = snwfc::psf::run(&config)?;
     super::create_out_dir(&args.out)?;
-    let n = config.image_size as f64;
     let q = config.beam_ratio;
-    let mut cards = vec![
-        HeaderCard::float("BEAMRAT", q, "pixels per lambda/D"),
-        HeaderCard::float("WAVELEN", config.wavelength_m, "wavelength (m)"),
-        HeaderCard::float("CDELT1", 1.0 / q, "lambda/D per pixel along x"),
-        HeaderCard::float("CDELT2", 1.0 / q, "lambda/D per pixel along y"),
-        HeaderCard::float("CRPIX1", n / 2.0 + 1.0, "optical axis pixel (1-based)"),
-        HeaderCard::float("CRPIX2", n / 2.0 + 1.0, "optical axis pixel (1-based)"),
-        HeaderCard::text("CUNIT1", "lambda/D", ""),
-        HeaderCard::text("CUNIT2", "lambda/D", ""),
-        HeaderCard::int(
-            "PUPILPX",
-            summary.pupil_pixels as i64,
-            "pupil pixels across",
-        ),
-    ];
+    let mut cards = output::focal_plane_cards(config.image_size, q, config.wavelength_m);
+    cards.push(HeaderCard::int(
+        "PUPILPX",
+        summary.pupil_pixels as i64,
+        "pupil pixels across",
+    ));
     let mut intensity_cards = cards.clone();
     intensity_cards.push(HeaderCard::text(
         "BUNIT",
@@ -40,7 +30,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let contrast = img.mapv(|v| v / summary.peak);
     cards.push(HeaderCard::text("BUNIT", "contrast", "intensity / peak"));
     output::write_fits(&args.out.join("contrast.fits"), &contrast, &cards)?;
-    let (view, half) = super::null::crop(&contrast, q, config.view_half_width_lambda_d);
+    let (view, half) = output::crop_focal(&contrast, q, config.view_half_width_lambda_d);
     output::write_image_png(
         &args.out.join("psf.png"),
         &view,

@@ -145,15 +145,9 @@ fn sweep(args: &RunArgs, config: &SccConfig) -> Result<()> {
 
 fn write_outputs(args: &RunArgs, config: &SccConfig, r: &SccRun) -> Result<()> {
     let s = &r.summary;
-    let n = r.before.nrows() as f64;
-    let cards = vec![
+    let mut cards = output::focal_plane_cards(r.before.nrows(), r.beam_ratio, config.wavelength_m);
+    cards.extend([
         HeaderCard::text("BUNIT", "contrast", "intensity / non-coronagraphic peak"),
-        HeaderCard::float("BEAMRAT", r.beam_ratio, "pixels per lambda/D"),
-        HeaderCard::float("WAVELEN", config.wavelength_m, "wavelength (m)"),
-        HeaderCard::float("CDELT1", 1.0 / r.beam_ratio, "lambda/D per pixel along x"),
-        HeaderCard::float("CDELT2", 1.0 / r.beam_ratio, "lambda/D per pixel along y"),
-        HeaderCard::float("CRPIX1", n / 2.0 + 1.0, "optical axis pixel (1-based)"),
-        HeaderCard::float("CRPIX2", n / 2.0 + 1.0, "optical axis pixel (1-based)"),
         HeaderCard::float("RAWCON", s.raw_contrast, "raw half-dark-hole contrast"),
         HeaderCard::float("CORCON", s.corrected_contrast, "after one SCC iteration"),
         HeaderCard::float("PLATECPA", s.plate_cpa, "phase plate cycles per aperture"),
@@ -163,12 +157,13 @@ fn write_outputs(args: &RunArgs, config: &SccConfig, r: &SccRun) -> Result<()> {
             s.contrast_estimator.clone(),
             "robust std estimator",
         ),
-    ];
+    ]);
     let out = &args.out;
     output::write_fits(&out.join("before.fits"), &r.before, &cards)?;
     output::write_fits(&out.join("after.fits"), &r.after, &cards)?;
     let mask = &r.control_mask + &r.score_mask;
-    output::write_fits(&out.join("dark_hole.fits"), &mask, &cards[..7])?;
+    // The mask image carries the focal-plane cards only (it is not a contrast).
+    output::write_fits(&out.join("dark_hole.fits"), &mask, &cards[..10])?;
     output::write_fits(
         &out.join("dm_phase.fits"),
         &r.dm_phase,
@@ -180,7 +175,7 @@ fn write_outputs(args: &RunArgs, config: &SccConfig, r: &SccRun) -> Result<()> {
         lo: s.corrected_contrast.min(s.raw_contrast) * 0.1,
         hi,
     };
-    let half = 0.5 * n / r.beam_ratio;
+    let half = 0.5 * r.before.nrows() as f64 / r.beam_ratio;
     for (name, img, title) in [
         ("before.png", &r.before, "before SCC (raw)".to_string()),
         (
