@@ -1,8 +1,8 @@
 //! `snwfc lab` and `snwfc slopes` from the command line (issue 3): the outputs of small runs,
 //! and bad input (one line on stderr naming the field, exit code 2, no panic, no output file).
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+use common::{assert_rejected, run};
 
 /// The paper's lab (Table 1 Airy-ring spot and speckle) on a smaller camera simulation.
 const SMALL_LAB: &str = r#"
@@ -27,23 +27,6 @@ angle_deg = 30.0
 cpa = 2.5
 phase_rad = 0.4
 "#;
-
-fn run(sub: &str, config: &str, dir: &Path) -> (i32, String, String) {
-    let cfg = dir.join("config.toml");
-    std::fs::write(&cfg, config).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_snwfc"))
-        .args([sub, "--quiet", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(dir.join("out"))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 #[test]
 fn small_lab_run_writes_every_output_with_the_issue_keys() {
@@ -132,23 +115,12 @@ fn slopes_writes_csv_with_the_issue_columns_and_two_maps() {
     assert!(out.join("x_slopes.png").is_file() && out.join("y_slopes.png").is_file());
 }
 
-fn assert_bad(sub: &str, config: &str, needle: &str) {
-    let dir = tempfile::tempdir().unwrap();
-    let (code, stdout, err) = run(sub, config, dir.path());
-    assert_eq!(code, 2, "exit code for {needle}: stderr {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
-    assert!(err.contains(needle), "{err} should name {needle}");
-    assert!(!err.contains("panicked"), "{err}");
-    assert!(stdout.is_empty());
-    assert!(!dir.path().join("out").exists(), "no output for bad input");
-}
-
 #[test]
 fn sine_above_the_dm_nyquist_frequency_is_refused() {
     let cfg = SMALL_LAB.replace("cpa = 4.0", "cpa = 5.6");
-    assert_bad("lab", &cfg, "spot.cpa");
-    assert_bad("lab", &cfg, "5.5");
-    assert_bad(
+    assert_rejected("lab", &cfg, "spot.cpa");
+    assert_rejected("lab", &cfg, "5.5");
+    assert_rejected(
         "slopes",
         &SLOPES.replace("cpa = 2.5", "cpa = 5.5"),
         "waves[0].cpa",
@@ -158,9 +130,9 @@ fn sine_above_the_dm_nyquist_frequency_is_refused() {
 #[test]
 fn actuator_count_with_no_actuator_in_the_pupil_is_refused() {
     let cfg = format!("{SMALL_LAB}[dm]\nactuators_across = 2\npupil_diameter_pitches = 0.5\n");
-    assert_bad("lab", &cfg, "at least one actuator");
+    assert_rejected("lab", &cfg, "at least one actuator");
     let cfg = format!("{SMALL_LAB}[dm]\nactuators_across = 0\n");
-    assert_bad("lab", &cfg, "dm.actuators_across");
+    assert_rejected("lab", &cfg, "dm.actuators_across");
 }
 
 #[test]
@@ -169,15 +141,15 @@ fn negative_flux_is_refused() {
         "pupil_pixels = 64",
         "pupil_pixels = 64\nflux_photons = -5.0",
     );
-    assert_bad("lab", &cfg, "camera.flux_photons");
+    assert_rejected("lab", &cfg, "camera.flux_photons");
 }
 
 #[test]
 fn unknown_fields_and_bad_toml_are_one_line_errors() {
-    assert_bad(
+    assert_rejected(
         "lab",
         &format!("{SMALL_LAB}[wfs]\nlenslets = 3\n"),
         "lenslets",
     );
-    assert_bad("slopes", "waves = 3", "line 1");
+    assert_rejected("slopes", "waves = 3", "line 1");
 }

@@ -1,8 +1,8 @@
 //! `snwfc null` and `snwfc psf` from the command line: outputs of a small run, and bad input
 //! (one line on stderr naming the field, exit code 2, no panic, no output file).
 
-use std::path::Path;
-use std::process::Command;
+mod common;
+use common::{assert_rejected, run};
 
 const SMALL: &str = r#"
 case = "small"
@@ -20,23 +20,6 @@ cpa = 2.95
 [scan]
 max_alternations = 3
 "#;
-
-fn run(sub: &str, config: &str, dir: &Path) -> (i32, String, String) {
-    let cfg = dir.join("config.toml");
-    std::fs::write(&cfg, config).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_snwfc"))
-        .args([sub, "--quiet", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(dir.join("out"))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 #[test]
 fn small_null_run_writes_every_output() {
@@ -117,17 +100,6 @@ fn psf_run_writes_its_summary() {
     let area = std::f64::consts::FRAC_PI_4 * 1024.0;
     assert!((p - area).abs() < 0.03 * area && p < area, "{p}");
     assert!(s["peak"].as_f64().unwrap() > 0.0);
-}
-
-fn assert_rejected(sub: &str, config: &str, field: &str) {
-    let dir = tempfile::tempdir().unwrap();
-    let (code, stdout, err) = run(sub, config, dir.path());
-    assert_eq!(code, 2, "exit code for {field}: {err}");
-    assert!(err.contains(field), "stderr should name {field}: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-    assert!(stdout.is_empty());
-    assert!(!dir.path().join("out").exists(), "no output on bad input");
 }
 
 #[test]
