@@ -15,6 +15,13 @@
 //! - [`cache`]: the calibration saved keyed by a SHA-256 of the configuration, verified by a
 //!   checksum of its contents.
 //!
+//! ## Architecture note
+//! DESIGN.md draws `coronagraph -> scc`. This crate does not depend on `coronagraph` yet: it
+//! takes the coronagraph as plain maps ([`CoronagraphMaps`]: pupil, apodizer, focal mask, Lyot
+//! stop) and propagates only the two Lyot-plane windows the SCC needs (pupil and reference
+//! hole). `snwfc::super_nyquist` builds those maps from the `coronagraph` crate's designed GPI
+//! APLC. Merging this Lyot-window model into `coronagraph::Aplc` is open work.
+//!
 //! ## Quick start: a classical Lyot coronagraph with an SCC on a small clear pupil
 //! ```
 //! use scc::{CoronagraphMaps, ReferenceHole, SccModel};
