@@ -12,6 +12,8 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::time::Instant;
 
+pub mod compare;
+
 /// Arguments of `snwfc bench`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct BenchArgs {
@@ -28,6 +30,17 @@ pub struct BenchArgs {
     /// Only rows whose name contains this text.
     #[arg(long)]
     pub only: Option<String>,
+    /// Write the inputs and reference outputs of the compared rows (FITS, JSON) into this
+    /// folder for the scripts of `bench/compare/`, and exit.
+    #[arg(long)]
+    pub export: Option<PathBuf>,
+    /// Also time the same work with numpy, pyFFTW and HCIPy (`bench/compare/`, in its virtual
+    /// environment made by `bench/compare/setup.sh`) and report the ratios.
+    #[arg(long)]
+    pub compare: bool,
+    /// Python of the comparison (default: bench/compare/.venv/bin/python).
+    #[arg(long)]
+    pub python: Option<PathBuf>,
 }
 
 /// One row of the report.
@@ -87,6 +100,9 @@ pub struct Report {
     pub machine: Machine,
     /// The rows.
     pub rows: Vec<Row>,
+    /// The same work in numpy, pyFFTW and HCIPy (`--compare`), with their versions.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub comparison: Option<compare::Comparison>,
 }
 
 fn time<F: FnMut() -> Result<()>>(repeats: usize, mut f: F) -> Result<(f64, f64)> {
@@ -143,6 +159,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         );
     }
     let wanted = |name: &str| args.only.as_deref().is_none_or(|o| name.contains(o));
+    if let Some(dir) = &args.export {
+        let keys = compare::export(dir, &wanted)?;
+        println!("exported {} to {}", keys.join(", "), dir.display());
+        return Ok(());
+    }
     let reps = args.repeats;
     let threads = rayon::current_num_threads();
     let mut rows = Vec::new();
@@ -407,9 +428,15 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         rows.push(Row::ours("null_table1_airy (end to end, images written)", med, min, reps.min(5), "grey pupil, 2 x 2048^2 images and 64 MiB of FITS; the scans cost microseconds per step"));
     }
 
+    let comparison = if args.compare {
+        compare::compare(args, &wanted, &rows)?
+    } else {
+        None
+    };
     let report = Report {
         machine: machine(),
         rows,
+        comparison,
     };
     println!(
         "snwfc bench: {} ({} cores, {} rayon threads), snwfc-rs {}",
@@ -435,6 +462,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 .map(|v| format!("{v:.2}"))
                 .unwrap_or_else(|| "-".into())
         );
+        if let Some(c) = &report.comparison {
+            compare::print_matches(c, compare::row_key(&r.name));
+        }
+    }
+    if let Some(c) = &report.comparison {
+        compare::print_unmatched(c, &report.rows);
     }
     super::create_out_dir(&args.out)?;
     crate::output::write_json(&args.out.join("bench.json"), &report)?;
