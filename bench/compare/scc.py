@@ -1,1 +1,153 @@
-ROWS = {}
+"""The SCC rows (paper section 3) in plain numpy, at the paper's size (configs/scc-gpi.toml:
+253-px GPI pupil, APLC, SCC reference hole at 1.5 D, 1012^2 images), from the exported maps.
+
+The SCC image: E_Lyot = aE - MFT^H[b MFT[aE]] on the pupil window (times the Lyot stop), and
+-MFT^H[b MFT[aE]] on the reference hole's small window (times the hole's grey stop, rebuilt
+here from its exported geometry with 8x8 subsamples as in scc/src/model.rs); both windows
+placed in the 1012^2 pupil-plane extent, FFT, |.|^2 / N^2. I- = IFFT[M FFT[I]] with M the
+exported side-lobe mask; the measurement is [Re I-, Im I-] at the dark-hole pixels.
+
+- scc_calibration_mode: one interaction-matrix column the straightforward way, two SCC images
+  of E0 exp(+-i a phi_m), each extracted, half their difference; compared with our
+  `interaction_matrix_by_differences`. The whole calibration in numpy is *estimated* as this
+  time times the number of modes (stated as an estimate in the report).
+- scc_correction_step: the first correction of the run: SCC image with the hole open, I-,
+  coefficients -g S y with the exported solution matrix S, the DM phase from the Fourier
+  modes, the science image with the hole closed; compared with the run's own DM phase and
+  corrected image.
+"""
+import numpy as np
+
+from common import fits, fits_complex, load_json, rel
+
+
+class SccNumpy:
+    def __init__(self, d):
+        ref = self.ref = load_json(d)
+        g, fg = ref["grid"], ref["fpm_grid"]
+        self.p, self.n = g["n"], ref["image_size"]
+        dx, origin = g["pixel_scale"], g["origin"]
+        self.x = (np.arange(self.p) - origin) * dx
+        u = (np.arange(fg["n"]) - fg["origin"]) * fg["pixel_scale"]
+        self.c = dx * fg["pixel_scale"]
+        self.a = np.exp(-2j * np.pi * np.outer(u, self.x))  # M x P
+        self.ah, self.ac = self.a.conj().T, self.a.conj()
+        self.pupil = fits(d, "pupil.fits")
+        self.apod = fits(d, "apodizer.fits")
+        self.blocked = fits(d, "blocked.fits")
+        self.stop = fits(d, "lyot_stop.fits")
+        h = ref["hole"]
+        (hx, hy), diam, s = h["centre_d"], h["diameter_d"], h["supersampling"]
+        self.r0, self.c0 = h["origin"]
+        hs = self.hs = h["side"]
+        cx, cy, rad = origin + hx / dx, origin + hy / dx, 0.5 * diam / dx
+        sub = (np.arange(s) + 0.5) / s - 0.5
+        px = self.c0 + np.arange(hs)
+        py = self.r0 + np.arange(hs)
+        ox = (px[:, None] + sub[None, :]).ravel()  # hs*s subsample x
+        oy = (py[:, None] + sub[None, :]).ravel()
+        inside = np.hypot(ox[None, :] - cx, oy[:, None] - cy) < rad
+        self.hole_stop = inside.reshape(hs, s, hs, s).mean(axis=(1, 3))
+        yh = (py - origin) * dx
+        xh = (px - origin) * dx
+        self.by = np.exp(2j * np.pi * np.outer(yh, u))  # hs x M
+        self.bxt = np.exp(2j * np.pi * np.outer(u, xh))  # M x hs
+        self.off = (self.n - self.p) // 2
+        self.mask = np.asarray(ref["sideband_mask"])
+        self.mrow = self.mask[:, 0].astype(int)
+        self.mcol = self.mask[:, 1].astype(int)
+        self.mw = self.mask[:, 2]
+        dh = np.asarray(ref["dark_hole"])
+        self.dr, self.dc = dh[:, 0], dh[:, 1]
+        self.pad = np.zeros((self.n, self.n), dtype=np.complex128)
+
+    def image(self, e, hole_open, with_fpm=True):
+        p, o, hs = self.p, self.off, self.hs
+        ap = e * self.apod
+        self.pad[:] = 0
+        if with_fpm:
+            f = self.c * (self.a @ ap @ self.a.T) * self.blocked
+            self.pad[o:o + p, o:o + p] = (ap - self.c * (self.ah @ f @ self.ac)) * self.stop
+            if hole_open:
+                hole = -self.c * (self.by @ f @ self.bxt) * self.hole_stop
+                self.pad[o + self.r0:o + self.r0 + hs, o + self.c0:o + self.c0 + hs] += hole
+        else:
+            self.pad[o:o + p, o:o + p] = ap * self.stop
+        return np.fft.fftshift(np.abs(np.fft.fft2(self.pad)) ** 2) / (self.n * self.n)
+
+    def i_minus_dh(self, img):
+        spec = np.fft.fft2(img)
+        masked = np.zeros_like(spec)
+        masked[self.mrow, self.mcol] = spec[self.mrow, self.mcol] * self.mw
+        return np.fft.ifft2(masked)[self.dr, self.dc]
+
+    def mode_phase(self, fx, fy, is_sin):
+        arg = 2 * np.pi * (fy * self.x[:, None] + fx * self.x[None, :])
+        return np.sin(arg) if is_sin else np.cos(arg)
+
+
+def run_mode(d, ctx):
+    row = "scc_calibration_mode"
+    m = SccNumpy(d)
+    ref = m.ref
+    e0 = fits_complex(d, "e0")
+    fx, fy, is_sin = ref["modes"][ref["mode_index"]]
+    phi = m.mode_phase(fx, fy, is_sin)
+    ctx.check(row, "mode phase map", rel(fits(d, "mode_phase.fits"), phi), 1e-9)
+    amp = ref["amplitude_rad"]
+
+    def column():
+        col = np.zeros(len(m.dr), dtype=np.complex128)
+        for sign in (1.0, -1.0):
+            col += 0.5 * sign * m.i_minus_dh(m.image(e0 * np.exp(1j * sign * amp * phi), True))
+        return np.concatenate([col.real, col.imag])
+
+    col = column()
+    ctx.check(row, "interaction-matrix column max|diff|/max", rel(np.asarray(ref["column"]), col), 1e-6)
+    if ctx.check_only:
+        return []
+    one = ctx.result(row, f"numpy {np.__version__}: 2 SCC images + 2 full-FFT extractions", column)
+    modes = len(ref["modes"])
+    whole = dict(one)
+    whole.update(row="scc_calibration", estimate=True,
+                 tool=f"numpy {np.__version__}: one timed mode x {modes} modes",
+                 median_ms=one["median_ms"] * modes, min_ms=one["min_ms"] * modes)
+    one["tool"] += f" (ours: the calibration's median / {modes} modes)"
+    return [one, whole]
+
+
+def run_correction(d, ctx):
+    row = "scc_correction_step"
+    m = SccNumpy(d)
+    ref = m.ref
+    e = fits_complex(d, "aberrated")
+    s = fits(d, "solution.fits")  # modes x measurements
+    modes = np.asarray(ref["modes"])
+    fx, fy, is_sin = modes[:, 0], modes[:, 1], modes[:, 2] == 1
+    ex = np.exp(2j * np.pi * np.outer(fx, m.x))  # modes x P (columns, x)
+    ey = np.exp(2j * np.pi * np.outer(fy, m.x))  # modes x P (rows, y)
+    amp, gain = ref["amplitude_rad"], ref["gain"]
+    peak = m.image(m.pupil.astype(np.complex128), False, with_fpm=False).max()
+    ctx.check(row, "reference peak", abs(peak / ref["peak"] - 1), 1e-6)
+
+    def step():
+        v = m.i_minus_dh(m.image(e, True))
+        y = np.concatenate([v.real, v.imag])
+        coeffs = -gain * (s @ y)
+        w = np.where(is_sin, -1j * coeffs * amp, coeffs * amp)
+        dm = (ey.T @ (w[:, None] * ex)).real
+        return dm, m.image(e * np.exp(1j * dm), False) / peak
+
+    dm, after = step()
+    ctx.check(row, "DM phase max|diff|/max", rel(fits(d, "dm_phase.fits"), dm), 1e-6)
+    ours = fits(d, "after_first.fits")
+    ctx.check(row, "corrected image max|diff|/max", rel(ours, after), 1e-6)
+    sc = np.asarray(ref["score"])
+    mean = after[sc[:, 0], sc[:, 1]].mean()
+    ctx.check(row, "dark-hole mean contrast", abs(mean / ref["after_first_score_mean"] - 1), 1e-6)
+    if ctx.check_only:
+        return []
+    return [ctx.result(row, f"numpy {np.__version__}: SCC image, full-FFT I-, S y ({ctx.threads} BLAS threads), DM, image", step)]
+
+
+ROWS = {"scc_calibration_mode": run_mode, "scc_correction_step": run_correction}
