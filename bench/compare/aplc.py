@@ -91,8 +91,8 @@ def run(d, ctx):
     if ctx.check_only:
         return []
     return [
-        ctx.result(ROW, f"numpy {np.__version__} MFT matmuls ({ctx.threads} BLAS threads) + fft2", image),
-        ctx.result(ROW, f"HCIPy {hcipy.__version__} Apodizer + LyotCoronagraph + FraunhoferPropagator", hcipy_image),
+        ctx.result(ROW, f"numpy {np.__version__} MFT matmuls ({ctx.threads} thr) + fft2", image),
+        ctx.result(ROW, f"HCIPy {hcipy.__version__} LyotCoronagraph + Fraunhofer", hcipy_image),
     ]
 
 

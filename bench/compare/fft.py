@@ -64,8 +64,8 @@ def run(d, ctx):
     if ctx.check_only:
         return []
     return [
-        ctx.result("fft_2048_c64", f"numpy {np.__version__} fft2 (pocketfft, 1 thread), phase factors", numpy_fft),
-        ctx.result("fft_2048_c64", f"pyFFTW {pyfftw.__version__} FFTW_MEASURE, {ctx.threads} thread(s), phase factors in numpy", pyfftw_fft),
+        ctx.result("fft_2048_c64", f"numpy {np.__version__} fft2 (1 thread) + phase factors", numpy_fft),
+        ctx.result("fft_2048_c64", f"pyFFTW {pyfftw.__version__} ({ctx.threads} thr) + numpy phase factors", pyfftw_fft),
     ]
 
 

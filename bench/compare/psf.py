@@ -58,9 +58,9 @@ def run(d, ctx):
     if ctx.check_only:
         return []
     return [
-        ctx.result(ROW, f"numpy {np.__version__} pad + fft2 + |.|^2 + fftshift (1 thread)", numpy_psf),
-        ctx.result(ROW, f"pyFFTW {pyfftw.__version__} FFTW_MEASURE, {ctx.threads} thread(s), |.|^2 in numpy", pyfftw_psf),
-        ctx.result(ROW, f"HCIPy {hcipy.__version__} FraunhoferPropagator(...)(wf).power", hcipy_psf),
+        ctx.result(ROW, f"numpy {np.__version__} pad, fft2, |.|^2 (1 thread)", numpy_psf),
+        ctx.result(ROW, f"pyFFTW {pyfftw.__version__} ({ctx.threads} thr) + numpy |.|^2", pyfftw_psf),
+        ctx.result(ROW, f"HCIPy {hcipy.__version__} FraunhoferPropagator power", hcipy_psf),
     ]
 
 

@@ -106,13 +106,13 @@ def run_mode(d, ctx):
     ctx.check(row, "interaction-matrix column max|diff|/max", rel(np.asarray(ref["column"]), col), 1e-6)
     if ctx.check_only:
         return []
-    one = ctx.result(row, f"numpy {np.__version__}: 2 SCC images + 2 full-FFT extractions", column)
+    one = ctx.result(row, f"numpy {np.__version__} 2 images + 2 extractions", column)
     modes = len(ref["modes"])
     whole = dict(one)
     whole.update(row="scc_calibration", estimate=True,
-                 tool=f"numpy {np.__version__}: one timed mode x {modes} modes",
+                 tool=f"numpy {np.__version__} one mode x {modes}",
                  median_ms=one["median_ms"] * modes, min_ms=one["min_ms"] * modes)
-    one["tool"] += f" (ours: the calibration's median / {modes} modes)"
+    one["tool"] += f" (ours: calib. / {modes})"
     return [one, whole]
 
 
@@ -147,7 +147,7 @@ def run_correction(d, ctx):
     ctx.check(row, "dark-hole mean contrast", abs(mean / ref["after_first_score_mean"] - 1), 1e-6)
     if ctx.check_only:
         return []
-    return [ctx.result(row, f"numpy {np.__version__}: SCC image, full-FFT I-, S y ({ctx.threads} BLAS threads), DM, image", step)]
+    return [ctx.result(row, f"numpy {np.__version__} image, I-, S y ({ctx.threads} thr), image", step)]
 
 
 ROWS = {"scc_calibration_mode": run_mode, "scc_correction_step": run_correction}

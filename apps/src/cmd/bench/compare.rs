@@ -544,13 +544,10 @@ pub fn print_matches(c: &Comparison, key: &str) {
 }
 
 fn print_one(r: &PythonRow) {
+    let tool = format!("{}{}", r.tool, if r.estimate { " (estimate)" } else { "" });
     println!(
-        "  {:<56} {:>11.2} {:>11.2} {:>13} {:>7}",
-        format!(
-            "vs {}{}",
-            r.tool,
-            if r.estimate { " (estimate)" } else { "" }
-        ),
+        "  {:<56} {:>11.2} {:>11.2} {:>13} {:>7}  {}",
+        format!("vs {}", tool.chars().take(53).collect::<String>()),
         r.median_ms,
         r.min_ms,
         r.ours_median_ms
@@ -558,7 +555,10 @@ fn print_one(r: &PythonRow) {
             .unwrap_or_else(|| "-".into()),
         r.ratio
             .map(|v| format!("{v:.3}"))
-            .unwrap_or_else(|| "-".into())
+            .unwrap_or_else(|| "-".into()),
+        r.ratio
+            .map(|v| format!("{:.1}x faster", 1.0 / v))
+            .unwrap_or_default()
     );
 }
 
