@@ -414,6 +414,10 @@ pub struct PythonRow {
     /// Our median it was divided by, milliseconds.
     #[serde(default)]
     pub ours_median_ms: Option<f64>,
+    /// Our minimum over theirs: less sensitive than the medians' ratio to load from other
+    /// processes, since ours and theirs are timed one after the other.
+    #[serde(default)]
+    pub ratio_min: Option<f64>,
 }
 
 /// The Python side of `bench.json`.
@@ -439,16 +443,20 @@ impl Comparison {
     pub fn attach(&mut self, ours: &[Row], modes: Option<usize>) {
         for r in &mut self.rows {
             let mine = ours.iter().find(|o| row_key(&o.name) == r.row);
-            let med = match (mine, r.row.as_str(), modes) {
-                (Some(o), _, _) => Some(o.median_ms),
-                (None, "scc_calibration_mode", Some(m)) => ours
-                    .iter()
-                    .find(|o| row_key(&o.name) == "scc_calibration")
-                    .map(|o| o.median_ms / m as f64),
-                _ => None,
+            let (med, min) = match (mine, r.row.as_str(), modes) {
+                (Some(o), _, _) => (Some(o.median_ms), Some(o.min_ms)),
+                (None, "scc_calibration_mode", Some(m)) => {
+                    let cal = ours.iter().find(|o| row_key(&o.name) == "scc_calibration");
+                    (
+                        cal.map(|o| o.median_ms / m as f64),
+                        cal.map(|o| o.min_ms / m as f64),
+                    )
+                }
+                _ => (None, None),
             };
             r.ours_median_ms = med;
             r.ratio = med.map(|m| m / r.median_ms);
+            r.ratio_min = min.map(|m| m / r.min_ms);
         }
     }
 }
@@ -510,6 +518,10 @@ pub fn compare(
         );
         return Ok(None);
     }
+    if !Path::new(DRIVER).is_file() {
+        println!("python comparison skipped: {DRIVER} not found (run from the repository root)");
+        return Ok(None);
+    }
     let dir = std::env::temp_dir().join(format!("snwfc-bench-compare-{}", std::process::id()));
     let keys = export(&dir, wanted)?;
     if keys.is_empty() {
@@ -528,7 +540,16 @@ pub fn compare(
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
         .and_then(|v| v["modes"].as_array().map(|m| m.len()));
     let _ = std::fs::remove_dir_all(&dir);
-    let mut c = result?;
+    let mut c = match result {
+        Ok(c) => c,
+        Err(e) => {
+            println!(
+                "python comparison failed: {}",
+                format!("{e:#}").replace('\n', " ")
+            );
+            return Ok(None);
+        }
+    };
     c.attach(ours, modes);
     for f in &c.failures {
         println!("python comparison: {f}");
@@ -556,9 +577,11 @@ fn print_one(r: &PythonRow) {
         r.ratio
             .map(|v| format!("{v:.3}"))
             .unwrap_or_else(|| "-".into()),
-        r.ratio
-            .map(|v| format!("{:.1}x faster", 1.0 / v))
-            .unwrap_or_default()
+        match r.ratio {
+            Some(v) if v <= 1.0 => format!("{:.1}x faster", 1.0 / v),
+            Some(v) => format!("{v:.1}x slower"),
+            None => String::new(),
+        }
     );
 }
 
