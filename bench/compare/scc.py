@@ -112,7 +112,6 @@ def run_mode(d, ctx):
     whole.update(row="scc_calibration", estimate=True,
                  tool=f"numpy {np.__version__} one mode x {modes}",
                  median_ms=one["median_ms"] * modes, min_ms=one["min_ms"] * modes)
-    one["tool"] += f" (ours: calib. / {modes})"
     return [one, whole]
 
 

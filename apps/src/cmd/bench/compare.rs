@@ -596,7 +596,11 @@ pub fn print_unmatched(c: &Comparison, ours: &[Row]) {
     if !orphans.is_empty() {
         println!("compared rows without a row of their own (ours derived as stated):");
         for r in orphans {
-            println!("{}", r.row);
+            if r.row == "scc_calibration_mode" {
+                println!("{} (ours: the scc_calibration median / its modes)", r.row);
+            } else {
+                println!("{}", r.row);
+            }
             print_one(r);
         }
     }
