@@ -27,10 +27,10 @@ def main():
     for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS"):
         os.environ[v] = str(a.threads)
     import common
-    import fft, psf, shwfs, aplc, scc
+    import fft, psf, shwfs, aplc, scc, null
 
     rows = {}
-    for m in (fft, psf, shwfs, aplc, scc):
+    for m in (fft, psf, shwfs, aplc, scc, null):
         rows.update(m.ROWS)
     wanted = [r for r in a.rows.split(",") if r] or list(rows)
     ctx = common.Context(max(1, a.repeats), max(1, a.threads), a.check_only)

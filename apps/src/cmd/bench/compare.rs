@@ -38,6 +38,7 @@ pub const COMPARED_ROWS: &[&str] = &[
     "aplc_gpi_253_in_1012",
     "scc_calibration_mode",
     "scc_correction_step",
+    "null_table1_airy",
 ];
 
 /// The key of a row: the first word of its name.
@@ -95,6 +96,7 @@ pub fn export(dir: &Path, wanted: &dyn Fn(&str) -> bool) -> Result<Vec<&'static 
             "shwfs_slopes_closed_form" => export_shwfs_closed,
             "shwfs_slopes_numeric" => export_shwfs_numeric,
             "aplc_gpi_253_in_1012" => export_aplc,
+            "null_table1_airy" => export_null,
             _ => continue,
         };
         write(&sub(dir, key)?)?;
@@ -255,6 +257,33 @@ fn export_aplc(d: &Path) -> Result<()> {
             "beam_ratio": q, "reference_peak": peak, "peak": img.iter().fold(0.0, |m: f64, v| m.max(*v)),
             "total": img.sum(), "annulus_lambda_d": [3.0, 20.0],
             "annulus_mean_contrast": sum / count as f64,
+        }),
+    )
+}
+
+fn export_null(d: &Path) -> Result<()> {
+    use snwfc::null::{run as null_run, NullConfig, NullSetup};
+    let config = NullConfig::airy_ring();
+    let setup = NullSetup::new(&config)?;
+    let result = null_run(&config)?;
+    let s = &result.summary;
+    let wave = |w: &dm::SineWave| json!({"amplitude": w.amplitude, "angle_rad": w.angle, "cpa": w.cpa, "phase": w.phase});
+    let mut anti = setup.anti;
+    anti.amplitude = s.anti_speckle.amplitude_rad;
+    anti.phase = s.anti_speckle.phase_rad;
+    write_fits(&d.join("pupil.fits"), &setup.amplitude, &[])?;
+    write_fits(&d.join("after.fits"), &result.after, &[])?;
+    write_json(
+        &d.join("ref.json"),
+        &json!({
+            "grid": grid_json(&setup.grid), "image_size": s.image_size,
+            "origin_offset": config.origin.origin().offset(),
+            "waves": [wave(&setup.spot), wave(&setup.speckle), wave(&anti)],
+            "evaluations": s.evaluations,
+            "point_of_interest_lambda_d": s.point_of_interest_lambda_d,
+            "nearest_pixel_lambda_d": s.nearest_pixel_lambda_d,
+            "beam_ratio": s.beam_ratio,
+            "final_pixel_contrast": s.final_contrast.pixel,
         }),
     )
 }
