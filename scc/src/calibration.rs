@@ -314,9 +314,34 @@ impl Solution {
     }
 
     /// `S y`: the least-squares coefficients of `y` on the modes (apply `-S y` to cancel
-    /// `y`). One dot product per coefficient, in parallel over coefficients: the same bytes
-    /// for any thread count.
+    /// `y`). One dot product per coefficient ([`dot`]: eight running sums, so that the
+    /// product streams `S` at memory bandwidth instead of waiting on one addition chain), in
+    /// parallel over coefficients: the same bytes for any thread count.
     pub fn coefficients(&self, y: &[f64]) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; self.modes];
+        self.coefficients_into(y, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Solution::coefficients`] into `out` (`modes` long), without allocating.
+    pub fn coefficients_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
+        if y.len() != self.meas || out.len() != self.modes {
+            return Err(out_of_range(
+                "measurement",
+                y.len() as f64,
+                format!("{} values (and {} coefficients)", self.meas, self.modes),
+            ));
+        }
+        out.par_iter_mut()
+            .zip(self.data.par_chunks(self.meas))
+            .with_min_len(8)
+            .for_each(|(o, row)| *o = dot(row, y));
+        Ok(())
+    }
+
+    /// The straightforward `S y` (one sequential sum per coefficient): the reference that
+    /// [`Solution::coefficients`] is tested against.
+    pub fn coefficients_plain(&self, y: &[f64]) -> Result<Vec<f64>> {
         if y.len() != self.meas {
             return Err(out_of_range(
                 "measurement",
@@ -326,9 +351,148 @@ impl Solution {
         }
         Ok(self
             .data
-            .par_chunks(self.meas)
+            .chunks(self.meas)
             .map(|row| row.iter().zip(y).map(|(a, b)| a * b).sum())
             .collect())
+    }
+}
+
+/// `sum a_i b_i` with eight interleaved partial sums combined pairwise at the end (a fixed
+/// order, so deterministic). It differs from the sequential sum by rounding only: both are
+/// within `n eps sum |a_i b_i|` of the exact value.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    const L: usize = 8;
+    let mut acc = [0.0f64; L];
+    let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..L {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}
+
+/// The DM phase of mode coefficients, with the modes' exponentials computed once: the fast
+/// path of [`Controller::phase`] (which recomputes them on every call through
+/// [`FourierModeSet::phase`]). The same separable sum, `phase = Re sum_fy e^{2 pi i fy y}
+/// (sum_{modes at fy} w_m e^{2 pi i fx x})` with `w = a (c_cos - i c_sin)`, rows in
+/// parallel. A property test checks it against [`FourierModeSet::phase`].
+pub struct ModeSynthesis {
+    n: usize,
+    amplitude: f64,
+    /// Per mode: its `fy` group and whether it is a sine.
+    modes: Vec<(usize, bool)>,
+    /// Per mode, `e^{2 pi i fx x}` on the grid's columns (`modes x n`).
+    ex: Vec<Complex64>,
+    /// Per group, `e^{2 pi i fy y}` on the grid's rows (`groups x n`), split re / im.
+    ey_re: Vec<f64>,
+    ey_im: Vec<f64>,
+    groups: usize,
+}
+
+impl ModeSynthesis {
+    /// The synthesis of `modes` on `grid` at the reference amplitude `amplitude_rad`.
+    pub fn new(modes: &FourierModeSet, grid: &optics_core::Grid, amplitude_rad: f64) -> Self {
+        let n = grid.n();
+        let mut fys: Vec<f64> = Vec::new();
+        let mut ey_re = Vec::new();
+        let mut ey_im = Vec::new();
+        let mut ex = Vec::with_capacity(modes.len() * n);
+        let mut list = Vec::with_capacity(modes.len());
+        for m in modes.modes() {
+            let g = match fys.iter().position(|fy| *fy == m.fy) {
+                Some(g) => g,
+                None => {
+                    fys.push(m.fy);
+                    let e = m.exponentials(grid, false);
+                    ey_re.extend(e.iter().map(|z| z.re));
+                    ey_im.extend(e.iter().map(|z| z.im));
+                    fys.len() - 1
+                }
+            };
+            ex.extend(m.exponentials(grid, true));
+            list.push((g, m.quadrature == Quadrature::Sin));
+        }
+        Self {
+            n,
+            amplitude: amplitude_rad,
+            modes: list,
+            ex,
+            ey_re,
+            ey_im,
+            groups: fys.len(),
+        }
+    }
+
+    /// Buffers for [`ModeSynthesis::phase_into`].
+    pub fn make_scratch(&self) -> (Vec<f64>, Vec<f64>) {
+        (
+            vec![0.0; self.groups * self.n],
+            vec![0.0; self.groups * self.n],
+        )
+    }
+
+    /// The phase of `coefficients` (one per mode, finite) into `out` (`n x n`).
+    pub fn phase_into(
+        &self,
+        coefficients: &[f64],
+        scratch: &mut (Vec<f64>, Vec<f64>),
+        out: &mut Array2<f64>,
+    ) -> Result<()> {
+        let n = self.n;
+        if coefficients.len() != self.modes.len() || coefficients.iter().any(|c| !c.is_finite()) {
+            return Err(out_of_range(
+                "coefficients",
+                coefficients.len() as f64,
+                format!("{} finite values, one per mode", self.modes.len()),
+            ));
+        }
+        if out.dim() != (n, n) {
+            return Err(out_of_range(
+                "phase",
+                out.len() as f64,
+                format!("{n}x{n} values"),
+            ));
+        }
+        let (gr, gi) = scratch;
+        gr.fill(0.0);
+        gi.fill(0.0);
+        for (((g, sin), c), ex) in self.modes.iter().zip(coefficients).zip(self.ex.chunks(n)) {
+            if *c == 0.0 {
+                continue;
+            }
+            let w = if *sin {
+                Complex64::new(0.0, -c * self.amplitude)
+            } else {
+                Complex64::new(c * self.amplitude, 0.0)
+            };
+            let (r, i) = (&mut gr[g * n..(g + 1) * n], &mut gi[g * n..(g + 1) * n]);
+            for ((r, i), e) in r.iter_mut().zip(i.iter_mut()).zip(ex) {
+                let z = w * e;
+                *r += z.re;
+                *i += z.im;
+            }
+        }
+        let (gr, gi) = (&*gr, &*gi);
+        out.axis_iter_mut(ndarray::Axis(0))
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(r, mut row)| {
+                row.fill(0.0);
+                for g in 0..self.groups {
+                    let (yr, yi) = (self.ey_re[g * n + r], self.ey_im[g * n + r]);
+                    let (xr, xi) = (&gr[g * n..(g + 1) * n], &gi[g * n..(g + 1) * n]);
+                    for ((v, a), b) in row.iter_mut().zip(xr).zip(xi) {
+                        *v += yr * a - yi * b;
+                    }
+                }
+            });
+        Ok(())
     }
 }
 
@@ -610,6 +774,18 @@ impl Controller {
             .into_iter()
             .map(|c| -gain * c)
             .collect())
+    }
+
+    /// [`Controller::coefficients`] into `out` (one per mode), without allocating.
+    pub fn coefficients_into(&self, y: &[f64], gain: f64, out: &mut [f64]) -> Result<()> {
+        if !(gain.is_finite() && gain > 0.0 && gain <= 2.0) {
+            return Err(out_of_range("gain", gain, "(0, 2]"));
+        }
+        self.solution.coefficients_into(y, out)?;
+        for c in out.iter_mut() {
+            *c *= -gain;
+        }
+        Ok(())
     }
 
     /// The DM phase (radians of wavefront) of `coefficients` on `grid`.

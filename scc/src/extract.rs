@@ -10,10 +10,11 @@
 //! Two implementations of the same operator:
 //! - [`Extractor::extract_full`]: the straightforward full 2D FFT, mask, full inverse FFT;
 //! - [`Extractor::mask_spectrum`] + [`Extractor::dh_from_spectrum`]: only what the solve needs.
-//!   Forward: all `N` row FFTs, then column FFTs for the mask's columns only (about a quarter).
-//!   Inverse: row FFTs for the mask's rows only, then column FFTs for the dark hole's columns
-//!   only, keeping the dark-hole pixels. For the paper's size that is about 1,300 + 400
-//!   one-dimensional FFTs of 1012 points instead of 4 x 1012.
+//!   Forward: `N / 2` row FFTs (two real rows per complex FFT), then column FFTs for the
+//!   mask's columns only (about a quarter). Inverse: row FFTs for the mask's rows only, then
+//!   column FFTs for the dark hole's columns only, keeping the dark-hole pixels. For the
+//!   paper's size that is about 800 + 400 one-dimensional FFTs of 1012 points instead of
+//!   4 x 1012. A property test checks it against the full extraction.
 
 use crate::error::{Error, Result};
 use crate::fourier::Fft2;
@@ -157,7 +158,9 @@ impl Extractor {
     }
 
     /// The transfer function `FFT[image]` at the mask's pixels (unweighted, mask order), into
-    /// `out`. Row FFTs of the whole image, column FFTs of the mask's columns only; parallel.
+    /// `out`. Row FFTs of the whole image, two real rows per complex FFT (`z = a + i b`,
+    /// `A[k] = (Z[k] + conj Z[-k]) / 2`, `B[k] = (Z[k] - conj Z[-k]) / 2i`, kept at the mask's
+    /// columns only), then column FFTs of the mask's columns only; parallel.
     pub fn mask_spectrum(&self, image: &Array2<f64>, out: &mut [Complex64]) -> Result<()> {
         let n = self.n;
         if image.dim() != (n, n) || out.len() != self.mask.len() {
@@ -173,25 +176,41 @@ impl Extractor {
         let mut rows = vec![Complex64::default(); n * ncols];
         let fwd = &self.forward;
         let len = self.scratch_len;
-        rows.par_chunks_mut(ncols)
-            .zip(image.axis_iter(ndarray::Axis(0)).into_par_iter())
-            .for_each_init(
-                || {
-                    (
-                        vec![Complex64::default(); n],
-                        vec![Complex64::default(); len],
-                    )
-                },
-                |(line, scratch), (dst, src)| {
-                    for (l, v) in line.iter_mut().zip(src.iter()) {
+        let half_i = Complex64::new(0.0, -0.5);
+        rows.par_chunks_mut(2 * ncols).enumerate().for_each_init(
+            || {
+                (
+                    vec![Complex64::default(); n],
+                    vec![Complex64::default(); len],
+                )
+            },
+            |(line, scratch), (pair, dst)| {
+                let r = 2 * pair;
+                if dst.len() == 2 * ncols {
+                    for ((l, a), b) in line.iter_mut().zip(image.row(r)).zip(image.row(r + 1)) {
+                        *l = Complex64::new(*a, *b);
+                    }
+                    fwd.process_with_scratch(line, scratch);
+                    let (d0, d1) = dst.split_at_mut(ncols);
+                    for ((a, b), (jx, _, _)) in
+                        d0.iter_mut().zip(d1.iter_mut()).zip(&self.mask_cols)
+                    {
+                        let z = line[*jx];
+                        let w = line[(n - jx) % n].conj();
+                        *a = (z + w) * 0.5;
+                        *b = (z - w) * half_i;
+                    }
+                } else {
+                    for (l, v) in line.iter_mut().zip(image.row(r)) {
                         *l = Complex64::new(*v, 0.0);
                     }
                     fwd.process_with_scratch(line, scratch);
                     for (d, (jx, _, _)) in dst.iter_mut().zip(&self.mask_cols) {
                         *d = line[*jx];
                     }
-                },
-            );
+                }
+            },
+        );
         // Split `out` into the per-column ranges.
         let mut chunks: Vec<&mut [Complex64]> = Vec::with_capacity(ncols);
         let mut rest = out;
@@ -219,6 +238,73 @@ impl Extractor {
                 }
             },
         );
+        Ok(())
+    }
+
+    /// [`Extractor::dh_from_spectrum`] in parallel (over the mask's rows, then over the dark
+    /// hole's columns): the same operator and the same bytes, for a single measurement.
+    pub fn dh_from_spectrum_par(
+        &self,
+        spectrum: &[Complex64],
+        out: &mut [Complex64],
+    ) -> Result<()> {
+        let n = self.n;
+        if spectrum.len() != self.mask.len() || out.len() != self.dh.len() {
+            return Err(Error::Geometry {
+                context: "I- extraction",
+                reason: format!(
+                    "spectrum must be {} long and the output {}",
+                    self.mask.len(),
+                    self.dh.len()
+                ),
+            });
+        }
+        let nd = self.dh_cols.len();
+        let len = self.scratch_len;
+        let inv = &self.inverse;
+        let mut partial = vec![Complex64::default(); self.mask_rows.len() * nd];
+        let init = || {
+            (
+                vec![Complex64::default(); n],
+                vec![Complex64::default(); len],
+            )
+        };
+        partial
+            .par_chunks_mut(nd)
+            .zip(self.mask_rows.par_iter())
+            .for_each_init(init, |(line, scratch), (dst, (_, list))| {
+                line.fill(Complex64::default());
+                for (jx, mi) in list {
+                    line[*jx] = spectrum[*mi] * self.mask[*mi].2;
+                }
+                inv.process_with_scratch(line, scratch);
+                for (d, (kx, _, _)) in dst.iter_mut().zip(&self.dh_cols) {
+                    *d = line[*kx];
+                }
+            });
+        let mut chunks: Vec<&mut [Complex64]> = Vec::with_capacity(nd);
+        let mut rest = out;
+        for (_, s, e) in &self.dh_cols {
+            let (a, b) = rest.split_at_mut(e - s);
+            chunks.push(a);
+            rest = b;
+        }
+        let norm = 1.0 / (n as f64 * n as f64);
+        let partial = &partial;
+        chunks
+            .into_par_iter()
+            .enumerate()
+            .for_each_init(init, |(line, scratch), (di, dst)| {
+                line.fill(Complex64::default());
+                for (ri, (jy, _)) in self.mask_rows.iter().enumerate() {
+                    line[*jy] = partial[ri * nd + di];
+                }
+                inv.process_with_scratch(line, scratch);
+                let (_, s, e) = self.dh_cols[di];
+                for (o, px) in dst.iter_mut().zip(&self.dh[s..e]) {
+                    *o = line[px.0] * norm;
+                }
+            });
         Ok(())
     }
 
@@ -268,14 +354,31 @@ impl Extractor {
         Ok(())
     }
 
-    /// `I-` at the dark-hole pixels of an image (allocating convenience of the fast path).
+    /// `I-` at the dark-hole pixels of an image (measurement order): the fast path,
+    /// [`Extractor::mask_spectrum`] then [`Extractor::dh_from_spectrum_par`].
     pub fn extract_dh(&self, image: &Array2<f64>) -> Result<Vec<Complex64>> {
         let mut spec = vec![Complex64::default(); self.mask.len()];
         self.mask_spectrum(image, &mut spec)?;
         let mut out = vec![Complex64::default(); self.dh.len()];
-        let mut s = self.make_scratch();
-        self.dh_from_spectrum(&spec, &mut out, &mut s)?;
+        self.dh_from_spectrum_par(&spec, &mut out)?;
         Ok(out)
+    }
+
+    /// [`Extractor::measurement`] into `out` (twice as long as `values`).
+    pub fn measurement_into(values: &[Complex64], out: &mut [f64]) -> Result<()> {
+        let n = values.len();
+        if out.len() != 2 * n {
+            return Err(Error::Geometry {
+                context: "I- measurement",
+                reason: format!("the output must be {} long", 2 * n),
+            });
+        }
+        let (re, im) = out.split_at_mut(n);
+        for ((r, i), v) in re.iter_mut().zip(im.iter_mut()).zip(values) {
+            *r = v.re;
+            *i = v.im;
+        }
+        Ok(())
     }
 
     /// The measurement vector `[Re I-, Im I-]` of complex dark-hole values.

@@ -62,8 +62,8 @@ pub mod region;
 
 pub use cache::{CacheKey, CacheStatus};
 pub use calibration::{
-    interaction_matrix_by_differences, reference_weights, single_threaded, Controller,
-    InteractionMatrix, LinearResponse, Regularisation, Solution,
+    dot, interaction_matrix_by_differences, reference_weights, single_threaded, Controller,
+    InteractionMatrix, LinearResponse, ModeSynthesis, Regularisation, Solution,
 };
 pub use error::{Error, Result};
 pub use extract::Extractor;

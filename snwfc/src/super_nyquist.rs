@@ -43,7 +43,7 @@ use rand_distr::{Distribution, Poisson};
 use scc::cache::{self, CacheKey, CacheStatus};
 use scc::{
     contrast, reference_weights, Controller, CoronagraphMaps, Extractor, HalfDarkHole,
-    LinearResponse, ReferenceHole, Region, Regularisation, SccModel, Solution,
+    LinearResponse, ModeSynthesis, ReferenceHole, Region, Regularisation, SccModel, Solution,
 };
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -703,7 +703,9 @@ pub struct SccSummary {
     pub calibration_s: f64,
     /// Modes per second of the interaction matrix (0 when cached).
     pub modes_per_s: f64,
-    /// The first correction step (I-, coefficients, DM command, corrected image), s.
+    /// The first correction step, s: `I-` extraction from the SCC frame at the dark-hole
+    /// pixels, the least-squares product and the DM command ([`StepTimes::correction_s`]);
+    /// the simulated frame and the science image are timed apart ([`SccRun::step_times`]).
     pub correction_s: f64,
     /// Whole run, s.
     pub runtime_s: f64,
@@ -728,6 +730,23 @@ pub struct SccRun {
     pub dm_phase: Array2<f64>,
     /// Beam ratio.
     pub beam_ratio: f64,
+    /// Wall-clock times of each iteration (not in the summary JSON, which stays the same
+    /// bytes from run to run apart from its `*_s` fields).
+    pub step_times: Vec<StepTimes>,
+}
+
+/// Wall-clock times of one iteration, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepTimes {
+    /// The simulated SCC frame (hole open; the camera's job on an instrument), photon noise
+    /// included.
+    pub frame_s: f64,
+    /// The correction step a real loop runs on each frame: `I-` at the dark-hole pixels
+    /// (FFT, side-lobe mask, inverse FFT), the least-squares product `S y` and the DM command
+    /// (the phase of the mode coefficients on the pupil grid).
+    pub correction_s: f64,
+    /// The science image (hole closed) for the report.
+    pub science_s: f64,
 }
 
 /// Progress callbacks: the number of modes, then one call per mode.
@@ -1069,24 +1088,45 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     }];
     let mut after = before.clone();
     let mut after_first = before.clone();
-    let mut correction_s = 0.0;
+    // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
+    let synthesis = ModeSynthesis::new(&ctrl.modes, s.model.grid(), ctrl.amplitude_rad);
+    let mut synthesis_scratch = synthesis.make_scratch();
+    let mut spectrum = vec![Complex64::default(); ex.mask().len()];
+    let mut i_minus = vec![Complex64::default(); ex.pixels().len()];
+    let mut y = vec![0.0; 2 * ex.pixels().len()];
+    let mut coeffs = vec![0.0; s.modes.len()];
+    let mut delta = zero.clone();
+    let mut step_times = Vec::with_capacity(c.control.iterations);
     for it in 1..=c.control.iterations {
         if it > 1 && c.control.recalibrate {
             let e0 = entrance(&s, &zero, &zero, plate, &dm);
             ctrl.solution = calibrate(c, &s, &ex, e0, &NoProgress)?.0;
         }
-        let tk = Instant::now();
+        // The simulated SCC frame (what the camera would deliver; not part of the step).
+        let tf = Instant::now();
         let scc_image = s
             .model
             .image(&entrance(&s, &amp, &phase, plate, &dm), true)?;
         let scc_image = noisy(&scc_image, c, s.peak, it);
-        let y = Extractor::measurement(&ex.extract_dh(&scc_image)?);
-        let coeffs = ctrl.coefficients(&y, c.control.gain)?;
-        let delta = ctrl.phase(s.model.grid(), &coeffs)?;
-        dm = dm + delta;
+        let frame_s = tf.elapsed().as_secs_f64();
+        // The correction step: I- from the frame, least squares, DM command.
+        let tk = Instant::now();
+        ex.mask_spectrum(&scc_image, &mut spectrum)?;
+        ex.dh_from_spectrum_par(&spectrum, &mut i_minus)?;
+        Extractor::measurement_into(&i_minus, &mut y)?;
+        ctrl.coefficients_into(&y, c.control.gain, &mut coeffs)?;
+        synthesis.phase_into(&coeffs, &mut synthesis_scratch, &mut delta)?;
+        dm += &delta;
+        let correction_s = tk.elapsed().as_secs_f64();
+        // The science image (hole closed), for the report.
+        let ts = Instant::now();
         after = science(&dm, plate)?;
+        step_times.push(StepTimes {
+            frame_s,
+            correction_s,
+            science_s: ts.elapsed().as_secs_f64(),
+        });
         if it == 1 {
-            correction_s = tk.elapsed().as_secs_f64();
             after_first = after.clone();
         }
         if after.iter().any(|v| !v.is_finite()) {
@@ -1151,7 +1191,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         },
         calibration_s,
         modes_per_s: rate,
-        correction_s,
+        correction_s: step_times.first().map_or(0.0, |t| t.correction_s),
         runtime_s: t0.elapsed().as_secs_f64(),
     };
     Ok(SccRun {
@@ -1163,5 +1203,6 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         score_mask: s.score.mask(),
         dm_phase: dm,
         beam_ratio: s.model.beam_ratio(),
+        step_times,
     })
 }

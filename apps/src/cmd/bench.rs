@@ -329,16 +329,45 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     if wanted("scc") {
         let path = PathBuf::from("configs/scc-gpi.toml");
         if path.is_file() {
-            use snwfc::super_nyquist::{run as scc_run, NoProgress, SccConfig};
+            use snwfc::super_nyquist::{run as scc_run, setup as scc_setup, NoProgress, SccConfig};
             let mut config: SccConfig = crate::config::load(&path)?;
             config.cache.enabled = false;
+            // One calibration mode on one thread: the Lyot windows of the mode's perturbation
+            // (propagation) and its I- at the dark-hole pixels by the exact linear response.
+            {
+                let s = scc_setup(&config)?;
+                let ex = s.model.extractor(&s.control)?;
+                let e0: Array2<num_complex::Complex64> = ndarray::Zip::from(&s.pupil)
+                    .and(&s.plate)
+                    .map_collect(|p, f| num_complex::Complex64::from_polar(*p, *f));
+                let phi = s.modes.modes()[s.modes.len() / 2].phase_map(s.model.grid());
+                let de = ndarray::Zip::from(&e0)
+                    .and(&phi)
+                    .map_collect(|e, p| e * num_complex::Complex64::new(0.0, 0.08 * p));
+                let lr = scc::LinearResponse::new(&s.model, &ex, e0)?;
+                let mut scratch = lr.make_scratch();
+                let mode_reps = reps.max(20);
+                let (med, min) = scc::single_threaded(|| {
+                    time(mode_reps, || {
+                        std::hint::black_box(lr.response(&de, &mut scratch)?);
+                        Ok(())
+                    })
+                })?;
+                rows.push(Row::ours(
+                    "scc_calibration_mode (one mode: propagation plus I-, 1 thread)",
+                    med,
+                    min,
+                    mode_reps,
+                    "two MFTs to the Lyot windows and a 270^2 cross-correlation by FFT",
+                ));
+            }
             let cold_reps = reps.clamp(1, 2);
             let mut calibration = Vec::new();
-            let mut correction = Vec::new();
+            let mut modes = 0;
             let (med, min) = time(cold_reps, || {
                 let r = scc_run(&config, &NoProgress)?;
                 calibration.push(r.summary.calibration_s * 1e3);
-                correction.push(r.summary.correction_s * 1e3);
+                modes = r.summary.modes;
                 Ok(())
             })?;
             let stats = |v: &mut Vec<f64>| {
@@ -346,31 +375,20 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 (v[v.len() / 2], v[0])
             };
             let (cal_med, cal_min) = stats(&mut calibration);
-            let (cor_med, cor_min) = stats(&mut correction);
-            let modes_note =
-                "interaction matrix from the exact linear response, parallel over modes";
-            for (name, med, min, note) in [
-                (
-                    "scc_calibration (paper size, 944 modes)",
-                    cal_med,
-                    cal_min,
-                    modes_note,
-                ),
-                (
-                    "scc_correction_step (I-, least squares, DM, image)",
-                    cor_med,
-                    cor_min,
-                    "one 123 MB matrix-vector product plus two images",
-                ),
-                (
-                    "scc_run_cold (whole snwfc scc, no cache)",
-                    med,
-                    min,
-                    "dominated by the calibration",
-                ),
-            ] {
-                rows.push(Row::ours(name, med, min, cold_reps, note));
-            }
+            rows.push(Row::ours(
+                &format!("scc_calibration (paper size, {modes} modes)"),
+                cal_med,
+                cal_min,
+                cold_reps,
+                "interaction matrix from the exact linear response, parallel over modes",
+            ));
+            rows.push(Row::ours(
+                "scc_run_cold (whole snwfc scc, no cache)",
+                med,
+                min,
+                cold_reps,
+                "dominated by the calibration",
+            ));
             let dir = std::env::temp_dir().join(format!("snwfc-bench-scc-{}", std::process::id()));
             config.cache.enabled = true;
             config.cache.dir = Some(dir.clone());
@@ -379,13 +397,40 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 scc_run(&config, &NoProgress)?;
                 Ok(())
             })?;
+            // The correction step, repeated: one cached run of several iterations.
+            let mut steps = config.clone();
+            steps.control.iterations = reps.clamp(5, 20);
+            let r = scc_run(&steps, &NoProgress)?;
             let _ = std::fs::remove_dir_all(&dir);
+            let mut correction: Vec<f64> =
+                r.step_times.iter().map(|t| t.correction_s * 1e3).collect();
+            let mut frame: Vec<f64> = r.step_times.iter().map(|t| t.frame_s * 1e3).collect();
+            let (cor_med, cor_min) = stats(&mut correction);
+            let (fr_med, fr_min) = stats(&mut frame);
+            let mb = (r.summary.modes * 2 * r.summary.dark_hole.pixels * 8) as f64 / 1e6;
+            rows.push(Row::ours(
+                "scc_correction_step (I- at the dark hole, least squares, DM command)",
+                cor_med,
+                cor_min,
+                correction.len(),
+                &format!(
+                    "I- from the frame (~800 + ~350 FFTs of 1012), the {mb:.0} MB solution read \
+                     once, the DM phase; the simulated frame and science image are apart"
+                ),
+            ));
+            rows.push(Row::ours(
+                "scc_frame (simulated SCC image, hole open)",
+                fr_med,
+                fr_min,
+                frame.len(),
+                "the detector frame the step reads: about 1,300 FFTs of 1012 and |A|^2",
+            ));
             rows.push(Row::ours(
                 "scc_run_cached (whole snwfc scc, calibration cached)",
                 med,
                 min,
                 reps.min(3),
-                "reading and checking the 113 MB cache, aberrations, images",
+                &format!("reading and checking the {mb:.0} MB cache, aberrations, images"),
             ));
         }
     }
