@@ -357,6 +357,75 @@ impl Solution {
     }
 }
 
+/// The least-squares solution stored in f32 (half the bytes a correction reads), its
+/// products summed in f64 ([`dot_f32`]): only the storage rounding of `S` (relative
+/// `2^-24`) separates it from [`Solution`]. Offered because a test shows the corrected
+/// contrast moves by far less than 1% (scc/tests/correction.rs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolutionF32 {
+    modes: usize,
+    meas: usize,
+    data: Vec<f32>,
+}
+
+impl Solution {
+    /// `S` rounded to f32.
+    pub fn to_f32(&self) -> SolutionF32 {
+        SolutionF32 {
+            modes: self.modes,
+            meas: self.meas,
+            data: self.data.iter().map(|v| *v as f32).collect(),
+        }
+    }
+}
+
+impl SolutionF32 {
+    /// Number of modes.
+    pub fn modes(&self) -> usize {
+        self.modes
+    }
+
+    /// Measurement length.
+    pub fn measurements(&self) -> usize {
+        self.meas
+    }
+
+    /// `S y` into `out` (as [`Solution::coefficients_into`]; same bytes for any thread
+    /// count).
+    pub fn coefficients_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
+        if y.len() != self.meas || out.len() != self.modes {
+            return Err(out_of_range(
+                "measurement",
+                y.len() as f64,
+                format!("{} values (and {} coefficients)", self.meas, self.modes),
+            ));
+        }
+        out.par_iter_mut()
+            .zip(self.data.par_chunks(self.meas))
+            .with_min_len(8)
+            .for_each(|(o, row)| *o = dot_f32(row, y));
+        Ok(())
+    }
+}
+
+/// [`dot`] of f32 values with f64 ones, summed in f64.
+pub fn dot_f32(a: &[f32], b: &[f64]) -> f64 {
+    const L: usize = 8;
+    let mut acc = [0.0f64; L];
+    let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..L {
+            acc[k] += x[k] as f64 * y[k];
+        }
+    }
+    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+    for (x, y) in ra.iter().zip(rb) {
+        s += *x as f64 * y;
+    }
+    s
+}
+
 /// `sum a_i b_i` with eight interleaved partial sums combined pairwise at the end (a fixed
 /// order, so deterministic). It differs from the sequential sum by rounding only: both are
 /// within `n eps sum |a_i b_i|` of the exact value.
@@ -776,12 +845,22 @@ impl Controller {
             .collect())
     }
 
-    /// [`Controller::coefficients`] into `out` (one per mode), without allocating.
-    pub fn coefficients_into(&self, y: &[f64], gain: f64, out: &mut [f64]) -> Result<()> {
+    /// [`Controller::coefficients`] into `out` (one per mode), without allocating; with
+    /// `single`, the product reads that f32 copy of the solution instead.
+    pub fn coefficients_into(
+        &self,
+        y: &[f64],
+        gain: f64,
+        single: Option<&SolutionF32>,
+        out: &mut [f64],
+    ) -> Result<()> {
         if !(gain.is_finite() && gain > 0.0 && gain <= 2.0) {
             return Err(out_of_range("gain", gain, "(0, 2]"));
         }
-        self.solution.coefficients_into(y, out)?;
+        match single {
+            Some(s) => s.coefficients_into(y, out)?,
+            None => self.solution.coefficients_into(y, out)?,
+        }
         for c in out.iter_mut() {
             *c *= -gain;
         }

@@ -62,8 +62,9 @@ pub mod region;
 
 pub use cache::{CacheKey, CacheStatus};
 pub use calibration::{
-    dot, interaction_matrix_by_differences, reference_weights, single_threaded, Controller,
-    InteractionMatrix, LinearResponse, ModeSynthesis, Regularisation, Solution,
+    dot, dot_f32, interaction_matrix_by_differences, reference_weights, single_threaded,
+    Controller, InteractionMatrix, LinearResponse, ModeSynthesis, Regularisation, Solution,
+    SolutionF32,
 };
 pub use error::{Error, Result};
 pub use extract::Extractor;

@@ -20,6 +20,8 @@ struct Case {
     corrected: f64,
     raw_mean: f64,
     corrected_mean: f64,
+    /// `corrected` with the f32 copy of the solution.
+    corrected_f32: f64,
 }
 
 /// One iteration; `weighted` weights the least squares by the reference field.
@@ -69,6 +71,11 @@ fn one_iteration(seed: u64, reg: Regularisation, weighted: bool) -> Case {
     let c = ctrl.coefficients(&y, 1.0).unwrap();
     let dm = ctrl.phase(model.grid(), &c).unwrap();
     let after_closed = model.image(&target(&dm), false).unwrap();
+    let mut c32 = vec![0.0; c.len()];
+    ctrl.coefficients_into(&y, 1.0, Some(&ctrl.solution.to_f32()), &mut c32)
+        .unwrap();
+    let dm32 = ctrl.phase(model.grid(), &c32).unwrap();
+    let after32 = model.image(&target(&dm32), false).unwrap();
     let before_closed = model.image(&target(&zero), false).unwrap();
     let floor = model.image(&model.entrance(), false).unwrap();
     let floor = contrast(&floor, &score, peak, RobustStd::Biweight);
@@ -78,6 +85,7 @@ fn one_iteration(seed: u64, reg: Regularisation, weighted: bool) -> Case {
         corrected: contrast(&after_closed, &score, peak, RobustStd::Biweight),
         raw_mean: mean_contrast(&before_closed, &score, peak),
         corrected_mean: mean_contrast(&after_closed, &score, peak),
+        corrected_f32: contrast(&after32, &score, peak, RobustStd::Biweight),
     }
 }
 
@@ -97,6 +105,13 @@ fn one_iteration_on_a_sub_nyquist_half_dark_hole_gains_at_least_10x() {
         );
         assert!(c.raw / c.corrected >= 10.0, "gain {}", c.raw / c.corrected);
         assert!(c.raw_mean / c.corrected_mean >= 10.0);
+        // f32 storage of the solution changes the corrected contrast by far less than 1%.
+        let change = (c.corrected_f32 / c.corrected - 1.0).abs();
+        eprintln!("seed {seed}: f32 solution changes the corrected contrast by {change:e}");
+        assert!(
+            change < 0.01,
+            "f32 changes the corrected contrast by {change}"
+        );
     }
 }
 

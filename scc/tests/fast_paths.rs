@@ -1,7 +1,8 @@
 //! Every optimised path of the SCC loop agrees with the straightforward one it replaces
 //! (issue 6): the restricted-pixel `I-` extraction (two real rows per complex FFT, only the
 //! mask's columns, only the dark hole's pixels, in parallel) with the full 2D FFT extraction;
-//! the eight-sum dot product of the least squares with the sequential sum; the DM synthesis
+//! the eight-sum dot product of the least squares (and its f32-storage variant) with the
+//! sequential sum; the DM synthesis
 //! with precomputed exponentials with `FourierModeSet::phase`; the exact linear response with
 //! the difference of two full images.
 
@@ -100,6 +101,15 @@ proptest! {
             let bound = 2.0 * meas as f64 * f64::EPSILON
                 * row.iter().zip(&y).map(|(a, b)| (a * b).abs()).sum::<f64>();
             prop_assert!((f - p).abs() <= bound, "mode {}: {} vs {}", m, f, p);
+        }
+        // The f32 copy: each element is rounded by at most 2^-24 of itself, the sums are f64.
+        let mut single = vec![0.0; modes];
+        sol.to_f32().coefficients_into(&y, &mut single).unwrap();
+        for (m, (f, p)) in single.iter().zip(&plain).enumerate() {
+            let row = &data[m * meas..(m + 1) * meas];
+            let abs: f64 = row.iter().zip(&y).map(|(a, b)| (a * b).abs()).sum();
+            let bound = (2f64.powi(-24) + 2.0 * meas as f64 * f64::EPSILON) * abs;
+            prop_assert!((f - p).abs() <= bound, "f32 mode {}: {} vs {}", m, f, p);
         }
     }
 

@@ -177,6 +177,10 @@ pub struct ControlConfig {
     pub recalibrate: bool,
     /// Calibrate around the aberrated field (default) instead of the unaberrated one.
     pub calibrate_with_aberrations: bool,
+    /// Storage of the least-squares solution in the correction: `f64` (default) or `f32`
+    /// (half the bytes read per step; the corrected contrast moves by far less than 1%,
+    /// tested). The calibration and its cache are f64 either way.
+    pub precision: String,
 }
 
 /// Photon noise on the SCC images used for `I-`.
@@ -296,6 +300,7 @@ impl Default for ControlConfig {
             iterations: 1,
             recalibrate: false,
             calibrate_with_aberrations: true,
+            precision: "f64".into(),
         }
     }
 }
@@ -532,6 +537,12 @@ impl SccConfig {
             "(0, 2]",
         )?;
         check(
+            ["f64", "f32"].contains(&k.precision.as_str()),
+            "control.precision",
+            &k.precision,
+            "\"f64\" or \"f32\"",
+        )?;
+        check(
             (1..=20).contains(&k.iterations),
             "control.iterations",
             k.iterations,
@@ -599,6 +610,7 @@ impl SccConfig {
         c.control.iterations = 1;
         c.control.gain = 1.0;
         c.control.recalibrate = false;
+        c.control.precision = "f64".into();
         c.photon_noise = PhotonNoiseConfig::default();
         c.cache = CacheConfig::default();
         c.sweep = SweepConfig::default();
@@ -1097,10 +1109,12 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     let mut coeffs = vec![0.0; s.modes.len()];
     let mut delta = zero.clone();
     let mut step_times = Vec::with_capacity(c.control.iterations);
+    let mut single = (c.control.precision == "f32").then(|| ctrl.solution.to_f32());
     for it in 1..=c.control.iterations {
         if it > 1 && c.control.recalibrate {
             let e0 = entrance(&s, &zero, &zero, plate, &dm);
             ctrl.solution = calibrate(c, &s, &ex, e0, &NoProgress)?.0;
+            single = single.map(|_| ctrl.solution.to_f32());
         }
         // The simulated SCC frame (what the camera would deliver; not part of the step).
         let tf = Instant::now();
@@ -1114,7 +1128,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         ex.mask_spectrum(&scc_image, &mut spectrum)?;
         ex.dh_from_spectrum_par(&spectrum, &mut i_minus)?;
         Extractor::measurement_into(&i_minus, &mut y)?;
-        ctrl.coefficients_into(&y, c.control.gain, &mut coeffs)?;
+        ctrl.coefficients_into(&y, c.control.gain, single.as_ref(), &mut coeffs)?;
         synthesis.phase_into(&coeffs, &mut synthesis_scratch, &mut delta)?;
         dm += &delta;
         let correction_s = tk.elapsed().as_secs_f64();

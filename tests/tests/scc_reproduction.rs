@@ -27,7 +27,9 @@ use snwfc::super_nyquist::{run, NoProgress, SccConfig};
 
 #[test]
 fn paper_size_super_nyquist_scc_one_iteration() {
-    let config = SccConfig::default();
+    let mut config = SccConfig::default();
+    let dir = std::env::temp_dir().join(format!("snwfc-scc-repro-{}", std::process::id()));
+    config.cache.dir = Some(dir.clone());
     let r = run(&config, &NoProgress).unwrap();
     let s = &r.summary;
     eprintln!("{}", serde_json::to_string_pretty(s).unwrap());
@@ -42,4 +44,17 @@ fn paper_size_super_nyquist_scc_one_iteration() {
         s.raw_contrast
     );
     assert!(s.gain >= 3.0, "gain {}", s.gain);
+    // The f32 solution (half the bytes per correction) reports the same corrected contrast to
+    // well within 1% (issue 6: f32 is offered only where this holds), from the same cached
+    // calibration (the precision is not part of the cache key).
+    config.control.precision = "f32".into();
+    let r32 = run(&config, &NoProgress).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(r32.summary.cache, "reused");
+    let change = (r32.summary.corrected_contrast / s.corrected_contrast - 1.0).abs();
+    eprintln!("f32 solution: corrected contrast changes by {change:e} (relative)");
+    assert!(
+        change < 0.01,
+        "f32 changes the corrected contrast by {change}"
+    );
 }

@@ -401,12 +401,19 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             let mut steps = config.clone();
             steps.control.iterations = reps.clamp(5, 20);
             let r = scc_run(&steps, &NoProgress)?;
-            let _ = std::fs::remove_dir_all(&dir);
             let mut correction: Vec<f64> =
                 r.step_times.iter().map(|t| t.correction_s * 1e3).collect();
             let mut frame: Vec<f64> = r.step_times.iter().map(|t| t.frame_s * 1e3).collect();
             let (cor_med, cor_min) = stats(&mut correction);
             let (fr_med, fr_min) = stats(&mut frame);
+            steps.control.precision = "f32".into();
+            let r32 = scc_run(&steps, &NoProgress)?;
+            let mut single: Vec<f64> = r32
+                .step_times
+                .iter()
+                .map(|t| t.correction_s * 1e3)
+                .collect();
+            let (f32_med, f32_min) = stats(&mut single);
             let mb = (r.summary.modes * 2 * r.summary.dark_hole.pixels * 8) as f64 / 1e6;
             rows.push(Row::ours(
                 "scc_correction_step (I- at the dark hole, least squares, DM command)",
@@ -416,6 +423,17 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 &format!(
                     "I- from the frame (~800 + ~350 FFTs of 1012), the {mb:.0} MB solution read \
                      once, the DM phase; the simulated frame and science image are apart"
+                ),
+            ));
+            let _ = std::fs::remove_dir_all(&dir);
+            rows.push(Row::ours(
+                "scc_correction_step_f32 (the same, control.precision = \"f32\")",
+                f32_med,
+                f32_min,
+                single.len(),
+                &format!(
+                    "the same step reading the solution in f32 ({:.0} MB)",
+                    mb / 2.0
                 ),
             ));
             rows.push(Row::ours(
