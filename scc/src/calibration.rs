@@ -30,7 +30,12 @@
 //! `lambda > rcond lambda_max`, else 0 (Gerard's `pinv(R R^T, rcond=1e-4)`), or Tikhonov
 //! `f = 1 / (lambda + alpha lambda_max)`. `S` is stored, so a correction is one
 //! matrix-vector product ([`Solution::coefficients`], deterministic: one dot product per
-//! coefficient, whatever the thread count).
+//! coefficient, whatever the thread count). [`SolutionF32`] stores `S` in f32 for that
+//! product (half the bytes; sums in f64); tests show the corrected contrast moves by about
+//! 3e-7 relative on the small case and 2e-8 at the paper's size.
+//!
+//! **Correction.** The DM command of the coefficients is synthesised by [`ModeSynthesis`]
+//! (the modes' exponentials computed once), the fast path of [`Controller::phase`].
 
 use crate::error::{out_of_range, Error, Result};
 use crate::extract::{ExtractScratch, Extractor};

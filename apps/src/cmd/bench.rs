@@ -421,8 +421,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 cor_min,
                 correction.len(),
                 &format!(
-                    "I- from the frame (~800 + ~350 FFTs of 1012), the {mb:.0} MB solution read \
-                     once, the DM phase; the simulated frame and science image are apart"
+                    "I- from the frame (506 paired-row FFTs of 1012, the side lobe's ~258 \
+                     columns, inverse on its rows and the dark hole's columns), the {mb:.0} MB \
+                     solution read once, the DM phase; excludes the simulated frame (scc_frame) \
+                     and the science image"
                 ),
             ));
             let _ = std::fs::remove_dir_all(&dir);
