@@ -45,6 +45,14 @@ pub struct Extractor {
     sideband: SidebandReport,
 }
 
+/// Buffers of [`Extractor::measure`].
+pub struct MeasureScratch {
+    rows: Vec<Complex64>,
+    spectrum: Vec<Complex64>,
+    partial: Vec<Complex64>,
+    dh: Vec<Complex64>,
+}
+
 /// Buffers of [`Extractor::dh_from_spectrum`] (so the calibration loop never allocates).
 pub struct ExtractScratch {
     fft: Vec<Complex64>,
@@ -162,6 +170,17 @@ impl Extractor {
     /// `A[k] = (Z[k] + conj Z[-k]) / 2`, `B[k] = (Z[k] - conj Z[-k]) / 2i`, kept at the mask's
     /// columns only), then column FFTs of the mask's columns only; parallel.
     pub fn mask_spectrum(&self, image: &Array2<f64>, out: &mut [Complex64]) -> Result<()> {
+        let mut rows = vec![Complex64::default(); self.n * self.mask_cols.len()];
+        self.mask_spectrum_with(image, out, &mut rows)
+    }
+
+    /// [`Extractor::mask_spectrum`] with the row-pass buffer (`N x mask columns`) given.
+    fn mask_spectrum_with(
+        &self,
+        image: &Array2<f64>,
+        out: &mut [Complex64],
+        rows: &mut [Complex64],
+    ) -> Result<()> {
         let n = self.n;
         if image.dim() != (n, n) || out.len() != self.mask.len() {
             return Err(Error::Geometry {
@@ -173,7 +192,6 @@ impl Extractor {
             });
         }
         let ncols = self.mask_cols.len();
-        let mut rows = vec![Complex64::default(); n * ncols];
         let fwd = &self.forward;
         let len = self.scratch_len;
         let half_i = Complex64::new(0.0, -0.5);
@@ -219,7 +237,7 @@ impl Extractor {
             chunks.push(a);
             rest = b;
         }
-        let rows = &rows;
+        let rows = &*rows;
         chunks.into_par_iter().enumerate().for_each_init(
             || {
                 (
@@ -248,6 +266,18 @@ impl Extractor {
         spectrum: &[Complex64],
         out: &mut [Complex64],
     ) -> Result<()> {
+        let mut partial = vec![Complex64::default(); self.mask_rows.len() * self.dh_cols.len()];
+        self.dh_from_spectrum_par_with(spectrum, out, &mut partial)
+    }
+
+    /// [`Extractor::dh_from_spectrum_par`] with the buffer (`mask rows x dark-hole columns`)
+    /// given.
+    fn dh_from_spectrum_par_with(
+        &self,
+        spectrum: &[Complex64],
+        out: &mut [Complex64],
+        partial: &mut [Complex64],
+    ) -> Result<()> {
         let n = self.n;
         if spectrum.len() != self.mask.len() || out.len() != self.dh.len() {
             return Err(Error::Geometry {
@@ -262,7 +292,6 @@ impl Extractor {
         let nd = self.dh_cols.len();
         let len = self.scratch_len;
         let inv = &self.inverse;
-        let mut partial = vec![Complex64::default(); self.mask_rows.len() * nd];
         let init = || {
             (
                 vec![Complex64::default(); n],
@@ -290,7 +319,7 @@ impl Extractor {
             rest = b;
         }
         let norm = 1.0 / (n as f64 * n as f64);
-        let partial = &partial;
+        let partial = &*partial;
         chunks
             .into_par_iter()
             .enumerate()
@@ -352,6 +381,30 @@ impl Extractor {
             }
         }
         Ok(())
+    }
+
+    /// Buffers for [`Extractor::measure`], made once per loop.
+    pub fn make_measure_scratch(&self) -> MeasureScratch {
+        MeasureScratch {
+            rows: vec![Complex64::default(); self.n * self.mask_cols.len()],
+            spectrum: vec![Complex64::default(); self.mask.len()],
+            partial: vec![Complex64::default(); self.mask_rows.len() * self.dh_cols.len()],
+            dh: vec![Complex64::default(); self.dh.len()],
+        }
+    }
+
+    /// The measurement `[Re I-, Im I-]` of an image at the dark-hole pixels into `y`
+    /// ([`Extractor::extract_dh`] then [`Extractor::measurement_into`]), with the big buffers
+    /// reused from `s` (no page faults on fresh allocations in the loop).
+    pub fn measure(
+        &self,
+        image: &Array2<f64>,
+        s: &mut MeasureScratch,
+        y: &mut [f64],
+    ) -> Result<()> {
+        self.mask_spectrum_with(image, &mut s.spectrum, &mut s.rows)?;
+        self.dh_from_spectrum_par_with(&s.spectrum, &mut s.dh, &mut s.partial)?;
+        Self::measurement_into(&s.dh, y)
     }
 
     /// `I-` at the dark-hole pixels of an image (measurement order): the fast path,

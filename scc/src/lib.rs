@@ -67,7 +67,7 @@ pub use calibration::{
     SolutionF32,
 };
 pub use error::{Error, Result};
-pub use extract::Extractor;
+pub use extract::{Extractor, MeasureScratch};
 pub use geometry::{ReferenceHole, SidebandReport};
 pub use model::{occulting_disk, CoronagraphMaps, SccModel};
 pub use region::{contrast, mean_contrast, HalfDarkHole, Region};

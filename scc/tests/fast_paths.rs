@@ -71,7 +71,14 @@ proptest! {
         let mut seq = vec![Complex64::default(); ex.pixels().len()];
         let mut s = ex.make_scratch();
         ex.dh_from_spectrum(&spec, &mut seq, &mut s).unwrap();
-        prop_assert_eq!(seq, fast);
+        prop_assert_eq!(&seq, &fast);
+        // The loop's measurement with reused buffers: the same values, twice over.
+        let mut ms = ex.make_measure_scratch();
+        let mut y = vec![0.0; 2 * fast.len()];
+        for _ in 0..2 {
+            ex.measure(&image, &mut ms, &mut y).unwrap();
+            prop_assert_eq!(&y, &Extractor::measurement(&fast));
+        }
     }
 
     /// The eight-sum dot product is the sequential sum up to rounding: both lie within

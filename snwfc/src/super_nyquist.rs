@@ -1103,8 +1103,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
     let synthesis = ModeSynthesis::new(&ctrl.modes, s.model.grid(), ctrl.amplitude_rad);
     let mut synthesis_scratch = synthesis.make_scratch();
-    let mut spectrum = vec![Complex64::default(); ex.mask().len()];
-    let mut i_minus = vec![Complex64::default(); ex.pixels().len()];
+    let mut measure_scratch = ex.make_measure_scratch();
     let mut y = vec![0.0; 2 * ex.pixels().len()];
     let mut coeffs = vec![0.0; s.modes.len()];
     let mut delta = zero.clone();
@@ -1125,9 +1124,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         let frame_s = tf.elapsed().as_secs_f64();
         // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
-        ex.mask_spectrum(&scc_image, &mut spectrum)?;
-        ex.dh_from_spectrum_par(&spectrum, &mut i_minus)?;
-        Extractor::measurement_into(&i_minus, &mut y)?;
+        ex.measure(&scc_image, &mut measure_scratch, &mut y)?;
         ctrl.coefficients_into(&y, c.control.gain, single.as_ref(), &mut coeffs)?;
         synthesis.phase_into(&coeffs, &mut synthesis_scratch, &mut delta)?;
         dm += &delta;
