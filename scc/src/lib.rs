@@ -62,11 +62,12 @@ pub mod region;
 
 pub use cache::{CacheKey, CacheStatus};
 pub use calibration::{
-    interaction_matrix_by_differences, reference_weights, single_threaded, Controller,
-    InteractionMatrix, LinearResponse, Regularisation, Solution,
+    dot, dot_f32, interaction_matrix_by_differences, reference_weights, single_threaded,
+    Controller, InteractionMatrix, LinearResponse, ModeSynthesis, Regularisation, Solution,
+    SolutionF32,
 };
 pub use error::{Error, Result};
-pub use extract::Extractor;
+pub use extract::{Extractor, MeasureScratch};
 pub use geometry::{ReferenceHole, SidebandReport};
 pub use model::{occulting_disk, CoronagraphMaps, SccModel};
 pub use region::{contrast, mean_contrast, HalfDarkHole, Region};

@@ -43,7 +43,7 @@ use rand_distr::{Distribution, Poisson};
 use scc::cache::{self, CacheKey, CacheStatus};
 use scc::{
     contrast, reference_weights, Controller, CoronagraphMaps, Extractor, HalfDarkHole,
-    LinearResponse, ReferenceHole, Region, Regularisation, SccModel, Solution,
+    LinearResponse, ModeSynthesis, ReferenceHole, Region, Regularisation, SccModel, Solution,
 };
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -177,6 +177,10 @@ pub struct ControlConfig {
     pub recalibrate: bool,
     /// Calibrate around the aberrated field (default) instead of the unaberrated one.
     pub calibrate_with_aberrations: bool,
+    /// Storage of the least-squares solution in the correction: `f64` (default) or `f32`
+    /// (half the bytes read per step; the corrected contrast moves by far less than 1%,
+    /// tested). The calibration and its cache are f64 either way.
+    pub precision: String,
 }
 
 /// Photon noise on the SCC images used for `I-`.
@@ -296,6 +300,7 @@ impl Default for ControlConfig {
             iterations: 1,
             recalibrate: false,
             calibrate_with_aberrations: true,
+            precision: "f64".into(),
         }
     }
 }
@@ -532,6 +537,12 @@ impl SccConfig {
             "(0, 2]",
         )?;
         check(
+            ["f64", "f32"].contains(&k.precision.as_str()),
+            "control.precision",
+            &k.precision,
+            "\"f64\" or \"f32\"",
+        )?;
+        check(
             (1..=20).contains(&k.iterations),
             "control.iterations",
             k.iterations,
@@ -599,6 +610,7 @@ impl SccConfig {
         c.control.iterations = 1;
         c.control.gain = 1.0;
         c.control.recalibrate = false;
+        c.control.precision = "f64".into();
         c.photon_noise = PhotonNoiseConfig::default();
         c.cache = CacheConfig::default();
         c.sweep = SweepConfig::default();
@@ -703,7 +715,9 @@ pub struct SccSummary {
     pub calibration_s: f64,
     /// Modes per second of the interaction matrix (0 when cached).
     pub modes_per_s: f64,
-    /// The first correction step (I-, coefficients, DM command, corrected image), s.
+    /// The first correction step, s: `I-` extraction from the SCC frame at the dark-hole
+    /// pixels, the least-squares product and the DM command ([`StepTimes::correction_s`]);
+    /// the simulated frame and the science image are timed apart ([`SccRun::step_times`]).
     pub correction_s: f64,
     /// Whole run, s.
     pub runtime_s: f64,
@@ -728,6 +742,23 @@ pub struct SccRun {
     pub dm_phase: Array2<f64>,
     /// Beam ratio.
     pub beam_ratio: f64,
+    /// Wall-clock times of each iteration (not in the summary JSON, which stays the same
+    /// bytes from run to run apart from its `*_s` fields).
+    pub step_times: Vec<StepTimes>,
+}
+
+/// Wall-clock times of one iteration, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepTimes {
+    /// The simulated SCC frame (hole open; the camera's job on an instrument), photon noise
+    /// included.
+    pub frame_s: f64,
+    /// The correction step a real loop runs on each frame: `I-` at the dark-hole pixels
+    /// (FFT, side-lobe mask, inverse FFT), the least-squares product `S y` and the DM command
+    /// (the phase of the mode coefficients on the pupil grid).
+    pub correction_s: f64,
+    /// The science image (hole closed) for the report.
+    pub science_s: f64,
 }
 
 /// Progress callbacks: the number of modes, then one call per mode.
@@ -1069,24 +1100,44 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     }];
     let mut after = before.clone();
     let mut after_first = before.clone();
-    let mut correction_s = 0.0;
+    // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
+    let synthesis = ModeSynthesis::new(&ctrl.modes, s.model.grid(), ctrl.amplitude_rad);
+    let mut synthesis_scratch = synthesis.make_scratch();
+    let mut measure_scratch = ex.make_measure_scratch();
+    let mut y = vec![0.0; 2 * ex.pixels().len()];
+    let mut coeffs = vec![0.0; s.modes.len()];
+    let mut delta = zero.clone();
+    let mut step_times = Vec::with_capacity(c.control.iterations);
+    let mut single = (c.control.precision == "f32").then(|| ctrl.solution.to_f32());
     for it in 1..=c.control.iterations {
         if it > 1 && c.control.recalibrate {
             let e0 = entrance(&s, &zero, &zero, plate, &dm);
             ctrl.solution = calibrate(c, &s, &ex, e0, &NoProgress)?.0;
+            single = single.map(|_| ctrl.solution.to_f32());
         }
-        let tk = Instant::now();
+        // The simulated SCC frame (what the camera would deliver; not part of the step).
+        let tf = Instant::now();
         let scc_image = s
             .model
             .image(&entrance(&s, &amp, &phase, plate, &dm), true)?;
         let scc_image = noisy(&scc_image, c, s.peak, it);
-        let y = Extractor::measurement(&ex.extract_dh(&scc_image)?);
-        let coeffs = ctrl.coefficients(&y, c.control.gain)?;
-        let delta = ctrl.phase(s.model.grid(), &coeffs)?;
-        dm = dm + delta;
+        let frame_s = tf.elapsed().as_secs_f64();
+        // The correction step: I- from the frame, least squares, DM command.
+        let tk = Instant::now();
+        ex.measure(&scc_image, &mut measure_scratch, &mut y)?;
+        ctrl.coefficients_into(&y, c.control.gain, single.as_ref(), &mut coeffs)?;
+        synthesis.phase_into(&coeffs, &mut synthesis_scratch, &mut delta)?;
+        dm += &delta;
+        let correction_s = tk.elapsed().as_secs_f64();
+        // The science image (hole closed), for the report.
+        let ts = Instant::now();
         after = science(&dm, plate)?;
+        step_times.push(StepTimes {
+            frame_s,
+            correction_s,
+            science_s: ts.elapsed().as_secs_f64(),
+        });
         if it == 1 {
-            correction_s = tk.elapsed().as_secs_f64();
             after_first = after.clone();
         }
         if after.iter().any(|v| !v.is_finite()) {
@@ -1151,7 +1202,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         },
         calibration_s,
         modes_per_s: rate,
-        correction_s,
+        correction_s: step_times.first().map_or(0.0, |t| t.correction_s),
         runtime_s: t0.elapsed().as_secs_f64(),
     };
     Ok(SccRun {
@@ -1163,5 +1214,6 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         score_mask: s.score.mask(),
         dm_phase: dm,
         beam_ratio: s.model.beam_ratio(),
+        step_times,
     })
 }
