@@ -36,11 +36,7 @@ impl AmplitudeMask {
                 found: format!("{}x{}", transmission.nrows(), transmission.ncols()),
             });
         }
-        if !transmission.iter().all(|t| t.is_finite()) {
-            return Err(Error::NonFinite {
-                stage: "amplitude mask",
-            });
-        }
+        crate::health::ensure_finite("amplitude mask", &transmission)?;
         Ok(Self { grid, transmission })
     }
 
@@ -86,11 +82,7 @@ impl PhaseScreen {
                 found: format!("{}x{}", phase.nrows(), phase.ncols()),
             });
         }
-        if !phase.iter().all(|t| t.is_finite()) {
-            return Err(Error::NonFinite {
-                stage: "phase screen",
-            });
-        }
+        crate::health::ensure_finite("phase screen", &phase)?;
         Ok(Self { grid, phase })
     }
 

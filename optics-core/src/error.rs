@@ -38,10 +38,12 @@ pub enum Error {
         found: String,
     },
     /// A NaN or infinite value appeared in a pipeline stage.
-    #[error("non-finite value (NaN or infinity) produced in stage '{stage}'")]
+    #[error("non-finite value (NaN or infinity) produced in stage '{stage}' (first at flat index {index})")]
     NonFinite {
         /// The stage that produced it.
         stage: &'static str,
+        /// Row-major index of the first non-finite sample.
+        index: usize,
     },
     /// A linear-algebra step failed (singular system, no convergence).
     #[error("linear algebra failed in {context}: {reason}")]

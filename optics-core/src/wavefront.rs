@@ -74,14 +74,6 @@ impl Wavefront {
 
     /// Errors with [`Error::NonFinite`] naming `stage` if any sample is NaN or infinite.
     pub fn check_finite(&self, stage: &'static str) -> Result<()> {
-        if self
-            .field
-            .iter()
-            .all(|c| c.re.is_finite() && c.im.is_finite())
-        {
-            Ok(())
-        } else {
-            Err(Error::NonFinite { stage })
-        }
+        crate::health::ensure_finite(stage, &crate::health::Field(&self.field))
     }
 }

@@ -959,11 +959,7 @@ impl NullSetup {
         let c = self.config.image_size / 2;
         let peak = img[[c, c]];
         img.mapv_inplace(|v| v / peak);
-        if img.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Core(optics_core::Error::NonFinite {
-                stage: "nulling image",
-            }));
-        }
+        optics_core::ensure_finite("nulling image", &img)?;
         Ok(img)
     }
 }

@@ -117,9 +117,7 @@ pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
     let wf = Wavefront::from_field(field, grid, config.wavelength_m)?;
     let fft = FftPropagator::new(&grid, config.image_size)?;
     let img = fft.intensity(&wf)?;
-    if img.iter().any(|v| !v.is_finite()) {
-        return Err(optics_core::Error::NonFinite { stage: "psf image" }.into());
-    }
+    optics_core::ensure_finite("psf image", &img)?;
     let peak = img.iter().cloned().fold(0.0, f64::max);
     let summary = PsfSummary {
         peak,
