@@ -144,7 +144,7 @@ fn bad_input_gives_one_line_exit_2_and_no_output() {
     // A focal mask smaller than 1 lambda/D.
     assert_rejected(
         &SMALL.replace("diameter_lambda_d = 5.6", "diameter_lambda_d = 0.5"),
-        "focal mask diameter",
+        "focal_mask.diameter_lambda_d",
     );
     // A focal mask larger than the 64 lambda/D field of view.
     assert_rejected(

@@ -24,6 +24,17 @@ pub enum Error {
         /// Why, with the numbers.
         reason: String,
     },
+    /// A configuration field (TOML key path) is out of its allowed range or not one of its
+    /// choices.
+    #[error("{field} = {value}: allowed {allowed}")]
+    Config {
+        /// TOML key path, e.g. `aberrations.amplitude_rms`.
+        field: &'static str,
+        /// Offending value, as written.
+        value: String,
+        /// Allowed range or choices, in words.
+        allowed: String,
+    },
     /// The eigen-solver of the apodizer design failed.
     #[error("apodizer design failed: {reason}")]
     Design {

@@ -9,6 +9,8 @@
 //! - [`Aplc`]: the semi-analytic propagation (Soummer et al. 2007), the Lyot-plane field of any
 //!   entrance field, the image through one FFT;
 //! - [`PerfectCoronagraph`]: the ideal reference;
+//! - [`config`]: the `snwfc coronagraph` configuration, its validation and the GPI APLC it
+//!   builds (pupil, apodizer design, focal mask, Lyot stop, aberrations, contrast images);
 //! - [`contrast`]: radial profiles and annulus means of normalised images.
 //!
 //! ## Quick start: an APLC on a small obscured pupil
@@ -35,6 +37,7 @@
 
 pub mod aplc;
 pub mod apodizer;
+pub mod config;
 pub mod contrast;
 pub mod error;
 pub mod fpm;
@@ -43,6 +46,10 @@ pub mod perfect;
 
 pub use aplc::{lyot_grid_for, Aplc, AplcScratch};
 pub use apodizer::{design_apodizer, Apodizer, ApodizerDesign, DesignCriterion};
+pub use config::{
+    contrast_images, AberrationConfig, Aberrations, AplcSetup, ApodizerConfig, ContrastConfig,
+    ContrastImages, CoronagraphConfig, FocalMaskConfig, LyotStopConfig, PupilConfig,
+};
 pub use contrast::{annulus_mean, annulus_values, radial_profile, RadialBin};
 pub use error::{Error, Result};
 pub use fpm::FocalPlaneMask;

@@ -8,175 +8,22 @@
 //! intensity over the peak of the matching non-coronagraphic image (focal mask removed,
 //! apodizer and Lyot stop in place, no aberrations).
 //!
-//! The whole config is validated and every optical element is built and designed before the
-//! output folder is created, so a bad config leaves no file behind.
+//! The config, its validation and the optics are the `coronagraph` crate's
+//! ([`coronagraph::CoronagraphConfig`]); this module writes the outputs. The whole config is
+//! validated and every optical element is built and designed before the output folder is
+//! created, so a bad config leaves no file behind.
 
 use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
 use crate::RunArgs;
-use anyhow::{bail, Context, Result};
+use anyhow::Result;
 use coronagraph::{
-    annulus_mean, design_apodizer, radial_profile, Aplc, Apodizer, ApodizerDesign, DesignCriterion,
-    FocalPlaneMask, LyotStop, RadialBin,
+    annulus_mean, radial_profile, Aberrations, AplcSetup, ContrastImages, CoronagraphConfig,
+    RadialBin,
 };
-use ndarray::{Array2, Zip};
-use num_complex::Complex64;
-use optics_core::{weighted_rms, AmplitudeMask, Grid, PowerLawScreen, RmsBand, ZernikeBasis};
-use pupil::{gpi, ObstructedAperture};
-use serde::{Deserialize, Serialize};
-use std::time::Instant;
-
-/// The config file (`configs/gpi-aplc.toml`).
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CoronagraphConfig {
-    /// Wavelength, m (converts nm of wavefront error to radians; FITS headers).
-    pub wavelength_m: f64,
-    /// Pupil diameter in pixels (the grid is exactly one pupil across).
-    pub pupil_pixels: usize,
-    /// Side of the final image, pixels (beam ratio = image_size / pupil_pixels).
-    pub image_size: usize,
-    /// Supersampling of the grey pupil and Lyot stop.
-    #[serde(default = "default_supersampling")]
-    pub supersampling: usize,
-    /// Lyot-plane grid side in pixels (default: the pupil's); larger lets a stop exceed 1 D.
-    #[serde(default)]
-    pub lyot_pixels: Option<usize>,
-    /// Entrance pupil.
-    pub pupil: PupilConfig,
-    /// Focal-plane mask.
-    pub focal_mask: FocalMaskConfig,
-    /// Apodizer design.
-    pub apodizer: ApodizerConfig,
-    /// Lyot stop.
-    pub lyot_stop: LyotStopConfig,
-    /// Aberrations of the "aberrated" image.
-    pub aberrations: AberrationConfig,
-    /// Contrast curve binning.
-    #[serde(default)]
-    pub contrast: ContrastConfig,
-}
-
-fn default_supersampling() -> usize {
-    4
-}
-
-/// Which entrance pupil.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PupilConfig {
-    /// `gpi` (Gemini South, literature.md section 1), `gpi-symmetric` (four 0.01 m vanes) or
-    /// `circular` (clear).
-    pub kind: String,
-}
-
-/// The occulting disk.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FocalMaskConfig {
-    /// Diameter, lambda/D (GPI H: 5.6).
-    pub diameter_lambda_d: f64,
-    /// MFT samples per lambda/D on the mask.
-    #[serde(default = "default_mask_sampling")]
-    pub samples_per_lambda_d: f64,
-}
-
-fn default_mask_sampling() -> f64 {
-    6.0
-}
-
-/// The apodizer.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ApodizerConfig {
-    /// `eigen` (designed) or `none` (classical Lyot).
-    pub design: String,
-    /// `max-peak-throughput` or `largest-eigenvalue`.
-    #[serde(default = "default_criterion")]
-    pub criterion: String,
-    /// Eigenfunctions examined by `max-peak-throughput`.
-    #[serde(default = "default_candidates")]
-    pub candidates: usize,
-}
-
-fn default_criterion() -> String {
-    "max-peak-throughput".into()
-}
-
-fn default_candidates() -> usize {
-    8
-}
-
-/// The Lyot stop.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LyotStopConfig {
-    /// `gpi-080m12_04` (GPI H), `pupil` (equal to the entrance pupil) or `annular`.
-    pub kind: String,
-    /// `annular`: outer diameter in D.
-    #[serde(default)]
-    pub outer_diameter: Option<f64>,
-    /// `annular`: inner diameter in D.
-    #[serde(default)]
-    pub inner_diameter: Option<f64>,
-    /// `annular`: spider width in D (angles and offsets of the GPI vanes).
-    #[serde(default)]
-    pub spider_width: Option<f64>,
-}
-
-/// Section 3's aberrations.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AberrationConfig {
-    /// Phase screen rms, nm of wavefront (paper: 40).
-    pub phase_rms_nm: f64,
-    /// Fractional amplitude error rms (paper: 0.01).
-    pub amplitude_rms: f64,
-    /// PSD exponent of both screens (paper: -2).
-    #[serde(default = "default_exponent")]
-    pub exponent: f64,
-    /// `dm` (normalise the rms below n_actuators / 2 cycles per aperture, the first author's
-    /// choice) or `all`.
-    #[serde(default = "default_band")]
-    pub rms_band: String,
-    /// DM actuators across the pupil (sets the `dm` band; paper: 32).
-    #[serde(default = "default_actuators")]
-    pub n_actuators: usize,
-    /// Zernikes (Noll) removed from the phase by least squares over the pupil (paper: 21).
-    pub zernikes_removed: usize,
-    /// Seed of the phase screen; the amplitude screen uses `seed + 1`.
-    pub seed: u64,
-}
-
-fn default_exponent() -> f64 {
-    -2.0
-}
-
-fn default_band() -> String {
-    "dm".into()
-}
-
-fn default_actuators() -> usize {
-    32
-}
-
-/// Contrast-curve binning.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ContrastConfig {
-    /// Annulus width, lambda/D.
-    pub bin_width_lambda_d: f64,
-    /// Outer radius of the curve, lambda/D.
-    pub max_radius_lambda_d: f64,
-}
-
-impl Default for ContrastConfig {
-    fn default() -> Self {
-        Self {
-            bin_width_lambda_d: 1.0,
-            max_radius_lambda_d: 60.0,
-        }
-    }
-}
+use ndarray::Array2;
+use optics_core::{weighted_rms, RmsBand};
+use pupil::gpi;
+use serde::Serialize;
 
 /// `apodizer` in summary.json.
 #[derive(Debug, Serialize)]
@@ -261,87 +108,6 @@ struct Results {
     curve_aberrated: Vec<RadialBin>,
 }
 
-fn check(cond: bool, msg: impl FnOnce() -> String) -> Result<()> {
-    if cond {
-        Ok(())
-    } else {
-        bail!("{}", msg())
-    }
-}
-
-/// Range checks the library constructors do not make (they check the rest).
-fn validate(c: &CoronagraphConfig) -> Result<()> {
-    check(c.wavelength_m.is_finite() && c.wavelength_m > 0.0, || {
-        format!("wavelength_m = {} must be finite and > 0", c.wavelength_m)
-    })?;
-    check((8..=4096).contains(&c.pupil_pixels), || {
-        format!("pupil_pixels = {} must be in [8, 4096]", c.pupil_pixels)
-    })?;
-    check(
-        c.image_size >= c.pupil_pixels && c.image_size <= 16384,
-        || {
-            format!(
-                "image_size = {} must be in [pupil_pixels = {}, 16384]",
-                c.image_size, c.pupil_pixels
-            )
-        },
-    )?;
-    let a = &c.aberrations;
-    check(a.phase_rms_nm.is_finite() && a.phase_rms_nm >= 0.0, || {
-        format!(
-            "aberrations.phase_rms_nm = {} must be finite and >= 0",
-            a.phase_rms_nm
-        )
-    })?;
-    check(
-        a.amplitude_rms.is_finite() && (0.0..=0.5).contains(&a.amplitude_rms),
-        || {
-            format!(
-                "aberrations.amplitude_rms = {} must be in [0, 0.5]",
-                a.amplitude_rms
-            )
-        },
-    )?;
-    check((1..=256).contains(&a.n_actuators), || {
-        format!(
-            "aberrations.n_actuators = {} must be in [1, 256]",
-            a.n_actuators
-        )
-    })?;
-    check(a.zernikes_removed <= 231, || {
-        format!(
-            "aberrations.zernikes_removed = {} must be at most 231",
-            a.zernikes_removed
-        )
-    })?;
-    let k = &c.contrast;
-    check(
-        k.bin_width_lambda_d.is_finite()
-            && k.bin_width_lambda_d > 0.0
-            && k.max_radius_lambda_d.is_finite()
-            && k.max_radius_lambda_d >= k.bin_width_lambda_d,
-        || {
-            format!(
-                "contrast: bin_width_lambda_d = {} must be > 0 and max_radius_lambda_d = {} at \
-                 least one bin",
-                k.bin_width_lambda_d, k.max_radius_lambda_d
-            )
-        },
-    )?;
-    Ok(())
-}
-
-fn screen(a: &AberrationConfig, rms: f64) -> Result<PowerLawScreen> {
-    let band = match a.rms_band.as_str() {
-        "dm" => RmsBand::dm_band(a.n_actuators),
-        "all" => RmsBand::All,
-        other => bail!("aberrations.rms_band = \"{other}\": expected \"dm\" or \"all\""),
-    };
-    Ok(PowerLawScreen::new(a.exponent, rms)
-        .context("aberrations")?
-        .with_band(band)?)
-}
-
 fn to_points(bins: &[RadialBin]) -> Vec<CurvePoint> {
     bins.iter()
         .map(|b| CurvePoint {
@@ -353,124 +119,34 @@ fn to_points(bins: &[RadialBin]) -> Vec<CurvePoint> {
 }
 
 fn compute(c: &CoronagraphConfig) -> Result<Results> {
-    validate(c)?;
-    let grid = Grid::pupil_across(c.pupil_pixels)?;
-    let ss = c.supersampling;
-    let (pupil_map, aperture): (Array2<f64>, Option<ObstructedAperture>) =
-        match c.pupil.kind.as_str() {
-            "gpi" => {
-                let ap = gpi::pupil_aperture();
-                (ap.mask(&grid, ss)?, Some(ap))
-            }
-            "gpi-symmetric" => {
-                let ap = gpi::symmetric_pupil_aperture();
-                (ap.mask(&grid, ss)?, Some(ap))
-            }
-            "circular" => (pupil::circular_pupil(&grid, ss)?, None),
-            other => bail!(
-                "pupil.kind = \"{other}\": expected \"gpi\", \"gpi-symmetric\" or \"circular\""
-            ),
-        };
-    let pupil_mask = AmplitudeMask::new(grid, pupil_map.clone())?;
-    let fm = &c.focal_mask;
-    let fpm = FocalPlaneMask::occulting_disk(fm.diameter_lambda_d, fm.samples_per_lambda_d)?;
-    // The image field of view is 1 / dx = pupil_pixels lambda/D wide.
-    let field = c.pupil_pixels as f64;
-    check(fm.diameter_lambda_d <= field, || {
-        format!(
-            "focal mask diameter = {} lambda/D is larger than the image field of view, {field} \
-             lambda/D",
-            fm.diameter_lambda_d
-        )
-    })?;
-    let lyot_pixels = c.lyot_pixels.unwrap_or(c.pupil_pixels);
-    let lyot_grid = coronagraph::lyot_grid_for(&grid, lyot_pixels)?;
-    let ls = &c.lyot_stop;
-    let template = aperture.clone().unwrap_or_else(gpi::pupil_aperture);
-    let stop = match ls.kind.as_str() {
-        "gpi-080m12_04" => LyotStop::gpi_080m12_04(&lyot_grid, ss)?,
-        "pupil" => {
-            let map = match &aperture {
-                Some(ap) => ap.mask(&lyot_grid, ss)?,
-                None => pupil::circular_pupil(&lyot_grid, ss)?,
-            };
-            LyotStop::new(lyot_grid, map)?
-        }
-        "annular" => {
-            let get = |v: Option<f64>, name: &str| {
-                v.with_context(|| format!("lyot_stop.{name} is required for kind = \"annular\""))
-            };
-            LyotStop::annular(
-                &lyot_grid,
-                &template,
-                get(ls.outer_diameter, "outer_diameter")?,
-                get(ls.inner_diameter, "inner_diameter")?,
-                get(ls.spider_width, "spider_width")?,
-                ss,
-            )
-            .context("lyot_stop")?
-        }
-        other => bail!(
-            "lyot_stop.kind = \"{other}\": expected \"gpi-080m12_04\", \"pupil\" or \"annular\""
-        ),
-    };
+    let setup = c.build()?;
+    let ab = c.aberrations(&setup)?;
+    let images = c.images(&setup, &ab)?;
+    let AplcSetup {
+        grid,
+        pupil: pupil_map,
+        aperture,
+        design,
+        design_seconds,
+        aplc,
+    } = setup;
+    let Aberrations {
+        raw_phase,
+        phase,
+        phase_screen,
+        ..
+    } = ab;
+    let ContrastImages {
+        image,
+        image_aberrated,
+        image_seconds: aplc_image_seconds,
+        ..
+    } = images;
+    let apod_map = aplc.apodizer().transmission().clone();
+    let stop_map = aplc.lyot_stop().transmission().clone();
+    let (fm, ls) = (&c.focal_mask, &c.lyot_stop);
     let ab = &c.aberrations;
-    let phase_rms_rad = 2.0 * std::f64::consts::PI * ab.phase_rms_nm * 1e-9 / c.wavelength_m;
-    let phase_screen = screen(ab, phase_rms_rad)?;
-    let amp_screen = screen(ab, ab.amplitude_rms)?;
-    let criterion = match c.apodizer.criterion.as_str() {
-        "max-peak-throughput" => DesignCriterion::MaxPeakThroughput {
-            candidates: c.apodizer.candidates.max(1),
-        },
-        "largest-eigenvalue" => DesignCriterion::LargestEigenvalue,
-        other => bail!(
-            "apodizer.criterion = \"{other}\": expected \"max-peak-throughput\" or \
-             \"largest-eigenvalue\""
-        ),
-    };
-    let t0 = Instant::now();
-    let (apodizer, design): (Apodizer, Option<ApodizerDesign>) = match c.apodizer.design.as_str() {
-        "eigen" => {
-            let d = design_apodizer(&pupil_mask, &fpm, criterion, 6)?;
-            (d.apodizer.clone(), Some(d))
-        }
-        "none" => (Apodizer::clear(grid), None),
-        other => bail!("apodizer.design = \"{other}\": expected \"eigen\" or \"none\""),
-    };
-    let design_seconds = t0.elapsed().as_secs_f64();
-    let apod_map = apodizer.transmission().clone();
-    let stop_map = stop.transmission().clone();
-    let aplc = Aplc::new(pupil_mask, apodizer, fpm, stop, c.image_size)?;
-
-    // Aberrations: phase screen minus its first Zernikes (least squares over the pupil), and
-    // an amplitude screen 1 + a.
     let wl = c.wavelength_m;
-    let raw_phase = phase_screen.generate(&grid, &pupil_map, ab.seed)?;
-    let phase = if ab.zernikes_removed > 0 {
-        let z = ZernikeBasis::new(&grid, ab.zernikes_removed, 0.5)?;
-        z.remove(&raw_phase, &pupil_map, ab.zernikes_removed)?.0
-    } else {
-        raw_phase.clone()
-    };
-    let amplitude = amp_screen.generate(&grid, &pupil_map, ab.seed.wrapping_add(1))?;
-    let star = aplc.entrance(wl)?;
-    let mut aberrated = star.clone();
-    Zip::from(&mut aberrated.field)
-        .and(&phase)
-        .and(&amplitude)
-        .for_each(|e, &p, &a| *e *= Complex64::from_polar(1.0 + a, p));
-
-    let peak = aplc.reference_peak(wl)?;
-    let mut scratch = aplc.make_scratch(wl)?;
-    let mut image = Array2::zeros((c.image_size, c.image_size));
-    let t1 = Instant::now();
-    aplc.image_with_scratch(&star, &mut image, &mut scratch)?;
-    let aplc_image_seconds = t1.elapsed().as_secs_f64();
-    let mut image_aberrated = Array2::zeros((c.image_size, c.image_size));
-    aplc.image_with_scratch(&aberrated, &mut image_aberrated, &mut scratch)?;
-    image.mapv_inplace(|v| v / peak);
-    image_aberrated.mapv_inplace(|v| v / peak);
-
     let ig = *aplc.image_grid();
     let k = &c.contrast;
     let curve = radial_profile(
@@ -573,7 +249,6 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
     })
 }
 
-/// The central `2 half + 1` lambda/D of an image (axis at N / 2).
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: CoronagraphConfig = crate::config::load(&args.config)?;
