@@ -51,7 +51,7 @@ use crate::null::{
 use dm::{ActuatorDm, ActuatorDmConfig, SineFit, SineWave, SineWaveSet, StrokePolicy};
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::{Detector, FftPropagator, FocalPoints, Grid, Wavefront};
+use optics_core::{ensure_finite, Detector, FftPropagator, FocalPoints, Grid, Wavefront};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -752,13 +752,16 @@ impl Camera {
         })
     }
 
-    fn field(&self, phase: &Array2<f64>) -> Array2<Complex64> {
+    /// The pupil field for a DM phase; stops with [`optics_core::Error::NonFinite`] if the
+    /// phase (the loop's output) holds a NaN or an infinity.
+    fn field(&self, phase: &Array2<f64>) -> Result<Array2<Complex64>> {
+        ensure_finite("DM phase on the camera grid", phase)?;
         let mut f = Array2::zeros(phase.dim());
         ndarray::Zip::from(&mut f)
             .and(&self.amplitude)
             .and(phase)
             .for_each(|o, &a, &p| *o = Complex64::from_polar(a, p));
-        f
+        Ok(f)
     }
 
     /// Peak fraction of the flux in the axis pixel for this pupil field.
@@ -768,13 +771,15 @@ impl Camera {
     }
 
     /// A scan exposure: the noisy axis, point pixel and disc pixels only.
-    fn expose_points(&self, field: &Array2<Complex64>, rng: &mut ChaCha8Rng) -> Exposure {
+    fn expose_points(&self, field: &Array2<Complex64>, rng: &mut ChaCha8Rng) -> Result<Exposure> {
         let f = self.points.field_of(field);
         let i: Vec<f64> = f.iter().map(|z| z.norm_sqr() * self.scale).collect();
+        ensure_finite("camera intensities at the scan points", &i)?;
         let e = self.detector.expose_pixels(&i, self.power, rng);
+        ensure_finite("camera exposure at the scan points", &e)?;
         let disc_noisy = e[3..].iter().sum::<f64>() / self.disc_count as f64;
         let disc_true = i[3..].iter().sum::<f64>() / self.disc_count as f64;
-        Exposure {
+        Ok(Exposure {
             noisy: LabContrast {
                 point: i[1] / i[0],
                 pixel: e[2] / e[0],
@@ -785,7 +790,7 @@ impl Camera {
                 pixel: i[2] / i[0],
                 disc: disc_true / i[0],
             },
-        }
+        })
     }
 
     /// A full calibrated image (contrast over the noisy axis pixel) and the noiseless one.
@@ -797,11 +802,15 @@ impl Camera {
         let fft = FftPropagator::new(&self.grid, self.n_image)?;
         let wf = Wavefront::from_field(field, self.grid, self.wavelength)?;
         let img = fft.intensity(&wf)?;
+        ensure_finite("science camera intensity", &img)?;
         let e = self.detector.expose(&img, rng);
         let c = self.n_image / 2;
         let peak_e = e[[c, c]];
         let peak = img[[c, c]];
-        Ok((e.mapv(|v| v / peak_e), img.mapv(|v| v / peak)))
+        let (noisy, noiseless) = (e.mapv(|v| v / peak_e), img.mapv(|v| v / peak));
+        ensure_finite("science image (contrast, noisy)", &noisy)?;
+        ensure_finite("science image (contrast, noiseless)", &noiseless)?;
+        Ok((noisy, noiseless))
     }
 
     /// Robust sigma of `image` in the outer corners (beyond 0.8 of the half field), where the
@@ -949,8 +958,8 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
         .achieved_sines(&two, &camera.grid, &camera.amplitude)
         .map_err(wfs_error)?;
     let two_wave_loop = loop_summary(&rep2, &fit2, &two.waves, &lp, cfg.wavelength_m);
-    let field_before = camera.field(&lp.dm_phase(&camera.grid));
-    let initial = camera.expose_points(&field_before, &mut rng).noisy;
+    let field_before = camera.field(&lp.dm_phase(&camera.grid))?;
+    let initial = camera.expose_points(&field_before, &mut rng)?.noisy;
     progress("two waves");
 
     // 2. Anti-speckle amplitude from the achieved amplitudes.
@@ -997,7 +1006,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
             let t = lp.target_for(&set).map_err(wfs_error)?;
             lp.run(&t, cfg.control.iterations_per_setting)
                 .map_err(wfs_error)?;
-            let ex = camera.expose_points(&camera.field(&lp.dm_phase(&camera.grid)), &mut rng);
+            let ex = camera.expose_points(&camera.field(&lp.dm_phase(&camera.grid))?, &mut rng)?;
             scan.push(ScanPoint {
                 iteration: level + 1,
                 phase_rad: phi,
@@ -1032,7 +1041,8 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
                 let t = lp.target_for(&set).map_err(wfs_error)?;
                 lp.run(&t, cfg.control.iterations_per_setting)
                     .map_err(wfs_error)?;
-                let ex = camera.expose_points(&camera.field(&lp.dm_phase(&camera.grid)), &mut rng);
+                let ex =
+                    camera.expose_points(&camera.field(&lp.dm_phase(&camera.grid))?, &mut rng)?;
                 fudge_scan.push([f, ex.noisy.pixel, ex.noisy.disc, ex.noiseless.point]);
                 if ex.noisy.pixel < fudge.1 {
                     fudge = (f, ex.noisy.pixel);
@@ -1060,13 +1070,13 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
         .achieved_sines(&three, &camera.grid, &camera.amplitude)
         .map_err(wfs_error)?;
     let control = loop_summary(&rep3, &fit3, &three.waves, &lp, cfg.wavelength_m);
-    let field_after = camera.field(&lp.dm_phase(&camera.grid));
+    let field_after = camera.field(&lp.dm_phase(&camera.grid))?;
     let peak_electrons = camera.detector.flux() * camera.peak_fraction(&field_after);
     let (before, before_noiseless) = camera.image(field_before, &mut rng)?;
     let (after, after_noiseless) = camera.image(field_after.clone(), &mut rng)?;
     let (pr, pc) = camera.pixel_index;
     let exact = camera
-        .expose_points(&field_after, &mut ChaCha8Rng::seed_from_u64(0))
+        .expose_points(&field_after, &mut ChaCha8Rng::seed_from_u64(0))?
         .noiseless;
     // Disc mean from the after image's own pixels.
     let du = 1.0 / cfg.camera.beam_ratio.round();
@@ -1154,6 +1164,28 @@ mod tests {
         c.dm.pupil_diameter_pitches = 0.5;
         let e = c.validate().unwrap_err().to_string();
         assert!(e.contains("at least one actuator"), "{e}");
+    }
+
+    #[test]
+    fn a_nan_in_the_dm_phase_or_the_field_stops_the_camera_and_names_the_stage() {
+        let cfg = LabConfig::paper();
+        let camera = Camera::new(&cfg, (4.0, 1.0)).unwrap();
+        let n = camera.grid.n();
+        let mut phase = Array2::zeros((n, n));
+        phase[[n / 2, n / 3]] = f64::NAN;
+        let e = camera.field(&phase).unwrap_err().to_string();
+        assert!(e.contains("DM phase on the camera grid"), "{e}");
+        let mut field = camera.field(&Array2::zeros((n, n))).unwrap();
+        field[[n / 2, n / 2]] = Complex64::new(f64::INFINITY, 0.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let e = camera
+            .expose_points(&field, &mut rng)
+            .err()
+            .expect("a non-finite field is rejected")
+            .to_string();
+        assert!(e.contains("camera intensities at the scan points"), "{e}");
+        let e = camera.image(field, &mut rng).unwrap_err().to_string();
+        assert!(e.contains("science camera intensity"), "{e}");
     }
 
     #[test]

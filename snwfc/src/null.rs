@@ -32,7 +32,7 @@ use dm::{Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::bessel::{bessel_j, bessel_j_all, j0, j1};
-use optics_core::{disc_points, FftPropagator, FocalPoints, Grid, Wavefront};
+use optics_core::{disc_points, ensure_finite, FftPropagator, Field, FocalPoints, Grid, Wavefront};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -606,8 +606,10 @@ impl NullEngine {
                 shifted.push((u - n as f64 * kx, v - n as f64 * ky));
             }
         }
+        ensure_finite("pupil field with the spot and speckle", &Field(base))?;
         let fp = FocalPoints::new(grid, &shifted)?;
         let values = fp.field_of(base);
+        ensure_finite("focal field at the evaluation points", &values[..])?;
         let coeff = Array2::from_shape_fn((points.len(), width), |(k, i)| {
             let n = i as f64 - n_max as f64;
             values[k * width + i] * Complex64::from_polar(1.0, 2.0 * PI * n * (kx + ky) * off)
@@ -900,6 +902,7 @@ impl NullSetup {
         let two = FocalPoints::new(&grid, &[(0.0, 0.0), spot_copy, poi])?.field_of(&base);
         let im_spot = two[1].norm_sqr() / two[0].norm_sqr();
         let im_speckle = two[2].norm_sqr() / two[0].norm_sqr();
+        ensure_finite("spot and speckle contrasts (eq. 1)", &[im_spot, im_speckle])?;
         let a_eq1 = eq1_amplitude(speckle.amplitude, im_spot, im_speckle);
         let a0 = match config.initial_amplitude {
             InitialAmplitude::Bessel => a_bessel,
@@ -1015,6 +1018,10 @@ pub fn run_with_progress(
             f = fs.best;
         }
         let c = setup.engine.contrasts(f * a0, phi);
+        ensure_finite(
+            "phase and fudge scans (contrast of the pass)",
+            &[phi, f, c.point, c.pixel, c.disc],
+        )?;
         passes.push(Pass {
             pass,
             phase_rad: phi,
@@ -1108,6 +1115,25 @@ pub fn run_with_progress(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_nan_in_the_pupil_field_stops_the_engine_and_names_the_stage() {
+        let setup = NullSetup::new(&NullConfig::airy_ring()).unwrap();
+        let mut base = setup.base.clone();
+        base[[3, 5]] = Complex64::new(f64::NAN, 0.0);
+        let e = NullEngine::new(
+            &setup.grid,
+            &base,
+            &setup.anti,
+            Origin::Centre,
+            vec![(0.0, 0.0), setup.poi],
+            4,
+        )
+        .err()
+        .expect("a NaN field is rejected")
+        .to_string();
+        assert!(e.contains("pupil field with the spot and speckle"), "{e}");
+    }
 
     #[test]
     fn anti_speckle_geometry_is_exact() {
