@@ -28,7 +28,7 @@
 
 use crate::error::{Error, Result};
 use crate::fpm::FocalPlaneMask;
-use faer::{Mat, Side};
+use faer::Mat;
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{AmplitudeMask, Grid, MftPropagator, Propagator, Wavefront};
@@ -186,14 +186,9 @@ pub fn design_apodizer(
         };
         scale * v
     });
-    let evd = s
-        .self_adjoint_eigen(Side::Lower)
-        .map_err(|e| Error::Design {
-            reason: format!("self-adjoint eigendecomposition: {e:?}"),
-        })?;
-    let values: Vec<f64> = evd.S().column_vector().iter().copied().collect();
+    let (values, u) = symmetric_eigen(&s)?;
     let top_eigenvalues: Vec<f64> = values.iter().rev().take(n_report.max(1)).copied().collect();
-    let u = evd.U();
+    let u = u.as_ref();
     let mft_mask = MftPropagator::new(&grid, &fgrid)?;
     // psi_j = B_r^T w_j for the candidate eigenvectors, and the one the criterion picks.
     let n_candidates = match criterion {
@@ -262,6 +257,38 @@ pub fn design_apodizer(
     })
 }
 
+/// Eigenvalues (ascending) and eigenvectors of the real symmetric `s` (lower triangle read).
+///
+/// Sequential on purpose (issue 7, same seed, same bytes): faer's parallel tridiagonalisation
+/// splits its reductions by the thread count, so the last bits of the eigenvectors (and the
+/// apodizer) would change with `RAYON_NUM_THREADS`. The design matrix is at most
+/// [`MAX_DESIGN_SAMPLES`] across (the GPI H mask at 6 samples per lambda/D: about 900), where the
+/// sequential solve costs well under the rest of a run.
+fn symmetric_eigen(s: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>)> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::evd::{self, ComputeEigenvectors};
+    let m = s.nrows();
+    let mut u = Mat::<f64>::zeros(m, m);
+    let mut values = faer::diag::Diag::<f64>::zeros(m);
+    let par = faer::Par::Seq;
+    let req =
+        evd::self_adjoint_evd_scratch::<f64>(m, ComputeEigenvectors::Yes, par, Default::default());
+    let mut buf = MemBuffer::new(req);
+    evd::self_adjoint_evd(
+        s.as_ref(),
+        values.as_mut(),
+        Some(u.as_mut()),
+        par,
+        MemStack::new(&mut buf),
+        Default::default(),
+    )
+    .map_err(|e| Error::Design {
+        reason: format!("self-adjoint eigendecomposition: {e:?}"),
+    })?;
+    let values: Vec<f64> = values.column_vector().iter().copied().collect();
+    Ok((values, u))
+}
+
 /// `psi = P Re(MFT^H[F])` with `F = sqrt(b) conj(z)`, `z = alpha - i beta` from the eigenvector
 /// components `w(i)`; signed to a positive mean and normalised to a maximum of 1.
 #[allow(clippy::too_many_arguments)]
@@ -299,4 +326,41 @@ fn eigenfunction(
     let sign = if sum < 0.0 { -1.0 } else { 1.0 };
     psi.mapv_inplace(|v| sign * v / peak);
     Ok(psi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Same inputs, same bytes: the design does not depend on the rayon thread count.
+    #[test]
+    fn the_design_is_bit_identical_on_one_and_two_threads() {
+        let grid = Grid::pupil_across(40).unwrap();
+        let pupil = AmplitudeMask::new(grid, pupil::gpi::pupil(&grid, 2).unwrap()).unwrap();
+        let fpm = FocalPlaneMask::occulting_disk(5.6, 4.0).unwrap();
+        let crit = DesignCriterion::MaxPeakThroughput { candidates: 4 };
+        let on = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| design_apodizer(&pupil, &fpm, crit, 6).unwrap())
+        };
+        let (one, two) = (on(1), on(2));
+        assert!(
+            one.mask_samples > 100,
+            "a real eigenproblem: {}",
+            one.mask_samples
+        );
+        let bits = |d: &ApodizerDesign| {
+            d.apodizer
+                .transmission()
+                .iter()
+                .chain(&d.top_eigenvalues)
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&one), bits(&two));
+        assert_eq!(one.eigenvalue.to_bits(), two.eigenvalue.to_bits());
+    }
 }
