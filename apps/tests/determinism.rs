@@ -17,18 +17,25 @@ fn run(sub: &str, config: &Path, out: &Path, threads: &str) {
     assert!(status.success(), "{sub} failed with {threads} thread(s)");
 }
 
-/// `summary.json` with every key ending in `_s` (wall times) removed, recursively.
-fn without_timings(v: serde_json::Value) -> serde_json::Value {
+/// A wall time (or a rate from one): `*_s`, `*_seconds`, `*_per_s`.
+fn is_timing(key: &str) -> bool {
+    key.ends_with("_s") || key.ends_with("_seconds")
+}
+
+/// `summary.json` with every timing key removed, recursively, and the run's own output folder
+/// (named in messages such as the SCC cache status) replaced by `<out>`.
+fn without_timings(v: serde_json::Value, out: &str) -> serde_json::Value {
     match v {
         serde_json::Value::Object(m) => serde_json::Value::Object(
             m.into_iter()
-                .filter(|(k, _)| !k.ends_with("_s") && k != "stage_times_s")
-                .map(|(k, v)| (k, without_timings(v)))
+                .filter(|(k, _)| !is_timing(k))
+                .map(|(k, v)| (k, without_timings(v, out)))
                 .collect(),
         ),
         serde_json::Value::Array(a) => {
-            serde_json::Value::Array(a.into_iter().map(without_timings).collect())
+            serde_json::Value::Array(a.into_iter().map(|v| without_timings(v, out)).collect())
         }
+        serde_json::Value::String(s) => serde_json::Value::String(s.replace(out, "<out>")),
         other => other,
     }
 }
@@ -42,6 +49,9 @@ fn assert_same_outputs(a: &Path, b: &Path) {
     assert!(!names.is_empty());
     for name in names {
         let n = name.to_string_lossy().to_string();
+        if a.join(&name).is_dir() {
+            continue; // the SCC calibration cache (verified by its own tests)
+        }
         let (x, y) = (
             std::fs::read(a.join(&name)).unwrap(),
             std::fs::read(b.join(&name)).unwrap(),
@@ -51,9 +61,18 @@ fn assert_same_outputs(a: &Path, b: &Path) {
                 serde_json::from_slice(&x).unwrap(),
                 serde_json::from_slice(&y).unwrap(),
             );
-            assert_eq!(without_timings(x), without_timings(y), "{n} differs");
+            assert_eq!(
+                without_timings(x, &a.to_string_lossy()),
+                without_timings(y, &b.to_string_lossy()),
+                "{n} differs"
+            );
         } else if n.ends_with(".fits") || n.ends_with(".csv") {
-            assert!(x == y, "{n} differs between runs");
+            assert!(
+                x == y,
+                "{n} differs between {} and {}",
+                a.display(),
+                b.display()
+            );
         }
     }
 }
@@ -88,4 +107,50 @@ fn psf_is_deterministic_across_runs_and_threads() {
         "psf",
         "image_size = 256\nbeam_ratio = 8.0\nsupersampling = 4\n[[sine_waves]]\namplitude_rad = 0.2\nangle_deg = 30.0\ncpa = 5.0\n",
     );
+}
+
+#[test]
+fn lab_is_deterministic_across_runs_and_threads() {
+    check(
+        "lab",
+        "[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n[camera]\npupil_pixels = 64\n",
+    );
+}
+
+#[test]
+fn coronagraph_is_deterministic_across_runs_and_threads() {
+    check(
+        "coronagraph",
+        r#"
+wavelength_m = 1.65e-6
+pupil_pixels = 48
+image_size = 192
+supersampling = 2
+[pupil]
+kind = "gpi"
+[focal_mask]
+diameter_lambda_d = 5.6
+samples_per_lambda_d = 4.0
+[apodizer]
+design = "eigen"
+criterion = "max-peak-throughput"
+candidates = 4
+[lyot_stop]
+kind = "gpi-080m12_04"
+[aberrations]
+phase_rms_nm = 40.0
+amplitude_rms = 0.01
+n_actuators = 16
+zernikes_removed = 21
+seed = 3
+[contrast]
+bin_width_lambda_d = 1.0
+max_radius_lambda_d = 20.0
+"#,
+    );
+}
+
+#[test]
+fn scc_is_deterministic_across_runs_and_threads() {
+    check("scc", include_str!("../../configs/scc-small.toml"));
 }

@@ -193,7 +193,8 @@ fn coronagraph_ctors(x: &mut Input) {
     };
     let _ = coronagraph::lyot_grid_for(&g, x.size());
     let _ = coronagraph::Apodizer::new(g, x.array(g.n()));
-    let _ = coronagraph::LyotStop::new(g, x.array(x.small()));
+    let k = x.small();
+    let _ = coronagraph::LyotStop::new(g, x.array(k));
     let _ = coronagraph::LyotStop::gpi_080m12_04(&g, x.size());
     let _ = coronagraph::LyotStop::annular(
         &g,

@@ -170,8 +170,48 @@ pub struct Reconstructor {
     modes_kept: usize,
 }
 
+/// Singular values (descending) and the thin `U`, `V` of `m`, computed sequentially: faer's
+/// parallel bidiagonalisation splits its reductions by the rayon thread count, which would
+/// change the last bits of the reconstructor (and of every lab output) with
+/// `RAYON_NUM_THREADS` (issue 7: same seed, same bytes).
+fn thin_svd_sequential(m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>, Mat<f64>)> {
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::linalg::svd::{self, ComputeSvdVectors};
+    let (rows, cols) = (m.nrows(), m.ncols());
+    let k = rows.min(cols);
+    let mut s = faer::diag::Diag::<f64>::zeros(k);
+    let mut u = Mat::<f64>::zeros(rows, k);
+    let mut v = Mat::<f64>::zeros(cols, k);
+    let par = faer::Par::Seq;
+    let req = svd::svd_scratch::<f64>(
+        rows,
+        cols,
+        ComputeSvdVectors::Thin,
+        ComputeSvdVectors::Thin,
+        par,
+        Default::default(),
+    );
+    let mut buf = MemBuffer::new(req);
+    svd::svd(
+        m.as_ref(),
+        s.as_mut(),
+        Some(u.as_mut()),
+        Some(v.as_mut()),
+        par,
+        MemStack::new(&mut buf),
+        Default::default(),
+    )
+    .map_err(|e| Error::LinearAlgebra {
+        context: "reconstructor SVD",
+        reason: format!("{e:?}"),
+    })?;
+    let sv = s.column_vector().iter().copied().collect();
+    Ok((sv, u, v))
+}
+
 impl Reconstructor {
-    /// `R = V F(S) U^T` from faer's thin SVD of `im`.
+    /// `R = V F(S) U^T` from faer's thin SVD of `im` (sequential: same bytes on any thread
+    /// count).
     pub fn new(im: &InteractionMatrix, regularisation: Regularisation) -> Result<Self> {
         match regularisation {
             Regularisation::TruncatedSvd { relative_cutoff } => {
@@ -182,13 +222,7 @@ impl Reconstructor {
             }
         }
         let m = Mat::<f64>::from_fn(im.rows, im.cols, |r, c| im.get(r, c));
-        let svd = m.thin_svd().map_err(|e| Error::LinearAlgebra {
-            context: "reconstructor SVD",
-            reason: format!("{e:?}"),
-        })?;
-        let s = svd.S().column_vector();
-        let k = s.nrows();
-        let sv: Vec<f64> = (0..k).map(|i| s[i]).collect();
+        let (sv, u, v) = thin_svd_sequential(&m)?;
         let smax = sv.first().copied().unwrap_or(0.0);
         if smax.is_nan() || smax <= 0.0 {
             return Err(Error::LinearAlgebra {
@@ -213,7 +247,6 @@ impl Reconstructor {
             })
             .collect();
         let modes_kept = filter.iter().filter(|f| **f != 0.0).count();
-        let (u, v) = (svd.U(), svd.V());
         let (na, nm) = (im.cols, im.rows);
         let mut values = vec![0.0; na * nm];
         for a in 0..na {
