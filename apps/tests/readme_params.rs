@@ -173,7 +173,7 @@ fn validate(sub: &str, config: &Value) -> Result<(), String> {
 
 fn value(int: bool, v: f64) -> Option<Value> {
     if int {
-        (v >= 0.0 && v.fract() == 0.0).then(|| Value::Integer(v as i64))
+        (v >= 0.0 && v.fract() == 0.0).then_some(Value::Integer(v as i64))
     } else {
         Some(Value::Float(v))
     }
