@@ -1116,6 +1116,16 @@ pub fn run_with_progress(
 mod tests {
     use super::*;
 
+    /// Regression (fuzz `constructors`, artifact timeout-0e22c416): infinite or huge amplitudes
+    /// used to hang in `J_1(inf)`; they have no anti-speckle.
+    #[test]
+    fn bessel_amplitude_of_non_finite_amplitudes_is_none_at_once() {
+        assert_eq!(bessel_amplitude(f64::INFINITY, 0.064), None);
+        assert_eq!(bessel_amplitude(0.13, f64::INFINITY), None);
+        assert_eq!(bessel_amplitude(1e300, -1e300), None);
+        assert_eq!(bessel_amplitude(f64::NAN, 0.064), None);
+    }
+
     #[test]
     fn a_nan_in_the_pupil_field_stops_the_engine_and_names_the_stage() {
         let setup = NullSetup::new(&NullConfig::airy_ring()).unwrap();
