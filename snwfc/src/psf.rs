@@ -114,12 +114,14 @@ pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
         .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
         .collect::<Result<Vec<_>>>()?;
     let field = SineWaveSet::new(waves, config.origin.origin()).pupil_field(&grid, &amplitude)?;
+    optics_core::ensure_finite(
+        "pupil field with the sine waves",
+        &optics_core::Field(&field),
+    )?;
     let wf = Wavefront::from_field(field, grid, config.wavelength_m)?;
     let fft = FftPropagator::new(&grid, config.image_size)?;
     let img = fft.intensity(&wf)?;
-    if img.iter().any(|v| !v.is_finite()) {
-        return Err(optics_core::Error::NonFinite { stage: "psf image" }.into());
-    }
+    optics_core::ensure_finite("psf image", &img)?;
     let peak = img.iter().cloned().fold(0.0, f64::max);
     let summary = PsfSummary {
         peak,
