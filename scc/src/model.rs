@@ -427,6 +427,26 @@ impl SccModel {
         &self.pupil
     }
 
+    /// The apodizer transmission on the pupil grid.
+    pub fn apodizer(&self) -> &Array2<f64> {
+        &self.apodizer
+    }
+
+    /// The focal-plane mask's sample grid.
+    pub fn fpm_grid(&self) -> &Grid {
+        &self.fpm_grid
+    }
+
+    /// The focal-plane mask's blocked fraction per sample (1 = opaque), on [`Self::fpm_grid`].
+    pub fn fpm_blocked(&self) -> &Array2<f64> {
+        &self.blocked
+    }
+
+    /// The Lyot stop transmission (the classical stop, without the reference hole).
+    pub fn lyot_stop(&self) -> &Array2<f64> {
+        &self.stop
+    }
+
     /// The reference hole.
     pub fn hole(&self) -> &ReferenceHole {
         &self.hole

@@ -31,13 +31,13 @@
 //!   (Gerard's `pinv(rcond=1e-4)`: gain 3.0 at seed 1).
 
 use crate::error::{config_error, Result};
-use coronagraph::{design_apodizer, DesignCriterion, FocalPlaneMask};
+use coronagraph::config::{ApodizerConfig, FocalMaskConfig, LyotStopConfig, PupilConfig};
 use dm::{FourierModeSet, Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::screens::{PowerLawScreen, RmsBand};
 use optics_core::zernike::ZernikeBasis;
-use optics_core::{AmplitudeMask, Grid, RobustStd};
+use optics_core::{ensure_finite, AmplitudeMask, Field, Grid, RobustStd};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::cache::{self, CacheKey, CacheStatus};
@@ -801,30 +801,40 @@ pub struct Setup {
 pub fn setup(c: &SccConfig) -> Result<Setup> {
     c.validate()?;
     let grid = Grid::pupil_across(c.pupil_pixels)?;
-    let pupil = match c.pupil.as_str() {
-        "gpi" => pupil::gpi::pupil(&grid, c.supersampling)?,
-        _ => pupil::circular_pupil(&grid, c.supersampling)?,
-    };
+    // The optics come from the coronagraph crate's config builders, the same ones the
+    // `coronagraph` subcommand uses, so the two experiments cannot drift apart.
+    let (pupil, aperture) = PupilConfig {
+        kind: c.pupil.clone(),
+    }
+    .build(&grid, c.supersampling)?;
     let pupil_mask = AmplitudeMask::new(grid, pupil.clone())?;
-    let fpm = FocalPlaneMask::occulting_disk(c.fpm_diameter_lambda_d, c.fpm_samples_per_lambda_d)?;
-    let (apodizer, eig) = if c.apodizer == "eigen" {
-        let crit = if c.apodizer_candidates <= 1 {
-            DesignCriterion::LargestEigenvalue
+    let fpm = FocalMaskConfig {
+        diameter_lambda_d: c.fpm_diameter_lambda_d,
+        samples_per_lambda_d: c.fpm_samples_per_lambda_d,
+    }
+    .build()?;
+    let apodizer_config = ApodizerConfig {
+        design: c.apodizer.clone(),
+        criterion: if c.apodizer_candidates <= 1 {
+            "largest-eigenvalue"
         } else {
-            DesignCriterion::MaxPeakThroughput {
-                candidates: c.apodizer_candidates,
-            }
-        };
-        // One thread: the eigen-solve's bytes must not depend on the thread count.
-        let d = scc::single_threaded(|| design_apodizer(&pupil_mask, &fpm, crit, 6))?;
-        (d.apodizer.transmission().clone(), d.eigenvalue)
-    } else {
-        (Array2::ones((c.pupil_pixels, c.pupil_pixels)), 0.0)
+            "max-peak-throughput"
+        }
+        .into(),
+        candidates: c.apodizer_candidates.max(1),
     };
-    let stop = match c.lyot_stop.as_str() {
-        "gpi-080m12_04" => pupil::gpi::lyot_stop_080m12_04().mask(&grid, c.supersampling)?,
-        _ => pupil.clone(),
-    };
+    let (apodizer, design) = apodizer_config.build(&pupil_mask, &fpm)?;
+    let eig = design.map_or(0.0, |d| d.eigenvalue);
+    let apodizer = apodizer.transmission().clone();
+    let stop = LyotStopConfig {
+        kind: c.lyot_stop.clone(),
+        outer_diameter: None,
+        inner_diameter: None,
+        spider_width: None,
+    }
+    .build(&grid, aperture.as_ref(), c.supersampling)?
+    .transmission()
+    .clone();
     let maps = CoronagraphMaps {
         pupil: pupil_mask,
         apodizer,
@@ -897,6 +907,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
         FourierModeSet::half_nyquist(c.n_actuators, dh.direction_deg, c.control.mode_offset)?
             .filtered(|m| m.radius() >= min_f);
     let peak = model.reference_peak()?;
+    ensure_finite("reference peak", &peak)?;
     Ok(Setup {
         model,
         pupil,
@@ -1019,14 +1030,19 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     let t0 = Instant::now();
     let s = setup(c)?;
     let (amp, phase) = aberrations(c, &s)?;
+    ensure_finite("aberrations (amplitude)", &amp)?;
+    ensure_finite("aberrations (phase)", &phase)?;
     let est = c.estimator();
     let ex = s.model.extractor(&s.control)?;
     let zero = Array2::zeros(s.pupil.dim());
     let plate = c.phase_plate.enabled;
     let science = |dm: &Array2<f64>, with_plate: bool| -> Result<Array2<f64>> {
-        Ok(s.model
+        let image = s
+            .model
             .image(&entrance(&s, &amp, &phase, with_plate, dm), false)?
-            / s.peak)
+            / s.peak;
+        ensure_finite("science image", &image)?;
+        Ok(image)
     };
     let before = science(&zero, plate)?;
     let raw = contrast(&before, &s.score, 1.0, est);
@@ -1042,6 +1058,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     } else {
         entrance(&s, &zero, &zero, plate, &zero)
     };
+    ensure_finite("calibration entrance field", &Field(&e0))?;
     let key = CacheKey::new(&c.calibration_identity(), env!("CARGO_PKG_VERSION"));
     let path = c.cache.dir.as_ref().map(|d| d.join(key.file_name()));
     let mut status = CacheStatus::Disabled;
@@ -1121,6 +1138,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
             .model
             .image(&entrance(&s, &amp, &phase, plate, &dm), true)?;
         let scc_image = noisy(&scc_image, c, s.peak, it);
+        ensure_finite("SCC frame", &scc_image)?;
         let frame_s = tf.elapsed().as_secs_f64();
         // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
@@ -1129,6 +1147,9 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         synthesis.phase_into(&coeffs, &mut synthesis_scratch, &mut delta)?;
         dm += &delta;
         let correction_s = tk.elapsed().as_secs_f64();
+        ensure_finite("I- measurement", &y)?;
+        ensure_finite("DM coefficients", &coeffs)?;
+        ensure_finite("DM command", &dm)?;
         // The science image (hole closed), for the report.
         let ts = Instant::now();
         after = science(&dm, plate)?;
@@ -1139,12 +1160,6 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         });
         if it == 1 {
             after_first = after.clone();
-        }
-        if after.iter().any(|v| !v.is_finite()) {
-            return Err(scc::Error::NonFinite {
-                stage: "corrected image",
-            }
-            .into());
         }
         iterations.push(IterationContrast {
             iteration: it,

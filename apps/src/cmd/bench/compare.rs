@@ -311,32 +311,9 @@ fn export_scc(d: &Path) -> Result<()> {
     let model = &s.model;
     let grid = *model.grid();
     let p = grid.n();
-    // The maps the model was built from, rebuilt as `setup` builds them (the scripts' agreement
-    // checks prove they are the same: their images must equal the model's).
-    let pupil_mask = optics_core::AmplitudeMask::new(grid, s.pupil.clone())?;
-    let fpm = coronagraph::FocalPlaneMask::occulting_disk(
-        c.fpm_diameter_lambda_d,
-        c.fpm_samples_per_lambda_d,
-    )?;
-    let apodizer = if c.apodizer == "eigen" {
-        let crit = if c.apodizer_candidates <= 1 {
-            coronagraph::DesignCriterion::LargestEigenvalue
-        } else {
-            coronagraph::DesignCriterion::MaxPeakThroughput {
-                candidates: c.apodizer_candidates,
-            }
-        };
-        scc::single_threaded(|| coronagraph::design_apodizer(&pupil_mask, &fpm, crit, 6))?
-            .apodizer
-            .transmission()
-            .clone()
-    } else {
-        Array2::ones((p, p))
-    };
-    let stop = match c.lyot_stop.as_str() {
-        "gpi-080m12_04" => pupil::gpi::lyot_stop_080m12_04().mask(&grid, c.supersampling)?,
-        _ => s.pupil.clone(),
-    };
+    // The maps the model was built from.
+    let apodizer = model.apodizer().clone();
+    let stop = model.lyot_stop().clone();
     let rad = 2.0 * std::f64::consts::PI * 1e-9 / c.wavelength_m;
     let amplitude_rad = c.control.reference_amplitude_nm * rad;
     let zero = Array2::<f64>::zeros((p, p));
@@ -374,7 +351,7 @@ fn export_scc(d: &Path) -> Result<()> {
     let _ = std::fs::remove_dir_all(&cache);
     write_fits(&d.join("pupil.fits"), &s.pupil, &[])?;
     write_fits(&d.join("apodizer.fits"), &apodizer, &[])?;
-    write_fits(&d.join("blocked.fits"), fpm.blocked(), &[])?;
+    write_fits(&d.join("blocked.fits"), model.fpm_blocked(), &[])?;
     write_fits(&d.join("lyot_stop.fits"), &stop, &[])?;
     write_fits(&d.join("mode_phase.fits"), &mode.phase_map(&grid), &[])?;
     write_complex(d, "e0", &e0)?;
@@ -404,7 +381,7 @@ fn export_scc(d: &Path) -> Result<()> {
     write_json(
         &d.join("ref.json"),
         &json!({
-            "config": path, "grid": grid_json(&grid), "fpm_grid": grid_json(fpm.grid()),
+            "config": path, "grid": grid_json(&grid), "fpm_grid": grid_json(model.fpm_grid()),
             "image_size": model.image_size(), "wavelength_m": c.wavelength_m,
             "hole": {"centre_d": hole.centre(), "diameter_d": hole.diameter_d(),
                      "origin": model.hole_origin(), "side": model.hole_side(), "supersampling": 8},
