@@ -243,6 +243,8 @@ fn scc_ctors(x: &mut Input) {
     let len = x.small();
     let _ = scc::InteractionMatrix::from_columns(r, c, (0..len).map(|_| x.f64()).collect());
     let _ = scc::occulting_disk(x.f64(), x.f64());
+    let _ = scc::fourier::smooth_size(x.size());
+    let _ = scc::fourier::Fft2::new(x.size());
 }
 
 fuzz_target!(|data: &[u8]| {

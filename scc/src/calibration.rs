@@ -604,8 +604,8 @@ impl<'a> LinearResponse<'a> {
     ) -> Result<Self> {
         let p = model.grid().n();
         let hs = model.hole_side();
-        let f = smooth_size(p + hs - 1);
-        let fft = Fft2::new(f);
+        let f = smooth_size(p + hs - 1)?;
+        let fft = Fft2::new(f)?;
         let mut ls = model.make_scratch();
         model.lyot_windows(&e0, true, &mut ls)?;
         let mut fs = fft.make_scratch();

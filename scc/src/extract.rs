@@ -150,9 +150,15 @@ impl Extractor {
     }
 
     /// The straightforward `I-` over the whole image: full FFT, mask, full inverse FFT.
-    pub fn extract_full(&self, image: &Array2<f64>) -> Array2<Complex64> {
+    pub fn extract_full(&self, image: &Array2<f64>) -> Result<Array2<Complex64>> {
         let n = self.n;
-        let f = Fft2::new(n);
+        if image.dim() != (n, n) {
+            return Err(Error::Geometry {
+                context: "I- extraction",
+                reason: format!("image must be {n}x{n}, got {:?}", image.dim()),
+            });
+        }
+        let f = Fft2::new(n)?;
         let mut s = f.make_scratch();
         let mut data: Vec<Complex64> = image.iter().map(|v| Complex64::new(*v, 0.0)).collect();
         f.forward(&mut data, n, &mut s);
@@ -162,7 +168,9 @@ impl Extractor {
         }
         f.inverse(&mut masked, n, &mut s);
         let norm = 1.0 / (n as f64 * n as f64);
-        Array2::from_shape_fn((n, n), |(r, c)| masked[r * n + c] * norm)
+        Ok(Array2::from_shape_fn((n, n), |(r, c)| {
+            masked[r * n + c] * norm
+        }))
     }
 
     /// The transfer function `FFT[image]` at the mask's pixels (unweighted, mask order), into

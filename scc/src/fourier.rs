@@ -4,13 +4,17 @@
 //! Convention: rustfft's unnormalised forward transform `X_k = sum_n x_n exp(-2 pi i k n / N)`
 //! and inverse with `+i`; callers apply `1 / N^2` where needed.
 
+use crate::error::Result;
 use num_complex::Complex64;
+use optics_core::error::check_size;
+use optics_core::grid::MAX_GRID_SIZE;
 use rustfft::{Fft, FftPlanner};
 use std::sync::Arc;
 
-/// The smallest `m >= min` whose prime factors are 2, 3, 5 or 7 (fast FFT lengths).
-pub fn smooth_size(min: usize) -> usize {
-    let mut m = min.max(1);
+/// The smallest `m >= min` whose prime factors are 2, 3, 5 or 7 (fast FFT lengths); `min` must
+/// be at most `MAX_GRID_SIZE` (16384), and the answer then is too (16384 = 2^14).
+pub fn smooth_size(min: usize) -> Result<usize> {
+    let mut m = check_size("FFT size", min, 0, MAX_GRID_SIZE)?.max(1);
     loop {
         let mut r = m;
         for p in [2, 3, 5, 7] {
@@ -19,7 +23,7 @@ pub fn smooth_size(min: usize) -> usize {
             }
         }
         if r == 1 {
-            return m;
+            return Ok(m);
         }
         m += 1;
     }
@@ -39,14 +43,15 @@ pub struct Fft2Scratch {
 }
 
 impl Fft2 {
-    /// Plans both directions for side `n`.
-    pub fn new(n: usize) -> Self {
+    /// Plans both directions for side `n`, in [1, `MAX_GRID_SIZE`] (16384).
+    pub fn new(n: usize) -> Result<Self> {
+        let n = check_size("FFT size", n, 1, MAX_GRID_SIZE)?;
         let mut planner = FftPlanner::new();
-        Self {
+        Ok(Self {
             n,
             forward: planner.plan_fft_forward(n),
             inverse: planner.plan_fft_inverse(n),
-        }
+        })
     }
 
     /// The side.
@@ -112,16 +117,22 @@ mod tests {
 
     #[test]
     fn smooth_sizes() {
-        assert_eq!(smooth_size(267), 270);
-        assert_eq!(smooth_size(1), 1);
-        assert_eq!(smooth_size(1012), 1024);
-        assert_eq!(smooth_size(11), 12);
+        assert_eq!(smooth_size(267).unwrap(), 270);
+        assert_eq!(smooth_size(1).unwrap(), 1);
+        assert_eq!(smooth_size(1012).unwrap(), 1024);
+        assert_eq!(smooth_size(11).unwrap(), 12);
+        assert_eq!(smooth_size(MAX_GRID_SIZE).unwrap(), MAX_GRID_SIZE);
+        // Out of range is an error naming the parameter, not an endless search.
+        let e = smooth_size(usize::MAX).unwrap_err().to_string();
+        assert!(e.contains("FFT size"), "{e}");
+        assert!(Fft2::new(0).is_err());
+        assert!(Fft2::new(MAX_GRID_SIZE + 1).is_err());
     }
 
     #[test]
     fn fft2_matches_naive_dft_and_inverts() {
         let n = 6;
-        let f = Fft2::new(n);
+        let f = Fft2::new(n).unwrap();
         let mut s = f.make_scratch();
         let x: Vec<Complex64> = (0..n * n)
             .map(|i| Complex64::new((i as f64 * 0.7).sin(), (i as f64 * 0.3).cos()))

@@ -59,7 +59,7 @@ proptest! {
     #[test]
     fn restricted_extraction_equals_full_extraction(n in 9usize..48, seed in 0u64..10_000) {
         let (image, ex, region) = random_case(n, seed);
-        let full = ex.extract_full(&image);
+        let full = ex.extract_full(&image).unwrap();
         let slow: Vec<Complex64> = region.pixels().iter().map(|&(r, c)| full[[r, c]]).collect();
         let fast = ex.extract_dh(&image).unwrap();
         let num: f64 = fast.iter().zip(&slow).map(|(a, b)| (a - b).norm_sqr()).sum::<f64>().sqrt();

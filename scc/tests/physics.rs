@@ -32,7 +32,7 @@ fn i_minus_is_the_product_of_speckle_and_reference_fields_when_the_lobe_is_whole
     let img = model.image(&e, true).unwrap();
     let region = half_dh(&model, 1.0, 12.0, 12.0);
     let ex = model.extractor(&region).unwrap();
-    let full = ex.extract_full(&img);
+    let full = ex.extract_full(&img).unwrap();
     let expected: Vec<Complex64> = full
         .iter()
         .zip(ap.iter().zip(ah.iter()))
