@@ -51,7 +51,7 @@ pub mod testkit;
 pub use detector::Detector;
 pub use element::{AmplitudeMask, OpticalElement, PhaseScreen, System};
 pub use error::{Error, Result};
-pub use fft::{FftPropagator, FftScratch};
+pub use fft::{image_size_for_beam_ratio, FftFloat, FftPropagator, FftScratch, Precision};
 pub use grid::{Grid, Plane};
 pub use mft::{MftPropagator, MftScratch};
 pub use points::{disc_points, FocalPoints};
@@ -63,10 +63,3 @@ pub use zernike::{noll_to_nm, ZernikeBasis};
 
 /// Re-exported so downstream crates use the same complex type.
 pub use num_complex::Complex64;
-
-impl FftPropagator {
-    /// The focal grid (same as [`Propagator::output_grid`], without importing the trait).
-    pub fn output_grid_ref(&self) -> &Grid {
-        <Self as Propagator>::output_grid(self)
-    }
-}

@@ -73,3 +73,64 @@ pub fn sine_wave_params(
         -PI..PI,
     )
 }
+
+/// The zero-padded FFT propagation done the straightforward way, as the reference for the
+/// fused [`crate::FftPropagator`]: embed the pupil field at offset `(N - P) / 2` of an `N x N`
+/// array, multiply by the input phase, a plain 2D FFT (every row, a full transpose, every row
+/// again, a transpose back), multiply by the output phase and `dx du`. The phases come from
+/// the grids' coordinates: with `u_k = u_0 + k du`, `x_c = x_0 + c dx` and `du dx = 1 / N`,
+/// `u_k x_c = k m / N + u_0 (x_0 + c dx) + k (du x_0 - off / N)` for the padded index
+/// `m = c + off`. `inverse` gives the adjoint (focal `N x N` -> pupil `P x P`).
+pub fn reference_fft(
+    field: &Array2<Complex64>,
+    pupil: &Grid,
+    focal: &Grid,
+    inverse: bool,
+) -> Array2<Complex64> {
+    let (p, n) = (pupil.n(), focal.n());
+    let off = (n - p) / 2;
+    let (u0, x0, dx, du) = (
+        focal.coord(0),
+        pupil.coord(0),
+        pupil.pixel_scale(),
+        focal.pixel_scale(),
+    );
+    let sign = if inverse { -1.0 } else { 1.0 };
+    let g = |c: usize| Complex64::from_polar(1.0, -sign * 2.0 * PI * u0 * (x0 + c as f64 * dx));
+    let f = |k: usize| {
+        Complex64::from_polar(
+            1.0,
+            -sign * 2.0 * PI * k as f64 * (du * x0 - off as f64 / n as f64),
+        )
+    };
+    let mut planner = rustfft::FftPlanner::new();
+    let plan = if inverse {
+        planner.plan_fft_inverse(n)
+    } else {
+        planner.plan_fft_forward(n)
+    };
+    let mut a = Array2::<Complex64>::zeros((n, n));
+    if inverse {
+        for ((ky, kx), v) in field.indexed_iter() {
+            a[[ky, kx]] = v * f(kx) * f(ky);
+        }
+    } else {
+        for ((r, c), v) in field.indexed_iter() {
+            a[[r + off, c + off]] = v * g(c) * g(r);
+        }
+    }
+    for _ in 0..2 {
+        for mut row in a.rows_mut() {
+            let mut v = row.to_vec();
+            plan.process(&mut v);
+            row.assign(&ndarray::Array1::from(v));
+        }
+        a = a.t().to_owned();
+    }
+    let norm = dx * du;
+    if inverse {
+        Array2::from_shape_fn((p, p), |(r, c)| a[[r + off, c + off]] * g(c) * g(r) * norm)
+    } else {
+        Array2::from_shape_fn((n, n), |(ky, kx)| a[[ky, kx]] * f(kx) * f(ky) * norm)
+    }
+}
