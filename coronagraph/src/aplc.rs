@@ -20,6 +20,21 @@
 //! apodizer, pupil amplitude included: `P` for a perfect star ([`Aplc::entrance`]), or
 //! `P (1 + a) exp(i phi)` with aberrations. The apodizer multiplies it.
 //!
+//! ## Precision
+//! The final image FFT (the pass over the big image array) can run in f32
+//! ([`Aplc::with_precision`], [`Precision::F32`]); the apodizer, the mask MFTs and the Lyot
+//! subtraction stay f64, since the Lyot field is a small difference of large ones. f64 is the
+//! default. Measured at the paper's size without aberrations (`coronagraph/tests/precision.rs`,
+//! GPI pupil 253 px, 5.6 lambda/D mask, 1012 x 1012 image): the reference peak changes by
+//! 1.9e-7 relative, the mean contrast in the 5-15 lambda/D annulus (1.0e-8) and in the 19-51
+//! lambda/D dark hole (1.2e-10) by 1.4e-7 and 1.5e-7 relative, far below 1%. Per pixel, the
+//! largest change in the dark hole is 0.34% relative (4.5e-15 in contrast; its faintest pixels
+//! are 3e-17), and up to 3e-11 in contrast near the mask edge, where the image is brightest.
+//! So f32 is good enough for annulus contrasts at 1e-8 and 1e-10 and for single pixels to 1%,
+//! and is *not* good enough for per-pixel work tighter than about 0.5%, nor for differences of
+//! two images smaller than about 1e-6 of the images themselves (finite-difference responses to
+//! small pokes, interaction matrices, an SCC I- from nearly equal images): keep f64 there.
+//!
 //! Contrast is normalised to [`Aplc::reference_peak`]: the peak of the image of the unaberrated
 //! star with the focal-plane mask removed (apodizer and Lyot stop in place), i.e. the off-axis
 //! PSF a planet far from the mask would give.
@@ -31,7 +46,8 @@ use crate::lyot::LyotStop;
 use ndarray::{s, Array2, Zip};
 use num_complex::Complex64;
 use optics_core::{
-    AmplitudeMask, FftPropagator, FftScratch, Grid, MftPropagator, MftScratch, Plane, Wavefront,
+    AmplitudeMask, FftPropagator, FftScratch, Grid, MftPropagator, MftScratch, Plane, Precision,
+    Wavefront,
 };
 
 /// An APLC: entrance pupil, apodizer, occulting disk, Lyot stop, image size.
@@ -47,6 +63,14 @@ pub struct Aplc {
     /// Lyot grid -> mask samples (only `backward` is used); `None` when `L == P`.
     mft_lyot: Option<MftPropagator>,
     fft: FftPropagator,
+    /// The image FFT in f32, when [`Aplc::with_precision`] asked for it.
+    fft32: Option<FftPropagator<f32>>,
+}
+
+/// The image FFT's buffers, in the propagator's precision.
+enum ImageScratch {
+    F64(FftScratch<f64>),
+    F32(FftScratch<f32>),
 }
 
 /// Reusable buffers of [`Aplc`]; the `*_with_scratch` calls do not allocate.
@@ -57,7 +81,7 @@ pub struct AplcScratch {
     stopped: Wavefront,
     mft_pupil: MftScratch,
     mft_lyot: Option<MftScratch>,
-    fft: FftScratch,
+    fft: ImageScratch,
 }
 
 impl Aplc {
@@ -100,19 +124,59 @@ impl Aplc {
             mft_pupil,
             mft_lyot,
             fft,
+            fft32: None,
         })
+    }
+
+    /// The same coronagraph with its image FFT in `precision` (the module docs say where f32
+    /// is good enough). Scratch made before this call no longer fits; make a new one.
+    pub fn with_precision(mut self, precision: Precision) -> Result<Self> {
+        self.fft32 = match precision {
+            Precision::F64 => None,
+            Precision::F32 => Some(FftPropagator::<f32>::in_precision(
+                &self.lyot_grid,
+                self.image_size,
+            )?),
+        };
+        Ok(self)
+    }
+
+    /// The precision of the image FFT.
+    pub fn precision(&self) -> Precision {
+        if self.fft32.is_some() {
+            Precision::F32
+        } else {
+            Precision::F64
+        }
+    }
+
+    /// Intensity of a Lyot-plane field (after the stop) in the image, in the chosen precision.
+    fn image_intensity(
+        &self,
+        stopped: &Wavefront,
+        out: &mut Array2<f64>,
+        s: &mut ImageScratch,
+    ) -> Result<()> {
+        match (&self.fft32, s) {
+            (None, ImageScratch::F64(s)) => self.fft.intensity_with_scratch(stopped, out, s)?,
+            (Some(f), ImageScratch::F32(s)) => f.intensity_with_scratch(stopped, out, s)?,
+            _ => return Err(scratch_mismatch()),
+        }
+        Ok(())
     }
 
     /// The same coronagraph with another Lyot stop (e.g. the SCC's stop with its reference
     /// hole); the stop may live on a larger Lyot grid. Rebuilds the propagators.
     pub fn with_lyot_stop(self, lyot_stop: LyotStop) -> Result<Self> {
+        let precision = self.precision();
         Self::new(
             self.pupil,
             self.apodizer,
             self.fpm,
             lyot_stop,
             self.image_size,
-        )
+        )?
+        .with_precision(precision)
     }
 
     /// The entrance-pupil grid.
@@ -150,7 +214,8 @@ impl Aplc {
         &self.lyot_stop
     }
 
-    /// The image propagator (Lyot grid -> image grid), e.g. to image another Lyot-plane field.
+    /// The image propagator (Lyot grid -> image grid), e.g. to image another Lyot-plane field
+    /// (always the f64 one, whatever [`Aplc::precision`] says).
     pub fn image_propagator(&self) -> &FftPropagator {
         &self.fft
     }
@@ -173,7 +238,10 @@ impl Aplc {
             stopped: Wavefront::zeros(self.lyot_grid, wavelength)?,
             mft_pupil: self.mft_pupil.make_scratch(),
             mft_lyot: self.mft_lyot.as_ref().map(|m| m.make_scratch()),
-            fft: self.fft.make_scratch(),
+            fft: match &self.fft32 {
+                None => ImageScratch::F64(self.fft.make_scratch()),
+                Some(f) => ImageScratch::F32(f.make_scratch()),
+            },
         })
     }
 
@@ -258,9 +326,7 @@ impl Aplc {
     ) -> Result<()> {
         self.lyot_core(entrance, s, true)?;
         self.apply_stop(s)?;
-        Ok(self
-            .fft
-            .intensity_with_scratch(&s.stopped, out, &mut s.fft)?)
+        self.image_intensity(&s.stopped, out, &mut s.fft)
     }
 
     /// The complex coronagraphic focal field into `out` (on [`Aplc::image_grid`]).
@@ -273,7 +339,12 @@ impl Aplc {
         self.lyot_core(entrance, s, true)?;
         self.apply_stop(s)?;
         retag(out, entrance.wavelength())?;
-        Ok(self.fft.forward_with_scratch(&s.stopped, out, &mut s.fft)?)
+        match (&self.fft32, &mut s.fft) {
+            (None, ImageScratch::F64(fs)) => self.fft.forward_with_scratch(&s.stopped, out, fs)?,
+            (Some(f), ImageScratch::F32(fs)) => f.forward_with_scratch(&s.stopped, out, fs)?,
+            _ => return Err(scratch_mismatch()),
+        }
+        Ok(())
     }
 
     /// The coronagraphic image (allocating convenience).
@@ -290,8 +361,7 @@ impl Aplc {
         self.lyot_core(entrance, &mut s, false)?;
         self.apply_stop(&mut s)?;
         let mut out = Array2::zeros((self.image_size, self.image_size));
-        self.fft
-            .intensity_with_scratch(&s.stopped, &mut out, &mut s.fft)?;
+        self.image_intensity(&s.stopped, &mut out, &mut s.fft)?;
         Ok(out)
     }
 
@@ -300,6 +370,13 @@ impl Aplc {
     pub fn reference_peak(&self, wavelength: f64) -> Result<f64> {
         let img = self.image_without_mask(&self.entrance(wavelength)?)?;
         Ok(img.iter().fold(0.0, |a: f64, v| a.max(*v)))
+    }
+}
+
+fn scratch_mismatch() -> Error {
+    Error::Geometry {
+        context: "AplcScratch",
+        reason: "made for another image precision: make it again after Aplc::with_precision".into(),
     }
 }
 
