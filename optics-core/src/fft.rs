@@ -46,12 +46,14 @@ use rustfft::{Fft, FftPlanner};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-/// Rows transformed together in the second pass (`ROW_GROUP x N` values, FFT-ed in cache).
-pub const ROW_GROUP: usize = 8;
-/// Bytes of each input row read per column block in the first pass (32 c64 or 64 c32 columns;
-/// a block of 2048-point columns is then 1 MiB; 128 to 2048 measured, 512 to 2048 equal within
-/// the noise, 256 and below slower).
-pub const COL_BLOCK_BYTES: usize = 512;
+/// Rows transformed together in the second pass (`ROW_GROUP x N` values, FFT-ed in cache; 4, 8
+/// and 16 measured at 2048 c64, 16 the fastest).
+pub const ROW_GROUP: usize = 16;
+/// Bytes of each input row read per column block in the first pass (128 c64 or 256 c32
+/// columns; a block of 2048-point c64 columns is then 4 MiB, in L3). The strided read of the
+/// first pass is what this trades: 128 to 2048 measured at 2048 c64 on 2 cores, time falling
+/// with the width (256: ~38-45 ms, 2048: ~34-40 ms, same run).
+pub const COL_BLOCK_BYTES: usize = 2048;
 
 /// Bytes between successive columns (rows) of a worker's block beyond `N` values: breaks the
 /// power-of-two stride that would put every column of a block in the same L1 cache set.

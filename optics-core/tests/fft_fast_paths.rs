@@ -3,7 +3,7 @@
 //! no separate transpose) against a naive DFT and against the unfused reference (pad, phase,
 //! full 2D FFT with transposes, phase: `testkit::reference_fft`), forward and backward; and the
 //! f32 propagator against the f64 one to the stated f32 tolerance. Sizes run past one column
-//! block (32 c64 / 64 c32 columns) and one row group (8 rows), with partial blocks and odd
+//! block (128 c64 / 256 c32 columns) and one row group (16 rows), with partial blocks and odd
 //! sizes, so every edge of the blocking is exercised.
 
 use ndarray::Array2;
@@ -36,7 +36,7 @@ proptest! {
     }
 
     #[test]
-    fn fused_paths_equal_the_unfused_reference(p in 8usize..140, q in 1.0f64..3.2, seed in any::<u64>()) {
+    fn fused_paths_equal_the_unfused_reference(p in 8usize..300, q in 1.0f64..2.5, seed in any::<u64>()) {
         let wf = field(p, seed);
         let n = ((p as f64) * q).round() as usize;
         let fft = FftPropagator::new(wf.grid(), n).unwrap();
@@ -58,7 +58,7 @@ proptest! {
     }
 
     #[test]
-    fn f32_agrees_with_f64_to_the_stated_tolerance(p in 8usize..140, q in 1.0f64..3.2, seed in any::<u64>()) {
+    fn f32_agrees_with_f64_to_the_stated_tolerance(p in 8usize..300, q in 1.0f64..2.5, seed in any::<u64>()) {
         let wf = field(p, seed);
         let n = ((p as f64) * q).round() as usize;
         let f64p = FftPropagator::new(wf.grid(), n).unwrap();
@@ -85,7 +85,7 @@ proptest! {
     }
 
     #[test]
-    fn f32_scratch_paths_and_the_array_path_agree_despite_junk(p in 8usize..80, extra in 0usize..70, seed in any::<u64>()) {
+    fn f32_scratch_paths_and_the_array_path_agree_despite_junk(p in 8usize..300, extra in 0usize..70, seed in any::<u64>()) {
         let wf = field(p, seed);
         let n = p + extra;
         let f32p = FftPropagator::<f32>::in_precision(wf.grid(), n).unwrap();
@@ -135,4 +135,22 @@ fn non_standard_layout_is_an_error_not_a_panic() {
                 .make_scratch()
         )
         .is_err());
+}
+
+#[test]
+fn several_blocks_and_groups_in_both_precisions() {
+    // 300 input columns: three c64 blocks (the last partial), two c32 blocks; 515 output rows:
+    // 32 full row groups and a partial one.
+    let wf = field(300, 42);
+    let f64p = FftPropagator::new(wf.grid(), 515).unwrap();
+    let f32p = FftPropagator::<f32>::in_precision(wf.grid(), 515).unwrap();
+    let reference = reference_fft(&wf.field, wf.grid(), f64p.output_grid(), false);
+    let mut out = f64p.output_wavefront(1e-6).unwrap();
+    f64p.forward(&wf, &mut out).unwrap();
+    assert_field_close(&out.field, &reference, 1e-12);
+    f32p.forward(&wf, &mut out).unwrap();
+    assert_field_close(&out.field, &reference, F32_TOL);
+    let mut back = Wavefront::zeros(*wf.grid(), 1e-6).unwrap();
+    f32p.backward(&out, &mut back).unwrap();
+    assert_field_close(&back.field, &wf.field, F32_TOL);
 }

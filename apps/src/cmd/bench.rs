@@ -114,6 +114,13 @@ fn fftw(path: &PathBuf, n: usize, threads: usize, repeats: usize) -> Result<f64>
     Ok(med.parse()?)
 }
 
+/// The single-precision FFTW program built beside `path` by `bench/fftw.sh` (`<path>_f32`).
+fn fftw_f32(path: &std::path::Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push("_f32");
+    PathBuf::from(name)
+}
+
 fn machine() -> Machine {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
@@ -170,7 +177,34 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             compared_with: other.map(|_| format!("FFTW_MEASURE {threads} thread(s)")),
             other_median_ms: other,
             ratio: other.map(|o| med / o),
-            note: "memory bandwidth: 3 passes over 64 MiB plus rustfft's per-row work".into(),
+            note: "ours: Wavefront in and out, sqrt(dx du) normalisation and phase factors fused; \
+                   2 passes (column blocks, row groups), each reading and writing 64 MiB; FFTW: \
+                   out of place, unnormalised"
+                .into(),
+        });
+    }
+    if wanted("fft_2048_c32") {
+        let g = Grid::pupil_across(2048)?;
+        let fft = FftPropagator::<f32>::in_precision(&g, 2048)?;
+        let input = Array2::from_elem((2048, 2048), num_complex::Complex::<f32>::new(0.5, 0.25));
+        let mut out = Array2::from_elem((2048, 2048), num_complex::Complex::<f32>::new(0.0, 0.0));
+        let mut s = fft.make_scratch();
+        let (med, min) = time(reps, || {
+            Ok(fft.forward_array_with_scratch(&input, &mut out, &mut s)?)
+        })?;
+        let other = match &args.fftw {
+            Some(p) => Some(fftw(&fftw_f32(p), 2048, threads, reps.max(5))?),
+            None => None,
+        };
+        rows.push(Row {
+            name: "fft_2048_c32 (full 2D FFT, f32 arrays, normalised, phase factors)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps,
+            compared_with: other.map(|_| format!("FFTW_MEASURE single {threads} thread(s)")),
+            other_median_ms: other,
+            ratio: other.map(|o| med / o),
+            note: "as fft_2048_c64 on c32 arrays (32 MiB each); FFTW built with -DSINGLE".into(),
         });
     }
     if wanted("psf_512_in_2048") {
@@ -195,7 +229,34 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             compared_with: other.map(|_| "one FFTW 2048^2 FFT, 1 thread".into()),
             other_median_ms: other,
             ratio: other.map(|o| med / o),
-            note: "only the 512 non-zero rows in the first pass; |.|^2 fused into the last".into(),
+            note: "only the 512 non-zero columns in the first pass; zero padding, phase, \
+                   |.|^2 fused; 16 MiB intermediate, 32 MiB f64 image"
+                .into(),
+        });
+    }
+    if wanted("psf_512_in_2048_f32") {
+        let g = Grid::pupil_across(512)?;
+        let a = pupil::circular_pupil(&g, 10)?;
+        let wf = Wavefront::from_field(a.mapv(|v| optics_core::Complex64::new(v, 0.0)), g, 1e-6)?;
+        let fft = FftPropagator::<f32>::in_precision(&g, 2048)?;
+        let mut s = fft.make_scratch();
+        let mut out = Array2::zeros((2048, 2048));
+        let (med, min) = time(reps, || {
+            Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?)
+        })?;
+        let other = match &args.fftw {
+            Some(p) => Some(fftw(p, 2048, 1, reps.max(5))?),
+            None => None,
+        };
+        rows.push(Row {
+            name: "psf_512_in_2048_f32 (pad, FFT in f32, |.|^2 in f64)".into(),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps,
+            compared_with: other.map(|_| "one FFTW 2048^2 c64 FFT, 1 thread".into()),
+            other_median_ms: other,
+            ratio: other.map(|o| med / o),
+            note: "as psf_512_in_2048 with an 8 MiB c32 intermediate".into(),
         });
     }
     if wanted("aplc") {
