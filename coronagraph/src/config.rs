@@ -21,7 +21,7 @@ use crate::lyot::LyotStop;
 use ndarray::{Array2, Zip};
 use num_complex::Complex64;
 use optics_core::{
-    ensure_finite, AmplitudeMask, Field, Grid, PowerLawScreen, RmsBand, ZernikeBasis,
+    ensure_finite, AmplitudeMask, Field, Grid, PowerLawScreen, Precision, RmsBand, ZernikeBasis,
 };
 use pupil::{gpi, ObstructedAperture};
 use serde::{Deserialize, Serialize};
@@ -76,10 +76,20 @@ pub struct CoronagraphConfig {
     /// Contrast curve binning.
     #[serde(default)]
     pub contrast: ContrastConfig,
+    /// Precision of the final image FFT: `f64` (default) or `f32`. f32 halves the bytes the
+    /// image FFT moves and changes the 5-15 and 19-51 lambda/D mean contrasts by about 1.5e-7
+    /// relative (`coronagraph/tests/precision.rs`), single pixels by up to 0.34%; keep f64 for
+    /// per-pixel work or differences of nearly equal images.
+    #[serde(default = "default_precision")]
+    pub precision: String,
 }
 
 fn default_supersampling() -> usize {
     4
+}
+
+fn default_precision() -> String {
+    "f64".into()
 }
 
 /// Which entrance pupil.
@@ -550,6 +560,7 @@ impl CoronagraphConfig {
     pub fn validate(&self) -> Result<()> {
         let w = self.wavelength_m;
         check_f64("wavelength_m", w, w > 0.0, "finite and > 0")?;
+        self.image_precision()?;
         check_usize(
             "pupil_pixels",
             self.pupil_pixels,
@@ -602,6 +613,19 @@ impl CoronagraphConfig {
         self.contrast.validate()
     }
 
+    /// The image FFT's precision from `precision`.
+    pub fn image_precision(&self) -> Result<Precision> {
+        match self.precision.as_str() {
+            "f64" => Ok(Precision::F64),
+            "f32" => Ok(Precision::F32),
+            other => Err(bad(
+                "precision",
+                format!("\"{other}\""),
+                "\"f64\" or \"f32\"",
+            )),
+        }
+    }
+
     /// The phase screen rms in radians at the wavelength.
     pub fn phase_rms_rad(&self) -> f64 {
         2.0 * std::f64::consts::PI * self.aberrations.phase_rms_nm * 1e-9 / self.wavelength_m
@@ -621,7 +645,8 @@ impl CoronagraphConfig {
         let t0 = Instant::now();
         let (apodizer, design) = self.apodizer.build(&pupil_mask, &fpm)?;
         let design_seconds = t0.elapsed().as_secs_f64();
-        let aplc = Aplc::new(pupil_mask, apodizer, fpm, stop, self.image_size)?;
+        let aplc = Aplc::new(pupil_mask, apodizer, fpm, stop, self.image_size)?
+            .with_precision(self.image_precision()?)?;
         Ok(AplcSetup {
             grid,
             pupil: pupil_map,
@@ -770,7 +795,21 @@ mod tests {
                 seed: 1,
             },
             contrast: ContrastConfig::default(),
+            precision: "f64".into(),
         }
+    }
+
+    #[test]
+    fn precision_f32_builds_an_f32_image_fft_and_anything_else_is_rejected() {
+        let mut c = small();
+        c.precision = "f32".into();
+        assert_eq!(c.build().unwrap().aplc.precision(), Precision::F32);
+        c.precision = "f16".into();
+        let e = c.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("precision") && e.contains("\"f64\" or \"f32\""),
+            "{e}"
+        );
     }
 
     #[test]

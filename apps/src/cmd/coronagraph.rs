@@ -93,6 +93,8 @@ struct Summary {
     mean_contrast_19_51_aberrated: f64,
     aberrations: AberrationSummary,
     aplc_image_seconds: f64,
+    /// Precision of the image FFT (`f64` or `f32`).
+    precision: String,
 }
 
 /// Everything computed before any file is written.
@@ -235,6 +237,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
             seed: ab.seed,
         },
         aplc_image_seconds,
+        precision: c.precision.clone(),
     };
     Ok(Results {
         summary,
