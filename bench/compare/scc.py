@@ -129,15 +129,20 @@ def run_correction(d, ctx):
     peak = m.image(m.pupil.astype(np.complex128), False, with_fpm=False).max()
     ctx.check(row, "reference peak", abs(peak / ref["peak"] - 1), 1e-6)
 
+    # The timed step is the same work as our scc_correction_step row: I- at the dark hole from
+    # the camera frame, the least-squares product and the DM phase. The frame (our scc_frame
+    # row) and the science image are made outside it, as in ours.
+    frame = m.image(e, True)
+
     def step():
-        v = m.i_minus_dh(m.image(e, True))
+        v = m.i_minus_dh(frame)
         y = np.concatenate([v.real, v.imag])
         coeffs = -gain * (s @ y)
         w = np.where(is_sin, -1j * coeffs * amp, coeffs * amp)
-        dm = (ey.T @ (w[:, None] * ex)).real
-        return dm, m.image(e * np.exp(1j * dm), False) / peak
+        return (ey.T @ (w[:, None] * ex)).real
 
-    dm, after = step()
+    dm = step()
+    after = m.image(e * np.exp(1j * dm), False) / peak
     ctx.check(row, "DM phase max|diff|/max", rel(fits(d, "dm_phase.fits"), dm), 1e-6)
     ours = fits(d, "after_first.fits")
     ctx.check(row, "corrected image max|diff|/max", rel(ours, after), 1e-6)
@@ -146,7 +151,7 @@ def run_correction(d, ctx):
     ctx.check(row, "dark-hole mean contrast", abs(mean / ref["after_first_score_mean"] - 1), 1e-6)
     if ctx.check_only:
         return []
-    return [ctx.result(row, f"numpy {np.__version__} image, I-, S y ({ctx.threads} thr), image", step)]
+    return [ctx.result(row, f"numpy {np.__version__} I- (full FFT), S y ({ctx.threads} thr), DM phase", step)]
 
 
 ROWS = {"scc_calibration_mode": run_mode, "scc_correction_step": run_correction}
