@@ -5,30 +5,25 @@
 // `criterion_group!` defines a public function that cannot carry a doc comment.
 #![allow(missing_docs)]
 
-use coronagraph::{design_apodizer, Aplc, DesignCriterion, FocalPlaneMask, LyotStop};
+use coronagraph::config::CoronagraphConfig;
+use coronagraph::{Aplc, FocalPlaneMask};
 use criterion::{criterion_group, criterion_main, Criterion};
 use ndarray::Array2;
-use optics_core::{AmplitudeMask, Grid};
+use optics_core::AmplitudeMask;
 
-fn gpi_aplc() -> (Aplc, AmplitudeMask, FocalPlaneMask) {
-    let grid = Grid::pupil_across(253).unwrap();
-    let pupil = AmplitudeMask::new(grid, pupil::gpi::pupil(&grid, 4).unwrap()).unwrap();
-    let fpm = FocalPlaneMask::occulting_disk(5.6, 6.0).unwrap();
-    let d = design_apodizer(
-        &pupil,
-        &fpm,
-        DesignCriterion::MaxPeakThroughput { candidates: 8 },
-        4,
-    )
-    .unwrap();
-    let stop = LyotStop::gpi_080m12_04(&grid, 4).unwrap();
-    let aplc = Aplc::new(pupil.clone(), d.apodizer, fpm.clone(), stop, 1012).unwrap();
-    (aplc, pupil, fpm)
+/// The paper's coronagraph ([`CoronagraphConfig::gpi_paper`]) with its pupil mask and focal mask,
+/// for timing the design again.
+fn gpi_aplc() -> (CoronagraphConfig, Aplc, AmplitudeMask, FocalPlaneMask) {
+    let config = CoronagraphConfig::gpi_paper();
+    let setup = config.build().unwrap();
+    let pupil = AmplitudeMask::new(setup.grid, setup.pupil.clone()).unwrap();
+    let fpm = config.focal_mask.build().unwrap();
+    (config, setup.aplc, pupil, fpm)
 }
 
 fn bench(c: &mut Criterion) {
-    let (aplc, pupil, fpm) = gpi_aplc();
-    let wl = 1.65e-6;
+    let (config, aplc, pupil, fpm) = gpi_aplc();
+    let wl = config.wavelength_m;
     let star = aplc.entrance(wl).unwrap();
     let mut s = aplc.make_scratch(wl).unwrap();
     let mut img = Array2::zeros((1012, 1012));
@@ -46,15 +41,7 @@ fn bench(c: &mut Criterion) {
     });
     g.sample_size(10);
     g.bench_function("apodizer_design_6_per_lambda_d", |b| {
-        b.iter(|| {
-            design_apodizer(
-                &pupil,
-                &fpm,
-                DesignCriterion::MaxPeakThroughput { candidates: 8 },
-                4,
-            )
-            .unwrap()
-        })
+        b.iter(|| config.apodizer.build(&pupil, &fpm).unwrap())
     });
     g.finish();
 }

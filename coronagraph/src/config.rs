@@ -555,6 +555,48 @@ pub struct ContrastImages {
 }
 
 impl CoronagraphConfig {
+    /// The paper's section 3 coronagraph (`configs/gpi-aplc.toml`): the 253-px grey GPI pupil
+    /// in a 1012 x 1012 image (4 px per lambda/D) at 1.65 um, the 5.6 lambda/D GPI H occulter
+    /// at 6 samples per lambda/D, the eigen-designed apodizer (max peak throughput of the top
+    /// 8), the GPI 080m12_04 Lyot stop, and the section's 40 nm / 1% power-law aberrations.
+    /// Every experiment and benchmark of section 3 builds its APLC from this one description.
+    pub fn gpi_paper() -> Self {
+        Self {
+            wavelength_m: 1.65e-6,
+            pupil_pixels: 253,
+            image_size: 1012,
+            supersampling: 4,
+            lyot_pixels: None,
+            pupil: PupilConfig { kind: "gpi".into() },
+            focal_mask: FocalMaskConfig {
+                diameter_lambda_d: 5.6,
+                samples_per_lambda_d: 6.0,
+            },
+            apodizer: ApodizerConfig {
+                design: "eigen".into(),
+                criterion: default_criterion(),
+                candidates: default_candidates(),
+            },
+            lyot_stop: LyotStopConfig {
+                kind: "gpi-080m12_04".into(),
+                outer_diameter: None,
+                inner_diameter: None,
+                spider_width: None,
+            },
+            aberrations: AberrationConfig {
+                phase_rms_nm: 40.0,
+                amplitude_rms: 0.01,
+                exponent: -2.0,
+                rms_band: "dm".into(),
+                n_actuators: 32,
+                zernikes_removed: 21,
+                seed: 1,
+            },
+            contrast: ContrastConfig::default(),
+            precision: default_precision(),
+        }
+    }
+
     /// Checks every field (the library constructors check the rest when building); the error
     /// names the field by its TOML key path.
     pub fn validate(&self) -> Result<()> {
@@ -797,6 +839,18 @@ mod tests {
             contrast: ContrastConfig::default(),
             precision: "f64".into(),
         }
+    }
+
+    #[test]
+    fn the_shipped_config_is_the_paper_preset() {
+        let text = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../configs/gpi-aplc.toml"
+        ))
+        .unwrap();
+        let shipped: CoronagraphConfig = toml::from_str(&text).unwrap();
+        assert_eq!(shipped, CoronagraphConfig::gpi_paper());
+        shipped.validate().unwrap();
     }
 
     #[test]

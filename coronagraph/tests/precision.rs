@@ -5,27 +5,15 @@
 //! 1e-10 level of the 19-51 lambda/D dark hole. The per-pixel changes are printed; the limits
 //! they set are written in `coronagraph::aplc`'s module docs.
 
-use coronagraph::{
-    annulus_mean, annulus_values, design_apodizer, Aplc, DesignCriterion, FocalPlaneMask, LyotStop,
-};
-use optics_core::{AmplitudeMask, Grid, Precision};
+use coronagraph::config::CoronagraphConfig;
+use coronagraph::{annulus_mean, annulus_values};
+use optics_core::Precision;
 
 const WL: f64 = 1.65e-6;
 
 #[test]
 fn f32_image_changes_the_annulus_contrast_by_less_than_one_percent() {
-    let g = Grid::pupil_across(253).unwrap();
-    let pupil = AmplitudeMask::new(g, pupil::gpi::pupil(&g, 4).unwrap()).unwrap();
-    let fpm = FocalPlaneMask::occulting_disk(5.6, 6.0).unwrap();
-    let d = design_apodizer(
-        &pupil,
-        &fpm,
-        DesignCriterion::MaxPeakThroughput { candidates: 8 },
-        6,
-    )
-    .unwrap();
-    let stop = LyotStop::gpi_080m12_04(&g, 4).unwrap();
-    let a64 = Aplc::new(pupil, d.apodizer, fpm, stop, 1012).unwrap();
+    let a64 = CoronagraphConfig::gpi_paper().build().unwrap().aplc;
     assert_eq!(a64.precision(), Precision::F64);
     let star = a64.entrance(WL).unwrap();
     let (img64, peak64) = (a64.image(&star).unwrap(), a64.reference_peak(WL).unwrap());

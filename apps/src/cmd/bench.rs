@@ -281,21 +281,18 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         });
     }
     if wanted("aplc") {
-        // The paper's section 3 size: 253-px GPI pupil, 5.6 lambda/D mask, 1012^2 image.
-        let g = Grid::pupil_across(253)?;
-        let pupil_map = pupil::gpi::pupil(&g, 4)?;
-        let mask = optics_core::AmplitudeMask::new(g, pupil_map)?;
-        let fpm = coronagraph::FocalPlaneMask::occulting_disk(5.6, 6.0)?;
-        let criterion = coronagraph::DesignCriterion::MaxPeakThroughput { candidates: 8 };
+        // The paper's section 3 coronagraph: 253-px GPI pupil, 5.6 lambda/D mask, 1012^2 image.
+        let config = coronagraph::config::CoronagraphConfig::gpi_paper();
+        let setup = config.build()?;
+        let mask = optics_core::AmplitudeMask::new(setup.grid, setup.pupil.clone())?;
+        let fpm = config.focal_mask.build()?;
         let (design_med, design_min) = time(reps.min(3), || {
-            coronagraph::design_apodizer(&mask, &fpm, criterion, 6)?;
+            config.apodizer.build(&mask, &fpm)?;
             Ok(())
         })?;
-        let design = coronagraph::design_apodizer(&mask, &fpm, criterion, 6)?;
-        let stop = coronagraph::LyotStop::gpi_080m12_04(&g, 4)?;
-        let aplc = coronagraph::Aplc::new(mask, design.apodizer.clone(), fpm, stop, 1012)?;
-        let entrance = aplc.entrance(1.65e-6)?;
-        let mut scratch = aplc.make_scratch(1.65e-6)?;
+        let aplc = setup.aplc;
+        let entrance = aplc.entrance(config.wavelength_m)?;
+        let mut scratch = aplc.make_scratch(config.wavelength_m)?;
         let mut img = Array2::zeros((1012, 1012));
         let (med, min) = time(reps, || {
             Ok(aplc.image_with_scratch(&entrance, &mut img, &mut scratch)?)

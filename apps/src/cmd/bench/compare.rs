@@ -218,20 +218,27 @@ fn export_shwfs_numeric(d: &Path) -> Result<()> {
 }
 
 fn export_aplc(d: &Path) -> Result<()> {
-    // The bench row's coronagraph: 253-px GPI pupil, 5.6 lambda/D mask at 6 samples per
-    // lambda/D, designed apodizer, GPI Lyot stop, 1012^2 image at 1.65 um.
-    let g = Grid::pupil_across(253)?;
-    let pupil_map = pupil::gpi::pupil(&g, 4)?;
-    let mask = optics_core::AmplitudeMask::new(g, pupil_map.clone())?;
-    let fpm = coronagraph::FocalPlaneMask::occulting_disk(5.6, 6.0)?;
-    let criterion = coronagraph::DesignCriterion::MaxPeakThroughput { candidates: 8 };
-    let design = coronagraph::design_apodizer(&mask, &fpm, criterion, 6)?;
-    let stop = coronagraph::LyotStop::gpi_080m12_04(&g, 4)?;
-    let stop_map = stop.transmission().clone();
+    // The bench row's coronagraph, the paper's (`CoronagraphConfig::gpi_paper`): 253-px GPI
+    // pupil, 5.6 lambda/D mask at 6 samples per lambda/D, designed apodizer, GPI Lyot stop,
+    // 1012^2 image at 1.65 um.
+    let config = coronagraph::config::CoronagraphConfig::gpi_paper();
+    let setup = config.build()?;
+    let g = setup.grid;
+    let pupil_map = setup.pupil.clone();
+    let design = setup
+        .design
+        .as_ref()
+        .context("the paper's apodizer is designed")?;
     let apod = design.apodizer.transmission().clone();
+    let fpm = config.focal_mask.build()?;
     let blocked = fpm.blocked().clone();
     let fpm_grid = *fpm.grid();
-    let aplc = coronagraph::Aplc::new(mask, design.apodizer, fpm, stop, 1012)?;
+    let stop_map = config
+        .lyot_stop
+        .build(&g, setup.aperture.as_ref(), config.supersampling)?
+        .transmission()
+        .clone();
+    let aplc = setup.aplc;
     let img = aplc.image(&aplc.entrance(1.65e-6)?)?;
     let peak = aplc.reference_peak(1.65e-6)?;
     write_fits(&d.join("pupil.fits"), &pupil_map, &[])?;
