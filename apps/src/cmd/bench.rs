@@ -117,6 +117,19 @@ fn time<F: FnMut() -> Result<()>>(repeats: usize, mut f: F) -> Result<(f64, f64)
     Ok((t[t.len() / 2], t[0]))
 }
 
+/// Median and minimum of the PSF of a 512-px grey circular pupil in 2048^2, computed in `T`.
+fn time_psf<T: optics_core::FftFloat>(reps: usize) -> Result<(f64, f64)> {
+    let g = Grid::pupil_across(512)?;
+    let a = pupil::circular_pupil(&g, 10)?;
+    let wf = Wavefront::from_field(a.mapv(|v| optics_core::Complex64::new(v, 0.0)), g, 1e-6)?;
+    let fft = FftPropagator::<T>::in_precision(&g, 2048)?;
+    let mut s = fft.make_scratch();
+    let mut out = Array2::zeros((2048, 2048));
+    time(reps, || {
+        Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?)
+    })
+}
+
 fn fftw(path: &PathBuf, n: usize, threads: usize, repeats: usize) -> Result<f64> {
     let out = std::process::Command::new(path)
         .args([n.to_string(), threads.to_string(), repeats.to_string()])
@@ -228,56 +241,42 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             note: "as fft_2048_c64 on c32 arrays (32 MiB each); FFTW built with -DSINGLE".into(),
         });
     }
-    if wanted("psf_512_in_2048") {
-        let g = Grid::pupil_across(512)?;
-        let a = pupil::circular_pupil(&g, 10)?;
-        let wf = Wavefront::from_field(a.mapv(|v| optics_core::Complex64::new(v, 0.0)), g, 1e-6)?;
-        let fft = FftPropagator::new(&g, 2048)?;
-        let mut s = fft.make_scratch();
-        let mut out = Array2::zeros((2048, 2048));
-        let (med, min) = time(reps, || {
-            Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?)
-        })?;
+    for (name, f32, compared_with, note) in [
+        (
+            "psf_512_in_2048 (pad, FFT, |.|^2)",
+            false,
+            "one FFTW 2048^2 FFT, 1 thread",
+            "only the 512 non-zero columns in the first pass; zero padding, phase, |.|^2 fused; \
+             16 MiB intermediate, 32 MiB f64 image",
+        ),
+        (
+            "psf_512_in_2048_f32 (pad, FFT in f32, |.|^2 in f64)",
+            true,
+            "one FFTW 2048^2 c64 FFT, 1 thread",
+            "as psf_512_in_2048 with an 8 MiB c32 intermediate",
+        ),
+    ] {
+        if !wanted(name.split(' ').next().unwrap_or(name)) {
+            continue;
+        }
+        let (med, min) = if f32 {
+            time_psf::<f32>(reps)?
+        } else {
+            time_psf::<f64>(reps)?
+        };
         let other = match &args.fftw {
             Some(p) => Some(fftw(p, 2048, 1, reps.max(5))?),
             None => None,
         };
         rows.push(Row {
-            name: "psf_512_in_2048 (pad, FFT, |.|^2)".into(),
+            name: name.into(),
             median_ms: med,
             min_ms: min,
             repeats: reps,
-            compared_with: other.map(|_| "one FFTW 2048^2 FFT, 1 thread".into()),
+            compared_with: other.map(|_| compared_with.into()),
             other_median_ms: other,
             ratio: other.map(|o| med / o),
-            note: "only the 512 non-zero columns in the first pass; zero padding, phase, \
-                   |.|^2 fused; 16 MiB intermediate, 32 MiB f64 image"
-                .into(),
-        });
-    }
-    if wanted("psf_512_in_2048_f32") {
-        let g = Grid::pupil_across(512)?;
-        let a = pupil::circular_pupil(&g, 10)?;
-        let wf = Wavefront::from_field(a.mapv(|v| optics_core::Complex64::new(v, 0.0)), g, 1e-6)?;
-        let fft = FftPropagator::<f32>::in_precision(&g, 2048)?;
-        let mut s = fft.make_scratch();
-        let mut out = Array2::zeros((2048, 2048));
-        let (med, min) = time(reps, || {
-            Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?)
-        })?;
-        let other = match &args.fftw {
-            Some(p) => Some(fftw(p, 2048, 1, reps.max(5))?),
-            None => None,
-        };
-        rows.push(Row {
-            name: "psf_512_in_2048_f32 (pad, FFT in f32, |.|^2 in f64)".into(),
-            median_ms: med,
-            min_ms: min,
-            repeats: reps,
-            compared_with: other.map(|_| "one FFTW 2048^2 c64 FFT, 1 thread".into()),
-            other_median_ms: other,
-            ratio: other.map(|o| med / o),
-            note: "as psf_512_in_2048 with an 8 MiB c32 intermediate".into(),
+            note: note.into(),
         });
     }
     if wanted("aplc") {
