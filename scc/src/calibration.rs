@@ -330,13 +330,7 @@ impl Solution {
 
     /// [`Solution::coefficients`] into `out` (`modes` long), without allocating.
     pub fn coefficients_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
-        if y.len() != self.meas || out.len() != self.modes {
-            return Err(out_of_range(
-                "measurement",
-                y.len() as f64,
-                format!("{} values (and {} coefficients)", self.meas, self.modes),
-            ));
-        }
+        check_product(self.meas, self.modes, y, out)?;
         out.par_iter_mut()
             .zip(self.data.par_chunks(self.meas))
             .with_min_len(8)
@@ -360,6 +354,18 @@ impl Solution {
             .map(|row| row.iter().zip(y).map(|(a, b)| a * b).sum())
             .collect())
     }
+}
+
+/// The lengths of `S y`: `y` must hold `meas` measurements and `out` `modes` coefficients.
+fn check_product(meas: usize, modes: usize, y: &[f64], out: &[f64]) -> Result<()> {
+    if y.len() != meas || out.len() != modes {
+        return Err(out_of_range(
+            "measurement",
+            y.len() as f64,
+            format!("{meas} values (and {modes} coefficients)"),
+        ));
+    }
+    Ok(())
 }
 
 /// The least-squares solution stored in f32 (half the bytes a correction reads), its
@@ -398,13 +404,7 @@ impl SolutionF32 {
     /// `S y` into `out` (as [`Solution::coefficients_into`]; same bytes for any thread
     /// count).
     pub fn coefficients_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
-        if y.len() != self.meas || out.len() != self.modes {
-            return Err(out_of_range(
-                "measurement",
-                y.len() as f64,
-                format!("{} values (and {} coefficients)", self.meas, self.modes),
-            ));
-        }
+        check_product(self.meas, self.modes, y, out)?;
         out.par_iter_mut()
             .zip(self.data.par_chunks(self.meas))
             .with_min_len(8)

@@ -278,15 +278,8 @@ impl Extractor {
         self.dh_from_spectrum_par_with(spectrum, out, &mut partial)
     }
 
-    /// [`Extractor::dh_from_spectrum_par`] with the buffer (`mask rows x dark-hole columns`)
-    /// given.
-    fn dh_from_spectrum_par_with(
-        &self,
-        spectrum: &[Complex64],
-        out: &mut [Complex64],
-        partial: &mut [Complex64],
-    ) -> Result<()> {
-        let n = self.n;
+    /// The lengths of a spectrum (mask order) and an `I-` output (dark-hole order).
+    fn check_spectrum(&self, spectrum: &[Complex64], out: &[Complex64]) -> Result<()> {
         if spectrum.len() != self.mask.len() || out.len() != self.dh.len() {
             return Err(Error::Geometry {
                 context: "I- extraction",
@@ -297,6 +290,19 @@ impl Extractor {
                 ),
             });
         }
+        Ok(())
+    }
+
+    /// [`Extractor::dh_from_spectrum_par`] with the buffer (`mask rows x dark-hole columns`)
+    /// given.
+    fn dh_from_spectrum_par_with(
+        &self,
+        spectrum: &[Complex64],
+        out: &mut [Complex64],
+        partial: &mut [Complex64],
+    ) -> Result<()> {
+        let n = self.n;
+        self.check_spectrum(spectrum, out)?;
         let nd = self.dh_cols.len();
         let len = self.scratch_len;
         let inv = &self.inverse;
@@ -356,16 +362,7 @@ impl Extractor {
         s: &mut ExtractScratch,
     ) -> Result<()> {
         let n = self.n;
-        if spectrum.len() != self.mask.len() || out.len() != self.dh.len() {
-            return Err(Error::Geometry {
-                context: "I- extraction",
-                reason: format!(
-                    "spectrum must be {} long and the output {}",
-                    self.mask.len(),
-                    self.dh.len()
-                ),
-            });
-        }
+        self.check_spectrum(spectrum, out)?;
         let nr = self.mask_rows.len();
         for (ri, (_, list)) in self.mask_rows.iter().enumerate() {
             s.line.fill(Complex64::default());
