@@ -8,23 +8,36 @@
 //!
 //! ## Passes over memory
 //! The FFT of a big field is bound by memory bandwidth, not arithmetic, so each direction makes
-//! two passes and touches each big array once per pass, as FFTW's out-of-place 2D plan does:
-//! 1. *columns*: per block of input columns ([`COL_BLOCK_BYTES`] of each input row; only the `P`
-//!    non-zero columns in `forward`), gather the `P` rows into a cache-resident block (the
+//! two passes and touches each big array once per pass, as FFTW's 2D plans do:
+//! 1. *columns*: per block of input columns (only the `P` non-zero columns in `forward`),
+//!    gather the `P` rows into a cache-resident block, transposed four rows at a time (the
 //!    input phase factors fused, the `N - P` zero rows written in cache), FFT each column, and
-//!    write the block's kept rows to the intermediate, block-major and contiguous;
-//! 2. *rows*: per group of [`ROW_GROUP`] output rows, gather the intermediate's pieces (the
-//!    `N - P` zero columns again in cache), FFT each row, multiply by the output phase factors
-//!    and the `sqrt(dx du)` normalisation (fused) and write whole output rows, in standard
-//!    layout (`|.|^2` fused too in [`FftPropagator::intensity_with_scratch`]).
+//!    write the block's kept rows out;
+//! 2. *rows*: FFT each output row, multiply by the output phase factors and the `sqrt(dx du)`
+//!    normalisation (fused) and store it, in standard layout.
 //!
-//! `backward` runs the same kernel with the inverse transform, keeping only the `P x P` pupil
-//! window. Big arrays moved per call: input read once, the `P x N` intermediate written once
-//! and read once, output written once; no separate transpose or phase pass. What is left is
-//! the strided read of the first pass (each input row visited once per column block), which
-//! the block width trades against the L2 size. Rows and blocks run in parallel with rayon;
-//! [`FftScratch`] holds every buffer, so `*_with_scratch` never allocates.
+//! Two kernels share pass 1:
+//! - **in place** (`forward` into a complex array of the working precision: f64 wavefronts,
+//!   [`FftPropagator::forward_array_with_scratch`]): pass 1 writes its rows straight into the
+//!   output's non-zero columns, blocks of [`IN_PLACE_COL_BYTES`] per row (with streaming
+//!   stores when the output is at least [`STREAM_MIN_BYTES`]); pass 2 completes each output
+//!   row in cache (its `N - P` zero columns) and transforms it in place. One big array, read
+//!   and written once per pass; no intermediate.
+//! - **through the tiles** ([`FftPropagator::intensity_with_scratch`] with `|.|^2` fused into
+//!   the store, `backward` keeping only the `P x P` pupil window, f32 propagators with
+//!   `Complex64` wavefronts): pass 1 writes a `P x N` intermediate, block-major ([`COL_BLOCK_BYTES`]
+//!   per row); pass 2 gathers groups of [`ROW_GROUP`] rows from it (zero columns in cache),
+//!   transforms them and writes the output.
 //!
+//! At even `N` the forward input factor is `(-1)^m` on the padded index `m`, so it is not
+//! multiplied at all: the transforms' outputs are read shifted by `N / 2` (the shift theorem).
+//! What is left is the strided read of the first pass (each input row visited once per column
+//! block), which the block width trades against the cache sizes. Rows and blocks run in
+//! parallel with rayon; [`FftScratch`] holds every buffer, so `*_with_scratch` never
+//! allocates. The only `unsafe` code of the crate is here, for the in-place kernel: the
+//! streaming stores (`stream_store`) and the hand-out of disjoint row segments of
+//! one output to the workers of pass 1, each behind a bounds check.
+
 //! ## Precision
 //! [`FftPropagator`] is generic over the working precision `T` ([`FftFloat`]: `f64`, the
 //! default, or `f32`). Wavefronts stay `Complex64` at the interface: an f32 propagator converts
@@ -49,11 +62,28 @@ use std::sync::Arc;
 /// Rows transformed together in the second pass (`ROW_GROUP x N` values, FFT-ed in cache; 4, 8
 /// and 16 measured at 2048 c64, 16 the fastest).
 pub const ROW_GROUP: usize = 16;
-/// Bytes of each input row read per column block in the first pass (128 c64 or 256 c32
-/// columns; a block of 2048-point c64 columns is then 4 MiB, in L3). The strided read of the
-/// first pass is what this trades: 128 to 2048 measured at 2048 c64 on 2 cores, time falling
-/// with the width (256: ~38-45 ms, 2048: ~34-40 ms, same run).
+/// Bytes of each input row read per column block in the first pass of the kernel through the
+/// tiles (intensity and backward; 128 c64 or 256 c32 columns; a block of 2048-point c64
+/// columns is then 4 MiB, in L3). The strided read of the first pass is what this trades:
+/// 128 to 2048 measured at 2048 c64 on 2 cores, time falling with the width (256: ~38-45 ms,
+/// 2048: ~34-40 ms, same run).
 pub const COL_BLOCK_BYTES: usize = 2048;
+
+/// [`COL_BLOCK_BYTES`] for the in-place forward kernel (32 c64 or 64 c32 columns: a block of
+/// 2048-point columns is then 1 MiB, in L2). Its first pass writes rows of that width into the
+/// output with streaming stores, and narrower blocks measured faster there (at 2048 c64, 2
+/// cores, minima in one run: 16 B ~21 ms, 32 ~21 ms, 64 ~24 ms, 128 ~23-27 ms, whole FFT).
+pub const IN_PLACE_COL_BYTES: usize = 512;
+
+/// Input rows gathered together into the transposed block of the first pass, so that each
+/// write fills `GATHER_ROWS` consecutive values of a column.
+pub const GATHER_ROWS: usize = 4;
+
+/// Outputs of at least this many bytes (the L3 cache of the machines measured) get the
+/// intermediate of the in-place forward kernel written with non-temporal stores
+/// (`stream_store`): it leaves the cache before the row pass reads it anyway, and
+/// the stores save a read of each line (2048 c64: 64 MiB; ~10-20% of the FFT, measured).
+pub const STREAM_MIN_BYTES: usize = 32 << 20;
 
 /// Bytes between successive columns (rows) of a worker's block beyond `N` values: breaks the
 /// power-of-two stride that would put every column of a block in the same L1 cache set.
@@ -64,15 +94,28 @@ fn block_stride<T>(n: usize) -> usize {
     n + (BLOCK_PAD_BYTES / std::mem::size_of::<Complex<T>>()).max(1)
 }
 
-/// Columns per block in the column pass for precision `T`.
-fn col_block<T>() -> usize {
-    (COL_BLOCK_BYTES / std::mem::size_of::<Complex<T>>()).max(1)
+/// Columns per block in a column pass of `bytes` per row for precision `T`.
+fn col_block<T>(bytes: usize) -> usize {
+    (bytes / std::mem::size_of::<Complex<T>>()).max(1)
 }
 
 mod sealed {
-    pub trait Sealed {}
-    impl Sealed for f32 {}
-    impl Sealed for f64 {}
+    use num_complex::{Complex, Complex64};
+
+    /// The kernel's per-precision operations; private, so that [`super::FftFloat`] is sealed
+    /// and these stay out of the public API.
+    pub trait Sealed: Sized {
+        /// `values` as this precision's complex type, where that is `Complex64` itself (`f64`), so
+        /// that a `Complex64` output can hold the intermediate of the in-place forward kernel;
+        /// `None` for `f32`.
+        fn as_working_mut(values: &mut [Complex64]) -> Option<&mut [Complex<Self>]>;
+        /// Writes `dst[i] = value(i)` with non-temporal (streaming) stores where the target has
+        /// them (x86_64) and `dst` is aligned for them, with ordinary stores otherwise. For big
+        /// arrays that will not be read again before they leave the cache: the stores skip the
+        /// read of each cache line that an ordinary store makes. The streaming stores are weakly
+        /// ordered: call `store_fence` before another thread may read `dst`.
+        fn stream_store(dst: &mut [Complex<Self>], value: impl Fn(usize) -> Complex<Self>);
+    }
 }
 
 /// The working precision of an [`FftPropagator`]: `f64` or `f32` (sealed).
@@ -85,6 +128,24 @@ pub trait FftFloat: rustfft::FftNum + sealed::Sealed {
     fn as_f64(self) -> f64;
 }
 
+/// `dst[i] = value(i)` with ordinary stores (the fallback of `stream_store`).
+fn plain_store<T: Copy>(dst: &mut [T], value: impl Fn(usize) -> T) {
+    for (i, d) in dst.iter_mut().enumerate() {
+        *d = value(i);
+    }
+}
+
+/// A store fence after `Sealed::stream_store`: the streaming stores before it are visible
+/// to every thread that synchronises with this one afterwards (a no-op off x86_64).
+#[allow(unused_unsafe, unsafe_code)]
+fn store_fence() {
+    // SAFETY: SSE is part of the x86_64 baseline; the fence has no memory operands.
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        std::arch::x86_64::_mm_sfence()
+    }
+}
+
 impl FftFloat for f64 {
     const NAME: &'static str = "f64";
     fn of_f64(v: f64) -> Self {
@@ -95,6 +156,29 @@ impl FftFloat for f64 {
     }
 }
 
+impl sealed::Sealed for f64 {
+    fn as_working_mut(values: &mut [Complex64]) -> Option<&mut [Complex<Self>]> {
+        Some(values)
+    }
+    #[allow(unused_unsafe, unsafe_code)]
+    fn stream_store(dst: &mut [Complex<Self>], value: impl Fn(usize) -> Complex<Self>) {
+        #[cfg(target_arch = "x86_64")]
+        if (dst.as_ptr() as usize) % 16 == 0 {
+            use std::arch::x86_64::{_mm_set_pd, _mm_stream_pd};
+            let p = dst.as_mut_ptr().cast::<f64>();
+            for i in 0..dst.len() {
+                let v = value(i);
+                // SAFETY: `i < dst.len()` and `Complex<f64>` is `repr(C)` `{re, im}`, so
+                // `p + 2 i` is `dst[i]`, 16 bytes inside `dst`, 16-byte aligned (checked
+                // above); SSE2 is part of the x86_64 baseline.
+                unsafe { _mm_stream_pd(p.add(2 * i), _mm_set_pd(v.im, v.re)) };
+            }
+            return;
+        }
+        plain_store(dst, value);
+    }
+}
+
 impl FftFloat for f32 {
     const NAME: &'static str = "f32";
     fn of_f64(v: f64) -> Self {
@@ -102,6 +186,31 @@ impl FftFloat for f32 {
     }
     fn as_f64(self) -> f64 {
         self as f64
+    }
+}
+
+impl sealed::Sealed for f32 {
+    fn as_working_mut(_: &mut [Complex64]) -> Option<&mut [Complex<Self>]> {
+        None
+    }
+    #[allow(unsafe_code)]
+    fn stream_store(dst: &mut [Complex<Self>], value: impl Fn(usize) -> Complex<Self>) {
+        #[cfg(target_arch = "x86_64")]
+        if (dst.as_ptr() as usize) % 8 == 0 {
+            use std::arch::x86_64::_mm_stream_si64;
+            let p = dst.as_mut_ptr().cast::<i64>();
+            for i in 0..dst.len() {
+                let v = value(i);
+                // Little endian: `re`, the first field, in the low half.
+                let bits = (u64::from(v.im.to_bits()) << 32) | u64::from(v.re.to_bits());
+                // SAFETY: `i < dst.len()` and `Complex<f32>` is `repr(C)` `{re, im}`, 8 bytes,
+                // so `p + i` is `dst[i]`, 8-byte aligned (checked above); SSE2 is part of the
+                // x86_64 baseline.
+                unsafe { _mm_stream_si64(p.add(i), bits as i64) };
+            }
+            return;
+        }
+        plain_store(dst, value);
     }
 }
 
@@ -131,6 +240,106 @@ pub enum Precision {
     F64,
     /// Single precision.
     F32,
+}
+
+/// Where [`FftPropagator`]'s column pass writes its kept rows.
+enum Dest<'a, T> {
+    /// The block-major tiles of the scratch, read by the row pass of `two_pass`.
+    Tiles(&'a mut [Complex<T>]),
+    /// The `N x N` output, standard layout: the intermediate's rows land in the columns of the
+    /// non-zero input, and the row pass runs in place.
+    Output(&'a mut [Complex<T>]),
+}
+
+/// The `N x N` output of [`Dest::Output`] shared by the workers of the column pass: each
+/// block of columns is processed by one worker, which writes that block's row segments and
+/// nothing else, so no two threads touch the same element. (Rows of a column block are not
+/// contiguous, so `split_at_mut` cannot hand them out, and an `ndarray` view per row costs a
+/// tenth of the FFT at 2048.)
+struct ColumnShare<'a, T> {
+    ptr: *mut Complex<T>,
+    n: usize,
+    _output: std::marker::PhantomData<&'a mut [Complex<T>]>,
+}
+
+// SAFETY: the workers write disjoint elements (see the type's docs); `Complex<T>` is `Send`.
+#[allow(unsafe_code)]
+unsafe impl<T: Send> Sync for ColumnShare<'_, T> {}
+
+/// Where one block of the column pass writes its kept rows.
+enum BlockDest<'b, T> {
+    /// Contiguous, `keep_len x width` (a block of the tiles).
+    Piece(&'b mut [Complex<T>]),
+    /// The columns `col..col + width` of a shared output.
+    Share(&'b ColumnShare<'b, T>, usize),
+}
+
+impl<'b, T> BlockDest<'b, T> {
+    /// The columns `col..` of `share`.
+    ///
+    /// # Safety
+    /// The caller owns those columns (for the width it passes to [`BlockDest::row`]) for the
+    /// life of the result: no other thread reads or writes them meanwhile.
+    #[allow(unsafe_code)]
+    unsafe fn share(share: &'b ColumnShare<'b, T>, col: usize) -> Self {
+        BlockDest::Share(share, col)
+    }
+
+    /// Kept row `y` of the block, `width` values.
+    #[allow(unsafe_code)]
+    fn row(&mut self, y: usize, width: usize) -> &mut [Complex<T>] {
+        match self {
+            BlockDest::Piece(p) => &mut p[y * width..(y + 1) * width],
+            // SAFETY: exclusive by the contract of `BlockDest::share`.
+            BlockDest::Share(s, col) => unsafe { s.segment(y, *col, width) },
+        }
+    }
+}
+
+impl<'a, T> ColumnShare<'a, T> {
+    fn new(output: &'a mut [Complex<T>], n: usize) -> Self {
+        assert_eq!(output.len(), n * n, "the output is N x N");
+        Self {
+            ptr: output.as_mut_ptr(),
+            n,
+            _output: std::marker::PhantomData,
+        }
+    }
+
+    /// Row `y`, columns `j0..j0 + width` (bounds checked).
+    ///
+    /// # Safety
+    /// No other reference to these elements may exist while the slice lives: the caller owns
+    /// the column range `j0..j0 + width` for the whole pass.
+    #[allow(unsafe_code, clippy::mut_from_ref)]
+    unsafe fn segment(&self, y: usize, j0: usize, width: usize) -> &mut [Complex<T>] {
+        assert!(
+            y < self.n && j0 + width <= self.n,
+            "segment inside the output"
+        );
+        // SAFETY: in bounds (asserted), the output outlives `'a`, and the caller guarantees
+        // exclusive access to the segment.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(y * self.n + j0), width) }
+    }
+}
+
+/// The input phase factor of a transform, per index of either axis.
+#[derive(Clone, Copy)]
+enum InputFactor<'a, T> {
+    /// `fin[i]` multiplies input index `i` along both axes.
+    Phases(&'a [Complex<T>]),
+    /// `(-1)^m` on the padded index `m` (even `N`): applied as a shift of the output by `N / 2`.
+    HalfShift,
+}
+
+impl<T> InputFactor<'_, T> {
+    /// The shift of the transform's output that stands for the factor.
+    fn shift(&self, n: usize) -> usize {
+        match self {
+            InputFactor::Phases(_) => 0,
+            InputFactor::HalfShift => n / 2,
+        }
+    }
 }
 
 /// Per-thread buffers: one block of columns (or group of rows) and RustFFT's scratch.
@@ -281,7 +490,11 @@ impl<T: FftFloat> FftPropagator<T> {
             tiles: vec![zero; self.p * self.n],
             workers: (0..self.chunks)
                 .map(|_| Worker {
-                    block: vec![zero; ROW_GROUP.max(col_block::<T>()) * block_stride::<T>(self.n)],
+                    block: vec![
+                        zero;
+                        ROW_GROUP.max(col_block::<T>(COL_BLOCK_BYTES))
+                            * block_stride::<T>(self.n)
+                    ],
                     fft: vec![zero; len],
                 })
                 .collect(),
@@ -289,7 +502,7 @@ impl<T: FftFloat> FftPropagator<T> {
     }
 
     fn check_scratch(&self, s: &FftScratch<T>) -> Result<()> {
-        let block = ROW_GROUP.max(col_block::<T>()) * block_stride::<T>(self.n);
+        let block = ROW_GROUP.max(col_block::<T>(COL_BLOCK_BYTES)) * block_stride::<T>(self.n);
         if s.tiles.len() != self.p * self.n
             || s.workers.len() != self.chunks
             || s.workers.iter().any(|w| w.block.len() != block)
@@ -303,16 +516,126 @@ impl<T: FftFloat> FftPropagator<T> {
         Ok(())
     }
 
-    /// The kernel of both directions (module docs). `input` is `m_in x m_in`, row-major; it
-    /// sits at `pad_off` of each length-`N` transform; of each transform's output, the window
-    /// `keep_off..keep_off + keep_len` is kept; `output` is `keep_len x keep_len`, row-major:
+    /// Pass 1 of both directions (module docs): the column transforms. `input` is
+    /// `m_in x m_in`, row-major; it sits at `pad_off` of each length-`N` transform; of each
+    /// transform's output, the window `keep_off..keep_off + keep_len` is kept and written to
+    /// `dest`, `keep_len x m_in`: either the block-major tiles (`keep_len x cols` per block,
+    /// contiguous) or the non-zero columns of the output itself ([`Dest`]).
+    ///
+    /// Per block of `cols` input columns: gather the block, transposed, into the worker's
+    /// buffer (input and phase factors `fin` fused; four rows at a time, so that each column
+    /// line of the buffer is written whole), zero the `N - m_in` padding rows in cache, FFT
+    /// each column, write the kept window out row by row.
+    ///
+    /// `fin` is [`InputFactor::HalfShift`] where the input factor is `(-1)^m` on the padded
+    /// index `m` (the forward transform at even `N`): no multiplication then, the transform's
+    /// output is read shifted by `N / 2` instead (the shift theorem), and the caller's row pass
+    /// does the same along the rows.
+    #[allow(clippy::too_many_arguments)]
+    fn column_pass<I: Sync>(
+        &self,
+        fft: &Arc<dyn Fft<T>>,
+        input: &[I],
+        m_in: usize,
+        pad_off: usize,
+        load: impl Fn(&I) -> Complex<T> + Sync,
+        fin: InputFactor<'_, T>,
+        keep_off: usize,
+        keep_len: usize,
+        dest: Dest<'_, T>,
+        workers: &mut [Worker<T>],
+    ) {
+        let n = self.n;
+        let ld = block_stride::<T>(n);
+        let cols = col_block::<T>(match dest {
+            Dest::Tiles(_) => COL_BLOCK_BYTES,
+            Dest::Output(_) => IN_PLACE_COL_BYTES,
+        });
+        let zero = Complex::new(T::zero(), T::zero());
+        let n_blocks = m_in.div_ceil(cols);
+        let blocks_per_chunk = n_blocks.div_ceil(self.chunks).max(1);
+        let stream =
+            matches!(&dest, Dest::Output(out) if std::mem::size_of_val(*out) >= STREAM_MIN_BYTES);
+        let shift = fin.shift(n);
+        // One block of input columns `j0..j0 + width`: gather, FFT, write to `target`.
+        let block = |j0: usize, width: usize, w: &mut Worker<T>, mut target: BlockDest<'_, T>| {
+            let block = &mut w.block[..width * ld];
+            for col in block.chunks_exact_mut(ld) {
+                col[..pad_off].fill(zero);
+                col[pad_off + m_in..n].fill(zero);
+            }
+            for r0 in (0..m_in).step_by(GATHER_ROWS) {
+                let rows = GATHER_ROWS.min(m_in - r0);
+                for b in 0..width {
+                    let col = &mut block[b * ld + pad_off + r0..b * ld + pad_off + r0 + rows];
+                    let src = input[r0 * m_in + j0 + b..].iter().step_by(m_in);
+                    match fin {
+                        InputFactor::HalfShift => {
+                            for (d, v) in col.iter_mut().zip(src) {
+                                *d = load(v);
+                            }
+                        }
+                        InputFactor::Phases(fin) => {
+                            let f = fin[j0 + b];
+                            for ((d, v), fr) in col.iter_mut().zip(src).zip(&fin[r0..]) {
+                                *d = load(v) * (f * *fr);
+                            }
+                        }
+                    }
+                }
+            }
+            for col in block.chunks_exact_mut(ld) {
+                fft.process_with_scratch(&mut col[..n], &mut w.fft);
+            }
+            for y in 0..keep_len {
+                let src = &block[(keep_off + y + shift) % n..];
+                let dst = target.row(y, width);
+                if stream {
+                    T::stream_store(dst, |b| src[b * ld]);
+                } else {
+                    plain_store(dst, |b| src[b * ld]);
+                }
+            }
+            if stream {
+                store_fence();
+            }
+        };
+        match dest {
+            Dest::Tiles(tiles) => tiles[..m_in * keep_len]
+                .par_chunks_mut(cols * keep_len * blocks_per_chunk)
+                .zip(workers.par_iter_mut())
+                .enumerate()
+                .for_each(|(c, (region, w))| {
+                    for (i, piece) in region.chunks_mut(cols * keep_len).enumerate() {
+                        let width = piece.len() / keep_len;
+                        let j0 = (c * blocks_per_chunk + i) * cols;
+                        block(j0, width, w, BlockDest::Piece(piece));
+                    }
+                }),
+            Dest::Output(out) => {
+                let share = ColumnShare::new(out, n);
+                workers.par_iter_mut().enumerate().for_each(|(c, w)| {
+                    for kb in c * blocks_per_chunk..((c + 1) * blocks_per_chunk).min(n_blocks) {
+                        let j0 = kb * cols;
+                        let width = cols.min(m_in - j0);
+                        // SAFETY: block `kb` (output columns `pad_off + j0..` of width `width`)
+                        // is processed by this worker only: the blocks are split between the
+                        // workers without overlap.
+                        #[allow(unsafe_code)]
+                        let target = unsafe { BlockDest::share(&share, pad_off + j0) };
+                        block(j0, width, w, target);
+                    }
+                });
+            }
+        }
+    }
+
+    /// The kernel of both directions through the tiles (module docs): [`Self::column_pass`]
+    /// into the block-major tiles, then pass 2 over groups of [`ROW_GROUP`] output rows,
+    /// gathered from the tiles (the `N - m_in` zero columns written in cache), FFT-ed, multiplied
+    /// by `fout` and stored; `output` is `keep_len x keep_len`, row-major:
     ///
     /// `output[y][x] = store(fout[x] fout[y] sum_{r, j} fin[r] fin[j] load(input[r][j]) w^(...))`
-    ///
-    /// Pass 1 transforms input columns in blocks of `cols` (strided reads of `cols` values per
-    /// row) and writes the kept window to the tiles, block-major (`keep_len x cols` per block,
-    /// contiguous). Pass 2 transforms groups of [`ROW_GROUP`] output rows gathered from the
-    /// tiles and writes them out, contiguous.
     #[allow(clippy::too_many_arguments)]
     fn two_pass<I: Sync, O: Send>(
         &self,
@@ -321,7 +644,7 @@ impl<T: FftFloat> FftPropagator<T> {
         m_in: usize,
         pad_off: usize,
         load: impl Fn(&I) -> Complex<T> + Sync,
-        fin: &[Complex<T>],
+        fin: InputFactor<'_, T>,
         output: &mut [O],
         keep_off: usize,
         keep_len: usize,
@@ -331,44 +654,22 @@ impl<T: FftFloat> FftPropagator<T> {
     ) {
         let n = self.n;
         let ld = block_stride::<T>(n);
-        let cols = col_block::<T>();
+        let cols = col_block::<T>(COL_BLOCK_BYTES);
         let zero = Complex::new(T::zero(), T::zero());
         let n_blocks = m_in.div_ceil(cols);
-        let blocks_per_chunk = n_blocks.div_ceil(self.chunks).max(1);
-        let tiles = &mut s.tiles[..m_in * keep_len];
-        // Pass 1: column blocks.
-        tiles
-            .par_chunks_mut(cols * keep_len * blocks_per_chunk)
-            .zip(s.workers.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, (region, w))| {
-                for (i, piece) in region.chunks_mut(cols * keep_len).enumerate() {
-                    let j0 = (c * blocks_per_chunk + i) * cols;
-                    let width = piece.len() / keep_len;
-                    let block = &mut w.block[..width * ld];
-                    let fx = &fin[j0..j0 + width];
-                    for col in block.chunks_exact_mut(ld) {
-                        col[..pad_off].fill(zero);
-                        col[pad_off + m_in..n].fill(zero);
-                    }
-                    for (r, fr) in fin.iter().enumerate() {
-                        let src = &input[r * m_in + j0..r * m_in + j0 + width];
-                        let dst = &mut block[pad_off + r..];
-                        for (b, (v, f)) in src.iter().zip(fx).enumerate() {
-                            dst[b * ld] = load(v) * (*f * *fr);
-                        }
-                    }
-                    for col in block.chunks_exact_mut(ld) {
-                        fft.process_with_scratch(&mut col[..n], &mut w.fft);
-                    }
-                    for (y, dst) in piece.chunks_exact_mut(width).enumerate() {
-                        let src = &block[keep_off + y..];
-                        for (b, d) in dst.iter_mut().enumerate() {
-                            *d = src[b * ld];
-                        }
-                    }
-                }
-            });
+        let start = (keep_off + fin.shift(n)) % n;
+        self.column_pass(
+            fft,
+            input,
+            m_in,
+            pad_off,
+            load,
+            fin,
+            keep_off,
+            keep_len,
+            Dest::Tiles(&mut s.tiles),
+            &mut s.workers,
+        );
         // Pass 2: groups of output rows.
         let tiles = &s.tiles[..m_in * keep_len];
         let rows_per_chunk = keep_len.div_ceil(self.chunks).max(1);
@@ -408,16 +709,90 @@ impl<T: FftFloat> FftPropagator<T> {
                         .enumerate()
                     {
                         let fy = fout[y0 + i];
-                        for ((o, v), f) in orow
-                            .iter_mut()
-                            .zip(&row[keep_off..keep_off + keep_len])
-                            .zip(fout)
-                        {
+                        // orow[x] from row[(start + x) mod N], in two straight runs.
+                        let first = keep_len.min(n - start);
+                        let (o1, o2) = orow.split_at_mut(first);
+                        let (f1, f2) = fout[..keep_len].split_at(first);
+                        for ((o, v), f) in o1.iter_mut().zip(&row[start..]).zip(f1) {
+                            *o = store(*v * (*f * fy));
+                        }
+                        for ((o, v), f) in o2.iter_mut().zip(&row[..n]).zip(f2) {
                             *o = store(*v * (*f * fy));
                         }
                     }
                 }
             });
+    }
+
+    /// The forward kernel in place in an `N x N` output of the working precision (module
+    /// docs): [`Self::column_pass`] writes the `P` non-zero columns of the intermediate into
+    /// the output itself, then each output row is completed in cache (its `N - P` zero
+    /// columns), FFT-ed in place and multiplied by the output factors. Two passes over one big
+    /// array, no tiles.
+    fn forward_in_place<I: Sync>(
+        &self,
+        input: &[I],
+        load: impl Fn(&I) -> Complex<T> + Sync,
+        output: &mut [Complex<T>],
+        s: &mut FftScratch<T>,
+    ) {
+        let (p, n, off) = (self.p, self.n, self.offset);
+        let fft = &self.forward_fft;
+        let fin = self.forward_factor();
+        self.column_pass(
+            fft,
+            input,
+            p,
+            off,
+            load,
+            fin,
+            0,
+            n,
+            Dest::Output(output),
+            &mut s.workers,
+        );
+        let zero = Complex::new(T::zero(), T::zero());
+        let rows_per_chunk = n.div_ceil(self.chunks).max(1);
+        let b = &self.b;
+        output
+            .par_chunks_mut(n * rows_per_chunk)
+            .zip(s.workers.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, (rows, w))| {
+                for (i, row) in rows.chunks_exact_mut(n).enumerate() {
+                    row[..off].fill(zero);
+                    row[off + p..].fill(zero);
+                    fft.process_with_scratch(row, &mut w.fft);
+                    let fy = b[c * rows_per_chunk + i];
+                    match fin {
+                        InputFactor::Phases(_) => {
+                            for (v, f) in row.iter_mut().zip(b) {
+                                *v = *v * (*f * fy);
+                            }
+                        }
+                        // out[x] = b[x] b[y] row[(x + N/2) mod N]: swap the halves.
+                        InputFactor::HalfShift => {
+                            let (lo, hi) = row.split_at_mut(n / 2);
+                            let (b_lo, b_hi) = b.split_at(n / 2);
+                            for (((l, h), fl), fh) in lo.iter_mut().zip(hi).zip(b_lo).zip(b_hi) {
+                                let v = *l;
+                                *l = *h * (*fl * fy);
+                                *h = v * (*fh * fy);
+                            }
+                        }
+                    }
+                }
+            });
+    }
+
+    /// The forward transform's input factor: `a[j] = exp(2 pi i (N/2) (j + offset) / N)`, which
+    /// is `(-1)^(j + offset)` at even `N`.
+    fn forward_factor(&self) -> InputFactor<'_, T> {
+        if self.n % 2 == 0 {
+            InputFactor::HalfShift
+        } else {
+            InputFactor::Phases(&self.a)
+        }
     }
 
     /// `forward` core: the `P x P` input to the `N x N` output.
@@ -436,7 +811,7 @@ impl<T: FftFloat> FftPropagator<T> {
             p,
             self.offset,
             load,
-            &self.a,
+            self.forward_factor(),
             output,
             0,
             n,
@@ -462,7 +837,7 @@ impl<T: FftFloat> FftPropagator<T> {
             n,
             0,
             load,
-            &self.b_conj,
+            InputFactor::Phases(&self.b_conj),
             output,
             self.offset,
             p,
@@ -487,7 +862,10 @@ impl<T: FftFloat> FftPropagator<T> {
         self.check_scratch(scratch)?;
         let input = standard(&from.field, "FftPropagator::forward input", self.p)?;
         let output = standard_mut(&mut to.field, "FftPropagator::forward output", self.n)?;
-        self.forward_core(input, |v| narrow(*v), output, widen, scratch);
+        match T::as_working_mut(output) {
+            Some(output) => self.forward_in_place(input, |v| narrow(*v), output, scratch),
+            None => self.forward_core(input, |v| narrow(*v), output, widen, scratch),
+        }
         Ok(())
     }
 
@@ -502,7 +880,7 @@ impl<T: FftFloat> FftPropagator<T> {
         self.check_scratch(scratch)?;
         let input = standard(from, "FftPropagator::forward_array input", self.p)?;
         let output = standard_mut(to, "FftPropagator::forward_array output", self.n)?;
-        self.forward_core(input, |v| *v, output, |c| c, scratch);
+        self.forward_in_place(input, |v| *v, output, scratch);
         Ok(())
     }
 

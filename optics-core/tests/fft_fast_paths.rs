@@ -3,8 +3,9 @@
 //! no separate transpose) against a naive DFT and against the unfused reference (pad, phase,
 //! full 2D FFT with transposes, phase: `testkit::reference_fft`), forward and backward; and the
 //! f32 propagator against the f64 one to the stated f32 tolerance. Sizes run past one column
-//! block (128 c64 / 256 c32 columns) and one row group (16 rows), with partial blocks and odd
-//! sizes, so every edge of the blocking is exercised.
+//! block (128 c64 / 256 c32 columns through the tiles, 32 / 64 in place) and one row group
+//! (16 rows), with partial blocks and odd sizes, so every edge of the blocking is exercised; the in-place kernel against junk in its
+//! output, and its streaming stores at the sizes that use them.
 
 use ndarray::Array2;
 use num_complex::{Complex, Complex64};
@@ -153,4 +154,60 @@ fn several_blocks_and_groups_in_both_precisions() {
     let mut back = Wavefront::zeros(*wf.grid(), 1e-6).unwrap();
     f32p.backward(&out, &mut back).unwrap();
     assert_field_close(&back.field, &wf.field, F32_TOL);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(8))]
+
+    /// The in-place forward kernel (f64 wavefronts, f32 arrays) overwrites whatever the output
+    /// held, the zero columns of a padded transform included, at even `N` (input factor as a
+    /// half shift) and odd `N` (multiplied).
+    #[test]
+    fn in_place_forward_ignores_junk_in_the_output(p in 8usize..200, extra in 0usize..60, seed in any::<u64>()) {
+        let wf = field(p, seed);
+        let n = p + extra;
+        let fft = FftPropagator::new(wf.grid(), n).unwrap();
+        let mut clean = fft.output_wavefront(1e-6).unwrap();
+        fft.forward(&wf, &mut clean).unwrap();
+        let mut s = fft.make_scratch();
+        let mut out = fft.output_wavefront(1e-6).unwrap();
+        out.field.fill(Complex64::new(f64::NAN, f64::INFINITY));
+        fft.forward_with_scratch(&wf, &mut out, &mut s).unwrap();
+        prop_assert_eq!(&out.field, &clean.field);
+        let reference = reference_fft(&wf.field, wf.grid(), fft.output_grid(), false);
+        assert_field_close(&out.field, &reference, 1e-12);
+    }
+}
+
+/// Outputs of at least `STREAM_MIN_BYTES` are written by the column pass with streaming
+/// stores: the same numbers as the reference, in f64 (1500^2 c64, 36 MB) and in f32 (2048^2
+/// c32, 32 MiB), padded so that only some columns are streamed and the rest zeroed later.
+#[test]
+fn streamed_outputs_equal_the_reference() {
+    let wf = field(1000, 7);
+    let f64p = FftPropagator::new(wf.grid(), 1500).unwrap();
+    const { assert!(1500 * 1500 * 16 >= optics_core::fft::STREAM_MIN_BYTES) };
+    let mut out = f64p.output_wavefront(1e-6).unwrap();
+    out.field.fill(Complex64::new(f64::NAN, 0.0));
+    let mut s = f64p.make_scratch();
+    f64p.forward_with_scratch(&wf, &mut out, &mut s).unwrap();
+    let reference = reference_fft(&wf.field, wf.grid(), f64p.output_grid(), false);
+    // 1e-11, not 1e-12: the reference's input factors are `exp(i x)` at arguments up to
+    // ~5e3 rad here, each rounded to ~x eps = 1e-12, where the kernel uses exact +-1 (measured
+    // 2.0e-12).
+    assert_field_close(&out.field, &reference, 1e-11);
+
+    let wf = field(700, 8);
+    let f32p = FftPropagator::<f32>::in_precision(wf.grid(), 2048).unwrap();
+    const { assert!(2048 * 2048 * 8 >= optics_core::fft::STREAM_MIN_BYTES) };
+    let input: Array2<Complex<f32>> = wf.field.mapv(|c| Complex::new(c.re as f32, c.im as f32));
+    let mut arr = Array2::from_elem((2048, 2048), Complex::new(f32::NAN, 0.0));
+    let mut s = f32p.make_scratch();
+    f32p.forward_array_with_scratch(&input, &mut arr, &mut s)
+        .unwrap();
+    let f64p = FftPropagator::new(wf.grid(), 2048).unwrap();
+    let mut reference = f64p.output_wavefront(1e-6).unwrap();
+    f64p.forward(&wf, &mut reference).unwrap();
+    let widened = arr.mapv(|c| Complex64::new(c.re as f64, c.im as f64));
+    assert_field_close(&widened, &reference.field, F32_TOL);
 }
