@@ -212,8 +212,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             other_median_ms: other,
             ratio: other.map(|o| med / o),
             note: "ours: Wavefront in and out, sqrt(dx du) normalisation and phase factors fused; \
-                   2 passes (column blocks, row groups), each reading and writing 64 MiB; FFTW: \
-                   out of place, unnormalised"
+                   in place: pass 1 streams the column transforms into the output, pass 2 \
+                   transforms its rows in place (64 MiB read and written per pass); FFTW: out \
+                   of place, unnormalised"
                 .into(),
         });
     }
