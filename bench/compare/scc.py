@@ -15,6 +15,15 @@ exported side-lobe mask; the measurement is [Re I-, Im I-] at the dark-hole pixe
   coefficients -g S y with the exported solution matrix S, the DM phase from the Fourier
   modes, the science image with the hole closed; compared with the run's own DM phase and
   corrected image.
+- scc_frame: the run's first SCC frame (hole open, DM flat); compared with ours.
+- scc_run_cold, scc_run_cached: the whole `snwfc scc` run, *estimated* from the timed pieces:
+  the science images before correction (two with the phase plate: with and without it), then
+  per iteration a frame, a correction step and a science image; the setup as far as numpy has
+  it: reading the maps and building the MFT matrices (`SccNumpy`), a dense symmetric
+  eigensolve of the apodizer's size (`scipy.linalg.eigh`, 949^2) and, cached, reading the
+  113 MB solution back (astropy). Cold adds the calibration estimate instead of the read. Not
+  counted: forming the apodizer operator, the mode basis, the aberrations and the contrast
+  statistics, so the estimate is low: the ratio it gives is a lower bound on our speed-up.
 """
 import numpy as np
 
@@ -149,9 +158,68 @@ def run_correction(d, ctx):
     sc = np.asarray(ref["score"])
     mean = after[sc[:, 0], sc[:, 1]].mean()
     ctx.check(row, "dark-hole mean contrast", abs(mean / ref["after_first_score_mean"] - 1), 1e-6)
+    ctx.check("scc_frame", "SCC frame max|diff|/max", rel(fits(d, "frame.fits"), frame), 1e-6)
     if ctx.check_only:
         return []
-    return [ctx.result(row, f"numpy {np.__version__} I- (full FFT), S y ({ctx.threads} thr), DM phase", step)]
+    step_row = ctx.result(row, f"numpy {np.__version__} I- (full FFT), S y ({ctx.threads} thr), DM phase", step)
+    frame_row = ctx.result("scc_frame", f"numpy {np.__version__} SCC image (MFTs, fft2, |.|^2)",
+                           lambda: m.image(e, True))
+    science = ctx.result("scc_science", "science image", lambda: m.image(e, False))
+    return [step_row, frame_row, science]
 
 
-ROWS = {"scc_calibration_mode": run_mode, "scc_correction_step": run_correction}
+_MEMO = {}
+
+
+def _all(d, ctx):
+    """Every SCC result for folder `d`, computed once: the rows share their timed pieces."""
+    if d not in _MEMO:
+        mode = run_mode(d, ctx)
+        corr = run_correction(d, ctx)
+        by = {r["row"]: r for r in mode + corr}
+        out = [r for r in mode + corr if r["row"] != "scc_science"]
+        if not ctx.check_only:
+            ref = load_json(d)
+            its = int(ref.get("run_iterations", 1))
+            before = 2 if ref.get("run_plate", True) else 1
+            parts = {"scc_science": before + its, "scc_frame": its, "scc_correction_step": its}
+
+            import scipy.linalg
+            unknowns = 949  # the GPI apodizer design's size (our apodizer_design_gpi row)
+            rng = np.random.default_rng(1)
+            a = rng.standard_normal((unknowns, unknowns))
+            sym = a + a.T
+            by["setup"] = ctx.result("scc_setup", "setup", lambda: (SccNumpy(d),
+                                     scipy.linalg.eigh(sym)))
+            by["read"] = ctx.result("scc_read", "read", lambda: fits(d, "solution.fits"))
+
+            def total(key, extra):
+                pieces = dict(parts, setup=1, **{extra: 1})
+                return sum(by[r][key] * k for r, k in pieces.items())
+
+            tool = (f"numpy {np.__version__}: maps, MFTs, eigh {unknowns}^2; {before + its} "
+                    f"science images, {its} x (frame + step)")
+            cached = dict(by["scc_correction_step"], row="scc_run_cached", estimate=True,
+                          tool=tool + "; solution read",
+                          median_ms=total("median_ms", "read"), min_ms=total("min_ms", "read"))
+            cold = dict(cached, row="scc_run_cold", tool=tool + "; calibration estimate",
+                        median_ms=total("median_ms", "scc_calibration"),
+                        min_ms=total("min_ms", "scc_calibration"))
+            out += [cold, cached]
+        _MEMO[d] = out
+    return _MEMO[d]
+
+
+def _rows(*keys):
+    return lambda d, ctx: [r for r in _all(d, ctx) if r["row"] in keys]
+
+
+
+
+ROWS = {
+    "scc_calibration_mode": _rows("scc_calibration_mode", "scc_calibration"),
+    "scc_correction_step": _rows("scc_correction_step"),
+    "scc_frame": _rows("scc_frame"),
+    "scc_run_cold": _rows("scc_run_cold"),
+    "scc_run_cached": _rows("scc_run_cached"),
+}

@@ -130,6 +130,58 @@ fn time_psf<T: optics_core::FftFloat>(reps: usize) -> Result<(f64, f64)> {
     })
 }
 
+/// What [`interleaved`] measured.
+struct Interleaved {
+    median: f64,
+    min: f64,
+    repeats: usize,
+    /// FFTW's median and the median ratio ours / FFTW.
+    other: Option<(f64, f64)>,
+}
+
+/// Rounds in which an FFT row and FFTW are timed alternately (see [`interleaved`]).
+const FFT_ROUNDS: usize = 3;
+
+/// Our timing `ours(reps)` (median, min) and, with `other`, FFTW's median, alternated over
+/// [`FFT_ROUNDS`] rounds so that a change of load from other processes hits both sides alike:
+/// returns our median (of the rounds' medians) and minimum, the repeats timed, and FFTW's
+/// median over the rounds' medians with the median of the per-round ratios (ours / FFTW).
+fn interleaved(
+    reps: usize,
+    mut ours: impl FnMut(usize) -> Result<(f64, f64)>,
+    mut other: Option<impl FnMut() -> Result<f64>>,
+) -> Result<Interleaved> {
+    let rounds = if other.is_some() { FFT_ROUNDS } else { 1 };
+    let per_round = reps.div_ceil(rounds).max(1);
+    let (mut med, mut min, mut theirs, mut ratios) =
+        (Vec::new(), f64::INFINITY, Vec::new(), Vec::new());
+    for _ in 0..rounds {
+        let (m, lo) = ours(per_round)?;
+        med.push(m);
+        min = min.min(lo);
+        if let Some(f) = other.as_mut() {
+            let o = f()?;
+            theirs.push(o);
+            ratios.push(m / o);
+        }
+    }
+    let middle = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let other = if theirs.is_empty() {
+        None
+    } else {
+        Some((middle(&mut theirs), middle(&mut ratios)))
+    };
+    Ok(Interleaved {
+        median: middle(&mut med),
+        min,
+        repeats: rounds * per_round,
+        other,
+    })
+}
+
 fn fftw(path: &PathBuf, n: usize, threads: usize, repeats: usize) -> Result<f64> {
     let out = std::process::Command::new(path)
         .args([n.to_string(), threads.to_string(), repeats.to_string()])
@@ -195,26 +247,31 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let fft = FftPropagator::new(&g, 2048)?;
         let mut s = fft.make_scratch();
         let mut out = fft.output_wavefront(1e-6)?;
-        let (med, min) = time(
+        let Interleaved {
+            median: med,
+            min,
+            repeats,
+            other,
+        } = interleaved(
             reps,
-            || Ok(fft.forward_with_scratch(&wf, &mut out, &mut s)?),
+            |r| time(r, || Ok(fft.forward_with_scratch(&wf, &mut out, &mut s)?)),
+            args.fftw
+                .as_ref()
+                .map(|p| move || fftw(p, 2048, threads, reps.max(5))),
         )?;
-        let other = match &args.fftw {
-            Some(p) => Some(fftw(p, 2048, threads, reps.max(5))?),
-            None => None,
-        };
         rows.push(Row {
             name: "fft_2048_c64 (full 2D FFT, normalised, phase factors)".into(),
             median_ms: med,
             min_ms: min,
-            repeats: reps,
+            repeats,
             compared_with: other.map(|_| format!("FFTW_MEASURE {threads} thread(s)")),
-            other_median_ms: other,
-            ratio: other.map(|o| med / o),
+            other_median_ms: other.map(|o| o.0),
+            ratio: other.map(|o| o.1),
             note: "ours: Wavefront in and out, sqrt(dx du) normalisation and phase factors fused; \
                    in place: pass 1 streams the column transforms into the output, pass 2 \
                    transforms its rows in place (64 MiB read and written per pass); FFTW: out \
-                   of place, unnormalised"
+                   of place, unnormalised; timed alternately with ours in 3 rounds, ratio = \
+                   median of the rounds' ratios"
                 .into(),
         });
     }
@@ -224,21 +281,30 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let input = Array2::from_elem((2048, 2048), num_complex::Complex::<f32>::new(0.5, 0.25));
         let mut out = Array2::from_elem((2048, 2048), num_complex::Complex::<f32>::new(0.0, 0.0));
         let mut s = fft.make_scratch();
-        let (med, min) = time(reps, || {
-            Ok(fft.forward_array_with_scratch(&input, &mut out, &mut s)?)
-        })?;
-        let other = match &args.fftw {
-            Some(p) => Some(fftw(&fftw_f32(p), 2048, threads, reps.max(5))?),
-            None => None,
-        };
+        let Interleaved {
+            median: med,
+            min,
+            repeats,
+            other,
+        } = interleaved(
+            reps,
+            |r| {
+                time(r, || {
+                    Ok(fft.forward_array_with_scratch(&input, &mut out, &mut s)?)
+                })
+            },
+            args.fftw
+                .as_ref()
+                .map(|p| move || fftw(&fftw_f32(p), 2048, threads, reps.max(5))),
+        )?;
         rows.push(Row {
             name: "fft_2048_c32 (full 2D FFT, f32 arrays, normalised, phase factors)".into(),
             median_ms: med,
             min_ms: min,
-            repeats: reps,
+            repeats,
             compared_with: other.map(|_| format!("FFTW_MEASURE single {threads} thread(s)")),
-            other_median_ms: other,
-            ratio: other.map(|o| med / o),
+            other_median_ms: other.map(|o| o.0),
+            ratio: other.map(|o| o.1),
             note: "as fft_2048_c64 on c32 arrays (32 MiB each); FFTW built with -DSINGLE".into(),
         });
     }

@@ -38,7 +38,19 @@ pub const COMPARED_ROWS: &[&str] = &[
     "aplc_gpi_253_in_1012",
     "scc_calibration_mode",
     "scc_correction_step",
+    "scc_frame",
+    "scc_run_cold",
+    "scc_run_cached",
     "null_table1_airy",
+];
+
+/// The rows the SCC export serves (one folder, `scc/`).
+const SCC_ROWS: &[&str] = &[
+    "scc_calibration_mode",
+    "scc_correction_step",
+    "scc_frame",
+    "scc_run_cold",
+    "scc_run_cached",
 ];
 
 /// The key of a row: the first word of its name.
@@ -102,9 +114,9 @@ pub fn export(dir: &Path, wanted: &dyn Fn(&str) -> bool) -> Result<Vec<&'static 
         write(&sub(dir, key)?)?;
         done.push(key);
     }
-    if wanted("scc_calibration_mode") || wanted("scc_correction_step") {
+    if SCC_ROWS.iter().any(|k| wanted(k)) {
         export_scc(&sub(dir, "scc")?)?;
-        done.extend(["scc_calibration_mode", "scc_correction_step"]);
+        done.extend(SCC_ROWS.iter().filter(|k| wanted(k)));
     }
     Ok(done)
 }
@@ -306,6 +318,8 @@ fn export_scc(d: &Path) -> Result<()> {
         );
     }
     let mut c: SccConfig = crate::config::load(&path)?;
+    // What the whole-run rows run (their numpy estimates are composed from the timed pieces).
+    let (run_iterations, run_plate) = (c.control.iterations, c.phase_plate.enabled);
     // One deterministic correction step: no photon noise, one iteration.
     c.photon_noise.enabled = false;
     c.control.iterations = 1;
@@ -366,6 +380,8 @@ fn export_scc(d: &Path) -> Result<()> {
     write_fits(&d.join("solution.fits"), &sm, &[])?;
     write_fits(&d.join("after_first.fits"), &run.after_first, &[])?;
     write_fits(&d.join("dm_phase.fits"), &run.dm_phase, &[])?;
+    // The first SCC frame of the run (hole open, DM flat, no photon noise).
+    write_fits(&d.join("frame.fits"), &model.image(&aberrated, true)?, &[])?;
     let hole = model.hole();
     let modes: Vec<_> = s
         .modes
@@ -399,6 +415,7 @@ fn export_scc(d: &Path) -> Result<()> {
             "after_first_score_mean": s.score.values(&run.after_first).iter().sum::<f64>()
                 / s.score.len() as f64,
             "corrected_contrast": run.summary.corrected_contrast,
+            "run_iterations": run_iterations, "run_plate": run_plate,
         }),
     )
 }
