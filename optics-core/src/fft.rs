@@ -12,9 +12,10 @@
 //! 1. *columns*: per block of input columns (only the `P` non-zero columns in `forward`),
 //!    gather the `P` rows into a cache-resident block, transposed four rows at a time (the
 //!    input phase factors fused, the `N - P` zero rows written in cache), FFT each column, and
-//!    write the block's kept rows out;
-//! 2. *rows*: FFT each output row, multiply by the output phase factors and the `sqrt(dx du)`
-//!    normalisation (fused) and store it, in standard layout.
+//!    write the block's kept rows out, each multiplied by its output factor (which includes the
+//!    `sqrt(dx du)` normalisation);
+//! 2. *rows*: FFT each output row, multiply by the output factors along the row and store it,
+//!    in standard layout.
 //!
 //! Two kernels share pass 1:
 //! - **in place** (`forward` into a complex array of the working precision: f64 wavefronts,
@@ -525,7 +526,8 @@ impl<T: FftFloat> FftPropagator<T> {
     /// Per block of `cols` input columns: gather the block, transposed, into the worker's
     /// buffer (input and phase factors `fin` fused; four rows at a time, so that each column
     /// line of the buffer is written whole), zero the `N - m_in` padding rows in cache, FFT
-    /// each column, write the kept window out row by row.
+    /// each column, write the kept window out row by row, kept row `y` times `row_factor[y]`
+    /// (the output factor along the columns, so that pass 2 multiplies once per sample).
     ///
     /// `fin` is [`InputFactor::HalfShift`] where the input factor is `(-1)^m` on the padded
     /// index `m` (the forward transform at even `N`): no multiplication then, the transform's
@@ -542,6 +544,7 @@ impl<T: FftFloat> FftPropagator<T> {
         fin: InputFactor<'_, T>,
         keep_off: usize,
         keep_len: usize,
+        row_factor: &[Complex<T>],
         dest: Dest<'_, T>,
         workers: &mut [Worker<T>],
     ) {
@@ -587,13 +590,13 @@ impl<T: FftFloat> FftPropagator<T> {
             for col in block.chunks_exact_mut(ld) {
                 fft.process_with_scratch(&mut col[..n], &mut w.fft);
             }
-            for y in 0..keep_len {
+            for (y, f) in row_factor[..keep_len].iter().enumerate() {
                 let src = &block[(keep_off + y + shift) % n..];
                 let dst = target.row(y, width);
                 if stream {
-                    T::stream_store(dst, |b| src[b * ld]);
+                    T::stream_store(dst, |b| src[b * ld] * *f);
                 } else {
-                    plain_store(dst, |b| src[b * ld]);
+                    plain_store(dst, |b| src[b * ld] * *f);
                 }
             }
             if stream {
@@ -667,6 +670,7 @@ impl<T: FftFloat> FftPropagator<T> {
             fin,
             keep_off,
             keep_len,
+            fout,
             Dest::Tiles(&mut s.tiles),
             &mut s.workers,
         );
@@ -703,21 +707,19 @@ impl<T: FftFloat> FftPropagator<T> {
                     for row in buf.chunks_exact_mut(ld) {
                         fft.process_with_scratch(&mut row[..n], &mut w.fft);
                     }
-                    for (i, (orow, row)) in out_group
+                    for (orow, row) in out_group
                         .chunks_exact_mut(keep_len)
                         .zip(buf.chunks_exact(ld))
-                        .enumerate()
                     {
-                        let fy = fout[y0 + i];
                         // orow[x] from row[(start + x) mod N], in two straight runs.
                         let first = keep_len.min(n - start);
                         let (o1, o2) = orow.split_at_mut(first);
                         let (f1, f2) = fout[..keep_len].split_at(first);
                         for ((o, v), f) in o1.iter_mut().zip(&row[start..]).zip(f1) {
-                            *o = store(*v * (*f * fy));
+                            *o = store(*v * *f);
                         }
                         for ((o, v), f) in o2.iter_mut().zip(&row[..n]).zip(f2) {
-                            *o = store(*v * (*f * fy));
+                            *o = store(*v * *f);
                         }
                     }
                 }
@@ -748,6 +750,7 @@ impl<T: FftFloat> FftPropagator<T> {
             fin,
             0,
             n,
+            &self.b,
             Dest::Output(output),
             &mut s.workers,
         );
@@ -757,17 +760,15 @@ impl<T: FftFloat> FftPropagator<T> {
         output
             .par_chunks_mut(n * rows_per_chunk)
             .zip(s.workers.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, (rows, w))| {
-                for (i, row) in rows.chunks_exact_mut(n).enumerate() {
+            .for_each(|(rows, w)| {
+                for row in rows.chunks_exact_mut(n) {
                     row[..off].fill(zero);
                     row[off + p..].fill(zero);
                     fft.process_with_scratch(row, &mut w.fft);
-                    let fy = b[c * rows_per_chunk + i];
                     match fin {
                         InputFactor::Phases(_) => {
                             for (v, f) in row.iter_mut().zip(b) {
-                                *v = *v * (*f * fy);
+                                *v = *v * *f;
                             }
                         }
                         // out[x] = b[x] b[y] row[(x + N/2) mod N]: swap the halves.
@@ -776,8 +777,8 @@ impl<T: FftFloat> FftPropagator<T> {
                             let (b_lo, b_hi) = b.split_at(n / 2);
                             for (((l, h), fl), fh) in lo.iter_mut().zip(hi).zip(b_lo).zip(b_hi) {
                                 let v = *l;
-                                *l = *h * (*fl * fy);
-                                *h = v * (*fh * fy);
+                                *l = *h * *fl;
+                                *h = v * *fh;
                             }
                         }
                     }
