@@ -139,6 +139,22 @@ struct Interleaved {
     other: Option<(f64, f64)>,
 }
 
+impl Interleaved {
+    /// The row, compared with `tool` where FFTW was timed.
+    fn row(self, name: &str, tool: &str, note: &str) -> Row {
+        Row {
+            name: name.into(),
+            median_ms: self.median,
+            min_ms: self.min,
+            repeats: self.repeats,
+            compared_with: self.other.map(|_| tool.to_string()),
+            other_median_ms: self.other.map(|o| o.0),
+            ratio: self.other.map(|o| o.1),
+            note: note.into(),
+        }
+    }
+}
+
 /// Rounds in which an FFT row and FFTW are timed alternately (see [`interleaved`]).
 const FFT_ROUNDS: usize = 3;
 
@@ -247,33 +263,21 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let fft = FftPropagator::new(&g, 2048)?;
         let mut s = fft.make_scratch();
         let mut out = fft.output_wavefront(1e-6)?;
-        let Interleaved {
-            median: med,
-            min,
-            repeats,
-            other,
-        } = interleaved(
+        let m = interleaved(
             reps,
             |r| time(r, || Ok(fft.forward_with_scratch(&wf, &mut out, &mut s)?)),
             args.fftw
                 .as_ref()
                 .map(|p| move || fftw(p, 2048, threads, reps.max(5))),
         )?;
-        rows.push(Row {
-            name: "fft_2048_c64 (full 2D FFT, normalised, phase factors)".into(),
-            median_ms: med,
-            min_ms: min,
-            repeats,
-            compared_with: other.map(|_| format!("FFTW_MEASURE {threads} thread(s)")),
-            other_median_ms: other.map(|o| o.0),
-            ratio: other.map(|o| o.1),
-            note: "ours: Wavefront in and out, sqrt(dx du) normalisation and phase factors fused; \
-                   in place: pass 1 streams the column transforms into the output, pass 2 \
-                   transforms its rows in place (64 MiB read and written per pass); FFTW: out \
-                   of place, unnormalised; timed alternately with ours in 3 rounds, ratio = \
-                   median of the rounds' ratios"
-                .into(),
-        });
+        rows.push(m.row(
+            "fft_2048_c64 (full 2D FFT, normalised, phase factors)",
+            &format!("FFTW_MEASURE {threads} thread(s)"),
+            "ours: Wavefront in and out, sqrt(dx du) normalisation and phase factors fused; in \
+             place: pass 1 streams the column transforms into the output, pass 2 transforms its \
+             rows in place (64 MiB read and written per pass); FFTW: out of place, unnormalised; \
+             timed alternately with ours in 3 rounds, ratio = median of the rounds' ratios",
+        ));
     }
     if wanted("fft_2048_c32") {
         let g = Grid::pupil_across(2048)?;
@@ -281,12 +285,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let input = Array2::from_elem((2048, 2048), num_complex::Complex::<f32>::new(0.5, 0.25));
         let mut out = Array2::from_elem((2048, 2048), num_complex::Complex::<f32>::new(0.0, 0.0));
         let mut s = fft.make_scratch();
-        let Interleaved {
-            median: med,
-            min,
-            repeats,
-            other,
-        } = interleaved(
+        let m = interleaved(
             reps,
             |r| {
                 time(r, || {
@@ -297,16 +296,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 .as_ref()
                 .map(|p| move || fftw(&fftw_f32(p), 2048, threads, reps.max(5))),
         )?;
-        rows.push(Row {
-            name: "fft_2048_c32 (full 2D FFT, f32 arrays, normalised, phase factors)".into(),
-            median_ms: med,
-            min_ms: min,
-            repeats,
-            compared_with: other.map(|_| format!("FFTW_MEASURE single {threads} thread(s)")),
-            other_median_ms: other.map(|o| o.0),
-            ratio: other.map(|o| o.1),
-            note: "as fft_2048_c64 on c32 arrays (32 MiB each); FFTW built with -DSINGLE".into(),
-        });
+        rows.push(m.row(
+            "fft_2048_c32 (full 2D FFT, f32 arrays, normalised, phase factors)",
+            &format!("FFTW_MEASURE single {threads} thread(s)"),
+            "as fft_2048_c64 on c32 arrays (32 MiB each); FFTW built with -DSINGLE",
+        ));
     }
     for (name, f32, compared_with, note) in [
         (
