@@ -58,3 +58,41 @@ fn paper_size_super_nyquist_scc_one_iteration() {
         "f32 changes the corrected contrast by {change}"
     );
 }
+
+/// Issue 6: f32 is offered for the solution only where the contrast it reports changes by less
+/// than 1% at the 1e-8 level. The paper-size run above corrects to 4e-7; this one corrects to
+/// the 1e-8 level: the sub-Nyquist half dark hole (no phase plate) with 10 nm of DM-band phase
+/// and 0.1% amplitude aberrations, same size and calibration otherwise. Measured: raw 7.3e-7,
+/// corrected 2.66e-8 in f64; f32 changes it by 1.1e-8 relative (the f32 rounding of the
+/// solution, ~6e-8 relative per element, averaged over the dark hole). Tolerance: 1%, the
+/// issue's; the level is checked too (corrected between 1e-9 and 1e-7), so that the test keeps
+/// testing what it says.
+#[test]
+fn f32_solution_keeps_the_contrast_within_one_percent_at_the_1e8_level() {
+    let mut config = SccConfig::default();
+    let dir = std::env::temp_dir().join(format!("snwfc-scc-f32-{}", std::process::id()));
+    config.cache.dir = Some(dir.clone());
+    config.phase_plate.enabled = false;
+    config.aberrations.phase_rms_nm = 10.0;
+    config.aberrations.amplitude_rms = 0.001;
+    let r = run(&config, &NoProgress).unwrap();
+    config.control.precision = "f32".into();
+    let r32 = run(&config, &NoProgress).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    let (raw, c64, c32) = (
+        r.summary.raw_contrast,
+        r.summary.corrected_contrast,
+        r32.summary.corrected_contrast,
+    );
+    let change = (c32 / c64 - 1.0).abs();
+    eprintln!("raw {raw:e}, corrected f64 {c64:e}, f32 {c32:e}, change {change:e}");
+    assert_eq!(r32.summary.cache, "reused");
+    assert!(
+        c64 > 1e-9 && c64 < 1e-7,
+        "this test is meant for the 1e-8 level: raw {raw:e}, corrected {c64:e}"
+    );
+    assert!(
+        change < 0.01,
+        "f32 changes the corrected contrast by {change:e}"
+    );
+}
