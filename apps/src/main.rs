@@ -48,6 +48,8 @@ enum Command {
     Coronagraph(RunArgs),
     /// Super-Nyquist wavefront control with the self-coherent camera (section 3).
     Scc(RunArgs),
+    /// Every table of the README's paper sections, regenerated (`--fast`: the CI subset).
+    Reproduce(cmd::reproduce::ReproduceArgs),
     /// Performance report: timings of the hot paths.
     Bench(cmd::bench::BenchArgs),
 }
@@ -61,6 +63,7 @@ fn main() {
         Command::Slopes(a) => cmd::slopes::run(a),
         Command::Coronagraph(a) => cmd::coronagraph::run(a),
         Command::Scc(a) => cmd::scc::run(a),
+        Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };
     if let Err(e) = result {

@@ -14,6 +14,7 @@ pub mod error;
 pub mod lab;
 pub mod null;
 pub mod psf;
+pub mod reproduce;
 pub mod super_nyquist;
 
 pub use error::{Error, Result};

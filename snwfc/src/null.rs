@@ -258,9 +258,17 @@ impl NullConfig {
         Self::table1("airy-ring", 28.7, 2.95)
     }
 
-    /// Table 1, dark-ring case: speckle 35 deg / 2.57 cpa / 0.064 rad.
+    /// Table 1, dark-ring case: speckle 35 deg / 2.57 cpa / 0.064 rad, with the point of
+    /// interest at the speckle's `-1` copy ([`Side::Minus`]): the reading that reproduces the
+    /// paper (the disc scan lands on f = 0.998 and 0.881 rad against its f = 1.004 and 0.85 rad,
+    /// and the pixel is nulled). On the plus side the star's bright ring at 2.68 lambda/D is
+    /// more than the anti-speckle can cancel: the amplitude runs to the fudge bound and the
+    /// pixel stops near 2e-4 (set `side = Side::Plus` to see it).
     pub fn dark_ring() -> Self {
-        Self::table1("dark-ring", 35.0, 2.57)
+        Self {
+            side: Side::Minus,
+            ..Self::table1("dark-ring", 35.0, 2.57)
+        }
     }
 
     fn table1(case: &str, angle: f64, cpa: f64) -> Self {

@@ -6,6 +6,7 @@ pub mod coronagraph;
 pub mod lab;
 pub mod null;
 pub mod psf;
+pub mod reproduce;
 pub mod scc;
 pub mod slopes;
 

@@ -1,0 +1,79 @@
+//! `snwfc reproduce`: regenerates every table of the README's paper sections
+//! ([`snwfc::reproduce`]) into `DIR/reproduction.json` (every run's config and summary at full
+//! precision) and `DIR/tables.md` (the README's tables, between their markers). `--fast` runs
+//! the CI subset; `--update-readme README.md` also writes the tables into the README in place
+//! (only from a full run, so the README never loses the rows the fast run leaves out).
+
+use crate::output;
+use anyhow::{bail, Context, Result};
+use std::path::PathBuf;
+
+/// Arguments of `snwfc reproduce`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ReproduceArgs {
+    /// Output folder (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The CI subset: everything at the paper's size except SCC seeds 2-4 and the SCC variants.
+    #[arg(long)]
+    pub fast: bool,
+    /// Replace the generated tables of this README in place (full run only).
+    #[arg(long)]
+    pub update_readme: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs the subcommand.
+pub fn run(args: &ReproduceArgs) -> Result<()> {
+    if args.fast && args.update_readme.is_some() {
+        bail!(
+            "--update-readme needs the full run: the fast one leaves out README rows (drop --fast)"
+        );
+    }
+    let readme = match &args.update_readme {
+        Some(p) => Some((
+            p.clone(),
+            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+        )),
+        None => None,
+    };
+    super::create_out_dir(&args.out)?;
+    let opts = snwfc::reproduce::Options {
+        fast: args.fast,
+        cache_dir: args.out.join("cache"),
+    };
+    let pb = crate::progress::bar(
+        snwfc::reproduce::step_count(&opts) as u64,
+        "reproduce",
+        args.quiet,
+    );
+    let mut started = false;
+    let r = snwfc::reproduce::run(&opts, &mut |snwfc::reproduce::Step::Start(what)| {
+        if started {
+            pb.inc(1);
+        }
+        started = true;
+        pb.set_message(what);
+    })?;
+    pb.finish_and_clear();
+    output::write_json(&args.out.join("reproduction.json"), &r)?;
+    let md = r.tables_markdown();
+    output::write_atomic(&args.out.join("tables.md"), md.as_bytes())?;
+    if let Some((path, text)) = readme {
+        let new = snwfc::reproduce::markdown::splice(&text, &r.tables())
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        output::write_atomic(&path, new.as_bytes())?;
+    }
+    if !args.quiet {
+        println!(
+            "reproduce{}: {} tables in {:.1} s; outputs in {}",
+            if r.fast { " --fast" } else { "" },
+            r.tables().len(),
+            r.runtime_s,
+            args.out.display()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,149 @@
+//! The laboratory bench of section 2.3 in simulation: the default bench (corner origin of
+//! eq. 5, seed 1) and the same bench with the centre origin, against the paper's values.
+
+use super::markdown::{fixed, sci, Table};
+use super::Step;
+use crate::lab::{self, LabConfig, LabSummary};
+use crate::null::OriginChoice;
+use crate::Result;
+use serde::Serialize;
+
+/// One lab run: its config and its whole summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct LabRun {
+    /// The configuration ([`LabConfig::paper`], origin set).
+    pub config: LabConfig,
+    /// The run's `summary.json`.
+    pub summary: LabSummary,
+}
+
+/// The two lab runs.
+#[derive(Debug, Clone, Serialize)]
+pub struct LabTable {
+    /// Corner origin (the default and the paper's footnote).
+    pub corner: LabRun,
+    /// Centre origin.
+    pub centre: LabRun,
+}
+
+/// Runs both benches.
+pub fn run(step: &mut dyn FnMut(Step)) -> Result<LabTable> {
+    let mut one = |origin: OriginChoice, label: &str| -> Result<LabRun> {
+        step(Step::Start(format!("lab, {label} origin")));
+        let mut config = LabConfig::paper();
+        config.origin = origin;
+        let summary = lab::run(&config)?.summary;
+        Ok(LabRun { config, summary })
+    };
+    Ok(LabTable {
+        corner: one(OriginChoice::Corner, "corner")?,
+        centre: one(OriginChoice::Centre, "centre")?,
+    })
+}
+
+/// The lab table: one row per quantity, columns corner, centre, paper.
+pub fn table(t: &LabTable) -> Table {
+    let mut tab = Table::new(
+        "lab",
+        &[
+            "quantity",
+            "corner origin (seed 1)",
+            "centre origin (seed 1)",
+            "paper",
+        ],
+        1,
+    );
+    let rows: [(&str, fn(&LabSummary) -> String, &str); 10] = [
+        (
+            "loop residual, three waves",
+            |s| {
+                let r = &s.control.residual_slope_rms;
+                let (a, b) = (r[0], r[r.len() - 1]);
+                format!(
+                    "{} -> {} rad/D ({}x) in {} iterations",
+                    fixed(a, 2),
+                    fixed(b, 3),
+                    fixed(a / b, 0),
+                    s.control.iterations
+                )
+            },
+            "-",
+        ),
+        (
+            "achieved spot / speckle / anti-speckle amplitude (requested)",
+            |s| {
+                let (a, r) = (
+                    &s.control.achieved_amplitude_nm,
+                    &s.control.requested_amplitude_nm,
+                );
+                format!(
+                    "{} / {} / {} nm ({} / {} / {})",
+                    fixed(a.spot, 2),
+                    fixed(a.speckle, 2),
+                    fixed(a.anti_speckle, 1),
+                    fixed(r.spot, 2),
+                    fixed(r.speckle, 2),
+                    fixed(r.anti_speckle, 1)
+                )
+            },
+            "-",
+        ),
+        (
+            "noise floor per pixel, contrast",
+            |s| sci(s.noise_floor_contrast, 1),
+            "reached after two phase iterations",
+        ),
+        (
+            "phase / amplitude iterations",
+            |s| format!("{} / {}", s.phase_iterations, s.fudge_iterations),
+            "2 / -",
+        ),
+        (
+            "reached the noise floor",
+            |s| if s.reached_noise_floor { "yes" } else { "no" }.into(),
+            "yes",
+        ),
+        (
+            "anti-speckle amplitude",
+            |s| {
+                let a = &s.anti_speckle;
+                format!(
+                    "{} nm of wavefront ({} rad; {} nm of surface)",
+                    fixed(a.amplitude_nm, 1),
+                    fixed(a.amplitude_rad, 3),
+                    fixed(a.amplitude_surface_nm, 1)
+                )
+            },
+            "88 nm",
+        ),
+        (
+            "anti-speckle phase (rad)",
+            |s| fixed(s.anti_speckle.phase_rad, 3),
+            "-0.12",
+        ),
+        (
+            "final contrast, exact point (noiseless)",
+            |s| sci(s.final_contrast_noiseless.point, 1),
+            "-",
+        ),
+        (
+            "final contrast, noisy pixel",
+            |s| sci(s.final_contrast.pixel, 1),
+            "5.6e-4",
+        ),
+        (
+            "final contrast, noisy disc mean",
+            |s| sci(s.final_contrast.disc, 1),
+            "-",
+        ),
+    ];
+    for (quantity, f, paper) in rows {
+        tab.push(vec![
+            quantity.into(),
+            f(&t.corner.summary),
+            f(&t.centre.summary),
+            paper.into(),
+        ]);
+    }
+    tab
+}

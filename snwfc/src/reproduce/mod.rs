@@ -1,0 +1,124 @@
+//! `snwfc reproduce`: every table of the README's paper sections, regenerated from the code.
+//!
+//! - [`table1`]: Table 1 of section 2.1-2.2 (both cases x both origins of eq. 5 x both sides x
+//!   the three figures of merit, at the paper's full size) and each case's geometry;
+//! - [`lab`]: the section 2.3 bench in simulation, with the corner and the centre origin;
+//! - [`aplc`]: the GPI pupil and APLC of section 3, with the aberrations of seeds 1-4;
+//! - [`scc`]: super-Nyquist control with the SCC (section 3, Fig. 6) for seeds 1-4 under both
+//!   regularisations, its geometry, and the variants the README quotes.
+//!
+//! [`Options::fast`] runs the subset that fits CI (everything at the paper's size except the SCC
+//! seeds 2-4 and the SCC variants). [`Reproduction::tables`] gives the README's tables, each
+//! between `<!-- reproduce:NAME:begin/end -->` markers ([`markdown`]); the README's tables are
+//! exactly the full run's, and a test regenerates the fast subset and compares every cell it
+//! produces with the README's at the printed precision.
+//!
+//! ```no_run
+//! let opts = snwfc::reproduce::Options { fast: true, cache_dir: std::env::temp_dir() };
+//! let r = snwfc::reproduce::run(&opts, &mut |_| {}).unwrap();
+//! for t in r.tables() {
+//!     print!("{}", t.markdown());
+//! }
+//! ```
+
+pub mod aplc;
+pub mod lab;
+pub mod markdown;
+pub mod scc;
+pub mod table1;
+
+use crate::Result;
+use markdown::Table;
+use serde::Serialize;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// What to run.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The CI subset: SCC seed 1 only, no SCC variants.
+    pub fast: bool,
+    /// Where the SCC calibrations are cached (reused between runs that share one).
+    pub cache_dir: PathBuf,
+}
+
+/// Progress of a reproduction.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Step {
+    /// A run starts (its description).
+    Start(String),
+}
+
+/// The number of runs [`run`] makes, for a progress bar (one [`Step::Start`] each).
+pub fn step_count(opts: &Options) -> usize {
+    let scc = if opts.fast {
+        2
+    } else {
+        2 * scc::SEEDS.len() + scc::variants().len()
+    };
+    table1::configs().len() + 2 + 1 + scc
+}
+
+/// Every run of the reproduction, with its config and summary at full precision
+/// (`reproduction.json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Reproduction {
+    /// Whether this is the fast (CI) subset.
+    pub fast: bool,
+    /// Table 1.
+    pub table1: table1::Table1,
+    /// The lab bench.
+    pub lab: lab::LabTable,
+    /// The GPI APLC.
+    pub aplc: aplc::AplcTable,
+    /// The SCC.
+    pub scc: scc::SccTable,
+    /// Wall time of the whole reproduction, s.
+    pub runtime_s: f64,
+}
+
+impl Reproduction {
+    /// The README's tables, in README order (the variants table is empty in the fast subset
+    /// and then left out).
+    pub fn tables(&self) -> Vec<Table> {
+        let mut t = vec![
+            table1::geometry_table(&self.table1),
+            table1::results_table(&self.table1),
+            lab::table(&self.lab),
+            aplc::table(&self.aplc),
+            scc::seeds_table(&self.scc),
+            scc::geometry_table(&self.scc),
+        ];
+        let v = scc::variants_table(&self.scc);
+        if !v.rows.is_empty() {
+            t.push(v);
+        }
+        t
+    }
+
+    /// `tables.md`: every table with its markers, separated by blank lines.
+    pub fn tables_markdown(&self) -> String {
+        self.tables()
+            .iter()
+            .map(Table::markdown)
+            .collect::<Vec<_>>()
+            .join("\n")
+    }
+}
+
+/// Runs the reproduction; `step` is called as each run starts.
+pub fn run(opts: &Options, step: &mut dyn FnMut(Step)) -> Result<Reproduction> {
+    let t0 = Instant::now();
+    let table1 = table1::run(step)?;
+    let lab = lab::run(step)?;
+    let aplc = aplc::run(step)?;
+    let scc = scc::run(opts.fast, &opts.cache_dir, step)?;
+    Ok(Reproduction {
+        fast: opts.fast,
+        table1,
+        lab,
+        aplc,
+        scc,
+        runtime_s: t0.elapsed().as_secs_f64(),
+    })
+}

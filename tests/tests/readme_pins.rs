@@ -1,0 +1,164 @@
+//! The README's generated tables, and the regression pins of its headline numbers (issue 12).
+//!
+//! One fast reproduction ([`snwfc::reproduce`] with `fast = true`: everything at the paper's
+//! size except SCC seeds 2-4 and the SCC variants) is computed once and shared by every test
+//! here (about a minute in release on 2 cores):
+//!
+//! - `readme_tables_equal_what_the_code_produces` compares every cell the fast run produces
+//!   with the README's, as printed: a number that moves at its printed precision fails CI until
+//!   the README is regenerated (`snwfc reproduce --out DIR --update-readme README.md`).
+//! - The `regression_pin_*` tests are **regression pins**: literal values, at the README's
+//!   printed precision, of the headline numbers. They are not physics checks (those live in the
+//!   other test files: analytic values, brute force, naive DFTs, numpy and HCIPy oracles); they
+//!   say that the code still produces what the README reports. A pin changes only in a commit
+//!   whose message says why the number moved.
+
+use snwfc::reproduce::markdown::{self, fixed, sci};
+use snwfc::reproduce::{self, Options, Reproduction};
+use std::sync::OnceLock;
+
+fn fast() -> &'static Reproduction {
+    static RUN: OnceLock<Reproduction> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let cache = tempfile::tempdir().unwrap();
+        let opts = Options {
+            fast: true,
+            cache_dir: cache.path().to_path_buf(),
+        };
+        reproduce::run(&opts, &mut |_| {}).unwrap()
+    })
+}
+
+#[test]
+fn readme_tables_equal_what_the_code_produces() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md");
+    let readme = std::fs::read_to_string(path).unwrap();
+    let diffs = markdown::differences(&readme, &fast().tables());
+    assert!(
+        diffs.is_empty(),
+        "the README differs from what the code produces ({} cells); regenerate it with \
+         `cargo run --release -p apps -- reproduce --out out/reproduce --update-readme README.md` \
+         and say in the commit why the numbers moved:\n{}",
+        diffs.len(),
+        diffs.join("\n")
+    );
+}
+
+/// Regression pins: every Table 1 row as the README prints it (case, origin, side, figure of
+/// merit; phase, amplitude, f, initial, single pass, final point / pixel / disc, passes).
+const TABLE1: [&str; 24] = [
+    "airy-ring | corner | plus | point | 0.825 | 1.144 | 1.295 | 3.38e-4 | 1.37e-5 | < 1e-12 | 9.61e-5 | 3.10e-3 | 12",
+    "airy-ring | corner | plus | pixel | 0.740 | 1.495 | 1.693 | 5.39e-4 | 1.02e-4 | 1.60e-4 | < 1e-12 | 5.30e-3 | 9",
+    "airy-ring | corner | plus | disc | -2.776 | 0.992 | 1.123 | 1.02e-3 | 3.59e-4 | 1.84e-4 | 4.89e-4 | 3.59e-4 | 4",
+    "airy-ring | corner | minus | point | 0.133 | 1.152 | 1.304 | 6.44e-3 | 1.17e-4 | < 1e-12 | 4.84e-5 | 2.83e-4 | 19",
+    "airy-ring | corner | minus | pixel | 0.262 | 1.124 | 1.272 | 6.70e-3 | 5.43e-5 | 3.87e-5 | < 1e-12 | 2.33e-4 | 10",
+    "airy-ring | corner | minus | disc | 0.321 | 1.059 | 1.200 | 4.90e-3 | 2.31e-4 | 6.86e-5 | 3.56e-5 | 2.06e-4 | 7",
+    "airy-ring | centre | plus | point | -3.142 | 1.766 | 2.000 | 4.98e-3 | 9.29e-4 | 9.29e-4 | 2.93e-3 | 1.00e-2 | 2",
+    "airy-ring | centre | plus | pixel | -3.142 | 1.766 | 2.000 | 5.89e-3 | 3.94e-3 | 9.29e-4 | 2.93e-3 | 1.00e-2 | 3",
+    "airy-ring | centre | plus | disc | 0.000 | 1.164 | 1.319 | 4.07e-3 | 3.40e-3 | 4.40e-3 | 5.25e-3 | 3.40e-3 | 2",
+    "airy-ring | centre | minus | point | -2.380 | 0.442 | 0.500 | 3.30e-4 | 1.68e-4 | 6.25e-5 | 9.28e-5 | 5.30e-4 | 3",
+    "airy-ring | centre | minus | pixel | 2.933 | 0.442 | 0.500 | 4.34e-4 | 2.29e-4 | 1.16e-4 | 5.34e-5 | 4.92e-4 | 3",
+    "airy-ring | centre | minus | disc | 2.932 | 0.442 | 0.500 | 8.72e-4 | 6.41e-4 | 1.16e-4 | 5.34e-5 | 4.92e-4 | 3",
+    "dark-ring | corner | plus | point | 2.319 | 1.766 | 2.000 | 3.31e-3 | 1.57e-3 | 1.06e-3 | 1.88e-4 | 4.91e-3 | 8",
+    "dark-ring | corner | plus | pixel | 2.305 | 1.766 | 2.000 | 2.81e-3 | 8.63e-4 | 1.06e-3 | 1.87e-4 | 4.92e-3 | 5",
+    "dark-ring | corner | plus | disc | -1.854 | 0.837 | 0.948 | 2.09e-3 | 1.23e-3 | 2.39e-3 | 2.06e-3 | 1.23e-3 | 10",
+    "dark-ring | corner | minus | point | -0.340 | 1.118 | 1.266 | 5.96e-3 | 9.55e-5 | < 1e-12 | 1.78e-4 | 1.72e-3 | 17",
+    "dark-ring | corner | minus | pixel | -0.327 | 0.989 | 1.120 | 4.79e-3 | 2.07e-5 | 1.55e-4 | < 1e-12 | 1.48e-3 | 14",
+    "dark-ring | corner | minus | disc | -0.402 | 0.881 | 0.998 | 3.87e-3 | 1.44e-3 | 3.72e-4 | 6.41e-5 | 1.44e-3 | 4",
+    "dark-ring | centre | plus | point | 0.000 | 1.766 | 2.000 | 8.84e-3 | 6.81e-3 | 6.81e-3 | 3.68e-3 | 8.96e-3 | 2",
+    "dark-ring | centre | plus | pixel | 0.000 | 1.766 | 2.000 | 7.78e-3 | 3.68e-3 | 6.81e-3 | 3.68e-3 | 8.96e-3 | 2",
+    "dark-ring | centre | plus | disc | -3.142 | 0.442 | 0.500 | 5.33e-3 | 5.32e-3 | 9.47e-3 | 8.67e-3 | 5.32e-3 | 2",
+    "dark-ring | centre | minus | point | -2.871 | 0.442 | 0.500 | 7.26e-4 | 2.61e-4 | 2.29e-5 | 1.68e-4 | 9.66e-4 | 5",
+    "dark-ring | centre | minus | pixel | -2.308 | 0.442 | 0.500 | 3.74e-4 | 2.55e-4 | 9.03e-5 | 9.96e-5 | 8.33e-4 | 3",
+    "dark-ring | centre | minus | disc | 1.962 | 0.442 | 0.500 | 7.57e-4 | 8.24e-4 | 2.98e-4 | 1.71e-4 | 7.87e-4 | 3",
+];
+
+#[test]
+fn regression_pin_table1_every_cell() {
+    let table = reproduce::table1::results_table(&fast().table1);
+    let got: Vec<String> = table.rows.iter().map(|r| r.join(" | ")).collect();
+    let moved: Vec<String> = got
+        .iter()
+        .zip(TABLE1)
+        .filter(|(g, p)| g.as_str() != *p)
+        .map(|(g, p)| format!("pinned {p}\n   now {g}"))
+        .collect();
+    assert_eq!(got.len(), TABLE1.len());
+    assert!(moved.is_empty(), "Table 1 moved:\n{}", moved.join("\n"));
+}
+
+#[test]
+fn regression_pin_table1_geometry_and_initial_amplitudes() {
+    let runs = &fast().table1.runs;
+    // The airy-ring and dark-ring corner/plus/pixel runs (rows 1 and 13).
+    let (airy, dark) = (&runs[1].summary, &runs[13].summary);
+    for (s, star, eq1) in [(airy, "1.98e-3", "0.154"), (dark, "3.67e-3", "0.046")] {
+        assert_eq!(sci(s.point_geometry.star_contrast, 2), star, "{}", s.case);
+        assert_eq!(fixed(s.initial_amplitude_eq1_rad, 3), eq1, "{}", s.case);
+        assert_eq!(
+            fixed(s.initial_amplitude_bessel_rad, 3),
+            "0.883",
+            "{}",
+            s.case
+        );
+    }
+}
+
+#[test]
+fn regression_pin_lab_final_contrasts_and_iterations() {
+    let l = &fast().lab;
+    let (c, z) = (&l.corner.summary, &l.centre.summary);
+    assert_eq!(sci(c.final_contrast_noiseless.point, 1), "1.5e-4");
+    assert_eq!(sci(c.final_contrast.pixel, 1), "2.3e-5");
+    assert_eq!(sci(c.final_contrast.disc, 1), "6.7e-4");
+    assert_eq!(sci(c.noise_floor_contrast, 1), "4.7e-4");
+    assert_eq!((c.phase_iterations, c.fudge_iterations), (1, 0));
+    assert!(c.reached_noise_floor);
+    assert_eq!(sci(z.final_contrast_noiseless.point, 1), "2.1e-3");
+    assert_eq!((z.phase_iterations, z.fudge_iterations), (5, 3));
+    assert!(!z.reached_noise_floor);
+}
+
+#[test]
+fn regression_pin_aplc_eigenvalue_throughputs_and_contrasts() {
+    let a = &fast().aplc;
+    assert_eq!(fixed(a.eigenvalue, 6), "0.991940");
+    assert_eq!(fixed(a.top_eigenvalues[0], 6), "0.996384");
+    assert_eq!(fixed(a.throughput, 3), "0.257");
+    assert_eq!(fixed(a.peak_throughput, 3), "0.194");
+    assert_eq!(sci(a.top_mode_peak_throughput, 1), "4.4e-3");
+    assert_eq!(sci(a.mean_5_15, 2), "1.04e-8");
+    assert_eq!(sci(a.mean_19_51, 2), "1.19e-10");
+    assert_eq!(fixed(a.area_m2, 5), "45.11545");
+    assert_eq!(fixed(a.analytic_area_m2, 5), "45.11594");
+    let ab: Vec<String> = a
+        .aberrated
+        .iter()
+        .map(|x| format!("{} / {}", sci(x.mean_5_15, 2), sci(x.mean_19_51, 2)))
+        .collect();
+    assert_eq!(
+        ab,
+        [
+            "2.49e-5 / 2.06e-6",
+            "2.80e-5 / 2.04e-6",
+            "1.89e-5 / 1.89e-6",
+            "2.10e-5 / 1.66e-6"
+        ]
+    );
+}
+
+#[test]
+fn regression_pin_scc_seed_1() {
+    let t = &fast().scc;
+    let s = &t.seeds[0].summary;
+    assert_eq!(t.seeds[0].config.aberrations.seed, 1);
+    assert_eq!(sci(s.raw_contrast, 2), "1.64e-6");
+    assert_eq!(sci(s.raw_contrast_without_plate, 2), "8.21e-7");
+    assert_eq!(sci(s.corrected_contrast, 2), "4.24e-7");
+    assert_eq!(fixed(s.gain, 2), "3.88");
+    assert_eq!(fixed(t.truncated[0].summary.gain, 2), "3.04");
+    assert_eq!(
+        (s.modes, s.dark_hole.pixels, s.dark_hole.scored_pixels),
+        (944, 7490, 6182)
+    );
+}
