@@ -41,6 +41,9 @@ pub fn run(step: &mut dyn FnMut(Step)) -> Result<LabTable> {
     })
 }
 
+/// A row of the lab table: the quantity, how to print it from a summary, the paper's value.
+type Row = (&'static str, fn(&LabSummary) -> String, &'static str);
+
 /// The lab table: one row per quantity, columns corner, centre, paper.
 pub fn table(t: &LabTable) -> Table {
     let mut tab = Table::new(
@@ -53,7 +56,7 @@ pub fn table(t: &LabTable) -> Table {
         ],
         1,
     );
-    let rows: [(&str, fn(&LabSummary) -> String, &str); 10] = [
+    let rows: [Row; 10] = [
         (
             "loop residual, three waves",
             |s| {

@@ -218,7 +218,7 @@ mod tests {
         assert_eq!(contrast(5.58e-16), "< 1e-12");
         assert_eq!(contrast(9.61e-5), "9.61e-5");
         assert_eq!(fixed(-0.0004, 3), "0.000");
-        assert_eq!(fixed(-3.14159, 3), "-3.142");
+        assert_eq!(fixed(-1.23456, 3), "-1.235");
     }
 
     #[test]
