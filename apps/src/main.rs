@@ -6,6 +6,7 @@
 
 mod cmd;
 mod config;
+mod memory;
 mod output;
 mod progress;
 
@@ -32,6 +33,10 @@ pub struct RunArgs {
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
+    /// Refuse the run when its estimated peak memory exceeds this many bytes (suffix K, M, G
+    /// or T, powers of 1024, e.g. 512M or 2GiB); the machine's available memory is a limit too.
+    #[arg(long, value_name = "BYTES", value_parser = memory::parse_bytes)]
+    pub max_memory: Option<u64>,
 }
 
 #[derive(Subcommand, Debug)]

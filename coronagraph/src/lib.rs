@@ -42,6 +42,7 @@ pub mod contrast;
 pub mod error;
 pub mod fpm;
 pub mod lyot;
+pub mod memory;
 pub mod perfect;
 
 pub use aplc::{lyot_grid_for, Aplc, AplcScratch};

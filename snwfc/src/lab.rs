@@ -647,6 +647,8 @@ pub struct LabSummary {
     pub wavelength_m: f64,
     /// Seed.
     pub seed: u64,
+    /// Peak memory estimated from the config before the run (bytes; [`crate::memory`]).
+    pub peak_memory_estimate_bytes: u64,
     /// Wall time of the run, seconds.
     pub runtime_s: f64,
 }
@@ -1126,6 +1128,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
         origin: cfg.origin,
         wavelength_m: cfg.wavelength_m,
         seed: cfg.seed,
+        peak_memory_estimate_bytes: cfg.peak_memory_bytes(),
         runtime_s: start.elapsed().as_secs_f64(),
     };
     Ok(LabResult {

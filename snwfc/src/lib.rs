@@ -12,6 +12,7 @@
 
 pub mod error;
 pub mod lab;
+pub mod memory;
 pub mod null;
 pub mod psf;
 pub mod super_nyquist;

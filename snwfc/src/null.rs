@@ -755,6 +755,8 @@ pub struct NullSummary {
     pub supersampling: usize,
     /// Figure-of-merit evaluations in the scans.
     pub evaluations: usize,
+    /// Peak memory estimated from the config before the run (bytes; [`crate::memory`]).
+    pub peak_memory_estimate_bytes: u64,
     /// Wall time of the run (seconds).
     pub runtime_s: f64,
     /// Wall time per stage: `setup` (pupil, engine), `scans`, `images` (seconds).
@@ -1097,6 +1099,7 @@ pub fn run_with_progress(
         pupil_pixels: setup.grid.n(),
         supersampling: config.supersampling,
         evaluations,
+        peak_memory_estimate_bytes: config.peak_memory_bytes(),
         runtime_s: start.elapsed().as_secs_f64(),
         stage_times_s: StageTimes {
             setup: t_setup,

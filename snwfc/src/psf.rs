@@ -62,6 +62,8 @@ pub struct PsfSummary {
     pub origin: OriginChoice,
     /// Number of sine waves.
     pub sine_waves: usize,
+    /// Peak memory estimated from the config before the run (bytes; [`crate::memory`]).
+    pub peak_memory_estimate_bytes: u64,
     /// Wall time, seconds.
     pub runtime_s: f64,
 }
@@ -131,6 +133,7 @@ pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
         image_size: config.image_size,
         origin: config.origin,
         sine_waves: config.sine_waves.len(),
+        peak_memory_estimate_bytes: config.peak_memory_bytes(),
         runtime_s: start.elapsed().as_secs_f64(),
     };
     Ok((img, summary))

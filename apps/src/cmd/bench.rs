@@ -452,6 +452,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             config: PathBuf::from("configs/lab.toml"),
             out: std::env::temp_dir().join(format!("snwfc-bench-lab-{}", std::process::id())),
             quiet: true,
+            max_memory: None,
         };
         if run_args.config.is_file() {
             let (med, min) = time(reps.min(3), || super::lab::run(&run_args))?;
@@ -605,6 +606,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             config: cfg,
             out: dir.join("out"),
             quiet: true,
+            max_memory: None,
         };
         let (med, min) = time(reps.min(5), || super::null::run(&run_args))?;
         let _ = std::fs::remove_dir_all(&dir);

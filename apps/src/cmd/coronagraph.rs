@@ -95,6 +95,8 @@ struct Summary {
     aplc_image_seconds: f64,
     /// Precision of the image FFT (`f64` or `f32`).
     precision: String,
+    /// Peak memory estimated from the config before the run (bytes).
+    peak_memory_estimate_bytes: u64,
 }
 
 /// Everything computed before any file is written.
@@ -238,6 +240,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         },
         aplc_image_seconds,
         precision: c.precision.clone(),
+        peak_memory_estimate_bytes: c.peak_memory_bytes(),
     };
     Ok(Results {
         summary,
@@ -255,6 +258,10 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: CoronagraphConfig = crate::config::load(&args.config)?;
+    config.validate()?;
+    if let Some(l) = crate::memory::limit(args.max_memory) {
+        config.check_memory(l.bytes, &l.source)?;
+    }
     let pb = crate::progress::bar(2, "coronagraph", args.quiet);
     let r = compute(&config)?;
     pb.inc(1);

@@ -22,6 +22,11 @@ const VIEW_HALF_WIDTH: f64 = 8.0;
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: LabConfig = crate::config::load(&args.config)?;
     config.validate()?;
+    crate::memory::check(
+        args.max_memory,
+        config.peak_memory_bytes(),
+        "camera.pupil_pixels, camera.beam_ratio",
+    )?;
     let pb = crate::progress::bar(
         4 + config.scan.max_phase_iterations as u64,
         "lab bench",

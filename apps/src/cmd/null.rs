@@ -15,6 +15,11 @@ const VIEW_HALF_WIDTH: f64 = 8.0;
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: NullConfig = crate::config::load(&args.config)?;
     config.validate()?;
+    crate::memory::check(
+        args.max_memory,
+        config.peak_memory_bytes(),
+        "image_size, beam_ratio",
+    )?;
     let pb = crate::progress::bar(
         3 + config.scan.max_alternations as u64,
         "nulling",

@@ -11,6 +11,11 @@ use snwfc::psf::PsfConfig;
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: PsfConfig = crate::config::load(&args.config)?;
     config.validate()?;
+    crate::memory::check(
+        args.max_memory,
+        config.peak_memory_bytes(),
+        "image_size, beam_ratio",
+    )?;
     let (img, summary) = snwfc::psf::run(&config)?;
     super::create_out_dir(&args.out)?;
     let q = config.beam_ratio;

@@ -27,6 +27,22 @@ impl Progress for Bar {
 pub fn run(args: &RunArgs) -> Result<()> {
     let mut config: SccConfig = crate::config::load(&args.config)?;
     config.validate()?;
+    // The memory check comes before the setup, whose apodizer design takes seconds at large
+    // sizes (the sweeps reuse the same arrays one run at a time).
+    crate::memory::check(
+        args.max_memory,
+        config.peak_memory_bytes()?,
+        "n_actuators, pupil_pixels, image_size",
+    )?;
+    for (i, f) in config.sweep.cpa_factors.iter().enumerate() {
+        let mut c = config.clone();
+        c.phase_plate.cpa_factor = *f;
+        crate::memory::check(
+            args.max_memory,
+            c.peak_memory_bytes()?,
+            &format!("sweep.cpa_factors[{i}], n_actuators, pupil_pixels, image_size"),
+        )?;
+    }
     // Full validation (geometry included) before anything is written.
     drop(setup(&config)?);
     for (i, f) in config.sweep.cpa_factors.iter().enumerate() {

@@ -71,6 +71,16 @@ struct Summary {
     max_abs_closed_minus_numeric: f64,
     slope_units: &'static str,
     coordinates: &'static str,
+    peak_memory_estimate_bytes: u64,
+}
+
+/// Peak memory of `snwfc slopes`, bytes: the phase sampled on the edge lattice (`(n i + 1)^2`
+/// f64 for `n` subapertures of `i` intervals; the numeric slopes read it in place), the two
+/// PNG maps and the process baseline. The closed-form slopes are two values per subaperture.
+fn peak_memory_bytes(c: &SlopesConfig) -> u64 {
+    let len = (c.subapertures_across * c.lattice_intervals + 1) as u64;
+    let n = c.subapertures_across as u64;
+    snwfc::memory::PROCESS_BASELINE_BYTES + 8 * len * len + 2 * 8 * n * n
 }
 
 fn validate(c: &SlopesConfig) -> Result<(ShackHartmann, EdgeLattice, SineWaveSet)> {
@@ -130,6 +140,11 @@ fn validate(c: &SlopesConfig) -> Result<(ShackHartmann, EdgeLattice, SineWaveSet
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: SlopesConfig = crate::config::load(&args.config)?;
     let (sensor, lattice, set) = validate(&config)?;
+    crate::memory::check(
+        args.max_memory,
+        peak_memory_bytes(&config),
+        "subapertures_across, lattice_intervals",
+    )?;
     let closed = sensor.closed_form_slopes(&set);
     let numeric = sensor.numeric_slopes(&lattice, &sensor.sample_sine_set(&lattice, &set))?;
     super::create_out_dir(&args.out)?;
@@ -202,6 +217,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         max_abs_closed_minus_numeric: diff,
         slope_units: "radians of phase per pupil diameter D",
         coordinates: "units of D; (0,0) = lower-left corner of the lower-left subaperture, y up",
+        peak_memory_estimate_bytes: peak_memory_bytes(&config),
     };
     output::write_json(&args.out.join("summary.json"), &summary)?;
     if !args.quiet {

@@ -1,0 +1,326 @@
+//! Peak-memory estimates of the experiments, from the config alone (issue 12), and the refusal
+//! when a run would not fit.
+//!
+//! A large allocation that fails aborts the process, so every experiment estimates its peak
+//! before it allocates: each estimate is the sum of the arrays the run holds at once at its
+//! largest stage, counted in the code (named in each function's docs), plus
+//! [`PROCESS_BASELINE_BYTES`]. The estimates are reported as `peak_memory_estimate_bytes` in
+//! each `summary.json`; a test compares them with the measured peak resident set of the binary
+//! (within 1.5x at two sizes of `null` and `scc`).
+//!
+//! Per-thread buffers are counted for every core ([`std::thread::available_parallelism`],
+//! rayon's default pool), so the estimate does not change with `RAYON_NUM_THREADS` (the
+//! summary stays the same bytes) and bounds a run on fewer threads.
+
+use crate::error::{Error, Result};
+use crate::lab::LabConfig;
+use crate::null::NullConfig;
+use crate::psf::PsfConfig;
+use crate::super_nyquist::SccConfig;
+use dm::{FourierModeSet, SineWave};
+use optics_core::Grid;
+use scc::{HalfDarkHole, Region};
+
+pub use coronagraph::memory::{screen_bytes, PROCESS_BASELINE_BYTES};
+
+/// Bytes of one `f64`.
+const F64: u64 = 8;
+/// Bytes of one `Complex64`.
+const C64: u64 = 16;
+
+/// The cores rayon's default pool uses.
+pub fn threads() -> u64 {
+    std::thread::available_parallelism().map_or(1, |n| n.get() as u64)
+}
+
+/// The refusal when `estimate` exceeds `limit_bytes`: the configuration error that
+/// `validate()` returns, naming the parameters to reduce (`reduce`) and the limit's source.
+pub fn check_peak(estimate: u64, limit_bytes: u64, limit_source: &str, reduce: &str) -> Result<()> {
+    match coronagraph::memory::memory_refusal(estimate, limit_bytes, limit_source, reduce) {
+        None => Ok(()),
+        Some((value, allowed)) => Err(Error::Config {
+            field: reduce.replace(", ", "/"),
+            value,
+            allowed,
+        }),
+    }
+}
+
+/// An `n x n` image of `f64`.
+fn image(n: usize) -> u64 {
+    F64 * (n as u64) * (n as u64)
+}
+
+/// The FFT propagator's `P x N` intermediate (optics-core `FftScratch::tiles`).
+fn tiles(p: usize, n: usize) -> u64 {
+    C64 * p as u64 * n as u64
+}
+
+impl NullConfig {
+    /// Columns of the nulling engine's focal-point kernels: the axis, the point, its pixel and
+    /// the disc points, each shifted by `n k_anti` for `|n| <= n_max + 2`, with `n_max` from
+    /// the same truncation loop as [`crate::null::NullSetup::new`] (at the Bessel start, which
+    /// eq. 1's start is within a few percent of).
+    pub fn engine_points(&self) -> u64 {
+        let q = self.beam_ratio;
+        let disc = optics_core::disc_points((0.0, 0.0), self.disc_radius_lambda_d, 1.0 / q).len();
+        let a0 = crate::null::bessel_amplitude(self.spot.amplitude_rad, self.speckle.amplitude_rad)
+            .unwrap_or(0.0);
+        let a_max = a0 * self.scan.fudge_max;
+        let mut n_max = a_max.ceil() as i32 + 1;
+        while optics_core::bessel::bessel_j(n_max, a_max).abs() > 1e-17 && n_max < 10_000 {
+            n_max += 1;
+        }
+        ((3 + disc) * (2 * (n_max as usize + 2) + 1)) as u64
+    }
+
+    /// The setup stage's largest arrays: the grey pupil (f64), the spot+speckle field (c64) and
+    /// the engine's focal-point kernels (`K_x^T`, `K_y` and the product `E K_x^T`: three
+    /// `P x K` c64 for the [`NullConfig::engine_points`] `K`).
+    pub fn setup_bytes(&self) -> u64 {
+        let p = (self.image_size as f64 / self.beam_ratio).round() as u64;
+        (F64 + C64) * p * p + 3 * C64 * p * self.engine_points()
+    }
+
+    /// Peak memory of `snwfc null` (a validated config), bytes: the largest of
+    /// - the setup stage ([`NullConfig::setup_bytes`]);
+    /// - the images stage: the grey pupil (f64) and the spot+speckle field (c64) of the setup,
+    ///   the pupil field with the anti-speckle (c64), the FFT's `P x N` intermediate (c64) and
+    ///   the two `N x N` images (f64);
+    /// - the writing stage: the two images and the FITS byte buffer of one of them;
+    ///
+    /// plus [`PROCESS_BASELINE_BYTES`].
+    pub fn peak_memory_bytes(&self) -> u64 {
+        let n = self.image_size;
+        let p = (n as f64 / self.beam_ratio).round() as usize;
+        let pupil = (p * p) as u64;
+        let images = (F64 + 2 * C64) * pupil + tiles(p, n) + 2 * image(n);
+        let writing = 3 * image(n);
+        PROCESS_BASELINE_BYTES + self.setup_bytes().max(images).max(writing)
+    }
+}
+
+impl PsfConfig {
+    /// Peak memory of `snwfc psf` (a validated config), bytes: the larger of the FFT stage (the
+    /// grey pupil, the pupil field, the FFT's `P x N` intermediate and the image) and the
+    /// writing stage (the intensity and contrast images and one FITS byte buffer), plus
+    /// [`PROCESS_BASELINE_BYTES`].
+    pub fn peak_memory_bytes(&self) -> u64 {
+        let n = self.image_size;
+        let p = (n as f64 / self.beam_ratio).round() as usize;
+        let pupil = (p * p) as u64;
+        let fft = (F64 + C64) * pupil + tiles(p, n) + image(n);
+        let writing = 3 * image(n);
+        PROCESS_BASELINE_BYTES + fft.max(writing)
+    }
+}
+
+impl LabConfig {
+    /// Peak memory of `snwfc lab` (a validated config), bytes: the camera's last exposure
+    /// while the first one's two images are kept (the pupil field, the FFT's `P x N`
+    /// intermediate, the intensity, the electrons and the two contrast images: 32 bytes per
+    /// image pixel), the writing stage (four images and a FITS buffer) or the setup of the
+    /// noiseless curves (Table 1's two cases at the camera's sampling,
+    /// [`NullConfig::setup_bytes`]), plus
+    /// [`PROCESS_BASELINE_BYTES`]. The DM (separable influence), the sensor and the loop hold
+    /// small matrices.
+    pub fn peak_memory_bytes(&self) -> u64 {
+        let p = self.camera.pupil_pixels;
+        let n = p * self.camera.beam_ratio.round().max(1.0) as usize;
+        let exposure = C64 * (p * p) as u64 + tiles(p, n) + 4 * image(n);
+        let kept = 2 * image(n);
+        let writing = 5 * image(n);
+        let curves = [NullConfig::airy_ring(), NullConfig::dark_ring()]
+            .iter()
+            .map(|base| {
+                NullConfig {
+                    image_size: n,
+                    beam_ratio: self.camera.beam_ratio.round(),
+                    ..base.clone()
+                }
+                .setup_bytes()
+            })
+            .max()
+            .unwrap_or(0);
+        PROCESS_BASELINE_BYTES + (kept + exposure).max(writing).max(curves)
+    }
+}
+
+/// The sizes an SCC run's largest arrays depend on, from the geometry alone (no optics).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SccSizes {
+    /// DM modes (sine and cosine of each spatial frequency) kept for the control.
+    pub modes: usize,
+    /// Pixels of the control region (the measurement has two values per pixel).
+    pub control_pixels: usize,
+    /// Side of the focal-plane mask's sample grid.
+    pub fpm_side: usize,
+    /// Side of the reference hole's window, pupil pixels.
+    pub hole_side: usize,
+}
+
+impl SccConfig {
+    /// The modes and the control region exactly as [`crate::super_nyquist::setup`] builds them
+    /// (same functions, same arguments; a test ties the two), without building the optics.
+    pub fn sizes(&self) -> Result<SccSizes> {
+        let c = self;
+        let grid = Grid::pupil_across(c.pupil_pixels)?;
+        let dx = grid.pixel_scale();
+        let ig = Grid::focal(c.image_size, 1.0 / (c.image_size as f64 * dx))?;
+        let half = c.n_actuators as f64 / 2.0;
+        let (dh, exclude, min_f) = if c.phase_plate.enabled {
+            let cpa = c.phase_plate.cpa_factor * c.n_actuators as f64;
+            let wave = SineWave::new(0.0, c.phase_plate.angle_deg, cpa, 0.0)?;
+            let spot = wave.copy_position();
+            let mut dir = spot.1.atan2(spot.0).to_degrees();
+            if c.dark_hole.side == "near" {
+                dir += 180.0;
+            }
+            let r = c.dark_hole.spot_exclusion_lambda_d;
+            (
+                HalfDarkHole::new(spot, dir, (0.0, half), half)?,
+                vec![(spot, r)],
+                r,
+            )
+        } else {
+            let inner = 0.5 * c.fpm_diameter_lambda_d;
+            (
+                HalfDarkHole::new((0.0, 0.0), c.dark_hole.direction_deg, (inner, half), half)?,
+                vec![],
+                inner,
+            )
+        };
+        let control = Region::from_half_dark_hole(&ig, &dh, &exclude, "dark hole")?;
+        let modes =
+            FourierModeSet::half_nyquist(c.n_actuators, dh.direction_deg, c.control.mode_offset)?
+                .filtered(|m| m.radius() >= min_f);
+        let fpm_half =
+            (0.5 * c.fpm_diameter_lambda_d * c.fpm_samples_per_lambda_d).ceil() as usize + 1;
+        let diameter = c
+            .reference_hole
+            .diameter_d
+            .unwrap_or_else(|| scc::ReferenceHole::mazoyer_diameter(c.n_actuators));
+        Ok(SccSizes {
+            modes: modes.len(),
+            control_pixels: control.len(),
+            fpm_side: 2 * fpm_half + 1,
+            hole_side: (diameter / dx).ceil() as usize + 4,
+        })
+    }
+
+    /// Peak memory of `snwfc scc` (a validated config), bytes, from [`SccConfig::sizes`]
+    /// (`K` modes, `D` control pixels, so `2D x K` interaction matrix and solution), `P`
+    /// pupil, `N` image pixels, `M` mask samples, `F` the correlation FFT side and `T` threads.
+    ///
+    /// Held through the run: the setup's maps (pupil, plate, model pupil, apodizer and stop,
+    /// the aberration amplitude and phase, the zero DM: eight `P x P` f64), the two mask MFT
+    /// matrices (`P x M` c64) and the raw image. The largest stage is one of
+    /// - the calibration's least squares (`Solution::weighted`): the interaction matrix `R`,
+    ///   `S^T = R T` and the solution's copy of it (three `2D x K` f64; four with
+    ///   `weighting = "reference"`, which scales a copy of `R`; one more, the previous solution,
+    ///   with `recalibrate`), the `K x K` Gram matrix, eigenvectors, eigen workspace, filtered
+    ///   eigenvectors and `T` (five), the two calibration entrance fields, the correlation
+    ///   spectra `x0`, `y0` (`F x F` c64) and per thread the Lyot scratch (four `P x P` c64
+    ///   with the entrance perturbation) and two `F x F` c64;
+    /// - an SCC frame after the calibration: the solution (and its f32 copy), the mode
+    ///   synthesis (`K x P` c64), the images kept (raw, first, last: `N x N` f64) and the frame
+    ///   being made (the padded rows `(P + hs) x N` and the spectrum `N x N` c64, the frame
+    ///   and its noisy copy) with its Lyot scratch;
+    /// - a phase screen ([`screen_bytes`]) with the Zernike basis (`z x P x P` f64);
+    /// - the writing stage: five `N x N` images of the run, the region sum and a FITS buffer;
+    ///
+    /// plus [`PROCESS_BASELINE_BYTES`].
+    pub fn peak_memory_bytes(&self) -> Result<u64> {
+        let s = self.sizes()?;
+        let (p, n) = (self.pupil_pixels as u64, self.image_size as u64);
+        let (k, d, m) = (s.modes as u64, s.control_pixels as u64, s.fpm_side as u64);
+        let hs = s.hole_side as u64;
+        let f = scc::fourier::smooth_size(self.pupil_pixels + s.hole_side - 1)? as u64;
+        let t = threads();
+        let r = F64 * 2 * d * k;
+        let held = 8 * F64 * p * p + 2 * C64 * p * m + image(self.image_size);
+        let lyot = 4 * C64 * p * p + C64 * m * m;
+        let mut copies = 3;
+        if self.control.weighting == "reference" {
+            copies += 1;
+        }
+        if self.control.recalibrate && self.control.iterations > 1 {
+            copies += 1;
+        }
+        let calibration = copies * r
+            + 5 * F64 * k * k
+            + 2 * C64 * p * p
+            + 2 * C64 * f * f
+            + t * (lyot + 2 * C64 * f * f);
+        let single = if self.control.precision == "f32" {
+            r / 2
+        } else {
+            0
+        };
+        let frame = r
+            + single
+            + C64 * k * p
+            + 3 * image(self.image_size)
+            + C64 * (p + hs) * n
+            + C64 * n * n
+            + 2 * image(self.image_size)
+            + lyot;
+        let zernikes = self.aberrations.zernikes_removed as u64;
+        let screens = if self.aberrations.phase_rms_nm > 0.0 || self.aberrations.amplitude_rms > 0.0
+        {
+            screen_bytes(self.pupil_pixels).max(F64 * (zernikes + 2) * p * p)
+        } else {
+            0
+        };
+        let writing = 7 * image(self.image_size);
+        Ok(PROCESS_BASELINE_BYTES + (held + calibration.max(frame).max(screens)).max(writing))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The geometry the estimate counts is the run's own (a drift here would make the
+    /// estimate count another run).
+    #[test]
+    fn scc_sizes_are_the_setups() {
+        let mut c = SccConfig {
+            pupil_pixels: 64,
+            image_size: 256,
+            supersampling: 2,
+            n_actuators: 16,
+            fpm_samples_per_lambda_d: 4.0,
+            apodizer_candidates: 2,
+            ..SccConfig::default()
+        };
+        for plate in [true, false] {
+            c.phase_plate.enabled = plate;
+            let s = crate::super_nyquist::setup(&c).unwrap();
+            let z = c.sizes().unwrap();
+            assert_eq!(z.modes, s.modes.len(), "plate {plate}");
+            assert_eq!(z.control_pixels, s.control.len(), "plate {plate}");
+            assert_eq!(z.fpm_side, s.model.fpm_grid().n(), "plate {plate}");
+            assert_eq!(z.hole_side, s.model.hole_side(), "plate {plate}");
+        }
+    }
+
+    /// The refusal is the configuration error and names what to reduce and the limit.
+    #[test]
+    fn refusal_names_the_parameters() {
+        assert!(check_peak(10, 10, "--max-memory", "image_size").is_ok());
+        let e =
+            check_peak(3 << 30, 1 << 30, "--max-memory", "pupil_pixels, image_size").unwrap_err();
+        assert!(matches!(e, Error::Config { .. }));
+        let msg = e.to_string();
+        for part in [
+            "pupil_pixels/image_size",
+            "3.00 GiB",
+            "1.00 GiB",
+            "--max-memory",
+        ] {
+            assert!(msg.contains(part), "{msg}");
+        }
+        assert!(!msg.contains('\n'));
+    }
+}
