@@ -30,8 +30,10 @@ use std::time::Instant;
 
 /// Smallest pupil accepted, pixels across.
 pub const MIN_PUPIL_PIXELS: usize = 8;
-/// Largest pupil accepted, pixels across.
-pub const MAX_PUPIL_PIXELS: usize = 4096;
+/// Largest pupil accepted, pixels across: the aberration screens are drawn on an array four
+/// times the pupil (optics-core's `PowerLawScreen`, oversize 4), which allows at most 8192
+/// samples, so a larger pupil would pass validation and fail at the screen stage.
+pub const MAX_PUPIL_PIXELS: usize = 2048;
 /// Largest image accepted, pixels across (optics-core's largest grid).
 pub const MAX_IMAGE_SIZE: usize = 16384;
 /// Largest number of eigenfunctions examined by `max-peak-throughput`.
@@ -297,6 +299,31 @@ impl FocalMaskConfig {
     /// The occulting disk.
     pub fn build(&self) -> Result<FocalPlaneMask> {
         FocalPlaneMask::occulting_disk(self.diameter_lambda_d, self.samples_per_lambda_d)
+    }
+
+    /// Checks that the eigen apodizer design can take this mask: its unknowns are the blocked
+    /// samples, at most [`crate::apodizer::MAX_DESIGN_SAMPLES`] (about
+    /// `diameter x samples_per_lambda_d < 87`). The mask is built (milliseconds) only when its
+    /// grid could hold more. `field` names the diameter in the caller's config.
+    pub fn check_design_samples(&self, field: &'static str) -> Result<()> {
+        let max = crate::apodizer::MAX_DESIGN_SAMPLES;
+        let half = (0.5 * self.diameter_lambda_d * self.samples_per_lambda_d).ceil() as usize + 1;
+        if (2 * half + 1).pow(2) <= max {
+            return Ok(());
+        }
+        let n = self.build()?.n_blocked_samples();
+        if n <= max {
+            return Ok(());
+        }
+        Err(bad(
+            field,
+            self.diameter_lambda_d,
+            format!(
+                "a mask of at most {max} blocked samples for the eigen apodizer design ({n} at \
+                 {} samples per lambda/D): diameter x samples per lambda/D below about 87",
+                self.samples_per_lambda_d
+            ),
+        ))
     }
 }
 
@@ -642,6 +669,10 @@ impl CoronagraphConfig {
         // The image field of view is 1 / dx = pupil_pixels lambda/D wide.
         self.focal_mask.validate(self.pupil_pixels as f64)?;
         self.apodizer.validate()?;
+        if self.apodizer.design == "eigen" {
+            self.focal_mask
+                .check_design_samples("focal_mask.diameter_lambda_d")?;
+        }
         self.lyot_stop
             .validate(lyot as f64 / self.pupil_pixels as f64)?;
         self.aberrations.validate()?;

@@ -397,6 +397,21 @@ impl SccConfig {
             &c.apodizer,
             "\"eigen\" or \"none\"",
         )?;
+        if c.apodizer == "eigen" {
+            FocalMaskConfig {
+                diameter_lambda_d: c.fpm_diameter_lambda_d,
+                samples_per_lambda_d: c.fpm_samples_per_lambda_d,
+            }
+            .check_design_samples("fpm_diameter_lambda_d")
+            .map_err(|e| match e {
+                coronagraph::Error::Config {
+                    field,
+                    value,
+                    allowed,
+                } => config_error(field, value, allowed),
+                other => other.into(),
+            })?;
+        }
         check(
             (1..=32).contains(&c.apodizer_candidates),
             "apodizer_candidates",
@@ -719,6 +734,8 @@ pub struct SccSummary {
     /// pixels, the least-squares product and the DM command ([`StepTimes::correction_s`]);
     /// the simulated frame and the science image are timed apart ([`SccRun::step_times`]).
     pub correction_s: f64,
+    /// Peak memory estimated from the config before the run (bytes; [`crate::memory`]).
+    pub peak_memory_estimate_bytes: u64,
     /// Whole run, s.
     pub runtime_s: f64,
 }
@@ -1028,6 +1045,7 @@ fn noisy(image: &Array2<f64>, c: &SccConfig, peak: f64, iteration: usize) -> Arr
 /// is set.
 pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     let t0 = Instant::now();
+    let peak_memory_estimate_bytes = c.peak_memory_bytes()?;
     let s = setup(c)?;
     let (amp, phase) = aberrations(c, &s)?;
     ensure_finite("aberrations (amplitude)", &amp)?;
@@ -1218,6 +1236,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         calibration_s,
         modes_per_s: rate,
         correction_s: step_times.first().map_or(0.0, |t| t.correction_s),
+        peak_memory_estimate_bytes,
         runtime_s: t0.elapsed().as_secs_f64(),
     };
     Ok(SccRun {
