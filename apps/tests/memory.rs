@@ -3,11 +3,9 @@
 //! `summary.json`, and refuses (exit code 2, one line naming the parameters to reduce, no
 //! output folder) when the estimate exceeds the machine's available memory or `--max-memory`.
 //!
-//! Physics-free checks of the accounting: the estimate against the measured peak resident set
-//! of the child process (`ru_maxrss` from `wait4`), within 1.5x at two sizes of `null` and of
-//! `scc`, and at the shipped size of `psf`, `coronagraph` and `slopes`.
-
-#![allow(unsafe_code)] // wait4: the peak resident set of one child.
+//! Checks of the accounting (no physics): the estimate against the measured peak resident set
+//! of the child process (`VmHWM` of `/proc/<pid>/status`, polled), within 1.5x at two sizes
+//! of `null` and of `scc`, and at the shipped size of `psf`, `coronagraph` and `slopes`.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -44,15 +42,27 @@ struct Run {
     _dir: tempfile::TempDir,
 }
 
-/// Runs `snwfc <sub> --quiet --config <config> --out <tmp>/out [extra]` and waits for it with
-/// `wait4`, which reports the child's own peak resident set.
+/// `VmHWM` (the kernel's peak resident set of the process) from `/proc/<pid>/status`, bytes.
+fn vm_hwm(pid: u32) -> Option<u64> {
+    let text = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Runs `snwfc <sub> --quiet --config <config> --out <tmp>/out [extra]`, polling the child's
+/// `VmHWM` every millisecond until it exits. (`wait4`'s `ru_maxrss` would not do: a child
+/// started with `posix_spawn` shares this process's memory until its `exec`, and the kernel
+/// keeps that high-water mark, the test harness's own, in the child's `ru_maxrss`.) `VmHWM` is
+/// a high-water mark, so the last reading before the exit is the peak unless memory rises in
+/// the last millisecond (every measured run ends by writing files at its peak or below it).
 fn run(sub: &str, config: &str, extra: &[&str]) -> Run {
     let dir = tempfile::tempdir().unwrap();
     let cfg = dir.path().join("config.toml");
     std::fs::write(&cfg, config).unwrap();
     let out = dir.path().join("out");
     let t = Instant::now();
-    let child = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+    let mut child = Command::new(env!("CARGO_BIN_EXE_snwfc"))
         .args([sub, "--quiet", "--config"])
         .arg(&cfg)
         .arg("--out")
@@ -62,22 +72,22 @@ fn run(sub: &str, config: &str, extra: &[&str]) -> Run {
         .stderr(std::fs::File::create(dir.path().join("stderr")).unwrap())
         .spawn()
         .unwrap();
-    let pid = child.id() as libc::pid_t;
-    let mut status: libc::c_int = 0;
-    // SAFETY: a zeroed rusage is a valid out-parameter; `pid` is our own unwaited child.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-    assert_eq!(r, pid, "wait4");
-    let seconds = t.elapsed().as_secs_f64();
-    let code = if libc::WIFEXITED(status) {
-        libc::WEXITSTATUS(status)
-    } else {
-        -1
+    let pid = child.id();
+    let mut max_rss = 0;
+    let status = loop {
+        if let Some(b) = vm_hwm(pid) {
+            max_rss = max_rss.max(b);
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
     };
+    let seconds = t.elapsed().as_secs_f64();
     Run {
-        code,
+        code: status.code().unwrap_or(-1),
         stderr: std::fs::read_to_string(dir.path().join("stderr")).unwrap(),
-        max_rss: usage.ru_maxrss as u64 * 1024, // kilobytes on Linux
+        max_rss,
         seconds,
         out,
         _dir: dir,
@@ -158,11 +168,8 @@ fn a_limit_above_the_estimate_lets_the_run_through() {
 #[test]
 fn bad_max_memory_values_are_bad_input() {
     for bad in ["0", "12X", "1.5G", "-3", "99999999999T"] {
-        let r = run(
-            "slopes",
-            &shipped("slopes-lab.toml"),
-            &["--max-memory", bad],
-        );
+        let arg = format!("--max-memory={bad}");
+        let r = run("slopes", &shipped("slopes-lab.toml"), &[&arg]);
         assert_eq!(r.code, 2, "{bad}: {}", r.stderr);
         assert!(r.stderr.contains("--max-memory"), "{bad}: {}", r.stderr);
         assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
