@@ -1,43 +1,47 @@
-//! The calibration cache (issue 5; issue 7 item 4): the least-squares solution saved to a file
-//! keyed by a SHA-256 of the configuration and the code version, with a SHA-256 of its
-//! contents. A file from another configuration or version, or a corrupted or truncated one, is
-//! rejected with a one-line reason ([`load`]) and the caller recomputes it; it is never used.
+//! The calibration cache (issue 5; issue 7 item 4; issue 12 section 5): the least-squares
+//! solution of the paper's section 3 correction (the SCC interaction matrix's regularised
+//! inverse) saved to a file keyed by a BLAKE3 of the configuration and of the calibration-format
+//! version (what determines the calibration's bytes, not the crate version, which never
+//! changes), with a BLAKE3 of its contents. A file from another configuration or format, or a
+//! corrupted or truncated one, is rejected with a one-line reason ([`load`]) and the caller
+//! recomputes it; it is never used.
 //!
 //! Format (little-endian): a text header of `key value` lines ending with an empty line —
-//! `SNWFC-SCC-CALIBRATION 1`, `key`, `version`, `modes`, `measurements`, `kept`,
-//! `regularisation`, `payload_bytes`, `sha256` (of the header lines above it and the payload)
-//! — then the payload: `S` (row-major
-//! `f64`) and the eigenvalues. Written to a temporary name in the same folder, flushed, then
-//! renamed, so a reader never sees a half-written file.
+//! `SNWFC-SCC-CALIBRATION 2`, `key`, `version`, `modes`, `measurements`, `kept`,
+//! `regularisation`, `payload_bytes`, `blake3` (of the header lines above it and the payload)
+//! — then the payload: `S` (row-major `f64`) and the eigenvalues. Written by [`write_atomic`]
+//! (a temporary dot-file in the same folder, fsync, rename, fsync of the folder), so a reader
+//! never sees a half-written file under the final name.
 
 use crate::calibration::{Regularisation, Solution};
 use crate::error::{Error, Result};
-use sha2::{Digest, Sha256};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-const MAGIC: &str = "SNWFC-SCC-CALIBRATION 1";
+/// Layout of the file (the `sha256` of format 1 became `blake3`).
+const MAGIC: &str = "SNWFC-SCC-CALIBRATION 2";
 
-/// The cache key: SHA-256 (hex) of the configuration text and the code version.
+/// The cache key: BLAKE3 (hex) of the configuration text and the calibration version.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CacheKey {
     /// Hex digest.
     pub hex: String,
-    /// Code version that went into it.
+    /// Calibration version that went into it (what the caller says determines the bytes of
+    /// the calibration besides the configuration, e.g. `calibration-format 2`).
     pub version: String,
 }
 
 impl CacheKey {
     /// The key of a canonical configuration text (everything the calibration depends on) and
-    /// the code version.
+    /// the calibration version.
     pub fn new(config: &str, version: &str) -> Self {
-        let mut h = Sha256::new();
+        let mut h = blake3::Hasher::new();
         h.update(b"snwfc-scc-calibration\n");
         h.update(version.as_bytes());
         h.update(b"\n");
         h.update(config.as_bytes());
         Self {
-            hex: hex(&h.finalize()),
+            hex: h.finalize().to_hex().to_string(),
             version: version.to_string(),
         }
     }
@@ -62,16 +66,13 @@ pub enum CacheStatus {
     },
 }
 
-/// SHA-256 (hex) of the header lines before the checksum line and the payload.
+/// BLAKE3 (hex) of the header lines before the checksum line and the payload (the payload,
+/// 113 MB at the paper's size, is hashed on the rayon pool).
 fn checksum(head: &[u8], payload: &[u8]) -> String {
-    let mut h = Sha256::new();
+    let mut h = blake3::Hasher::new();
     h.update(head);
-    h.update(payload);
-    hex(&h.finalize())
-}
-
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
+    h.update_rayon(payload);
+    h.finalize().to_hex().to_string()
 }
 
 fn reg_text(r: Regularisation) -> String {
@@ -109,26 +110,74 @@ pub fn to_bytes(key: &CacheKey, solution: &Solution) -> Vec<u8> {
         payload.len()
     );
     let digest = checksum(head.as_bytes(), &payload);
-    let header = format!("{head}sha256 {digest}\n\n");
+    let header = format!("{head}blake3 {digest}\n\n");
     let mut out = header.into_bytes();
     out.extend_from_slice(&payload);
     out
 }
 
-/// Saves `solution` to `path` atomically (temporary file in the same folder, then rename).
+/// The temporary name [`write_atomic`] uses for `path`: `.<name>.<pid>.tmp` in the same folder
+/// (a dot-file, so that no reader globbing the folder takes it for an output).
+pub fn temporary_path(path: &Path) -> std::io::Result<PathBuf> {
+    let name = path.file_name().ok_or_else(|| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("{} has no file name", path.display()),
+        )
+    })?;
+    Ok(folder_of(path).join(format!(
+        ".{}.{}.tmp",
+        name.to_string_lossy(),
+        std::process::id()
+    )))
+}
+
+fn folder_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// Writes `bytes` to `path` so that a crash at any moment leaves either the old file, or the
+/// new one complete, under `path`: the bytes go to [`temporary_path`] in the same folder, are
+/// `fsync`ed, the temporary is renamed over `path`, and the folder is `fsync`ed so the rename
+/// itself is durable. The one atomic-write path of the workspace: the CLI's FITS, PNG, CSV and
+/// JSON outputs use it too. On an error the temporary is removed (best effort).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temporary_path(path)?;
+    let written = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)
+    })();
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(e);
+    }
+    sync_folder(folder_of(path))
+}
+
+/// `fsync` of a folder (makes a rename in it durable); a no-op where folders cannot be opened.
+fn sync_folder(dir: &Path) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        std::fs::File::open(dir)?.sync_all()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        Ok(())
+    }
+}
+
+/// Saves `solution` to `path` atomically ([`write_atomic`]).
 pub fn save(path: &Path, key: &CacheKey, solution: &Solution) -> Result<()> {
-    let io = |e: std::io::Error| Error::Cache {
+    write_atomic(path, &to_bytes(key, solution)).map_err(|e| Error::Cache {
         path: path.display().to_string(),
         reason: format!("cannot write: {e}"),
-    };
-    let bytes = to_bytes(key, solution);
-    let tmp = path.with_extension(format!("tmp.{}", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp).map_err(io)?;
-        f.write_all(&bytes).map_err(io)?;
-        f.sync_all().map_err(io)?;
-    }
-    std::fs::rename(&tmp, path).map_err(io)
+    })
 }
 
 /// Parses and verifies cache bytes against `key`; the error's reason says why it is unusable.
@@ -195,11 +244,11 @@ pub fn from_bytes(bytes: &[u8], key: &CacheKey, path: &str) -> Result<Solution> 
         )));
     }
     let sum_at = header
-        .rfind("\nsha256 ")
-        .ok_or_else(|| bad("corrupted header: no sha256".into()))?;
-    if checksum(&bytes[..sum_at + 1], payload) != get("sha256")? {
+        .rfind("\nblake3 ")
+        .ok_or_else(|| bad("corrupted header: no blake3".into()))?;
+    if checksum(&bytes[..sum_at + 1], payload) != get("blake3")? {
         return Err(bad(
-            "corrupted: the SHA-256 of the contents does not match".into()
+            "corrupted: the BLAKE3 of the contents does not match".into()
         ));
     }
     let mut values = payload
@@ -275,6 +324,65 @@ mod tests {
                 "truncation to {len}"
             );
         }
+    }
+
+    #[test]
+    fn a_format_1_file_is_rejected_as_foreign() {
+        // The layout before issue 12 (SHA-256 line): never parsed as this format.
+        let key = CacheKey::new("a = 1", "0.1.0");
+        let bytes = to_bytes(&key, &solution());
+        let text = String::from_utf8_lossy(&bytes).replacen(MAGIC, "SNWFC-SCC-CALIBRATION 1", 1);
+        let e = from_bytes(text.as_bytes(), &key, "x")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a calibration file of this format"), "{e}");
+    }
+
+    #[test]
+    fn the_checksum_is_blake3_of_header_and_payload() {
+        // Independent computation: the one-shot `blake3::hash` of the bytes before the checksum
+        // line and of the payload, concatenated.
+        let key = CacheKey::new("a = 1", "0.1.0");
+        let bytes = to_bytes(&key, &solution());
+        let text = String::from_utf8_lossy(&bytes).to_string();
+        let at = text.find("blake3 ").unwrap();
+        let end = text.find("\n\n").unwrap();
+        let mut joined = bytes[..at].to_vec();
+        joined.extend_from_slice(&bytes[end + 2..]);
+        assert_eq!(&text[at + 7..end], blake3::hash(&joined).to_hex().as_str());
+    }
+
+    #[test]
+    fn the_temporary_is_a_dot_file_in_the_same_folder() {
+        let p = Path::new("some/dir/scc-calibration-0123.bin");
+        let t = temporary_path(p).unwrap();
+        assert_eq!(t.parent(), p.parent());
+        let name = t.file_name().unwrap().to_string_lossy().to_string();
+        assert!(
+            name.starts_with(".scc-calibration-0123.bin.") && name.ends_with(".tmp"),
+            "{name}"
+        );
+        assert_eq!(
+            temporary_path(Path::new("x.bin")).unwrap().parent(),
+            Some(Path::new("."))
+        );
+    }
+
+    #[test]
+    fn a_failed_write_leaves_no_temporary() {
+        let dir = std::env::temp_dir().join(format!("scc-cache-fail-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // The target is an existing non-empty folder: the rename fails after the temporary
+        // was written; the error is reported and the temporary removed.
+        let target = dir.join("occupied");
+        std::fs::create_dir_all(target.join("inside")).unwrap();
+        assert!(write_atomic(&target, b"bytes").is_err());
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(left, vec![std::ffi::OsString::from("occupied")]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

@@ -12,7 +12,7 @@
 //!   paper's robust-std contrast;
 //! - [`calibration`]: the interaction matrix of sine/cosine DM modes by the exact linear
 //!   response, the regularised least squares through faer, the correction;
-//! - [`cache`]: the calibration saved keyed by a SHA-256 of the configuration, verified by a
+//! - [`cache`]: the calibration saved keyed by a BLAKE3 of the configuration, verified by a
 //!   checksum of its contents.
 //!
 //! ## Architecture note

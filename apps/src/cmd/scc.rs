@@ -3,7 +3,8 @@
 //! closed) and their PNGs on one colour scale, `dark_hole.fits` / `dark_hole.png` (control
 //! region 1, scored region 2), `dm_phase.fits`, `contrast.csv` / `contrast.png` (per
 //! iteration), and `sweep.csv` when a sweep is configured. The calibration is cached in
-//! `<out>/cache` (or `cache.dir`) keyed by a SHA-256 of the configuration and the version.
+//! `<out>/cache` (or `cache.dir`) keyed by a BLAKE3 of the configuration and the calibration
+//! format version.
 
 use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
 use crate::RunArgs;
