@@ -49,6 +49,20 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// Version of the calibration's bytes (the cache key's second input, with
+/// [`SccConfig::calibration_identity`]): bump it in any commit that changes what a given
+/// configuration calibrates to (the models, the modes, the solve), so that an old cache is
+/// recomputed instead of reused. The test `snwfc/tests/calibration_version.rs` ties it to the
+/// code: it calibrates a small configuration and compares its values with
+/// [`CALIBRATION_FINGERPRINT`], recorded with this version.
+pub const CALIBRATION_VERSION: u32 = 2;
+
+/// What the calibration of the small test configuration (`configs/scc-small.toml`) gave when
+/// [`CALIBRATION_VERSION`] was set: the sum of its eigenvalues, the Frobenius norm of `S` and a
+/// seeded projection of `S` (the definitions are in `snwfc/tests/calibration_version.rs`).
+pub const CALIBRATION_FINGERPRINT: [f64; 3] =
+    [2.1664033547686262e-10, 27565910.09780021, 897293.968434781];
+
 /// Configuration of `snwfc scc` (defaults: the paper's section 3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -622,6 +636,15 @@ impl SccConfig {
         }
         serde_json::to_string(&c).expect("config serialises")
     }
+
+    /// The calibration cache key: [`SccConfig::calibration_identity`] and
+    /// [`CALIBRATION_VERSION`] (what determines the calibration's bytes).
+    pub fn calibration_key(&self) -> CacheKey {
+        CacheKey::new(
+            &self.calibration_identity(),
+            &format!("calibration-format {CALIBRATION_VERSION}"),
+        )
+    }
 }
 
 /// One entry of the contrast per iteration.
@@ -1059,7 +1082,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         entrance(&s, &zero, &zero, plate, &zero)
     };
     ensure_finite("calibration entrance field", &Field(&e0))?;
-    let key = CacheKey::new(&c.calibration_identity(), env!("CARGO_PKG_VERSION"));
+    let key = c.calibration_key();
     let path = c.cache.dir.as_ref().map(|d| d.join(key.file_name()));
     let mut status = CacheStatus::Disabled;
     let mut rate = 0.0;
