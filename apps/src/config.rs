@@ -1,15 +1,17 @@
 //! TOML configuration loading: strict (`deny_unknown_fields` on every config struct), with
-//! one-line error messages that name the file, the line and the field.
+//! one-line error messages that name the file, the line and the field. Every error here is
+//! bad input ([`crate::failure::BadInput`], exit code 2).
 
-use anyhow::{Context, Result};
+use crate::failure::BadInput;
+use anyhow::Result;
 use serde::de::DeserializeOwned;
 use std::path::Path;
 
-/// Reads and parses a TOML config into `T`; the error is a single line.
+/// Reads and parses a TOML config into `T`; the error is a single line, a [`BadInput`].
 pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T> {
     let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read config {}", path.display()))?;
-    parse(&text).map_err(|e| anyhow::anyhow!("config {}: {e}", path.display()))
+        .map_err(|e| BadInput(format!("cannot read config {}: {e}", path.display())))?;
+    Ok(parse(&text).map_err(|e| BadInput(format!("config {}: {e}", path.display())))?)
 }
 
 /// Parses TOML text into `T`; the error message is one line (with the line number).

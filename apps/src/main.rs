@@ -2,10 +2,12 @@
 //!
 //! Subcommands run the paper's experiments (Gerard & Marois 2016) from TOML configs and write
 //! `summary.json`, FITS and PNG images, CSV tables into an output folder. Bad input gives one
-//! line on stderr and exit code 2, and no output file.
+//! line on stderr and exit code 2, and no output file; a failure at run time (I/O, a
+//! non-finite stage) one line and exit code 1 ([`failure`]).
 
 mod cmd;
 mod config;
+mod failure;
 mod output;
 mod progress;
 
@@ -66,6 +68,6 @@ fn main() {
     if let Err(e) = result {
         let msg = format!("{e:#}").replace('\n', " ");
         eprintln!("snwfc: error: {msg}");
-        std::process::exit(2);
+        std::process::exit(failure::exit_code(&e));
     }
 }

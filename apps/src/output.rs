@@ -1,8 +1,9 @@
 //! Every file the CLI writes goes through here: FITS images (with header cards for DS9 and
 //! astropy), log-scale PNG images with a colour bar, line plots, CSV tables and JSON summaries.
 //!
-//! All writes are atomic: bytes go to a temporary file in the same folder, are flushed and
-//! `fsync`ed, then renamed over the target, so a crash never leaves a half-written file.
+//! All writes are atomic ([`write_atomic`]): bytes go to a temporary dot-file in the same
+//! folder, are `fsync`ed, renamed over the target, and the folder is `fsync`ed, so a crash
+//! never leaves a half-written file under a final name.
 
 use anyhow::{bail, Context, Result};
 use fitsio_pure::header::Card;
@@ -11,8 +12,8 @@ use fitsio_pure::io::Cursor;
 use fitsio_pure::value::Value;
 use ndarray::Array2;
 use plotters::prelude::*;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use optics_core::Grid;
+use std::path::Path;
 use std::sync::Once;
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
@@ -25,30 +26,11 @@ fn register_font() {
     });
 }
 
-/// Writes `bytes` to `path` atomically (temporary file in the same folder, fsync, rename).
+/// Writes `bytes` to `path` atomically through the workspace's one atomic-write path,
+/// [`scc::cache::write_atomic`] (the calibration cache uses it too): a temporary dot-file
+/// `.<name>.<pid>.tmp` in the same folder, fsync, rename over `path`, fsync of the folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .with_context(|| format!("output path {} has no file name", path.display()))?;
-    let tmp: PathBuf = dir.join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    {
-        let mut f = std::fs::File::create(&tmp)
-            .with_context(|| format!("cannot create {}", tmp.display()))?;
-        f.write_all(bytes)
-            .with_context(|| format!("cannot write {}", tmp.display()))?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))?;
-    Ok(())
+    scc::cache::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// A FITS header card to add to an image: keyword (<= 8 upper-case chars), value, comment.
@@ -110,12 +92,15 @@ impl HeaderCard {
     }
 }
 
-/// The cards that place a focal-plane image (`n x n`, optical axis at index `n / 2`) in
-/// lambda/D for DS9 and astropy: `BEAMRAT`, `WAVELEN`, `CDELT1/2`, `CRPIX1/2` (1-based),
-/// `CRVAL1/2`, `CUNIT1/2`.
-pub fn focal_plane_cards(n: usize, beam_ratio: f64, wavelength: f64) -> Vec<HeaderCard> {
-    let axis = n as f64 / 2.0 + 1.0;
-    vec![
+/// The cards that place an `n x n` focal-plane image at `beam_ratio` pixels per lambda/D,
+/// made by the FFT propagator, in lambda/D for DS9 and astropy: `BEAMRAT`, `WAVELEN`,
+/// `CDELT1/2`, `CRPIX1/2`, `CRVAL1/2`, `CUNIT1/2`. `CRPIX` is the optical axis of
+/// [`Grid::focal`] (index `n / 2`, integer division: the centre pixel for odd `n`, the pixel
+/// right of the centre for even `n`), 1-based (FITS pixel `p` is array index `p - 1`), so the
+/// world coordinate `(p - CRPIX) * CDELT` of every pixel is [`Grid::coord`] of its index.
+pub fn focal_plane_cards(n: usize, beam_ratio: f64, wavelength: f64) -> Result<Vec<HeaderCard>> {
+    let axis = Grid::focal(n, 1.0 / beam_ratio)?.origin() + 1.0;
+    Ok(vec![
         HeaderCard::float("BEAMRAT", beam_ratio, "pixels per lambda/D"),
         HeaderCard::float("WAVELEN", wavelength, "wavelength (m)"),
         HeaderCard::float("CDELT1", 1.0 / beam_ratio, "lambda/D per pixel along x"),
@@ -126,10 +111,11 @@ pub fn focal_plane_cards(n: usize, beam_ratio: f64, wavelength: f64) -> Vec<Head
         HeaderCard::float("CRVAL2", 0.0, "lambda/D"),
         HeaderCard::text("CUNIT1", "lambda/D", ""),
         HeaderCard::text("CUNIT2", "lambda/D", ""),
-    ]
+    ])
 }
 
-/// The central `+-half_width` lambda/D of a focal image whose axis is at index `n / 2`;
+/// The central `+-half_width` lambda/D of a focal image whose axis is at index `n / 2`
+/// ([`Grid::focal`]);
 /// returns the view and the coordinate of its outermost pixel centres.
 pub fn crop_focal(img: &Array2<f64>, beam_ratio: f64, half_width: f64) -> (Array2<f64>, f64) {
     let n = img.nrows();

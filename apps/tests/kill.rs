@@ -1,85 +1,262 @@
-//! Crash safety (issue 7): a run killed with SIGKILL at random moments never leaves a truncated
-//! or invalid FITS, PNG, CSV or JSON file in its output folder (outputs are written to a
-//! temporary dot-file, flushed and renamed; the temporaries are the only partial files).
+//! Crash safety (issue 7; issue 12 section 3): a run killed with SIGKILL at any moment never
+//! leaves a truncated or invalid file under a final name in its output folder, its
+//! calibration cache included. Every writer goes through one path (a temporary dot-file
+//! `.<name>.<pid>.tmp` in the same folder, fsync, rename, fsync of the folder), so the
+//! temporaries are the only partial files.
+//!
+//! For each of `null` (at the paper's 2048 size: 64 MiB of FITS, so writing is a quarter of
+//! the run), `coronagraph` and `scc` (with its calibration cache), one unkilled run is timed
+//! first while the output folder is watched; the kill moments are then spread over that whole
+//! duration (one in each of `STRATA` equal slices, at a seeded random point of it), plus one at
+//! the middle of each temporary's lifetime seen in the timed run (the write phase). A trial
+//! counts as killed while running when its exit status is SIGKILL. The test asserts that at
+//! least half of each command's trials were killed while running and that at least one trial
+//! left a temporary behind (so the writes were really interrupted), and it prints the counts.
+//! Every file under a final name must parse (FITS header and data, PNG decoded, JSON, CSV of
+//! numbers, the cache verified against its key); a file of any other kind fails the test.
 
-use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::Duration;
+use std::collections::HashMap;
+use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
 
-const CONFIG: &str = "image_size = 1024\nbeam_ratio = 4.0\nsupersampling = 6\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n";
+/// Kill moments spread evenly over the timed run, per command.
+const STRATA: usize = 8;
 
-fn check_file(path: &Path) {
-    let name = path.file_name().unwrap().to_string_lossy().to_string();
-    if name.starts_with('.') && name.ends_with(".tmp") {
-        return; // a temporary of an interrupted write: never under a final name
-    }
-    let bytes = std::fs::read(path).unwrap();
-    if name.ends_with(".fits") {
-        assert!(
-            !bytes.is_empty() && bytes.len() % 2880 == 0,
-            "{name}: truncated FITS ({} bytes)",
-            bytes.len()
-        );
-        let parsed = fitsio_pure::hdu::parse_fits(&bytes)
-            .unwrap_or_else(|e| panic!("{name}: invalid FITS {e:?}"));
-        fitsio_pure::image::read_image_physical(&bytes, &parsed.hdus[0])
-            .unwrap_or_else(|e| panic!("{name}: bad data {e:?}"));
-    } else if name.ends_with(".png") {
-        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{name}: not a PNG");
-        assert_eq!(
-            &bytes[bytes.len() - 8..bytes.len() - 4],
-            b"IEND",
-            "{name}: truncated PNG"
-        );
-    } else if name.ends_with(".json") {
-        serde_json::from_slice::<serde_json::Value>(&bytes)
-            .unwrap_or_else(|e| panic!("{name}: invalid JSON {e}"));
-    } else if name.ends_with(".csv") {
-        let text = String::from_utf8(bytes).unwrap();
-        assert!(text.ends_with('\n'), "{name}: truncated CSV");
-        let cols = text.lines().next().unwrap().split(',').count();
-        assert!(
-            text.lines().all(|l| l.split(',').count() == cols),
-            "{name}: ragged CSV"
-        );
-    }
+const NULL: &str = "image_size = 2048\nbeam_ratio = 4.0\nsupersampling = 4\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n";
+
+const CORONAGRAPH: &str = r#"
+wavelength_m = 1.65e-6
+pupil_pixels = 64
+image_size = 256
+supersampling = 2
+
+[pupil]
+kind = "gpi"
+
+[focal_mask]
+diameter_lambda_d = 5.6
+samples_per_lambda_d = 4.0
+
+[apodizer]
+design = "eigen"
+criterion = "max-peak-throughput"
+candidates = 6
+
+[lyot_stop]
+kind = "gpi-080m12_04"
+
+[aberrations]
+phase_rms_nm = 40.0
+amplitude_rms = 0.01
+exponent = -2.0
+rms_band = "dm"
+n_actuators = 16
+zernikes_removed = 21
+seed = 3
+
+[contrast]
+bin_width_lambda_d = 1.0
+max_radius_lambda_d = 30.0
+"#;
+
+const SCC: &str = include_str!("../../configs/scc-small.toml");
+
+fn spawn(sub: &str, cfg: &Path, out: &Path) -> Child {
+    Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args([sub, "--quiet", "--config"])
+        .arg(cfg)
+        .arg("--out")
+        .arg(out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap()
 }
 
-#[test]
-fn sigkill_at_random_moments_leaves_only_valid_files() {
-    let dir = tempfile::tempdir().unwrap();
-    let cfg = dir.path().join("c.toml");
-    std::fs::write(&cfg, CONFIG).unwrap();
-    // A fixed sequence of kill delays (a seeded LCG): bounded count and time.
-    let mut state: u64 = 0x5eed;
-    let mut killed_mid_write = 0;
-    for trial in 0..12 {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        let delay_ms = 150 + (state >> 33) % 1500;
-        let out = dir.path().join(format!("out{trial}"));
-        let mut child = Command::new(env!("CARGO_BIN_EXE_snwfc"))
-            .args(["null", "--quiet", "--config"])
-            .arg(&cfg)
-            .arg("--out")
-            .arg(&out)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(delay_ms));
-        let _ = child.kill(); // SIGKILL on Unix
-        let _ = child.wait();
-        if let Ok(entries) = std::fs::read_dir(&out) {
-            let files: Vec<_> = entries.map(|e| e.unwrap().path()).collect();
-            if files.iter().any(|p| p.to_string_lossy().ends_with(".tmp")) {
-                killed_mid_write += 1;
-            }
-            for f in files {
-                check_file(&f);
+/// Every file under `dir` and its sub-folders (the cache folder).
+fn files(dir: &Path) -> Vec<PathBuf> {
+    let mut all = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                all.extend(files(&p));
+            } else {
+                all.push(p);
             }
         }
     }
-    eprintln!("{killed_mid_write} of 12 runs were killed in the middle of a write");
+    all
+}
+
+fn is_temporary(p: &Path) -> bool {
+    let name = p.file_name().unwrap().to_string_lossy();
+    name.starts_with('.') && name.ends_with(".tmp")
+}
+
+/// Runs once unkilled while watching `out`; returns the duration and the middle of each
+/// temporary's lifetime as seen by the watcher (seconds from the start).
+fn timed_run(sub: &str, cfg: &Path, out: &Path) -> (f64, Vec<f64>) {
+    let t0 = Instant::now();
+    let mut child = spawn(sub, cfg, out);
+    let mut seen: HashMap<PathBuf, (f64, f64)> = HashMap::new();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        let t = t0.elapsed().as_secs_f64();
+        for p in files(out).into_iter().filter(|p| is_temporary(p)) {
+            seen.entry(p).or_insert((t, t)).1 = t;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    assert!(status.success(), "the unkilled {sub} run failed");
+    let mut middles: Vec<f64> = seen.values().map(|(a, b)| 0.5 * (a + b)).collect();
+    middles.sort_by(f64::total_cmp);
+    (t0.elapsed().as_secs_f64(), middles)
+}
+
+fn check_fits(name: &str, bytes: &[u8]) {
+    assert!(
+        !bytes.is_empty() && bytes.len() % 2880 == 0,
+        "{name}: truncated FITS ({} bytes)",
+        bytes.len()
+    );
+    let parsed =
+        fitsio_pure::hdu::parse_fits(bytes).unwrap_or_else(|e| panic!("{name}: invalid FITS {e:?}"));
+    let hdu = &parsed.hdus[0];
+    let axis = |k: &str| {
+        hdu.cards
+            .iter()
+            .find(|c| c.keyword_str() == k)
+            .and_then(|c| match c.value {
+                Some(fitsio_pure::value::Value::Integer(v)) => Some(v as usize),
+                _ => None,
+            })
+            .unwrap_or_else(|| panic!("{name}: no {k}"))
+    };
+    let data = fitsio_pure::image::read_image_physical(bytes, hdu)
+        .unwrap_or_else(|e| panic!("{name}: bad data {e:?}"));
+    assert_eq!(data.len(), axis("NAXIS1") * axis("NAXIS2"), "{name}: data size");
+    assert!(data.iter().all(|v| v.is_finite()), "{name}: non-finite pixel");
+}
+
+fn check_csv(name: &str, bytes: Vec<u8>) {
+    let text = String::from_utf8(bytes).unwrap_or_else(|_| panic!("{name}: not UTF-8"));
+    assert!(text.ends_with('\n'), "{name}: truncated CSV");
+    let mut lines = text.lines();
+    let cols = lines.next().unwrap().split(',').count();
+    for l in lines {
+        let fields: Vec<&str> = l.split(',').collect();
+        assert_eq!(fields.len(), cols, "{name}: ragged CSV line {l:?}");
+        for f in fields {
+            f.parse::<f64>()
+                .unwrap_or_else(|_| panic!("{name}: {f:?} is not a number"));
+        }
+    }
+}
+
+/// Checks one file left by a killed run; returns whether it is a temporary.
+fn check_file(path: &Path, cache_key: Option<&scc::cache::CacheKey>) -> bool {
+    if is_temporary(path) {
+        return true; // an interrupted write: never under a final name
+    }
+    let name = path.file_name().unwrap().to_string_lossy().to_string();
+    let bytes = std::fs::read(path).unwrap();
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("fits") => check_fits(&name, &bytes),
+        Some("png") => {
+            let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+                .unwrap_or_else(|e| panic!("{name}: invalid PNG {e}"));
+            assert!(img.width() > 0 && img.height() > 0, "{name}: empty PNG");
+        }
+        Some("json") => {
+            serde_json::from_slice::<serde_json::Value>(&bytes)
+                .unwrap_or_else(|e| panic!("{name}: invalid JSON {e}"));
+        }
+        Some("csv") => check_csv(&name, bytes),
+        Some("bin") => {
+            let key = cache_key.unwrap_or_else(|| panic!("{name}: a cache file outside scc"));
+            scc::cache::from_bytes(&bytes, key, &name)
+                .unwrap_or_else(|e| panic!("{name}: invalid calibration cache: {e}"));
+        }
+        _ => panic!("{}: a file of unknown kind under a final name", path.display()),
+    }
+    false
+}
+
+/// Kill trials of one command; returns (trials, killed while running, trials that left a
+/// temporary).
+fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
+    let dir = tempfile::tempdir_in(env!("CARGO_TARGET_TMPDIR")).unwrap();
+    let cfg = dir.path().join("c.toml");
+    std::fs::write(&cfg, config).unwrap();
+    let key = (sub == "scc").then(|| {
+        toml::from_str::<snwfc::super_nyquist::SccConfig>(config)
+            .unwrap()
+            .calibration_key()
+    });
+    let (duration, middles) = timed_run(sub, &cfg, &dir.path().join("timed"));
+    let mut state = seed;
+    let mut moments: Vec<f64> = (0..STRATA)
+        .map(|k| {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+            duration * (k as f64 + u) / STRATA as f64
+        })
+        .collect();
+    moments.extend(&middles);
+    let (mut killed, mut left_temporary) = (0, 0);
+    for (trial, at) in moments.iter().enumerate() {
+        let out = dir.path().join(format!("out{trial}"));
+        let mut child = spawn(sub, &cfg, &out);
+        std::thread::sleep(Duration::from_secs_f64(*at));
+        let _ = child.kill(); // SIGKILL on Unix
+        let status = child.wait().unwrap();
+        if status.signal() == Some(9) {
+            killed += 1;
+        }
+        let mut temporary = false;
+        for f in files(&out) {
+            temporary |= check_file(&f, key.as_ref());
+        }
+        left_temporary += usize::from(temporary);
+    }
+    eprintln!(
+        "kill test {sub}: unkilled run {duration:.2} s, {} temporaries seen; {} trials, {killed} \
+         killed while running, {left_temporary} left a temporary",
+        middles.len(),
+        moments.len()
+    );
+    assert!(
+        2 * killed >= moments.len(),
+        "{sub}: only {killed} of {} trials were killed while running",
+        moments.len()
+    );
+    (moments.len(), killed, left_temporary)
+}
+
+#[test]
+fn sigkill_at_any_moment_leaves_only_valid_files() {
+    let mut total = (0, 0, 0);
+    for (sub, config, seed) in [
+        ("null", NULL, 0x5eed),
+        ("coronagraph", CORONAGRAPH, 0xc0de),
+        ("scc", SCC, 0x5cc),
+    ] {
+        let (n, k, t) = trials(sub, config, seed);
+        total = (total.0 + n, total.1 + k, total.2 + t);
+    }
+    eprintln!(
+        "kill test: {} trials, {} killed while running, {} left a temporary behind",
+        total.0, total.1, total.2
+    );
+    assert!(
+        total.2 >= 1,
+        "no trial was killed in the middle of a write: the test did not test the writers"
+    );
 }

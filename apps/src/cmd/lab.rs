@@ -33,7 +33,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let s = &result.summary;
     let q = config.camera.beam_ratio.round();
     let n = result.after.nrows();
-    let cards = fits_cards(s, q, n, config.wavelength_m);
+    let cards = fits_cards(s, q, n, config.wavelength_m)?;
     output::write_fits(&args.out.join("before.fits"), &result.before, &cards)?;
     output::write_fits(&args.out.join("after.fits"), &result.after, &cards)?;
     output::write_fits(
@@ -201,13 +201,18 @@ pub fn run(args: &RunArgs) -> Result<()> {
     Ok(())
 }
 
-fn fits_cards(s: &LabSummary, beam_ratio: f64, n: usize, wavelength: f64) -> Vec<HeaderCard> {
+fn fits_cards(
+    s: &LabSummary,
+    beam_ratio: f64,
+    n: usize,
+    wavelength: f64,
+) -> Result<Vec<HeaderCard>> {
     let mut cards = vec![HeaderCard::text(
         "BUNIT",
         "contrast",
         "calibrated e- / axis pixel of the same image",
     )];
-    cards.extend(output::focal_plane_cards(n, beam_ratio, wavelength));
+    cards.extend(output::focal_plane_cards(n, beam_ratio, wavelength)?);
     cards.extend([
         HeaderCard::text("ORIGIN5", s.origin.origin().name(), "origin of eq. 5"),
         HeaderCard::float(
@@ -222,5 +227,5 @@ fn fits_cards(s: &LabSummary, beam_ratio: f64, n: usize, wavelength: f64) -> Vec
         ),
         HeaderCard::int("SEED", s.seed as i64, "noise seed"),
     ]);
-    cards
+    Ok(cards)
 }

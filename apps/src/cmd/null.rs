@@ -24,7 +24,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     pb.finish_and_clear();
     super::create_out_dir(&args.out)?;
     let s = &result.summary;
-    let cards = fits_cards(s, config.wavelength_m);
+    let cards = fits_cards(s, config.wavelength_m)?;
     output::write_fits(&args.out.join("before.fits"), &result.before, &cards)?;
     output::write_fits(&args.out.join("after.fits"), &result.after, &cards)?;
     for (name, img, title) in [
@@ -109,7 +109,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     Ok(())
 }
 
-fn fits_cards(s: &NullSummary, wavelength: f64) -> Vec<HeaderCard> {
+fn fits_cards(s: &NullSummary, wavelength: f64) -> Result<Vec<HeaderCard>> {
     let mut cards = vec![HeaderCard::text(
         "BUNIT",
         "contrast",
@@ -119,12 +119,12 @@ fn fits_cards(s: &NullSummary, wavelength: f64) -> Vec<HeaderCard> {
         s.image_size,
         s.beam_ratio,
         wavelength,
-    ));
+    )?);
     cards.extend([
         HeaderCard::text("ORIGIN5", s.origin.origin().name(), "origin of eq. 5"),
         HeaderCard::text("CASE", s.case.clone(), "nulling case"),
         HeaderCard::int("PUPILPX", s.pupil_pixels as i64, "pupil pixels across"),
         HeaderCard::logical("NOISELES", true, "noiseless simulation"),
     ]);
-    cards
+    Ok(cards)
 }

@@ -14,7 +14,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     let (img, summary) = snwfc::psf::run(&config)?;
     super::create_out_dir(&args.out)?;
     let q = config.beam_ratio;
-    let mut cards = output::focal_plane_cards(config.image_size, q, config.wavelength_m);
+    let mut cards = output::focal_plane_cards(config.image_size, q, config.wavelength_m)?;
     cards.push(HeaderCard::int(
         "PUPILPX",
         summary.pupil_pixels as i64,

@@ -8,7 +8,7 @@
 
 use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
 use crate::RunArgs;
-use anyhow::Result;
+use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use snwfc::super_nyquist::{run as run_scc, setup, Progress, SccConfig, SccRun};
 
@@ -82,9 +82,10 @@ pub fn run(args: &RunArgs) -> Result<()> {
 }
 
 fn setup_check(c: &SccConfig, field: &str, i: usize) -> Result<()> {
+    // Context, not a new error: the parameter error's type (bad input, exit code 2) stays.
     setup(c)
         .map(drop)
-        .map_err(|e| anyhow::anyhow!("{field}[{i}]: {e}"))
+        .with_context(|| format!("{field}[{i}]"))
 }
 
 fn sweep(args: &RunArgs, config: &SccConfig) -> Result<()> {
@@ -146,7 +147,7 @@ fn sweep(args: &RunArgs, config: &SccConfig) -> Result<()> {
 
 fn write_outputs(args: &RunArgs, config: &SccConfig, r: &SccRun) -> Result<()> {
     let s = &r.summary;
-    let mut cards = output::focal_plane_cards(r.before.nrows(), r.beam_ratio, config.wavelength_m);
+    let mut cards = output::focal_plane_cards(r.before.nrows(), r.beam_ratio, config.wavelength_m)?;
     cards.extend([
         HeaderCard::text("BUNIT", "contrast", "intensity / non-coronagraphic peak"),
         HeaderCard::float("RAWCON", s.raw_contrast, "raw half-dark-hole contrast"),

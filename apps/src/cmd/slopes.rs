@@ -129,7 +129,7 @@ fn validate(c: &SlopesConfig) -> Result<(ShackHartmann, EdgeLattice, SineWaveSet
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: SlopesConfig = crate::config::load(&args.config)?;
-    let (sensor, lattice, set) = validate(&config)?;
+    let (sensor, lattice, set) = validate(&config).map_err(crate::failure::bad_input)?;
     let closed = sensor.closed_form_slopes(&set);
     let numeric = sensor.numeric_slopes(&lattice, &sensor.sample_sine_set(&lattice, &set))?;
     super::create_out_dir(&args.out)?;

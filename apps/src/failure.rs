@@ -1,0 +1,204 @@
+//! How a failed run ends (issue 12 section 5): exit code 2 for bad input, 1 for a failure at
+//! run time. The class comes from the error's type, never from its message: a config that
+//! cannot be read or parsed, or a check of the CLI's own, is a [`BadInput`]; the library
+//! crates' parameter errors (what the `validate()` functions and the constructors return for a
+//! value out of its range, e.g. `optics_core::Error::OutOfRange` / `InvalidSize`,
+//! `snwfc::Error::Config`, and the wrappers that carry them) are bad input wherever they are
+//! raised; everything else (I/O, a non-finite stage, a failed solve, a rejected cache) is a
+//! failure at run time.
+
+use std::error::Error as StdError;
+use std::fmt;
+
+/// Exit code of a run refused for its input (no output written).
+pub const BAD_INPUT: i32 = 2;
+/// Exit code of a run that failed while it ran (I/O, a non-finite stage...).
+pub const RUN_TIME: i32 = 1;
+
+/// Bad input that no library type names: an unreadable or unparsable config, a check the CLI
+/// makes itself. Its message is the one line shown to the user.
+#[derive(Debug)]
+pub struct BadInput(pub String);
+
+impl fmt::Display for BadInput {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl StdError for BadInput {}
+
+/// Marks any error as bad input, keeping its one-line message (with its causes).
+pub fn bad_input(e: impl Into<anyhow::Error>) -> anyhow::Error {
+    let e: anyhow::Error = e.into();
+    BadInput(format!("{e:#}")).into()
+}
+
+/// The exit code for `e`: [`BAD_INPUT`] when any error of its chain is bad input, else
+/// [`RUN_TIME`].
+pub fn exit_code(e: &anyhow::Error) -> i32 {
+    if e.chain().any(is_bad_input) {
+        BAD_INPUT
+    } else {
+        RUN_TIME
+    }
+}
+
+fn is_bad_input(e: &(dyn StdError + 'static)) -> bool {
+    if e.is::<BadInput>() {
+        return true;
+    }
+    if let Some(e) = e.downcast_ref::<snwfc::Error>() {
+        return experiment(e);
+    }
+    if let Some(e) = e.downcast_ref::<scc::Error>() {
+        return self_coherent(e);
+    }
+    if let Some(e) = e.downcast_ref::<coronagraph::Error>() {
+        return coronagraph_input(e);
+    }
+    if let Some(e) = e.downcast_ref::<wfs::Error>() {
+        return sensor(e);
+    }
+    if let Some(e) = e.downcast_ref::<dm::Error>() {
+        return mirror(e);
+    }
+    if let Some(e) = e.downcast_ref::<pupil::Error>() {
+        return aperture(e);
+    }
+    if let Some(e) = e.downcast_ref::<optics_core::Error>() {
+        return core(e);
+    }
+    false
+}
+
+// The wrappers are `#[error(transparent)]`: their `source()` skips the wrapped error, so each
+// is opened here rather than found in the chain.
+
+fn core(e: &optics_core::Error) -> bool {
+    matches!(
+        e,
+        optics_core::Error::OutOfRange { .. } | optics_core::Error::InvalidSize { .. }
+    )
+}
+
+fn aperture(e: &pupil::Error) -> bool {
+    match e {
+        pupil::Error::OutOfRange { .. } => true,
+        pupil::Error::Core(e) => core(e),
+        _ => false,
+    }
+}
+
+fn mirror(e: &dm::Error) -> bool {
+    match e {
+        dm::Error::OutOfRange { .. } | dm::Error::AboveNyquist { .. } => true,
+        dm::Error::Core(e) => core(e),
+        _ => false,
+    }
+}
+
+fn sensor(e: &wfs::Error) -> bool {
+    match e {
+        wfs::Error::OutOfRange { .. } => true,
+        wfs::Error::Dm(e) => mirror(e),
+        wfs::Error::Core(e) => core(e),
+        _ => false,
+    }
+}
+
+fn coronagraph_input(e: &coronagraph::Error) -> bool {
+    match e {
+        coronagraph::Error::OutOfRange { .. }
+        | coronagraph::Error::Geometry { .. }
+        | coronagraph::Error::Config { .. } => true,
+        coronagraph::Error::Core(e) => core(e),
+        coronagraph::Error::Pupil(e) => aperture(e),
+        _ => false,
+    }
+}
+
+fn self_coherent(e: &scc::Error) -> bool {
+    match e {
+        scc::Error::OutOfRange { .. } | scc::Error::Geometry { .. } => true,
+        scc::Error::Core(e) => core(e),
+        scc::Error::Dm(e) => mirror(e),
+        _ => false,
+    }
+}
+
+fn experiment(e: &snwfc::Error) -> bool {
+    match e {
+        snwfc::Error::Config { .. } => true,
+        snwfc::Error::Core(e) => core(e),
+        snwfc::Error::Pupil(e) => aperture(e),
+        snwfc::Error::Dm(e) => mirror(e),
+        snwfc::Error::Scc(e) => self_coherent(e),
+        snwfc::Error::Coronagraph(e) => coronagraph_input(e),
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use anyhow::Context;
+
+    fn range() -> optics_core::Error {
+        optics_core::Error::OutOfRange {
+            name: "beam_ratio",
+            value: 0.0,
+            allowed: "> 0".into(),
+        }
+    }
+
+    #[test]
+    fn parameter_errors_are_bad_input_through_every_wrapper() {
+        let wrapped = [
+            anyhow::Error::from(range()),
+            snwfc::Error::Core(range()).into(),
+            snwfc::Error::Scc(scc::Error::Core(range())).into(),
+            snwfc::Error::Coronagraph(coronagraph::Error::Pupil(pupil::Error::Core(range())))
+                .into(),
+            snwfc::Error::Dm(dm::Error::Core(range())).into(),
+            wfs::Error::Dm(dm::Error::Core(range())).into(),
+            snwfc::error::config_error("image_size", 3, "in [16, 8192]").into(),
+            anyhow::Error::from(snwfc::error::config_error("x", 1, "y")).context("while validating"),
+            bad_input(anyhow::anyhow!("config c.toml: line 2: unknown field")),
+        ];
+        for e in &wrapped {
+            assert_eq!(exit_code(e), BAD_INPUT, "{e:#}");
+        }
+        // Context added on top of a typed result keeps the type in the chain.
+        let r: Result<(), snwfc::Error> = Err(snwfc::Error::Core(range()));
+        let e = r.context("sweep.cpa_factors[0]").unwrap_err();
+        assert_eq!(exit_code(&e), BAD_INPUT);
+        assert_eq!(format!("{e:#}"), format!("sweep.cpa_factors[0]: {}", range()));
+    }
+
+    #[test]
+    fn run_time_failures_are_not_bad_input() {
+        let nan = optics_core::Error::NonFinite {
+            stage: "image",
+            index: 3,
+        };
+        let failures = [
+            anyhow::Error::from(std::io::Error::other("disk full")),
+            snwfc::Error::Core(nan.clone()).into(),
+            snwfc::Error::Scc(scc::Error::NonFinite { stage: "I-" }).into(),
+            snwfc::Error::Scc(scc::Error::Cache {
+                path: "c.bin".into(),
+                reason: "cannot write".into(),
+            })
+            .into(),
+            coronagraph::Error::Design {
+                reason: "no eigenvalue".into(),
+            }
+            .into(),
+            anyhow::anyhow!("cannot create output folder out"),
+        ];
+        for e in &failures {
+            assert_eq!(exit_code(e), RUN_TIME, "{e:#}");
+        }
+    }
+}

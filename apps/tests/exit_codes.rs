@@ -1,0 +1,94 @@
+//! Exit codes through the binary (issue 12 section 5): 2 for bad input (a config that cannot be
+//! read or parsed, an unknown key, a value out of its range), 1 for a failure at run time
+//! (here: the output folder, or the calibration cache folder, cannot be created because a
+//! regular file is in the way). Either way one line on stderr and no panic.
+
+use std::path::Path;
+use std::process::Command;
+
+const NULL: &str = "image_size = 64\nbeam_ratio = 4.0\nsupersampling = 2\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n[scan]\nmax_alternations = 1\n";
+const PSF: &str = "image_size = 64\nbeam_ratio = 4.0\nsupersampling = 2\n";
+const SLOPES: &str = "subapertures_across = 9\n[[waves]]\namplitude_rad = 0.3\nangle_deg = 30.0\ncpa = 2.5\nphase_rad = 0.4\n";
+const SCC: &str = include_str!("../../configs/scc-small.toml");
+
+/// Runs `snwfc <sub> --quiet --config dir/config.toml --out <out>`; returns the exit code and
+/// stderr.
+fn snwfc(sub: &str, config: &str, dir: &Path, out: &Path) -> (Option<i32>, String) {
+    let cfg = dir.join("config.toml");
+    std::fs::write(&cfg, config).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args([sub, "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+fn assert_code(code: i32, sub: &str, config: &str, needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let blocker = dir.path().join("blocker");
+    std::fs::write(&blocker, b"a regular file").unwrap();
+    // A run-time failure is provoked by an output folder under a regular file.
+    let out = if code == 1 {
+        blocker.join("out")
+    } else {
+        dir.path().join("out")
+    };
+    let (got, err) = snwfc(sub, config, dir.path(), &out);
+    assert_eq!(got, Some(code), "{sub} ({needle}): {err}");
+    assert!(err.starts_with("snwfc: error: "), "{sub}: {err}");
+    assert!(err.contains(needle), "{sub}: {needle:?} not in {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{sub}: not one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    if code == 2 {
+        assert!(!out.exists(), "{sub}: output folder created on bad input");
+    }
+}
+
+#[test]
+fn bad_input_exits_with_2() {
+    // Config cannot be read.
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args(["psf", "--quiet", "--config"])
+        .arg(dir.path().join("missing.toml"))
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read config"));
+    // Not TOML, an unknown key, values out of range (each subcommand's own validation).
+    assert_code(2, "psf", "image_size = = 3\n", "line 1");
+    assert_code(2, "null", &format!("{NULL}colour = 1\n"), "colour");
+    assert_code(2, "null", &NULL.replace("image_size = 64", "image_size = 3"), "image_size");
+    assert_code(2, "psf", &PSF.replace("beam_ratio = 4.0", "beam_ratio = 0.0"), "beam_ratio");
+    assert_code(2, "slopes", &SLOPES.replace("= 9", "= 1"), "subapertures_across");
+    assert_code(2, "scc", &format!("{SCC}\n[control]\niterations = 0\n"), "iterations");
+    assert_code(2, "scc", &SCC.replace("n_actuators = 16", "n_actuators = 1000"), "n_actuators");
+}
+
+#[test]
+fn run_time_failures_exit_with_1() {
+    for (sub, config) in [("null", NULL), ("psf", PSF), ("slopes", SLOPES), ("scc", SCC)] {
+        assert_code(1, sub, config, "cannot create output folder");
+    }
+}
+
+#[test]
+fn a_cache_folder_that_cannot_be_created_exits_with_1() {
+    // The failure comes from inside the library (scc::Error::Cache), after the calibration.
+    let dir = tempfile::tempdir().unwrap();
+    let blocker = dir.path().join("blocker");
+    std::fs::write(&blocker, b"a regular file").unwrap();
+    let config = format!(
+        "{SCC}\n[cache]\ndir = \"{}\"\n",
+        blocker.join("cache").display()
+    );
+    let (got, err) = snwfc("scc", &config, dir.path(), &dir.path().join("out"));
+    assert_eq!(got, Some(1), "{err}");
+    assert!(err.contains("calibration cache"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+}
