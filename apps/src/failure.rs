@@ -163,7 +163,8 @@ mod tests {
             snwfc::Error::Dm(dm::Error::Core(range())).into(),
             wfs::Error::Dm(dm::Error::Core(range())).into(),
             snwfc::error::config_error("image_size", 3, "in [16, 8192]").into(),
-            anyhow::Error::from(snwfc::error::config_error("x", 1, "y")).context("while validating"),
+            anyhow::Error::from(snwfc::error::config_error("x", 1, "y"))
+                .context("while validating"),
             bad_input(anyhow::anyhow!("config c.toml: line 2: unknown field")),
         ];
         for e in &wrapped {
@@ -173,7 +174,10 @@ mod tests {
         let r: Result<(), snwfc::Error> = Err(snwfc::Error::Core(range()));
         let e = r.context("sweep.cpa_factors[0]").unwrap_err();
         assert_eq!(exit_code(&e), BAD_INPUT);
-        assert_eq!(format!("{e:#}"), format!("sweep.cpa_factors[0]: {}", range()));
+        assert_eq!(
+            format!("{e:#}"),
+            format!("sweep.cpa_factors[0]: {}", range())
+        );
     }
 
     #[test]

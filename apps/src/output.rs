@@ -11,8 +11,8 @@ use fitsio_pure::image_writer::ImageWriter;
 use fitsio_pure::io::Cursor;
 use fitsio_pure::value::Value;
 use ndarray::Array2;
-use plotters::prelude::*;
 use optics_core::Grid;
+use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
@@ -30,7 +30,8 @@ fn register_font() {
 /// [`scc::cache::write_atomic`] (the calibration cache uses it too): a temporary dot-file
 /// `.<name>.<pid>.tmp` in the same folder, fsync, rename over `path`, fsync of the folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    scc::cache::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
+    scc::cache::write_atomic(path, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// A FITS header card to add to an image: keyword (<= 8 upper-case chars), value, comment.

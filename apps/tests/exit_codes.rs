@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::process::Command;
 
-const NULL: &str = "image_size = 64\nbeam_ratio = 4.0\nsupersampling = 2\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n[scan]\nmax_alternations = 1\n";
+const NULL: &str = "image_size = 128\nbeam_ratio = 4.0\nsupersampling = 2\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n[scan]\nmax_alternations = 1\n";
 const PSF: &str = "image_size = 64\nbeam_ratio = 4.0\nsupersampling = 2\n";
 const SLOPES: &str = "subapertures_across = 9\n[[waves]]\namplitude_rad = 0.3\nangle_deg = 30.0\ncpa = 2.5\nphase_rad = 0.4\n";
 const SCC: &str = include_str!("../../configs/scc-small.toml");
@@ -23,7 +23,10 @@ fn snwfc(sub: &str, config: &str, dir: &Path, out: &Path) -> (Option<i32>, Strin
         .arg(out)
         .output()
         .unwrap();
-    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 fn assert_code(code: i32, sub: &str, config: &str, needle: &str) {
@@ -40,7 +43,11 @@ fn assert_code(code: i32, sub: &str, config: &str, needle: &str) {
     assert_eq!(got, Some(code), "{sub} ({needle}): {err}");
     assert!(err.starts_with("snwfc: error: "), "{sub}: {err}");
     assert!(err.contains(needle), "{sub}: {needle:?} not in {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "{sub}: not one line: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "{sub}: not one line: {err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
     if code == 2 {
         assert!(!out.exists(), "{sub}: output folder created on bad input");
@@ -63,16 +70,46 @@ fn bad_input_exits_with_2() {
     // Not TOML, an unknown key, values out of range (each subcommand's own validation).
     assert_code(2, "psf", "image_size = = 3\n", "line 1");
     assert_code(2, "null", &format!("{NULL}colour = 1\n"), "colour");
-    assert_code(2, "null", &NULL.replace("image_size = 64", "image_size = 3"), "image_size");
-    assert_code(2, "psf", &PSF.replace("beam_ratio = 4.0", "beam_ratio = 0.0"), "beam_ratio");
-    assert_code(2, "slopes", &SLOPES.replace("= 9", "= 1"), "subapertures_across");
-    assert_code(2, "scc", &format!("{SCC}\n[control]\niterations = 0\n"), "iterations");
-    assert_code(2, "scc", &SCC.replace("n_actuators = 16", "n_actuators = 1000"), "n_actuators");
+    assert_code(
+        2,
+        "null",
+        &NULL.replace("image_size = 128", "image_size = 3"),
+        "image_size",
+    );
+    assert_code(
+        2,
+        "psf",
+        &PSF.replace("beam_ratio = 4.0", "beam_ratio = 0.0"),
+        "beam_ratio",
+    );
+    assert_code(
+        2,
+        "slopes",
+        &SLOPES.replace("= 9", "= 1"),
+        "subapertures_across",
+    );
+    assert_code(
+        2,
+        "scc",
+        &format!("{SCC}\n[control]\niterations = 0\n"),
+        "iterations",
+    );
+    assert_code(
+        2,
+        "scc",
+        &SCC.replace("n_actuators = 16", "n_actuators = 1000"),
+        "n_actuators",
+    );
 }
 
 #[test]
 fn run_time_failures_exit_with_1() {
-    for (sub, config) in [("null", NULL), ("psf", PSF), ("slopes", SLOPES), ("scc", SCC)] {
+    for (sub, config) in [
+        ("null", NULL),
+        ("psf", PSF),
+        ("slopes", SLOPES),
+        ("scc", SCC),
+    ] {
         assert_code(1, sub, config, "cannot create output folder");
     }
 }

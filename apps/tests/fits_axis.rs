@@ -77,7 +77,10 @@ fn check(image_size: usize, beam_ratio: f64) {
     for i in 0..image_size {
         for axis in [1, 2] {
             let (w, g) = (world(axis, i), grid.coord(i));
-            assert!((w - g).abs() <= 1e-12 * (1.0 + g.abs()), "n = {image_size}, index {i}");
+            assert!(
+                (w - g).abs() <= 1e-12 * (1.0 + g.abs()),
+                "n = {image_size}, index {i}"
+            );
         }
     }
 }

@@ -124,8 +124,8 @@ fn check_fits(name: &str, bytes: &[u8]) {
         "{name}: truncated FITS ({} bytes)",
         bytes.len()
     );
-    let parsed =
-        fitsio_pure::hdu::parse_fits(bytes).unwrap_or_else(|e| panic!("{name}: invalid FITS {e:?}"));
+    let parsed = fitsio_pure::hdu::parse_fits(bytes)
+        .unwrap_or_else(|e| panic!("{name}: invalid FITS {e:?}"));
     let hdu = &parsed.hdus[0];
     let axis = |k: &str| {
         hdu.cards
@@ -139,8 +139,15 @@ fn check_fits(name: &str, bytes: &[u8]) {
     };
     let data = fitsio_pure::image::read_image_physical(bytes, hdu)
         .unwrap_or_else(|e| panic!("{name}: bad data {e:?}"));
-    assert_eq!(data.len(), axis("NAXIS1") * axis("NAXIS2"), "{name}: data size");
-    assert!(data.iter().all(|v| v.is_finite()), "{name}: non-finite pixel");
+    assert_eq!(
+        data.len(),
+        axis("NAXIS1") * axis("NAXIS2"),
+        "{name}: data size"
+    );
+    assert!(
+        data.iter().all(|v| v.is_finite()),
+        "{name}: non-finite pixel"
+    );
 }
 
 fn check_csv(name: &str, bytes: Vec<u8>) {
@@ -182,7 +189,10 @@ fn check_file(path: &Path, cache_key: Option<&scc::cache::CacheKey>) -> bool {
             scc::cache::from_bytes(&bytes, key, &name)
                 .unwrap_or_else(|e| panic!("{name}: invalid calibration cache: {e}"));
         }
-        _ => panic!("{}: a file of unknown kind under a final name", path.display()),
+        _ => panic!(
+            "{}: a file of unknown kind under a final name",
+            path.display()
+        ),
     }
     false
 }
@@ -210,7 +220,7 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
         })
         .collect();
     moments.extend(&middles);
-    let (mut killed, mut left_temporary) = (0, 0);
+    let (mut killed, mut left_temporary, mut cache_temporaries) = (0, 0, 0);
     for (trial, at) in moments.iter().enumerate() {
         let out = dir.path().join(format!("out{trial}"));
         let mut child = spawn(sub, &cfg, &out);
@@ -222,13 +232,16 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
         }
         let mut temporary = false;
         for f in files(&out) {
-            temporary |= check_file(&f, key.as_ref());
+            let t = check_file(&f, key.as_ref());
+            temporary |= t;
+            cache_temporaries += usize::from(t && f.parent().is_some_and(|d| d.ends_with("cache")));
         }
         left_temporary += usize::from(temporary);
     }
     eprintln!(
         "kill test {sub}: unkilled run {duration:.2} s, {} temporaries seen; {} trials, {killed} \
-         killed while running, {left_temporary} left a temporary",
+         killed while running, {left_temporary} left a temporary ({cache_temporaries} of the \
+         calibration cache)",
         middles.len(),
         moments.len()
     );

@@ -83,9 +83,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
 
 fn setup_check(c: &SccConfig, field: &str, i: usize) -> Result<()> {
     // Context, not a new error: the parameter error's type (bad input, exit code 2) stays.
-    setup(c)
-        .map(drop)
-        .with_context(|| format!("{field}[{i}]"))
+    setup(c).map(drop).with_context(|| format!("{field}[{i}]"))
 }
 
 fn sweep(args: &RunArgs, config: &SccConfig) -> Result<()> {
