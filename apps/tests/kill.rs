@@ -6,11 +6,11 @@
 //!
 //! For each of `null` (at the paper's 2048 size: 64 MiB of FITS, so writing is a quarter of
 //! the run), `coronagraph` and `scc` (with its calibration cache), one unkilled run is timed
-//! first while the output folder is watched; the kill moments are then spread over that whole
-//! duration (one in each of `STRATA` equal slices, at a seeded random point of it), plus one at
-//! the middle of each temporary's lifetime seen in the timed run (the write phase). A trial
-//! counts as killed while running when its exit status is SIGKILL. The test asserts that at
-//! least half of each command's trials were killed while running and that at least one trial
+//! first (the faster of two) while the output folder is watched; the kill moments are then
+//! spread over that whole duration (one in each of `STRATA` equal slices, at a seeded random
+//! point of it), plus one at the middle of each temporary's lifetime seen in the timed run (the
+//! write phase). A trial counts as killed while running when its exit status is SIGKILL (one
+//! that ended by itself must have succeeded). The test asserts that at least half of each command's trials were killed while running and that at least one trial
 //! left a temporary behind (so the writes were really interrupted), and it prints the counts.
 //! Every file under a final name must parse (FITS header and data, PNG decoded, JSON, CSV of
 //! numbers, the cache verified against its key); a file of any other kind fails the test.
@@ -208,7 +208,12 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
             .unwrap()
             .calibration_key()
     });
-    let (duration, middles) = timed_run(sub, &cfg, &dir.path().join("timed"));
+    // The faster of two timed runs: the load of a shared machine swings between runs, and kill
+    // moments past the end of a run test nothing.
+    let (duration, middles) = (0..2)
+        .map(|i| timed_run(sub, &cfg, &dir.path().join(format!("timed{i}"))))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .unwrap();
     let mut state = seed;
     let mut moments: Vec<f64> = (0..STRATA)
         .map(|k| {
@@ -229,6 +234,11 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
         let status = child.wait().unwrap();
         if status.signal() == Some(9) {
             killed += 1;
+        } else {
+            assert!(
+                status.success(),
+                "{sub}: trial {trial} ended by itself and failed"
+            );
         }
         let mut temporary = false;
         for f in files(&out) {
