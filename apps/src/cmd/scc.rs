@@ -3,11 +3,12 @@
 //! closed) and their PNGs on one colour scale, `dark_hole.fits` / `dark_hole.png` (control
 //! region 1, scored region 2), `dm_phase.fits`, `contrast.csv` / `contrast.png` (per
 //! iteration), and `sweep.csv` when a sweep is configured. The calibration is cached in
-//! `<out>/cache` (or `cache.dir`) keyed by a SHA-256 of the configuration and the version.
+//! `<out>/cache` (or `cache.dir`) keyed by a BLAKE3 of the configuration and the calibration
+//! format version.
 
 use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
 use crate::RunArgs;
-use anyhow::Result;
+use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use snwfc::super_nyquist::{run as run_scc, setup, Progress, SccConfig, SccRun};
 
@@ -97,9 +98,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
 }
 
 fn setup_check(c: &SccConfig, field: &str, i: usize) -> Result<()> {
-    setup(c)
-        .map(drop)
-        .map_err(|e| anyhow::anyhow!("{field}[{i}]: {e}"))
+    // Context, not a new error: the parameter error's type (bad input, exit code 2) stays.
+    setup(c).map(drop).with_context(|| format!("{field}[{i}]"))
 }
 
 fn sweep(args: &RunArgs, config: &SccConfig) -> Result<()> {
@@ -161,7 +161,7 @@ fn sweep(args: &RunArgs, config: &SccConfig) -> Result<()> {
 
 fn write_outputs(args: &RunArgs, config: &SccConfig, r: &SccRun) -> Result<()> {
     let s = &r.summary;
-    let mut cards = output::focal_plane_cards(r.before.nrows(), r.beam_ratio, config.wavelength_m);
+    let mut cards = output::focal_plane_cards(r.before.nrows(), r.beam_ratio, config.wavelength_m)?;
     cards.extend([
         HeaderCard::text("BUNIT", "contrast", "intensity / non-coronagraphic peak"),
         HeaderCard::float("RAWCON", s.raw_contrast, "raw half-dark-hole contrast"),

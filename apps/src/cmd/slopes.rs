@@ -139,7 +139,7 @@ fn validate(c: &SlopesConfig) -> Result<(ShackHartmann, EdgeLattice, SineWaveSet
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
     let config: SlopesConfig = crate::config::load(&args.config)?;
-    let (sensor, lattice, set) = validate(&config)?;
+    let (sensor, lattice, set) = validate(&config).map_err(crate::failure::bad_input)?;
     crate::memory::check(
         args.max_memory,
         peak_memory_bytes(&config),
