@@ -14,6 +14,7 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::Grid;
 use proptest::prelude::*;
+use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use rand::{Rng, SeedableRng};
 use scc::{
     dot, Extractor, LinearResponse, ModeSynthesis, ReferenceHole, Region, Regularisation,
@@ -50,7 +51,15 @@ fn random_case(n: usize, seed: u64) -> (Array2<f64>, Extractor, Region) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        // Fixed seed: every run draws the same cases (issue 12).
+        rng_seed: RngSeed::Fixed(0x5eed0402),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "proptest-regressions/fast_paths.txt",
+        ))),
+        ..ProptestConfig::default()
+    })]
 
     /// Restricted extraction = full extraction at the dark-hole pixels, to FFT rounding: both
     /// are the same linear operator computed by different FFT passes, so they differ by a few
@@ -144,7 +153,15 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 4, .. ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 4,
+        // Fixed seed: every run draws the same cases (issue 12).
+        rng_seed: RngSeed::Fixed(0x5eed0402),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "proptest-regressions/fast_paths.txt",
+        ))),
+        ..ProptestConfig::default()
+    })]
 
     /// The exact linear response equals half the difference of the full images of
     /// `E0 +- dE` (an exact identity for the bilinear `I-`: the straightforward path), for
