@@ -12,6 +12,7 @@ use num_complex::Complex64;
 use optics_core::testkit::{max_relative_difference, random_field};
 use optics_core::{AmplitudeMask, FftPropagator, Grid, Propagator, Wavefront};
 use proptest::prelude::*;
+use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
 const WL: f64 = 1.65e-6;
 
@@ -202,11 +203,15 @@ fn power_iteration_on_a_clear_pupil_agrees_with_the_eigen_solver() {
 }
 
 /// Section 3's coronagraph at the paper's size: GPI pupil (253 px), designed apodizer for a
-/// 5.6 lambda/D mask, GPI Lyot stop 080m12_04, 1012 x 1012 image. Without aberrations the mean
-/// contrast in the super-Nyquist dark hole (19-51 lambda/D) must sit below 1e-7, under the
-/// paper's corrected 1.6e-7.
+/// 5.6 lambda/D mask, GPI Lyot stop 080m12_04, 1012 x 1012 image. Physics check: the mean
+/// contrasts in 5-15 lambda/D and in the super-Nyquist dark hole (19-51 lambda/D) equal those
+/// of an independent brute-force propagation (zero-padded FFT of 1518 px to apply the mask at
+/// its 6 samples per lambda/D, inverse FFT to the Lyot plane, the stop, an FFT to the image),
+/// normalised by the brute-force peak of the same optics without the mask. (The levels
+/// themselves, 1.04e-8 and 1.19e-10, are README regression pins; the floors of 1e-6 and 1e-7
+/// that stood here were 96x and 840x above them.)
 #[test]
-fn gpi_aplc_diffraction_floor_in_the_super_nyquist_dark_hole() {
+fn physics_gpi_aplc_contrast_equals_a_brute_force_propagation() {
     let pupil = gpi_pupil(253, 4);
     let g = *pupil.grid();
     let fpm = FocalPlaneMask::occulting_disk(5.6, 6.0).unwrap();
@@ -230,8 +235,38 @@ fn gpi_aplc_diffraction_floor_in_the_super_nyquist_dark_hole() {
          5-15 {c5_15:e}, 19-51 {c19_51:e}",
         d.eigenvalue, d.top_eigenvalues, d.throughput, d.peak_throughput
     );
-    assert!(c19_51 < 1e-7, "mean contrast 19-51 lambda/D = {c19_51:e}");
-    assert!(c5_15 < 1e-6, "mean contrast 5-15 lambda/D = {c5_15:e}");
+    {
+        let apod = d.apodizer.transmission().mapv(|a| Complex64::new(a, 0.0));
+        let mut apodized = star.clone();
+        apodized.field *= &apod;
+        let fpm6 = FocalPlaneMask::occulting_disk(5.6, 6.0).unwrap();
+        let lyot = brute_force_lyot(&apodized, &g, &fpm6, 6 * 253);
+        let t = stop.transmission().mapv(|v| Complex64::new(v, 0.0));
+        let fft = FftPropagator::new(&g, 1012).unwrap();
+        let image_of = |field: Array2<Complex64>| {
+            fft.intensity(&Wavefront::from_field(field, g, WL).unwrap())
+                .unwrap()
+        };
+        let brute = image_of(&lyot * &t);
+        let brute_peak = image_of(&apodized.field * &t)
+            .iter()
+            .cloned()
+            .fold(0.0, f64::max);
+        assert!(
+            (brute_peak / peak - 1.0).abs() < 1e-9,
+            "peak {peak:e} vs brute force {brute_peak:e}"
+        );
+        for (lo, hi, mft) in [(5.0, 15.0, c5_15), (19.0, 51.0, c19_51)] {
+            let b = annulus_mean(&brute, ig, brute_peak, lo, hi);
+            eprintln!("{lo}-{hi} lambda/D: MFT {mft:e}, brute force {b:e}");
+            // Both sample the same operator exactly (the MFT is the DFT at the mask's
+            // samples): measured 9e-15 and 2e-15 relative, rounding only; 1e-9 allowed.
+            assert!(
+                (mft / b - 1.0).abs() < 1e-9,
+                "{lo}-{hi}: MFT {mft:e} vs brute force {b:e}"
+            );
+        }
+    }
     // The same optics without the apodizer (a classical Lyot) are far worse: the floor is the
     // design's doing, not the stop's.
     let lyot_only = Aplc::new(
@@ -321,7 +356,15 @@ fn bad_coronagraph_input_is_rejected() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(6))]
+    #![proptest_config(ProptestConfig {
+        cases: 6,
+        // Fixed seed: every run draws the same cases (issue 12).
+        rng_seed: RngSeed::Fixed(0x5eed0302),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "proptest-regressions/coronagraph.txt",
+        ))),
+        ..ProptestConfig::default()
+    })]
     /// For any obscured pupil and mask, the design is an exact eigenfunction with an
     /// eigenvalue in (0, 1), and the Lyot field is linear in the entrance field.
     #[test]
