@@ -1,6 +1,8 @@
 //! `snwfc coronagraph` end to end on a small config, and its bad-input behaviour: one line on
 //! stderr, exit code 2, no panic, no output file.
 
+mod common;
+use common::{assert_png, image_png_size, read_fits, LINE_PNG_SIZE};
 use std::path::Path;
 use std::process::Command;
 
@@ -84,27 +86,59 @@ fn small_gpi_aplc_run_writes_every_output_and_the_summary_keys() {
     let tp = s["apodizer"]["throughput"].as_f64().unwrap();
     assert!(eig > 0.5 && eig < 1.0, "eigenvalue {eig}");
     assert!(tp > 0.0 && tp < 1.0, "throughput {tp}");
-    let area = s["pupil"]["area_m2"].as_f64().unwrap();
-    let analytic = s["pupil"]["analytic_area_m2"].as_f64().unwrap();
-    assert!((area - analytic).abs() / analytic < 1e-3);
-    assert!((s["pupil"]["obscuration_ratio"].as_f64().unwrap() - 1.2968 / 7.701).abs() < 1e-9);
-    let curve = s["contrast_curve"].as_array().unwrap();
-    assert_eq!(curve.len(), 30);
-    for p in curve {
-        assert!(p["r_lambda_d"].is_f64() && p["mean"].is_f64() && p["robust_std"].is_f64());
+    // Physics check, independent of the library's area code: the open area summed from
+    // pupil.fits (64 px of 7.701/64 m) against the analytic annulus minus the four vanes
+    // (45.11594 m^2, computed from the gpipsfs geometry by chord integrals). The binning of a
+    // 128-sample binary mask leaves an edge error of order (edge length x sample) / area ~ 1e-3
+    // at this size; measured here +9.7e-4 (README: -1.1e-5 at 253 px, 4x, pinned in pupil).
+    let (rows, cols, pupil) = read_fits(&out.join("pupil.fits"));
+    assert_eq!((rows, cols), (64, 64));
+    let px = 7.701 / 64.0;
+    let area = pupil.iter().sum::<f64>() * px * px;
+    let analytic = 45.11594;
+    assert!(
+        (area / analytic - 1.0).abs() < 2e-3,
+        "area from pupil.fits {area} m^2 vs analytic {analytic}"
+    );
+    assert!((s["pupil"]["area_m2"].as_f64().unwrap() / area - 1.0).abs() < 1e-12);
+    // Physics check: the summary's mean contrasts over 5-15 lambda/D are the mean of the
+    // image files' pixels with 5 <= r < 15 lambda/D (radius from the axis pixel n/2 at
+    // 4 px per lambda/D), recomputed here from the FITS files.
+    for (file, key) in [
+        ("image.fits", "mean_contrast_5_15"),
+        ("image_aberrated.fits", "mean_contrast_5_15_aberrated"),
+    ] {
+        let (n, _, img) = read_fits(&out.join(file));
+        let (mut sum, mut count) = (0.0, 0usize);
+        for r in 0..n {
+            for c in 0..n {
+                let rad = ((r as f64 - (n / 2) as f64).hypot(c as f64 - (n / 2) as f64)) / 4.0;
+                if (5.0..15.0).contains(&rad) {
+                    sum += img[r * n + c];
+                    count += 1;
+                }
+            }
+        }
+        let mean = sum / count as f64;
+        let reported = s[key].as_f64().unwrap();
+        assert!(
+            (mean / reported - 1.0).abs() < 1e-9,
+            "{file}: annulus mean {mean:e} vs the summary's {reported:e}"
+        );
     }
-    let clean = s["mean_contrast_19_51"].as_f64();
-    // 19-51 lambda/D lies beyond this small image's 32 lambda/D half field only in part.
-    assert!(clean.is_some());
     let c5 = s["mean_contrast_5_15"].as_f64().unwrap();
     let c5_ab = s["mean_contrast_5_15_aberrated"].as_f64().unwrap();
     assert!(
         c5_ab > 10.0 * c5,
         "aberrations must raise the floor: {c5} -> {c5_ab}"
     );
-    assert_eq!(s["aberrations"]["phase_rms_nm"].as_f64(), Some(40.0));
-    assert_eq!(s["aberrations"]["amplitude_rms"].as_f64(), Some(0.01));
-    assert_eq!(s["aberrations"]["zernikes_removed"].as_u64(), Some(21));
+    for f in ["image.png", "image_aberrated.png"] {
+        assert_png(&out.join(f), image_png_size(256), 16);
+    }
+    for f in ["apodizer.png", "lyot_stop.png"] {
+        assert_png(&out.join(f), image_png_size(64), 8);
+    }
+    assert_png(&out.join("contrast_curve.png"), LINE_PNG_SIZE, 4);
     // Same config, same bytes.
     let dir2 = tempfile::tempdir().unwrap();
     assert!(run(SMALL, dir2.path()).status.success());

@@ -2,7 +2,7 @@
 //! and bad input (one line on stderr naming the field, exit code 2, no panic, no output file).
 
 mod common;
-use common::{assert_rejected, run};
+use common::{assert_png, assert_rejected, image_png_size, read_fits, run, LINE_PNG_SIZE};
 
 /// The paper's lab (Table 1 Airy-ring spot and speckle) on a smaller camera simulation.
 const SMALL_LAB: &str = r#"
@@ -56,21 +56,52 @@ fn small_lab_run_writes_every_output_with_the_issue_keys() {
         lp["residual_slope_rms"].as_array().unwrap().len(),
         iterations + 1
     );
+    // Physics checks on the outputs. The loop converges on the three waves: the slope residual
+    // drops 100-fold (measured 318x at 128 px, README section 2.3), and the DM writes each wave
+    // within 25% of its request (the speckle's +16% fitting leak is the largest).
+    let res = lp["residual_slope_rms"].as_array().unwrap();
+    let (first, last) = (
+        res[0].as_f64().unwrap(),
+        res[res.len() - 1].as_f64().unwrap(),
+    );
+    assert!(last < first / 100.0, "loop residual {first} -> {last}");
     for wave in ["spot", "speckle", "anti_speckle"] {
-        assert!(lp["achieved_amplitude_nm"][wave].as_f64().unwrap() > 0.0);
-        assert!(lp["achieved_phase_rad"][wave].as_f64().unwrap().is_finite());
+        let got = lp["achieved_amplitude_nm"][wave].as_f64().unwrap();
+        let want = lp["requested_amplitude_nm"][wave].as_f64().unwrap();
+        assert!(
+            (got / want - 1.0).abs() < 0.25,
+            "{wave}: {got} nm vs {want} nm"
+        );
     }
-    assert!(s["noise_floor_contrast"].as_f64().unwrap() > 0.0);
-    assert!(s["phase_iterations"].as_u64().unwrap() >= 1);
-    assert!(s["anti_speckle"]["amplitude_nm"].as_f64().unwrap() > 0.0);
-    assert!(s["anti_speckle"]["phase_rad"].as_f64().unwrap().abs() <= std::f64::consts::PI);
-    for k in ["point", "pixel", "disc"] {
-        assert!(s["final_contrast"][k].as_f64().unwrap().is_finite());
+    // The camera noise in the files: after.fits minus after_noiseless.fits, over the pixels whose
+    // noiseless contrast is below a tenth of the floor (there the signal's photon noise adds
+    // under 1% to the read and sky variance), has the standard deviation the summary reports as
+    // the per-pixel noise floor. Tolerance 5%: the sample std of the ~1e4 pixels is good to
+    // ~1%, and the floor's peak is that of the ideal three waves, the image's that of the
+    // waves the DM wrote (J0^2 of amplitudes a few % off).
+    let floor = s["noise_floor_contrast"].as_f64().unwrap();
+    let (n, _, noisy) = read_fits(&out.join("after.fits"));
+    let (_, _, clean) = read_fits(&out.join("after_noiseless.fits"));
+    let d: Vec<f64> = noisy
+        .iter()
+        .zip(&clean)
+        .filter(|(_, c)| c.abs() < 0.1 * floor)
+        .map(|(a, c)| a - c)
+        .collect();
+    assert!(d.len() > 1000, "{} dark pixels", d.len());
+    let mean = d.iter().sum::<f64>() / d.len() as f64;
+    let std = (d.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (d.len() - 1) as f64).sqrt();
+    eprintln!("noise std {std:e} over {} pixels, floor {floor:e}", d.len());
+    assert!(
+        (std / floor - 1.0).abs() < 0.05,
+        "noise std {std:e} vs floor {floor:e}"
+    );
+    // Calibrated (background-subtracted) images keep their negative pixels (Fig. 4).
+    assert!(noisy.iter().any(|v| *v < 0.0));
+    for f in ["before.png", "after.png"] {
+        assert_png(&out.join(f), image_png_size(n), 16);
     }
-    assert!(s["runtime_s"].as_f64().unwrap() > 0.0);
-    // Calibrated images keep their negative pixels (Fig. 4).
-    let fits = std::fs::read(out.join("after.fits")).unwrap();
-    assert!(fits.len() % 2880 == 0 && fits.starts_with(b"SIMPLE"));
+    assert_png(&out.join("phase_scan.png"), LINE_PNG_SIZE, 4);
     let scan = std::fs::read_to_string(out.join("phase_scan.csv")).unwrap();
     assert!(scan.starts_with("phase_iteration,phase_rad,contrast_pixel"));
 }
@@ -112,7 +143,9 @@ fn slopes_writes_csv_with_the_issue_columns_and_two_maps() {
             "{r:?}"
         );
     }
-    assert!(out.join("x_slopes.png").is_file() && out.join("y_slopes.png").is_file());
+    for f in ["x_slopes.png", "y_slopes.png"] {
+        assert_png(&out.join(f), image_png_size(29), 8);
+    }
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! (one line on stderr naming the field, exit code 2, no panic, no output file).
 
 mod common;
-use common::{assert_rejected, run};
+use common::{assert_png, assert_rejected, image_png_size, read_fits, run, LINE_PNG_SIZE};
 
 const SMALL: &str = r#"
 case = "small"
@@ -59,13 +59,39 @@ fn small_null_run_writes_every_output() {
     for key in ["cpa", "angle_deg", "phase_rad", "amplitude_rad"] {
         assert!(s["anti_speckle"].get(key).is_some());
     }
-    for key in ["point", "pixel", "disc"] {
-        assert!(
-            s["final_contrast"][key].as_f64().unwrap()
-                <= s["initial_contrast"][key].as_f64().unwrap() * 10.0
+    // Physics check: the summary's pixel contrasts come from the Jacobi-Anger engine (a direct
+    // DFT at a few points); the FITS images from a full FFT of the pupil. They must agree at the
+    // point of interest's nearest pixel (row 0 at the bottom, the axis at index n/2, 4 px per
+    // lambda/D), to the FITS file's f64 values and the two propagators' rounding.
+    let px = &s["nearest_pixel_lambda_d"];
+    let (x, y) = (px[0].as_f64().unwrap(), px[1].as_f64().unwrap());
+    for (file, key) in [
+        ("before.fits", "initial_contrast"),
+        ("after.fits", "final_contrast"),
+    ] {
+        let (rows, cols, data) = read_fits(&out.join(file));
+        assert_eq!((rows, cols), (256, 256));
+        let (col, row) = (
+            (x * 4.0).round() as i64 + 128,
+            (y * 4.0).round() as i64 + 128,
         );
+        let from_fits = data[row as usize * cols + col as usize];
+        let from_engine = s[key]["pixel"].as_f64().unwrap();
+        // Field error 1e-12 of the peak (the engine-vs-direct-DFT check of tests/null.rs): at a
+        // pixel of contrast c the intensities differ by up to 2 sqrt(c) 1e-12 (the cross term),
+        // which dominates at a nulled pixel (c ~ 1e-15).
+        let tol = 1e-9 * from_engine + 2e-12 * from_engine.sqrt() + 1e-24;
+        assert!(
+            (from_fits - from_engine).abs() < tol,
+            "{file}: pixel {from_fits:e} vs the summary's {from_engine:e}"
+        );
+        // The image is normalised to its own on-axis pixel.
+        assert!((data[128 * cols + 128] - 1.0).abs() < 1e-12);
     }
-    assert_eq!(s["origin"], "corner");
+    for f in ["before.png", "after.png"] {
+        assert_png(&out.join(f), image_png_size(256), 16);
+    }
+    assert_png(&out.join("phase_scan.png"), LINE_PNG_SIZE, 4);
     let fits = std::fs::read(out.join("after.fits")).unwrap();
     assert_eq!(fits.len() % 2880, 0);
     let head = String::from_utf8_lossy(&fits[..2880]).to_string();

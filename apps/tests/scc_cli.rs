@@ -2,6 +2,7 @@
 //! cache (reused, then rejected when corrupted or from another configuration), and bad input:
 //! one line on stderr, exit code 2, no panic, no output file.
 
+mod common;
 use std::path::Path;
 use std::process::Command;
 
@@ -74,11 +75,12 @@ fn small_run_writes_outputs_and_reuses_a_verified_cache() {
         s["raw_contrast"].as_f64().unwrap(),
         s["corrected_contrast"].as_f64().unwrap(),
     );
-    assert!(
-        raw > 0.0
-            && cor > 0.0
-            && (s["gain"].as_f64().unwrap() - raw / cor).abs() < 1e-9 * raw / cor
-    );
+    // One SCC iteration lowers the dark hole's contrast.
+    assert!(cor > 0.0 && cor < raw, "raw {raw:e}, corrected {cor:e}");
+    for f in ["before.png", "after.png", "dark_hole.png"] {
+        common::assert_png(&out.join(f), common::image_png_size(256), 16);
+    }
+    common::assert_png(&out.join("contrast.png"), common::LINE_PNG_SIZE, 4);
     assert!(
         s["cache"].as_str().unwrap().starts_with("computed"),
         "{}",
@@ -202,4 +204,55 @@ fn same_seed_same_bytes_across_thread_counts() {
         s
     };
     assert_eq!(strip(&a), strip(&b));
+}
+
+/// The sweeps of the README's "beyond the paper" (`[sweep]`: the plate's cpa and the reference
+/// hole's diameter, one full one-iteration run per value, `sweep.csv`): each row is the run
+/// of that one configuration. Row 1 (cpa factor 1.1, the default hole) is the main run in the
+/// same folder; rows 2 and 3 are checked against separate single runs. The hole diameter
+/// column is the hole actually used (the default is Mazoyer's `1.22 sqrt(2) / N_act`).
+#[test]
+fn sweep_rows_are_the_single_runs_of_their_configurations() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = format!("{SMALL}\n[sweep]\ncpa_factors = [1.1, 1.3]\nhole_diameters_d = [0.12]\n");
+    let o = run(&cfg, dir.path(), "out");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("out/sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("cpa_factor,hole_diameter_d,raw_contrast,corrected_contrast,gain")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    let mazoyer = 1.22 * 2f64.sqrt() / 16.0;
+    let check = |row: &[f64], s: &serde_json::Value| {
+        for (k, key) in [(2, "raw_contrast"), (3, "corrected_contrast"), (4, "gain")] {
+            let v = s[key].as_f64().unwrap();
+            // sweep.csv holds 11 significant digits.
+            assert!(
+                (row[k] / v - 1.0).abs() < 1e-10,
+                "{key}: sweep {} vs single run {v}",
+                row[k]
+            );
+        }
+        let d = s["reference_hole"]["diameter_d"].as_f64().unwrap();
+        assert!((row[1] / d - 1.0).abs() < 1e-10);
+    };
+    assert_eq!(rows[0][0], 1.1);
+    assert!((rows[0][1] / mazoyer - 1.0).abs() < 1e-10);
+    check(&rows[0], &summary(&dir.path().join("out")));
+    for (row, extra) in [
+        (&rows[1], "[phase_plate]\ncpa_factor = 1.3\n"),
+        (&rows[2], "[reference_hole]\ndiameter_d = 0.12\n"),
+    ] {
+        let single = tempfile::tempdir().unwrap();
+        let o = run(&format!("{SMALL}\n{extra}"), single.path(), "out");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        check(row, &summary(&single.path().join("out")));
+    }
+    // The plate's cpa moves its spot, hence the dark hole and its raw contrast.
+    assert_ne!(rows[0][2], rows[1][2]);
 }

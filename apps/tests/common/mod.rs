@@ -1,6 +1,8 @@
 //! Shared helpers of the CLI integration tests: run `snwfc` on a config text, and check the
 //! bad-input contract (exit code 2, one stderr line naming the field, no panic, no output).
 
+#![allow(dead_code)] // each test binary uses some of these helpers
+
 use std::path::Path;
 use std::process::Command;
 
@@ -34,4 +36,54 @@ pub fn assert_rejected(sub: &str, config: &str, needle: &str) {
     assert!(!err.contains("panicked"), "{err}");
     assert!(stdout.is_empty());
     assert!(!dir.path().join("out").exists(), "no output on bad input");
+}
+
+/// Decodes the PNG at `path` with the `image` crate and asserts its pixel size is `size` and
+/// that it holds at least `min_colours` distinct colours (a rendered plot or colour map, not a
+/// blank or one-colour canvas).
+pub fn assert_png(path: &Path, size: (u32, u32), min_colours: usize) {
+    let img = image::open(path)
+        .unwrap_or_else(|e| panic!("{}: cannot decode the PNG: {e}", path.display()))
+        .to_rgb8();
+    assert_eq!(img.dimensions(), size, "{}: PNG size", path.display());
+    let colours: std::collections::HashSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+    assert!(
+        colours.len() >= min_colours,
+        "{}: {} distinct colours",
+        path.display(),
+        colours.len()
+    );
+}
+
+/// The pixel size of an image PNG of an `n x n` array (apps' `image_png_bytes`: the display side
+/// is `n` clamped to [560, 800], plus 240 x 90 for the axes and the colour bar).
+pub fn image_png_size(n: usize) -> (u32, u32) {
+    let side = n.clamp(560, 800) as u32;
+    (side + 240, side + 90)
+}
+
+/// The pixel size of a line-plot PNG (apps' `line_png_bytes`).
+pub const LINE_PNG_SIZE: (u32, u32) = (900, 600);
+
+/// Reads the first HDU of the FITS file at `path`: `(NAXIS2 rows, NAXIS1 columns, row-major
+/// physical values)`.
+pub fn read_fits(path: &Path) -> (usize, usize, Vec<f64>) {
+    let bytes = std::fs::read(path).unwrap();
+    let parsed = fitsio_pure::hdu::parse_fits(&bytes)
+        .unwrap_or_else(|e| panic!("{}: invalid FITS {e:?}", path.display()));
+    let hdu = &parsed.hdus[0];
+    let data = fitsio_pure::image::read_image_physical(&bytes, hdu).unwrap();
+    let head = String::from_utf8_lossy(&bytes[..2880]).to_string();
+    let axis = |key: &str| -> usize {
+        let card = head
+            .as_bytes()
+            .chunks(80)
+            .map(|c| String::from_utf8_lossy(c).to_string())
+            .find(|c| c.starts_with(key))
+            .unwrap_or_else(|| panic!("{}: no {key}", path.display()));
+        card[10..30].trim().parse().unwrap()
+    };
+    let (cols, rows) = (axis("NAXIS1  "), axis("NAXIS2  "));
+    assert_eq!(data.len(), rows * cols);
+    (rows, cols, data)
 }
