@@ -1024,6 +1024,83 @@ fn noisy(image: &Array2<f64>, c: &SccConfig, peak: f64, iteration: usize) -> Arr
     })
 }
 
+/// The science image (reference hole closed, contrast units: over the setup's peak) of an
+/// entrance field; errors name the stage `science image` when it holds a NaN or infinity.
+/// [`run`] images every science frame through this; it is public so that the guard can be
+/// reached with any entrance field.
+pub fn science_image(s: &Setup, entrance: &Array2<Complex64>) -> Result<Array2<f64>> {
+    let image = s.model.image(entrance, false)? / s.peak;
+    ensure_finite("science image", &image)?;
+    Ok(image)
+}
+
+/// One correction step of section 3 with its buffers (made once): `I-` from an SCC frame
+/// ([`Extractor::measure`]), the least-squares coefficients ([`Controller::coefficients_into`])
+/// and the DM command increment ([`ModeSynthesis::phase_into`]). Each stage's output is checked
+/// as soon as it is made, and a NaN or infinity fails with an error naming that stage:
+/// `SCC frame`, `I- measurement`, `DM coefficients`, `DM command`. [`run`] feeds it the
+/// simulated frame; it is public so that a frame from elsewhere (a camera, or a test injecting
+/// non-finite values) takes the same path.
+pub struct CorrectionStep {
+    synthesis: ModeSynthesis,
+    synthesis_scratch: (Vec<f64>, Vec<f64>),
+    measure_scratch: scc::MeasureScratch,
+    y: Vec<f64>,
+    coefficients: Vec<f64>,
+    delta: Array2<f64>,
+}
+
+impl CorrectionStep {
+    /// Buffers for `extractor`'s measurements and `controller`'s modes on the entrance `grid`.
+    pub fn new(extractor: &Extractor, controller: &Controller, grid: &Grid) -> Self {
+        let synthesis = ModeSynthesis::new(&controller.modes, grid, controller.amplitude_rad);
+        Self {
+            synthesis_scratch: synthesis.make_scratch(),
+            synthesis,
+            measure_scratch: extractor.make_measure_scratch(),
+            y: vec![0.0; 2 * extractor.pixels().len()],
+            coefficients: vec![0.0; controller.modes.len()],
+            delta: Array2::zeros((grid.n(), grid.n())),
+        }
+    }
+
+    /// Adds to `dm` (radians of wavefront) the correction computed from `frame` at loop `gain`
+    /// (with `single`, the f32 copy of the solution). Errors name the first non-finite stage.
+    pub fn apply(
+        &mut self,
+        extractor: &Extractor,
+        controller: &Controller,
+        gain: f64,
+        single: Option<&scc::SolutionF32>,
+        frame: &Array2<f64>,
+        dm: &mut Array2<f64>,
+    ) -> Result<()> {
+        ensure_finite("SCC frame", frame)?;
+        extractor.measure(frame, &mut self.measure_scratch, &mut self.y)?;
+        ensure_finite("I- measurement", &self.y[..])?;
+        controller.coefficients_into(&self.y, gain, single, &mut self.coefficients)?;
+        ensure_finite("DM coefficients", &self.coefficients[..])?;
+        self.synthesis.phase_into(
+            &self.coefficients,
+            &mut self.synthesis_scratch,
+            &mut self.delta,
+        )?;
+        *dm += &self.delta;
+        ensure_finite("DM command", &*dm)?;
+        Ok(())
+    }
+
+    /// The last `I-` measurement (real parts then imaginary parts, one per dark-hole pixel).
+    pub fn measurement(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// The last least-squares coefficients (one per mode, gain applied).
+    pub fn coefficients(&self) -> &[f64] {
+        &self.coefficients
+    }
+}
+
 /// Runs the experiment (module docs). The cache is used when `cache.enabled` and `cache.dir`
 /// is set.
 pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
@@ -1037,12 +1114,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     let zero = Array2::zeros(s.pupil.dim());
     let plate = c.phase_plate.enabled;
     let science = |dm: &Array2<f64>, with_plate: bool| -> Result<Array2<f64>> {
-        let image = s
-            .model
-            .image(&entrance(&s, &amp, &phase, with_plate, dm), false)?
-            / s.peak;
-        ensure_finite("science image", &image)?;
-        Ok(image)
+        science_image(&s, &entrance(&s, &amp, &phase, with_plate, dm))
     };
     let before = science(&zero, plate)?;
     let raw = contrast(&before, &s.score, 1.0, est);
@@ -1118,12 +1190,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     let mut after = before.clone();
     let mut after_first = before.clone();
     // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
-    let synthesis = ModeSynthesis::new(&ctrl.modes, s.model.grid(), ctrl.amplitude_rad);
-    let mut synthesis_scratch = synthesis.make_scratch();
-    let mut measure_scratch = ex.make_measure_scratch();
-    let mut y = vec![0.0; 2 * ex.pixels().len()];
-    let mut coeffs = vec![0.0; s.modes.len()];
-    let mut delta = zero.clone();
+    let mut step = CorrectionStep::new(&ex, &ctrl, s.model.grid());
     let mut step_times = Vec::with_capacity(c.control.iterations);
     let mut single = (c.control.precision == "f32").then(|| ctrl.solution.to_f32());
     for it in 1..=c.control.iterations {
@@ -1138,18 +1205,18 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
             .model
             .image(&entrance(&s, &amp, &phase, plate, &dm), true)?;
         let scc_image = noisy(&scc_image, c, s.peak, it);
-        ensure_finite("SCC frame", &scc_image)?;
         let frame_s = tf.elapsed().as_secs_f64();
         // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
-        ex.measure(&scc_image, &mut measure_scratch, &mut y)?;
-        ctrl.coefficients_into(&y, c.control.gain, single.as_ref(), &mut coeffs)?;
-        synthesis.phase_into(&coeffs, &mut synthesis_scratch, &mut delta)?;
-        dm += &delta;
+        step.apply(
+            &ex,
+            &ctrl,
+            c.control.gain,
+            single.as_ref(),
+            &scc_image,
+            &mut dm,
+        )?;
         let correction_s = tk.elapsed().as_secs_f64();
-        ensure_finite("I- measurement", &y)?;
-        ensure_finite("DM coefficients", &coeffs)?;
-        ensure_finite("DM command", &dm)?;
         // The science image (hole closed), for the report.
         let ts = Instant::now();
         after = science(&dm, plate)?;
