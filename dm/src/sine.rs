@@ -203,16 +203,44 @@ impl SineWaveSet {
 mod tests {
     use super::*;
 
+    /// Physics check of the module docs' claim: moving the origin from the centre to the corner
+    /// shifts a sine's phase by `pi cpa (cos a - sin a)`. Measured, not recomputed: the phase of
+    /// each origin's phase map is read off its Fourier projection `sum map e^{-2 pi i k.x}`
+    /// over the square grid (x the centre-based pixel coordinates). The wave vector
+    /// `k = (3, -0.5)` cycles per D puts the conjugate order at `2k = (6, -1)`, an integer
+    /// number of cycles across the grid, so the projection sees one order only (no leakage),
+    /// and its shift `pi (kx + ky) = 2.5 pi` is not a multiple of pi.
     #[test]
-    fn origin_shift_changes_phase_by_the_documented_amount() {
-        let w = SineWave::new(1.0, 28.7, 2.95, 0.0).unwrap();
-        // Corner coordinates of the pupil centre are (0.5, 0.5).
-        let shift = w.argument(0.5, 0.5) - w.argument(0.0, 0.0);
-        let expected = 2.0 * PI * 2.95 * (w.angle.cos() - w.angle.sin()) / 2.0;
-        assert!((shift - expected).abs() < 1e-12);
+    fn physics_origin_shift_of_the_phase_measured_from_the_maps() {
+        let (kx, ky) = (3.0f64, -0.5f64);
+        let cpa = kx.hypot(ky);
+        let angle_deg = (-ky).atan2(kx).to_degrees();
+        let w = SineWave::new(0.7, angle_deg, cpa, 0.4).unwrap();
+        let g = Grid::pupil_across(32).unwrap();
+        let phase_of = |origin| {
+            let map = SineWaveSet::new(vec![w], origin).phase_map(&g).unwrap();
+            let mut p = Complex64::new(0.0, 0.0);
+            for ((r, c), v) in map.indexed_iter() {
+                let (x, y) = (g.coord(c), g.coord(r));
+                p += v * Complex64::from_polar(1.0, -2.0 * PI * (kx * x + ky * y));
+            }
+            // a sin(theta + d) projects onto a N^2 e^{i d} / (2i).
+            assert!((p.norm() / (0.7 * 32.0 * 32.0 / 2.0) - 1.0).abs() < 1e-9);
+            p.arg()
+        };
+        let measured = phase_of(Origin::Corner) - phase_of(Origin::Centre);
+        let documented = PI * w.cpa * (w.angle.cos() - w.angle.sin());
+        let d = (measured - documented).rem_euclid(2.0 * PI);
         assert!(
-            (expected - 3.70).abs() < 0.05,
-            "paper-notes: about 3.7 rad, got {expected}"
+            d.min(2.0 * PI - d) < 1e-9,
+            "measured {measured}, documented {documented}"
+        );
+        // paper-notes.md quotes about 3.7 rad for the Airy-ring speckle (28.7 deg, 2.95 cpa).
+        let speckle = SineWave::new(1.0, 28.7, 2.95, 0.0).unwrap();
+        let airy = PI * speckle.cpa * (speckle.angle.cos() - speckle.angle.sin());
+        assert!(
+            (airy - 3.70).abs() < 0.05,
+            "paper-notes: about 3.7 rad, got {airy}"
         );
     }
 

@@ -359,15 +359,31 @@ mod tests {
     use super::*;
     use crate::grey::open_area;
     use proptest::prelude::*;
+    use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
     #[test]
-    fn gpi_pupil_area_matches_the_analytic_annulus_minus_spiders() {
+    fn regression_pin_gpi_pupil_area_and_physics_of_the_vanes() {
         let ap = gpi::pupil_aperture();
         let g = Grid::pupil_across(253).unwrap();
         let m = ap.mask(&g, 4).unwrap();
         let a = ap.analytic_area();
-        let rel = (open_area(&g, &m) - a).abs() / a;
-        assert!(rel < 1e-3, "relative area error {rel:e}");
+        let rel = (open_area(&g, &m) - a) / a;
+        // Regression pin (README section 3 table, at its printed precision): the binned area is
+        // 45.11545 m^2 against the analytic 45.11594 m^2, a relative error of -1.1e-5. The
+        // physics bound of 1e-3 that stood here let that move 100-fold unnoticed.
+        let m2 = gpi::PRIMARY_DIAMETER_M.powi(2);
+        let round = |v: f64, digits: i32| (v * 10f64.powi(digits)).round() / 10f64.powi(digits);
+        assert_eq!(
+            round(open_area(&g, &m) * m2, 5),
+            45.11545,
+            "binned area, m^2"
+        );
+        assert_eq!(round(a * m2, 5), 45.11594, "analytic area, m^2");
+        assert_eq!(
+            format!("{rel:.1e}"),
+            "-1.1e-5",
+            "relative area error {rel:e}"
+        );
         // The spiders do remove area: the analytic value is below the bare annulus by about the
         // vanes' total width times their length across the annulus.
         let ro = 0.5;
@@ -401,7 +417,15 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(8))]
+        #![proptest_config(ProptestConfig {
+            cases: 8,
+            // Fixed seed: every run draws the same cases (issue 12).
+            rng_seed: RngSeed::Fixed(0x5eed0201),
+            failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+                "proptest-regressions/obstructed.txt",
+            ))),
+            ..ProptestConfig::default()
+        })]
         /// The analytic area agrees with the binned mask for any vane width and obscuration.
         #[test]
         fn analytic_area_matches_binning(w in 0.001f64..0.05, inner in 0.15f64..0.4, n in 96usize..160) {
