@@ -4,6 +4,7 @@
 use dm::{Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use proptest::prelude::*;
+use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use rand::{Rng, SeedableRng};
 use wfs::{EdgeLattice, EdgeRule, ShackHartmann, Slopes, UsedCriterion};
 
@@ -25,7 +26,15 @@ fn random_lattice_map(len: usize, seed: u64) -> Array2<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(24))]
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        // Fixed seed: every run draws the same cases (issue 12).
+        rng_seed: RngSeed::Fixed(0x5eed0501),
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "proptest-regressions/slopes.txt",
+        ))),
+        ..ProptestConfig::default()
+    })]
 
     /// Closed form (gradient at the centre times two sincs) equals the numeric edge-integral
     /// slopes of the finely sampled sine (Simpson, 40 intervals per subaperture) to 1e-6 of the
@@ -108,21 +117,48 @@ proptest! {
     }
 }
 
-/// The sinc factors matter: a sine at 10 cpa averaged over a 1/29 D subaperture is attenuated
-/// by sinc(pi 10 / 29) against the bare centre gradient, and the closed form follows it.
+/// Physics check of eq. 4's closed form by brute force: the slope of a subaperture is the mean
+/// phase gradient over it, here averaged on a 100 x 100 midpoint lattice across each 1/29 D
+/// subaperture (relative quadrature error `(k h)^2 / 24` ~ 2e-5 at 10 cpa, so 1e-4 allowed),
+/// for a 10 cpa sine at 30 deg. The average attenuates the centre gradient (the sinc factors):
+/// the test also checks that the attenuation is real (the bare centre gradient is off by more
+/// than 10% somewhere).
 #[test]
-fn closed_form_includes_the_subaperture_average() {
+fn physics_closed_form_equals_the_brute_force_subaperture_average() {
     let s = ShackHartmann::lab();
-    let w = SineWave::new(0.5, 0.0, 10.0, 0.3).unwrap();
+    let w = SineWave::new(0.5, 30.0, 10.0, 0.3).unwrap();
     let set = SineWaveSet::new(vec![w], Origin::Corner);
     let cl = s.closed_form_slopes(&set);
-    let expected = wfs::sinc(std::f64::consts::PI * 10.0 / 29.0);
+    let h = 1.0 / 29.0;
+    let m = 100;
+    let scale = max_abs(&cl);
+    let mut worst = 0.0f64;
+    let mut attenuation = 1.0f64;
     for i in 0..s.n_used() {
-        let (x, y) = s.centre(i);
-        let (gx, _) = w.gradient(x, y);
-        if gx.abs() > 0.1 {
-            assert!((cl.x[i] / gx - expected).abs() < 1e-12);
+        let (xc, yc) = s.centre(i);
+        let (mut gx, mut gy) = (0.0, 0.0);
+        for a in 0..m {
+            for b in 0..m {
+                let x = xc - 0.5 * h + (a as f64 + 0.5) * h / m as f64;
+                let y = yc - 0.5 * h + (b as f64 + 0.5) * h / m as f64;
+                let g = w.gradient(x, y);
+                gx += g.0;
+                gy += g.1;
+            }
+        }
+        let (gx, gy) = (gx / (m * m) as f64, gy / (m * m) as f64);
+        worst = worst.max((cl.x[i] - gx).abs()).max((cl.y[i] - gy).abs());
+        let centre = w.gradient(xc, yc).0;
+        if centre.abs() > 0.5 * scale {
+            attenuation = attenuation.min(gx / centre);
         }
     }
-    assert!(expected < 0.83, "the attenuation is physical: {expected}");
+    assert!(
+        worst < 1e-4 * scale,
+        "closed form vs brute force: {worst:e} of {scale:e}"
+    );
+    assert!(
+        attenuation < 0.9,
+        "the subaperture average attenuates: {attenuation}"
+    );
 }
