@@ -231,7 +231,13 @@ fn non_finite_values_are_caught_at_each_stage_of_the_correction() {
         .collect();
     let mut at_max = flat.mapv(|_: f64| f64::MAX);
     let frame_big = &p.frame * 1e100;
-    fails_at(&p, &controller(&p.s, meas, rows), &frame_big, &mut at_max, "DM command");
+    fails_at(
+        &p,
+        &controller(&p.s, meas, rows),
+        &frame_big,
+        &mut at_max,
+        "DM command",
+    );
     // Science image.
     let mut e = p.s.model.entrance();
     let (r, c) = (p.s.pupil.nrows() / 2, p.s.pupil.ncols() / 2);
