@@ -187,7 +187,8 @@ pub struct ControlConfig {
     pub gain: f64,
     /// Iterations (1 in the paper).
     pub iterations: usize,
-    /// Recalibrate around the current DM command at each iteration after the first.
+    /// Recalibrate around the current DM command at each iteration after the first (with the
+    /// aberrations when `calibrate_with_aberrations`, as the first calibration).
     pub recalibrate: bool,
     /// Calibrate around the aberrated field (default) instead of the unaberrated one.
     pub calibrate_with_aberrations: bool,
@@ -1236,7 +1237,15 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     let mut single = (c.control.precision == "f32").then(|| ctrl.solution.to_f32());
     for it in 1..=c.control.iterations {
         if it > 1 && c.control.recalibrate {
-            let e0 = entrance(&s, &zero, &zero, plate, &dm);
+            // Linearise around the current field: the current DM command on top of what the
+            // first calibration assumed (the aberrations when it used them). Before, the
+            // aberrations were left out here even with `calibrate_with_aberrations`, so the
+            // recalibration linearised around a field the instrument never had.
+            let e0 = if c.control.calibrate_with_aberrations {
+                entrance(&s, &amp, &phase, plate, &dm)
+            } else {
+                entrance(&s, &zero, &zero, plate, &dm)
+            };
             ctrl.solution = calibrate(c, &s, &ex, e0, &NoProgress)?.0;
             single = single.map(|_| ctrl.solution.to_f32());
         }
