@@ -5,9 +5,10 @@
 //! The Rust half always runs: the exported references equal what the library computes, and
 //! obey the physics they stand for (Parseval, the on-axis peak, the slopes' closed form against
 //! the numeric edge integrals). The Python half runs only where `bench/compare/.venv` exists
-//! (`bash bench/compare/setup.sh`; CI does not install it, so no test depends on PyPI): the
-//! scripts' agreement checks pass on the true references and fail, with a non-zero exit, on
-//! deliberately perturbed ones.
+//! (`bash bench/compare/setup.sh`; `.ci/run` makes it before the tests, so in CI it always
+//! runs): the scripts' agreement checks pass on the true references and fail, with a non-zero
+//! exit, on deliberately perturbed ones. The check of every row on the true references is CI's
+//! `bench/compare/ci.sh` step, not repeated here.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

@@ -1,9 +1,14 @@
 """Driver of the comparison: `python bench/compare/run.py --ref DIR [--rows a,b] [--repeats N]
-[--threads T] [--check-only]`, where DIR was written by `snwfc bench --export DIR`.
+[--threads T] [--check-only [--require-checks]]`, where DIR was written by
+`snwfc bench --export DIR`.
 
 For each row: the agreement checks first (the script's numbers against ours, tolerances in
 each module); a row that disagrees is not timed and is listed under "failures" (one line on
-stderr too). Prints one JSON report on stdout; exits 3 if any row disagreed, 0 otherwise.
+stderr too). A row whose script raises anything else (a missing or unreadable export, a shape
+mismatch) is listed the same way as "crashed". With `--require-checks` (CI), a wanted row that
+recorded no agreement check at all is a failure too, so a script that silently stops checking
+cannot pass. Prints one JSON report on stdout; exits 4 if any row crashed, else 3 if any row
+disagreed (or recorded no check), 0 otherwise.
 """
 import argparse
 import json
@@ -22,6 +27,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--check-only", action="store_true")
+    ap.add_argument("--require-checks", action="store_true")
     a = ap.parse_args()
     # BLAS (numpy matmul) gets the same threads as pyFFTW and rayon; set before numpy loads.
     for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS"):
@@ -35,16 +41,30 @@ def main():
     wanted = [r for r in a.rows.split(",") if r] or list(rows)
     ctx = common.Context(max(1, a.repeats), max(1, a.threads), a.check_only)
     results, failures = [], []
+    crashed = False
+
+    def fail(line):
+        failures.append(line)
+        print(f"bench/compare: {line}", file=sys.stderr)
+
     for key in wanted:
         if key not in rows:
-            failures.append(f"{key}: no comparison script for this row")
+            fail(f"{key}: no comparison script for this row")
             continue
         d = os.path.join(a.ref, "scc" if key.startswith("scc_") else key)
         try:
             results.extend(rows[key](d, ctx))
         except common.Disagreement as e:
-            failures.append(f"agreement check failed, not timed: {e}")
-            print(f"bench/compare: agreement check failed, not timed: {e}", file=sys.stderr)
+            # The SCC rows share one script: name the row too when the check was another's.
+            shared = "" if str(e).startswith(f"{key}:") else f" (row {key} shares that script)"
+            fail(f"agreement check failed, not timed: {e}{shared}")
+            continue
+        except Exception as e:  # noqa: BLE001 (any other error of a row's script is reported)
+            crashed = True
+            fail(f"{key}: crashed: {type(e).__name__}: {e}")
+            continue
+        if a.require_checks and not ctx.checks.get(key):
+            fail(f"{key}: recorded no agreement check (--require-checks)")
     versions = {}
     for name in ("numpy", "scipy", "hcipy", "pyfftw", "astropy"):
         try:
@@ -61,7 +81,7 @@ def main():
     }
     json.dump(report, sys.stdout, indent=1)
     print()
-    return 3 if failures else 0
+    return 4 if crashed else 3 if failures else 0
 
 
 if __name__ == "__main__":

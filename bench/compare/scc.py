@@ -172,10 +172,17 @@ _MEMO = {}
 
 
 def _all(d, ctx):
-    """Every SCC result for folder `d`, computed once: the rows share their timed pieces."""
+    """Every SCC result for folder `d`, computed once: the rows share their timed pieces (and
+    a failure: the rows after the first re-raise it instead of recomputing)."""
+    if isinstance(_MEMO.get(d), Exception):
+        raise _MEMO[d]
     if d not in _MEMO:
-        mode = run_mode(d, ctx)
-        corr = run_correction(d, ctx)
+        try:
+            mode = run_mode(d, ctx)
+            corr = run_correction(d, ctx)
+        except Exception as e:  # noqa: BLE001 (re-raised, and kept for the other SCC rows)
+            _MEMO[d] = e
+            raise
         by = {r["row"]: r for r in mode + corr}
         out = [r for r in mode + corr if r["row"] != "scc_science"]
         if not ctx.check_only:

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Creates bench/compare/.venv with the pinned numpy, scipy, HCIPy, pyFFTW and astropy of
 # requirements.txt. Idempotent: an existing environment is reused and only brought up to the
-# pins. Needs python3 (3.10+) with the venv module and access to PyPI.
+# pins. Needs python3 (3.11: the pins are resolved for it) with the venv module and access to
+# PyPI. Wheels only (`--only-binary :all:`): every pin has a manylinux wheel for CPython 3.11
+# x86_64, so nothing is compiled (about 25 s on a fresh machine, 2 s when already there).
 #   bash bench/compare/setup.sh            # then: snwfc bench --compare
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -10,7 +12,7 @@ if [ ! -x "$here/.venv/bin/python" ]; then
     "$py" -m venv "$here/.venv"
 fi
 "$here/.venv/bin/python" -m pip install --quiet --disable-pip-version-check \
-    -r "$here/requirements.txt"
+    --only-binary :all: -r "$here/requirements.txt"
 "$here/.venv/bin/python" - <<'PY'
 import numpy, scipy, hcipy, pyfftw, astropy
 print("bench/compare/.venv ready: numpy", numpy.__version__, "scipy", scipy.__version__,
