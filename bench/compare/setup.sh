@@ -3,7 +3,7 @@
 # requirements.txt. Idempotent: an existing environment is reused and only brought up to the
 # pins. Needs python3 (3.11: the pins are resolved for it) with the venv module and access to
 # PyPI. Wheels only (`--only-binary :all:`): every pin has a manylinux wheel for CPython 3.11
-# x86_64, so nothing is compiled (about 25 s on a fresh machine, 2 s when already there).
+# x86_64, so nothing is compiled (25 s on a fresh 2-core machine; 5 s CPU when already there).
 #   bash bench/compare/setup.sh            # then: snwfc bench --compare
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
