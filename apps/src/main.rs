@@ -62,7 +62,22 @@ enum Command {
 }
 
 fn main() {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        // --help and --version print in full; a bad argument (an unknown flag, a
+        // `--max-memory` that does not parse, ...) is bad input: one line, exit code 2.
+        Err(e) if !e.use_stderr() => e.exit(),
+        Err(e) => {
+            let text = e.to_string();
+            let line = text
+                .lines()
+                .next()
+                .unwrap_or("bad arguments")
+                .trim_start_matches("error: ");
+            eprintln!("snwfc: error: {line} (see snwfc --help)");
+            std::process::exit(2);
+        }
+    };
     let result = match &cli.command {
         Command::Null(a) => cmd::null::run(a),
         Command::Psf(a) => cmd::psf::run(a),

@@ -129,3 +129,34 @@ fn a_cache_folder_that_cannot_be_created_exits_with_1() {
     assert!(err.contains("calibration cache"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }
+
+/// A bad command-line argument (a `--max-memory` that does not parse, an unknown flag) is bad
+/// input too: one line, exit code 2, no output folder; `--help` still prints in full.
+#[test]
+fn bad_arguments_exit_with_2_on_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("config.toml");
+    std::fs::write(&cfg, NULL).unwrap();
+    let out = dir.path().join("out");
+    for extra in [["--max-memory", "12 parsecs"], ["--no-such-flag", "1"]] {
+        let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+            .args(["null", "--quiet", "--config"])
+            .arg(&cfg)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.starts_with("snwfc: error: "), "{extra:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+        assert!(!out.exists());
+    }
+    let help = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args(["null", "--help"])
+        .output()
+        .unwrap();
+    assert_eq!(help.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&help.stdout).contains("--max-memory"));
+}
