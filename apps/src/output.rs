@@ -538,7 +538,7 @@ mod tests {
             scale: Scale::Log { lo: 1e-6, hi: 1.0 },
         };
         let png = image_png_bytes(&img, &opts).unwrap();
-        assert_eq!(&png[1..4], b"PNG");
+        check_png(&png);
         let c = Curve {
             label: "a",
             points: vec![(0.0, 1e-3), (1.0, 1e-5)],
@@ -553,6 +553,21 @@ mod tests {
             },
         )
         .unwrap();
-        assert_eq!(&png[1..4], b"PNG");
+        check_png(&png);
+    }
+
+    /// Decodes `png` (an independent decoder path: `image`'s PNG reader) and checks it is a
+    /// picture, not a blank: a sane size and many distinct colours (a colour map, a bar, text).
+    fn check_png(png: &[u8]) {
+        let img = image::load_from_memory_with_format(png, image::ImageFormat::Png)
+            .unwrap()
+            .to_rgb8();
+        let (w, h) = img.dimensions();
+        assert!(
+            (200..=4000).contains(&w) && (200..=4000).contains(&h),
+            "{w} x {h}"
+        );
+        let colours: std::collections::HashSet<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+        assert!(colours.len() > 16, "{} colours", colours.len());
     }
 }
