@@ -9,9 +9,12 @@
 //! first (the faster of two) while the output folder is watched; the kill moments are then
 //! spread over that whole duration (one in each of `STRATA` equal slices, at a seeded random
 //! point of it), plus one at the middle of each temporary's lifetime seen in the timed run (the
-//! write phase). A trial counts as killed while running when its exit status is SIGKILL (one
-//! that ended by itself must have succeeded). The test asserts that at least half of each command's trials were killed while running and that at least one trial
-//! left a temporary behind (so the writes were really interrupted), and it prints the counts.
+//! write phase), plus `WATCHED` trials killed the moment a temporary appears in the folder
+//! (on a quiet machine the write phase is a few ms and timed moments miss it). A trial counts
+//! as killed while running when its exit status is SIGKILL (one that ended by itself must have
+//! succeeded). The test asserts that at least half of each command's trials were killed while
+//! running and that at least one trial left a temporary behind (so the writes were really
+//! interrupted), and it prints the counts.
 //! Every file under a final name must parse (FITS header and data, PNG decoded, JSON, CSV of
 //! numbers, the cache verified against its key); a file of any other kind fails the test.
 
@@ -23,6 +26,9 @@ use std::time::{Duration, Instant};
 
 /// Kill moments spread evenly over the timed run, per command.
 const STRATA: usize = 8;
+
+/// Trials per command killed at the first temporary file seen (the write phase itself).
+const WATCHED: usize = 3;
 
 const NULL: &str = "image_size = 2048\nbeam_ratio = 4.0\nsupersampling = 4\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n";
 
@@ -226,10 +232,7 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
         .collect();
     moments.extend(&middles);
     let (mut killed, mut left_temporary, mut cache_temporaries) = (0, 0, 0);
-    for (trial, at) in moments.iter().enumerate() {
-        let out = dir.path().join(format!("out{trial}"));
-        let mut child = spawn(sub, &cfg, &out);
-        std::thread::sleep(Duration::from_secs_f64(*at));
+    let mut finish = |trial: &str, mut child: Child, out: &Path| {
         let _ = child.kill(); // SIGKILL on Unix
         let status = child.wait().unwrap();
         if status.signal() == Some(9) {
@@ -241,26 +244,47 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
             );
         }
         let mut temporary = false;
-        for f in files(&out) {
+        for f in files(out) {
             let t = check_file(&f, key.as_ref());
             temporary |= t;
             cache_temporaries += usize::from(t && f.parent().is_some_and(|d| d.ends_with("cache")));
         }
         left_temporary += usize::from(temporary);
+    };
+    for (trial, at) in moments.iter().enumerate() {
+        let out = dir.path().join(format!("out{trial}"));
+        let child = spawn(sub, &cfg, &out);
+        std::thread::sleep(Duration::from_secs_f64(*at));
+        finish(&trial.to_string(), child, &out);
     }
+    // Kills at the first temporary seen: a quiet machine writes through the page cache so fast
+    // that the write phase is a few ms, which timed kill moments miss from run to run; these
+    // trials kill while a writer is between creating its temporary and renaming it.
+    for w in 0..WATCHED {
+        let out = dir.path().join(format!("watched{w}"));
+        let mut child = spawn(sub, &cfg, &out);
+        let deadline = Instant::now() + Duration::from_secs_f64(3.0 * duration + 2.0);
+        while Instant::now() < deadline
+            && child.try_wait().unwrap().is_none()
+            && !files(&out).iter().any(|p| is_temporary(p))
+        {
+            std::thread::sleep(Duration::from_micros(100));
+        }
+        finish(&format!("watched {w}"), child, &out);
+    }
+    let trials = moments.len() + WATCHED;
     eprintln!(
         "kill test {sub}: unkilled run {duration:.2} s, {} temporaries seen; {} trials, {killed} \
          killed while running, {left_temporary} left a temporary ({cache_temporaries} of the \
          calibration cache)",
         middles.len(),
-        moments.len()
+        trials
     );
     assert!(
-        2 * killed >= moments.len(),
-        "{sub}: only {killed} of {} trials were killed while running",
-        moments.len()
+        2 * killed >= trials,
+        "{sub}: only {killed} of {trials} trials were killed while running"
     );
-    (moments.len(), killed, left_temporary)
+    (trials, killed, left_temporary)
 }
 
 #[test]
