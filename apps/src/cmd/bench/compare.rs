@@ -308,7 +308,7 @@ fn export_null(d: &Path) -> Result<()> {
 }
 
 fn export_scc(d: &Path) -> Result<()> {
-    use scc::{interaction_matrix_by_differences, CacheKey};
+    use scc::interaction_matrix_by_differences;
     use snwfc::super_nyquist::{aberrations, run as scc_run, setup, NoProgress, SccConfig};
     let path = PathBuf::from("configs/scc-gpi.toml");
     if !path.is_file() {
@@ -363,7 +363,7 @@ fn export_scc(d: &Path) -> Result<()> {
     let column = interaction_matrix_by_differences(model, &ex, &e0, &one, amplitude_rad)?;
     // Reference of the correction step: the run's own first correction.
     let run = scc_run(&c, &NoProgress)?;
-    let key = CacheKey::new(&c.calibration_identity(), env!("CARGO_PKG_VERSION"));
+    let key = c.calibration_key();
     let solution = scc::cache::load(&cache.join(key.file_name()), &key)?;
     let sm = Array2::from_shape_vec(
         (solution.modes(), solution.measurements()),
