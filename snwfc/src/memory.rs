@@ -227,6 +227,7 @@ impl SccConfig {
     ///   being made (the padded rows `(P + hs) x N` and the spectrum `N x N` c64, the frame
     ///   and its noisy copy) with its Lyot scratch;
     /// - a phase screen ([`screen_bytes`]) with the Zernike basis (`z x P x P` f64);
+    /// - the apodizer design (`m x m` f64 three times, `m` the blocked mask samples);
     /// - the writing stage: five `N x N` images of the run, the region sum and a FITS buffer;
     ///
     /// plus [`PROCESS_BASELINE_BYTES`].
@@ -272,8 +273,21 @@ impl SccConfig {
         } else {
             0
         };
+        // The apodizer design: the `m x m` eigenproblem on the blocked mask samples (about
+        // pi/4 (diameter x samples + 1)^2 of them), its eigenvectors and workspace, as in
+        // `coronagraph`'s estimate; it does not depend on the pupil size, so it dominates the
+        // small configurations (the 64-px one measured 0.63x without it).
+        let design = if self.apodizer == "eigen" {
+            let across = self.fpm_diameter_lambda_d * self.fpm_samples_per_lambda_d + 1.0;
+            let blocked = (std::f64::consts::FRAC_PI_4 * across * across).ceil() as u64;
+            let m = blocked.min(coronagraph::apodizer::MAX_DESIGN_SAMPLES as u64);
+            3 * F64 * m * m + C64 * p * p + 2 * F64 * p * p
+        } else {
+            0
+        };
         let writing = 7 * image(self.image_size);
-        Ok(PROCESS_BASELINE_BYTES + (held + calibration.max(frame).max(screens)).max(writing))
+        Ok(PROCESS_BASELINE_BYTES
+            + (held + calibration.max(frame).max(screens).max(design)).max(writing))
     }
 }
 
