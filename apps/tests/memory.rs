@@ -232,7 +232,11 @@ fn scc_estimate_matches_the_measured_peak_at_two_sizes() {
         )
     };
     assert_estimate_close("scc", &sized("96", "384", "24"), "scc 96 px / 24 actuators");
-    assert_estimate_close("scc", &sized("128", "512", "32"), "scc 128 px / 32 actuators");
+    assert_estimate_close(
+        "scc",
+        &sized("128", "512", "32"),
+        "scc 128 px / 32 actuators",
+    );
 }
 
 #[test]
