@@ -6,40 +6,7 @@ use common::{assert_png, image_png_size, read_fits, LINE_PNG_SIZE};
 use std::path::Path;
 use std::process::Command;
 
-const SMALL: &str = r#"
-wavelength_m = 1.65e-6
-pupil_pixels = 64
-image_size = 256
-supersampling = 2
-
-[pupil]
-kind = "gpi"
-
-[focal_mask]
-diameter_lambda_d = 5.6
-samples_per_lambda_d = 4.0
-
-[apodizer]
-design = "eigen"
-criterion = "max-peak-throughput"
-candidates = 6
-
-[lyot_stop]
-kind = "gpi-080m12_04"
-
-[aberrations]
-phase_rms_nm = 40.0
-amplitude_rms = 0.01
-exponent = -2.0
-rms_band = "dm"
-n_actuators = 16
-zernikes_removed = 21
-seed = 3
-
-[contrast]
-bin_width_lambda_d = 1.0
-max_radius_lambda_d = 30.0
-"#;
+const SMALL: &str = include_str!("common/coronagraph-small.toml");
 
 fn run(config: &str, dir: &Path) -> std::process::Output {
     let cfg = dir.join("config.toml");

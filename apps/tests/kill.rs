@@ -32,40 +32,7 @@ const WATCHED: usize = 3;
 
 const NULL: &str = "image_size = 2048\nbeam_ratio = 4.0\nsupersampling = 4\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n";
 
-const CORONAGRAPH: &str = r#"
-wavelength_m = 1.65e-6
-pupil_pixels = 64
-image_size = 256
-supersampling = 2
-
-[pupil]
-kind = "gpi"
-
-[focal_mask]
-diameter_lambda_d = 5.6
-samples_per_lambda_d = 4.0
-
-[apodizer]
-design = "eigen"
-criterion = "max-peak-throughput"
-candidates = 6
-
-[lyot_stop]
-kind = "gpi-080m12_04"
-
-[aberrations]
-phase_rms_nm = 40.0
-amplitude_rms = 0.01
-exponent = -2.0
-rms_band = "dm"
-n_actuators = 16
-zernikes_removed = 21
-seed = 3
-
-[contrast]
-bin_width_lambda_d = 1.0
-max_radius_lambda_d = 30.0
-"#;
+const CORONAGRAPH: &str = include_str!("common/coronagraph-small.toml");
 
 const SCC: &str = include_str!("../../configs/scc-small.toml");
 
