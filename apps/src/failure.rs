@@ -2,9 +2,8 @@
 //! run time. The class comes from the error's type, never from its message: a config that
 //! cannot be read or parsed, or a check of the CLI's own, is a [`BadInput`]; the library
 //! crates' parameter errors (what the `validate()` functions and the constructors return for a
-//! value out of its range, e.g. `optics_core::Error::OutOfRange` / `InvalidSize`,
-//! `snwfc::Error::Config`, and the wrappers that carry them) are bad input wherever they are
-//! raised; everything else (I/O, a non-finite stage, a failed solve, a rejected cache) is a
+//! value out of its range: the one `optics_core::ParamError`, in every crate's `Param` variant,
+//! and the wrappers that carry them) are bad input wherever they are raised; everything else (I/O, a non-finite stage, a failed solve, a rejected cache) is a
 //! failure at run time.
 
 use std::error::Error as StdError;
@@ -45,7 +44,7 @@ pub fn exit_code(e: &anyhow::Error) -> i32 {
 }
 
 fn is_bad_input(e: &(dyn StdError + 'static)) -> bool {
-    if e.is::<BadInput>() {
+    if e.is::<BadInput>() || e.is::<optics_core::ParamError>() {
         return true;
     }
     if let Some(e) = e.downcast_ref::<snwfc::Error>() {
@@ -76,15 +75,12 @@ fn is_bad_input(e: &(dyn StdError + 'static)) -> bool {
 // is opened here rather than found in the chain.
 
 fn core(e: &optics_core::Error) -> bool {
-    matches!(
-        e,
-        optics_core::Error::OutOfRange { .. } | optics_core::Error::InvalidSize { .. }
-    )
+    matches!(e, optics_core::Error::Param(_))
 }
 
 fn aperture(e: &pupil::Error) -> bool {
     match e {
-        pupil::Error::OutOfRange { .. } => true,
+        pupil::Error::Param(_) => true,
         pupil::Error::Core(e) => core(e),
         _ => false,
     }
@@ -92,7 +88,7 @@ fn aperture(e: &pupil::Error) -> bool {
 
 fn mirror(e: &dm::Error) -> bool {
     match e {
-        dm::Error::OutOfRange { .. } | dm::Error::AboveNyquist { .. } => true,
+        dm::Error::Param(_) | dm::Error::AboveNyquist { .. } => true,
         dm::Error::Core(e) => core(e),
         _ => false,
     }
@@ -100,7 +96,7 @@ fn mirror(e: &dm::Error) -> bool {
 
 fn sensor(e: &wfs::Error) -> bool {
     match e {
-        wfs::Error::OutOfRange { .. } => true,
+        wfs::Error::Param(_) => true,
         wfs::Error::Dm(e) => mirror(e),
         wfs::Error::Core(e) => core(e),
         _ => false,
@@ -109,9 +105,7 @@ fn sensor(e: &wfs::Error) -> bool {
 
 fn coronagraph_input(e: &coronagraph::Error) -> bool {
     match e {
-        coronagraph::Error::OutOfRange { .. }
-        | coronagraph::Error::Geometry { .. }
-        | coronagraph::Error::Config { .. } => true,
+        coronagraph::Error::Param(_) | coronagraph::Error::Geometry { .. } => true,
         coronagraph::Error::Core(e) => core(e),
         coronagraph::Error::Pupil(e) => aperture(e),
         _ => false,
@@ -120,7 +114,7 @@ fn coronagraph_input(e: &coronagraph::Error) -> bool {
 
 fn self_coherent(e: &scc::Error) -> bool {
     match e {
-        scc::Error::OutOfRange { .. } | scc::Error::Geometry { .. } => true,
+        scc::Error::Param(_) | scc::Error::Geometry { .. } => true,
         scc::Error::Core(e) => core(e),
         scc::Error::Dm(e) => mirror(e),
         _ => false,
@@ -129,7 +123,7 @@ fn self_coherent(e: &scc::Error) -> bool {
 
 fn experiment(e: &snwfc::Error) -> bool {
     match e {
-        snwfc::Error::Config { .. } => true,
+        snwfc::Error::Param(_) => true,
         snwfc::Error::Core(e) => core(e),
         snwfc::Error::Pupil(e) => aperture(e),
         snwfc::Error::Dm(e) => mirror(e),
@@ -145,17 +139,21 @@ mod tests {
     use anyhow::Context;
 
     fn range() -> optics_core::Error {
-        optics_core::Error::OutOfRange {
-            name: "beam_ratio",
-            value: 0.0,
-            allowed: "> 0".into(),
-        }
+        optics_core::ParamError::new("beam_ratio", 0.0, "> 0").into()
     }
 
     #[test]
     fn parameter_errors_are_bad_input_through_every_wrapper() {
         let wrapped = [
             anyhow::Error::from(range()),
+            anyhow::Error::from(optics_core::ParamError::new(
+                "n",
+                1_usize,
+                "an integer in [2, 8]",
+            )),
+            snwfc::Error::Param(optics_core::ParamError::new("spot.cpa", 70.0, "< 64")).into(),
+            coronagraph::Error::Param(optics_core::ParamError::new("precision", "f16", "f64"))
+                .into(),
             snwfc::Error::Core(range()).into(),
             snwfc::Error::Scc(scc::Error::Core(range())).into(),
             snwfc::Error::Coronagraph(coronagraph::Error::Pupil(pupil::Error::Core(range())))

@@ -45,6 +45,7 @@ use crate::fpm::FocalPlaneMask;
 use crate::lyot::LyotStop;
 use ndarray::{s, Array2, Zip};
 use num_complex::Complex64;
+use optics_core::ParamError;
 use optics_core::{
     AmplitudeMask, FftPropagator, FftScratch, Grid, MftPropagator, MftScratch, Plane, Precision,
     Wavefront,
@@ -102,11 +103,12 @@ impl Aplc {
         let fft = FftPropagator::new(&lyot_grid, image_size)?;
         let field = image_size as f64 * fft.output_grid_ref().pixel_scale();
         if fpm.diameter() > field {
-            return Err(Error::OutOfRange {
-                name: "focal mask diameter",
-                value: fpm.diameter(),
-                allowed: format!("at most the image field of view, {field} lambda/D"),
-            });
+            return Err(ParamError::new(
+                "focal mask diameter",
+                fpm.diameter(),
+                format!("at most the image field of view, {field} lambda/D"),
+            )
+            .into());
         }
         let mft_pupil = MftPropagator::new(&grid, fpm.grid())?;
         let mft_lyot = if lyot_grid.n() == grid.n() {

@@ -31,6 +31,7 @@ use crate::fpm::FocalPlaneMask;
 use faer::Mat;
 use ndarray::Array2;
 use num_complex::Complex64;
+use optics_core::ParamError;
 use optics_core::{AmplitudeMask, Grid, MftPropagator, Propagator, Wavefront};
 
 /// Largest eigenproblem accepted (blocked focal samples): about 10 s of eigen-solve.
@@ -150,13 +151,14 @@ pub fn design_apodizer(
         });
     }
     if m > MAX_DESIGN_SAMPLES {
-        return Err(Error::OutOfRange {
-            name: "focal mask samples for the apodizer design",
-            value: m as f64,
-            allowed: format!(
+        return Err(ParamError::new(
+            "focal mask samples for the apodizer design",
+            m,
+            format!(
                 "at most {MAX_DESIGN_SAMPLES} (lower samples_per_lambda_d or the mask diameter)"
             ),
-        });
+        )
+        .into());
     }
     // H on the grid of sums and differences, (4K + 1)^2 samples at the mask's pitch.
     let hgrid = Grid::focal(4 * half as usize + 1, fgrid.pixel_scale())?;

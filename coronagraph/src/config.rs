@@ -20,12 +20,13 @@ use crate::fpm::{FocalPlaneMask, MAX_MASK_GRID};
 use crate::lyot::LyotStop;
 use ndarray::{Array2, Zip};
 use num_complex::Complex64;
+use optics_core::error::{check, check_size};
 use optics_core::{
-    ensure_finite, AmplitudeMask, Field, Grid, PowerLawScreen, Precision, RmsBand, ZernikeBasis,
+    ensure_finite, AmplitudeMask, Grid, ParamError, PowerLawScreen, Precision, RmsBand,
+    ZernikeBasis,
 };
 use pupil::{gpi, ObstructedAperture};
 use serde::{Deserialize, Serialize};
-use std::fmt::Display;
 use std::time::Instant;
 
 /// Smallest pupil accepted, pixels across.
@@ -212,28 +213,14 @@ impl Default for ContrastConfig {
     }
 }
 
-fn bad(field: &'static str, value: impl Display, allowed: impl Into<String>) -> Error {
-    Error::Config {
-        field,
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
-}
-
 fn check_f64(field: &'static str, v: f64, ok: bool, allowed: impl Into<String>) -> Result<()> {
-    if v.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(bad(field, v, allowed))
-    }
+    check(field, v, v.is_finite() && ok, allowed)?;
+    Ok(())
 }
 
 fn check_usize(field: &'static str, v: usize, lo: usize, hi: usize) -> Result<()> {
-    if (lo..=hi).contains(&v) {
-        Ok(())
-    } else {
-        Err(bad(field, v, format!("an integer in [{lo}, {hi}]")))
-    }
+    check_size(field, v, lo, hi)?;
+    Ok(())
 }
 
 impl PupilConfig {
@@ -241,11 +228,12 @@ impl PupilConfig {
     pub fn validate(&self) -> Result<()> {
         match self.kind.as_str() {
             "gpi" | "gpi-symmetric" | "circular" => Ok(()),
-            other => Err(bad(
+            other => Err(ParamError::new(
                 "pupil.kind",
                 format!("\"{other}\""),
                 "\"gpi\", \"gpi-symmetric\" or \"circular\"",
-            )),
+            )
+            .into()),
         }
     }
 
@@ -315,7 +303,7 @@ impl FocalMaskConfig {
         if n <= max {
             return Ok(());
         }
-        Err(bad(
+        Err(ParamError::new(
             field,
             self.diameter_lambda_d,
             format!(
@@ -323,7 +311,8 @@ impl FocalMaskConfig {
                  {} samples per lambda/D): diameter x samples per lambda/D below about 87",
                 self.samples_per_lambda_d
             ),
-        ))
+        )
+        .into())
     }
 }
 
@@ -333,21 +322,23 @@ impl ApodizerConfig {
         match self.design.as_str() {
             "eigen" | "none" => {}
             other => {
-                return Err(bad(
+                return Err(ParamError::new(
                     "apodizer.design",
                     format!("\"{other}\""),
                     "\"eigen\" or \"none\"",
-                ))
+                )
+                .into())
             }
         }
         match self.criterion.as_str() {
             "max-peak-throughput" | "largest-eigenvalue" => {}
             other => {
-                return Err(bad(
+                return Err(ParamError::new(
                     "apodizer.criterion",
                     format!("\"{other}\""),
                     "\"max-peak-throughput\" or \"largest-eigenvalue\"",
-                ))
+                )
+                .into())
             }
         }
         check_usize("apodizer.candidates", self.candidates, 1, MAX_CANDIDATES)
@@ -389,11 +380,12 @@ impl LyotStopConfig {
         match self.kind.as_str() {
             "gpi-080m12_04" | "pupil" | "annular" => {}
             other => {
-                return Err(bad(
+                return Err(ParamError::new(
                     "lyot_stop.kind",
                     format!("\"{other}\""),
                     "\"gpi-080m12_04\", \"pupil\" or \"annular\"",
-                ))
+                )
+                .into())
             }
         }
         if self.kind == "annular" {
@@ -403,7 +395,12 @@ impl LyotStopConfig {
                 ("lyot_stop.spider_width", self.spider_width),
             ] {
                 if v.is_none() {
-                    return Err(bad(name, "missing", "required for kind = \"annular\""));
+                    return Err(ParamError::new(
+                        name,
+                        "missing",
+                        "required for kind = \"annular\"",
+                    )
+                    .into());
                 }
             }
         }
@@ -488,11 +485,12 @@ impl AberrationConfig {
         match self.rms_band.as_str() {
             "dm" | "all" => {}
             other => {
-                return Err(bad(
+                return Err(ParamError::new(
                     "aberrations.rms_band",
                     format!("\"{other}\""),
                     "\"dm\" or \"all\"",
-                ))
+                )
+                .into())
             }
         }
         check_usize(
@@ -646,7 +644,7 @@ impl CoronagraphConfig {
         if let Some(l) = self.lyot_pixels {
             if !(l >= self.pupil_pixels && l <= self.image_size && (l - self.pupil_pixels) % 2 == 0)
             {
-                return Err(bad(
+                return Err(ParamError::new(
                     "lyot_pixels",
                     l,
                     format!(
@@ -654,16 +652,18 @@ impl CoronagraphConfig {
                          pupil_pixels",
                         self.pupil_pixels, self.image_size
                     ),
-                ));
+                )
+                .into());
             }
         }
         let lo = self.pupil_pixels.max(lyot);
         if !(lo..=MAX_IMAGE_SIZE).contains(&self.image_size) {
-            return Err(bad(
+            return Err(ParamError::new(
                 "image_size",
                 self.image_size,
                 format!("an integer in [pupil_pixels (or lyot_pixels) = {lo}, {MAX_IMAGE_SIZE}]"),
-            ));
+            )
+            .into());
         }
         self.pupil.validate()?;
         // The image field of view is 1 / dx = pupil_pixels lambda/D wide.
@@ -691,11 +691,12 @@ impl CoronagraphConfig {
         match self.precision.as_str() {
             "f64" => Ok(Precision::F64),
             "f32" => Ok(Precision::F32),
-            other => Err(bad(
-                "precision",
-                format!("\"{other}\""),
-                "\"f64\" or \"f32\"",
-            )),
+            other => {
+                Err(
+                    ParamError::new("precision", format!("\"{other}\""), "\"f64\" or \"f32\"")
+                        .into(),
+                )
+            }
         }
     }
 
@@ -798,7 +799,7 @@ pub fn contrast_images(
         .and(phase)
         .and(amplitude)
         .for_each(|e, &p, &a| *e *= Complex64::from_polar(1.0 + a, p));
-    ensure_finite("aberrated entrance field", &Field(&aberrated.field))?;
+    ensure_finite("aberrated entrance field", &aberrated.field)?;
     let peak = aplc.reference_peak(wavelength)?;
     ensure_finite(
         "contrast normalisation (peak without the focal mask)",

@@ -6,16 +6,9 @@ use thiserror::Error;
 #[non_exhaustive]
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum Error {
-    /// A real parameter is out of its allowed range (or not finite).
-    #[error("{name} = {value} is out of range: allowed {allowed}")]
-    OutOfRange {
-        /// Parameter name as the user knows it.
-        name: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Allowed range, in words.
-        allowed: String,
-    },
+    /// A parameter is out of its allowed range (the workspace's one parameter error).
+    #[error(transparent)]
+    Param(#[from] optics_core::ParamError),
     /// Two planes do not fit together (grid sizes, scales).
     #[error("{context}: {reason}")]
     Geometry {
@@ -23,17 +16,6 @@ pub enum Error {
         context: &'static str,
         /// Why, with the numbers.
         reason: String,
-    },
-    /// A configuration field (TOML key path) is out of its allowed range or not one of its
-    /// choices.
-    #[error("{field} = {value}: allowed {allowed}")]
-    Config {
-        /// TOML key path, e.g. `aberrations.amplitude_rms`.
-        field: &'static str,
-        /// Offending value, as written.
-        value: String,
-        /// Allowed range or choices, in words.
-        allowed: String,
     },
     /// The eigen-solver of the apodizer design failed.
     #[error("apodizer design failed: {reason}")]
@@ -51,16 +33,3 @@ pub enum Error {
 
 /// Result type of `coronagraph`.
 pub type Result<T> = std::result::Result<T, Error>;
-
-/// Checks that `value` is finite and in `[lo, hi]`.
-pub(crate) fn check_range(name: &'static str, value: f64, lo: f64, hi: f64) -> Result<f64> {
-    if value.is_finite() && value >= lo && value <= hi {
-        Ok(value)
-    } else {
-        Err(Error::OutOfRange {
-            name,
-            value,
-            allowed: format!("finite, in [{lo}, {hi}]"),
-        })
-    }
-}

@@ -8,8 +8,10 @@
 //! mask is the quadrature of the continuous disk. The grid is symmetric about the axis, so the
 //! sampled mask is too (`b(u, v) = b(-u, -v)`), which makes the APLC operator real.
 
-use crate::error::{check_range, Error, Result};
+use crate::error::Result;
 use ndarray::Array2;
+use optics_core::error::check_range;
+use optics_core::error::{check, ParamError};
 use optics_core::Grid;
 
 /// Sub-samples per axis and per mask sample used to grey the disk edge.
@@ -31,26 +33,26 @@ impl FocalPlaneMask {
     /// [`MAX_MASK_GRID`] samples), sampled at `samples_per_lambda_d` (in [2, 64]).
     pub fn occulting_disk(diameter: f64, samples_per_lambda_d: f64) -> Result<Self> {
         check_range("samples_per_lambda_d", samples_per_lambda_d, 2.0, 64.0)?;
-        if !(diameter.is_finite() && diameter >= 1.0) {
-            return Err(Error::OutOfRange {
-                name: "focal mask diameter",
-                value: diameter,
-                allowed: "finite and >= 1 lambda/D".into(),
-            });
-        }
+        check(
+            "focal mask diameter",
+            diameter,
+            diameter.is_finite() && diameter >= 1.0,
+            "finite and >= 1 lambda/D",
+        )?;
         let radius = 0.5 * diameter;
         // Half side in samples: the disk plus one guard sample.
         let half = (radius * samples_per_lambda_d).ceil() as usize + 1;
         let side = 2 * half + 1;
         if side > MAX_MASK_GRID {
-            return Err(Error::OutOfRange {
-                name: "focal mask diameter",
-                value: diameter,
-                allowed: format!(
+            return Err(ParamError::new(
+                "focal mask diameter",
+                diameter,
+                format!(
                     "at most {} lambda/D at {samples_per_lambda_d} samples per lambda/D",
                     (MAX_MASK_GRID as f64 - 3.0) / samples_per_lambda_d
                 ),
-            });
+            )
+            .into());
         }
         let du = 1.0 / samples_per_lambda_d;
         // Odd side: `Grid::focal` puts the axis at index side / 2 = half, on a sample.

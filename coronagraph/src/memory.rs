@@ -8,7 +8,8 @@
 
 use crate::apodizer::MAX_DESIGN_SAMPLES;
 use crate::config::CoronagraphConfig;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use optics_core::ParamError;
 
 /// The process without its arrays: code, the allocator's arenas, thread stacks.
 pub const PROCESS_BASELINE_BYTES: u64 = 8 << 20;
@@ -26,16 +27,18 @@ pub fn format_bytes(bytes: u64) -> String {
     }
 }
 
-/// `None` when `estimate <= limit_bytes`; otherwise the `(value, allowed)` texts of the
-/// configuration error: the estimate, the limit and its source, and the parameters to reduce.
+/// `None` when `estimate <= limit_bytes`; otherwise the configuration error, named by the
+/// parameters to reduce (`reduce`, a comma-separated list, joined by `/`), with the estimate as
+/// its value and the limit and its source as the allowed range.
 pub fn memory_refusal(
     estimate: u64,
     limit_bytes: u64,
     limit_source: &str,
     reduce: &str,
-) -> Option<(String, String)> {
+) -> Option<ParamError> {
     (estimate > limit_bytes).then(|| {
-        (
+        ParamError::new(
+            reduce.replace(", ", "/"),
             format!("an estimated peak memory of {}", format_bytes(estimate)),
             format!(
                 "at most {} ({limit_source}): reduce {reduce}",
@@ -103,11 +106,7 @@ impl CoronagraphConfig {
         let reduce = "pupil_pixels, image_size, aberrations.zernikes_removed";
         match memory_refusal(self.peak_memory_bytes(), limit_bytes, limit_source, reduce) {
             None => Ok(()),
-            Some((value, allowed)) => Err(Error::Config {
-                field: "pupil_pixels/image_size/aberrations.zernikes_removed",
-                value,
-                allowed,
-            }),
+            Some(e) => Err(e.into()),
         }
     }
 }
@@ -121,9 +120,16 @@ mod tests {
         assert_eq!(format_bytes(3 << 30), "3.00 GiB");
         assert_eq!(format_bytes(3 << 20), "3.0 MiB");
         assert!(memory_refusal(5, 5, "x", "y").is_none());
-        let (v, a) = memory_refusal(6 << 30, 5 << 30, "--max-memory", "image_size").unwrap();
-        assert_eq!(v, "an estimated peak memory of 6.00 GiB");
-        assert_eq!(a, "at most 5.00 GiB (--max-memory): reduce image_size");
+        let e = memory_refusal(6 << 30, 5 << 30, "--max-memory", "image_size, beam_ratio").unwrap();
+        assert_eq!(e.name(), "image_size/beam_ratio");
+        assert_eq!(
+            e.value().to_string(),
+            "an estimated peak memory of 6.00 GiB"
+        );
+        assert_eq!(
+            e.allowed(),
+            "at most 5.00 GiB (--max-memory): reduce image_size, beam_ratio"
+        );
     }
 
     /// The paper's configuration and the refusal of a limit below its estimate.

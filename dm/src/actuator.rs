@@ -28,9 +28,10 @@
 //! refuses the command with an error naming the actuator ([`StrokePolicy::Error`]) or clips it
 //! and reports how many actuators were clipped ([`StrokePolicy::Clip`]).
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::sine::{SineWave, SineWaveSet};
 use ndarray::{Array1, Array2};
+use optics_core::error::{check, ParamError};
 use optics_core::Grid;
 use std::f64::consts::PI;
 
@@ -40,7 +41,7 @@ pub const MAX_ACTUATORS_ACROSS: usize = 128;
 /// What the DM does with a command beyond its stroke.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StrokePolicy {
-    /// Refuse the whole command with [`Error::OutOfRange`] naming the first offending actuator.
+    /// Refuse the whole command with [`Error::Param`] naming the first offending actuator.
     Error,
     /// Clip each command to `+-max_stroke` and report the count in [`StrokeReport`].
     Clip,
@@ -112,35 +113,35 @@ impl ActuatorDm {
     pub fn new(config: ActuatorDmConfig) -> Result<Self> {
         let n = config.actuators_across;
         if !(1..=MAX_ACTUATORS_ACROSS).contains(&n) {
-            return Err(Error::OutOfRange {
-                name: "actuators_across",
-                value: n as f64,
-                allowed: format!("an integer in [1, {MAX_ACTUATORS_ACROSS}]"),
-            });
+            return Err(ParamError::new(
+                "actuators_across",
+                n,
+                format!("an integer in [1, {MAX_ACTUATORS_ACROSS}]"),
+            )
+            .into());
         }
         let d = config.pupil_diameter_pitches;
         if !(d.is_finite() && d > 0.0 && d <= 4.0 * MAX_ACTUATORS_ACROSS as f64) {
-            return Err(Error::OutOfRange {
-                name: "pupil_diameter_pitches",
-                value: d,
-                allowed: format!("finite, in (0, {}]", 4 * MAX_ACTUATORS_ACROSS),
-            });
+            return Err(ParamError::new(
+                "pupil_diameter_pitches",
+                d,
+                format!("finite, in (0, {}]", 4 * MAX_ACTUATORS_ACROSS),
+            )
+            .into());
         }
         let c = config.coupling;
-        if !(c.is_finite() && c > 0.0 && c < 1.0) {
-            return Err(Error::OutOfRange {
-                name: "coupling",
-                value: c,
-                allowed: "finite, in (0, 1)".into(),
-            });
-        }
-        if !(config.max_stroke.is_finite() && config.max_stroke > 0.0) {
-            return Err(Error::OutOfRange {
-                name: "max_stroke",
-                value: config.max_stroke,
-                allowed: "finite and > 0 (metres of surface)".into(),
-            });
-        }
+        check(
+            "coupling",
+            c,
+            c.is_finite() && c > 0.0 && c < 1.0,
+            "finite, in (0, 1)",
+        )?;
+        check(
+            "max_stroke",
+            config.max_stroke,
+            config.max_stroke.is_finite() && config.max_stroke > 0.0,
+            "finite and > 0 (metres of surface)",
+        )?;
         let pitch = 1.0 / d;
         let mut grid_index = Vec::new();
         let mut active = vec![None; n * n];
@@ -155,14 +156,15 @@ impl ActuatorDm {
             }
         }
         if grid_index.is_empty() {
-            return Err(Error::OutOfRange {
-                name: "pupil_diameter_pitches",
-                value: d,
-                allowed: format!(
+            return Err(ParamError::new(
+                "pupil_diameter_pitches",
+                d,
+                format!(
                     "a pupil that contains at least one actuator centre of the {n}x{n} grid \
                      (none lies within D/2 of the pupil centre)"
                 ),
-            });
+            )
+            .into());
         }
         Ok(Self {
             config,
@@ -242,29 +244,29 @@ impl ActuatorDm {
     /// Sets all commands (metres of surface), applying the stroke policy.
     pub fn set_commands(&mut self, commands: &[f64]) -> Result<StrokeReport> {
         if commands.len() != self.n_actuators() {
-            return Err(Error::OutOfRange {
-                name: "number of actuator commands",
-                value: commands.len() as f64,
-                allowed: format!("exactly {}", self.n_actuators()),
-            });
+            return Err(ParamError::new(
+                "number of actuator commands",
+                commands.len(),
+                format!("exactly {}", self.n_actuators()),
+            )
+            .into());
         }
         let max = self.config.max_stroke;
         if let Some((k, &v)) = commands.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(Error::OutOfRange {
-                name: "actuator command",
-                value: v,
-                allowed: format!("finite (actuator {k})"),
-            });
+            return Err(
+                ParamError::new("actuator command", v, format!("finite (actuator {k})")).into(),
+            );
         }
         let mut report = StrokeReport::default();
         match self.config.stroke_policy {
             StrokePolicy::Error => {
                 if let Some((k, &v)) = commands.iter().enumerate().find(|(_, v)| v.abs() > max) {
-                    return Err(Error::OutOfRange {
-                        name: "actuator command",
-                        value: v,
-                        allowed: format!("|command| <= max_stroke = {max} m (actuator {k})"),
-                    });
+                    return Err(ParamError::new(
+                        "actuator command",
+                        v,
+                        format!("|command| <= max_stroke = {max} m (actuator {k})"),
+                    )
+                    .into());
                 }
                 self.commands.copy_from_slice(commands);
             }
@@ -359,11 +361,9 @@ pub fn fit_sines(
 ) -> Result<Vec<SineFit>> {
     let n = grid.n();
     if weight.dim() != (n, n) || phase.dim() != (n, n) {
-        return Err(Error::OutOfRange {
-            name: "map size",
-            value: phase.nrows() as f64,
-            allowed: format!("{n} x {n} (the grid)"),
-        });
+        return Err(
+            ParamError::new("map size", phase.nrows(), format!("{n} x {n} (the grid)")).into(),
+        );
     }
     let nw = set.waves.len();
     let m = 2 * nw + 1;
@@ -419,11 +419,12 @@ fn solve_small(mut a: Array2<f64>, mut b: Array1<f64>) -> Result<Vec<f64>> {
             .max_by(|&i, &j| a[[i, k]].abs().total_cmp(&a[[j, k]].abs()))
             .unwrap_or(k);
         if a[[p, k]].abs() <= 1e-12 * scale {
-            return Err(Error::OutOfRange {
-                name: "sine-wave fit",
-                value: a[[p, k]],
-                allowed: "distinct, resolvable sine waves over the weighted pupil".into(),
-            });
+            return Err(ParamError::new(
+                "sine-wave fit",
+                a[[p, k]],
+                "distinct, resolvable sine waves over the weighted pupil",
+            )
+            .into());
         }
         if p != k {
             for j in 0..m {

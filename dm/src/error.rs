@@ -6,16 +6,9 @@ use thiserror::Error;
 #[non_exhaustive]
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum Error {
-    /// A parameter is out of its allowed range.
-    #[error("{name} = {value} is out of range: allowed {allowed}")]
-    OutOfRange {
-        /// Parameter name.
-        name: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Allowed range.
-        allowed: String,
-    },
+    /// A parameter is out of its allowed range (the workspace's one parameter error).
+    #[error(transparent)]
+    Param(#[from] optics_core::ParamError),
     /// A sine wave's frequency is beyond what the grid or the DM can represent.
     #[error("cpa {cpa} exceeds the Nyquist limit {nyquist} of {what}")]
     AboveNyquist {

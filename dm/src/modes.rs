@@ -21,8 +21,9 @@
 //! These are Fourier modes of a perfect DM (no influence functions or fitting error, as the
 //! paper's simulation); the DM command is `sum_m c_m a phi_m` with `a` the mode amplitude.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use ndarray::Array2;
+use optics_core::error::{check, ParamError};
 use optics_core::Grid;
 use std::f64::consts::PI;
 
@@ -104,26 +105,17 @@ impl FourierModeSet {
     /// ordered by frequency (`p` outer, `q` inner), the sine before the cosine of each.
     pub fn half_nyquist(n_act: usize, direction_deg: f64, offset: f64) -> Result<Self> {
         if !(2..=256).contains(&n_act) {
-            return Err(Error::OutOfRange {
-                name: "n_act",
-                value: n_act as f64,
-                allowed: "2 to 256 actuators across".into(),
-            });
+            return Err(ParamError::new("n_act", n_act, "2 to 256 actuators across").into());
         }
         if !direction_deg.is_finite() {
-            return Err(Error::OutOfRange {
-                name: "direction",
-                value: direction_deg,
-                allowed: "finite (degrees)".into(),
-            });
+            return Err(ParamError::new("direction", direction_deg, "finite (degrees)").into());
         }
-        if !(offset.is_finite() && (0.0..1.0).contains(&offset)) {
-            return Err(Error::OutOfRange {
-                name: "mode offset",
-                value: offset,
-                allowed: "[0, 1) cycles per D".into(),
-            });
-        }
+        check(
+            "mode offset",
+            offset,
+            offset.is_finite() && (0.0..1.0).contains(&offset),
+            "[0, 1) cycles per D",
+        )?;
         let half = n_act as f64 / 2.0;
         let theta = direction_deg.to_radians();
         let (c, s) = (theta.cos(), theta.sin());
@@ -196,18 +188,15 @@ impl FourierModeSet {
     /// is the mode amplitude in radians). Errors if the lengths differ or a value is not finite.
     pub fn phase(&self, grid: &Grid, coefficients: &[f64], amplitude: f64) -> Result<Array2<f64>> {
         if coefficients.len() != self.modes.len() {
-            return Err(Error::OutOfRange {
-                name: "coefficients",
-                value: coefficients.len() as f64,
-                allowed: format!("exactly {} values, one per mode", self.modes.len()),
-            });
+            return Err(ParamError::new(
+                "coefficients",
+                coefficients.len(),
+                format!("exactly {} values, one per mode", self.modes.len()),
+            )
+            .into());
         }
         if !amplitude.is_finite() || coefficients.iter().any(|c| !c.is_finite()) {
-            return Err(Error::OutOfRange {
-                name: "coefficients",
-                value: f64::NAN,
-                allowed: "finite values".into(),
-            });
+            return Err(ParamError::new("coefficients", f64::NAN, "finite values").into());
         }
         // phase = Re( sum_f w_f exp(2 pi i fy y) exp(2 pi i fx x) ), w_f = c_cos - i c_sin;
         // grouped by fy, the sum is a product of a (P x n_fy) and an (n_fy x P) matrix:

@@ -19,6 +19,7 @@
 use crate::error::{Error, Result};
 use ndarray::{Array2, Axis, Zip};
 use num_complex::Complex64;
+use optics_core::error::check;
 use optics_core::{Grid, PhaseScreen};
 use rayon::prelude::*;
 use std::f64::consts::PI;
@@ -66,23 +67,20 @@ pub struct SineWave {
 impl SineWave {
     /// A validated sine wave; `angle_deg` in degrees, the others as in the fields.
     pub fn new(amplitude: f64, angle_deg: f64, cpa: f64, phase: f64) -> Result<Self> {
-        let bad = |name, value: f64, allowed: &str| Error::OutOfRange {
-            name,
-            value,
-            allowed: allowed.into(),
-        };
-        if !(amplitude.is_finite() && amplitude >= 0.0) {
-            return Err(bad("amplitude", amplitude, "finite and >= 0 (radians)"));
-        }
-        if !angle_deg.is_finite() {
-            return Err(bad("angle", angle_deg, "finite (degrees)"));
-        }
-        if !(cpa.is_finite() && cpa >= 0.0) {
-            return Err(bad("cpa", cpa, "finite and >= 0"));
-        }
-        if !phase.is_finite() {
-            return Err(bad("phase", phase, "finite (radians)"));
-        }
+        check(
+            "amplitude",
+            amplitude,
+            amplitude.is_finite() && amplitude >= 0.0,
+            "finite and >= 0 (radians)",
+        )?;
+        check(
+            "angle",
+            angle_deg,
+            angle_deg.is_finite(),
+            "finite (degrees)",
+        )?;
+        check("cpa", cpa, cpa.is_finite() && cpa >= 0.0, "finite and >= 0")?;
+        check("phase", phase, phase.is_finite(), "finite (radians)")?;
         Ok(Self {
             amplitude,
             angle: angle_deg.to_radians(),

@@ -1,32 +1,153 @@
-//! Typed errors for `optics-core`: every variant names the offending parameter and carries its
-//! value and the allowed range, so a caller (and the CLI) can print one clear line.
+//! Typed errors for `optics-core`, and the workspace's one parameter error (DESIGN.md section 5):
+//! [`ParamError`] names the offending parameter, carries its value (a float, an integer or
+//! text, [`ParamValue`]) and the allowed range in words, so a caller (and the CLI) can print one
+//! clear line. Every crate of the workspace wraps it transparently
+//! (`#[error(transparent)] Param(#[from] optics_core::ParamError)`), and every range check goes
+//! through the one helper family below ([`check_range`], [`check_positive`],
+//! [`check_non_negative`], [`check_finite`], [`check_size`]).
 
+use std::borrow::Cow;
+use std::fmt;
 use thiserror::Error;
+
+/// The offending value of a [`ParamError`], as the user gave it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParamValue {
+    /// A real value (shown as Rust prints an `f64`: `4`, `0.5`, `NaN`, `inf`).
+    Float(f64),
+    /// An integer (sizes, counts, seeds): `i128` holds every `usize`, `u64` and `i64` exactly.
+    Int(i128),
+    /// Anything else, as text (a choice, a pair of values, an estimate with its unit).
+    Text(String),
+}
+
+impl fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Float(v) => v.fmt(f),
+            Self::Int(v) => v.fmt(f),
+            Self::Text(v) => f.write_str(v),
+        }
+    }
+}
+
+impl From<f64> for ParamValue {
+    fn from(v: f64) -> Self {
+        Self::Float(v)
+    }
+}
+
+impl From<f32> for ParamValue {
+    fn from(v: f32) -> Self {
+        Self::Float(f64::from(v))
+    }
+}
+
+macro_rules! int_value {
+    ($($t:ty),*) => {$(
+        impl From<$t> for ParamValue {
+            fn from(v: $t) -> Self {
+                Self::Int(i128::from(v))
+            }
+        }
+    )*};
+}
+int_value!(u8, u16, u32, u64, i8, i16, i32, i64);
+
+impl From<usize> for ParamValue {
+    fn from(v: usize) -> Self {
+        // usize is at most 64 bits on every supported target.
+        Self::Int(v as i128)
+    }
+}
+
+impl From<&f64> for ParamValue {
+    fn from(v: &f64) -> Self {
+        Self::Float(*v)
+    }
+}
+
+impl From<&usize> for ParamValue {
+    fn from(v: &usize) -> Self {
+        (*v).into()
+    }
+}
+
+impl From<String> for ParamValue {
+    fn from(v: String) -> Self {
+        Self::Text(v)
+    }
+}
+
+impl From<&str> for ParamValue {
+    fn from(v: &str) -> Self {
+        Self::Text(v.to_string())
+    }
+}
+
+impl From<&String> for ParamValue {
+    fn from(v: &String) -> Self {
+        Self::Text(v.clone())
+    }
+}
+
+/// A parameter outside its allowed range (or NaN, or not one of its choices): the one
+/// parameter error of the workspace. Shown as `name = value is out of range: allowed ...`.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("{name} = {value} is out of range: allowed {allowed}")]
+pub struct ParamError {
+    name: Cow<'static, str>,
+    value: ParamValue,
+    allowed: String,
+}
+
+impl ParamError {
+    /// `name` (as the user knows it: a TOML key path where the value came from a config) has
+    /// the offending `value`; `allowed` says what would have been accepted, in words.
+    pub fn new(
+        name: impl Into<Cow<'static, str>>,
+        value: impl Into<ParamValue>,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            value: value.into(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// The parameter's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The offending value.
+    pub fn value(&self) -> &ParamValue {
+        &self.value
+    }
+
+    /// The allowed range or choices, in words.
+    pub fn allowed(&self) -> &str {
+        &self.allowed
+    }
+
+    /// The same error under another name (a library parameter renamed to the config key it
+    /// came from, e.g. `amplitude` to `spot.amplitude_rad`).
+    pub fn renamed(self, name: impl Into<Cow<'static, str>>) -> Self {
+        Self {
+            name: name.into(),
+            ..self
+        }
+    }
+}
 
 /// Errors raised by constructors and operations of `optics-core`.
 #[non_exhaustive]
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum Error {
-    /// A real-valued parameter is outside its allowed range (or is NaN / infinite).
-    #[error("{name} = {value} is out of range: allowed {allowed}")]
-    OutOfRange {
-        /// Parameter name as the user knows it.
-        name: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Human-readable allowed range.
-        allowed: String,
-    },
-    /// An integer parameter (size, count) is outside its allowed range.
-    #[error("{name} = {value} is out of range: allowed {allowed}")]
-    InvalidSize {
-        /// Parameter name as the user knows it.
-        name: &'static str,
-        /// Offending value.
-        value: usize,
-        /// Human-readable allowed range.
-        allowed: String,
-    },
+    /// A parameter is outside its allowed range (or is NaN / infinite).
+    #[error(transparent)]
+    Param(#[from] ParamError),
     /// A wavefront or array does not live on the grid an element or propagator expects.
     #[error("grid mismatch in {context}: expected {expected}, found {found}")]
     GridMismatch {
@@ -58,68 +179,83 @@ pub enum Error {
 /// Result type of `optics-core`.
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// Result of the range checks: `Ok(value)` or the [`ParamError`] that every crate's error
+/// converts from (`?` works in any crate of the workspace).
+pub type ParamResult<T> = std::result::Result<T, ParamError>;
+
+/// `Ok(value)` when `ok`, else the [`ParamError`] for `name` with `allowed`: the general form
+/// of the checks below, for ranges with open ends, units or conditions between parameters.
+pub fn check<T: Into<ParamValue>>(
+    name: impl Into<Cow<'static, str>>,
+    value: T,
+    ok: bool,
+    allowed: impl Into<String>,
+) -> ParamResult<T> {
+    if ok {
+        Ok(value)
+    } else {
+        Err(ParamError::new(name, value, allowed))
+    }
+}
+
 /// Checks that `value` is finite and within `[min, max]`.
-pub fn check_range(name: &'static str, value: f64, min: f64, max: f64) -> Result<f64> {
+pub fn check_range(
+    name: impl Into<Cow<'static, str>>,
+    value: f64,
+    min: f64,
+    max: f64,
+) -> ParamResult<f64> {
     if value.is_finite() && value >= min && value <= max {
         Ok(value)
     } else {
-        Err(Error::OutOfRange {
+        Err(ParamError::new(
             name,
             value,
-            allowed: format!("finite, in [{min}, {max}]"),
-        })
+            format!("finite, in [{min}, {max}]"),
+        ))
     }
 }
 
 /// Checks that `value` is finite and strictly positive.
-pub fn check_positive(name: &'static str, value: f64) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(Error::OutOfRange {
-            name,
-            value,
-            allowed: "finite and > 0".to_string(),
-        })
-    }
+pub fn check_positive(name: impl Into<Cow<'static, str>>, value: f64) -> ParamResult<f64> {
+    check(
+        name,
+        value,
+        value.is_finite() && value > 0.0,
+        "finite and > 0",
+    )
 }
 
 /// Checks that `value` is finite and `>= 0`.
-pub fn check_non_negative(name: &'static str, value: f64) -> Result<f64> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(Error::OutOfRange {
-            name,
-            value,
-            allowed: "finite and >= 0".to_string(),
-        })
-    }
+pub fn check_non_negative(name: impl Into<Cow<'static, str>>, value: f64) -> ParamResult<f64> {
+    check(
+        name,
+        value,
+        value.is_finite() && value >= 0.0,
+        "finite and >= 0",
+    )
 }
 
 /// Checks that `value` is finite (any sign).
-pub fn check_finite(name: &'static str, value: f64) -> Result<f64> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(Error::OutOfRange {
-            name,
-            value,
-            allowed: "finite".to_string(),
-        })
-    }
+pub fn check_finite(name: impl Into<Cow<'static, str>>, value: f64) -> ParamResult<f64> {
+    check(name, value, value.is_finite(), "finite")
 }
 
 /// Checks that an integer lies in `[min, max]`.
-pub fn check_size(name: &'static str, value: usize, min: usize, max: usize) -> Result<usize> {
-    if value >= min && value <= max {
+pub fn check_size(
+    name: impl Into<Cow<'static, str>>,
+    value: usize,
+    min: usize,
+    max: usize,
+) -> ParamResult<usize> {
+    if (min..=max).contains(&value) {
         Ok(value)
     } else {
-        Err(Error::InvalidSize {
+        Err(ParamError::new(
             name,
             value,
-            allowed: format!("in [{min}, {max}]"),
-        })
+            format!("an integer in [{min}, {max}]"),
+        ))
     }
 }
 
@@ -130,12 +266,35 @@ mod tests {
     #[test]
     fn range_checks_reject_non_finite_and_name_the_field() {
         let e = check_range("amplitude", f64::NAN, 0.0, 1.0).unwrap_err();
-        assert!(e.to_string().contains("amplitude"));
+        assert_eq!(
+            e.to_string(),
+            "amplitude = NaN is out of range: allowed finite, in [0, 1]"
+        );
         assert!(check_positive("beam_ratio", 0.0).is_err());
         assert!(check_positive("beam_ratio", f64::INFINITY).is_err());
         assert!(check_non_negative("rms", -1e-12).is_err());
         assert_eq!(check_non_negative("rms", 0.0), Ok(0.0));
-        assert!(check_size("n", 0, 1, 10).is_err());
+        assert_eq!(
+            check_size("n", 0, 1, 10).unwrap_err().to_string(),
+            "n = 0 is out of range: allowed an integer in [1, 10]"
+        );
         assert_eq!(check_size("n", 10, 1, 10), Ok(10));
+    }
+
+    #[test]
+    fn values_print_as_given_and_names_can_be_rewritten() {
+        // A whole float prints without a fraction, as the f64 the error used to carry did.
+        assert_eq!(ParamValue::from(4.0).to_string(), "4");
+        assert_eq!(
+            ParamValue::from(u64::MAX).to_string(),
+            "18446744073709551615"
+        );
+        assert_eq!(ParamValue::from(-3_i64), ParamValue::Int(-3));
+        let e = ParamError::new("amplitude", "0.1/0.2", "a < 2.4").renamed("spot.amplitude_rad");
+        assert_eq!(e.name(), "spot.amplitude_rad");
+        assert_eq!(e.value(), &ParamValue::Text("0.1/0.2".into()));
+        assert_eq!(e.allowed(), "a < 2.4");
+        // Wrapped transparently: the core error prints the same line.
+        assert_eq!(Error::from(e.clone()).to_string(), e.to_string());
     }
 }

@@ -51,7 +51,7 @@
 //! [`FftPropagator::forward_array_with_scratch`] takes and returns arrays in the working
 //! precision, for callers that keep f32 fields.
 
-use crate::error::{check_size, Error, Result};
+use crate::error::{check_size, Error, ParamError, Result};
 use crate::grid::{Grid, Plane, MAX_GRID_SIZE};
 use crate::propagator::{prepare_output, Propagator};
 use crate::wavefront::Wavefront;
@@ -415,14 +415,15 @@ pub fn image_size_for_beam_ratio(pupil: &Grid, beam_ratio: f64) -> Result<usize>
     crate::error::check_range("beam_ratio", beam_ratio, 2.0, 64.0)?;
     let n = beam_ratio / pupil.pixel_scale();
     if (n - n.round()).abs() > 1e-9 {
-        return Err(Error::OutOfRange {
-            name: "beam_ratio",
-            value: beam_ratio,
-            allowed: format!(
+        return Err(ParamError::new(
+            "beam_ratio",
+            beam_ratio,
+            format!(
                 "a value giving an integer image size (beam_ratio x {} px)",
                 1.0 / pupil.pixel_scale()
             ),
-        });
+        )
+        .into());
     }
     Ok(n.round() as usize)
 }

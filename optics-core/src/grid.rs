@@ -6,7 +6,7 @@
 //! +x, rows along +y** (row 0 at the bottom, as FITS viewers such as DS9 display it). The
 //! coordinates of pixel centres come from here only.
 
-use crate::error::{check_positive, check_size, Error, Result};
+use crate::error::{check_finite, check_positive, check_size, Error, Result};
 
 /// Largest grid side accepted (keeps a complex field under 2 GiB).
 pub const MAX_GRID_SIZE: usize = 16384;
@@ -58,13 +58,7 @@ impl Grid {
     pub fn new(n: usize, pixel_scale: f64, origin: f64, plane: Plane) -> Result<Self> {
         check_size("grid size", n, 1, MAX_GRID_SIZE)?;
         check_positive("pixel_scale", pixel_scale)?;
-        if !origin.is_finite() {
-            return Err(Error::OutOfRange {
-                name: "grid origin",
-                value: origin,
-                allowed: "finite".into(),
-            });
-        }
+        check_finite("grid origin", origin)?;
         Ok(Self {
             n,
             pixel_scale,

@@ -10,7 +10,8 @@ use crate::error::{Error, Result};
 use ndarray::{ArrayBase, Data, Dimension};
 use num_complex::Complex64;
 
-/// Values that can be scanned for NaN and infinities.
+/// Values that can be scanned for NaN and infinities: real and complex samples, and slices,
+/// vectors and `ndarray` arrays (real fields, phase maps, complex fields alike) of them.
 pub trait FiniteCheck {
     /// Row-major index of the first non-finite sample, if any (a complex sample is non-finite
     /// when either part is).
@@ -23,52 +24,41 @@ impl FiniteCheck for f64 {
     }
 }
 
+impl FiniteCheck for f32 {
+    fn first_non_finite(&self) -> Option<usize> {
+        (!self.is_finite()).then_some(0)
+    }
+}
+
 impl FiniteCheck for Complex64 {
     fn first_non_finite(&self) -> Option<usize> {
         (!(self.re.is_finite() && self.im.is_finite())).then_some(0)
     }
 }
 
-impl FiniteCheck for [f64] {
+impl<A: FiniteCheck> FiniteCheck for [A] {
     fn first_non_finite(&self) -> Option<usize> {
-        self.iter().position(|v| !v.is_finite())
+        self.iter().position(|v| v.first_non_finite().is_some())
     }
 }
 
-impl FiniteCheck for [Complex64] {
-    fn first_non_finite(&self) -> Option<usize> {
-        self.iter()
-            .position(|c| !(c.re.is_finite() && c.im.is_finite()))
-    }
-}
-
-impl<const N: usize> FiniteCheck for [f64; N] {
+impl<A: FiniteCheck, const N: usize> FiniteCheck for [A; N] {
     fn first_non_finite(&self) -> Option<usize> {
         self.as_slice().first_non_finite()
     }
 }
 
-impl FiniteCheck for Vec<f64> {
+impl<A: FiniteCheck> FiniteCheck for Vec<A> {
     fn first_non_finite(&self) -> Option<usize> {
         self.as_slice().first_non_finite()
     }
 }
 
-impl<S: Data<Elem = f64>, D: Dimension> FiniteCheck for ArrayBase<S, D> {
+/// Any array of checkable samples, in its logical (row-major) order whatever its memory
+/// layout: `ensure_finite("stage", wf.field())` for a complex field, as for a phase map.
+impl<A: FiniteCheck, S: Data<Elem = A>, D: Dimension> FiniteCheck for ArrayBase<S, D> {
     fn first_non_finite(&self) -> Option<usize> {
-        self.iter().position(|v| !v.is_finite())
-    }
-}
-
-/// Complex arrays (fields) through a wrapper, since `ArrayBase` is already implemented for
-/// real elements: `ensure_finite("stage", &Field(&wf.field))`.
-pub struct Field<'a, S: Data<Elem = Complex64>, D: Dimension>(pub &'a ArrayBase<S, D>);
-
-impl<S: Data<Elem = Complex64>, D: Dimension> FiniteCheck for Field<'_, S, D> {
-    fn first_non_finite(&self) -> Option<usize> {
-        self.0
-            .iter()
-            .position(|c| !(c.re.is_finite() && c.im.is_finite()))
+        self.iter().position(|v| v.first_non_finite().is_some())
     }
 }
 
@@ -104,10 +94,10 @@ mod tests {
         assert!(ensure_finite("peak", &f64::NEG_INFINITY).is_err());
         assert!(ensure_finite("curve", &[1.0, 2.0][..]).is_ok());
         let mut f = Array2::<Complex64>::zeros((2, 2));
-        assert!(ensure_finite("field", &Field(&f)).is_ok());
+        assert!(ensure_finite("field", &f).is_ok());
         f[[1, 1]].im = f64::NAN;
         assert_eq!(
-            ensure_finite("field", &Field(&f)),
+            ensure_finite("field", &f),
             Err(Error::NonFinite {
                 stage: "field",
                 index: 3

@@ -51,10 +51,10 @@ pub mod testkit;
 
 pub use detector::Detector;
 pub use element::{AmplitudeMask, OpticalElement, PhaseScreen, System};
-pub use error::{Error, Result};
+pub use error::{Error, ParamError, ParamResult, ParamValue, Result};
 pub use fft::{image_size_for_beam_ratio, FftFloat, FftPropagator, FftScratch, Precision};
 pub use grid::{Grid, Plane};
-pub use health::{ensure_finite, Field, FiniteCheck};
+pub use health::{ensure_finite, FiniteCheck};
 pub use mft::{MftPropagator, MftScratch};
 pub use points::{disc_points, FocalPoints};
 pub use propagator::Propagator;

@@ -21,7 +21,9 @@
 //! [`RmsBand::All`] for the total rms.
 
 use crate::element::{AmplitudeMask, PhaseScreen};
-use crate::error::{check_positive, check_range, check_size, Error, Result};
+use crate::error::{
+    check, check_non_negative, check_positive, check_range, check_size, Error, Result,
+};
 use crate::grid::Grid;
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -82,13 +84,7 @@ impl PowerLawScreen {
     /// [`RmsBand::dm_band`]`(32)`, oversize 4.
     pub fn new(exponent: f64, rms: f64) -> Result<Self> {
         check_range("PSD exponent", exponent, -6.0, 0.0)?;
-        if !(rms.is_finite() && rms >= 0.0) {
-            return Err(Error::OutOfRange {
-                name: "rms",
-                value: rms,
-                allowed: "finite and >= 0".into(),
-            });
-        }
+        check_non_negative("rms", rms)?;
         Ok(Self {
             exponent,
             rms,
@@ -205,13 +201,12 @@ impl PowerLawScreen {
             });
         }
         let wsum = weight.sum();
-        if !weight.iter().all(|w| w.is_finite() && *w >= 0.0) || wsum.is_nan() || wsum <= 0.0 {
-            return Err(Error::OutOfRange {
-                name: "pupil weight",
-                value: weight.sum(),
-                allowed: "finite, non-negative weights with a positive sum".into(),
-            });
-        }
+        check(
+            "pupil weight",
+            wsum,
+            weight.iter().all(|w| w.is_finite() && *w >= 0.0) && !wsum.is_nan() && wsum > 0.0,
+            "finite, non-negative weights with a positive sum",
+        )?;
         let m = n * self.oversize;
         let cutoff = match self.band {
             RmsBand::All => None,

@@ -74,6 +74,6 @@ impl Wavefront {
 
     /// Errors with [`Error::NonFinite`] naming `stage` if any sample is NaN or infinite.
     pub fn check_finite(&self, stage: &'static str) -> Result<()> {
-        crate::health::ensure_finite(stage, &crate::health::Field(&self.field))
+        crate::health::ensure_finite(stage, &self.field)
     }
 }

@@ -1,8 +1,9 @@
 //! The clear circular pupil (paper section 2.2).
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::grey::{grey_mask, Aperture};
 use ndarray::Array2;
+use optics_core::error::check;
 use optics_core::Grid;
 
 /// A clear circular aperture of `diameter` (units of D, 1 = the full pupil), centred.
@@ -14,13 +15,12 @@ pub struct Circular {
 impl Circular {
     /// A circle of the given diameter in units of D (finite, in (0, 16]).
     pub fn new(diameter: f64) -> Result<Self> {
-        if !(diameter.is_finite() && diameter > 0.0 && diameter <= 16.0) {
-            return Err(Error::OutOfRange {
-                name: "diameter",
-                value: diameter,
-                allowed: "finite, in (0, 16] pupil diameters".into(),
-            });
-        }
+        check(
+            "diameter",
+            diameter,
+            diameter.is_finite() && diameter > 0.0 && diameter <= 16.0,
+            "finite, in (0, 16] pupil diameters",
+        )?;
         Ok(Self {
             radius: diameter / 2.0,
         })

@@ -6,8 +6,9 @@
 //! the aperture: exactly the mean of an `s`-times finer binary mask, but computed pixel by
 //! pixel, so the supersampled array is never allocated (20480^2 booleans would be 400 MB).
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use ndarray::{Array2, Axis};
+use optics_core::ParamError;
 use optics_core::{AmplitudeMask, Grid};
 use rayon::prelude::*;
 
@@ -31,11 +32,12 @@ pub fn check_supersampling(supersampling: usize) -> Result<usize> {
     if (1..=MAX_SUPERSAMPLING).contains(&supersampling) {
         Ok(supersampling)
     } else {
-        Err(Error::OutOfRange {
-            name: "supersampling",
-            value: supersampling as f64,
-            allowed: format!("an integer in [1, {MAX_SUPERSAMPLING}]"),
-        })
+        Err(ParamError::new(
+            "supersampling",
+            supersampling,
+            format!("an integer in [1, {MAX_SUPERSAMPLING}]"),
+        )
+        .into())
     }
 }
 

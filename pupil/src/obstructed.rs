@@ -22,9 +22,10 @@
 //! with the y axis (43.1 deg with the x axis). The pupil is symmetric under `x -> -x`, `y -> -y`
 //! and the point reflection except for the thicker (0.014 m) laser vane at 46.9 deg.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::grey::{grey_mask, Aperture};
 use ndarray::Array2;
+use optics_core::error::{check, ParamError};
 use optics_core::Grid;
 
 /// Largest diameter accepted (in D): an aperture wider than 16 pupils is a typo.
@@ -48,29 +49,25 @@ impl Spider {
         check(
             "spider angle",
             angle_deg,
-            -720.0,
-            720.0,
+            (-720.0..=720.0).contains(&angle_deg),
             "finite, in [-720, 720] degrees",
         )?;
         check(
             "spider width",
             width,
-            0.0,
-            1.0,
+            (0.0..=1.0).contains(&width),
             "finite, in [0, 1] pupil diameters",
         )?;
         check(
             "spider offset_x",
             offset_x,
-            -MAX_DIAMETER,
-            MAX_DIAMETER,
+            (-MAX_DIAMETER..=MAX_DIAMETER).contains(&offset_x),
             "finite, |offset| <= 16 D",
         )?;
         check(
             "spider offset_y",
             offset_y,
-            -MAX_DIAMETER,
-            MAX_DIAMETER,
+            (-MAX_DIAMETER..=MAX_DIAMETER).contains(&offset_y),
             "finite, |offset| <= 16 D",
         )?;
         let a = angle_deg.to_radians();
@@ -120,18 +117,6 @@ impl Spider {
     }
 }
 
-fn check(name: &'static str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<f64> {
-    if v.is_finite() && v >= lo && v <= hi {
-        Ok(v)
-    } else {
-        Err(Error::OutOfRange {
-            name,
-            value: v,
-            allowed: allowed.to_string(),
-        })
-    }
-}
-
 /// An annular aperture with spiders: the general obstructed pupil (and Lyot stop).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObstructedAperture {
@@ -144,20 +129,20 @@ impl ObstructedAperture {
     /// An annulus of `outer_diameter` (D, in (0, 16]) and `inner_diameter` (D, in
     /// `[0, outer_diameter)`; 0 for no central obscuration) crossed by `spiders`.
     pub fn new(outer_diameter: f64, inner_diameter: f64, spiders: Vec<Spider>) -> Result<Self> {
-        if !(outer_diameter.is_finite() && outer_diameter > 0.0 && outer_diameter <= MAX_DIAMETER) {
-            return Err(Error::OutOfRange {
-                name: "outer_diameter",
-                value: outer_diameter,
-                allowed: "finite, in (0, 16] pupil diameters".into(),
-            });
-        }
+        check(
+            "outer_diameter",
+            outer_diameter,
+            outer_diameter.is_finite() && outer_diameter > 0.0 && outer_diameter <= MAX_DIAMETER,
+            "finite, in (0, 16] pupil diameters",
+        )?;
         if !(inner_diameter.is_finite() && inner_diameter >= 0.0 && inner_diameter < outer_diameter)
         {
-            return Err(Error::OutOfRange {
-                name: "inner_diameter",
-                value: inner_diameter,
-                allowed: format!("finite, in [0, outer_diameter = {outer_diameter})"),
-            });
+            return Err(ParamError::new(
+                "inner_diameter",
+                inner_diameter,
+                format!("finite, in [0, outer_diameter = {outer_diameter})"),
+            )
+            .into());
         }
         Ok(Self {
             outer_diameter,
@@ -229,14 +214,15 @@ impl ObstructedAperture {
     pub fn mask(&self, grid: &Grid, supersampling: usize) -> Result<Array2<f64>> {
         let half_extent = 0.5 * grid.extent();
         if 0.5 * self.outer_diameter > half_extent + 1e-12 {
-            return Err(Error::OutOfRange {
-                name: "outer_diameter",
-                value: self.outer_diameter,
-                allowed: format!(
+            return Err(ParamError::new(
+                "outer_diameter",
+                self.outer_diameter,
+                format!(
                     "at most the array's extent {} D (the aperture must fit the grid)",
                     (grid.extent() * 1e9).round() / 1e9
                 ),
-            });
+            )
+            .into());
         }
         grey_mask(grid, self, supersampling)
     }

@@ -37,7 +37,7 @@
 //! **Correction.** The DM command of the coefficients is synthesised by [`ModeSynthesis`]
 //! (the modes' exponentials computed once), the fast path of [`Controller::phase`].
 
-use crate::error::{out_of_range, Error, Result};
+use crate::error::{Error, Result};
 use crate::extract::{ExtractScratch, Extractor};
 use crate::fourier::{smooth_size, Fft2, Fft2Scratch};
 use crate::model::{LyotScratch, SccModel};
@@ -45,6 +45,7 @@ use dm::{FourierModeSet, Quadrature};
 use faer::{Accum, Mat, MatRef, Par, Side};
 use ndarray::Array2;
 use num_complex::Complex64;
+use optics_core::error::{check, ParamError};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -70,9 +71,7 @@ impl Regularisation {
             Regularisation::Truncated { rcond } => ("regularisation.rcond", *rcond),
             Regularisation::Tikhonov { relative } => ("regularisation.relative", *relative),
         };
-        if !(v.is_finite() && v > 0.0 && v < 1.0) {
-            return Err(out_of_range(name, v, "(0, 1)"));
-        }
+        check(name, v, v.is_finite() && v > 0.0 && v < 1.0, "(0, 1)")?;
         Ok(())
     }
 
@@ -101,11 +100,12 @@ impl InteractionMatrix {
     /// Wraps column-major data.
     pub fn from_columns(rows: usize, cols: usize, data: Vec<f64>) -> Result<Self> {
         if data.len() != rows * cols || rows == 0 || cols == 0 {
-            return Err(out_of_range(
+            return Err(ParamError::new(
                 "interaction matrix",
-                data.len() as f64,
+                data.len(),
                 format!("{rows} x {cols} values"),
-            ));
+            )
+            .into());
         }
         Ok(Self { rows, cols, data })
     }
@@ -171,11 +171,12 @@ impl Solution {
         regularisation.validate()?;
         if let Some(w) = weights {
             if w.len() != im.rows || w.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                return Err(out_of_range(
+                return Err(ParamError::new(
                     "weights",
-                    w.len() as f64,
+                    w.len(),
                     format!("{} finite positive values", im.rows),
-                ));
+                )
+                .into());
             }
             let mut scaled = im.clone();
             for col in scaled.data.chunks_mut(im.rows) {
@@ -272,11 +273,12 @@ impl Solution {
         regularisation: Regularisation,
     ) -> Result<Self> {
         if data.len() != modes * meas || eigenvalues.len() != modes || kept > modes {
-            return Err(out_of_range(
+            return Err(ParamError::new(
                 "solution",
-                data.len() as f64,
+                data.len(),
                 format!("{modes} x {meas} values and {modes} eigenvalues"),
-            ));
+            )
+            .into());
         }
         Ok(Self {
             modes,
@@ -342,11 +344,9 @@ impl Solution {
     /// [`Solution::coefficients`] is tested against.
     pub fn coefficients_plain(&self, y: &[f64]) -> Result<Vec<f64>> {
         if y.len() != self.meas {
-            return Err(out_of_range(
-                "measurement",
-                y.len() as f64,
-                format!("{} values", self.meas),
-            ));
+            return Err(
+                ParamError::new("measurement", y.len(), format!("{} values", self.meas)).into(),
+            );
         }
         Ok(self
             .data
@@ -359,11 +359,12 @@ impl Solution {
 /// The lengths of `S y`: `y` must hold `meas` measurements and `out` `modes` coefficients.
 fn check_product(meas: usize, modes: usize, y: &[f64], out: &[f64]) -> Result<()> {
     if y.len() != meas || out.len() != modes {
-        return Err(out_of_range(
+        return Err(ParamError::new(
             "measurement",
-            y.len() as f64,
+            y.len(),
             format!("{meas} values (and {modes} coefficients)"),
-        ));
+        )
+        .into());
     }
     Ok(())
 }
@@ -520,18 +521,15 @@ impl ModeSynthesis {
     ) -> Result<()> {
         let n = self.n;
         if coefficients.len() != self.modes.len() || coefficients.iter().any(|c| !c.is_finite()) {
-            return Err(out_of_range(
+            return Err(ParamError::new(
                 "coefficients",
-                coefficients.len() as f64,
+                coefficients.len(),
                 format!("{} finite values, one per mode", self.modes.len()),
-            ));
+            )
+            .into());
         }
         if out.dim() != (n, n) {
-            return Err(out_of_range(
-                "phase",
-                out.len() as f64,
-                format!("{n}x{n} values"),
-            ));
+            return Err(ParamError::new("phase", out.len(), format!("{n}x{n} values")).into());
         }
         let (gr, gi) = scratch;
         gr.fill(0.0);
@@ -764,13 +762,12 @@ pub fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> T {
 }
 
 fn check_amplitude(a: f64) -> Result<()> {
-    if !(a.is_finite() && a > 0.0 && a < 1.0) {
-        return Err(out_of_range(
-            "reference amplitude",
-            a,
-            "(0, 1) radian of wavefront phase",
-        ));
-    }
+    check(
+        "reference amplitude",
+        a,
+        a.is_finite() && a > 0.0 && a < 1.0,
+        "(0, 1) radian of wavefront phase",
+    )?;
     Ok(())
 }
 
@@ -839,9 +836,12 @@ impl Controller {
     /// The mode coefficients (in units of the reference amplitude) that cancel the measured
     /// `y = [Re I-, Im I-]`: `-gain S y`.
     pub fn coefficients(&self, y: &[f64], gain: f64) -> Result<Vec<f64>> {
-        if !(gain.is_finite() && gain > 0.0 && gain <= 2.0) {
-            return Err(out_of_range("gain", gain, "(0, 2]"));
-        }
+        check(
+            "gain",
+            gain,
+            gain.is_finite() && gain > 0.0 && gain <= 2.0,
+            "(0, 2]",
+        )?;
         Ok(self
             .solution
             .coefficients(y)?
@@ -859,9 +859,12 @@ impl Controller {
         single: Option<&SolutionF32>,
         out: &mut [f64],
     ) -> Result<()> {
-        if !(gain.is_finite() && gain > 0.0 && gain <= 2.0) {
-            return Err(out_of_range("gain", gain, "(0, 2]"));
-        }
+        check(
+            "gain",
+            gain,
+            gain.is_finite() && gain > 0.0 && gain <= 2.0,
+            "(0, 2]",
+        )?;
         match single {
             Some(s) => s.coefficients_into(y, out)?,
             None => self.solution.coefficients_into(y, out)?,

@@ -6,16 +6,9 @@ use thiserror::Error;
 #[non_exhaustive]
 #[derive(Debug, Error)]
 pub enum Error {
-    /// A parameter is out of its allowed range.
-    #[error("{name} = {value} is out of range: allowed {allowed}")]
-    OutOfRange {
-        /// Parameter name as the user knows it.
-        name: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Allowed range.
-        allowed: String,
-    },
+    /// A parameter is out of its allowed range (the workspace's one parameter error).
+    #[error(transparent)]
+    Param(#[from] optics_core::ParamError),
     /// A geometric requirement fails (hole overlapping the stop, region outside the image...).
     #[error("{context}: {reason}")]
     Geometry {
@@ -56,11 +49,3 @@ pub enum Error {
 
 /// Result type of `scc`.
 pub type Result<T> = std::result::Result<T, Error>;
-
-pub(crate) fn out_of_range(name: &'static str, value: f64, allowed: impl Into<String>) -> Error {
-    Error::OutOfRange {
-        name,
-        value,
-        allowed: allowed.into(),
-    }
-}

@@ -17,7 +17,8 @@
 //! hole on a diagonal (where the lobe reaches only `1.06 + 0.52 = 1.58 D` along each axis),
 //! avoids it.
 
-use crate::error::{out_of_range, Error, Result};
+use crate::error::{Error, Result};
+use optics_core::error::{check, ParamError};
 
 /// The off-axis reference hole in the Lyot stop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,26 +32,22 @@ impl ReferenceHole {
     /// A hole at `separation_d` (in (0, 16] D) from the stop centre, of `diameter_d` (in
     /// (0, 0.5] D), at position angle `angle_deg` (finite, degrees counter-clockwise from +x).
     pub fn new(separation_d: f64, diameter_d: f64, angle_deg: f64) -> Result<Self> {
-        if !(separation_d.is_finite() && separation_d > 0.0 && separation_d <= 16.0) {
-            return Err(out_of_range(
-                "reference_hole.separation_d",
-                separation_d,
-                "(0, 16] pupil diameters",
-            ));
-        }
-        if !(diameter_d.is_finite() && diameter_d > 0.0 && diameter_d <= 0.5) {
-            return Err(out_of_range(
-                "reference_hole.diameter_d",
-                diameter_d,
-                "(0, 0.5] pupil diameters",
-            ));
-        }
+        check(
+            "reference_hole.separation_d",
+            separation_d,
+            separation_d.is_finite() && separation_d > 0.0 && separation_d <= 16.0,
+            "(0, 16] pupil diameters",
+        )?;
+        check(
+            "reference_hole.diameter_d",
+            diameter_d,
+            diameter_d.is_finite() && diameter_d > 0.0 && diameter_d <= 0.5,
+            "(0, 0.5] pupil diameters",
+        )?;
         if !angle_deg.is_finite() {
-            return Err(out_of_range(
-                "reference_hole.angle_deg",
-                angle_deg,
-                "finite degrees",
-            ));
+            return Err(
+                ParamError::new("reference_hole.angle_deg", angle_deg, "finite degrees").into(),
+            );
         }
         Ok(Self {
             separation: separation_d,
@@ -63,7 +60,7 @@ impl ReferenceHole {
     /// across: `epsilon0 = 1.5 D`, `D_R = 1.22 sqrt(2) / n_act D`, along +x.
     pub fn mazoyer(n_act: usize) -> Result<Self> {
         if n_act < 4 {
-            return Err(out_of_range("n_act", n_act as f64, ">= 4 actuators across"));
+            return Err(ParamError::new("n_act", n_act, ">= 4 actuators across").into());
         }
         Self::new(1.5, Self::mazoyer_diameter(n_act), 0.0)
     }

@@ -21,13 +21,14 @@
 //! give a classical Lyot coronagraph (used by the fast tests on a clear pupil), the numerically
 //! designed apodizer of the `coronagraph` crate the paper's APLC.
 
-use crate::error::{out_of_range, Error, Result};
+use crate::error::{Error, Result};
 use crate::extract::Extractor;
 use crate::geometry::{ReferenceHole, SidebandReport};
 use crate::region::Region;
 use ndarray::linalg::general_mat_mul;
 use ndarray::{Array2, Zip};
 use num_complex::Complex64;
+use optics_core::error::{check, ParamError};
 use optics_core::{AmplitudeMask, Grid, MftPropagator, MftScratch, Plane, Wavefront};
 use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
@@ -74,16 +75,18 @@ impl CoronagraphMaps {
 /// A hard occulting disk of `diameter` lambda/D on an odd focal grid (a sample on the axis) at
 /// `samples_per_lambda_d`: the grid and the blocked fraction of each sample.
 pub fn occulting_disk(diameter: f64, samples_per_lambda_d: f64) -> Result<(Grid, Array2<f64>)> {
-    if !(diameter.is_finite() && (0.5..=64.0).contains(&diameter)) {
-        return Err(out_of_range("fpm_diameter", diameter, "[0.5, 64] lambda/D"));
-    }
-    if !(samples_per_lambda_d.is_finite() && (2.0..=32.0).contains(&samples_per_lambda_d)) {
-        return Err(out_of_range(
-            "fpm_samples_per_lambda_d",
-            samples_per_lambda_d,
-            "[2, 32]",
-        ));
-    }
+    check(
+        "fpm_diameter",
+        diameter,
+        diameter.is_finite() && (0.5..=64.0).contains(&diameter),
+        "[0.5, 64] lambda/D",
+    )?;
+    check(
+        "fpm_samples_per_lambda_d",
+        samples_per_lambda_d,
+        samples_per_lambda_d.is_finite() && (2.0..=32.0).contains(&samples_per_lambda_d),
+        "[2, 32]",
+    )?;
     let half = (0.5 * diameter * samples_per_lambda_d).ceil() as usize + 1;
     let side = 2 * half + 1;
     let du = 1.0 / samples_per_lambda_d;
@@ -197,16 +200,20 @@ impl SccModel {
                 reason: "the focal-plane mask must be a square map on its focal grid".into(),
             });
         }
-        if !(wavelength.is_finite() && wavelength > 0.0) {
-            return Err(out_of_range("wavelength", wavelength, "> 0 m"));
-        }
+        check(
+            "wavelength",
+            wavelength,
+            wavelength.is_finite() && wavelength > 0.0,
+            "> 0 m",
+        )?;
         let n = image_size;
         if n < p || n > optics_core::grid::MAX_GRID_SIZE {
-            return Err(out_of_range(
+            return Err(ParamError::new(
                 "image_size",
-                n as f64,
+                n,
                 format!("[{p}, {}] pixels", optics_core::grid::MAX_GRID_SIZE),
-            ));
+            )
+            .into());
         }
         let dx = grid.pixel_scale();
         let origin = grid.origin();
@@ -322,7 +329,7 @@ impl SccModel {
             Some(r) => {
                 if !(r.is_finite() && r > 0.0 && r / dx <= clearance_px && r / dx < 0.5 * n as f64)
                 {
-                    return Err(out_of_range(
+                    return Err(ParamError::new(
                         "sideband_radius_d",
                         r,
                         format!(
@@ -331,7 +338,8 @@ impl SccModel {
                             (clearance_px * dx).min(0.5 * n as f64 * dx),
                             central_px * dx
                         ),
-                    ));
+                    )
+                    .into());
                 }
                 r / dx
             }

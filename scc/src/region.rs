@@ -12,8 +12,9 @@
 //! non-coronagraphic peak, over the half dark hole with 1 lambda/D removed from each edge and
 //! 5 lambda/D around the super-Nyquist spot ([`contrast`]).
 
-use crate::error::{out_of_range, Error, Result};
+use crate::error::{Error, Result};
 use ndarray::Array2;
+use optics_core::error::{check, ParamError};
 use optics_core::{Grid, RobustStd};
 
 /// A rectangle in the frame of a direction from a centre (module docs).
@@ -43,23 +44,21 @@ impl HalfDarkHole {
             ("dark_hole.direction_deg", direction_deg),
         ] {
             if !v.is_finite() {
-                return Err(out_of_range(name, v, "finite"));
+                return Err(ParamError::new(name, v, "finite").into());
             }
         }
-        if !(along.0.is_finite() && along.1.is_finite() && along.1 > along.0) {
-            return Err(out_of_range(
-                "dark_hole.along",
-                along.1 - along.0,
-                "a finite range [a0, a1] with a1 > a0 (lambda/D)",
-            ));
-        }
-        if !(half_width.is_finite() && half_width > 0.0) {
-            return Err(out_of_range(
-                "dark_hole.half_width",
-                half_width,
-                "> 0 lambda/D",
-            ));
-        }
+        check(
+            "dark_hole.along",
+            along.1 - along.0,
+            along.0.is_finite() && along.1.is_finite() && along.1 > along.0,
+            "a finite range [a0, a1] with a1 > a0 (lambda/D)",
+        )?;
+        check(
+            "dark_hole.half_width",
+            half_width,
+            half_width.is_finite() && half_width > 0.0,
+            "> 0 lambda/D",
+        )?;
         Ok(Self {
             centre,
             direction_deg,
@@ -176,11 +175,12 @@ impl Region {
     /// A region from an explicit pixel list `(row, col)` on an `n x n` image (sorted here).
     pub fn from_pixels(n: usize, mut pixels: Vec<(usize, usize)>) -> Result<Self> {
         if pixels.iter().any(|(r, c)| *r >= n || *c >= n) || pixels.is_empty() {
-            return Err(out_of_range(
+            return Err(ParamError::new(
                 "region pixels",
-                pixels.len() as f64,
+                pixels.len(),
                 format!("a non-empty list of pixels inside the {n}x{n} image"),
-            ));
+            )
+            .into());
         }
         pixels.sort_by_key(|(r, c)| (*c, *r));
         pixels.dedup();

@@ -1,22 +1,17 @@
 //! Errors of the `snwfc` experiments: configuration errors name the field and the allowed
 //! range; errors of the lower crates pass through.
 
+use optics_core::{ParamError, ParamValue};
 use thiserror::Error;
 
 /// Errors raised by the experiments.
 #[non_exhaustive]
 #[derive(Debug, Error)]
 pub enum Error {
-    /// A configuration value is out of range.
-    #[error("{field} = {value} is out of range: allowed {allowed}")]
-    Config {
-        /// Field name as written in the TOML config.
-        field: String,
-        /// Offending value, as text.
-        value: String,
-        /// Allowed range.
-        allowed: String,
-    },
+    /// A configuration value is out of range: the workspace's one parameter error, named by
+    /// its TOML key path.
+    #[error(transparent)]
+    Param(#[from] optics_core::ParamError),
     /// From optics-core.
     #[error(transparent)]
     Core(#[from] optics_core::Error),
@@ -37,15 +32,12 @@ pub enum Error {
 /// Result type of `snwfc`.
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// A configuration error for `field`.
+/// The configuration error for `field` (a TOML key path) with `value` and the `allowed` range,
+/// as this crate's error.
 pub fn config_error(
     field: impl Into<String>,
-    value: impl ToString,
+    value: impl Into<ParamValue>,
     allowed: impl Into<String>,
 ) -> Error {
-    Error::Config {
-        field: field.into(),
-        value: value.to_string(),
-        allowed: allowed.into(),
-    }
+    Error::Param(ParamError::new(field.into(), value, allowed))
 }

@@ -488,11 +488,10 @@ impl LabConfig {
             },
         })
         .map_err(|e| match e {
-            dm::Error::OutOfRange {
-                name,
-                value,
-                allowed,
-            } => config_error(format!("dm.{name}"), value, allowed),
+            dm::Error::Param(p) => {
+                let name = format!("dm.{}", p.name());
+                Error::Param(p.renamed(name))
+            }
             other => Error::Dm(other),
         })
     }
@@ -501,11 +500,7 @@ impl LabConfig {
 /// Maps a `wfs` error to the experiment's error (snwfc's error enum has no `wfs` variant yet).
 fn wfs_error(e: wfs::Error) -> Error {
     match e {
-        wfs::Error::OutOfRange {
-            name,
-            value,
-            allowed,
-        } => config_error(name, value, allowed),
+        wfs::Error::Param(p) => Error::Param(p),
         wfs::Error::Dm(d) => Error::Dm(d),
         wfs::Error::Core(c) => Error::Core(c),
         other => config_error("closed loop", other.to_string(), "a well-posed loop"),

@@ -12,7 +12,7 @@
 //! rayon's default pool), so the estimate does not change with `RAYON_NUM_THREADS` (the
 //! summary stays the same bytes) and bounds a run on fewer threads.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::lab::LabConfig;
 use crate::null::NullConfig;
 use crate::psf::PsfConfig;
@@ -38,11 +38,7 @@ pub fn threads() -> u64 {
 pub fn check_peak(estimate: u64, limit_bytes: u64, limit_source: &str, reduce: &str) -> Result<()> {
     match coronagraph::memory::memory_refusal(estimate, limit_bytes, limit_source, reduce) {
         None => Ok(()),
-        Some((value, allowed)) => Err(Error::Config {
-            field: reduce.replace(", ", "/"),
-            value,
-            allowed,
-        }),
+        Some(e) => Err(e.into()),
     }
 }
 
@@ -325,7 +321,7 @@ mod tests {
         assert!(check_peak(10, 10, "--max-memory", "image_size").is_ok());
         let e =
             check_peak(3 << 30, 1 << 30, "--max-memory", "pupil_pixels, image_size").unwrap_err();
-        assert!(matches!(e, Error::Config { .. }));
+        assert!(matches!(e, crate::Error::Param(_)));
         let msg = e.to_string();
         for part in [
             "pupil_pixels/image_size",

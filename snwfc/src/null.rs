@@ -32,7 +32,7 @@ use dm::{Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::bessel::{bessel_j, bessel_j_all, j0, j1};
-use optics_core::{disc_points, ensure_finite, FftPropagator, Field, FocalPoints, Grid, Wavefront};
+use optics_core::{disc_points, ensure_finite, FftPropagator, FocalPoints, Grid, Wavefront};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -56,11 +56,10 @@ impl SineSpec {
     pub fn wave(&self, field: &str) -> Result<SineWave> {
         SineWave::new(self.amplitude_rad, self.angle_deg, self.cpa, self.phase_rad).map_err(|e| {
             match e {
-                dm::Error::OutOfRange {
-                    name,
-                    value,
-                    allowed,
-                } => config_error(format!("{field}.{}", spec_field(name)), value, allowed),
+                dm::Error::Param(p) => {
+                    let name = format!("{field}.{}", spec_field(p.name()));
+                    Error::Param(p.renamed(name))
+                }
                 other => Error::Dm(other),
             }
         })
@@ -614,7 +613,7 @@ impl NullEngine {
                 shifted.push((u - n as f64 * kx, v - n as f64 * ky));
             }
         }
-        ensure_finite("pupil field with the spot and speckle", &Field(base))?;
+        ensure_finite("pupil field with the spot and speckle", base)?;
         let fp = FocalPoints::new(grid, &shifted)?;
         let values = fp.field_of(base);
         ensure_finite("focal field at the evaluation points", &values[..])?;

@@ -116,10 +116,7 @@ pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
         .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
         .collect::<Result<Vec<_>>>()?;
     let field = SineWaveSet::new(waves, config.origin.origin()).pupil_field(&grid, &amplitude)?;
-    optics_core::ensure_finite(
-        "pupil field with the sine waves",
-        &optics_core::Field(&field),
-    )?;
+    optics_core::ensure_finite("pupil field with the sine waves", &field)?;
     let wf = Wavefront::from_field(field, grid, config.wavelength_m)?;
     let fft = FftPropagator::new(&grid, config.image_size)?;
     let img = fft.intensity(&wf)?;

@@ -37,7 +37,7 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::screens::{PowerLawScreen, RmsBand};
 use optics_core::zernike::ZernikeBasis;
-use optics_core::{ensure_finite, AmplitudeMask, Field, Grid, RobustStd};
+use optics_core::{ensure_finite, AmplitudeMask, Grid, ParamValue, RobustStd};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::cache::{self, CacheKey, CacheStatus};
@@ -339,7 +339,7 @@ impl Default for CacheConfig {
     }
 }
 
-fn check(ok: bool, field: &str, value: impl ToString, allowed: &str) -> Result<()> {
+fn check(ok: bool, field: &str, value: impl Into<ParamValue>, allowed: &str) -> Result<()> {
     if ok {
         Ok(())
     } else {
@@ -419,11 +419,7 @@ impl SccConfig {
             }
             .check_design_samples("fpm_diameter_lambda_d")
             .map_err(|e| match e {
-                coronagraph::Error::Config {
-                    field,
-                    value,
-                    allowed,
-                } => config_error(field, value, allowed),
+                coronagraph::Error::Param(p) => crate::Error::Param(p),
                 other => other.into(),
             })?;
         }
@@ -1172,7 +1168,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     } else {
         entrance(&s, &zero, &zero, plate, &zero)
     };
-    ensure_finite("calibration entrance field", &Field(&e0))?;
+    ensure_finite("calibration entrance field", &e0)?;
     let key = c.calibration_key();
     let path = c.cache.dir.as_ref().map(|d| d.join(key.file_name()));
     let mut status = CacheStatus::Disabled;

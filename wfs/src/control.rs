@@ -18,12 +18,14 @@
 //! sine amplitude and phase on the DM ([`ClosedLoop::achieved_sines`]) show the same fitting
 //! error in the units of eq. 5.
 
-use crate::error::{check_range, Error, Result};
+use crate::error::{Error, Result};
 use crate::shack_hartmann::{rms, EdgeLattice, ShackHartmann, Slopes};
 use dm::{fit_sines, ActuatorDm, SineFit, SineWaveSet};
 use faer::Mat;
 use ndarray::Array2;
+use optics_core::error::check_range;
 use optics_core::Grid;
+use optics_core::ParamError;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
@@ -335,11 +337,12 @@ impl LoopConfig {
         check_range("gain", self.gain, 1e-6, 1.999)?;
         check_range("slope_noise", self.slope_noise, 0.0, 1e6)?;
         if self.reference_frames == 0 || self.reference_frames > 100_000 {
-            return Err(Error::OutOfRange {
-                name: "reference_frames",
-                value: self.reference_frames as f64,
-                allowed: "an integer in [1, 100000]".into(),
-            });
+            return Err(ParamError::new(
+                "reference_frames",
+                self.reference_frames,
+                "an integer in [1, 100000]",
+            )
+            .into());
         }
         Ok(())
     }
@@ -387,13 +390,13 @@ impl ClosedLoop {
         let im = model.interaction_matrix(&dm, config.poke)?;
         let recon = Reconstructor::new(&im, config.regularisation)?;
         let noise = if config.slope_noise > 0.0 {
-            Some(
-                Normal::new(0.0, config.slope_noise).map_err(|e| Error::OutOfRange {
-                    name: "slope_noise",
-                    value: config.slope_noise,
-                    allowed: format!("a valid standard deviation ({e})"),
-                })?,
-            )
+            Some(Normal::new(0.0, config.slope_noise).map_err(|e| {
+                ParamError::new(
+                    "slope_noise",
+                    config.slope_noise,
+                    format!("a valid standard deviation ({e})"),
+                )
+            })?)
         } else {
             None
         };

@@ -6,16 +6,9 @@ use thiserror::Error;
 #[non_exhaustive]
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum Error {
-    /// A real-valued parameter is out of range (or NaN).
-    #[error("{name} = {value} is out of range: allowed {allowed}")]
-    OutOfRange {
-        /// Parameter name as the user knows it.
-        name: &'static str,
-        /// Offending value.
-        value: f64,
-        /// Allowed range.
-        allowed: String,
-    },
+    /// A parameter is out of its allowed range (the workspace's one parameter error).
+    #[error(transparent)]
+    Param(#[from] optics_core::ParamError),
     /// An array does not have the shape the sensor expects.
     #[error("{what} has shape {found}, expected {expected}")]
     Shape {
@@ -44,16 +37,3 @@ pub enum Error {
 
 /// Result type of `wfs`.
 pub type Result<T> = std::result::Result<T, Error>;
-
-/// Checks `value` is finite and within `[min, max]`.
-pub(crate) fn check_range(name: &'static str, value: f64, min: f64, max: f64) -> Result<f64> {
-    if value.is_finite() && value >= min && value <= max {
-        Ok(value)
-    } else {
-        Err(Error::OutOfRange {
-            name,
-            value,
-            allowed: format!("finite, in [{min}, {max}]"),
-        })
-    }
-}

@@ -16,10 +16,11 @@
 //! noiseless intensity; each pixel gets Poisson noise plus Gaussian read noise, negative pixels
 //! are set to 0 before centroiding. Seeded (ChaCha8): same seed, same slopes.
 
-use crate::error::{check_range, Error, Result};
+use crate::error::{Error, Result};
 use crate::shack_hartmann::{ShackHartmann, Slopes};
 use ndarray::Array2;
 use num_complex::Complex64;
+use optics_core::error::{check, check_range, check_size, ParamError};
 use rand::Rng;
 use rand_distr::{Distribution, Normal, Poisson};
 use std::f64::consts::PI;
@@ -66,32 +67,14 @@ impl LensletImager {
         oversampling: usize,
         window: usize,
     ) -> Result<Self> {
-        let bad = |name, v: usize, allowed: &str| Error::OutOfRange {
-            name,
-            value: v as f64,
-            allowed: allowed.into(),
-        };
-        if !(2..=64).contains(&samples) {
-            return Err(bad(
-                "pupil samples per subaperture",
-                samples,
-                "an integer in [2, 64]",
-            ));
-        }
-        if !(1..=16).contains(&oversampling) {
-            return Err(bad(
-                "focal pixels per lambda/d",
-                oversampling,
-                "an integer in [1, 16]",
-            ));
-        }
-        if !(2..=256).contains(&window) {
-            return Err(bad(
-                "centroid window",
-                window,
-                "an integer in [2, 256] pixels",
-            ));
-        }
+        check_size("pupil samples per subaperture", samples, 2, 64)?;
+        check_size("focal pixels per lambda/d", oversampling, 1, 16)?;
+        check(
+            "centroid window",
+            window,
+            (2..=256).contains(&window),
+            "an integer in [2, 256] pixels",
+        )?;
         let n = sensor.n_across() as f64;
         let du = n / oversampling as f64;
         let u: Vec<f64> = (0..window)
@@ -159,13 +142,15 @@ impl LensletImager {
         let mut out = Slopes::zeros(self.sensor.n_used());
         let mut noise = noise;
         let read = match &noise {
-            Some((n, _)) if n.read_noise > 0.0 => Some(Normal::new(0.0, n.read_noise).map_err(
-                |e| Error::OutOfRange {
-                    name: "read_noise",
-                    value: n.read_noise,
-                    allowed: format!("a valid standard deviation ({e})"),
-                },
-            )?),
+            Some((n, _)) if n.read_noise > 0.0 => {
+                Some(Normal::new(0.0, n.read_noise).map_err(|e| {
+                    ParamError::new(
+                        "read_noise",
+                        n.read_noise,
+                        format!("a valid standard deviation ({e})"),
+                    )
+                })?)
+            }
             _ => None,
         };
         for i in 0..self.sensor.n_used() {

@@ -45,6 +45,7 @@
 use crate::error::{Error, Result};
 use dm::{Origin, SineWaveSet};
 use ndarray::Array2;
+use optics_core::error::{check, ParamError};
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
@@ -148,15 +149,16 @@ impl EdgeLattice {
     pub fn new(intervals: usize, rule: EdgeRule) -> Result<Self> {
         let even = rule == EdgeRule::Simpson;
         if !(1..=64).contains(&intervals) || (even && intervals % 2 == 1) {
-            return Err(Error::OutOfRange {
-                name: "lattice intervals per subaperture",
-                value: intervals as f64,
-                allowed: if even {
-                    "an even integer in [2, 64] for Simpson's rule".into()
+            return Err(ParamError::new(
+                "lattice intervals per subaperture",
+                intervals,
+                if even {
+                    "an even integer in [2, 64] for Simpson's rule"
                 } else {
-                    "an integer in [1, 64]".into()
+                    "an integer in [1, 64]"
                 },
-            });
+            )
+            .into());
         }
         // Weights in units of the lattice step h = d / m.
         let mut weights = [0.0; 65];
@@ -214,20 +216,20 @@ impl ShackHartmann {
     /// pupil chosen by `criterion`.
     pub fn new(n_across: usize, criterion: UsedCriterion) -> Result<Self> {
         if !(1..=MAX_SUBAPERTURES_ACROSS).contains(&n_across) {
-            return Err(Error::OutOfRange {
-                name: "subapertures_across",
-                value: n_across as f64,
-                allowed: format!("an integer in [1, {MAX_SUBAPERTURES_ACROSS}]"),
-            });
+            return Err(ParamError::new(
+                "subapertures_across",
+                n_across,
+                format!("an integer in [1, {MAX_SUBAPERTURES_ACROSS}]"),
+            )
+            .into());
         }
         if let UsedCriterion::IlluminatedFraction(f) = criterion {
-            if !(f.is_finite() && f > 0.0 && f <= 1.0) {
-                return Err(Error::OutOfRange {
-                    name: "illuminated fraction",
-                    value: f,
-                    allowed: "finite, in (0, 1]".into(),
-                });
-            }
+            check(
+                "illuminated fraction",
+                f,
+                f.is_finite() && f > 0.0 && f <= 1.0,
+                "finite, in (0, 1]",
+            )?;
         }
         let d = 1.0 / n_across as f64;
         const SUB: usize = 32;
@@ -264,16 +266,17 @@ impl ShackHartmann {
             }
         }
         if used.is_empty() {
-            return Err(Error::OutOfRange {
-                name: "illuminated fraction",
-                value: match criterion {
+            return Err(ParamError::new(
+                "illuminated fraction",
+                match criterion {
                     UsedCriterion::IlluminatedFraction(f) => f,
                     UsedCriterion::CentreInside => 0.0,
                 },
-                allowed: format!(
+                format!(
                     "a criterion that keeps at least one of {n_across}x{n_across} subapertures"
                 ),
-            });
+            )
+            .into());
         }
         Ok(Self {
             n: n_across,

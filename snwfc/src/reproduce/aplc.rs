@@ -5,8 +5,9 @@
 
 use super::markdown::{fixed, sci, Table};
 use super::Step;
-use crate::{Error, Result};
+use crate::Result;
 use coronagraph::{annulus_mean, CoronagraphConfig};
+use optics_core::ParamError;
 use serde::Serialize;
 
 /// The aberration seeds of the table.
@@ -61,15 +62,12 @@ pub fn run(step: &mut dyn FnMut(Step)) -> Result<AplcTable> {
     step(Step::Start("GPI APLC: design and images".into()));
     let config = CoronagraphConfig::gpi_paper();
     let setup = config.build()?;
-    let design = setup.design.as_ref().ok_or_else(|| Error::Config {
-        field: "apodizer.design".into(),
-        value: "none".into(),
-        allowed: "eigen for the paper's APLC".into(),
-    })?;
-    let aperture = setup.aperture.as_ref().ok_or_else(|| Error::Config {
-        field: "pupil.kind".into(),
-        value: config.pupil.kind.clone(),
-        allowed: "gpi for the paper's APLC".into(),
+    let design = setup
+        .design
+        .as_ref()
+        .ok_or_else(|| ParamError::new("apodizer.design", "none", "eigen for the paper's APLC"))?;
+    let aperture = setup.aperture.as_ref().ok_or_else(|| {
+        ParamError::new("pupil.kind", &config.pupil.kind, "gpi for the paper's APLC")
     })?;
     let d2 = pupil::gpi::PRIMARY_DIAMETER_M.powi(2);
     let grid = *setup.aplc.image_grid();
