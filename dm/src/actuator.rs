@@ -451,6 +451,7 @@ fn solve_small(mut a: Array2<f64>, mut b: Array1<f64>) -> Result<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Error;
     use crate::sine::Origin;
 
     #[test]
