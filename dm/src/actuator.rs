@@ -451,8 +451,8 @@ fn solve_small(mut a: Array2<f64>, mut b: Array1<f64>) -> Result<Vec<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::Error;
     use crate::sine::Origin;
+    use crate::Error;
 
     #[test]
     fn dm97_has_97_actuators_and_nyquist_5_5() {

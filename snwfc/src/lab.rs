@@ -51,6 +51,7 @@ use crate::null::{
 use dm::{ActuatorDm, ActuatorDmConfig, SineFit, SineWave, SineWaveSet, StrokePolicy};
 use ndarray::Array2;
 use num_complex::Complex64;
+use optics_core::error::{check_range, check_size};
 use optics_core::{ensure_finite, Detector, FftPropagator, FocalPoints, Grid, Wavefront};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -312,24 +313,9 @@ impl LabConfig {
     /// Checks every field (errors name the TOML field and the allowed range), builds nothing
     /// expensive.
     pub fn validate(&self) -> Result<()> {
-        let range = |field: &str, v: f64, lo: f64, hi: f64| -> Result<()> {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(config_error(field, v, format!("finite, in [{lo}, {hi}]")))
-            }
-        };
-        let size = |field: &str, v: usize, lo: usize, hi: usize| -> Result<()> {
-            if (lo..=hi).contains(&v) {
-                Ok(())
-            } else {
-                Err(config_error(
-                    field,
-                    v,
-                    format!("an integer in [{lo}, {hi}]"),
-                ))
-            }
-        };
+        // The workspace's one range check, under the names this function reads best with.
+        let range = |field: &'static str, v, lo, hi| check_range(field, v, lo, hi).map(drop);
+        let size = |field: &'static str, v, lo, hi| check_size(field, v, lo, hi).map(drop);
         range("wavelength_m", self.wavelength_m, 1e-8, 1e-4)?;
         let c = &self.camera;
         size("camera.pupil_pixels", c.pupil_pixels, 16, 1024)?;
