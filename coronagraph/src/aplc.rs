@@ -223,7 +223,7 @@ impl Aplc {
     /// The unaberrated entrance field: the pupil amplitude `P` at `wavelength` (m).
     pub fn entrance(&self, wavelength: f64) -> Result<Wavefront> {
         Ok(Wavefront::from_field(
-            self.pupil.transmission.mapv(|t| Complex64::new(t, 0.0)),
+            self.pupil.transmission().mapv(|t| Complex64::new(t, 0.0)),
             *self.pupil.grid(),
             wavelength,
         )?)
@@ -259,8 +259,8 @@ impl Aplc {
         retag(&mut s.apodized, wl)?;
         retag(&mut s.focal, wl)?;
         retag(&mut s.lyot, wl)?;
-        Zip::from(&mut s.apodized.field)
-            .and(&entrance.field)
+        Zip::from(s.apodized.field_mut())
+            .and(entrance.field())
             .and(self.apodizer.transmission())
             .for_each(|o, &e, &a| *o = e * a);
         let (p, l) = (self.pupil.grid().n(), self.lyot_grid.n());
@@ -268,7 +268,7 @@ impl Aplc {
         if with_mask {
             self.mft_pupil
                 .forward_with_scratch(&s.apodized, &mut s.focal, &mut s.mft_pupil)?;
-            Zip::from(&mut s.focal.field)
+            Zip::from(s.focal.field_mut())
                 .and(self.fpm.blocked())
                 .for_each(|f, &b| *f *= b);
             match (&self.mft_lyot, &mut s.mft_lyot) {
@@ -278,12 +278,15 @@ impl Aplc {
                         .backward_with_scratch(&s.focal, &mut s.lyot, &mut s.mft_pupil)?
                 }
             }
-            s.lyot.field.mapv_inplace(|v| -v);
+            s.lyot.field_mut().mapv_inplace(|v| -v);
         } else {
-            s.lyot.field.fill(Complex64::default());
+            s.lyot.field_mut().fill(Complex64::default());
         }
-        let mut window = s.lyot.field.slice_mut(s![off..off + p, off..off + p]);
-        window += &s.apodized.field;
+        let mut window = s
+            .lyot
+            .field_mut()
+            .slice_move(s![off..off + p, off..off + p]);
+        window += s.apodized.field();
         Ok(())
     }
 
@@ -297,7 +300,7 @@ impl Aplc {
     ) -> Result<()> {
         self.lyot_grid.check_same(lyot.grid(), "Aplc Lyot field")?;
         self.lyot_core(entrance, s, true)?;
-        lyot.field.assign(&s.lyot.field);
+        lyot.field_mut().assign(s.lyot.field());
         retag(lyot, entrance.wavelength())
     }
 
@@ -310,8 +313,8 @@ impl Aplc {
 
     fn apply_stop(&self, s: &mut AplcScratch) -> Result<()> {
         retag(&mut s.stopped, s.lyot.wavelength())?;
-        Zip::from(&mut s.stopped.field)
-            .and(&s.lyot.field)
+        Zip::from(s.stopped.field_mut())
+            .and(s.lyot.field())
             .and(self.lyot_stop.transmission())
             .for_each(|o, &e, &t| *o = e * t);
         Ok(())
@@ -382,11 +385,9 @@ fn scratch_mismatch() -> Error {
 
 /// Re-labels a buffer's wavelength without touching its samples (grids already match).
 fn retag(wf: &mut Wavefront, wavelength: f64) -> Result<()> {
-    if wf.wavelength() != wavelength {
-        let grid = *wf.grid();
-        let field = std::mem::take(&mut wf.field);
-        *wf = Wavefront::from_field(field, grid, wavelength)?;
-    }
+    optics_core::error::check_positive("wavelength", wavelength)?;
+    let grid = *wf.grid();
+    wf.retarget(grid, wavelength);
     Ok(())
 }
 

@@ -31,7 +31,7 @@ use crate::fpm::FocalPlaneMask;
 use faer::Mat;
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::{AmplitudeMask, Grid, MftPropagator, Propagator, Wavefront};
+use optics_core::{AmplitudeMask, Grid, MftPropagator, Operator, Wavefront};
 
 /// Largest eigenproblem accepted (blocked focal samples): about 10 s of eigen-solve.
 pub const MAX_DESIGN_SAMPLES: usize = 6000;
@@ -65,7 +65,7 @@ impl Apodizer {
 
     /// Transmission `[row (y), col (x)]`.
     pub fn transmission(&self) -> &Array2<f64> {
-        &self.mask.transmission
+        self.mask.transmission()
     }
 }
 
@@ -120,7 +120,7 @@ pub fn design_apodizer(
     n_report: usize,
 ) -> Result<ApodizerDesign> {
     let grid = *pupil.grid();
-    let p = &pupil.transmission;
+    let p = pupil.transmission();
     let fgrid = *fpm.grid();
     let side = fgrid.n();
     let half = (side / 2) as isize;
@@ -164,9 +164,9 @@ pub fn design_apodizer(
     let mft = MftPropagator::new(&grid, &hgrid)?;
     let p2 = Wavefront::from_field(p.mapv(|t| Complex64::new(t * t, 0.0)), grid, 1.0)?;
     let mut hw = Wavefront::zeros(hgrid, 1.0)?;
-    mft.forward(&p2, &mut hw)?;
+    mft.forward_into(&p2, &mut hw, &mut Operator::make_scratch(&mft))?;
     let c = grid.pixel_scale() * fgrid.pixel_scale();
-    let h = |dk: isize, dl: isize| hw.field[[(dl + hh) as usize, (dk + hh) as usize]] * c;
+    let h = |dk: isize, dl: isize| hw.field()[[(dl + hh) as usize, (dk + hh) as usize]] * c;
     let sb: Vec<f64> = rows
         .iter()
         .map(|&(k, l, _, _)| b[[(l + half) as usize, (k + half) as usize]].sqrt())
@@ -228,14 +228,14 @@ pub fn design_apodizer(
             1.0,
         )?;
         let mut f = Wavefront::zeros(fgrid, 1.0)?;
-        mft_mask.forward(&e, &mut f)?;
-        ndarray::Zip::from(&mut f.field)
+        mft_mask.forward_into(&e, &mut f, &mut Operator::make_scratch(&mft_mask))?;
+        ndarray::Zip::from(f.field_mut())
             .and(b)
             .for_each(|x, &bb| *x *= bb);
         let mut k = Wavefront::zeros(grid, 1.0)?;
-        mft_mask.backward(&f, &mut k)?;
+        mft_mask.backward_into(&f, &mut k, &mut Operator::make_scratch(&mft_mask))?;
         let mut worst = 0.0f64;
-        for ((r, cc), v) in k.field.indexed_iter() {
+        for ((r, cc), v) in k.field().indexed_iter() {
             let d = Complex64::new(p[[r, cc]], 0.0) * v - eigenvalue * psi[[r, cc]];
             worst = worst.max(d.norm());
         }
@@ -305,7 +305,7 @@ fn eigenfunction(
     let mut focal = Wavefront::zeros(*fgrid, 1.0)?;
     for (i, &(k, l, im, weight)) in rows.iter().enumerate() {
         let coeff = w(i) * weight * sb[i];
-        let cell = &mut focal.field[[(l + half) as usize, (k + half) as usize]];
+        let cell = &mut focal.field_mut()[[(l + half) as usize, (k + half) as usize]];
         // conj(alpha - i beta) = alpha + i beta.
         if im {
             cell.im += coeff;
@@ -314,8 +314,8 @@ fn eigenfunction(
         }
     }
     let mut back = Wavefront::zeros(*grid, 1.0)?;
-    mft_mask.backward(&focal, &mut back)?;
-    let mut psi = Array2::from_shape_fn(p.dim(), |(r, cc)| p[[r, cc]] * back.field[[r, cc]].re);
+    mft_mask.backward_into(&focal, &mut back, &mut Operator::make_scratch(mft_mask))?;
+    let mut psi = Array2::from_shape_fn(p.dim(), |(r, cc)| p[[r, cc]] * back.field()[[r, cc]].re);
     let sum: f64 = psi.sum();
     let peak = psi.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     if peak.is_nan() || peak <= 0.0 {

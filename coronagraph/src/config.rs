@@ -783,22 +783,22 @@ pub fn contrast_images(
     ensure_finite("entrance amplitude", amplitude)?;
     let star = aplc.entrance(wavelength)?;
     let mut aberrated = star.clone();
-    if phase.dim() != star.field.dim() || amplitude.dim() != star.field.dim() {
+    if phase.dim() != star.field().dim() || amplitude.dim() != star.field().dim() {
         return Err(Error::Geometry {
             context: "aberrations",
             reason: format!(
                 "phase {:?} and amplitude {:?} must match the entrance grid {:?}",
                 phase.dim(),
                 amplitude.dim(),
-                star.field.dim()
+                star.field().dim()
             ),
         });
     }
-    Zip::from(&mut aberrated.field)
+    Zip::from(aberrated.field_mut())
         .and(phase)
         .and(amplitude)
         .for_each(|e, &p, &a| *e *= Complex64::from_polar(1.0 + a, p));
-    ensure_finite("aberrated entrance field", &Field(&aberrated.field))?;
+    ensure_finite("aberrated entrance field", &Field(aberrated.field()))?;
     let peak = aplc.reference_peak(wavelength)?;
     ensure_finite(
         "contrast normalisation (peak without the focal mask)",

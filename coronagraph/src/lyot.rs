@@ -60,7 +60,7 @@ impl LyotStop {
 
     /// Transmission map `[row (y), col (x)]`.
     pub fn transmission(&self) -> &Array2<f64> {
-        &self.mask.transmission
+        self.mask.transmission()
     }
 
     /// The stop as an optical element.

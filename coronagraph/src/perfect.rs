@@ -34,16 +34,16 @@ impl PerfectCoronagraph {
         self.pupil
             .grid()
             .check_same(entrance.grid(), "PerfectCoronagraph entrance")?;
-        let t = &self.pupil.transmission;
+        let t = self.pupil.transmission();
         let proj: Complex64 = entrance
-            .field
+            .field()
             .iter()
             .zip(t.iter())
             .map(|(e, p)| e * *p)
             .sum::<Complex64>()
             / self.norm.max(1e-300);
         let mut out = entrance.clone();
-        ndarray::Zip::from(&mut out.field)
+        ndarray::Zip::from(out.field_mut())
             .and(t)
             .for_each(|e, &p| *e -= proj * p);
         Ok(out)
@@ -57,7 +57,7 @@ impl PerfectCoronagraph {
     /// The normalisation: the peak of the image of the unaberrated pupil without coronagraph.
     pub fn reference_peak(&self, wavelength: f64) -> Result<f64> {
         let wf = Wavefront::from_field(
-            self.pupil.transmission.mapv(|t| Complex64::new(t, 0.0)),
+            self.pupil.transmission().mapv(|t| Complex64::new(t, 0.0)),
             *self.pupil.grid(),
             wavelength,
         )?;

@@ -37,7 +37,7 @@ fn small_eigenproblem_matches_the_dense_operator() {
                 .map(|j| {
                     let (y, x) = (g.coord(j / n), g.coord(j % n));
                     let ph = -2.0 * std::f64::consts::PI * (u * x + v * y);
-                    Complex64::from_polar(sb * c * pupil.transmission[[j / n, j % n]], ph)
+                    Complex64::from_polar(sb * c * pupil.transmission()[[j / n, j % n]], ph)
                 })
                 .collect()
         })

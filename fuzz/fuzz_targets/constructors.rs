@@ -85,7 +85,7 @@ fn optics_core_ctors(x: &mut Input) {
         if let Ok(m) = MftPropagator::new(&g, &f) {
             if let Ok(w) = Wavefront::flat(g, 1.0) {
                 let mut out = Wavefront::zeros(f, 1.0).unwrap();
-                let _ = m.forward(&w, &mut out);
+                let _ = m.forward_into(&w, &mut out, &mut Operator::make_scratch(&m));
             }
         }
     }
@@ -215,7 +215,7 @@ fn coronagraph_ctors(x: &mut Input) {
             };
             let _ = coronagraph::design_apodizer(&pm, &fpm, crit, x.size().min(1 << 16));
         }
-        let stop = coronagraph::LyotStop::new(g, pm.transmission.clone()).unwrap();
+        let stop = coronagraph::LyotStop::new(g, pm.transmission().clone()).unwrap();
         let _ = coronagraph::Aplc::new(
             pm.clone(),
             coronagraph::Apodizer::clear(g),

@@ -1,41 +1,28 @@
-//! Optical elements: precomputed maps that act on a [`Wavefront`] in place.
+//! Pointwise optical elements: precomputed maps that act on a [`Wavefront`] in place
+//! ([`Element`]s, hence [`crate::Operator`]s).
 //!
-//! As in HCIPy, every element has a `forward` and a `backward`, and `backward` is the adjoint
-//! of `forward` (a mask multiplies by its conjugate), so Jacobians and interaction matrices can
-//! be built by back-propagation. Elements are built once on their grid; applying is one pass.
+//! As in HCIPy, `backward` is the adjoint of `forward`: a real mask is self-adjoint, a phase
+//! element multiplies by the conjugate phase. Elements are built once on their grid; applying
+//! is one pass.
 
 use crate::error::{Error, Result};
 use crate::grid::Grid;
+use crate::operator::Element;
 use crate::wavefront::Wavefront;
 use ndarray::{Array2, Zip};
 use num_complex::Complex64;
-
-/// An element acting on a wavefront in place.
-pub trait OpticalElement: Send + Sync {
-    /// Applies the element.
-    fn forward(&self, wf: &mut Wavefront) -> Result<()>;
-    /// Applies the adjoint of [`OpticalElement::forward`].
-    fn backward(&self, wf: &mut Wavefront) -> Result<()>;
-}
 
 /// A real amplitude transmission map (pupil, apodizer, stop): `E <- t E`. Self-adjoint.
 #[derive(Debug, Clone)]
 pub struct AmplitudeMask {
     grid: Grid,
-    /// Transmission per pixel, `[row (y), col (x)]`.
-    pub transmission: Array2<f64>,
+    transmission: Array2<f64>,
 }
 
 impl AmplitudeMask {
     /// Wraps a transmission map sampled on `grid`; every value must be finite.
     pub fn new(grid: Grid, transmission: Array2<f64>) -> Result<Self> {
-        if transmission.dim() != (grid.n(), grid.n()) {
-            return Err(Error::GridMismatch {
-                context: "AmplitudeMask::new",
-                expected: format!("{0}x{0}", grid.n()),
-                found: format!("{}x{}", transmission.nrows(), transmission.ncols()),
-            });
-        }
+        check_map("AmplitudeMask::new", &grid, &transmission)?;
         crate::health::ensure_finite("amplitude mask", &transmission)?;
         Ok(Self { grid, transmission })
     }
@@ -45,22 +32,30 @@ impl AmplitudeMask {
         &self.grid
     }
 
+    /// Transmission per pixel, `[row (y), col (x)]`.
+    pub fn transmission(&self) -> &Array2<f64> {
+        &self.transmission
+    }
+
     /// Sum of `t^2`: the transmitted power of a unit flat wave.
     pub fn power(&self) -> f64 {
         self.transmission.iter().map(|t| t * t).sum()
     }
 }
 
-impl OpticalElement for AmplitudeMask {
-    fn forward(&self, wf: &mut Wavefront) -> Result<()> {
+impl Element for AmplitudeMask {
+    fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    fn forward_in_place(&self, wf: &mut Wavefront) -> Result<()> {
         self.grid.check_same(wf.grid(), "AmplitudeMask::forward")?;
-        Zip::from(&mut wf.field)
+        Zip::from(wf.field_mut())
             .and(&self.transmission)
             .par_for_each(|e, &t| *e *= t);
         Ok(())
     }
-    fn backward(&self, wf: &mut Wavefront) -> Result<()> {
-        self.forward(wf)
+    fn backward_in_place(&self, wf: &mut Wavefront) -> Result<()> {
+        self.forward_in_place(wf)
     }
 }
 
@@ -68,20 +63,13 @@ impl OpticalElement for AmplitudeMask {
 #[derive(Debug, Clone)]
 pub struct PhaseScreen {
     grid: Grid,
-    /// Phase per pixel in radians, `[row (y), col (x)]`.
-    pub phase: Array2<f64>,
+    phase: Array2<f64>,
 }
 
 impl PhaseScreen {
     /// Wraps a phase map (radians) sampled on `grid`; every value must be finite.
     pub fn new(grid: Grid, phase: Array2<f64>) -> Result<Self> {
-        if phase.dim() != (grid.n(), grid.n()) {
-            return Err(Error::GridMismatch {
-                context: "PhaseScreen::new",
-                expected: format!("{0}x{0}", grid.n()),
-                found: format!("{}x{}", phase.nrows(), phase.ncols()),
-            });
-        }
+        check_map("PhaseScreen::new", &grid, &phase)?;
         crate::health::ensure_finite("phase screen", &phase)?;
         Ok(Self { grid, phase })
     }
@@ -91,78 +79,63 @@ impl PhaseScreen {
         &self.grid
     }
 
+    /// Phase per pixel in radians, `[row (y), col (x)]`.
+    pub fn phase(&self) -> &Array2<f64> {
+        &self.phase
+    }
+
     fn apply(&self, wf: &mut Wavefront, sign: f64) -> Result<()> {
         self.grid.check_same(wf.grid(), "PhaseScreen")?;
-        Zip::from(&mut wf.field)
+        Zip::from(wf.field_mut())
             .and(&self.phase)
             .par_for_each(|e, &p| *e *= Complex64::from_polar(1.0, sign * p));
         Ok(())
     }
 }
 
-impl OpticalElement for PhaseScreen {
-    fn forward(&self, wf: &mut Wavefront) -> Result<()> {
+impl Element for PhaseScreen {
+    fn grid(&self) -> &Grid {
+        &self.grid
+    }
+    fn forward_in_place(&self, wf: &mut Wavefront) -> Result<()> {
         self.apply(wf, 1.0)
     }
-    fn backward(&self, wf: &mut Wavefront) -> Result<()> {
+    fn backward_in_place(&self, wf: &mut Wavefront) -> Result<()> {
         self.apply(wf, -1.0)
     }
 }
 
-/// An ordered list of elements applied in turn: an optical train reads like its layout.
-#[derive(Default)]
-pub struct System {
-    elements: Vec<Box<dyn OpticalElement>>,
-}
-
-impl System {
-    /// An empty system.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Appends an element (builder style).
-    pub fn with(mut self, element: impl OpticalElement + 'static) -> Self {
-        self.elements.push(Box::new(element));
-        self
-    }
-
-    /// Number of elements.
-    pub fn len(&self) -> usize {
-        self.elements.len()
-    }
-
-    /// True when the system holds no element.
-    pub fn is_empty(&self) -> bool {
-        self.elements.is_empty()
-    }
-}
-
-impl OpticalElement for System {
-    fn forward(&self, wf: &mut Wavefront) -> Result<()> {
-        self.elements.iter().try_for_each(|e| e.forward(wf))
-    }
-    fn backward(&self, wf: &mut Wavefront) -> Result<()> {
-        self.elements.iter().rev().try_for_each(|e| e.backward(wf))
+/// Checks that a map has the grid's shape.
+fn check_map(context: &'static str, grid: &Grid, map: &Array2<f64>) -> Result<()> {
+    if map.dim() == (grid.n(), grid.n()) {
+        Ok(())
+    } else {
+        Err(Error::GridMismatch {
+            context,
+            expected: format!("{0}x{0}", grid.n()),
+            found: format!("{}x{}", map.nrows(), map.ncols()),
+        })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::operator::{Operator, System};
 
     #[test]
     fn phase_backward_undoes_forward_and_mask_is_self_adjoint() {
         let g = Grid::pupil_across(8).unwrap();
         let phase = Array2::from_shape_fn((8, 8), |(r, c)| 0.1 * r as f64 - 0.3 * c as f64);
         let mask = Array2::from_shape_fn((8, 8), |(r, c)| ((r + c) % 3) as f64 / 2.0);
-        let sys = System::new()
-            .with(PhaseScreen::new(g, phase).unwrap())
-            .with(AmplitudeMask::new(g, mask.clone()).unwrap());
-        let mut wf = Wavefront::flat(g, 1e-6).unwrap();
-        sys.forward(&mut wf).unwrap();
-        sys.backward(&mut wf).unwrap();
-        for ((r, c), e) in wf.field.indexed_iter() {
+        let sys = System::new(g)
+            .then(PhaseScreen::new(g, phase).unwrap())
+            .unwrap()
+            .then(AmplitudeMask::new(g, mask.clone()).unwrap())
+            .unwrap();
+        let wf = Wavefront::flat(g, 1e-6).unwrap();
+        let back = sys.backward(&sys.forward(&wf).unwrap()).unwrap();
+        for ((r, c), e) in back.field().indexed_iter() {
             let t = mask[[r, c]];
             assert!((e - Complex64::new(t * t, 0.0)).norm() < 1e-14);
         }

@@ -45,6 +45,12 @@ pub enum Error {
         /// Row-major index of the first non-finite sample.
         index: usize,
     },
+    /// A scratch made by one operator type was passed to another.
+    #[error("scratch mismatch in {context}: pass the scratch this operator's make_scratch made")]
+    ScratchMismatch {
+        /// The operator that received it.
+        context: &'static str,
+    },
     /// A linear-algebra step failed (singular system, no convergence).
     #[error("linear algebra failed in {context}: {reason}")]
     LinearAlgebra {

@@ -53,7 +53,7 @@
 
 use crate::error::{check_size, Error, Result};
 use crate::grid::{Grid, Plane, MAX_GRID_SIZE};
-use crate::propagator::{prepare_output, Propagator};
+use crate::operator::{Operator, Scratch};
 use crate::wavefront::Wavefront;
 use ndarray::Array2;
 use num_complex::{Complex, Complex64};
@@ -887,8 +887,8 @@ impl<T: FftFloat> FftPropagator<T> {
         self.output
             .check_same(to.grid(), "FftPropagator::forward output")?;
         self.check_scratch(scratch)?;
-        let input = standard(&from.field, "FftPropagator::forward input", self.p)?;
-        let output = standard_mut(&mut to.field, "FftPropagator::forward output", self.n)?;
+        let input = standard(from.field(), "FftPropagator::forward input", self.p)?;
+        let output = to.as_mut_slice();
         match T::as_working_mut(output) {
             Some(output) => self.forward_in_place(input, |v| narrow(*v), output, scratch),
             None => self.forward_core(input, |v| narrow(*v), output, widen, scratch),
@@ -922,7 +922,7 @@ impl<T: FftFloat> FftPropagator<T> {
         self.input
             .check_same(from.grid(), "FftPropagator::intensity input")?;
         self.check_scratch(scratch)?;
-        let input = standard(&from.field, "FftPropagator::intensity input", self.p)?;
+        let input = standard(from.field(), "FftPropagator::intensity input", self.p)?;
         let output = standard_mut(out, "FftPropagator::intensity output", self.n)?;
         self.forward_core(
             input,
@@ -960,13 +960,13 @@ impl<T: FftFloat> FftPropagator<T> {
         self.input
             .check_same(to.grid(), "FftPropagator::backward output")?;
         self.check_scratch(scratch)?;
-        let input = standard(&from.field, "FftPropagator::backward input", self.n)?;
-        let output = standard_mut(&mut to.field, "FftPropagator::backward output", self.p)?;
+        let input = standard(from.field(), "FftPropagator::backward input", self.n)?;
+        let output = to.as_mut_slice();
         self.backward_core(input, |v| narrow(*v), output, widen, scratch);
         Ok(())
     }
 
-    /// The focal grid (same as [`Propagator::output_grid`], without importing the trait).
+    /// The focal grid (same as [`Operator::output_grid`], without importing the trait).
     pub fn output_grid_ref(&self) -> &Grid {
         &self.output
     }
@@ -1001,21 +1001,30 @@ fn layout_error(context: &'static str, side: usize, dim: (usize, usize)) -> Erro
     }
 }
 
-impl<T: FftFloat> Propagator for FftPropagator<T> {
+impl<T: FftFloat> Operator for FftPropagator<T> {
     fn input_grid(&self) -> &Grid {
         &self.input
     }
     fn output_grid(&self) -> &Grid {
         &self.output
     }
-    fn forward(&self, from: &Wavefront, to: &mut Wavefront) -> Result<()> {
-        prepare_output(to, &self.output, from.wavelength())?;
-        let mut s = self.make_scratch();
-        self.forward_with_scratch(from, to, &mut s)
+    fn scratch_bytes(&self) -> usize {
+        let block = ROW_GROUP.max(col_block::<T>(COL_BLOCK_BYTES)) * block_stride::<T>(self.n);
+        let fft = self
+            .forward_fft
+            .get_inplace_scratch_len()
+            .max(self.inverse_fft.get_inplace_scratch_len());
+        (self.p * self.n + self.chunks * (block + fft)) * std::mem::size_of::<Complex<T>>()
     }
-    fn backward(&self, from: &Wavefront, to: &mut Wavefront) -> Result<()> {
-        prepare_output(to, &self.input, from.wavelength())?;
-        let mut s = self.make_scratch();
-        self.backward_with_scratch(from, to, &mut s)
+    fn make_scratch(&self) -> Scratch {
+        Scratch::new(FftPropagator::make_scratch(self))
+    }
+    fn forward_into(&self, from: &Wavefront, to: &mut Wavefront, s: &mut Scratch) -> Result<()> {
+        to.retarget(self.output, from.wavelength());
+        self.forward_with_scratch(from, to, s.get_mut("FftPropagator")?)
+    }
+    fn backward_into(&self, from: &Wavefront, to: &mut Wavefront, s: &mut Scratch) -> Result<()> {
+        to.retarget(self.input, from.wavelength());
+        self.backward_with_scratch(from, to, s.get_mut("FftPropagator")?)
     }
 }

@@ -1,8 +1,9 @@
 //! # optics-core
 //!
 //! The shared abstractions of snwfc-rs: a [`Grid`] per plane, a complex [`Wavefront`], the
-//! [`OpticalElement`] and [`Propagator`] traits (HCIPy-style `forward` / `backward`, backward
-//! being the adjoint), a unitary zero-padded [`FftPropagator`], a [`MftPropagator`]
+//! [`Operator`] trait for every optic that maps a wavefront to a wavefront (HCIPy-style
+//! `forward` / `backward`, backward being the adjoint; [`Element`]s act in place) and the
+//! [`System`] that chains them, a unitary zero-padded [`FftPropagator`], a [`MftPropagator`]
 //! (Soummer et al. 2007) for any focal sampling, [`FocalPoints`] for the exact field at a few
 //! points, Bessel functions, and the robust statistics the paper's contrast uses.
 //!
@@ -39,6 +40,7 @@ pub mod fft;
 pub mod grid;
 pub mod health;
 pub mod mft;
+pub mod operator;
 pub mod points;
 pub mod propagator;
 pub mod screens;
@@ -50,14 +52,14 @@ pub mod zernike;
 pub mod testkit;
 
 pub use detector::Detector;
-pub use element::{AmplitudeMask, OpticalElement, PhaseScreen, System};
+pub use element::{AmplitudeMask, PhaseScreen};
 pub use error::{Error, Result};
 pub use fft::{image_size_for_beam_ratio, FftFloat, FftPropagator, FftScratch, Precision};
 pub use grid::{Grid, Plane};
 pub use health::{ensure_finite, Field, FiniteCheck};
 pub use mft::{MftPropagator, MftScratch};
+pub use operator::{Element, Operator, Scratch, System};
 pub use points::{disc_points, FocalPoints};
-pub use propagator::Propagator;
 pub use screens::{weighted_mean, weighted_rms, PowerLawScreen, RmsBand, Screen};
 pub use stats::{mad_sigma, mean, median, robust_sigma, RobustStd};
 pub use wavefront::Wavefront;

@@ -6,7 +6,7 @@
 
 use crate::error::{Error, Result};
 use crate::grid::{Grid, Plane};
-use crate::propagator::{prepare_output, Propagator};
+use crate::operator::{Operator, Scratch};
 use crate::wavefront::Wavefront;
 use ndarray::linalg::general_mat_mul;
 use ndarray::Array2;
@@ -80,8 +80,8 @@ impl MftPropagator {
             .check_same(to.grid(), "MftPropagator::forward output")?;
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
-        general_mat_mul(one, &self.a, &from.field, zero, &mut s.forward);
-        general_mat_mul(one, &s.forward, &self.a_t, zero, &mut to.field);
+        general_mat_mul(one, &self.a, from.field(), zero, &mut s.forward);
+        general_mat_mul(one, &s.forward, &self.a_t, zero, &mut to.field_mut());
         Ok(())
     }
 
@@ -98,27 +98,31 @@ impl MftPropagator {
             .check_same(to.grid(), "MftPropagator::backward output")?;
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::new(0.0, 0.0);
-        general_mat_mul(one, &self.a_h, &from.field, zero, &mut s.backward);
-        general_mat_mul(one, &s.backward, &self.a_conj, zero, &mut to.field);
+        general_mat_mul(one, &self.a_h, from.field(), zero, &mut s.backward);
+        general_mat_mul(one, &s.backward, &self.a_conj, zero, &mut to.field_mut());
         Ok(())
     }
 }
 
-impl Propagator for MftPropagator {
+impl Operator for MftPropagator {
     fn input_grid(&self) -> &Grid {
         &self.input
     }
     fn output_grid(&self) -> &Grid {
         &self.output
     }
-    fn forward(&self, from: &Wavefront, to: &mut Wavefront) -> Result<()> {
-        prepare_output(to, &self.output, from.wavelength())?;
-        let mut s = self.make_scratch();
-        self.forward_with_scratch(from, to, &mut s)
+    fn scratch_bytes(&self) -> usize {
+        2 * self.input.n() * self.output.n() * std::mem::size_of::<Complex64>()
     }
-    fn backward(&self, from: &Wavefront, to: &mut Wavefront) -> Result<()> {
-        prepare_output(to, &self.input, from.wavelength())?;
-        let mut s = self.make_scratch();
-        self.backward_with_scratch(from, to, &mut s)
+    fn make_scratch(&self) -> Scratch {
+        Scratch::new(MftPropagator::make_scratch(self))
+    }
+    fn forward_into(&self, from: &Wavefront, to: &mut Wavefront, s: &mut Scratch) -> Result<()> {
+        to.retarget(self.output, from.wavelength());
+        self.forward_with_scratch(from, to, s.get_mut("MftPropagator")?)
+    }
+    fn backward_into(&self, from: &Wavefront, to: &mut Wavefront, s: &mut Scratch) -> Result<()> {
+        to.retarget(self.input, from.wavelength());
+        self.backward_with_scratch(from, to, s.get_mut("MftPropagator")?)
     }
 }

@@ -58,7 +58,7 @@ impl FocalPoints {
     /// The focal field at every point for the pupil field `wf`.
     pub fn field(&self, wf: &Wavefront) -> Result<Vec<Complex64>> {
         self.grid.check_same(wf.grid(), "FocalPoints::field")?;
-        Ok(self.field_of(&wf.field))
+        Ok(self.field_of(wf.field()))
     }
 
     /// The focal field at every point for a raw pupil array on this grid (rows = y): one

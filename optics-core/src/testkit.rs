@@ -26,7 +26,7 @@ pub fn naive_dft(wf: &Wavefront, focal: &Grid) -> Array2<Complex64> {
     Array2::from_shape_fn((m, m), |(ky, kx)| {
         let (u, v) = (focal.coord(kx), focal.coord(ky));
         let mut s = Complex64::default();
-        for ((r, c), e) in wf.field.indexed_iter() {
+        for ((r, c), e) in wf.field().indexed_iter() {
             let ph = -2.0 * PI * (u * g.coord(c) + v * g.coord(r));
             s += e * Complex64::from_polar(1.0, ph);
         }

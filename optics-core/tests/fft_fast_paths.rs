@@ -12,7 +12,7 @@ use num_complex::{Complex, Complex64};
 use optics_core::testkit::{
     assert_field_close, max_relative_difference, naive_dft, random_field, reference_fft,
 };
-use optics_core::{FftPropagator, Grid, Precision, Propagator, Wavefront};
+use optics_core::{FftPropagator, Grid, Operator, Precision, Wavefront};
 use proptest::prelude::*;
 use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
@@ -41,8 +41,8 @@ proptest! {
         let wf = field(p, seed);
         let fft = FftPropagator::new(wf.grid(), p + extra).unwrap();
         let mut out = fft.output_wavefront(1e-6).unwrap();
-        fft.forward(&wf, &mut out).unwrap();
-        assert_field_close(&out.field, &naive_dft(&wf, fft.output_grid()), 1e-11);
+        fft.forward_into(&wf, &mut out, &mut Operator::make_scratch(&fft)).unwrap();
+        assert_field_close(out.field(), &naive_dft(&wf, fft.output_grid()), 1e-11);
     }
 
     #[test]
@@ -51,9 +51,9 @@ proptest! {
         let n = ((p as f64) * q).round() as usize;
         let fft = FftPropagator::new(wf.grid(), n).unwrap();
         let mut out = fft.output_wavefront(1e-6).unwrap();
-        fft.forward(&wf, &mut out).unwrap();
-        let reference = reference_fft(&wf.field, wf.grid(), fft.output_grid(), false);
-        assert_field_close(&out.field, &reference, 1e-12);
+        fft.forward_into(&wf, &mut out, &mut Operator::make_scratch(&fft)).unwrap();
+        let reference = reference_fft(wf.field(), wf.grid(), fft.output_grid(), false);
+        assert_field_close(out.field(), &reference, 1e-12);
         // Intensity: |.|^2 fused into the last pass.
         let img = fft.intensity(&wf).unwrap();
         let peak = reference.iter().map(|c| c.norm_sqr()).fold(0.0, f64::max);
@@ -62,9 +62,9 @@ proptest! {
         // Backward: the adjoint, against the reference adjoint of an arbitrary focal field.
         let y = Wavefront::from_field(random_field(n, seed ^ 5), *fft.output_grid(), 1e-6).unwrap();
         let mut back = Wavefront::zeros(*wf.grid(), 1e-6).unwrap();
-        fft.backward(&y, &mut back).unwrap();
-        let reference = reference_fft(&y.field, wf.grid(), fft.output_grid(), true);
-        assert_field_close(&back.field, &reference, 1e-12);
+        fft.backward_into(&y, &mut back, &mut Operator::make_scratch(&fft)).unwrap();
+        let reference = reference_fft(y.field(), wf.grid(), fft.output_grid(), true);
+        assert_field_close(back.field(), &reference, 1e-12);
     }
 
     #[test]
@@ -76,9 +76,9 @@ proptest! {
         prop_assert_eq!(f32p.precision(), Precision::F32);
         prop_assert_eq!(f32p.output_grid(), f64p.output_grid());
         let (mut a, mut b) = (f64p.output_wavefront(1e-6).unwrap(), f64p.output_wavefront(1e-6).unwrap());
-        f64p.forward(&wf, &mut a).unwrap();
-        f32p.forward(&wf, &mut b).unwrap();
-        let d = max_relative_difference(&b.field, &a.field);
+        f64p.forward_into(&wf, &mut a, &mut Operator::make_scratch(&f64p)).unwrap();
+        f32p.forward_into(&wf, &mut b, &mut Operator::make_scratch(&f32p)).unwrap();
+        let d = max_relative_difference(b.field(), a.field());
         prop_assert!(d < F32_TOL && d > 0.0, "f32 forward differs by {d:e}");
         // Unitary in f32 too, to f32 rounding.
         let rel = (b.power() - wf.power()).abs() / wf.power();
@@ -88,9 +88,9 @@ proptest! {
         let d = i32.iter().zip(i64.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         prop_assert!(d < 2.0 * F32_TOL * peak, "f32 intensity differs by {d:e} of the peak");
         let (mut ba, mut bb) = (Wavefront::zeros(*wf.grid(), 1e-6).unwrap(), Wavefront::zeros(*wf.grid(), 1e-6).unwrap());
-        f64p.backward(&a, &mut ba).unwrap();
-        f32p.backward(&a, &mut bb).unwrap();
-        let d = max_relative_difference(&bb.field, &ba.field);
+        f64p.backward_into(&a, &mut ba, &mut Operator::make_scratch(&f64p)).unwrap();
+        f32p.backward_into(&a, &mut bb, &mut Operator::make_scratch(&f32p)).unwrap();
+        let d = max_relative_difference(bb.field(), ba.field());
         prop_assert!(d < F32_TOL, "f32 backward differs by {d:e}");
     }
 
@@ -100,21 +100,21 @@ proptest! {
         let n = p + extra;
         let f32p = FftPropagator::<f32>::in_precision(wf.grid(), n).unwrap();
         let mut clean = f32p.output_wavefront(1e-6).unwrap();
-        f32p.forward(&wf, &mut clean).unwrap();
+        f32p.forward_into(&wf, &mut clean, &mut Operator::make_scratch(&f32p)).unwrap();
         let mut s = f32p.make_scratch();
         let mut out = f32p.output_wavefront(1e-6).unwrap();
         f32p.forward_with_scratch(&field(p, seed ^ 9), &mut out, &mut s).unwrap();
         let mut back = Wavefront::zeros(*wf.grid(), 1e-6).unwrap();
         f32p.backward_with_scratch(&out, &mut back, &mut s).unwrap();
-        out.field.fill(Complex64::new(f64::NAN, 1.0));
+        out.field_mut().fill(Complex64::new(f64::NAN, 1.0));
         f32p.forward_with_scratch(&wf, &mut out, &mut s).unwrap();
-        prop_assert_eq!(&out.field, &clean.field);
+        prop_assert_eq!(out.field(), clean.field());
         // The working-precision array path computes the same numbers from the rounded input.
-        let input: Array2<Complex<f32>> = wf.field.mapv(|c| Complex::new(c.re as f32, c.im as f32));
+        let input: Array2<Complex<f32>> = wf.field().mapv(|c| Complex::new(c.re as f32, c.im as f32));
         let mut arr = Array2::from_elem((n, n), Complex::new(f32::NAN, 0.0));
         f32p.forward_array_with_scratch(&input, &mut arr, &mut s).unwrap();
         let widened = arr.mapv(|c| Complex64::new(c.re as f64, c.im as f64));
-        prop_assert_eq!(&widened, &clean.field);
+        prop_assert_eq!(&widened, clean.field());
     }
 }
 
@@ -123,9 +123,8 @@ fn non_standard_layout_is_an_error_not_a_panic() {
     let wf = field(16, 1);
     let fft = FftPropagator::new(wf.grid(), 32).unwrap();
     let mut s = fft.make_scratch();
-    let mut out = fft.output_wavefront(1e-6).unwrap();
-    out.field = out.field.reversed_axes();
-    assert!(fft.forward_with_scratch(&wf, &mut out, &mut s).is_err());
+    // A wavefront is always in standard layout (its field is private); a bare output array in
+    // another layout must be refused.
     let mut img = Array2::zeros((32, 32)).reversed_axes();
     assert!(fft.intensity_with_scratch(&wf, &mut img, &mut s).is_err());
     let f32p = FftPropagator::<f32>::in_precision(wf.grid(), 32).unwrap();
@@ -154,15 +153,18 @@ fn several_blocks_and_groups_in_both_precisions() {
     let wf = field(300, 42);
     let f64p = FftPropagator::new(wf.grid(), 515).unwrap();
     let f32p = FftPropagator::<f32>::in_precision(wf.grid(), 515).unwrap();
-    let reference = reference_fft(&wf.field, wf.grid(), f64p.output_grid(), false);
+    let reference = reference_fft(wf.field(), wf.grid(), f64p.output_grid(), false);
     let mut out = f64p.output_wavefront(1e-6).unwrap();
-    f64p.forward(&wf, &mut out).unwrap();
-    assert_field_close(&out.field, &reference, 1e-12);
-    f32p.forward(&wf, &mut out).unwrap();
-    assert_field_close(&out.field, &reference, F32_TOL);
+    f64p.forward_into(&wf, &mut out, &mut Operator::make_scratch(&f64p))
+        .unwrap();
+    assert_field_close(out.field(), &reference, 1e-12);
+    f32p.forward_into(&wf, &mut out, &mut Operator::make_scratch(&f32p))
+        .unwrap();
+    assert_field_close(out.field(), &reference, F32_TOL);
     let mut back = Wavefront::zeros(*wf.grid(), 1e-6).unwrap();
-    f32p.backward(&out, &mut back).unwrap();
-    assert_field_close(&back.field, &wf.field, F32_TOL);
+    f32p.backward_into(&out, &mut back, &mut Operator::make_scratch(&f32p))
+        .unwrap();
+    assert_field_close(back.field(), wf.field(), F32_TOL);
 }
 
 proptest! {
@@ -185,14 +187,14 @@ proptest! {
         let n = p + extra;
         let fft = FftPropagator::new(wf.grid(), n).unwrap();
         let mut clean = fft.output_wavefront(1e-6).unwrap();
-        fft.forward(&wf, &mut clean).unwrap();
+        fft.forward_into(&wf, &mut clean, &mut Operator::make_scratch(&fft)).unwrap();
         let mut s = fft.make_scratch();
         let mut out = fft.output_wavefront(1e-6).unwrap();
-        out.field.fill(Complex64::new(f64::NAN, f64::INFINITY));
+        out.field_mut().fill(Complex64::new(f64::NAN, f64::INFINITY));
         fft.forward_with_scratch(&wf, &mut out, &mut s).unwrap();
-        prop_assert_eq!(&out.field, &clean.field);
-        let reference = reference_fft(&wf.field, wf.grid(), fft.output_grid(), false);
-        assert_field_close(&out.field, &reference, 1e-12);
+        prop_assert_eq!(out.field(), clean.field());
+        let reference = reference_fft(wf.field(), wf.grid(), fft.output_grid(), false);
+        assert_field_close(out.field(), &reference, 1e-12);
     }
 }
 
@@ -205,26 +207,27 @@ fn streamed_outputs_equal_the_reference() {
     let f64p = FftPropagator::new(wf.grid(), 1500).unwrap();
     const { assert!(1500 * 1500 * 16 >= optics_core::fft::STREAM_MIN_BYTES) };
     let mut out = f64p.output_wavefront(1e-6).unwrap();
-    out.field.fill(Complex64::new(f64::NAN, 0.0));
+    out.field_mut().fill(Complex64::new(f64::NAN, 0.0));
     let mut s = f64p.make_scratch();
     f64p.forward_with_scratch(&wf, &mut out, &mut s).unwrap();
-    let reference = reference_fft(&wf.field, wf.grid(), f64p.output_grid(), false);
+    let reference = reference_fft(wf.field(), wf.grid(), f64p.output_grid(), false);
     // 1e-11, not 1e-12: the reference's input factors are `exp(i x)` at arguments up to
     // ~5e3 rad here, each rounded to ~x eps = 1e-12, where the kernel uses exact +-1 (measured
     // 2.0e-12).
-    assert_field_close(&out.field, &reference, 1e-11);
+    assert_field_close(out.field(), &reference, 1e-11);
 
     let wf = field(700, 8);
     let f32p = FftPropagator::<f32>::in_precision(wf.grid(), 2048).unwrap();
     const { assert!(2048 * 2048 * 8 >= optics_core::fft::STREAM_MIN_BYTES) };
-    let input: Array2<Complex<f32>> = wf.field.mapv(|c| Complex::new(c.re as f32, c.im as f32));
+    let input: Array2<Complex<f32>> = wf.field().mapv(|c| Complex::new(c.re as f32, c.im as f32));
     let mut arr = Array2::from_elem((2048, 2048), Complex::new(f32::NAN, 0.0));
     let mut s = f32p.make_scratch();
     f32p.forward_array_with_scratch(&input, &mut arr, &mut s)
         .unwrap();
     let f64p = FftPropagator::new(wf.grid(), 2048).unwrap();
     let mut reference = f64p.output_wavefront(1e-6).unwrap();
-    f64p.forward(&wf, &mut reference).unwrap();
+    f64p.forward_into(&wf, &mut reference, &mut Operator::make_scratch(&f64p))
+        .unwrap();
     let widened = arr.mapv(|c| Complex64::new(c.re as f64, c.im as f64));
-    assert_field_close(&widened, &reference.field, F32_TOL);
+    assert_field_close(&widened, reference.field(), F32_TOL);
 }

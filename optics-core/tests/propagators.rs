@@ -4,7 +4,7 @@
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::testkit::{assert_field_close, naive_dft, random_field};
-use optics_core::{FftPropagator, FocalPoints, Grid, MftPropagator, Propagator, Wavefront};
+use optics_core::{FftPropagator, FocalPoints, Grid, MftPropagator, Operator, Wavefront};
 use proptest::prelude::*;
 use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
@@ -29,11 +29,11 @@ proptest! {
         let wf = Wavefront::from_field(random_field(p, seed), g, 1e-6).unwrap();
         let fft = FftPropagator::new(&g, p * q).unwrap();
         let mut out = fft.output_wavefront(1e-6).unwrap();
-        fft.forward(&wf, &mut out).unwrap();
+        fft.forward_into(&wf, &mut out, &mut Operator::make_scratch(&fft)).unwrap();
         let rel = (out.power() - wf.power()).abs() / wf.power();
         prop_assert!(rel < 1e-10, "Parseval broken: {rel:e}");
         let reference = naive_dft(&wf, fft.output_grid());
-        assert_field_close(&out.field, &reference, 1e-11);
+        assert_field_close(out.field(), &reference, 1e-11);
     }
 
     #[test]
@@ -44,11 +44,11 @@ proptest! {
         let mft = MftPropagator::new(&g, fft.output_grid()).unwrap();
         let mut a = fft.output_wavefront(1e-6).unwrap();
         let mut b = fft.output_wavefront(1e-6).unwrap();
-        fft.forward(&wf, &mut a).unwrap();
-        mft.forward(&wf, &mut b).unwrap();
+        fft.forward_into(&wf, &mut a, &mut Operator::make_scratch(&fft)).unwrap();
+        mft.forward_into(&wf, &mut b, &mut Operator::make_scratch(&mft)).unwrap();
         let rel = (b.power() - wf.power()).abs() / wf.power();
         prop_assert!(rel < 1e-10, "MFT Parseval broken: {rel:e}");
-        assert_field_close(&b.field, &a.field, 1e-11);
+        assert_field_close(b.field(), a.field(), 1e-11);
     }
 
     #[test]
@@ -58,8 +58,8 @@ proptest! {
         let wf = Wavefront::from_field(random_field(p, seed), g, 1e-6).unwrap();
         let mft = MftPropagator::new(&g, &focal).unwrap();
         let mut out = Wavefront::zeros(focal, 1e-6).unwrap();
-        mft.forward(&wf, &mut out).unwrap();
-        assert_field_close(&out.field, &naive_dft(&wf, &focal), 1e-11);
+        mft.forward_into(&wf, &mut out, &mut Operator::make_scratch(&mft)).unwrap();
+        assert_field_close(out.field(), &naive_dft(&wf, &focal), 1e-11);
     }
 
     #[test]
@@ -70,13 +70,13 @@ proptest! {
         let y = Wavefront::from_field(random_field(p * q + 1, s2), *fft.output_grid(), 1e-6).unwrap();
         let mft = MftPropagator::new(&g, &Grid::focal_centred(7, 0.37).unwrap()).unwrap();
         let ym = Wavefront::from_field(random_field(7, s2 ^ 1), *mft.output_grid(), 1e-6).unwrap();
-        for (prop, yy) in [(&fft as &dyn Propagator, &y), (&mft as &dyn Propagator, &ym)] {
+        for (prop, yy) in [(&fft as &dyn Operator, &y), (&mft as &dyn Operator, &ym)] {
             let mut ax = Wavefront::zeros(*prop.output_grid(), 1e-6).unwrap();
             let mut aty = Wavefront::zeros(g, 1e-6).unwrap();
-            prop.forward(&x, &mut ax).unwrap();
-            prop.backward(yy, &mut aty).unwrap();
-            let lhs = inner(&ax.field, &yy.field);
-            let rhs = inner(&x.field, &aty.field);
+            prop.forward_into(&x, &mut ax, &mut prop.make_scratch()).unwrap();
+            prop.backward_into(yy, &mut aty, &mut prop.make_scratch()).unwrap();
+            let lhs = inner(ax.field(), yy.field());
+            let rhs = inner(x.field(), aty.field());
             prop_assert!((lhs - rhs).norm() < 1e-10 * lhs.norm().max(1.0), "{lhs} vs {rhs}");
         }
     }
@@ -87,7 +87,7 @@ proptest! {
         let wf = Wavefront::from_field(random_field(p, seed), g, 1e-6).unwrap();
         let fft = FftPropagator::new(&g, p * q).unwrap();
         let mut clean = fft.output_wavefront(1e-6).unwrap();
-        fft.forward(&wf, &mut clean).unwrap();
+        fft.forward_into(&wf, &mut clean, &mut Operator::make_scratch(&fft)).unwrap();
         // Junk scratch: fill it by running on an unrelated field first.
         let mut scratch = fft.make_scratch();
         let junk = Wavefront::from_field(random_field(p, seed ^ 0xdead), g, 1e-6).unwrap();
@@ -95,16 +95,16 @@ proptest! {
         fft.forward_with_scratch(&junk, &mut out, &mut scratch).unwrap();
         let mut back = Wavefront::zeros(g, 1e-6).unwrap();
         fft.backward_with_scratch(&out, &mut back, &mut scratch).unwrap();
-        out.field.fill(Complex64::new(f64::NAN, 7.0));
+        out.field_mut().fill(Complex64::new(f64::NAN, 7.0));
         fft.forward_with_scratch(&wf, &mut out, &mut scratch).unwrap();
-        prop_assert_eq!(&out.field, &clean.field);
+        prop_assert_eq!(out.field(), clean.field());
         let mut intensity = Array2::from_elem((p * q, p * q), f64::NAN);
         fft.intensity_with_scratch(&wf, &mut intensity, &mut scratch).unwrap();
         let reference = clean.intensity();
         prop_assert!(intensity.iter().zip(reference.iter()).all(|(a, b)| (a - b).abs() <= 1e-15 * (1.0 + b.abs())));
         // backward inverts forward on the pupil window (unitary, pupil fully inside the image).
         fft.backward_with_scratch(&clean, &mut back, &mut scratch).unwrap();
-        assert_field_close(&back.field, &wf.field, 1e-12);
+        assert_field_close(back.field(), wf.field(), 1e-12);
     }
 
     #[test]
@@ -113,13 +113,13 @@ proptest! {
         let wf = Wavefront::from_field(random_field(p, seed), g, 1e-6).unwrap();
         let fft = FftPropagator::new(&g, p * q).unwrap();
         let mut out = fft.output_wavefront(1e-6).unwrap();
-        fft.forward(&wf, &mut out).unwrap();
+        fft.forward_into(&wf, &mut out, &mut Operator::make_scratch(&fft)).unwrap();
         let fg = *fft.output_grid();
         let (kx, ky) = (kx % fg.n(), ky % fg.n());
         let pts = FocalPoints::new(&g, &[(fg.coord(kx), fg.coord(ky))]).unwrap();
         let v = pts.field(&wf).unwrap()[0] * (fg.pixel_scale() / g.pixel_scale());
-        let peak = out.field.iter().map(|c| c.norm()).fold(0.0, f64::max);
-        prop_assert!((v - out.field[[ky, kx]]).norm() < 1e-11 * peak);
+        let peak = out.field().iter().map(|c| c.norm()).fold(0.0, f64::max);
+        prop_assert!((v - out.field()[[ky, kx]]).norm() < 1e-11 * peak);
     }
 }
 
@@ -130,7 +130,9 @@ fn grid_mismatch_is_an_error_not_a_panic() {
     let fft = FftPropagator::new(&g, 32).unwrap();
     let wf = Wavefront::flat(other, 1e-6).unwrap();
     let mut out = fft.output_wavefront(1e-6).unwrap();
-    assert!(fft.forward(&wf, &mut out).is_err());
+    assert!(fft
+        .forward_into(&wf, &mut out, &mut Operator::make_scratch(&fft))
+        .is_err());
     assert!(FftPropagator::new(&g, 4).is_err());
     assert!(FftPropagator::with_beam_ratio(&g, 1.5).is_err());
     assert!(FftPropagator::with_beam_ratio(&g, 4.1).is_err());

@@ -372,7 +372,7 @@ impl SccModel {
         Ok(Self {
             grid,
             wavelength,
-            pupil: maps.pupil.transmission.clone(),
+            pupil: maps.pupil.transmission().clone(),
             apodizer: maps.apodizer,
             fpm_grid: fg,
             blocked: maps.fpm_blocked,
@@ -525,13 +525,13 @@ impl SccModel {
                 reason: format!("expected {p}x{p}, found {:?}", entrance.dim()),
             });
         }
-        Zip::from(&mut s.apodized.field)
+        Zip::from(s.apodized.field_mut())
             .and(entrance)
             .and(&self.apodizer)
             .for_each(|o, &e, &a| *o = e * a);
         if !with_fpm {
             Zip::from(&mut s.pupil)
-                .and(&s.apodized.field)
+                .and(s.apodized.field())
                 .and(&self.stop)
                 .for_each(|o, &e, &t| *o = e * t);
             s.hole.fill(Complex64::default());
@@ -539,19 +539,19 @@ impl SccModel {
         }
         self.mft
             .forward_with_scratch(&s.apodized, &mut s.focal, &mut s.mft)?;
-        Zip::from(&mut s.focal.field)
+        Zip::from(s.focal.field_mut())
             .and(&self.blocked)
             .for_each(|f, &b| *f *= b);
         self.mft
             .backward_with_scratch(&s.focal, &mut s.back, &mut s.mft)?;
         Zip::from(&mut s.pupil)
-            .and(&s.apodized.field)
-            .and(&s.back.field)
+            .and(s.apodized.field())
+            .and(s.back.field())
             .and(&self.stop)
             .for_each(|o, &e, &b, &t| *o = (e - b) * t);
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::default();
-        general_mat_mul(one, &self.hole_by, &s.focal.field, zero, &mut s.hole_tmp);
+        general_mat_mul(one, &self.hole_by, s.focal.field(), zero, &mut s.hole_tmp);
         general_mat_mul(-one, &s.hole_tmp, &self.hole_bx_t, zero, &mut s.hole);
         Zip::from(&mut s.hole)
             .and(&self.hole_stop)

@@ -10,7 +10,7 @@ use coronagraph::{
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::testkit::{max_relative_difference, random_field};
-use optics_core::{AmplitudeMask, FftPropagator, Grid, Propagator, Wavefront};
+use optics_core::{AmplitudeMask, FftPropagator, Grid, Operator, Wavefront};
 use proptest::prelude::*;
 use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
@@ -32,12 +32,13 @@ fn brute_force_lyot(
     let (p, l) = (apodized.grid().n(), lyot_grid.n());
     let off = (l - p) / 2;
     let mut e = Wavefront::zeros(*lyot_grid, WL).unwrap();
-    e.field
+    e.field_mut()
         .slice_mut(ndarray::s![off..off + p, off..off + p])
-        .assign(&apodized.field);
+        .assign(apodized.field());
     let fft = FftPropagator::new(lyot_grid, n_fft).unwrap();
     let mut f = fft.output_wavefront(WL).unwrap();
-    fft.forward(&e, &mut f).unwrap();
+    fft.forward_into(&e, &mut f, &mut Operator::make_scratch(&fft))
+        .unwrap();
     // The FFT focal pixel equals the mask's sample pitch; place the mask about index n/2.
     let fg = fft.output_grid_ref();
     assert!((fg.pixel_scale() - fpm.grid().pixel_scale()).abs() < 1e-12);
@@ -45,11 +46,12 @@ fn brute_force_lyot(
     let c = n_fft / 2;
     for ((r, cc), b) in fpm.blocked().indexed_iter() {
         let (rr, ccc) = (c + r - half, c + cc - half);
-        f.field[[rr, ccc]] *= 1.0 - b;
+        f.field_mut()[[rr, ccc]] *= 1.0 - b;
     }
     let mut back = Wavefront::zeros(*lyot_grid, WL).unwrap();
-    fft.backward(&f, &mut back).unwrap();
-    back.field
+    fft.backward_into(&f, &mut back, &mut Operator::make_scratch(&fft))
+        .unwrap();
+    back.into_field()
 }
 
 #[test]
@@ -78,14 +80,15 @@ fn mft_lyot_field_equals_a_brute_force_padded_fft() {
         // An aberrated, complex entrance field.
         let mut entrance = aplc.entrance(WL).unwrap();
         let noise = random_field(p, 11);
-        ndarray::Zip::from(&mut entrance.field)
+        ndarray::Zip::from(entrance.field_mut())
             .and(&noise)
             .for_each(|e, n| *e *= Complex64::new(1.0, 0.0) + 0.2 * n);
         let mft = aplc.lyot_field(&entrance).unwrap();
         let mut apodized = entrance.clone();
-        apodized.field *= &apod.mapv(|a| Complex64::new(a, 0.0));
+        let mut view = apodized.field_mut();
+        view *= &apod.mapv(|a| Complex64::new(a, 0.0));
         let brute = brute_force_lyot(&apodized, &lg, &fpm, 16 * p);
-        let d = max_relative_difference(&mft.field, &brute);
+        let d = max_relative_difference(mft.field(), &brute);
         assert!(
             d < 1e-8,
             "Lyot grid {l}: MFT vs FFT differ by {d:e} of the peak"
@@ -101,7 +104,7 @@ fn apodized_on(apodized: &Wavefront, lg: &Grid) -> Array2<Complex64> {
     let off = (l - p) / 2;
     let mut out = Array2::zeros((l, l));
     out.slice_mut(ndarray::s![off..off + p, off..off + p])
-        .assign(&apodized.field);
+        .assign(apodized.field());
     out
 }
 
@@ -112,20 +115,20 @@ fn check_eigen_property(n: usize, diameter: f64, q: f64, criterion: DesignCriter
     let g = *pupil.grid();
     let fpm = FocalPlaneMask::occulting_disk(diameter, q).unwrap();
     let d = design_apodizer(&pupil, &fpm, criterion, 4).unwrap();
-    let stop = LyotStop::new(g, pupil.transmission.clone()).unwrap();
+    let stop = LyotStop::new(g, pupil.transmission().clone()).unwrap();
     let apod = d.apodizer.transmission().clone();
     let aplc = Aplc::new(pupil.clone(), d.apodizer, fpm, stop, 4 * n).unwrap();
     let lyot = aplc.lyot_field(&aplc.entrance(WL).unwrap()).unwrap();
     let mut worst = 0.0f64;
     let mut scale = 0.0f64;
     let mut inside = 0usize;
-    for ((r, c), t) in pupil.transmission.indexed_iter() {
+    for ((r, c), t) in pupil.transmission().indexed_iter() {
         let e_apod = t * apod[[r, c]];
         scale = scale.max(e_apod.abs());
         if *t == 1.0 {
             inside += 1;
             let expected = (1.0 - d.eigenvalue) * e_apod;
-            worst = worst.max((lyot.field[[r, c]] - Complex64::new(expected, 0.0)).norm());
+            worst = worst.max((lyot.field()[[r, c]] - Complex64::new(expected, 0.0)).norm());
         }
     }
     assert!(inside > n * n / 2);
@@ -167,7 +170,7 @@ fn power_iteration_on_a_clear_pupil_agrees_with_the_eigen_solver() {
     // psi <- P K P psi with K = A^H b A through the APLC's own pieces: the masked part is
     // E - E_Lyot with a clear apodizer.
     let stop = LyotStop::new(g, Array2::ones((n, n))).unwrap();
-    let mut psi = pupil.transmission.clone();
+    let mut psi = pupil.transmission().clone();
     let mut lambda = 0.0;
     for _ in 0..60 {
         let aplc = Aplc::new(
@@ -180,8 +183,8 @@ fn power_iteration_on_a_clear_pupil_agrees_with_the_eigen_solver() {
         .unwrap();
         let lyot = aplc.lyot_field(&aplc.entrance(WL).unwrap()).unwrap();
         let next = Array2::from_shape_fn((n, n), |(r, c)| {
-            let t = pupil.transmission[[r, c]];
-            t * (t * psi[[r, c]] - lyot.field[[r, c]].re)
+            let t = pupil.transmission()[[r, c]];
+            t * (t * psi[[r, c]] - lyot.field()[[r, c]].re)
         });
         let norm = |a: &Array2<f64>| a.iter().map(|v| v * v).sum::<f64>().sqrt();
         lambda = next.iter().zip(psi.iter()).map(|(a, b)| a * b).sum::<f64>() / norm(&psi).powi(2);
@@ -238,7 +241,8 @@ fn physics_gpi_aplc_contrast_equals_a_brute_force_propagation() {
     {
         let apod = d.apodizer.transmission().mapv(|a| Complex64::new(a, 0.0));
         let mut apodized = star.clone();
-        apodized.field *= &apod;
+        let mut view = apodized.field_mut();
+        view *= &apod;
         let fpm6 = FocalPlaneMask::occulting_disk(5.6, 6.0).unwrap();
         let lyot = brute_force_lyot(&apodized, &g, &fpm6, 6 * 253);
         let t = stop.transmission().mapv(|v| Complex64::new(v, 0.0));
@@ -248,7 +252,7 @@ fn physics_gpi_aplc_contrast_equals_a_brute_force_propagation() {
                 .unwrap()
         };
         let brute = image_of(&lyot * &t);
-        let brute_peak = image_of(&apodized.field * &t)
+        let brute_peak = image_of(apodized.field() * &t)
             .iter()
             .cloned()
             .fold(0.0, f64::max);
@@ -284,7 +288,7 @@ fn physics_gpi_aplc_contrast_equals_a_brute_force_propagation() {
     // The defining property at the paper's size: with the stop equal to the pupil, the Lyot
     // field where the pupil is open is (1 - Lambda) times the apodized field.
     let a = d.apodizer.transmission();
-    let same_stop = LyotStop::new(g, pupil.transmission.clone()).unwrap();
+    let same_stop = LyotStop::new(g, pupil.transmission().clone()).unwrap();
     let aplc_p = Aplc::new(
         pupil.clone(),
         d.apodizer.clone(),
@@ -295,16 +299,16 @@ fn physics_gpi_aplc_contrast_equals_a_brute_force_propagation() {
     .unwrap();
     let lyot = aplc_p.lyot_field(&star).unwrap();
     let mut worst = 0.0f64;
-    for ((r, c), t) in pupil.transmission.indexed_iter() {
+    for ((r, c), t) in pupil.transmission().indexed_iter() {
         if *t == 1.0 {
             let expected = (1.0 - d.eigenvalue) * a[[r, c]];
-            worst = worst.max((lyot.field[[r, c]] - Complex64::new(expected, 0.0)).norm());
+            worst = worst.max((lyot.field()[[r, c]] - Complex64::new(expected, 0.0)).norm());
         }
     }
     assert!(worst < 1e-6, "paper-size eigen property off by {worst:e}");
     // Real, max 1, zero outside the pupil.
     assert!((a.iter().cloned().fold(f64::MIN, f64::max) - 1.0).abs() < 1e-12);
-    for (t, v) in pupil.transmission.iter().zip(a.iter()) {
+    for (t, v) in pupil.transmission().iter().zip(a.iter()) {
         if *t == 0.0 {
             assert_eq!(*v, 0.0);
         }
@@ -317,15 +321,15 @@ fn perfect_coronagraph_cancels_the_star_and_passes_a_planet() {
     let pupil = gpi_pupil(n, 4);
     let g = *pupil.grid();
     let pc = PerfectCoronagraph::new(pupil.clone(), 4 * n).unwrap();
-    let star =
-        Wavefront::from_field(pupil.transmission.mapv(|t| Complex64::new(t, 0.0)), g, WL).unwrap();
+    let star = Wavefront::from_field(pupil.transmission().mapv(|t| Complex64::new(t, 0.0)), g, WL)
+        .unwrap();
     let peak = pc.reference_peak(WL).unwrap();
     let img = pc.image(&star).unwrap();
     assert!(img.iter().cloned().fold(0.0, f64::max) < 1e-28 * peak);
     // A planet 10 lambda/D off axis keeps almost all of its light (its overlap with the pupil
     // mode is tiny).
     let mut planet = star.clone();
-    for ((_, c), e) in planet.field.indexed_iter_mut() {
+    for ((_, c), e) in planet.field_mut().indexed_iter_mut() {
         *e *= Complex64::from_polar(1.0, 2.0 * std::f64::consts::PI * 10.0 * g.coord(c));
     }
     let pimg = pc.image(&planet).unwrap();
@@ -340,7 +344,7 @@ fn bad_coronagraph_input_is_rejected() {
     assert!(FocalPlaneMask::occulting_disk(0.9, 4.0).is_err());
     // A mask wider than the 32 lambda/D image field.
     let big = FocalPlaneMask::occulting_disk(40.0, 2.0).unwrap();
-    let stop = LyotStop::new(g, pupil.transmission.clone()).unwrap();
+    let stop = LyotStop::new(g, pupil.transmission().clone()).unwrap();
     let e = Aplc::new(pupil.clone(), Apodizer::clear(g), big, stop.clone(), 128)
         .err()
         .unwrap();
@@ -382,18 +386,17 @@ proptest! {
         prop_assert!(d.eigenvalue > 0.0 && d.eigenvalue < 1.0 + 1e-12);
         prop_assert!(d.residual < 1e-10, "residual {}", d.residual);
         prop_assert!(d.top_eigenvalues[0] >= d.top_eigenvalues[1]);
-        let stop = LyotStop::new(g, pupil.transmission.clone()).unwrap();
+        let stop = LyotStop::new(g, pupil.transmission().clone()).unwrap();
         let aplc = Aplc::new(pupil, d.apodizer, fpm, stop, 4 * n).unwrap();
         let a = Wavefront::from_field(random_field(n, seed), g, WL).unwrap();
         let b = Wavefront::from_field(random_field(n, seed ^ 1), g, WL).unwrap();
-        let mut ab = a.clone();
         let k = Complex64::new(0.3, -1.2);
-        ab.field = &a.field + &b.field.mapv(|v| v * k);
+        let ab = Wavefront::from_field(a.field() + b.field().mapv(|v| v * k), g, WL).unwrap();
         let la = aplc.lyot_field(&a).unwrap();
         let lb = aplc.lyot_field(&b).unwrap();
         let lab = aplc.lyot_field(&ab).unwrap();
-        let expected = &la.field + &lb.field.mapv(|v| v * k);
-        prop_assert!(max_relative_difference(&lab.field, &expected) < 1e-12);
+        let expected = la.field() + lb.field().mapv(|v| v * k);
+        prop_assert!(max_relative_difference(lab.field(), &expected) < 1e-12);
     }
 }
 
@@ -417,7 +420,7 @@ fn scratch_paths_agree_with_allocating_paths() {
     for seed in [1u64, 2, 3] {
         let mut e = aplc.entrance(WL).unwrap();
         let noise = random_field(n, seed);
-        ndarray::Zip::from(&mut e.field)
+        ndarray::Zip::from(e.field_mut())
             .and(&noise)
             .for_each(|x, y| *x *= Complex64::new(1.0, 0.0) + 0.3 * y);
         aplc.image_with_scratch(&e, &mut img, &mut s).unwrap();
@@ -432,7 +435,7 @@ fn scratch_paths_agree_with_allocating_paths() {
         aplc.focal_field_with_scratch(&e, &mut focal, &mut s)
             .unwrap();
         let diff = focal
-            .field
+            .field()
             .iter()
             .zip(fresh.iter())
             .map(|(f, i)| (f.norm_sqr() - i).abs())
@@ -443,6 +446,6 @@ fn scratch_paths_agree_with_allocating_paths() {
         );
         aplc.lyot_field_with_scratch(&e, &mut lyot, &mut s).unwrap();
         let alloc = aplc.lyot_field(&e).unwrap();
-        assert!(max_relative_difference(&lyot.field, &alloc.field) < 1e-15);
+        assert!(max_relative_difference(lyot.field(), alloc.field()) < 1e-15);
     }
 }

@@ -129,7 +129,7 @@ fn export_fft(d: &Path) -> Result<()> {
     let mut out = fft.output_wavefront(1e-6)?;
     let mut s = fft.make_scratch();
     fft.forward_with_scratch(&wf, &mut out, &mut s)?;
-    let f = &out.field;
+    let f = out.field();
     let power: f64 = f.iter().map(|z| z.norm_sqr()).sum();
     let max_abs = f.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let samples: Vec<[f64; 4]> = (0..64)
