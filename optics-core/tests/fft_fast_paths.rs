@@ -198,14 +198,14 @@ proptest! {
     }
 }
 
-/// Outputs of at least `STREAM_MIN_BYTES` are written by the column pass with streaming
-/// stores: the same numbers as the reference, in f64 (1500^2 c64, 36 MB) and in f32 (2048^2
-/// c32, 32 MiB), padded so that only some columns are streamed and the rest zeroed later.
+/// Outputs of at least `STREAM_MIN_BYTES` (32 MiB, crate-private; its unit test checks that
+/// both sizes here reach it) are written by the column pass with streaming stores: the same
+/// numbers as the reference, in f64 (1500^2 c64, 36 MB) and in f32 (2048^2 c32, 32 MiB),
+/// padded so that only some columns are streamed and the rest zeroed later.
 #[test]
 fn streamed_outputs_equal_the_reference() {
     let wf = field(1000, 7);
     let f64p = FftPropagator::new(wf.grid(), 1500).unwrap();
-    const { assert!(1500 * 1500 * 16 >= optics_core::fft::STREAM_MIN_BYTES) };
     let mut out = f64p.output_wavefront(1e-6).unwrap();
     out.field_mut().fill(Complex64::new(f64::NAN, 0.0));
     let mut s = f64p.make_scratch();
@@ -218,7 +218,6 @@ fn streamed_outputs_equal_the_reference() {
 
     let wf = field(700, 8);
     let f32p = FftPropagator::<f32>::in_precision(wf.grid(), 2048).unwrap();
-    const { assert!(2048 * 2048 * 8 >= optics_core::fft::STREAM_MIN_BYTES) };
     let input: Array2<Complex<f32>> = wf.field().mapv(|c| Complex::new(c.re as f32, c.im as f32));
     let mut arr = Array2::from_elem((2048, 2048), Complex::new(f32::NAN, 0.0));
     let mut s = f32p.make_scratch();
