@@ -24,7 +24,7 @@ mod sealed {
     }
 }
 
-/// The working precision of an [`FftPropagator`]: `f64` or `f32` (sealed).
+/// The working precision of an [`FftPropagator`](super::FftPropagator): `f64` or `f32` (sealed).
 pub trait FftFloat: rustfft::FftNum + sealed::Sealed {
     /// `"f64"` or `"f32"`.
     const NAME: &'static str;
