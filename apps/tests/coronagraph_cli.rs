@@ -2,53 +2,23 @@
 //! stderr, exit code 2, no panic, no output file.
 
 mod common;
-use common::{assert_png, image_png_size, read_fits, LINE_PNG_SIZE};
-use std::path::Path;
-use std::process::Command;
+use common::{
+    assert_edits_rejected, assert_files, assert_png, assert_same_files, image_png_size, read_fits,
+    run_ok, summary, LINE_PNG_SIZE,
+};
 
 const SMALL: &str = include_str!("common/coronagraph-small.toml");
 
-fn run(config: &str, dir: &Path) -> std::process::Output {
-    let cfg = dir.join("config.toml");
-    std::fs::write(&cfg, config).unwrap();
-    Command::new(env!("CARGO_BIN_EXE_snwfc"))
-        .args(["coronagraph", "--quiet", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(dir.join("out"))
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn small_gpi_aplc_run_writes_every_output_and_the_summary_keys() {
-    let dir = tempfile::tempdir().unwrap();
-    let o = run(SMALL, dir.path());
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
+    let (_dir, out) = run_ok("coronagraph", SMALL);
+    assert_files(
+        &out,
+        "pupil.fits apodizer.fits apodizer.png lyot_stop.fits lyot_stop.png \
+         image.fits image.png image_aberrated.fits image_aberrated.png \
+         phase_screen.fits contrast_curve.csv contrast_curve.png summary.json",
     );
-    let out = dir.path().join("out");
-    for f in [
-        "pupil.fits",
-        "apodizer.fits",
-        "apodizer.png",
-        "lyot_stop.fits",
-        "lyot_stop.png",
-        "image.fits",
-        "image.png",
-        "image_aberrated.fits",
-        "image_aberrated.png",
-        "phase_screen.fits",
-        "contrast_curve.csv",
-        "contrast_curve.png",
-        "summary.json",
-    ] {
-        assert!(out.join(f).is_file(), "missing {f}");
-    }
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s = summary(&out);
     let eig = s["apodizer"]["eigenvalue"].as_f64().unwrap();
     let tp = s["apodizer"]["throughput"].as_f64().unwrap();
     assert!(eig > 0.5 && eig < 1.0, "eigenvalue {eig}");
@@ -107,75 +77,46 @@ fn small_gpi_aplc_run_writes_every_output_and_the_summary_keys() {
     }
     assert_png(&out.join("contrast_curve.png"), LINE_PNG_SIZE, 4);
     // Same config, same bytes.
-    let dir2 = tempfile::tempdir().unwrap();
-    assert!(run(SMALL, dir2.path()).status.success());
-    for f in [
-        "image_aberrated.fits",
-        "apodizer.fits",
-        "contrast_curve.csv",
-    ] {
-        let a = std::fs::read(out.join(f)).unwrap();
-        let b = std::fs::read(dir2.path().join("out").join(f)).unwrap();
-        assert!(a == b, "{f} differs between identical runs");
-    }
+    let (_dir2, out2) = run_ok("coronagraph", SMALL);
+    assert_same_files(
+        &out,
+        &out2,
+        "image_aberrated.fits apodizer.fits contrast_curve.csv",
+    );
     let csv = std::fs::read_to_string(out.join("contrast_curve.csv")).unwrap();
     assert!(csv.starts_with("r_lambda_d,mean,robust_std,mean_aberrated,robust_std_aberrated"));
 }
 
-fn assert_rejected(config: &str, needle: &str) {
-    let dir = tempfile::tempdir().unwrap();
-    let o = run(config, dir.path());
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "stderr: {stderr}");
-    assert_eq!(
-        stderr.trim_end().lines().count(),
-        1,
-        "not one line: {stderr}"
-    );
-    assert!(stderr.contains(needle), "'{needle}' not in: {stderr}");
-    assert!(!stderr.contains("panicked"));
-    assert!(
-        !dir.path().join("out").exists(),
-        "output folder created on bad input"
-    );
-}
-
 #[test]
 fn bad_input_gives_one_line_exit_2_and_no_output() {
-    // A focal mask smaller than 1 lambda/D.
-    assert_rejected(
-        &SMALL.replace("diameter_lambda_d = 5.6", "diameter_lambda_d = 0.5"),
-        "focal_mask.diameter_lambda_d",
-    );
-    // A focal mask larger than the 64 lambda/D field of view.
-    assert_rejected(
-        &SMALL.replace(
-            "diameter_lambda_d = 5.6\nsamples_per_lambda_d = 4.0",
-            "diameter_lambda_d = 80.0\nsamples_per_lambda_d = 2.0",
-        ),
-        "field of view",
-    );
-    // A Lyot stop larger than its array (1 D across).
-    assert_rejected(
-        &SMALL.replace(
-            "kind = \"gpi-080m12_04\"",
-            "kind = \"annular\"\nouter_diameter = 1.3\ninner_diameter = 0.3\nspider_width = 0.04",
-        ),
-        "outer_diameter",
-    );
-    // Negative rms.
-    assert_rejected(
-        &SMALL.replace("phase_rms_nm = 40.0", "phase_rms_nm = -40.0"),
-        "phase_rms_nm",
-    );
-    assert_rejected(
-        &SMALL.replace("amplitude_rms = 0.01", "amplitude_rms = -0.01"),
-        "amplitude_rms",
-    );
-    // Unknown keys and unknown presets.
-    assert_rejected(&SMALL.replace("seed = 3", "seed = 3\nsed = 4"), "sed");
-    assert_rejected(
-        &SMALL.replace("kind = \"gpi\"", "kind = \"keck\""),
-        "pupil.kind",
+    assert_edits_rejected(
+        "coronagraph",
+        SMALL,
+        &[
+            // A focal mask smaller than 1 lambda/D.
+            (
+                "diameter_lambda_d = 5.6",
+                "diameter_lambda_d = 0.5",
+                "focal_mask.diameter_lambda_d",
+            ),
+            // A focal mask larger than the 64 lambda/D field of view.
+            (
+                "diameter_lambda_d = 5.6\nsamples_per_lambda_d = 4.0",
+                "diameter_lambda_d = 80.0\nsamples_per_lambda_d = 2.0",
+                "field of view",
+            ),
+            // A Lyot stop larger than its array (1 D across).
+            (
+                "kind = \"gpi-080m12_04\"",
+                "kind = \"annular\"\nouter_diameter = 1.3\ninner_diameter = 0.3\nspider_width = 0.04",
+                "outer_diameter",
+            ),
+            // Negative rms.
+            ("phase_rms_nm = 40.0", "phase_rms_nm = -40.0", "phase_rms_nm"),
+            ("amplitude_rms = 0.01", "amplitude_rms = -0.01", "amplitude_rms"),
+            // Unknown keys and unknown presets.
+            ("seed = 3", "seed = 3\nsed = 4", "sed"),
+            ("kind = \"gpi\"", "kind = \"keck\"", "pupil.kind"),
+        ],
     );
 }

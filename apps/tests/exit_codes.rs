@@ -3,31 +3,13 @@
 //! (here: the output folder, or the calibration cache folder, cannot be created because a
 //! regular file is in the way). Either way one line on stderr and no panic.
 
-use std::path::Path;
+mod common;
 use std::process::Command;
 
 const NULL: &str = "image_size = 128\nbeam_ratio = 4.0\nsupersampling = 2\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n[scan]\nmax_alternations = 1\n";
 const PSF: &str = "image_size = 64\nbeam_ratio = 4.0\nsupersampling = 2\n";
 const SLOPES: &str = "subapertures_across = 9\n[[waves]]\namplitude_rad = 0.3\nangle_deg = 30.0\ncpa = 2.5\nphase_rad = 0.4\n";
 const SCC: &str = include_str!("../../configs/scc-small.toml");
-
-/// Runs `snwfc <sub> --quiet --config dir/config.toml --out <out>`; returns the exit code and
-/// stderr.
-fn snwfc(sub: &str, config: &str, dir: &Path, out: &Path) -> (Option<i32>, String) {
-    let cfg = dir.join("config.toml");
-    std::fs::write(&cfg, config).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
-        .args([sub, "--quiet", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .unwrap();
-    (
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
 
 fn assert_code(code: i32, sub: &str, config: &str, needle: &str) {
     let dir = tempfile::tempdir().unwrap();
@@ -39,16 +21,9 @@ fn assert_code(code: i32, sub: &str, config: &str, needle: &str) {
     } else {
         dir.path().join("out")
     };
-    let (got, err) = snwfc(sub, config, dir.path(), &out);
-    assert_eq!(got, Some(code), "{sub} ({needle}): {err}");
-    assert!(err.starts_with("snwfc: error: "), "{sub}: {err}");
-    assert!(err.contains(needle), "{sub}: {needle:?} not in {err}");
-    assert_eq!(
-        err.trim_end().lines().count(),
-        1,
-        "{sub}: not one line: {err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
+    let (got, _, err) = common::run_to(sub, config, dir.path(), &out);
+    assert_eq!(got, code, "{sub} ({needle}): {err}");
+    common::assert_one_line_error(&err, needle);
     if code == 2 {
         assert!(!out.exists(), "{sub}: output folder created on bad input");
     }
@@ -58,13 +33,13 @@ fn assert_code(code: i32, sub: &str, config: &str, needle: &str) {
 fn bad_input_exits_with_2() {
     // Config cannot be read.
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
-        .args(["psf", "--quiet", "--config"])
-        .arg(dir.path().join("missing.toml"))
-        .arg("--out")
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
+    let o = common::snwfc(
+        "psf",
+        &dir.path().join("missing.toml"),
+        &dir.path().join("out"),
+    )
+    .output()
+    .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("cannot read config"));
     // Not TOML, an unknown key, values out of range (each subcommand's own validation).
@@ -124,8 +99,8 @@ fn a_cache_folder_that_cannot_be_created_exits_with_1() {
         "{SCC}\n[cache]\ndir = \"{}\"\n",
         blocker.join("cache").display()
     );
-    let (got, err) = snwfc("scc", &config, dir.path(), &dir.path().join("out"));
-    assert_eq!(got, Some(1), "{err}");
+    let (got, _, err) = common::run("scc", &config, dir.path());
+    assert_eq!(got, 1, "{err}");
     assert!(err.contains("calibration cache"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }
@@ -135,15 +110,10 @@ fn a_cache_folder_that_cannot_be_created_exits_with_1() {
 #[test]
 fn bad_arguments_exit_with_2_on_one_line() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = dir.path().join("config.toml");
-    std::fs::write(&cfg, NULL).unwrap();
+    let cfg = common::write_config(dir.path(), NULL);
     let out = dir.path().join("out");
     for extra in [["--max-memory", "12 parsecs"], ["--no-such-flag", "1"]] {
-        let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
-            .args(["null", "--quiet", "--config"])
-            .arg(&cfg)
-            .arg("--out")
-            .arg(&out)
+        let o = common::snwfc("null", &cfg, &out)
             .args(extra)
             .output()
             .unwrap();

@@ -2,7 +2,10 @@
 //! and bad input (one line on stderr naming the field, exit code 2, no panic, no output file).
 
 mod common;
-use common::{assert_png, assert_rejected, image_png_size, read_fits, run, LINE_PNG_SIZE};
+use common::{
+    assert_files, assert_png, assert_rejected, assert_reproducible, image_png_size, read_fits,
+    run_ok, summary, LINE_PNG_SIZE,
+};
 
 /// The paper's lab (Table 1 Airy-ring spot and speckle) on a smaller camera simulation.
 const SMALL_LAB: &str = r#"
@@ -30,26 +33,14 @@ phase_rad = 0.4
 
 #[test]
 fn small_lab_run_writes_every_output_with_the_issue_keys() {
-    let dir = tempfile::tempdir().unwrap();
-    let (code, _, err) = run("lab", SMALL_LAB, dir.path());
-    assert_eq!(code, 0, "{err}");
-    let out = dir.path().join("out");
-    for f in [
-        "summary.json",
-        "before.fits",
-        "after.fits",
-        "before_noiseless.fits",
-        "after_noiseless.fits",
-        "before.png",
-        "after.png",
-        "phase_scan.csv",
-        "noiseless_curves.csv",
-        "phase_scan.png",
-    ] {
-        assert!(out.join(f).is_file(), "missing {f}");
-    }
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (_dir, out) = run_ok("lab", SMALL_LAB);
+    assert_files(
+        &out,
+        "summary.json before.fits after.fits before_noiseless.fits \
+         after_noiseless.fits before.png after.png phase_scan.csv \
+         noiseless_curves.csv phase_scan.png",
+    );
+    let s = summary(&out);
     let lp = &s["loop"];
     let iterations = lp["iterations"].as_u64().unwrap() as usize;
     assert_eq!(
@@ -108,23 +99,12 @@ fn small_lab_run_writes_every_output_with_the_issue_keys() {
 
 #[test]
 fn lab_output_is_reproducible_byte_for_byte() {
-    let a = tempfile::tempdir().unwrap();
-    let b = tempfile::tempdir().unwrap();
-    assert_eq!(run("lab", SMALL_LAB, a.path()).0, 0);
-    assert_eq!(run("lab", SMALL_LAB, b.path()).0, 0);
-    for f in ["after.fits", "before.fits", "phase_scan.csv"] {
-        let x = std::fs::read(a.path().join("out").join(f)).unwrap();
-        let y = std::fs::read(b.path().join("out").join(f)).unwrap();
-        assert!(x == y, "{f} differs between two runs with the same seed");
-    }
+    assert_reproducible("lab", SMALL_LAB, "after.fits before.fits phase_scan.csv");
 }
 
 #[test]
 fn slopes_writes_csv_with_the_issue_columns_and_two_maps() {
-    let dir = tempfile::tempdir().unwrap();
-    let (code, _, err) = run("slopes", SLOPES, dir.path());
-    assert_eq!(code, 0, "{err}");
-    let out = dir.path().join("out");
+    let (_dir, out) = run_ok("slopes", SLOPES);
     let csv = std::fs::read_to_string(out.join("slopes.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(

@@ -2,7 +2,10 @@
 //! (one line on stderr naming the field, exit code 2, no panic, no output file).
 
 mod common;
-use common::{assert_png, assert_rejected, image_png_size, read_fits, run, LINE_PNG_SIZE};
+use common::{
+    assert_edits_rejected, assert_files, assert_keys, assert_png, assert_rejected, image_png_size,
+    read_fits, run, run_ok, summary, LINE_PNG_SIZE,
+};
 
 const SMALL: &str = r#"
 case = "small"
@@ -23,42 +26,34 @@ max_alternations = 3
 
 #[test]
 fn small_null_run_writes_every_output() {
-    let dir = tempfile::tempdir().unwrap();
-    let (code, _, err) = run("null", SMALL, dir.path());
-    assert_eq!(code, 0, "{err}");
-    let out = dir.path().join("out");
-    for f in [
-        "summary.json",
-        "before.fits",
-        "after.fits",
-        "before.png",
-        "after.png",
-        "phase_scan.csv",
-        "phase_scan.png",
-    ] {
-        assert!(out.join(f).is_file(), "missing {f}");
-    }
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    for key in [
-        "case",
-        "point_of_interest_lambda_d",
-        "anti_speckle",
-        "fudge_factor",
-        "initial_amplitude_eq1_rad",
-        "initial_amplitude_bessel_rad",
-        "initial_contrast",
-        "final_contrast",
-        "figure_of_merit",
-        "origin",
-        "evaluations",
-        "runtime_s",
-    ] {
-        assert!(s.get(key).is_some(), "summary lacks {key}");
-    }
-    for key in ["cpa", "angle_deg", "phase_rad", "amplitude_rad"] {
-        assert!(s["anti_speckle"].get(key).is_some());
-    }
+    let (_dir, out) = run_ok("null", SMALL);
+    assert_files(
+        &out,
+        "summary.json before.fits after.fits before.png after.png \
+         phase_scan.csv phase_scan.png",
+    );
+    let s = summary(&out);
+    assert_keys(
+        &s,
+        &[
+            "case",
+            "point_of_interest_lambda_d",
+            "anti_speckle",
+            "fudge_factor",
+            "initial_amplitude_eq1_rad",
+            "initial_amplitude_bessel_rad",
+            "initial_contrast",
+            "final_contrast",
+            "figure_of_merit",
+            "origin",
+            "evaluations",
+            "runtime_s",
+        ],
+    );
+    assert_keys(
+        &s["anti_speckle"],
+        &["cpa", "angle_deg", "phase_rad", "amplitude_rad"],
+    );
     // Physics check: the summary's pixel contrasts come from the Jacobi-Anger engine (a direct
     // DFT at a few points); the FITS images from a full FFT of the pupil. They must agree at the
     // point of interest's nearest pixel (row 0 at the bottom, the axis at index n/2, 4 px per
@@ -114,10 +109,7 @@ fn psf_run_writes_its_summary() {
     let cfg = "image_size = 256\nbeam_ratio = 8.0\nsupersampling = 4\n";
     let (code, _, err) = run("psf", cfg, dir.path());
     assert_eq!(code, 0, "{err}");
-    let s: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.path().join("out/summary.json")).unwrap(),
-    )
-    .unwrap();
+    let s = summary(&dir.path().join("out"));
     assert_eq!(s["lambda_d_per_pixel"].as_f64().unwrap(), 0.125);
     // Unitary FFT: total power = pupil power sum(t^2), about pi/4 * 32^2 = 804 for this 32-px
     // pupil; grey edge pixels (t^2 < t) and the 128-sample binary circle behind a 4x
@@ -130,35 +122,25 @@ fn psf_run_writes_its_summary() {
 
 #[test]
 fn bad_null_configs_are_rejected_with_one_line() {
-    assert_rejected(
+    assert_edits_rejected(
         "null",
-        &SMALL.replace("amplitude_rad = 0.064", "amplitude_rad = -0.064"),
-        "speckle.amplitude_rad",
-    );
-    assert_rejected(
-        "null",
-        &SMALL.replace("cpa = 4.0", "cpa = 70.0"),
-        "spot.cpa",
-    );
-    assert_rejected(
-        "null",
-        &SMALL.replace("beam_ratio = 4.0", "beam_ratio = 1.5"),
-        "beam_ratio",
-    );
-    assert_rejected(
-        "null",
-        &SMALL.replace("angle_deg = 28.7", "angle_deg = nan"),
-        "speckle.angle_deg",
-    );
-    assert_rejected(
-        "null",
-        &SMALL.replace("supersampling = 4", "supersampling = 4\nsupersampleing = 3"),
-        "supersampleing",
-    );
-    assert_rejected(
-        "null",
-        &SMALL.replace("[scan]", "[scan]\nfudge_min = 3.0"),
-        "fudge",
+        SMALL,
+        &[
+            (
+                "amplitude_rad = 0.064",
+                "amplitude_rad = -0.064",
+                "speckle.amplitude_rad",
+            ),
+            ("cpa = 4.0", "cpa = 70.0", "spot.cpa"),
+            ("beam_ratio = 4.0", "beam_ratio = 1.5", "beam_ratio"),
+            ("angle_deg = 28.7", "angle_deg = nan", "speckle.angle_deg"),
+            (
+                "supersampling = 4",
+                "supersampling = 4\nsupersampleing = 3",
+                "supersampleing",
+            ),
+            ("[scan]", "[scan]\nfudge_min = 3.0", "fudge"),
+        ],
     );
     assert_rejected("null", "case = 'x'\n", "spot");
 }

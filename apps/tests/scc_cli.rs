@@ -3,51 +3,26 @@
 //! one line on stderr, exit code 2, no panic, no output file.
 
 mod common;
+use common::{assert_files, summary};
 use std::path::Path;
 use std::process::Command;
 
 const SMALL: &str = include_str!("../../configs/scc-small.toml");
 
 fn run(config: &str, dir: &Path, out: &str) -> std::process::Output {
-    let cfg = dir.join("config.toml");
-    std::fs::write(&cfg, config).unwrap();
-    Command::new(env!("CARGO_BIN_EXE_snwfc"))
-        .args(["scc", "--quiet", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(dir.join(out))
+    common::snwfc("scc", &common::write_config(dir, config), &dir.join(out))
         .output()
         .unwrap()
 }
 
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
-}
-
 #[test]
 fn small_run_writes_outputs_and_reuses_a_verified_cache() {
-    let dir = tempfile::tempdir().unwrap();
-    let o = run(SMALL, dir.path(), "out");
-    assert!(
-        o.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
+    let (dir, out) = common::run_ok("scc", SMALL);
+    assert_files(
+        &out,
+        "summary.json before.fits after.fits before.png after.png \
+         dark_hole.fits dark_hole.png dm_phase.fits contrast.csv contrast.png",
     );
-    let out = dir.path().join("out");
-    for f in [
-        "summary.json",
-        "before.fits",
-        "after.fits",
-        "before.png",
-        "after.png",
-        "dark_hole.fits",
-        "dark_hole.png",
-        "dm_phase.fits",
-        "contrast.csv",
-        "contrast.png",
-    ] {
-        assert!(out.join(f).is_file(), "missing {f}");
-    }
     let s = summary(&out);
     for k in [
         "raw_contrast",
@@ -129,22 +104,7 @@ fn small_run_writes_outputs_and_reuses_a_verified_cache() {
 }
 
 fn bad(config: &str, needle: &str) {
-    let dir = tempfile::tempdir().unwrap();
-    let o = run(config, dir.path(), "out");
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "stderr: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
-    assert!(err.contains(needle), "{needle:?} not in {err}");
-    assert!(!err.contains("panicked"));
-    assert!(
-        !dir.path().join("out").exists(),
-        "output folder created on bad input"
-    );
+    common::assert_rejected("scc", config, needle);
 }
 
 #[test]

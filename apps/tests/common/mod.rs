@@ -6,16 +6,27 @@
 use std::path::Path;
 use std::process::Command;
 
-/// Writes `config` to `dir/config.toml`, runs `snwfc <sub> --quiet --config .. --out dir/out`;
-/// returns the exit code, stdout and stderr.
-pub fn run(sub: &str, config: &str, dir: &Path) -> (i32, String, String) {
+/// The `snwfc <sub> --quiet --config <config> --out <out>` command.
+pub fn snwfc(sub: &str, config: &Path, out: &Path) -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_snwfc"));
+    cmd.args([sub, "--quiet", "--config"])
+        .arg(config)
+        .arg("--out")
+        .arg(out);
+    cmd
+}
+
+/// Writes `config` to `dir/config.toml` and returns that path.
+pub fn write_config(dir: &Path, config: &str) -> std::path::PathBuf {
     let cfg = dir.join("config.toml");
     std::fs::write(&cfg, config).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_snwfc"))
-        .args([sub, "--quiet", "--config"])
-        .arg(&cfg)
-        .arg("--out")
-        .arg(dir.join("out"))
+    cfg
+}
+
+/// Writes `config` to `dir/config.toml`, runs `snwfc <sub>` on it with `--out out`; returns the
+/// exit code (-1 when killed), stdout and stderr.
+pub fn run_to(sub: &str, config: &str, dir: &Path, out: &Path) -> (i32, String, String) {
+    let out = snwfc(sub, &write_config(dir, config), out)
         .output()
         .unwrap();
     (
@@ -25,17 +36,83 @@ pub fn run(sub: &str, config: &str, dir: &Path) -> (i32, String, String) {
     )
 }
 
+/// [`run_to`] with the output folder `dir/out`.
+pub fn run(sub: &str, config: &str, dir: &Path) -> (i32, String, String) {
+    run_to(sub, config, dir, &dir.join("out"))
+}
+
+/// Asserts the error contract on stderr: one line starting `snwfc: error: ` that contains
+/// `needle`, and no panic.
+pub fn assert_one_line_error(err: &str, needle: &str) {
+    assert!(err.starts_with("snwfc: error: "), "{needle}: {err}");
+    assert!(err.contains(needle), "stderr should name {needle}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
 /// Asserts that `config` is rejected: exit code 2, one stderr line containing `needle`, no
 /// panic, nothing on stdout, no output folder.
 pub fn assert_rejected(sub: &str, config: &str, needle: &str) {
     let dir = tempfile::tempdir().unwrap();
     let (code, stdout, err) = run(sub, config, dir.path());
     assert_eq!(code, 2, "exit code for {needle}: {err}");
-    assert!(err.contains(needle), "stderr should name {needle}: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
-    assert!(!err.contains("panicked"), "{err}");
+    assert_one_line_error(&err, needle);
     assert!(stdout.is_empty());
     assert!(!dir.path().join("out").exists(), "no output on bad input");
+}
+
+/// [`assert_rejected`] for each edit `(from, to, needle)` of `base` (`from` must occur in it).
+pub fn assert_edits_rejected(sub: &str, base: &str, edits: &[(&str, &str, &str)]) {
+    for &(from, to, needle) in edits {
+        assert!(base.contains(from), "{from:?} is not in the base config");
+        assert_rejected(sub, &base.replacen(from, to, 1), needle);
+    }
+}
+
+/// Asserts that every file of `names` (separated by white space) exists in `out`.
+pub fn assert_files(out: &Path, names: &str) {
+    for f in names.split_whitespace() {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+}
+
+/// Runs `sub` on `config` in a new temporary folder, asserts it succeeds, and returns the folder
+/// (kept alive by the caller) and its `out` subfolder.
+pub fn run_ok(sub: &str, config: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, _, err) = run(sub, config, dir.path());
+    assert_eq!(code, 0, "{sub}: {err}");
+    let out = dir.path().join("out");
+    (dir, out)
+}
+
+/// The parsed `out/summary.json`.
+pub fn summary(out: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// Asserts that the JSON object `value` has every key of `keys`.
+pub fn assert_keys(value: &serde_json::Value, keys: &[&str]) {
+    for key in keys {
+        assert!(value.get(key).is_some(), "summary lacks {key}");
+    }
+}
+
+/// Runs `sub` on `config` twice into two folders and asserts the files `names` are the same
+/// bytes (same seed, same bytes).
+pub fn assert_reproducible(sub: &str, config: &str, names: &str) {
+    let (_a, first) = run_ok(sub, config);
+    let (_b, second) = run_ok(sub, config);
+    assert_same_files(&first, &second, names);
+}
+
+/// Asserts that the files `names` (separated by white space) hold the same bytes in `a` and `b`.
+pub fn assert_same_files(a: &Path, b: &Path, names: &str) {
+    for f in names.split_whitespace() {
+        let x = std::fs::read(a.join(f)).unwrap();
+        let y = std::fs::read(b.join(f)).unwrap();
+        assert!(x == y, "{f} differs between the two runs");
+    }
 }
 
 /// Decodes the PNG at `path` with the `image` crate and asserts its pixel size is `size` and
