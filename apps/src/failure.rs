@@ -103,6 +103,7 @@ fn sensor(e: &wfs::Error) -> bool {
         wfs::Error::OutOfRange { .. } => true,
         wfs::Error::Dm(e) => mirror(e),
         wfs::Error::Core(e) => core(e),
+        wfs::Error::Control(e) => steering(e),
         _ => false,
     }
 }
@@ -123,8 +124,13 @@ fn self_coherent(e: &scc::Error) -> bool {
         scc::Error::OutOfRange { .. } | scc::Error::Geometry { .. } => true,
         scc::Error::Core(e) => core(e),
         scc::Error::Dm(e) => mirror(e),
+        scc::Error::Control(e) => steering(e),
         _ => false,
     }
+}
+
+fn steering(e: &control::Error) -> bool {
+    matches!(e, control::Error::Core(e) if core(e))
 }
 
 fn experiment(e: &snwfc::Error) -> bool {
@@ -162,6 +168,8 @@ mod tests {
                 .into(),
             snwfc::Error::Dm(dm::Error::Core(range())).into(),
             wfs::Error::Dm(dm::Error::Core(range())).into(),
+            snwfc::Error::Scc(scc::Error::Control(control::Error::Core(range()))).into(),
+            wfs::Error::Control(control::Error::Core(range())).into(),
             snwfc::error::config_error("image_size", 3, "in [16, 8192]").into(),
             anyhow::Error::from(snwfc::error::config_error("x", 1, "y"))
                 .context("while validating"),

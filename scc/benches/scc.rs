@@ -11,7 +11,7 @@ use num_complex::Complex64;
 use optics_core::{AmplitudeMask, Grid};
 use scc::{
     CoronagraphMaps, Extractor, HalfDarkHole, InteractionMatrix, LinearResponse, ReferenceHole,
-    Region, Regularisation, SccModel, Solution,
+    Method, Reconstructor, Region, Regularisation, SccModel,
 };
 
 fn paper_model() -> SccModel {
@@ -54,11 +54,16 @@ fn benches(c: &mut Criterion) {
     let data: Vec<f64> = (0..rows * 1024)
         .map(|i| ((i * 2654435761) % 1000) as f64 - 500.0)
         .collect();
-    let im = InteractionMatrix::from_columns(rows, 1024, data).unwrap();
-    let sol = Solution::new(&im, Regularisation::Truncated { rcond: 1e-4 }).unwrap();
+    let im = InteractionMatrix::from_responses(rows, 1024, data).unwrap();
+    let sol = Reconstructor::new(
+        &im,
+        Regularisation::Truncated { rcond: 1e-4 },
+        Method::NormalEquations,
+    )
+    .unwrap();
     let y = Extractor::measurement(&ex.extract_dh(&img).unwrap());
     g.bench_function("least_squares_1024_modes", |b| {
-        b.iter(|| sol.coefficients(&y).unwrap())
+        b.iter(|| sol.apply(&y).unwrap())
     });
     g.finish();
 }

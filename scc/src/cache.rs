@@ -13,7 +13,7 @@
 //! (a temporary dot-file in the same folder, fsync, rename, fsync of the folder), so a reader
 //! never sees a half-written file under the final name.
 
-use crate::calibration::{Regularisation, Solution};
+use control::{Reconstructor, Regularisation};
 use crate::error::{Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -78,7 +78,7 @@ fn checksum(head: &[u8], payload: &[u8]) -> String {
 fn reg_text(r: Regularisation) -> String {
     match r {
         Regularisation::Truncated { rcond } => format!("truncated {:016x}", rcond.to_bits()),
-        Regularisation::Tikhonov { relative } => format!("tikhonov {:016x}", relative.to_bits()),
+        Regularisation::Tikhonov { alpha } => format!("tikhonov {:016x}", alpha.to_bits()),
     }
 }
 
@@ -87,13 +87,13 @@ fn parse_reg(s: &str) -> Option<Regularisation> {
     let v = f64::from_bits(u64::from_str_radix(bits, 16).ok()?);
     match kind {
         "truncated" => Some(Regularisation::Truncated { rcond: v }),
-        "tikhonov" => Some(Regularisation::Tikhonov { relative: v }),
+        "tikhonov" => Some(Regularisation::Tikhonov { alpha: v }),
         _ => None,
     }
 }
 
 /// The file's bytes for `solution` under `key`.
-pub fn to_bytes(key: &CacheKey, solution: &Solution) -> Vec<u8> {
+pub fn to_bytes(key: &CacheKey, solution: &Reconstructor) -> Vec<u8> {
     let mut payload = Vec::with_capacity(8 * (solution.data().len() + solution.modes()));
     for v in solution.data().iter().chain(solution.eigenvalues()) {
         payload.extend_from_slice(&v.to_le_bytes());
@@ -173,7 +173,7 @@ fn sync_folder(dir: &Path) -> std::io::Result<()> {
 }
 
 /// Saves `solution` to `path` atomically ([`write_atomic`]).
-pub fn save(path: &Path, key: &CacheKey, solution: &Solution) -> Result<()> {
+pub fn save(path: &Path, key: &CacheKey, solution: &Reconstructor) -> Result<()> {
     write_atomic(path, &to_bytes(key, solution)).map_err(|e| Error::Cache {
         path: path.display().to_string(),
         reason: format!("cannot write: {e}"),
@@ -181,7 +181,7 @@ pub fn save(path: &Path, key: &CacheKey, solution: &Solution) -> Result<()> {
 }
 
 /// Parses and verifies cache bytes against `key`; the error's reason says why it is unusable.
-pub fn from_bytes(bytes: &[u8], key: &CacheKey, path: &str) -> Result<Solution> {
+pub fn from_bytes(bytes: &[u8], key: &CacheKey, path: &str) -> Result<Reconstructor> {
     let bad = |reason: String| Error::Cache {
         path: path.to_string(),
         reason,
@@ -259,11 +259,13 @@ pub fn from_bytes(bytes: &[u8], key: &CacheKey, path: &str) -> Result<Solution> 
     if data.iter().chain(&eig).any(|v| !v.is_finite()) {
         return Err(bad("corrupted: non-finite values".into()));
     }
-    Solution::from_parts(modes, meas, data, eig, kept, reg)
+    Ok(Reconstructor::from_parts(
+        modes, meas, data, eig, kept, reg,
+    )?)
 }
 
 /// Loads and verifies the cache at `path` for `key`.
-pub fn load(path: &Path, key: &CacheKey) -> Result<Solution> {
+pub fn load(path: &Path, key: &CacheKey) -> Result<Reconstructor> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|e| Error::Cache {
         path: name.clone(),
@@ -280,9 +282,9 @@ pub fn load(path: &Path, key: &CacheKey) -> Result<Solution> {
 mod tests {
     use super::*;
 
-    fn solution() -> Solution {
+    fn solution() -> Reconstructor {
         let data: Vec<f64> = (0..12).map(|i| i as f64 * 0.5 - 1.0).collect();
-        Solution::from_parts(
+        Reconstructor::from_parts(
             3,
             4,
             data,

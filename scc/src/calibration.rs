@@ -23,436 +23,37 @@
 //! [`interaction_matrix_by_differences`] is that straightforward path, with the nonlinear
 //! `E0 exp(+-i a phi)`.
 //!
-//! **Least squares.** With `R` the interaction matrix (`2 n_pix x n_modes`) and `y` a target
-//! measurement, the coefficients minimising `|R c + y|^2` are `c = -S y` with
-//! `S = f(R^T R) R^T`, `R^T R = V diag(lambda) V^T` (faer's self-adjoint eigendecomposition)
-//! and the stated regularisation ([`Regularisation`]): truncation `f = 1/lambda` for
-//! `lambda > rcond lambda_max`, else 0 (Gerard's `pinv(R R^T, rcond=1e-4)`), or Tikhonov
-//! `f = 1 / (lambda + alpha lambda_max)`. `S` is stored, so a correction is one
-//! matrix-vector product ([`Solution::coefficients`], deterministic: one dot product per
-//! coefficient, whatever the thread count). [`SolutionF32`] stores `S` in f32 for that
-//! product (half the bytes; sums in f64); tests show the corrected contrast moves by about
-//! 3e-7 relative on the small case and 2e-8 at the paper's size.
+//! **Least squares.** With `R` the interaction matrix (`2 n_pix x n_modes`, the `control`
+//! crate's [`InteractionMatrix`], one response per mode) and `y` a target measurement, the
+//! coefficients minimising `|R c + y|^2` are `c = -S y`, `S` the `control` crate's
+//! [`Reconstructor`] by the normal equations ([`Method::NormalEquations`]): `S = f(R^T R) R^T`,
+//! `R^T R = V diag(lambda) V^T` (faer's self-adjoint eigendecomposition) and the stated
+//! [`Regularisation`]: truncation `f = 1/lambda` for `lambda >= rcond lambda_max`, else 0
+//! (Gerard's `pinv(R R^T, rcond=1e-4)`), or Tikhonov `f = 1 / (lambda + alpha lambda_max)`.
+//! `S` is stored, so a correction is one matrix-vector product (deterministic: one dot
+//! product per coefficient, whatever the thread count). [`ReconstructorF32`] stores `S` in
+//! f32 for that product (half the bytes; sums in f64); tests show the corrected contrast
+//! moves by about 3e-7 relative on the small case and 2e-8 at the paper's size.
 //!
 //! **Correction.** The DM command of the coefficients is synthesised by [`ModeSynthesis`]
-//! (the modes' exponentials computed once), the fast path of [`Controller::phase`].
+//! (the modes' exponentials computed once), the fast path of [`Calibration::phase`]; the
+//! loop's step is the `control` crate's leak-free [`Integrator`] (`-gain S y`).
 
-use crate::error::{out_of_range, Error, Result};
+use crate::error::{out_of_range, Result};
 use crate::extract::{ExtractScratch, Extractor};
 use crate::fourier::{smooth_size, Fft2, Fft2Scratch};
 use crate::model::{LyotScratch, SccModel};
+use control::{Integrator, InteractionMatrix, Reconstructor, ReconstructorF32};
+#[cfg(doc)]
+use control::{Method, Regularisation};
 use dm::{FourierModeSet, Quadrature};
-use faer::{Accum, Mat, MatRef, Par, Side};
 use ndarray::Array2;
 use num_complex::Complex64;
 use rayon::prelude::*;
 use std::f64::consts::PI;
 
-/// How the least squares is regularised (module docs).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Regularisation {
-    /// Pseudo-inverse of `R^T R` with eigenvalues below `rcond * lambda_max` dropped.
-    Truncated {
-        /// Relative cut, in (0, 1).
-        rcond: f64,
-    },
-    /// Tikhonov: `(R^T R + alpha lambda_max I)^-1 R^T`.
-    Tikhonov {
-        /// Relative damping `alpha`, in (0, 1).
-        relative: f64,
-    },
-}
-
-impl Regularisation {
-    /// Validates the parameter (in (0, 1)).
-    pub fn validate(&self) -> Result<()> {
-        let (name, v) = match self {
-            Regularisation::Truncated { rcond } => ("regularisation.rcond", *rcond),
-            Regularisation::Tikhonov { relative } => ("regularisation.relative", *relative),
-        };
-        if !(v.is_finite() && v > 0.0 && v < 1.0) {
-            return Err(out_of_range(name, v, "(0, 1)"));
-        }
-        Ok(())
-    }
-
-    /// A short description for reports.
-    pub fn describe(&self) -> String {
-        match self {
-            Regularisation::Truncated { rcond } => {
-                format!("truncated eigenvalues of R^T R below {rcond:e} x max")
-            }
-            Regularisation::Tikhonov { relative } => {
-                format!("Tikhonov, alpha = {relative:e} x max eigenvalue of R^T R")
-            }
-        }
-    }
-}
-
-/// The interaction matrix, column-major `2 n_pix x n_modes`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InteractionMatrix {
-    rows: usize,
-    cols: usize,
-    data: Vec<f64>,
-}
-
-impl InteractionMatrix {
-    /// Wraps column-major data.
-    pub fn from_columns(rows: usize, cols: usize, data: Vec<f64>) -> Result<Self> {
-        if data.len() != rows * cols || rows == 0 || cols == 0 {
-            return Err(out_of_range(
-                "interaction matrix",
-                data.len() as f64,
-                format!("{rows} x {cols} values"),
-            ));
-        }
-        Ok(Self { rows, cols, data })
-    }
-
-    /// Measurements per mode (`2 n_pix`).
-    pub fn rows(&self) -> usize {
-        self.rows
-    }
-
-    /// Modes.
-    pub fn cols(&self) -> usize {
-        self.cols
-    }
-
-    /// Column `m`.
-    pub fn column(&self, m: usize) -> &[f64] {
-        &self.data[m * self.rows..(m + 1) * self.rows]
-    }
-
-    /// Column-major data.
-    pub fn data(&self) -> &[f64] {
-        &self.data
-    }
-
-    /// `R c` for coefficients `c`.
-    pub fn apply(&self, c: &[f64]) -> Vec<f64> {
-        let mut out = vec![0.0; self.rows];
-        for (m, cm) in c.iter().enumerate() {
-            for (o, r) in out.iter_mut().zip(self.column(m)) {
-                *o += cm * r;
-            }
-        }
-        out
-    }
-}
-
-/// The stored least-squares solution `S` (`n_modes x n_meas`, row-major) and its spectrum.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Solution {
-    modes: usize,
-    meas: usize,
-    data: Vec<f64>,
-    eigenvalues: Vec<f64>,
-    kept: usize,
-    regularisation: Regularisation,
-}
-
-impl Solution {
-    /// `S = f(R^T R) R^T` (module docs).
-    pub fn new(im: &InteractionMatrix, regularisation: Regularisation) -> Result<Self> {
-        Self::weighted(im, regularisation, None)
-    }
-
-    /// The weighted least squares `min |W (R c + y)|^2` with `W = diag(weights)` (one weight
-    /// per measurement): `S = f(R^T W^2 R) R^T W^2`, so [`Solution::coefficients`] still takes
-    /// the raw measurement. Weighting each pixel by `1 / |A_ref|` turns the `I-` residual into
-    /// the speckle-field residual, i.e. the intensity ([`reference_weights`]).
-    pub fn weighted(
-        im: &InteractionMatrix,
-        regularisation: Regularisation,
-        weights: Option<&[f64]>,
-    ) -> Result<Self> {
-        regularisation.validate()?;
-        if let Some(w) = weights {
-            if w.len() != im.rows || w.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                return Err(out_of_range(
-                    "weights",
-                    w.len() as f64,
-                    format!("{} finite positive values", im.rows),
-                ));
-            }
-            let mut scaled = im.clone();
-            for col in scaled.data.chunks_mut(im.rows) {
-                for (v, wi) in col.iter_mut().zip(w) {
-                    *v *= wi;
-                }
-            }
-            let mut s = Self::weighted(&scaled, regularisation, None)?;
-            for row in s.data.chunks_mut(im.rows) {
-                for (v, wi) in row.iter_mut().zip(w) {
-                    *v *= wi;
-                }
-            }
-            return Ok(s);
-        }
-        if im.data.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NonFinite {
-                stage: "interaction matrix",
-            });
-        }
-        let (rows, cols) = (im.rows, im.cols);
-        let r = MatRef::from_column_major_slice(&im.data, rows, cols);
-        let mut g = Mat::<f64>::zeros(cols, cols);
-        faer::linalg::matmul::matmul(&mut g, Accum::Replace, r.transpose(), r, 1.0, Par::rayon(0));
-        let evd = single_threaded(|| g.self_adjoint_eigen(Side::Lower)).map_err(|e| {
-            Error::LinearAlgebra {
-                context: "SCC least squares",
-                reason: format!("eigendecomposition of R^T R: {e:?}"),
-            }
-        })?;
-        let lambda: Vec<f64> = evd.S().column_vector().iter().copied().collect();
-        let lmax = lambda.iter().cloned().fold(0.0, f64::max);
-        if lmax.is_nan() || lmax <= 0.0 {
-            return Err(Error::LinearAlgebra {
-                context: "SCC least squares",
-                reason: "the interaction matrix is zero: the modes do not reach the dark hole"
-                    .into(),
-            });
-        }
-        let filter: Vec<f64> = lambda
-            .iter()
-            .map(|&l| match regularisation {
-                Regularisation::Truncated { rcond } => {
-                    if l > rcond * lmax {
-                        1.0 / l
-                    } else {
-                        0.0
-                    }
-                }
-                Regularisation::Tikhonov { relative } => 1.0 / (l.max(0.0) + relative * lmax),
-            })
-            .collect();
-        let kept = match regularisation {
-            Regularisation::Truncated { .. } => filter.iter().filter(|f| **f > 0.0).count(),
-            Regularisation::Tikhonov { .. } => cols,
-        };
-        let u = evd.U();
-        let w = Mat::<f64>::from_fn(cols, cols, |i, k| u[(i, k)] * filter[k]);
-        let mut t = Mat::<f64>::zeros(cols, cols);
-        faer::linalg::matmul::matmul(
-            &mut t,
-            Accum::Replace,
-            &w,
-            u.transpose(),
-            1.0,
-            Par::rayon(0),
-        );
-        // S^T = R T (T symmetric): its columns are the rows of S, contiguous.
-        let mut st = Mat::<f64>::zeros(rows, cols);
-        faer::linalg::matmul::matmul(&mut st, Accum::Replace, r, &t, 1.0, Par::rayon(0));
-        let mut data = Vec::with_capacity(rows * cols);
-        for m in 0..cols {
-            data.extend(st.col(m).iter().copied());
-        }
-        let mut eigenvalues = lambda;
-        eigenvalues.reverse();
-        Ok(Self {
-            modes: cols,
-            meas: rows,
-            data,
-            eigenvalues,
-            kept,
-            regularisation,
-        })
-    }
-
-    /// Rebuilds a stored solution (from a cache), checking the sizes.
-    pub fn from_parts(
-        modes: usize,
-        meas: usize,
-        data: Vec<f64>,
-        eigenvalues: Vec<f64>,
-        kept: usize,
-        regularisation: Regularisation,
-    ) -> Result<Self> {
-        if data.len() != modes * meas || eigenvalues.len() != modes || kept > modes {
-            return Err(out_of_range(
-                "solution",
-                data.len() as f64,
-                format!("{modes} x {meas} values and {modes} eigenvalues"),
-            ));
-        }
-        Ok(Self {
-            modes,
-            meas,
-            data,
-            eigenvalues,
-            kept,
-            regularisation,
-        })
-    }
-
-    /// Number of modes.
-    pub fn modes(&self) -> usize {
-        self.modes
-    }
-
-    /// Measurement length.
-    pub fn measurements(&self) -> usize {
-        self.meas
-    }
-
-    /// Row-major `S`.
-    pub fn data(&self) -> &[f64] {
-        &self.data
-    }
-
-    /// Eigenvalues of `R^T R`, descending.
-    pub fn eigenvalues(&self) -> &[f64] {
-        &self.eigenvalues
-    }
-
-    /// Eigenvalues kept (all for Tikhonov).
-    pub fn kept(&self) -> usize {
-        self.kept
-    }
-
-    /// The regularisation.
-    pub fn regularisation(&self) -> Regularisation {
-        self.regularisation
-    }
-
-    /// `S y`: the least-squares coefficients of `y` on the modes (apply `-S y` to cancel
-    /// `y`). One dot product per coefficient ([`dot`]: eight running sums, so that the
-    /// product streams `S` at memory bandwidth instead of waiting on one addition chain), in
-    /// parallel over coefficients: the same bytes for any thread count.
-    pub fn coefficients(&self, y: &[f64]) -> Result<Vec<f64>> {
-        let mut out = vec![0.0; self.modes];
-        self.coefficients_into(y, &mut out)?;
-        Ok(out)
-    }
-
-    /// [`Solution::coefficients`] into `out` (`modes` long), without allocating.
-    pub fn coefficients_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
-        check_product(self.meas, self.modes, y, out)?;
-        out.par_iter_mut()
-            .zip(self.data.par_chunks(self.meas))
-            .with_min_len(8)
-            .for_each(|(o, row)| *o = dot(row, y));
-        Ok(())
-    }
-
-    /// The straightforward `S y` (one sequential sum per coefficient): the reference that
-    /// [`Solution::coefficients`] is tested against.
-    pub fn coefficients_plain(&self, y: &[f64]) -> Result<Vec<f64>> {
-        if y.len() != self.meas {
-            return Err(out_of_range(
-                "measurement",
-                y.len() as f64,
-                format!("{} values", self.meas),
-            ));
-        }
-        Ok(self
-            .data
-            .chunks(self.meas)
-            .map(|row| row.iter().zip(y).map(|(a, b)| a * b).sum())
-            .collect())
-    }
-}
-
-/// The lengths of `S y`: `y` must hold `meas` measurements and `out` `modes` coefficients.
-fn check_product(meas: usize, modes: usize, y: &[f64], out: &[f64]) -> Result<()> {
-    if y.len() != meas || out.len() != modes {
-        return Err(out_of_range(
-            "measurement",
-            y.len() as f64,
-            format!("{meas} values (and {modes} coefficients)"),
-        ));
-    }
-    Ok(())
-}
-
-/// The least-squares solution stored in f32 (half the bytes a correction reads), its
-/// products summed in f64 ([`dot_f32`]): only the storage rounding of `S` (relative
-/// `2^-24`) separates it from [`Solution`]. Offered because a test shows the corrected
-/// contrast moves by far less than 1% (scc/tests/correction.rs).
-#[derive(Debug, Clone, PartialEq)]
-pub struct SolutionF32 {
-    modes: usize,
-    meas: usize,
-    data: Vec<f32>,
-}
-
-impl Solution {
-    /// `S` rounded to f32.
-    pub fn to_f32(&self) -> SolutionF32 {
-        SolutionF32 {
-            modes: self.modes,
-            meas: self.meas,
-            data: self.data.iter().map(|v| *v as f32).collect(),
-        }
-    }
-}
-
-impl SolutionF32 {
-    /// Number of modes.
-    pub fn modes(&self) -> usize {
-        self.modes
-    }
-
-    /// Measurement length.
-    pub fn measurements(&self) -> usize {
-        self.meas
-    }
-
-    /// `S y` into `out` (as [`Solution::coefficients_into`]; same bytes for any thread
-    /// count).
-    pub fn coefficients_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
-        check_product(self.meas, self.modes, y, out)?;
-        out.par_iter_mut()
-            .zip(self.data.par_chunks(self.meas))
-            .with_min_len(8)
-            .for_each(|(o, row)| *o = dot_f32(row, y));
-        Ok(())
-    }
-}
-
-/// [`dot`] of f32 values with f64 ones, summed in f64.
-pub fn dot_f32(a: &[f32], b: &[f64]) -> f64 {
-    const L: usize = 8;
-    let mut acc = [0.0f64; L];
-    let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..L {
-            acc[k] += x[k] as f64 * y[k];
-        }
-    }
-    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-    for (x, y) in ra.iter().zip(rb) {
-        s += *x as f64 * y;
-    }
-    s
-}
-
-/// `sum a_i b_i` with eight interleaved partial sums combined pairwise at the end (a fixed
-/// order, so deterministic). It differs from the sequential sum by rounding only: both are
-/// within `n eps sum |a_i b_i|` of the exact value.
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    const L: usize = 8;
-    let mut acc = [0.0f64; L];
-    let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..L {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-    for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
-}
-
 /// The DM phase of mode coefficients, with the modes' exponentials computed once: the fast
-/// path of [`Controller::phase`] (which recomputes them on every call through
+/// path of [`Calibration::phase`] (which recomputes them on every call through
 /// [`FourierModeSet::phase`]). The same separable sum, `phase = Re sum_fy e^{2 pi i fy y}
 /// (sum_{modes at fy} w_m e^{2 pi i fx x})` with `w = a (c_cos - i c_sin)`, rows in
 /// parallel. A property test checks it against [`FourierModeSet::phase`].
@@ -714,9 +315,10 @@ impl<'a> LinearResponse<'a> {
         check_amplitude(amplitude_rad)?;
         let npix = self.extractor.pixels().len();
         let rows = 2 * npix;
-        let mut data = vec![0.0; rows * modes.len()];
+        let mut im = InteractionMatrix::zeros(rows, modes.len())?;
         let grid = *self.model.grid();
-        let results: Vec<Result<()>> = data
+        let results: Vec<Result<()>> = im
+            .responses_mut()
             .par_chunks_mut(rows)
             .zip(modes.modes().par_iter())
             .map_init(
@@ -749,17 +351,7 @@ impl<'a> LinearResponse<'a> {
         for r in results {
             r?;
         }
-        InteractionMatrix::from_columns(rows, modes.len(), data)
-    }
-}
-
-/// Runs `f` on a one-thread rayon pool, so that faer's factorisations (which split their
-/// reductions by the number of threads) give the same bytes whatever `RAYON_NUM_THREADS` is.
-/// Falls back to the current pool if a pool cannot be built.
-pub fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> T {
-    match rayon::ThreadPoolBuilder::new().num_threads(1).build() {
-        Ok(pool) => pool.install(f),
-        Err(_) => f(),
+        Ok(im)
     }
 }
 
@@ -809,7 +401,11 @@ pub fn interaction_matrix_by_differences(
         data.extend(col.iter().map(|z| z.re));
         data.extend(col.iter().map(|z| z.im));
     }
-    InteractionMatrix::from_columns(2 * npix, modes.len(), data)
+    Ok(InteractionMatrix::from_responses(
+        2 * npix,
+        modes.len(),
+        data,
+    )?)
 }
 
 /// Per-measurement weights `1 / max(|A_ref|, floor max |A_ref|)` from the reference field at
@@ -826,49 +422,42 @@ pub fn reference_weights(reference: &[Complex64], floor: f64) -> Vec<f64> {
 /// The stored calibration: the modes, their reference amplitude and the least-squares
 /// solution, i.e. everything a correction needs.
 #[derive(Debug, Clone)]
-pub struct Controller {
+pub struct Calibration {
     /// The DM modes of the interaction matrix.
     pub modes: FourierModeSet,
     /// Reference amplitude of the modes, radians of wavefront phase.
     pub amplitude_rad: f64,
     /// The least-squares solution.
-    pub solution: Solution,
+    pub solution: Reconstructor,
 }
 
-impl Controller {
+impl Calibration {
     /// The mode coefficients (in units of the reference amplitude) that cancel the measured
-    /// `y = [Re I-, Im I-]`: `-gain S y`.
+    /// `y = [Re I-, Im I-]`: `-gain S y`, the step of a leak-free [`Integrator`].
     pub fn coefficients(&self, y: &[f64], gain: f64) -> Result<Vec<f64>> {
-        if !(gain.is_finite() && gain > 0.0 && gain <= 2.0) {
-            return Err(out_of_range("gain", gain, "(0, 2]"));
-        }
-        Ok(self
-            .solution
-            .coefficients(y)?
-            .into_iter()
-            .map(|c| -gain * c)
-            .collect())
+        let mut out = vec![0.0; self.solution.modes()];
+        self.coefficients_into(y, gain, None, &mut out)?;
+        Ok(out)
     }
 
-    /// [`Controller::coefficients`] into `out` (one per mode), without allocating; with
+    /// [`Calibration::coefficients`] into `out` (one per mode), without allocating; with
     /// `single`, the product reads that f32 copy of the solution instead.
     pub fn coefficients_into(
         &self,
         y: &[f64],
         gain: f64,
-        single: Option<&SolutionF32>,
+        single: Option<&ReconstructorF32>,
         out: &mut [f64],
     ) -> Result<()> {
         if !(gain.is_finite() && gain > 0.0 && gain <= 2.0) {
             return Err(out_of_range("gain", gain, "(0, 2]"));
         }
+        let integrator = Integrator::new(gain, 0.0)?;
         match single {
-            Some(s) => s.coefficients_into(y, out)?,
-            None => self.solution.coefficients_into(y, out)?,
+            Some(s) => s.apply_into(y, out)?,
+            None => self.solution.apply_into(y, out)?,
         }
-        for c in out.iter_mut() {
-            *c *= -gain;
-        }
+        integrator.increment_in_place(out);
         Ok(())
     }
 

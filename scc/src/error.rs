@@ -52,6 +52,9 @@ pub enum Error {
     /// From dm.
     #[error(transparent)]
     Dm(#[from] dm::Error),
+    /// From the control crate (least squares, integrator).
+    #[error(transparent)]
+    Control(#[from] control::Error),
 }
 
 /// Result type of `scc`.

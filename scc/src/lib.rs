@@ -11,7 +11,8 @@
 //! - [`region`]: half dark holes (either side of the star or of the super-Nyquist spot) and the
 //!   paper's robust-std contrast;
 //! - [`calibration`]: the interaction matrix of sine/cosine DM modes by the exact linear
-//!   response, the regularised least squares through faer, the correction;
+//!   response, its regularised least squares (the `control` crate's, through faer), the
+//!   correction;
 //! - [`cache`]: the calibration saved keyed by a BLAKE3 of the configuration, verified by a
 //!   checksum of its contents.
 //!
@@ -62,10 +63,11 @@ pub mod region;
 
 pub use cache::{CacheKey, CacheStatus};
 pub use calibration::{
-    dot, dot_f32, interaction_matrix_by_differences, reference_weights, single_threaded,
-    Controller, InteractionMatrix, LinearResponse, ModeSynthesis, Regularisation, Solution,
-    SolutionF32,
+    interaction_matrix_by_differences, reference_weights, Calibration, LinearResponse,
+    ModeSynthesis,
 };
+/// The `control` crate's types the calibration is built from, re-exported for its callers.
+pub use control::{InteractionMatrix, Method, Reconstructor, ReconstructorF32, Regularisation};
 pub use error::{Error, Result};
 pub use extract::{Extractor, MeasureScratch};
 pub use geometry::{ReferenceHole, SidebandReport};

@@ -10,8 +10,8 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::RobustStd;
 use scc::{
-    contrast, interaction_matrix_by_differences, mean_contrast, reference_weights, Controller,
-    Extractor, LinearResponse, ReferenceHole, Regularisation, Solution,
+    contrast, interaction_matrix_by_differences, mean_contrast, reference_weights, Calibration,
+    Extractor, LinearResponse, Method, Reconstructor, ReferenceHole, Regularisation,
 };
 
 struct Case {
@@ -54,16 +54,22 @@ fn one_iteration(seed: u64, reg: Regularisation, weighted: bool) -> Case {
     // Calibrated without aberrations, as the paper's daytime calibration.
     let lr = LinearResponse::new(&model, &ex, model.entrance()).unwrap();
     let im = lr.interaction_matrix(&modes, amp, &|| ()).unwrap();
-    let ctrl = Controller {
+    let ctrl = Calibration {
         modes,
         amplitude_rad: amp,
         solution: if weighted {
             let a_ref = model
                 .reference_field(&model.entrance(), ex.pixels())
                 .unwrap();
-            Solution::weighted(&im, reg, Some(&reference_weights(&a_ref, 0.05))).unwrap()
+            Reconstructor::weighted(
+                &im,
+                reg,
+                Method::NormalEquations,
+                &reference_weights(&a_ref, 0.05),
+            )
+            .unwrap()
         } else {
-            Solution::new(&im, reg).unwrap()
+            Reconstructor::new(&im, reg, Method::NormalEquations).unwrap()
         },
     };
     let before = model.image(&target(&zero), true).unwrap();
@@ -133,7 +139,7 @@ fn fast_interaction_matrix_equals_the_difference_of_full_images() {
         let slow = interaction_matrix_by_differences(&model, &ex, &e0, &modes, amp).unwrap();
         (0..modes.len())
             .map(|m| {
-                let (a, b) = (fast.column(m), slow.column(m));
+                let (a, b) = (fast.response(m), slow.response(m));
                 let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum();
                 let den: f64 = b.iter().map(|y| y * y).sum();
                 (num / den).sqrt()

@@ -1,10 +1,9 @@
 //! Every optimised path of the SCC loop agrees with the straightforward one it replaces
 //! (issue 6): the restricted-pixel `I-` extraction (two real rows per complex FFT, only the
 //! mask's columns, only the dark hole's pixels, in parallel) with the full 2D FFT extraction;
-//! the eight-sum dot product of the least squares (and its f32-storage variant) with the
-//! sequential sum; the DM synthesis
-//! with precomputed exponentials with `FourierModeSet::phase`; the exact linear response with
-//! the difference of two full images.
+//! the DM synthesis with precomputed exponentials with `FourierModeSet::phase`; the exact linear response with
+//! the difference of two full images. (The least-squares product's eight-sum dot product is
+//! tested in the `control` crate, where it lives.)
 
 mod common;
 
@@ -16,10 +15,7 @@ use optics_core::Grid;
 use proptest::prelude::*;
 use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use rand::{Rng, SeedableRng};
-use scc::{
-    dot, Extractor, LinearResponse, ModeSynthesis, ReferenceHole, Region, Regularisation,
-    SidebandReport, Solution,
-};
+use scc::{Extractor, LinearResponse, ModeSynthesis, ReferenceHole, Region, SidebandReport};
 
 /// A random image, a random disk mask (wrapping allowed) and a random set of dark-hole pixels.
 fn random_case(n: usize, seed: u64) -> (Array2<f64>, Extractor, Region) {
@@ -87,45 +83,6 @@ proptest! {
         for _ in 0..2 {
             ex.measure(&image, &mut ms, &mut y).unwrap();
             prop_assert_eq!(&y, &Extractor::measurement(&fast));
-        }
-    }
-
-    /// The eight-sum dot product is the sequential sum up to rounding: both lie within
-    /// `n eps sum |a_i b_i|` of the exact value, so they lie within twice that of each other.
-    #[test]
-    fn fast_dot_equals_the_sequential_sum(v in prop::collection::vec((-1e3f64..1e3, -1e3f64..1e3), 0..300)) {
-        let (a, b): (Vec<f64>, Vec<f64>) = v.into_iter().unzip();
-        let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
-        let bound = 2.0 * a.len() as f64 * f64::EPSILON
-            * a.iter().zip(&b).map(|(x, y)| (x * y).abs()).sum::<f64>();
-        prop_assert!((dot(&a, &b) - plain).abs() <= bound);
-    }
-
-    /// `Solution::coefficients` (parallel, eight sums) against the plain product, with the
-    /// same bound per coefficient, on random solutions of random shapes.
-    #[test]
-    fn fast_least_squares_product_equals_the_plain_one(modes in 1usize..40, meas in 1usize..200, seed in 0u64..1000) {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let data: Vec<f64> = (0..modes * meas).map(|_| rng.gen_range(-1.0..1.0)).collect();
-        let y: Vec<f64> = (0..meas).map(|_| rng.gen_range(-1.0..1.0)).collect();
-        let sol = Solution::from_parts(modes, meas, data.clone(), vec![1.0; modes], modes,
-            Regularisation::Tikhonov { relative: 1e-3 }).unwrap();
-        let fast = sol.coefficients(&y).unwrap();
-        let plain = sol.coefficients_plain(&y).unwrap();
-        for (m, (f, p)) in fast.iter().zip(&plain).enumerate() {
-            let row = &data[m * meas..(m + 1) * meas];
-            let bound = 2.0 * meas as f64 * f64::EPSILON
-                * row.iter().zip(&y).map(|(a, b)| (a * b).abs()).sum::<f64>();
-            prop_assert!((f - p).abs() <= bound, "mode {}: {} vs {}", m, f, p);
-        }
-        // The f32 copy: each element is rounded by at most 2^-24 of itself, the sums are f64.
-        let mut single = vec![0.0; modes];
-        sol.to_f32().coefficients_into(&y, &mut single).unwrap();
-        for (m, (f, p)) in single.iter().zip(&plain).enumerate() {
-            let row = &data[m * meas..(m + 1) * meas];
-            let abs: f64 = row.iter().zip(&y).map(|(a, b)| (a * b).abs()).sum();
-            let bound = (2f64.powi(-24) + 2.0 * meas as f64 * f64::EPSILON) * abs;
-            prop_assert!((f - p).abs() <= bound, "f32 mode {}: {} vs {}", m, f, p);
         }
     }
 

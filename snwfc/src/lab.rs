@@ -178,6 +178,17 @@ pub enum RegularisationKind {
     Tikhonov,
 }
 
+impl RegularisationKind {
+    /// The `control` regularisation of this kind at the config's `value`, which is relative to
+    /// the largest singular value (the one place the config's convention is mapped).
+    pub fn with_value(self, value: f64) -> Regularisation {
+        match self {
+            RegularisationKind::Tsvd => Regularisation::truncated_singular(value),
+            RegularisationKind::Tikhonov => Regularisation::tikhonov_singular(value),
+        }
+    }
+}
+
 /// The closed loop.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -860,7 +871,7 @@ fn loop_summary(
         clipped: report.clipped,
         actuators: lp.dm().n_actuators(),
         subapertures: lp.sensor().n_used(),
-        modes_kept: lp.reconstructor().modes_kept(),
+        modes_kept: lp.reconstructor().kept(),
     }
 }
 
@@ -883,14 +894,7 @@ pub fn build_loop(cfg: &LabConfig) -> Result<ClosedLoop> {
     let sensor = ShackHartmann::new(w.subapertures_across, criterion).map_err(wfs_error)?;
     let lattice = EdgeLattice::new(w.lattice_intervals, EdgeRule::Simpson).map_err(wfs_error)?;
     let l = &cfg.control;
-    let regularisation = match l.regularisation_kind {
-        RegularisationKind::Tsvd => Regularisation::TruncatedSvd {
-            relative_cutoff: l.regularisation,
-        },
-        RegularisationKind::Tikhonov => Regularisation::Tikhonov {
-            relative_lambda: l.regularisation,
-        },
-    };
+    let regularisation = l.regularisation_kind.with_value(l.regularisation);
     let config = LoopConfig {
         wavelength: cfg.wavelength_m,
         poke: l.poke_nm * 1e-9,

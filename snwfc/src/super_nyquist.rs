@@ -42,8 +42,9 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::cache::{self, CacheKey, CacheStatus};
 use scc::{
-    contrast, reference_weights, Controller, CoronagraphMaps, Extractor, HalfDarkHole,
-    LinearResponse, ModeSynthesis, ReferenceHole, Region, Regularisation, SccModel, Solution,
+    contrast, reference_weights, Calibration, CoronagraphMaps, Extractor, HalfDarkHole,
+    LinearResponse, Method, ModeSynthesis, Reconstructor, ReferenceHole, Region, Regularisation,
+    SccModel,
 };
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -622,7 +623,7 @@ impl SccConfig {
     fn regularisation(&self) -> Regularisation {
         let v = self.control.regularisation_parameter;
         if self.control.regularisation == "tikhonov" {
-            Regularisation::Tikhonov { relative: v }
+            Regularisation::Tikhonov { alpha: v }
         } else {
             Regularisation::Truncated { rcond: v }
         }
@@ -1018,7 +1019,7 @@ fn calibrate(
     ex: &Extractor,
     e0: Array2<Complex64>,
     progress: &dyn Progress,
-) -> Result<(Solution, f64)> {
+) -> Result<(Reconstructor, f64)> {
     progress.start(s.modes.len());
     let t = Instant::now();
     let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
@@ -1030,13 +1031,16 @@ fn calibrate(
     let rate = s.modes.len() as f64 / t.elapsed().as_secs_f64().max(1e-9);
     let sol = if c.control.weighting == "reference" {
         let a_ref = s.model.reference_field(&e0, ex.pixels())?;
-        Solution::weighted(
+        Reconstructor::weighted(
             &im,
             c.regularisation(),
-            Some(&reference_weights(&a_ref, 0.05)),
-        )?
+            Method::NormalEquations,
+            &reference_weights(&a_ref, 0.05),
+        )
+        .map_err(scc::Error::from)?
     } else {
-        Solution::new(&im, c.regularisation())?
+        Reconstructor::new(&im, c.regularisation(), Method::NormalEquations)
+            .map_err(scc::Error::from)?
     };
     Ok((sol, rate))
 }
@@ -1076,7 +1080,7 @@ pub fn science_image(s: &Setup, entrance: &Array2<Complex64>) -> Result<Array2<f
 }
 
 /// One correction step of section 3 with its buffers (made once): `I-` from an SCC frame
-/// ([`Extractor::measure`]), the least-squares coefficients ([`Controller::coefficients_into`])
+/// ([`Extractor::measure`]), the least-squares coefficients ([`Calibration::coefficients_into`])
 /// and the DM command increment ([`ModeSynthesis::phase_into`]). Each stage's output is checked
 /// as soon as it is made, and a NaN or infinity fails with an error naming that stage:
 /// `SCC frame`, `I- measurement`, `DM coefficients`, `DM command`. [`run`] feeds it the
@@ -1093,7 +1097,7 @@ pub struct CorrectionStep {
 
 impl CorrectionStep {
     /// Buffers for `extractor`'s measurements and `controller`'s modes on the entrance `grid`.
-    pub fn new(extractor: &Extractor, controller: &Controller, grid: &Grid) -> Self {
+    pub fn new(extractor: &Extractor, controller: &Calibration, grid: &Grid) -> Self {
         let synthesis = ModeSynthesis::new(&controller.modes, grid, controller.amplitude_rad);
         Self {
             synthesis_scratch: synthesis.make_scratch(),
@@ -1110,9 +1114,9 @@ impl CorrectionStep {
     pub fn apply(
         &mut self,
         extractor: &Extractor,
-        controller: &Controller,
+        controller: &Calibration,
         gain: f64,
-        single: Option<&scc::SolutionF32>,
+        single: Option<&scc::ReconstructorF32>,
         frame: &Array2<f64>,
         dm: &mut Array2<f64>,
     ) -> Result<()> {
@@ -1218,7 +1222,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         }
     };
     let calibration_s = tc.elapsed().as_secs_f64();
-    let mut ctrl = Controller {
+    let mut ctrl = Calibration {
         modes: s.modes.clone(),
         amplitude_rad: c.phase_rad(c.control.reference_amplitude_nm),
         solution,

@@ -15,7 +15,7 @@ use snwfc::super_nyquist::{
 /// The three numbers: sum of the eigenvalues, Frobenius norm of `S`, and `sum_ij S_ij r_ij`
 /// with `r_ij` in [-1, 1) from a fixed 64-bit LCG (sensitive to any change of `S`, including a
 /// permutation of its rows or columns, and continuous, so a tolerance can absorb rounding).
-fn fingerprint(sol: &scc::Solution) -> [f64; 3] {
+fn fingerprint(sol: &scc::Reconstructor) -> [f64; 3] {
     let mut state: u64 = 0x5eed_ca1b;
     let mut proj = 0.0;
     for v in sol.data() {

@@ -5,7 +5,7 @@
 
 use ndarray::Array2;
 use num_complex::Complex64;
-use scc::{Controller, Regularisation, Solution};
+use scc::{Calibration, Method, Reconstructor, Regularisation};
 use snwfc::super_nyquist::{run, science_image, setup, CorrectionStep, NoProgress, SccConfig};
 
 /// `configs/scc-small.toml` as a library config (no cache: each run calibrates).
@@ -123,16 +123,16 @@ fn physics_reference_weighting() {
     let data: Vec<f64> = (0..rows * cols)
         .map(|k| ((k * 7 + 3) % 11) as f64 - 5.0 + 0.1 * k as f64)
         .collect();
-    let m = scc::InteractionMatrix::from_columns(rows, cols, data).unwrap();
+    let m = scc::InteractionMatrix::from_responses(rows, cols, data).unwrap();
     let c0 = [0.3, -1.2, 0.7, 2.0];
-    let y = m.apply(&c0);
-    let reg = Regularisation::Tikhonov { relative: 1e-12 };
+    let y = m.apply(&c0).unwrap();
+    let reg = Regularisation::Tikhonov { alpha: 1e-12 };
     let weights: Vec<f64> = (0..rows).map(|k| 0.2 + k as f64).collect();
     for sol in [
-        Solution::new(&m, reg).unwrap(),
-        Solution::weighted(&m, reg, Some(&weights)).unwrap(),
+        Reconstructor::new(&m, reg, Method::NormalEquations).unwrap(),
+        Reconstructor::weighted(&m, reg, Method::NormalEquations, &weights).unwrap(),
     ] {
-        let got = sol.coefficients(&y).unwrap();
+        let got = sol.apply(&y).unwrap();
         for (g, e) in got.iter().zip(&c0) {
             assert!((g - e).abs() < 1e-8, "{got:?} vs {c0:?}");
         }
@@ -149,18 +149,18 @@ struct Step {
     y: Vec<f64>,
 }
 
-fn controller(s: &snwfc::super_nyquist::Setup, meas: usize, data: Vec<f64>) -> Controller {
+fn controller(s: &snwfc::super_nyquist::Setup, meas: usize, data: Vec<f64>) -> Calibration {
     let modes = s.modes.len();
-    Controller {
+    Calibration {
         modes: s.modes.clone(),
         amplitude_rad: 0.08,
-        solution: Solution::from_parts(
+        solution: Reconstructor::from_parts(
             modes,
             meas,
             data,
             vec![1.0; modes],
             modes,
-            Regularisation::Tikhonov { relative: 1e-3 },
+            Regularisation::Tikhonov { alpha: 1e-3 },
         )
         .unwrap(),
     }
@@ -181,7 +181,7 @@ fn step() -> Step {
 }
 
 /// Runs one step and returns the error message, which must name `stage`.
-fn fails_at(p: &Step, ctrl: &Controller, frame: &Array2<f64>, dm: &mut Array2<f64>, stage: &str) {
+fn fails_at(p: &Step, ctrl: &Calibration, frame: &Array2<f64>, dm: &mut Array2<f64>, stage: &str) {
     let mut st = CorrectionStep::new(&p.ex, ctrl, p.s.model.grid());
     let e = st
         .apply(&p.ex, ctrl, 1.0, None, frame, dm)

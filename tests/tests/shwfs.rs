@@ -51,10 +51,9 @@ fn interaction_matrix_predicts_the_slopes_of_any_command() {
         .collect();
     let mut direct = Slopes::zeros(sensor.n_used());
     model.slopes_into(&dm, &c, &mut direct);
-    let mut predicted = vec![0.0; im.rows()];
-    im.apply(&c, &mut predicted);
+    let predicted = im.apply(&c).unwrap();
     let d = direct.to_vector();
-    let scale = wfs::rms(&d);
+    let scale = Slopes::from_vector(&d).rms();
     let worst = d
         .iter()
         .zip(&predicted)

@@ -5,8 +5,8 @@
 use criterion::{black_box, criterion_main, Criterion};
 use dm::{ActuatorDm, Origin, SineWave, SineWaveSet};
 use wfs::{
-    ClosedLoop, DmOnSensor, EdgeLattice, EdgeRule, LoopConfig, Reconstructor, Regularisation,
-    ShackHartmann,
+    ClosedLoop, DmOnSensor, EdgeLattice, EdgeRule, LoopConfig, Method, Reconstructor,
+    Regularisation, ShackHartmann,
 };
 
 fn bench(c: &mut Criterion) {
@@ -19,7 +19,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let model = DmOnSensor::new(&sensor, &lattice, &dm, 655e-9).unwrap();
                 let im = model.interaction_matrix(&dm, 10e-9).unwrap();
-                black_box(Reconstructor::new(&im, Regularisation::default()).unwrap())
+                black_box(Reconstructor::new(&im, Regularisation::default(), Method::Svd).unwrap())
             })
         },
     );

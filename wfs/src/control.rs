@@ -5,11 +5,14 @@
 //! - **Interaction matrix** by poking: column `k` is the numeric slopes (eq. 4, edge integrals on
 //!   the [`EdgeLattice`]) of the wavefront phase `4 pi s_k / lambda` of actuator `k` poked by
 //!   `poke` metres of surface, divided by `poke` (slopes per metre of command).
-//! - **Reconstructor** through faer's thin SVD `M = U S V^T`: `R = V F(S) U^T` with the filter of
-//!   a truncated SVD (`1/s` for `s >= cutoff s_max`, else 0) or of Tikhonov
-//!   (`s / (s^2 + (lambda s_max)^2)`).
-//! - **Integrator**: `c <- c - g R e` with `e = (s_measured - s_reference) - s_target`, the
-//!   target being the closed-form slopes of the requested sine waves.
+//! - **Reconstructor**: the `control` crate's regularised least squares through faer's thin SVD
+//!   `M = U S V^T` ([`Method::Svd`]): `R = V F(S) U^T` with the filter of a truncated SVD
+//!   (`1/s` for `s >= cutoff s_max`, else 0) or of Tikhonov (`s / (s^2 + (lambda s_max)^2)`);
+//!   the lab config's cutoff and lambda are relative to `s_max`
+//!   ([`Regularisation::truncated_singular`], [`Regularisation::tikhonov_singular`]).
+//! - **Integrator** ([`control::Integrator`]): `c <- c - g R e` with
+//!   `e = (s_measured - s_reference) - s_target`, the target being the closed-form slopes of
+//!   the requested sine waves.
 //!
 //! Two residuals are reported per iteration: `residual_slope_rms`, the rms of `M R e` (the part
 //! of the slope error the DM can correct, which the integrator drives to zero geometrically,
@@ -20,71 +23,16 @@
 
 use crate::error::{check_range, Error, Result};
 use crate::shack_hartmann::{rms, EdgeLattice, ShackHartmann, Slopes};
+use control::{
+    Controller, Integrator, InteractionMatrix, Method, Reconstructor, Regularisation,
+};
 use dm::{fit_sines, ActuatorDm, SineFit, SineWaveSet};
-use faer::Mat;
 use ndarray::Array2;
 use optics_core::Grid;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use std::f64::consts::PI;
-
-/// How the reconstructor regularises the inverse of the interaction matrix.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Regularisation {
-    /// Keep singular values `s >= relative_cutoff * s_max` (in [0, 1)).
-    TruncatedSvd {
-        /// Relative cutoff.
-        relative_cutoff: f64,
-    },
-    /// Tikhonov with `lambda = relative_lambda * s_max` (>= 0).
-    Tikhonov {
-        /// Relative regularisation.
-        relative_lambda: f64,
-    },
-}
-
-impl Default for Regularisation {
-    /// Truncated SVD at 1e-3 of the largest singular value.
-    fn default() -> Self {
-        Regularisation::TruncatedSvd {
-            relative_cutoff: 1e-3,
-        }
-    }
-}
-
-/// Slopes per metre of command for every actuator: `2 n_used x n_actuators`, row-major.
-#[derive(Debug, Clone)]
-pub struct InteractionMatrix {
-    rows: usize,
-    cols: usize,
-    /// Row-major values.
-    values: Vec<f64>,
-}
-
-impl InteractionMatrix {
-    /// Number of measurements (`2 n_used`).
-    pub fn rows(&self) -> usize {
-        self.rows
-    }
-
-    /// Number of actuators.
-    pub fn cols(&self) -> usize {
-        self.cols
-    }
-
-    /// Element `(measurement, actuator)`.
-    pub fn get(&self, r: usize, c: usize) -> f64 {
-        self.values[r * self.cols + c]
-    }
-
-    /// `out = M c`.
-    pub fn apply(&self, c: &[f64], out: &mut [f64]) {
-        for (o, row) in out.iter_mut().zip(self.values.chunks_exact(self.cols)) {
-            *o = row.iter().zip(c).map(|(a, b)| a * b).sum();
-        }
-    }
-}
 
 /// The DM as the sensor sees it: influence functions on the edge lattice, precomputed.
 #[derive(Debug, Clone)]
@@ -134,162 +82,26 @@ impl DmOnSensor {
         self.sensor.numeric_slopes_into(&self.lattice, &p, out);
     }
 
-    /// The interaction matrix by poking every actuator by `poke` metres of surface.
+    /// The interaction matrix by poking every actuator by `poke` metres of surface: one
+    /// response (`[x..., y...]` slopes per metre of command) per actuator.
     pub fn interaction_matrix(&self, dm: &ActuatorDm, poke: f64) -> Result<InteractionMatrix> {
         check_range("poke", poke, 1e-12, dm.config().max_stroke)?;
         let na = dm.n_actuators();
         let nu = self.sensor.n_used();
-        let mut values = vec![0.0; 2 * nu * na];
+        let mut im = InteractionMatrix::zeros(2 * nu, na)?;
         let mut c = vec![0.0; na];
         let mut s = Slopes::zeros(nu);
         for k in 0..na {
             c.fill(0.0);
             c[k] = poke;
             self.slopes_into(dm, &c, &mut s);
+            let (x, y) = im.response_mut(k).split_at_mut(nu);
             for i in 0..nu {
-                values[i * na + k] = s.x[i] / poke;
-                values[(nu + i) * na + k] = s.y[i] / poke;
+                x[i] = s.x[i] / poke;
+                y[i] = s.y[i] / poke;
             }
         }
-        Ok(InteractionMatrix {
-            rows: 2 * nu,
-            cols: na,
-            values,
-        })
-    }
-}
-
-/// A regularised inverse of the interaction matrix: commands (metres) per slope.
-#[derive(Debug, Clone)]
-pub struct Reconstructor {
-    rows: usize,
-    cols: usize,
-    /// `n_actuators x 2 n_used`, row-major.
-    values: Vec<f64>,
-    singular_values: Vec<f64>,
-    modes_kept: usize,
-}
-
-/// Singular values (descending) and the thin `U`, `V` of `m`, computed sequentially: faer's
-/// parallel bidiagonalisation splits its reductions by the rayon thread count, which would
-/// change the last bits of the reconstructor (and of every lab output) with
-/// `RAYON_NUM_THREADS` (issue 7: same seed, same bytes).
-fn thin_svd_sequential(m: &Mat<f64>) -> Result<(Vec<f64>, Mat<f64>, Mat<f64>)> {
-    use faer::dyn_stack::{MemBuffer, MemStack};
-    use faer::linalg::svd::{self, ComputeSvdVectors};
-    let (rows, cols) = (m.nrows(), m.ncols());
-    let k = rows.min(cols);
-    let mut s = faer::diag::Diag::<f64>::zeros(k);
-    let mut u = Mat::<f64>::zeros(rows, k);
-    let mut v = Mat::<f64>::zeros(cols, k);
-    let par = faer::Par::Seq;
-    let req = svd::svd_scratch::<f64>(
-        rows,
-        cols,
-        ComputeSvdVectors::Thin,
-        ComputeSvdVectors::Thin,
-        par,
-        Default::default(),
-    );
-    let mut buf = MemBuffer::new(req);
-    svd::svd(
-        m.as_ref(),
-        s.as_mut(),
-        Some(u.as_mut()),
-        Some(v.as_mut()),
-        par,
-        MemStack::new(&mut buf),
-        Default::default(),
-    )
-    .map_err(|e| Error::LinearAlgebra {
-        context: "reconstructor SVD",
-        reason: format!("{e:?}"),
-    })?;
-    let sv = s.column_vector().iter().copied().collect();
-    Ok((sv, u, v))
-}
-
-impl Reconstructor {
-    /// `R = V F(S) U^T` from faer's thin SVD of `im` (sequential: same bytes on any thread
-    /// count).
-    pub fn new(im: &InteractionMatrix, regularisation: Regularisation) -> Result<Self> {
-        match regularisation {
-            Regularisation::TruncatedSvd { relative_cutoff } => {
-                check_range("relative_cutoff", relative_cutoff, 0.0, 0.999_999)?;
-            }
-            Regularisation::Tikhonov { relative_lambda } => {
-                check_range("relative_lambda", relative_lambda, 0.0, 1e3)?;
-            }
-        }
-        let m = Mat::<f64>::from_fn(im.rows, im.cols, |r, c| im.get(r, c));
-        let (sv, u, v) = thin_svd_sequential(&m)?;
-        let smax = sv.first().copied().unwrap_or(0.0);
-        if smax.is_nan() || smax <= 0.0 {
-            return Err(Error::LinearAlgebra {
-                context: "reconstructor",
-                reason: "the interaction matrix is zero (no actuator is seen by the sensor)".into(),
-            });
-        }
-        let filter: Vec<f64> = sv
-            .iter()
-            .map(|&si| match regularisation {
-                Regularisation::TruncatedSvd { relative_cutoff } => {
-                    if si >= relative_cutoff * smax && si > 0.0 {
-                        1.0 / si
-                    } else {
-                        0.0
-                    }
-                }
-                Regularisation::Tikhonov { relative_lambda } => {
-                    let l = relative_lambda * smax;
-                    si / (si * si + l * l)
-                }
-            })
-            .collect();
-        let modes_kept = filter.iter().filter(|f| **f != 0.0).count();
-        let (na, nm) = (im.cols, im.rows);
-        let mut values = vec![0.0; na * nm];
-        for a in 0..na {
-            let row = &mut values[a * nm..(a + 1) * nm];
-            for (j, &f) in filter.iter().enumerate() {
-                if f == 0.0 {
-                    continue;
-                }
-                let vf = v[(a, j)] * f;
-                for (r, out) in row.iter_mut().enumerate() {
-                    *out += vf * u[(r, j)];
-                }
-            }
-        }
-        Ok(Self {
-            rows: na,
-            cols: nm,
-            values,
-            singular_values: sv,
-            modes_kept,
-        })
-    }
-
-    /// Singular values of the interaction matrix, largest first.
-    pub fn singular_values(&self) -> &[f64] {
-        &self.singular_values
-    }
-
-    /// Number of modes with a non-zero filter.
-    pub fn modes_kept(&self) -> usize {
-        self.modes_kept
-    }
-
-    /// `out = R e` (commands in metres for slopes `e`).
-    pub fn apply(&self, e: &[f64], out: &mut [f64]) {
-        for (o, row) in out.iter_mut().zip(self.values.chunks_exact(self.cols)) {
-            *o = row.iter().zip(e).map(|(a, b)| a * b).sum();
-        }
-    }
-
-    /// Number of actuators.
-    pub fn n_actuators(&self) -> usize {
-        self.rows
+        Ok(im)
     }
 }
 
@@ -300,7 +112,7 @@ pub struct LoopConfig {
     pub wavelength: f64,
     /// Poke for the interaction matrix, metres of surface.
     pub poke: f64,
-    /// Reconstructor regularisation.
+    /// Reconstructor regularisation (the SVD path of [`Reconstructor`]).
     pub regularisation: Regularisation,
     /// Integrator gain, in (0, 2) (stable for a well-conditioned loop).
     pub gain: f64,
@@ -367,10 +179,16 @@ pub struct ClosedLoop {
     model: DmOnSensor,
     im: InteractionMatrix,
     recon: Reconstructor,
+    integrator: Integrator,
     reference: Vec<f64>,
     rng: ChaCha8Rng,
     noise: Option<Normal<f64>>,
     buf_slopes: Slopes,
+    /// Per-step buffers (made once): slope error, command change, its slopes, next command.
+    buf_error: Vec<f64>,
+    buf_change: Vec<f64>,
+    buf_seen: Vec<f64>,
+    buf_command: Vec<f64>,
 }
 
 impl ClosedLoop {
@@ -385,7 +203,8 @@ impl ClosedLoop {
         config.validate()?;
         let model = DmOnSensor::new(sensor, lattice, &dm, config.wavelength)?;
         let im = model.interaction_matrix(&dm, config.poke)?;
-        let recon = Reconstructor::new(&im, config.regularisation)?;
+        let recon = Reconstructor::new(&im, config.regularisation, Method::Svd)?;
+        let integrator = Integrator::new(config.gain, 0.0)?;
         let noise = if config.slope_noise > 0.0 {
             Some(
                 Normal::new(0.0, config.slope_noise).map_err(|e| Error::OutOfRange {
@@ -397,20 +216,26 @@ impl ClosedLoop {
         } else {
             None
         };
+        let (nm, na) = (2 * sensor.n_used(), dm.n_actuators());
         let mut lp = Self {
             config,
             sensor: sensor.clone(),
             model,
             im,
             recon,
-            reference: vec![0.0; 2 * sensor.n_used()],
+            integrator,
+            reference: vec![0.0; nm],
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             noise,
             buf_slopes: Slopes::zeros(sensor.n_used()),
+            buf_error: vec![0.0; nm],
+            buf_change: vec![0.0; na],
+            buf_seen: vec![0.0; nm],
+            buf_command: vec![0.0; na],
             dm,
         };
         lp.dm.flatten();
-        let mut acc = vec![0.0; 2 * sensor.n_used()];
+        let mut acc = vec![0.0; nm];
         for _ in 0..config.reference_frames {
             let s = lp.measure_raw();
             acc.iter_mut().zip(&s).for_each(|(a, b)| *a += b);
@@ -445,7 +270,7 @@ impl ClosedLoop {
         &self.im
     }
 
-    /// The reconstructor.
+    /// The reconstructor (commands in metres per slope).
     pub fn reconstructor(&self) -> &Reconstructor {
         &self.recon
     }
@@ -462,17 +287,26 @@ impl ClosedLoop {
         Ok(self.sensor.closed_form_slopes(set).to_vector())
     }
 
-    /// One sensor frame of the current DM: numeric slopes plus the sensor noise (no reference
-    /// subtracted).
-    pub fn measure_raw(&mut self) -> Vec<f64> {
+    /// One sensor frame of the current DM into `out` (`[x..., y...]`): numeric slopes plus the
+    /// sensor noise (no reference subtracted).
+    fn measure_raw_into(&mut self, out: &mut [f64]) {
         self.model
             .slopes_into(&self.dm, self.dm.commands(), &mut self.buf_slopes);
-        let mut v = self.buf_slopes.to_vector();
+        let nu = self.buf_slopes.x.len();
+        out[..nu].copy_from_slice(&self.buf_slopes.x);
+        out[nu..].copy_from_slice(&self.buf_slopes.y);
         if let Some(n) = self.noise {
-            for s in &mut v {
+            for s in out.iter_mut() {
                 *s += n.sample(&mut self.rng);
             }
         }
+    }
+
+    /// One sensor frame of the current DM: numeric slopes plus the sensor noise (no reference
+    /// subtracted).
+    pub fn measure_raw(&mut self) -> Vec<f64> {
+        let mut v = vec![0.0; self.reference.len()];
+        self.measure_raw_into(&mut v);
         v
     }
 
@@ -485,7 +319,7 @@ impl ClosedLoop {
 
     /// One integrator step towards `target` (a vector `[x..., y...]`); returns the rms of the
     /// correctable and of the whole error before the step, and the number of clipped
-    /// actuators.
+    /// actuators. No allocation: the buffers are the loop's.
     pub fn step(&mut self, target: &[f64]) -> Result<(f64, f64, usize)> {
         if target.len() != self.reference.len() {
             return Err(Error::Shape {
@@ -494,22 +328,20 @@ impl ClosedLoop {
                 found: format!("{}", target.len()),
             });
         }
-        let mut e = self.measure();
-        e.iter_mut().zip(target).for_each(|(a, t)| *a -= t);
-        let mut dc = vec![0.0; self.dm.n_actuators()];
-        self.recon.apply(&e, &mut dc);
-        let mut seen = vec![0.0; e.len()];
-        self.im.apply(&dc, &mut seen);
-        let g = self.config.gain;
-        let next: Vec<f64> = self
-            .dm
-            .commands()
-            .iter()
-            .zip(&dc)
-            .map(|(c, d)| c - g * d)
-            .collect();
-        let report = self.dm.set_commands(&next)?;
-        Ok((rms(&seen), rms(&e), report.clipped))
+        let mut e = std::mem::take(&mut self.buf_error);
+        self.measure_raw_into(&mut e);
+        for ((a, r), t) in e.iter_mut().zip(&self.reference).zip(target) {
+            *a -= r;
+            *a -= t;
+        }
+        self.buf_error = e;
+        self.recon.apply_into(&self.buf_error, &mut self.buf_change)?;
+        self.im.apply_into(&self.buf_change, &mut self.buf_seen)?;
+        self.buf_command.copy_from_slice(self.dm.commands());
+        self.integrator
+            .update(&self.buf_change, &mut self.buf_command)?;
+        let report = self.dm.set_commands(&self.buf_command)?;
+        Ok((rms(&self.buf_seen), rms(&self.buf_error), report.clipped))
     }
 
     /// Runs `iterations` steps towards `target` from the DM's current state.
@@ -522,14 +354,14 @@ impl ClosedLoop {
             rep.clipped += clipped;
             rep.iterations += 1;
         }
-        let (seen, total) = self.residual(target);
+        let (seen, total) = self.residual(target)?;
         rep.residual_slope_rms.push(seen);
         rep.total_residual_slope_rms.push(total);
         Ok(rep)
     }
 
     /// The noiseless residual of the current DM against `target`: (correctable, whole) rms.
-    pub fn residual(&self, target: &[f64]) -> (f64, f64) {
+    pub fn residual(&self, target: &[f64]) -> Result<(f64, f64)> {
         let mut s = Slopes::zeros(self.sensor.n_used());
         self.model.slopes_into(&self.dm, self.dm.commands(), &mut s);
         let mut flat = Slopes::zeros(self.sensor.n_used());
@@ -542,11 +374,9 @@ impl ClosedLoop {
             .zip(target)
             .map(|((a, f), t)| a - f - t)
             .collect();
-        let mut dc = vec![0.0; self.dm.n_actuators()];
-        self.recon.apply(&e, &mut dc);
-        let mut seen = vec![0.0; e.len()];
-        self.im.apply(&dc, &mut seen);
-        (rms(&seen), rms(&e))
+        let dc = self.recon.apply(&e)?;
+        let seen = self.im.apply(&dc)?;
+        Ok((rms(&seen), rms(&e)))
     }
 
     /// The DM's wavefront phase (radians) on a pupil `grid` (centred coordinates).

@@ -40,6 +40,9 @@ pub enum Error {
     /// An error from optics-core.
     #[error(transparent)]
     Core(#[from] optics_core::Error),
+    /// An error from the control crate (least squares, integrator).
+    #[error(transparent)]
+    Control(#[from] control::Error),
 }
 
 /// Result type of `wfs`.

@@ -4,8 +4,8 @@
 //! 2.3): subaperture geometry after the footnote to eq. 4, slopes per eq. 4 in closed form for
 //! the sine waves of eq. 5 and numerically for any sampled phase ([`shack_hartmann`]), a lenslet
 //! imaging model with centre-of-gravity centroiding, photon and read noise ([`lenslet`]), and
-//! the closed loop: interaction matrix by poking, truncated-SVD or Tikhonov reconstructor
-//! through faer, integrator ([`control`]).
+//! the closed loop: interaction matrix by poking, the `control` crate's truncated-SVD or
+//! Tikhonov reconstructor and integrator ([`mod@control`]).
 //!
 //! ## Quick start: a sine wave's expected slopes, closed form against numeric
 //! ```
@@ -32,10 +32,9 @@ pub mod error;
 pub mod lenslet;
 pub mod shack_hartmann;
 
-pub use control::{
-    ClosedLoop, DmOnSensor, InteractionMatrix, LoopConfig, LoopReport, Reconstructor,
-    Regularisation,
-};
+pub use self::control::{ClosedLoop, DmOnSensor, LoopConfig, LoopReport};
+/// The `control` crate's types the loop is built from, re-exported for its callers.
+pub use ::control::{InteractionMatrix, Method, Reconstructor, Regularisation};
 pub use error::{Error, Result};
 pub use lenslet::{LensletImager, LensletNoise};
-pub use shack_hartmann::{rms, sinc, EdgeLattice, EdgeRule, ShackHartmann, Slopes, UsedCriterion};
+pub use shack_hartmann::{EdgeLattice, EdgeRule, ShackHartmann, Slopes, UsedCriterion};

@@ -119,7 +119,7 @@ impl Slopes {
 }
 
 /// Root mean square of a vector (0 for an empty one).
-pub fn rms(v: &[f64]) -> f64 {
+pub(crate) fn rms(v: &[f64]) -> f64 {
     if v.is_empty() {
         return 0.0;
     }
@@ -441,7 +441,7 @@ impl ShackHartmann {
 }
 
 /// `sin(t) / t`, with its Taylor series near 0.
-pub fn sinc(t: f64) -> f64 {
+fn sinc(t: f64) -> f64 {
     if t.abs() < 1e-4 {
         1.0 - t * t / 6.0
     } else {

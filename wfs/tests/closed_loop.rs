@@ -22,7 +22,7 @@ fn lab_loop(config: LoopConfig) -> ClosedLoop {
 #[test]
 fn loop_converges_on_a_2_5_cpa_sine() {
     let mut lp = lab_loop(LoopConfig::default());
-    assert_eq!(lp.reconstructor().n_actuators(), 97);
+    assert_eq!(lp.reconstructor().modes(), 97);
     let wave = SineWave::new(0.3, 30.0, 2.5, 0.4).unwrap();
     let set = SineWaveSet::new(vec![wave], Origin::Corner);
     let target = lp.target_for(&set).unwrap();
@@ -35,7 +35,7 @@ fn loop_converges_on_a_2_5_cpa_sine() {
     // Gaussian-influence DM with 4.4 actuators per period ripples between actuators, and slopes
     // are a high-pass measure of it; measured: 22% of the signal rms, mostly at the pupil edge).
     let total = rep.total_residual_slope_rms.last().copied().unwrap();
-    let signal = wfs::rms(&target);
+    let signal = wfs::Slopes::from_vector(&target).rms();
     assert!(
         total < 0.35 * signal && total > 1e-3 * signal,
         "fitting error {total} of {signal}"

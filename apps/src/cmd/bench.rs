@@ -415,7 +415,11 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         let (med, min) = time(reps, || {
             let model = DmOnSensor::new(&sensor, &lattice, &dm97, 655e-9)?;
             let im = model.interaction_matrix(&dm97, 10e-9)?;
-            std::hint::black_box(Reconstructor::new(&im, Regularisation::default())?);
+            std::hint::black_box(Reconstructor::new(
+                &im,
+                Regularisation::default(),
+                wfs::Method::Svd,
+            )?);
             Ok(())
         })?;
         rows.push(Row::ours(
@@ -487,7 +491,9 @@ pub fn run(args: &BenchArgs) -> Result<()> {
                 let lr = scc::LinearResponse::new(&s.model, &ex, e0)?;
                 let mut scratch = lr.make_scratch();
                 let mode_reps = reps.max(20);
-                let (med, min) = scc::single_threaded(|| {
+                // On a one-thread pool: the row times one mode, not the pool.
+                let one_thread = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+                let (med, min) = one_thread.install(|| {
                     time(mode_reps, || {
                         std::hint::black_box(lr.response(&de, &mut scratch)?);
                         Ok(())

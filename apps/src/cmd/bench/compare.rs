@@ -411,7 +411,7 @@ fn export_scc(d: &Path) -> Result<()> {
             "sideband_mask": mask, "dark_hole": ex.pixels(), "score": score_mask,
             "modes": modes, "mode_index": 0, "amplitude_rad": amplitude_rad,
             "gain": c.control.gain, "peak": s.peak,
-            "column": column.column(0),
+            "column": column.response(0),
             "after_first_score_mean": s.score.values(&run.after_first).iter().sum::<f64>()
                 / s.score.len() as f64,
             "corrected_contrast": run.summary.corrected_contrast,
