@@ -56,7 +56,11 @@ pub struct Reconstructor {
 
 impl Reconstructor {
     /// The regularised inverse of `im` (module docs).
-    pub fn new(im: &InteractionMatrix, regularisation: Regularisation, method: Method) -> Result<Self> {
+    pub fn new(
+        im: &InteractionMatrix,
+        regularisation: Regularisation,
+        method: Method,
+    ) -> Result<Self> {
         regularisation.validate()?;
         if im.data().iter().any(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
@@ -353,7 +357,14 @@ fn normal_equations_solution(
     let u = evd.U();
     let w = Mat::<f64>::from_fn(cols, cols, |i, k| u[(i, k)] * filter[k]);
     let mut t = Mat::<f64>::zeros(cols, cols);
-    faer::linalg::matmul::matmul(&mut t, Accum::Replace, &w, u.transpose(), 1.0, Par::rayon(0));
+    faer::linalg::matmul::matmul(
+        &mut t,
+        Accum::Replace,
+        &w,
+        u.transpose(),
+        1.0,
+        Par::rayon(0),
+    );
     // S^T = R T (T symmetric): its columns are the rows of S, contiguous.
     let mut st = Mat::<f64>::zeros(rows, cols);
     faer::linalg::matmul::matmul(&mut st, Accum::Replace, r, &t, 1.0, Par::rayon(0));

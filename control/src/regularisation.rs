@@ -148,9 +148,13 @@ mod tests {
 
     #[test]
     fn validation_names_the_parameter() {
-        let e = Regularisation::Truncated { rcond: 1.5 }.validate().unwrap_err();
+        let e = Regularisation::Truncated { rcond: 1.5 }
+            .validate()
+            .unwrap_err();
         assert!(e.to_string().contains("regularisation.rcond"), "{e}");
-        let e = Regularisation::Tikhonov { alpha: f64::NAN }.validate().unwrap_err();
+        let e = Regularisation::Tikhonov { alpha: f64::NAN }
+            .validate()
+            .unwrap_err();
         assert!(e.to_string().contains("regularisation.alpha"), "{e}");
         assert!(Regularisation::default().validate().is_ok());
     }

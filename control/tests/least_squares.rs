@@ -16,7 +16,9 @@ const METHODS: [Method; 2] = [Method::Svd, Method::NormalEquations];
 /// first `modes` rows' diagonal.
 fn random_matrix(meas: usize, modes: usize, seed: u64) -> InteractionMatrix {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut data: Vec<f64> = (0..meas * modes).map(|_| rng.gen_range(-1.0..1.0)).collect();
+    let mut data: Vec<f64> = (0..meas * modes)
+        .map(|_| rng.gen_range(-1.0..1.0))
+        .collect();
     for m in 0..modes {
         data[m * meas + m] += 3.0;
     }
@@ -150,8 +152,8 @@ fn truncation_gives_the_minimum_norm_split_of_identical_modes() {
     let c = [0.4, 1.0, -0.7, 0.0];
     let y = im.apply(&c).unwrap();
     for method in METHODS {
-        let rec = Reconstructor::new(&im, Regularisation::Truncated { rcond: 1e-12 }, method)
-            .unwrap();
+        let rec =
+            Reconstructor::new(&im, Regularisation::Truncated { rcond: 1e-12 }, method).unwrap();
         assert_eq!(rec.kept(), 3, "{method:?}");
         let got = rec.apply(&y).unwrap();
         let want = [0.4, 0.5, -0.7, 0.5];
@@ -196,8 +198,9 @@ fn errors_name_the_problem() {
     let bad = Regularisation::Tikhonov { alpha: -1.0 };
     assert!(Reconstructor::new(&im, bad, Method::Svd).is_err());
     assert!(InteractionMatrix::from_responses(3, 2, vec![0.0; 5]).is_err());
-    assert!(Reconstructor::weighted(&im, Regularisation::default(), Method::Svd, &[1.0; 6])
-        .is_ok());
+    assert!(
+        Reconstructor::weighted(&im, Regularisation::default(), Method::Svd, &[1.0; 6]).is_ok()
+    );
     assert!(
         Reconstructor::weighted(&im, Regularisation::default(), Method::Svd, &[0.0; 6]).is_err()
     );

@@ -10,8 +10,8 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{AmplitudeMask, Grid};
 use scc::{
-    CoronagraphMaps, Extractor, HalfDarkHole, InteractionMatrix, LinearResponse, ReferenceHole,
-    Method, Reconstructor, Region, Regularisation, SccModel,
+    CoronagraphMaps, Extractor, HalfDarkHole, InteractionMatrix, LinearResponse, Method,
+    Reconstructor, ReferenceHole, Region, Regularisation, SccModel,
 };
 
 fn paper_model() -> SccModel {

@@ -13,8 +13,8 @@
 //! (a temporary dot-file in the same folder, fsync, rename, fsync of the folder), so a reader
 //! never sees a half-written file under the final name.
 
-use control::{Reconstructor, Regularisation};
 use crate::error::{Error, Result};
+use control::{Reconstructor, Regularisation};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 

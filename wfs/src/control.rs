@@ -23,9 +23,7 @@
 
 use crate::error::{check_range, Error, Result};
 use crate::shack_hartmann::{rms, EdgeLattice, ShackHartmann, Slopes};
-use control::{
-    Controller, Integrator, InteractionMatrix, Method, Reconstructor, Regularisation,
-};
+use control::{Controller, Integrator, InteractionMatrix, Method, Reconstructor, Regularisation};
 use dm::{fit_sines, ActuatorDm, SineFit, SineWaveSet};
 use ndarray::Array2;
 use optics_core::Grid;
@@ -335,7 +333,8 @@ impl ClosedLoop {
             *a -= t;
         }
         self.buf_error = e;
-        self.recon.apply_into(&self.buf_error, &mut self.buf_change)?;
+        self.recon
+            .apply_into(&self.buf_error, &mut self.buf_change)?;
         self.im.apply_into(&self.buf_change, &mut self.buf_seen)?;
         self.buf_command.copy_from_slice(self.dm.commands());
         self.integrator
