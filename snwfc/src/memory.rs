@@ -215,7 +215,7 @@ impl SccConfig {
     /// Held through the run: the setup's maps (pupil, plate, model pupil, apodizer and stop,
     /// the aberration amplitude and phase, the zero DM: eight `P x P` f64), the two mask MFT
     /// matrices (`P x M` c64) and the raw image. The largest stage is one of
-    /// - the calibration's least squares (`Solution::weighted`): the interaction matrix `R`,
+    /// - the calibration's least squares (`Reconstructor::weighted`): the interaction matrix `R`,
     ///   `S^T = R T` and the solution's copy of it (three `2D x K` f64; four with
     ///   `weighting = "reference"`, which scales a copy of `R`; one more, the previous solution,
     ///   with `recalibrate`), the `K x K` Gram matrix, eigenvectors, eigen workspace, filtered
