@@ -3,19 +3,25 @@
 //! The paper's three experiments composed from the lower crates:
 //! [`null`] (deterministic three-sine-wave speckle nulling, section 2.1-2.2, Table 1),
 //! [`lab`] (the NRC bench in simulation, section 2.3) and [`super_nyquist`] (super-Nyquist
-//! wavefront control with the self-coherent camera behind a GPI-like APLC, section 3).
+//! wavefront control with the self-coherent camera behind a GPI-like APLC, section 3), and
+//! [`psf`] (the image of a pupil with sine waves of eq. 5). Each experiment is a folder of
+//! `config` (the serde config, its presets and validation), `physics` (the optics and the
+//! measurement), `run` (the loop or scan) and `summary` (what it reports); [`scan`] is the
+//! coarse-to-fine scan of section 2.1-2.2 that `null` and `lab` share.
 //!
 //! ```no_run
 //! let result = snwfc::null::run(&snwfc::null::NullConfig::airy_ring()).unwrap();
 //! println!("final contrast {:e}", result.summary.final_contrast.pixel);
 //! ```
 
+mod bounds;
 pub mod error;
 pub mod lab;
 pub mod memory;
 pub mod null;
 pub mod psf;
 pub mod reproduce;
+pub mod scan;
 pub mod super_nyquist;
 
 pub use error::{Error, Result};

@@ -1,5 +1,6 @@
 //! The image of a grey circular pupil with any set of sine waves of eq. 5 (`snwfc psf`).
 
+use crate::bounds::{finite_positive, supersampling};
 use crate::error::{config_error, Result};
 use crate::null::{OriginChoice, SineSpec};
 use dm::SineWaveSet;
@@ -72,23 +73,9 @@ impl PsfConfig {
     /// Validates the config and returns the pupil grid.
     pub fn validate(&self) -> Result<Grid> {
         let p = crate::null::pupil_pixels(self.image_size, self.beam_ratio)?;
-        pupil::grey::check_supersampling(self.supersampling).map_err(|_| {
-            config_error("supersampling", self.supersampling, "an integer in [1, 64]")
-        })?;
-        if !(self.wavelength_m.is_finite() && self.wavelength_m > 0.0) {
-            return Err(config_error(
-                "wavelength_m",
-                self.wavelength_m,
-                "finite and > 0",
-            ));
-        }
-        if !(self.view_half_width_lambda_d.is_finite() && self.view_half_width_lambda_d > 0.0) {
-            return Err(config_error(
-                "view_half_width_lambda_d",
-                self.view_half_width_lambda_d,
-                "finite and > 0",
-            ));
-        }
+        supersampling(self.supersampling)?;
+        finite_positive("wavelength_m", self.wavelength_m)?;
+        finite_positive("view_half_width_lambda_d", self.view_half_width_lambda_d)?;
         for (i, w) in self.sine_waves.iter().enumerate() {
             let wave = w.wave(&format!("sine_waves[{i}]"))?;
             let nyquist = p as f64 / 2.0;

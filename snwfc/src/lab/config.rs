@@ -1,0 +1,442 @@
+//! The configuration of the simulated bench (paper section 2.3): the science camera, the
+//! ALPAO DM97, the Shack-Hartmann, the closed loop and the scan, the paper's preset, and the
+//! validation of every field (ranges, then the geometry that needs the DM: every wave below
+//! the DM's, the sensor's and the camera's limits).
+
+use crate::bounds::{check, finite_in, fudge_range, integer_in};
+use crate::error::{config_error, Error, Result};
+use crate::null::{anti_speckle_geometry, NullConfig, OriginChoice, SineSpec};
+use dm::{ActuatorDm, ActuatorDmConfig, SineWave, StrokePolicy};
+use serde::{Deserialize, Serialize};
+
+/// The science camera.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraConfig {
+    /// Pupil samples across D for the camera simulation.
+    pub pupil_pixels: usize,
+    /// Camera pixels per lambda/D (an integer; the image is `pupil_pixels * beam_ratio`).
+    pub beam_ratio: f64,
+    /// Supersampling of the grey pupil.
+    pub supersampling: usize,
+    /// Photo-electrons per exposure in the whole image (> 0).
+    pub flux_photons: f64,
+    /// Read noise, electrons rms per pixel (>= 0).
+    pub read_noise_e: f64,
+    /// Dark current, electrons per pixel per exposure (>= 0).
+    pub dark_e: f64,
+    /// Background, electrons per pixel per exposure (>= 0).
+    pub background_e: f64,
+    /// Frames in the subtracted master dark + background (>= 1).
+    pub calibration_frames: usize,
+    /// Radius of the disc figure of merit around the point of interest, lambda/D.
+    pub disc_radius_lambda_d: f64,
+}
+
+impl Default for CameraConfig {
+    fn default() -> Self {
+        Self {
+            pupil_pixels: 128,
+            beam_ratio: 4.0,
+            supersampling: 4,
+            flux_photons: 8e5,
+            read_noise_e: 10.0,
+            dark_e: 0.0,
+            background_e: 20.0,
+            calibration_frames: 10,
+            disc_radius_lambda_d: 0.5,
+        }
+    }
+}
+
+/// The actuator DM (default: the ALPAO DM97).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DmConfig {
+    /// Actuators across the square grid.
+    pub actuators_across: usize,
+    /// Pupil diameter in actuator pitches (Nyquist = half of it, in cpa).
+    pub pupil_diameter_pitches: f64,
+    /// Gaussian influence one pitch away.
+    pub coupling: f64,
+    /// Stroke limit, nm of surface.
+    pub max_stroke_nm: f64,
+    /// Clip commands beyond the stroke (true) or refuse them (false).
+    pub clip: bool,
+}
+
+impl Default for DmConfig {
+    fn default() -> Self {
+        let d = ActuatorDmConfig::default();
+        Self {
+            actuators_across: d.actuators_across,
+            pupil_diameter_pitches: d.pupil_diameter_pitches,
+            coupling: d.coupling,
+            max_stroke_nm: d.max_stroke * 1e9,
+            clip: true,
+        }
+    }
+}
+
+/// Which subapertures are used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UsedRule {
+    /// At least half the subaperture inside the pupil.
+    HalfIlluminated,
+    /// The subaperture centre inside the pupil.
+    CentreInside,
+}
+
+/// The Shack-Hartmann.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WfsConfig {
+    /// Subapertures across D (the lab used 29).
+    pub subapertures_across: usize,
+    /// Used-subaperture rule.
+    pub used: UsedRule,
+    /// Edge-lattice intervals per subaperture side for the numeric slopes (even: Simpson).
+    pub lattice_intervals: usize,
+    /// Gaussian noise per slope and frame, radians per D.
+    pub slope_noise_rad_per_d: f64,
+    /// Frames averaged for the reference slopes.
+    pub reference_frames: usize,
+}
+
+impl Default for WfsConfig {
+    fn default() -> Self {
+        Self {
+            subapertures_across: 29,
+            used: UsedRule::HalfIlluminated,
+            lattice_intervals: 4,
+            slope_noise_rad_per_d: 0.1,
+            reference_frames: 10,
+        }
+    }
+}
+
+/// Reconstructor regularisation in the config.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RegularisationKind {
+    /// Truncated SVD, `regularisation` = relative cutoff.
+    Tsvd,
+    /// Tikhonov, `regularisation` = relative lambda.
+    Tikhonov,
+}
+
+/// The closed loop.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LoopSection {
+    /// Integrator gain.
+    pub gain: f64,
+    /// Interaction-matrix poke, nm of surface.
+    pub poke_nm: f64,
+    /// Reconstructor kind.
+    pub regularisation_kind: RegularisationKind,
+    /// Relative cutoff (TSVD) or relative lambda (Tikhonov).
+    pub regularisation: f64,
+    /// Iterations when the loop closes from a flat DM.
+    pub settle_iterations: usize,
+    /// Iterations after each change of the anti-speckle phase during the scan.
+    pub iterations_per_setting: usize,
+}
+
+impl Default for LoopSection {
+    fn default() -> Self {
+        Self {
+            gain: 0.5,
+            poke_nm: 10.0,
+            regularisation_kind: RegularisationKind::Tsvd,
+            regularisation: 1e-3,
+            settle_iterations: 20,
+            iterations_per_setting: 10,
+        }
+    }
+}
+
+/// The anti-speckle phase scan.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LabScanConfig {
+    /// Phases per phase iteration (over [-pi, pi) first, then around the best).
+    pub phase_points: usize,
+    /// Most phase iterations (scan levels).
+    pub max_phase_iterations: usize,
+    /// Stop when the best noisy contrast is <= this times the noise floor.
+    pub floor_factor: f64,
+    /// Samples of the noiseless simulation curves (Fig. 5a overlay).
+    pub curve_points: usize,
+    /// Amplitude (fudge-factor) iterations when the phase scan did not reach the floor (0: the
+    /// lab's phase-only procedure).
+    pub max_fudge_iterations: usize,
+    /// Fudge factors per amplitude iteration.
+    pub fudge_points: usize,
+    /// Smallest fudge factor (paper: 0.5).
+    pub fudge_min: f64,
+    /// Largest fudge factor (paper: 2).
+    pub fudge_max: f64,
+}
+
+impl Default for LabScanConfig {
+    fn default() -> Self {
+        Self {
+            phase_points: 12,
+            max_phase_iterations: 5,
+            floor_factor: 1.0,
+            curve_points: 181,
+            max_fudge_iterations: 3,
+            fudge_points: 9,
+            fudge_min: 0.5,
+            fudge_max: 2.0,
+        }
+    }
+}
+
+fn default_wavelength() -> f64 {
+    655e-9
+}
+fn default_origin() -> OriginChoice {
+    OriginChoice::Corner
+}
+fn default_seed() -> u64 {
+    1
+}
+
+/// Configuration of `snwfc lab`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LabConfig {
+    /// Wavelength, metres (the lab: 655 nm).
+    #[serde(default = "default_wavelength")]
+    pub wavelength_m: f64,
+    /// Origin of eq. 5.
+    #[serde(default = "default_origin")]
+    pub origin: OriginChoice,
+    /// The spot (Table 1, Airy-ring case, in the lab).
+    pub spot: SineSpec,
+    /// The speckle.
+    pub speckle: SineSpec,
+    /// Science camera.
+    #[serde(default)]
+    pub camera: CameraConfig,
+    /// DM.
+    #[serde(default)]
+    pub dm: DmConfig,
+    /// Shack-Hartmann.
+    #[serde(default)]
+    pub wfs: WfsConfig,
+    /// Closed loop.
+    #[serde(default, rename = "loop")]
+    pub control: LoopSection,
+    /// Phase scan.
+    #[serde(default)]
+    pub scan: LabScanConfig,
+    /// Seed of every noise source (camera: `seed`, sensor: `seed + 1`).
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+impl LabConfig {
+    /// The paper's lab: Table 1's Airy-ring spot and speckle at 655 nm, default bench.
+    pub fn paper() -> Self {
+        let n = NullConfig::airy_ring();
+        Self {
+            wavelength_m: 655e-9,
+            origin: OriginChoice::Corner,
+            spot: n.spot,
+            speckle: n.speckle,
+            camera: CameraConfig::default(),
+            dm: DmConfig::default(),
+            wfs: WfsConfig::default(),
+            control: LoopSection::default(),
+            scan: LabScanConfig::default(),
+            seed: 1,
+        }
+    }
+
+    /// Checks every field (errors name the TOML field and the allowed range), builds nothing
+    /// expensive.
+    pub fn validate(&self) -> Result<()> {
+        finite_in("wavelength_m", self.wavelength_m, 1e-8, 1e-4)?;
+        let c = &self.camera;
+        integer_in("camera.pupil_pixels", c.pupil_pixels, 16, 1024)?;
+        finite_in("camera.beam_ratio", c.beam_ratio, 2.0, 16.0)?;
+        check(
+            (c.beam_ratio - c.beam_ratio.round()).abs() <= 1e-9,
+            "camera.beam_ratio",
+            c.beam_ratio,
+            "an integer in [2, 16]",
+        )?;
+        integer_in("camera.supersampling", c.supersampling, 1, 64)?;
+        check(
+            c.flux_photons.is_finite() && c.flux_photons > 0.0,
+            "camera.flux_photons",
+            c.flux_photons,
+            "finite and > 0 (photo-electrons per exposure)",
+        )?;
+        finite_in("camera.read_noise_e", c.read_noise_e, 0.0, 1e6)?;
+        finite_in("camera.dark_e", c.dark_e, 0.0, 1e9)?;
+        finite_in("camera.background_e", c.background_e, 0.0, 1e9)?;
+        integer_in(
+            "camera.calibration_frames",
+            c.calibration_frames,
+            1,
+            100_000,
+        )?;
+        finite_in(
+            "camera.disc_radius_lambda_d",
+            c.disc_radius_lambda_d,
+            0.05,
+            5.0,
+        )?;
+        let d = &self.dm;
+        integer_in("dm.actuators_across", d.actuators_across, 1, 128)?;
+        finite_in(
+            "dm.pupil_diameter_pitches",
+            d.pupil_diameter_pitches,
+            1e-3,
+            512.0,
+        )?;
+        finite_in("dm.coupling", d.coupling, 1e-6, 0.999_999)?;
+        finite_in("dm.max_stroke_nm", d.max_stroke_nm, 1e-3, 1e9)?;
+        let w = &self.wfs;
+        integer_in("wfs.subapertures_across", w.subapertures_across, 2, 256)?;
+        integer_in("wfs.lattice_intervals", w.lattice_intervals, 2, 64)?;
+        check(
+            w.lattice_intervals % 2 == 0,
+            "wfs.lattice_intervals",
+            w.lattice_intervals,
+            "an even integer in [2, 64] (Simpson's rule)",
+        )?;
+        finite_in(
+            "wfs.slope_noise_rad_per_d",
+            w.slope_noise_rad_per_d,
+            0.0,
+            1e3,
+        )?;
+        integer_in("wfs.reference_frames", w.reference_frames, 1, 100_000)?;
+        let l = &self.control;
+        finite_in("loop.gain", l.gain, 1e-3, 1.999)?;
+        finite_in("loop.poke_nm", l.poke_nm, 1e-3, 1e4)?;
+        finite_in("loop.regularisation", l.regularisation, 0.0, 0.999)?;
+        integer_in("loop.settle_iterations", l.settle_iterations, 1, 10_000)?;
+        integer_in(
+            "loop.iterations_per_setting",
+            l.iterations_per_setting,
+            1,
+            10_000,
+        )?;
+        let s = &self.scan;
+        integer_in("scan.phase_points", s.phase_points, 3, 10_000)?;
+        integer_in("scan.max_phase_iterations", s.max_phase_iterations, 1, 30)?;
+        finite_in("scan.floor_factor", s.floor_factor, 0.0, 1e6)?;
+        integer_in("scan.curve_points", s.curve_points, 2, 100_000)?;
+        integer_in("scan.max_fudge_iterations", s.max_fudge_iterations, 0, 30)?;
+        integer_in("scan.fudge_points", s.fudge_points, 3, 10_000)?;
+        fudge_range(s.fudge_min, s.fudge_max)?;
+        for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
+            let wave = spec.wave(name)?;
+            if wave.amplitude > 3.0 {
+                return Err(config_error(
+                    format!("{name}.amplitude_rad"),
+                    wave.amplitude,
+                    "in [0, 3] radians",
+                ));
+            }
+        }
+        // Geometry that needs the DM (a pupil without actuators, a wave above its Nyquist).
+        let dm = self.build_dm()?;
+        let spot = self.spot.wave("spot")?;
+        let speckle = self.speckle.wave("speckle")?;
+        let (cpa, angle) = anti_speckle_geometry(&spot, &speckle);
+        let anti = SineWave::new(0.0, angle, cpa, 0.0)?;
+        let sensor_nyquist = w.subapertures_across as f64 / 2.0;
+        for (name, wave) in [("spot", spot), ("speckle", speckle), ("anti-speckle", anti)] {
+            let field = if name == "anti-speckle" {
+                "spot/speckle (the anti-speckle k_speckle - k_spot)".to_string()
+            } else {
+                format!("{name}.cpa")
+            };
+            if wave.cpa >= dm.nyquist_cpa() {
+                return Err(config_error(
+                    field,
+                    wave.cpa,
+                    format!(
+                        "< {} (the Nyquist frequency of the {n}x{n}-actuator DM)",
+                        dm.nyquist_cpa(),
+                        n = d.actuators_across
+                    ),
+                ));
+            }
+            if wave.cpa >= sensor_nyquist {
+                return Err(config_error(
+                    field,
+                    wave.cpa,
+                    format!("< {sensor_nyquist} (the sensor's Nyquist frequency)"),
+                ));
+            }
+            let half = c.pupil_pixels as f64 / 4.0;
+            if wave.cpa >= half {
+                return Err(config_error(
+                    field,
+                    wave.cpa,
+                    format!("< {half} (a quarter of camera.pupil_pixels)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The actuator DM of the config (errors name the `dm.` field).
+    pub(crate) fn build_dm(&self) -> Result<ActuatorDm> {
+        let d = &self.dm;
+        ActuatorDm::new(ActuatorDmConfig {
+            actuators_across: d.actuators_across,
+            pupil_diameter_pitches: d.pupil_diameter_pitches,
+            coupling: d.coupling,
+            max_stroke: d.max_stroke_nm * 1e-9,
+            stroke_policy: if d.clip {
+                StrokePolicy::Clip
+            } else {
+                StrokePolicy::Error
+            },
+        })
+        .map_err(|e| match e {
+            dm::Error::OutOfRange {
+                name,
+                value,
+                allowed,
+            } => config_error(format!("dm.{name}"), value, allowed),
+            other => Error::Dm(other),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_config_validates_and_bad_values_name_the_field() {
+        LabConfig::paper().validate().unwrap();
+        let mut c = LabConfig::paper();
+        c.camera.flux_photons = -1.0;
+        assert!(c
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("camera.flux_photons"));
+        let mut c = LabConfig::paper();
+        c.spot.cpa = 5.6;
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("spot.cpa") && e.contains("5.5"), "{e}");
+        let mut c = LabConfig::paper();
+        c.dm.actuators_across = 2;
+        c.dm.pupil_diameter_pitches = 0.5;
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("at least one actuator"), "{e}");
+    }
+}

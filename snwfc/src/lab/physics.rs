@@ -1,0 +1,310 @@
+//! The bench's optics and measurements (paper section 2.3, eq. 4-5): the closed loop (sensor,
+//! 11 x 11 actuator DM, interaction matrix, reconstructor, reference slopes), the science camera
+//! (grey pupil, focal points of the scan, full images, detector noise), one DM setting written
+//! through the loop and exposed, and the noiseless curves of Fig. 5a at the camera's sampling.
+
+use super::config::{LabConfig, RegularisationKind, UsedRule};
+use super::summary::{loop_summary, LabContrast, LoopSummary, NamedCurve};
+use crate::error::{config_error, Error, Result};
+use crate::null::{bessel_amplitude, NullConfig, NullSetup};
+use dm::{SineFit, SineWaveSet};
+use ndarray::Array2;
+use num_complex::Complex64;
+use optics_core::{ensure_finite, Detector, FftPropagator, FocalPoints, Grid, Wavefront};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::PI;
+use wfs::{
+    ClosedLoop, EdgeLattice, EdgeRule, LoopConfig, Regularisation, ShackHartmann, UsedCriterion,
+};
+
+/// Maps a `wfs` error to the experiment's error (snwfc's error enum has no `wfs` variant yet).
+pub(crate) fn wfs_error(e: wfs::Error) -> Error {
+    match e {
+        wfs::Error::OutOfRange {
+            name,
+            value,
+            allowed,
+        } => config_error(name, value, allowed),
+        wfs::Error::Dm(d) => Error::Dm(d),
+        wfs::Error::Core(c) => Error::Core(c),
+        other => config_error("closed loop", other.to_string(), "a well-posed loop"),
+    }
+}
+
+/// The science camera: pupil, focal points for the scan, full images for the figures.
+pub(crate) struct Camera {
+    pub(crate) grid: Grid,
+    pub(crate) amplitude: Array2<f64>,
+    pub(crate) power: f64,
+    /// `(du / dx)^2`: converts `|FocalPoints field|^2` to unitary-FFT pixel intensity.
+    pub(crate) scale: f64,
+    /// Points: axis, exact point of interest, nearest pixel, then the disc's pixels.
+    pub(crate) points: FocalPoints,
+    pub(crate) detector: Detector,
+    pub(crate) n_image: usize,
+    pub(crate) wavelength: f64,
+    pub(crate) pixel_index: (usize, usize),
+    pub(crate) disc_count: usize,
+}
+
+/// A scan exposure: contrasts from the noisy camera and the noiseless truth.
+pub(crate) struct Exposure {
+    /// From the noisy, calibrated exposure.
+    pub(crate) noisy: LabContrast,
+    /// Noiseless, for the same DM state.
+    pub(crate) noiseless: LabContrast,
+}
+
+impl Camera {
+    /// The camera of `cfg` with its focal points around the point of interest `poi`.
+    pub(crate) fn new(cfg: &LabConfig, poi: (f64, f64)) -> Result<Self> {
+        let c = &cfg.camera;
+        let grid = Grid::pupil_across(c.pupil_pixels)?;
+        let amplitude = pupil::circular_pupil(&grid, c.supersampling)?;
+        let power: f64 = amplitude.iter().map(|a| a * a).sum();
+        let q = c.beam_ratio.round();
+        let du = 1.0 / q;
+        let n_image = c.pupil_pixels * q as usize;
+        let h = (n_image / 2) as f64;
+        let (ix, iy) = ((poi.0 * q).round(), (poi.1 * q).round());
+        let pixel = (ix * du, iy * du);
+        let m = (c.disc_radius_lambda_d * q).ceil() as i64;
+        let mut pts = vec![(0.0, 0.0), poi, pixel];
+        let r2 = c.disc_radius_lambda_d.powi(2) * (1.0 + 1e-12);
+        for dy in -m..=m {
+            for dx in -m..=m {
+                let p = ((ix + dx as f64) * du, (iy + dy as f64) * du);
+                if (p.0 - poi.0).powi(2) + (p.1 - poi.1).powi(2) <= r2 {
+                    pts.push(p);
+                }
+            }
+        }
+        let disc_count = pts.len() - 3;
+        if disc_count == 0 {
+            return Err(config_error(
+                "camera.disc_radius_lambda_d",
+                c.disc_radius_lambda_d,
+                "a radius that holds at least one camera pixel",
+            ));
+        }
+        let dx = grid.pixel_scale();
+        Ok(Self {
+            points: FocalPoints::new(&grid, &pts)?,
+            scale: (du / dx).powi(2),
+            detector: Detector::new(
+                c.flux_photons,
+                c.read_noise_e,
+                c.dark_e,
+                c.background_e,
+                c.calibration_frames,
+            )?,
+            n_image,
+            wavelength: cfg.wavelength_m,
+            pixel_index: ((iy + h) as usize, (ix + h) as usize),
+            disc_count,
+            grid,
+            amplitude,
+            power,
+        })
+    }
+
+    /// The pupil field for a DM phase; stops with [`optics_core::Error::NonFinite`] if the
+    /// phase (the loop's output) holds a NaN or an infinity.
+    pub(crate) fn field(&self, phase: &Array2<f64>) -> Result<Array2<Complex64>> {
+        ensure_finite("DM phase on the camera grid", phase)?;
+        let mut f = Array2::zeros(phase.dim());
+        ndarray::Zip::from(&mut f)
+            .and(&self.amplitude)
+            .and(phase)
+            .for_each(|o, &a, &p| *o = Complex64::from_polar(a, p));
+        Ok(f)
+    }
+
+    /// Peak fraction of the flux in the axis pixel for this pupil field.
+    pub(crate) fn peak_fraction(&self, field: &Array2<Complex64>) -> f64 {
+        let f = self.points.field_of(field);
+        f[0].norm_sqr() * self.scale / self.power
+    }
+
+    /// A scan exposure: the noisy axis, point pixel and disc pixels only.
+    pub(crate) fn expose_points(
+        &self,
+        field: &Array2<Complex64>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Exposure> {
+        let f = self.points.field_of(field);
+        let i: Vec<f64> = f.iter().map(|z| z.norm_sqr() * self.scale).collect();
+        ensure_finite("camera intensities at the scan points", &i)?;
+        let e = self.detector.expose_pixels(&i, self.power, rng);
+        ensure_finite("camera exposure at the scan points", &e)?;
+        let disc_noisy = e[3..].iter().sum::<f64>() / self.disc_count as f64;
+        let disc_true = i[3..].iter().sum::<f64>() / self.disc_count as f64;
+        Ok(Exposure {
+            noisy: LabContrast {
+                point: i[1] / i[0],
+                pixel: e[2] / e[0],
+                disc: disc_noisy / e[0],
+            },
+            noiseless: LabContrast {
+                point: i[1] / i[0],
+                pixel: i[2] / i[0],
+                disc: disc_true / i[0],
+            },
+        })
+    }
+
+    /// A full calibrated image (contrast over the noisy axis pixel) and the noiseless one.
+    pub(crate) fn image(
+        &self,
+        field: Array2<Complex64>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<(Array2<f64>, Array2<f64>)> {
+        let fft = FftPropagator::new(&self.grid, self.n_image)?;
+        let wf = Wavefront::from_field(field, self.grid, self.wavelength)?;
+        let img = fft.intensity(&wf)?;
+        ensure_finite("science camera intensity", &img)?;
+        let e = self.detector.expose(&img, rng);
+        let c = self.n_image / 2;
+        let peak_e = e[[c, c]];
+        let peak = img[[c, c]];
+        let (noisy, noiseless) = (e.mapv(|v| v / peak_e), img.mapv(|v| v / peak));
+        ensure_finite("science image (contrast, noisy)", &noisy)?;
+        ensure_finite("science image (contrast, noiseless)", &noiseless)?;
+        Ok((noisy, noiseless))
+    }
+
+    /// Robust sigma of `image` in the outer corners (beyond 0.8 of the half field), where the
+    /// star's halo is far below the noise.
+    pub(crate) fn corner_sigma(&self, image: &Array2<f64>) -> f64 {
+        let n = self.n_image;
+        let h = n as f64 / 2.0;
+        let vals: Vec<f64> = image
+            .indexed_iter()
+            .filter(|((r, c), _)| {
+                let (x, y) = (*c as f64 - h, *r as f64 - h);
+                (x * x + y * y).sqrt() > 0.8 * h * std::f64::consts::SQRT_2
+            })
+            .map(|(_, v)| *v)
+            .collect();
+        optics_core::robust_sigma(&vals)
+    }
+}
+
+/// Writes `set` through the loop (`iterations` integrator steps from the current DM) and takes
+/// a scan exposure of the DM it reached.
+pub(crate) fn settle_and_expose(
+    lp: &mut ClosedLoop,
+    camera: &Camera,
+    set: &SineWaveSet,
+    iterations: usize,
+    rng: &mut ChaCha8Rng,
+) -> Result<Exposure> {
+    let t = lp.target_for(set).map_err(wfs_error)?;
+    lp.run(&t, iterations).map_err(wfs_error)?;
+    camera.expose_points(&camera.field(&lp.dm_phase(&camera.grid))?, rng)
+}
+
+/// Closes the loop on `set` from the flat DM (`iterations` steps): the sines achieved on the
+/// DM (projected on the camera's pupil) and the loop's summary.
+pub(crate) fn close_from_flat(
+    lp: &mut ClosedLoop,
+    camera: &Camera,
+    set: &SineWaveSet,
+    iterations: usize,
+    wavelength: f64,
+) -> Result<(Vec<SineFit>, LoopSummary)> {
+    let target = lp.target_for(set).map_err(wfs_error)?;
+    lp.dm_mut().flatten();
+    let report = lp.run(&target, iterations).map_err(wfs_error)?;
+    let fits = lp
+        .achieved_sines(set, &camera.grid, &camera.amplitude)
+        .map_err(wfs_error)?;
+    let summary = loop_summary(&report, &fits, &set.waves, lp, wavelength);
+    Ok((fits, summary))
+}
+
+/// Builds the bench's closed loop (sensor, DM, interaction matrix, reconstructor, reference).
+pub fn build_loop(cfg: &LabConfig) -> Result<ClosedLoop> {
+    let w = &cfg.wfs;
+    let criterion = match w.used {
+        UsedRule::HalfIlluminated => UsedCriterion::IlluminatedFraction(0.5),
+        UsedRule::CentreInside => UsedCriterion::CentreInside,
+    };
+    let sensor = ShackHartmann::new(w.subapertures_across, criterion).map_err(wfs_error)?;
+    let lattice = EdgeLattice::new(w.lattice_intervals, EdgeRule::Simpson).map_err(wfs_error)?;
+    let l = &cfg.control;
+    let regularisation = match l.regularisation_kind {
+        RegularisationKind::Tsvd => Regularisation::TruncatedSvd {
+            relative_cutoff: l.regularisation,
+        },
+        RegularisationKind::Tikhonov => Regularisation::Tikhonov {
+            relative_lambda: l.regularisation,
+        },
+    };
+    let config = LoopConfig {
+        wavelength: cfg.wavelength_m,
+        poke: l.poke_nm * 1e-9,
+        regularisation,
+        gain: l.gain,
+        slope_noise: w.slope_noise_rad_per_d,
+        reference_frames: w.reference_frames,
+        seed: cfg.seed.wrapping_add(1),
+    };
+    ClosedLoop::new(&sensor, &lattice, cfg.build_dm()?, config).map_err(wfs_error)
+}
+
+/// Noiseless phase curves of Table 1's Airy-ring and dark-ring cases at the camera's sampling
+/// (pixel figure of merit, at each case's exact-cancellation amplitude), for the Fig. 5a/5b
+/// overlay. Uses [`crate::null::NullSetup`].
+pub fn noiseless_curves(cfg: &LabConfig) -> Result<Vec<NamedCurve>> {
+    let mut out = Vec::new();
+    for base in [NullConfig::airy_ring(), NullConfig::dark_ring()] {
+        let nc = NullConfig {
+            image_size: cfg.camera.pupil_pixels * cfg.camera.beam_ratio.round() as usize,
+            beam_ratio: cfg.camera.beam_ratio.round(),
+            supersampling: cfg.camera.supersampling,
+            origin: cfg.origin,
+            wavelength_m: cfg.wavelength_m,
+            ..base
+        };
+        let setup = NullSetup::new(&nc)?;
+        let a0 = bessel_amplitude(setup.spot.amplitude, setup.speckle.amplitude).unwrap_or(0.0);
+        let n = cfg.scan.curve_points;
+        let curve = (0..n)
+            .map(|i| {
+                let phi = -PI + 2.0 * PI * i as f64 / (n - 1) as f64;
+                (phi, setup.engine.contrasts(a0, phi).pixel)
+            })
+            .collect();
+        out.push((nc.case.clone(), curve));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn a_nan_in_the_dm_phase_or_the_field_stops_the_camera_and_names_the_stage() {
+        let cfg = LabConfig::paper();
+        let camera = Camera::new(&cfg, (4.0, 1.0)).unwrap();
+        let n = camera.grid.n();
+        let mut phase = Array2::zeros((n, n));
+        phase[[n / 2, n / 3]] = f64::NAN;
+        let e = camera.field(&phase).unwrap_err().to_string();
+        assert!(e.contains("DM phase on the camera grid"), "{e}");
+        let mut field = camera.field(&Array2::zeros((n, n))).unwrap();
+        field[[n / 2, n / 2]] = Complex64::new(f64::INFINITY, 0.0);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let e = camera
+            .expose_points(&field, &mut rng)
+            .err()
+            .expect("a non-finite field is rejected")
+            .to_string();
+        assert!(e.contains("camera intensities at the scan points"), "{e}");
+        let e = camera.image(field, &mut rng).unwrap_err().to_string();
+        assert!(e.contains("science camera intensity"), "{e}");
+    }
+}

@@ -1,0 +1,196 @@
+//! The simulated lab procedure (paper section 2.3): spot + speckle through the closed loop,
+//! the anti-speckle amplitude from what the loop achieved, the coarse-to-fine phase scan on the
+//! noisy camera ([`crate::scan`]) stopped at the noise floor, the amplitude (fudge-factor)
+//! iterations when the phase scan did not reach it, and the final closing and images.
+
+use super::config::LabConfig;
+use super::physics::{build_loop, close_from_flat, noiseless_curves, settle_and_expose, Camera};
+use super::summary::{to_nm, AntiSpeckleSummary, LabContrast, LabResult, LabSummary, ScanPoint};
+use crate::error::{config_error, Error, Result};
+use crate::null::{anti_speckle_geometry, bessel_amplitude, point_of_interest};
+use crate::scan::{minimise, CoarseToFine, PeriodicWindow};
+use dm::{SineWave, SineWaveSet};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::ops::ControlFlow;
+
+/// Runs the simulated lab experiment (see the module docs).
+pub fn run(cfg: &LabConfig) -> Result<LabResult> {
+    run_with_progress(cfg, &mut |_| {})
+}
+
+/// [`run`] with a progress callback called after each stage.
+pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Result<LabResult> {
+    let start = std::time::Instant::now();
+    cfg.validate()?;
+    let origin = cfg.origin.origin();
+    let spot = cfg.spot.wave("spot")?;
+    let speckle = cfg.speckle.wave("speckle")?;
+    let (anti_cpa, anti_angle) = anti_speckle_geometry(&spot, &speckle);
+    let poi = point_of_interest(&spot, &speckle);
+    let camera = Camera::new(cfg, poi)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
+    let mut lp = build_loop(cfg)?;
+    progress("loop calibrated");
+
+    // 1. Spot + speckle through the loop, from the flat DM.
+    let (settle, per_setting) = (
+        cfg.control.settle_iterations,
+        cfg.control.iterations_per_setting,
+    );
+    let two = SineWaveSet::new(vec![spot, speckle], origin);
+    let (fit2, two_wave_loop) = close_from_flat(&mut lp, &camera, &two, settle, cfg.wavelength_m)?;
+    let field_before = camera.field(&lp.dm_phase(&camera.grid))?;
+    let initial = camera.expose_points(&field_before, &mut rng)?.noisy;
+    progress("two waves");
+
+    // 2. Anti-speckle amplitude from the achieved amplitudes.
+    let a_anti = bessel_amplitude(fit2[0].amplitude, fit2[1].amplitude).ok_or_else(|| {
+        config_error(
+            "spot.amplitude_rad/speckle.amplitude_rad",
+            format!("{}/{}", spot.amplitude, speckle.amplitude),
+            "amplitudes for which J1(a_spot) J1(a) = J1(a_speckle) J0(a_spot) J0(a) has a solution a < 2.4",
+        )
+    })?;
+    let anti_with = |fudge: f64, phi: f64| SineWave::new(fudge * a_anti, anti_angle, anti_cpa, phi);
+    let anti_at = |phi: f64| anti_with(1.0, phi);
+    // The noise floor of the images the scan reads: the anti-speckle takes its share of the
+    // peak (J0(a_anti)^2), so the floor in contrast units is computed for the three waves.
+    let floor = {
+        let three = SineWaveSet::new(vec![spot, speckle, anti_at(0.0)?], origin);
+        let ideal = three.pupil_field(&camera.grid, &camera.amplitude)?;
+        camera.detector.floor_contrast(camera.peak_fraction(&ideal))
+    };
+    let floor_disc = floor / (camera.disc_count as f64).sqrt();
+
+    // 3. Coarse-to-fine phase scan on the noisy camera, stopping at the noise floor.
+    let sc = cfg.scan;
+    let at_floor = |v: f64| {
+        if v <= sc.floor_factor * floor {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    };
+    let mut scan = Vec::new();
+    let phase = minimise::<Error>(
+        CoarseToFine::phase(sc.phase_points, PeriodicWindow::TwiceStep),
+        sc.max_phase_iterations,
+        (0.0, f64::INFINITY),
+        |level, phi| {
+            let set = SineWaveSet::new(vec![spot, speckle, anti_at(phi)?], origin);
+            let ex = settle_and_expose(&mut lp, &camera, &set, per_setting, &mut rng)?;
+            scan.push(ScanPoint {
+                iteration: level + 1,
+                phase_rad: phi,
+                contrast_pixel: ex.noisy.pixel,
+                contrast_disc: ex.noisy.disc,
+                contrast_point_noiseless: ex.noiseless.point,
+            });
+            Ok(ex.noisy.pixel)
+        },
+        |_, _, best| {
+            progress("phase iteration");
+            at_floor(best)
+        },
+    )?;
+    let best_phase = phase.best;
+
+    // 3b. Amplitude iterations (eq. 1's fudge factor), only if the phase scan did not reach the
+    // floor (the lab reached it and did none).
+    let mut fudge_scan = Vec::new();
+    let (fudge, fudge_iterations, reached) = if phase.stopped {
+        (1.0, 0, true)
+    } else {
+        let found = minimise::<Error>(
+            CoarseToFine::interval(sc.fudge_min, sc.fudge_max, sc.fudge_points),
+            sc.max_fudge_iterations,
+            (1.0, phase.value),
+            |_, f| {
+                let set = SineWaveSet::new(vec![spot, speckle, anti_with(f, best_phase)?], origin);
+                let ex = settle_and_expose(&mut lp, &camera, &set, per_setting, &mut rng)?;
+                fudge_scan.push([f, ex.noisy.pixel, ex.noisy.disc, ex.noiseless.point]);
+                Ok(ex.noisy.pixel)
+            },
+            |_, _, best| {
+                progress("amplitude iteration");
+                at_floor(best)
+            },
+        )?;
+        (found.best, found.levels, found.stopped)
+    };
+
+    // 4. Final: close the loop from the flat DM on the three waves at the best phase.
+    let three = SineWaveSet::new(vec![spot, speckle, anti_with(fudge, best_phase)?], origin);
+    let (_, control) = close_from_flat(&mut lp, &camera, &three, settle, cfg.wavelength_m)?;
+    let field_after = camera.field(&lp.dm_phase(&camera.grid))?;
+    let peak_electrons = camera.detector.flux() * camera.peak_fraction(&field_after);
+    let (before, before_noiseless) = camera.image(field_before, &mut rng)?;
+    let (after, after_noiseless) = camera.image(field_after.clone(), &mut rng)?;
+    let (pr, pc) = camera.pixel_index;
+    let exact = camera
+        .expose_points(&field_after, &mut ChaCha8Rng::seed_from_u64(0))?
+        .noiseless;
+    // Disc mean from the after image's own pixels.
+    let du = 1.0 / cfg.camera.beam_ratio.round();
+    let h = (camera.n_image / 2) as f64;
+    let disc_pixels: Vec<f64> = camera.points.points()[3..]
+        .iter()
+        .map(|&(u, v)| after[[(v / du + h).round() as usize, (u / du + h).round() as usize]])
+        .collect();
+    let final_contrast = LabContrast {
+        point: exact.point,
+        pixel: after[[pr, pc]],
+        disc: disc_pixels.iter().sum::<f64>() / disc_pixels.len() as f64,
+    };
+    let measured_floor = camera.corner_sigma(&after);
+    progress("final images");
+    let noiseless_curves = noiseless_curves(cfg)?;
+    let pix = camera.points.points()[2];
+    let summary = LabSummary {
+        control,
+        two_wave_loop,
+        noise_floor_contrast: floor,
+        noise_floor_disc_contrast: floor_disc,
+        noise_floor_measured_contrast: measured_floor,
+        phase_iterations: phase.levels,
+        fudge_iterations,
+        fudge_factor: fudge,
+        reached_noise_floor: reached,
+        scan_evaluations: scan.len(),
+        anti_speckle: AntiSpeckleSummary {
+            amplitude_nm: to_nm(fudge * a_anti, cfg.wavelength_m),
+            amplitude_surface_nm: 0.5 * to_nm(fudge * a_anti, cfg.wavelength_m),
+            amplitude_rad: fudge * a_anti,
+            phase_rad: best_phase,
+            cpa: anti_cpa,
+            angle_deg: anti_angle,
+            paper_amplitude_nm: 88.0,
+            paper_phase_rad: -0.12,
+            reading: "88 nm read as wavefront (0.844 rad at 655 nm); surface = half".into(),
+        },
+        initial_contrast: initial,
+        final_contrast,
+        final_contrast_noiseless: exact,
+        paper_final_contrast: 5.6e-4,
+        point_of_interest_lambda_d: [poi.0, poi.1],
+        nearest_pixel_lambda_d: [pix.0, pix.1],
+        peak_electrons,
+        origin: cfg.origin,
+        wavelength_m: cfg.wavelength_m,
+        seed: cfg.seed,
+        peak_memory_estimate_bytes: cfg.peak_memory_bytes(),
+        runtime_s: start.elapsed().as_secs_f64(),
+    };
+    Ok(LabResult {
+        summary,
+        before,
+        after,
+        before_noiseless,
+        after_noiseless,
+        scan,
+        fudge_scan,
+        noiseless_curves,
+        pixel_scale: du,
+    })
+}

@@ -1,0 +1,408 @@
+//! The physics of a nulling run (paper section 2.1-2.2): the anti-speckle's geometry
+//! (`k_anti = k_speckle - k_spot`), its initial amplitude (eq. 1, or the exact first-order
+//! Jacobi-Anger cancellation), the rings of the Airy pattern, and the measurement: the exact,
+//! fast focal field of [`NullEngine`] and the full-size images of [`NullSetup`].
+
+use super::config::{FigureOfMerit, InitialAmplitude, NullConfig};
+use crate::error::{config_error, Result};
+use dm::{Origin, SineWave, SineWaveSet};
+use ndarray::Array2;
+use num_complex::Complex64;
+use optics_core::bessel::{bessel_j, bessel_j_all, j0, j1};
+use optics_core::{disc_points, ensure_finite, FftPropagator, Field, FocalPoints, Grid, Wavefront};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+/// The anti-speckle's `(cpa, angle_deg)`: `k_anti = k_speckle - k_spot` exactly, so its copy
+/// around the spot lands on the speckle (Table 1 rounds this to 2.0 / 135 and 2.4 / 142).
+pub fn anti_speckle_geometry(spot: &SineWave, speckle: &SineWave) -> (f64, f64) {
+    let (sx, sy) = spot.wave_vector();
+    let (kx, ky) = speckle.wave_vector();
+    let (ax, ay) = (kx - sx, ky - sy);
+    // wave_vector = cpa (cos a, -sin a)
+    ((ax * ax + ay * ay).sqrt(), (-ay).atan2(ax).to_degrees())
+}
+
+/// The point of interest (lambda/D): where the speckle's `+1` copy lands.
+pub fn point_of_interest(_spot: &SineWave, speckle: &SineWave) -> (f64, f64) {
+    speckle.copy_position()
+}
+
+/// The anti-speckle amplitude that cancels the speckle to first order in the cross terms of
+/// the Jacobi-Anger expansion: `J1(a_spot) J1(a) = J1(a_speckle) J0(a_spot) J0(a)`, solved for
+/// `a` by bisection on `J1(a)/J0(a)` over `(0, 2.4)` (below the first zero of `J0`). Returns
+/// `None` when no solution exists there.
+pub fn bessel_amplitude(a_spot: f64, a_speckle: f64) -> Option<f64> {
+    let target = j1(a_speckle) * j0(a_spot) / j1(a_spot);
+    if !(target.is_finite() && target > 0.0) {
+        return None;
+    }
+    let g = |a: f64| j1(a) / j0(a) - target;
+    let (mut lo, mut hi) = (0.0, 2.4);
+    if g(hi) < 0.0 {
+        return None;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if g(mid) < 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+/// Eq. 1 as printed, with `f = 1`: `a_speckle sqrt(im_spot / im_speckle)`, `im` the intensities
+/// of the spot's copy and of the point of interest in the spot+speckle image.
+pub fn eq1_amplitude(a_speckle: f64, im_spot: f64, im_speckle: f64) -> f64 {
+    a_speckle * (im_spot / im_speckle).sqrt()
+}
+/// Contrast at the point of interest under the three figures of merit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Contrasts {
+    /// At the exact point.
+    pub point: f64,
+    /// At the nearest image pixel.
+    pub pixel: f64,
+    /// Mean over the disc.
+    pub disc: f64,
+}
+
+impl Contrasts {
+    /// The value of one figure of merit.
+    pub fn get(&self, fom: FigureOfMerit) -> f64 {
+        match fom {
+            FigureOfMerit::Point => self.point,
+            FigureOfMerit::Pixel => self.pixel,
+            FigureOfMerit::Disc => self.disc,
+        }
+    }
+}
+
+/// Exact, fast focal-field evaluation for a scanned anti-speckle (see the module docs).
+pub struct NullEngine {
+    /// Evaluation points: 0 = axis, 1 = exact point, 2 = nearest pixel, 3.. = disc.
+    points: Vec<(f64, f64)>,
+    n_max: i32,
+    /// `coeff[k][n + n_max] = e^{2 pi i n k_anti . o} B(u_k - n k_anti)`.
+    coeff: Array2<Complex64>,
+}
+
+impl NullEngine {
+    /// Precomputes the DFT of `base` (the pupil field with spot and speckle) at every point
+    /// shifted by `n k_anti`, for `|n| <= n_max`.
+    pub fn new(
+        grid: &Grid,
+        base: &Array2<Complex64>,
+        anti: &SineWave,
+        origin: Origin,
+        points: Vec<(f64, f64)>,
+        n_max: i32,
+    ) -> Result<Self> {
+        let (kx, ky) = anti.wave_vector();
+        let off = origin.offset();
+        let width = (2 * n_max + 1) as usize;
+        let mut shifted = Vec::with_capacity(points.len() * width);
+        for &(u, v) in &points {
+            for n in -n_max..=n_max {
+                shifted.push((u - n as f64 * kx, v - n as f64 * ky));
+            }
+        }
+        ensure_finite("pupil field with the spot and speckle", &Field(base))?;
+        let fp = FocalPoints::new(grid, &shifted)?;
+        let values = fp.field_of(base);
+        ensure_finite("focal field at the evaluation points", &values[..])?;
+        let coeff = Array2::from_shape_fn((points.len(), width), |(k, i)| {
+            let n = i as f64 - n_max as f64;
+            values[k * width + i] * Complex64::from_polar(1.0, 2.0 * PI * n * (kx + ky) * off)
+        });
+        Ok(Self {
+            points,
+            n_max,
+            coeff,
+        })
+    }
+
+    /// The evaluation points.
+    pub fn points(&self) -> &[(f64, f64)] {
+        &self.points
+    }
+
+    /// The focal field at every point for anti-speckle amplitude `a` and phase `phi`.
+    pub fn fields(&self, a: f64, phi: f64) -> Vec<Complex64> {
+        let width = (2 * self.n_max + 1) as usize;
+        let j = bessel_j_all(self.n_max as usize, a);
+        let step = Complex64::from_polar(1.0, -phi);
+        let mut weights = vec![Complex64::default(); width];
+        let mut z = Complex64::new(1.0, 0.0); // e^{-i n phi}
+        let mid = self.n_max as usize;
+        for n in 0..=mid {
+            let sign = if n % 2 == 0 { 1.0 } else { -1.0 }; // J_{-n} = (-1)^n J_n
+            weights[mid + n] = z * j[n];
+            weights[mid - n] = z.conj() * (sign * j[n]);
+            z *= step;
+        }
+        self.coeff
+            .outer_iter()
+            .map(|row| row.iter().zip(&weights).map(|(c, w)| c * w).sum())
+            .collect()
+    }
+
+    /// The three contrasts (normalised to the on-axis intensity of the same image).
+    pub fn contrasts(&self, a: f64, phi: f64) -> Contrasts {
+        let f = self.fields(a, phi);
+        let peak = f[0].norm_sqr();
+        let disc: f64 = f[3..].iter().map(|c| c.norm_sqr()).sum::<f64>() / (f.len() - 3) as f64;
+        Contrasts {
+            point: f[1].norm_sqr() / peak,
+            pixel: f[2].norm_sqr() / peak,
+            disc: disc / peak,
+        }
+    }
+}
+/// The first `count` zeros of `J_n(pi r)` for `r > 0.3` (n = 1: dark rings; n = 2: bright-ring
+/// maxima of the Airy pattern), by bracketing on a 0.01 grid and bisection.
+fn bessel_zeros(bessel_order: i32, count: usize) -> Vec<f64> {
+    let f = |r: f64| bessel_j(bessel_order, PI * r);
+    let mut zeros = Vec::with_capacity(count);
+    let step = 0.01;
+    let mut r = 0.3;
+    let mut fr = f(r);
+    while zeros.len() < count && r < 1000.0 {
+        let fnext = f(r + step);
+        if fr * fnext < 0.0 {
+            let (mut lo, mut hi) = (r, r + step);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if f(lo) * f(mid) <= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            zeros.push(0.5 * (lo + hi));
+        }
+        r += step;
+        fr = fnext;
+    }
+    zeros
+}
+
+pub(crate) fn nearest_ring(r: f64, bessel_order: i32) -> f64 {
+    bessel_zeros(bessel_order, r.ceil() as usize + 3)
+        .into_iter()
+        .min_by(|a, b| (a - r).abs().total_cmp(&(b - r).abs()))
+        .unwrap_or(f64::NAN)
+}
+
+/// The dark rings (zeros of `J1(pi r)`) of a clear circular pupil, lambda/D.
+pub fn dark_rings(count: usize) -> Vec<f64> {
+    bessel_zeros(1, count)
+}
+
+/// The bright rings (maxima, zeros of `J2(pi r)`) of a clear circular pupil, lambda/D.
+pub fn bright_rings(count: usize) -> Vec<f64> {
+    bessel_zeros(2, count)
+}
+
+/// The prepared experiment: grid, pupil, waves and the evaluation engine.
+pub struct NullSetup {
+    /// The validated config.
+    pub config: NullConfig,
+    /// Pupil grid (pupil pixels across).
+    pub grid: Grid,
+    /// Grey pupil amplitude.
+    pub amplitude: Array2<f64>,
+    /// The spot.
+    pub spot: SineWave,
+    /// The speckle.
+    pub speckle: SineWave,
+    /// The anti-speckle template (amplitude 0, phase 0).
+    pub anti: SineWave,
+    /// The point of interest.
+    pub poi: (f64, f64),
+    /// Spot + speckle pupil field.
+    pub base: Array2<Complex64>,
+    /// The spot's copy on the point of interest's side, lambda/D.
+    pub spot_copy: (f64, f64),
+    /// Initial amplitude of the exact first-order cancellation ([`bessel_amplitude`]).
+    pub a_bessel: f64,
+    /// Initial amplitude of eq. 1 as printed ([`eq1_amplitude`]).
+    pub a_eq1: f64,
+    /// The initial amplitude the scans start from (per `initial_amplitude`).
+    pub a0: f64,
+    /// The evaluation engine.
+    pub engine: NullEngine,
+}
+
+impl NullSetup {
+    /// Validates `config` and precomputes everything the scans need.
+    pub fn new(config: &NullConfig) -> Result<Self> {
+        config.validate()?;
+        let p = config.pupil_pixels()?;
+        let grid = Grid::pupil_across(p)?;
+        let amplitude = pupil::circular_pupil(&grid, config.supersampling)?;
+        let spot = config.spot.wave("spot")?;
+        let speckle = config.speckle.wave("speckle")?;
+        let (cpa, angle) = anti_speckle_geometry(&spot, &speckle);
+        let anti = SineWave::new(0.0, angle, cpa, 0.0)?;
+        let sign = config.side.sign();
+        let (kx, ky) = point_of_interest(&spot, &speckle);
+        let poi = (sign * kx, sign * ky);
+        let origin = config.origin.origin();
+        let base = SineWaveSet::new(vec![spot, speckle], origin).pupil_field(&grid, &amplitude)?;
+        let q = config.beam_ratio;
+        let pixel = ((poi.0 * q).round() / q, (poi.1 * q).round() / q);
+        let mut points = vec![(0.0, 0.0), poi, pixel];
+        points.extend(disc_points(poi, config.disc_radius_lambda_d, 1.0 / q));
+
+        // Initial amplitudes: exact cancellation, and eq. 1 from the spot+speckle image.
+        let a_bessel = bessel_amplitude(spot.amplitude, speckle.amplitude).ok_or_else(|| {
+            config_error(
+                "spot.amplitude_rad/speckle.amplitude_rad",
+                format!("{}/{}", spot.amplitude, speckle.amplitude),
+                "amplitudes for which J1(a_spot) J1(a) = J1(a_speckle) J0(a_spot) J0(a) has a solution a < 2.4 (a_speckle small against a_spot)",
+            )
+        })?;
+        let (sx, sy) = spot.copy_position();
+        let spot_copy = (sign * sx, sign * sy);
+        let two = FocalPoints::new(&grid, &[(0.0, 0.0), spot_copy, poi])?.field_of(&base);
+        let im_spot = two[1].norm_sqr() / two[0].norm_sqr();
+        let im_speckle = two[2].norm_sqr() / two[0].norm_sqr();
+        ensure_finite("spot and speckle contrasts (eq. 1)", &[im_spot, im_speckle])?;
+        let a_eq1 = eq1_amplitude(speckle.amplitude, im_spot, im_speckle);
+        let a0 = match config.initial_amplitude {
+            InitialAmplitude::Bessel => a_bessel,
+            InitialAmplitude::Eq1 => a_eq1,
+        };
+        if !(a0.is_finite() && a0 * config.scan.fudge_max <= 20.0) {
+            return Err(config_error(
+                "scan.fudge_max",
+                config.scan.fudge_max,
+                format!("fudge_max x initial amplitude {a0} <= 20 rad"),
+            ));
+        }
+        // Truncate Jacobi-Anger where |J_n(a_max)| < 1e-17 (two more orders for margin).
+        let a_max = a0 * config.scan.fudge_max;
+        let mut n_max = a_max.ceil() as i32 + 1;
+        while bessel_j(n_max, a_max).abs() > 1e-17 {
+            n_max += 1;
+        }
+        let engine = NullEngine::new(&grid, &base, &anti, origin, points, n_max + 2)?;
+        Ok(Self {
+            config: config.clone(),
+            grid,
+            amplitude,
+            spot,
+            speckle,
+            anti,
+            poi,
+            base,
+            spot_copy,
+            a_bessel,
+            a_eq1,
+            a0,
+            engine,
+        })
+    }
+
+    /// The figure of merit for amplitude `a` and phase `phi`.
+    pub fn merit(&self, a: f64, phi: f64) -> f64 {
+        self.engine
+            .contrasts(a, phi)
+            .get(self.config.figure_of_merit)
+    }
+
+    /// The contrast image (own on-axis peak = 1) for a given anti-speckle (`None`: without it).
+    pub fn image(&self, fft: &FftPropagator, anti: Option<(f64, f64)>) -> Result<Array2<f64>> {
+        let mut waves = vec![self.spot, self.speckle];
+        if let Some((a, phi)) = anti {
+            let mut w = self.anti;
+            w.amplitude = a;
+            w.phase = phi;
+            waves.push(w);
+        }
+        let field = SineWaveSet::new(waves, self.config.origin.origin())
+            .pupil_field(&self.grid, &self.amplitude)?;
+        let wf = Wavefront::from_field(field, self.grid, self.config.wavelength_m)?;
+        let mut img = fft.intensity(&wf)?;
+        let c = self.config.image_size / 2;
+        let peak = img[[c, c]];
+        img.mapv_inplace(|v| v / peak);
+        optics_core::ensure_finite("nulling image", &img)?;
+        Ok(img)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression (fuzz `constructors`, artifact timeout-0e22c416): infinite or huge amplitudes
+    /// used to hang in `J_1(inf)`; they have no anti-speckle.
+    #[test]
+    fn bessel_amplitude_of_non_finite_amplitudes_is_none_at_once() {
+        assert_eq!(bessel_amplitude(f64::INFINITY, 0.064), None);
+        assert_eq!(bessel_amplitude(0.13, f64::INFINITY), None);
+        assert_eq!(bessel_amplitude(1e300, -1e300), None);
+        assert_eq!(bessel_amplitude(f64::NAN, 0.064), None);
+    }
+
+    #[test]
+    fn a_nan_in_the_pupil_field_stops_the_engine_and_names_the_stage() {
+        let setup = NullSetup::new(&NullConfig::airy_ring()).unwrap();
+        let mut base = setup.base.clone();
+        base[[3, 5]] = Complex64::new(f64::NAN, 0.0);
+        let e = NullEngine::new(
+            &setup.grid,
+            &base,
+            &setup.anti,
+            Origin::Centre,
+            vec![(0.0, 0.0), setup.poi],
+            4,
+        )
+        .err()
+        .expect("a NaN field is rejected")
+        .to_string();
+        assert!(e.contains("pupil field with the spot and speckle"), "{e}");
+    }
+
+    #[test]
+    fn anti_speckle_geometry_is_exact() {
+        for (c, want_cpa, want_angle) in [
+            (NullConfig::airy_ring(), 1.951, 136.35),
+            (NullConfig::dark_ring(), 2.358, 143.45),
+        ] {
+            let (cpa, ang) = anti_speckle_geometry(
+                &c.spot.wave("spot").unwrap(),
+                &c.speckle.wave("speckle").unwrap(),
+            );
+            assert!(
+                (cpa - want_cpa).abs() < 1e-3 && (ang - want_angle).abs() < 0.01,
+                "{cpa} {ang}"
+            );
+        }
+    }
+
+    #[test]
+    fn bessel_amplitude_matches_the_notes() {
+        let a = bessel_amplitude(0.13, 0.064).unwrap();
+        assert!((a - 0.883).abs() < 1e-3, "{a}");
+        // Small-amplitude limit 2 a_speckle / a_spot.
+        let a = bessel_amplitude(0.013, 0.0001).unwrap();
+        assert!((a - 2.0 * 0.0001 / 0.013).abs() < 1e-4, "{a}");
+    }
+
+    #[test]
+    fn rings_of_a_clear_pupil() {
+        let d = dark_rings(3);
+        let b = bright_rings(3);
+        for (x, y) in d.iter().zip([1.2197, 2.2331, 3.2383]) {
+            assert!((x - y).abs() < 1e-4);
+        }
+        for (x, y) in b.iter().zip([1.6347, 2.6793, 3.6987]) {
+            assert!((x - y).abs() < 1e-4);
+        }
+    }
+}

@@ -1,0 +1,149 @@
+//! The nulling procedure of paper section 2.1-2.2: the dense phase curve of Fig. 5a, then
+//! passes of the phase scan and the fudge-factor scan ([`crate::scan`], coarse to fine) until
+//! the figure of merit stops improving, and the before/after images; progress is reported
+//! after each stage.
+
+use super::config::NullConfig;
+use super::physics::{Contrasts, NullSetup};
+use super::summary::{
+    paper_anti_speckle, AntiSpeckle, NullResult, NullSummary, Pass, PointGeometry, StageTimes,
+};
+use crate::error::Result;
+use crate::scan::{scan_coarse_to_fine, scan_phase};
+use optics_core::{ensure_finite, FftPropagator};
+use std::f64::consts::PI;
+
+/// Runs the whole procedure of section 2.1 (plus the alternation) and the before/after images.
+pub fn run(config: &NullConfig) -> Result<NullResult> {
+    run_with_progress(config, &mut |_| {})
+}
+
+/// [`run`], reporting each finished stage name to `progress`.
+pub fn run_with_progress(
+    config: &NullConfig,
+    progress: &mut dyn FnMut(&str),
+) -> Result<NullResult> {
+    let start = std::time::Instant::now();
+    let setup = NullSetup::new(config)?;
+    let t_setup = start.elapsed().as_secs_f64();
+    progress("setup");
+    let sc = config.scan;
+    let fom = config.figure_of_merit;
+
+    let (bessel, eq1, a0) = (setup.a_bessel, setup.a_eq1, setup.a0);
+    let initial = setup.engine.contrasts(0.0, 0.0);
+
+    // Dense noiseless phase curve at the initial amplitude (Fig. 5a).
+    let phase_curve: Vec<(f64, Contrasts)> = (0..sc.curve_points)
+        .map(|i| {
+            let phi = -PI + 2.0 * PI * i as f64 / (sc.curve_points - 1) as f64;
+            (phi, setup.engine.contrasts(a0, phi))
+        })
+        .collect();
+
+    // Pass 1 = the paper: phase scan at f = 1, then fudge scan at that phase.
+    let mut evaluations = 0;
+    let mut passes = Vec::new();
+    let mut f = 1.0;
+    let mut phi;
+    let mut best = f64::INFINITY;
+    for pass in 1..=(1 + sc.max_alternations) {
+        let ps = scan_phase(|p| setup.merit(f * a0, p), sc.phase_points, sc.phase_levels);
+        phi = ps.best;
+        let fs = scan_coarse_to_fine(
+            |x| setup.merit(x * a0, phi),
+            sc.fudge_min,
+            sc.fudge_max,
+            sc.fudge_points,
+            sc.fudge_levels,
+        );
+        evaluations += ps.evaluations + fs.evaluations;
+        // Keep the previous fudge factor if the scan found nothing better (it samples a grid).
+        let current = setup.merit(f * a0, phi);
+        if fs.value < current {
+            f = fs.best;
+        }
+        let c = setup.engine.contrasts(f * a0, phi);
+        ensure_finite(
+            "phase and fudge scans (contrast of the pass)",
+            &[phi, f, c.point, c.pixel, c.disc],
+        )?;
+        passes.push(Pass {
+            pass,
+            phase_rad: phi,
+            fudge_factor: f,
+            contrast: c,
+        });
+        progress("pass");
+        let v = c.get(fom);
+        let improved = v < best * (1.0 - sc.tolerance);
+        best = best.min(v);
+        if pass > 1 && !improved {
+            break;
+        }
+    }
+    // The best pass (the last one never worsens much, but keep the minimum honestly).
+    let chosen = passes
+        .iter()
+        .min_by(|a, b| a.contrast.get(fom).total_cmp(&b.contrast.get(fom)))
+        .cloned()
+        .expect("at least one pass");
+    let single_pass = passes[0].clone();
+
+    let t_scans = start.elapsed().as_secs_f64();
+    let fft = FftPropagator::new(&setup.grid, config.image_size)?;
+    let before = setup.image(&fft, None)?;
+    let after = setup.image(&fft, Some((chosen.fudge_factor * a0, chosen.phase_rad)))?;
+    progress("images");
+    let t_images = start.elapsed().as_secs_f64();
+
+    let q = config.beam_ratio;
+    let pixel = setup.engine.points()[2];
+    let paper = paper_anti_speckle(&config.case);
+    let summary = NullSummary {
+        case: config.case.clone(),
+        point_of_interest_lambda_d: [setup.poi.0, setup.poi.1],
+        nearest_pixel_lambda_d: [pixel.0, pixel.1],
+        point_geometry: PointGeometry::of(&setup)?,
+        anti_speckle: AntiSpeckle {
+            cpa: setup.anti.cpa,
+            angle_deg: setup.anti.angle.to_degrees(),
+            phase_rad: chosen.phase_rad,
+            amplitude_rad: chosen.fudge_factor * a0,
+            paper_cpa: paper.map(|p| p.0),
+            paper_angle_deg: paper.map(|p| p.1),
+            paper_phase_rad: paper.map(|p| p.2),
+            paper_amplitude_rad: paper.map(|p| p.3),
+        },
+        fudge_factor: chosen.fudge_factor,
+        initial_amplitude_eq1_rad: eq1,
+        initial_amplitude_bessel_rad: bessel,
+        initial_amplitude: config.initial_amplitude,
+        initial_contrast: initial,
+        final_contrast: chosen.contrast,
+        single_pass,
+        passes,
+        figure_of_merit: fom,
+        origin: config.origin,
+        side: config.side,
+        disc_radius_lambda_d: config.disc_radius_lambda_d,
+        image_size: config.image_size,
+        beam_ratio: q,
+        pupil_pixels: setup.grid.n(),
+        supersampling: config.supersampling,
+        evaluations,
+        peak_memory_estimate_bytes: config.peak_memory_bytes(),
+        runtime_s: start.elapsed().as_secs_f64(),
+        stage_times_s: StageTimes {
+            setup: t_setup,
+            scans: t_scans - t_setup,
+            images: t_images - t_scans,
+        },
+    };
+    Ok(NullResult {
+        summary,
+        before,
+        after,
+        phase_curve,
+    })
+}

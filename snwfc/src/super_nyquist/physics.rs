@@ -1,0 +1,290 @@
+//! The optics and measurements of the super-Nyquist SCC experiment (paper section 3): the
+//! GPI pupil, the APLC and the SCC model with its reference hole built from the coronagraph
+//! crate's config builders, the phase plate, the dark-hole regions and the DM modes, the seeded
+//! aberrations, the entrance field, the science image, photon noise on the SCC frame, and the
+//! calibration (interaction matrix and least-squares solution).
+
+use super::config::SccConfig;
+use super::run::Progress;
+use crate::error::Result;
+use coronagraph::config::{ApodizerConfig, FocalMaskConfig, LyotStopConfig, PupilConfig};
+use dm::{FourierModeSet, Origin, SineWave, SineWaveSet};
+use ndarray::Array2;
+use num_complex::Complex64;
+use optics_core::screens::{PowerLawScreen, RmsBand};
+use optics_core::zernike::ZernikeBasis;
+use optics_core::{ensure_finite, AmplitudeMask, Grid};
+use rand::SeedableRng;
+use rand_distr::{Distribution, Poisson};
+use scc::{
+    reference_weights, CoronagraphMaps, Extractor, HalfDarkHole, LinearResponse, ReferenceHole,
+    Region, SccModel, Solution,
+};
+use std::time::Instant;
+
+/// The built optics of a configuration.
+pub struct Setup {
+    /// The SCC model.
+    pub model: SccModel,
+    /// Pupil amplitude on the entrance grid.
+    pub pupil: Array2<f64>,
+    /// Plate phase (zeros without the plate).
+    pub plate: Array2<f64>,
+    /// Spot position, lambda/D.
+    pub spot: (f64, f64),
+    /// Control region.
+    pub control: Region,
+    /// Scored region.
+    pub score: Region,
+    /// Control rectangle.
+    pub dark_hole: HalfDarkHole,
+    /// The modes.
+    pub modes: FourierModeSet,
+    /// Apodizer eigenvalue.
+    pub apodizer_eigenvalue: f64,
+    /// Contrast normalisation.
+    pub peak: f64,
+}
+
+/// Builds the optics, the regions and the modes (all geometry errors surface here).
+pub fn setup(c: &SccConfig) -> Result<Setup> {
+    c.validate()?;
+    let grid = Grid::pupil_across(c.pupil_pixels)?;
+    // The optics come from the coronagraph crate's config builders, the same ones the
+    // `coronagraph` subcommand uses, so the two experiments cannot drift apart.
+    let (pupil, aperture) = PupilConfig {
+        kind: c.pupil.clone(),
+    }
+    .build(&grid, c.supersampling)?;
+    let pupil_mask = AmplitudeMask::new(grid, pupil.clone())?;
+    let fpm = FocalMaskConfig {
+        diameter_lambda_d: c.fpm_diameter_lambda_d,
+        samples_per_lambda_d: c.fpm_samples_per_lambda_d,
+    }
+    .build()?;
+    let apodizer_config = ApodizerConfig {
+        design: c.apodizer.clone(),
+        criterion: if c.apodizer_candidates <= 1 {
+            "largest-eigenvalue"
+        } else {
+            "max-peak-throughput"
+        }
+        .into(),
+        candidates: c.apodizer_candidates.max(1),
+    };
+    let (apodizer, design) = apodizer_config.build(&pupil_mask, &fpm)?;
+    let eig = design.map_or(0.0, |d| d.eigenvalue);
+    let apodizer = apodizer.transmission().clone();
+    let stop = LyotStopConfig {
+        kind: c.lyot_stop.clone(),
+        outer_diameter: None,
+        inner_diameter: None,
+        spider_width: None,
+    }
+    .build(&grid, aperture.as_ref(), c.supersampling)?
+    .transmission()
+    .clone();
+    let maps = CoronagraphMaps {
+        pupil: pupil_mask,
+        apodizer,
+        fpm_grid: *fpm.grid(),
+        fpm_blocked: fpm.blocked().clone(),
+        lyot_stop: stop,
+    };
+    let h = &c.reference_hole;
+    let hole = ReferenceHole::new(
+        h.separation_d,
+        h.diameter_d
+            .unwrap_or_else(|| ReferenceHole::mazoyer_diameter(c.n_actuators)),
+        h.angle_deg,
+    )?;
+    let model = SccModel::new(
+        maps,
+        hole,
+        c.image_size,
+        c.wavelength_m,
+        h.sideband_radius_d,
+    )?;
+    let half = c.n_actuators as f64 / 2.0;
+    let (plate, spot, dh, kind) = if c.phase_plate.enabled {
+        let cpa = c.phase_plate.cpa_factor * c.n_actuators as f64;
+        let wave = SineWave::new(
+            c.phase_rad(c.phase_plate.amplitude_nm),
+            c.phase_plate.angle_deg,
+            cpa,
+            0.0,
+        )?;
+        let spot = wave.copy_position();
+        let plate = SineWaveSet::new(vec![wave], Origin::Centre).phase_map(&grid)?;
+        let mut dir = spot.1.atan2(spot.0).to_degrees();
+        if c.dark_hole.side == "near" {
+            dir += 180.0;
+        }
+        let dh = HalfDarkHole::new(spot, dir, (0.0, half), half)?;
+        (plate, spot, dh, c.dark_hole.side.clone())
+    } else {
+        let inner = 0.5 * c.fpm_diameter_lambda_d;
+        let dh = HalfDarkHole::new((0.0, 0.0), c.dark_hole.direction_deg, (inner, half), half)?;
+        (
+            Array2::zeros((c.pupil_pixels, c.pupil_pixels)),
+            (0.0, 0.0),
+            dh,
+            "sub-nyquist".to_string(),
+        )
+    };
+    let _ = kind;
+    let ig = model.image_grid();
+    // The control region leaves out the plate's spot (its core and first rings are the plate's
+    // own light, which the DM cannot cancel in the linear regime) over the same radius as the
+    // contrast; modes whose copy falls there are dropped (Gerard's scripts likewise zero the
+    // modes next to the core).
+    let (control_exclude, min_f) = if c.phase_plate.enabled {
+        let r = c.dark_hole.spot_exclusion_lambda_d;
+        (vec![(spot, r)], r)
+    } else {
+        (vec![], 0.5 * c.fpm_diameter_lambda_d)
+    };
+    let control = Region::from_half_dark_hole(&ig, &dh, &control_exclude, "dark hole")?;
+    let scored = dh.shrunk(c.dark_hole.edge_lambda_d)?;
+    let exclude = if c.phase_plate.enabled {
+        vec![(spot, c.dark_hole.spot_exclusion_lambda_d)]
+    } else {
+        vec![]
+    };
+    let score = Region::from_half_dark_hole(&ig, &scored, &exclude, "dark hole")?;
+    let modes =
+        FourierModeSet::half_nyquist(c.n_actuators, dh.direction_deg, c.control.mode_offset)?
+            .filtered(|m| m.radius() >= min_f);
+    let peak = model.reference_peak()?;
+    ensure_finite("reference peak", &peak)?;
+    Ok(Setup {
+        model,
+        pupil,
+        plate,
+        spot,
+        control,
+        score,
+        dark_hole: dh,
+        modes,
+        apodizer_eigenvalue: eig,
+        peak,
+    })
+}
+
+/// The aberrated entrance amplitude `(1 + a)` and phase `phi` (radians), seeded.
+pub fn aberrations(c: &SccConfig, s: &Setup) -> Result<(Array2<f64>, Array2<f64>)> {
+    let grid = *s.model.grid();
+    let a = &c.aberrations;
+    let band = if a.rms_band == "dm" {
+        RmsBand::dm_band(c.n_actuators)
+    } else {
+        RmsBand::All
+    };
+    let phase_rms = c.phase_rad(a.phase_rms_nm);
+    let mut phase = if phase_rms > 0.0 {
+        PowerLawScreen::new(a.exponent, phase_rms)?
+            .with_band(band)?
+            .generate(&grid, &s.pupil, a.seed)?
+    } else {
+        Array2::zeros(s.pupil.dim())
+    };
+    if a.zernikes_removed > 0 && phase_rms > 0.0 {
+        let basis = ZernikeBasis::new(&grid, a.zernikes_removed, 0.5)?;
+        phase = basis.remove(&phase, &s.pupil, a.zernikes_removed)?.0;
+    }
+    let amp = if a.amplitude_rms > 0.0 {
+        PowerLawScreen::new(a.exponent, a.amplitude_rms)?
+            .with_band(band)?
+            .generate(&grid, &s.pupil, a.seed.wrapping_add(1))?
+    } else {
+        Array2::zeros(s.pupil.dim())
+    };
+    Ok((amp, phase))
+}
+
+/// The entrance field: pupil x `(1 + amp)` x `exp(i (phase + dm [+ plate]))`.
+pub(crate) fn entrance(
+    s: &Setup,
+    amp: &Array2<f64>,
+    phase: &Array2<f64>,
+    plate: bool,
+    dm: &Array2<f64>,
+) -> Array2<Complex64> {
+    ndarray::Zip::from(&s.pupil)
+        .and(amp)
+        .and(phase)
+        .and(&s.plate)
+        .and(dm)
+        .map_collect(|p, a, f, pl, d| {
+            Complex64::from_polar(p * (1.0 + a), f + d + if plate { *pl } else { 0.0 })
+        })
+}
+/// Calibrates around `e0` (interaction matrix and solution).
+pub(crate) fn calibrate(
+    c: &SccConfig,
+    s: &Setup,
+    ex: &Extractor,
+    e0: Array2<Complex64>,
+    progress: &dyn Progress,
+) -> Result<(Solution, f64)> {
+    progress.start(s.modes.len());
+    let t = Instant::now();
+    let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
+    let im = lr.interaction_matrix(
+        &s.modes,
+        c.phase_rad(c.control.reference_amplitude_nm),
+        &|| progress.tick(),
+    )?;
+    let rate = s.modes.len() as f64 / t.elapsed().as_secs_f64().max(1e-9);
+    let sol = if c.control.weighting == "reference" {
+        let a_ref = s.model.reference_field(&e0, ex.pixels())?;
+        Solution::weighted(
+            &im,
+            c.regularisation(),
+            Some(&reference_weights(&a_ref, 0.05)),
+        )?
+    } else {
+        Solution::new(&im, c.regularisation())?
+    };
+    Ok((sol, rate))
+}
+
+/// `image` with photon noise (Poisson, Gaussian above 1e7 photons) when it is enabled,
+/// seeded per `iteration`; `peak` is the non-coronagraphic peak of `peak_photons`.
+pub(crate) fn noisy(
+    image: &Array2<f64>,
+    c: &SccConfig,
+    peak: f64,
+    iteration: usize,
+) -> Array2<f64> {
+    if !c.photon_noise.enabled {
+        return image.clone();
+    }
+    let scale = c.photon_noise.peak_photons / peak;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+        c.photon_noise.seed.wrapping_add(iteration as u64 * 7919),
+    );
+    image.mapv(|v| {
+        let mean = (v * scale).max(0.0);
+        let k = if mean <= 0.0 {
+            0.0
+        } else if mean > 1e7 {
+            let g: f64 = rand_distr::StandardNormal.sample(&mut rng);
+            (mean + g * mean.sqrt()).max(0.0)
+        } else {
+            Poisson::new(mean)
+                .map(|p| p.sample(&mut rng))
+                .unwrap_or(mean)
+        };
+        k / scale
+    })
+}
+/// The science image (reference hole closed, contrast units: over the setup's peak) of an
+/// entrance field; errors name the stage `science image` when it holds a NaN or infinity.
+/// [`run`] images every science frame through this; it is public so that the guard can be
+/// reached with any entrance field.
+pub fn science_image(s: &Setup, entrance: &Array2<Complex64>) -> Result<Array2<f64>> {
+    let image = s.model.image(entrance, false)? / s.peak;
+    ensure_finite("science image", &image)?;
+    Ok(image)
+}

@@ -1,0 +1,302 @@
+//! The control loop of paper section 3: the raw image, the calibration (or its cache), then
+//! each iteration's SCC frame, `I-` extraction, least-squares coefficients and DM command, and
+//! the corrected science image; progress is reported per calibrated mode.
+
+use super::config::SccConfig;
+use super::physics::{aberrations, calibrate, entrance, noisy, science_image, setup};
+use super::summary::{
+    DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary, SidebandSummary, StepTimes,
+};
+use crate::error::Result;
+use ndarray::Array2;
+use optics_core::{ensure_finite, Field, Grid};
+use scc::cache::{self, CacheStatus};
+use scc::{contrast, Controller, Extractor, ModeSynthesis};
+use std::time::Instant;
+
+/// Progress callbacks: the number of modes, then one call per mode.
+pub trait Progress: Sync {
+    /// Calibration starts with `modes` modes.
+    fn start(&self, _modes: usize) {}
+    /// One mode done.
+    fn tick(&self) {}
+}
+
+/// No progress reporting.
+pub struct NoProgress;
+impl Progress for NoProgress {}
+/// One correction step of section 3 with its buffers (made once): `I-` from an SCC frame
+/// ([`Extractor::measure`]), the least-squares coefficients ([`Controller::coefficients_into`])
+/// and the DM command increment ([`ModeSynthesis::phase_into`]). Each stage's output is checked
+/// as soon as it is made, and a NaN or infinity fails with an error naming that stage:
+/// `SCC frame`, `I- measurement`, `DM coefficients`, `DM command`. [`run`] feeds it the
+/// simulated frame; it is public so that a frame from elsewhere (a camera, or a test injecting
+/// non-finite values) takes the same path.
+pub struct CorrectionStep {
+    synthesis: ModeSynthesis,
+    synthesis_scratch: (Vec<f64>, Vec<f64>),
+    measure_scratch: scc::MeasureScratch,
+    y: Vec<f64>,
+    coefficients: Vec<f64>,
+    delta: Array2<f64>,
+}
+
+impl CorrectionStep {
+    /// Buffers for `extractor`'s measurements and `controller`'s modes on the entrance `grid`.
+    pub fn new(extractor: &Extractor, controller: &Controller, grid: &Grid) -> Self {
+        let synthesis = ModeSynthesis::new(&controller.modes, grid, controller.amplitude_rad);
+        Self {
+            synthesis_scratch: synthesis.make_scratch(),
+            synthesis,
+            measure_scratch: extractor.make_measure_scratch(),
+            y: vec![0.0; 2 * extractor.pixels().len()],
+            coefficients: vec![0.0; controller.modes.len()],
+            delta: Array2::zeros((grid.n(), grid.n())),
+        }
+    }
+
+    /// Adds to `dm` (radians of wavefront) the correction computed from `frame` at loop `gain`
+    /// (with `single`, the f32 copy of the solution). Errors name the first non-finite stage.
+    pub fn apply(
+        &mut self,
+        extractor: &Extractor,
+        controller: &Controller,
+        gain: f64,
+        single: Option<&scc::SolutionF32>,
+        frame: &Array2<f64>,
+        dm: &mut Array2<f64>,
+    ) -> Result<()> {
+        ensure_finite("SCC frame", frame)?;
+        extractor.measure(frame, &mut self.measure_scratch, &mut self.y)?;
+        ensure_finite("I- measurement", &self.y[..])?;
+        controller.coefficients_into(&self.y, gain, single, &mut self.coefficients)?;
+        ensure_finite("DM coefficients", &self.coefficients[..])?;
+        self.synthesis.phase_into(
+            &self.coefficients,
+            &mut self.synthesis_scratch,
+            &mut self.delta,
+        )?;
+        *dm += &self.delta;
+        ensure_finite("DM command", &*dm)?;
+        Ok(())
+    }
+
+    /// The last `I-` measurement (real parts then imaginary parts, one per dark-hole pixel).
+    pub fn measurement(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// The last least-squares coefficients (one per mode, gain applied).
+    pub fn coefficients(&self) -> &[f64] {
+        &self.coefficients
+    }
+}
+
+/// Runs the experiment (module docs). The cache is used when `cache.enabled` and `cache.dir`
+/// is set.
+pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
+    let t0 = Instant::now();
+    let peak_memory_estimate_bytes = c.peak_memory_bytes()?;
+    let s = setup(c)?;
+    let (amp, phase) = aberrations(c, &s)?;
+    ensure_finite("aberrations (amplitude)", &amp)?;
+    ensure_finite("aberrations (phase)", &phase)?;
+    let est = c.estimator();
+    let ex = s.model.extractor(&s.control)?;
+    let zero = Array2::zeros(s.pupil.dim());
+    let plate = c.phase_plate.enabled;
+    let science = |dm: &Array2<f64>, with_plate: bool| -> Result<Array2<f64>> {
+        science_image(&s, &entrance(&s, &amp, &phase, with_plate, dm))
+    };
+    let before = science(&zero, plate)?;
+    let raw = contrast(&before, &s.score, 1.0, est);
+    let raw_no_plate = if plate {
+        contrast(&science(&zero, false)?, &s.score, 1.0, est)
+    } else {
+        raw
+    };
+    // Calibration (cached).
+    let tc = Instant::now();
+    let e0 = if c.control.calibrate_with_aberrations {
+        entrance(&s, &amp, &phase, plate, &zero)
+    } else {
+        entrance(&s, &zero, &zero, plate, &zero)
+    };
+    ensure_finite("calibration entrance field", &Field(&e0))?;
+    let key = c.calibration_key();
+    let path = c.cache.dir.as_ref().map(|d| d.join(key.file_name()));
+    let mut status = CacheStatus::Disabled;
+    let mut rate = 0.0;
+    let cached = match (&path, c.cache.enabled) {
+        (Some(p), true) => match cache::load(p, &key) {
+            Ok(sol)
+                if sol.modes() == s.modes.len() && sol.measurements() == 2 * ex.pixels().len() =>
+            {
+                status = CacheStatus::Reused;
+                Some(sol)
+            }
+            Ok(_) => {
+                status = CacheStatus::Computed {
+                    reason: "cache sizes do not match this configuration".into(),
+                };
+                None
+            }
+            Err(e) => {
+                status = CacheStatus::Computed {
+                    reason: e.to_string(),
+                };
+                None
+            }
+        },
+        _ => None,
+    };
+    let solution = match cached {
+        Some(sol) => sol,
+        None => {
+            let (sol, r) = calibrate(c, &s, &ex, e0, progress)?;
+            rate = r;
+            if let (Some(p), true) = (&path, c.cache.enabled) {
+                if let Some(d) = p.parent() {
+                    std::fs::create_dir_all(d).map_err(|e| scc::Error::Cache {
+                        path: d.display().to_string(),
+                        reason: format!("cannot create: {e}"),
+                    })?;
+                }
+                cache::save(p, &key, &sol)?;
+            }
+            sol
+        }
+    };
+    let calibration_s = tc.elapsed().as_secs_f64();
+    let mut ctrl = Controller {
+        modes: s.modes.clone(),
+        amplitude_rad: c.phase_rad(c.control.reference_amplitude_nm),
+        solution,
+    };
+    // Iterations.
+    let mut dm = zero.clone();
+    let mut iterations = vec![IterationContrast {
+        iteration: 0,
+        contrast: raw,
+    }];
+    let mut after = before.clone();
+    let mut after_first = before.clone();
+    // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
+    let mut step = CorrectionStep::new(&ex, &ctrl, s.model.grid());
+    let mut step_times = Vec::with_capacity(c.control.iterations);
+    let mut single = (c.control.precision == "f32").then(|| ctrl.solution.to_f32());
+    for it in 1..=c.control.iterations {
+        if it > 1 && c.control.recalibrate {
+            // Linearise around the current field: the current DM command on top of what the
+            // first calibration assumed (the aberrations when it used them). Before, the
+            // aberrations were left out here even with `calibrate_with_aberrations`, so the
+            // recalibration linearised around a field the instrument never had.
+            let e0 = if c.control.calibrate_with_aberrations {
+                entrance(&s, &amp, &phase, plate, &dm)
+            } else {
+                entrance(&s, &zero, &zero, plate, &dm)
+            };
+            ctrl.solution = calibrate(c, &s, &ex, e0, &NoProgress)?.0;
+            single = single.map(|_| ctrl.solution.to_f32());
+        }
+        // The simulated SCC frame (what the camera would deliver; not part of the step).
+        let tf = Instant::now();
+        let scc_image = s
+            .model
+            .image(&entrance(&s, &amp, &phase, plate, &dm), true)?;
+        let scc_image = noisy(&scc_image, c, s.peak, it);
+        let frame_s = tf.elapsed().as_secs_f64();
+        // The correction step: I- from the frame, least squares, DM command.
+        let tk = Instant::now();
+        step.apply(
+            &ex,
+            &ctrl,
+            c.control.gain,
+            single.as_ref(),
+            &scc_image,
+            &mut dm,
+        )?;
+        let correction_s = tk.elapsed().as_secs_f64();
+        // The science image (hole closed), for the report.
+        let ts = Instant::now();
+        after = science(&dm, plate)?;
+        step_times.push(StepTimes {
+            frame_s,
+            correction_s,
+            science_s: ts.elapsed().as_secs_f64(),
+        });
+        if it == 1 {
+            after_first = after.clone();
+        }
+        iterations.push(IterationContrast {
+            iteration: it,
+            contrast: contrast(&after, &s.score, 1.0, est),
+        });
+    }
+    let corrected = iterations[1].contrast;
+    let sb = *s.model.sideband();
+    let ((x0, x1), (y0, y1)) = s.dark_hole.ranges();
+    let summary = SccSummary {
+        raw_contrast: raw,
+        raw_contrast_without_plate: raw_no_plate,
+        corrected_contrast: corrected,
+        gain: raw / corrected,
+        iterations,
+        modes: s.modes.len(),
+        modes_kept: ctrl.solution.kept(),
+        dark_hole: DarkHoleSummary {
+            pixels: s.control.len(),
+            scored_pixels: s.score.len(),
+            x_range_lambda_d: (x0, x1),
+            y_range_lambda_d: (y0, y1),
+            kind: if plate {
+                c.dark_hole.side.clone()
+            } else {
+                "sub-nyquist".into()
+            },
+        },
+        reference_hole: HoleSummary {
+            separation_d: s.model.hole().separation_d(),
+            diameter_d: s.model.hole().diameter_d(),
+            angle_deg: s.model.hole().angle_deg(),
+        },
+        sidelobe_wraps: sb.wraps,
+        sideband: SidebandSummary {
+            lobe_radius_d: sb.lobe_radius_d,
+            mask_radius_d: sb.mask_radius_d,
+            reach_d: sb.reach_d,
+            limit_d: sb.limit_d,
+        },
+        warnings: sb.warning().into_iter().collect(),
+        plate_cpa: if plate {
+            c.phase_plate.cpa_factor * c.n_actuators as f64
+        } else {
+            0.0
+        },
+        spot_lambda_d: s.spot,
+        contrast_estimator: est.name().into(),
+        regularisation: c.regularisation().describe(),
+        apodizer_eigenvalue: s.apodizer_eigenvalue,
+        cache: match &status {
+            CacheStatus::Disabled => "disabled".into(),
+            CacheStatus::Reused => "reused".into(),
+            CacheStatus::Computed { reason } => format!("computed: {reason}"),
+        },
+        calibration_s,
+        modes_per_s: rate,
+        correction_s: step_times.first().map_or(0.0, |t| t.correction_s),
+        peak_memory_estimate_bytes,
+        runtime_s: t0.elapsed().as_secs_f64(),
+    };
+    Ok(SccRun {
+        summary,
+        before,
+        after,
+        after_first,
+        control_mask: s.control.mask(),
+        score_mask: s.score.mask(),
+        dm_phase: dm,
+        beam_ratio: s.model.beam_ratio(),
+        step_times,
+    })
+}

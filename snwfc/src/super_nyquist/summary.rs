@@ -1,0 +1,145 @@
+//! What the super-Nyquist SCC experiment reports (paper section 3, Fig. 6): the raw and
+//! corrected contrasts per iteration in the half dark hole, the dark hole, the reference hole
+//! and its side lobe, the calibration (cache status, timings), and the images of the run.
+
+use ndarray::Array2;
+use serde::Serialize;
+
+/// One entry of the contrast per iteration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct IterationContrast {
+    /// 0 = raw, 1 = after the first correction, ...
+    pub iteration: usize,
+    /// Contrast in the scored half dark hole.
+    pub contrast: f64,
+}
+
+/// The dark hole's extent in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DarkHoleSummary {
+    /// Pixels of the control region (the measurement).
+    pub pixels: usize,
+    /// Pixels of the scored region (edges and spot removed).
+    pub scored_pixels: usize,
+    /// Range of x of the control region, lambda/D.
+    pub x_range_lambda_d: (f64, f64),
+    /// Range of y of the control region, lambda/D.
+    pub y_range_lambda_d: (f64, f64),
+    /// `far` or `near` of the spot, or `sub-nyquist`.
+    pub kind: String,
+}
+
+/// The reference hole in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HoleSummary {
+    /// Separation, D.
+    pub separation_d: f64,
+    /// Diameter, D.
+    pub diameter_d: f64,
+    /// Angle, degrees.
+    pub angle_deg: f64,
+}
+
+/// The side lobe in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SidebandSummary {
+    /// Lobe radius, D.
+    pub lobe_radius_d: f64,
+    /// Extraction mask radius, D.
+    pub mask_radius_d: f64,
+    /// Farthest reach along x or y, D.
+    pub reach_d: f64,
+    /// Sampled half extent, D.
+    pub limit_d: f64,
+}
+
+/// `summary.json` of `snwfc scc`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SccSummary {
+    /// Raw contrast (plate in, if enabled), before any correction.
+    pub raw_contrast: f64,
+    /// The same region without the plate (the other reading of "raw"; equals raw without it).
+    pub raw_contrast_without_plate: f64,
+    /// After the first iteration.
+    pub corrected_contrast: f64,
+    /// `raw_contrast / corrected_contrast`.
+    pub gain: f64,
+    /// Contrast per iteration, iteration 0 = raw.
+    pub iterations: Vec<IterationContrast>,
+    /// Number of DM modes.
+    pub modes: usize,
+    /// Eigenvalues kept by the regularisation.
+    pub modes_kept: usize,
+    /// The dark hole.
+    pub dark_hole: DarkHoleSummary,
+    /// The reference hole.
+    pub reference_hole: HoleSummary,
+    /// Whether the side lobe wraps at this sampling.
+    pub sidelobe_wraps: bool,
+    /// Side-lobe numbers.
+    pub sideband: SidebandSummary,
+    /// Warnings (side-lobe wrap, ...).
+    pub warnings: Vec<String>,
+    /// Plate cpa (0 without the plate).
+    pub plate_cpa: f64,
+    /// Spot position, lambda/D.
+    pub spot_lambda_d: (f64, f64),
+    /// Contrast estimator.
+    pub contrast_estimator: String,
+    /// Regularisation, in words.
+    pub regularisation: String,
+    /// APLC apodizer eigenvalue (0 for none).
+    pub apodizer_eigenvalue: f64,
+    /// Cache: `disabled`, `reused` or `computed: <reason>`.
+    pub cache: String,
+    /// Calibration (interaction matrix and solve, or cache load), s.
+    pub calibration_s: f64,
+    /// Modes per second of the interaction matrix (0 when cached).
+    pub modes_per_s: f64,
+    /// The first correction step, s: `I-` extraction from the SCC frame at the dark-hole
+    /// pixels, the least-squares product and the DM command ([`StepTimes::correction_s`]);
+    /// the simulated frame and the science image are timed apart ([`SccRun::step_times`]).
+    pub correction_s: f64,
+    /// Peak memory estimated from the config before the run (bytes; [`crate::memory`]).
+    pub peak_memory_estimate_bytes: u64,
+    /// Whole run, s.
+    pub runtime_s: f64,
+}
+
+/// Everything a run produces.
+#[derive(Debug, Clone)]
+pub struct SccRun {
+    /// The summary.
+    pub summary: SccSummary,
+    /// Contrast image before (hole closed, normalised).
+    pub before: Array2<f64>,
+    /// Contrast image after the last iteration.
+    pub after: Array2<f64>,
+    /// Contrast image after the first iteration.
+    pub after_first: Array2<f64>,
+    /// The control dark hole as a 0/1 image.
+    pub control_mask: Array2<f64>,
+    /// The scored dark hole as a 0/1 image.
+    pub score_mask: Array2<f64>,
+    /// The final DM phase, radians.
+    pub dm_phase: Array2<f64>,
+    /// Beam ratio.
+    pub beam_ratio: f64,
+    /// Wall-clock times of each iteration (not in the summary JSON, which stays the same
+    /// bytes from run to run apart from its `*_s` fields).
+    pub step_times: Vec<StepTimes>,
+}
+
+/// Wall-clock times of one iteration, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepTimes {
+    /// The simulated SCC frame (hole open; the camera's job on an instrument), photon noise
+    /// included.
+    pub frame_s: f64,
+    /// The correction step a real loop runs on each frame: `I-` at the dark-hole pixels
+    /// (FFT, side-lobe mask, inverse FFT), the least-squares product `S y` and the DM command
+    /// (the phase of the mode coefficients on the pupil grid).
+    pub correction_s: f64,
+    /// The science image (hole closed) for the report.
+    pub science_s: f64,
+}
