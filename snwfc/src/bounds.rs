@@ -75,3 +75,34 @@ pub(crate) fn one_of(field: &str, choice: &str, allowed: &[&str]) -> Result<()> 
 pub(crate) fn finite_within(field: &str, v: f64, lo: f64, hi: f64, allowed: &str) -> Result<()> {
     check(v.is_finite() && (lo..=hi).contains(&v), field, v, allowed)
 }
+
+/// One field's bound in a table of bounds, checked in order by [`all`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Bound {
+    /// A real field, finite and in `[lo, hi]` ([`finite_in`]).
+    Real(&'static str, f64, f64, f64),
+    /// An integer field in `[lo, hi]` ([`integer_in`]).
+    Integer(&'static str, usize, usize, usize),
+}
+
+/// Checks every bound of `table` in order; the first out of range is the error.
+pub(crate) fn all(table: &[Bound]) -> Result<()> {
+    for bound in table {
+        match *bound {
+            Bound::Real(field, v, lo, hi) => finite_in(field, v, lo, hi)?,
+            Bound::Integer(field, v, lo, hi) => integer_in(field, v, lo, hi)?,
+        }
+    }
+    Ok(())
+}
+
+/// A nulling wave's amplitude (`{name}.amplitude_rad`) at most 3 radians: beyond, the
+/// Jacobi-Anger sums of the anti-speckle need too many orders (null and lab).
+pub(crate) fn wave_amplitude(name: &str, wave: &dm::SineWave) -> Result<()> {
+    check(
+        wave.amplitude <= 3.0,
+        &format!("{name}.amplitude_rad"),
+        wave.amplitude,
+        "in [0, 3] radians",
+    )
+}

@@ -3,7 +3,7 @@
 //! validation of every field (ranges, then the geometry that needs the DM: every wave below
 //! the DM's, the sensor's and the camera's limits).
 
-use crate::bounds::{check, finite_in, fudge_range, integer_in};
+use crate::bounds::{all, check, fudge_range, integer_in, wave_amplitude, Bound::*};
 use crate::error::{config_error, Error, Result};
 use crate::null::{anti_speckle_geometry, NullConfig, OriginChoice, SineSpec};
 use dm::{ActuatorDm, ActuatorDmConfig, SineWave, StrokePolicy};
@@ -260,10 +260,18 @@ impl LabConfig {
     /// Checks every field (errors name the TOML field and the allowed range), builds nothing
     /// expensive.
     pub fn validate(&self) -> Result<()> {
-        finite_in("wavelength_m", self.wavelength_m, 1e-8, 1e-4)?;
-        let c = &self.camera;
-        integer_in("camera.pupil_pixels", c.pupil_pixels, 16, 1024)?;
-        finite_in("camera.beam_ratio", c.beam_ratio, 2.0, 16.0)?;
+        let (c, d, w, l, s) = (&self.camera, &self.dm, &self.wfs, &self.control, &self.scan);
+        // Short names keep one bound a line.
+        let frames = c.calibration_frames;
+        let disc = c.disc_radius_lambda_d;
+        let pitches = d.pupil_diameter_pitches;
+        let slope_noise = w.slope_noise_rad_per_d;
+        let per_setting = l.iterations_per_setting;
+        all(&[
+            Real("wavelength_m", self.wavelength_m, 1e-8, 1e-4),
+            Integer("camera.pupil_pixels", c.pupil_pixels, 16, 1024),
+            Real("camera.beam_ratio", c.beam_ratio, 2.0, 16.0),
+        ])?;
         check(
             (c.beam_ratio - c.beam_ratio.round()).abs() <= 1e-9,
             "camera.beam_ratio",
@@ -277,75 +285,43 @@ impl LabConfig {
             c.flux_photons,
             "finite and > 0 (photo-electrons per exposure)",
         )?;
-        finite_in("camera.read_noise_e", c.read_noise_e, 0.0, 1e6)?;
-        finite_in("camera.dark_e", c.dark_e, 0.0, 1e9)?;
-        finite_in("camera.background_e", c.background_e, 0.0, 1e9)?;
-        integer_in(
-            "camera.calibration_frames",
-            c.calibration_frames,
-            1,
-            100_000,
-        )?;
-        finite_in(
-            "camera.disc_radius_lambda_d",
-            c.disc_radius_lambda_d,
-            0.05,
-            5.0,
-        )?;
-        let d = &self.dm;
-        integer_in("dm.actuators_across", d.actuators_across, 1, 128)?;
-        finite_in(
-            "dm.pupil_diameter_pitches",
-            d.pupil_diameter_pitches,
-            1e-3,
-            512.0,
-        )?;
-        finite_in("dm.coupling", d.coupling, 1e-6, 0.999_999)?;
-        finite_in("dm.max_stroke_nm", d.max_stroke_nm, 1e-3, 1e9)?;
-        let w = &self.wfs;
-        integer_in("wfs.subapertures_across", w.subapertures_across, 2, 256)?;
-        integer_in("wfs.lattice_intervals", w.lattice_intervals, 2, 64)?;
+        all(&[
+            Real("camera.read_noise_e", c.read_noise_e, 0.0, 1e6),
+            Real("camera.dark_e", c.dark_e, 0.0, 1e9),
+            Real("camera.background_e", c.background_e, 0.0, 1e9),
+            Integer("camera.calibration_frames", frames, 1, 100_000),
+            Real("camera.disc_radius_lambda_d", disc, 0.05, 5.0),
+            Integer("dm.actuators_across", d.actuators_across, 1, 128),
+            Real("dm.pupil_diameter_pitches", pitches, 1e-3, 512.0),
+            Real("dm.coupling", d.coupling, 1e-6, 0.999_999),
+            Real("dm.max_stroke_nm", d.max_stroke_nm, 1e-3, 1e9),
+            Integer("wfs.subapertures_across", w.subapertures_across, 2, 256),
+            Integer("wfs.lattice_intervals", w.lattice_intervals, 2, 64),
+        ])?;
         check(
             w.lattice_intervals % 2 == 0,
             "wfs.lattice_intervals",
             w.lattice_intervals,
             "an even integer in [2, 64] (Simpson's rule)",
         )?;
-        finite_in(
-            "wfs.slope_noise_rad_per_d",
-            w.slope_noise_rad_per_d,
-            0.0,
-            1e3,
-        )?;
-        integer_in("wfs.reference_frames", w.reference_frames, 1, 100_000)?;
-        let l = &self.control;
-        finite_in("loop.gain", l.gain, 1e-3, 1.999)?;
-        finite_in("loop.poke_nm", l.poke_nm, 1e-3, 1e4)?;
-        finite_in("loop.regularisation", l.regularisation, 0.0, 0.999)?;
-        integer_in("loop.settle_iterations", l.settle_iterations, 1, 10_000)?;
-        integer_in(
-            "loop.iterations_per_setting",
-            l.iterations_per_setting,
-            1,
-            10_000,
-        )?;
-        let s = &self.scan;
-        integer_in("scan.phase_points", s.phase_points, 3, 10_000)?;
-        integer_in("scan.max_phase_iterations", s.max_phase_iterations, 1, 30)?;
-        finite_in("scan.floor_factor", s.floor_factor, 0.0, 1e6)?;
-        integer_in("scan.curve_points", s.curve_points, 2, 100_000)?;
-        integer_in("scan.max_fudge_iterations", s.max_fudge_iterations, 0, 30)?;
-        integer_in("scan.fudge_points", s.fudge_points, 3, 10_000)?;
+        all(&[
+            Real("wfs.slope_noise_rad_per_d", slope_noise, 0.0, 1e3),
+            Integer("wfs.reference_frames", w.reference_frames, 1, 100_000),
+            Real("loop.gain", l.gain, 1e-3, 1.999),
+            Real("loop.poke_nm", l.poke_nm, 1e-3, 1e4),
+            Real("loop.regularisation", l.regularisation, 0.0, 0.999),
+            Integer("loop.settle_iterations", l.settle_iterations, 1, 10_000),
+            Integer("loop.iterations_per_setting", per_setting, 1, 10_000),
+            Integer("scan.phase_points", s.phase_points, 3, 10_000),
+            Integer("scan.max_phase_iterations", s.max_phase_iterations, 1, 30),
+            Real("scan.floor_factor", s.floor_factor, 0.0, 1e6),
+            Integer("scan.curve_points", s.curve_points, 2, 100_000),
+            Integer("scan.max_fudge_iterations", s.max_fudge_iterations, 0, 30),
+            Integer("scan.fudge_points", s.fudge_points, 3, 10_000),
+        ])?;
         fudge_range(s.fudge_min, s.fudge_max)?;
         for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
-            let wave = spec.wave(name)?;
-            if wave.amplitude > 3.0 {
-                return Err(config_error(
-                    format!("{name}.amplitude_rad"),
-                    wave.amplitude,
-                    "in [0, 3] radians",
-                ));
-            }
+            wave_amplitude(name, &spec.wave(name)?)?;
         }
         // Geometry that needs the DM (a pupil without actuators, a wave above its Nyquist).
         let dm = self.build_dm()?;

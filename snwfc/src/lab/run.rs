@@ -52,25 +52,39 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
             "amplitudes for which J1(a_spot) J1(a) = J1(a_speckle) J0(a_spot) J0(a) has a solution a < 2.4",
         )
     })?;
-    let anti_with = |fudge: f64, phi: f64| SineWave::new(fudge * a_anti, anti_angle, anti_cpa, phi);
-    let anti_at = |phi: f64| anti_with(1.0, phi);
+    // The three waves with the anti-speckle at `fudge` times its amplitude and phase `phi`.
+    let three_waves = |fudge: f64, phi: f64| -> Result<SineWaveSet> {
+        let anti = SineWave::new(fudge * a_anti, anti_angle, anti_cpa, phi)?;
+        Ok(SineWaveSet::new(vec![spot, speckle, anti], origin))
+    };
     // The noise floor of the images the scan reads: the anti-speckle takes its share of the
     // peak (J0(a_anti)^2), so the floor in contrast units is computed for the three waves.
     let floor = {
-        let three = SineWaveSet::new(vec![spot, speckle, anti_at(0.0)?], origin);
-        let ideal = three.pupil_field(&camera.grid, &camera.amplitude)?;
+        let ideal = three_waves(1.0, 0.0)?.pupil_field(&camera.grid, &camera.amplitude)?;
         camera.detector.floor_contrast(camera.peak_fraction(&ideal))
     };
     let floor_disc = floor / (camera.disc_count as f64).sqrt();
 
     // 3. Coarse-to-fine phase scan on the noisy camera, stopping at the noise floor.
     let sc = cfg.scan;
-    let at_floor = |v: f64| {
-        if v <= sc.floor_factor * floor {
+    // After each level: report it, stop at the noise floor.
+    let mut level_done = |stage: &str, best: f64| {
+        progress(stage);
+        if best <= sc.floor_factor * floor {
             ControlFlow::Break(())
         } else {
             ControlFlow::Continue(())
         }
+    };
+    // One trial: the three waves through the loop, then a camera exposure.
+    let mut expose = |fudge: f64, phi: f64| {
+        settle_and_expose(
+            &mut lp,
+            &camera,
+            &three_waves(fudge, phi)?,
+            per_setting,
+            &mut rng,
+        )
     };
     let mut scan = Vec::new();
     let phase = minimise::<Error>(
@@ -78,8 +92,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
         sc.max_phase_iterations,
         (0.0, f64::INFINITY),
         |level, phi| {
-            let set = SineWaveSet::new(vec![spot, speckle, anti_at(phi)?], origin);
-            let ex = settle_and_expose(&mut lp, &camera, &set, per_setting, &mut rng)?;
+            let ex = expose(1.0, phi)?;
             scan.push(ScanPoint {
                 iteration: level + 1,
                 phase_rad: phi,
@@ -89,10 +102,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
             });
             Ok(ex.noisy.pixel)
         },
-        |_, _, best| {
-            progress("phase iteration");
-            at_floor(best)
-        },
+        |_, _, best| level_done("phase iteration", best),
     )?;
     let best_phase = phase.best;
 
@@ -107,21 +117,17 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
             sc.max_fudge_iterations,
             (1.0, phase.value),
             |_, f| {
-                let set = SineWaveSet::new(vec![spot, speckle, anti_with(f, best_phase)?], origin);
-                let ex = settle_and_expose(&mut lp, &camera, &set, per_setting, &mut rng)?;
+                let ex = expose(f, best_phase)?;
                 fudge_scan.push([f, ex.noisy.pixel, ex.noisy.disc, ex.noiseless.point]);
                 Ok(ex.noisy.pixel)
             },
-            |_, _, best| {
-                progress("amplitude iteration");
-                at_floor(best)
-            },
+            |_, _, best| level_done("amplitude iteration", best),
         )?;
         (found.best, found.levels, found.stopped)
     };
 
     // 4. Final: close the loop from the flat DM on the three waves at the best phase.
-    let three = SineWaveSet::new(vec![spot, speckle, anti_with(fudge, best_phase)?], origin);
+    let three = three_waves(fudge, best_phase)?;
     let (_, control) = close_from_flat(&mut lp, &camera, &three, settle, cfg.wavelength_m)?;
     let field_after = camera.field(&lp.dm_phase(&camera.grid))?;
     let peak_electrons = camera.detector.flux() * camera.peak_fraction(&field_after);

@@ -2,7 +2,9 @@
 //! eq. 5 as written in a config, the conventions (origin, side, figure of merit), the scan
 //! settings, the two Table 1 presets and the validation of every field.
 
-use crate::bounds::{check, finite_in, finite_positive, fudge_range, integer_in, supersampling};
+use crate::bounds::{
+    check, finite_in, finite_positive, fudge_range, integer_in, supersampling, wave_amplitude,
+};
 use crate::error::{config_error, Error, Result};
 use dm::{Origin, SineWave};
 use serde::{Deserialize, Serialize};
@@ -295,13 +297,7 @@ impl NullConfig {
                     ),
                 ));
             }
-            if w.amplitude > 3.0 {
-                return Err(config_error(
-                    format!("{name}.amplitude_rad"),
-                    w.amplitude,
-                    "in [0, 3] radians",
-                ));
-            }
+            wave_amplitude(name, &w)?;
         }
         check(
             self.disc_radius_lambda_d.is_finite()

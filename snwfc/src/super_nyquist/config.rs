@@ -315,22 +315,16 @@ impl SccConfig {
         )?;
         let pupil_ok = (16..=2048).contains(&c.pupil_pixels);
         check(pupil_ok, "pupil_pixels", c.pupil_pixels, "16 to 2048")?;
-        check(
-            c.image_size >= 2 * c.pupil_pixels && c.image_size <= 8192,
-            "image_size",
-            c.image_size,
-            "2 x pupil_pixels to 8192",
-        )?;
+        let image_ok = c.image_size >= 2 * c.pupil_pixels && c.image_size <= 8192;
+        let size = c.image_size;
+        check(image_ok, "image_size", size, "2 x pupil_pixels to 8192")?;
         let ss_ok = (1..=16).contains(&c.supersampling);
         check(ss_ok, "supersampling", c.supersampling, "1 to 16")?;
         let act_ok = (4..=128).contains(&c.n_actuators);
         check(act_ok, "n_actuators", c.n_actuators, "4 to 128")?;
-        check(
-            c.n_actuators as f64 <= c.pupil_pixels as f64 / 2.0,
-            "n_actuators",
-            c.n_actuators,
-            "at most pupil_pixels / 2",
-        )?;
+        let act = c.n_actuators;
+        let sampled = act as f64 <= c.pupil_pixels as f64 / 2.0;
+        check(sampled, "n_actuators", act, "at most pupil_pixels / 2")?;
         one_of("pupil", &c.pupil, &["gpi", "circular"])?;
         let fpm = c.fpm_diameter_lambda_d;
         finite_within("fpm_diameter_lambda_d", fpm, 1.0, 32.0, "[1, 32] lambda/D")?;
