@@ -281,7 +281,7 @@ pub(crate) fn noisy(
 }
 /// The science image (reference hole closed, contrast units: over the setup's peak) of an
 /// entrance field; errors name the stage `science image` when it holds a NaN or infinity.
-/// [`run`] images every science frame through this; it is public so that the guard can be
+/// [`super::run`] images every science frame through this; it is public so that the guard can be
 /// reached with any entrance field.
 pub fn science_image(s: &Setup, entrance: &Array2<Complex64>) -> Result<Array2<f64>> {
     let image = s.model.image(entrance, false)? / s.peak;
