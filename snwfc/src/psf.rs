@@ -5,7 +5,7 @@ use crate::error::{config_error, Result};
 use crate::null::{OriginChoice, SineSpec};
 use dm::SineWaveSet;
 use ndarray::Array2;
-use optics_core::{FftPropagator, Grid, Wavefront};
+use optics_core::{AmplitudeMask, FftPropagator, Grid, Operator, System, Wavefront};
 use serde::{Deserialize, Serialize};
 
 /// Configuration of `snwfc psf`.
@@ -91,25 +91,40 @@ impl PsfConfig {
     }
 }
 
-/// Computes the PSF (intensity, unitary normalisation) and its summary.
+impl PsfConfig {
+    /// The pupil-plane optics as an [`optics_core::System`]: the grey circular pupil
+    /// ([`AmplitudeMask`]), then the sine waves of eq. 5 on the DM ([`dm::SineWaveSet`]'s
+    /// [`optics_core::PhaseScreen`]). The image plane is [`PsfConfig::propagator`]'s.
+    pub fn pupil_optics(&self) -> Result<System> {
+        let grid = self.validate()?;
+        let amplitude = pupil::circular_pupil(&grid, self.supersampling)?;
+        let waves = self
+            .sine_waves
+            .iter()
+            .enumerate()
+            .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
+            .collect::<Result<Vec<_>>>()?;
+        let waves = SineWaveSet::new(waves, self.origin.origin()).element(&grid)?;
+        Ok(System::new(grid)
+            .then(AmplitudeMask::new(grid, amplitude)?)?
+            .then(waves)?)
+    }
+
+    /// The unitary FFT from the pupil to the `image_size` image plane.
+    pub fn propagator(&self) -> Result<FftPropagator> {
+        Ok(FftPropagator::new(&self.validate()?, self.image_size)?)
+    }
+}
+
+/// Computes the PSF (intensity, unitary normalisation) and its summary: a flat wavefront
+/// through [`PsfConfig::pupil_optics`], imaged by [`PsfConfig::propagator`] (the intensity
+/// fused into the FFT's last pass; every map is checked finite when the optics are built).
 pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
     let start = std::time::Instant::now();
-    let grid = config.validate()?;
-    let amplitude = pupil::circular_pupil(&grid, config.supersampling)?;
-    let waves = config
-        .sine_waves
-        .iter()
-        .enumerate()
-        .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
-        .collect::<Result<Vec<_>>>()?;
-    let field = SineWaveSet::new(waves, config.origin.origin()).pupil_field(&grid, &amplitude)?;
-    optics_core::ensure_finite(
-        "pupil field with the sine waves",
-        &optics_core::Field(&field),
-    )?;
-    let wf = Wavefront::from_field(field, grid, config.wavelength_m)?;
-    let fft = FftPropagator::new(&grid, config.image_size)?;
-    let img = fft.intensity(&wf)?;
+    let optics = config.pupil_optics()?;
+    let grid = *optics.input_grid();
+    let pupil_field = optics.forward(&Wavefront::flat(grid, config.wavelength_m)?)?;
+    let img = config.propagator()?.intensity(&pupil_field)?;
     optics_core::ensure_finite("psf image", &img)?;
     let peak = img.iter().cloned().fold(0.0, f64::max);
     let summary = PsfSummary {

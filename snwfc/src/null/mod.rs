@@ -39,7 +39,7 @@ pub use config::{
 };
 pub use physics::{
     anti_speckle_geometry, bessel_amplitude, bright_rings, dark_rings, eq1_amplitude,
-    point_of_interest, Contrasts, NullEngine, NullSetup,
+    point_of_interest, pupil_optics, Contrasts, NullEngine, NullSetup,
 };
 pub use run::{run, run_with_progress};
 pub use summary::{

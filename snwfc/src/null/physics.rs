@@ -9,7 +9,10 @@ use dm::{Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::bessel::{bessel_j, bessel_j_all, j0, j1};
-use optics_core::{disc_points, ensure_finite, FftPropagator, Field, FocalPoints, Grid, Wavefront};
+use optics_core::{
+    disc_points, ensure_finite, AmplitudeMask, FftPropagator, Field, FocalPoints, Grid, Operator,
+    System, Wavefront,
+};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -206,6 +209,22 @@ pub fn bright_rings(count: usize) -> Vec<f64> {
     bessel_zeros(2, count)
 }
 
+/// The pupil-plane optics of the nulling experiment as an [`optics_core::System`]: the grey
+/// pupil `amplitude` ([`AmplitudeMask`]), then `waves` (eq. 5, about `origin`) on the DM. The
+/// focal plane is reached by a unitary [`FftPropagator`] (full images) or by a direct DFT at a
+/// few points ([`NullEngine`]).
+pub fn pupil_optics(
+    grid: &Grid,
+    amplitude: &Array2<f64>,
+    waves: Vec<SineWave>,
+    origin: Origin,
+) -> Result<System> {
+    let waves = SineWaveSet::new(waves, origin).element(grid)?;
+    Ok(System::new(*grid)
+        .then(AmplitudeMask::new(*grid, amplitude.clone())?)?
+        .then(waves)?)
+}
+
 /// The prepared experiment: grid, pupil, waves and the evaluation engine.
 pub struct NullSetup {
     /// The validated config.
@@ -251,7 +270,9 @@ impl NullSetup {
         let (kx, ky) = point_of_interest(&spot, &speckle);
         let poi = (sign * kx, sign * ky);
         let origin = config.origin.origin();
-        let base = SineWaveSet::new(vec![spot, speckle], origin).pupil_field(&grid, &amplitude)?;
+        let base = pupil_optics(&grid, &amplitude, vec![spot, speckle], origin)?
+            .forward(&Wavefront::flat(grid, config.wavelength_m)?)?
+            .into_field();
         let q = config.beam_ratio;
         let pixel = ((poi.0 * q).round() / q, (poi.1 * q).round() / q);
         let mut points = vec![(0.0, 0.0), poi, pixel];
@@ -323,9 +344,13 @@ impl NullSetup {
             w.phase = phi;
             waves.push(w);
         }
-        let field = SineWaveSet::new(waves, self.config.origin.origin())
-            .pupil_field(&self.grid, &self.amplitude)?;
-        let wf = Wavefront::from_field(field, self.grid, self.config.wavelength_m)?;
+        let optics = pupil_optics(
+            &self.grid,
+            &self.amplitude,
+            waves,
+            self.config.origin.origin(),
+        )?;
+        let wf = optics.forward(&Wavefront::flat(self.grid, self.config.wavelength_m)?)?;
         let mut img = fft.intensity(&wf)?;
         let c = self.config.image_size / 2;
         let peak = img[[c, c]];
