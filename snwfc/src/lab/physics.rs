@@ -10,7 +10,10 @@ use crate::null::{bessel_amplitude, NullConfig, NullSetup};
 use dm::{SineFit, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::{ensure_finite, Detector, FftPropagator, FocalPoints, Grid, Wavefront};
+use optics_core::{
+    ensure_finite, AmplitudeMask, Detector, FftPropagator, FocalPoints, Grid, Operator,
+    PhaseScreen, System, Wavefront,
+};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 use wfs::{
@@ -108,16 +111,21 @@ impl Camera {
         })
     }
 
-    /// The pupil field for a DM phase; stops with [`optics_core::Error::NonFinite`] if the
-    /// phase (the loop's output) holds a NaN or an infinity.
+    /// The camera's pupil-plane optics as an [`optics_core::System`]: its grey pupil, then the
+    /// DM's phase (radians, on the camera grid).
+    pub(crate) fn pupil_optics(&self, phase: &Array2<f64>) -> Result<System> {
+        Ok(System::new(self.grid)
+            .then(AmplitudeMask::new(self.grid, self.amplitude.clone())?)?
+            .then(PhaseScreen::new(self.grid, phase.clone())?)?)
+    }
+
+    /// The pupil field for a DM phase (a flat wavefront through [`Camera::pupil_optics`]);
+    /// stops with [`optics_core::Error::NonFinite`] if the phase (the loop's output) holds a
+    /// NaN or an infinity.
     pub(crate) fn field(&self, phase: &Array2<f64>) -> Result<Array2<Complex64>> {
         ensure_finite("DM phase on the camera grid", phase)?;
-        let mut f = Array2::zeros(phase.dim());
-        ndarray::Zip::from(&mut f)
-            .and(&self.amplitude)
-            .and(phase)
-            .for_each(|o, &a, &p| *o = Complex64::from_polar(a, p));
-        Ok(f)
+        let flat = Wavefront::flat(self.grid, self.wavelength)?;
+        Ok(self.pupil_optics(phase)?.forward(&flat)?.into_field())
     }
 
     /// Peak fraction of the flux in the axis pixel for this pupil field.
