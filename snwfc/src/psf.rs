@@ -1,10 +1,11 @@
 //! The image of a grey circular pupil with any set of sine waves of eq. 5 (`snwfc psf`).
 
+use crate::bounds::{finite_positive, supersampling};
 use crate::error::{config_error, Result};
 use crate::null::{OriginChoice, SineSpec};
 use dm::SineWaveSet;
 use ndarray::Array2;
-use optics_core::{FftPropagator, Grid, Wavefront};
+use optics_core::{AmplitudeMask, FftPropagator, Grid, Operator, System, Wavefront};
 use serde::{Deserialize, Serialize};
 
 /// Configuration of `snwfc psf`.
@@ -72,23 +73,9 @@ impl PsfConfig {
     /// Validates the config and returns the pupil grid.
     pub fn validate(&self) -> Result<Grid> {
         let p = crate::null::pupil_pixels(self.image_size, self.beam_ratio)?;
-        pupil::grey::check_supersampling(self.supersampling).map_err(|_| {
-            config_error("supersampling", self.supersampling, "an integer in [1, 64]")
-        })?;
-        if !(self.wavelength_m.is_finite() && self.wavelength_m > 0.0) {
-            return Err(config_error(
-                "wavelength_m",
-                self.wavelength_m,
-                "finite and > 0",
-            ));
-        }
-        if !(self.view_half_width_lambda_d.is_finite() && self.view_half_width_lambda_d > 0.0) {
-            return Err(config_error(
-                "view_half_width_lambda_d",
-                self.view_half_width_lambda_d,
-                "finite and > 0",
-            ));
-        }
+        supersampling(self.supersampling)?;
+        finite_positive("wavelength_m", self.wavelength_m)?;
+        finite_positive("view_half_width_lambda_d", self.view_half_width_lambda_d)?;
         for (i, w) in self.sine_waves.iter().enumerate() {
             let wave = w.wave(&format!("sine_waves[{i}]"))?;
             let nyquist = p as f64 / 2.0;
@@ -104,22 +91,40 @@ impl PsfConfig {
     }
 }
 
-/// Computes the PSF (intensity, unitary normalisation) and its summary.
+impl PsfConfig {
+    /// The pupil-plane optics as an [`optics_core::System`]: the grey circular pupil
+    /// ([`AmplitudeMask`]), then the sine waves of eq. 5 on the DM ([`dm::SineWaveSet`]'s
+    /// [`optics_core::PhaseScreen`]). The image plane is [`PsfConfig::propagator`]'s.
+    pub fn pupil_optics(&self) -> Result<System> {
+        let grid = self.validate()?;
+        let amplitude = pupil::circular_pupil(&grid, self.supersampling)?;
+        let waves = self
+            .sine_waves
+            .iter()
+            .enumerate()
+            .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
+            .collect::<Result<Vec<_>>>()?;
+        let waves = SineWaveSet::new(waves, self.origin.origin()).element(&grid)?;
+        Ok(System::new(grid)
+            .then(AmplitudeMask::new(grid, amplitude)?)?
+            .then(waves)?)
+    }
+
+    /// The unitary FFT from the pupil to the `image_size` image plane.
+    pub fn propagator(&self) -> Result<FftPropagator> {
+        Ok(FftPropagator::new(&self.validate()?, self.image_size)?)
+    }
+}
+
+/// Computes the PSF (intensity, unitary normalisation) and its summary: a flat wavefront
+/// through [`PsfConfig::pupil_optics`], imaged by [`PsfConfig::propagator`] (the intensity
+/// fused into the FFT's last pass; every map is checked finite when the optics are built).
 pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
     let start = std::time::Instant::now();
-    let grid = config.validate()?;
-    let amplitude = pupil::circular_pupil(&grid, config.supersampling)?;
-    let waves = config
-        .sine_waves
-        .iter()
-        .enumerate()
-        .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
-        .collect::<Result<Vec<_>>>()?;
-    let field = SineWaveSet::new(waves, config.origin.origin()).pupil_field(&grid, &amplitude)?;
-    optics_core::ensure_finite("pupil field with the sine waves", &field)?;
-    let wf = Wavefront::from_field(field, grid, config.wavelength_m)?;
-    let fft = FftPropagator::new(&grid, config.image_size)?;
-    let img = fft.intensity(&wf)?;
+    let optics = config.pupil_optics()?;
+    let grid = *optics.input_grid();
+    let pupil_field = optics.forward(&Wavefront::flat(grid, config.wavelength_m)?)?;
+    let img = config.propagator()?.intensity(&pupil_field)?;
     optics_core::ensure_finite("psf image", &img)?;
     let peak = img.iter().cloned().fold(0.0, f64::max);
     let summary = PsfSummary {
