@@ -42,26 +42,23 @@
 use crate::apodizer::Apodizer;
 use crate::error::{Error, Result};
 use crate::fpm::FocalPlaneMask;
+use crate::kernel::{core_error, FocalMask, LyotKernel, LyotKernelScratch};
 use crate::lyot::LyotStop;
-use ndarray::{s, Array2, Zip};
+use ndarray::{Array2, Zip};
 use num_complex::Complex64;
 use optics_core::{
-    AmplitudeMask, FftPropagator, FftScratch, Grid, MftPropagator, MftScratch, Plane, Precision,
-    Wavefront,
+    AmplitudeMask, FftPropagator, FftScratch, Grid, Operator, Plane, Precision, Scratch, Wavefront,
 };
 
-/// An APLC: entrance pupil, apodizer, occulting disk, Lyot stop, image size.
-pub struct Aplc {
+/// An APLC: entrance pupil, apodizer, focal-plane mask (an occulting disk unless another
+/// [`FocalMask`] is named), Lyot stop, image size.
+pub struct Aplc<M: FocalMask = FocalPlaneMask> {
     pupil: AmplitudeMask,
-    apodizer: Apodizer,
-    fpm: FocalPlaneMask,
+    /// Apodizer, focal mask and the Babinet propagation onto the Lyot grid.
+    kernel: LyotKernel<M>,
     lyot_stop: LyotStop,
     lyot_grid: Grid,
     image_size: usize,
-    /// Entrance grid -> mask samples.
-    mft_pupil: MftPropagator,
-    /// Lyot grid -> mask samples (only `backward` is used); `None` when `L == P`.
-    mft_lyot: Option<MftPropagator>,
     fft: FftPropagator,
     /// The image FFT in f32, when [`Aplc::with_precision`] asked for it.
     fft32: Option<FftPropagator<f32>>,
@@ -75,23 +72,22 @@ enum ImageScratch {
 
 /// Reusable buffers of [`Aplc`]; the `*_with_scratch` calls do not allocate.
 pub struct AplcScratch {
-    apodized: Wavefront,
-    focal: Wavefront,
+    kernel: LyotKernelScratch,
     lyot: Wavefront,
     stopped: Wavefront,
-    mft_pupil: MftScratch,
-    mft_lyot: Option<MftScratch>,
     fft: ImageScratch,
+    /// The f64 image FFT's buffers for the adjoint (always f64).
+    adjoint_fft: Option<FftScratch<f64>>,
 }
 
-impl Aplc {
+impl<M: FocalMask> Aplc<M> {
     /// Builds the coronagraph. The apodizer lives on the pupil's grid; the Lyot stop's grid is
     /// the Lyot grid (see the module docs); `image_size` is the side of the final image (at
     /// least the Lyot grid's side). The mask must fit the image's field of view.
     pub fn new(
         pupil: AmplitudeMask,
         apodizer: Apodizer,
-        fpm: FocalPlaneMask,
+        fpm: M,
         lyot_stop: LyotStop,
         image_size: usize,
     ) -> Result<Self> {
@@ -108,21 +104,13 @@ impl Aplc {
                 allowed: format!("at most the image field of view, {field} lambda/D"),
             });
         }
-        let mft_pupil = MftPropagator::new(&grid, fpm.grid())?;
-        let mft_lyot = if lyot_grid.n() == grid.n() {
-            None
-        } else {
-            Some(MftPropagator::new(&lyot_grid, fpm.grid())?)
-        };
+        let kernel = LyotKernel::new(grid, apodizer, fpm, lyot_grid)?;
         Ok(Self {
             pupil,
-            apodizer,
-            fpm,
+            kernel,
             lyot_stop,
             lyot_grid,
             image_size,
-            mft_pupil,
-            mft_lyot,
             fft,
             fft32: None,
         })
@@ -169,14 +157,9 @@ impl Aplc {
     /// hole); the stop may live on a larger Lyot grid. Rebuilds the propagators.
     pub fn with_lyot_stop(self, lyot_stop: LyotStop) -> Result<Self> {
         let precision = self.precision();
-        Self::new(
-            self.pupil,
-            self.apodizer,
-            self.fpm,
-            lyot_stop,
-            self.image_size,
-        )?
-        .with_precision(precision)
+        let (apodizer, fpm) = self.kernel.into_parts();
+        Self::new(self.pupil, apodizer, fpm, lyot_stop, self.image_size)?
+            .with_precision(precision)
     }
 
     /// The entrance-pupil grid.
@@ -201,12 +184,22 @@ impl Aplc {
 
     /// The apodizer.
     pub fn apodizer(&self) -> &Apodizer {
-        &self.apodizer
+        self.kernel.apodizer()
     }
 
     /// The focal-plane mask.
-    pub fn focal_mask(&self) -> &FocalPlaneMask {
-        &self.fpm
+    pub fn focal_mask(&self) -> &M {
+        self.kernel.mask()
+    }
+
+    /// The Lyot kernel (entrance pupil -> Lyot plane before the stop), an [`Operator`].
+    pub fn kernel(&self) -> &LyotKernel<M> {
+        &self.kernel
+    }
+
+    /// The image side `N`.
+    pub fn image_size(&self) -> usize {
+        self.image_size
     }
 
     /// The Lyot stop.
@@ -232,16 +225,14 @@ impl Aplc {
     /// Buffers for the `*_with_scratch` calls.
     pub fn make_scratch(&self, wavelength: f64) -> Result<AplcScratch> {
         Ok(AplcScratch {
-            apodized: Wavefront::zeros(*self.pupil.grid(), wavelength)?,
-            focal: Wavefront::zeros(*self.fpm.grid(), wavelength)?,
+            kernel: self.kernel.make_kernel_scratch(wavelength)?,
             lyot: Wavefront::zeros(self.lyot_grid, wavelength)?,
             stopped: Wavefront::zeros(self.lyot_grid, wavelength)?,
-            mft_pupil: self.mft_pupil.make_scratch(),
-            mft_lyot: self.mft_lyot.as_ref().map(|m| m.make_scratch()),
             fft: match &self.fft32 {
                 None => ImageScratch::F64(self.fft.make_scratch()),
                 Some(f) => ImageScratch::F32(f.make_scratch()),
             },
+            adjoint_fft: self.fft32.as_ref().map(|_| self.fft.make_scratch()),
         })
     }
 
@@ -252,42 +243,16 @@ impl Aplc {
             .check_same(entrance.grid(), "Aplc entrance field")?)
     }
 
-    /// Writes the apodized field and the Lyot-plane field (before the stop) into `s`.
+    /// Writes the Lyot-plane field (before the stop) into `s.lyot`, through the one Lyot
+    /// kernel.
     fn lyot_core(&self, entrance: &Wavefront, s: &mut AplcScratch, with_mask: bool) -> Result<()> {
         self.check_entrance(entrance)?;
         let wl = entrance.wavelength();
-        retag(&mut s.apodized, wl)?;
-        retag(&mut s.focal, wl)?;
         retag(&mut s.lyot, wl)?;
-        Zip::from(s.apodized.field_mut())
-            .and(entrance.field())
-            .and(self.apodizer.transmission())
-            .for_each(|o, &e, &a| *o = e * a);
-        let (p, l) = (self.pupil.grid().n(), self.lyot_grid.n());
-        let off = (l - p) / 2;
-        if with_mask {
-            self.mft_pupil
-                .forward_with_scratch(&s.apodized, &mut s.focal, &mut s.mft_pupil)?;
-            Zip::from(s.focal.field_mut())
-                .and(self.fpm.blocked())
-                .for_each(|f, &b| *f *= b);
-            match (&self.mft_lyot, &mut s.mft_lyot) {
-                (Some(m), Some(ms)) => m.backward_with_scratch(&s.focal, &mut s.lyot, ms)?,
-                _ => {
-                    self.mft_pupil
-                        .backward_with_scratch(&s.focal, &mut s.lyot, &mut s.mft_pupil)?
-                }
-            }
-            s.lyot.field_mut().mapv_inplace(|v| -v);
-        } else {
-            s.lyot.field_mut().fill(Complex64::default());
-        }
-        let mut window = s
-            .lyot
-            .field_mut()
-            .slice_move(s![off..off + p, off..off + p]);
-        window += s.apodized.field();
-        Ok(())
+        self.kernel
+            .propagate_mask(entrance.field().view(), wl, with_mask, &mut s.kernel)?;
+        self.kernel
+            .lyot_field_into(&s.kernel, with_mask, None, s.lyot.field_mut())
     }
 
     /// The Lyot-plane field before the stop, for any entrance field, into `lyot` (which must be
@@ -376,6 +341,90 @@ impl Aplc {
     }
 }
 
+impl<M: FocalMask> Aplc<M> {
+    /// The adjoint of [`Aplc::focal_field_with_scratch`]: an image-plane field (on
+    /// [`Aplc::image_grid`]) back to the entrance grid, into `out`. Always through the f64
+    /// image FFT. Does not allocate.
+    pub fn adjoint_with_scratch(
+        &self,
+        focal: &Wavefront,
+        out: &mut Wavefront,
+        s: &mut AplcScratch,
+    ) -> Result<()> {
+        self.check_entrance(out)?;
+        let wl = focal.wavelength();
+        retag(&mut s.stopped, wl)?;
+        retag(out, wl)?;
+        match (&mut s.adjoint_fft, &mut s.fft) {
+            (Some(fs), _) | (None, ImageScratch::F64(fs)) => {
+                self.fft.backward_with_scratch(focal, &mut s.stopped, fs)?
+            }
+            _ => return Err(scratch_mismatch()),
+        }
+        Zip::from(s.stopped.field_mut())
+            .and(self.lyot_stop.transmission())
+            .for_each(|e, &t| *e *= t);
+        self.kernel.adjoint_into(
+            s.stopped.field().view(),
+            wl,
+            None,
+            out.field_mut(),
+            &mut s.kernel,
+        )
+    }
+}
+
+/// The APLC as an operator: entrance field (entrance grid, before the apodizer) -> the complex
+/// focal field on the image grid; the adjoint is [`Aplc::adjoint_with_scratch`].
+impl<M: FocalMask> Operator for Aplc<M> {
+    fn input_grid(&self) -> &Grid {
+        self.pupil.grid()
+    }
+
+    fn output_grid(&self) -> &Grid {
+        self.image_grid()
+    }
+
+    fn scratch_bytes(&self) -> usize {
+        let l = self.lyot_grid.n();
+        self.kernel.scratch_bytes()
+            + 2 * l * l * std::mem::size_of::<Complex64>()
+            + self.fft.scratch_bytes()
+    }
+
+    fn make_scratch(&self) -> Scratch {
+        Scratch::new(
+            Aplc::make_scratch(self, 1.0).expect("a positive wavelength is valid"),
+        )
+    }
+
+    fn forward_into(
+        &self,
+        input: &Wavefront,
+        output: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> optics_core::Result<()> {
+        output.retarget(*self.image_grid(), input.wavelength());
+        let s = scratch.get_mut::<AplcScratch>("Aplc")?;
+        self.focal_field_with_scratch(input, output, s)
+            .map_err(core_error)
+    }
+
+    fn backward_into(
+        &self,
+        input: &Wavefront,
+        output: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> optics_core::Result<()> {
+        self.image_grid()
+            .check_same(input.grid(), "Aplc::backward input")?;
+        output.retarget(*self.pupil.grid(), input.wavelength());
+        let s = scratch.get_mut::<AplcScratch>("Aplc")?;
+        self.adjoint_with_scratch(input, output, s)
+            .map_err(core_error)
+    }
+}
+
 fn scratch_mismatch() -> Error {
     Error::Geometry {
         context: "AplcScratch",
@@ -399,7 +448,7 @@ pub fn lyot_grid_for(pupil: &Grid, lyot_pixels: usize) -> Result<Grid> {
     Ok(g)
 }
 
-fn check_lyot_grid(pupil: &Grid, lyot: &Grid) -> Result<()> {
+pub(crate) fn check_lyot_grid(pupil: &Grid, lyot: &Grid) -> Result<()> {
     let ok = lyot.plane() == Plane::Pupil
         && pupil.plane() == Plane::Pupil
         && lyot.n() >= pupil.n()

@@ -9,11 +9,14 @@
 //! sampled mask is too (`b(u, v) = b(-u, -v)`), which makes the APLC operator real.
 
 use crate::error::{check_range, Error, Result};
-use ndarray::Array2;
+use crate::kernel::FocalMask;
+use ndarray::{Array2, ArrayViewMut2, Zip};
+use num_complex::Complex64;
 use optics_core::Grid;
 
-/// Sub-samples per axis and per mask sample used to grey the disk edge.
-const EDGE_SUPERSAMPLING: usize = 16;
+/// Sub-samples per axis and per mask sample used to grey the disk edge (the APLC's; the SCC's
+/// fast test models use 8, see [`FocalPlaneMask::occulting_disk_supersampled`]).
+pub const EDGE_SUPERSAMPLING: usize = 16;
 /// Largest side of the mask's focal grid (keeps the MFTs and the apodizer design bounded).
 pub const MAX_MASK_GRID: usize = 1025;
 
@@ -30,6 +33,19 @@ impl FocalPlaneMask {
     /// An occulting disk of `diameter` lambda/D (at least 1; at most what fits
     /// [`MAX_MASK_GRID`] samples), sampled at `samples_per_lambda_d` (in [2, 64]).
     pub fn occulting_disk(diameter: f64, samples_per_lambda_d: f64) -> Result<Self> {
+        Self::occulting_disk_supersampled(diameter, samples_per_lambda_d, EDGE_SUPERSAMPLING)
+    }
+
+    /// As [`FocalPlaneMask::occulting_disk`] with `supersampling` sub-samples per axis and per
+    /// mask sample on the edge (in [1, 64]). The APLC and the paper's SCC runs use
+    /// [`EDGE_SUPERSAMPLING`] (16); the SCC crate's small Lyot test models were pinned with 8
+    /// (the former `scc::occulting_disk`, same arithmetic).
+    pub fn occulting_disk_supersampled(
+        diameter: f64,
+        samples_per_lambda_d: f64,
+        supersampling: usize,
+    ) -> Result<Self> {
+        check_range("edge supersampling", supersampling as f64, 1.0, 64.0)?;
         check_range("samples_per_lambda_d", samples_per_lambda_d, 2.0, 64.0)?;
         if !(diameter.is_finite() && diameter >= 1.0) {
             return Err(Error::OutOfRange {
@@ -55,7 +71,7 @@ impl FocalPlaneMask {
         let du = 1.0 / samples_per_lambda_d;
         // Odd side: `Grid::focal` puts the axis at index side / 2 = half, on a sample.
         let grid = Grid::focal(side, du)?;
-        let s = EDGE_SUPERSAMPLING;
+        let s = supersampling;
         let offsets: Vec<f64> = (0..s)
             .map(|k| du * (-0.5 + (k as f64 + 0.5) / s as f64))
             .collect();
@@ -110,6 +126,27 @@ impl FocalPlaneMask {
     /// Blocked area in (lambda/D)^2 (the quadrature of the disk, `pi d^2 / 4`).
     pub fn blocked_area(&self) -> f64 {
         self.blocked.sum() * self.grid.pixel_scale().powi(2)
+    }
+}
+
+impl FocalMask for FocalPlaneMask {
+    fn grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    fn diameter(&self) -> f64 {
+        self.diameter
+    }
+
+    fn remove(&self, mut focal: ArrayViewMut2<'_, Complex64>) {
+        Zip::from(&mut focal)
+            .and(&self.blocked)
+            .for_each(|f, &b| *f *= b);
+    }
+
+    fn remove_adjoint(&self, focal: ArrayViewMut2<'_, Complex64>) {
+        // The blocked fraction is real: self-adjoint.
+        self.remove(focal)
     }
 }
 

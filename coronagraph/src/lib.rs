@@ -2,6 +2,8 @@
 //!
 //! The apodized pupil Lyot coronagraph (APLC) of the paper's section 3 ("We used the GPI
 //! aperture and apodized Lyot coronagraph (APLC) design"), for any pupil and any occulting disk:
+//! - [`kernel`]: the one Lyot kernel (Babinet / semi-analytic MFT, Soummer et al. 2007) behind
+//!   the [`FocalMask`] trait, shared by the APLC and the SCC camera (crate `scc`);
 //! - [`FocalPlaneMask`]: a hard-edged occulting disk sampled for MFTs (GPI H: 5.6 lambda/D);
 //! - [`design_apodizer`]: the apodizer as the eigenfunction of pupil -> mask -> pupil with the
 //!   largest eigenvalue (Soummer, Aime & Falloon 2003), by an exact faer eigen-solve;
@@ -41,6 +43,7 @@ pub mod config;
 pub mod contrast;
 pub mod error;
 pub mod fpm;
+pub mod kernel;
 pub mod lyot;
 pub mod memory;
 pub mod perfect;
@@ -53,6 +56,7 @@ pub use config::{
 };
 pub use contrast::{annulus_mean, annulus_values, radial_profile, RadialBin};
 pub use error::{Error, Result};
-pub use fpm::FocalPlaneMask;
+pub use fpm::{FocalPlaneMask, EDGE_SUPERSAMPLING};
+pub use kernel::{FocalMask, LyotKernel, LyotKernelScratch};
 pub use lyot::LyotStop;
 pub use perfect::PerfectCoronagraph;

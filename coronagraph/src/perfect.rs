@@ -6,7 +6,9 @@
 use crate::error::Result;
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::{AmplitudeMask, FftPropagator, Grid, Wavefront};
+use optics_core::{
+    AmplitudeMask, FftPropagator, FftScratch, Grid, Operator, Scratch, Wavefront,
+};
 
 /// The ideal coronagraph for a given entrance pupil.
 pub struct PerfectCoronagraph {
@@ -34,19 +36,25 @@ impl PerfectCoronagraph {
         self.pupil
             .grid()
             .check_same(entrance.grid(), "PerfectCoronagraph entrance")?;
+        let mut out = entrance.clone();
+        self.project_out(&mut out);
+        Ok(out)
+    }
+
+    /// `E <- E - <P, E> / <P, P> P` in place: an orthogonal projection (self-adjoint, since
+    /// `P` is real).
+    fn project_out(&self, wf: &mut Wavefront) {
         let t = self.pupil.transmission();
-        let proj: Complex64 = entrance
+        let proj: Complex64 = wf
             .field()
             .iter()
             .zip(t.iter())
             .map(|(e, p)| e * *p)
             .sum::<Complex64>()
             / self.norm.max(1e-300);
-        let mut out = entrance.clone();
-        ndarray::Zip::from(out.field_mut())
+        ndarray::Zip::from(wf.field_mut())
             .and(t)
             .for_each(|e, &p| *e -= proj * p);
-        Ok(out)
     }
 
     /// The coronagraphic image intensity.
@@ -66,5 +74,64 @@ impl PerfectCoronagraph {
             .intensity(&wf)?
             .iter()
             .fold(0.0, |a: f64, v| a.max(*v)))
+    }
+}
+
+/// Buffers of the [`PerfectCoronagraph`] operator.
+struct PerfectScratch {
+    lyot: Wavefront,
+    fft: FftScratch<f64>,
+}
+
+/// The perfect coronagraph as an operator: entrance field -> focal field on the image grid
+/// (projection, then the image FFT); the adjoint is the FFT's adjoint, then the projection.
+impl Operator for PerfectCoronagraph {
+    fn input_grid(&self) -> &Grid {
+        self.pupil.grid()
+    }
+
+    fn output_grid(&self) -> &Grid {
+        self.fft.output_grid_ref()
+    }
+
+    fn scratch_bytes(&self) -> usize {
+        let p = self.pupil.grid().n();
+        p * p * std::mem::size_of::<Complex64>() + Operator::scratch_bytes(&self.fft)
+    }
+
+    fn make_scratch(&self) -> Scratch {
+        Scratch::new(PerfectScratch {
+            lyot: Wavefront::zeros(*self.pupil.grid(), 1.0).expect("valid grid"),
+            fft: self.fft.make_scratch(),
+        })
+    }
+
+    fn forward_into(
+        &self,
+        input: &Wavefront,
+        output: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> optics_core::Result<()> {
+        self.pupil
+            .grid()
+            .check_same(input.grid(), "PerfectCoronagraph::forward input")?;
+        let s = scratch.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
+        s.lyot.assign_from(input);
+        self.project_out(&mut s.lyot);
+        output.retarget(*self.fft.output_grid_ref(), input.wavelength());
+        self.fft.forward_with_scratch(&s.lyot, output, &mut s.fft)
+    }
+
+    fn backward_into(
+        &self,
+        input: &Wavefront,
+        output: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> optics_core::Result<()> {
+        let s = scratch.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
+        output.retarget(*self.pupil.grid(), input.wavelength());
+        self.fft.backward_with_scratch(input, output, &mut s.fft)?;
+        self.project_out(output);
+        Ok(())
     }
 }

@@ -10,7 +10,7 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{AmplitudeMask, Grid};
 use scc::{
-    CoronagraphMaps, Extractor, HalfDarkHole, InteractionMatrix, LinearResponse, ReferenceHole,
+    classical_lyot, Extractor, HalfDarkHole, InteractionMatrix, LinearResponse, ReferenceHole,
     Region, Regularisation, SccModel, Solution,
 };
 
@@ -18,10 +18,10 @@ fn paper_model() -> SccModel {
     let grid = Grid::pupil_across(253).unwrap();
     let pupil = pupil::gpi::pupil(&grid, 2).unwrap();
     let stop = pupil::gpi::lyot_stop_080m12_04().mask(&grid, 2).unwrap();
-    let maps =
-        CoronagraphMaps::lyot(AmplitudeMask::new(grid, pupil).unwrap(), stop, 5.6, 6.0).unwrap();
+    let coronagraph =
+        classical_lyot(AmplitudeMask::new(grid, pupil).unwrap(), stop, 5.6, 6.0, 8, 1012).unwrap();
     let hole = ReferenceHole::mazoyer(32).unwrap();
-    SccModel::new(maps, hole, 1012, 1.65e-6, None).unwrap()
+    SccModel::new(coronagraph, hole, 1.65e-6, None).unwrap()
 }
 
 fn benches(c: &mut Criterion) {

@@ -52,6 +52,9 @@ pub enum Error {
     /// From dm.
     #[error(transparent)]
     Dm(#[from] dm::Error),
+    /// From coronagraph (the SCC's coronagraph and its Lyot kernel).
+    #[error(transparent)]
+    Coronagraph(#[from] coronagraph::Error),
 }
 
 /// Result type of `scc`.

@@ -5,7 +5,7 @@
 //! - [`geometry`]: the off-axis reference hole in the Lyot stop (Mazoyer's `epsilon0 > 1.5 D`,
 //!   `D_R < 1.22 sqrt(2) / N_act D`) and the MTF side lobe, with the check that the image's
 //!   sampling holds it ([`SidebandReport::wraps`]);
-//! - [`model`]: the (apodized) Lyot coronagraph with the SCC stop as a linear map from the
+//! - [`model`]: the camera, `coronagraph::Aplc` plus the reference hole, as a linear map from the
 //!   entrance field to two small Lyot-plane windows, and the SCC image;
 //! - [`extract`]: `I-` extraction (FFT, side-lobe mask, inverse FFT), full and partial;
 //! - [`region`]: half dark holes (either side of the star or of the super-Nyquist spot) and the
@@ -16,31 +16,21 @@
 //!   checksum of its contents.
 //!
 //! ## Architecture note
-//! DESIGN.md draws `coronagraph -> scc`. This crate does not depend on `coronagraph` yet: it
-//! takes the coronagraph as plain maps ([`CoronagraphMaps`]: pupil, apodizer, focal mask, Lyot
-//! stop) and propagates only the two Lyot-plane windows the SCC needs (pupil and reference
-//! hole). `snwfc::super_nyquist` builds those maps from the `coronagraph` crate's designed GPI
-//! APLC. Merging this Lyot-window model into `coronagraph::Aplc` is open work.
+//! As DESIGN.md draws it, `coronagraph -> scc`: the SCC camera is a `coronagraph::Aplc` (its
+//! one Lyot kernel) plus the reference hole, and propagates only the two Lyot-plane windows
+//! the SCC needs (pupil and reference hole).
 //!
 //! ## Quick start: a classical Lyot coronagraph with an SCC on a small clear pupil
 //! ```
-//! use scc::{CoronagraphMaps, ReferenceHole, SccModel};
+//! use scc::{classical_lyot, ReferenceHole, SccModel};
 //! use optics_core::{AmplitudeMask, Grid};
 //! let grid = Grid::pupil_across(32).unwrap();
 //! let pupil = pupil::circular_pupil(&grid, 4).unwrap();
-//! let fpm_grid = Grid::focal(13, 0.5).unwrap();
-//! let fpm = ndarray::Array2::from_shape_fn((13, 13), |(r, c)| {
-//!     if fpm_grid.coord(r).hypot(fpm_grid.coord(c)) < 2.0 { 1.0 } else { 0.0 }
-//! });
-//! let maps = CoronagraphMaps {
-//!     pupil: AmplitudeMask::new(grid, pupil.clone()).unwrap(),
-//!     apodizer: ndarray::Array2::ones((32, 32)),
-//!     fpm_grid,
-//!     fpm_blocked: fpm,
-//!     lyot_stop: pupil.mapv(|t| if t > 0.999 { 1.0 } else { 0.0 }),
-//! };
+//! let stop = pupil.mapv(|t| if t > 0.999 { 1.0 } else { 0.0 });
+//! let pupil = AmplitudeMask::new(grid, pupil).unwrap();
+//! let coronagraph = classical_lyot(pupil, stop, 4.0, 2.0, 8, 6 * 32).unwrap();
 //! let hole = ReferenceHole::new(1.6, 0.1, 0.0).unwrap();
-//! let model = SccModel::new(maps, hole, 6 * 32, 1.65e-6, None).unwrap();
+//! let model = SccModel::new(coronagraph, hole, 1.65e-6, None).unwrap();
 //! assert!(!model.sideband().wraps);
 //! let image = model.image(&model.entrance(), true).unwrap();
 //! assert!(image.iter().all(|v| v.is_finite()));
@@ -58,6 +48,7 @@ pub mod extract;
 pub mod fourier;
 pub mod geometry;
 pub mod model;
+pub mod operator;
 pub mod region;
 
 pub use cache::{CacheKey, CacheStatus};
@@ -69,5 +60,6 @@ pub use calibration::{
 pub use error::{Error, Result};
 pub use extract::{Extractor, MeasureScratch};
 pub use geometry::{ReferenceHole, SidebandReport};
-pub use model::{occulting_disk, CoronagraphMaps, SccModel};
+pub use model::{classical_lyot, SccCoronagraph, SccModel};
+pub use operator::SccOperatorScratch;
 pub use region::{contrast, mean_contrast, HalfDarkHole, Region};

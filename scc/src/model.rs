@@ -17,9 +17,12 @@
 //! optics-core's unitary propagator: `A = (1/N) sum_n E_n exp(2 pi i h n / N) exp(-2 pi i k n / N)`
 //! with `h = N / 2`. Only the rows that hold the windows are transformed in the first pass.
 //!
-//! The model is generic over the coronagraph's maps: a clear apodizer and an occulting disk
-//! give a classical Lyot coronagraph (used by the fast tests on a clear pupil), the numerically
-//! designed apodizer of the `coronagraph` crate the paper's APLC.
+//! The coronagraph is the `coronagraph` crate's [`Aplc`] and its one Lyot kernel
+//! ([`coronagraph::LyotKernel`]): a clear apodizer and an occulting disk give a classical Lyot
+//! coronagraph ([`classical_lyot`], used by the fast tests on a clear pupil), the numerically
+//! designed apodizer the paper's APLC. The camera adds the hole window and the row-pruned
+//! image FFT; it is an [`optics_core::Operator`] (entrance field -> image-plane field, hole
+//! open) with its adjoint ([`crate::operator`]).
 
 use crate::error::{out_of_range, Error, Result};
 use crate::extract::Extractor;
@@ -28,82 +31,39 @@ use crate::region::Region;
 use ndarray::linalg::general_mat_mul;
 use ndarray::{Array2, Zip};
 use num_complex::Complex64;
-use optics_core::{AmplitudeMask, Grid, MftPropagator, MftScratch, Plane, Wavefront};
+use coronagraph::{Aplc, Apodizer, FocalPlaneMask, LyotKernelScratch, LyotStop};
+use optics_core::{AmplitudeMask, Grid};
 use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
-/// The coronagraph's maps, all on the entrance grid except the focal-plane mask.
-#[derive(Debug, Clone)]
-pub struct CoronagraphMaps {
-    /// Entrance pupil (amplitude, on the entrance grid).
-    pub pupil: AmplitudeMask,
-    /// Apodizer transmission (entrance grid); all ones for a classical Lyot coronagraph.
-    pub apodizer: Array2<f64>,
-    /// Grid of the focal-plane mask samples (a focal grid, lambda/D).
-    pub fpm_grid: Grid,
-    /// Blocked fraction of each focal-plane mask sample, in [0, 1].
-    pub fpm_blocked: Array2<f64>,
-    /// Lyot stop transmission on the entrance grid (the SCC hole is added by the model).
-    pub lyot_stop: Array2<f64>,
-}
+/// The coronagraph of an SCC: an APLC (or, with a clear apodizer, a classical Lyot
+/// coronagraph) from the `coronagraph` crate whose Lyot stop lives on the entrance grid; the
+/// model adds the reference hole.
+pub type SccCoronagraph = Aplc<FocalPlaneMask>;
 
-impl CoronagraphMaps {
-    /// A classical Lyot coronagraph: `pupil` (entrance grid), no apodizer, a hard occulting
-    /// disk of `fpm_diameter` lambda/D (in [0.5, 64]) sampled at `samples_per_lambda_d` (in
-    /// [2, 32]) with 8x8 supersampled edges, and the Lyot stop `lyot_stop`.
-    pub fn lyot(
-        pupil: AmplitudeMask,
-        lyot_stop: Array2<f64>,
-        fpm_diameter: f64,
-        samples_per_lambda_d: f64,
-    ) -> Result<Self> {
-        let (fpm_grid, fpm_blocked) = occulting_disk(fpm_diameter, samples_per_lambda_d)?;
-        let p = pupil.grid().n();
-        Ok(Self {
-            pupil,
-            apodizer: Array2::ones((p, p)),
-            fpm_grid,
-            fpm_blocked,
-            lyot_stop,
-        })
-    }
-}
-
-/// A hard occulting disk of `diameter` lambda/D on an odd focal grid (a sample on the axis) at
-/// `samples_per_lambda_d`: the grid and the blocked fraction of each sample.
-pub fn occulting_disk(diameter: f64, samples_per_lambda_d: f64) -> Result<(Grid, Array2<f64>)> {
-    if !(diameter.is_finite() && (0.5..=64.0).contains(&diameter)) {
-        return Err(out_of_range("fpm_diameter", diameter, "[0.5, 64] lambda/D"));
-    }
-    if !(samples_per_lambda_d.is_finite() && (2.0..=32.0).contains(&samples_per_lambda_d)) {
-        return Err(out_of_range(
-            "fpm_samples_per_lambda_d",
-            samples_per_lambda_d,
-            "[2, 32]",
-        ));
-    }
-    let half = (0.5 * diameter * samples_per_lambda_d).ceil() as usize + 1;
-    let side = 2 * half + 1;
-    let du = 1.0 / samples_per_lambda_d;
-    let grid = Grid::focal(side, du)?;
-    let s = 8;
-    let r2 = 0.25 * diameter * diameter;
-    let blocked = Array2::from_shape_fn((side, side), |(r, c)| {
-        let mut k = 0;
-        for i in 0..s {
-            for j in 0..s {
-                let u = grid.coord(c) + du * (-0.5 + (j as f64 + 0.5) / s as f64);
-                let v = grid.coord(r) + du * (-0.5 + (i as f64 + 0.5) / s as f64);
-                if u * u + v * v < r2 {
-                    k += 1;
-                }
-            }
-        }
-        k as f64 / (s * s) as f64
-    });
-    Ok((grid, blocked))
+/// A classical Lyot coronagraph for the SCC: `pupil` (entrance grid), no apodizer, a hard
+/// occulting disk of `fpm_diameter` lambda/D sampled at `samples_per_lambda_d` with
+/// `edge_supersampling` sub-samples per axis on its edge (the crate's small test models and
+/// benches were pinned with 8; the paper's runs use the APLC's 16), the Lyot stop `lyot_stop`
+/// (entrance grid) and an `image_size` image.
+pub fn classical_lyot(
+    pupil: AmplitudeMask,
+    lyot_stop: Array2<f64>,
+    fpm_diameter: f64,
+    samples_per_lambda_d: f64,
+    edge_supersampling: usize,
+    image_size: usize,
+) -> Result<SccCoronagraph> {
+    let grid = *pupil.grid();
+    let fpm = FocalPlaneMask::occulting_disk_supersampled(
+        fpm_diameter,
+        samples_per_lambda_d,
+        edge_supersampling,
+    )?;
+    let stop = LyotStop::new(grid, lyot_stop)?;
+    Ok(Aplc::new(pupil, Apodizer::clear(grid), fpm, stop, image_size)?)
 }
 
 /// Supersampling of the grey reference hole's edge pixels.
@@ -119,27 +79,24 @@ struct RowSource {
 
 /// The SCC coronagraph (module docs).
 pub struct SccModel {
-    grid: Grid,
-    wavelength: f64,
-    pupil: Array2<f64>,
-    apodizer: Array2<f64>,
-    fpm_grid: Grid,
-    blocked: Array2<f64>,
-    mft: MftPropagator,
-    stop: Array2<f64>,
+    pub(crate) grid: Grid,
+    pub(crate) wavelength: f64,
+    pub(crate) coronagraph: SccCoronagraph,
     hole: ReferenceHole,
-    hole_origin: (isize, isize),
-    hole_side: usize,
-    hole_stop: Array2<f64>,
+    pub(crate) hole_origin: (isize, isize),
+    pub(crate) hole_side: usize,
+    pub(crate) hole_stop: Array2<f64>,
     /// `hs x M`: `sqrt(dx du) exp(+2 pi i v_l y_r)`.
-    hole_by: Array2<Complex64>,
+    pub(crate) hole_by: Array2<Complex64>,
     /// `M x hs`: `sqrt(dx du) exp(+2 pi i u_k x_c)`.
-    hole_bx_t: Array2<Complex64>,
-    n: usize,
-    offset: usize,
+    pub(crate) hole_bx_t: Array2<Complex64>,
+    pub(crate) n: usize,
+    pub(crate) image_grid: Grid,
+    pub(crate) offset: usize,
     rows: Vec<RowSource>,
-    shift: Vec<Complex64>,
+    pub(crate) shift: Vec<Complex64>,
     fft: Arc<dyn Fft<f64>>,
+    pub(crate) ifft: Arc<dyn Fft<f64>>,
     stop_radius_px: f64,
     hole_radius_px: f64,
     sideband: SidebandReport,
@@ -149,10 +106,7 @@ pub struct SccModel {
 /// Buffers of [`SccModel::lyot_windows`]; after a call `pupil` and `hole` hold the stopped
 /// Lyot-plane fields of the two windows.
 pub struct LyotScratch {
-    apodized: Wavefront,
-    focal: Wavefront,
-    back: Wavefront,
-    mft: MftScratch,
+    pub(crate) kernel: LyotKernelScratch,
     hole_tmp: Array2<Complex64>,
     /// Stopped field on the pupil window (`P x P`).
     pub pupil: Array2<Complex64>,
@@ -161,46 +115,32 @@ pub struct LyotScratch {
 }
 
 impl SccModel {
-    /// Builds the model. `image_size` is `N` (>= the pupil grid, the hole must fit the
-    /// `N x N` pupil-plane extent); `sideband_radius_d` is the radius of the mask cut around
-    /// the MTF side lobe (default: the lobe's radius, capped so that the mask stays clear of
-    /// the central peak). Errors name the parameter: a hole overlapping the stop, a hole
-    /// outside the sampled extent, a mask overlapping the central peak.
+    /// Builds the camera: `coronagraph` (its Lyot stop on the entrance grid; its image size
+    /// `N` is the SCC image's, and the hole must fit the `N x N` pupil-plane extent) plus the
+    /// reference `hole`. `sideband_radius_d` is the radius of the mask cut around the MTF side
+    /// lobe (default: the lobe's radius, capped so that the mask stays clear of the central
+    /// peak). Errors name the parameter: a hole overlapping the stop, a hole outside the
+    /// sampled extent, a mask overlapping the central peak.
     pub fn new(
-        maps: CoronagraphMaps,
+        coronagraph: SccCoronagraph,
         hole: ReferenceHole,
-        image_size: usize,
         wavelength: f64,
         sideband_radius_d: Option<f64>,
     ) -> Result<Self> {
-        let grid = *maps.pupil.grid();
+        let grid = *coronagraph.pupil_grid();
         let p = grid.n();
-        if grid.plane() != Plane::Pupil {
+        if coronagraph.lyot_grid() != &grid {
             return Err(Error::Geometry {
                 context: "SCC model",
-                reason: "the entrance grid must be a pupil-plane grid".into(),
-            });
-        }
-        for (name, a) in [("apodizer", &maps.apodizer), ("lyot_stop", &maps.lyot_stop)] {
-            if a.dim() != (p, p) || a.iter().any(|v| !v.is_finite()) {
-                return Err(Error::Geometry {
-                    context: "SCC model",
-                    reason: format!("the {name} must be a finite {p}x{p} map on the entrance grid"),
-                });
-            }
-        }
-        if maps.fpm_grid.plane() != Plane::Focal
-            || maps.fpm_blocked.dim() != (maps.fpm_grid.n(), maps.fpm_grid.n())
-        {
-            return Err(Error::Geometry {
-                context: "SCC model",
-                reason: "the focal-plane mask must be a square map on its focal grid".into(),
+                reason: "the coronagraph's Lyot stop must live on the entrance grid (the model \
+                         adds the hole)"
+                    .into(),
             });
         }
         if !(wavelength.is_finite() && wavelength > 0.0) {
             return Err(out_of_range("wavelength", wavelength, "> 0 m"));
         }
-        let n = image_size;
+        let n = coronagraph.image_size();
         if n < p || n > optics_core::grid::MAX_GRID_SIZE {
             return Err(out_of_range(
                 "image_size",
@@ -208,11 +148,12 @@ impl SccModel {
                 format!("[{p}, {}] pixels", optics_core::grid::MAX_GRID_SIZE),
             ));
         }
+        let lyot_stop = coronagraph.lyot_stop().transmission();
         let dx = grid.pixel_scale();
         let origin = grid.origin();
         // Stop extent from the sampled map (pixel centres with non-zero transmission).
         let mut stop_radius_px: f64 = 0.0;
-        for ((r, c), v) in maps.lyot_stop.indexed_iter() {
+        for ((r, c), v) in lyot_stop.indexed_iter() {
             if *v != 0.0 {
                 stop_radius_px = stop_radius_px.max((r as f64 - origin).hypot(c as f64 - origin));
             }
@@ -282,7 +223,7 @@ impl SccModel {
             }
         }
         // Back-propagation matrices onto the hole window.
-        let fg = maps.fpm_grid;
+        let fg = *coronagraph.focal_mask().grid();
         let m = fg.n();
         let scale = (dx * fg.pixel_scale()).sqrt();
         let hole_by = Array2::from_shape_fn((hs, m), |(r, l)| {
@@ -311,7 +252,9 @@ impl SccModel {
         let shift = (0..n)
             .map(|i| Complex64::from_polar(1.0, 2.0 * PI * h * i as f64 / n as f64))
             .collect();
-        let fft = FftPlanner::new().plan_fft_forward(n);
+        let mut planner = FftPlanner::new();
+        let fft = planner.plan_fft_forward(n);
+        let ifft = planner.plan_fft_inverse(n);
         // Side lobe and its extraction mask.
         let centre_px = (hx / dx, hy / dx);
         let lobe_px = stop_radius_px + hole_radius_px + 1.0;
@@ -368,16 +311,11 @@ impl SccModel {
             }
         }
         mask.sort_by_key(|(jy, jx, _)| (*jx, *jy));
-        let mft = MftPropagator::new(&grid, &fg)?;
+        let image_grid = Grid::focal(n, 1.0 / (n as f64 * dx))?;
         Ok(Self {
             grid,
             wavelength,
-            pupil: maps.pupil.transmission().clone(),
-            apodizer: maps.apodizer,
-            fpm_grid: fg,
-            blocked: maps.fpm_blocked,
-            mft,
-            stop: maps.lyot_stop,
+            coronagraph,
             hole,
             hole_origin: (r0, c0),
             hole_side: hs,
@@ -385,10 +323,12 @@ impl SccModel {
             hole_by,
             hole_bx_t,
             n,
+            image_grid,
             offset,
             rows,
             shift,
             fft,
+            ifft,
             stop_radius_px,
             hole_radius_px,
             sideband,
@@ -403,8 +343,12 @@ impl SccModel {
 
     /// The image grid (`N x N`, `P / N`... i.e. `1 / (N dx)` lambda/D per pixel, axis at `N/2`).
     pub fn image_grid(&self) -> Grid {
-        Grid::focal(self.n, 1.0 / (self.n as f64 * self.grid.pixel_scale()))
-            .expect("validated sizes")
+        self.image_grid
+    }
+
+    /// The coronagraph (without the hole).
+    pub fn coronagraph(&self) -> &SccCoronagraph {
+        &self.coronagraph
     }
 
     /// Image side `N`.
@@ -424,27 +368,27 @@ impl SccModel {
 
     /// The entrance pupil amplitude.
     pub fn pupil(&self) -> &Array2<f64> {
-        &self.pupil
+        self.coronagraph.pupil().transmission()
     }
 
     /// The apodizer transmission on the pupil grid.
     pub fn apodizer(&self) -> &Array2<f64> {
-        &self.apodizer
+        self.coronagraph.apodizer().transmission()
     }
 
     /// The focal-plane mask's sample grid.
     pub fn fpm_grid(&self) -> &Grid {
-        &self.fpm_grid
+        self.coronagraph.focal_mask().grid()
     }
 
     /// The focal-plane mask's blocked fraction per sample (1 = opaque), on [`Self::fpm_grid`].
     pub fn fpm_blocked(&self) -> &Array2<f64> {
-        &self.blocked
+        self.coronagraph.focal_mask().blocked()
     }
 
     /// The Lyot stop transmission (the classical stop, without the reference hole).
     pub fn lyot_stop(&self) -> &Array2<f64> {
-        &self.stop
+        self.coronagraph.lyot_stop().transmission()
     }
 
     /// The reference hole.
@@ -484,7 +428,7 @@ impl SccModel {
 
     /// The unaberrated entrance field `P` (real pupil amplitude).
     pub fn entrance(&self) -> Array2<Complex64> {
-        self.pupil.mapv(|t| Complex64::new(t, 0.0))
+        self.pupil().mapv(|t| Complex64::new(t, 0.0))
     }
 
     /// The extractor of `I-` for this model's side lobe and a dark-hole `region`.
@@ -495,13 +439,13 @@ impl SccModel {
     /// Buffers for [`SccModel::lyot_windows`].
     pub fn make_scratch(&self) -> LyotScratch {
         let p = self.grid.n();
-        let m = self.fpm_grid.n();
-        let wl = self.wavelength;
+        let m = self.fpm_grid().n();
         LyotScratch {
-            apodized: Wavefront::zeros(self.grid, wl).expect("valid grid"),
-            focal: Wavefront::zeros(self.fpm_grid, wl).expect("valid grid"),
-            back: Wavefront::zeros(self.grid, wl).expect("valid grid"),
-            mft: self.mft.make_scratch(),
+            kernel: self
+                .coronagraph
+                .kernel()
+                .make_kernel_scratch(self.wavelength)
+                .expect("validated wavelength"),
             hole_tmp: Array2::zeros((self.hole_side, m)),
             pupil: Array2::zeros((p, p)),
             hole: Array2::zeros((self.hole_side, self.hole_side)),
@@ -509,9 +453,9 @@ impl SccModel {
     }
 
     /// The stopped Lyot-plane fields of `entrance` (on the entrance grid, pupil amplitude
-    /// included) on the pupil window and the hole window, into `s.pupil` and `s.hole`. Linear
-    /// in `entrance`. `with_fpm = false` removes the focal-plane mask (no light reaches the
-    /// hole then). Does not allocate.
+    /// included) on the pupil window and the hole window, into `s.pupil` and `s.hole`, through
+    /// the coronagraph's Lyot kernel. Linear in `entrance`. `with_fpm = false` removes the
+    /// focal-plane mask (no light reaches the hole then). Does not allocate.
     pub fn lyot_windows(
         &self,
         entrance: &Array2<Complex64>,
@@ -525,33 +469,22 @@ impl SccModel {
                 reason: format!("expected {p}x{p}, found {:?}", entrance.dim()),
             });
         }
-        Zip::from(s.apodized.field_mut())
-            .and(entrance)
-            .and(&self.apodizer)
-            .for_each(|o, &e, &a| *o = e * a);
+        let kernel = self.coronagraph.kernel();
+        kernel.propagate_mask(entrance.view(), self.wavelength, with_fpm, &mut s.kernel)?;
+        kernel.lyot_field_into(
+            &s.kernel,
+            with_fpm,
+            Some(self.lyot_stop()),
+            s.pupil.view_mut(),
+        )?;
         if !with_fpm {
-            Zip::from(&mut s.pupil)
-                .and(s.apodized.field())
-                .and(&self.stop)
-                .for_each(|o, &e, &t| *o = e * t);
             s.hole.fill(Complex64::default());
             return Ok(());
         }
-        self.mft
-            .forward_with_scratch(&s.apodized, &mut s.focal, &mut s.mft)?;
-        Zip::from(s.focal.field_mut())
-            .and(&self.blocked)
-            .for_each(|f, &b| *f *= b);
-        self.mft
-            .backward_with_scratch(&s.focal, &mut s.back, &mut s.mft)?;
-        Zip::from(&mut s.pupil)
-            .and(s.apodized.field())
-            .and(s.back.field())
-            .and(&self.stop)
-            .for_each(|o, &e, &b, &t| *o = (e - b) * t);
         let one = Complex64::new(1.0, 0.0);
         let zero = Complex64::default();
-        general_mat_mul(one, &self.hole_by, s.focal.field(), zero, &mut s.hole_tmp);
+        let focal = s.kernel.masked_focal().field();
+        general_mat_mul(one, &self.hole_by, focal, zero, &mut s.hole_tmp);
         general_mat_mul(-one, &s.hole_tmp, &self.hole_bx_t, zero, &mut s.hole);
         Zip::from(&mut s.hole)
             .and(&self.hole_stop)

@@ -6,7 +6,7 @@
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{AmplitudeMask, Grid};
-use scc::{CoronagraphMaps, HalfDarkHole, ReferenceHole, Region, SccModel};
+use scc::{classical_lyot, HalfDarkHole, ReferenceHole, Region, SccModel};
 
 /// A clear circular pupil of `p` pixels, Lyot stop undersized to `stop` of the pupil, an
 /// occulting disk of `fpm` lambda/D, a hole, an `n`-pixel image.
@@ -14,9 +14,11 @@ pub fn lyot_model(p: usize, n: usize, stop: f64, fpm: f64, hole: ReferenceHole) 
     let grid = Grid::pupil_across(p).unwrap();
     let pupil = pupil::circular_pupil(&grid, 4).unwrap();
     let stop_map = pupil::grey_mask(&grid, &pupil::Circular::new(stop).unwrap(), 4).unwrap();
-    let maps = CoronagraphMaps::lyot(AmplitudeMask::new(grid, pupil).unwrap(), stop_map, fpm, 4.0)
-        .unwrap();
-    SccModel::new(maps, hole, n, 1.65e-6, None).unwrap()
+    // 8 sub-samples on the disk edge: the numbers these tests pin were made with the former
+    // `scc::occulting_disk`, whose arithmetic `FocalPlaneMask` now holds at that parameter.
+    let coronagraph =
+        classical_lyot(AmplitudeMask::new(grid, pupil).unwrap(), stop_map, fpm, 4.0, 8, n).unwrap();
+    SccModel::new(coronagraph, hole, 1.65e-6, None).unwrap()
 }
 
 /// As [`lyot_model`] with a smooth `(1 - 4 r^2)^2` apodizer (low coronagraphic floor, so the
@@ -25,14 +27,19 @@ pub fn apodized_model(p: usize, n: usize, stop: f64, fpm: f64, hole: ReferenceHo
     let grid = Grid::pupil_across(p).unwrap();
     let pupil = pupil::circular_pupil(&grid, 4).unwrap();
     let stop_map = pupil::grey_mask(&grid, &pupil::Circular::new(stop).unwrap(), 4).unwrap();
-    let mut maps =
-        CoronagraphMaps::lyot(AmplitudeMask::new(grid, pupil).unwrap(), stop_map, fpm, 4.0)
-            .unwrap();
-    maps.apodizer = Array2::from_shape_fn((p, p), |(r, c)| {
+    let apodizer = Array2::from_shape_fn((p, p), |(r, c)| {
         let rho2 = 4.0 * (grid.coord(r).powi(2) + grid.coord(c).powi(2));
         (1.0 - rho2).max(0.0).powi(2)
     });
-    SccModel::new(maps, hole, n, 1.65e-6, None).unwrap()
+    let coronagraph = coronagraph::Aplc::new(
+        AmplitudeMask::new(grid, pupil).unwrap(),
+        coronagraph::Apodizer::new(grid, apodizer).unwrap(),
+        coronagraph::FocalPlaneMask::occulting_disk_supersampled(fpm, 4.0, 8).unwrap(),
+        coronagraph::LyotStop::new(grid, stop_map).unwrap(),
+        n,
+    )
+    .unwrap();
+    SccModel::new(coronagraph, hole, 1.65e-6, None).unwrap()
 }
 
 /// A deterministic pseudo-random phase screen of `rms` radians with frequencies up to `fmax`

@@ -1,0 +1,175 @@
+//! The SCC camera as an [`optics_core::Operator`]: the entrance field (entrance grid, pupil
+//! amplitude included) -> the image-plane field `A` on the `N x N` image grid with the
+//! reference hole open, and its adjoint, so Jacobians follow from the model (issue 13 item 5):
+//! `d I / d c = 2 Re(conj(A E0) A(i phi E0))` for a phase mode `phi`.
+//!
+//! Forward: the coronagraph's Lyot kernel on the pupil window and the hole window
+//! ([`SccModel::lyot_windows`]), then the zero-padded image transform ([`SccModel::focal_field`],
+//! `A = (1/N) sum X_n s_n exp(-2 pi i k n / N)` with the centring phase `s_n`). Adjoint, in
+//! reverse: `X' = conj(s) (1/N) sum A' exp(+2 pi i k n / N)` cut to the two windows, the stops,
+//! the hole's back-propagation transposed onto the mask samples, and the kernel's adjoint
+//! ([`coronagraph::LyotKernel::adjoint_into`]).
+
+use crate::model::{LyotScratch, SccModel};
+use ndarray::linalg::general_mat_mul;
+use ndarray::Array2;
+use num_complex::Complex64;
+use optics_core::{Grid, Operator, Scratch, Wavefront};
+
+/// Buffers of the [`SccModel`] operator.
+pub struct SccOperatorScratch {
+    lyot: LyotScratch,
+    /// `N x N` spectrum of the adjoint transform, row-major.
+    spectrum: Vec<Complex64>,
+    column: Vec<Complex64>,
+    fft: Vec<Complex64>,
+    /// `t (.) P'` on the pupil window.
+    pupil: Array2<Complex64>,
+    /// `t_h (.) H'` on the hole window.
+    hole: Array2<Complex64>,
+    /// `M x hs` product of the hole term.
+    hole_tmp: Array2<Complex64>,
+    /// The hole term on the mask samples (`M x M`).
+    extra: Array2<Complex64>,
+    /// `by^H` (`M x hs`) and `bx^H` (`hs x M`), made once with the scratch.
+    hole_by_h: Array2<Complex64>,
+    hole_bx_h: Array2<Complex64>,
+}
+
+impl SccModel {
+    /// Buffers for the operator calls.
+    pub fn make_operator_scratch(&self) -> SccOperatorScratch {
+        let (p, n, hs) = (self.grid.n(), self.n, self.hole_side);
+        let m = self.fpm_grid().n();
+        SccOperatorScratch {
+            lyot: self.make_scratch(),
+            spectrum: vec![Complex64::default(); n * n],
+            column: vec![Complex64::default(); n],
+            fft: vec![Complex64::default(); self.ifft.get_inplace_scratch_len()],
+            pupil: Array2::zeros((p, p)),
+            hole: Array2::zeros((hs, hs)),
+            hole_tmp: Array2::zeros((m, hs)),
+            extra: Array2::zeros((m, m)),
+            hole_by_h: self.hole_by.t().mapv(|v| v.conj()),
+            hole_bx_h: self.hole_bx_t.t().mapv(|v| v.conj()),
+        }
+    }
+
+    /// The adjoint of the camera (image-plane field -> entrance field), into `out` (entrance
+    /// grid). Does not allocate.
+    pub fn adjoint_with_scratch(
+        &self,
+        focal: &Wavefront,
+        out: &mut Wavefront,
+        s: &mut SccOperatorScratch,
+    ) -> crate::Result<()> {
+        self.image_grid
+            .check_same(focal.grid(), "SCC adjoint input")?;
+        self.grid.check_same(out.grid(), "SCC adjoint output")?;
+        let n = self.n;
+        let inv = 1.0 / n as f64;
+        // Unnormalised inverse DFT along rows, then along columns.
+        s.spectrum.copy_from_slice(focal.as_slice());
+        for row in s.spectrum.chunks_mut(n) {
+            self.ifft.process_with_scratch(row, &mut s.fft);
+        }
+        for c in 0..n {
+            for (r, v) in s.column.iter_mut().enumerate() {
+                *v = s.spectrum[r * n + c];
+            }
+            self.ifft.process_with_scratch(&mut s.column, &mut s.fft);
+            for (r, v) in s.column.iter().enumerate() {
+                s.spectrum[r * n + c] = *v;
+            }
+        }
+        let x = |r: usize, c: usize| {
+            s.spectrum[r * n + c] * (self.shift[r] * self.shift[c]).conj() * inv
+        };
+        let o = self.offset;
+        let stop = self.lyot_stop();
+        for ((r, c), v) in s.pupil.indexed_iter_mut() {
+            *v = x(o + r, o + c) * stop[[r, c]];
+        }
+        let (r0, c0) = self.hole_origin;
+        let (hr, hc) = ((o as isize + r0) as usize, (o as isize + c0) as usize);
+        for ((r, c), v) in s.hole.indexed_iter_mut() {
+            *v = x(hr + r, hc + c) * self.hole_stop[[r, c]];
+        }
+        // extra = by^H (t_h H') bx^H (the forward's hole window is -(by F bx) t_h).
+        let one = Complex64::new(1.0, 0.0);
+        let zero = Complex64::default();
+        general_mat_mul(one, &s.hole_by_h, &s.hole, zero, &mut s.hole_tmp);
+        general_mat_mul(one, &s.hole_tmp, &s.hole_bx_h, zero, &mut s.extra);
+        self.coronagraph.kernel().adjoint_into(
+            s.pupil.view(),
+            focal.wavelength(),
+            Some(s.extra.view()),
+            out.field_mut(),
+            &mut s.lyot.kernel,
+        )?;
+        Ok(())
+    }
+}
+
+/// The SCC camera as an operator (module docs). `forward` allocates the image transform's
+/// buffers ([`SccModel::focal_field`]); `backward` does not.
+impl Operator for SccModel {
+    fn input_grid(&self) -> &Grid {
+        &self.grid
+    }
+
+    fn output_grid(&self) -> &Grid {
+        &self.image_grid
+    }
+
+    fn scratch_bytes(&self) -> usize {
+        let (p, n, hs, m) = (self.grid.n(), self.n, self.hole_side, self.fpm_grid().n());
+        (n * n + 2 * n + 3 * p * p + 2 * hs * hs + 3 * m * hs + 3 * m * m)
+            * std::mem::size_of::<Complex64>()
+    }
+
+    fn make_scratch(&self) -> Scratch {
+        Scratch::new(self.make_operator_scratch())
+    }
+
+    fn forward_into(
+        &self,
+        input: &Wavefront,
+        output: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> optics_core::Result<()> {
+        self.grid.check_same(input.grid(), "SCC forward input")?;
+        let s = scratch.get_mut::<SccOperatorScratch>("SccModel")?;
+        self.lyot_windows(input.field(), true, &mut s.lyot)
+            .map_err(core_error)?;
+        let a = self.focal_field(&s.lyot.pupil, Some(&s.lyot.hole));
+        output.retarget(self.image_grid, input.wavelength());
+        output.field_mut().assign(&a);
+        Ok(())
+    }
+
+    fn backward_into(
+        &self,
+        input: &Wavefront,
+        output: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> optics_core::Result<()> {
+        output.retarget(self.grid, input.wavelength());
+        let s = scratch.get_mut::<SccOperatorScratch>("SccModel")?;
+        self.adjoint_with_scratch(input, output, s)
+            .map_err(core_error)
+    }
+}
+
+/// The camera's error in optics-core's type (the operator's grid checks come first, so only
+/// optics-core errors reach here in practice).
+fn core_error(e: crate::Error) -> optics_core::Error {
+    match e {
+        crate::Error::Core(c) => c,
+        other => optics_core::Error::GridMismatch {
+            context: "SCC operator",
+            expected: "fields on the camera's grids".into(),
+            found: other.to_string(),
+        },
+    }
+}
