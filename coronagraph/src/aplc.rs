@@ -158,8 +158,7 @@ impl<M: FocalMask> Aplc<M> {
     pub fn with_lyot_stop(self, lyot_stop: LyotStop) -> Result<Self> {
         let precision = self.precision();
         let (apodizer, fpm) = self.kernel.into_parts();
-        Self::new(self.pupil, apodizer, fpm, lyot_stop, self.image_size)?
-            .with_precision(precision)
+        Self::new(self.pupil, apodizer, fpm, lyot_stop, self.image_size)?.with_precision(precision)
     }
 
     /// The entrance-pupil grid.
@@ -393,9 +392,7 @@ impl<M: FocalMask> Operator for Aplc<M> {
     }
 
     fn make_scratch(&self) -> Scratch {
-        Scratch::new(
-            Aplc::make_scratch(self, 1.0).expect("a positive wavelength is valid"),
-        )
+        Scratch::new(Aplc::make_scratch(self, 1.0).expect("a positive wavelength is valid"))
     }
 
     fn forward_into(

@@ -18,9 +18,9 @@
 //! masked focal field ([`LyotKernelScratch::masked_focal`]) to back-propagate it onto its
 //! reference hole.
 
+use crate::aplc::check_lyot_grid;
 use crate::apodizer::Apodizer;
 use crate::error::Result;
-use crate::aplc::check_lyot_grid;
 use ndarray::{s, Array2, ArrayView2, ArrayViewMut2, Zip};
 use num_complex::Complex64;
 use optics_core::{Grid, MftPropagator, MftScratch, Operator, Scratch, Wavefront};

@@ -6,9 +6,7 @@
 use crate::error::Result;
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::{
-    AmplitudeMask, FftPropagator, FftScratch, Grid, Operator, Scratch, Wavefront,
-};
+use optics_core::{AmplitudeMask, FftPropagator, FftScratch, Grid, Operator, Scratch, Wavefront};
 
 /// The ideal coronagraph for a given entrance pupil.
 pub struct PerfectCoronagraph {

@@ -242,7 +242,7 @@ fn scc_ctors(x: &mut Input) {
     let (r, c) = (x.size(), x.size());
     let len = x.small();
     let _ = scc::InteractionMatrix::from_columns(r, c, (0..len).map(|_| x.f64()).collect());
-    let _ = scc::occulting_disk(x.f64(), x.f64());
+    let _ = coronagraph::FocalPlaneMask::occulting_disk_supersampled(x.f64(), x.f64(), 8);
     let _ = scc::fourier::smooth_size(x.size());
     let _ = scc::fourier::Fft2::new(x.size());
 }

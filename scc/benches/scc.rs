@@ -18,8 +18,15 @@ fn paper_model() -> SccModel {
     let grid = Grid::pupil_across(253).unwrap();
     let pupil = pupil::gpi::pupil(&grid, 2).unwrap();
     let stop = pupil::gpi::lyot_stop_080m12_04().mask(&grid, 2).unwrap();
-    let coronagraph =
-        classical_lyot(AmplitudeMask::new(grid, pupil).unwrap(), stop, 5.6, 6.0, 8, 1012).unwrap();
+    let coronagraph = classical_lyot(
+        AmplitudeMask::new(grid, pupil).unwrap(),
+        stop,
+        5.6,
+        6.0,
+        8,
+        1012,
+    )
+    .unwrap();
     let hole = ReferenceHole::mazoyer(32).unwrap();
     SccModel::new(coronagraph, hole, 1.65e-6, None).unwrap()
 }

@@ -28,10 +28,10 @@ use crate::error::{out_of_range, Error, Result};
 use crate::extract::Extractor;
 use crate::geometry::{ReferenceHole, SidebandReport};
 use crate::region::Region;
+use coronagraph::{Aplc, Apodizer, FocalPlaneMask, LyotKernelScratch, LyotStop};
 use ndarray::linalg::general_mat_mul;
 use ndarray::{Array2, Zip};
 use num_complex::Complex64;
-use coronagraph::{Aplc, Apodizer, FocalPlaneMask, LyotKernelScratch, LyotStop};
 use optics_core::{AmplitudeMask, Grid};
 use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
@@ -63,7 +63,13 @@ pub fn classical_lyot(
         edge_supersampling,
     )?;
     let stop = LyotStop::new(grid, lyot_stop)?;
-    Ok(Aplc::new(pupil, Apodizer::clear(grid), fpm, stop, image_size)?)
+    Ok(Aplc::new(
+        pupil,
+        Apodizer::clear(grid),
+        fpm,
+        stop,
+        image_size,
+    )?)
 }
 
 /// Supersampling of the grey reference hole's edge pixels.

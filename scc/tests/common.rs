@@ -16,8 +16,15 @@ pub fn lyot_model(p: usize, n: usize, stop: f64, fpm: f64, hole: ReferenceHole) 
     let stop_map = pupil::grey_mask(&grid, &pupil::Circular::new(stop).unwrap(), 4).unwrap();
     // 8 sub-samples on the disk edge: the numbers these tests pin were made with the former
     // `scc::occulting_disk`, whose arithmetic `FocalPlaneMask` now holds at that parameter.
-    let coronagraph =
-        classical_lyot(AmplitudeMask::new(grid, pupil).unwrap(), stop_map, fpm, 4.0, 8, n).unwrap();
+    let coronagraph = classical_lyot(
+        AmplitudeMask::new(grid, pupil).unwrap(),
+        stop_map,
+        fpm,
+        4.0,
+        8,
+        n,
+    )
+    .unwrap();
     SccModel::new(coronagraph, hole, 1.65e-6, None).unwrap()
 }
 

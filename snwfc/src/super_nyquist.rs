@@ -32,6 +32,7 @@
 
 use crate::error::{config_error, Result};
 use coronagraph::config::{ApodizerConfig, FocalMaskConfig, LyotStopConfig, PupilConfig};
+use coronagraph::Aplc;
 use dm::{FourierModeSet, Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -42,8 +43,8 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::cache::{self, CacheKey, CacheStatus};
 use scc::{
-    contrast, reference_weights, Controller, CoronagraphMaps, Extractor, HalfDarkHole,
-    LinearResponse, ModeSynthesis, ReferenceHole, Region, Regularisation, SccModel, Solution,
+    contrast, reference_weights, Controller, Extractor, HalfDarkHole, LinearResponse,
+    ModeSynthesis, ReferenceHole, Region, Regularisation, SccModel, Solution,
 };
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -866,23 +867,15 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     };
     let (apodizer, design) = apodizer_config.build(&pupil_mask, &fpm)?;
     let eig = design.map_or(0.0, |d| d.eigenvalue);
-    let apodizer = apodizer.transmission().clone();
     let stop = LyotStopConfig {
         kind: c.lyot_stop.clone(),
         outer_diameter: None,
         inner_diameter: None,
         spider_width: None,
     }
-    .build(&grid, aperture.as_ref(), c.supersampling)?
-    .transmission()
-    .clone();
-    let maps = CoronagraphMaps {
-        pupil: pupil_mask,
-        apodizer,
-        fpm_grid: *fpm.grid(),
-        fpm_blocked: fpm.blocked().clone(),
-        lyot_stop: stop,
-    };
+    .build(&grid, aperture.as_ref(), c.supersampling)?;
+    // The SCC camera is this APLC (the coronagraph crate's one Lyot kernel) plus the hole.
+    let coronagraph = Aplc::new(pupil_mask, apodizer, fpm, stop, c.image_size)?;
     let h = &c.reference_hole;
     let hole = ReferenceHole::new(
         h.separation_d,
@@ -890,13 +883,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
             .unwrap_or_else(|| ReferenceHole::mazoyer_diameter(c.n_actuators)),
         h.angle_deg,
     )?;
-    let model = SccModel::new(
-        maps,
-        hole,
-        c.image_size,
-        c.wavelength_m,
-        h.sideband_radius_d,
-    )?;
+    let model = SccModel::new(coronagraph, hole, c.wavelength_m, h.sideband_radius_d)?;
     let half = c.n_actuators as f64 / 2.0;
     let (plate, spot, dh, kind) = if c.phase_plate.enabled {
         let cpa = c.phase_plate.cpa_factor * c.n_actuators as f64;

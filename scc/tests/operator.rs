@@ -1,0 +1,90 @@
+//! Physics checks of the SCC camera as an operator: its adjoint (`<A x, y> = <x, A* y>` to
+//! 1e-12 on random fields), and the interaction-matrix column of a mode computed from the
+//! operator model (the forward of the linearised field, `dI = 2 Re(conj(A E0) A(i a phi E0))`,
+//! then the I- extraction) against the exact linear response of `calibration.rs`, to 1e-10.
+
+mod common;
+
+use common::{field, half_dh, lyot_model, phase_screen, rel};
+use dm::FourierModeSet;
+use ndarray::Array2;
+use num_complex::Complex64;
+use optics_core::testkit::random_field;
+use optics_core::{Operator, Wavefront};
+use scc::{LinearResponse, ReferenceHole};
+
+fn inner(a: &Wavefront, b: &Wavefront) -> Complex64 {
+    a.field()
+        .iter()
+        .zip(b.field().iter())
+        .map(|(x, y)| x * y.conj())
+        .sum()
+}
+
+#[test]
+fn scc_camera_has_an_adjoint() {
+    for angle in [0.0, 30.0] {
+        let model = lyot_model(
+            24,
+            96,
+            0.95,
+            3.0,
+            ReferenceHole::new(1.5, 0.1, angle).unwrap(),
+        );
+        let (gi, go) = (*model.input_grid(), *model.output_grid());
+        let x = Wavefront::from_field(random_field(gi.n(), 7), gi, 1.65e-6).unwrap();
+        let y = Wavefront::from_field(random_field(go.n(), 8), go, 1.65e-6).unwrap();
+        let ax = model.forward(&x).unwrap();
+        let aty = model.backward(&y).unwrap();
+        let (lhs, rhs) = (inner(&ax, &y), inner(&x, &aty));
+        assert!(
+            (lhs - rhs).norm() <= 1e-12 * lhs.norm().max(rhs.norm()),
+            "{lhs} vs {rhs}"
+        );
+        // The forward equals the model's own image path: |A E|^2 is the SCC image.
+        let img = model.image(x.field(), true).unwrap();
+        for (a, i) in ax.field().iter().zip(img.iter()) {
+            assert!((a.norm_sqr() - i).abs() <= 1e-12 * i.abs().max(1e-300) + 1e-300);
+        }
+    }
+}
+
+#[test]
+fn interaction_matrix_column_from_the_operator_equals_the_linear_response() {
+    let model = lyot_model(
+        32,
+        128,
+        0.95,
+        3.0,
+        ReferenceHole::new(1.5, 0.08, 0.0).unwrap(),
+    );
+    let region = half_dh(&model, 2.0, 10.0, 10.0);
+    let ex = model.extractor(&region).unwrap();
+    let e0 = field(&model, &phase_screen(&model, 0.05, 8.0, 3));
+    let lr = LinearResponse::new(&model, &ex, e0.clone()).unwrap();
+    let mut s = lr.make_scratch();
+    let modes = FourierModeSet::half_nyquist(16, 0.0, 0.5).unwrap();
+    let grid = *model.grid();
+    let wl = model.wavelength();
+    let a0 = model
+        .forward(&Wavefront::from_field(e0.clone(), grid, wl).unwrap())
+        .unwrap();
+    let amplitude = 0.08;
+    for k in [0, modes.len() / 3, modes.len() - 1] {
+        let phi = modes.modes()[k].phase_map(&grid);
+        let de: Array2<Complex64> = ndarray::Zip::from(&e0)
+            .and(&phi)
+            .map_collect(|e, p| e * Complex64::new(0.0, amplitude * p));
+        let exact = lr.response(&de, &mut s).unwrap().to_vec();
+        // d(image) = 2 Re(conj(A E0) A dE), through the operator.
+        let da = model
+            .forward(&Wavefront::from_field(de, grid, wl).unwrap())
+            .unwrap();
+        let d_image = ndarray::Zip::from(a0.field())
+            .and(da.field())
+            .map_collect(|a, d| 2.0 * (a.conj() * d).re);
+        let from_model = ex.extract_dh(&d_image).unwrap();
+        let r = rel(&from_model, &exact);
+        assert!(r < 1e-10, "mode {k}: relative difference {r:e}");
+    }
+}
