@@ -101,7 +101,7 @@ fn kernel_equals_a_brute_force_babinet_propagation() {
         let mut want = Complex64::default();
         for ((kv, ku), f) in focal.indexed_iter() {
             let ph = two_pi * (fg.coord(ku) * lyot.coord(c) + fg.coord(kv) * lyot.coord(r));
-            want -= f * Complex64::from_polar(1.0, ph);
+            want -= f * Complex64::from_polar(w, ph);
         }
         if (off..off + p).contains(&r) && (off..off + p).contains(&c) {
             want += ae[[r - off, c - off]];
