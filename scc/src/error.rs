@@ -48,6 +48,9 @@ pub enum Error {
     /// From the control crate (least squares, integrator).
     #[error(transparent)]
     Control(#[from] control::Error),
+    /// From coronagraph (the SCC's coronagraph and its Lyot kernel).
+    #[error(transparent)]
+    Coronagraph(#[from] coronagraph::Error),
 }
 
 /// Result type of `scc`.
