@@ -93,25 +93,25 @@ mod tests {
         let mut c = [0.0; 2];
         let mut e = [0.0; 2];
         for k in 1..=20 {
-            for i in 0..2 {
-                e[i] = c[i] + a[i];
+            for ((e, c), a) in e.iter_mut().zip(&c).zip(&a) {
+                *e = c + a;
             }
             ctrl.update(&e, &mut c).unwrap();
-            for i in 0..2 {
-                let want = a[i] * 0.6f64.powi(k);
-                assert!(((c[i] + a[i]) - want).abs() < 1e-14, "step {k}");
+            for (c, a) in c.iter().zip(&a) {
+                let want = a * 0.6f64.powi(k);
+                assert!(((c + a) - want).abs() < 1e-14, "step {k}");
             }
         }
         let mut leaky = Integrator::new(0.5, 0.1).unwrap();
         let mut c = [0.0; 2];
         for _ in 0..400 {
-            for i in 0..2 {
-                e[i] = c[i] + a[i];
+            for ((e, c), a) in e.iter_mut().zip(&c).zip(&a) {
+                *e = c + a;
             }
             leaky.update(&e, &mut c).unwrap();
         }
-        for i in 0..2 {
-            assert!((c[i] + a[i] - 0.1 * a[i] / 0.6).abs() < 1e-12);
+        for (c, a) in c.iter().zip(&a) {
+            assert!((c + a - 0.1 * a / 0.6).abs() < 1e-12);
         }
     }
 

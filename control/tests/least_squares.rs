@@ -34,22 +34,23 @@ fn random_vector(n: usize, seed: u64) -> Vec<f64> {
 fn brute_force(im: &InteractionMatrix, y: &[f64], damping: f64) -> Vec<f64> {
     let (meas, n) = (im.measurements(), im.modes());
     let mut a = vec![vec![0.0; n + 1]; n];
-    for i in 0..n {
-        for j in 0..n {
-            a[i][j] = (0..meas).map(|k| im.get(k, i) * im.get(k, j)).sum();
+    for (i, row) in a.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate().take(n) {
+            *v = (0..meas).map(|k| im.get(k, i) * im.get(k, j)).sum();
         }
-        a[i][i] += damping;
-        a[i][n] = (0..meas).map(|k| im.get(k, i) * y[k]).sum();
+        row[i] += damping;
+        row[n] = (0..meas).map(|k| im.get(k, i) * y[k]).sum();
     }
     for col in 0..n {
         let p = (col..n)
             .max_by(|x, z| a[*x][col].abs().total_cmp(&a[*z][col].abs()))
             .unwrap();
         a.swap(col, p);
-        for r in col + 1..n {
-            let f = a[r][col] / a[col][col];
-            for c in col..=n {
-                a[r][c] -= f * a[col][c];
+        let pivot = a[col].clone();
+        for row in a.iter_mut().skip(col + 1) {
+            let f = row[col] / pivot[col];
+            for (v, p) in row.iter_mut().zip(&pivot).skip(col) {
+                *v -= f * p;
             }
         }
     }
