@@ -3,7 +3,7 @@
 //! Deformable mirrors: the sine waves of the paper's eq. 5 and sets of them as phase elements
 //! ([`sine`]); Fourier sine/cosine mode sets for the SCC interaction matrix ([`modes`]); actuator
 //! DMs with influence functions, such as the 11x11 ALPAO DM97 of the lab and a 32x32 DM
-//! ([`actuator`]).
+//! ([`actuator`]). Each is also a wavelength-aware phase element with an adjoint ([`opd`]).
 //!
 //! ```
 //! use dm::{SineWave, SineWaveSet, Origin};
@@ -21,6 +21,7 @@
 pub mod actuator;
 pub mod error;
 pub mod modes;
+pub mod opd;
 pub mod sine;
 
 pub use actuator::{fit_sines, ActuatorDm, ActuatorDmConfig, SineFit, StrokePolicy, StrokeReport};
@@ -33,3 +34,4 @@ pub fn surface_to_phase(surface: f64, wavelength: f64) -> f64 {
     4.0 * std::f64::consts::PI * surface / wavelength
 }
 pub use modes::{FourierMode, FourierModeSet, Quadrature};
+pub use opd::ModalPhase;

@@ -106,7 +106,7 @@ impl Element for PhaseScreen {
 }
 
 /// Checks that a map has the grid's shape.
-fn check_map(context: &'static str, grid: &Grid, map: &Array2<f64>) -> Result<()> {
+pub(crate) fn check_map(context: &'static str, grid: &Grid, map: &Array2<f64>) -> Result<()> {
     if map.dim() == (grid.n(), grid.n()) {
         Ok(())
     } else {

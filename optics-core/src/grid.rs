@@ -5,6 +5,16 @@
 //! `x = (col - origin) * pixel_scale`, `y = (row - origin) * pixel_scale`: **columns run along
 //! +x, rows along +y** (row 0 at the bottom, as FITS viewers such as DS9 display it). The
 //! coordinates of pixel centres come from here only.
+//!
+//! ## Focal grids fixed in angle
+//! A plain focal grid is in `lambda/D` at whatever wavelength the wavefront has (today's
+//! monochromatic convention). A focal grid with a **reference wavelength**
+//! ([`Grid::with_reference_wavelength`]) has pixels of `pixel_scale` `lambda_ref/D`: it is fixed
+//! in angle (a detector), and at a wavelength `lambda` it samples `pixel_scale lambda_ref /
+//! lambda` `lambda/D` per pixel ([`Grid::at_wavelength`]). [`Grid::focal_in_angle`] names the
+//! pixel in radians for a pupil of diameter `D` metres (the same thing, with `lambda_ref` the
+//! wavelength whose `lambda/D` is one pixel). [`crate::FraunhoferPropagator`] rescales by
+//! `lambda_ref / lambda`.
 
 use crate::error::{check_positive, check_size, Error, Result};
 
@@ -27,6 +37,8 @@ pub struct Grid {
     pixel_scale: f64,
     origin: f64,
     plane: Plane,
+    /// `Some(lambda_ref)` (metres): a focal grid fixed in angle, pixels in `lambda_ref/D`.
+    reference_wavelength: Option<f64>,
 }
 
 impl Grid {
@@ -70,6 +82,60 @@ impl Grid {
             pixel_scale,
             origin,
             plane,
+            reference_wavelength: None,
+        })
+    }
+
+    /// This focal grid fixed in angle: its pixel is `pixel_scale` `lambda_ref/D` at the
+    /// reference wavelength `reference_wavelength` (metres, > 0), whatever the wavefront's
+    /// wavelength (module docs). Errors for a pupil grid.
+    pub fn with_reference_wavelength(mut self, reference_wavelength: f64) -> Result<Self> {
+        if self.plane != Plane::Focal {
+            return Err(Error::GridMismatch {
+                context: "Grid::with_reference_wavelength",
+                expected: "a focal-plane grid".into(),
+                found: format!("{self:?}"),
+            });
+        }
+        self.reference_wavelength = Some(check_positive(
+            "reference wavelength",
+            reference_wavelength,
+        )?);
+        Ok(self)
+    }
+
+    /// A focal grid of `n` pixels of `pixel_angle` radians on the sky for a pupil of
+    /// `pupil_diameter` metres (FFT convention, axis at index `n / 2`): one pixel is one
+    /// `lambda_ref/D` for `lambda_ref = pixel_angle D`, which is how it is stored.
+    pub fn focal_in_angle(n: usize, pixel_angle: f64, pupil_diameter: f64) -> Result<Self> {
+        check_positive("pixel angle (rad)", pixel_angle)?;
+        check_positive("pupil diameter (m)", pupil_diameter)?;
+        Self::focal(n, 1.0)?.with_reference_wavelength(pixel_angle * pupil_diameter)
+    }
+
+    /// The reference wavelength (metres) of a focal grid fixed in angle, `None` for a grid in
+    /// `lambda/D` of the wavefront's own wavelength (and for pupil grids).
+    pub fn reference_wavelength(&self) -> Option<f64> {
+        self.reference_wavelength
+    }
+
+    /// The same pixels seen at `wavelength` (metres): for a grid fixed in angle, pixels of
+    /// `pixel_scale lambda_ref / lambda` `lambda/D` and no reference wavelength (the sampling a
+    /// propagator computes at that wavelength); any other grid is returned unchanged. At
+    /// `lambda = lambda_ref` the pixel scale is the grid's own, bit for bit.
+    pub fn at_wavelength(&self, wavelength: f64) -> Result<Self> {
+        check_positive("wavelength", wavelength)?;
+        Ok(match self.reference_wavelength {
+            None => *self,
+            Some(reference) => Self {
+                pixel_scale: if reference == wavelength {
+                    self.pixel_scale
+                } else {
+                    self.pixel_scale * reference / wavelength
+                },
+                reference_wavelength: None,
+                ..*self
+            },
         })
     }
 
@@ -115,10 +181,17 @@ impl Grid {
         self.n as f64 * self.pixel_scale
     }
 
-    /// Checks that `other` equals this grid (same size, scale, origin and plane).
+    /// Checks that `other` equals this grid (same size, scale, origin, plane and reference
+    /// wavelength).
     pub fn check_same(&self, other: &Grid, context: &'static str) -> Result<()> {
+        let same_reference = match (self.reference_wavelength, other.reference_wavelength) {
+            (None, None) => true,
+            (Some(a), Some(b)) => (a - b).abs() <= 1e-12 * a,
+            _ => false,
+        };
         if self.n == other.n
             && self.plane == other.plane
+            && same_reference
             && (self.pixel_scale - other.pixel_scale).abs() <= 1e-12 * self.pixel_scale
             && (self.origin - other.origin).abs() <= 1e-9
         {
@@ -159,5 +232,33 @@ mod tests {
         assert!(Grid::pupil(8, -1.0).is_err());
         assert!(Grid::pupil(8, f64::NAN).is_err());
         assert!(Grid::focal(MAX_GRID_SIZE + 1, 1.0).is_err());
+        assert!(Grid::pupil_across(8)
+            .unwrap()
+            .with_reference_wavelength(1e-6)
+            .is_err());
+        assert!(Grid::focal(8, 0.5)
+            .unwrap()
+            .with_reference_wavelength(-1e-6)
+            .is_err());
+    }
+
+    #[test]
+    fn a_grid_fixed_in_angle_rescales_with_the_wavelength() {
+        let g = Grid::focal(64, 0.25)
+            .unwrap()
+            .with_reference_wavelength(1.6e-6)
+            .unwrap();
+        assert_eq!(g.at_wavelength(1.6e-6).unwrap(), Grid::focal(64, 0.25).unwrap());
+        // Twice the wavelength: lambda/D is twice as wide, so a pixel is half a lambda/D.
+        let long = g.at_wavelength(3.2e-6).unwrap();
+        assert!((long.pixel_scale() - 0.125).abs() < 1e-15);
+        assert_eq!(long.origin(), g.origin());
+        // The fixed-angle grid differs from the plain one it samples at lambda_ref.
+        assert!(g.check_same(&Grid::focal(64, 0.25).unwrap(), "test").is_err());
+        // 8 m pupil, 20 mas pixels: lambda_ref = 0.02 / 206264.8 * 8 m.
+        let sky = Grid::focal_in_angle(32, 0.02 / 206_264.806, 8.0).unwrap();
+        let lref = sky.reference_wavelength().unwrap();
+        assert!((lref - 7.757e-7).abs() < 1e-10, "{lref}");
+        assert_eq!(sky.pixel_scale(), 1.0);
     }
 }

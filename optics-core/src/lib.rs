@@ -39,7 +39,9 @@ pub mod error;
 pub mod fft;
 pub mod grid;
 pub mod health;
+pub mod fraunhofer;
 pub mod mft;
+pub mod opd;
 pub mod operator;
 pub mod points;
 pub mod propagator;
@@ -48,7 +50,7 @@ pub mod stats;
 pub mod wavefront;
 pub mod zernike;
 
-#[cfg(feature = "testkit")]
+#[cfg(any(test, feature = "testkit"))]
 pub mod testkit;
 
 pub use detector::Detector;
@@ -57,7 +59,9 @@ pub use error::{Error, Result};
 pub use fft::{image_size_for_beam_ratio, FftFloat, FftPropagator, FftScratch, Precision};
 pub use grid::{Grid, Plane};
 pub use health::{ensure_finite, Field, FiniteCheck};
+pub use fraunhofer::FraunhoferPropagator;
 pub use mft::{MftPropagator, MftScratch};
+pub use opd::{OpdElement, Passage};
 pub use operator::{Element, Operator, Scratch, System};
 pub use points::{disc_points, FocalPoints};
 pub use screens::{weighted_mean, weighted_rms, PowerLawScreen, RmsBand, Screen};

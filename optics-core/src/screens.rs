@@ -22,6 +22,7 @@
 
 use crate::element::{AmplitudeMask, PhaseScreen};
 use crate::error::{check_positive, check_range, check_size, Error, Result};
+use crate::opd::OpdElement;
 use crate::grid::Grid;
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -257,6 +258,12 @@ impl PowerLawScreen {
         PhaseScreen::new(*grid, self.generate(grid, weight, seed)?)
     }
 
+    /// An optical path difference element (the screen in metres: `rms` is metres of OPD, e.g.
+    /// the paper's 40 nm), giving `2 pi s / lambda` at each wavefront's wavelength.
+    pub fn opd_screen(&self, grid: &Grid, weight: &Array2<f64>, seed: u64) -> Result<OpdElement> {
+        OpdElement::new(*grid, self.generate(grid, weight, seed)?)
+    }
+
     /// An amplitude error element `1 + s` (the screen as a fractional amplitude error).
     pub fn amplitude_screen(
         &self,
@@ -323,6 +330,31 @@ mod tests {
             .zip(b.iter())
             .all(|(x, y)| x.to_bits() == y.to_bits()));
         assert!(a.iter().zip(c.iter()).any(|(x, y)| x != y));
+    }
+
+    #[test]
+    fn screens_are_elements_with_adjoints_and_the_opd_screen_is_in_metres() {
+        use crate::testkit::{assert_adjoint, random_wavefront};
+        use crate::Operator;
+        let g = Grid::pupil_across(24).unwrap();
+        let w = Array2::ones((24, 24));
+        let phase = PowerLawScreen::new(-2.0, 0.3).unwrap();
+        let opd = PowerLawScreen::new(-2.0, 40e-9).unwrap();
+        let amp = PowerLawScreen::new(-2.0, 0.01).unwrap();
+        assert_adjoint(&phase.phase_screen(&g, &w, 1).unwrap(), 1.6e-6, 1, 1e-12);
+        assert_adjoint(&amp.amplitude_screen(&g, &w, 2).unwrap(), 1.6e-6, 2, 1e-12);
+        let el = opd.opd_screen(&g, &w, 3).unwrap();
+        assert_adjoint(&el, 1.6e-6, 3, 1e-12);
+        // Same map as `generate`; at 1.6 um its 40 nm rms is 2 pi 40e-9 / 1.6e-6 rad rms.
+        let map = opd.generate(&g, &w, 3).unwrap();
+        assert_eq!(el.map(), &map);
+        let rad = el.phase_at(1.6e-6).unwrap();
+        let expected = 2.0 * std::f64::consts::PI * 40e-9 / 1.6e-6;
+        let band = opd.generate_parts(&g, &w, 3).unwrap().band_limited;
+        let ratio = weighted_rms(&rad, &w) / weighted_rms(&map, &w);
+        assert!((ratio * weighted_rms(&band, &w) - expected).abs() < 1e-12);
+        let x = random_wavefront(g, 1.6e-6, 4);
+        assert_eq!(el.forward(&x).unwrap().grid(), &g);
     }
 
     #[test]

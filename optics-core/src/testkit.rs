@@ -1,7 +1,9 @@
 //! Test support shared by every crate (feature `testkit`): proptest strategies, a naive DFT
-//! reference and a field comparison.
+//! reference, a field comparison and the dot-product test of an operator's adjoint
+//! ([`assert_adjoint`], `<A x, y> = <x, A* y>` on random complex inputs).
 
 use crate::grid::Grid;
+use crate::operator::Operator;
 use crate::wavefront::Wavefront;
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -132,5 +134,57 @@ pub fn reference_fft(
         Array2::from_shape_fn((p, p), |(r, c)| a[[r + off, c + off]] * g(c) * g(r) * norm)
     } else {
         Array2::from_shape_fn((n, n), |(ky, kx)| a[[ky, kx]] * f(kx) * f(ky) * norm)
+    }
+}
+
+/// A pseudo-random wavefront on `grid` at `wavelength` (samples as [`random_field`]).
+pub fn random_wavefront(grid: Grid, wavelength: f64, seed: u64) -> Wavefront {
+    Wavefront::from_field(random_field(grid.n(), seed), grid, wavelength)
+        .expect("the field has the grid's shape and the wavelength is checked by the caller")
+}
+
+/// The inner product `<a, b> = sum a conj(b)` of two fields.
+pub fn inner_product(a: &Wavefront, b: &Wavefront) -> Complex64 {
+    a.as_slice()
+        .iter()
+        .zip(b.as_slice())
+        .map(|(x, y)| x * y.conj())
+        .sum()
+}
+
+/// The dot-product test of an operator's adjoint on random complex inputs: with `x` random on
+/// the input grid and `y` random on the output grid (both from `seed`, at `wavelength`),
+/// returns `|<A x, y> - <x, A* y>| / max(|<A x, y>|, |<x, A* y>|)`.
+pub fn adjoint_mismatch(op: &dyn Operator, wavelength: f64, seed: u64) -> crate::Result<f64> {
+    let x = random_wavefront(*op.input_grid(), wavelength, seed);
+    let y = random_wavefront(*op.output_grid(), wavelength, seed ^ 0x9e37_79b9_7f4a_7c15);
+    let lhs = inner_product(&op.forward(&x)?, &y);
+    let rhs = inner_product(&x, &op.backward(&y)?);
+    Ok((lhs - rhs).norm() / lhs.norm().max(rhs.norm()).max(1e-300))
+}
+
+/// Panics unless `op` passes the dot-product test `<A x, y> = <x, A* y>` to `tol` (relative,
+/// see [`adjoint_mismatch`]) and its non-allocating `forward_into` / `backward_into`, called
+/// twice with one scratch into junk-filled outputs on another grid, give the allocating
+/// `forward` / `backward` bit for bit (RustFFT's habit).
+pub fn assert_adjoint(op: &dyn Operator, wavelength: f64, seed: u64, tol: f64) {
+    let d = adjoint_mismatch(op, wavelength, seed).expect("the operator applies");
+    assert!(d <= tol, "<Ax, y> and <x, A*y> differ by {d:e} (tolerance {tol:e})");
+    let x = random_wavefront(*op.input_grid(), wavelength, seed.wrapping_add(1));
+    let y = random_wavefront(*op.output_grid(), wavelength, seed.wrapping_add(2));
+    let (ax, aty) = (op.forward(&x).unwrap(), op.backward(&y).unwrap());
+    let junk_grid = Grid::pupil_across(3).expect("a valid grid");
+    let mut scratch = op.make_scratch();
+    for _ in 0..2 {
+        let mut out = Wavefront::flat(junk_grid, 1.0).expect("a valid wavefront");
+        out.field_mut().fill(Complex64::new(f64::NAN, 7.0));
+        op.forward_into(&x, &mut out, &mut scratch).unwrap();
+        assert_eq!(out.field(), ax.field(), "forward_into differs from forward");
+        assert_eq!(out.grid(), op.output_grid());
+        assert_eq!(out.wavelength(), wavelength);
+        out.field_mut().fill(Complex64::new(f64::NAN, 7.0));
+        op.backward_into(&y, &mut out, &mut scratch).unwrap();
+        assert_eq!(out.field(), aty.field(), "backward_into differs from backward");
+        assert_eq!(out.grid(), op.input_grid());
     }
 }

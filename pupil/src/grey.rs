@@ -84,3 +84,14 @@ pub fn open_area(grid: &Grid, mask: &Array2<f64>) -> f64 {
 pub fn as_element(grid: &Grid, mask: Array2<f64>) -> Result<AmplitudeMask> {
     Ok(AmplitudeMask::new(*grid, mask)?)
 }
+
+/// The grey transmission of `aperture` on `grid` ([`grey_mask`]) as an amplitude element: an
+/// [`optics_core::Element`] whose adjoint is itself (a real mask), the same numbers as
+/// `grey_mask` applied by hand.
+pub fn grey_element(
+    grid: &Grid,
+    aperture: &impl Aperture,
+    supersampling: usize,
+) -> Result<AmplitudeMask> {
+    as_element(grid, grey_mask(grid, aperture, supersampling)?)
+}

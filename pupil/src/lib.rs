@@ -3,7 +3,8 @@
 //! Telescope apertures as grey-scale amplitude masks on an [`optics_core::Grid`]: the clear
 //! circular pupil of the paper's section 2 ([`circular`]), and the obstructed pupils with
 //! spiders of section 3 (the GPI pupil, Lyot stops: [`obstructed`]). Every mask is made by
-//! supersampled mean binning ([`grey`]) without allocating the supersampled array.
+//! supersampled mean binning ([`grey`]) without allocating the supersampled array, and is an
+//! amplitude [`optics_core::Element`] ([`grey_element`]; self-adjoint, a real mask).
 //!
 //! ```
 //! use optics_core::Grid;
@@ -24,5 +25,5 @@ pub mod obstructed;
 
 pub use circular::{circular_pupil, Circular};
 pub use error::{Error, Result};
-pub use grey::{as_element, grey_mask, open_area, Aperture};
+pub use grey::{as_element, grey_element, grey_mask, open_area, Aperture};
 pub use obstructed::{gpi, ObstructedAperture, Spider};

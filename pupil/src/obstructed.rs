@@ -240,6 +240,11 @@ impl ObstructedAperture {
         }
         grey_mask(grid, self, supersampling)
     }
+
+    /// [`ObstructedAperture::mask`] as an amplitude element (self-adjoint).
+    pub fn element(&self, grid: &Grid, supersampling: usize) -> Result<optics_core::AmplitudeMask> {
+        crate::grey::as_element(grid, self.mask(grid, supersampling)?)
+    }
 }
 
 /// `int_{u0}^{u1} sqrt(max(R^2 - u^2, 0)) du`.
