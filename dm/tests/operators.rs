@@ -32,7 +32,10 @@ fn sine_waves_are_phase_elements_in_radians_at_the_design_wavelength() {
     // At the design wavelength: the phase screen of `SineWaveSet::element`, bit for bit.
     let x = random_wavefront(g, LAMBDA, 1);
     let screen = set.element(&g).unwrap();
-    assert_eq!(el.forward(&x).unwrap().field(), screen.forward(&x).unwrap().field());
+    assert_eq!(
+        el.forward(&x).unwrap().field(),
+        screen.forward(&x).unwrap().field()
+    );
     assert_adjoint(&el, LAMBDA, 2, 1e-12);
     assert_adjoint(&el, 2.2e-6, 3, 1e-12);
     // At another wavelength the phase (measured on the field) is Phi lambda_ref / lambda.
@@ -42,7 +45,9 @@ fn sine_waves_are_phase_elements_in_radians_at_the_design_wavelength() {
     for (e, p) in out.field().iter().zip(&phi) {
         assert!((e.arg() - 0.5 * p).abs() < 1e-13);
     }
-    let single = set.waves[0].opd_element(&g, Origin::Corner, LAMBDA).unwrap();
+    let single = set.waves[0]
+        .opd_element(&g, Origin::Corner, LAMBDA)
+        .unwrap();
     let one = SineWaveSet::new(vec![set.waves[0]], Origin::Corner);
     assert_eq!(single.map(), &one.phase_map(&g).unwrap());
 }
@@ -67,7 +72,9 @@ fn fourier_mode_coefficients_apply_as_one_phase_element() {
 fn the_actuator_surface_is_a_reflective_element_with_4_pi_s_over_lambda() {
     let g = Grid::pupil_across(40).unwrap();
     let mut dm = ActuatorDm::alpao_dm97();
-    let c: Vec<f64> = (0..97).map(|k| ((k * 37 % 11) as f64 - 5.0) * 2e-8).collect();
+    let c: Vec<f64> = (0..97)
+        .map(|k| ((k * 37 % 11) as f64 - 5.0) * 2e-8)
+        .collect();
     dm.set_commands(&c).unwrap();
     let mut el = dm.surface_element(&g).unwrap();
     // The same phase as `ActuatorDm::phase_map`, bit for bit, at two wavelengths.

@@ -177,7 +177,9 @@ impl Operator for FraunhoferPropagator {
         let s = s.get_mut::<FraunhoferScratch>("FraunhoferPropagator")?;
         s.sampled.retarget(*self.sampled_grid(), self.wavelength);
         s.sampled.as_mut_slice().copy_from_slice(from.as_slice());
-        self.plan.operator().backward_into(&s.sampled, to, &mut s.plan)
+        self.plan
+            .operator()
+            .backward_into(&s.sampled, to, &mut s.plan)
     }
 }
 
@@ -265,7 +267,11 @@ mod tests {
         assert!(prop.uses_fft());
         let x = random_wavefront(pupil, 0.5 * LAMBDA_REF, 8);
         let sampled = focal.at_wavelength(0.5 * LAMBDA_REF).unwrap();
-        assert_field_close(prop.forward(&x).unwrap().field(), &naive_dft(&x, &sampled), 1e-12);
+        assert_field_close(
+            prop.forward(&x).unwrap().field(),
+            &naive_dft(&x, &sampled),
+            1e-12,
+        );
     }
 
     /// Radius (lambda_ref/D) of the first minimum of `intensity` along +x from the axis
@@ -309,11 +315,9 @@ mod tests {
             );
             broadband += &psf;
         }
-        // The reference wavelength took the FFT (96 = 1 / (dx du)), the others the MFT.
-        assert_eq!(
-            props.iter().map(|p| p.uses_fft()).collect::<Vec<_>>(),
-            [false, true, false]
-        );
+        // A 96 px detector of 1/32 lambda_ref/D is no integer padding of the 64 px pupil at any
+        // of the three (it would need 2048 px at lambda_ref): every plan is an MFT.
+        assert!(props.iter().all(|p| !p.uses_fft()));
         // The sum blurs the rings: no zero left near the reference ring.
         let ring_ref = (1.2197_f64 * 32.0).round() as usize + 48;
         assert!(broadband[[48, ring_ref]] > 1e-3 * broadband[[48, 48]]);

@@ -248,13 +248,18 @@ mod tests {
             .unwrap()
             .with_reference_wavelength(1.6e-6)
             .unwrap();
-        assert_eq!(g.at_wavelength(1.6e-6).unwrap(), Grid::focal(64, 0.25).unwrap());
+        assert_eq!(
+            g.at_wavelength(1.6e-6).unwrap(),
+            Grid::focal(64, 0.25).unwrap()
+        );
         // Twice the wavelength: lambda/D is twice as wide, so a pixel is half a lambda/D.
         let long = g.at_wavelength(3.2e-6).unwrap();
         assert!((long.pixel_scale() - 0.125).abs() < 1e-15);
         assert_eq!(long.origin(), g.origin());
         // The fixed-angle grid differs from the plain one it samples at lambda_ref.
-        assert!(g.check_same(&Grid::focal(64, 0.25).unwrap(), "test").is_err());
+        assert!(g
+            .check_same(&Grid::focal(64, 0.25).unwrap(), "test")
+            .is_err());
         // 8 m pupil, 20 mas pixels: lambda_ref = 0.02 / 206264.8 * 8 m.
         let sky = Grid::focal_in_angle(32, 0.02 / 206_264.806, 8.0).unwrap();
         let lref = sky.reference_wavelength().unwrap();

@@ -186,7 +186,9 @@ mod tests {
     use crate::testkit::{assert_adjoint, random_wavefront};
 
     fn ramp(n: usize) -> Array2<f64> {
-        Array2::from_shape_fn((n, n), |(r, c)| 1e-7 * (0.3 * r as f64 - 0.7 * c as f64 + 0.1))
+        Array2::from_shape_fn((n, n), |(r, c)| {
+            1e-7 * (0.3 * r as f64 - 0.7 * c as f64 + 0.1)
+        })
     }
 
     #[test]
@@ -204,7 +206,9 @@ mod tests {
         // A reflective surface counts twice: the same map reflected at 2 lambda gives the
         // transmitted phase at lambda.
         let mirror = OpdElement::reflective(g, ramp(8)).unwrap();
-        let reflected = mirror.forward(&Wavefront::flat(g, 2.0 * lambda).unwrap()).unwrap();
+        let reflected = mirror
+            .forward(&Wavefront::flat(g, 2.0 * lambda).unwrap())
+            .unwrap();
         for (e1, e2) in short.field().iter().zip(reflected.field()) {
             assert!((e1 - e2).norm() < 1e-14);
         }
@@ -219,8 +223,14 @@ mod tests {
         // Bit for bit the phase screen of the same radians at the reference wavelength.
         let x = random_wavefront(g, 1.65e-6, 4);
         let screen = crate::PhaseScreen::new(g, phase.clone()).unwrap();
-        assert_eq!(el.forward(&x).unwrap().field(), screen.forward(&x).unwrap().field());
-        assert_eq!(el.backward(&x).unwrap().field(), screen.backward(&x).unwrap().field());
+        assert_eq!(
+            el.forward(&x).unwrap().field(),
+            screen.forward(&x).unwrap().field()
+        );
+        assert_eq!(
+            el.backward(&x).unwrap().field(),
+            screen.backward(&x).unwrap().field()
+        );
         // At twice the wavelength, half the phase; the OPD is phase lambda_ref / (2 pi).
         for (a, b) in el.phase_at(3.3e-6).unwrap().iter().zip(&phase) {
             assert!((a - 0.5 * b).abs() < 1e-15);
@@ -228,7 +238,12 @@ mod tests {
         let opd = el.opd();
         assert!((opd[[3, 1]] - phase[[3, 1]] * 1.65e-6 / (2.0 * PI)).abs() < 1e-22);
         assert_adjoint(&el, 1.65e-6, 11, 1e-12);
-        assert_adjoint(&OpdElement::reflective(g, ramp(6)).unwrap(), 0.8e-6, 12, 1e-12);
+        assert_adjoint(
+            &OpdElement::reflective(g, ramp(6)).unwrap(),
+            0.8e-6,
+            12,
+            1e-12,
+        );
         let x = random_wavefront(g, 1e-6, 3);
         let y = el.backward(&el.forward(&x).unwrap()).unwrap();
         crate::testkit::assert_field_close(y.field(), x.field(), 1e-15);

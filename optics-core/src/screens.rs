@@ -22,8 +22,8 @@
 
 use crate::element::{AmplitudeMask, PhaseScreen};
 use crate::error::{check_positive, check_range, check_size, Error, Result};
-use crate::opd::OpdElement;
 use crate::grid::Grid;
+use crate::opd::OpdElement;
 use ndarray::Array2;
 use num_complex::Complex64;
 use rand::SeedableRng;

@@ -169,7 +169,10 @@ pub fn adjoint_mismatch(op: &dyn Operator, wavelength: f64, seed: u64) -> crate:
 /// `forward` / `backward` bit for bit (RustFFT's habit).
 pub fn assert_adjoint(op: &dyn Operator, wavelength: f64, seed: u64, tol: f64) {
     let d = adjoint_mismatch(op, wavelength, seed).expect("the operator applies");
-    assert!(d <= tol, "<Ax, y> and <x, A*y> differ by {d:e} (tolerance {tol:e})");
+    assert!(
+        d <= tol,
+        "<Ax, y> and <x, A*y> differ by {d:e} (tolerance {tol:e})"
+    );
     let x = random_wavefront(*op.input_grid(), wavelength, seed.wrapping_add(1));
     let y = random_wavefront(*op.output_grid(), wavelength, seed.wrapping_add(2));
     let (ax, aty) = (op.forward(&x).unwrap(), op.backward(&y).unwrap());
@@ -184,7 +187,11 @@ pub fn assert_adjoint(op: &dyn Operator, wavelength: f64, seed: u64, tol: f64) {
         assert_eq!(out.wavelength(), wavelength);
         out.field_mut().fill(Complex64::new(f64::NAN, 7.0));
         op.backward_into(&y, &mut out, &mut scratch).unwrap();
-        assert_eq!(out.field(), aty.field(), "backward_into differs from backward");
+        assert_eq!(
+            out.field(),
+            aty.field(),
+            "backward_into differs from backward"
+        );
         assert_eq!(out.grid(), op.input_grid());
     }
 }
