@@ -7,6 +7,12 @@
 //! (Soummer et al. 2007) for any focal sampling, [`FocalPoints`] for the exact field at a few
 //! points, Bessel functions, and the robust statistics the paper's contrast uses.
 //!
+//! The wavelength is used, not carried: an [`OpdElement`] is an optical path in metres whose
+//! phase `2 pi OPD / lambda` is read at each wavefront's wavelength, and a focal [`Grid`] can be
+//! fixed in angle ([`Grid::with_reference_wavelength`]) so that a [`FraunhoferPropagator`]
+//! planned per wavelength rescales by `lambda_ref / lambda` (FFT at an integer padding, MFT
+//! otherwise).
+//!
 //! ## Quick start: the PSF of a square pupil
 //! ```
 //! use optics_core::{Grid, Wavefront, FftPropagator};
