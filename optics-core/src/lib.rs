@@ -7,6 +7,12 @@
 //! (Soummer et al. 2007) for any focal sampling, [`FocalPoints`] for the exact field at a few
 //! points, Bessel functions, and the robust statistics the paper's contrast uses.
 //!
+//! The wavelength is used, not carried: an [`OpdElement`] is an optical path in metres whose
+//! phase `2 pi OPD / lambda` is read at each wavefront's wavelength, and a focal [`Grid`] can be
+//! fixed in angle ([`Grid::with_reference_wavelength`]) so that a [`FraunhoferPropagator`]
+//! planned per wavelength rescales by `lambda_ref / lambda` (FFT at an integer padding, MFT
+//! otherwise).
+//!
 //! ## Quick start: the PSF of a square pupil
 //! ```
 //! use optics_core::{Grid, Wavefront, FftPropagator};
@@ -37,9 +43,11 @@ pub mod detector;
 pub mod element;
 pub mod error;
 pub mod fft;
+pub mod fraunhofer;
 pub mod grid;
 pub mod health;
 pub mod mft;
+pub mod opd;
 pub mod operator;
 pub mod points;
 pub mod propagator;
@@ -48,16 +56,18 @@ pub mod stats;
 pub mod wavefront;
 pub mod zernike;
 
-#[cfg(feature = "testkit")]
+#[cfg(any(test, feature = "testkit"))]
 pub mod testkit;
 
 pub use detector::Detector;
 pub use element::{AmplitudeMask, PhaseScreen};
 pub use error::{Error, ParamError, ParamResult, ParamValue, Result};
 pub use fft::{image_size_for_beam_ratio, FftFloat, FftPropagator, FftScratch, Precision};
+pub use fraunhofer::FraunhoferPropagator;
 pub use grid::{Grid, Plane};
 pub use health::{ensure_finite, FiniteCheck};
 pub use mft::{MftPropagator, MftScratch};
+pub use opd::{OpdElement, Passage};
 pub use operator::{Element, Operator, Scratch, System};
 pub use points::{disc_points, FocalPoints};
 pub use screens::{weighted_mean, weighted_rms, PowerLawScreen, RmsBand, Screen};
