@@ -113,15 +113,16 @@ impl FraunhoferPropagator {
         if (l - self.wavelength).abs() <= 1e-12 * self.wavelength {
             Ok(())
         } else {
-            Err(Error::OutOfRange {
-                name: "wavefront wavelength (m)",
-                value: l,
-                allowed: format!(
+            Err(crate::ParamError::new(
+                "wavefront wavelength (m)",
+                l,
+                format!(
                     "{} m, the wavelength this propagator was planned for (make one per \
                      wavelength)",
                     self.wavelength
                 ),
-            })
+            )
+            .into())
         }
     }
 }

@@ -8,7 +8,7 @@
 //! crate-level convention). A broadband run applies the same element at every wavelength; the
 //! phase scales as `1 / lambda` (tested: doubling the wavelength halves it).
 
-use crate::error::{check_positive, Error, Result};
+use crate::error::{check_positive, Result};
 use crate::grid::Grid;
 use crate::operator::Element;
 use crate::wavefront::Wavefront;
@@ -152,13 +152,7 @@ impl OpdElement {
     fn apply(&self, wf: &mut Wavefront, sign: f64) -> Result<()> {
         self.grid.check_same(wf.grid(), "OpdElement")?;
         let lambda = wf.wavelength();
-        if !(lambda.is_finite() && lambda > 0.0) {
-            return Err(Error::OutOfRange {
-                name: "wavefront wavelength",
-                value: lambda,
-                allowed: "finite and > 0".into(),
-            });
-        }
+        check_positive("wavefront wavelength", lambda)?;
         let (k, d) = self.phase_factors(lambda);
         Zip::from(wf.field_mut())
             .and(&self.map)
