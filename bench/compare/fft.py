@@ -18,7 +18,7 @@ def check_field(n):
 
 def factors(ref):
     """Input factor a (per padded index) and output factor b (per focal index, with the
-    sqrt(dx du) normalisation), as in optics-core/src/fft.rs."""
+    sqrt(dx du) normalisation), as in optics-core/src/fft/."""
     n = ref["n"]
     g, f = ref["grid"], ref["focal"]
     dx, du = g["pixel_scale"], f["pixel_scale"]
