@@ -86,9 +86,7 @@ impl PhaseScreen {
 
     fn apply(&self, wf: &mut Wavefront, sign: f64) -> Result<()> {
         self.grid.check_same(wf.grid(), "PhaseScreen")?;
-        Zip::from(wf.field_mut())
-            .and(&self.phase)
-            .par_for_each(|e, &p| *e *= Complex64::from_polar(1.0, sign * p));
+        multiply_by_phase(wf, &self.phase, |p| sign * p);
         Ok(())
     }
 }
@@ -103,6 +101,18 @@ impl Element for PhaseScreen {
     fn backward_in_place(&self, wf: &mut Wavefront) -> Result<()> {
         self.apply(wf, -1.0)
     }
+}
+
+/// `E <- exp(i phase(m)) E` per pixel, `m` the map's value there (the one pass of every
+/// phase-type element; `phase` gives radians).
+pub(crate) fn multiply_by_phase(
+    wf: &mut Wavefront,
+    map: &Array2<f64>,
+    phase: impl Fn(f64) -> f64 + Sync + Send,
+) {
+    Zip::from(wf.field_mut())
+        .and(map)
+        .par_for_each(|e, &m| *e *= Complex64::from_polar(1.0, phase(m)));
 }
 
 /// Checks that a map has the grid's shape.

@@ -12,8 +12,7 @@ use crate::error::{check_positive, Result};
 use crate::grid::Grid;
 use crate::operator::Element;
 use crate::wavefront::Wavefront;
-use ndarray::{Array2, Zip};
-use num_complex::Complex64;
+use ndarray::Array2;
 use std::f64::consts::PI;
 
 /// How the light meets an [`OpdElement`]'s map.
@@ -154,9 +153,7 @@ impl OpdElement {
         let lambda = wf.wavelength();
         check_positive("wavefront wavelength", lambda)?;
         let (k, d) = self.phase_factors(lambda);
-        Zip::from(wf.field_mut())
-            .and(&self.map)
-            .par_for_each(|e, &s| *e *= Complex64::from_polar(1.0, sign * (k * s / d)));
+        crate::element::multiply_by_phase(wf, &self.map, |s| sign * (k * s / d));
         Ok(())
     }
 }
