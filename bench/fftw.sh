@@ -2,7 +2,7 @@
 # Builds the FFTW comparison program (bench/fftw_bench.c, FFTW_MEASURE, out of place) into
 # target/fftw_bench (double) and target/fftw_bench_f32 (single, -DSINGLE), installing
 # libfftw3-dev with apt if it is missing. Then
-#   snwfc bench --fftw target/fftw_bench
+#   target/release/snwfc-bench --fftw target/fftw_bench
 # times FFTW in the same run as our FFT (the c32 rows use the _f32 program beside it).
 set -euo pipefail
 cd "$(dirname "$0")/.."

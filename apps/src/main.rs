@@ -57,8 +57,6 @@ enum Command {
     Scc(RunArgs),
     /// Every table of the README's paper sections, regenerated (`--fast`: the CI subset).
     Reproduce(cmd::reproduce::ReproduceArgs),
-    /// Performance report: timings of the hot paths.
-    Bench(cmd::bench::BenchArgs),
 }
 
 fn main() {
@@ -86,7 +84,6 @@ fn main() {
         Command::Coronagraph(a) => cmd::coronagraph::run(a),
         Command::Scc(a) => cmd::scc::run(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
-        Command::Bench(a) => cmd::bench::run(a),
     };
     if let Err(e) = result {
         let msg = format!("{e:#}").replace('\n', " ");

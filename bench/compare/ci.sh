@@ -1,19 +1,20 @@
 #!/usr/bin/env bash
 # CI step of the independent oracles (issue 12, section 4): correctness only, no timing.
-#   bash bench/compare/ci.sh SNWFC_BINARY
-# Exports the inputs and our reference outputs of every compared row
-# (`snwfc bench --export DIR`), then runs `run.py --check-only --require-checks` in the pinned
-# virtual environment (bench/compare/setup.sh makes it, .ci/run calls setup.sh first). Each of
-# the rows below must record its agreement checks and pass them: numpy / pyFFTW FFT, the PSF
-# (numpy, pyFFTW, HCIPy), both Shack-Hartmann slope rows, the GPI APLC (numpy, HCIPy), the SCC
-# interaction-matrix column, the SCC frame and correction step, and the Table 1 null. The rows
+#   bash bench/compare/ci.sh SNWFC_BENCH_BINARY      (from the repository root)
+# Exports the inputs and our reference outputs of every compared row with the bench tool
+# (`snwfc-bench --export DIR`, crate bench/), then runs `run.py --check-only --require-checks`
+# in the pinned virtual environment (bench/compare/setup.sh makes it, .ci/run calls setup.sh
+# first). Each of the rows below must record its agreement checks and pass them: numpy / pyFFTW
+# FFT, the PSF (numpy, pyFFTW, HCIPy), both Shack-Hartmann slope rows, the GPI APLC (numpy,
+# HCIPy), the SCC interaction-matrix column, the SCC frame and correction step, and the Table 1
+# null. The rows
 # scc_calibration, scc_run_cold and scc_run_cached are timing estimates built from these pieces
 # and have no checks of their own. A disagreement, a crash or a row without checks prints one
 # line per failing row, starting with "CI: oracles:", and exits 1; success prints one line with
 # the number of checks and the largest relative difference.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-snwfc="${1:?usage: bench/compare/ci.sh SNWFC_BINARY}"
+tool="${1:?usage: bench/compare/ci.sh SNWFC_BENCH_BINARY}"
 py="$here/.venv/bin/python"
 rows=fft_2048_c64,psf_512_in_2048,shwfs_slopes_closed_form,shwfs_slopes_numeric
 rows=$rows,aplc_gpi_253_in_1012,scc_calibration_mode,scc_frame,scc_correction_step
@@ -24,9 +25,9 @@ if [ ! -x "$py" ]; then
 fi
 ref="$(mktemp -d)"
 trap 'rm -rf "$ref"' EXIT
-if ! "$snwfc" bench --export "$ref/export" >"$ref/export.log" 2>&1; then
+if ! "$tool" --export "$ref/export" >"$ref/export.log" 2>&1; then
     cat "$ref/export.log" >&2
-    echo "CI: oracles: the export (snwfc bench --export) failed" >&2
+    echo "CI: oracles: the export (snwfc-bench --export) failed" >&2
     exit 1
 fi
 rc=0

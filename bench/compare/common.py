@@ -1,4 +1,4 @@
-"""Shared helpers of the comparison scripts: reading what `snwfc bench --export DIR` wrote,
+"""Shared helpers of the comparison scripts: reading what `snwfc-bench --export DIR` wrote,
 checking agreement with our numbers before any timing, timing with median and minimum.
 
 Every row module exposes ``ROWS = {key: function}``; ``function(ref_dir, ctx)`` first runs its

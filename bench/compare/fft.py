@@ -8,7 +8,7 @@ from common import load_json, rel
 
 
 def check_field(n):
-    """The integer formula of apps/src/cmd/bench/compare.rs `fft_check_field`."""
+    """The integer formula of bench/src/compare/export.rs `fft_check_field`."""
     r, c = np.indices((n, n), dtype=np.int64)
     k = (r * r * 7 + c * 13 + r * c * 3) % 1009
     theta = 2.0 * np.pi * k / 1009.0

@@ -1,6 +1,6 @@
 """Driver of the comparison: `python bench/compare/run.py --ref DIR [--rows a,b] [--repeats N]
 [--threads T] [--check-only [--require-checks]]`, where DIR was written by
-`snwfc bench --export DIR`.
+`snwfc-bench --export DIR`.
 
 For each row: the agreement checks first (the script's numbers against ours, tolerances in
 each module); a row that disagrees is not timed and is listed under "failures" (one line on

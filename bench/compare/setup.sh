@@ -4,7 +4,7 @@
 # pins. Needs python3 (3.11: the pins are resolved for it) with the venv module and access to
 # PyPI. Wheels only (`--only-binary :all:`): every pin has a manylinux wheel for CPython 3.11
 # x86_64, so nothing is compiled (25 s on a fresh 2-core machine; 5 s CPU when already there).
-#   bash bench/compare/setup.sh            # then: snwfc bench --compare
+#   bash bench/compare/setup.sh            # then: snwfc-bench --compare
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 py="${PYTHON:-python3}"

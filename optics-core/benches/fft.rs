@@ -1,7 +1,7 @@
 //! Criterion benchmarks of the hot paths of optics-core: the full 2048x2048 FFT propagation
 //! (c64 through wavefronts, c32 through f32 arrays) and the 512-px-pupil PSF in 2048 (f64 and
-//! f32 FFT). `snwfc bench --only fft --fftw target/fftw_bench` puts the same work next to FFTW
-//! in one run. Benchmarks never assert times.
+//! f32 FFT). The repository's `bench/` tool, `snwfc-bench --only fft --fftw target/fftw_bench`,
+//! puts the same work next to FFTW in one run. Benchmarks never assert times.
 
 use criterion::{criterion_main, Criterion};
 use ndarray::Array2;

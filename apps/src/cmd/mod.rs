@@ -1,7 +1,6 @@
 //! One module per subcommand: each loads and validates its config fully before it creates the
 //! output folder, so bad input leaves no file behind.
 
-pub mod bench;
 pub mod coronagraph;
 pub mod lab;
 pub mod null;

@@ -1,4 +1,4 @@
-//! The comparison machinery of `snwfc bench` (issue 6): `--export` writes the reference values
+//! The comparison machinery of `snwfc-bench`: `--export` writes the reference values
 //! the library computes, and the scripts of `bench/compare/` refuse to time work whose numbers
 //! differ from ours.
 //!
@@ -18,9 +18,9 @@ fn repo() -> PathBuf {
 }
 
 fn export(dir: &Path, only: &str) {
-    let out = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+    let out = Command::new(env!("CARGO_BIN_EXE_snwfc-bench"))
         .current_dir(repo())
-        .args(["bench", "--only", only, "--export"])
+        .args(["--only", only, "--export"])
         .arg(dir)
         .output()
         .unwrap();
@@ -182,9 +182,9 @@ fn exported_slopes_are_the_library_slopes_and_scripts_check_them() {
 #[test]
 fn compare_without_the_venv_says_how_to_make_it_and_carries_on() {
     let dir = tempfile::tempdir().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+    let out = Command::new(env!("CARGO_BIN_EXE_snwfc-bench"))
         .current_dir(repo())
-        .args(["bench", "--only", "shwfs", "--repeats", "1", "--compare"])
+        .args(["--only", "shwfs", "--repeats", "1", "--compare"])
         .args(["--python", "/nonexistent/python", "--out"])
         .arg(dir.path())
         .output()
@@ -203,4 +203,19 @@ fn compare_without_the_venv_says_how_to_make_it_and_carries_on() {
     let report = json(&dir.path().join("bench.json"));
     assert!(report["rows"].as_array().unwrap().len() >= 2);
     assert!(report.get("comparison").is_none());
+}
+
+#[test]
+fn repeats_out_of_range_is_bad_input_in_one_line() {
+    for repeats in ["0", "1001"] {
+        let out = Command::new(env!("CARGO_BIN_EXE_snwfc-bench"))
+            .current_dir(repo())
+            .args(["--repeats", repeats, "--only", "shwfs"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains("repeats") && err.contains("[1, 1000]"), "{err}");
+    }
 }
