@@ -15,7 +15,7 @@
 //!   regularisation bounds.
 //!
 //! The factorisations run on one rayon thread (faer splits their reductions by the thread
-//! count): the same bytes for any `RAYON_NUM_THREADS` (issue 7).
+//! count): the same bytes for any `RAYON_NUM_THREADS`.
 //!
 //! **Storage: one contiguous row of `S` per mode** (row-major `modes x measurements`): the
 //! product `S y` is one dot product per mode ([`crate::product`]: eight running sums), in

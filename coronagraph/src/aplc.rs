@@ -11,7 +11,7 @@
 //! ## Planes and grids
 //! - entrance grid: the pupil-plane grid of the entrance pupil and the apodizer (`P x P`);
 //! - Lyot grid: same pixel scale, `L >= P` pixels, centred on the entrance grid (`L - P` even),
-//!   so a stop may extend beyond the geometric pupil (the SCC reference hole, issue 5); outside
+//!   so a stop may extend beyond the geometric pupil (the SCC reference hole); outside
 //!   the entrance grid the Lyot field is the back-propagated masked part alone;
 //! - image grid: `N x N`, `N >= L`, focal pixel `1 / (N dx)` lambda/D, axis at index `N / 2`.
 //!

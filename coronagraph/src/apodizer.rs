@@ -260,7 +260,7 @@ pub fn design_apodizer(
 
 /// Eigenvalues (ascending) and eigenvectors of the real symmetric `s` (lower triangle read).
 ///
-/// Sequential on purpose (issue 7, same seed, same bytes): faer's parallel tridiagonalisation
+/// Sequential on purpose (same input, same bytes): faer's parallel tridiagonalisation
 /// splits its reductions by the thread count, so the last bits of the eigenvectors (and the
 /// apodizer) would change with `RAYON_NUM_THREADS`. The design matrix is at most
 /// [`MAX_DESIGN_SAMPLES`] across (the GPI H mask at 6 samples per lambda/D: about 900), where the

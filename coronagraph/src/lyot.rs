@@ -2,7 +2,7 @@
 //!
 //! It lives on the APLC's *Lyot grid*: a pupil-plane grid with the entrance pupil's pixel
 //! scale, at least as large as the entrance grid and centred on it, so a stop may reach beyond
-//! the geometric pupil (the SCC's off-axis reference hole at 1.5 D, issue 5). Build one from any
+//! the geometric pupil (the SCC's off-axis reference hole at 1.5 D, section 3). Build one from any
 //! [`pupil::Aperture`] (GPI 080m12_04 preset: [`LyotStop::gpi_080m12_04`]) or from a map.
 
 use crate::error::Result;

@@ -1,5 +1,5 @@
 //! Peak memory of the `coronagraph` experiment (paper section 3), estimated from the config
-//! before anything is allocated (issue 12), and the refusal message shared by every
+//! before anything is allocated, and the refusal message shared by every
 //! experiment.
 //!
 //! A large allocation that fails aborts the process, so the estimate must come first: it sums

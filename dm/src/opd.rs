@@ -1,5 +1,5 @@
 //! The DM shapes as wavelength-aware phase elements ([`optics_core::OpdElement`], hence
-//! [`optics_core::Operator`]s with an adjoint), issue 13 items 1 and 2:
+//! [`optics_core::Operator`]s with an adjoint):
 //!
 //! - a [`SineWaveSet`] (eq. 5) and a single [`SineWave`]: amplitudes are radians of wavefront
 //!   phase at a design wavelength `lambda_ref`, so the element is the OPD `Phi lambda_ref /

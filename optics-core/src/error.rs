@@ -1,4 +1,4 @@
-//! Typed errors for `optics-core`, and the workspace's one parameter error (DESIGN.md section 5):
+//! Typed errors for `optics-core`, and the workspace's one parameter error:
 //! [`ParamError`] names the offending parameter, carries its value (a float, an integer or
 //! text, [`ParamValue`]) and the allowed range in words, so a caller (and the CLI) can print one
 //! clear line. Every crate of the workspace wraps it transparently

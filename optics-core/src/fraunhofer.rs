@@ -1,4 +1,4 @@
-//! The Fraunhofer propagator of a broadband run (DESIGN.md section 3, issue 13 item 2): a pupil
+//! The Fraunhofer propagator of a broadband run: a pupil
 //! grid to a focal grid fixed in angle ([`Grid::with_reference_wavelength`]), planned for one
 //! wavelength.
 //!

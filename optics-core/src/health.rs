@@ -1,4 +1,4 @@
-//! Numerical health (issue 7): a NaN or an infinity anywhere in a pipeline stops the run with an
+//! Numerical health: a NaN or an infinity anywhere in a pipeline stops the run with an
 //! error naming the stage, instead of flowing into the images and the reports.
 //!
 //! Every experiment calls [`ensure_finite`] at its stage boundaries (entrance field, phase maps,

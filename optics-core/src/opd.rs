@@ -1,4 +1,4 @@
-//! Phase elements defined by an optical path difference (DESIGN.md section 3, issue 13 item 2):
+//! Phase elements defined by an optical path difference:
 //! the map is a length in metres and the phase it gives is read at the wavefront's wavelength,
 //!
 //! `phi = 2 pi m OPD / lambda`,

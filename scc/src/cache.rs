@@ -1,4 +1,4 @@
-//! The calibration cache (issue 5; issue 7 item 4; issue 12 section 5): the least-squares
+//! The calibration cache: the least-squares
 //! solution of the paper's section 3 correction (the SCC interaction matrix's regularised
 //! inverse) saved to a file keyed by a BLAKE3 of the configuration and of the calibration-format
 //! version (what determines the calibration's bytes, not the crate version, which never

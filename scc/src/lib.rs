@@ -17,7 +17,7 @@
 //!   checksum of its contents.
 //!
 //! ## Architecture note
-//! As DESIGN.md draws it, `coronagraph -> scc`: the SCC camera is a `coronagraph::Aplc` (its
+//! `coronagraph -> scc`: the SCC camera is a `coronagraph::Aplc` (its
 //! one Lyot kernel) plus the reference hole, and propagates only the two Lyot-plane windows
 //! the SCC needs (pupil and reference hole).
 //!

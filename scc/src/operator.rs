@@ -1,6 +1,6 @@
 //! The SCC camera as an [`optics_core::Operator`]: the entrance field (entrance grid, pupil
 //! amplitude included) -> the image-plane field `A` on the `N x N` image grid with the
-//! reference hole open, and its adjoint, so Jacobians follow from the model (issue 13 item 5):
+//! reference hole open, and its adjoint, so Jacobians follow from the model:
 //! `d I / d c = 2 Re(conj(A E0) A(i phi E0))` for a phase mode `phi`.
 //!
 //! Forward: the coronagraph's Lyot kernel on the pupil window and the hole window

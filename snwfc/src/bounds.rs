@@ -1,7 +1,6 @@
-//! The range checks of the experiments' config fields (DESIGN.md section 5: constructors
-//! validate, errors name the TOML field and the allowed range). Each returns the
-//! [`crate::Error::Config`] that names `field`, with the allowed range in the words the
-//! experiments have always printed.
+//! The range checks of the experiments' config fields (constructors validate, errors name the
+//! TOML field and the allowed range). Each returns the [`crate::Error::Config`] that names
+//! `field`, with the allowed range in the words the experiments have always printed.
 
 use crate::error::{config_error, Result};
 

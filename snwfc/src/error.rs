@@ -21,10 +21,10 @@ pub enum Error {
     /// From dm.
     #[error(transparent)]
     Dm(#[from] dm::Error),
-    /// From scc (issue 5).
+    /// From scc.
     #[error(transparent)]
     Scc(#[from] scc::Error),
-    /// From coronagraph (issue 5).
+    /// From coronagraph.
     #[error(transparent)]
     Coronagraph(#[from] coronagraph::Error),
 }

@@ -1,4 +1,4 @@
-//! Peak-memory estimates of the experiments, from the config alone (issue 12), and the refusal
+//! Peak-memory estimates of the experiments, from the config alone, and the refusal
 //! when a run would not fit.
 //!
 //! A large allocation that fails aborts the process, so every experiment estimates its peak

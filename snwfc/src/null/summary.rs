@@ -79,7 +79,7 @@ pub struct Pass {
     pub contrast: Contrasts,
 }
 
-/// `summary.json` of `snwfc null` (stable keys of issue 2, plus more).
+/// `summary.json` of `snwfc null` (stable keys, plus more).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct NullSummary {
     /// Case name.
