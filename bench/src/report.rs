@@ -131,5 +131,6 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
 
 /// Writes `bytes` at `path` atomically ([`scc::cache::write_atomic`]).
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
-    scc::cache::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
+    scc::cache::write_atomic(path, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
 }

@@ -81,10 +81,7 @@ pub fn interleaved(
     let other = if theirs.is_empty() {
         None
     } else {
-        Some((
-            median_and_min(&mut theirs).0,
-            median_and_min(&mut ratios).0,
-        ))
+        Some((median_and_min(&mut theirs).0, median_and_min(&mut ratios).0))
     };
     Ok(Interleaved {
         median: median_and_min(&mut med).0,

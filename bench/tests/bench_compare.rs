@@ -216,6 +216,9 @@ fn repeats_out_of_range_is_bad_input_in_one_line() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{err}");
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-        assert!(err.contains("repeats") && err.contains("[1, 1000]"), "{err}");
+        assert!(
+            err.contains("repeats") && err.contains("[1, 1000]"),
+            "{err}"
+        );
     }
 }

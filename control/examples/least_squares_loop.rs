@@ -28,7 +28,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     im.apply_into(&a, &mut y)?;
     let mut estimate = vec![0.0; modes];
     rec.estimate_into(&y, &mut estimate)?;
-    let err = a.iter().zip(&estimate).map(|(x, e)| (x - e).abs()).fold(0.0, f64::max);
+    let err = a
+        .iter()
+        .zip(&estimate)
+        .map(|(x, e)| (x - e).abs())
+        .fold(0.0, f64::max);
     println!("one reconstruction: max |estimate - command| = {err:.2e}");
 
     // Closed loop y = R (c + a), c += -g S y.
@@ -42,7 +46,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let sum: Vec<f64> = command.iter().zip(&a).map(|(c, a)| c + a).collect();
         if k % 2 == 0 {
             let r = rms(&sum);
-            println!("{k:4}  {r:12.3e}  {:8.2e}  {:9.2e}", r / first, (1.0 - gain).powi(k));
+            println!(
+                "{k:4}  {r:12.3e}  {:8.2e}  {:9.2e}",
+                r / first,
+                (1.0 - gain).powi(k)
+            );
         }
         im.apply_into(&sum, &mut y)?;
         rec.estimate_into(&y, &mut estimate)?;

@@ -37,7 +37,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let raw = contrast::radial_profile(&psf, fft.output_grid_ref(), psf_peak, 1.0, 20.0);
     println!("r (lambda/D)   APLC mean contrast   PSF without coronagraph");
     for (c, r) in curve.iter().zip(&raw).filter(|(c, _)| c.r_lambda_d >= 2.5) {
-        println!("{:12.1}   {:18.3e}   {:23.3e}", c.r_lambda_d, c.mean, r.mean);
+        println!(
+            "{:12.1}   {:18.3e}   {:23.3e}",
+            c.r_lambda_d, c.mean, r.mean
+        );
     }
     let mean = contrast::annulus_mean(&star, &image_grid, peak, 3.0, 20.0);
     println!("mean contrast over 3-20 lambda/D: {mean:.3e}");

@@ -39,8 +39,9 @@ impl FocalPlaneMask {
 
     /// As [`FocalPlaneMask::occulting_disk`] with `supersampling` sub-samples per axis and per
     /// mask sample on the edge (in [1, 64]). The APLC and the paper's SCC runs use
-    /// [`EDGE_SUPERSAMPLING`] (16); the SCC crate's small Lyot test models were pinned with 8
-    /// (the former `scc::occulting_disk`, same arithmetic).
+    /// [`EDGE_SUPERSAMPLING`] (16); the SCC crate's small Lyot models use 8.
+    // Maintainer note: the scc tests' numbers were pinned with 8 (the former
+    // `scc::occulting_disk`, same arithmetic).
     pub fn occulting_disk_supersampled(
         diameter: f64,
         samples_per_lambda_d: f64,

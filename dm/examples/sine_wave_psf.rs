@@ -43,6 +43,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     let centre = waved[[axis, axis]].norm_sqr() / peak;
-    println!("on-axis peak: {centre:.6} of the clean peak (J0(a)^2 = {:.6})", bessel_j(0, a).powi(2));
+    println!(
+        "on-axis peak: {centre:.6} of the clean peak (J0(a)^2 = {:.6})",
+        bessel_j(0, a).powi(2)
+    );
     Ok(())
 }

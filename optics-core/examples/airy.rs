@@ -21,7 +21,10 @@ fn main() -> Result<(), optics_core::Error> {
     let psf = fft.intensity(&wf)?;
     let axis = psf.nrows() / 2;
     let peak = psf[[axis, axis]];
-    println!("Parseval: focal power / pupil power = {:.12}", psf.sum() / wf.power());
+    println!(
+        "Parseval: focal power / pupil power = {:.12}",
+        psf.sum() / wf.power()
+    );
     println!("r (lambda/D)   FFT / peak     Airy");
     for r_px in [2usize, 4, 5, 6, 8] {
         let r = r_px as f64 / 4.0;
@@ -34,7 +37,14 @@ fn main() -> Result<(), optics_core::Error> {
     let mft = MftPropagator::new(&pupil, &Grid::focal_centred(41, 0.1)?)?;
     let fine = mft.forward(&wf)?.intensity();
     let mft_peak = fine[[20, 20]];
-    println!("MFT peak / FFT peak = {:.6} (expected 0.16)", mft_peak / peak);
-    println!("MFT at 1.2 lambda/D: {:.3e} (Airy {:.3e})", fine[[20, 32]] / mft_peak, airy_intensity(1.2));
+    println!(
+        "MFT peak / FFT peak = {:.6} (expected 0.16)",
+        mft_peak / peak
+    );
+    println!(
+        "MFT at 1.2 lambda/D: {:.3e} (Airy {:.3e})",
+        fine[[20, 32]] / mft_peak,
+        airy_intensity(1.2)
+    );
     Ok(())
 }

@@ -34,6 +34,9 @@ fn main() -> Result<(), pupil::Error> {
     // A clear circle for comparison: pi / 4.
     let grid = Grid::pupil_across(256)?;
     let clear = pupil::open_area(&grid, &pupil::circular_pupil(&grid, 10)?);
-    println!("clear circle: {clear:.6} D^2 (pi/4 = {:.6})", std::f64::consts::PI / 4.0);
+    println!(
+        "clear circle: {clear:.6} D^2 (pi/4 = {:.6})",
+        std::f64::consts::PI / 4.0
+    );
     Ok(())
 }

@@ -46,9 +46,10 @@ pub type SccCoronagraph = Aplc<FocalPlaneMask>;
 
 /// A classical Lyot coronagraph for the SCC: `pupil` (entrance grid), no apodizer, a hard
 /// occulting disk of `fpm_diameter` lambda/D sampled at `samples_per_lambda_d` with
-/// `edge_supersampling` sub-samples per axis on its edge (the crate's small test models and
-/// benches were pinned with 8; the paper's runs use the APLC's 16), the Lyot stop `lyot_stop`
-/// (entrance grid) and an `image_size` image.
+/// `edge_supersampling` sub-samples per axis on its edge (the crate's small models use 8, the
+/// paper's runs the APLC's 16), the Lyot stop `lyot_stop` (entrance grid) and an `image_size`
+/// image.
+// Maintainer note: the crate's test models and benches were pinned with 8.
 pub fn classical_lyot(
     pupil: AmplitudeMask,
     lyot_stop: Array2<f64>,

@@ -12,13 +12,28 @@ fn main() -> Result<(), snwfc::Error> {
     let s = &result.summary;
     let a = &s.anti_speckle;
     let [x, y] = s.point_of_interest_lambda_d;
-    println!("case {}: point of interest ({x:.3}, {y:.3}) lambda/D", s.case);
+    println!(
+        "case {}: point of interest ({x:.3}, {y:.3}) lambda/D",
+        s.case
+    );
     let paper = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v}"));
     println!("                 ours        Table 1");
     println!("cpa        {:10.4}   {:>10}", a.cpa, paper(a.paper_cpa));
-    println!("angle deg  {:10.4}   {:>10}", a.angle_deg, paper(a.paper_angle_deg));
-    println!("phase rad  {:10.4}   {:>10}", a.phase_rad, paper(a.paper_phase_rad));
-    println!("ampl. rad  {:10.5}   {:>10}", a.amplitude_rad, paper(a.paper_amplitude_rad));
+    println!(
+        "angle deg  {:10.4}   {:>10}",
+        a.angle_deg,
+        paper(a.paper_angle_deg)
+    );
+    println!(
+        "phase rad  {:10.4}   {:>10}",
+        a.phase_rad,
+        paper(a.paper_phase_rad)
+    );
+    println!(
+        "ampl. rad  {:10.5}   {:>10}",
+        a.amplitude_rad,
+        paper(a.paper_amplitude_rad)
+    );
     println!(
         "contrast at the nearest pixel: {:.3e} before, {:.3e} after ({} evaluations)",
         s.initial_contrast.pixel, s.final_contrast.pixel, s.evaluations

@@ -26,11 +26,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("step  correctable rms (rad/D)  / first   0.5^k");
     let r = &report.residual_slope_rms;
     for (k, v) in r.iter().enumerate() {
-        println!("{k:4}  {v:23.3e}  {:7.2e}  {:6.2e}", v / r[0], 0.5f64.powi(k as i32));
+        println!(
+            "{k:4}  {v:23.3e}  {:7.2e}  {:6.2e}",
+            v / r[0],
+            0.5f64.powi(k as i32)
+        );
     }
     println!(
         "whole residual (with the DM fitting error): {:.3e} rad/D",
-        report.total_residual_slope_rms.last().copied().unwrap_or(f64::NAN)
+        report
+            .total_residual_slope_rms
+            .last()
+            .copied()
+            .unwrap_or(f64::NAN)
     );
     let grid = Grid::pupil_across(128)?;
     let pupil = pupil::circular_pupil(&grid, 4)?;

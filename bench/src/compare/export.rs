@@ -23,14 +23,8 @@ pub(super) fn write_fits(path: &Path, image: &Array2<f64>) -> Result<()> {
 
 /// Writes a complex field as the two images `<name>_re.fits` and `<name>_im.fits`.
 pub(super) fn write_complex(dir: &Path, name: &str, field: &Array2<Complex64>) -> Result<()> {
-    write_fits(
-        &dir.join(format!("{name}_re.fits")),
-        &field.mapv(|z| z.re),
-    )?;
-    write_fits(
-        &dir.join(format!("{name}_im.fits")),
-        &field.mapv(|z| z.im),
-    )
+    write_fits(&dir.join(format!("{name}_re.fits")), &field.mapv(|z| z.re))?;
+    write_fits(&dir.join(format!("{name}_im.fits")), &field.mapv(|z| z.im))
 }
 
 /// The rows the Python scripts compare, by key (the first word of our row's name).
@@ -280,4 +274,3 @@ fn export_null(d: &Path) -> Result<()> {
         }),
     )
 }
-

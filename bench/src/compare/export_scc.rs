@@ -124,4 +124,3 @@ pub(super) fn export_scc(d: &Path) -> Result<()> {
         }),
     )
 }
-
