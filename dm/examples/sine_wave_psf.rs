@@ -1,6 +1,7 @@
 //! The PSF of a grey circular pupil with one DM sine wave (paper eq. 5): the wave puts copies
-//! of the star's field at `+-cpa` lambda/D with amplitudes `J_k(a)` (Jacobi-Anger). The
-//! speckle's contrast is close to `J_1(a)^2`, and equals, to rounding, the sum of the clean
+//! of the star's field at `+-cpa` lambda/D with amplitudes `J_k(a)` (Jacobi-Anger). Each
+//! speckle's contrast is `J_1(a)^2` give or take its interference with the star's own Airy
+//! wings (of opposite sign on the two sides), and equals, to rounding, the sum of the clean
 //! field's shifted copies weighted by Bessel functions.
 //!
 //! Run: `cargo run --release --example sine_wave_psf -p dm`

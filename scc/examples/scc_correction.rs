@@ -1,7 +1,8 @@
 //! Wavefront control with the self-coherent camera (paper section 3), small: a 64-px pupil with
 //! a smooth apodizer, a 4 lambda/D occulting disk, a 16x16 DM, the reference hole at 1.5 D.
 //! Sine-wave aberrations put speckles in the half dark hole (3-7 lambda/D); each iteration
-//! measures I- from the SCC frame and applies the least-squares DM command, down to the floor.
+//! measures I- from the SCC frame and applies the least-squares DM command. The mean contrast
+//! falls more than 10x, below the coronagraph's own uncorrected floor (the DM corrects it too).
 //!
 //! Run: `cargo run --release --example scc_correction -p scc`
 

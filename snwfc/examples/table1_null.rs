@@ -1,6 +1,7 @@
 //! One case of the paper's Table 1 (section 2.1-2.2): the "Airy ring" speckle nulled by a
 //! third sine wave at the full 2048^2 size. Prints our anti-speckle beside Table 1's and the
-//! contrast at the point of interest before and after.
+//! contrast at the point of interest before and after (the README's Table 1 section says why
+//! our phase and amplitude differ from the paper's).
 //!
 //! Run: `cargo run --release --example table1_null -p snwfc`
 
