@@ -29,6 +29,10 @@ pub struct RunArgs {
     /// TOML configuration file.
     #[arg(long)]
     pub config: PathBuf,
+    /// Override one config value, `key.path=value` (repeatable; the value is TOML, or else a
+    /// string): layered defaults < file < --set, applied before validation.
+    #[arg(long, value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
@@ -59,6 +63,40 @@ enum Command {
     Reproduce(cmd::reproduce::ReproduceArgs),
     /// Performance report: timings of the hot paths.
     Bench(cmd::bench::BenchArgs),
+    /// The experiments' presets and the table of validated parameters.
+    #[command(subcommand)]
+    Config(ConfigCommand),
+}
+
+#[derive(Subcommand, Debug)]
+enum ConfigCommand {
+    /// Prints an experiment's preset as TOML (null, psf, lab, slopes, coronagraph, scc, or the
+    /// name of a shipped config: airy-ring, dark-ring, psf-clear, slopes-lab, slopes-2.5cpa,
+    /// gpi-aplc, scc-gpi, scc-small).
+    Print {
+        /// The experiment or preset.
+        experiment: String,
+    },
+    /// Prints the README's "Validated parameters" table, rendered from the declared bounds.
+    Table,
+}
+
+/// Runs `snwfc config ...`.
+fn config_command(c: &ConfigCommand) -> anyhow::Result<()> {
+    match c {
+        ConfigCommand::Print { experiment } => match config::preset(experiment) {
+            Some(text) => print!("{}", text?),
+            None => {
+                return Err(failure::BadInput(format!(
+                    "unknown experiment \"{experiment}\": allowed {}",
+                    config::PRESETS.join(", ")
+                ))
+                .into())
+            }
+        },
+        ConfigCommand::Table => print!("{}", snwfc::bounds::readme_table()),
+    }
+    Ok(())
 }
 
 fn main() {
@@ -87,6 +125,7 @@ fn main() {
         Command::Scc(a) => cmd::scc::run(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Config(c) => config_command(c),
     };
     if let Err(e) = result {
         let msg = format!("{e:#}").replace('\n', " ");

@@ -116,7 +116,8 @@ fn bad_input_gives_one_line_exit_2_and_no_output() {
             ("amplitude_rms = 0.01", "amplitude_rms = -0.01", "amplitude_rms"),
             // Unknown keys and unknown presets.
             ("seed = 3", "seed = 3\nsed = 4", "sed"),
-            ("kind = \"gpi\"", "kind = \"keck\"", "pupil.kind"),
+            // An unknown variant fails at parse time, with serde's list of the allowed ones.
+            ("pupil = \"gpi\"", "pupil = \"keck\"", "expected one of"),
         ],
     );
 }

@@ -126,16 +126,16 @@ wavelength_m = 1.65e-6
 pupil_pixels = 48
 image_size = 192
 supersampling = 2
-[pupil]
-kind = "gpi"
-[focal_mask]
+[coronagraph]
+pupil = "gpi"
+[coronagraph.focal_mask]
 diameter_lambda_d = 5.6
 samples_per_lambda_d = 4.0
-[apodizer]
+[coronagraph.apodizer]
 design = "eigen"
 criterion = "max-peak-throughput"
 candidates = 4
-[lyot_stop]
+[coronagraph.lyot_stop]
 kind = "gpi-080m12_04"
 [aberrations]
 phase_rms_nm = 40.0

@@ -1,9 +1,11 @@
-//! The README's "Validated parameters" table against the code (issue 7): for every numeric
-//! bound not marked `†` (coupled to other fields), the shipped config of the subcommand with the
-//! value just inside the bound is accepted by validation, and just outside is rejected with a
-//! message naming the field. Validation only (no run); `slopes`, whose validation is part of the
-//! CLI, goes through the binary on a small config.
+//! The README's "Validated parameters" table against the code (issue 7, issue 14 item 1): the
+//! table between the `params` markers is the render of the declared bounds
+//! (`snwfc::bounds::readme_table`, also printed by `snwfc config table`), and for every
+//! declared bound not marked `†` (coupled to other fields) the shipped config of the
+//! subcommand with the value just inside the bound is accepted by its `validate()`, and just
+//! outside is rejected with a message naming the field. Validation only (no run).
 
+use snwfc::bounds::{all_bounds, Bound, End};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use toml::Value;
@@ -12,87 +14,24 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// One table row.
-#[derive(Debug)]
-struct Row {
-    sub: String,
-    key: String,
-    int: bool,
-    lo: Bound,
-    hi: Bound,
-}
-
-#[derive(Debug, Clone, Copy)]
-enum Bound {
-    /// A number, inclusive or not.
-    Num(f64, bool),
-    /// Plus or minus infinity (`inf`): only finite values are allowed.
-    Inf,
-    /// Depends on other fields (`†`) or is not a number: not checked alone.
-    Coupled,
-}
-
-fn bound(text: &str, inclusive: bool) -> Bound {
-    let t = text.trim();
-    if t.contains('†') {
-        return Bound::Coupled;
-    }
-    if t == "inf" || t == "-inf" {
-        return Bound::Inf;
-    }
-    match t.parse::<f64>() {
-        Ok(v) => Bound::Num(v, inclusive),
-        Err(_) => Bound::Coupled,
-    }
-}
-
-fn table() -> Vec<Row> {
+#[test]
+fn the_readme_table_is_the_render_of_the_declared_bounds() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let begin = readme
-        .find("<!-- params:begin -->")
-        .expect("params:begin marker");
-    let end = readme
-        .find("<!-- params:end -->")
-        .expect("params:end marker");
-    let mut rows = Vec::new();
-    for line in readme[begin..end].lines().filter(|l| l.starts_with("| `")) {
-        let cells: Vec<&str> = line.trim_matches('|').split('|').map(str::trim).collect();
-        assert_eq!(cells.len(), 5, "row: {line}");
-        let range = cells[3];
-        let (open, close) = (range.chars().next().unwrap(), range.chars().last().unwrap());
-        assert!(
-            "[(".contains(open) && "])".contains(close),
-            "range: {range}"
-        );
-        let inner = &range[open.len_utf8()..range.len() - close.len_utf8()];
-        // Split at the top-level comma (bounds like min(a, b) hold their own commas).
-        let mut depth = 0;
-        let mut split = None;
-        for (i, ch) in inner.char_indices() {
-            match ch {
-                '(' => depth += 1,
-                ')' => depth -= 1,
-                ',' if depth == 0 => {
-                    split = Some(i);
-                    break;
-                }
-                _ => {}
-            }
-        }
-        let at = split.unwrap_or_else(|| panic!("no comma in {range}"));
-        rows.push(Row {
-            sub: cells[0].trim_matches('`').to_string(),
-            key: cells[1].trim_matches('`').to_string(),
-            int: match cells[2] {
-                "int" => true,
-                "float" => false,
-                other => panic!("type {other}"),
-            },
-            lo: bound(&inner[..at], open == '['),
-            hi: bound(&inner[at + 1..], close == ']'),
-        });
-    }
-    rows
+    let updated = snwfc::bounds::with_readme_table(&readme).expect("params markers");
+    assert!(
+        updated == readme,
+        "the README's \"Validated parameters\" table differs from the declared bounds: \
+         replace it with the output of `snwfc config table`"
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args(["config", "table"])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    assert_eq!(
+        String::from_utf8(o.stdout).unwrap(),
+        snwfc::bounds::readme_table()
+    );
 }
 
 fn shipped(sub: &str) -> Value {
@@ -134,39 +73,24 @@ fn validate(sub: &str, config: &Value) -> Result<(), String> {
         let c: T = toml::from_str(text).map_err(|e| e.to_string())?;
         check(&c)
     }
+    let msg = |e: snwfc::Error| e.to_string();
     match sub {
         "null" => lib(&text, |c: &snwfc::null::NullConfig| {
-            c.validate().map_err(|e| e.to_string())
+            c.validate().map_err(msg)
         }),
         "psf" => lib(&text, |c: &snwfc::psf::PsfConfig| {
-            c.validate().map(|_| ()).map_err(|e| e.to_string())
+            c.validate().map(|_| ()).map_err(msg)
         }),
-        "lab" => lib(&text, |c: &snwfc::lab::LabConfig| {
-            c.validate().map_err(|e| e.to_string())
+        "lab" => lib(&text, |c: &snwfc::lab::LabConfig| c.validate().map_err(msg)),
+        "slopes" => lib(&text, |c: &snwfc::slopes::SlopesConfig| {
+            c.setup().map(|_| ()).map_err(msg)
         }),
-        "coronagraph" => lib(&text, |c: &coronagraph::CoronagraphConfig| {
-            c.validate().map_err(|e| e.to_string())
+        "coronagraph" => lib(&text, |c: &snwfc::coronagraph::CoronagraphConfig| {
+            c.validate().map_err(msg)
         }),
         "scc" => lib(&text, |c: &snwfc::super_nyquist::SccConfig| {
-            c.validate().map_err(|e| e.to_string())
+            c.validate().map_err(msg)
         }),
-        "slopes" => {
-            let dir = tempfile::tempdir().unwrap();
-            let cfg = dir.path().join("c.toml");
-            std::fs::write(&cfg, &text).unwrap();
-            let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
-                .args(["slopes", "--quiet", "--config"])
-                .arg(&cfg)
-                .arg("--out")
-                .arg(dir.path().join("out"))
-                .output()
-                .unwrap();
-            if o.status.success() {
-                Ok(())
-            } else {
-                Err(String::from_utf8_lossy(&o.stderr).to_string())
-            }
-        }
         other => panic!("unknown subcommand {other}"),
     }
 }
@@ -179,65 +103,74 @@ fn value(int: bool, v: f64) -> Option<Value> {
     }
 }
 
-#[test]
-fn every_readme_bound_is_the_code_s_bound() {
-    let rows = table();
-    assert!(rows.len() > 80, "the table lists {} rows", rows.len());
-    let mut checked = 0;
-    let mut failures = Vec::new();
-    for r in &rows {
-        let base = shipped(&r.sub);
-        assert!(
-            validate(&r.sub, &base).is_ok(),
-            "shipped {} config rejected",
-            r.sub
-        );
-        let delta = |b: f64| {
-            if r.int {
-                1.0
-            } else {
-                1e-9 * if b == 0.0 { 1.0 } else { b.abs() }
-            }
-        };
-        // (value, expected accepted) pairs for this row's bounds.
-        let mut cases = Vec::new();
-        for (b, upper) in [(r.lo, false), (r.hi, true)] {
-            match b {
-                Bound::Num(v, inclusive) => {
-                    let d = if upper { delta(v) } else { -delta(v) };
-                    let (inside, outside) = if inclusive { (v, v + d) } else { (v - d, v) };
-                    cases.push((inside, true));
-                    cases.push((outside, false));
-                }
-                Bound::Inf if !r.int => cases.push((
+/// The (value, accepted) cases of one bound: just inside and just outside each numeric end
+/// that no other field tightens, and the infinities of a real field's `inf` ends.
+fn cases(b: &Bound) -> Vec<(f64, bool)> {
+    let delta = |v: f64| {
+        if b.integer {
+            1.0
+        } else {
+            1e-9 * if v == 0.0 { 1.0 } else { v.abs() }
+        }
+    };
+    let mut out = Vec::new();
+    for (end, upper) in [(b.lo, false), (b.hi, true)] {
+        let (v, inclusive) = match end {
+            End::Closed(v) => (v, true),
+            End::Open(v) => (v, false),
+            End::Infinite if !b.integer => {
+                out.push((
                     if upper {
                         f64::INFINITY
                     } else {
                         f64::NEG_INFINITY
                     },
                     false,
-                )),
-                _ => {}
+                ));
+                continue;
             }
-        }
-        for (v, accept) in cases {
-            let Some(val) = value(r.int, v) else {
-                continue; // a negative integer: unrepresentable in the field's type
-            };
-            checked += 1;
-            let got = validate(&r.sub, &with(base.clone(), &r.key, val));
-            let field = r.key.rsplit('.').next().unwrap();
-            match (accept, got) {
-                (true, Ok(())) => {}
-                (false, Err(msg)) if msg.contains(field) => {}
-                (true, Err(msg)) => {
-                    failures.push(format!("{} {} = {v}: rejected: {msg}", r.sub, r.key))
+            _ => continue,
+        };
+        let d = if upper { delta(v) } else { -delta(v) };
+        let (inside, outside) = if inclusive { (v, v + d) } else { (v - d, v) };
+        out.push((inside, true));
+        out.push((outside, false));
+    }
+    out
+}
+
+#[test]
+fn every_declared_bound_is_the_code_s_bound() {
+    let mut checked = 0;
+    let mut rows = 0;
+    let mut failures = Vec::new();
+    for (sub, bounds) in all_bounds() {
+        let base = shipped(sub);
+        assert!(
+            validate(sub, &base).is_ok(),
+            "shipped {sub} config rejected"
+        );
+        for b in bounds {
+            rows += 1;
+            for (v, accept) in cases(b) {
+                let Some(val) = value(b.integer, v) else {
+                    continue; // a negative integer: unrepresentable in the field's type
+                };
+                checked += 1;
+                let got = validate(sub, &with(base.clone(), b.key, val));
+                let field = b.key.rsplit('.').next().unwrap();
+                match (accept, got) {
+                    (true, Ok(())) => {}
+                    (false, Err(msg)) if msg.contains(field) => {}
+                    (true, Err(msg)) => {
+                        failures.push(format!("{sub} {} = {v}: rejected: {msg}", b.key))
+                    }
+                    (false, Err(msg)) => failures.push(format!(
+                        "{sub} {} = {v}: the message does not name the field: {msg}",
+                        b.key
+                    )),
+                    (false, Ok(())) => failures.push(format!("{sub} {} = {v}: accepted", b.key)),
                 }
-                (false, Err(msg)) => failures.push(format!(
-                    "{} {} = {v}: the message does not name the field: {msg}",
-                    r.sub, r.key
-                )),
-                (false, Ok(())) => failures.push(format!("{} {} = {v}: accepted", r.sub, r.key)),
             }
         }
     }
@@ -247,5 +180,6 @@ fn every_readme_bound_is_the_code_s_bound() {
         failures.len(),
         failures.join("\n")
     );
+    assert!(rows > 80, "the table lists {rows} rows");
     assert!(checked > 200, "only {checked} bounds checked");
 }

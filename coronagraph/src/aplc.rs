@@ -24,7 +24,7 @@
 //! The final image FFT (the pass over the big image array) can run in f32
 //! ([`Aplc::with_precision`], [`Precision::F32`]); the apodizer, the mask MFTs and the Lyot
 //! subtraction stay f64, since the Lyot field is a small difference of large ones. f64 is the
-//! default. Measured at the paper's size without aberrations (`coronagraph/tests/precision.rs`,
+//! default. Measured at the paper's size without aberrations (`snwfc/tests/aplc_precision.rs`,
 //! GPI pupil 253 px, 5.6 lambda/D mask, 1012 x 1012 image): the reference peak changes by
 //! 1.9e-7 relative, the mean contrast in the 5-15 lambda/D annulus (1.0e-8) and in the 19-51
 //! lambda/D dark hole (1.2e-10) by 1.4e-7 and 1.5e-7 relative, far below 1%. Per pixel, the

@@ -11,8 +11,6 @@
 //! - [`Aplc`]: the semi-analytic propagation (Soummer et al. 2007), the Lyot-plane field of any
 //!   entrance field, the image through one FFT;
 //! - [`PerfectCoronagraph`]: the ideal reference;
-//! - [`config`]: the `snwfc coronagraph` configuration, its validation and the GPI APLC it
-//!   builds (pupil, apodizer design, focal mask, Lyot stop, aberrations, contrast images);
 //! - [`contrast`]: radial profiles and annulus means of normalised images.
 //!
 //! ## Quick start: an APLC on a small obscured pupil
@@ -39,7 +37,6 @@
 
 pub mod aplc;
 pub mod apodizer;
-pub mod config;
 pub mod contrast;
 pub mod error;
 pub mod fpm;
@@ -50,10 +47,6 @@ pub mod perfect;
 
 pub use aplc::{lyot_grid_for, Aplc, AplcScratch};
 pub use apodizer::{design_apodizer, Apodizer, ApodizerDesign, DesignCriterion};
-pub use config::{
-    contrast_images, AberrationConfig, Aberrations, AplcSetup, ApodizerConfig, ContrastConfig,
-    ContrastImages, CoronagraphConfig, FocalMaskConfig, LyotStopConfig, PupilConfig,
-};
 pub use contrast::{annulus_mean, annulus_values, radial_profile, RadialBin};
 pub use error::{Error, Result};
 pub use fpm::{FocalPlaneMask, EDGE_SUPERSAMPLING};

@@ -6,13 +6,15 @@ use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(text) = std::str::from_utf8(data) {
-        if let Ok(c) = toml::from_str::<coronagraph::CoronagraphConfig>(text) {
+        if let Ok(c) = toml::from_str::<snwfc::coronagraph::CoronagraphConfig>(text) {
             if c.validate().is_ok()
                 && c.pupil_pixels <= 24
                 && c.image_size <= 96
                 && c.lyot_pixels.unwrap_or(0) <= 32
                 && c.supersampling <= 4
-                && c.focal_mask.diameter_lambda_d * c.focal_mask.samples_per_lambda_d <= 24.0
+                && c.coronagraph.focal_mask.diameter_lambda_d
+                    * c.coronagraph.focal_mask.samples_per_lambda_d
+                    <= 24.0
                 && c.aberrations.zernikes_removed <= 36
             {
                 if let Ok(s) = c.build() {

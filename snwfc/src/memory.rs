@@ -122,7 +122,7 @@ impl LabConfig {
     /// small matrices.
     pub fn peak_memory_bytes(&self) -> u64 {
         let p = self.camera.pupil_pixels;
-        let n = p * self.camera.beam_ratio.round().max(1.0) as usize;
+        let n = p * self.camera.beam_ratio.max(1);
         let exposure = C64 * (p * p) as u64 + tiles(p, n) + 4 * image(n);
         let kept = 2 * image(n);
         let writing = 5 * image(n);
@@ -131,7 +131,7 @@ impl LabConfig {
             .map(|base| {
                 NullConfig {
                     image_size: n,
-                    beam_ratio: self.camera.beam_ratio.round(),
+                    beam_ratio: self.camera.beam_ratio as f64,
                     ..base.clone()
                 }
                 .setup_bytes()
@@ -169,7 +169,7 @@ impl SccConfig {
             let wave = SineWave::new(0.0, c.phase_plate.angle_deg, cpa, 0.0)?;
             let spot = wave.copy_position();
             let mut dir = spot.1.atan2(spot.0).to_degrees();
-            if c.dark_hole.side == "near" {
+            if c.dark_hole.side == crate::super_nyquist::DarkHoleSide::Near {
                 dir += 180.0;
             }
             let r = c.dark_hole.spot_exclusion_lambda_d;
@@ -179,7 +179,7 @@ impl SccConfig {
                 r,
             )
         } else {
-            let inner = 0.5 * c.fpm_diameter_lambda_d;
+            let inner = 0.5 * c.coronagraph.focal_mask.diameter_lambda_d;
             (
                 HalfDarkHole::new((0.0, 0.0), c.dark_hole.direction_deg, (inner, half), half)?,
                 vec![],
@@ -190,8 +190,8 @@ impl SccConfig {
         let modes =
             FourierModeSet::half_nyquist(c.n_actuators, dh.direction_deg, c.control.mode_offset)?
                 .filtered(|m| m.radius() >= min_f);
-        let fpm_half =
-            (0.5 * c.fpm_diameter_lambda_d * c.fpm_samples_per_lambda_d).ceil() as usize + 1;
+        let fm = &c.coronagraph.focal_mask;
+        let fpm_half = (0.5 * fm.diameter_lambda_d * fm.samples_per_lambda_d).ceil() as usize + 1;
         let diameter = c
             .reference_hole
             .diameter_d
@@ -238,7 +238,7 @@ impl SccConfig {
         let held = 8 * F64 * p * p + 2 * C64 * p * m + image(self.image_size);
         let lyot = 4 * C64 * p * p + C64 * m * m;
         let mut copies = 3;
-        if self.control.weighting == "reference" {
+        if self.control.weighting == crate::super_nyquist::Weighting::Reference {
             copies += 1;
         }
         if self.control.recalibrate && self.control.iterations > 1 {
@@ -249,7 +249,7 @@ impl SccConfig {
             + 2 * C64 * p * p
             + 2 * C64 * f * f
             + t * (lyot + 2 * C64 * f * f);
-        let single = if self.control.precision == "f32" {
+        let single = if self.control.precision == crate::coronagraph::FloatPrecision::F32 {
             r / 2
         } else {
             0
@@ -273,8 +273,10 @@ impl SccConfig {
         // pi/4 (diameter x samples + 1)^2 of them), its eigenvectors and workspace, as in
         // `coronagraph`'s estimate; it does not depend on the pupil size, so it dominates the
         // small configurations (the 64-px one measured 0.63x without it).
-        let design = if self.apodizer == "eigen" {
-            let across = self.fpm_diameter_lambda_d * self.fpm_samples_per_lambda_d + 1.0;
+        let optics = &self.coronagraph;
+        let design = if optics.apodizer.design == crate::coronagraph::ApodizerKind::Eigen {
+            let fm = &optics.focal_mask;
+            let across = fm.diameter_lambda_d * fm.samples_per_lambda_d + 1.0;
             let blocked = (std::f64::consts::FRAC_PI_4 * across * across).ceil() as u64;
             let m = blocked.min(coronagraph::apodizer::MAX_DESIGN_SAMPLES as u64);
             3 * F64 * m * m + C64 * p * p + 2 * F64 * p * p
@@ -300,10 +302,10 @@ mod tests {
             image_size: 256,
             supersampling: 2,
             n_actuators: 16,
-            fpm_samples_per_lambda_d: 4.0,
-            apodizer_candidates: 2,
             ..SccConfig::default()
         };
+        c.coronagraph.focal_mask.samples_per_lambda_d = 4.0;
+        c.coronagraph.apodizer.candidates = 2;
         for plate in [true, false] {
             c.phase_plate.enabled = plate;
             let s = crate::super_nyquist::setup(&c).unwrap();

@@ -1,12 +1,24 @@
 //! The image of a grey circular pupil with any set of sine waves of eq. 5 (`snwfc psf`).
 
-use crate::bounds::{finite_positive, supersampling};
+use crate::bounds::declare_bounds;
 use crate::error::{config_error, Result};
 use crate::null::{OriginChoice, SineSpec};
 use dm::SineWaveSet;
 use ndarray::Array2;
 use optics_core::{AmplitudeMask, FftPropagator, Grid, Operator, System, Wavefront};
 use serde::{Deserialize, Serialize};
+
+declare_bounds! {
+    /// The bounds of `snwfc psf`'s numeric fields (the README's "Validated parameters"); the
+    /// image geometry's are `null`'s ([`crate::null::IMAGE_BOUNDS`]).
+    pub BOUNDS {
+        IMAGE_SIZE = crate::null::IMAGE_BOUNDS[0];
+        BEAM_RATIO = crate::null::IMAGE_BOUNDS[1];
+        SUPERSAMPLING = crate::null::IMAGE_BOUNDS[2];
+        WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        VIEW = Bound::real("view_half_width_lambda_d", Open(0.0), Infinite, "λ/D");
+    }
+}
 
 /// Configuration of `snwfc psf`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -70,12 +82,28 @@ pub struct PsfSummary {
 }
 
 impl PsfConfig {
+    /// The clear grey circular pupil without sine waves: the Airy pattern at 8 pixels per
+    /// lambda/D in a 2048^2 image (`configs/psf-clear.toml`).
+    pub fn clear() -> Self {
+        Self {
+            image_size: 2048,
+            beam_ratio: 8.0,
+            supersampling: 10,
+            wavelength_m: 655e-9,
+            origin: OriginChoice::Corner,
+            sine_waves: Vec::new(),
+            view_half_width_lambda_d: 8.0,
+        }
+    }
+}
+
+impl PsfConfig {
     /// Validates the config and returns the pupil grid.
     pub fn validate(&self) -> Result<Grid> {
         let p = crate::null::pupil_pixels(self.image_size, self.beam_ratio)?;
-        supersampling(self.supersampling)?;
-        finite_positive("wavelength_m", self.wavelength_m)?;
-        finite_positive("view_half_width_lambda_d", self.view_half_width_lambda_d)?;
+        SUPERSAMPLING.check_int(self.supersampling)?;
+        WAVELENGTH.check(self.wavelength_m)?;
+        VIEW.check(self.view_half_width_lambda_d)?;
         for (i, w) in self.sine_waves.iter().enumerate() {
             let wave = w.wave(&format!("sine_waves[{i}]"))?;
             let nyquist = p as f64 / 2.0;

@@ -43,7 +43,8 @@ fn physics_lab_nulling_reaches_the_noise_floor() {
     let waves = j0(cfg.spot.amplitude_rad).powi(2)
         * j0(cfg.speckle.amplitude_rad).powi(2)
         * j0(s.anti_speckle.amplitude_rad).powi(2);
-    let peak = cam.flux_photons * std::f64::consts::PI / (4.0 * cam.beam_ratio.powi(2)) * waves;
+    let peak =
+        cam.flux_photons * std::f64::consts::PI / (4.0 * (cam.beam_ratio as f64).powi(2)) * waves;
     let floor = sigma / peak;
     eprintln!(
         "noise floor {:.4e}, independent {floor:.4e}",

@@ -1,10 +1,14 @@
-//! The shipped configs under `configs/` are the library presets they stand for (issue 12): a
-//! preset used by `snwfc reproduce` and a file a user runs cannot drift apart. Each config is
-//! parsed strictly (unknown keys fail) and must equal its preset field for field.
+//! The shipped configs under `configs/` are the library presets they stand for (issue 12,
+//! issue 14 item 2): a preset used by `snwfc reproduce` or printed by `snwfc config print` and
+//! a file a user runs cannot drift apart. Each config is parsed strictly (unknown keys and
+//! unknown variants fail), must equal its preset field for field and must validate; every file
+//! under `configs/` is covered.
 
-use coronagraph::CoronagraphConfig;
+use snwfc::coronagraph::CoronagraphConfig;
 use snwfc::lab::LabConfig;
 use snwfc::null::NullConfig;
+use snwfc::psf::PsfConfig;
+use snwfc::slopes::SlopesConfig;
 use snwfc::super_nyquist::SccConfig;
 
 fn shipped<T: serde::de::DeserializeOwned>(name: &str) -> T {
@@ -13,36 +17,57 @@ fn shipped<T: serde::de::DeserializeOwned>(name: &str) -> T {
     toml::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
+/// The shipped file `name` parsed as `T` equals `preset`; returns the preset.
+fn same<T: serde::de::DeserializeOwned + PartialEq + std::fmt::Debug>(name: &str, preset: T) -> T {
+    assert_eq!(shipped::<T>(name), preset, "configs/{name}");
+    preset
+}
+
 #[test]
-fn airy_ring_toml_is_the_airy_ring_preset() {
+fn every_shipped_config_is_its_preset_and_validates() {
+    same("airy-ring.toml", NullConfig::airy_ring())
+        .validate()
+        .unwrap();
+    same("dark-ring.toml", NullConfig::dark_ring())
+        .validate()
+        .unwrap();
+    same("psf-clear.toml", PsfConfig::clear())
+        .validate()
+        .unwrap();
+    same("lab.toml", LabConfig::paper()).validate().unwrap();
+    same("slopes-lab.toml", SlopesConfig::lab())
+        .setup()
+        .unwrap();
+    same("slopes-2.5cpa.toml", SlopesConfig::single_wave())
+        .setup()
+        .unwrap();
+    same("gpi-aplc.toml", CoronagraphConfig::gpi_paper())
+        .validate()
+        .unwrap();
+    same("scc-gpi.toml", SccConfig::default())
+        .validate()
+        .unwrap();
+    same("scc-small.toml", SccConfig::small())
+        .validate()
+        .unwrap();
+    let files = std::fs::read_dir(format!("{}/../configs", env!("CARGO_MANIFEST_DIR")))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "toml")
+        })
+        .count();
+    assert_eq!(files, 9, "a new configs/*.toml needs its preset here");
+}
+
+/// The coronagraph table is one type: the SCC's default optics are the paper's APLC.
+#[test]
+fn the_scc_and_the_coronagraph_share_the_paper_aplc() {
     assert_eq!(
-        shipped::<NullConfig>("airy-ring.toml"),
-        NullConfig::airy_ring()
+        SccConfig::default().coronagraph,
+        CoronagraphConfig::gpi_paper().coronagraph
     );
-}
-
-#[test]
-fn dark_ring_toml_is_the_dark_ring_preset() {
-    assert_eq!(
-        shipped::<NullConfig>("dark-ring.toml"),
-        NullConfig::dark_ring()
-    );
-}
-
-#[test]
-fn lab_toml_is_the_paper_lab_preset() {
-    assert_eq!(shipped::<LabConfig>("lab.toml"), LabConfig::paper());
-}
-
-#[test]
-fn gpi_aplc_toml_is_the_gpi_paper_preset() {
-    assert_eq!(
-        shipped::<CoronagraphConfig>("gpi-aplc.toml"),
-        CoronagraphConfig::gpi_paper()
-    );
-}
-
-#[test]
-fn scc_gpi_toml_is_the_scc_default() {
-    assert_eq!(shipped::<SccConfig>("scc-gpi.toml"), SccConfig::default());
 }

@@ -10,17 +10,7 @@ use snwfc::super_nyquist::{run, science_image, setup, CorrectionStep, NoProgress
 
 /// `configs/scc-small.toml` as a library config (no cache: each run calibrates).
 fn small() -> SccConfig {
-    let mut c = SccConfig {
-        pupil_pixels: 64,
-        image_size: 256,
-        supersampling: 2,
-        n_actuators: 16,
-        fpm_samples_per_lambda_d: 4.0,
-        apodizer_candidates: 6,
-        ..SccConfig::default()
-    };
-    c.aberrations.phase_rms_nm = 20.0;
-    c.aberrations.seed = 3;
+    let mut c = SccConfig::small();
     c.cache.enabled = false;
     c
 }
@@ -109,7 +99,7 @@ fn physics_reference_weighting() {
     let c = small();
     let plain = run(&c, &NoProgress).unwrap().summary;
     let mut w = c.clone();
-    w.control.weighting = "reference".into();
+    w.control.weighting = snwfc::super_nyquist::Weighting::Reference;
     let weighted = run(&w, &NoProgress).unwrap().summary;
     eprintln!(
         "gain {} unweighted, {} weighted by the reference",

@@ -47,7 +47,7 @@ fn paper_size_super_nyquist_scc_one_iteration() {
     // The f32 solution (half the bytes per correction) reports the same corrected contrast to
     // well within 1% (issue 6: f32 is offered only where this holds), from the same cached
     // calibration (the precision is not part of the cache key).
-    config.control.precision = "f32".into();
+    config.control.precision = snwfc::coronagraph::FloatPrecision::F32;
     let r32 = run(&config, &NoProgress).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
     assert_eq!(r32.summary.cache, "reused");
@@ -76,7 +76,7 @@ fn f32_solution_keeps_the_contrast_within_one_percent_at_the_1e8_level() {
     config.aberrations.phase_rms_nm = 10.0;
     config.aberrations.amplitude_rms = 0.001;
     let r = run(&config, &NoProgress).unwrap();
-    config.control.precision = "f32".into();
+    config.control.precision = snwfc::coronagraph::FloatPrecision::F32;
     let r32 = run(&config, &NoProgress).unwrap();
     let _ = std::fs::remove_dir_all(&dir);
     let (raw, c64, c32) = (

@@ -342,12 +342,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     }
     if wanted("aplc") {
         // The paper's section 3 coronagraph: 253-px GPI pupil, 5.6 lambda/D mask, 1012^2 image.
-        let config = coronagraph::config::CoronagraphConfig::gpi_paper();
+        let config = snwfc::coronagraph::CoronagraphConfig::gpi_paper();
         let setup = config.build()?;
         let mask = optics_core::AmplitudeMask::new(setup.grid, setup.pupil.clone())?;
-        let fpm = config.focal_mask.build()?;
+        let fpm = config.coronagraph.focal_mask.build()?;
         let (design_med, design_min) = time(reps.min(3), || {
-            config.apodizer.build(&mask, &fpm)?;
+            config.coronagraph.apodizer.build(&mask, &fpm)?;
             Ok(())
         })?;
         let aplc = setup.aplc;
@@ -457,6 +457,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             out: std::env::temp_dir().join(format!("snwfc-bench-lab-{}", std::process::id())),
             quiet: true,
             max_memory: None,
+            set: Vec::new(),
         };
         if run_args.config.is_file() {
             let (med, min) = time(reps.min(3), || super::lab::run(&run_args))?;
@@ -552,7 +553,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             let mut frame: Vec<f64> = r.step_times.iter().map(|t| t.frame_s * 1e3).collect();
             let (cor_med, cor_min) = stats(&mut correction);
             let (fr_med, fr_min) = stats(&mut frame);
-            steps.control.precision = "f32".into();
+            steps.control.precision = snwfc::coronagraph::FloatPrecision::F32;
             let r32 = scc_run(&steps, &NoProgress)?;
             let mut single: Vec<f64> = r32
                 .step_times
@@ -613,6 +614,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             out: dir.join("out"),
             quiet: true,
             max_memory: None,
+            set: Vec::new(),
         };
         let (med, min) = time(reps.min(5), || super::null::run(&run_args))?;
         let _ = std::fs::remove_dir_all(&dir);

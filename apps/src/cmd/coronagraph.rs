@@ -8,22 +8,23 @@
 //! intensity over the peak of the matching non-coronagraphic image (focal mask removed,
 //! apodizer and Lyot stop in place, no aberrations).
 //!
-//! The config, its validation and the optics are the `coronagraph` crate's
-//! ([`coronagraph::CoronagraphConfig`]); this module writes the outputs. The whole config is
+//! The config, its validation and the optics are the `snwfc` library's
+//! ([`snwfc::coronagraph::CoronagraphConfig`]); this module writes the outputs. The whole config is
 //! validated and every optical element is built and designed before the output folder is
 //! created, so a bad config leaves no file behind.
 
 use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
 use crate::RunArgs;
 use anyhow::Result;
-use coronagraph::{
-    annulus_mean, radial_profile, Aberrations, AplcSetup, ContrastImages, CoronagraphConfig,
-    RadialBin,
-};
+use coronagraph::{annulus_mean, radial_profile, RadialBin};
 use ndarray::Array2;
 use optics_core::{weighted_rms, RmsBand};
 use pupil::gpi;
 use serde::Serialize;
+use snwfc::coronagraph::{
+    Aberrations, AplcSetup, ContrastImages, CoronagraphConfig, FloatPrecision, LyotStopKind,
+    PupilKind, RmsBandChoice,
+};
 
 /// `apodizer` in summary.json.
 #[derive(Debug, Serialize)]
@@ -42,7 +43,7 @@ struct ApodizerSummary {
 /// `pupil` in summary.json.
 #[derive(Debug, Serialize)]
 struct PupilSummary {
-    kind: String,
+    kind: PupilKind,
     diameter_m: f64,
     area_m2: f64,
     analytic_area_m2: Option<f64>,
@@ -58,7 +59,7 @@ struct AberrationSummary {
     amplitude_rms: f64,
     zernikes_removed: usize,
     exponent: f64,
-    rms_band: String,
+    rms_band: RmsBandChoice,
     rms_band_cutoff_cpa: Option<f64>,
     phase_rms_after_zernike_removal_nm: f64,
     phase_rms_total_before_removal_nm: f64,
@@ -80,7 +81,7 @@ struct Summary {
     beam_ratio: f64,
     focal_mask_diameter_lambda_d: f64,
     focal_mask_samples_per_lambda_d: f64,
-    lyot_stop: String,
+    lyot_stop: LyotStopKind,
     apodizer: ApodizerSummary,
     pupil: PupilSummary,
     contrast_normalisation: &'static str,
@@ -94,7 +95,7 @@ struct Summary {
     aberrations: AberrationSummary,
     aplc_image_seconds: f64,
     /// Precision of the image FFT (`f64` or `f32`).
-    precision: String,
+    precision: FloatPrecision,
     /// Peak memory estimated from the config before the run (bytes).
     peak_memory_estimate_bytes: u64,
 }
@@ -148,7 +149,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
     } = images;
     let apod_map = aplc.apodizer().transmission().clone();
     let stop_map = aplc.lyot_stop().transmission().clone();
-    let (fm, ls) = (&c.focal_mask, &c.lyot_stop);
+    let (fm, ls) = (&c.coronagraph.focal_mask, &c.coronagraph.lyot_stop);
     let ab = &c.aberrations;
     let wl = c.wavelength_m;
     let ig = *aplc.image_grid();
@@ -181,11 +182,11 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         beam_ratio: c.image_size as f64 / c.pupil_pixels as f64,
         focal_mask_diameter_lambda_d: fm.diameter_lambda_d,
         focal_mask_samples_per_lambda_d: fm.samples_per_lambda_d,
-        lyot_stop: ls.kind.clone(),
+        lyot_stop: ls.kind,
         apodizer: match &design {
             Some(d) => ApodizerSummary {
                 design: "eigen".into(),
-                criterion: c.apodizer.criterion.clone(),
+                criterion: c.coronagraph.apodizer.criterion.name().into(),
                 eigenvalue: d.eigenvalue,
                 top_eigenvalues: d.top_eigenvalues.clone(),
                 throughput: d.throughput,
@@ -207,7 +208,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
             },
         },
         pupil: PupilSummary {
-            kind: c.pupil.kind.clone(),
+            kind: c.coronagraph.pupil,
             diameter_m: d_m,
             area_m2: area_d2 * d_m * d_m,
             analytic_area_m2: analytic.map(|a| a * d_m * d_m),
@@ -229,7 +230,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
             amplitude_rms: ab.amplitude_rms,
             zernikes_removed: ab.zernikes_removed,
             exponent: ab.exponent,
-            rms_band: ab.rms_band.clone(),
+            rms_band: ab.rms_band,
             rms_band_cutoff_cpa: match phase_screen.band() {
                 RmsBand::Below { cutoff_cpa } => Some(cutoff_cpa),
                 _ => None,
@@ -239,7 +240,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
             seed: ab.seed,
         },
         aplc_image_seconds,
-        precision: c.precision.clone(),
+        precision: c.precision,
         peak_memory_estimate_bytes: c.peak_memory_bytes(),
     };
     Ok(Results {
@@ -257,7 +258,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
 
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let config: CoronagraphConfig = crate::config::load(&args.config)?;
+    let config: CoronagraphConfig = crate::config::load(args)?;
     config.validate()?;
     if let Some(l) = crate::memory::limit(args.max_memory) {
         config.check_memory(l.bytes, &l.source)?;
@@ -276,8 +277,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
             s.focal_mask_diameter_lambda_d,
             "focal mask (lambda/D)",
         ),
-        HeaderCard::text("PUPIL", s.pupil.kind.clone(), "entrance pupil"),
-        HeaderCard::text("LYOT", s.lyot_stop.clone(), "Lyot stop"),
+        HeaderCard::text("PUPIL", s.pupil.kind.name(), "entrance pupil"),
+        HeaderCard::text("LYOT", s.lyot_stop.name(), "Lyot stop"),
     ];
     let pupil_cards = vec![HeaderCard::float(
         "PIXSCALE",

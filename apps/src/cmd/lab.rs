@@ -20,7 +20,7 @@ const VIEW_HALF_WIDTH: f64 = 8.0;
 
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let config: LabConfig = crate::config::load(&args.config)?;
+    let config: LabConfig = crate::config::load(args)?;
     config.validate()?;
     crate::memory::check(
         args.max_memory,
@@ -36,7 +36,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     pb.finish_and_clear();
     super::create_out_dir(&args.out)?;
     let s = &result.summary;
-    let q = config.camera.beam_ratio.round();
+    let q = config.camera.beam_ratio as f64;
     let n = result.after.nrows();
     let cards = fits_cards(s, q, n, config.wavelength_m)?;
     output::write_fits(&args.out.join("before.fits"), &result.before, &cards)?;

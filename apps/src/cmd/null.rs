@@ -13,7 +13,7 @@ const VIEW_HALF_WIDTH: f64 = 8.0;
 
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let config: NullConfig = crate::config::load(&args.config)?;
+    let config: NullConfig = crate::config::load(args)?;
     config.validate()?;
     crate::memory::check(
         args.max_memory,

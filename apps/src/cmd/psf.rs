@@ -9,7 +9,7 @@ use snwfc::psf::PsfConfig;
 
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let config: PsfConfig = crate::config::load(&args.config)?;
+    let config: PsfConfig = crate::config::load(args)?;
     config.validate()?;
     crate::memory::check(
         args.max_memory,

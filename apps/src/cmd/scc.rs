@@ -26,7 +26,7 @@ impl Progress for Bar {
 
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> Result<()> {
-    let mut config: SccConfig = crate::config::load(&args.config)?;
+    let mut config: SccConfig = crate::config::load(args)?;
     config.validate()?;
     // The memory check comes before the setup, whose apodizer design takes seconds at large
     // sizes (the sweeps reuse the same arrays one run at a time).

@@ -3,11 +3,48 @@
 //! validation of every field (ranges, then the geometry that needs the DM: every wave below
 //! the DM's, the sensor's and the camera's limits).
 
-use crate::bounds::{all, check, fudge_range, integer_in, wave_amplitude, Bound::*};
+use crate::bounds::{check, declare_bounds, fudge_range, wave_amplitude};
 use crate::error::{config_error, Error, Result};
 use crate::null::{anti_speckle_geometry, NullConfig, OriginChoice, SineSpec};
 use dm::{ActuatorDm, ActuatorDmConfig, SineWave, StrokePolicy};
 use serde::{Deserialize, Serialize};
+
+declare_bounds! {
+    /// The bounds of `snwfc lab`'s numeric fields (the README's "Validated parameters").
+    pub BOUNDS {
+        WAVELENGTH = Bound::real("wavelength_m", Closed(1e-8), Closed(1e-4), "m");
+        PUPIL_PIXELS = Bound::int("camera.pupil_pixels", ClosedCoupled(16.0), Closed(1024.0), "px (at least 4 × the largest cpa)");
+        BEAM_RATIO = Bound::int("camera.beam_ratio", Closed(2.0), Closed(16.0), "px per λ/D");
+        SUPERSAMPLING = Bound::int("camera.supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
+        FLUX = Bound::real("camera.flux_photons", Open(0.0), Infinite, "photo-electrons per exposure");
+        READ_NOISE = Bound::real("camera.read_noise_e", Closed(0.0), Closed(1e6), "e- rms per pixel");
+        DARK = Bound::real("camera.dark_e", Closed(0.0), Closed(1e9), "e- per pixel per exposure");
+        BACKGROUND = Bound::real("camera.background_e", Closed(0.0), Closed(1e9), "e- per pixel per exposure");
+        CALIBRATION_FRAMES = Bound::int("camera.calibration_frames", Closed(1.0), Closed(1e5), "frames");
+        DISC = Bound::real("camera.disc_radius_lambda_d", Closed(0.05), Closed(5.0), "λ/D");
+        ACTUATORS = Bound::int("dm.actuators_across", ClosedCoupled(1.0), Closed(128.0), "actuators");
+        PITCHES = Bound::real("dm.pupil_diameter_pitches", ClosedCoupled(1e-3), Closed(512.0), "actuator pitches");
+        COUPLING = Bound::real("dm.coupling", Closed(1e-6), Closed(0.999999), "influence at one pitch");
+        STROKE = Bound::real("dm.max_stroke_nm", Closed(1e-3), Closed(1e9), "nm of surface");
+        SUBAPERTURES = Bound::int("wfs.subapertures_across", ClosedCoupled(2.0), Closed(256.0), "subapertures");
+        LATTICE = Bound::int("wfs.lattice_intervals", Closed(2.0), Closed(64.0), "intervals (even)");
+        SLOPE_NOISE = Bound::real("wfs.slope_noise_rad_per_d", Closed(0.0), Closed(1e3), "rad per D");
+        REFERENCE_FRAMES = Bound::int("wfs.reference_frames", Closed(1.0), Closed(1e5), "frames");
+        GAIN = Bound::real("loop.gain", Closed(1e-3), Closed(1.999), "—");
+        POKE = Bound::real("loop.poke_nm", Closed(1e-3), Closed(1e4), "nm of surface");
+        REGULARISATION = Bound::real("loop.regularisation", Closed(0.0), Closed(0.999), "relative");
+        SETTLE = Bound::int("loop.settle_iterations", Closed(1.0), Closed(1e4), "iterations");
+        PER_SETTING = Bound::int("loop.iterations_per_setting", Closed(1.0), Closed(1e4), "iterations");
+        PHASE_POINTS = Bound::int("scan.phase_points", Closed(3.0), Closed(1e4), "samples");
+        PHASE_ITERATIONS = Bound::int("scan.max_phase_iterations", Closed(1.0), Closed(30.0), "iterations");
+        FLOOR = Bound::real("scan.floor_factor", Closed(0.0), Closed(1e6), "× noise floor");
+        CURVE_POINTS = Bound::int("scan.curve_points", Closed(2.0), Closed(1e5), "samples");
+        FUDGE_ITERATIONS = Bound::int("scan.max_fudge_iterations", Closed(0.0), Closed(30.0), "iterations");
+        FUDGE_POINTS = Bound::int("scan.fudge_points", Closed(3.0), Closed(1e4), "samples");
+        FUDGE_MIN = Bound::real("scan.fudge_min", Open(0.0), Depends("fudge_max", false), "—");
+        FUDGE_MAX = Bound::real("scan.fudge_max", Depends("fudge_min", false), Closed(10.0), "—");
+    }
+}
 
 /// The science camera.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -15,8 +52,8 @@ use serde::{Deserialize, Serialize};
 pub struct CameraConfig {
     /// Pupil samples across D for the camera simulation.
     pub pupil_pixels: usize,
-    /// Camera pixels per lambda/D (an integer; the image is `pupil_pixels * beam_ratio`).
-    pub beam_ratio: f64,
+    /// Camera pixels per lambda/D (the image is `pupil_pixels * beam_ratio`).
+    pub beam_ratio: usize,
     /// Supersampling of the grey pupil.
     pub supersampling: usize,
     /// Photo-electrons per exposure in the whole image (> 0).
@@ -37,7 +74,7 @@ impl Default for CameraConfig {
     fn default() -> Self {
         Self {
             pupil_pixels: 128,
-            beam_ratio: 4.0,
+            beam_ratio: 4,
             supersampling: 4,
             flux_photons: 8e5,
             read_noise_e: 10.0,
@@ -268,68 +305,45 @@ impl LabConfig {
         }
     }
 
-    /// Checks every field (errors name the TOML field and the allowed range), builds nothing
-    /// expensive.
+    /// Checks every field (errors name the TOML field and the allowed range, declared in
+    /// [`BOUNDS`]), builds nothing expensive.
     pub fn validate(&self) -> Result<()> {
         let (c, d, w, l, s) = (&self.camera, &self.dm, &self.wfs, &self.control, &self.scan);
-        // Short names keep one bound a line.
-        let frames = c.calibration_frames;
-        let disc = c.disc_radius_lambda_d;
-        let pitches = d.pupil_diameter_pitches;
-        let slope_noise = w.slope_noise_rad_per_d;
-        let per_setting = l.iterations_per_setting;
-        all(&[
-            Real("wavelength_m", self.wavelength_m, 1e-8, 1e-4),
-            Integer("camera.pupil_pixels", c.pupil_pixels, 16, 1024),
-            Real("camera.beam_ratio", c.beam_ratio, 2.0, 16.0),
-        ])?;
-        check(
-            (c.beam_ratio - c.beam_ratio.round()).abs() <= 1e-9,
-            "camera.beam_ratio",
-            c.beam_ratio,
-            "an integer in [2, 16]",
-        )?;
-        integer_in("camera.supersampling", c.supersampling, 1, 64)?;
-        check(
-            c.flux_photons.is_finite() && c.flux_photons > 0.0,
-            "camera.flux_photons",
-            c.flux_photons,
-            "finite and > 0 (photo-electrons per exposure)",
-        )?;
-        all(&[
-            Real("camera.read_noise_e", c.read_noise_e, 0.0, 1e6),
-            Real("camera.dark_e", c.dark_e, 0.0, 1e9),
-            Real("camera.background_e", c.background_e, 0.0, 1e9),
-            Integer("camera.calibration_frames", frames, 1, 100_000),
-            Real("camera.disc_radius_lambda_d", disc, 0.05, 5.0),
-            Integer("dm.actuators_across", d.actuators_across, 1, 128),
-            Real("dm.pupil_diameter_pitches", pitches, 1e-3, 512.0),
-            Real("dm.coupling", d.coupling, 1e-6, 0.999_999),
-            Real("dm.max_stroke_nm", d.max_stroke_nm, 1e-3, 1e9),
-            Integer("wfs.subapertures_across", w.subapertures_across, 2, 256),
-            Integer("wfs.lattice_intervals", w.lattice_intervals, 2, 64),
-        ])?;
+        WAVELENGTH.check(self.wavelength_m)?;
+        PUPIL_PIXELS.check_int(c.pupil_pixels)?;
+        BEAM_RATIO.check_int(c.beam_ratio)?;
+        SUPERSAMPLING.check_int(c.supersampling)?;
+        FLUX.check(c.flux_photons)?;
+        READ_NOISE.check(c.read_noise_e)?;
+        DARK.check(c.dark_e)?;
+        BACKGROUND.check(c.background_e)?;
+        CALIBRATION_FRAMES.check_int(c.calibration_frames)?;
+        DISC.check(c.disc_radius_lambda_d)?;
+        ACTUATORS.check_int(d.actuators_across)?;
+        PITCHES.check(d.pupil_diameter_pitches)?;
+        COUPLING.check(d.coupling)?;
+        STROKE.check(d.max_stroke_nm)?;
+        SUBAPERTURES.check_int(w.subapertures_across)?;
+        LATTICE.check_int(w.lattice_intervals)?;
         check(
             w.lattice_intervals % 2 == 0,
             "wfs.lattice_intervals",
             w.lattice_intervals,
             "an even integer in [2, 64] (Simpson's rule)",
         )?;
-        all(&[
-            Real("wfs.slope_noise_rad_per_d", slope_noise, 0.0, 1e3),
-            Integer("wfs.reference_frames", w.reference_frames, 1, 100_000),
-            Real("loop.gain", l.gain, 1e-3, 1.999),
-            Real("loop.poke_nm", l.poke_nm, 1e-3, 1e4),
-            Real("loop.regularisation", l.regularisation, 0.0, 0.999),
-            Integer("loop.settle_iterations", l.settle_iterations, 1, 10_000),
-            Integer("loop.iterations_per_setting", per_setting, 1, 10_000),
-            Integer("scan.phase_points", s.phase_points, 3, 10_000),
-            Integer("scan.max_phase_iterations", s.max_phase_iterations, 1, 30),
-            Real("scan.floor_factor", s.floor_factor, 0.0, 1e6),
-            Integer("scan.curve_points", s.curve_points, 2, 100_000),
-            Integer("scan.max_fudge_iterations", s.max_fudge_iterations, 0, 30),
-            Integer("scan.fudge_points", s.fudge_points, 3, 10_000),
-        ])?;
+        SLOPE_NOISE.check(w.slope_noise_rad_per_d)?;
+        REFERENCE_FRAMES.check_int(w.reference_frames)?;
+        GAIN.check(l.gain)?;
+        POKE.check(l.poke_nm)?;
+        REGULARISATION.check(l.regularisation)?;
+        SETTLE.check_int(l.settle_iterations)?;
+        PER_SETTING.check_int(l.iterations_per_setting)?;
+        PHASE_POINTS.check_int(s.phase_points)?;
+        PHASE_ITERATIONS.check_int(s.max_phase_iterations)?;
+        FLOOR.check(s.floor_factor)?;
+        CURVE_POINTS.check_int(s.curve_points)?;
+        FUDGE_ITERATIONS.check_int(s.max_fudge_iterations)?;
+        FUDGE_POINTS.check_int(s.fudge_points)?;
         fudge_range(s.fudge_min, s.fudge_max)?;
         for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
             wave_amplitude(name, &spec.wave(name)?)?;

@@ -44,13 +44,13 @@
 //! `cpa (cos a, -sin a)`, y up). The sensor, DM and camera share one pupil of diameter D.
 
 mod config;
-mod physics;
+pub(crate) mod physics;
 mod run;
 mod summary;
 
 pub use config::{
     CameraConfig, DmConfig, LabConfig, LabScanConfig, LoopSection, RegularisationKind, UsedRule,
-    WfsConfig,
+    WfsConfig, BOUNDS,
 };
 pub use physics::{build_loop, noiseless_curves};
 pub use run::{run, run_with_progress};

@@ -59,7 +59,7 @@ impl Camera {
         let grid = Grid::pupil_across(c.pupil_pixels)?;
         let amplitude = pupil::circular_pupil(&grid, c.supersampling)?;
         let power: f64 = amplitude.iter().map(|a| a * a).sum();
-        let q = c.beam_ratio.round();
+        let q = c.beam_ratio as f64;
         let du = 1.0 / q;
         let n_image = c.pupil_pixels * q as usize;
         let h = (n_image / 2) as f64;
@@ -255,8 +255,8 @@ pub fn noiseless_curves(cfg: &LabConfig) -> Result<Vec<NamedCurve>> {
     let mut out = Vec::new();
     for base in [NullConfig::airy_ring(), NullConfig::dark_ring()] {
         let nc = NullConfig {
-            image_size: cfg.camera.pupil_pixels * cfg.camera.beam_ratio.round() as usize,
-            beam_ratio: cfg.camera.beam_ratio.round(),
+            image_size: cfg.camera.pupil_pixels * cfg.camera.beam_ratio,
+            beam_ratio: cfg.camera.beam_ratio as f64,
             supersampling: cfg.camera.supersampling,
             origin: cfg.origin,
             wavelength_m: cfg.wavelength_m,

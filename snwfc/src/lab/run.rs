@@ -138,7 +138,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
         .expose_points(&field_after, &mut ChaCha8Rng::seed_from_u64(0))?
         .noiseless;
     // Disc mean from the after image's own pixels.
-    let du = 1.0 / cfg.camera.beam_ratio.round();
+    let du = 1.0 / cfg.camera.beam_ratio as f64;
     let h = (camera.n_image / 2) as f64;
     let disc_pixels: Vec<f64> = camera.points.points()[3..]
         .iter()

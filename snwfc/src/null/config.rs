@@ -2,12 +2,45 @@
 //! eq. 5 as written in a config, the conventions (origin, side, figure of merit), the scan
 //! settings, the two Table 1 presets and the validation of every field.
 
-use crate::bounds::{
-    check, finite_in, finite_positive, fudge_range, integer_in, supersampling, wave_amplitude,
-};
+use crate::bounds::{declare_bounds, fudge_range};
 use crate::error::{config_error, Error, Result};
 use dm::{Origin, SineWave};
 use serde::{Deserialize, Serialize};
+
+declare_bounds! {
+    /// The bounds of `snwfc null`'s numeric fields (the README's "Validated parameters"); `psf`
+    /// shares the image, beam ratio and supersampling ones ([`IMAGE_BOUNDS`]).
+    pub BOUNDS {
+        NULL_IMAGE_SIZE = IMAGE_SIZE.coupled_low();
+        NULL_BEAM_RATIO = BEAM_RATIO;
+        NULL_SUPERSAMPLING = SUPERSAMPLING;
+        WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        DISC = Bound::real("disc_radius_lambda_d", Open(0.0), Closed(5.0), "λ/D");
+        SPOT_AMPLITUDE = Bound::real("spot.amplitude_rad", Closed(0.0), Closed(3.0), "rad");
+        SPOT_CPA = Bound::real("spot.cpa", Closed(0.0), Depends("pupil_pixels/4", false), "cycles per D");
+        SPECKLE_AMPLITUDE = Bound::real("speckle.amplitude_rad", Closed(0.0), Closed(3.0), "rad");
+        SPECKLE_CPA = Bound::real("speckle.cpa", Closed(0.0), Depends("pupil_pixels/4", false), "cycles per D");
+        PHASE_POINTS = Bound::int("scan.phase_points", Closed(3.0), Closed(1e4), "samples");
+        PHASE_LEVELS = Bound::int("scan.phase_levels", Closed(1.0), Closed(30.0), "levels");
+        FUDGE_POINTS = Bound::int("scan.fudge_points", Closed(3.0), Closed(1e4), "samples");
+        FUDGE_LEVELS = Bound::int("scan.fudge_levels", Closed(1.0), Closed(30.0), "levels");
+        FUDGE_MIN = Bound::real("scan.fudge_min", Open(0.0), Depends("fudge_max", false), "—");
+        FUDGE_MAX = Bound::real("scan.fudge_max", Depends("fudge_min", false), Closed(10.0), "—");
+        ALTERNATIONS = Bound::int("scan.max_alternations", Closed(0.0), Closed(1000.0), "passes");
+        TOLERANCE = Bound::real("scan.tolerance", Closed(0.0), Open(1.0), "relative");
+        CURVE_POINTS = Bound::int("scan.curve_points", Closed(2.0), Closed(1e5), "samples");
+    }
+}
+
+declare_bounds! {
+    /// The image geometry's bounds, shared by `null` and `psf`: image size, beam ratio (must
+    /// divide the image size) and the grey pupil's supersampling.
+    pub IMAGE_BOUNDS {
+        IMAGE_SIZE = Bound::int("image_size", Closed(16.0), Closed(8192.0), "px");
+        BEAM_RATIO = Bound::real("beam_ratio", Closed(2.0), Closed(64.0), "px per λ/D (must divide image_size)");
+        SUPERSAMPLING = Bound::int("supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
+    }
+}
 
 /// A sine wave as written in a config (eq. 5).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -280,9 +313,13 @@ impl NullConfig {
     /// Validates every field; called by [`super::run`] before any work.
     pub fn validate(&self) -> Result<()> {
         let p = self.pupil_pixels()?;
-        supersampling(self.supersampling)?;
+        SUPERSAMPLING.check_int(self.supersampling)?;
         let nyquist = p as f64 / 2.0;
-        for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
+        let waves = [
+            ("spot", &self.spot, SPOT_AMPLITUDE),
+            ("speckle", &self.speckle, SPECKLE_AMPLITUDE),
+        ];
+        for (name, spec, amplitude) in waves {
             let w = spec.wave(name)?;
             // The copies (and the anti-speckle and the points around them) must stay well
             // inside the image: cpa below half the pupil sampling's Nyquist limit.
@@ -296,39 +333,27 @@ impl NullConfig {
                     ),
                 ));
             }
-            wave_amplitude(name, &w)?;
+            amplitude.check(w.amplitude)?;
         }
-        check(
-            self.disc_radius_lambda_d.is_finite()
-                && self.disc_radius_lambda_d > 0.0
-                && self.disc_radius_lambda_d <= 5.0,
-            "disc_radius_lambda_d",
-            self.disc_radius_lambda_d,
-            "finite, in (0, 5]",
-        )?;
-        finite_positive("wavelength_m", self.wavelength_m)?;
+        DISC.check(self.disc_radius_lambda_d)?;
+        WAVELENGTH.check(self.wavelength_m)?;
         let s = &self.scan;
         fudge_range(s.fudge_min, s.fudge_max)?;
-        integer_in("scan.phase_points", s.phase_points, 3, 10_000)?;
-        integer_in("scan.fudge_points", s.fudge_points, 3, 10_000)?;
-        integer_in("scan.phase_levels", s.phase_levels, 1, 30)?;
-        integer_in("scan.fudge_levels", s.fudge_levels, 1, 30)?;
-        integer_in("scan.max_alternations", s.max_alternations, 0, 1000)?;
-        check(
-            s.tolerance.is_finite() && (0.0..1.0).contains(&s.tolerance),
-            "scan.tolerance",
-            s.tolerance,
-            "finite, in [0, 1)",
-        )?;
-        integer_in("scan.curve_points", s.curve_points, 2, 100_000)
+        PHASE_POINTS.check_int(s.phase_points)?;
+        FUDGE_POINTS.check_int(s.fudge_points)?;
+        PHASE_LEVELS.check_int(s.phase_levels)?;
+        FUDGE_LEVELS.check_int(s.fudge_levels)?;
+        ALTERNATIONS.check_int(s.max_alternations)?;
+        TOLERANCE.check(s.tolerance)?;
+        CURVE_POINTS.check_int(s.curve_points)
     }
 }
 
 /// Pupil pixels across for an `image_size` image at `beam_ratio` pixels per lambda/D,
 /// validated: beam ratio finite in [2, 64], image size in [16, 8192], and an integer ratio.
 pub fn pupil_pixels(image_size: usize, beam_ratio: f64) -> Result<usize> {
-    finite_in("beam_ratio", beam_ratio, 2.0, 64.0)?;
-    integer_in("image_size", image_size, 16, 8192)?;
+    BEAM_RATIO.check(beam_ratio)?;
+    IMAGE_SIZE.check_int(image_size)?;
     let p = image_size as f64 / beam_ratio;
     if (p - p.round()).abs() > 1e-9 {
         return Err(config_error(

@@ -5,8 +5,9 @@
 
 use super::markdown::{fixed, sci, Table};
 use super::Step;
+use crate::coronagraph::CoronagraphConfig;
 use crate::Result;
-use coronagraph::{annulus_mean, CoronagraphConfig};
+use coronagraph::annulus_mean;
 use optics_core::ParamError;
 use serde::Serialize;
 
@@ -62,12 +63,15 @@ pub fn run(step: &mut dyn FnMut(Step)) -> Result<AplcTable> {
     step(Step::Start("GPI APLC: design and images".into()));
     let config = CoronagraphConfig::gpi_paper();
     let setup = config.build()?;
-    let design = setup
-        .design
-        .as_ref()
-        .ok_or_else(|| ParamError::new("apodizer.design", "none", "eigen for the paper's APLC"))?;
+    let design = setup.design.as_ref().ok_or_else(|| {
+        ParamError::new(
+            "coronagraph.apodizer.design",
+            "none",
+            "eigen for the paper's APLC",
+        )
+    })?;
     let aperture = setup.aperture.as_ref().ok_or_else(|| {
-        ParamError::new("pupil.kind", &config.pupil.kind, "gpi for the paper's APLC")
+        ParamError::new("coronagraph.pupil", "circular", "gpi for the paper's APLC")
     })?;
     let d2 = pupil::gpi::PRIMARY_DIAMETER_M.powi(2);
     let grid = *setup.aplc.image_grid();
@@ -126,7 +130,9 @@ pub fn table(t: &AplcTable) -> Table {
     row(
         format!(
             "top eigenvalues ({} lambda/D, {} samples per lambda/D, {} unknowns)",
-            c.focal_mask.diameter_lambda_d, c.focal_mask.samples_per_lambda_d, t.mask_samples
+            c.coronagraph.focal_mask.diameter_lambda_d,
+            c.coronagraph.focal_mask.samples_per_lambda_d,
+            t.mask_samples
         ),
         t.top_eigenvalues
             .iter()
@@ -137,7 +143,8 @@ pub fn table(t: &AplcTable) -> Table {
     row(
         format!(
             "chosen apodizer (`{}` over the top {})",
-            c.apodizer.criterion, t.candidates
+            c.coronagraph.apodizer.criterion.name(),
+            t.candidates
         ),
         format!(
             "eigenvalue {}, energy throughput {}, peak throughput {}",

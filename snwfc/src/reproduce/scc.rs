@@ -108,7 +108,7 @@ pub fn run(fast: bool, cache: &Path, step: &mut dyn FnMut(Step)) -> Result<SccTa
         t.seeds
             .push(case(format!("seed {s}"), seed(s), cache, step)?);
         let mut c = seed(s);
-        c.control.regularisation = "truncated".into();
+        c.control.regularisation = crate::super_nyquist::RegularisationChoice::Truncated;
         c.control.regularisation_parameter = TRUNCATED_RCOND;
         t.truncated
             .push(case(format!("seed {s}, truncated pinv"), c, cache, step)?);

@@ -1,12 +1,13 @@
 //! The configuration of the super-Nyquist SCC experiment (paper section 3, Fig. 6): the
-//! optics (pupil, APLC focal mask, apodizer, Lyot stop), the SCC reference hole, the
-//! aberrations, the phase plate, the dark hole, the control and its calibration cache, their
-//! defaults (the paper's values), the validation of every field, and the calibration's
-//! identity (the cache key).
+//! coronagraph (the `[coronagraph]` table shared with `snwfc coronagraph`: pupil, APLC focal
+//! mask, apodizer, Lyot stop), the SCC reference hole, the aberrations, the phase plate, the
+//! dark hole, the control and its calibration cache, their defaults (the paper's values), the
+//! declared bounds of every numeric field ([`BOUNDS`]) and their validation, and the
+//! calibration's identity (the cache key).
 
-use crate::bounds::{check, finite_within, one_of};
+use crate::bounds::{check, declare_bounds, Bound};
+use crate::coronagraph::{AplcConfig, FloatPrecision, RmsBandChoice, APLC_BOUNDS};
 use crate::error::Result;
-use coronagraph::config::FocalMaskConfig;
 use optics_core::RobustStd;
 use scc::cache::CacheKey;
 use scc::Regularisation;
@@ -27,6 +28,121 @@ pub const CALIBRATION_VERSION: u32 = 2;
 pub const CALIBRATION_FINGERPRINT: [f64; 3] =
     [2.1664033547686262e-10, 27565910.09780021, 897293.968434781];
 
+declare_bounds! {
+    /// The bounds of `snwfc scc`'s own numeric fields (the `[coronagraph]` table's are
+    /// [`APLC_BOUNDS`]; [`BOUNDS`] lists both).
+    pub SCC_BOUNDS {
+        WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Open(1e-3), "m");
+        PUPIL_PIXELS = Bound::int("pupil_pixels", ClosedCoupled(16.0), ClosedCoupled(2048.0), "px");
+        IMAGE_SIZE = Bound::int("image_size", Depends("2·pupil_pixels", true), Closed(8192.0), "px");
+        SUPERSAMPLING = Bound::int("supersampling", Closed(1.0), Closed(16.0), "sub-pixels per pixel side");
+        ACTUATORS = Bound::int("n_actuators", ClosedCoupled(4.0), ClosedCoupled(128.0), "actuators (at most pupil_pixels/2)");
+        PHASE_RMS = Bound::real("aberrations.phase_rms_nm", Closed(0.0), Closed(500.0), "nm of wavefront");
+        AMPLITUDE_RMS = Bound::real("aberrations.amplitude_rms", Closed(0.0), Closed(0.2), "fraction");
+        EXPONENT = Bound::real("aberrations.exponent", Closed(-6.0), Closed(0.0), "PSD power law");
+        ZERNIKES = Bound::int("aberrations.zernikes_removed", Closed(0.0), Closed(66.0), "Noll modes");
+        PLATE_AMPLITUDE = Bound::real("phase_plate.amplitude_nm", Closed(0.0), Closed(500.0), "nm of wavefront");
+        CPA_FACTOR = Bound::real(
+            "phase_plate.cpa_factor",
+            Open(0.5),
+            Depends("pupil_pixels/(2·n_actuators)", false),
+            "× n_actuators cycles per D"
+        );
+        EDGE = Bound::real("dark_hole.edge_lambda_d", Closed(0.0), Depends("n_actuators/4", false), "λ/D");
+        SPOT_EXCLUSION = Bound::real(
+            "dark_hole.spot_exclusion_lambda_d",
+            Closed(0.0),
+            Depends("n_actuators/2", true),
+            "λ/D"
+        );
+        REFERENCE_AMPLITUDE = Bound::real("control.reference_amplitude_nm", Open(0.0), Closed(100.0), "nm of wavefront");
+        MODE_OFFSET = Bound::real("control.mode_offset", Closed(0.0), Open(1.0), "cycles per D");
+        REGULARISATION = Bound::real("control.regularisation_parameter", Open(0.0), Open(1.0), "relative");
+        GAIN = Bound::real("control.gain", Open(0.0), Closed(2.0), "—");
+        ITERATIONS = Bound::int("control.iterations", Closed(1.0), Closed(20.0), "iterations");
+        PHOTONS = Bound::real("photon_noise.peak_photons", Closed(1.0), Closed(1e18), "photons in the peak");
+    }
+}
+
+/// Every bound of `snwfc scc`, in the README's order.
+pub const BOUNDS: &[Bound] = &[
+    WAVELENGTH,
+    PUPIL_PIXELS,
+    IMAGE_SIZE,
+    SUPERSAMPLING,
+    ACTUATORS,
+    APLC_BOUNDS[0],
+    APLC_BOUNDS[1],
+    APLC_BOUNDS[2],
+    APLC_BOUNDS[3],
+    APLC_BOUNDS[4],
+    APLC_BOUNDS[5],
+    PHASE_RMS,
+    AMPLITUDE_RMS,
+    EXPONENT,
+    ZERNIKES,
+    PLATE_AMPLITUDE,
+    CPA_FACTOR,
+    EDGE,
+    SPOT_EXCLUSION,
+    REFERENCE_AMPLITUDE,
+    MODE_OFFSET,
+    REGULARISATION,
+    GAIN,
+    ITERATIONS,
+    PHOTONS,
+];
+
+/// The robust standard deviation of the contrast.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ContrastEstimator {
+    /// Tukey's biweight (IDL `ROBUST_SIGMA`).
+    Biweight,
+    /// The median absolute deviation.
+    Mad,
+}
+
+/// Which side of the plate's spot the half dark hole is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DarkHoleSide {
+    /// Away from the star (the paper's).
+    Far,
+    /// Towards the star.
+    Near,
+}
+
+impl DarkHoleSide {
+    /// The config's spelling (`far`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Far => "far",
+            Self::Near => "near",
+        }
+    }
+}
+
+/// The regularisation of the least squares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RegularisationChoice {
+    /// `(R^T R + parameter x max I)^-1 R^T`.
+    Tikhonov,
+    /// Eigenvalues of `R^T R` below `parameter` of the largest dropped (Gerard's pinv).
+    Truncated,
+}
+
+/// The pixel weights of the least squares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Weighting {
+    /// Unweighted (the paper's).
+    None,
+    /// `1 / |A_ref|`.
+    Reference,
+}
+
 /// Configuration of `snwfc scc` (defaults: the paper's section 3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -41,18 +157,9 @@ pub struct SccConfig {
     pub supersampling: usize,
     /// DM actuators across (32).
     pub n_actuators: usize,
-    /// `gpi` or `circular`.
-    pub pupil: String,
-    /// Occulting disk diameter, lambda/D (5.6).
-    pub fpm_diameter_lambda_d: f64,
-    /// MFT samples per lambda/D on the mask (6).
-    pub fpm_samples_per_lambda_d: f64,
-    /// `eigen` (designed APLC apodizer) or `none` (classical Lyot).
-    pub apodizer: String,
-    /// Eigenfunctions examined for the largest peak throughput (1 = largest eigenvalue).
-    pub apodizer_candidates: usize,
-    /// `gpi-080m12_04` or `pupil`.
-    pub lyot_stop: String,
+    /// The coronagraph (GPI pupil, 5.6 lambda/D disk, designed apodizer, 080m12_04 stop), on
+    /// the entrance grid (the stop is at most 1 D across).
+    pub coronagraph: AplcConfig,
     /// The SCC reference hole.
     pub reference_hole: HoleConfig,
     /// The aberrations.
@@ -66,7 +173,7 @@ pub struct SccConfig {
     /// Photon noise on the SCC images (off by default).
     pub photon_noise: PhotonNoiseConfig,
     /// `biweight` (IDL ROBUST_SIGMA) or `mad`.
-    pub contrast_estimator: String,
+    pub contrast_estimator: ContrastEstimator,
     /// Calibration cache.
     pub cache: CacheConfig,
     /// Sweeps printed as tables (empty: none).
@@ -98,7 +205,7 @@ pub struct AberrationConfig {
     /// PSD power law (-2).
     pub exponent: f64,
     /// `dm` (rms of the part below N_act/2 cycles per D) or `all`.
-    pub rms_band: String,
+    pub rms_band: RmsBandChoice,
     /// Noll Zernikes removed from the phase (21).
     pub zernikes_removed: usize,
     /// Seed (phase: `seed`, amplitude: `seed + 1`).
@@ -124,7 +231,7 @@ pub struct PlateConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct DarkHoleConfig {
     /// `far` (the side of the spot away from the star, the paper's) or `near`.
-    pub side: String,
+    pub side: DarkHoleSide,
     /// Without the plate: direction of the half dark hole from the star, degrees (0: +x).
     pub direction_deg: f64,
     /// Removed from each edge for the contrast, lambda/D (1).
@@ -142,11 +249,11 @@ pub struct ControlConfig {
     /// Offset of the mode frequency grid, cycles per D (0.5).
     pub mode_offset: f64,
     /// `tikhonov` (default) or `truncated`.
-    pub regularisation: String,
+    pub regularisation: RegularisationChoice,
     /// Relative parameter (tikhonov: alpha, default 1e-3; truncated: rcond, e.g. 1e-4).
     pub regularisation_parameter: f64,
     /// Weight the least squares by `1 / |A_ref|` (`reference`) or not (`none`, the paper's).
-    pub weighting: String,
+    pub weighting: Weighting,
     /// Loop gain (1).
     pub gain: f64,
     /// Iterations (1 in the paper).
@@ -159,7 +266,7 @@ pub struct ControlConfig {
     /// Storage of the least-squares solution in the correction: `f64` (default) or `f32`
     /// (half the bytes read per step; the corrected contrast moves by far less than 1%,
     /// tested). The calibration and its cache are f64 either way.
-    pub precision: String,
+    pub precision: FloatPrecision,
 }
 
 /// Photon noise on the SCC images used for `I-`.
@@ -202,19 +309,14 @@ impl Default for SccConfig {
             image_size: 1012,
             supersampling: 4,
             n_actuators: 32,
-            pupil: "gpi".into(),
-            fpm_diameter_lambda_d: 5.6,
-            fpm_samples_per_lambda_d: 6.0,
-            apodizer: "eigen".into(),
-            apodizer_candidates: 8,
-            lyot_stop: "gpi-080m12_04".into(),
+            coronagraph: AplcConfig::default(),
             reference_hole: HoleConfig::default(),
             aberrations: AberrationConfig::default(),
             phase_plate: PlateConfig::default(),
             dark_hole: DarkHoleConfig::default(),
             control: ControlConfig::default(),
             photon_noise: PhotonNoiseConfig::default(),
-            contrast_estimator: "biweight".into(),
+            contrast_estimator: ContrastEstimator::Biweight,
             cache: CacheConfig::default(),
             sweep: SweepConfig::default(),
         }
@@ -238,7 +340,7 @@ impl Default for AberrationConfig {
             phase_rms_nm: 40.0,
             amplitude_rms: 0.01,
             exponent: -2.0,
-            rms_band: "dm".into(),
+            rms_band: RmsBandChoice::Dm,
             zernikes_removed: 21,
             seed: 1,
         }
@@ -259,7 +361,7 @@ impl Default for PlateConfig {
 impl Default for DarkHoleConfig {
     fn default() -> Self {
         Self {
-            side: "far".into(),
+            side: DarkHoleSide::Far,
             direction_deg: 0.0,
             edge_lambda_d: 1.0,
             spot_exclusion_lambda_d: 5.0,
@@ -272,14 +374,14 @@ impl Default for ControlConfig {
         Self {
             reference_amplitude_nm: 21.0,
             mode_offset: 0.5,
-            regularisation: "tikhonov".into(),
+            regularisation: RegularisationChoice::Tikhonov,
             regularisation_parameter: 1e-3,
-            weighting: "none".into(),
+            weighting: Weighting::None,
             gain: 1.0,
             iterations: 1,
             recalibrate: false,
             calibrate_with_aberrations: true,
-            precision: "f64".into(),
+            precision: FloatPrecision::F64,
         }
     }
 }
@@ -304,85 +406,48 @@ impl Default for CacheConfig {
 }
 
 impl SccConfig {
-    /// Checks every field's range (the geometry is checked when the model is built).
+    /// A small, fast run for tests (`configs/scc-small.toml`): a 64-px GPI pupil, beam ratio 4,
+    /// a 16 x 16 DM, the mask at 4 samples per lambda/D, the apodizer from the top 6
+    /// eigenfunctions, 20 nm of phase at seed 3.
+    pub fn small() -> Self {
+        let mut c = Self {
+            pupil_pixels: 64,
+            image_size: 256,
+            supersampling: 2,
+            n_actuators: 16,
+            ..Self::default()
+        };
+        c.coronagraph.focal_mask.samples_per_lambda_d = 4.0;
+        c.coronagraph.apodizer.candidates = 6;
+        c.aberrations.phase_rms_nm = 20.0;
+        c.aberrations.seed = 3;
+        c
+    }
+
+    /// Checks every field's declared range ([`BOUNDS`]; the geometry is checked when the
+    /// model is built).
     pub fn validate(&self) -> Result<()> {
         let c = self;
-        check(
-            c.wavelength_m.is_finite() && c.wavelength_m > 0.0 && c.wavelength_m < 1e-3,
-            "wavelength_m",
-            c.wavelength_m,
-            "(0, 1e-3) m",
-        )?;
-        let pupil_ok = (16..=2048).contains(&c.pupil_pixels);
-        check(pupil_ok, "pupil_pixels", c.pupil_pixels, "16 to 2048")?;
-        let image_ok = c.image_size >= 2 * c.pupil_pixels && c.image_size <= 8192;
+        WAVELENGTH.check(c.wavelength_m)?;
+        PUPIL_PIXELS.check_int(c.pupil_pixels)?;
+        IMAGE_SIZE.check_int(c.image_size)?;
         let size = c.image_size;
-        check(image_ok, "image_size", size, "2 x pupil_pixels to 8192")?;
-        let ss_ok = (1..=16).contains(&c.supersampling);
-        check(ss_ok, "supersampling", c.supersampling, "1 to 16")?;
-        let act_ok = (4..=128).contains(&c.n_actuators);
-        check(act_ok, "n_actuators", c.n_actuators, "4 to 128")?;
+        let image_ok = size >= 2 * c.pupil_pixels;
+        check(image_ok, IMAGE_SIZE.key, size, "2 x pupil_pixels to 8192")?;
+        SUPERSAMPLING.check_int(c.supersampling)?;
+        ACTUATORS.check_int(c.n_actuators)?;
         let act = c.n_actuators;
         let sampled = act as f64 <= c.pupil_pixels as f64 / 2.0;
-        check(sampled, "n_actuators", act, "at most pupil_pixels / 2")?;
-        one_of("pupil", &c.pupil, &["gpi", "circular"])?;
-        let fpm = c.fpm_diameter_lambda_d;
-        finite_within("fpm_diameter_lambda_d", fpm, 1.0, 32.0, "[1, 32] lambda/D")?;
-        let fpm_samples = c.fpm_samples_per_lambda_d;
-        finite_within(
-            "fpm_samples_per_lambda_d",
-            fpm_samples,
-            2.0,
-            16.0,
-            "[2, 16]",
-        )?;
-        one_of("apodizer", &c.apodizer, &["eigen", "none"])?;
-        if c.apodizer == "eigen" {
-            FocalMaskConfig {
-                diameter_lambda_d: c.fpm_diameter_lambda_d,
-                samples_per_lambda_d: c.fpm_samples_per_lambda_d,
-            }
-            .check_design_samples("fpm_diameter_lambda_d")
-            .map_err(|e| match e {
-                coronagraph::Error::Param(p) => crate::Error::Param(p),
-                other => other.into(),
-            })?;
-        }
-        let candidates_ok = (1..=32).contains(&c.apodizer_candidates);
-        check(
-            candidates_ok,
-            "apodizer_candidates",
-            c.apodizer_candidates,
-            "1 to 32",
-        )?;
-        one_of("lyot_stop", &c.lyot_stop, &["gpi-080m12_04", "pupil"])?;
+        check(sampled, ACTUATORS.key, act, "at most pupil_pixels / 2")?;
+        // The stop is on the entrance grid: at most 1 D across.
+        c.coronagraph.validate(c.pupil_pixels, 1.0)?;
         let a = &c.aberrations;
-        finite_within(
-            "aberrations.phase_rms_nm",
-            a.phase_rms_nm,
-            0.0,
-            500.0,
-            "[0, 500] nm",
-        )?;
-        finite_within(
-            "aberrations.amplitude_rms",
-            a.amplitude_rms,
-            0.0,
-            0.2,
-            "[0, 0.2]",
-        )?;
-        finite_within("aberrations.exponent", a.exponent, -6.0, 0.0, "[-6, 0]")?;
-        one_of("aberrations.rms_band", &a.rms_band, &["dm", "all"])?;
-        let z = a.zernikes_removed;
-        check(z <= 66, "aberrations.zernikes_removed", z, "0 to 66")?;
+        PHASE_RMS.check(a.phase_rms_nm)?;
+        AMPLITUDE_RMS.check(a.amplitude_rms)?;
+        EXPONENT.check(a.exponent)?;
+        ZERNIKES.check_int(a.zernikes_removed)?;
         let p = &c.phase_plate;
-        finite_within(
-            "phase_plate.amplitude_nm",
-            p.amplitude_nm,
-            0.0,
-            500.0,
-            "[0, 500] nm",
-        )?;
+        PLATE_AMPLITUDE.check(p.amplitude_nm)?;
         let finite_angle = p.angle_deg.is_finite();
         check(
             finite_angle,
@@ -391,12 +456,18 @@ impl SccConfig {
             "finite degrees",
         )?;
         if p.enabled {
-            check(p.cpa_factor.is_finite() && p.cpa_factor > 0.5, "phase_plate.cpa_factor", p.cpa_factor, "> 0.5: the plate's spot must lie outside the DM's Nyquist region (cpa > N_act / 2)")?;
+            CPA_FACTOR.check(p.cpa_factor).map_err(|_| {
+                crate::error::config_error(
+                    CPA_FACTOR.key,
+                    p.cpa_factor,
+                    "> 0.5: the plate's spot must lie outside the DM's Nyquist region (cpa > N_act / 2)",
+                )
+            })?;
             let cpa = p.cpa_factor * c.n_actuators as f64;
             let limit = 0.5 * c.pupil_pixels as f64;
             check(
                 cpa < limit,
-                "phase_plate.cpa_factor",
+                CPA_FACTOR.key,
                 p.cpa_factor,
                 &format!(
                     "below {:.3}: cpa must stay under the pupil grid's Nyquist limit {limit}",
@@ -405,7 +476,6 @@ impl SccConfig {
             )?;
         }
         let d = &c.dark_hole;
-        one_of("dark_hole.side", &d.side, &["far", "near"])?;
         let finite_direction = d.direction_deg.is_finite();
         check(
             finite_direction,
@@ -413,103 +483,51 @@ impl SccConfig {
             d.direction_deg,
             "finite degrees",
         )?;
+        EDGE.check(d.edge_lambda_d)?;
         check(
-            d.edge_lambda_d.is_finite()
-                && d.edge_lambda_d >= 0.0
-                && d.edge_lambda_d < 0.25 * c.n_actuators as f64,
-            "dark_hole.edge_lambda_d",
+            d.edge_lambda_d < 0.25 * c.n_actuators as f64,
+            EDGE.key,
             d.edge_lambda_d,
             "[0, N_act / 4) lambda/D",
         )?;
+        SPOT_EXCLUSION.check(d.spot_exclusion_lambda_d)?;
         check(
-            d.spot_exclusion_lambda_d.is_finite()
-                && (0.0..=c.n_actuators as f64 / 2.0).contains(&d.spot_exclusion_lambda_d),
-            "dark_hole.spot_exclusion_lambda_d",
+            d.spot_exclusion_lambda_d <= c.n_actuators as f64 / 2.0,
+            SPOT_EXCLUSION.key,
             d.spot_exclusion_lambda_d,
             "[0, N_act / 2] lambda/D",
         )?;
         let k = &c.control;
-        check(
-            k.reference_amplitude_nm.is_finite()
-                && k.reference_amplitude_nm > 0.0
-                && k.reference_amplitude_nm <= 100.0,
-            "control.reference_amplitude_nm",
-            k.reference_amplitude_nm,
-            "(0, 100] nm",
-        )?;
-        check(
-            k.mode_offset.is_finite() && (0.0..1.0).contains(&k.mode_offset),
-            "control.mode_offset",
-            k.mode_offset,
-            "[0, 1)",
-        )?;
-        one_of(
-            "control.regularisation",
-            &k.regularisation,
-            &["truncated", "tikhonov"],
-        )?;
-        check(
-            k.regularisation_parameter.is_finite()
-                && k.regularisation_parameter > 0.0
-                && k.regularisation_parameter < 1.0,
-            "control.regularisation_parameter",
-            k.regularisation_parameter,
-            "(0, 1)",
-        )?;
-        one_of("control.weighting", &k.weighting, &["none", "reference"])?;
-        check(
-            k.gain.is_finite() && k.gain > 0.0 && k.gain <= 2.0,
-            "control.gain",
-            k.gain,
-            "(0, 2]",
-        )?;
-        one_of("control.precision", &k.precision, &["f64", "f32"])?;
-        let iterations_ok = (1..=20).contains(&k.iterations);
-        check(iterations_ok, "control.iterations", k.iterations, "1 to 20")?;
-        let n = &c.photon_noise;
-        finite_within(
-            "photon_noise.peak_photons",
-            n.peak_photons,
-            1.0,
-            1e18,
-            "[1, 1e18]",
-        )?;
-        one_of(
-            "contrast_estimator",
-            &c.contrast_estimator,
-            &["biweight", "mad"],
-        )?;
+        REFERENCE_AMPLITUDE.check(k.reference_amplitude_nm)?;
+        MODE_OFFSET.check(k.mode_offset)?;
+        REGULARISATION.check(k.regularisation_parameter)?;
+        GAIN.check(k.gain)?;
+        ITERATIONS.check_int(k.iterations)?;
+        PHOTONS.check(c.photon_noise.peak_photons)?;
         for v in &c.sweep.cpa_factors {
-            check(
-                v.is_finite() && *v > 0.5,
-                "sweep.cpa_factors",
-                v,
-                "> 0.5 each",
-            )?;
+            CPA_FACTOR.check_named("sweep.cpa_factors", *v)?;
         }
         for v in &c.sweep.hole_diameters_d {
             let ok = v.is_finite() && *v > 0.0 && *v <= 0.5;
-            check(ok, "sweep.hole_diameters_d", v, "(0, 0.5] D each")?;
+            check(ok, "sweep.hole_diameters_d", *v, "(0, 0.5] D each")?;
         }
         Ok(())
     }
 
     /// The robust std estimator.
     pub fn estimator(&self) -> RobustStd {
-        if self.contrast_estimator == "mad" {
-            RobustStd::Mad
-        } else {
-            RobustStd::Biweight
+        match self.contrast_estimator {
+            ContrastEstimator::Mad => RobustStd::Mad,
+            ContrastEstimator::Biweight => RobustStd::Biweight,
         }
     }
 
     /// The least squares' regularisation of `control`.
     pub(crate) fn regularisation(&self) -> Regularisation {
         let v = self.control.regularisation_parameter;
-        if self.control.regularisation == "tikhonov" {
-            Regularisation::Tikhonov { alpha: v }
-        } else {
-            Regularisation::Truncated { rcond: v }
+        match self.control.regularisation {
+            RegularisationChoice::Tikhonov => Regularisation::Tikhonov { alpha: v },
+            RegularisationChoice::Truncated => Regularisation::Truncated { rcond: v },
         }
     }
 
@@ -526,11 +544,11 @@ impl SccConfig {
         c.control.iterations = 1;
         c.control.gain = 1.0;
         c.control.recalibrate = false;
-        c.control.precision = "f64".into();
+        c.control.precision = FloatPrecision::F64;
         c.photon_noise = PhotonNoiseConfig::default();
         c.cache = CacheConfig::default();
         c.sweep = SweepConfig::default();
-        c.contrast_estimator = "biweight".into();
+        c.contrast_estimator = ContrastEstimator::Biweight;
         c.dark_hole.edge_lambda_d = 0.0;
         c.dark_hole.spot_exclusion_lambda_d = 0.0;
         if !c.control.calibrate_with_aberrations {

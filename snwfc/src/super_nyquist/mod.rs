@@ -36,8 +36,9 @@ mod run;
 mod summary;
 
 pub use config::{
-    AberrationConfig, CacheConfig, ControlConfig, DarkHoleConfig, HoleConfig, PhotonNoiseConfig,
-    PlateConfig, SccConfig, SweepConfig, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION,
+    AberrationConfig, CacheConfig, ContrastEstimator, ControlConfig, DarkHoleConfig, DarkHoleSide,
+    HoleConfig, PhotonNoiseConfig, PlateConfig, RegularisationChoice, SccConfig, SweepConfig,
+    Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
 };
 pub use physics::{aberrations, science_image, setup, Setup};
 pub use run::{run, CorrectionStep, NoProgress, Progress};

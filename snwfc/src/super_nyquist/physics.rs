@@ -4,14 +4,13 @@
 //! aberrations, the entrance field, the science image, photon noise on the SCC frame, and the
 //! calibration (interaction matrix and least-squares solution).
 
-use super::config::SccConfig;
+use super::config::{DarkHoleSide, SccConfig, Weighting};
 use super::run::Progress;
 use crate::error::Result;
-use coronagraph::config::{ApodizerConfig, FocalMaskConfig, LyotStopConfig, PupilConfig};
 use dm::{FourierModeSet, Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::screens::{PowerLawScreen, RmsBand};
+use optics_core::screens::PowerLawScreen;
 use optics_core::zernike::ZernikeBasis;
 use optics_core::{ensure_finite, AmplitudeMask, Grid};
 use rand::SeedableRng;
@@ -50,37 +49,17 @@ pub struct Setup {
 pub fn setup(c: &SccConfig) -> Result<Setup> {
     c.validate()?;
     let grid = Grid::pupil_across(c.pupil_pixels)?;
-    // The optics come from the coronagraph crate's config builders, the same ones the
-    // `coronagraph` subcommand uses, so the two experiments cannot drift apart.
-    let (pupil, aperture) = PupilConfig {
-        kind: c.pupil.clone(),
-    }
-    .build(&grid, c.supersampling)?;
+    // The optics come from the `[coronagraph]` table's builders, the same ones the
+    // `coronagraph` experiment uses, so the two experiments cannot drift apart.
+    let optics = &c.coronagraph;
+    let (pupil, aperture) = optics.pupil.build(&grid, c.supersampling)?;
     let pupil_mask = AmplitudeMask::new(grid, pupil.clone())?;
-    let fpm = FocalMaskConfig {
-        diameter_lambda_d: c.fpm_diameter_lambda_d,
-        samples_per_lambda_d: c.fpm_samples_per_lambda_d,
-    }
-    .build()?;
-    let apodizer_config = ApodizerConfig {
-        design: c.apodizer.clone(),
-        criterion: if c.apodizer_candidates <= 1 {
-            "largest-eigenvalue"
-        } else {
-            "max-peak-throughput"
-        }
-        .into(),
-        candidates: c.apodizer_candidates.max(1),
-    };
-    let (apodizer, design) = apodizer_config.build(&pupil_mask, &fpm)?;
+    let fpm = optics.focal_mask.build()?;
+    let (apodizer, design) = optics.apodizer.build(&pupil_mask, &fpm)?;
     let eig = design.map_or(0.0, |d| d.eigenvalue);
-    let stop = LyotStopConfig {
-        kind: c.lyot_stop.clone(),
-        outer_diameter: None,
-        inner_diameter: None,
-        spider_width: None,
-    }
-    .build(&grid, aperture.as_ref(), c.supersampling)?;
+    let stop = optics
+        .lyot_stop
+        .build(&grid, aperture.as_ref(), c.supersampling)?;
     // The SCC camera is this APLC (the coronagraph crate's one Lyot kernel) plus the hole.
     let coronagraph = coronagraph::Aplc::new(pupil_mask, apodizer, fpm, stop, c.image_size)?;
     let h = &c.reference_hole;
@@ -103,13 +82,13 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
         let spot = wave.copy_position();
         let plate = SineWaveSet::new(vec![wave], Origin::Centre).phase_map(&grid)?;
         let mut dir = spot.1.atan2(spot.0).to_degrees();
-        if c.dark_hole.side == "near" {
+        if c.dark_hole.side == DarkHoleSide::Near {
             dir += 180.0;
         }
         let dh = HalfDarkHole::new(spot, dir, (0.0, half), half)?;
-        (plate, spot, dh, c.dark_hole.side.clone())
+        (plate, spot, dh, c.dark_hole.side.name().to_string())
     } else {
-        let inner = 0.5 * c.fpm_diameter_lambda_d;
+        let inner = 0.5 * c.coronagraph.focal_mask.diameter_lambda_d;
         let dh = HalfDarkHole::new((0.0, 0.0), c.dark_hole.direction_deg, (inner, half), half)?;
         (
             Array2::zeros((c.pupil_pixels, c.pupil_pixels)),
@@ -128,7 +107,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
         let r = c.dark_hole.spot_exclusion_lambda_d;
         (vec![(spot, r)], r)
     } else {
-        (vec![], 0.5 * c.fpm_diameter_lambda_d)
+        (vec![], 0.5 * c.coronagraph.focal_mask.diameter_lambda_d)
     };
     let control = Region::from_half_dark_hole(&ig, &dh, &control_exclude, "dark hole")?;
     let scored = dh.shrunk(c.dark_hole.edge_lambda_d)?;
@@ -161,11 +140,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
 pub fn aberrations(c: &SccConfig, s: &Setup) -> Result<(Array2<f64>, Array2<f64>)> {
     let grid = *s.model.grid();
     let a = &c.aberrations;
-    let band = if a.rms_band == "dm" {
-        RmsBand::dm_band(c.n_actuators)
-    } else {
-        RmsBand::All
-    };
+    let band = a.rms_band.band(c.n_actuators);
     let phase_rms = c.phase_rad(a.phase_rms_nm);
     let mut phase = if phase_rms > 0.0 {
         PowerLawScreen::new(a.exponent, phase_rms)?
@@ -222,7 +197,7 @@ pub(crate) fn calibrate(
         &|| progress.tick(),
     )?;
     let rate = s.modes.len() as f64 / t.elapsed().as_secs_f64().max(1e-9);
-    let sol = if c.control.weighting == "reference" {
+    let sol = if c.control.weighting == Weighting::Reference {
         let a_ref = s.model.reference_field(&e0, ex.pixels())?;
         Reconstructor::weighted(
             &im,

@@ -7,6 +7,7 @@ use super::physics::{aberrations, calibrate, entrance, noisy, science_image, set
 use super::summary::{
     DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary, SidebandSummary, StepTimes,
 };
+use crate::coronagraph::FloatPrecision;
 use crate::error::Result;
 use ndarray::Array2;
 use optics_core::{ensure_finite, Grid};
@@ -184,7 +185,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
     let mut step = CorrectionStep::new(&ex, &ctrl, s.model.grid());
     let mut step_times = Vec::with_capacity(c.control.iterations);
-    let mut single = (c.control.precision == "f32").then(|| ctrl.solution.to_f32());
+    let mut single = (c.control.precision == FloatPrecision::F32).then(|| ctrl.solution.to_f32());
     for it in 1..=c.control.iterations {
         if it > 1 && c.control.recalibrate {
             // Linearise around the current field: the current DM command on top of what the
@@ -250,7 +251,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
             x_range_lambda_d: (x0, x1),
             y_range_lambda_d: (y0, y1),
             kind: if plate {
-                c.dark_hole.side.clone()
+                c.dark_hole.side.name().into()
             } else {
                 "sub-nyquist".into()
             },

@@ -233,7 +233,7 @@ fn export_aplc(d: &Path) -> Result<()> {
     // The bench row's coronagraph, the paper's (`CoronagraphConfig::gpi_paper`): 253-px GPI
     // pupil, 5.6 lambda/D mask at 6 samples per lambda/D, designed apodizer, GPI Lyot stop,
     // 1012^2 image at 1.65 um.
-    let config = coronagraph::config::CoronagraphConfig::gpi_paper();
+    let config = snwfc::coronagraph::CoronagraphConfig::gpi_paper();
     let setup = config.build()?;
     let g = setup.grid;
     let pupil_map = setup.pupil.clone();
@@ -242,10 +242,11 @@ fn export_aplc(d: &Path) -> Result<()> {
         .as_ref()
         .context("the paper's apodizer is designed")?;
     let apod = design.apodizer.transmission().clone();
-    let fpm = config.focal_mask.build()?;
+    let fpm = config.coronagraph.focal_mask.build()?;
     let blocked = fpm.blocked().clone();
     let fpm_grid = *fpm.grid();
     let stop_map = config
+        .coronagraph
         .lyot_stop
         .build(&g, setup.aperture.as_ref(), config.supersampling)?
         .transmission()

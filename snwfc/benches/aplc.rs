@@ -5,11 +5,11 @@
 // `criterion_group!` defines a public function that cannot carry a doc comment.
 #![allow(missing_docs)]
 
-use coronagraph::config::CoronagraphConfig;
 use coronagraph::{Aplc, FocalPlaneMask};
 use criterion::{criterion_group, criterion_main, Criterion};
 use ndarray::Array2;
 use optics_core::AmplitudeMask;
+use snwfc::coronagraph::CoronagraphConfig;
 
 /// The paper's coronagraph ([`CoronagraphConfig::gpi_paper`]) with its pupil mask and focal mask,
 /// for timing the design again.
@@ -17,7 +17,7 @@ fn gpi_aplc() -> (CoronagraphConfig, Aplc, AmplitudeMask, FocalPlaneMask) {
     let config = CoronagraphConfig::gpi_paper();
     let setup = config.build().unwrap();
     let pupil = AmplitudeMask::new(setup.grid, setup.pupil.clone()).unwrap();
-    let fpm = config.focal_mask.build().unwrap();
+    let fpm = config.coronagraph.focal_mask.build().unwrap();
     (config, setup.aplc, pupil, fpm)
 }
 
@@ -41,7 +41,7 @@ fn bench(c: &mut Criterion) {
     });
     g.sample_size(10);
     g.bench_function("apodizer_design_6_per_lambda_d", |b| {
-        b.iter(|| config.apodizer.build(&pupil, &fpm).unwrap())
+        b.iter(|| config.coronagraph.apodizer.build(&pupil, &fpm).unwrap())
     });
     g.finish();
 }

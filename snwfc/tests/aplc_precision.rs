@@ -5,9 +5,9 @@
 //! 1e-10 level of the 19-51 lambda/D dark hole. The per-pixel changes are printed; the limits
 //! they set are written in `coronagraph::aplc`'s module docs.
 
-use coronagraph::config::CoronagraphConfig;
 use coronagraph::{annulus_mean, annulus_values};
 use optics_core::Precision;
+use snwfc::coronagraph::CoronagraphConfig;
 
 const WL: f64 = 1.65e-6;
 

@@ -1,0 +1,245 @@
+//! The `[coronagraph]` table ([`AplcConfig`]) that `snwfc coronagraph` and `snwfc scc` share
+//! (paper section 3: "We used the GPI aperture and apodized Lyot coronagraph (APLC) design"):
+//! its bounds, its one validation, and the elements it builds (the grey pupil, the occulting
+//! disk, the designed apodizer, the Lyot stop) with the `coronagraph` crate's physics.
+
+use super::config::{
+    AplcConfig, ApodizerConfig, ApodizerKind, Criterion, FocalMaskConfig, LyotStopConfig,
+    LyotStopKind, PupilKind,
+};
+use crate::bounds::{check, declare_bounds};
+use crate::error::{config_error, Result};
+use coronagraph::fpm::MAX_MASK_GRID;
+use coronagraph::{design_apodizer, Apodizer, ApodizerDesign, DesignCriterion};
+use coronagraph::{FocalPlaneMask, LyotStop};
+use ndarray::Array2;
+use optics_core::{ensure_finite, AmplitudeMask, Grid};
+use pupil::{gpi, ObstructedAperture};
+
+declare_bounds! {
+    /// The bounds of the `[coronagraph]` table (both experiments).
+    pub APLC_BOUNDS {
+        FPM_DIAMETER = Bound::real(
+            "coronagraph.focal_mask.diameter_lambda_d",
+            Closed(1.0),
+            Depends("min(pupil_pixels, 1022/samples_per_lambda_d)", true),
+            "λ/D (eigen apodizer: at most 6000 blocked mask samples, diameter × samples_per_lambda_d ≲ 87)"
+        );
+        FPM_SAMPLES = Bound::real(
+            "coronagraph.focal_mask.samples_per_lambda_d",
+            Closed(2.0),
+            ClosedCoupled(64.0),
+            "samples per λ/D (eigen apodizer: diameter × samples_per_lambda_d ≲ 87)"
+        );
+        CANDIDATES = Bound::int("coronagraph.apodizer.candidates", Closed(1.0), Closed(100.0), "eigenfunctions");
+        OUTER = Bound::real(
+            "coronagraph.lyot_stop.outer_diameter",
+            Open(0.0),
+            Depends("lyot_pixels/pupil_pixels", true),
+            "D"
+        );
+        INNER = Bound::real("coronagraph.lyot_stop.inner_diameter", Closed(0.0), Depends("outer_diameter", false), "D");
+        SPIDER = Bound::real("coronagraph.lyot_stop.spider_width", Closed(0.0), Closed(1.0), "D");
+    }
+}
+
+impl AplcConfig {
+    /// Checks every field of the table: the disk against the image field of view
+    /// (`pupil_pixels` lambda/D wide) and the eigen design's size, the apodizer, and the Lyot
+    /// stop against its grid (`max_outer_d` D across).
+    pub fn validate(&self, pupil_pixels: usize, max_outer_d: f64) -> Result<()> {
+        self.focal_mask.validate(pupil_pixels as f64)?;
+        self.apodizer.validate()?;
+        if self.apodizer.design == ApodizerKind::Eigen {
+            self.focal_mask.check_design_samples()?;
+        }
+        self.lyot_stop.validate(max_outer_d)
+    }
+}
+
+impl PupilKind {
+    /// The grey pupil on `grid` and, for the GPI pupils, its aperture (for analytic areas and
+    /// Lyot stops with the same vanes).
+    pub fn build(
+        self,
+        grid: &Grid,
+        supersampling: usize,
+    ) -> Result<(Array2<f64>, Option<ObstructedAperture>)> {
+        Ok(match self {
+            PupilKind::Gpi => {
+                let ap = gpi::pupil_aperture();
+                (ap.mask(grid, supersampling)?, Some(ap))
+            }
+            PupilKind::GpiSymmetric => {
+                let ap = gpi::symmetric_pupil_aperture();
+                (ap.mask(grid, supersampling)?, Some(ap))
+            }
+            PupilKind::Circular => (pupil::circular_pupil(grid, supersampling)?, None),
+        })
+    }
+}
+
+impl FocalMaskConfig {
+    /// Checks the disk against the image field of view, `field_lambda_d` lambda/D.
+    pub fn validate(&self, field_lambda_d: f64) -> Result<()> {
+        let s = self.samples_per_lambda_d;
+        FPM_SAMPLES.check(s)?;
+        let d = self.diameter_lambda_d;
+        FPM_DIAMETER.check(d)?;
+        // The mask grid (disk plus one guard sample each side) must fit MAX_MASK_GRID samples.
+        let max_d = (MAX_MASK_GRID as f64 - 3.0) / s;
+        let hi = max_d.min(field_lambda_d);
+        check(
+            d <= hi,
+            FPM_DIAMETER.key,
+            d,
+            &format!(
+                "finite, in [1, {hi}] lambda/D (the image field of view, pupil_pixels = \
+                 {field_lambda_d} lambda/D, and {max_d} lambda/D at {s} samples per lambda/D)"
+            ),
+        )
+    }
+
+    /// The occulting disk.
+    pub fn build(&self) -> Result<FocalPlaneMask> {
+        Ok(FocalPlaneMask::occulting_disk(
+            self.diameter_lambda_d,
+            self.samples_per_lambda_d,
+        )?)
+    }
+
+    /// Checks that the eigen apodizer design can take this mask: its unknowns are the blocked
+    /// samples, at most [`coronagraph::apodizer::MAX_DESIGN_SAMPLES`] (about
+    /// `diameter x samples_per_lambda_d < 87`). The mask is built (milliseconds) only when its
+    /// grid could hold more.
+    pub fn check_design_samples(&self) -> Result<()> {
+        let max = coronagraph::apodizer::MAX_DESIGN_SAMPLES;
+        let half = (0.5 * self.diameter_lambda_d * self.samples_per_lambda_d).ceil() as usize + 1;
+        if (2 * half + 1).pow(2) <= max {
+            return Ok(());
+        }
+        let n = self.build()?.n_blocked_samples();
+        if n <= max {
+            return Ok(());
+        }
+        Err(config_error(
+            FPM_DIAMETER.key,
+            self.diameter_lambda_d,
+            format!(
+                "a mask of at most {max} blocked samples for the eigen apodizer design ({n} at \
+                 {} samples per lambda/D): diameter x samples per lambda/D below about 87",
+                self.samples_per_lambda_d
+            ),
+        ))
+    }
+}
+
+impl ApodizerConfig {
+    /// Checks `coronagraph.apodizer.*`.
+    pub fn validate(&self) -> Result<()> {
+        CANDIDATES.check_int(self.candidates)
+    }
+
+    /// The design criterion.
+    pub fn criterion(&self) -> DesignCriterion {
+        match self.criterion {
+            Criterion::LargestEigenvalue => DesignCriterion::LargestEigenvalue,
+            Criterion::MaxPeakThroughput => DesignCriterion::MaxPeakThroughput {
+                candidates: self.candidates,
+            },
+        }
+    }
+
+    /// The apodizer for `pupil` and `fpm`: the designed one (and its design, with six
+    /// eigenvalues reported) or a clear one.
+    pub fn build(
+        &self,
+        pupil: &AmplitudeMask,
+        fpm: &FocalPlaneMask,
+    ) -> Result<(Apodizer, Option<ApodizerDesign>)> {
+        self.validate()?;
+        match self.design {
+            ApodizerKind::Eigen => {
+                let d = design_apodizer(pupil, fpm, self.criterion(), 6)?;
+                ensure_finite("apodizer design", d.apodizer.transmission())?;
+                Ok((d.apodizer.clone(), Some(d)))
+            }
+            ApodizerKind::Clear => Ok((Apodizer::clear(*pupil.grid()), None)),
+        }
+    }
+}
+
+impl LyotStopConfig {
+    /// Checks `coronagraph.lyot_stop.*`; the annular stop's diameters are in D, the outer one
+    /// at most `max_outer_d` (the Lyot grid's width).
+    pub fn validate(&self, max_outer_d: f64) -> Result<()> {
+        if self.kind == LyotStopKind::Annular {
+            for (b, v) in [
+                (OUTER, self.outer_diameter),
+                (INNER, self.inner_diameter),
+                (SPIDER, self.spider_width),
+            ] {
+                if v.is_none() {
+                    return Err(config_error(
+                        b.key,
+                        "missing",
+                        "required for kind = \"annular\"",
+                    ));
+                }
+            }
+        }
+        if let Some(o) = self.outer_diameter {
+            OUTER.check(o)?;
+            check(
+                o <= max_outer_d,
+                OUTER.key,
+                o,
+                &format!("finite, in (0, {max_outer_d}] D (the Lyot grid)"),
+            )?;
+        }
+        if let Some(i) = self.inner_diameter {
+            let o = self.outer_diameter.unwrap_or(max_outer_d);
+            INNER.check(i)?;
+            check(
+                i < o,
+                INNER.key,
+                i,
+                &format!("finite, in [0, {o}) D (below the outer diameter)"),
+            )?;
+        }
+        if let Some(w) = self.spider_width {
+            SPIDER.check(w)?;
+        }
+        Ok(())
+    }
+
+    /// The stop on `lyot_grid`; `aperture` is the entrance pupil's (its vanes for `annular`,
+    /// its shape for `pupil`; the GPI pupil's vanes and a clear disk when `None`).
+    pub fn build(
+        &self,
+        lyot_grid: &Grid,
+        aperture: Option<&ObstructedAperture>,
+        supersampling: usize,
+    ) -> Result<LyotStop> {
+        self.validate(lyot_grid.n() as f64 * lyot_grid.pixel_scale())?;
+        Ok(match self.kind {
+            LyotStopKind::Gpi080m12_04 => LyotStop::gpi_080m12_04(lyot_grid, supersampling)?,
+            LyotStopKind::Pupil => {
+                let map = match aperture {
+                    Some(ap) => ap.mask(lyot_grid, supersampling)?,
+                    None => pupil::circular_pupil(lyot_grid, supersampling)?,
+                };
+                LyotStop::new(*lyot_grid, map)?
+            }
+            LyotStopKind::Annular => {
+                let template = aperture.cloned().unwrap_or_else(gpi::pupil_aperture);
+                let (o, i, w) = (
+                    self.outer_diameter.unwrap_or_default(),
+                    self.inner_diameter.unwrap_or_default(),
+                    self.spider_width.unwrap_or_default(),
+                );
+                LyotStop::annular(lyot_grid, &template, o, i, w, supersampling)?
+            }
+        })
+    }
+}

@@ -1,0 +1,81 @@
+//! Peak memory of the `coronagraph` experiment (paper section 3), estimated from the config
+//! before anything is allocated (issue 12): the arrays the run holds at once at its largest
+//! stage, counted in the code (listed in [`CoronagraphConfig::peak_memory_bytes`]).
+
+use super::config::{ApodizerKind, CoronagraphConfig};
+use crate::error::Result;
+use crate::memory::{check_peak, screen_bytes, PROCESS_BASELINE_BYTES};
+use coronagraph::apodizer::MAX_DESIGN_SAMPLES;
+
+const F64: u64 = 8;
+const C64: u64 = 16;
+
+impl CoronagraphConfig {
+    /// Peak memory of `snwfc coronagraph` (a validated config), bytes. With `P` the pupil, `L`
+    /// the Lyot grid, `N` the image, `M` the mask grid and `z` the Zernikes removed:
+    ///
+    /// held through the run: the pupil map, its mask copy, the apodizer and the coronagraph's
+    /// pupil (four `P x P` f64), the Lyot stop twice (`L x L` f64); the largest stage is one of
+    /// - the apodizer design: the `m x m` matrix `S`, its eigenvectors and the eigen workspace
+    ///   (`m <= min(M^2, 6000)` blocked samples), the squared pupil (c64) and two
+    ///   eigenfunctions;
+    /// - a phase screen ([`screen_bytes`]) with the raw phase kept;
+    /// - the Zernike basis (`z x P x P` f64) with the raw and cleaned phases;
+    /// - the images: the two entrance fields, the scratch (apodized field, mask field, two Lyot
+    ///   fields, the FFT's `L x N` intermediate), the two images (f64) and the three aberration
+    ///   maps;
+    /// - the writing stage: the two images, one FITS buffer and the maps;
+    ///
+    /// plus [`PROCESS_BASELINE_BYTES`].
+    pub fn peak_memory_bytes(&self) -> u64 {
+        let p = self.pupil_pixels as u64;
+        let l = self.lyot_pixels.unwrap_or(self.pupil_pixels) as u64;
+        let n = self.image_size as u64;
+        let fm = &self.coronagraph.focal_mask;
+        let half = (0.5 * fm.diameter_lambda_d * fm.samples_per_lambda_d).ceil() as u64 + 1;
+        let side = 2 * half + 1;
+        let (pp, ll, nn) = (p * p, l * l, n * n);
+        let held = 4 * F64 * pp + 2 * F64 * ll;
+        let design = if self.coronagraph.apodizer.design == ApodizerKind::Eigen {
+            let m = (side * side).min(MAX_DESIGN_SAMPLES as u64);
+            3 * F64 * m * m + C64 * pp + 2 * F64 * pp
+        } else {
+            0
+        };
+        let screens = screen_bytes(self.pupil_pixels) + F64 * pp;
+        let zernikes = F64 * (self.aberrations.zernikes_removed as u64 + 2) * pp;
+        let images = 3 * C64 * pp
+            + C64 * side * side
+            + 2 * C64 * ll
+            + C64 * l * n
+            + 2 * F64 * nn
+            + 3 * F64 * pp;
+        let writing = 3 * F64 * nn + 3 * F64 * pp;
+        PROCESS_BASELINE_BYTES + held + design.max(screens).max(zernikes).max(images).max(writing)
+    }
+
+    /// [`CoronagraphConfig::peak_memory_bytes`] against a limit: the configuration error
+    /// naming the parameters to reduce when the estimate exceeds `limit_bytes`.
+    pub fn check_memory(&self, limit_bytes: u64, limit_source: &str) -> Result<()> {
+        let reduce = "pupil_pixels, image_size, aberrations.zernikes_removed";
+        check_peak(self.peak_memory_bytes(), limit_bytes, limit_source, reduce)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's configuration and the refusal of a limit below its estimate.
+    #[test]
+    fn the_shipped_config_is_refused_below_its_estimate() {
+        let c = CoronagraphConfig::gpi_paper();
+        let e = c.peak_memory_bytes();
+        assert!(c.check_memory(e, "--max-memory").is_ok());
+        let msg = c
+            .check_memory(e - 1, "--max-memory")
+            .unwrap_err()
+            .to_string();
+        assert!(msg.starts_with("pupil_pixels/image_size"), "{msg}");
+    }
+}

@@ -1,0 +1,29 @@
+//! The `snwfc coronagraph` experiment (paper section 3: "We used the GPI aperture and apodized
+//! Lyot coronagraph (APLC) design"): the GPI pupil and APLC, the section's aberrations and the
+//! two contrast images, from `configs/gpi-aplc.toml`.
+//!
+//! - [`config`]: the typed configuration and the paper's preset
+//!   ([`CoronagraphConfig::gpi_paper`]); [`AplcConfig`] is the `[coronagraph]` table that the
+//!   SCC experiment ([`crate::super_nyquist`]) shares, validated by the one
+//!   [`AplcConfig::validate`];
+//! - `aplc`: that table's bounds, validation and the elements it builds (pupil, occulting
+//!   disk, designed apodizer, Lyot stop) with the `coronagraph` crate;
+//! - `validate`: every field's declared bound ([`BOUNDS`]) and the checks;
+//! - `physics`: the built coronagraph ([`AplcSetup`]), the aberrations and the images;
+//! - `memory`: the peak-memory estimate.
+
+pub mod config;
+
+mod aplc;
+mod memory;
+mod physics;
+mod validate;
+
+pub use aplc::APLC_BOUNDS;
+pub use config::{
+    AberrationConfig, AplcConfig, ApodizerConfig, ApodizerKind, ContrastConfig, CoronagraphConfig,
+    Criterion, FloatPrecision, FocalMaskConfig, LyotStopConfig, LyotStopKind, PupilKind,
+    RmsBandChoice,
+};
+pub use physics::{contrast_images, Aberrations, AplcSetup, ContrastImages};
+pub use validate::{ABERRATION_BOUNDS, BOUNDS, TOP_BOUNDS};

@@ -1,0 +1,162 @@
+//! The validation of the `snwfc coronagraph` configuration (paper section 3): the declared
+//! bounds of every numeric field ([`BOUNDS`], the README's "Validated parameters"), checked by
+//! [`CoronagraphConfig::validate`] before anything is built; each error names the field by its
+//! TOML key path (`aberrations.amplitude_rms`) and the allowed range.
+
+use super::aplc::APLC_BOUNDS;
+use super::config::{AberrationConfig, ContrastConfig, CoronagraphConfig};
+use crate::bounds::{check, declare_bounds, Bound};
+use crate::error::{config_error, Result};
+use optics_core::PowerLawScreen;
+
+declare_bounds! {
+    /// The bounds of the experiment's own fields (the `[coronagraph]` table's are
+    /// [`APLC_BOUNDS`]; [`BOUNDS`] lists both).
+    pub TOP_BOUNDS {
+        WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        PUPIL_PIXELS = Bound::int(
+            "pupil_pixels",
+            Closed(8.0),
+            ClosedCoupled(2048.0),
+            "px (the aberration screens are drawn on 4 × pupil_pixels ≤ 8192 samples)"
+        );
+        IMAGE_SIZE = Bound::int("image_size", Depends("pupil_pixels", true), Closed(16384.0), "px");
+        SUPERSAMPLING = Bound::int("supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
+        LYOT_PIXELS = Bound::int(
+            "lyot_pixels",
+            Depends("pupil_pixels", true),
+            Depends("image_size", true),
+            "px (parity of pupil_pixels)"
+        );
+    }
+}
+
+declare_bounds! {
+    /// The bounds of `[aberrations]` and `[contrast]`.
+    pub ABERRATION_BOUNDS {
+        PHASE_RMS = Bound::real("aberrations.phase_rms_nm", Closed(0.0), Infinite, "nm of wavefront");
+        AMPLITUDE_RMS = Bound::real("aberrations.amplitude_rms", Closed(0.0), Closed(0.5), "fraction");
+        EXPONENT = Bound::real("aberrations.exponent", Closed(-6.0), Closed(0.0), "PSD power law");
+        ACTUATORS = Bound::int("aberrations.n_actuators", Closed(1.0), Closed(256.0), "actuators");
+        ZERNIKES = Bound::int("aberrations.zernikes_removed", Closed(0.0), Closed(231.0), "Noll modes");
+        BIN_WIDTH = Bound::real(
+            "contrast.bin_width_lambda_d",
+            Closed(0.01),
+            Depends("max_radius_lambda_d", true),
+            "λ/D"
+        );
+        MAX_RADIUS = Bound::real(
+            "contrast.max_radius_lambda_d",
+            Depends("bin_width_lambda_d", true),
+            Closed(10000.0),
+            "λ/D"
+        );
+    }
+}
+
+/// Every bound of `snwfc coronagraph`, in the README's order.
+pub const BOUNDS: &[Bound] = &[
+    WAVELENGTH,
+    PUPIL_PIXELS,
+    IMAGE_SIZE,
+    SUPERSAMPLING,
+    LYOT_PIXELS,
+    APLC_BOUNDS[0],
+    APLC_BOUNDS[1],
+    APLC_BOUNDS[2],
+    APLC_BOUNDS[3],
+    APLC_BOUNDS[4],
+    APLC_BOUNDS[5],
+    PHASE_RMS,
+    AMPLITUDE_RMS,
+    EXPONENT,
+    ACTUATORS,
+    ZERNIKES,
+    BIN_WIDTH,
+    MAX_RADIUS,
+];
+
+impl CoronagraphConfig {
+    /// Checks every field (the library constructors check the rest when building); the error
+    /// names the field by its TOML key path.
+    pub fn validate(&self) -> Result<()> {
+        let w = self.wavelength_m;
+        WAVELENGTH.check(w)?;
+        PUPIL_PIXELS.check_int(self.pupil_pixels)?;
+        SUPERSAMPLING.check_int(self.supersampling)?;
+        let lyot = self.lyot_pixels.unwrap_or(self.pupil_pixels);
+        if let Some(l) = self.lyot_pixels {
+            if !(l >= self.pupil_pixels && l <= self.image_size && (l - self.pupil_pixels) % 2 == 0)
+            {
+                return Err(config_error(
+                    LYOT_PIXELS.key,
+                    l,
+                    format!(
+                        "an integer in [pupil_pixels = {}, image_size = {}] of the parity of \
+                         pupil_pixels",
+                        self.pupil_pixels, self.image_size
+                    ),
+                ));
+            }
+        }
+        let lo = self.pupil_pixels.max(lyot);
+        IMAGE_SIZE.check_int(self.image_size)?;
+        check(
+            self.image_size >= lo,
+            IMAGE_SIZE.key,
+            self.image_size,
+            &format!("an integer in [pupil_pixels (or lyot_pixels) = {lo}, 16384]"),
+        )?;
+        // The image field of view is 1 / dx = pupil_pixels lambda/D wide.
+        self.coronagraph
+            .validate(self.pupil_pixels, lyot as f64 / self.pupil_pixels as f64)?;
+        self.aberrations.validate()?;
+        let rad = self.phase_rms_rad();
+        check(
+            rad.is_finite(),
+            PHASE_RMS.key,
+            self.aberrations.phase_rms_nm,
+            &format!("finite and >= 0, and finite in radians at wavelength_m = {w}"),
+        )?;
+        self.contrast.validate()
+    }
+}
+
+impl AberrationConfig {
+    /// Checks `aberrations.*`.
+    pub fn validate(&self) -> Result<()> {
+        PHASE_RMS.check(self.phase_rms_nm)?;
+        AMPLITUDE_RMS.check(self.amplitude_rms)?;
+        EXPONENT.check(self.exponent)?;
+        ACTUATORS.check_int(self.n_actuators)?;
+        ZERNIKES.check_int(self.zernikes_removed)
+    }
+
+    /// The power-law screen of `rms` (radians or fractional amplitude) over the configured band.
+    pub fn screen(&self, rms: f64) -> Result<PowerLawScreen> {
+        self.validate()?;
+        let band = self.rms_band.band(self.n_actuators);
+        Ok(PowerLawScreen::new(self.exponent, rms)?.with_band(band)?)
+    }
+}
+
+impl ContrastConfig {
+    /// Checks `contrast.*`.
+    pub fn validate(&self) -> Result<()> {
+        let (w, r) = (self.bin_width_lambda_d, self.max_radius_lambda_d);
+        BIN_WIDTH.check(w)?;
+        check(
+            !r.is_finite() || w <= r,
+            BIN_WIDTH.key,
+            w,
+            "finite, in [0.01, max_radius_lambda_d] lambda/D",
+        )?;
+        MAX_RADIUS.check(r)?;
+        check(
+            r >= w,
+            MAX_RADIUS.key,
+            r,
+            "finite, in [bin_width_lambda_d, 10000] lambda/D",
+        )
+    }
+}
