@@ -144,13 +144,13 @@ fn every_declared_bound_is_the_code_s_bound() {
     let mut checked = 0;
     let mut rows = 0;
     let mut failures = Vec::new();
-    for (sub, bounds) in all_bounds() {
+    for (sub, groups) in all_bounds() {
         let base = shipped(sub);
         assert!(
             validate(sub, &base).is_ok(),
             "shipped {sub} config rejected"
         );
-        for b in bounds {
+        for b in groups.iter().flat_map(|g| g.iter()) {
             rows += 1;
             for (v, accept) in cases(b) {
                 let Some(val) = value(b.integer, v) else {

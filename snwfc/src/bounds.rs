@@ -176,12 +176,15 @@ impl Bound {
     }
 }
 
+/// An experiment's name and its tables of bounds, in order.
+pub type ExperimentBounds = (&'static str, &'static [&'static [Bound]]);
+
 /// The Markdown table of `tables` (each an experiment's name and its bounds): the rows of the
 /// README's "Validated parameters" section, header included.
-pub fn markdown_table(tables: &[(&str, &[Bound])]) -> String {
+pub fn markdown_table(tables: &[ExperimentBounds]) -> String {
     let mut s = String::from("| subcommand | key | type | range | unit |\n|---|---|---|---|---|\n");
-    for (sub, bounds) in tables {
-        for b in *bounds {
+    for (sub, groups) in tables {
+        for b in groups.iter().flat_map(|g| g.iter()) {
             let kind = if b.integer { "int" } else { "float" };
             let _ = writeln!(
                 s,
@@ -196,12 +199,12 @@ pub fn markdown_table(tables: &[(&str, &[Bound])]) -> String {
 }
 
 /// Every experiment's declared bounds, in the README's order.
-pub fn all_bounds() -> [(&'static str, &'static [Bound]); 6] {
+pub fn all_bounds() -> [ExperimentBounds; 6] {
     [
-        ("null", crate::null::BOUNDS),
-        ("psf", crate::psf::BOUNDS),
-        ("lab", crate::lab::BOUNDS),
-        ("slopes", crate::slopes::BOUNDS),
+        ("null", &[crate::null::BOUNDS]),
+        ("psf", &[crate::psf::BOUNDS]),
+        ("lab", &[crate::lab::BOUNDS]),
+        ("slopes", &[crate::slopes::BOUNDS]),
         ("coronagraph", crate::coronagraph::BOUNDS),
         ("scc", crate::super_nyquist::BOUNDS),
     ]

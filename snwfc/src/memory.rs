@@ -297,14 +297,7 @@ mod tests {
     /// estimate count another run).
     #[test]
     fn scc_sizes_are_the_setups() {
-        let mut c = SccConfig {
-            pupil_pixels: 64,
-            image_size: 256,
-            supersampling: 2,
-            n_actuators: 16,
-            ..SccConfig::default()
-        };
-        c.coronagraph.focal_mask.samples_per_lambda_d = 4.0;
+        let mut c = SccConfig::small();
         c.coronagraph.apodizer.candidates = 2;
         for plate in [true, false] {
             c.phase_plate.enabled = plate;

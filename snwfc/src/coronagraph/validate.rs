@@ -54,27 +54,9 @@ declare_bounds! {
     }
 }
 
-/// Every bound of `snwfc coronagraph`, in the README's order.
-pub const BOUNDS: &[Bound] = &[
-    WAVELENGTH,
-    PUPIL_PIXELS,
-    IMAGE_SIZE,
-    SUPERSAMPLING,
-    LYOT_PIXELS,
-    APLC_BOUNDS[0],
-    APLC_BOUNDS[1],
-    APLC_BOUNDS[2],
-    APLC_BOUNDS[3],
-    APLC_BOUNDS[4],
-    APLC_BOUNDS[5],
-    PHASE_RMS,
-    AMPLITUDE_RMS,
-    EXPONENT,
-    ACTUATORS,
-    ZERNIKES,
-    BIN_WIDTH,
-    MAX_RADIUS,
-];
+/// Every bound of `snwfc coronagraph`, in the README's order: the experiment's own, the
+/// `[coronagraph]` table's, the aberrations' and the contrast curve's.
+pub const BOUNDS: &[&[Bound]] = &[TOP_BOUNDS, APLC_BOUNDS, ABERRATION_BOUNDS];
 
 impl CoronagraphConfig {
     /// Checks every field (the library constructors check the rest when building); the error

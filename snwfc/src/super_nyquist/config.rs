@@ -64,34 +64,9 @@ declare_bounds! {
     }
 }
 
-/// Every bound of `snwfc scc`, in the README's order.
-pub const BOUNDS: &[Bound] = &[
-    WAVELENGTH,
-    PUPIL_PIXELS,
-    IMAGE_SIZE,
-    SUPERSAMPLING,
-    ACTUATORS,
-    APLC_BOUNDS[0],
-    APLC_BOUNDS[1],
-    APLC_BOUNDS[2],
-    APLC_BOUNDS[3],
-    APLC_BOUNDS[4],
-    APLC_BOUNDS[5],
-    PHASE_RMS,
-    AMPLITUDE_RMS,
-    EXPONENT,
-    ZERNIKES,
-    PLATE_AMPLITUDE,
-    CPA_FACTOR,
-    EDGE,
-    SPOT_EXCLUSION,
-    REFERENCE_AMPLITUDE,
-    MODE_OFFSET,
-    REGULARISATION,
-    GAIN,
-    ITERATIONS,
-    PHOTONS,
-];
+/// Every bound of `snwfc scc`, in the README's order: the experiment's own, then the
+/// `[coronagraph]` table's (shared with `snwfc coronagraph`).
+pub const BOUNDS: &[&[Bound]] = &[SCC_BOUNDS, APLC_BOUNDS];
 
 /// The robust standard deviation of the contrast.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
