@@ -14,12 +14,12 @@ pub fn rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
     }
     let reps = plan.repeats;
     // The paper's section 3 coronagraph: 253-px GPI pupil, 5.6 lambda/D mask, 1012^2 image.
-    let config = coronagraph::config::CoronagraphConfig::gpi_paper();
+    let config = snwfc::coronagraph::CoronagraphConfig::gpi_paper();
     let setup = config.build()?;
     let mask = optics_core::AmplitudeMask::new(setup.grid, setup.pupil.clone())?;
-    let fpm = config.focal_mask.build()?;
+    let fpm = config.coronagraph.focal_mask.build()?;
     let design = time(reps.min(3), || {
-        config.apodizer.build(&mask, &fpm)?;
+        config.coronagraph.apodizer.build(&mask, &fpm)?;
         Ok(())
     })?;
     let aplc = setup.aplc;

@@ -66,7 +66,7 @@ pub fn rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
     let r = scc_run(&steps, &NoProgress)?;
     let mut correction: Vec<f64> = r.step_times.iter().map(|t| t.correction_s * 1e3).collect();
     let mut frame: Vec<f64> = r.step_times.iter().map(|t| t.frame_s * 1e3).collect();
-    steps.control.precision = "f32".into();
+    steps.control.precision = snwfc::coronagraph::FloatPrecision::F32;
     let r32 = scc_run(&steps, &NoProgress)?;
     let mut single: Vec<f64> = r32
         .step_times
