@@ -1,12 +1,14 @@
 //! `snwfc`: the command-line program of snwfc-rs.
 //!
 //! Subcommands run the paper's experiments (Gerard & Marois 2016) from TOML configs and write
-//! `summary.json`, FITS and PNG images, CSV tables into an output folder. Bad input gives one
+//! `summary.json`, FITS images (with `.npy` twins), PNG images and CSV tables into an output
+//! folder, each through the one [`experiment`] path. Bad input gives one
 //! line on stderr and exit code 2, and no output file; a failure at run time (I/O, a
 //! non-finite stage) one line and exit code 1 ([`failure`]).
 
 mod cmd;
 mod config;
+mod experiment;
 mod failure;
 mod memory;
 mod output;
@@ -80,11 +82,11 @@ fn main() {
     };
     let result = match &cli.command {
         Command::Null(a) => cmd::null::run(a),
-        Command::Psf(a) => cmd::psf::run(a),
+        Command::Psf(a) => experiment::run::<cmd::psf::Psf>(a),
         Command::Lab(a) => cmd::lab::run(a),
-        Command::Slopes(a) => cmd::slopes::run(a),
-        Command::Coronagraph(a) => cmd::coronagraph::run(a),
-        Command::Scc(a) => cmd::scc::run(a),
+        Command::Slopes(a) => experiment::run::<cmd::slopes::Slopes>(a),
+        Command::Coronagraph(a) => experiment::run::<cmd::coronagraph::Coronagraph>(a),
+        Command::Scc(a) => experiment::run::<cmd::scc::Scc>(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };

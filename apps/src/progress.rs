@@ -1,5 +1,5 @@
-//! Progress bars for long work (indicatif), silent with `--quiet` or when stderr is not a
-//! terminal-friendly sink.
+//! Progress bars for long work (indicatif), silent with `--quiet`: [`Bar`] draws the library's
+//! one progress protocol ([`snwfc::Progress`]) on stderr.
 
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -18,4 +18,31 @@ pub fn bar(len: u64, what: &str, quiet: bool) -> ProgressBar {
     );
     pb.set_message(what.to_string());
     pb
+}
+
+/// An indicatif bar driven by an experiment's [`snwfc::Progress`] reports: each phase the
+/// run starts resets its length and label.
+pub struct Bar(ProgressBar);
+
+impl Bar {
+    /// A bar labelled `what` until the run names its first phase; hidden when `quiet`.
+    pub fn new(what: &str, quiet: bool) -> Self {
+        Self(bar(1, what, quiet))
+    }
+
+    /// Removes the bar from the terminal.
+    pub fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+impl snwfc::Progress for Bar {
+    fn start(&self, what: &str, steps: u64) {
+        self.0.set_length(steps);
+        self.0.set_position(0);
+        self.0.set_message(what.to_string());
+    }
+    fn tick(&self) {
+        self.0.inc(1);
+    }
 }

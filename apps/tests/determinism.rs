@@ -1,4 +1,5 @@
-//! Same configuration, same bytes (issue 7): FITS data and `summary.json` (minus timing
+//! Same configuration, same bytes (issue 7): FITS files (header and data, with the same
+//! `SOURCE_DATE_EPOCH` for their `DATE`), `.npy`, CSV and `summary.json` (minus timing
 //! fields) are identical across runs and across rayon thread counts, for each subcommand at a
 //! small size.
 
@@ -12,6 +13,8 @@ fn run(sub: &str, config: &Path, out: &Path, threads: &str) {
         .arg("--out")
         .arg(out)
         .env("RAYON_NUM_THREADS", threads)
+        // The one input besides the config: the FITS `DATE` card is this instant when set.
+        .env("SOURCE_DATE_EPOCH", "1797552000")
         .status()
         .unwrap();
     assert!(status.success(), "{sub} failed with {threads} thread(s)");
@@ -66,7 +69,7 @@ fn assert_same_outputs(a: &Path, b: &Path) {
                 without_timings(y, &b.to_string_lossy()),
                 "{n} differs"
             );
-        } else if n.ends_with(".fits") || n.ends_with(".csv") {
+        } else if n.ends_with(".fits") || n.ends_with(".csv") || n.ends_with(".npy") {
             assert!(
                 x == y,
                 "{n} differs between {} and {}",

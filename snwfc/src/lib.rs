@@ -19,9 +19,11 @@ pub mod error;
 pub mod lab;
 pub mod memory;
 pub mod null;
+pub mod progress;
 pub mod psf;
 pub mod reproduce;
 pub mod scan;
 pub mod super_nyquist;
 
 pub use error::{Error, Result};
+pub use progress::{NoProgress, Progress};

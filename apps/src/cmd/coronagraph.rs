@@ -4,7 +4,9 @@
 //! Writes into the output folder: `pupil.fits`, `apodizer.fits` / `.png`, `lyot_stop.fits` /
 //! `.png`, `image.fits` / `.png` (contrast, no aberrations), `image_aberrated.fits` / `.png`,
 //! `phase_screen.fits` (radians, after the Zernike removal), `contrast_curve.csv` / `.png`
-//! (mean and robust std per lambda/D annulus, log y-axis) and `summary.json`. Contrast is the
+//! (mean and robust std per lambda/D annulus, log y-axis) and `summary.json`; every FITS has
+//! its `.npy` twin (pupil maps with a WCS in metres on the GPI primary, images in arcsec and
+//! lambda/D). Contrast is the
 //! intensity over the peak of the matching non-coronagraphic image (focal mask removed,
 //! apodizer and Lyot stop in place, no aberrations).
 //!
@@ -13,17 +15,20 @@
 //! validated and every optical element is built and designed before the output folder is
 //! created, so a bad config leaves no file behind.
 
-use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
-use crate::RunArgs;
+use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
+use crate::output::{
+    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Quantity, Scale,
+};
 use anyhow::Result;
 use coronagraph::{
     annulus_mean, radial_profile, Aberrations, AplcSetup, ContrastImages, CoronagraphConfig,
     RadialBin,
 };
 use ndarray::Array2;
-use optics_core::{weighted_rms, RmsBand};
+use optics_core::{weighted_rms, Grid, RmsBand};
 use pupil::gpi;
 use serde::Serialize;
+use snwfc::Progress;
 
 /// `apodizer` in summary.json.
 #[derive(Debug, Serialize)]
@@ -110,6 +115,8 @@ struct Results {
     phase: Array2<f64>,
     curve: Vec<RadialBin>,
     curve_aberrated: Vec<RadialBin>,
+    /// The grid of the two images (the star at its origin).
+    image_grid: Grid,
 }
 
 fn to_points(bins: &[RadialBin]) -> Vec<CurvePoint> {
@@ -252,147 +259,161 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         phase,
         curve,
         curve_aberrated,
+        image_grid: ig,
     })
 }
 
-/// Runs the subcommand.
-pub fn run(args: &RunArgs) -> Result<()> {
-    let config: CoronagraphConfig = crate::config::load(&args.config)?;
-    config.validate()?;
-    if let Some(l) = crate::memory::limit(args.max_memory) {
-        config.check_memory(l.bytes, &l.source)?;
+/// The APLC experiment.
+pub struct Coronagraph;
+
+impl Experiment for Coronagraph {
+    type Config = CoronagraphConfig;
+
+    fn validate(config: &CoronagraphConfig) -> Result<()> {
+        Ok(config.validate()?)
     }
-    let pb = crate::progress::bar(2, "coronagraph", args.quiet);
-    let r = compute(&config)?;
-    pb.inc(1);
-    super::create_out_dir(&args.out)?;
-    let out = &args.out;
-    let s = &r.summary;
-    let cards = vec![
-        HeaderCard::float("WAVELEN", s.wavelength_m, "wavelength (m)"),
-        HeaderCard::float("BEAMRAT", s.beam_ratio, "pixels per lambda/D"),
-        HeaderCard::float(
-            "FPMDIAM",
-            s.focal_mask_diameter_lambda_d,
-            "focal mask (lambda/D)",
-        ),
-        HeaderCard::text("PUPIL", s.pupil.kind.clone(), "entrance pupil"),
-        HeaderCard::text("LYOT", s.lyot_stop.clone(), "Lyot stop"),
-    ];
-    let pupil_cards = vec![HeaderCard::float(
-        "PIXSCALE",
-        1.0 / config.pupil_pixels as f64,
-        "pixel (pupil diameters)",
-    )];
-    output::write_fits(&out.join("pupil.fits"), &r.pupil, &pupil_cards)?;
-    output::write_fits(&out.join("apodizer.fits"), &r.apodizer, &pupil_cards)?;
-    output::write_fits(&out.join("lyot_stop.fits"), &r.lyot_stop, &pupil_cards)?;
-    output::write_fits(&out.join("phase_screen.fits"), &r.phase, &pupil_cards)?;
-    output::write_fits(&out.join("image.fits"), &r.image, &cards)?;
-    output::write_fits(
-        &out.join("image_aberrated.fits"),
-        &r.image_aberrated,
-        &cards,
-    )?;
-    let half_d = |m: &Array2<f64>| 0.5 * (m.nrows() as f64 - 1.0) / config.pupil_pixels as f64;
-    for (name, map, title) in [
-        ("apodizer.png", &r.apodizer, "APLC apodizer (amplitude)"),
-        ("lyot_stop.png", &r.lyot_stop, "Lyot stop"),
-    ] {
-        let lo = map.iter().cloned().fold(0.0, f64::min);
-        output::write_image_png(
-            &out.join(name),
-            map,
-            &ImagePlot {
-                title,
-                bar_label: "transmission",
-                axis_label: "D",
+
+    fn peak_memory(config: &CoronagraphConfig) -> Result<Vec<MemoryEstimate>> {
+        Ok(vec![MemoryEstimate::new(
+            config.peak_memory_bytes(),
+            "pupil_pixels, image_size, aberrations.zernikes_removed",
+        )])
+    }
+
+    fn run(config: CoronagraphConfig, _: RunContext, progress: &dyn Progress) -> Result<Report> {
+        progress.start("coronagraph", 1);
+        let r = compute(&config)?;
+        progress.tick();
+        let s = &r.summary;
+        let d_m = gpi::PRIMARY_DIAMETER_M;
+        let pupil_scale = 1.0 / config.pupil_pixels as f64;
+        let pupil_header = |m: &Array2<f64>, q: Quantity| -> Result<Header> {
+            Ok(Header::pupil(&Grid::pupil(m.nrows(), pupil_scale)?, Some(d_m)).quantity(q))
+        };
+        let transmission = Quantity::Dimensionless("amplitude transmission");
+        let mut artefacts = vec![
+            Artefact::fits(
+                "pupil",
+                r.pupil.clone(),
+                pupil_header(&r.pupil, transmission)?,
+            ),
+            Artefact::fits(
+                "apodizer",
+                r.apodizer.clone(),
+                pupil_header(&r.apodizer, transmission)?,
+            ),
+            Artefact::fits(
+                "lyot_stop",
+                r.lyot_stop.clone(),
+                pupil_header(&r.lyot_stop, transmission)?,
+            ),
+            Artefact::fits(
+                "phase_screen",
+                r.phase.clone(),
+                pupil_header(
+                    &r.phase,
+                    Quantity::Unit("rad", "phase after the Zernike removal"),
+                )?,
+            ),
+        ];
+        let image_header = Header::focal(&r.image_grid, s.wavelength_m, Some(d_m))
+            .quantity(Quantity::Dimensionless(
+                "contrast: intensity / peak without the focal mask",
+            ))
+            .with([
+                HeaderCard::float(
+                    "FPMDIAM",
+                    s.focal_mask_diameter_lambda_d,
+                    "focal mask (lambda/D)",
+                ),
+                HeaderCard::text("PUPIL", s.pupil.kind.clone(), "entrance pupil"),
+                HeaderCard::text("LYOT", s.lyot_stop.clone(), "Lyot stop"),
+            ]);
+        let half_d = |m: &Array2<f64>| 0.5 * (m.nrows() as f64 - 1.0) * pupil_scale;
+        for (name, map, title) in [
+            ("apodizer.png", &r.apodizer, "APLC apodizer (amplitude)"),
+            ("lyot_stop.png", &r.lyot_stop, "Lyot stop"),
+        ] {
+            let lo = map.iter().cloned().fold(0.0, f64::min);
+            let plot = ImagePlot {
+                title: title.into(),
+                bar_label: "transmission".into(),
+                axis_label: "D".into(),
                 extent: (-half_d(map), half_d(map)),
                 scale: Scale::Linear { lo, hi: 1.0 },
-            },
-        )?;
-    }
-    let view = config.contrast.max_radius_lambda_d;
-    for (name, img, title) in [
-        ("image.png", &r.image, "APLC, no aberrations"),
-        (
-            "image_aberrated.png",
-            &r.image_aberrated,
-            "APLC with section 3 aberrations",
-        ),
-    ] {
-        let (v, half) = output::crop_focal(img, s.beam_ratio, view);
-        output::write_image_png(
-            &out.join(name),
-            &v,
-            &ImagePlot {
-                title,
-                bar_label: "contrast",
-                axis_label: "lambda/D",
+            };
+            artefacts.push(Artefact::image(name, map.clone(), plot));
+        }
+        let view = config.contrast.max_radius_lambda_d;
+        for (name, img, title) in [
+            ("image.png", &r.image, "APLC, no aberrations"),
+            (
+                "image_aberrated.png",
+                &r.image_aberrated,
+                "APLC with section 3 aberrations",
+            ),
+        ] {
+            let (v, half) = output::crop_focal(img, s.beam_ratio, view)?;
+            let plot = ImagePlot {
+                title: title.into(),
+                bar_label: "contrast".into(),
+                axis_label: "lambda/D".into(),
                 extent: (-half, half),
                 scale: Scale::Log {
                     lo: 1e-11,
                     hi: 1e-2,
                 },
+            };
+            artefacts.push(Artefact::image(name, v, plot));
+        }
+        let rows = r
+            .curve
+            .iter()
+            .zip(r.curve_aberrated.iter())
+            .map(|(a, b)| vec![a.r_lambda_d, a.mean, a.robust_std, b.mean, b.robust_std])
+            .collect();
+        artefacts.push(Artefact::csv(
+            "contrast_curve.csv",
+            &[
+                "r_lambda_d",
+                "mean",
+                "robust_std",
+                "mean_aberrated",
+                "robust_std_aberrated",
+            ],
+            rows,
+        ));
+        let pts = |bins: &[RadialBin], f: fn(&RadialBin) -> f64| {
+            bins.iter()
+                .map(|b| (b.r_lambda_d, f(b)))
+                .filter(|(_, v)| v.is_finite() && *v > 0.0)
+                .collect::<Vec<_>>()
+        };
+        let curve = |label: &str, bins: &[RadialBin], f: fn(&RadialBin) -> f64| Curve {
+            label: label.into(),
+            points: pts(bins, f),
+        };
+        artefacts.push(Artefact::lines(
+            "contrast_curve.png",
+            vec![
+                curve("mean, no aberrations", &r.curve, |b| b.mean),
+                curve("robust std, no aberrations", &r.curve, |b| b.robust_std),
+                curve("mean, aberrated", &r.curve_aberrated, |b| b.mean),
+                curve("robust std, aberrated", &r.curve_aberrated, |b| {
+                    b.robust_std
+                }),
+            ],
+            LinePlot {
+                title: "APLC azimuthal contrast".into(),
+                x_label: "separation (lambda/D)".into(),
+                y_label: "contrast".into(),
+                log_y: true,
             },
-        )?;
-    }
-    let rows: Vec<Vec<f64>> = r
-        .curve
-        .iter()
-        .zip(r.curve_aberrated.iter())
-        .map(|(a, b)| vec![a.r_lambda_d, a.mean, a.robust_std, b.mean, b.robust_std])
-        .collect();
-    output::write_csv(
-        &out.join("contrast_curve.csv"),
-        &[
-            "r_lambda_d",
-            "mean",
-            "robust_std",
-            "mean_aberrated",
-            "robust_std_aberrated",
-        ],
-        &rows,
-    )?;
-    let pts = |bins: &[RadialBin], f: fn(&RadialBin) -> f64| {
-        bins.iter()
-            .map(|b| (b.r_lambda_d, f(b)))
-            .filter(|(_, v)| v.is_finite() && *v > 0.0)
-            .collect::<Vec<_>>()
-    };
-    output::write_line_png(
-        &out.join("contrast_curve.png"),
-        &[
-            Curve {
-                label: "mean, no aberrations",
-                points: pts(&r.curve, |b| b.mean),
-            },
-            Curve {
-                label: "robust std, no aberrations",
-                points: pts(&r.curve, |b| b.robust_std),
-            },
-            Curve {
-                label: "mean, aberrated",
-                points: pts(&r.curve_aberrated, |b| b.mean),
-            },
-            Curve {
-                label: "robust std, aberrated",
-                points: pts(&r.curve_aberrated, |b| b.robust_std),
-            },
-        ],
-        &LinePlot {
-            title: "APLC azimuthal contrast",
-            x_label: "separation (lambda/D)",
-            y_label: "contrast",
-            log_y: true,
-        },
-    )?;
-    output::write_json(&out.join("summary.json"), s)?;
-    pb.finish_and_clear();
-    if !args.quiet {
-        println!(
+        ));
+        artefacts.push(Artefact::json("summary.json", s)?);
+        let summary = format!(
             "APLC: eigenvalue {:.6}, throughput {:.4} (peak {:.4}); mean contrast 5-15 {:.3e}, \
-             19-51 {:.3e} (aberrated {:.3e}, {:.3e}); outputs in {}",
+             19-51 {:.3e} (aberrated {:.3e}, {:.3e})",
             s.apodizer.eigenvalue,
             s.apodizer.throughput,
             s.apodizer.peak_throughput,
@@ -400,8 +421,21 @@ pub fn run(args: &RunArgs) -> Result<()> {
             s.mean_contrast_19_51,
             s.mean_contrast_5_15_aberrated,
             s.mean_contrast_19_51_aberrated,
-            out.display()
         );
+        let Results {
+            image,
+            image_aberrated,
+            ..
+        } = r;
+        artefacts.insert(4, Artefact::fits("image", image, image_header.clone()));
+        artefacts.insert(
+            5,
+            Artefact::fits("image_aberrated", image_aberrated, image_header),
+        );
+        Ok(Report {
+            artefacts,
+            summary,
+            ..Report::default()
+        })
     }
-    Ok(())
 }

@@ -4,192 +4,178 @@
 //! - `summary.json` (keys `loop`, `noise_floor_contrast`, `phase_iterations`, `anti_speckle`,
 //!   `final_contrast`, `runtime_s`, ...),
 //! - `before.fits` / `after.fits` (calibrated camera images in contrast, negative pixels kept),
-//!   `before_noiseless.fits` / `after_noiseless.fits`,
+//!   `before_noiseless.fits` / `after_noiseless.fits` (each with its `.npy` twin),
 //! - `before.png` / `after.png` (linear scale with negative values, like Fig. 4),
 //! - `phase_scan.csv` (the measured scan, Fig. 5b), `noiseless_curves.csv` (Fig. 5a) and
 //!   `phase_scan.png` with both on the same axes; `fudge_scan.csv` when amplitude iterations
 //!   were needed (the phase scan ended above the noise floor).
 
-use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
-use crate::RunArgs;
+use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
+use crate::output::{
+    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Quantity, Scale,
+};
 use anyhow::Result;
+use optics_core::Grid;
 use snwfc::lab::{LabConfig, LabSummary};
+use snwfc::Progress;
 
 /// Half width of the PNG views, lambda/D.
 const VIEW_HALF_WIDTH: f64 = 8.0;
 
-/// Runs the subcommand.
-pub fn run(args: &RunArgs) -> Result<()> {
-    let config: LabConfig = crate::config::load(&args.config)?;
-    config.validate()?;
-    crate::memory::check(
-        args.max_memory,
-        config.peak_memory_bytes(),
-        "camera.pupil_pixels, camera.beam_ratio",
-    )?;
-    let pb = crate::progress::bar(
-        4 + config.scan.max_phase_iterations as u64,
-        "lab bench",
-        args.quiet,
-    );
-    let result = snwfc::lab::run_with_progress(&config, &mut |_| pb.inc(1))?;
-    pb.finish_and_clear();
-    super::create_out_dir(&args.out)?;
-    let s = &result.summary;
-    let q = config.camera.beam_ratio.round();
-    let n = result.after.nrows();
-    let cards = fits_cards(s, q, n, config.wavelength_m)?;
-    output::write_fits(&args.out.join("before.fits"), &result.before, &cards)?;
-    output::write_fits(&args.out.join("after.fits"), &result.after, &cards)?;
-    output::write_fits(
-        &args.out.join("before_noiseless.fits"),
-        &result.before_noiseless,
-        &cards,
-    )?;
-    output::write_fits(
-        &args.out.join("after_noiseless.fits"),
-        &result.after_noiseless,
-        &cards,
-    )?;
-    let floor = s.noise_floor_contrast;
-    for (name, img, title) in [
-        (
-            "before.png",
-            &result.before,
-            "lab: spot + speckle (dark/background subtracted)".to_string(),
-        ),
-        (
-            "after.png",
-            &result.after,
-            format!(
-                "lab: spot + speckle + anti-speckle, phase {:.2} rad",
-                s.anti_speckle.phase_rad
+/// The simulated lab bench.
+pub struct Lab;
+
+impl Experiment for Lab {
+    type Config = LabConfig;
+
+    fn validate(config: &LabConfig) -> Result<()> {
+        Ok(config.validate()?)
+    }
+
+    fn peak_memory(config: &LabConfig) -> Result<Vec<MemoryEstimate>> {
+        Ok(vec![MemoryEstimate::new(
+            config.peak_memory_bytes(),
+            "camera.pupil_pixels, camera.beam_ratio",
+        )])
+    }
+
+    fn run(config: LabConfig, _: RunContext, progress: &dyn Progress) -> Result<Report> {
+        let result = snwfc::lab::run_with_progress(&config, progress)?;
+        let s = &result.summary;
+        let q = config.camera.beam_ratio.round();
+        let n = result.after.nrows();
+        let header = header(s, q, n, config.wavelength_m)?;
+        let floor = s.noise_floor_contrast;
+        let mut views = Vec::new();
+        for (name, img, title) in [
+            (
+                "before.png",
+                &result.before,
+                "lab: spot + speckle (dark/background subtracted)".to_string(),
             ),
-        ),
-    ] {
-        let (view, half) = output::crop_focal(img, q, VIEW_HALF_WIDTH);
-        output::write_image_png(
-            &args.out.join(name),
-            &view,
-            &ImagePlot {
-                title: &title,
-                bar_label: "contrast",
-                axis_label: "lambda/D",
+            (
+                "after.png",
+                &result.after,
+                format!(
+                    "lab: spot + speckle + anti-speckle, phase {:.2} rad",
+                    s.anti_speckle.phase_rad
+                ),
+            ),
+        ] {
+            let (view, half) = output::crop_focal(img, q, VIEW_HALF_WIDTH)?;
+            let plot = ImagePlot {
+                title,
+                bar_label: "contrast".into(),
+                axis_label: "lambda/D".into(),
                 extent: (-half, half),
                 scale: Scale::Linear {
                     lo: -4.0 * floor,
                     hi: 20.0 * floor,
                 },
-            },
-        )?;
-    }
-    let rows: Vec<Vec<f64>> = result
-        .scan
-        .iter()
-        .map(|p| {
-            vec![
-                p.iteration as f64,
-                p.phase_rad,
-                p.contrast_pixel,
-                p.contrast_disc,
-                p.contrast_point_noiseless,
-            ]
-        })
-        .collect();
-    output::write_csv(
-        &args.out.join("phase_scan.csv"),
-        &[
-            "phase_iteration",
-            "phase_rad",
-            "contrast_pixel",
-            "contrast_disc",
-            "contrast_point_noiseless",
-        ],
-        &rows,
-    )?;
-    if !result.fudge_scan.is_empty() {
-        let rows: Vec<Vec<f64>> = result.fudge_scan.iter().map(|r| r.to_vec()).collect();
-        output::write_csv(
-            &args.out.join("fudge_scan.csv"),
+            };
+            views.push(Artefact::image(name, view, plot));
+        }
+        let mut artefacts = vec![
+            Artefact::fits("before", result.before, header.clone()),
+            Artefact::fits("after", result.after, header.clone()),
+            Artefact::fits("before_noiseless", result.before_noiseless, header.clone()),
+            Artefact::fits("after_noiseless", result.after_noiseless, header),
+        ];
+        artefacts.extend(views);
+        let rows = result
+            .scan
+            .iter()
+            .map(|p| {
+                vec![
+                    p.iteration as f64,
+                    p.phase_rad,
+                    p.contrast_pixel,
+                    p.contrast_disc,
+                    p.contrast_point_noiseless,
+                ]
+            })
+            .collect();
+        artefacts.push(Artefact::csv(
+            "phase_scan.csv",
             &[
-                "fudge_factor",
+                "phase_iteration",
+                "phase_rad",
                 "contrast_pixel",
                 "contrast_disc",
                 "contrast_point_noiseless",
             ],
-            &rows,
-        )?;
-    }
-    let names: Vec<&str> = result
-        .noiseless_curves
-        .iter()
-        .map(|(n, _)| n.as_str())
-        .collect();
-    let mut header = vec!["phase_rad"];
-    header.extend(names.iter().copied());
-    let len = result.noiseless_curves.first().map_or(0, |(_, c)| c.len());
-    let curve_rows: Vec<Vec<f64>> = (0..len)
-        .map(|i| {
-            let mut r = vec![result.noiseless_curves[0].1[i].0];
-            r.extend(result.noiseless_curves.iter().map(|(_, c)| c[i].1));
-            r
-        })
-        .collect();
-    output::write_csv(&args.out.join("noiseless_curves.csv"), &header, &curve_rows)?;
-    // Fig. 5a/5b on one log axis: noisy values at or below zero are drawn at floor / 10.
-    let clip = floor / 10.0;
-    let labels: Vec<String> = result
-        .noiseless_curves
-        .iter()
-        .map(|(n, _)| format!("noiseless simulation, {n}"))
-        .collect();
-    let mut curves: Vec<Curve> = result
-        .noiseless_curves
-        .iter()
-        .zip(&labels)
-        .map(|((_, c), label)| Curve {
-            label,
-            points: c.iter().map(|&(p, v)| (p, v.max(clip))).collect(),
-        })
-        .collect();
-    let iter_labels: Vec<String> = (1..=s.phase_iterations)
-        .map(|k| format!("simulated lab, phase iteration {k} (noisy pixel)"))
-        .collect();
-    for (k, label) in iter_labels.iter().enumerate() {
-        let mut pts: Vec<(f64, f64)> = result
-            .scan
-            .iter()
-            .filter(|p| p.iteration == k + 1)
-            .map(|p| (p.phase_rad, p.contrast_pixel.max(clip)))
+            rows,
+        ));
+        if !result.fudge_scan.is_empty() {
+            artefacts.push(Artefact::csv(
+                "fudge_scan.csv",
+                &[
+                    "fudge_factor",
+                    "contrast_pixel",
+                    "contrast_disc",
+                    "contrast_point_noiseless",
+                ],
+                result.fudge_scan.iter().map(|r| r.to_vec()).collect(),
+            ));
+        }
+        let curves = &result.noiseless_curves;
+        let mut columns = vec!["phase_rad"];
+        columns.extend(curves.iter().map(|(n, _)| n.as_str()));
+        let len = curves.first().map_or(0, |(_, c)| c.len());
+        let curve_rows = (0..len)
+            .map(|i| {
+                let mut r = vec![curves[0].1[i].0];
+                r.extend(curves.iter().map(|(_, c)| c[i].1));
+                r
+            })
             .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        curves.push(Curve { label, points: pts });
-    }
-    curves.push(Curve {
-        label: "camera noise floor (1 sigma, pixel)",
-        points: vec![
-            (-std::f64::consts::PI, floor),
-            (std::f64::consts::PI, floor),
-        ],
-    });
-    output::write_line_png(
-        &args.out.join("phase_scan.png"),
-        &curves,
-        &LinePlot {
-            title: &format!(
-                "contrast at the point of interest vs anti-speckle phase (a = {:.1} nm)",
-                s.anti_speckle.amplitude_nm
-            ),
-            x_label: "anti-speckle phase (rad)",
-            y_label: "contrast",
-            log_y: true,
-        },
-    )?;
-    output::write_json(&args.out.join("summary.json"), s)?;
-    if !args.quiet {
-        println!(
+        artefacts.push(Artefact::csv("noiseless_curves.csv", &columns, curve_rows));
+        // Fig. 5a/5b on one log axis: noisy values at or below zero are drawn at floor / 10.
+        let clip = floor / 10.0;
+        let mut lines: Vec<Curve> = curves
+            .iter()
+            .map(|(n, c)| Curve {
+                label: format!("noiseless simulation, {n}"),
+                points: c.iter().map(|&(p, v)| (p, v.max(clip))).collect(),
+            })
+            .collect();
+        for k in 1..=s.phase_iterations {
+            let mut points: Vec<(f64, f64)> = result
+                .scan
+                .iter()
+                .filter(|p| p.iteration == k)
+                .map(|p| (p.phase_rad, p.contrast_pixel.max(clip)))
+                .collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            lines.push(Curve {
+                label: format!("simulated lab, phase iteration {k} (noisy pixel)"),
+                points,
+            });
+        }
+        lines.push(Curve {
+            label: "camera noise floor (1 sigma, pixel)".into(),
+            points: vec![
+                (-std::f64::consts::PI, floor),
+                (std::f64::consts::PI, floor),
+            ],
+        });
+        artefacts.push(Artefact::lines(
+            "phase_scan.png",
+            lines,
+            LinePlot {
+                title: format!(
+                    "contrast at the point of interest vs anti-speckle phase (a = {:.1} nm)",
+                    s.anti_speckle.amplitude_nm
+                ),
+                x_label: "anti-speckle phase (rad)".into(),
+                y_label: "contrast".into(),
+                log_y: true,
+            },
+        ));
+        artefacts.push(Artefact::json("summary.json", s)?);
+        let summary = format!(
             "lab: loop {} iterations (residual {:.2e} -> {:.2e} rad/D); anti-speckle {:.1} nm wavefront at phase {:.3} rad; \
-             {} phase iteration(s), noise floor {:.2e}; final contrast pixel {:.2e} (noiseless point {:.2e}; paper 5.6e-4); {:.2} s; outputs in {}",
+             {} phase iteration(s), noise floor {:.2e}; final contrast pixel {:.2e} (noiseless point {:.2e}; paper 5.6e-4); {:.2} s",
             s.control.iterations,
             s.control.residual_slope_rms.first().copied().unwrap_or(f64::NAN),
             s.control.residual_slope_rms.last().copied().unwrap_or(f64::NAN),
@@ -200,37 +186,40 @@ pub fn run(args: &RunArgs) -> Result<()> {
             s.final_contrast.pixel,
             s.final_contrast.point,
             s.runtime_s,
-            args.out.display()
         );
+        Ok(Report {
+            artefacts,
+            summary,
+            ..Report::default()
+        })
     }
-    Ok(())
 }
 
-fn fits_cards(
-    s: &LabSummary,
-    beam_ratio: f64,
-    n: usize,
-    wavelength: f64,
-) -> Result<Vec<HeaderCard>> {
-    let mut cards = vec![HeaderCard::text(
-        "BUNIT",
-        "contrast",
-        "calibrated e- / axis pixel of the same image",
-    )];
-    cards.extend(output::focal_plane_cards(n, beam_ratio, wavelength)?);
-    cards.extend([
-        HeaderCard::text("ORIGIN5", s.origin.origin().name(), "origin of eq. 5"),
-        HeaderCard::float(
-            "NOISEFLR",
-            s.noise_floor_contrast,
-            "model noise floor, contrast",
-        ),
-        HeaderCard::float(
-            "PEAKE",
-            s.peak_electrons,
-            "axis pixel electrons (noiseless)",
-        ),
-        HeaderCard::int("SEED", s.seed as i64, "noise seed"),
-    ]);
-    Ok(cards)
+/// The header of the camera images: an `n x n` focal plane at `beam_ratio` pixels per
+/// lambda/D.
+fn header(s: &LabSummary, beam_ratio: f64, n: usize, wavelength: f64) -> Result<Header> {
+    let grid = Grid::focal(n, 1.0 / beam_ratio)?;
+    Ok(Header::focal(&grid, wavelength, None)
+        .quantity(Quantity::Dimensionless(
+            "contrast: calibrated e- / axis pixel of the same image",
+        ))
+        .with([
+            HeaderCard::text("ORIGIN5", s.origin.origin().name(), "origin of eq. 5"),
+            HeaderCard::float(
+                "NOISEFLR",
+                s.noise_floor_contrast,
+                "model noise floor, contrast",
+            ),
+            HeaderCard::float(
+                "PEAKE",
+                s.peak_electrons,
+                "axis pixel electrons (noiseless)",
+            ),
+            HeaderCard::int("SEED", s.seed as i64, "noise seed"),
+        ]))
+}
+
+/// Runs the subcommand through the one experiment path (`snwfc bench` times this call).
+pub fn run(args: &crate::RunArgs) -> Result<()> {
+    crate::experiment::run::<Lab>(args)
 }

@@ -1,5 +1,6 @@
-//! One module per subcommand: each loads and validates its config fully before it creates the
-//! output folder, so bad input leaves no file behind.
+//! One module per subcommand. The six experiments (`null`, `psf`, `lab`, `slopes`,
+//! `coronagraph`, `scc`) are [`crate::experiment::Experiment`]s run by the one generic path;
+//! `reproduce` and `bench` have their own drivers.
 
 pub mod bench;
 pub mod coronagraph;

@@ -1,98 +1,104 @@
 //! `snwfc null`: the deterministic three-sine-wave speckle nulling of the paper's section
-//! 2.1-2.2 (Table 1). Writes `summary.json`, `before.fits` / `after.fits` (contrast images),
-//! `before.png` / `after.png` (log scale, colour bar, like Fig. 2), `phase_scan.csv` and
-//! `phase_scan.png` (Fig. 5a) into the output folder.
+//! 2.1-2.2 (Table 1). Writes `summary.json`, `before.fits` / `after.fits` (contrast images,
+//! with `.npy` twins), `before.png` / `after.png` (log scale, colour bar, like Fig. 2),
+//! `phase_scan.csv` and `phase_scan.png` (Fig. 5a) into the output folder.
 
-use crate::output::{self, Curve, HeaderCard, ImagePlot, LinePlot, Scale};
-use crate::RunArgs;
+use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
+use crate::output::{
+    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Quantity, Scale,
+};
 use anyhow::Result;
-use snwfc::null::{NullConfig, NullSummary};
+use optics_core::Grid;
+use snwfc::null::{Contrasts, FigureOfMerit, NullConfig, NullSummary};
+use snwfc::Progress;
 
 /// Half width of the PNG views, lambda/D.
 const VIEW_HALF_WIDTH: f64 = 8.0;
 
-/// Runs the subcommand.
-pub fn run(args: &RunArgs) -> Result<()> {
-    let config: NullConfig = crate::config::load(&args.config)?;
-    config.validate()?;
-    crate::memory::check(
-        args.max_memory,
-        config.peak_memory_bytes(),
-        "image_size, beam_ratio",
-    )?;
-    let pb = crate::progress::bar(
-        3 + config.scan.max_alternations as u64,
-        "nulling",
-        args.quiet,
-    );
-    let result = snwfc::null::run_with_progress(&config, &mut |_| pb.inc(1))?;
-    pb.finish_and_clear();
-    super::create_out_dir(&args.out)?;
-    let s = &result.summary;
-    let cards = fits_cards(s, config.wavelength_m)?;
-    output::write_fits(&args.out.join("before.fits"), &result.before, &cards)?;
-    output::write_fits(&args.out.join("after.fits"), &result.after, &cards)?;
-    for (name, img, title) in [
-        (
-            "before.png",
-            &result.before,
-            format!("{}: spot + speckle", s.case),
-        ),
-        (
-            "after.png",
-            &result.after,
-            format!("{}: spot + speckle + anti-speckle", s.case),
-        ),
-    ] {
-        let (view, half) = output::crop_focal(img, s.beam_ratio, VIEW_HALF_WIDTH);
-        output::write_image_png(
-            &args.out.join(name),
-            &view,
-            &ImagePlot {
-                title: &title,
-                bar_label: "contrast",
-                axis_label: "lambda/D",
+/// The nulling experiment.
+pub struct Null;
+
+impl Experiment for Null {
+    type Config = NullConfig;
+
+    fn validate(config: &NullConfig) -> Result<()> {
+        Ok(config.validate()?)
+    }
+
+    fn peak_memory(config: &NullConfig) -> Result<Vec<MemoryEstimate>> {
+        Ok(vec![MemoryEstimate::new(
+            config.peak_memory_bytes(),
+            "image_size, beam_ratio",
+        )])
+    }
+
+    fn run(config: NullConfig, _: RunContext, progress: &dyn Progress) -> Result<Report> {
+        let result = snwfc::null::run_with_progress(&config, progress)?;
+        let s = &result.summary;
+        let header = header(s, config.wavelength_m)?;
+        let mut views = Vec::new();
+        for (name, img, title) in [
+            (
+                "before.png",
+                &result.before,
+                format!("{}: spot + speckle", s.case),
+            ),
+            (
+                "after.png",
+                &result.after,
+                format!("{}: spot + speckle + anti-speckle", s.case),
+            ),
+        ] {
+            let (view, half) = output::crop_focal(img, s.beam_ratio, VIEW_HALF_WIDTH)?;
+            let plot = ImagePlot {
+                title,
+                bar_label: "contrast".into(),
+                axis_label: "lambda/D".into(),
                 extent: (-half, half),
                 scale: Scale::Log { lo: 1e-8, hi: 1.0 },
+            };
+            views.push(Artefact::image(name, view, plot));
+        }
+        let mut artefacts = vec![
+            Artefact::fits("before", result.before, header.clone()),
+            Artefact::fits("after", result.after, header),
+        ];
+        artefacts.extend(views);
+        let rows = result
+            .phase_curve
+            .iter()
+            .map(|(p, c)| vec![*p, c.point, c.pixel, c.disc])
+            .collect();
+        artefacts.push(Artefact::csv(
+            "phase_scan.csv",
+            &["phase_rad", "point", "pixel", "disc"],
+            rows,
+        ));
+        let curve = |label: &str, f: fn(&Contrasts) -> f64| Curve {
+            label: label.into(),
+            points: result.phase_curve.iter().map(|(p, c)| (*p, f(c))).collect(),
+        };
+        artefacts.push(Artefact::lines(
+            "phase_scan.png",
+            vec![
+                curve("exact point", |c| c.point),
+                curve("nearest pixel", |c| c.pixel),
+                curve("disc r = 0.5 lambda/D", |c| c.disc),
+            ],
+            LinePlot {
+                title: format!(
+                    "{}: contrast vs anti-speckle phase (a = {:.3} rad)",
+                    s.case,
+                    s.anti_speckle.amplitude_rad / s.fudge_factor
+                ),
+                x_label: "anti-speckle phase (rad)".into(),
+                y_label: "contrast at the point of interest".into(),
+                log_y: true,
             },
-        )?;
-    }
-    let rows: Vec<Vec<f64>> = result
-        .phase_curve
-        .iter()
-        .map(|(p, c)| vec![*p, c.point, c.pixel, c.disc])
-        .collect();
-    output::write_csv(
-        &args.out.join("phase_scan.csv"),
-        &["phase_rad", "point", "pixel", "disc"],
-        &rows,
-    )?;
-    let curve = |label, f: fn(&snwfc::null::Contrasts) -> f64| Curve {
-        label,
-        points: result.phase_curve.iter().map(|(p, c)| (*p, f(c))).collect(),
-    };
-    output::write_line_png(
-        &args.out.join("phase_scan.png"),
-        &[
-            curve("exact point", |c| c.point),
-            curve("nearest pixel", |c| c.pixel),
-            curve("disc r = 0.5 lambda/D", |c| c.disc),
-        ],
-        &LinePlot {
-            title: &format!(
-                "{}: contrast vs anti-speckle phase (a = {:.3} rad)",
-                s.case,
-                s.anti_speckle.amplitude_rad / s.fudge_factor
-            ),
-            x_label: "anti-speckle phase (rad)",
-            y_label: "contrast at the point of interest",
-            log_y: true,
-        },
-    )?;
-    output::write_json(&args.out.join("summary.json"), s)?;
-    if !args.quiet {
-        println!(
-            "{}: anti-speckle {:.4} cpa at {:.2} deg, phase {:.3} rad, amplitude {:.4} rad (f = {:.3}); contrast {:.3e} -> {:.3e} ({}); origin {}; {:.2} s; outputs in {}",
+        ));
+        artefacts.push(Artefact::json("summary.json", s)?);
+        let summary = format!(
+            "{}: anti-speckle {:.4} cpa at {:.2} deg, phase {:.3} rad, amplitude {:.4} rad (f = {:.3}); contrast {:.3e} -> {:.3e} ({}); origin {}; {:.2} s",
             s.case,
             s.anti_speckle.cpa,
             s.anti_speckle.angle_deg,
@@ -102,34 +108,37 @@ pub fn run(args: &RunArgs) -> Result<()> {
             s.initial_contrast.get(s.figure_of_merit),
             s.final_contrast.get(s.figure_of_merit),
             match s.figure_of_merit {
-                snwfc::null::FigureOfMerit::Point => "point",
-                snwfc::null::FigureOfMerit::Pixel => "pixel",
-                snwfc::null::FigureOfMerit::Disc => "disc",
+                FigureOfMerit::Point => "point",
+                FigureOfMerit::Pixel => "pixel",
+                FigureOfMerit::Disc => "disc",
             },
             s.origin.origin().name(),
             s.runtime_s,
-            args.out.display()
         );
+        Ok(Report {
+            artefacts,
+            summary,
+            ..Report::default()
+        })
     }
-    Ok(())
 }
 
-fn fits_cards(s: &NullSummary, wavelength: f64) -> Result<Vec<HeaderCard>> {
-    let mut cards = vec![HeaderCard::text(
-        "BUNIT",
-        "contrast",
-        "intensity / on-axis peak of the same image",
-    )];
-    cards.extend(output::focal_plane_cards(
-        s.image_size,
-        s.beam_ratio,
-        wavelength,
-    )?);
-    cards.extend([
-        HeaderCard::text("ORIGIN5", s.origin.origin().name(), "origin of eq. 5"),
-        HeaderCard::text("CASE", s.case.clone(), "nulling case"),
-        HeaderCard::int("PUPILPX", s.pupil_pixels as i64, "pupil pixels across"),
-        HeaderCard::logical("NOISELES", true, "noiseless simulation"),
-    ]);
-    Ok(cards)
+/// The header of the before/after contrast images.
+fn header(s: &NullSummary, wavelength: f64) -> Result<Header> {
+    let grid = Grid::focal(s.image_size, 1.0 / s.beam_ratio)?;
+    Ok(Header::focal(&grid, wavelength, None)
+        .quantity(Quantity::Dimensionless(
+            "contrast: intensity / on-axis peak of the same image",
+        ))
+        .with([
+            HeaderCard::text("ORIGIN5", s.origin.origin().name(), "origin of eq. 5"),
+            HeaderCard::text("CASE", s.case.clone(), "nulling case"),
+            HeaderCard::int("PUPILPX", s.pupil_pixels as i64, "pupil pixels across"),
+            HeaderCard::logical("NOISELES", true, "noiseless simulation"),
+        ]))
+}
+
+/// Runs the subcommand through the one experiment path (`snwfc bench` times this call).
+pub fn run(args: &crate::RunArgs) -> Result<()> {
+    crate::experiment::run::<Null>(args)
 }

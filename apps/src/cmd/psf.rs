@@ -1,61 +1,77 @@
-//! `snwfc psf`: the image of the grey circular pupil with any set of sine waves. Writes
-//! `summary.json` (`peak`, `total_power`, `lambda_d_per_pixel`), `psf.fits` (intensity, unitary
-//! normalisation, and `contrast.fits` normalised to the peak) and `psf.png` (log contrast).
+//! `snwfc psf`: the image of the grey circular pupil with any set of sine waves (eq. 5).
+//! Writes `summary.json` (`peak`, `total_power`, `lambda_d_per_pixel`), `psf.fits`
+//! (intensity, unitary normalisation), `contrast.fits` (normalised to the peak), their `.npy`
+//! twins, and `psf.png` (log contrast).
 
-use crate::output::{self, HeaderCard, ImagePlot, Scale};
-use crate::RunArgs;
+use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
+use crate::output::{self, Artefact, Header, HeaderCard, ImagePlot, Quantity, Scale};
 use anyhow::Result;
+use optics_core::Grid;
 use snwfc::psf::PsfConfig;
+use snwfc::Progress;
 
-/// Runs the subcommand.
-pub fn run(args: &RunArgs) -> Result<()> {
-    let config: PsfConfig = crate::config::load(&args.config)?;
-    config.validate()?;
-    crate::memory::check(
-        args.max_memory,
-        config.peak_memory_bytes(),
-        "image_size, beam_ratio",
-    )?;
-    let (img, summary) = snwfc::psf::run(&config)?;
-    super::create_out_dir(&args.out)?;
-    let q = config.beam_ratio;
-    let mut cards = output::focal_plane_cards(config.image_size, q, config.wavelength_m)?;
-    cards.push(HeaderCard::int(
-        "PUPILPX",
-        summary.pupil_pixels as i64,
-        "pupil pixels across",
-    ));
-    let mut intensity_cards = cards.clone();
-    intensity_cards.push(HeaderCard::text(
-        "BUNIT",
-        "intensity",
-        "unitary FFT: sum = pupil power",
-    ));
-    output::write_fits(&args.out.join("psf.fits"), &img, &intensity_cards)?;
-    let contrast = img.mapv(|v| v / summary.peak);
-    cards.push(HeaderCard::text("BUNIT", "contrast", "intensity / peak"));
-    output::write_fits(&args.out.join("contrast.fits"), &contrast, &cards)?;
-    let (view, half) = output::crop_focal(&contrast, q, config.view_half_width_lambda_d);
-    output::write_image_png(
-        &args.out.join("psf.png"),
-        &view,
-        &ImagePlot {
-            title: &format!("PSF, {} sine wave(s)", config.sine_waves.len()),
-            bar_label: "contrast",
-            axis_label: "lambda/D",
-            extent: (-half, half),
-            scale: Scale::Log { lo: 1e-8, hi: 1.0 },
-        },
-    )?;
-    output::write_json(&args.out.join("summary.json"), &summary)?;
-    if !args.quiet {
-        println!(
-            "psf: peak {:.6e}, total power {:.6e}, {} lambda/D per pixel; outputs in {}",
-            summary.peak,
-            summary.total_power,
-            summary.lambda_d_per_pixel,
-            args.out.display()
-        );
+/// The PSF experiment.
+pub struct Psf;
+
+impl Experiment for Psf {
+    type Config = PsfConfig;
+
+    fn validate(config: &PsfConfig) -> Result<()> {
+        config.validate()?;
+        Ok(())
     }
-    Ok(())
+
+    fn peak_memory(config: &PsfConfig) -> Result<Vec<MemoryEstimate>> {
+        Ok(vec![MemoryEstimate::new(
+            config.peak_memory_bytes(),
+            "image_size, beam_ratio",
+        )])
+    }
+
+    fn run(config: PsfConfig, _: RunContext, _: &dyn Progress) -> Result<Report> {
+        let (img, summary) = snwfc::psf::run(&config)?;
+        let q = config.beam_ratio;
+        let grid = Grid::focal(config.image_size, 1.0 / q)?;
+        let header = Header::focal(&grid, config.wavelength_m, None).with([HeaderCard::int(
+            "PUPILPX",
+            summary.pupil_pixels as i64,
+            "pupil pixels across",
+        )]);
+        let contrast = img.mapv(|v| v / summary.peak);
+        let (view, half) = output::crop_focal(&contrast, q, config.view_half_width_lambda_d)?;
+        let artefacts = vec![
+            Artefact::fits(
+                "psf",
+                img,
+                header.clone().quantity(Quantity::Dimensionless(
+                    "intensity, unitary FFT: sum = pupil power",
+                )),
+            ),
+            Artefact::fits(
+                "contrast",
+                contrast,
+                header.quantity(Quantity::Dimensionless("contrast: intensity / peak")),
+            ),
+            Artefact::image(
+                "psf.png",
+                view,
+                ImagePlot {
+                    title: format!("PSF, {} sine wave(s)", config.sine_waves.len()),
+                    bar_label: "contrast".into(),
+                    axis_label: "lambda/D".into(),
+                    extent: (-half, half),
+                    scale: Scale::Log { lo: 1e-8, hi: 1.0 },
+                },
+            ),
+            Artefact::json("summary.json", &summary)?,
+        ];
+        Ok(Report {
+            artefacts,
+            summary: format!(
+                "psf: peak {:.6e}, total power {:.6e}, {} lambda/D per pixel",
+                summary.peak, summary.total_power, summary.lambda_d_per_pixel,
+            ),
+            ..Report::default()
+        })
+    }
 }

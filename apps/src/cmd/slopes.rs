@@ -3,15 +3,18 @@
 //! y_centre, x_slope_closed, y_slope_closed, x_slope_numeric, y_slope_numeric`; centres in the
 //! footnote's corner coordinates, units of D; slopes in radians of phase per D),
 //! `x_slopes.png` / `y_slopes.png` (closed-form maps over the subaperture array, unused
-//! subapertures at 0) and `summary.json`.
+//! subapertures at 0) with their FITS and `.npy` twins `x_slopes.fits` / `y_slopes.fits`
+//! (one pixel per subaperture, WCS in D from the lower-left corner) and `summary.json`.
 
-use crate::output::{self, ImagePlot, Scale};
-use crate::RunArgs;
+use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
+use crate::output::{Artefact, Header, ImagePlot, Quantity, Scale};
 use anyhow::{bail, Result};
 use dm::{SineWave, SineWaveSet};
 use ndarray::Array2;
+use optics_core::{Grid, Plane};
 use serde::{Deserialize, Serialize};
 use snwfc::null::{OriginChoice, SineSpec};
+use snwfc::Progress;
 use wfs::{EdgeLattice, EdgeRule, ShackHartmann, UsedCriterion};
 
 /// Which subapertures are used.
@@ -136,99 +139,129 @@ fn validate(c: &SlopesConfig) -> Result<(ShackHartmann, EdgeLattice, SineWaveSet
     Ok((sensor, lattice, SineWaveSet::new(waves, c.origin.origin())))
 }
 
-/// Runs the subcommand.
-pub fn run(args: &RunArgs) -> Result<()> {
-    let config: SlopesConfig = crate::config::load(&args.config)?;
-    let (sensor, lattice, set) = validate(&config).map_err(crate::failure::bad_input)?;
-    crate::memory::check(
-        args.max_memory,
-        peak_memory_bytes(&config),
-        "subapertures_across, lattice_intervals",
-    )?;
-    let closed = sensor.closed_form_slopes(&set);
-    let numeric = sensor.numeric_slopes(&lattice, &sensor.sample_sine_set(&lattice, &set))?;
-    super::create_out_dir(&args.out)?;
-    let rows: Vec<Vec<f64>> = (0..sensor.n_used())
-        .map(|i| {
-            let (x, y) = sensor.centre(i);
-            vec![
-                i as f64,
-                x,
-                y,
-                closed.x[i],
-                closed.y[i],
-                numeric.x[i],
-                numeric.y[i],
-            ]
-        })
-        .collect();
-    output::write_csv(
-        &args.out.join("slopes.csv"),
-        &[
-            "subaperture",
-            "x_centre",
-            "y_centre",
-            "x_slope_closed",
-            "y_slope_closed",
-            "x_slope_numeric",
-            "y_slope_numeric",
-        ],
-        &rows,
-    )?;
-    let n = sensor.n_across();
-    let max = closed
-        .to_vector()
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.abs()))
-        .max(1e-12);
-    let d = sensor.subaperture_side();
-    for (name, values, title) in [
-        ("x_slopes.png", &closed.x, "x slopes (closed form, rad/D)"),
-        ("y_slopes.png", &closed.y, "y slopes (closed form, rad/D)"),
-    ] {
-        let mut map = Array2::zeros((n, n));
-        for (i, v) in values.iter().enumerate() {
-            map[sensor.index(i)] = *v;
-        }
-        output::write_image_png(
-            &args.out.join(name),
-            &map,
-            &ImagePlot {
-                title,
-                bar_label: "rad / D",
-                axis_label: "D (corner origin)",
+/// The Shack-Hartmann slopes experiment.
+pub struct Slopes;
+
+impl Experiment for Slopes {
+    type Config = SlopesConfig;
+
+    fn validate(config: &SlopesConfig) -> Result<()> {
+        validate(config)
+            .map(drop)
+            .map_err(crate::failure::bad_input)
+    }
+
+    fn peak_memory(config: &SlopesConfig) -> Result<Vec<MemoryEstimate>> {
+        Ok(vec![MemoryEstimate::new(
+            peak_memory_bytes(config),
+            "subapertures_across, lattice_intervals",
+        )])
+    }
+
+    fn run(config: SlopesConfig, _: RunContext, _: &dyn Progress) -> Result<Report> {
+        let (sensor, lattice, set) = validate(&config).map_err(crate::failure::bad_input)?;
+        let closed = sensor.closed_form_slopes(&set);
+        let numeric = sensor.numeric_slopes(&lattice, &sensor.sample_sine_set(&lattice, &set))?;
+        let rows = (0..sensor.n_used())
+            .map(|i| {
+                let (x, y) = sensor.centre(i);
+                vec![
+                    i as f64,
+                    x,
+                    y,
+                    closed.x[i],
+                    closed.y[i],
+                    numeric.x[i],
+                    numeric.y[i],
+                ]
+            })
+            .collect();
+        let mut artefacts = vec![Artefact::csv(
+            "slopes.csv",
+            &[
+                "subaperture",
+                "x_centre",
+                "y_centre",
+                "x_slope_closed",
+                "y_slope_closed",
+                "x_slope_numeric",
+                "y_slope_numeric",
+            ],
+            rows,
+        )];
+        let n = sensor.n_across();
+        let max = closed
+            .to_vector()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .max(1e-12);
+        let d = sensor.subaperture_side();
+        // Subaperture j's centre is (j + 1/2) d from the lower-left corner (corner origin).
+        let grid = Grid::new(n, d, -0.5, Plane::Pupil)?;
+        for (stem, name, values, title) in [
+            (
+                "x_slopes",
+                "x_slopes.png",
+                &closed.x,
+                "x slopes (closed form, rad/D)",
+            ),
+            (
+                "y_slopes",
+                "y_slopes.png",
+                &closed.y,
+                "y slopes (closed form, rad/D)",
+            ),
+        ] {
+            let mut map = Array2::zeros((n, n));
+            for (i, v) in values.iter().enumerate() {
+                map[sensor.index(i)] = *v;
+            }
+            artefacts.push(Artefact::fits(
+                stem,
+                map.clone(),
+                Header::pupil(&grid, None).quantity(Quantity::Unit(
+                    "rad",
+                    "closed-form slope: radians of phase per pupil diameter D",
+                )),
+            ));
+            let plot = ImagePlot {
+                title: title.into(),
+                bar_label: "rad / D".into(),
+                axis_label: "D (corner origin)".into(),
                 extent: (0.5 * d, 1.0 - 0.5 * d),
                 scale: Scale::Linear { lo: -max, hi: max },
-            },
-        )?;
+            };
+            artefacts.push(Artefact::image(name, map, plot));
+        }
+        let diff = closed
+            .to_vector()
+            .iter()
+            .zip(numeric.to_vector())
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let summary = Summary {
+            subapertures_across: n,
+            used_subapertures: sensor.n_used(),
+            origin: config.origin,
+            lattice_intervals: config.lattice_intervals,
+            waves: set.waves.len(),
+            closed_form_rms_rad_per_d: closed.rms(),
+            max_abs_closed_minus_numeric: diff,
+            slope_units: "radians of phase per pupil diameter D",
+            coordinates:
+                "units of D; (0,0) = lower-left corner of the lower-left subaperture, y up",
+            peak_memory_estimate_bytes: peak_memory_bytes(&config),
+        };
+        artefacts.push(Artefact::json("summary.json", &summary)?);
+        Ok(Report {
+            artefacts,
+            summary: format!(
+                "slopes: {} used subapertures of {n}x{n}, {} wave(s), rms {:.4e} rad/D, closed vs numeric max |diff| {:.2e}",
+                sensor.n_used(),
+                set.waves.len(),
+                closed.rms(),
+                diff,
+            ),
+            ..Report::default()
+        })
     }
-    let diff = closed
-        .to_vector()
-        .iter()
-        .zip(numeric.to_vector())
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-    let summary = Summary {
-        subapertures_across: n,
-        used_subapertures: sensor.n_used(),
-        origin: config.origin,
-        lattice_intervals: config.lattice_intervals,
-        waves: set.waves.len(),
-        closed_form_rms_rad_per_d: closed.rms(),
-        max_abs_closed_minus_numeric: diff,
-        slope_units: "radians of phase per pupil diameter D",
-        coordinates: "units of D; (0,0) = lower-left corner of the lower-left subaperture, y up",
-        peak_memory_estimate_bytes: peak_memory_bytes(&config),
-    };
-    output::write_json(&args.out.join("summary.json"), &summary)?;
-    if !args.quiet {
-        println!(
-            "slopes: {} used subapertures of {n}x{n}, {} wave(s), rms {:.4e} rad/D, closed vs numeric max |diff| {:.2e}; outputs in {}",
-            sensor.n_used(),
-            set.waves.len(),
-            closed.rms(),
-            diff,
-            args.out.display()
-        );
-    }
-    Ok(())
 }

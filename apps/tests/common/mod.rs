@@ -6,13 +6,15 @@
 use std::path::Path;
 use std::process::Command;
 
-/// The `snwfc <sub> --quiet --config <config> --out <out>` command.
+/// The `snwfc <sub> --quiet --config <config> --out <out>` command, with a fixed
+/// `SOURCE_DATE_EPOCH` (the FITS `DATE` card), so that two runs write the same bytes.
 pub fn snwfc(sub: &str, config: &Path, out: &Path) -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_snwfc"));
     cmd.args([sub, "--quiet", "--config"])
         .arg(config)
         .arg("--out")
-        .arg(out);
+        .arg(out)
+        .env("SOURCE_DATE_EPOCH", "1797552000");
     cmd
 }
 

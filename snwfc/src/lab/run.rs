@@ -8,6 +8,7 @@ use super::physics::{build_loop, close_from_flat, noiseless_curves, settle_and_e
 use super::summary::{to_nm, AntiSpeckleSummary, LabContrast, LabResult, LabSummary, ScanPoint};
 use crate::error::{config_error, Error, Result};
 use crate::null::{anti_speckle_geometry, bessel_amplitude, point_of_interest};
+use crate::progress::{NoProgress, Progress};
 use crate::scan::{minimise, CoarseToFine, PeriodicWindow};
 use dm::{SineWave, SineWaveSet};
 use rand::SeedableRng;
@@ -16,11 +17,13 @@ use std::ops::ControlFlow;
 
 /// Runs the simulated lab experiment (see the module docs).
 pub fn run(cfg: &LabConfig) -> Result<LabResult> {
-    run_with_progress(cfg, &mut |_| {})
+    run_with_progress(cfg, &NoProgress)
 }
 
-/// [`run`] with a progress callback called after each stage.
-pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Result<LabResult> {
+/// [`run`], reporting its `4 + scan.max_phase_iterations` stages (the loop calibration, the
+/// two waves, each scan level, the final images) to `progress`.
+pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<LabResult> {
+    progress.start("lab bench", 4 + cfg.scan.max_phase_iterations as u64);
     let start = std::time::Instant::now();
     cfg.validate()?;
     let origin = cfg.origin.origin();
@@ -31,7 +34,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
     let camera = Camera::new(cfg, poi)?;
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     let mut lp = build_loop(cfg)?;
-    progress("loop calibrated");
+    progress.tick();
 
     // 1. Spot + speckle through the loop, from the flat DM.
     let (settle, per_setting) = (
@@ -42,7 +45,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
     let (fit2, two_wave_loop) = close_from_flat(&mut lp, &camera, &two, settle, cfg.wavelength_m)?;
     let field_before = camera.field(&lp.dm_phase(&camera.grid))?;
     let initial = camera.expose_points(&field_before, &mut rng)?.noisy;
-    progress("two waves");
+    progress.tick();
 
     // 2. Anti-speckle amplitude from the achieved amplitudes.
     let a_anti = bessel_amplitude(fit2[0].amplitude, fit2[1].amplitude).ok_or_else(|| {
@@ -68,8 +71,8 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
     // 3. Coarse-to-fine phase scan on the noisy camera, stopping at the noise floor.
     let sc = cfg.scan;
     // After each level: report it, stop at the noise floor.
-    let mut level_done = |stage: &str, best: f64| {
-        progress(stage);
+    let level_done = |_stage: &str, best: f64| {
+        progress.tick();
         if best <= sc.floor_factor * floor {
             ControlFlow::Break(())
         } else {
@@ -150,7 +153,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
         disc: disc_pixels.iter().sum::<f64>() / disc_pixels.len() as f64,
     };
     let measured_floor = camera.corner_sigma(&after);
-    progress("final images");
+    progress.tick();
     let noiseless_curves = noiseless_curves(cfg)?;
     let pix = camera.points.points()[2];
     let summary = LabSummary {

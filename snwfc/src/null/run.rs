@@ -9,24 +9,24 @@ use super::summary::{
     paper_anti_speckle, AntiSpeckle, NullResult, NullSummary, Pass, PointGeometry, StageTimes,
 };
 use crate::error::Result;
+use crate::progress::{NoProgress, Progress};
 use crate::scan::{scan_coarse_to_fine, scan_phase};
 use optics_core::{ensure_finite, FftPropagator};
 use std::f64::consts::PI;
 
 /// Runs the whole procedure of section 2.1 (plus the alternation) and the before/after images.
 pub fn run(config: &NullConfig) -> Result<NullResult> {
-    run_with_progress(config, &mut |_| {})
+    run_with_progress(config, &NoProgress)
 }
 
-/// [`run`], reporting each finished stage name to `progress`.
-pub fn run_with_progress(
-    config: &NullConfig,
-    progress: &mut dyn FnMut(&str),
-) -> Result<NullResult> {
+/// [`run`], reporting its `3 + scan.max_alternations` stages (setup, each pass, the images)
+/// to `progress`.
+pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result<NullResult> {
+    progress.start("nulling", 3 + config.scan.max_alternations as u64);
     let start = std::time::Instant::now();
     let setup = NullSetup::new(config)?;
     let t_setup = start.elapsed().as_secs_f64();
-    progress("setup");
+    progress.tick();
     let sc = config.scan;
     let fom = config.figure_of_merit;
 
@@ -74,7 +74,7 @@ pub fn run_with_progress(
             fudge_factor: f,
             contrast: c,
         });
-        progress("pass");
+        progress.tick();
         let v = c.get(fom);
         let improved = v < best * (1.0 - sc.tolerance);
         best = best.min(v);
@@ -94,7 +94,7 @@ pub fn run_with_progress(
     let fft = FftPropagator::new(&setup.grid, config.image_size)?;
     let before = setup.image(&fft, None)?;
     let after = setup.image(&fft, Some((chosen.fudge_factor * a0, chosen.phase_rad)))?;
-    progress("images");
+    progress.tick();
     let t_images = start.elapsed().as_secs_f64();
 
     let q = config.beam_ratio;

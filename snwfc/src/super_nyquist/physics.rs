@@ -5,8 +5,8 @@
 //! calibration (interaction matrix and least-squares solution).
 
 use super::config::SccConfig;
-use super::run::Progress;
 use crate::error::Result;
+use crate::progress::Progress;
 use coronagraph::config::{ApodizerConfig, FocalMaskConfig, LyotStopConfig, PupilConfig};
 use dm::{FourierModeSet, Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
@@ -213,7 +213,7 @@ pub(crate) fn calibrate(
     e0: Array2<Complex64>,
     progress: &dyn Progress,
 ) -> Result<(Reconstructor, f64)> {
-    progress.start(s.modes.len());
+    progress.start("calibration", s.modes.len() as u64);
     let t = Instant::now();
     let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
     let im = lr.interaction_matrix(

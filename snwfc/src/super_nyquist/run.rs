@@ -14,17 +14,8 @@ use scc::cache::{self, CacheStatus};
 use scc::{contrast, Calibration, Extractor, ModeSynthesis};
 use std::time::Instant;
 
-/// Progress callbacks: the number of modes, then one call per mode.
-pub trait Progress: Sync {
-    /// Calibration starts with `modes` modes.
-    fn start(&self, _modes: usize) {}
-    /// One mode done.
-    fn tick(&self) {}
-}
+pub use crate::progress::{NoProgress, Progress};
 
-/// No progress reporting.
-pub struct NoProgress;
-impl Progress for NoProgress {}
 /// One correction step of section 3 with its buffers (made once): `I-` from an SCC frame
 /// ([`Extractor::measure`]), the least-squares coefficients ([`Calibration::coefficients_into`])
 /// and the DM command increment ([`ModeSynthesis::phase_into`]). Each stage's output is checked

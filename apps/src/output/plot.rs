@@ -1,22 +1,14 @@
-//! Every file the CLI writes goes through here: FITS images (with header cards for DS9 and
-//! astropy), log-scale PNG images with a colour bar, line plots, CSV tables and JSON summaries.
-//!
-//! All writes are atomic ([`write_atomic`]): bytes go to a temporary dot-file in the same
-//! folder, are `fsync`ed, renamed over the target, and the folder is `fsync`ed, so a crash
-//! never leaves a half-written file under a final name.
+//! PNG plots: log- or linear-scale images with axes and a colour bar (the paper's Fig. 2, 4
+//! and 6 views), and line plots (Fig. 5, the contrast curves).
 
 use anyhow::{bail, Context, Result};
-use fitsio_pure::header::Card;
-use fitsio_pure::image_writer::ImageWriter;
-use fitsio_pure::io::Cursor;
-use fitsio_pure::value::Value;
-use ndarray::Array2;
+use ndarray::{Array2, ArrayBase, Data, Ix2};
 use optics_core::Grid;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
 fn register_font() {
@@ -26,170 +18,23 @@ fn register_font() {
     });
 }
 
-/// Writes `bytes` to `path` atomically through the workspace's one atomic-write path,
-/// [`scc::cache::write_atomic`] (the calibration cache uses it too): a temporary dot-file
-/// `.<name>.<pid>.tmp` in the same folder, fsync, rename over `path`, fsync of the folder.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    scc::cache::write_atomic(path, bytes)
-        .with_context(|| format!("cannot write {}", path.display()))
-}
-
-/// A FITS header card to add to an image: keyword (<= 8 upper-case chars), value, comment.
-#[derive(Debug, Clone)]
-pub enum HeaderValue {
-    /// A real number.
-    Float(f64),
-    /// An integer.
-    Int(i64),
-    /// A string.
-    Text(String),
-    /// A logical.
-    Bool(bool),
-}
-
-/// One header card.
-#[derive(Debug, Clone)]
-pub struct HeaderCard {
-    /// Keyword, 1-8 characters of `A-Z0-9_-`.
-    pub keyword: &'static str,
-    /// Value.
-    pub value: HeaderValue,
-    /// Comment shown after the value.
-    pub comment: &'static str,
-}
-
-impl HeaderCard {
-    /// A real-valued card.
-    pub fn float(keyword: &'static str, value: f64, comment: &'static str) -> Self {
-        Self {
-            keyword,
-            value: HeaderValue::Float(value),
-            comment,
-        }
-    }
-    /// A string card.
-    pub fn text(keyword: &'static str, value: impl Into<String>, comment: &'static str) -> Self {
-        Self {
-            keyword,
-            value: HeaderValue::Text(value.into()),
-            comment,
-        }
-    }
-    /// A logical card.
-    pub fn logical(keyword: &'static str, value: bool, comment: &'static str) -> Self {
-        Self {
-            keyword,
-            value: HeaderValue::Bool(value),
-            comment,
-        }
-    }
-    /// An integer card.
-    pub fn int(keyword: &'static str, value: i64, comment: &'static str) -> Self {
-        Self {
-            keyword,
-            value: HeaderValue::Int(value),
-            comment,
-        }
-    }
-}
-
-/// The cards that place an `n x n` focal-plane image at `beam_ratio` pixels per lambda/D,
-/// made by the FFT propagator, in lambda/D for DS9 and astropy: `BEAMRAT`, `WAVELEN`,
-/// `CDELT1/2`, `CRPIX1/2`, `CRVAL1/2`, `CUNIT1/2`. `CRPIX` is the optical axis of
-/// [`Grid::focal`] (index `n / 2`, integer division: the centre pixel for odd `n`, the pixel
-/// right of the centre for even `n`), 1-based (FITS pixel `p` is array index `p - 1`), so the
-/// world coordinate `(p - CRPIX) * CDELT` of every pixel is [`Grid::coord`] of its index.
-pub fn focal_plane_cards(n: usize, beam_ratio: f64, wavelength: f64) -> Result<Vec<HeaderCard>> {
-    let axis = Grid::focal(n, 1.0 / beam_ratio)?.origin() + 1.0;
-    Ok(vec![
-        HeaderCard::float("BEAMRAT", beam_ratio, "pixels per lambda/D"),
-        HeaderCard::float("WAVELEN", wavelength, "wavelength (m)"),
-        HeaderCard::float("CDELT1", 1.0 / beam_ratio, "lambda/D per pixel along x"),
-        HeaderCard::float("CDELT2", 1.0 / beam_ratio, "lambda/D per pixel along y"),
-        HeaderCard::float("CRPIX1", axis, "optical axis pixel (1-based)"),
-        HeaderCard::float("CRPIX2", axis, "optical axis pixel (1-based)"),
-        HeaderCard::float("CRVAL1", 0.0, "lambda/D"),
-        HeaderCard::float("CRVAL2", 0.0, "lambda/D"),
-        HeaderCard::text("CUNIT1", "lambda/D", ""),
-        HeaderCard::text("CUNIT2", "lambda/D", ""),
-    ])
-}
-
-/// The central `+-half_width` lambda/D of a focal image whose axis is at index `n / 2`
-/// ([`Grid::focal`]);
-/// returns the view and the coordinate of its outermost pixel centres.
-pub fn crop_focal(img: &Array2<f64>, beam_ratio: f64, half_width: f64) -> (Array2<f64>, f64) {
+/// The central `+-half_width` lambda/D of a focal image at `beam_ratio` pixels per lambda/D
+/// whose optical axis is [`Grid::focal`]'s (index `n / 2`); returns the view and the
+/// coordinate of its outermost pixel centres.
+pub fn crop_focal(
+    img: &Array2<f64>,
+    beam_ratio: f64,
+    half_width: f64,
+) -> Result<(Array2<f64>, f64)> {
     let n = img.nrows();
-    let c = n / 2;
+    let c = Grid::focal(n, 1.0 / beam_ratio)?.origin() as usize;
     let h = ((half_width * beam_ratio).round() as usize)
         .min(c.saturating_sub(1))
         .max(1);
     let view = img
         .slice(ndarray::s![c - h..=c + h, c - h..=c + h])
         .to_owned();
-    (view, h as f64 / beam_ratio)
-}
-
-/// Encodes `image` (`[row, col]`, row 0 written first, i.e. shown at the bottom by DS9) as a
-/// FITS primary HDU of 64-bit floats with the given header cards.
-pub fn fits_bytes(image: &Array2<f64>, cards: &[HeaderCard]) -> Result<Vec<u8>> {
-    let (rows, cols) = image.dim();
-    let mut extra = Vec::new();
-    for c in cards {
-        let value = match &c.value {
-            HeaderValue::Float(v) => {
-                if !v.is_finite() {
-                    bail!("FITS card {} is not finite ({v})", c.keyword);
-                }
-                Value::Float(*v)
-            }
-            HeaderValue::Int(v) => Value::Integer(*v),
-            HeaderValue::Text(s) => Value::String(s.clone()),
-            HeaderValue::Bool(b) => Value::Logical(*b),
-        };
-        let mut card = Card::new(c.keyword, value)
-            .map_err(|e| anyhow::anyhow!("FITS keyword {}: {e:?}", c.keyword))?;
-        if !c.comment.is_empty() {
-            card.comment = Some(c.comment.to_string());
-        }
-        extra.push(card);
-    }
-    if image.iter().any(|v| !v.is_finite()) {
-        bail!("refusing to write a FITS image with NaN or infinite pixels");
-    }
-    let sink = Cursor::new(Vec::with_capacity(rows * cols * 8 + 5760));
-    let mut w = ImageWriter::primary(sink, -64, &[cols, rows], &extra)
-        .map_err(|e| anyhow::anyhow!("FITS header: {e:?}"))?;
-    let std_layout = image.as_standard_layout();
-    let data = std_layout.as_slice().expect("standard layout");
-    w.write_samples(data)
-        .map_err(|e| anyhow::anyhow!("FITS data: {e:?}"))?;
-    let sink = w.finish().map_err(|e| anyhow::anyhow!("FITS: {e:?}"))?;
-    Ok(sink.into_inner())
-}
-
-/// Writes a FITS image atomically.
-pub fn write_fits(path: &Path, image: &Array2<f64>, cards: &[HeaderCard]) -> Result<()> {
-    write_atomic(path, &fits_bytes(image, cards)?)
-}
-
-/// Writes any serialisable value as pretty JSON, atomically.
-pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
-    let mut s = serde_json::to_string_pretty(value)?;
-    s.push('\n');
-    write_atomic(path, s.as_bytes())
-}
-
-/// Writes a CSV table (header + rows of numbers), atomically.
-pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> Result<()> {
-    let mut s = header.join(",");
-    s.push('\n');
-    for r in rows {
-        let line: Vec<String> = r.iter().map(|v| format!("{v:.10e}")).collect();
-        s.push_str(&line.join(","));
-        s.push('\n');
-    }
-    write_atomic(path, s.as_bytes())
+    Ok((view, h as f64 / beam_ratio))
 }
 
 /// Colour scaling of an image plot.
@@ -248,13 +93,13 @@ fn colour(t: f64) -> RGBColor {
 
 /// Options of an image plot.
 #[derive(Debug, Clone)]
-pub struct ImagePlot<'a> {
+pub struct ImagePlot {
     /// Title above the image.
-    pub title: &'a str,
+    pub title: String,
     /// Colour-bar label (units).
-    pub bar_label: &'a str,
+    pub bar_label: String,
     /// Axis label, e.g. "lambda/D".
-    pub axis_label: &'a str,
+    pub axis_label: String,
     /// Coordinate of the first and last pixel centre along both axes (axis units).
     pub extent: (f64, f64),
     /// Colour scaling.
@@ -262,7 +107,10 @@ pub struct ImagePlot<'a> {
 }
 
 /// Renders `image` (row 0 at the bottom) to a PNG with axes and a colour bar; returns the bytes.
-pub fn image_png_bytes(image: &Array2<f64>, opts: &ImagePlot) -> Result<Vec<u8>> {
+pub fn image_png_bytes<S: Data<Elem = f64>>(
+    image: &ArrayBase<S, Ix2>,
+    opts: &ImagePlot,
+) -> Result<Vec<u8>> {
     register_font();
     let (rows, cols) = image.dim();
     if rows == 0 || cols == 0 {
@@ -278,7 +126,7 @@ pub fn image_png_bytes(image: &Array2<f64>, opts: &ImagePlot) -> Result<Vec<u8>>
         root.fill(&WHITE)?;
         let (main, bar) = root.split_horizontally(side as u32 + 90);
         let mut chart = ChartBuilder::on(&main)
-            .caption(opts.title, ("sans-serif", 16))
+            .caption(&opts.title, ("sans-serif", 16))
             .margin(8)
             .x_label_area_size(38)
             .y_label_area_size(52)
@@ -286,8 +134,8 @@ pub fn image_png_bytes(image: &Array2<f64>, opts: &ImagePlot) -> Result<Vec<u8>>
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc(opts.axis_label)
-            .y_desc(opts.axis_label)
+            .x_desc(&opts.axis_label)
+            .y_desc(&opts.axis_label)
             .label_style(("sans-serif", 13))
             .draw()?;
         let plot_area = chart.plotting_area();
@@ -342,7 +190,7 @@ pub fn image_png_bytes(image: &Array2<f64>, opts: &ImagePlot) -> Result<Vec<u8>>
             .y_desc(if log {
                 format!("log10 {}", opts.bar_label)
             } else {
-                opts.bar_label.to_string()
+                opts.bar_label.clone()
             })
             .label_style(("sans-serif", 12))
             // Trailing spaces keep the right-aligned tick labels clear of the bar.
@@ -367,28 +215,32 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
 }
 
 /// Writes an image plot atomically.
-pub fn write_image_png(path: &Path, image: &Array2<f64>, opts: &ImagePlot) -> Result<()> {
-    write_atomic(path, &image_png_bytes(image, opts)?)
+pub fn write_image_png<S: Data<Elem = f64>>(
+    path: &Path,
+    image: &ArrayBase<S, Ix2>,
+    opts: &ImagePlot,
+) -> Result<()> {
+    super::write_atomic(path, &image_png_bytes(image, opts)?)
 }
 
 /// One curve of a line plot.
 #[derive(Debug, Clone)]
-pub struct Curve<'a> {
+pub struct Curve {
     /// Legend label.
-    pub label: &'a str,
+    pub label: String,
     /// Points `(x, y)`.
     pub points: Vec<(f64, f64)>,
 }
 
 /// Options of a line plot.
 #[derive(Debug, Clone)]
-pub struct LinePlot<'a> {
+pub struct LinePlot {
     /// Title.
-    pub title: &'a str,
+    pub title: String,
     /// x-axis label.
-    pub x_label: &'a str,
+    pub x_label: String,
     /// y-axis label.
-    pub y_label: &'a str,
+    pub y_label: String,
     /// Logarithmic y-axis (non-positive values are dropped).
     pub log_y: bool,
 }
@@ -435,7 +287,7 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
         ];
         let mut builder = ChartBuilder::on(&root);
         builder
-            .caption(opts.title, ("sans-serif", 20))
+            .caption(&opts.title, ("sans-serif", 20))
             .margin(12)
             .x_label_area_size(44)
             .y_label_area_size(80);
@@ -443,8 +295,8 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
             let mut chart = builder.build_cartesian_2d(x0..x1, (y0 / 1.5..y1 * 1.5).log_scale())?;
             chart
                 .configure_mesh()
-                .x_desc(opts.x_label)
-                .y_desc(opts.y_label)
+                .x_desc(&opts.x_label)
+                .y_desc(&opts.y_label)
                 .y_label_formatter(&|v| format!("{v:.0e}"))
                 .label_style(("sans-serif", 14))
                 .draw()?;
@@ -452,7 +304,7 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
                 let col = palette[i % palette.len()];
                 chart
                     .draw_series(LineSeries::new(pts(c), col.stroke_width(2)))?
-                    .label(c.label)
+                    .label(&c.label)
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
                     });
@@ -468,15 +320,15 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
             let mut chart = builder.build_cartesian_2d(x0..x1, y0 - pad..y1 + pad)?;
             chart
                 .configure_mesh()
-                .x_desc(opts.x_label)
-                .y_desc(opts.y_label)
+                .x_desc(&opts.x_label)
+                .y_desc(&opts.y_label)
                 .label_style(("sans-serif", 14))
                 .draw()?;
             for (i, c) in curves.iter().enumerate() {
                 let col = palette[i % palette.len()];
                 chart
                     .draw_series(LineSeries::new(pts(c), col.stroke_width(2)))?
-                    .label(c.label)
+                    .label(&c.label)
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
                     });
@@ -495,7 +347,7 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
 
 /// Writes a line plot atomically.
 pub fn write_line_png(path: &Path, curves: &[Curve], opts: &LinePlot) -> Result<()> {
-    write_atomic(path, &line_png_bytes(curves, opts)?)
+    super::write_atomic(path, &line_png_bytes(curves, opts)?)
 }
 
 #[cfg(test)]
@@ -503,52 +355,27 @@ mod tests {
     use super::*;
 
     #[test]
-    fn fits_round_trips_through_fitsio_pure() {
-        let img = Array2::from_shape_fn((3, 5), |(r, c)| r as f64 * 10.0 + c as f64);
-        let bytes = fits_bytes(
-            &img,
-            &[HeaderCard::float("BEAMRAT", 4.0, "pixels per lambda/D")],
-        )
-        .unwrap();
-        assert_eq!(bytes.len() % 2880, 0);
-        let parsed = fitsio_pure::hdu::parse_fits(&bytes).unwrap();
-        let hdu = &parsed.hdus[0];
-        let data = fitsio_pure::image::read_image_physical(&bytes, hdu).unwrap();
-        assert_eq!(data, img.iter().cloned().collect::<Vec<_>>());
-        let text = String::from_utf8_lossy(&bytes[..2880]).to_string();
-        assert!(text.contains("NAXIS1  =                    5"));
-        assert!(text.contains("BEAMRAT"));
-    }
-
-    #[test]
-    fn non_finite_images_are_refused() {
-        let mut img = Array2::zeros((2, 2));
-        img[[0, 1]] = f64::NAN;
-        assert!(fits_bytes(&img, &[]).is_err());
-    }
-
-    #[test]
     fn pngs_render() {
         let img = Array2::from_shape_fn((64, 64), |(r, c)| 1e-6 + ((r * c) as f64).sin().abs());
         let opts = ImagePlot {
-            title: "test",
-            bar_label: "contrast",
-            axis_label: "lambda/D",
+            title: "test".into(),
+            bar_label: "contrast".into(),
+            axis_label: "lambda/D".into(),
             extent: (-8.0, 8.0),
             scale: Scale::Log { lo: 1e-6, hi: 1.0 },
         };
         let png = image_png_bytes(&img, &opts).unwrap();
         check_png(&png);
         let c = Curve {
-            label: "a",
+            label: "a".into(),
             points: vec![(0.0, 1e-3), (1.0, 1e-5)],
         };
         let png = line_png_bytes(
             &[c],
             &LinePlot {
-                title: "t",
-                x_label: "x",
-                y_label: "y",
+                title: "t".into(),
+                x_label: "x".into(),
+                y_label: "y".into(),
                 log_y: true,
             },
         )

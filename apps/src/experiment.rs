@@ -1,0 +1,108 @@
+//! The one path every experiment subcommand takes (`null`, `psf`, `lab`, `slopes`,
+//! `coronagraph`, `scc`): load the TOML config, validate it, check its peak memory, run it
+//! with the library's progress protocol, then create the output folder, write every declared
+//! [`Artefact`] atomically and print the one-line summary.
+//!
+//! Everything that can reject user input (parsing, validation, the memory check, and an
+//! experiment's own checks at the start of [`Experiment::run`]) happens before the output
+//! folder exists, so bad input leaves no file behind (exit code 2, [`crate::failure`]).
+
+use crate::output::{Artefact, Provenance};
+use crate::RunArgs;
+use anyhow::{Context, Result};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use snwfc::Progress;
+use std::path::Path;
+
+/// One peak-memory estimate of a run and the parameters that lower it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MemoryEstimate {
+    /// Estimated peak, bytes.
+    pub bytes: u64,
+    /// The parameters to reduce when it does not fit, e.g. `"image_size, beam_ratio"`.
+    pub reduce: String,
+}
+
+impl MemoryEstimate {
+    /// An estimate of `bytes` lowered by `reduce`.
+    pub fn new(bytes: u64, reduce: &str) -> Self {
+        Self {
+            bytes,
+            reduce: reduce.into(),
+        }
+    }
+}
+
+/// Where a run writes (only the SCC calibration cache needs it while running).
+#[derive(Debug, Clone, Copy)]
+pub struct RunContext<'a> {
+    /// The output folder (not created yet when [`Experiment::run`] starts).
+    pub out: &'a Path,
+}
+
+/// What a run produced: its files, declared, and what it prints.
+#[derive(Debug, Clone, Default)]
+pub struct Report {
+    /// The files, written in this order.
+    pub artefacts: Vec<Artefact>,
+    /// The one-line summary printed on stdout (unless `--quiet`).
+    pub summary: String,
+    /// Lines printed on stdout after the summary (a sweep's table).
+    pub details: Vec<String>,
+    /// Warnings printed on stderr as `snwfc: warning: ...` (unless `--quiet`).
+    pub warnings: Vec<String>,
+}
+
+/// An experiment of the paper as a subcommand: its config, its checks, its run.
+pub trait Experiment {
+    /// The TOML config (strict: unknown fields are errors).
+    type Config: DeserializeOwned + Serialize;
+
+    /// Validates the whole config: every error is bad input naming the parameter.
+    fn validate(config: &Self::Config) -> Result<()>;
+
+    /// The run's peak-memory estimates (each checked against the machine and
+    /// `--max-memory`).
+    fn peak_memory(config: &Self::Config) -> Result<Vec<MemoryEstimate>>;
+
+    /// Runs the experiment; reports progress through `progress`. Must not write into
+    /// `ctx.out` before its last bad-input check.
+    fn run(config: Self::Config, ctx: RunContext, progress: &dyn Progress) -> Result<Report>;
+}
+
+/// Loads the config of `args` (the one place a subcommand reads its config).
+fn load<C: DeserializeOwned>(args: &RunArgs) -> Result<C> {
+    crate::config::load(&args.config)
+}
+
+/// Runs experiment `E` on `args`: the sequence of the module docs.
+pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
+    let config: E::Config = load(args)?;
+    E::validate(&config)?;
+    if let Some(limit) = crate::memory::limit(args.max_memory) {
+        for m in E::peak_memory(&config)? {
+            snwfc::memory::check_peak(m.bytes, limit.bytes, &limit.source, &m.reduce)?;
+        }
+    }
+    let provenance = Provenance::new(&config)?;
+    let bar = crate::progress::Bar::new("running", args.quiet);
+    let report = E::run(config, RunContext { out: &args.out }, &bar);
+    bar.finish();
+    let report = report?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
+    for a in &report.artefacts {
+        a.write(&args.out, &provenance)?;
+    }
+    if !args.quiet {
+        for w in &report.warnings {
+            eprintln!("snwfc: warning: {w}");
+        }
+        println!("{}; outputs in {}", report.summary, args.out.display());
+        for line in &report.details {
+            println!("{line}");
+        }
+    }
+    Ok(())
+}

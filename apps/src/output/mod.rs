@@ -1,0 +1,222 @@
+//! Every file the CLI writes goes through here. An experiment declares its files as
+//! [`Artefact`]s (FITS images and cubes with their [`Header`], `.npy` arrays, PNG images and
+//! line plots, CSV tables, JSON); [`Artefact::write`] encodes and writes each one.
+//!
+//! All writes are atomic ([`write_atomic`]): bytes go to a temporary dot-file in the same
+//! folder, are `fsync`ed, renamed over the target, and the folder is `fsync`ed, so a crash
+//! never leaves a half-written file under a final name.
+
+mod fits;
+mod header;
+mod npy;
+mod plot;
+
+pub use fits::{fits_bytes, write_fits};
+pub use header::{Header, HeaderCard, HeaderValue, Provenance, Quantity};
+pub use npy::{npy_bytes, write_npy};
+pub use plot::{
+    crop_focal, image_png_bytes, line_png_bytes, write_image_png, write_line_png, Curve, ImagePlot,
+    LinePlot, Scale,
+};
+
+use anyhow::{Context, Result};
+use ndarray::{ArcArray, ArcArray2, Array, Array2, Dimension, IxDyn};
+use num_complex::Complex64;
+use std::path::Path;
+
+/// Writes `bytes` to `path` atomically through the workspace's one atomic-write path,
+/// [`scc::cache::write_atomic`] (the calibration cache uses it too): a temporary dot-file
+/// `.<name>.<pid>.tmp` in the same folder, fsync, rename over `path`, fsync of the folder.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    scc::cache::write_atomic(path, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Writes any serialisable value as pretty JSON, atomically.
+pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
+    write_atomic(path, json_text(value)?.as_bytes())
+}
+
+fn json_text<T: serde::Serialize>(value: &T) -> Result<String> {
+    let mut s = serde_json::to_string_pretty(value)?;
+    s.push('\n');
+    Ok(s)
+}
+
+fn csv_text(header: &[String], rows: &[Vec<f64>]) -> String {
+    let mut s = header.join(",");
+    s.push('\n');
+    for r in rows {
+        let line: Vec<String> = r.iter().map(|v| format!("{v:.10e}")).collect();
+        s.push_str(&line.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// One declared output of an experiment: what to write, not how.
+#[derive(Debug, Clone)]
+pub enum Artefact {
+    /// `<stem>.fits` (an image `[row, col]` or a cube `[plane, row, col]` with its header)
+    /// and `<stem>.npy`, the same array.
+    Fits {
+        /// File name without extension.
+        stem: String,
+        /// The pixels (shared with a PNG view of the same image, not copied).
+        data: ArcArray<f64, IxDyn>,
+        /// World coordinates, unit and experiment cards.
+        header: Header,
+    },
+    /// `<stem>.npy`: a complex field (complex128).
+    ComplexField {
+        /// File name without extension.
+        stem: String,
+        /// The field.
+        data: ArcArray<Complex64, IxDyn>,
+    },
+    /// A PNG image plot.
+    Image {
+        /// File name.
+        name: String,
+        /// The (cropped) image, row 0 at the bottom.
+        data: ArcArray2<f64>,
+        /// Title, axes, colour scale.
+        plot: ImagePlot,
+    },
+    /// A PNG line plot.
+    Lines {
+        /// File name.
+        name: String,
+        /// The curves.
+        curves: Vec<Curve>,
+        /// Title, axes.
+        plot: LinePlot,
+    },
+    /// A CSV table of numbers.
+    Csv {
+        /// File name.
+        name: String,
+        /// Column names.
+        header: Vec<String>,
+        /// Rows.
+        rows: Vec<Vec<f64>>,
+    },
+    /// A JSON document (serialised when declared, so its key order is the type's).
+    Json {
+        /// File name.
+        name: String,
+        /// The text.
+        text: String,
+    },
+}
+
+impl Artefact {
+    /// A FITS image (and its `.npy`) `stem` of `data` with `header`.
+    pub fn fits<D: Dimension>(stem: &str, data: Array<f64, D>, header: Header) -> Self {
+        Self::fits_shared(stem, data.into_shared(), header)
+    }
+
+    /// [`Artefact::fits`] of an array shared with other artefacts.
+    pub fn fits_shared<D: Dimension>(stem: &str, data: ArcArray<f64, D>, header: Header) -> Self {
+        Self::Fits {
+            stem: stem.into(),
+            data: data.into_dyn(),
+            header,
+        }
+    }
+
+    /// A complex field `stem.npy`.
+    pub fn complex_field<D: Dimension>(stem: &str, data: Array<Complex64, D>) -> Self {
+        Self::ComplexField {
+            stem: stem.into(),
+            data: data.into_shared().into_dyn(),
+        }
+    }
+
+    /// A PNG image plot.
+    pub fn image(name: &str, data: Array2<f64>, plot: ImagePlot) -> Self {
+        Self::image_shared(name, data.into_shared(), plot)
+    }
+
+    /// [`Artefact::image`] of an array shared with other artefacts.
+    pub fn image_shared(name: &str, data: ArcArray2<f64>, plot: ImagePlot) -> Self {
+        Self::Image {
+            name: name.into(),
+            data,
+            plot,
+        }
+    }
+
+    /// A PNG line plot.
+    pub fn lines(name: &str, curves: Vec<Curve>, plot: LinePlot) -> Self {
+        Self::Lines {
+            name: name.into(),
+            curves,
+            plot,
+        }
+    }
+
+    /// A CSV table.
+    pub fn csv(name: &str, header: &[&str], rows: Vec<Vec<f64>>) -> Self {
+        Self::Csv {
+            name: name.into(),
+            header: header.iter().map(|h| h.to_string()).collect(),
+            rows,
+        }
+    }
+
+    /// A JSON document of `value`.
+    pub fn json<T: serde::Serialize>(name: &str, value: &T) -> Result<Self> {
+        Ok(Self::Json {
+            name: name.into(),
+            text: json_text(value)?,
+        })
+    }
+
+    /// The names of the files this artefact writes.
+    pub fn file_names(&self) -> Vec<String> {
+        match self {
+            Self::Fits { stem, .. } => vec![format!("{stem}.fits"), format!("{stem}.npy")],
+            Self::ComplexField { stem, .. } => vec![format!("{stem}.npy")],
+            Self::Image { name, .. }
+            | Self::Lines { name, .. }
+            | Self::Csv { name, .. }
+            | Self::Json { name, .. } => vec![name.clone()],
+        }
+    }
+
+    /// Writes the artefact into the folder `out`, atomically; FITS headers get the run's
+    /// `provenance` cards (then the checksums).
+    pub fn write(&self, out: &Path, provenance: &Provenance) -> Result<()> {
+        match self {
+            Self::Fits { stem, data, header } => {
+                let cards: Vec<HeaderCard> = header
+                    .cards()
+                    .iter()
+                    .cloned()
+                    .chain(provenance.cards())
+                    .collect();
+                write_fits(&out.join(format!("{stem}.fits")), data, &cards)?;
+                write_npy(&out.join(format!("{stem}.npy")), data)
+            }
+            Self::ComplexField { stem, data } => write_npy(&out.join(format!("{stem}.npy")), data),
+            Self::Image { name, data, plot } => write_image_png(&out.join(name), data, plot),
+            Self::Lines { name, curves, plot } => write_line_png(&out.join(name), curves, plot),
+            Self::Csv { name, header, rows } => {
+                write_atomic(&out.join(name), csv_text(header, rows).as_bytes())
+            }
+            Self::Json { name, text } => write_atomic(&out.join(name), text.as_bytes()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_rows_are_scientific_with_ten_digits() {
+        let s = csv_text(&["a".into(), "b".into()], &[vec![1.0, -0.25]]);
+        assert_eq!(s, "a,b\n1.0000000000e0,-2.5000000000e-1\n");
+    }
+}

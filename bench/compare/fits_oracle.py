@@ -1,0 +1,63 @@
+"""The astropy oracle of the FITS files snwfc writes (issue 14 items 4 and 5).
+
+    python fits_oracle.py DIR [DIR ...]
+
+For every `*.fits` in each folder: `astropy.io.fits.open(checksum=True)` (CHECKSUM and
+DATASUM verified), `verify("exception")` (the standard's rules), `astropy.wcs.WCS` of the
+primary WCS and of every alternate one (`WCSNAMEa`), the optical axis's world coordinate
+(CRPIX maps to 0), and the `.npy` beside it equal to the FITS data (dtype float64, same
+shape, bit for bit). Any warning is an error. Exit code 0 when every file passes.
+"""
+
+import pathlib
+import sys
+import warnings
+
+import numpy as np
+from astropy.io import fits
+from astropy.wcs import WCS
+
+
+def check(path: pathlib.Path) -> None:
+    with fits.open(path, checksum=True) as hdul:
+        hdul.verify("exception")
+        assert len(hdul) == 1, f"{path}: {len(hdul)} HDUs"
+        hdu = hdul[0]
+        header = hdu.header
+        for key in ("CHECKSUM", "DATASUM", "DATE", "CREATOR", "CONFHASH", "BUNIT", "BNORM"):
+            assert key in header, f"{path}: no {key}"
+        data = hdu.data
+        keys = [""] + [k[-1] for k in header if k.startswith("WCSNAME") and len(k) == 8]
+        for key in keys:
+            wcs = WCS(header, key=key or " ")
+            assert wcs.naxis == 2, f"{path}: WCS {key!r} has {wcs.naxis} axes"
+            crpix = [header[f"CRPIX{i}{key}"] for i in (1, 2)]
+            world = wcs.wcs_pix2world([crpix], 1)[0]
+            assert np.allclose(world, 0.0, atol=1e-12), f"{path}: {key!r} axis at {world}"
+        npy = np.load(path.with_suffix(".npy"))
+        assert npy.dtype == np.float64, f"{path}: .npy dtype {npy.dtype}"
+        assert npy.shape == data.shape, f"{path}: .npy {npy.shape} vs FITS {data.shape}"
+        assert np.array_equal(npy.view(np.uint64), data.astype(np.float64).view(np.uint64)), (
+            f"{path}: .npy differs from the FITS data"
+        )
+
+
+def main() -> int:
+    warnings.simplefilter("error")
+    folders = [pathlib.Path(a) for a in sys.argv[1:]]
+    if not folders:
+        print(__doc__)
+        return 2
+    n = 0
+    for folder in folders:
+        files = sorted(folder.glob("*.fits"))
+        assert files, f"no FITS file in {folder}"
+        for path in files:
+            check(path)
+            n += 1
+    print(f"fits_oracle: {n} FITS file(s) pass astropy's checksum, verify and WCS")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
