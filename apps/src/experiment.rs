@@ -41,6 +41,14 @@ pub struct RunContext<'a> {
     pub out: &'a Path,
 }
 
+impl RunContext<'_> {
+    /// Creates the output folder (after the last bad-input check).
+    pub fn create_out_dir(&self) -> Result<()> {
+        std::fs::create_dir_all(self.out)
+            .with_context(|| format!("cannot create output folder {}", self.out.display()))
+    }
+}
+
 /// What a run produced: its files, declared, and what it prints.
 #[derive(Debug, Clone, Default)]
 pub struct Report {
@@ -80,18 +88,16 @@ fn load<C: DeserializeOwned>(args: &RunArgs) -> Result<C> {
 pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
     let config: E::Config = load(args)?;
     E::validate(&config)?;
-    if let Some(limit) = crate::memory::limit(args.max_memory) {
-        for m in E::peak_memory(&config)? {
-            snwfc::memory::check_peak(m.bytes, limit.bytes, &limit.source, &m.reduce)?;
-        }
+    for m in E::peak_memory(&config)? {
+        crate::memory::check(args.max_memory, m.bytes, &m.reduce)?;
     }
     let provenance = Provenance::new(&config)?;
     let bar = crate::progress::Bar::new("running", args.quiet);
-    let report = E::run(config, RunContext { out: &args.out }, &bar);
+    let ctx = RunContext { out: &args.out };
+    let report = E::run(config, ctx, &bar);
     bar.finish();
     let report = report?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create output folder {}", args.out.display()))?;
+    ctx.create_out_dir()?;
     for a in &report.artefacts {
         a.write(&args.out, &provenance)?;
     }

@@ -6,8 +6,8 @@
 //! at world 0, arcsec = lambda/D x wavelength / diameter; the pupil planes' `CRPIX` on the
 //! array centre), and the `.npy` twin of each FITS equal to its data bit for bit.
 //!
-//! With `SNWFC_FITS_ORACLE` set to a Python that has astropy and numpy (CI: the
-//! `bench/compare/.venv` of `bench/compare/setup.sh`), the same files also go through
+//! Where `bench/compare/setup.sh` made its venv (CI does), or with `SNWFC_FITS_ORACLE` naming a
+//! Python that has astropy and numpy, the same files also go through
 //! `bench/compare/fits_oracle.py` (astropy's checksum verification and WCS, warnings as errors).
 
 mod common;
@@ -251,16 +251,23 @@ fn check_folder(out: &Path) -> Vec<Fits> {
     all
 }
 
-/// `bench/compare/fits_oracle.py` on `out` when `SNWFC_FITS_ORACLE` names a Python.
+/// `bench/compare/fits_oracle.py` on `out`, with the Python `SNWFC_FITS_ORACLE` names, else
+/// with `bench/compare/.venv` where `bench/compare/setup.sh` made it (as CI does).
 fn oracle(out: &Path) {
-    let Ok(python) = std::env::var("SNWFC_FITS_ORACLE") else {
-        eprintln!(
-            "SNWFC_FITS_ORACLE unset: astropy oracle not run on {}",
-            out.display()
-        );
-        return;
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let venv = root.join("bench/compare/.venv/bin/python");
+    let python = match std::env::var_os("SNWFC_FITS_ORACLE") {
+        Some(p) => PathBuf::from(p),
+        None if venv.is_file() => venv,
+        None => {
+            eprintln!(
+                "no bench/compare/.venv: astropy oracle not run on {}",
+                out.display()
+            );
+            return;
+        }
     };
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../bench/compare/fits_oracle.py");
+    let script = root.join("bench/compare/fits_oracle.py");
     let o = std::process::Command::new(python)
         .arg(script)
         .arg(out)

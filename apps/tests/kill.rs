@@ -157,6 +157,11 @@ fn check_file(path: &Path, cache_key: Option<&scc::cache::CacheKey>) -> bool {
                 .unwrap_or_else(|e| panic!("{name}: invalid JSON {e}"));
         }
         Some("csv") => check_csv(&name, bytes),
+        Some("npy") => {
+            ndarray_npy::ReadNpyExt::read_npy(&bytes[..])
+                .map(|_: ndarray::ArrayD<f64>| ())
+                .unwrap_or_else(|e| panic!("{name}: invalid .npy {e}"));
+        }
         Some("bin") => {
             let key = cache_key.unwrap_or_else(|| panic!("{name}: a cache file outside scc"));
             scc::cache::from_bytes(&bytes, key, &name)

@@ -56,6 +56,7 @@ impl Experiment for Scc {
             c.reference_hole.diameter_d = Some(*d);
             setup_check(&c, "sweep.hole_diameters_d", i)?;
         }
+        ctx.create_out_dir()?;
         if config.cache.enabled && config.cache.dir.is_none() {
             config.cache.dir = Some(ctx.out.join("cache"));
         }

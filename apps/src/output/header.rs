@@ -98,8 +98,9 @@ impl Header {
     }
 
     /// A focal-plane image sampled on `grid` (pixels of `grid.pixel_scale()` lambda/D, the
-    /// star at index `grid.origin()` along both axes) at `wavelength_m`, behind a pupil of
-    /// `diameter_m` metres when known (module docs).
+    /// star at index `grid.origin()` along both axes) at `wavelength_m` (the grid's reference
+    /// wavelength instead when it is fixed in angle), behind a pupil of `diameter_m` metres
+    /// when known (module docs).
     pub fn focal(grid: &Grid, wavelength_m: f64, diameter_m: Option<f64>) -> Self {
         let s = grid.pixel_scale();
         let mut h = Self::new();
@@ -113,7 +114,9 @@ impl Header {
         let axis = grid.origin() + 1.0;
         match diameter_m {
             Some(d) => {
-                let lambda_d = wavelength_m / d * ARCSEC_PER_RAD;
+                // A grid fixed in angle counts its pixels in lambda_ref/D.
+                let lambda = grid.reference_wavelength().unwrap_or(wavelength_m);
+                let lambda_d = lambda / d * ARCSEC_PER_RAD;
                 h.push(HeaderCard::float("DIAM", d, "pupil diameter (m)"));
                 h.push(HeaderCard::float("DIFFLMT", lambda_d, "lambda/D (arcsec)"));
                 h.push(HeaderCard::float(
@@ -190,6 +193,7 @@ impl Header {
     }
 
     /// The value of `keyword`, if set.
+    #[cfg(test)]
     pub fn get(&self, keyword: &str) -> Option<&HeaderValue> {
         self.cards
             .iter()

@@ -1,5 +1,5 @@
 //! Every file the CLI writes goes through here. An experiment declares its files as
-//! [`Artefact`]s (FITS images and cubes with their [`Header`], `.npy` arrays, PNG images and
+//! [`Artefact`]s (FITS images and cubes with their [`Header`] and `.npy` twins, PNG images and
 //! line plots, CSV tables, JSON); [`Artefact::write`] encodes and writes each one.
 //!
 //! All writes are atomic ([`write_atomic`]): bytes go to a temporary dot-file in the same
@@ -11,17 +11,13 @@ mod header;
 mod npy;
 mod plot;
 
-pub use fits::{fits_bytes, write_fits};
-pub use header::{Header, HeaderCard, HeaderValue, Provenance, Quantity};
-pub use npy::{npy_bytes, write_npy};
-pub use plot::{
-    crop_focal, image_png_bytes, line_png_bytes, write_image_png, write_line_png, Curve, ImagePlot,
-    LinePlot, Scale,
-};
+pub use fits::write_fits;
+pub use header::{Header, HeaderCard, Provenance, Quantity};
+use npy::write_npy;
+pub use plot::{crop_focal, write_image_png, write_line_png, Curve, ImagePlot, LinePlot, Scale};
 
 use anyhow::{Context, Result};
 use ndarray::{ArcArray, ArcArray2, Array, Array2, Dimension, IxDyn};
-use num_complex::Complex64;
 use std::path::Path;
 
 /// Writes `bytes` to `path` atomically through the workspace's one atomic-write path,
@@ -66,13 +62,6 @@ pub enum Artefact {
         data: ArcArray<f64, IxDyn>,
         /// World coordinates, unit and experiment cards.
         header: Header,
-    },
-    /// `<stem>.npy`: a complex field (complex128).
-    ComplexField {
-        /// File name without extension.
-        stem: String,
-        /// The field.
-        data: ArcArray<Complex64, IxDyn>,
     },
     /// A PNG image plot.
     Image {
@@ -125,14 +114,6 @@ impl Artefact {
         }
     }
 
-    /// A complex field `stem.npy`.
-    pub fn complex_field<D: Dimension>(stem: &str, data: Array<Complex64, D>) -> Self {
-        Self::ComplexField {
-            stem: stem.into(),
-            data: data.into_shared().into_dyn(),
-        }
-    }
-
     /// A PNG image plot.
     pub fn image(name: &str, data: Array2<f64>, plot: ImagePlot) -> Self {
         Self::image_shared(name, data.into_shared(), plot)
@@ -173,18 +154,6 @@ impl Artefact {
         })
     }
 
-    /// The names of the files this artefact writes.
-    pub fn file_names(&self) -> Vec<String> {
-        match self {
-            Self::Fits { stem, .. } => vec![format!("{stem}.fits"), format!("{stem}.npy")],
-            Self::ComplexField { stem, .. } => vec![format!("{stem}.npy")],
-            Self::Image { name, .. }
-            | Self::Lines { name, .. }
-            | Self::Csv { name, .. }
-            | Self::Json { name, .. } => vec![name.clone()],
-        }
-    }
-
     /// Writes the artefact into the folder `out`, atomically; FITS headers get the run's
     /// `provenance` cards (then the checksums).
     pub fn write(&self, out: &Path, provenance: &Provenance) -> Result<()> {
@@ -199,7 +168,6 @@ impl Artefact {
                 write_fits(&out.join(format!("{stem}.fits")), data, &cards)?;
                 write_npy(&out.join(format!("{stem}.npy")), data)
             }
-            Self::ComplexField { stem, data } => write_npy(&out.join(format!("{stem}.npy")), data),
             Self::Image { name, data, plot } => write_image_png(&out.join(name), data, plot),
             Self::Lines { name, curves, plot } => write_line_png(&out.join(name), curves, plot),
             Self::Csv { name, header, rows } => {
