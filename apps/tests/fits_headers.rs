@@ -42,7 +42,12 @@ impl Fits {
                 cards.insert(c.keyword_str().to_string(), v.clone());
             }
         }
-        let data = fitsio_pure::image::read_image_physical(&bytes, hdu).unwrap();
+        // The raw big-endian samples (BITPIX = -64, no BSCALE/BZERO), bit for bit: the
+        // reader's physical values would turn -0.0 into 0.0.
+        let data: Vec<f64> = bytes[hdu.data_start..hdu.data_start + hdu.data_len]
+            .chunks_exact(8)
+            .map(|b| f64::from_be_bytes(b.try_into().unwrap()))
+            .collect();
         let mut f = Self {
             name: path.file_name().unwrap().to_string_lossy().into_owned(),
             bytes,
@@ -334,8 +339,8 @@ fn coronagraph_fits_have_arcsec_and_metre_coordinates() {
     assert_eq!(files.len(), 6);
     let image = files.iter().find(|f| f.name == "image.fits").unwrap();
     assert_eq!(image.text("CUNIT1"), "arcsec");
-    // GPI: 1.65 um on the 7.7701 m primary is 43.80 mas per lambda/D.
-    assert!((image.float("DIFFLMT") - 0.043_80).abs() < 5e-5);
+    // GPI: 1.65 um on the 7.701 m primary is 44.19 mas per lambda/D.
+    assert!((image.float("DIFFLMT") - 0.044_19).abs() < 5e-6);
     let pupil = files.iter().find(|f| f.name == "pupil.fits").unwrap();
     assert_eq!(pupil.text("CUNIT1"), "m");
     assert_eq!(pupil.text("BUNIT"), "");

@@ -81,6 +81,7 @@ fn small_run_writes_outputs_and_reuses_a_verified_cache() {
     bytes[at] ^= 0x40;
     std::fs::write(&file, &bytes).unwrap();
     let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .env("SOURCE_DATE_EPOCH", "1797552000") // the FITS DATE of common::snwfc's runs
         .args(["scc", "--config"])
         .arg(dir.path().join("config.toml"))
         .arg("--out")
@@ -131,6 +132,7 @@ fn bad_input_is_one_line_exit_2_and_no_output() {
 fn run_threads(config: &Path, out: &Path, threads: &str) {
     let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
         .env("RAYON_NUM_THREADS", threads)
+        .env("SOURCE_DATE_EPOCH", "1797552000") // same FITS DATE, same bytes
         .args(["scc", "--quiet", "--config"])
         .arg(config)
         .arg("--out")
