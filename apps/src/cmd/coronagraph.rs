@@ -287,35 +287,22 @@ impl Experiment for Coronagraph {
         let s = &r.summary;
         let d_m = gpi::PRIMARY_DIAMETER_M;
         let pupil_scale = 1.0 / config.pupil_pixels as f64;
-        let pupil_header = |m: &Array2<f64>, q: Quantity| -> Result<Header> {
-            Ok(Header::pupil(&Grid::pupil(m.nrows(), pupil_scale)?, Some(d_m)).quantity(q))
-        };
         let transmission = Quantity::Dimensionless("amplitude transmission");
-        let mut artefacts = vec![
-            Artefact::fits(
-                "pupil",
-                r.pupil.clone(),
-                pupil_header(&r.pupil, transmission)?,
-            ),
-            Artefact::fits(
-                "apodizer",
-                r.apodizer.clone(),
-                pupil_header(&r.apodizer, transmission)?,
-            ),
-            Artefact::fits(
-                "lyot_stop",
-                r.lyot_stop.clone(),
-                pupil_header(&r.lyot_stop, transmission)?,
-            ),
-            Artefact::fits(
+        let mut artefacts = Vec::new();
+        for (stem, map, quantity) in [
+            ("pupil", &r.pupil, transmission),
+            ("apodizer", &r.apodizer, transmission),
+            ("lyot_stop", &r.lyot_stop, transmission),
+            (
                 "phase_screen",
-                r.phase.clone(),
-                pupil_header(
-                    &r.phase,
-                    Quantity::Unit("rad", "phase after the Zernike removal"),
-                )?,
+                &r.phase,
+                Quantity::Unit("rad", "phase after the Zernike removal"),
             ),
-        ];
+        ] {
+            let grid = Grid::pupil(map.nrows(), pupil_scale)?;
+            let header = Header::pupil(&grid, Some(d_m)).quantity(quantity);
+            artefacts.push(Artefact::fits(stem, map.clone(), header));
+        }
         let image_header = Header::focal(&r.image_grid, s.wavelength_m, Some(d_m))
             .quantity(Quantity::Dimensionless(
                 "contrast: intensity / peak without the focal mask",

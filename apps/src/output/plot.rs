@@ -4,6 +4,10 @@
 use anyhow::{bail, Context, Result};
 use ndarray::{Array2, ArrayBase, Data, Ix2};
 use optics_core::Grid;
+use plotters::chart::ChartContext;
+use plotters::coord::cartesian::Cartesian2d;
+use plotters::coord::ranged1d::Ranged;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
@@ -278,13 +282,6 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE)?;
-        let palette = [
-            RGBColor(31, 119, 180),
-            RGBColor(214, 39, 40),
-            RGBColor(44, 160, 44),
-            RGBColor(148, 103, 189),
-            RGBColor(255, 127, 14),
-        ];
         let mut builder = ChartBuilder::on(&root);
         builder
             .caption(&opts.title, ("sans-serif", 20))
@@ -300,21 +297,7 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
                 .y_label_formatter(&|v| format!("{v:.0e}"))
                 .label_style(("sans-serif", 14))
                 .draw()?;
-            for (i, c) in curves.iter().enumerate() {
-                let col = palette[i % palette.len()];
-                chart
-                    .draw_series(LineSeries::new(pts(c), col.stroke_width(2)))?
-                    .label(&c.label)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()?;
+            draw_curves(&mut chart, curves, &pts)?;
         } else {
             let pad = 0.05 * (y1 - y0);
             let mut chart = builder.build_cartesian_2d(x0..x1, y0 - pad..y1 + pad)?;
@@ -324,25 +307,41 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
                 .y_desc(&opts.y_label)
                 .label_style(("sans-serif", 14))
                 .draw()?;
-            for (i, c) in curves.iter().enumerate() {
-                let col = palette[i % palette.len()];
-                chart
-                    .draw_series(LineSeries::new(pts(c), col.stroke_width(2)))?
-                    .label(&c.label)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
-                    });
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font(("sans-serif", 14))
-                .draw()?;
+            draw_curves(&mut chart, curves, &pts)?;
         }
         root.present()?;
     }
     encode_png(&buf, w, h)
+}
+
+/// Draws each curve (its points through `pts`) in the next colour of the palette, and the
+/// legend, on a chart with a linear or a logarithmic y-axis.
+fn draw_curves<'a, 'b: 'a, Y: Ranged<ValueType = f64>>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, Y>>,
+    curves: &[Curve],
+    pts: &dyn Fn(&Curve) -> Vec<(f64, f64)>,
+) -> Result<()> {
+    const PALETTE: [RGBColor; 5] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+    ];
+    for (i, c) in curves.iter().enumerate() {
+        let col = PALETTE[i % PALETTE.len()];
+        chart
+            .draw_series(LineSeries::new(pts(c), col.stroke_width(2)))?
+            .label(&c.label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()?;
+    Ok(())
 }
 
 /// Writes a line plot atomically.
