@@ -24,6 +24,7 @@ pub mod error;
 pub mod lab;
 pub mod memory;
 pub mod null;
+pub mod progress;
 pub mod psf;
 pub mod reproduce;
 pub mod scan;
@@ -31,3 +32,4 @@ pub mod slopes;
 pub mod super_nyquist;
 
 pub use error::{Error, Result};
+pub use progress::{NoProgress, Progress};
