@@ -41,7 +41,7 @@ pub const MAX_ACTUATORS_ACROSS: usize = 128;
 /// What the DM does with a command beyond its stroke.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StrokePolicy {
-    /// Refuse the whole command with [`Error::Param`] naming the first offending actuator.
+    /// Refuse the whole command with [`crate::Error::Param`] naming the first offending actuator.
     Error,
     /// Clip each command to `+-max_stroke` and report the count in [`StrokeReport`].
     Clip,
@@ -210,7 +210,8 @@ impl ActuatorDm {
         0.5 * self.config.pupil_diameter_pitches
     }
 
-    /// Errors with [`Error::AboveNyquist`] if the wave is at or beyond the DM's Nyquist limit.
+    /// Errors with [`crate::Error::AboveNyquist`] if the wave is at or beyond the DM's Nyquist
+    /// limit.
     pub fn check_sine(&self, wave: &SineWave) -> Result<()> {
         let n = self.config.actuators_across;
         wave.check_nyquist(self.nyquist_cpa(), &format!("the {n}x{n}-actuator DM"))
