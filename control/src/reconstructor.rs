@@ -19,9 +19,9 @@
 //!
 //! **Storage: one contiguous row of `S` per mode** (row-major `modes x measurements`): the
 //! product `S y` is one dot product per mode (the private `product` module: eight running
-//! sums), in parallel over modes, each reading its row once, with a fixed summation order (same bytes
-//! for any thread count). [`ReconstructorF32`] stores `S` in f32 for that product (half the
-//! bytes it reads; products and sums in f64).
+//! sums), in parallel over modes, each reading its row once, with a fixed summation order (same
+//! bytes for any thread count). [`ReconstructorF32`] stores `S` in f32 for that product (half
+//! the bytes it reads; products and sums in f64).
 
 use crate::controller::Estimator;
 use crate::error::{check_len, Error, Result};
