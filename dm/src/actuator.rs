@@ -218,7 +218,7 @@ impl ActuatorDm {
 
     /// Checks every wave of a set ([`ActuatorDm::check_sine`]).
     pub fn check_sines(&self, set: &SineWaveSet) -> Result<()> {
-        set.waves.iter().try_for_each(|w| self.check_sine(w))
+        set.waves().iter().try_for_each(|w| self.check_sine(w))
     }
 
     /// Position `(x, y)` of active actuator `k` from the pupil centre, units of D.
@@ -365,9 +365,9 @@ pub fn fit_sines(
             ParamError::new("map size", phase.nrows(), format!("{n} x {n} (the grid)")).into(),
         );
     }
-    let nw = set.waves.len();
+    let nw = set.waves().len();
     let m = 2 * nw + 1;
-    let off = set.origin.offset();
+    let off = set.origin().offset();
     let mut normal = Array2::<f64>::zeros((m, m));
     let mut rhs = Array1::<f64>::zeros(m);
     let mut basis = vec![0.0; m];
@@ -379,7 +379,7 @@ pub fn fit_sines(
                 continue;
             }
             let x = grid.coord(c) + off;
-            for (i, wave) in set.waves.iter().enumerate() {
+            for (i, wave) in set.waves().iter().enumerate() {
                 let t = wave.argument(x, y);
                 basis[2 * i] = t.sin();
                 basis[2 * i + 1] = t.cos();
@@ -396,7 +396,7 @@ pub fn fit_sines(
     }
     let coef = solve_small(normal, rhs)?;
     Ok(set
-        .waves
+        .waves()
         .iter()
         .enumerate()
         .map(|(i, wave)| {
@@ -404,7 +404,7 @@ pub fn fit_sines(
             let delta = (-b).atan2(a);
             SineFit {
                 amplitude: a.hypot(b),
-                phase: wave.phase + delta,
+                phase: wave.phase() + delta,
             }
         })
         .collect())

@@ -51,28 +51,21 @@ impl Origin {
     }
 }
 
-/// One sine wave of eq. 5.
+/// One sine wave of eq. 5. Its fields are validated by [`SineWave::new`] and read through
+/// accessors; [`SineWave::with_amplitude`] and [`SineWave::with_phase`] give a validated copy
+/// with one parameter changed (the nulling scans).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SineWave {
-    /// Semi-amplitude `a` of the wavefront phase, radians (>= 0).
-    pub amplitude: f64,
-    /// Position angle `alpha`, radians, counter-clockwise from +x.
-    pub angle: f64,
-    /// Cycles per aperture (>= 0).
-    pub cpa: f64,
-    /// Phase `phi`, radians.
-    pub phase: f64,
+    amplitude: f64,
+    angle: f64,
+    cpa: f64,
+    phase: f64,
 }
 
 impl SineWave {
     /// A validated sine wave; `angle_deg` in degrees, the others as in the fields.
     pub fn new(amplitude: f64, angle_deg: f64, cpa: f64, phase: f64) -> Result<Self> {
-        check(
-            "amplitude",
-            amplitude,
-            amplitude.is_finite() && amplitude >= 0.0,
-            "finite and >= 0 (radians)",
-        )?;
+        check_amplitude(amplitude)?;
         check(
             "angle",
             angle_deg,
@@ -80,13 +73,45 @@ impl SineWave {
             "finite (degrees)",
         )?;
         check("cpa", cpa, cpa.is_finite() && cpa >= 0.0, "finite and >= 0")?;
-        check("phase", phase, phase.is_finite(), "finite (radians)")?;
+        check_phase(phase)?;
         Ok(Self {
             amplitude,
             angle: angle_deg.to_radians(),
             cpa,
             phase,
         })
+    }
+
+    /// Semi-amplitude `a` of the wavefront phase, radians (>= 0).
+    pub fn amplitude(&self) -> f64 {
+        self.amplitude
+    }
+
+    /// Position angle `alpha`, radians, counter-clockwise from +x.
+    pub fn angle(&self) -> f64 {
+        self.angle
+    }
+
+    /// Cycles per aperture (>= 0).
+    pub fn cpa(&self) -> f64 {
+        self.cpa
+    }
+
+    /// Phase `phi`, radians.
+    pub fn phase(&self) -> f64 {
+        self.phase
+    }
+
+    /// The same wave with semi-amplitude `amplitude` (radians, finite and >= 0).
+    pub fn with_amplitude(self, amplitude: f64) -> Result<Self> {
+        check_amplitude(amplitude)?;
+        Ok(Self { amplitude, ..self })
+    }
+
+    /// The same wave with phase `phase` (radians, finite).
+    pub fn with_phase(self, phase: f64) -> Result<Self> {
+        check_phase(phase)?;
+        Ok(Self { phase, ..self })
     }
 
     /// Wave vector `(kx, ky)` in cycles per D: `cpa (cos alpha, -sin alpha)`.
@@ -133,19 +158,44 @@ impl SineWave {
     }
 }
 
-/// A set of sine waves summed into one phase map, with the origin of eq. 5.
+fn check_amplitude(amplitude: f64) -> Result<()> {
+    check(
+        "amplitude",
+        amplitude,
+        amplitude.is_finite() && amplitude >= 0.0,
+        "finite and >= 0 (radians)",
+    )?;
+    Ok(())
+}
+
+fn check_phase(phase: f64) -> Result<()> {
+    check("phase", phase, phase.is_finite(), "finite (radians)")?;
+    Ok(())
+}
+
+/// A set of sine waves summed into one phase map, with the origin of eq. 5 (every wave
+/// validated by [`SineWave::new`]; read through [`SineWaveSet::waves`] and
+/// [`SineWaveSet::origin`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SineWaveSet {
-    /// The waves.
-    pub waves: Vec<SineWave>,
-    /// The origin of x, y.
-    pub origin: Origin,
+    waves: Vec<SineWave>,
+    origin: Origin,
 }
 
 impl SineWaveSet {
     /// A set with the given origin.
     pub fn new(waves: Vec<SineWave>, origin: Origin) -> Self {
         Self { waves, origin }
+    }
+
+    /// The waves.
+    pub fn waves(&self) -> &[SineWave] {
+        &self.waves
+    }
+
+    /// The origin of x, y.
+    pub fn origin(&self) -> Origin {
+        self.origin
     }
 
     /// Checks every wave against the Nyquist limit of a grid sampling one pupil diameter with

@@ -45,10 +45,10 @@ fn sine_waves_are_phase_elements_in_radians_at_the_design_wavelength() {
     for (e, p) in out.field().iter().zip(&phi) {
         assert!((e.arg() - 0.5 * p).abs() < 1e-13);
     }
-    let single = set.waves[0]
+    let single = set.waves()[0]
         .opd_element(&g, Origin::Corner, LAMBDA)
         .unwrap();
-    let one = SineWaveSet::new(vec![set.waves[0]], Origin::Corner);
+    let one = SineWaveSet::new(vec![set.waves()[0]], Origin::Corner);
     assert_eq!(single.map(), &one.phase_map(&g).unwrap());
 }
 
@@ -65,6 +65,13 @@ fn fourier_mode_coefficients_apply_as_one_phase_element() {
     assert_eq!(dm.coefficients(), &coeffs[..]);
     assert_eq!(dm.element().map(), &set.phase(&g, &coeffs, 0.02).unwrap());
     assert_adjoint(&dm, LAMBDA, 5, 1e-12);
+    // The in-place re-set (no allocation: the synthesis buffers and the map are the
+    // element's) finds the last call's data in its buffers and still gives the same bits.
+    let other: Vec<f64> = coeffs.iter().map(|c| -3.0 * c + 0.5).collect();
+    dm.set_coefficients(&other).unwrap();
+    assert_eq!(dm.element().map(), &set.phase(&g, &other, 0.02).unwrap());
+    dm.set_coefficients(&coeffs).unwrap();
+    assert_eq!(dm.element().map(), &set.phase(&g, &coeffs, 0.02).unwrap());
     assert!(dm.set_coefficients(&[1.0]).is_err());
 }
 

@@ -105,9 +105,9 @@ pub(crate) fn all(table: &[Bound]) -> Result<()> {
 /// Jacobi-Anger sums of the anti-speckle need too many orders (null and lab).
 pub(crate) fn wave_amplitude(name: &str, wave: &dm::SineWave) -> Result<()> {
     check(
-        wave.amplitude <= 3.0,
+        wave.amplitude() <= 3.0,
         &format!("{name}.amplitude_rad"),
-        wave.amplitude,
+        wave.amplitude(),
         "in [0, 3] radians",
     )
 }

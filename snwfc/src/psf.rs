@@ -79,10 +79,10 @@ impl PsfConfig {
         for (i, w) in self.sine_waves.iter().enumerate() {
             let wave = w.wave(&format!("sine_waves[{i}]"))?;
             let nyquist = p as f64 / 2.0;
-            if wave.cpa >= nyquist {
+            if wave.cpa() >= nyquist {
                 return Err(config_error(
                     format!("sine_waves[{i}].cpa"),
-                    wave.cpa,
+                    wave.cpa(),
                     format!("< {nyquist} (the Nyquist limit of a {p}-pixel pupil)"),
                 ));
             }

@@ -18,9 +18,12 @@ fn engine_equals_direct_evaluation() {
         let setup = NullSetup::new(&c).unwrap();
         for &(a, phi) in &[(0.0, 0.0), (0.883, -2.5), (1.7, 1.1), (0.3, 3.0)] {
             let engine = setup.engine.fields(a, phi);
-            let mut anti = setup.anti;
-            anti.amplitude = a;
-            anti.phase = phi;
+            let anti = setup
+                .anti
+                .with_amplitude(a)
+                .unwrap()
+                .with_phase(phi)
+                .unwrap();
             let field = SineWaveSet::new(vec![setup.spot, setup.speckle, anti], origin.origin())
                 .pupil_field(&setup.grid, &setup.amplitude)
                 .unwrap();
@@ -103,7 +106,7 @@ fn physics_table1_cases_at_full_size_reach_the_brute_force_minimum() {
     ] {
         // Table 1 rounds the geometry: about 1.4 deg and 0.05 cpa.
         let setup = NullSetup::new(&config).unwrap();
-        let (cpa, angle) = (setup.anti.cpa, setup.anti.angle.to_degrees());
+        let (cpa, angle) = (setup.anti.cpa(), setup.anti.angle().to_degrees());
         assert!((angle - paper_angle).abs() < 1.5 && (angle - paper_angle).abs() > 1.0);
         assert!((cpa - paper_cpa).abs() < 0.06);
         for fom in [FigureOfMerit::Disc, FigureOfMerit::Pixel] {
@@ -171,7 +174,7 @@ fn physics_each_side_puts_the_point_of_interest_on_its_copy() {
             c.image_size = 512; // 128-px pupil
             c.side = side;
             let setup = NullSetup::new(&c).unwrap();
-            let a = setup.speckle.amplitude;
+            let a = setup.speckle.amplitude();
             let clear = setup.amplitude.mapv(|t| Complex64::new(t, 0.0));
             let speckle = SineWaveSet::new(vec![setup.speckle], c.origin.origin())
                 .pupil_field(&setup.grid, &setup.amplitude)

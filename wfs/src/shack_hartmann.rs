@@ -348,9 +348,9 @@ impl ShackHartmann {
     /// are converted from corner coordinates to the set's origin.
     pub fn closed_form_slopes(&self, set: &SineWaveSet) -> Slopes {
         let d = self.subaperture_side();
-        let shift = set.origin.offset() - Origin::Corner.offset();
+        let shift = set.origin().offset() - Origin::Corner.offset();
         let mut out = Slopes::zeros(self.n_used());
-        for wave in &set.waves {
+        for wave in set.waves() {
             let (kx, ky) = wave.wave_vector();
             let factor = sinc(PI * kx * d) * sinc(PI * ky * d);
             for i in 0..self.n_used() {
@@ -392,9 +392,9 @@ impl ShackHartmann {
 
     /// The phase of a sine-wave set on the edge lattice (coordinates converted to its origin).
     pub fn sample_sine_set(&self, lattice: &EdgeLattice, set: &SineWaveSet) -> Array2<f64> {
-        let shift = set.origin.offset() - Origin::Corner.offset();
+        let shift = set.origin().offset() - Origin::Corner.offset();
         self.sample_lattice(lattice, |x, y| {
-            set.waves
+            set.waves()
                 .iter()
                 .map(|w| w.value(x + shift, y + shift))
                 .sum()

@@ -106,10 +106,10 @@ fn validate(c: &SlopesConfig) -> Result<(ShackHartmann, EdgeLattice, SineWaveSet
     let mut waves: Vec<SineWave> = Vec::new();
     for (i, spec) in c.waves.iter().enumerate() {
         let w = spec.wave(&format!("waves[{i}]"))?;
-        if w.cpa >= nyquist {
+        if w.cpa() >= nyquist {
             bail!(
                 "waves[{i}].cpa = {} is out of range: allowed < {nyquist} (the Nyquist frequency of {} subapertures across)",
-                w.cpa,
+                w.cpa(),
                 c.subapertures_across
             );
         }
@@ -118,10 +118,10 @@ fn validate(c: &SlopesConfig) -> Result<(ShackHartmann, EdgeLattice, SineWaveSet
                 bail!("dm_actuators_across = {n} is out of range: allowed an integer in [1, 128]");
             }
             let dm_nyquist = n as f64 / 2.0;
-            if w.cpa >= dm_nyquist {
+            if w.cpa() >= dm_nyquist {
                 bail!(
                     "waves[{i}].cpa = {} is out of range: allowed < {dm_nyquist} (the Nyquist frequency of the {n}x{n}-actuator DM)",
-                    w.cpa
+                    w.cpa()
                 );
             }
         }
@@ -212,7 +212,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         used_subapertures: sensor.n_used(),
         origin: config.origin,
         lattice_intervals: config.lattice_intervals,
-        waves: set.waves.len(),
+        waves: set.waves().len(),
         closed_form_rms_rad_per_d: closed.rms(),
         max_abs_closed_minus_numeric: diff,
         slope_units: "radians of phase per pupil diameter D",
@@ -224,7 +224,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
         println!(
             "slopes: {} used subapertures of {n}x{n}, {} wave(s), rms {:.4e} rad/D, closed vs numeric max |diff| {:.2e}; outputs in {}",
             sensor.n_used(),
-            set.waves.len(),
+            set.waves().len(),
             closed.rms(),
             diff,
             args.out.display()

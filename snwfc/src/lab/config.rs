@@ -347,10 +347,10 @@ impl LabConfig {
             } else {
                 format!("{name}.cpa")
             };
-            if wave.cpa >= dm.nyquist_cpa() {
+            if wave.cpa() >= dm.nyquist_cpa() {
                 return Err(config_error(
                     field,
-                    wave.cpa,
+                    wave.cpa(),
                     format!(
                         "< {} (the Nyquist frequency of the {n}x{n}-actuator DM)",
                         dm.nyquist_cpa(),
@@ -358,18 +358,18 @@ impl LabConfig {
                     ),
                 ));
             }
-            if wave.cpa >= sensor_nyquist {
+            if wave.cpa() >= sensor_nyquist {
                 return Err(config_error(
                     field,
-                    wave.cpa,
+                    wave.cpa(),
                     format!("< {sensor_nyquist} (the sensor's Nyquist frequency)"),
                 ));
             }
             let half = c.pupil_pixels as f64 / 4.0;
-            if wave.cpa >= half {
+            if wave.cpa() >= half {
                 return Err(config_error(
                     field,
-                    wave.cpa,
+                    wave.cpa(),
                     format!("< {half} (a quarter of camera.pupil_pixels)"),
                 ));
             }

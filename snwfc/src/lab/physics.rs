@@ -221,7 +221,7 @@ pub(crate) fn close_from_flat(
     let fits = lp
         .achieved_sines(set, &camera.grid, &camera.amplitude)
         .map_err(wfs_error)?;
-    let summary = loop_summary(&report, &fits, &set.waves, lp, wavelength);
+    let summary = loop_summary(&report, &fits, set.waves(), lp, wavelength);
     Ok((fits, summary))
 }
 
@@ -263,7 +263,7 @@ pub fn noiseless_curves(cfg: &LabConfig) -> Result<Vec<NamedCurve>> {
             ..base
         };
         let setup = NullSetup::new(&nc)?;
-        let a0 = bessel_amplitude(setup.spot.amplitude, setup.speckle.amplitude).unwrap_or(0.0);
+        let a0 = bessel_amplitude(setup.spot.amplitude(), setup.speckle.amplitude()).unwrap_or(0.0);
         let n = cfg.scan.curve_points;
         let curve = (0..n)
             .map(|i| {

@@ -48,7 +48,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &mut dyn FnMut(&str)) -> Res
     let a_anti = bessel_amplitude(fit2[0].amplitude, fit2[1].amplitude).ok_or_else(|| {
         config_error(
             "spot.amplitude_rad/speckle.amplitude_rad",
-            format!("{}/{}", spot.amplitude, speckle.amplitude),
+            format!("{}/{}", spot.amplitude(), speckle.amplitude()),
             "amplitudes for which J1(a_spot) J1(a) = J1(a_speckle) J0(a_spot) J0(a) has a solution a < 2.4",
         )
     })?;

@@ -286,10 +286,10 @@ impl NullConfig {
             let w = spec.wave(name)?;
             // The copies (and the anti-speckle and the points around them) must stay well
             // inside the image: cpa below half the pupil sampling's Nyquist limit.
-            if w.cpa >= nyquist / 2.0 {
+            if w.cpa() >= nyquist / 2.0 {
                 return Err(config_error(
                     format!("{name}.cpa"),
-                    w.cpa,
+                    w.cpa(),
                     format!(
                         "< {} (half the Nyquist limit {nyquist} of a {p}-pixel pupil)",
                         nyquist / 2.0

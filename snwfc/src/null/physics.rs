@@ -279,10 +279,10 @@ impl NullSetup {
         points.extend(disc_points(poi, config.disc_radius_lambda_d, 1.0 / q));
 
         // Initial amplitudes: exact cancellation, and eq. 1 from the spot+speckle image.
-        let a_bessel = bessel_amplitude(spot.amplitude, speckle.amplitude).ok_or_else(|| {
+        let a_bessel = bessel_amplitude(spot.amplitude(), speckle.amplitude()).ok_or_else(|| {
             config_error(
                 "spot.amplitude_rad/speckle.amplitude_rad",
-                format!("{}/{}", spot.amplitude, speckle.amplitude),
+                format!("{}/{}", spot.amplitude(), speckle.amplitude()),
                 "amplitudes for which J1(a_spot) J1(a) = J1(a_speckle) J0(a_spot) J0(a) has a solution a < 2.4 (a_speckle small against a_spot)",
             )
         })?;
@@ -292,7 +292,7 @@ impl NullSetup {
         let im_spot = two[1].norm_sqr() / two[0].norm_sqr();
         let im_speckle = two[2].norm_sqr() / two[0].norm_sqr();
         ensure_finite("spot and speckle contrasts (eq. 1)", &[im_spot, im_speckle])?;
-        let a_eq1 = eq1_amplitude(speckle.amplitude, im_spot, im_speckle);
+        let a_eq1 = eq1_amplitude(speckle.amplitude(), im_spot, im_speckle);
         let a0 = match config.initial_amplitude {
             InitialAmplitude::Bessel => a_bessel,
             InitialAmplitude::Eq1 => a_eq1,
@@ -339,10 +339,7 @@ impl NullSetup {
     pub fn image(&self, fft: &FftPropagator, anti: Option<(f64, f64)>) -> Result<Array2<f64>> {
         let mut waves = vec![self.spot, self.speckle];
         if let Some((a, phi)) = anti {
-            let mut w = self.anti;
-            w.amplitude = a;
-            w.phase = phi;
-            waves.push(w);
+            waves.push(self.anti.with_amplitude(a)?.with_phase(phi)?);
         }
         let optics = pupil_optics(
             &self.grid,

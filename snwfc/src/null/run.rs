@@ -106,8 +106,8 @@ pub fn run_with_progress(
         nearest_pixel_lambda_d: [pixel.0, pixel.1],
         point_geometry: PointGeometry::of(&setup)?,
         anti_speckle: AntiSpeckle {
-            cpa: setup.anti.cpa,
-            angle_deg: setup.anti.angle.to_degrees(),
+            cpa: setup.anti.cpa(),
+            angle_deg: setup.anti.angle().to_degrees(),
             phase_rad: chosen.phase_rad,
             amplitude_rad: chosen.fudge_factor * a0,
             paper_cpa: paper.map(|p| p.0),

@@ -180,11 +180,11 @@ fn shwfs_setup() -> Result<(wfs::ShackHartmann, dm::SineWaveSet)> {
 }
 
 fn waves_json(set: &dm::SineWaveSet) -> serde_json::Value {
-    let shift = set.origin.offset() - dm::Origin::Corner.offset();
+    let shift = set.origin().offset() - dm::Origin::Corner.offset();
     let waves: Vec<_> = set
-        .waves
+        .waves()
         .iter()
-        .map(|w| json!({"amplitude": w.amplitude, "angle_rad": w.angle, "cpa": w.cpa, "phase": w.phase}))
+        .map(|w| json!({"amplitude": w.amplitude(), "angle_rad": w.angle(), "cpa": w.cpa(), "phase": w.phase()}))
         .collect();
     json!({"waves": waves, "shift": shift})
 }
@@ -286,10 +286,11 @@ fn export_null(d: &Path) -> Result<()> {
     let setup = NullSetup::new(&config)?;
     let result = null_run(&config)?;
     let s = &result.summary;
-    let wave = |w: &dm::SineWave| json!({"amplitude": w.amplitude, "angle_rad": w.angle, "cpa": w.cpa, "phase": w.phase});
-    let mut anti = setup.anti;
-    anti.amplitude = s.anti_speckle.amplitude_rad;
-    anti.phase = s.anti_speckle.phase_rad;
+    let wave = |w: &dm::SineWave| json!({"amplitude": w.amplitude(), "angle_rad": w.angle(), "cpa": w.cpa(), "phase": w.phase()});
+    let anti = setup
+        .anti
+        .with_amplitude(s.anti_speckle.amplitude_rad)?
+        .with_phase(s.anti_speckle.phase_rad)?;
     write_fits(&d.join("pupil.fits"), &setup.amplitude, &[])?;
     write_fits(&d.join("after.fits"), &result.after, &[])?;
     write_json(
