@@ -23,6 +23,7 @@ pub mod error;
 pub mod modes;
 pub mod opd;
 pub mod sine;
+pub mod synthesis;
 
 pub use actuator::{fit_sines, ActuatorDm, ActuatorDmConfig, SineFit, StrokePolicy, StrokeReport};
 pub use error::{Error, Result};
@@ -35,3 +36,4 @@ pub fn surface_to_phase(surface: f64, wavelength: f64) -> f64 {
 }
 pub use modes::{FourierMode, FourierModeSet, Quadrature};
 pub use opd::ModalPhase;
+pub use synthesis::ModeSynthesis;

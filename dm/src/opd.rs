@@ -6,7 +6,7 @@
 //!   (2 pi)`, giving `Phi lambda_ref / lambda` at `lambda` and `Phi` itself, bit for bit, at
 //!   `lambda_ref` ([`SineWaveSet::element`]'s numbers);
 //! - a [`FourierModeSet`] with coefficients ([`ModalPhase`]): `a sum_m c_m phi_m` radians at
-//!   `lambda_ref`, re-set per iteration without reallocating the element;
+//!   `lambda_ref`, re-set per iteration without allocating;
 //! - an [`ActuatorDm`]'s surface ([`ActuatorDm::surface_element`]): a reflective surface in
 //!   metres, `4 pi s / lambda` at the wavefront's wavelength ([`ActuatorDm::phase_map`]'s
 //!   numbers, bit for bit).
@@ -15,6 +15,8 @@ use crate::actuator::ActuatorDm;
 use crate::error::Result;
 use crate::modes::FourierModeSet;
 use crate::sine::{Origin, SineWave, SineWaveSet};
+use crate::synthesis::ModeSynthesis;
+use ndarray::Array2;
 use optics_core::{Element, Grid, OpdElement, Wavefront};
 
 impl SineWaveSet {
@@ -58,11 +60,15 @@ impl ActuatorDm {
 }
 
 /// A Fourier mode set with coefficients, applied as one phase element: `a sum_m c_m phi_m`
-/// radians at the reference wavelength (the SCC's DM command, paper section 3).
+/// radians at the reference wavelength (the SCC's DM command, paper section 3). The modes'
+/// exponentials and the phase map are made once ([`ModeSynthesis`]), so
+/// [`ModalPhase::set_coefficients`] does not allocate.
 #[derive(Debug, Clone)]
 pub struct ModalPhase {
     set: FourierModeSet,
-    amplitude: f64,
+    synthesis: ModeSynthesis,
+    synthesis_scratch: (Vec<f64>, Vec<f64>),
+    phase: Array2<f64>,
     coefficients: Vec<f64>,
     element: OpdElement,
 }
@@ -76,22 +82,33 @@ impl ModalPhase {
         amplitude: f64,
         reference_wavelength: f64,
     ) -> Result<Self> {
-        let coefficients = vec![0.0; set.len()];
-        let phase = set.phase(grid, &coefficients, amplitude)?;
-        Ok(Self {
-            element: OpdElement::from_phase(*grid, phase, reference_wavelength)?,
-            set,
+        optics_core::error::check(
+            "amplitude",
             amplitude,
+            amplitude.is_finite(),
+            "finite (radians)",
+        )?;
+        let coefficients = vec![0.0; set.len()];
+        let synthesis = ModeSynthesis::new(&set, grid, amplitude);
+        let mut synthesis_scratch = synthesis.make_scratch();
+        let mut phase = Array2::zeros((grid.n(), grid.n()));
+        synthesis.phase_into(&coefficients, &mut synthesis_scratch, &mut phase)?;
+        Ok(Self {
+            element: OpdElement::from_phase(*grid, phase.clone(), reference_wavelength)?,
+            set,
+            synthesis,
+            synthesis_scratch,
+            phase,
             coefficients,
         })
     }
 
-    /// Sets the coefficients (one per mode, finite) and recomputes the phase map.
+    /// Sets the coefficients (one per mode, finite) and recomputes the phase map, in place
+    /// (no allocation).
     pub fn set_coefficients(&mut self, coefficients: &[f64]) -> Result<()> {
-        let phase = self
-            .set
-            .phase(self.element.grid(), coefficients, self.amplitude)?;
-        self.element.assign_map(&phase)?;
+        self.synthesis
+            .phase_into(coefficients, &mut self.synthesis_scratch, &mut self.phase)?;
+        self.element.assign_map(&self.phase)?;
         self.coefficients.copy_from_slice(coefficients);
         Ok(())
     }
