@@ -19,24 +19,28 @@ pub trait FiniteCheck {
 }
 
 impl FiniteCheck for f64 {
+    #[inline]
     fn first_non_finite(&self) -> Option<usize> {
         (!self.is_finite()).then_some(0)
     }
 }
 
 impl FiniteCheck for f32 {
+    #[inline]
     fn first_non_finite(&self) -> Option<usize> {
         (!self.is_finite()).then_some(0)
     }
 }
 
 impl FiniteCheck for Complex64 {
+    #[inline]
     fn first_non_finite(&self) -> Option<usize> {
         (!(self.re.is_finite() && self.im.is_finite())).then_some(0)
     }
 }
 
 impl<A: FiniteCheck> FiniteCheck for [A] {
+    #[inline]
     fn first_non_finite(&self) -> Option<usize> {
         self.iter().position(|v| v.first_non_finite().is_some())
     }
@@ -55,10 +59,15 @@ impl<A: FiniteCheck> FiniteCheck for Vec<A> {
 }
 
 /// Any array of checkable samples, in its logical (row-major) order whatever its memory
-/// layout: `ensure_finite("stage", wf.field())` for a complex field, as for a phase map.
+/// layout: `ensure_finite("stage", wf.field())` for a complex field, as for a phase map. A
+/// standard-layout array (logical order = memory order) is scanned as one slice.
 impl<A: FiniteCheck, S: Data<Elem = A>, D: Dimension> FiniteCheck for ArrayBase<S, D> {
+    #[inline]
     fn first_non_finite(&self) -> Option<usize> {
-        self.iter().position(|v| v.first_non_finite().is_some())
+        match self.as_slice() {
+            Some(samples) => samples.first_non_finite(),
+            None => self.iter().position(|v| v.first_non_finite().is_some()),
+        }
     }
 }
 
