@@ -42,7 +42,7 @@
 use crate::apodizer::Apodizer;
 use crate::error::{Error, Result};
 use crate::fpm::FocalPlaneMask;
-use crate::kernel::{core_error, FocalMask, LyotKernel, LyotKernelScratch};
+use crate::kernel::{FocalMask, LyotKernel, LyotKernelScratch, OpResult};
 use crate::lyot::LyotStop;
 use ndarray::{Array2, Zip};
 use num_complex::Complex64;
@@ -397,30 +397,23 @@ impl<M: FocalMask> Operator for Aplc<M> {
         Scratch::new(Aplc::make_scratch(self, 1.0).expect("a positive wavelength is valid"))
     }
 
-    fn forward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        scratch: &mut Scratch,
-    ) -> optics_core::Result<()> {
+    fn forward_into(&self, input: &Wavefront, output: &mut Wavefront, s: &mut Scratch) -> OpResult {
         output.retarget(*self.image_grid(), input.wavelength());
-        let s = scratch.get_mut::<AplcScratch>("Aplc")?;
-        self.focal_field_with_scratch(input, output, s)
-            .map_err(core_error)
+        let s = s.get_mut::<AplcScratch>("Aplc")?;
+        Ok(self.focal_field_with_scratch(input, output, s)?)
     }
 
     fn backward_into(
         &self,
         input: &Wavefront,
         output: &mut Wavefront,
-        scratch: &mut Scratch,
-    ) -> optics_core::Result<()> {
+        s: &mut Scratch,
+    ) -> OpResult {
         self.image_grid()
             .check_same(input.grid(), "Aplc::backward input")?;
         output.retarget(*self.pupil.grid(), input.wavelength());
-        let s = scratch.get_mut::<AplcScratch>("Aplc")?;
-        self.adjoint_with_scratch(input, output, s)
-            .map_err(core_error)
+        let s = s.get_mut::<AplcScratch>("Aplc")?;
+        Ok(self.adjoint_with_scratch(input, output, s)?)
     }
 }
 

@@ -33,3 +33,14 @@ pub enum Error {
 
 /// Result type of `coronagraph`.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// A coronagraph error met inside an [`optics_core::Operator`] call, in optics-core's type (so
+/// that `?` works in the operator impls): optics-core's errors pass through.
+impl From<Error> for optics_core::Error {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::Core(c) => c,
+            other => optics_core::Error::in_operator("coronagraph operator", other),
+        }
+    }
+}

@@ -314,51 +314,29 @@ impl<M: FocalMask> Operator for LyotKernel<M> {
         )
     }
 
-    fn forward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        scratch: &mut Scratch,
-    ) -> optics_core::Result<()> {
+    fn forward_into(&self, input: &Wavefront, output: &mut Wavefront, s: &mut Scratch) -> OpResult {
         self.entrance
             .check_same(input.grid(), "LyotKernel::forward input")?;
         output.retarget(self.lyot, input.wavelength());
-        let s = scratch.get_mut::<LyotKernelScratch>("LyotKernel")?;
-        self.propagate_mask(input.field().view(), input.wavelength(), true, s)
-            .and_then(|()| self.lyot_field_into(s, true, None, output.field_mut()))
-            .map_err(core_error)
+        let s = s.get_mut::<LyotKernelScratch>("LyotKernel")?;
+        self.propagate_mask(input.field().view(), input.wavelength(), true, s)?;
+        Ok(self.lyot_field_into(s, true, None, output.field_mut())?)
     }
 
     fn backward_into(
         &self,
         input: &Wavefront,
         output: &mut Wavefront,
-        scratch: &mut Scratch,
-    ) -> optics_core::Result<()> {
+        s: &mut Scratch,
+    ) -> OpResult {
         self.lyot
             .check_same(input.grid(), "LyotKernel::backward input")?;
         output.retarget(self.entrance, input.wavelength());
-        let s = scratch.get_mut::<LyotKernelScratch>("LyotKernel")?;
-        self.adjoint_into(
-            input.field().view(),
-            input.wavelength(),
-            None,
-            output.field_mut(),
-            s,
-        )
-        .map_err(core_error)
+        let s = s.get_mut::<LyotKernelScratch>("LyotKernel")?;
+        let (lyot, wavelength) = (input.field().view(), input.wavelength());
+        Ok(self.adjoint_into(lyot, wavelength, None, output.field_mut(), s)?)
     }
 }
 
-/// An operator's error in optics-core's type: optics-core errors pass through; the kernel's own
-/// shape checks (already made by the operator's grid checks) are reported as a grid mismatch.
-pub(crate) fn core_error(e: crate::Error) -> optics_core::Error {
-    match e {
-        crate::Error::Core(c) => c,
-        other => optics_core::Error::GridMismatch {
-            context: "coronagraph operator",
-            expected: "fields on the operator's grids".into(),
-            found: other.to_string(),
-        },
-    }
-}
+/// The result of an operator call (optics-core's error type; the crate's errors convert).
+pub(crate) type OpResult = optics_core::Result<()>;

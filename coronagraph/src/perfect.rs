@@ -4,6 +4,7 @@
 //! what any real coronagraph can reach.
 
 use crate::error::Result;
+use crate::kernel::OpResult;
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{AmplitudeMask, FftPropagator, FftScratch, Grid, Operator, Scratch, Wavefront};
@@ -104,16 +105,11 @@ impl Operator for PerfectCoronagraph {
         })
     }
 
-    fn forward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        scratch: &mut Scratch,
-    ) -> optics_core::Result<()> {
+    fn forward_into(&self, input: &Wavefront, output: &mut Wavefront, s: &mut Scratch) -> OpResult {
         self.pupil
             .grid()
             .check_same(input.grid(), "PerfectCoronagraph::forward input")?;
-        let s = scratch.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
+        let s = s.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
         s.lyot.assign_from(input);
         self.project_out(&mut s.lyot);
         output.retarget(*self.fft.output_grid_ref(), input.wavelength());
@@ -124,9 +120,9 @@ impl Operator for PerfectCoronagraph {
         &self,
         input: &Wavefront,
         output: &mut Wavefront,
-        scratch: &mut Scratch,
-    ) -> optics_core::Result<()> {
-        let s = scratch.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
+        s: &mut Scratch,
+    ) -> OpResult {
+        let s = s.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
         output.retarget(*self.pupil.grid(), input.wavelength());
         self.fft.backward_with_scratch(input, output, &mut s.fft)?;
         self.project_out(output);

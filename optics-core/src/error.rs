@@ -182,6 +182,20 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// A domain crate's failure inside an operator call, in optics-core's type: what the domain
+    /// crates' conversions to [`Error`] give for an error that does not wrap one of
+    /// optics-core's (an operator checks its grids first, so in practice only optics-core's
+    /// own errors reach there).
+    pub fn in_operator(context: &'static str, error: impl fmt::Display) -> Self {
+        Error::GridMismatch {
+            context,
+            expected: "fields on the operator's grids".into(),
+            found: error.to_string(),
+        }
+    }
+}
+
 /// Result type of `optics-core`.
 pub type Result<T> = std::result::Result<T, Error>;
 

@@ -55,3 +55,15 @@ pub enum Error {
 
 /// Result type of `scc`.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// An SCC error met inside the camera's [`optics_core::Operator`] calls, in optics-core's type
+/// (so that `?` works there): optics-core's errors pass through, also through the coronagraph.
+impl From<Error> for optics_core::Error {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::Core(c) => c,
+            Error::Coronagraph(c) => c.into(),
+            other => optics_core::Error::in_operator("SCC operator", other),
+        }
+    }
+}

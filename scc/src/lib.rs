@@ -55,13 +55,14 @@ pub mod region;
 pub use cache::{CacheKey, CacheStatus};
 pub use calibration::{
     interaction_matrix_by_differences, reference_weights, Calibration, LinearResponse,
-    ModeSynthesis,
 };
 /// The `control` crate's types the calibration is built from, re-exported for its callers.
 pub use control::{InteractionMatrix, Method, Reconstructor, ReconstructorF32, Regularisation};
+/// The DM command's synthesis lives with the modes, in the `dm` crate.
+pub use dm::ModeSynthesis;
 pub use error::{Error, Result};
 pub use extract::{Extractor, MeasureScratch};
 pub use geometry::{ReferenceHole, SidebandReport};
-pub use model::{classical_lyot, SccCoronagraph, SccModel};
+pub use model::{classical_lyot, ImageScratch, SccCoronagraph, SccModel};
 pub use operator::SccOperatorScratch;
 pub use region::{contrast, mean_contrast, HalfDarkHole, Region};

@@ -32,12 +32,14 @@ use ndarray::{Array2, Zip};
 use num_complex::Complex64;
 use optics_core::error::{check, ParamError};
 use optics_core::{AmplitudeMask, Grid};
-use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
 use std::f64::consts::PI;
 use std::sync::Arc;
 
 mod accessors;
+mod image;
+
+pub use image::ImageScratch;
 
 /// The coronagraph of an SCC: an APLC (or, with a clear apodizer, a classical Lyot
 /// coronagraph) from the `coronagraph` crate whose Lyot stop lives on the entrance grid; the
@@ -402,134 +404,5 @@ impl SccModel {
             .and(&self.hole_stop)
             .for_each(|h, &t| *h *= t);
         Ok(())
-    }
-
-    /// The focal-plane field `A` (`N x N`, axis at `N/2`, `[row (y), col (x)]`) of the two
-    /// stopped windows (`hole = None` closes the hole).
-    pub fn focal_field(
-        &self,
-        pupil: &Array2<Complex64>,
-        hole: Option<&Array2<Complex64>>,
-    ) -> Array2<Complex64> {
-        let n = self.n;
-        let t = self.transform(pupil, hole);
-        let mut out = Array2::zeros((n, n));
-        let inv = 1.0 / n as f64;
-        out.axis_iter_mut(ndarray::Axis(0))
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(ky, mut row)| {
-                for (kx, v) in row.iter_mut().enumerate() {
-                    *v = t[kx * n + ky] * inv;
-                }
-            });
-        out
-    }
-
-    /// The image `|A|^2` of the two stopped windows into `out` (`N x N`).
-    pub fn image_of_windows(
-        &self,
-        pupil: &Array2<Complex64>,
-        hole: Option<&Array2<Complex64>>,
-        out: &mut Array2<f64>,
-    ) -> Result<()> {
-        let n = self.n;
-        if out.dim() != (n, n) {
-            return Err(Error::Geometry {
-                context: "SCC image",
-                reason: format!("output must be {n}x{n}"),
-            });
-        }
-        let t = self.transform(pupil, hole);
-        let inv = 1.0 / (n as f64 * n as f64);
-        out.axis_iter_mut(ndarray::Axis(0))
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(ky, mut row)| {
-                for (kx, v) in row.iter_mut().enumerate() {
-                    *v = t[kx * n + ky].norm_sqr() * inv;
-                }
-            });
-        Ok(())
-    }
-
-    /// The reference (hole) field in the image plane at `pixels` for an entrance field.
-    pub fn reference_field(
-        &self,
-        entrance: &Array2<Complex64>,
-        pixels: &[(usize, usize)],
-    ) -> Result<Vec<Complex64>> {
-        let mut s = self.make_scratch();
-        self.lyot_windows(entrance, true, &mut s)?;
-        let zero = Array2::zeros(s.pupil.dim());
-        let a = self.focal_field(&zero, Some(&s.hole));
-        Ok(pixels.iter().map(|&(r, c)| a[[r, c]]).collect())
-    }
-
-    /// The SCC image of an entrance field (hole open or closed).
-    pub fn image(&self, entrance: &Array2<Complex64>, hole_open: bool) -> Result<Array2<f64>> {
-        let mut s = self.make_scratch();
-        self.lyot_windows(entrance, true, &mut s)?;
-        let mut out = Array2::zeros((self.n, self.n));
-        self.image_of_windows(&s.pupil, hole_open.then_some(&s.hole), &mut out)?;
-        Ok(out)
-    }
-
-    /// The contrast normalisation: the peak of the image of the unaberrated entrance field
-    /// with the focal-plane mask removed and the hole closed (apodizer and stop in place).
-    pub fn reference_peak(&self) -> Result<f64> {
-        let mut s = self.make_scratch();
-        self.lyot_windows(&self.entrance(), false, &mut s)?;
-        let mut out = Array2::zeros((self.n, self.n));
-        self.image_of_windows(&s.pupil, None, &mut out)?;
-        Ok(out.iter().fold(0.0, |a: f64, v| a.max(*v)))
-    }
-
-    /// The column-major spectrum `t[kx * N + ky]` of the padded windows.
-    fn transform(
-        &self,
-        pupil: &Array2<Complex64>,
-        hole: Option<&Array2<Complex64>>,
-    ) -> Vec<Complex64> {
-        let n = self.n;
-        let p = self.grid.n();
-        let o = self.offset;
-        let (r0, c0) = self.hole_origin;
-        let hole_c = (o as isize + c0) as usize;
-        let _ = r0;
-        let fft = &self.fft;
-        let len = fft.get_inplace_scratch_len();
-        let mut rows = vec![Complex64::default(); self.rows.len() * n];
-        rows.par_chunks_mut(n)
-            .zip(self.rows.par_iter())
-            .for_each_init(
-                || vec![Complex64::default(); len],
-                |scratch, (buf, src)| {
-                    let sy = self.shift[src.row];
-                    if let Some(pr) = src.pupil_row {
-                        for c in 0..p {
-                            buf[o + c] = pupil[[pr, c]] * self.shift[o + c] * sy;
-                        }
-                    }
-                    if let (Some(hr), Some(h)) = (src.hole_row, hole) {
-                        for c in 0..self.hole_side {
-                            buf[hole_c + c] += h[[hr, c]] * self.shift[hole_c + c] * sy;
-                        }
-                    }
-                    fft.process_with_scratch(buf, scratch);
-                },
-            );
-        let mut t = vec![Complex64::default(); n * n];
-        let rows_ref = &rows;
-        t.par_chunks_mut(n).enumerate().for_each_init(
-            || vec![Complex64::default(); len],
-            |scratch, (kx, col)| {
-                for (i, src) in self.rows.iter().enumerate() {
-                    col[src.row] = rows_ref[i * n + kx];
-                }
-                fft.process_with_scratch(col, scratch);
-            },
-        );
-        t
     }
 }

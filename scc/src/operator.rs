@@ -10,7 +10,7 @@
 //! the hole's back-propagation transposed onto the mask samples, and the kernel's adjoint
 //! ([`coronagraph::LyotKernel::adjoint_into`]).
 
-use crate::model::{LyotScratch, SccModel};
+use crate::model::{ImageScratch, SccModel};
 use ndarray::linalg::general_mat_mul;
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -18,7 +18,8 @@ use optics_core::{Grid, Operator, Scratch, Wavefront};
 
 /// Buffers of the [`SccModel`] operator.
 pub struct SccOperatorScratch {
-    lyot: LyotScratch,
+    /// The Lyot windows and the forward image transform.
+    image: ImageScratch,
     /// `N x N` spectrum of the adjoint transform, row-major.
     spectrum: Vec<Complex64>,
     column: Vec<Complex64>,
@@ -42,7 +43,7 @@ impl SccModel {
         let (p, n, hs) = (self.grid.n(), self.n, self.hole_side);
         let m = self.fpm_grid().n();
         SccOperatorScratch {
-            lyot: self.make_scratch(),
+            image: self.make_image_scratch(),
             spectrum: vec![Complex64::default(); n * n],
             column: vec![Complex64::default(); n],
             fft: vec![Complex64::default(); self.ifft.get_inplace_scratch_len()],
@@ -105,14 +106,14 @@ impl SccModel {
             focal.wavelength(),
             Some(s.extra.view()),
             out.field_mut(),
-            &mut s.lyot.kernel,
+            &mut s.image.lyot.kernel,
         )?;
         Ok(())
     }
 }
 
-/// The SCC camera as an operator (module docs). `forward` allocates the image transform's
-/// buffers ([`SccModel::focal_field`]); `backward` does not.
+/// The SCC camera as an operator (module docs). `forward_into` and `backward_into` do not
+/// allocate: every buffer, the image transform's included, is in the scratch.
 impl Operator for SccModel {
     fn input_grid(&self) -> &Grid {
         &self.grid
@@ -126,50 +127,33 @@ impl Operator for SccModel {
         let (p, n, hs, m) = (self.grid.n(), self.n, self.hole_side, self.fpm_grid().n());
         (n * n + 2 * n + 3 * p * p + 2 * hs * hs + 3 * m * hs + 3 * m * m)
             * std::mem::size_of::<Complex64>()
+            + self.image_scratch_samples() * std::mem::size_of::<Complex64>()
     }
 
     fn make_scratch(&self) -> Scratch {
         Scratch::new(self.make_operator_scratch())
     }
 
-    fn forward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        scratch: &mut Scratch,
-    ) -> optics_core::Result<()> {
+    fn forward_into(&self, input: &Wavefront, output: &mut Wavefront, s: &mut Scratch) -> OpResult {
         self.grid.check_same(input.grid(), "SCC forward input")?;
-        let s = scratch.get_mut::<SccOperatorScratch>("SccModel")?;
-        self.lyot_windows(input.field(), true, &mut s.lyot)
-            .map_err(core_error)?;
-        let a = self.focal_field(&s.lyot.pupil, Some(&s.lyot.hole));
+        let s = &mut s.get_mut::<SccOperatorScratch>("SccModel")?.image;
+        self.lyot_windows(input.field(), true, &mut s.lyot)?;
         output.retarget(self.image_grid, input.wavelength());
-        output.field_mut().assign(&a);
-        Ok(())
+        let (lyot, hole) = (&s.lyot.pupil, Some(&s.lyot.hole));
+        Ok(self.focal_field_into(lyot, hole, &mut s.transform, output.field_mut())?)
     }
 
     fn backward_into(
         &self,
         input: &Wavefront,
         output: &mut Wavefront,
-        scratch: &mut Scratch,
-    ) -> optics_core::Result<()> {
+        s: &mut Scratch,
+    ) -> OpResult {
         output.retarget(self.grid, input.wavelength());
-        let s = scratch.get_mut::<SccOperatorScratch>("SccModel")?;
-        self.adjoint_with_scratch(input, output, s)
-            .map_err(core_error)
+        let s = s.get_mut::<SccOperatorScratch>("SccModel")?;
+        Ok(self.adjoint_with_scratch(input, output, s)?)
     }
 }
 
-/// The camera's error in optics-core's type (the operator's grid checks come first, so only
-/// optics-core errors reach here in practice).
-fn core_error(e: crate::Error) -> optics_core::Error {
-    match e {
-        crate::Error::Core(c) => c,
-        other => optics_core::Error::GridMismatch {
-            context: "SCC operator",
-            expected: "fields on the camera's grids".into(),
-            found: other.to_string(),
-        },
-    }
-}
+/// The result of an operator call (optics-core's error type; the crate's errors convert).
+type OpResult = optics_core::Result<()>;

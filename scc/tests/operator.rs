@@ -1,5 +1,5 @@
 //! Physics checks of the SCC camera as an operator: its adjoint (`<A x, y> = <x, A* y>` to
-//! 1e-12 on random fields), and the interaction-matrix column of a mode computed from the
+//! 1e-12 on random fields), its image path with reused buffers, and the interaction-matrix column of a mode computed from the
 //! operator model (the forward of the linearised field, `dI = 2 Re(conj(A E0) A(i a phi E0))`,
 //! then the I- extraction) against the exact linear response of `calibration.rs`, to 1e-10.
 
@@ -9,17 +9,9 @@ use common::{field, half_dh, lyot_model, phase_screen, rel};
 use dm::FourierModeSet;
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::testkit::random_field;
+use optics_core::testkit::{assert_adjoint, random_field};
 use optics_core::{Operator, Wavefront};
 use scc::{LinearResponse, ReferenceHole};
-
-fn inner(a: &Wavefront, b: &Wavefront) -> Complex64 {
-    a.field()
-        .iter()
-        .zip(b.field().iter())
-        .map(|(x, y)| x * y.conj())
-        .sum()
-}
 
 #[test]
 fn scc_camera_has_an_adjoint() {
@@ -31,16 +23,13 @@ fn scc_camera_has_an_adjoint() {
             3.0,
             ReferenceHole::new(1.5, 0.1, angle).unwrap(),
         );
-        let (gi, go) = (*model.input_grid(), *model.output_grid());
+        // The dot-product test, and `forward_into` / `backward_into` twice with one scratch
+        // into junk-filled outputs equal to the allocating calls bit for bit (the image
+        // transform's buffers are the scratch's: the second call finds the first's data).
+        assert_adjoint(&model, 1.65e-6, 7, 1e-12);
+        let gi = *model.input_grid();
         let x = Wavefront::from_field(random_field(gi.n(), 7), gi, 1.65e-6).unwrap();
-        let y = Wavefront::from_field(random_field(go.n(), 8), go, 1.65e-6).unwrap();
         let ax = model.forward(&x).unwrap();
-        let aty = model.backward(&y).unwrap();
-        let (lhs, rhs) = (inner(&ax, &y), inner(&x, &aty));
-        assert!(
-            (lhs - rhs).norm() <= 1e-12 * lhs.norm().max(rhs.norm()),
-            "{lhs} vs {rhs}"
-        );
         // The forward equals the model's own image path: |A E|^2 is the SCC image.
         let img = model.image(x.field(), true).unwrap();
         for (a, i) in ax.field().iter().zip(img.iter()) {
@@ -87,4 +76,37 @@ fn interaction_matrix_column_from_the_operator_equals_the_linear_response() {
         let r = rel(&from_model, &exact);
         assert!(r < 1e-10, "mode {k}: relative difference {r:e}");
     }
+}
+
+#[test]
+fn the_frame_path_with_reused_buffers_gives_the_allocating_image_bit_for_bit() {
+    let model = lyot_model(
+        24,
+        96,
+        0.95,
+        3.0,
+        ReferenceHole::new(1.5, 0.1, 20.0).unwrap(),
+    );
+    let (a, b) = (
+        field(&model, &phase_screen(&model, 0.05, 6.0, 1)),
+        field(&model, &phase_screen(&model, 0.08, 4.0, 2)),
+    );
+    let n = model.image_size();
+    let mut scratch = model.make_image_scratch();
+    let mut out = Array2::from_elem((n, n), f64::NAN);
+    // A first image leaves its data in every buffer; the next ones must not see it.
+    model
+        .image_with_scratch(&b, true, &mut scratch, &mut out)
+        .unwrap();
+    for hole_open in [true, false, true] {
+        out.fill(-7.0);
+        model
+            .image_with_scratch(&a, hole_open, &mut scratch, &mut out)
+            .unwrap();
+        assert_eq!(out, model.image(&a, hole_open).unwrap());
+    }
+    let mut wrong = Array2::zeros((n - 1, n));
+    assert!(model
+        .image_with_scratch(&a, true, &mut scratch, &mut wrong)
+        .is_err());
 }
