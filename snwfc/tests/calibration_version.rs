@@ -8,8 +8,7 @@
 //! It is a regression pin of the calibration, not a physics check.
 
 use snwfc::super_nyquist::{
-    run, AberrationConfig, CacheConfig, NoProgress, SccConfig, CALIBRATION_FINGERPRINT,
-    CALIBRATION_VERSION,
+    run, CacheConfig, NoProgress, SccConfig, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION,
 };
 
 /// The three numbers: sum of the eigenvalues, Frobenius norm of `S`, and `sum_ij S_ij r_ij`
@@ -33,23 +32,11 @@ fn fingerprint(sol: &scc::Reconstructor) -> [f64; 3] {
 fn regression_pin_calibration_fingerprint_matches_the_calibration_version() {
     let dir =
         std::env::temp_dir().join(format!("snwfc-calibration-version-{}", std::process::id()));
-    let mut c = SccConfig {
-        pupil_pixels: 64,
-        image_size: 256,
-        supersampling: 2,
-        n_actuators: 16,
-        fpm_samples_per_lambda_d: 4.0,
-        apodizer_candidates: 6,
-        aberrations: AberrationConfig {
-            phase_rms_nm: 20.0,
-            seed: 3,
-            ..AberrationConfig::default()
-        },
-        cache: CacheConfig {
-            enabled: true,
-            dir: Some(dir.clone()),
-        },
-        ..SccConfig::default()
+    let mut c: SccConfig =
+        toml::from_str(include_str!("../../configs/scc-small.toml")).expect("a valid config");
+    c.cache = CacheConfig {
+        enabled: true,
+        dir: Some(dir.clone()),
     };
     c.control.iterations = 1;
     c.validate().unwrap();

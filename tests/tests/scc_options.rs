@@ -10,17 +10,8 @@ use snwfc::super_nyquist::{run, science_image, setup, CorrectionStep, NoProgress
 
 /// `configs/scc-small.toml` as a library config (no cache: each run calibrates).
 fn small() -> SccConfig {
-    let mut c = SccConfig {
-        pupil_pixels: 64,
-        image_size: 256,
-        supersampling: 2,
-        n_actuators: 16,
-        fpm_samples_per_lambda_d: 4.0,
-        apodizer_candidates: 6,
-        ..SccConfig::default()
-    };
-    c.aberrations.phase_rms_nm = 20.0;
-    c.aberrations.seed = 3;
+    let mut c: SccConfig =
+        toml::from_str(include_str!("../../configs/scc-small.toml")).expect("a valid config");
     c.cache.enabled = false;
     c
 }
@@ -244,4 +235,67 @@ fn non_finite_values_are_caught_at_each_stage_of_the_correction() {
     e[[r, c]] = Complex64::new(f64::NAN, 0.0);
     let msg = science_image(&p.s, &e).unwrap_err().to_string();
     assert!(msg.contains("science image"), "{msg}");
+}
+
+/// The pupil-plane optics are one `System` (pupil, amplitude errors, then the summed phase of
+/// the aberrations, the DM and the plate in one screen) so that the SCC's pinned numbers stay
+/// bit for bit. Physics check of that choice: the same optics with the aberrations, the plate
+/// and the DM as three screens in a row (the layout of the optical train) give the same field
+/// up to the rounding of the three exponentials, a few `eps` of the field's peak.
+#[test]
+fn physics_three_phase_screens_equal_the_summed_screen_to_rounding() {
+    use optics_core::{AmplitudeMask, Operator, PhaseScreen, System, Wavefront};
+    let c = small();
+    let s = setup(&c).unwrap();
+    let (amp, phase) = snwfc::super_nyquist::aberrations(&c, &s).unwrap();
+    let grid = *s.model.grid();
+    let dm = Array2::from_shape_fn(s.pupil.dim(), |(r, col)| {
+        0.03 * (0.21 * r as f64).sin() * (0.17 * col as f64).cos()
+    });
+    let flat = Wavefront::flat(grid, s.model.wavelength()).unwrap();
+    let summed = snwfc::super_nyquist::pupil_optics(&s, &amp, &phase, true, &dm)
+        .unwrap()
+        .forward(&flat)
+        .unwrap();
+    let screen = |m: &Array2<f64>| PhaseScreen::new(grid, m.clone()).unwrap();
+    let in_a_row = System::new(grid)
+        .then(AmplitudeMask::new(grid, s.pupil.clone()).unwrap())
+        .unwrap()
+        .then(AmplitudeMask::new(grid, amp.mapv(|a| 1.0 + a)).unwrap())
+        .unwrap()
+        .then(screen(&phase))
+        .unwrap()
+        .then(screen(&s.plate))
+        .unwrap()
+        .then(screen(&dm))
+        .unwrap()
+        .forward(&flat)
+        .unwrap();
+    // The summed screen is the former closed form `P (1 + a) exp(i (phi + dm + plate))`
+    // exactly (equal as numbers; only the sign of a zero outside the pupil may differ).
+    for ((((e, p), a), (f, d)), pl) in summed
+        .field()
+        .iter()
+        .zip(&s.pupil)
+        .zip(&amp)
+        .zip(phase.iter().zip(&dm))
+        .zip(&s.plate)
+    {
+        assert_eq!(*e, Complex64::from_polar(p * (1.0 + a), f + d + pl));
+    }
+    let peak = summed.field().iter().map(|e| e.norm()).fold(0.0, f64::max);
+    let diff = summed
+        .field()
+        .iter()
+        .zip(in_a_row.field())
+        .map(|(a, b)| (a - b).norm())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "three screens vs one: max |dE| = {:.2e} of the peak",
+        diff / peak
+    );
+    assert!(
+        diff <= 8.0 * f64::EPSILON * peak,
+        "{diff:e} vs peak {peak:e}"
+    );
 }

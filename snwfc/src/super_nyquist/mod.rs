@@ -39,7 +39,7 @@ pub use config::{
     AberrationConfig, CacheConfig, ControlConfig, DarkHoleConfig, HoleConfig, PhotonNoiseConfig,
     PlateConfig, SccConfig, SweepConfig, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION,
 };
-pub use physics::{aberrations, science_image, setup, Setup};
+pub use physics::{aberrations, pupil_optics, science_image, setup, Setup};
 pub use run::{run, CorrectionStep, NoProgress, Progress};
 pub use summary::{
     DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary, SidebandSummary, StepTimes,

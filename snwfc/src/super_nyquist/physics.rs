@@ -1,8 +1,9 @@
 //! The optics and measurements of the super-Nyquist SCC experiment (paper section 3): the
 //! GPI pupil, the APLC and the SCC model with its reference hole built from the coronagraph
 //! crate's config builders, the phase plate, the dark-hole regions and the DM modes, the seeded
-//! aberrations, the entrance field, the science image, photon noise on the SCC frame, and the
-//! calibration (interaction matrix and least-squares solution).
+//! aberrations, the pupil-plane optics as a `System` and the entrance field, the science
+//! image, photon noise on the SCC frame, and the calibration (interaction matrix and
+//! least-squares solution).
 
 use super::config::SccConfig;
 use super::run::Progress;
@@ -13,12 +14,12 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::screens::{PowerLawScreen, RmsBand};
 use optics_core::zernike::ZernikeBasis;
-use optics_core::{ensure_finite, AmplitudeMask, Grid};
+use optics_core::{ensure_finite, AmplitudeMask, Grid, Operator, PhaseScreen, System, Wavefront};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::{
-    reference_weights, Extractor, HalfDarkHole, LinearResponse, Method, Reconstructor,
-    ReferenceHole, Region, SccModel,
+    reference_weights, Extractor, HalfDarkHole, ImageScratch, LinearResponse, Method,
+    Reconstructor, ReferenceHole, Region, SccModel,
 };
 use std::time::Instant;
 
@@ -188,23 +189,48 @@ pub fn aberrations(c: &SccConfig, s: &Setup) -> Result<(Array2<f64>, Array2<f64>
     Ok((amp, phase))
 }
 
-/// The entrance field: pupil x `(1 + amp)` x `exp(i (phase + dm [+ plate]))`.
+/// The pupil-plane optics of section 3 as an [`optics_core::System`], like the other
+/// experiments': the pupil ([`AmplitudeMask`]), the amplitude aberrations `(1 + amp)` (an
+/// [`AmplitudeMask`]), then the phase in the pupil plane, `phase + dm [+ plate]` (aberrations,
+/// DM command and, when `plate`, the phase plate: one [`PhaseScreen`]). The phases of the three
+/// share one element so that they add before the exponential, as the paper's
+/// `exp(i (phi + dm + plate))`: three screens in a row would multiply three rounded
+/// exponentials and move the pinned numbers by rounding. The SCC camera ([`SccModel`]) images
+/// the System's output.
+pub fn pupil_optics(
+    s: &Setup,
+    amp: &Array2<f64>,
+    phase: &Array2<f64>,
+    plate: bool,
+    dm: &Array2<f64>,
+) -> Result<System> {
+    let grid = *s.model.grid();
+    let transmission = amp.mapv(|a| 1.0 + a);
+    let total = ndarray::Zip::from(phase)
+        .and(dm)
+        .and(&s.plate)
+        .map_collect(|f, d, pl| f + d + if plate { *pl } else { 0.0 });
+    Ok(System::new(grid)
+        .then(AmplitudeMask::new(grid, s.pupil.clone())?)?
+        .then(AmplitudeMask::new(grid, transmission)?)?
+        .then(PhaseScreen::new(grid, total)?)?)
+}
+
+/// The entrance field of the SCC camera: a flat wave through [`pupil_optics`], i.e. pupil x
+/// `(1 + amp)` x `exp(i (phase + dm [+ plate]))`.
 pub(crate) fn entrance(
     s: &Setup,
     amp: &Array2<f64>,
     phase: &Array2<f64>,
     plate: bool,
     dm: &Array2<f64>,
-) -> Array2<Complex64> {
-    ndarray::Zip::from(&s.pupil)
-        .and(amp)
-        .and(phase)
-        .and(&s.plate)
-        .and(dm)
-        .map_collect(|p, a, f, pl, d| {
-            Complex64::from_polar(p * (1.0 + a), f + d + if plate { *pl } else { 0.0 })
-        })
+) -> Result<Array2<Complex64>> {
+    let flat = Wavefront::flat(*s.model.grid(), s.model.wavelength())?;
+    Ok(pupil_optics(s, amp, phase, plate, dm)?
+        .forward(&flat)?
+        .into_field())
 }
+
 /// Calibrates around `e0` (interaction matrix and solution).
 pub(crate) fn calibrate(
     c: &SccConfig,
@@ -238,22 +264,18 @@ pub(crate) fn calibrate(
     Ok((sol, rate))
 }
 
-/// `image` with photon noise (Poisson, Gaussian above 1e7 photons) when it is enabled,
-/// seeded per `iteration`; `peak` is the non-coronagraphic peak of `peak_photons`.
-pub(crate) fn noisy(
-    image: &Array2<f64>,
-    c: &SccConfig,
-    peak: f64,
-    iteration: usize,
-) -> Array2<f64> {
+/// Adds photon noise (Poisson, Gaussian above 1e7 photons) to `image` in place when it is
+/// enabled, seeded per `iteration`; `peak` is the non-coronagraphic peak of `peak_photons`.
+pub(crate) fn add_noise(image: &mut Array2<f64>, c: &SccConfig, peak: f64, iteration: usize) {
     if !c.photon_noise.enabled {
-        return image.clone();
+        return;
     }
     let scale = c.photon_noise.peak_photons / peak;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
         c.photon_noise.seed.wrapping_add(iteration as u64 * 7919),
     );
-    image.mapv(|v| {
+    // Row-major order, the order the former `mapv` drew in (images are standard layout).
+    image.mapv_inplace(|v| {
         let mean = (v * scale).max(0.0);
         let k = if mean <= 0.0 {
             0.0
@@ -270,10 +292,23 @@ pub(crate) fn noisy(
 }
 /// The science image (reference hole closed, contrast units: over the setup's peak) of an
 /// entrance field; errors name the stage `science image` when it holds a NaN or infinity.
-/// [`super::run`] images every science frame through this; it is public so that the guard can be
-/// reached with any entrance field.
+/// [`super::run`] images every science frame this way (through its reused
+/// [`ImageScratch`]); it is public so that the guard can be reached with any entrance field.
 pub fn science_image(s: &Setup, entrance: &Array2<Complex64>) -> Result<Array2<f64>> {
-    let image = s.model.image(entrance, false)? / s.peak;
+    science_image_with(s, entrance, &mut s.model.make_image_scratch())
+}
+
+/// [`science_image`] through reused buffers (only the returned image is allocated).
+pub(crate) fn science_image_with(
+    s: &Setup,
+    entrance: &Array2<Complex64>,
+    scratch: &mut ImageScratch,
+) -> Result<Array2<f64>> {
+    let n = s.model.image_size();
+    let mut image = Array2::zeros((n, n));
+    s.model
+        .image_with_scratch(entrance, false, scratch, &mut image)?;
+    image.mapv_inplace(|v| v / s.peak);
     ensure_finite("science image", &image)?;
     Ok(image)
 }

@@ -3,7 +3,7 @@
 //! the corrected science image; progress is reported per calibrated mode.
 
 use super::config::SccConfig;
-use super::physics::{aberrations, calibrate, entrance, noisy, science_image, setup};
+use super::physics::{aberrations, add_noise, calibrate, entrance, science_image_with, setup};
 use super::summary::{
     DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary, SidebandSummary, StepTimes,
 };
@@ -11,7 +11,7 @@ use crate::error::Result;
 use ndarray::Array2;
 use optics_core::{ensure_finite, Grid};
 use scc::cache::{self, CacheStatus};
-use scc::{contrast, Calibration, Extractor, ModeSynthesis};
+use scc::{contrast, Calibration, Extractor, ImageScratch, ModeSynthesis};
 use std::time::Instant;
 
 /// Progress callbacks: the number of modes, then one call per mode.
@@ -105,22 +105,27 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     let ex = s.model.extractor(&s.control)?;
     let zero = Array2::zeros(s.pupil.dim());
     let plate = c.phase_plate.enabled;
-    let science = |dm: &Array2<f64>, with_plate: bool| -> Result<Array2<f64>> {
-        science_image(&s, &entrance(&s, &amp, &phase, with_plate, dm))
+    // The buffers of the SCC images (science images and frames), reused from one image to
+    // the next; dropped while the calibration holds its matrices (the run's peak).
+    let mut images = s.model.make_image_scratch();
+    let science = |dm: &Array2<f64>, with_plate: bool, images: &mut ImageScratch| {
+        let e = entrance(&s, &amp, &phase, with_plate, dm)?;
+        science_image_with(&s, &e, images)
     };
-    let before = science(&zero, plate)?;
+    let before = science(&zero, plate, &mut images)?;
     let raw = contrast(&before, &s.score, 1.0, est);
     let raw_no_plate = if plate {
-        contrast(&science(&zero, false)?, &s.score, 1.0, est)
+        contrast(&science(&zero, false, &mut images)?, &s.score, 1.0, est)
     } else {
         raw
     };
+    drop(images);
     // Calibration (cached).
     let tc = Instant::now();
     let e0 = if c.control.calibrate_with_aberrations {
-        entrance(&s, &amp, &phase, plate, &zero)
+        entrance(&s, &amp, &phase, plate, &zero)?
     } else {
-        entrance(&s, &zero, &zero, plate, &zero)
+        entrance(&s, &zero, &zero, plate, &zero)?
     };
     ensure_finite("calibration entrance field", &e0)?;
     let key = c.calibration_key();
@@ -184,6 +189,9 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
     let mut step = CorrectionStep::new(&ex, &ctrl, s.model.grid());
     let mut step_times = Vec::with_capacity(c.control.iterations);
+    // The SCC frame and the image buffers, made once and reused by every iteration.
+    let mut images = s.model.make_image_scratch();
+    let mut scc_image = Array2::zeros((s.model.image_size(), s.model.image_size()));
     let mut single = (c.control.precision == "f32").then(|| ctrl.solution.to_f32());
     for it in 1..=c.control.iterations {
         if it > 1 && c.control.recalibrate {
@@ -192,19 +200,19 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
             // aberrations were left out here even with `calibrate_with_aberrations`, so the
             // recalibration linearised around a field the instrument never had.
             let e0 = if c.control.calibrate_with_aberrations {
-                entrance(&s, &amp, &phase, plate, &dm)
+                entrance(&s, &amp, &phase, plate, &dm)?
             } else {
-                entrance(&s, &zero, &zero, plate, &dm)
+                entrance(&s, &zero, &zero, plate, &dm)?
             };
             ctrl.solution = calibrate(c, &s, &ex, e0, &NoProgress)?.0;
             single = single.map(|_| ctrl.solution.to_f32());
         }
         // The simulated SCC frame (what the camera would deliver; not part of the step).
         let tf = Instant::now();
-        let scc_image = s
-            .model
-            .image(&entrance(&s, &amp, &phase, plate, &dm), true)?;
-        let scc_image = noisy(&scc_image, c, s.peak, it);
+        let e = entrance(&s, &amp, &phase, plate, &dm)?;
+        s.model
+            .image_with_scratch(&e, true, &mut images, &mut scc_image)?;
+        add_noise(&mut scc_image, c, s.peak, it);
         let frame_s = tf.elapsed().as_secs_f64();
         // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
@@ -219,7 +227,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         let correction_s = tk.elapsed().as_secs_f64();
         // The science image (hole closed), for the report.
         let ts = Instant::now();
-        after = science(&dm, plate)?;
+        after = science(&dm, plate, &mut images)?;
         step_times.push(StepTimes {
             frame_s,
             correction_s,
