@@ -54,18 +54,9 @@ pub(crate) fn single_threaded<T: Send>(f: impl FnOnce() -> T + Send) -> T {
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
     proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 64,
-            // Fixed seed: every run draws the same cases (issue 12).
-            rng_seed: RngSeed::Fixed(0x5eed0d07),
-            failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-                "proptest-regressions/product.txt",
-            ))),
-            ..ProptestConfig::default()
-        })]
+        #![proptest_config(optics_core::testkit::fixed_seed_config(64, 0x5eed0d07, "proptest-regressions/product.txt"))]
 
         /// The eight-sum dot product is the sequential sum up to rounding: both lie within
         /// `n eps sum |a_i b_i|` of the exact value, so within twice that of each other; the

@@ -158,13 +158,7 @@ impl Reconstructor {
     /// `out = S y` (one eight-sum dot product per mode, in parallel; no allocation; the same
     /// bytes for any thread count).
     pub fn apply_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
-        check_len("measurement", self.measurements, y.len())?;
-        check_len("mode estimate", self.modes, out.len())?;
-        out.par_iter_mut()
-            .zip(self.data.par_chunks(self.measurements))
-            .with_min_len(8)
-            .for_each(|(o, row)| *o = dot(row, y));
-        Ok(())
+        product_into(&self.data, self.modes, self.measurements, y, out, dot)
     }
 
     /// `S y`, allocated.
@@ -181,20 +175,6 @@ impl Reconstructor {
             measurements: self.measurements,
             data: self.data.iter().map(|v| *v as f32).collect(),
         }
-    }
-}
-
-impl Estimator for Reconstructor {
-    fn measurements(&self) -> usize {
-        self.measurements
-    }
-
-    fn modes(&self) -> usize {
-        self.modes
-    }
-
-    fn estimate_into(&self, measurement: &[f64], estimate: &mut [f64]) -> Result<()> {
-        self.apply_into(measurement, estimate)
     }
 }
 
@@ -220,28 +200,64 @@ impl ReconstructorF32 {
 
     /// `out = S y` as [`Reconstructor::apply_into`], reading the f32 copy.
     pub fn apply_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
-        check_len("measurement", self.measurements, y.len())?;
-        check_len("mode estimate", self.modes, out.len())?;
-        out.par_iter_mut()
-            .zip(self.data.par_chunks(self.measurements))
-            .with_min_len(8)
-            .for_each(|(o, row)| *o = dot_f32(row, y));
-        Ok(())
+        product_into(&self.data, self.modes, self.measurements, y, out, dot_f32)
     }
 }
 
-impl Estimator for ReconstructorF32 {
-    fn measurements(&self) -> usize {
-        self.measurements
-    }
+/// `out = S y` for a row-major `S` of `modes` rows of `measurements` samples: one `dot` per
+/// row, in parallel (the same bytes for any thread count).
+fn product_into<T: Sync>(
+    data: &[T],
+    modes: usize,
+    measurements: usize,
+    y: &[f64],
+    out: &mut [f64],
+    dot: fn(&[T], &[f64]) -> f64,
+) -> Result<()> {
+    check_len("measurement", measurements, y.len())?;
+    check_len("mode estimate", modes, out.len())?;
+    out.par_iter_mut()
+        .zip(data.par_chunks(measurements))
+        .with_min_len(8)
+        .for_each(|(o, row)| *o = dot(row, y));
+    Ok(())
+}
 
-    fn modes(&self) -> usize {
-        self.modes
-    }
+/// Both stored solutions are [`Estimator`]s: the estimate is their product `S y`.
+macro_rules! stored_solution_estimator {
+    ($($t:ty),+) => {$(
+        impl Estimator for $t {
+            fn measurements(&self) -> usize {
+                self.measurements
+            }
 
-    fn estimate_into(&self, measurement: &[f64], estimate: &mut [f64]) -> Result<()> {
-        self.apply_into(measurement, estimate)
+            fn modes(&self) -> usize {
+                self.modes
+            }
+
+            fn estimate_into(&self, measurement: &[f64], estimate: &mut [f64]) -> Result<()> {
+                self.apply_into(measurement, estimate)
+            }
+        }
+    )+};
+}
+
+stored_solution_estimator!(Reconstructor, ReconstructorF32);
+
+/// The regularisation's filter of each of `values` (singular values or eigenvalues) against
+/// the largest, `max`, and how many it keeps; an error when the matrix is zero (`max` not
+/// positive).
+fn filters(
+    values: &[f64],
+    max: f64,
+    filter: impl Fn(f64, f64) -> f64,
+) -> Result<(Vec<f64>, usize)> {
+    if max.is_nan() || max <= 0.0 {
+        return Err(zero_matrix());
     }
+    let f: Vec<f64> = values.iter().map(|&v| filter(v, max)).collect();
+    let kept = f.iter().filter(|f| **f != 0.0).count();
+    Ok((f, kept))
 }
 
 fn zero_matrix() -> Error {
@@ -257,14 +273,7 @@ fn svd_solution(im: &InteractionMatrix, regularisation: Regularisation) -> Resul
     let m = Mat::<f64>::from_fn(meas, modes, |r, c| im.get(r, c));
     let (sv, u, v) = thin_svd_sequential(&m)?;
     let smax = sv.first().copied().unwrap_or(0.0);
-    if smax.is_nan() || smax <= 0.0 {
-        return Err(zero_matrix());
-    }
-    let filter: Vec<f64> = sv
-        .iter()
-        .map(|&s| regularisation.singular_filter(s, smax))
-        .collect();
-    let kept = filter.iter().filter(|f| **f != 0.0).count();
+    let (filter, kept) = filters(&sv, smax, |s, max| regularisation.singular_filter(s, max))?;
     let mut data = vec![0.0; modes * meas];
     for (a, row) in data.chunks_exact_mut(meas).enumerate() {
         for (j, &f) in filter.iter().enumerate() {
@@ -346,14 +355,9 @@ fn normal_equations_solution(
     // Ascending, as faer returns them.
     let lambda: Vec<f64> = evd.S().column_vector().iter().copied().collect();
     let lmax = lambda.iter().cloned().fold(0.0, f64::max);
-    if lmax.is_nan() || lmax <= 0.0 {
-        return Err(zero_matrix());
-    }
-    let filter: Vec<f64> = lambda
-        .iter()
-        .map(|&l| regularisation.eigenvalue_filter(l, lmax))
-        .collect();
-    let kept = filter.iter().filter(|f| **f != 0.0).count();
+    let (filter, kept) = filters(&lambda, lmax, |l, max| {
+        regularisation.eigenvalue_filter(l, max)
+    })?;
     let u = evd.U();
     let w = Mat::<f64>::from_fn(cols, cols, |i, k| u[(i, k)] * filter[k]);
     let mut t = Mat::<f64>::zeros(cols, cols);

@@ -6,7 +6,6 @@
 
 use control::{Estimator, InteractionMatrix, Method, Reconstructor, Regularisation};
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -208,15 +207,7 @@ fn errors_name_the_problem() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 48,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0c01),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/least_squares.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(48, 0x5eed0c01, "proptest-regressions/least_squares.txt"))]
 
     /// `S (a y1 + b y2) = a S y1 + b S y2` up to the rounding of the two sides (each dot
     /// product within `n eps sum |S_i y_i|` of the exact value), for both factorisations, and

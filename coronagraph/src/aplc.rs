@@ -397,23 +397,18 @@ impl<M: FocalMask> Operator for Aplc<M> {
         Scratch::new(Aplc::make_scratch(self, 1.0).expect("a positive wavelength is valid"))
     }
 
-    fn forward_into(&self, input: &Wavefront, output: &mut Wavefront, s: &mut Scratch) -> OpResult {
-        output.retarget(*self.image_grid(), input.wavelength());
+    fn forward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
+        out.retarget(*self.image_grid(), input.wavelength());
         let s = s.get_mut::<AplcScratch>("Aplc")?;
-        Ok(self.focal_field_with_scratch(input, output, s)?)
+        Ok(self.focal_field_with_scratch(input, out, s)?)
     }
 
-    fn backward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        s: &mut Scratch,
-    ) -> OpResult {
+    fn backward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
         self.image_grid()
             .check_same(input.grid(), "Aplc::backward input")?;
-        output.retarget(*self.pupil.grid(), input.wavelength());
+        out.retarget(*self.pupil.grid(), input.wavelength());
         let s = s.get_mut::<AplcScratch>("Aplc")?;
-        Ok(self.adjoint_with_scratch(input, output, s)?)
+        Ok(self.adjoint_with_scratch(input, out, s)?)
     }
 }
 

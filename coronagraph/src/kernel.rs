@@ -314,27 +314,22 @@ impl<M: FocalMask> Operator for LyotKernel<M> {
         )
     }
 
-    fn forward_into(&self, input: &Wavefront, output: &mut Wavefront, s: &mut Scratch) -> OpResult {
+    fn forward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
         self.entrance
             .check_same(input.grid(), "LyotKernel::forward input")?;
-        output.retarget(self.lyot, input.wavelength());
+        out.retarget(self.lyot, input.wavelength());
         let s = s.get_mut::<LyotKernelScratch>("LyotKernel")?;
         self.propagate_mask(input.field().view(), input.wavelength(), true, s)?;
-        Ok(self.lyot_field_into(s, true, None, output.field_mut())?)
+        Ok(self.lyot_field_into(s, true, None, out.field_mut())?)
     }
 
-    fn backward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        s: &mut Scratch,
-    ) -> OpResult {
+    fn backward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
         self.lyot
             .check_same(input.grid(), "LyotKernel::backward input")?;
-        output.retarget(self.entrance, input.wavelength());
+        out.retarget(self.entrance, input.wavelength());
         let s = s.get_mut::<LyotKernelScratch>("LyotKernel")?;
         let (lyot, wavelength) = (input.field().view(), input.wavelength());
-        Ok(self.adjoint_into(lyot, wavelength, None, output.field_mut(), s)?)
+        Ok(self.adjoint_into(lyot, wavelength, None, out.field_mut(), s)?)
     }
 }
 

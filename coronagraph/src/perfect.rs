@@ -105,27 +105,22 @@ impl Operator for PerfectCoronagraph {
         })
     }
 
-    fn forward_into(&self, input: &Wavefront, output: &mut Wavefront, s: &mut Scratch) -> OpResult {
+    fn forward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
         self.pupil
             .grid()
             .check_same(input.grid(), "PerfectCoronagraph::forward input")?;
         let s = s.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
         s.lyot.assign_from(input);
         self.project_out(&mut s.lyot);
-        output.retarget(*self.fft.output_grid_ref(), input.wavelength());
-        self.fft.forward_with_scratch(&s.lyot, output, &mut s.fft)
+        out.retarget(*self.fft.output_grid_ref(), input.wavelength());
+        self.fft.forward_with_scratch(&s.lyot, out, &mut s.fft)
     }
 
-    fn backward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        s: &mut Scratch,
-    ) -> OpResult {
+    fn backward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
         let s = s.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
-        output.retarget(*self.pupil.grid(), input.wavelength());
-        self.fft.backward_with_scratch(input, output, &mut s.fft)?;
-        self.project_out(output);
+        out.retarget(*self.pupil.grid(), input.wavelength());
+        self.fft.backward_with_scratch(input, out, &mut s.fft)?;
+        self.project_out(out);
         Ok(())
     }
 }

@@ -8,34 +8,10 @@ use num_complex::Complex64;
 use optics_core::testkit::random_field;
 use optics_core::{AmplitudeMask, Grid, Operator, Wavefront};
 
-fn inner(a: &Wavefront, b: &Wavefront) -> Complex64 {
-    a.field()
-        .iter()
-        .zip(b.field().iter())
-        .map(|(x, y)| x * y.conj())
-        .sum()
-}
-
-/// `<A x, y>` and `<x, A* y>` for random `x`, `y`; asserts they agree to 1e-12 relative.
+/// The dot-product test (1e-12 relative) and the scratch-reusing path against the allocating
+/// one, at the H band.
 fn assert_adjoint(op: &dyn Operator, seed: u64) {
-    let (gi, go) = (*op.input_grid(), *op.output_grid());
-    let x = Wavefront::from_field(random_field(gi.n(), seed), gi, 1.65e-6).unwrap();
-    let y = Wavefront::from_field(random_field(go.n(), seed + 1), go, 1.65e-6).unwrap();
-    let ax = op.forward(&x).unwrap();
-    let aty = op.backward(&y).unwrap();
-    let (lhs, rhs) = (inner(&ax, &y), inner(&x, &aty));
-    assert!(
-        (lhs - rhs).norm() <= 1e-12 * lhs.norm().max(rhs.norm()),
-        "<Ax, y> = {lhs}, <x, A*y> = {rhs}"
-    );
-    // The scratch-reusing path gives the same bytes as the allocating one.
-    let mut s = op.make_scratch();
-    let mut out = Wavefront::zeros(go, 1.0).unwrap();
-    for _ in 0..2 {
-        out.field_mut().fill(Complex64::new(f64::NAN, 1.0));
-        op.forward_into(&x, &mut out, &mut s).unwrap();
-        assert_eq!(out.field(), ax.field());
-    }
+    optics_core::testkit::assert_adjoint(op, 1.65e-6, seed, 1e-12);
 }
 
 fn small_aplc(p: usize, l: usize) -> Aplc {

@@ -91,17 +91,26 @@ impl PhaseScreen {
     }
 }
 
-impl Element for PhaseScreen {
-    fn grid(&self) -> &Grid {
-        &self.grid
-    }
-    fn forward_in_place(&self, wf: &mut Wavefront) -> Result<()> {
-        self.apply(wf, 1.0)
-    }
-    fn backward_in_place(&self, wf: &mut Wavefront) -> Result<()> {
-        self.apply(wf, -1.0)
-    }
+/// The [`Element`] impl of a phase-type element (a `grid` field and an `apply(wf, sign)` that
+/// multiplies by `exp(i sign phase)`): forward with `+1`, the adjoint with `-1`.
+macro_rules! phase_element {
+    ($t:ty) => {
+        impl $crate::operator::Element for $t {
+            fn grid(&self) -> &$crate::grid::Grid {
+                &self.grid
+            }
+            fn forward_in_place(&self, wf: &mut Wavefront) -> $crate::error::Result<()> {
+                self.apply(wf, 1.0)
+            }
+            fn backward_in_place(&self, wf: &mut Wavefront) -> $crate::error::Result<()> {
+                self.apply(wf, -1.0)
+            }
+        }
+    };
 }
+pub(crate) use phase_element;
+
+phase_element!(PhaseScreen);
 
 /// `E <- exp(i phase(m)) E` per pixel, `m` the map's value there (the one pass of every
 /// phase-type element; `phase` gives radians).

@@ -10,7 +10,6 @@
 
 use crate::error::{check_positive, Result};
 use crate::grid::Grid;
-use crate::operator::Element;
 use crate::wavefront::Wavefront;
 use ndarray::Array2;
 use std::f64::consts::PI;
@@ -158,17 +157,7 @@ impl OpdElement {
     }
 }
 
-impl Element for OpdElement {
-    fn grid(&self) -> &Grid {
-        &self.grid
-    }
-    fn forward_in_place(&self, wf: &mut Wavefront) -> Result<()> {
-        self.apply(wf, 1.0)
-    }
-    fn backward_in_place(&self, wf: &mut Wavefront) -> Result<()> {
-        self.apply(wf, -1.0)
-    }
-}
+crate::element::phase_element!(OpdElement);
 
 #[cfg(test)]
 mod tests {

@@ -148,24 +148,14 @@ impl<E: Element> Operator for E {
         self.grid()
     }
 
-    fn forward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        _scratch: &mut Scratch,
-    ) -> Result<()> {
-        output.assign_from(input);
-        self.forward_in_place(output)
+    fn forward_into(&self, input: &Wavefront, out: &mut Wavefront, _: &mut Scratch) -> Result<()> {
+        out.assign_from(input);
+        self.forward_in_place(out)
     }
 
-    fn backward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        _scratch: &mut Scratch,
-    ) -> Result<()> {
-        output.assign_from(input);
-        self.backward_in_place(output)
+    fn backward_into(&self, input: &Wavefront, out: &mut Wavefront, _: &mut Scratch) -> Result<()> {
+        out.assign_from(input);
+        self.backward_in_place(out)
     }
 
     fn as_element(&self) -> Option<&dyn Element> {
@@ -403,28 +393,12 @@ impl Operator for System {
 mod tests {
     use super::*;
     use crate::element::{AmplitudeMask, PhaseScreen};
+    use crate::testkit::inner_product;
     use crate::{Complex64, FftPropagator, MftPropagator};
     use ndarray::Array2;
 
     fn pseudo_random_field(grid: Grid, seed: u64) -> Wavefront {
-        // A fixed linear-congruential sequence: deterministic, no RNG dependency in unit tests.
-        let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        let field = Array2::from_shape_fn((grid.n(), grid.n()), |_| Complex64::new(next(), next()));
-        Wavefront::from_field(field, grid, 1.6e-6).unwrap()
-    }
-
-    fn inner(a: &Wavefront, b: &Wavefront) -> Complex64 {
-        a.field()
-            .iter()
-            .zip(b.field().iter())
-            .map(|(x, y)| x * y.conj())
-            .sum()
+        crate::testkit::random_wavefront(grid, 1.6e-6, seed)
     }
 
     fn coronagraph_like_system() -> System {
@@ -453,7 +427,7 @@ mod tests {
         let y = pseudo_random_field(*sys.output_grid(), 4);
         let ax = sys.forward(&x).unwrap();
         let aty = sys.backward(&y).unwrap();
-        let (lhs, rhs) = (inner(&ax, &y), inner(&x, &aty));
+        let (lhs, rhs) = (inner_product(&ax, &y), inner_product(&x, &aty));
         assert!(
             (lhs - rhs).norm() < 1e-12 * lhs.norm().max(1.0),
             "{lhs} vs {rhs}"

@@ -56,6 +56,20 @@ pub fn assert_field_close(a: &Array2<Complex64>, b: &Array2<Complex64>, tol: f64
     );
 }
 
+/// The workspace's proptest configuration: `cases` cases drawn from the fixed seed `seed` (every
+/// run draws the same cases, issue 12), failures persisted in `regressions` (a path relative
+/// to the crate, e.g. `"proptest-regressions/product.txt"`).
+pub fn fixed_seed_config(cases: u32, seed: u64, regressions: &'static str) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        failure_persistence: Some(Box::new(
+            proptest::test_runner::FileFailurePersistence::Direct(regressions),
+        )),
+        ..ProptestConfig::default()
+    }
+}
+
 /// Strategy: a pupil size in `lo..=hi` and a seed.
 pub fn pupil_size_and_seed(lo: usize, hi: usize) -> impl Strategy<Value = (usize, u64)> {
     (lo..=hi, any::<u64>())

@@ -14,7 +14,6 @@ use optics_core::testkit::{
 };
 use optics_core::{FftPropagator, Grid, Operator, Precision, Wavefront};
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
 /// f32 tolerance, relative to the peak of the f64 result: f32 rounding (6e-8) times the
 /// growth of a length-N FFT's error (~ sqrt(log2 N)) and the conversions, with margin.
@@ -26,15 +25,7 @@ fn field(p: usize, seed: u64) -> Wavefront {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 12,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0102),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/fft_fast_paths.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(12, 0x5eed0102, "proptest-regressions/fft_fast_paths.txt"))]
 
     #[test]
     fn fused_forward_equals_the_naive_dft(p in 20usize..44, extra in 0usize..30, seed in any::<u64>()) {
@@ -168,15 +159,7 @@ fn several_blocks_and_groups_in_both_precisions() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 8,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0102),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/fft_fast_paths.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(8, 0x5eed0102, "proptest-regressions/fft_fast_paths.txt"))]
 
     /// The in-place forward kernel (f64 wavefronts, f32 arrays) overwrites whatever the output
     /// held, the zero columns of a padded transform included, at even `N` (input factor as a

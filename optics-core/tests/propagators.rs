@@ -6,22 +6,13 @@ use num_complex::Complex64;
 use optics_core::testkit::{assert_field_close, naive_dft, random_field};
 use optics_core::{FftPropagator, FocalPoints, Grid, MftPropagator, Operator, Wavefront};
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
 fn inner(a: &Array2<Complex64>, b: &Array2<Complex64>) -> Complex64 {
     a.iter().zip(b.iter()).map(|(x, y)| x.conj() * y).sum()
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 24,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0101),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/propagators.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(24, 0x5eed0101, "proptest-regressions/propagators.txt"))]
 
     #[test]
     fn fft_is_unitary_and_equals_the_naive_dft(p in 3usize..14, q in 2usize..5, seed in any::<u64>()) {

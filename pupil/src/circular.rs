@@ -55,18 +55,9 @@ mod tests {
     use super::*;
     use crate::grey::open_area;
     use proptest::prelude::*;
-    use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
     proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 6,
-            // Fixed seed: every run draws the same cases (issue 12).
-            rng_seed: RngSeed::Fixed(0x5eed0202),
-            failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-                "proptest-regressions/circular.txt",
-            ))),
-            ..ProptestConfig::default()
-        })]
+        #![proptest_config(optics_core::testkit::fixed_seed_config(6, 0x5eed0202, "proptest-regressions/circular.txt"))]
         /// Issue 2: the grey pupil's area equals pi (D/2)^2 to 1e-4 relative for any
         /// supersampling >= 4 (here on the paper's 512-pixel pupil).
         #[test]

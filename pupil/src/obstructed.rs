@@ -350,7 +350,6 @@ mod tests {
     use super::*;
     use crate::grey::open_area;
     use proptest::prelude::*;
-    use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
     #[test]
     fn regression_pin_gpi_pupil_area_and_physics_of_the_vanes() {
@@ -408,15 +407,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig {
-            cases: 8,
-            // Fixed seed: every run draws the same cases (issue 12).
-            rng_seed: RngSeed::Fixed(0x5eed0201),
-            failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-                "proptest-regressions/obstructed.txt",
-            ))),
-            ..ProptestConfig::default()
-        })]
+        #![proptest_config(optics_core::testkit::fixed_seed_config(8, 0x5eed0201, "proptest-regressions/obstructed.txt"))]
         /// The analytic area agrees with the binned mask for any vane width and obscuration.
         #[test]
         fn analytic_area_matches_binning(w in 0.001f64..0.05, inner in 0.15f64..0.4, n in 96usize..160) {

@@ -134,24 +134,19 @@ impl Operator for SccModel {
         Scratch::new(self.make_operator_scratch())
     }
 
-    fn forward_into(&self, input: &Wavefront, output: &mut Wavefront, s: &mut Scratch) -> OpResult {
+    fn forward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
         self.grid.check_same(input.grid(), "SCC forward input")?;
         let s = &mut s.get_mut::<SccOperatorScratch>("SccModel")?.image;
         self.lyot_windows(input.field(), true, &mut s.lyot)?;
-        output.retarget(self.image_grid, input.wavelength());
+        out.retarget(self.image_grid, input.wavelength());
         let (lyot, hole) = (&s.lyot.pupil, Some(&s.lyot.hole));
-        Ok(self.focal_field_into(lyot, hole, &mut s.transform, output.field_mut())?)
+        Ok(self.focal_field_into(lyot, hole, &mut s.transform, out.field_mut())?)
     }
 
-    fn backward_into(
-        &self,
-        input: &Wavefront,
-        output: &mut Wavefront,
-        s: &mut Scratch,
-    ) -> OpResult {
-        output.retarget(self.grid, input.wavelength());
+    fn backward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
+        out.retarget(self.grid, input.wavelength());
         let s = s.get_mut::<SccOperatorScratch>("SccModel")?;
-        Ok(self.adjoint_with_scratch(input, output, s)?)
+        Ok(self.adjoint_with_scratch(input, out, s)?)
     }
 }
 

@@ -13,7 +13,6 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::Grid;
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use rand::{Rng, SeedableRng};
 use scc::{Extractor, LinearResponse, ModeSynthesis, ReferenceHole, Region, SidebandReport};
 
@@ -47,15 +46,7 @@ fn random_case(n: usize, seed: u64) -> (Array2<f64>, Extractor, Region) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 24,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0402),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/fast_paths.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(24, 0x5eed0402, "proptest-regressions/fast_paths.txt"))]
 
     /// Restricted extraction = full extraction at the dark-hole pixels, to FFT rounding: both
     /// are the same linear operator computed by different FFT passes, so they differ by a few
@@ -110,15 +101,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 4,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0402),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/fast_paths.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(4, 0x5eed0402, "proptest-regressions/fast_paths.txt"))]
 
     /// The exact linear response equals half the difference of the full images of
     /// `E0 +- dE` (an exact identity for the bilinear `I-`: the straightforward path), for

@@ -8,7 +8,6 @@ use common::*;
 use ndarray::Array2;
 use num_complex::Complex64;
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use scc::{LinearResponse, ReferenceHole};
 
 #[test]
@@ -135,15 +134,7 @@ fn fast_linear_response_equals_straightforward_path_with_and_without_wrap() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 6,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0401),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/physics.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(6, 0x5eed0401, "proptest-regressions/physics.txt"))]
 
     /// I- of `P exp(i t psi)` is linear in `t` for small aberrations: the finite difference
     /// approaches the exact linear response, with an error of order `t`.

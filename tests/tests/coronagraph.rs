@@ -12,7 +12,6 @@ use num_complex::Complex64;
 use optics_core::testkit::{max_relative_difference, random_field};
 use optics_core::{AmplitudeMask, FftPropagator, Grid, Operator, Wavefront};
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
 const WL: f64 = 1.65e-6;
 
@@ -360,15 +359,7 @@ fn bad_coronagraph_input_is_rejected() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 6,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0302),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/coronagraph.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(6, 0x5eed0302, "proptest-regressions/coronagraph.txt"))]
     /// For any obscured pupil and mask, the design is an exact eigenfunction with an
     /// eigenvalue in (0, 1), and the Lyot field is linear in the entrance field.
     #[test]

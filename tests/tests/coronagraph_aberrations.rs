@@ -3,7 +3,6 @@
 use ndarray::Array2;
 use optics_core::{weighted_rms, Grid, PowerLawScreen, RmsBand, ZernikeBasis};
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
 /// Log-log slope of the azimuthally averaged power spectrum of a periodic `m x m` screen between
 /// `k_lo` and `k_hi` cycles per array.
@@ -192,15 +191,7 @@ fn removing_21_zernikes_leaves_no_projection_on_them() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 8,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0301),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/coronagraph_aberrations.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(8, 0x5eed0301, "proptest-regressions/coronagraph_aberrations.txt"))]
     /// For any seed, exponent and target, the rms is exact and the PSD slope fits.
     #[test]
     fn screens_hit_their_rms_and_slope(seed in any::<u64>(), exponent in -3.0f64..-1.0, rms in 1e-3f64..10.0) {

@@ -5,7 +5,6 @@ use dm::{Origin, SineWave, SineWaveSet};
 use optics_core::bessel::{j0, j1};
 use optics_core::{FocalPoints, Grid, Wavefront};
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 
 fn grey_pupil_field(p: usize) -> (Grid, ndarray::Array2<f64>) {
     let g = Grid::pupil_across(p).unwrap();
@@ -52,15 +51,7 @@ fn airy_rings_of_the_grey_pupil() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 12,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0303),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/psf.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(12, 0x5eed0303, "proptest-regressions/psf.txt"))]
 
     /// A sine wave's copies land at `cpa` lambda/D along its wave vector, with intensity ratio
     /// `(J1(a)/J0(a))^2` to 1%. The cpa is put on a dark ring of the star (the 10th to 19th,

@@ -4,7 +4,6 @@
 use dm::{Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use proptest::prelude::*;
-use proptest::test_runner::{FileFailurePersistence, RngSeed};
 use rand::{Rng, SeedableRng};
 use wfs::{EdgeLattice, EdgeRule, ShackHartmann, Slopes, UsedCriterion};
 
@@ -26,15 +25,7 @@ fn random_lattice_map(len: usize, seed: u64) -> Array2<f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 24,
-        // Fixed seed: every run draws the same cases (issue 12).
-        rng_seed: RngSeed::Fixed(0x5eed0501),
-        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
-            "proptest-regressions/slopes.txt",
-        ))),
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(optics_core::testkit::fixed_seed_config(24, 0x5eed0501, "proptest-regressions/slopes.txt"))]
 
     /// Closed form (gradient at the centre times two sincs) equals the numeric edge-integral
     /// slopes of the finely sampled sine (Simpson, 40 intervals per subaperture) to 1e-6 of the

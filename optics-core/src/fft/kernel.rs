@@ -388,9 +388,12 @@ impl<T: FftFloat> FftPropagator<T> {
         }
     }
 
-    /// `forward` core: the `P x P` input to the `N x N` output.
-    pub(super) fn forward_core<I: Sync, O: Send>(
+    /// The two-pass transform: [`Direction::Forward`], the `P x P` input to the `N x N`
+    /// output; [`Direction::Backward`] (the adjoint), the `N x N` input to the `P x P` pupil
+    /// window.
+    pub(super) fn core<I: Sync, O: Send>(
         &self,
+        direction: Direction,
         input: &[I],
         load: impl Fn(&I) -> Complex<T> + Sync,
         output: &mut [O],
@@ -398,45 +401,37 @@ impl<T: FftFloat> FftPropagator<T> {
         s: &mut FftScratch<T>,
     ) {
         let (p, n) = (self.p, self.n);
+        let (fft, m_in, pad_off, fin, keep_off, keep_len, fout) = match direction {
+            Direction::Forward => (
+                &self.forward_fft,
+                p,
+                self.offset,
+                self.forward_factor(),
+                0,
+                n,
+                &self.b,
+            ),
+            Direction::Backward => (
+                &self.inverse_fft,
+                n,
+                0,
+                InputFactor::Phases(&self.b_conj),
+                self.offset,
+                p,
+                &self.a_conj,
+            ),
+        };
         self.two_pass(
-            &self.forward_fft,
-            input,
-            p,
-            self.offset,
-            load,
-            self.forward_factor(),
-            output,
-            0,
-            n,
-            store,
-            &self.b,
-            s,
+            fft, input, m_in, pad_off, load, fin, output, keep_off, keep_len, store, fout, s,
         );
     }
+}
 
-    /// `backward` core: the `N x N` input to the `P x P` pupil window.
-    pub(super) fn backward_core<I: Sync, O: Send>(
-        &self,
-        input: &[I],
-        load: impl Fn(&I) -> Complex<T> + Sync,
-        output: &mut [O],
-        store: impl Fn(Complex<T>) -> O + Sync,
-        s: &mut FftScratch<T>,
-    ) {
-        let (p, n) = (self.p, self.n);
-        self.two_pass(
-            &self.inverse_fft,
-            input,
-            n,
-            0,
-            load,
-            InputFactor::Phases(&self.b_conj),
-            output,
-            self.offset,
-            p,
-            store,
-            &self.a_conj,
-            s,
-        );
-    }
+/// Which way [`FftPropagator`]'s two-pass transform goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Direction {
+    /// Pupil window to focal grid.
+    Forward,
+    /// Focal grid back to the pupil window (the adjoint).
+    Backward,
 }

@@ -69,7 +69,11 @@ use crate::error::{check_size, Error, ParamError, Result};
 use crate::grid::{Grid, Plane, MAX_GRID_SIZE};
 use crate::operator::{Operator, Scratch};
 use crate::wavefront::Wavefront;
-use kernel::{worker_block_len, Worker};
+use kernel::{
+    worker_block_len,
+    Direction::{Backward, Forward},
+    Worker,
+};
 use ndarray::Array2;
 use num_complex::{Complex, Complex64};
 use precision::{narrow, widen};
@@ -261,7 +265,7 @@ impl<T: FftFloat> FftPropagator<T> {
         let output = to.as_mut_slice();
         match T::as_working_mut(output) {
             Some(output) => self.forward_in_place(input, |v| narrow(*v), output, scratch),
-            None => self.forward_core(input, |v| narrow(*v), output, widen, scratch),
+            None => self.core(Forward, input, |v| narrow(*v), output, widen, scratch),
         }
         Ok(())
     }
@@ -294,7 +298,8 @@ impl<T: FftFloat> FftPropagator<T> {
         self.check_scratch(scratch)?;
         let input = standard(from.field(), "FftPropagator::intensity input", self.p)?;
         let output = standard_mut(out, "FftPropagator::intensity output", self.n)?;
-        self.forward_core(
+        self.core(
+            Forward,
             input,
             |v| narrow(*v),
             output,
@@ -332,7 +337,7 @@ impl<T: FftFloat> FftPropagator<T> {
         self.check_scratch(scratch)?;
         let input = standard(from.field(), "FftPropagator::backward input", self.n)?;
         let output = to.as_mut_slice();
-        self.backward_core(input, |v| narrow(*v), output, widen, scratch);
+        self.core(Backward, input, |v| narrow(*v), output, widen, scratch);
         Ok(())
     }
 

@@ -99,19 +99,32 @@ impl SccModel {
         pupil: &Array2<Complex64>,
         hole: Option<&Array2<Complex64>>,
         s: &mut TransformBuffers,
-        mut out: ArrayViewMut2<'_, Complex64>,
+        out: ArrayViewMut2<'_, Complex64>,
+    ) -> Result<()> {
+        let inv = 1.0 / self.n as f64;
+        self.write_image(pupil, hole, s, out, |t| t * inv)
+    }
+
+    /// The transform of two windows into `out` (`N x N`, `[ky, kx]`), each sample
+    /// `value(t[kx * N + ky])`.
+    fn write_image<T: Send + Sync>(
+        &self,
+        pupil: &Array2<Complex64>,
+        hole: Option<&Array2<Complex64>>,
+        s: &mut TransformBuffers,
+        mut out: ArrayViewMut2<'_, T>,
+        value: impl Fn(Complex64) -> T + Sync,
     ) -> Result<()> {
         let n = self.n;
-        self.check_image("SCC focal field", out.dim())?;
+        self.check_image("SCC image", out.dim())?;
         self.transform_into(pupil, hole, s)?;
         let t = &s.spectrum;
-        let inv = 1.0 / n as f64;
         out.axis_iter_mut(Axis(0))
             .into_par_iter()
             .enumerate()
             .for_each(|(ky, mut row)| {
                 for (kx, v) in row.iter_mut().enumerate() {
-                    *v = t[kx * n + ky] * inv;
+                    *v = value(t[kx * n + ky]);
                 }
             });
         Ok(())
@@ -147,20 +160,8 @@ impl SccModel {
         s: &mut TransformBuffers,
         out: &mut Array2<f64>,
     ) -> Result<()> {
-        let n = self.n;
-        self.check_image("SCC image", out.dim())?;
-        self.transform_into(pupil, hole, s)?;
-        let t = &s.spectrum;
-        let inv = 1.0 / (n as f64 * n as f64);
-        out.axis_iter_mut(Axis(0))
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(ky, mut row)| {
-                for (kx, v) in row.iter_mut().enumerate() {
-                    *v = t[kx * n + ky].norm_sqr() * inv;
-                }
-            });
-        Ok(())
+        let inv = 1.0 / (self.n as f64 * self.n as f64);
+        self.write_image(pupil, hole, s, out.view_mut(), |t| t.norm_sqr() * inv)
     }
 
     /// The SCC image of an entrance field (hole open or closed) into `out` (`N x N`), through
