@@ -136,7 +136,7 @@ impl Experiment for Slopes {
             used_subapertures: sensor.n_used(),
             origin: config.origin,
             lattice_intervals: config.lattice_intervals,
-            waves: set.waves.len(),
+            waves: set.waves().len(),
             closed_form_rms_rad_per_d: closed.rms(),
             max_abs_closed_minus_numeric: diff,
             slope_units: "radians of phase per pupil diameter D",
@@ -150,7 +150,7 @@ impl Experiment for Slopes {
             summary: format!(
                 "slopes: {} used subapertures of {n}x{n}, {} wave(s), rms {:.4e} rad/D, closed vs numeric max |diff| {:.2e}",
                 sensor.n_used(),
-                set.waves.len(),
+                set.waves().len(),
                 closed.rms(),
                 diff,
             ),

@@ -130,10 +130,10 @@ impl SlopesConfig {
         let mut waves: Vec<SineWave> = Vec::new();
         for (i, spec) in self.waves.iter().enumerate() {
             let w = spec.wave(&format!("waves[{i}]"))?;
-            if w.cpa >= nyquist {
+            if w.cpa() >= nyquist {
                 return Err(config_error(
                     format!("waves[{i}].cpa"),
-                    w.cpa,
+                    w.cpa(),
                     format!(
                         "< {nyquist} (the Nyquist frequency of {} subapertures across)",
                         self.subapertures_across
@@ -142,10 +142,10 @@ impl SlopesConfig {
             }
             if let Some(n) = self.dm_actuators_across {
                 let dm_nyquist = n as f64 / 2.0;
-                if w.cpa >= dm_nyquist {
+                if w.cpa() >= dm_nyquist {
                     return Err(config_error(
                         format!("waves[{i}].cpa"),
-                        w.cpa,
+                        w.cpa(),
                         format!(
                             "< {dm_nyquist} (the Nyquist frequency of the {n}x{n}-actuator DM)"
                         ),

@@ -40,7 +40,7 @@ pub use config::{
     HoleConfig, PhotonNoiseConfig, PlateConfig, RegularisationChoice, SccConfig, SweepConfig,
     Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
 };
-pub use physics::{aberrations, science_image, setup, Setup};
+pub use physics::{aberrations, pupil_optics, science_image, setup, Setup};
 pub use run::{run, CorrectionStep, NoProgress, Progress};
 pub use summary::{
     DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary, SidebandSummary, StepTimes,
