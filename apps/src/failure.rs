@@ -1,4 +1,4 @@
-//! How a failed run ends (issue 12 section 5): exit code 2 for bad input, 1 for a failure at
+//! How a failed run ends: exit code 2 for bad input, 1 for a failure at
 //! run time. The class comes from the error's type, never from its message: a config that
 //! cannot be read or parsed, or a check of the CLI's own, is a [`BadInput`]; the library
 //! crates' parameter errors (what the `validate()` functions and the constructors return for a

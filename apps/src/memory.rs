@@ -1,4 +1,4 @@
-//! The memory limit every experiment checks its peak-memory estimate against (issue 12): the
+//! The memory limit every experiment checks its peak-memory estimate against: the
 //! machine's available memory (`MemAvailable` of `/proc/meminfo` on Linux; no machine limit
 //! where it cannot be read) and the `--max-memory` option, whichever is lower.
 //!
