@@ -184,7 +184,7 @@ pub enum Error {
 
 impl Error {
     /// A domain crate's failure inside an operator call, in optics-core's type: what the domain
-    /// crates' conversions to [`Error`] give for an error that does not wrap one of
+    /// crates' conversions to [`enum@Error`] give for an error that does not wrap one of
     /// optics-core's (an operator checks its grids first, so in practice only optics-core's
     /// own errors reach there).
     pub fn in_operator(context: &'static str, error: impl fmt::Display) -> Self {

@@ -5,7 +5,7 @@
 //! (`snwfc scc`) shares.
 //!
 //! Every choice is a serde enum (an unknown spelling fails at parse time with serde's
-//! "expected one of"); the numeric bounds are declared in [`super::bounds`].
+//! "expected one of"); the numeric bounds are declared in [`crate::bounds`].
 
 use optics_core::{Precision, RmsBand};
 use serde::{Deserialize, Serialize};
