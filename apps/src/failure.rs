@@ -47,28 +47,16 @@ fn is_bad_input(e: &(dyn StdError + 'static)) -> bool {
     if e.is::<BadInput>() || e.is::<optics_core::ParamError>() {
         return true;
     }
-    if let Some(e) = e.downcast_ref::<snwfc::Error>() {
-        return experiment(e);
-    }
-    if let Some(e) = e.downcast_ref::<scc::Error>() {
-        return self_coherent(e);
-    }
-    if let Some(e) = e.downcast_ref::<coronagraph::Error>() {
-        return coronagraph_input(e);
-    }
-    if let Some(e) = e.downcast_ref::<wfs::Error>() {
-        return sensor(e);
-    }
-    if let Some(e) = e.downcast_ref::<dm::Error>() {
-        return mirror(e);
-    }
-    if let Some(e) = e.downcast_ref::<pupil::Error>() {
-        return aperture(e);
-    }
-    if let Some(e) = e.downcast_ref::<optics_core::Error>() {
-        return core(e);
-    }
-    false
+    // Each crate's error, opened by its own classifier (the type is the classifier's argument).
+    e.downcast_ref()
+        .map(experiment)
+        .or_else(|| e.downcast_ref().map(self_coherent))
+        .or_else(|| e.downcast_ref().map(coronagraph_input))
+        .or_else(|| e.downcast_ref().map(sensor))
+        .or_else(|| e.downcast_ref().map(mirror))
+        .or_else(|| e.downcast_ref().map(aperture))
+        .or_else(|| e.downcast_ref().map(core))
+        .unwrap_or(false)
 }
 
 // The wrappers are `#[error(transparent)]`: their `source()` skips the wrapped error, so each

@@ -72,6 +72,23 @@ fn check_only(python: &Path, dir: &Path, rows: &str) -> (i32, Vec<String>) {
     (out.status.code().unwrap_or(-1), failures)
 }
 
+/// Writes `bad` as the `ref.json` of `row` in `dir`, runs the check-only mode on `rows` and
+/// asserts that it stops the timing (exit code 3) with one failure, which contains `needle`.
+fn assert_perturbed_ref_fails(
+    python: &Path,
+    dir: &Path,
+    row: &str,
+    bad: &serde_json::Value,
+    rows: &str,
+    needle: &str,
+) {
+    std::fs::write(dir.join(row).join("ref.json"), bad.to_string()).unwrap();
+    let (code, failures) = check_only(python, dir, rows);
+    assert_eq!(code, 3, "a perturbed reference must fail: {failures:?}");
+    assert_eq!(failures.len(), 1, "{failures:?}");
+    assert!(failures[0].contains(needle), "{failures:?}");
+}
+
 fn venv_python() -> Option<PathBuf> {
     let p = repo().join("bench/compare/.venv/bin/python");
     if p.exists() {
@@ -120,13 +137,14 @@ fn exported_psf_reference_is_the_library_psf_and_scripts_check_it() {
     // A reference peak off by 1e-5 (ten times the tolerance) must stop the timing.
     let mut bad = r.clone();
     bad["peak"] = serde_json::json!(peak * (1.0 + 1e-5));
-    std::fs::write(d.join("ref.json"), bad.to_string()).unwrap();
-    let (code, failures) = check_only(&python, dir.path(), "psf_512_in_2048");
-    assert_eq!(code, 3, "a perturbed reference must fail");
-    assert_eq!(failures.len(), 1, "{failures:?}");
-    assert!(
-        failures[0].contains("psf_512_in_2048: peak"),
-        "{failures:?}"
+    let rows = "psf_512_in_2048";
+    assert_perturbed_ref_fails(
+        &python,
+        dir.path(),
+        rows,
+        &bad,
+        rows,
+        "psf_512_in_2048: peak",
     );
 }
 
@@ -165,18 +183,8 @@ fn exported_slopes_are_the_library_slopes_and_scripts_check_them() {
     // One slope off by 1e-4 of the largest: the closed-form row fails, the numeric one passes.
     let mut bad = closed.clone();
     bad["sx"][100] = serde_json::json!(s.x[100] + 1e-4 * max);
-    std::fs::write(
-        dir.path().join("shwfs_slopes_closed_form/ref.json"),
-        bad.to_string(),
-    )
-    .unwrap();
-    let (code, failures) = check_only(&python, dir.path(), rows);
-    assert_eq!(code, 3);
-    assert_eq!(failures.len(), 1, "{failures:?}");
-    assert!(
-        failures[0].contains("shwfs_slopes_closed_form"),
-        "{failures:?}"
-    );
+    let row = "shwfs_slopes_closed_form";
+    assert_perturbed_ref_fails(&python, dir.path(), row, &bad, rows, row);
 }
 
 #[test]

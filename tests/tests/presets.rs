@@ -17,39 +17,45 @@ fn shipped<T: serde::de::DeserializeOwned>(name: &str) -> T {
     toml::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
-/// The shipped file `name` parsed as `T` equals `preset`; returns the preset.
-fn same<T: serde::de::DeserializeOwned + PartialEq + std::fmt::Debug>(name: &str, preset: T) -> T {
+/// The shipped file `name` parsed as `T` equals `preset`, and `check` accepts it.
+fn same<T, R, E>(name: &str, preset: T, check: impl FnOnce(&T) -> Result<R, E>)
+where
+    T: serde::de::DeserializeOwned + PartialEq + std::fmt::Debug,
+    E: std::fmt::Debug,
+{
     assert_eq!(shipped::<T>(name), preset, "configs/{name}");
-    preset
+    if let Err(e) = check(&preset) {
+        panic!("configs/{name} does not validate: {e:?}");
+    }
 }
 
 #[test]
 fn every_shipped_config_is_its_preset_and_validates() {
-    same("airy-ring.toml", NullConfig::airy_ring())
-        .validate()
-        .unwrap();
-    same("dark-ring.toml", NullConfig::dark_ring())
-        .validate()
-        .unwrap();
-    same("psf-clear.toml", PsfConfig::clear())
-        .validate()
-        .unwrap();
-    same("lab.toml", LabConfig::paper()).validate().unwrap();
-    same("slopes-lab.toml", SlopesConfig::lab())
-        .setup()
-        .unwrap();
-    same("slopes-2.5cpa.toml", SlopesConfig::single_wave())
-        .setup()
-        .unwrap();
-    same("gpi-aplc.toml", CoronagraphConfig::gpi_paper())
-        .validate()
-        .unwrap();
-    same("scc-gpi.toml", SccConfig::default())
-        .validate()
-        .unwrap();
-    same("scc-small.toml", SccConfig::small())
-        .validate()
-        .unwrap();
+    same(
+        "airy-ring.toml",
+        NullConfig::airy_ring(),
+        NullConfig::validate,
+    );
+    same(
+        "dark-ring.toml",
+        NullConfig::dark_ring(),
+        NullConfig::validate,
+    );
+    same("psf-clear.toml", PsfConfig::clear(), PsfConfig::validate);
+    same("lab.toml", LabConfig::paper(), LabConfig::validate);
+    same("slopes-lab.toml", SlopesConfig::lab(), SlopesConfig::setup);
+    same(
+        "slopes-2.5cpa.toml",
+        SlopesConfig::single_wave(),
+        SlopesConfig::setup,
+    );
+    same(
+        "gpi-aplc.toml",
+        CoronagraphConfig::gpi_paper(),
+        CoronagraphConfig::validate,
+    );
+    same("scc-gpi.toml", SccConfig::default(), SccConfig::validate);
+    same("scc-small.toml", SccConfig::small(), SccConfig::validate);
     let files = std::fs::read_dir(format!("{}/../configs", env!("CARGO_MANIFEST_DIR")))
         .unwrap()
         .filter(|e| {
