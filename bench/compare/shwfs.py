@@ -38,13 +38,17 @@ def closed_form(ref):
 
 def run_closed(d, ctx):
     ref = load_json(d)
-    f = closed_form(ref)
-    sx, sy = f()
+    return check_and_time(ctx, "shwfs_slopes_closed_form", ref, closed_form(ref), "vectorised closed form")
+
+
+def check_and_time(ctx, row, ref, slopes, how):
+    """Checks `slopes()` against our slopes in `ref` (row `row`), then times it unless check-only."""
+    sx, sy = slopes()
     ours = np.concatenate([ref["sx"], ref["sy"]])
-    ctx.check("shwfs_slopes_closed_form", "slopes max|diff|/max", rel(ours, np.concatenate([sx, sy])), 1e-6)
+    ctx.check(row, "slopes max|diff|/max", rel(ours, np.concatenate([sx, sy])), 1e-6)
     if ctx.check_only:
         return []
-    return [ctx.result("shwfs_slopes_closed_form", f"numpy {np.__version__} vectorised closed form", f, repeats=max(ctx.repeats, 50))]
+    return [ctx.result(row, f"numpy {np.__version__} {how}", slopes, repeats=max(ctx.repeats, 50))]
 
 
 def simpson(m):
@@ -70,12 +74,7 @@ def run_numeric(d, ctx):
         sy = (phase[(r0 + m)[:, None], ck] - phase[r0[:, None], ck]) @ w
         return sx * scale, sy * scale
 
-    sx, sy = slopes()
-    ours = np.concatenate([ref["sx"], ref["sy"]])
-    ctx.check("shwfs_slopes_numeric", "slopes max|diff|/max", rel(ours, np.concatenate([sx, sy])), 1e-6)
-    if ctx.check_only:
-        return []
-    return [ctx.result("shwfs_slopes_numeric", f"numpy {np.__version__} fancy-indexed edge integrals", slopes, repeats=max(ctx.repeats, 50))]
+    return check_and_time(ctx, "shwfs_slopes_numeric", ref, slopes, "fancy-indexed edge integrals")
 
 
 ROWS = {"shwfs_slopes_closed_form": run_closed, "shwfs_slopes_numeric": run_numeric}
