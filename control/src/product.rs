@@ -6,36 +6,20 @@
 
 const LANES: usize = 8;
 
-/// `sum a_i b_i` with eight running sums (module docs).
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+/// `sum a_i b_i` with eight running sums (module docs), every product and sum in f64: `a` is
+/// the stored solution's row, f64 or f32 (widened exactly).
+pub(crate) fn dot<T: Copy + Into<f64>>(a: &[T], b: &[f64]) -> f64 {
     let mut acc = [0.0f64; LANES];
     let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
     let (ra, rb) = (ca.remainder(), cb.remainder());
     for (x, y) in ca.zip(cb) {
         for k in 0..LANES {
-            acc[k] += x[k] * y[k];
+            acc[k] += x[k].into() * y[k];
         }
     }
     let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
     for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
-    }
-    s
-}
-
-/// [`dot`] of f32 values with f64 ones, every product and sum in f64.
-pub(crate) fn dot_f32(a: &[f32], b: &[f64]) -> f64 {
-    let mut acc = [0.0f64; LANES];
-    let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, y) in ca.zip(cb) {
-        for k in 0..LANES {
-            acc[k] += x[k] as f64 * y[k];
-        }
-    }
-    let mut s = ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
-    for (x, y) in ra.iter().zip(rb) {
-        s += *x as f64 * y;
+        s += (*x).into() * y;
     }
     s
 }
@@ -72,7 +56,7 @@ mod tests {
             prop_assert!((dot(&a, &b) - plain).abs() <= bound);
             let a32: Vec<f32> = a.iter().map(|x| *x as f32).collect();
             let wide: Vec<f64> = a32.iter().map(|x| *x as f64).collect();
-            prop_assert_eq!(dot_f32(&a32, &b).to_bits(), dot(&wide, &b).to_bits());
+            prop_assert_eq!(dot(&a32, &b).to_bits(), dot(&wide, &b).to_bits());
         }
     }
 }

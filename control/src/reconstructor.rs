@@ -26,7 +26,7 @@
 use crate::controller::Estimator;
 use crate::error::{check_len, Error, Result};
 use crate::interaction::InteractionMatrix;
-use crate::product::{dot, dot_f32, single_threaded};
+use crate::product::{dot, single_threaded};
 use crate::regularisation::Regularisation;
 use faer::{Accum, Mat, MatRef, Par, Side};
 use optics_core::error::check_range;
@@ -158,7 +158,7 @@ impl Reconstructor {
     /// `out = S y` (one eight-sum dot product per mode, in parallel; no allocation; the same
     /// bytes for any thread count).
     pub fn apply_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
-        product_into(&self.data, self.modes, self.measurements, y, out, dot)
+        product_into(&self.data, self.modes, self.measurements, y, out)
     }
 
     /// `S y`, allocated.
@@ -200,19 +200,18 @@ impl ReconstructorF32 {
 
     /// `out = S y` as [`Reconstructor::apply_into`], reading the f32 copy.
     pub fn apply_into(&self, y: &[f64], out: &mut [f64]) -> Result<()> {
-        product_into(&self.data, self.modes, self.measurements, y, out, dot_f32)
+        product_into(&self.data, self.modes, self.measurements, y, out)
     }
 }
 
 /// `out = S y` for a row-major `S` of `modes` rows of `measurements` samples: one `dot` per
 /// row, in parallel (the same bytes for any thread count).
-fn product_into<T: Sync>(
+fn product_into<T: Copy + Into<f64> + Sync>(
     data: &[T],
     modes: usize,
     measurements: usize,
     y: &[f64],
     out: &mut [f64],
-    dot: fn(&[T], &[f64]) -> f64,
 ) -> Result<()> {
     check_len("measurement", measurements, y.len())?;
     check_len("mode estimate", modes, out.len())?;

@@ -78,10 +78,7 @@ impl MftPropagator {
             .check_same(from.grid(), "MftPropagator::forward input")?;
         self.output
             .check_same(to.grid(), "MftPropagator::forward output")?;
-        let one = Complex64::new(1.0, 0.0);
-        let zero = Complex64::new(0.0, 0.0);
-        general_mat_mul(one, &self.a, from.field(), zero, &mut s.forward);
-        general_mat_mul(one, &s.forward, &self.a_t, zero, &mut to.field_mut());
+        sandwich(&self.a, from, &self.a_t, &mut s.forward, to);
         Ok(())
     }
 
@@ -96,12 +93,23 @@ impl MftPropagator {
             .check_same(from.grid(), "MftPropagator::backward input")?;
         self.input
             .check_same(to.grid(), "MftPropagator::backward output")?;
-        let one = Complex64::new(1.0, 0.0);
-        let zero = Complex64::new(0.0, 0.0);
-        general_mat_mul(one, &self.a_h, from.field(), zero, &mut s.backward);
-        general_mat_mul(one, &s.backward, &self.a_conj, zero, &mut to.field_mut());
+        sandwich(&self.a_h, from, &self.a_conj, &mut s.backward, to);
         Ok(())
     }
+}
+
+/// `to = left from right`, the left product into `mid` (both directions' two matrix products).
+fn sandwich(
+    left: &Array2<Complex64>,
+    from: &Wavefront,
+    right: &Array2<Complex64>,
+    mid: &mut Array2<Complex64>,
+    to: &mut Wavefront,
+) {
+    let one = Complex64::new(1.0, 0.0);
+    let zero = Complex64::new(0.0, 0.0);
+    general_mat_mul(one, left, from.field(), zero, mid);
+    general_mat_mul(one, mid, right, zero, &mut to.field_mut());
 }
 
 impl Operator for MftPropagator {

@@ -237,14 +237,7 @@ impl Extractor {
                 }
             },
         );
-        // Split `out` into the per-column ranges.
-        let mut chunks: Vec<&mut [Complex64]> = Vec::with_capacity(ncols);
-        let mut rest = out;
-        for (_, s, e) in &self.mask_cols {
-            let (a, b) = rest.split_at_mut(e - s);
-            chunks.push(a);
-            rest = b;
-        }
+        let chunks = split_columns(out, &self.mask_cols);
         let rows = &*rows;
         chunks.into_par_iter().enumerate().for_each_init(
             || {
@@ -325,13 +318,7 @@ impl Extractor {
                     *d = line[*kx];
                 }
             });
-        let mut chunks: Vec<&mut [Complex64]> = Vec::with_capacity(nd);
-        let mut rest = out;
-        for (_, s, e) in &self.dh_cols {
-            let (a, b) = rest.split_at_mut(e - s);
-            chunks.push(a);
-            rest = b;
-        }
+        let chunks = split_columns(out, &self.dh_cols);
         let norm = 1.0 / (n as f64 * n as f64);
         let partial = &*partial;
         chunks
@@ -447,4 +434,20 @@ impl Extractor {
             .chain(values.iter().map(|v| v.im))
             .collect()
     }
+}
+
+/// `out` split into the per-column ranges `start..end` of `cols` (`(column, start, end)`, in
+/// order and contiguous), one mutable slice per column.
+fn split_columns<'a>(
+    out: &'a mut [Complex64],
+    cols: &[(usize, usize, usize)],
+) -> Vec<&'a mut [Complex64]> {
+    let mut chunks = Vec::with_capacity(cols.len());
+    let mut rest = out;
+    for (_, s, e) in cols {
+        let (a, b) = rest.split_at_mut(e - s);
+        chunks.push(a);
+        rest = b;
+    }
+    chunks
 }
