@@ -275,28 +275,23 @@ mod tests {
     #[test]
     fn phase_sum_matches_mode_maps() {
         let grid = Grid::pupil_across(24).unwrap();
+        // A rotated set and the separable (axis-aligned) one: the direct sum of the mode maps.
+        let cases: [(f64, fn(usize) -> f64, f64); 2] = [
+            (30.0, |i| (i as f64 * 0.37).sin(), 0.2),
+            (0.0, |i| (i as f64 * 0.91).cos(), 0.3),
+        ];
+        for (angle, coefficient, scale) in cases {
+            let set = FourierModeSet::half_nyquist(4, angle, 0.5).unwrap();
+            let coeffs: Vec<f64> = (0..set.len()).map(coefficient).collect();
+            let sum = set.phase(&grid, &coeffs, scale).unwrap();
+            let mut direct = Array2::<f64>::zeros((24, 24));
+            for (m, c) in set.modes().iter().zip(&coeffs) {
+                direct = direct + m.phase_map(&grid) * (scale * c);
+            }
+            let err = (&sum - &direct).iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            assert!(err < 1e-12, "angle {angle}: {err}");
+        }
         let set = FourierModeSet::half_nyquist(4, 30.0, 0.5).unwrap();
-        let coeffs: Vec<f64> = (0..set.len()).map(|i| (i as f64 * 0.37).sin()).collect();
-        let sum = set.phase(&grid, &coeffs, 0.2).unwrap();
-        let mut direct = Array2::<f64>::zeros((24, 24));
-        for (m, c) in set.modes().iter().zip(&coeffs) {
-            direct = direct + m.phase_map(&grid) * (0.2 * c);
-        }
-        let err = (&sum - &direct).iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        assert!(err < 1e-12, "{err}");
-        // A direct evaluation agrees with the separable one.
-        // The separable (axis-aligned) case agrees too.
-        let set0 = FourierModeSet::half_nyquist(4, 0.0, 0.5).unwrap();
-        let c0: Vec<f64> = (0..set0.len()).map(|i| (i as f64 * 0.91).cos()).collect();
-        let sum0 = set0.phase(&grid, &c0, 0.3).unwrap();
-        let mut direct0 = Array2::<f64>::zeros((24, 24));
-        for (m, c) in set0.modes().iter().zip(&c0) {
-            direct0 = direct0 + m.phase_map(&grid) * (0.3 * c);
-        }
-        let err0 = (&sum0 - &direct0)
-            .iter()
-            .fold(0.0f64, |a, v| a.max(v.abs()));
-        assert!(err0 < 1e-12, "{err0}");
         let m = set.modes()[3];
         let map = m.phase_map(&grid);
         assert!((map[[5, 7]] - m.value(grid.coord(7), grid.coord(5))).abs() < 1e-12);

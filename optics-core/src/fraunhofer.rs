@@ -193,6 +193,14 @@ mod tests {
 
     const LAMBDA_REF: f64 = 1.6e-6;
 
+    /// A focal grid of `n` pixels of `pixel_scale` lambda_ref/D, planned at [`LAMBDA_REF`].
+    fn focal_at_ref(n: usize, pixel_scale: f64) -> Grid {
+        Grid::focal(n, pixel_scale)
+            .unwrap()
+            .with_reference_wavelength(LAMBDA_REF)
+            .unwrap()
+    }
+
     /// A grey disc filling the pupil grid (8 x 8 sub-pixels per pixel).
     fn disc(g: &Grid) -> Array2<f64> {
         let s = 8;
@@ -236,10 +244,7 @@ mod tests {
     #[test]
     fn at_another_wavelength_it_is_the_naive_dft_on_the_rescaled_sampling() {
         let pupil = Grid::pupil_across(20).unwrap();
-        let focal = Grid::focal(40, 0.3)
-            .unwrap()
-            .with_reference_wavelength(LAMBDA_REF)
-            .unwrap();
+        let focal = focal_at_ref(40, 0.3);
         for lambda in [1.37e-6, 2.0 * LAMBDA_REF] {
             let prop = FraunhoferPropagator::new(&pupil, &focal, lambda).unwrap();
             assert!(!prop.uses_fft());
@@ -260,10 +265,7 @@ mod tests {
         // 16 px pupil, focal pixel 1/4 lambda_ref/D on 32 px: at lambda = lambda_ref / 2 a pixel
         // is half a lambda/D, a padding of exactly 32 = the focal side.
         let pupil = Grid::pupil_across(16).unwrap();
-        let focal = Grid::focal(32, 0.25)
-            .unwrap()
-            .with_reference_wavelength(LAMBDA_REF)
-            .unwrap();
+        let focal = focal_at_ref(32, 0.25);
         let prop = FraunhoferPropagator::new(&pupil, &focal, 0.5 * LAMBDA_REF).unwrap();
         assert!(prop.uses_fft());
         let x = random_wavefront(pupil, 0.5 * LAMBDA_REF, 8);
@@ -296,10 +298,7 @@ mod tests {
         // lambda_ref/D pixels.
         let pupil = Grid::pupil_across(64).unwrap();
         let amplitude = disc(&pupil);
-        let focal = Grid::focal(96, 1.0 / 32.0)
-            .unwrap()
-            .with_reference_wavelength(LAMBDA_REF)
-            .unwrap();
+        let focal = focal_at_ref(96, 1.0 / 32.0);
         let band = [1.4e-6, LAMBDA_REF, 1.8e-6];
         let props = FraunhoferPropagator::for_band(&pupil, &focal, &band).unwrap();
         let mut broadband = Array2::<f64>::zeros((96, 96));

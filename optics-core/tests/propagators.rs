@@ -11,16 +11,24 @@ fn inner(a: &Array2<Complex64>, b: &Array2<Complex64>) -> Complex64 {
     a.iter().zip(b.iter()).map(|(x, y)| x.conj() * y).sum()
 }
 
+/// A random field on a `p`-pixel pupil, the FFT propagator padding it to `p * q`, and the
+/// field's forward transform by the allocating path.
+fn random_fft(p: usize, q: usize, seed: u64) -> (Grid, Wavefront, FftPropagator, Wavefront) {
+    let g = Grid::pupil_across(p).unwrap();
+    let wf = Wavefront::from_field(random_field(p, seed), g, 1e-6).unwrap();
+    let fft = FftPropagator::new(&g, p * q).unwrap();
+    let mut out = fft.output_wavefront(1e-6).unwrap();
+    fft.forward_into(&wf, &mut out, &mut Operator::make_scratch(&fft))
+        .unwrap();
+    (g, wf, fft, out)
+}
+
 proptest! {
     #![proptest_config(optics_core::testkit::fixed_seed_config(24, 0x5eed0101, "proptest-regressions/propagators.txt"))]
 
     #[test]
     fn fft_is_unitary_and_equals_the_naive_dft(p in 3usize..14, q in 2usize..5, seed in any::<u64>()) {
-        let g = Grid::pupil_across(p).unwrap();
-        let wf = Wavefront::from_field(random_field(p, seed), g, 1e-6).unwrap();
-        let fft = FftPropagator::new(&g, p * q).unwrap();
-        let mut out = fft.output_wavefront(1e-6).unwrap();
-        fft.forward_into(&wf, &mut out, &mut Operator::make_scratch(&fft)).unwrap();
+        let (_, wf, fft, out) = random_fft(p, q, seed);
         let rel = (out.power() - wf.power()).abs() / wf.power();
         prop_assert!(rel < 1e-10, "Parseval broken: {rel:e}");
         let reference = naive_dft(&wf, fft.output_grid());
@@ -29,13 +37,9 @@ proptest! {
 
     #[test]
     fn mft_is_unitary_on_the_fft_sampling_and_equals_the_fft(p in 3usize..14, q in 2usize..5, seed in any::<u64>()) {
-        let g = Grid::pupil_across(p).unwrap();
-        let wf = Wavefront::from_field(random_field(p, seed), g, 1e-6).unwrap();
-        let fft = FftPropagator::new(&g, p * q).unwrap();
+        let (g, wf, fft, a) = random_fft(p, q, seed);
         let mft = MftPropagator::new(&g, fft.output_grid()).unwrap();
-        let mut a = fft.output_wavefront(1e-6).unwrap();
         let mut b = fft.output_wavefront(1e-6).unwrap();
-        fft.forward_into(&wf, &mut a, &mut Operator::make_scratch(&fft)).unwrap();
         mft.forward_into(&wf, &mut b, &mut Operator::make_scratch(&mft)).unwrap();
         let rel = (b.power() - wf.power()).abs() / wf.power();
         prop_assert!(rel < 1e-10, "MFT Parseval broken: {rel:e}");
@@ -74,11 +78,7 @@ proptest! {
 
     #[test]
     fn with_scratch_paths_agree_with_allocating_paths_despite_junk(p in 4usize..12, q in 2usize..4, seed in any::<u64>()) {
-        let g = Grid::pupil_across(p).unwrap();
-        let wf = Wavefront::from_field(random_field(p, seed), g, 1e-6).unwrap();
-        let fft = FftPropagator::new(&g, p * q).unwrap();
-        let mut clean = fft.output_wavefront(1e-6).unwrap();
-        fft.forward_into(&wf, &mut clean, &mut Operator::make_scratch(&fft)).unwrap();
+        let (g, wf, fft, clean) = random_fft(p, q, seed);
         // Junk scratch: fill it by running on an unrelated field first.
         let mut scratch = fft.make_scratch();
         let junk = Wavefront::from_field(random_field(p, seed ^ 0xdead), g, 1e-6).unwrap();

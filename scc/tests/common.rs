@@ -8,6 +8,11 @@ use num_complex::Complex64;
 use optics_core::{AmplitudeMask, Grid};
 use scc::{classical_lyot, HalfDarkHole, ReferenceHole, Region, SccModel};
 
+/// The SCC hole at `separation_d` from the stop centre, `diameter_d` across, at `angle_deg`.
+pub fn reference_hole(separation_d: f64, diameter_d: f64, angle_deg: f64) -> ReferenceHole {
+    ReferenceHole::new(separation_d, diameter_d, angle_deg).unwrap()
+}
+
 /// A clear circular pupil of `p` pixels, Lyot stop undersized to `stop` of the pupil, an
 /// occulting disk of `fpm` lambda/D, a hole, an `n`-pixel image.
 pub fn lyot_model(p: usize, n: usize, stop: f64, fpm: f64, hole: ReferenceHole) -> SccModel {

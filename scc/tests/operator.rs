@@ -5,24 +5,18 @@
 
 mod common;
 
-use common::{field, half_dh, lyot_model, phase_screen, rel};
+use common::{field, half_dh, lyot_model, phase_screen, reference_hole, rel};
 use dm::FourierModeSet;
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::testkit::{assert_adjoint, random_field};
 use optics_core::{Operator, Wavefront};
-use scc::{LinearResponse, ReferenceHole};
+use scc::LinearResponse;
 
 #[test]
 fn scc_camera_has_an_adjoint() {
     for angle in [0.0, 30.0] {
-        let model = lyot_model(
-            24,
-            96,
-            0.95,
-            3.0,
-            ReferenceHole::new(1.5, 0.1, angle).unwrap(),
-        );
+        let model = lyot_model(24, 96, 0.95, 3.0, reference_hole(1.5, 0.1, angle));
         // The dot-product test, and `forward_into` / `backward_into` twice with one scratch
         // into junk-filled outputs equal to the allocating calls bit for bit (the image
         // transform's buffers are the scratch's: the second call finds the first's data).
@@ -40,13 +34,7 @@ fn scc_camera_has_an_adjoint() {
 
 #[test]
 fn interaction_matrix_column_from_the_operator_equals_the_linear_response() {
-    let model = lyot_model(
-        32,
-        128,
-        0.95,
-        3.0,
-        ReferenceHole::new(1.5, 0.08, 0.0).unwrap(),
-    );
+    let model = lyot_model(32, 128, 0.95, 3.0, reference_hole(1.5, 0.08, 0.0));
     let region = half_dh(&model, 2.0, 10.0, 10.0);
     let ex = model.extractor(&region).unwrap();
     let e0 = field(&model, &phase_screen(&model, 0.05, 8.0, 3));
@@ -80,13 +68,7 @@ fn interaction_matrix_column_from_the_operator_equals_the_linear_response() {
 
 #[test]
 fn the_frame_path_with_reused_buffers_gives_the_allocating_image_bit_for_bit() {
-    let model = lyot_model(
-        24,
-        96,
-        0.95,
-        3.0,
-        ReferenceHole::new(1.5, 0.1, 20.0).unwrap(),
-    );
+    let model = lyot_model(24, 96, 0.95, 3.0, reference_hole(1.5, 0.1, 20.0));
     let (a, b) = (
         field(&model, &phase_screen(&model, 0.05, 6.0, 1)),
         field(&model, &phase_screen(&model, 0.08, 4.0, 2)),

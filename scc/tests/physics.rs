@@ -8,18 +8,12 @@ use common::*;
 use ndarray::Array2;
 use num_complex::Complex64;
 use proptest::prelude::*;
-use scc::{LinearResponse, ReferenceHole};
+use scc::LinearResponse;
 
 #[test]
 fn i_minus_is_the_product_of_speckle_and_reference_fields_when_the_lobe_is_whole() {
     // Beam ratio 6: the lobe (1.7 + 0.55 D) fits the +-3 D sampled, and the mask holds it all.
-    let model = lyot_model(
-        32,
-        192,
-        0.9,
-        3.0,
-        ReferenceHole::new(1.7, 0.1, 0.0).unwrap(),
-    );
+    let model = lyot_model(32, 192, 0.9, 3.0, reference_hole(1.7, 0.1, 0.0));
     assert!(!model.sideband().wraps);
     assert!(model.sideband().mask_radius_d >= model.sideband().lobe_radius_d - 1e-12);
     let phase = phase_screen(&model, 0.05, 8.0, 3);
@@ -48,25 +42,13 @@ fn i_minus_is_the_product_of_speckle_and_reference_fields_when_the_lobe_is_whole
 
 #[test]
 fn paper_sampling_wraps_and_is_reported() {
-    let model = lyot_model(
-        64,
-        256,
-        0.983,
-        5.6,
-        ReferenceHole::new(1.5, 0.054, 0.0).unwrap(),
-    );
+    let model = lyot_model(64, 256, 0.983, 5.6, reference_hole(1.5, 0.054, 0.0));
     let sb = *model.sideband();
     assert!(sb.wraps, "{sb:?}");
     assert!(sb.reach_d > 2.0 && sb.reach_d < 2.1, "{sb:?}");
     assert!(sb.warning().unwrap().contains("wraps"));
     // On the diagonal it does not wrap at the same sampling.
-    let diag = lyot_model(
-        64,
-        256,
-        0.983,
-        5.6,
-        ReferenceHole::new(1.5, 0.054, 45.0).unwrap(),
-    );
+    let diag = lyot_model(64, 256, 0.983, 5.6, reference_hole(1.5, 0.054, 45.0));
     assert!(!diag.sideband().wraps);
 }
 
@@ -101,34 +83,16 @@ fn check_fast_equals_straightforward(model: &scc::SccModel, seed: u64) {
 fn fast_linear_response_equals_straightforward_path_with_and_without_wrap() {
     // Wrapping (beam ratio 4, hole at 1.5 D along x) and not (beam ratio 6).
     check_fast_equals_straightforward(
-        &lyot_model(
-            48,
-            192,
-            0.983,
-            4.0,
-            ReferenceHole::new(1.5, 0.06, 0.0).unwrap(),
-        ),
+        &lyot_model(48, 192, 0.983, 4.0, reference_hole(1.5, 0.06, 0.0)),
         1,
     );
     check_fast_equals_straightforward(
-        &lyot_model(
-            32,
-            192,
-            0.95,
-            3.0,
-            ReferenceHole::new(1.6, 0.08, 30.0).unwrap(),
-        ),
+        &lyot_model(32, 192, 0.95, 3.0, reference_hole(1.6, 0.08, 30.0)),
         2,
     );
     // A hole above the pupil (rows disjoint from the pupil's).
     check_fast_equals_straightforward(
-        &lyot_model(
-            32,
-            128,
-            0.95,
-            3.0,
-            ReferenceHole::new(1.5, 0.08, 90.0).unwrap(),
-        ),
+        &lyot_model(32, 128, 0.95, 3.0, reference_hole(1.5, 0.08, 90.0)),
         3,
     );
 }
@@ -140,7 +104,7 @@ proptest! {
     /// approaches the exact linear response, with an error of order `t`.
     #[test]
     fn i_minus_is_linear_in_small_aberrations(seed in 0u64..1000, t in 0.002f64..0.02) {
-        let model = lyot_model(32, 128, 0.95, 3.0, ReferenceHole::new(1.5, 0.08, 45.0).unwrap());
+        let model = lyot_model(32, 128, 0.95, 3.0, reference_hole(1.5, 0.08, 45.0));
         let region = half_dh(&model, 2.0, 12.0, 10.0);
         let ex = model.extractor(&region).unwrap();
         let e0 = model.entrance();
@@ -161,13 +125,7 @@ proptest! {
 
 #[test]
 fn planet_barely_fringes_while_a_stellar_speckle_of_the_same_brightness_does() {
-    let model = lyot_model(
-        48,
-        192,
-        0.95,
-        4.0,
-        ReferenceHole::new(1.5, 0.08, 45.0).unwrap(),
-    );
+    let model = lyot_model(48, 192, 0.95, 4.0, reference_hole(1.5, 0.08, 45.0));
     let grid = *model.grid();
     let (u0, v0) = (6.0, 2.0);
     let region = half_dh(&model, 1.0, 11.0, 10.0);
