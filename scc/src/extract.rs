@@ -78,28 +78,14 @@ impl Extractor {
         }
         mask.sort_by_key(|(jy, jx, _)| (*jx, *jy));
         mask.dedup_by_key(|m| (m.0, m.1));
-        let mut mask_cols = Vec::new();
-        let mut start = 0;
-        for i in 1..=mask.len() {
-            if i == mask.len() || mask[i].1 != mask[start].1 {
-                mask_cols.push((mask[start].1, start, i));
-                start = i;
-            }
-        }
+        let mask_cols = column_runs(&mask, |m| m.1);
         let mut by_row: std::collections::BTreeMap<usize, Vec<(usize, usize)>> = Default::default();
         for (i, (jy, jx, _)) in mask.iter().enumerate() {
             by_row.entry(*jy).or_default().push((*jx, i));
         }
         let mask_rows: Vec<_> = by_row.into_iter().collect();
         let dh = region.pixels().to_vec();
-        let mut dh_cols = Vec::new();
-        let mut start = 0;
-        for i in 1..=dh.len() {
-            if i == dh.len() || dh[i].1 != dh[start].1 {
-                dh_cols.push((dh[start].1, start, i));
-                start = i;
-            }
-        }
+        let dh_cols = column_runs(&dh, |d| d.1);
         let mut planner = FftPlanner::new();
         let forward = planner.plan_fft_forward(n);
         let inverse = planner.plan_fft_inverse(n);
@@ -434,6 +420,20 @@ impl Extractor {
             .chain(values.iter().map(|v| v.im))
             .collect()
     }
+}
+
+/// The runs of one column in `points` (sorted by column, `column` reading it): `(column,
+/// start, end)` per run, `points[start..end]` on that column.
+fn column_runs<P>(points: &[P], column: impl Fn(&P) -> usize) -> Vec<(usize, usize, usize)> {
+    let mut runs = Vec::new();
+    let mut start = 0;
+    for i in 1..=points.len() {
+        if i == points.len() || column(&points[i]) != column(&points[start]) {
+            runs.push((column(&points[start]), start, i));
+            start = i;
+        }
+    }
+    runs
 }
 
 /// `out` split into the per-column ranges `start..end` of `cols` (`(column, start, end)`, in

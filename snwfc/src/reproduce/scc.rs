@@ -66,33 +66,40 @@ fn seed(s: u64) -> SccConfig {
 
 /// The variants of the default configuration (seed 1) that the README quotes.
 pub fn variants() -> Vec<(&'static str, SccConfig)> {
-    let base = SccConfig::default;
-    let mut out = Vec::new();
-    let mut c = base();
-    c.control.calibrate_with_aberrations = false;
-    out.push(("calibrated without the aberrations", c));
-    let mut c = base();
-    c.reference_hole.angle_deg = 45.0;
-    out.push(("reference hole at 45 deg (no side-lobe wrap)", c));
-    let mut c = base();
-    c.phase_plate.enabled = false;
-    out.push(("no plate: sub-Nyquist half dark hole, 40 nm", c));
-    let mut c = base();
-    c.phase_plate.enabled = false;
-    c.aberrations.phase_rms_nm = 10.0;
-    out.push(("no plate: sub-Nyquist half dark hole, 10 nm", c));
-    let mut c = base();
-    c.control.iterations = 3;
-    out.push(("3 iterations, no recalibration", c));
-    let mut c = base();
-    c.control.iterations = 3;
-    c.control.recalibrate = true;
-    out.push(("3 iterations, recalibrated around the current DM", c));
-    let mut c = base();
-    c.photon_noise.enabled = true;
-    c.photon_noise.peak_photons = 1e9;
-    out.push(("photon noise, 1e9 photons in the peak", c));
-    out
+    let edits: [(&'static str, fn(&mut SccConfig)); 7] = [
+        ("calibrated without the aberrations", |c| {
+            c.control.calibrate_with_aberrations = false;
+        }),
+        ("reference hole at 45 deg (no side-lobe wrap)", |c| {
+            c.reference_hole.angle_deg = 45.0;
+        }),
+        ("no plate: sub-Nyquist half dark hole, 40 nm", |c| {
+            c.phase_plate.enabled = false;
+        }),
+        ("no plate: sub-Nyquist half dark hole, 10 nm", |c| {
+            c.phase_plate.enabled = false;
+            c.aberrations.phase_rms_nm = 10.0;
+        }),
+        ("3 iterations, no recalibration", |c| {
+            c.control.iterations = 3
+        }),
+        ("3 iterations, recalibrated around the current DM", |c| {
+            c.control.iterations = 3;
+            c.control.recalibrate = true;
+        }),
+        ("photon noise, 1e9 photons in the peak", |c| {
+            c.photon_noise.enabled = true;
+            c.photon_noise.peak_photons = 1e9;
+        }),
+    ];
+    edits
+        .into_iter()
+        .map(|(name, edit)| {
+            let mut c = SccConfig::default();
+            edit(&mut c);
+            (name, c)
+        })
+        .collect()
 }
 
 /// Runs the seeds (the first only when `fast`) under both regularisations, and the variants
