@@ -71,7 +71,7 @@ use crate::operator::{Operator, Scratch};
 use crate::wavefront::Wavefront;
 use kernel::{
     worker_block_len,
-    Direction::{Backward, Forward},
+    Direction::{self, Backward, Forward},
     Worker,
 };
 use ndarray::Array2;
@@ -256,12 +256,7 @@ impl<T: FftFloat> FftPropagator<T> {
         to: &mut Wavefront,
         scratch: &mut FftScratch<T>,
     ) -> Result<()> {
-        self.input
-            .check_same(from.grid(), "FftPropagator::forward input")?;
-        self.output
-            .check_same(to.grid(), "FftPropagator::forward output")?;
-        self.check_scratch(scratch)?;
-        let input = standard(from.field(), "FftPropagator::forward input", self.p)?;
+        let input = self.checked_input(Forward, from, to, scratch)?;
         let output = to.as_mut_slice();
         match T::as_working_mut(output) {
             Some(output) => self.forward_in_place(input, |v| narrow(*v), output, scratch),
@@ -330,15 +325,46 @@ impl<T: FftFloat> FftPropagator<T> {
         to: &mut Wavefront,
         scratch: &mut FftScratch<T>,
     ) -> Result<()> {
-        self.output
-            .check_same(from.grid(), "FftPropagator::backward input")?;
-        self.input
-            .check_same(to.grid(), "FftPropagator::backward output")?;
-        self.check_scratch(scratch)?;
-        let input = standard(from.field(), "FftPropagator::backward input", self.n)?;
+        let input = self.checked_input(Backward, from, to, scratch)?;
         let output = to.as_mut_slice();
         self.core(Backward, input, |v| narrow(*v), output, widen, scratch);
         Ok(())
+    }
+
+    /// The checks of both directions' `_with_scratch`, in order: `from` on the direction's
+    /// input grid, `to` on its output grid, the scratch made for this plan, `from`'s field in
+    /// standard layout (returned as a slice).
+    fn checked_input<'a>(
+        &self,
+        direction: Direction,
+        from: &'a Wavefront,
+        to: &Wavefront,
+        scratch: &FftScratch<T>,
+    ) -> Result<&'a [Complex64]> {
+        let (from_grid, to_grid, side, [input, output]) = match direction {
+            Forward => (
+                &self.input,
+                &self.output,
+                self.p,
+                [
+                    "FftPropagator::forward input",
+                    "FftPropagator::forward output",
+                ],
+            ),
+            Backward => (
+                &self.output,
+                &self.input,
+                self.n,
+                [
+                    "FftPropagator::backward input",
+                    "FftPropagator::backward output",
+                ],
+            ),
+        };
+        from_grid.check_same(from.grid(), input)?;
+        to_grid.check_same(to.grid(), output)?;
+        self.check_scratch(scratch)?;
+        standard(from.field(), input, side)
     }
 
     /// The focal grid (same as [`Operator::output_grid`], without importing the trait).
