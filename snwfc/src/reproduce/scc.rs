@@ -64,9 +64,12 @@ fn seed(s: u64) -> SccConfig {
     c
 }
 
+/// One variant's change to the default configuration.
+type Edit = fn(&mut SccConfig);
+
 /// The variants of the default configuration (seed 1) that the README quotes.
 pub fn variants() -> Vec<(&'static str, SccConfig)> {
-    let edits: [(&'static str, fn(&mut SccConfig)); 7] = [
+    let edits: [(&'static str, Edit); 7] = [
         ("calibrated without the aberrations", |c| {
             c.control.calibrate_with_aberrations = false;
         }),
