@@ -276,7 +276,8 @@ mod tests {
     fn phase_sum_matches_mode_maps() {
         let grid = Grid::pupil_across(24).unwrap();
         // A rotated set and the separable (axis-aligned) one: the direct sum of the mode maps.
-        let cases: [(f64, fn(usize) -> f64, f64); 2] = [
+        type Coefficient = fn(usize) -> f64;
+        let cases: [(f64, Coefficient, f64); 2] = [
             (30.0, |i| (i as f64 * 0.37).sin(), 0.2),
             (0.0, |i| (i as f64 * 0.91).cos(), 0.3),
         ];
