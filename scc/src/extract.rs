@@ -78,28 +78,14 @@ impl Extractor {
         }
         mask.sort_by_key(|(jy, jx, _)| (*jx, *jy));
         mask.dedup_by_key(|m| (m.0, m.1));
-        let mut mask_cols = Vec::new();
-        let mut start = 0;
-        for i in 1..=mask.len() {
-            if i == mask.len() || mask[i].1 != mask[start].1 {
-                mask_cols.push((mask[start].1, start, i));
-                start = i;
-            }
-        }
+        let mask_cols = column_runs(&mask, |m| m.1);
         let mut by_row: std::collections::BTreeMap<usize, Vec<(usize, usize)>> = Default::default();
         for (i, (jy, jx, _)) in mask.iter().enumerate() {
             by_row.entry(*jy).or_default().push((*jx, i));
         }
         let mask_rows: Vec<_> = by_row.into_iter().collect();
         let dh = region.pixels().to_vec();
-        let mut dh_cols = Vec::new();
-        let mut start = 0;
-        for i in 1..=dh.len() {
-            if i == dh.len() || dh[i].1 != dh[start].1 {
-                dh_cols.push((dh[start].1, start, i));
-                start = i;
-            }
-        }
+        let dh_cols = column_runs(&dh, |d| d.1);
         let mut planner = FftPlanner::new();
         let forward = planner.plan_fft_forward(n);
         let inverse = planner.plan_fft_inverse(n);
@@ -237,14 +223,7 @@ impl Extractor {
                 }
             },
         );
-        // Split `out` into the per-column ranges.
-        let mut chunks: Vec<&mut [Complex64]> = Vec::with_capacity(ncols);
-        let mut rest = out;
-        for (_, s, e) in &self.mask_cols {
-            let (a, b) = rest.split_at_mut(e - s);
-            chunks.push(a);
-            rest = b;
-        }
+        let chunks = split_columns(out, &self.mask_cols);
         let rows = &*rows;
         chunks.into_par_iter().enumerate().for_each_init(
             || {
@@ -325,13 +304,7 @@ impl Extractor {
                     *d = line[*kx];
                 }
             });
-        let mut chunks: Vec<&mut [Complex64]> = Vec::with_capacity(nd);
-        let mut rest = out;
-        for (_, s, e) in &self.dh_cols {
-            let (a, b) = rest.split_at_mut(e - s);
-            chunks.push(a);
-            rest = b;
-        }
+        let chunks = split_columns(out, &self.dh_cols);
         let norm = 1.0 / (n as f64 * n as f64);
         let partial = &*partial;
         chunks
@@ -447,4 +420,34 @@ impl Extractor {
             .chain(values.iter().map(|v| v.im))
             .collect()
     }
+}
+
+/// The runs of one column in `points` (sorted by column, `column` reading it): `(column,
+/// start, end)` per run, `points[start..end]` on that column.
+fn column_runs<P>(points: &[P], column: impl Fn(&P) -> usize) -> Vec<(usize, usize, usize)> {
+    let mut runs = Vec::new();
+    let mut start = 0;
+    for i in 1..=points.len() {
+        if i == points.len() || column(&points[i]) != column(&points[start]) {
+            runs.push((column(&points[start]), start, i));
+            start = i;
+        }
+    }
+    runs
+}
+
+/// `out` split into the per-column ranges `start..end` of `cols` (`(column, start, end)`, in
+/// order and contiguous), one mutable slice per column.
+fn split_columns<'a>(
+    out: &'a mut [Complex64],
+    cols: &[(usize, usize, usize)],
+) -> Vec<&'a mut [Complex64]> {
+    let mut chunks = Vec::with_capacity(cols.len());
+    let mut rest = out;
+    for (_, s, e) in cols {
+        let (a, b) = rest.split_at_mut(e - s);
+        chunks.push(a);
+        rest = b;
+    }
+    chunks
 }
