@@ -21,7 +21,7 @@ fn small_run_writes_outputs_and_reuses_a_verified_cache() {
     assert_files(
         &out,
         "summary.json before.fits after.fits before.png after.png \
-         dark_hole.fits dark_hole.png dm_phase.fits contrast.csv contrast.png",
+         dark_hole.fits dark_hole.png dark_hole_zoom.png dm_phase.fits contrast.csv contrast.png",
     );
     let s = summary(&out);
     for k in [
@@ -56,6 +56,10 @@ fn small_run_writes_outputs_and_reuses_a_verified_cache() {
         common::assert_png(&out.join(f), common::image_png_size(256), 16);
     }
     common::assert_png(&out.join("contrast.png"), common::LINE_PNG_SIZE, 4);
+    // The Fig. 6 zoom: two panels side by side, each a crop of at most 256 pixels (shown at
+    // the 560-pixel minimum display side).
+    let (w, h) = common::image_png_size(256);
+    common::assert_png(&out.join("dark_hole_zoom.png"), (2 * w, h), 16);
     assert!(
         s["cache"].as_str().unwrap().starts_with("computed"),
         "{}",

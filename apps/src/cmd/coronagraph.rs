@@ -329,6 +329,7 @@ impl Experiment for Coronagraph {
                 axis_label: "D".into(),
                 extent: (-half_d(map), half_d(map)),
                 scale: Scale::Linear { lo, hi: 1.0 },
+                markers: Vec::new(),
             };
             artefacts.push(Artefact::image(name, map.clone(), plot));
         }
@@ -351,6 +352,7 @@ impl Experiment for Coronagraph {
                     lo: 1e-11,
                     hi: 1e-2,
                 },
+                markers: Vec::new(),
             };
             artefacts.push(Artefact::image(name, v, plot));
         }

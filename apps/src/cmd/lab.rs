@@ -12,7 +12,7 @@
 
 use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
 use crate::output::{
-    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Quantity, Scale,
+    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Marker, Quantity, Scale,
 };
 use anyhow::Result;
 use optics_core::Grid;
@@ -72,6 +72,11 @@ impl Experiment for Lab {
                     lo: -4.0 * floor,
                     hi: 20.0 * floor,
                 },
+                // The point the anti-speckle nulls.
+                markers: vec![Marker::Point(
+                    s.point_of_interest_lambda_d[0],
+                    s.point_of_interest_lambda_d[1],
+                )],
             };
             views.push(Artefact::image(name, view, plot));
         }

@@ -5,7 +5,7 @@
 
 use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
 use crate::output::{
-    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Quantity, Scale,
+    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Marker, Quantity, Scale,
 };
 use anyhow::Result;
 use optics_core::Grid;
@@ -56,6 +56,11 @@ impl Experiment for Null {
                 axis_label: "lambda/D".into(),
                 extent: (-half, half),
                 scale: Scale::Log { lo: 1e-8, hi: 1.0 },
+                // The point the anti-speckle nulls.
+                markers: vec![Marker::Point(
+                    s.point_of_interest_lambda_d[0],
+                    s.point_of_interest_lambda_d[1],
+                )],
             };
             views.push(Artefact::image(name, view, plot));
         }

@@ -61,6 +61,7 @@ impl Experiment for Psf {
                     axis_label: "lambda/D".into(),
                     extent: (-half, half),
                     scale: Scale::Log { lo: 1e-8, hi: 1.0 },
+                    markers: Vec::new(),
                 },
             ),
             Artefact::json("summary.json", &summary)?,

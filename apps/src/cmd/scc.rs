@@ -1,13 +1,17 @@
 //! `snwfc scc`: super-Nyquist wavefront control with the self-coherent camera (paper section
 //! 3, Fig. 6). Writes `summary.json`, `before.fits` / `after.fits` (contrast, reference hole
-//! closed) and their PNGs on one colour scale, `dark_hole.fits` / `dark_hole.png` (control
+//! closed) and their PNGs on one colour scale with the dark hole outlined, `dark_hole_zoom.png`
+//! (before and after, cropped to the dark hole, on that scale), `dark_hole.fits` / `dark_hole.png` (control
 //! region 1, scored region 2), `dm_phase.fits`, `contrast.csv` / `contrast.png` (per
 //! iteration), and `sweep.csv` when a sweep is configured; every FITS has its `.npy` twin. The calibration is cached in
 //! `<out>/cache` (or `cache.dir`) keyed by a BLAKE3 of the configuration and the calibration
 //! format version.
 
 use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
-use crate::output::{Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Quantity, Scale};
+use crate::output::{
+    self, mask_outline, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Marker, Quantity,
+    Scale,
+};
 use anyhow::{Context, Result};
 use ndarray::ArcArray2;
 use optics_core::Grid;
@@ -160,6 +164,64 @@ fn sweep(config: &SccConfig) -> Result<(Vec<String>, Artefact)> {
     Ok((table, csv))
 }
 
+/// The outlines of the control region and of the scored region (the dark hole) on an image
+/// plot of `extent`.
+fn dark_hole_outline(
+    control: &ndarray::Array2<f64>,
+    score: &ndarray::Array2<f64>,
+    extent: (f64, f64),
+) -> Vec<Marker> {
+    vec![
+        mask_outline(control, |v| v > 0.5, extent),
+        mask_outline(score, |v| v > 0.5, extent),
+    ]
+}
+
+/// `dark_hole_zoom.png` (Fig. 6): the images before and after correction cropped to the dark
+/// hole (plus 1 lambda/D), side by side on the full-field colour `scale`, with its outline.
+fn dark_hole_zoom(
+    r: &SccRun,
+    mask: &ndarray::Array2<f64>,
+    scale: Scale,
+    iterations: usize,
+) -> Result<Artefact> {
+    let c = Grid::focal(mask.nrows(), 1.0 / r.beam_ratio)?.origin();
+    let reach = mask
+        .indexed_iter()
+        .filter(|(_, v)| **v > 0.0)
+        .map(|((i, j), _)| (i as f64 - c).abs().max((j as f64 - c).abs()))
+        .fold(0.0, f64::max);
+    let half_width = reach / r.beam_ratio + 1.0;
+    let crop = |img| output::crop_focal(img, r.beam_ratio, half_width);
+    let (control, half) = crop(&r.control_mask)?;
+    let (score, _) = crop(&r.score_mask)?;
+    let markers = dark_hole_outline(&control, &score, (-half, half));
+    let panel = |img, title: String| -> Result<_> {
+        let (view, half) = crop(img)?;
+        Ok((
+            view.into_shared(),
+            ImagePlot {
+                title,
+                bar_label: "contrast".into(),
+                axis_label: "lambda/D".into(),
+                extent: (-half, half),
+                scale,
+                markers: markers.clone(),
+            },
+        ))
+    };
+    Ok(Artefact::panels(
+        "dark_hole_zoom.png",
+        vec![
+            panel(&r.before, "dark hole before SCC (raw)".into())?,
+            panel(
+                &r.after,
+                format!("dark hole after {iterations} SCC iteration(s)"),
+            )?,
+        ],
+    ))
+}
+
 fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
     let s = &r.summary;
     let d_m = gpi::PRIMARY_DIAMETER_M;
@@ -200,6 +262,8 @@ fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
     };
     let half = 0.5 * n as f64 / r.beam_ratio;
     let extent = (-half, half - 1.0 / r.beam_ratio);
+    let zoom = dark_hole_zoom(&r, &mask, scale, s.iterations.len() - 1)?;
+    let outline = dark_hole_outline(&r.control_mask, &r.score_mask, extent);
     let (before, after, mask) = (
         r.before.into_shared(),
         r.after.into_shared(),
@@ -215,6 +279,7 @@ fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
                 axis_label: "lambda/D".into(),
                 extent,
                 scale,
+                markers: Vec::new(),
             },
         )
     };
@@ -227,6 +292,12 @@ fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
             scale,
         ),
     ];
+    for a in &mut out {
+        if let Artefact::Image { plot, .. } = a {
+            plot.markers = outline.clone();
+        }
+    }
+    out.push(zoom);
     let mut mask_png = image(
         "dark_hole.png",
         &mask,

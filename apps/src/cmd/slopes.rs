@@ -123,6 +123,7 @@ impl Experiment for Slopes {
                 axis_label: "D (corner origin)".into(),
                 extent: (0.5 * d, 1.0 - 0.5 * d),
                 scale: Scale::Linear { lo: -max, hi: max },
+                markers: Vec::new(),
             };
             artefacts.push(Artefact::image(name, map, plot));
         }

@@ -14,7 +14,10 @@ mod plot;
 pub use fits::write_fits;
 pub use header::{Header, HeaderCard, Provenance, Quantity};
 use npy::write_npy;
-pub use plot::{crop_focal, write_image_png, write_line_png, Curve, ImagePlot, LinePlot, Scale};
+pub use plot::{
+    crop_focal, mask_outline, write_image_png, write_line_png, write_panels_png, Curve, ImagePlot,
+    LinePlot, Marker, Scale,
+};
 
 use anyhow::{Context, Result};
 use ndarray::{ArcArray, ArcArray2, Array, Array2, Dimension, IxDyn};
@@ -72,6 +75,13 @@ pub enum Artefact {
         /// Title, axes, colour scale.
         plot: ImagePlot,
     },
+    /// A PNG of image plots side by side (e.g. before and after on one colour scale).
+    Panels {
+        /// File name.
+        name: String,
+        /// The (cropped) images, row 0 at the bottom, each with its plot options.
+        panels: Vec<(ArcArray2<f64>, ImagePlot)>,
+    },
     /// A PNG line plot.
     Lines {
         /// File name.
@@ -128,6 +138,14 @@ impl Artefact {
         }
     }
 
+    /// A PNG of image plots side by side, left to right.
+    pub fn panels(name: &str, panels: Vec<(ArcArray2<f64>, ImagePlot)>) -> Self {
+        Self::Panels {
+            name: name.into(),
+            panels,
+        }
+    }
+
     /// A PNG line plot.
     pub fn lines(name: &str, curves: Vec<Curve>, plot: LinePlot) -> Self {
         Self::Lines {
@@ -169,6 +187,7 @@ impl Artefact {
                 write_npy(&out.join(format!("{stem}.npy")), data)
             }
             Self::Image { name, data, plot } => write_image_png(&out.join(name), data, plot),
+            Self::Panels { name, panels } => write_panels_png(&out.join(name), panels),
             Self::Lines { name, curves, plot } => write_line_png(&out.join(name), curves, plot),
             Self::Csv { name, header, rows } => {
                 write_atomic(&out.join(name), csv_text(header, rows).as_bytes())

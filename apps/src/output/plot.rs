@@ -2,7 +2,7 @@
 //! and 6 views), and line plots (Fig. 5, the contrast curves).
 
 use anyhow::{bail, Context, Result};
-use ndarray::{Array2, ArrayBase, Data, Ix2};
+use ndarray::{ArcArray2, Array2, ArrayBase, Data, Ix2};
 use optics_core::Grid;
 use plotters::chart::ChartContext;
 use plotters::coord::cartesian::Cartesian2d;
@@ -72,27 +72,61 @@ impl Scale {
     }
 }
 
-/// A perceptual dark-to-bright colour map (black, purple, orange, yellow-white; like inferno).
+/// The colour map of every image plot: matplotlib's perceptually uniform `magma`, as the
+/// `colorous` crate evaluates it (`t` in `[0, 1]`, dark to bright).
 fn colour(t: f64) -> RGBColor {
-    const STOPS: [(f64, [f64; 3]); 6] = [
-        (0.0, [0.0, 0.0, 4.0]),
-        (0.2, [40.0, 11.0, 84.0]),
-        (0.4, [101.0, 21.0, 110.0]),
-        (0.6, [188.0, 55.0, 84.0]),
-        (0.8, [249.0, 142.0, 9.0]),
-        (1.0, [252.0, 255.0, 164.0]),
-    ];
-    let t = t.clamp(0.0, 1.0);
-    for w in STOPS.windows(2) {
-        let (t0, c0) = w[0];
-        let (t1, c1) = w[1];
-        if t <= t1 {
-            let f = (t - t0) / (t1 - t0);
-            let mix = |i: usize| (c0[i] + f * (c1[i] - c0[i])).round() as u8;
-            return RGBColor(mix(0), mix(1), mix(2));
+    let c = colorous::MAGMA.eval_continuous(t.clamp(0.0, 1.0));
+    RGBColor(c.r, c.g, c.b)
+}
+
+/// The colour of the marks drawn over an image (visible on every shade of `magma`).
+const MARK: RGBColor = RGBColor(0, 230, 230);
+
+/// A mark drawn over an image plot, in axis units.
+#[derive(Debug, Clone)]
+pub enum Marker {
+    /// A ring around the point `(x, y)`: the point of interest.
+    Point(f64, f64),
+    /// Line segments: a region's outline, from [`mask_outline`].
+    Segments(Vec<[(f64, f64); 2]>),
+}
+
+/// The outline of the pixels of `mask` (row 0 at the bottom) for which `inside` holds, as the
+/// edges between an inside pixel and an outside one (or the image border), in the axis units
+/// of an image plot of `extent` (pixel edges placed as the plot places its pixels).
+pub fn mask_outline(
+    mask: &Array2<f64>,
+    inside: impl Fn(f64) -> bool,
+    extent: (f64, f64),
+) -> Marker {
+    let (rows, cols) = mask.dim();
+    let span = extent.1 - extent.0;
+    let x = |c: usize| extent.0 + span * c as f64 / cols as f64;
+    let y = |r: usize| extent.0 + span * r as f64 / rows as f64;
+    let at = |r: isize, c: isize| {
+        r >= 0
+            && c >= 0
+            && (r as usize) < rows
+            && (c as usize) < cols
+            && inside(mask[[r as usize, c as usize]])
+    };
+    let mut segments = Vec::new();
+    for ((r, c), _) in mask.indexed_iter().filter(|(_, v)| inside(**v)) {
+        let (ri, ci) = (r as isize, c as isize);
+        if !at(ri - 1, ci) {
+            segments.push([(x(c), y(r)), (x(c + 1), y(r))]);
+        }
+        if !at(ri + 1, ci) {
+            segments.push([(x(c), y(r + 1)), (x(c + 1), y(r + 1))]);
+        }
+        if !at(ri, ci - 1) {
+            segments.push([(x(c), y(r)), (x(c), y(r + 1))]);
+        }
+        if !at(ri, ci + 1) {
+            segments.push([(x(c + 1), y(r)), (x(c + 1), y(r + 1))]);
         }
     }
-    RGBColor(252, 255, 164)
+    Marker::Segments(segments)
 }
 
 /// Options of an image plot.
@@ -108,20 +142,45 @@ pub struct ImagePlot {
     pub extent: (f64, f64),
     /// Colour scaling.
     pub scale: Scale,
+    /// Marks drawn over the image (point of interest, dark-hole outline).
+    pub markers: Vec<Marker>,
 }
 
-/// Renders `image` (row 0 at the bottom) to a PNG with axes and a colour bar; returns the bytes.
-pub fn image_png_bytes<S: Data<Elem = f64>>(
+/// The display pixels of `image` (row 0 at the bottom) on a `pw` x `ph` plot area, as RGB
+/// bytes, top row first: each display pixel shows the maximum of the image pixels it covers,
+/// so faint-but-real structure (a speckle) is not lost to decimation.
+fn blit<S: Data<Elem = f64>>(image: &ArrayBase<S, Ix2>, scale: Scale, pw: u32, ph: u32) -> Vec<u8> {
+    let (rows, cols) = image.dim();
+    let (pw, ph) = (pw as usize, ph as usize);
+    let mut rgb = Vec::with_capacity(pw * ph * 3);
+    for py in 0..ph {
+        let r0 = ((ph - 1 - py) * rows) / ph;
+        let r1 = (((ph - py) * rows) / ph).max(r0 + 1).min(rows);
+        for px in 0..pw {
+            let c0 = (px * cols) / pw;
+            let c1 = (((px + 1) * cols) / pw).max(c0 + 1).min(cols);
+            let v = image
+                .slice(ndarray::s![r0..r1, c0..c1])
+                .fold(f64::NEG_INFINITY, |m, &x| m.max(x));
+            let RGBColor(r, g, b) = colour(scale.normalise(v));
+            rgb.extend_from_slice(&[r, g, b]);
+        }
+    }
+    rgb
+}
+
+/// Renders `image` (row 0 at the bottom) with axes, colour bar and marks; returns the RGB
+/// bytes and the width and height.
+fn image_rgb<S: Data<Elem = f64>>(
     image: &ArrayBase<S, Ix2>,
     opts: &ImagePlot,
-) -> Result<Vec<u8>> {
+) -> Result<(Vec<u8>, u32, u32)> {
     register_font();
     let (rows, cols) = image.dim();
     if rows == 0 || cols == 0 {
         bail!("cannot plot an empty image");
     }
-    // Display at most 800 px: each display pixel shows the maximum of the image pixels it
-    // covers, so faint-but-real structure (a speckle) is not lost to decimation.
+    // Display at most 800 px.
     let side = 800usize.min(rows.max(cols)).max(560);
     let (w, h) = (side as u32 + 240, side as u32 + 90);
     let mut buf = vec![0u8; (w * h * 3) as usize];
@@ -142,30 +201,27 @@ pub fn image_png_bytes<S: Data<Elem = f64>>(
             .y_desc(&opts.axis_label)
             .label_style(("sans-serif", 13))
             .draw()?;
-        let plot_area = chart.plotting_area();
-        let (pw, ph) = plot_area.dim_in_pixel();
-        let (x0, y0) = (opts.extent.0, opts.extent.1);
-        let span = y0 - x0;
-        for py in 0..ph {
-            for px in 0..pw {
-                // Image rows covered by this display pixel (row 0 at the bottom).
-                let r0 = ((ph - 1 - py) as usize * rows) / ph as usize;
-                let r1 = (((ph - py) as usize * rows) / ph as usize)
-                    .max(r0 + 1)
-                    .min(rows);
-                let c0 = (px as usize * cols) / pw as usize;
-                let c1 = (((px + 1) as usize * cols) / pw as usize)
-                    .max(c0 + 1)
-                    .min(cols);
-                let mut v = f64::NEG_INFINITY;
-                for r in r0..r1 {
-                    for c in c0..c1 {
-                        v = v.max(image[[r, c]]);
-                    }
+        let (pw, ph) = chart.plotting_area().dim_in_pixel();
+        let base = chart.plotting_area().get_base_pixel();
+        let pixels =
+            BitMapElement::with_owned_buffer(base, (pw, ph), blit(image, opts.scale, pw, ph))
+                .context("plot area bitmap size mismatch")?;
+        root.draw(&pixels)?;
+        for m in &opts.markers {
+            match m {
+                Marker::Point(x, y) => {
+                    chart.draw_series(std::iter::once(Circle::new(
+                        (*x, *y),
+                        9,
+                        MARK.stroke_width(2),
+                    )))?;
                 }
-                let xc = x0 + span * (px as f64 + 0.5) / pw as f64;
-                let yc = y0 - span * (py as f64 + 0.5) / ph as f64;
-                plot_area.draw_pixel((xc, yc), &colour(opts.scale.normalise(v)))?;
+                Marker::Segments(segs) => {
+                    chart.draw_series(
+                        segs.iter()
+                            .map(|s| PathElement::new(s.to_vec(), MARK.stroke_width(1))),
+                    )?;
+                }
             }
         }
         // Colour bar.
@@ -208,7 +264,46 @@ pub fn image_png_bytes<S: Data<Elem = f64>>(
             .draw()?;
         root.present()?;
     }
-    encode_png(&buf, w, h)
+    Ok((buf, w, h))
+}
+
+/// Renders `image` (row 0 at the bottom) to a PNG with axes and a colour bar; returns the bytes.
+pub fn image_png_bytes<S: Data<Elem = f64>>(
+    image: &ArrayBase<S, Ix2>,
+    opts: &ImagePlot,
+) -> Result<Vec<u8>> {
+    let (rgb, w, h) = image_rgb(image, opts)?;
+    encode_png(&rgb, w, h)
+}
+
+/// Renders image plots side by side (left to right, top-aligned on white) into one PNG;
+/// returns the bytes.
+pub fn panels_png_bytes(panels: &[(ArcArray2<f64>, ImagePlot)]) -> Result<Vec<u8>> {
+    let rendered = panels
+        .iter()
+        .map(|(img, opts)| image_rgb(img, opts))
+        .collect::<Result<Vec<_>>>()?;
+    if rendered.is_empty() {
+        bail!("no image panels to plot");
+    }
+    let w: u32 = rendered.iter().map(|p| p.1).sum();
+    let h = rendered.iter().map(|p| p.2).max().unwrap_or(0);
+    let mut rgb = vec![255u8; (w * h * 3) as usize];
+    let mut x0 = 0usize;
+    for (buf, pw, ph) in &rendered {
+        let row = *pw as usize * 3;
+        for y in 0..*ph as usize {
+            let dst = (y * w as usize + x0) * 3;
+            rgb[dst..dst + row].copy_from_slice(&buf[y * row..(y + 1) * row]);
+        }
+        x0 += *pw as usize;
+    }
+    encode_png(&rgb, w, h)
+}
+
+/// Writes side-by-side image plots atomically.
+pub fn write_panels_png(path: &Path, panels: &[(ArcArray2<f64>, ImagePlot)]) -> Result<()> {
+    super::write_atomic(path, &panels_png_bytes(panels)?)
 }
 
 fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>> {
@@ -362,6 +457,10 @@ mod tests {
             axis_label: "lambda/D".into(),
             extent: (-8.0, 8.0),
             scale: Scale::Log { lo: 1e-6, hi: 1.0 },
+            markers: vec![
+                Marker::Point(1.0, -2.0),
+                mask_outline(&img, |v| v > 0.5, (-8.0, 8.0)),
+            ],
         };
         let png = image_png_bytes(&img, &opts).unwrap();
         check_png(&png);
@@ -380,6 +479,56 @@ mod tests {
         )
         .unwrap();
         check_png(&png);
+    }
+
+    /// The colour map is the crate's `magma` end to end, and its endpoints are matplotlib's
+    /// published `magma` values (0.001462, 0.000466, 0.013866) and (0.987053, 0.991438,
+    /// 0.749504), rounded to 8 bits.
+    #[test]
+    fn colour_map_is_magma() {
+        for t in [0.0, 1.0] {
+            let c = colorous::MAGMA.eval_continuous(t);
+            assert_eq!(colour(t), RGBColor(c.r, c.g, c.b));
+        }
+        assert_eq!(colour(0.0), RGBColor(0, 0, 4));
+        assert_eq!(colour(1.0), RGBColor(252, 253, 191));
+        // Out-of-range values clip to the endpoints.
+        assert_eq!(colour(-1.0), colour(0.0));
+        assert_eq!(colour(2.0), colour(1.0));
+    }
+
+    /// Side-by-side panels: the PNG decodes, is as wide as the panels together, and each half
+    /// is the single-panel rendering.
+    #[test]
+    fn panels_render_side_by_side() {
+        let img = Array2::from_shape_fn((40, 40), |(r, c)| 1e-6 + (r + c) as f64 / 80.0);
+        let opts = ImagePlot {
+            title: "p".into(),
+            bar_label: "contrast".into(),
+            axis_label: "lambda/D".into(),
+            extent: (-4.0, 4.0),
+            scale: Scale::Log { lo: 1e-6, hi: 1.0 },
+            markers: vec![Marker::Point(0.0, 0.0)],
+        };
+        let one = image_rgb(&img, &opts).unwrap();
+        let png = panels_png_bytes(&[
+            (img.clone().into_shared(), opts.clone()),
+            (img.into_shared(), opts),
+        ])
+        .unwrap();
+        check_png(&png);
+        let both = image::load_from_memory_with_format(&png, image::ImageFormat::Png)
+            .unwrap()
+            .to_rgb8();
+        assert_eq!(both.dimensions(), (2 * one.1, one.2));
+        for (x, y, p) in both.enumerate_pixels() {
+            let i = ((y * one.1 + x % one.1) * 3) as usize;
+            assert_eq!(
+                p.0,
+                [one.0[i], one.0[i + 1], one.0[i + 2]],
+                "pixel ({x}, {y})"
+            );
+        }
     }
 
     /// Decodes `png` (an independent decoder path: `image`'s PNG reader) and checks it is a
