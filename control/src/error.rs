@@ -1,42 +1,36 @@
 //! Errors of the `control` crate: a parameter out of its range is optics-core's parameter
 //! error, wrapped transparently; the rest name the stage and the numbers.
 
-use thiserror::Error;
-
-/// Errors raised by the regularised least squares, the estimators and the controllers.
-#[non_exhaustive]
-#[derive(Debug, Error, Clone, PartialEq)]
-pub enum Error {
-    /// A parameter is out of its allowed range (optics-core's one parameter error).
-    #[error(transparent)]
-    Param(#[from] optics_core::ParamError),
-    /// From optics-core.
-    #[error(transparent)]
-    Core(#[from] optics_core::Error),
-    /// A vector or matrix does not have the length its partner needs.
-    #[error("{what} has {found} values, expected {expected}")]
-    Shape {
-        /// Which vector or matrix.
-        what: &'static str,
-        /// The length it must have.
-        expected: usize,
-        /// The length it has.
-        found: usize,
-    },
-    /// A NaN or infinity reached a stage that cannot use it.
-    #[error("non-finite value (NaN or infinity) in {stage}")]
-    NonFinite {
-        /// The stage.
-        stage: &'static str,
-    },
-    /// A factorisation failed, or the matrix cannot be inverted at all.
-    #[error("linear algebra failed in {context}: {reason}")]
-    LinearAlgebra {
-        /// Where.
-        context: &'static str,
-        /// Why.
-        reason: String,
-    },
+optics_core::error_enum! {
+    /// Errors raised by the regularised least squares, the estimators and the controllers.
+    #[derive(Debug, Clone, PartialEq)]
+    pub enum Error {
+        /// A vector or matrix does not have the length its partner needs.
+        #[error("{what} has {found} values, expected {expected}")]
+        Shape {
+            /// Which vector or matrix.
+            what: &'static str,
+            /// The length it must have.
+            expected: usize,
+            /// The length it has.
+            found: usize,
+        },
+        /// A NaN or infinity reached a stage that cannot use it.
+        #[error("non-finite value (NaN or infinity) in {stage}")]
+        NonFinite {
+            /// The stage.
+            stage: &'static str,
+        },
+        /// A factorisation failed, or the matrix cannot be inverted at all.
+        #[error("linear algebra failed in {context}: {reason}")]
+        LinearAlgebra {
+            /// Where.
+            context: &'static str,
+            /// Why.
+            reason: String,
+        },
+    }
+    transparent { Param(optics_core::ParamError), Core(optics_core::Error) }
 }
 
 /// Result type of `control`.

@@ -141,13 +141,58 @@ impl ParamError {
     }
 }
 
-/// Errors raised by constructors and operations of `optics-core`.
-#[non_exhaustive]
-#[derive(Debug, Error, Clone, PartialEq)]
+/// Declares a crate's error enum in the workspace's one shape: the crate's own variants as
+/// written (with their `thiserror` `#[error(...)]` messages), then one `#[error(transparent)]`
+/// variant with `#[from]` per wrapped error (optics-core's [`ParamError`] and the errors of
+/// the crates below), so that a wrapped error prints its own message and `?` converts it.
+/// The enum is `#[non_exhaustive]` and derives `thiserror::Error` (the calling crate depends
+/// on `thiserror`); the attributes given (docs, other derives) come first.
+///
+/// ```
+/// optics_core::error_enum! {
+///     /// Errors of a crate.
+///     #[derive(Debug, Clone, PartialEq)]
+///     pub enum Error {
+///         /// A sample is missing.
+///         #[error("no sample at {index}")]
+///         Missing {
+///             /// Where.
+///             index: usize,
+///         },
+///     }
+///     transparent { Param(optics_core::ParamError), Core(optics_core::Error) }
+/// }
+/// let e = Error::from(optics_core::ParamError::new("n", 0_usize, "an integer >= 1"));
+/// assert_eq!(e.to_string(), "n = 0 is out of range: allowed an integer >= 1");
+/// ```
+#[macro_export]
+macro_rules! error_enum {
+    (
+        $(#[$attr:meta])*
+        pub enum $name:ident {
+            $($own:tt)*
+        }
+        transparent { $($wrap:ident($from:ty)),+ $(,)? }
+    ) => {
+        $(#[$attr])*
+        #[non_exhaustive]
+        #[derive(::thiserror::Error)]
+        pub enum $name {
+            $($own)*
+            $(
+                #[doc = concat!("A `", stringify!($from), "`, passed through unchanged.")]
+                #[error(transparent)]
+                $wrap(#[from] $from),
+            )+
+        }
+    };
+}
+
+crate::error_enum! {
+/// Errors raised by constructors and operations of `optics-core`; a parameter outside its
+/// allowed range (or NaN / infinite) is the [`ParamError`] in `Param`.
+#[derive(Debug, Clone, PartialEq)]
 pub enum Error {
-    /// A parameter is outside its allowed range (or is NaN / infinite).
-    #[error(transparent)]
-    Param(#[from] ParamError),
     /// A wavefront or array does not live on the grid an element or propagator expects.
     #[error("grid mismatch in {context}: expected {expected}, found {found}")]
     GridMismatch {
@@ -180,6 +225,8 @@ pub enum Error {
         /// Why.
         reason: String,
     },
+}
+transparent { Param(ParamError) }
 }
 
 impl Error {

@@ -1,56 +1,45 @@
 //! Errors of the `scc` crate: each names the parameter, its value and the allowed range.
 
-use thiserror::Error;
-
-/// Errors raised by the SCC geometry, extraction, calibration and cache.
-#[non_exhaustive]
-#[derive(Debug, Error)]
-pub enum Error {
-    /// A parameter is out of its allowed range (the workspace's one parameter error).
-    #[error(transparent)]
-    Param(#[from] optics_core::ParamError),
-    /// A geometric requirement fails (hole overlapping the stop, region outside the image...).
-    #[error("{context}: {reason}")]
-    Geometry {
-        /// What was being built.
-        context: &'static str,
-        /// Why it is impossible, with the numbers.
-        reason: String,
-    },
-    /// A linear-algebra step failed.
-    #[error("linear algebra failed in {context}: {reason}")]
-    LinearAlgebra {
-        /// Where.
-        context: &'static str,
-        /// Why.
-        reason: String,
-    },
-    /// A calibration cache file cannot be used (it is then recomputed by the caller).
-    #[error("calibration cache {path}: {reason}")]
-    Cache {
-        /// The cache file.
-        path: String,
-        /// Why it was rejected (missing, other configuration, corrupted, truncated).
-        reason: String,
-    },
-    /// A NaN or infinity appeared in a stage.
-    #[error("non-finite value (NaN or infinity) produced in stage '{stage}'")]
-    NonFinite {
-        /// The stage.
-        stage: &'static str,
-    },
-    /// From optics-core.
-    #[error(transparent)]
-    Core(#[from] optics_core::Error),
-    /// From dm.
-    #[error(transparent)]
-    Dm(#[from] dm::Error),
-    /// From the control crate (least squares, integrator).
-    #[error(transparent)]
-    Control(#[from] control::Error),
-    /// From coronagraph (the SCC's coronagraph and its Lyot kernel).
-    #[error(transparent)]
-    Coronagraph(#[from] coronagraph::Error),
+optics_core::error_enum! {
+    /// Errors raised by the SCC geometry, extraction, calibration and cache.
+    #[derive(Debug)]
+    pub enum Error {
+        /// A geometric requirement fails (hole overlapping the stop, region outside the
+        /// image...).
+        #[error("{context}: {reason}")]
+        Geometry {
+            /// What was being built.
+            context: &'static str,
+            /// Why it is impossible, with the numbers.
+            reason: String,
+        },
+        /// A linear-algebra step failed.
+        #[error("linear algebra failed in {context}: {reason}")]
+        LinearAlgebra {
+            /// Where.
+            context: &'static str,
+            /// Why.
+            reason: String,
+        },
+        /// A calibration cache file cannot be used (it is then recomputed by the caller).
+        #[error("calibration cache {path}: {reason}")]
+        Cache {
+            /// The cache file.
+            path: String,
+            /// Why it was rejected (missing, other configuration, corrupted, truncated).
+            reason: String,
+        },
+        /// A NaN or infinity appeared in a stage.
+        #[error("non-finite value (NaN or infinity) produced in stage '{stage}'")]
+        NonFinite {
+            /// The stage.
+            stage: &'static str,
+        },
+    }
+    transparent {
+        Param(optics_core::ParamError), Core(optics_core::Error), Dm(dm::Error),
+        Control(control::Error), Coronagraph(coronagraph::Error),
+    }
 }
 
 /// Result type of `scc`.

@@ -2,31 +2,16 @@
 //! range; errors of the lower crates pass through.
 
 use optics_core::{ParamError, ParamValue};
-use thiserror::Error;
 
-/// Errors raised by the experiments.
-#[non_exhaustive]
-#[derive(Debug, Error)]
-pub enum Error {
-    /// A configuration value is out of range: the workspace's one parameter error, named by
-    /// its TOML key path.
-    #[error(transparent)]
-    Param(#[from] optics_core::ParamError),
-    /// From optics-core.
-    #[error(transparent)]
-    Core(#[from] optics_core::Error),
-    /// From pupil.
-    #[error(transparent)]
-    Pupil(#[from] pupil::Error),
-    /// From dm.
-    #[error(transparent)]
-    Dm(#[from] dm::Error),
-    /// From scc.
-    #[error(transparent)]
-    Scc(#[from] scc::Error),
-    /// From coronagraph.
-    #[error(transparent)]
-    Coronagraph(#[from] coronagraph::Error),
+optics_core::error_enum! {
+    /// Errors raised by the experiments: a configuration value out of range is the
+    /// workspace's one parameter error in `Param`, named by its TOML key path.
+    #[derive(Debug)]
+    pub enum Error {}
+    transparent {
+        Param(optics_core::ParamError), Core(optics_core::Error), Pupil(pupil::Error),
+        Dm(dm::Error), Scc(scc::Error), Coronagraph(coronagraph::Error),
+    }
 }
 
 /// Result type of `snwfc`.

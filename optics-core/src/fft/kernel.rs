@@ -98,6 +98,21 @@ impl<T> InputFactor<'_, T> {
     }
 }
 
+/// One direction's transform (module docs): its plan, where the `m_in x m_in` input sits in
+/// each length-`N` transform (at `pad_off`), the input factor `fin`, the window
+/// `keep_off..keep_off + keep_len` kept of each transform's output and the output factors
+/// `fout` (per kept index of either axis).
+#[derive(Clone, Copy)]
+struct Pass<'a, T> {
+    fft: &'a Arc<dyn Fft<T>>,
+    m_in: usize,
+    pad_off: usize,
+    fin: InputFactor<'a, T>,
+    keep_off: usize,
+    keep_len: usize,
+    fout: &'a [Complex<T>],
+}
+
 /// Per-thread buffers: one block of columns (or group of rows) and RustFFT's scratch.
 pub(super) struct Worker<T> {
     /// One block of columns (or group of rows), `worker_block_len` values.
@@ -107,7 +122,7 @@ pub(super) struct Worker<T> {
 }
 
 impl<T: FftFloat> FftPropagator<T> {
-    /// Pass 1 of both directions (module docs): the column transforms. `input` is
+    /// Pass 1 of both directions (module docs): the column transforms of `pass`. `input` is
     /// `m_in x m_in`, row-major; it sits at `pad_off` of each length-`N` transform; of each
     /// transform's output, the window `keep_off..keep_off + keep_len` is kept and written to
     /// `dest`, `keep_len x m_in`: either the block-major tiles (`keep_len x cols` per block,
@@ -116,28 +131,23 @@ impl<T: FftFloat> FftPropagator<T> {
     /// Per block of `cols` input columns: gather the block, transposed, into the worker's
     /// buffer (input and phase factors `fin` fused; four rows at a time, so that each column
     /// line of the buffer is written whole), zero the `N - m_in` padding rows in cache, FFT
-    /// each column, write the kept window out row by row, kept row `y` times `row_factor[y]`
+    /// each column, write the kept window out row by row, kept row `y` times `fout[y]`
     /// (the output factor along the columns, so that pass 2 multiplies once per sample).
     ///
     /// `fin` is [`InputFactor::HalfShift`] where the input factor is `(-1)^m` on the padded
     /// index `m` (the forward transform at even `N`): no multiplication then, the transform's
     /// output is read shifted by `N / 2` instead (the shift theorem), and the caller's row pass
     /// does the same along the rows.
-    #[allow(clippy::too_many_arguments)]
     fn column_pass<I: Sync>(
         &self,
-        fft: &Arc<dyn Fft<T>>,
+        pass: Pass<'_, T>,
         input: &[I],
-        m_in: usize,
-        pad_off: usize,
         load: impl Fn(&I) -> Complex<T> + Sync,
-        fin: InputFactor<'_, T>,
-        keep_off: usize,
-        keep_len: usize,
-        row_factor: &[Complex<T>],
         dest: Dest<'_, T>,
         workers: &mut [Worker<T>],
     ) {
+        let (fft, m_in, pad_off, fin) = (pass.fft, pass.m_in, pass.pad_off, pass.fin);
+        let (keep_off, keep_len, fout) = (pass.keep_off, pass.keep_len, pass.fout);
         let n = self.n;
         let ld = block_stride::<T>(n);
         let cols = col_block::<T>(match dest {
@@ -187,7 +197,7 @@ impl<T: FftFloat> FftPropagator<T> {
             for col in block.chunks_exact_mut(ld) {
                 fft.process_with_scratch(&mut col[..n], &mut w.fft);
             }
-            for (y, f) in row_factor[..keep_len].iter().enumerate() {
+            for (y, f) in fout[..keep_len].iter().enumerate() {
                 let src = &block[(keep_off + y + shift) % n..];
                 let dst = target.row(y, width);
                 if stream {
@@ -225,47 +235,117 @@ impl<T: FftFloat> FftPropagator<T> {
         }
     }
 
-    /// The kernel of both directions through the tiles (module docs): [`Self::column_pass`]
-    /// into the block-major tiles, then pass 2 over groups of [`ROW_GROUP`] output rows,
-    /// gathered from the tiles (the `N - m_in` zero columns written in cache), FFT-ed, multiplied
-    /// by `fout` and stored; `output` is `keep_len x keep_len`, row-major:
-    ///
-    /// `output[y][x] = store(fout[x] fout[y] sum_{r, j} fin[r] fin[j] load(input[r][j]) w^(...))`
-    #[allow(clippy::too_many_arguments)]
-    fn two_pass<I: Sync, O: Send>(
+    /// The forward kernel in place in an `N x N` output of the working precision (module
+    /// docs): [`Self::column_pass`] writes the `P` non-zero columns of the intermediate into
+    /// the output itself, then each output row is completed in cache (its `N - P` zero
+    /// columns), FFT-ed in place and multiplied by the output factors. Two passes over one big
+    /// array, no tiles.
+    pub(super) fn forward_in_place<I: Sync>(
         &self,
-        fft: &Arc<dyn Fft<T>>,
         input: &[I],
-        m_in: usize,
-        pad_off: usize,
         load: impl Fn(&I) -> Complex<T> + Sync,
-        fin: InputFactor<'_, T>,
-        output: &mut [O],
-        keep_off: usize,
-        keep_len: usize,
-        store: impl Fn(Complex<T>) -> O + Sync,
-        fout: &[Complex<T>],
+        output: &mut [Complex<T>],
         s: &mut FftScratch<T>,
     ) {
+        let (p, n, off) = (self.p, self.n, self.offset);
+        let pass = self.pass(Direction::Forward);
+        let (fft, fin) = (pass.fft, pass.fin);
+        self.column_pass(pass, input, load, Dest::Output(output), &mut s.workers);
+        let zero = Complex::new(T::zero(), T::zero());
+        let rows_per_chunk = n.div_ceil(self.chunks).max(1);
+        let b = &self.b;
+        output
+            .par_chunks_mut(n * rows_per_chunk)
+            .zip(s.workers.par_iter_mut())
+            .for_each(|(rows, w)| {
+                for row in rows.chunks_exact_mut(n) {
+                    row[..off].fill(zero);
+                    row[off + p..].fill(zero);
+                    fft.process_with_scratch(row, &mut w.fft);
+                    match fin {
+                        InputFactor::Phases(_) => {
+                            for (v, f) in row.iter_mut().zip(b) {
+                                *v = *v * *f;
+                            }
+                        }
+                        // out[x] = b[x] b[y] row[(x + N/2) mod N]: swap the halves.
+                        InputFactor::HalfShift => {
+                            let (lo, hi) = row.split_at_mut(n / 2);
+                            let (b_lo, b_hi) = b.split_at(n / 2);
+                            for (((l, h), fl), fh) in lo.iter_mut().zip(hi).zip(b_lo).zip(b_hi) {
+                                let v = *l;
+                                *l = *h * *fl;
+                                *h = v * *fh;
+                            }
+                        }
+                    }
+                }
+            });
+    }
+
+    /// The forward transform's input factor: `a[j] = exp(2 pi i (N/2) (j + offset) / N)`, which
+    /// is `(-1)^(j + offset)` at even `N`.
+    fn forward_factor(&self) -> InputFactor<'_, T> {
+        if self.n % 2 == 0 {
+            InputFactor::HalfShift
+        } else {
+            InputFactor::Phases(&self.a)
+        }
+    }
+
+    /// The transform of `direction`: [`Direction::Forward`], the `P x P` input to the
+    /// `N x N` output; [`Direction::Backward`] (the adjoint), the `N x N` input to the
+    /// `P x P` pupil window.
+    fn pass(&self, direction: Direction) -> Pass<'_, T> {
+        let (p, n) = (self.p, self.n);
+        match direction {
+            Direction::Forward => Pass {
+                fft: &self.forward_fft,
+                m_in: p,
+                pad_off: self.offset,
+                fin: self.forward_factor(),
+                keep_off: 0,
+                keep_len: n,
+                fout: &self.b,
+            },
+            Direction::Backward => Pass {
+                fft: &self.inverse_fft,
+                m_in: n,
+                pad_off: 0,
+                fin: InputFactor::Phases(&self.b_conj),
+                keep_off: self.offset,
+                keep_len: p,
+                fout: &self.a_conj,
+            },
+        }
+    }
+
+    /// The two-pass transform of `direction` ([`Self::pass`]) through the tiles (module
+    /// docs): [`Self::column_pass`] into the block-major tiles, then pass 2 over groups of
+    /// [`ROW_GROUP`] output rows, gathered from the tiles (the `N - m_in` zero columns written
+    /// in cache), FFT-ed, multiplied by `fout` and stored; `output` is `keep_len x keep_len`,
+    /// row-major:
+    ///
+    /// `output[y][x] = store(fout[x] fout[y] sum_{r, j} fin[r] fin[j] load(input[r][j]) w^(...))`
+    pub(super) fn core<I: Sync, O: Send>(
+        &self,
+        direction: Direction,
+        input: &[I],
+        load: impl Fn(&I) -> Complex<T> + Sync,
+        output: &mut [O],
+        store: impl Fn(Complex<T>) -> O + Sync,
+        s: &mut FftScratch<T>,
+    ) {
+        let pass = self.pass(direction);
+        let (fft, m_in, pad_off, fin) = (pass.fft, pass.m_in, pass.pad_off, pass.fin);
+        let (keep_off, keep_len, fout) = (pass.keep_off, pass.keep_len, pass.fout);
         let n = self.n;
         let ld = block_stride::<T>(n);
         let cols = col_block::<T>(COL_BLOCK_BYTES);
         let zero = Complex::new(T::zero(), T::zero());
         let n_blocks = m_in.div_ceil(cols);
         let start = (keep_off + fin.shift(n)) % n;
-        self.column_pass(
-            fft,
-            input,
-            m_in,
-            pad_off,
-            load,
-            fin,
-            keep_off,
-            keep_len,
-            fout,
-            Dest::Tiles(&mut s.tiles),
-            &mut s.workers,
-        );
+        self.column_pass(pass, input, load, Dest::Tiles(&mut s.tiles), &mut s.workers);
         // Pass 2: groups of output rows.
         let tiles = &s.tiles[..m_in * keep_len];
         let rows_per_chunk = keep_len.div_ceil(self.chunks).max(1);
@@ -316,114 +396,6 @@ impl<T: FftFloat> FftPropagator<T> {
                     }
                 }
             });
-    }
-
-    /// The forward kernel in place in an `N x N` output of the working precision (module
-    /// docs): [`Self::column_pass`] writes the `P` non-zero columns of the intermediate into
-    /// the output itself, then each output row is completed in cache (its `N - P` zero
-    /// columns), FFT-ed in place and multiplied by the output factors. Two passes over one big
-    /// array, no tiles.
-    pub(super) fn forward_in_place<I: Sync>(
-        &self,
-        input: &[I],
-        load: impl Fn(&I) -> Complex<T> + Sync,
-        output: &mut [Complex<T>],
-        s: &mut FftScratch<T>,
-    ) {
-        let (p, n, off) = (self.p, self.n, self.offset);
-        let fft = &self.forward_fft;
-        let fin = self.forward_factor();
-        self.column_pass(
-            fft,
-            input,
-            p,
-            off,
-            load,
-            fin,
-            0,
-            n,
-            &self.b,
-            Dest::Output(output),
-            &mut s.workers,
-        );
-        let zero = Complex::new(T::zero(), T::zero());
-        let rows_per_chunk = n.div_ceil(self.chunks).max(1);
-        let b = &self.b;
-        output
-            .par_chunks_mut(n * rows_per_chunk)
-            .zip(s.workers.par_iter_mut())
-            .for_each(|(rows, w)| {
-                for row in rows.chunks_exact_mut(n) {
-                    row[..off].fill(zero);
-                    row[off + p..].fill(zero);
-                    fft.process_with_scratch(row, &mut w.fft);
-                    match fin {
-                        InputFactor::Phases(_) => {
-                            for (v, f) in row.iter_mut().zip(b) {
-                                *v = *v * *f;
-                            }
-                        }
-                        // out[x] = b[x] b[y] row[(x + N/2) mod N]: swap the halves.
-                        InputFactor::HalfShift => {
-                            let (lo, hi) = row.split_at_mut(n / 2);
-                            let (b_lo, b_hi) = b.split_at(n / 2);
-                            for (((l, h), fl), fh) in lo.iter_mut().zip(hi).zip(b_lo).zip(b_hi) {
-                                let v = *l;
-                                *l = *h * *fl;
-                                *h = v * *fh;
-                            }
-                        }
-                    }
-                }
-            });
-    }
-
-    /// The forward transform's input factor: `a[j] = exp(2 pi i (N/2) (j + offset) / N)`, which
-    /// is `(-1)^(j + offset)` at even `N`.
-    fn forward_factor(&self) -> InputFactor<'_, T> {
-        if self.n % 2 == 0 {
-            InputFactor::HalfShift
-        } else {
-            InputFactor::Phases(&self.a)
-        }
-    }
-
-    /// The two-pass transform: [`Direction::Forward`], the `P x P` input to the `N x N`
-    /// output; [`Direction::Backward`] (the adjoint), the `N x N` input to the `P x P` pupil
-    /// window.
-    pub(super) fn core<I: Sync, O: Send>(
-        &self,
-        direction: Direction,
-        input: &[I],
-        load: impl Fn(&I) -> Complex<T> + Sync,
-        output: &mut [O],
-        store: impl Fn(Complex<T>) -> O + Sync,
-        s: &mut FftScratch<T>,
-    ) {
-        let (p, n) = (self.p, self.n);
-        let (fft, m_in, pad_off, fin, keep_off, keep_len, fout) = match direction {
-            Direction::Forward => (
-                &self.forward_fft,
-                p,
-                self.offset,
-                self.forward_factor(),
-                0,
-                n,
-                &self.b,
-            ),
-            Direction::Backward => (
-                &self.inverse_fft,
-                n,
-                0,
-                InputFactor::Phases(&self.b_conj),
-                self.offset,
-                p,
-                &self.a_conj,
-            ),
-        };
-        self.two_pass(
-            fft, input, m_in, pad_off, load, fin, output, keep_off, keep_len, store, fout, s,
-        );
     }
 }
 
