@@ -378,12 +378,8 @@ impl<M: FocalMask> Aplc<M> {
 /// The APLC as an operator: entrance field (entrance grid, before the apodizer) -> the complex
 /// focal field on the image grid; the adjoint is [`Aplc::adjoint_with_scratch`].
 impl<M: FocalMask> Operator for Aplc<M> {
-    fn input_grid(&self) -> &Grid {
-        self.pupil.grid()
-    }
-
-    fn output_grid(&self) -> &Grid {
-        self.image_grid()
+    fn grids(&self) -> (&Grid, &Grid) {
+        (self.pupil.grid(), self.image_grid())
     }
 
     fn scratch_bytes(&self) -> usize {

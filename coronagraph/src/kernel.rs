@@ -293,12 +293,8 @@ impl<M: FocalMask> LyotKernel<M> {
 }
 
 impl<M: FocalMask> Operator for LyotKernel<M> {
-    fn input_grid(&self) -> &Grid {
-        &self.entrance
-    }
-
-    fn output_grid(&self) -> &Grid {
-        &self.lyot
+    fn grids(&self) -> (&Grid, &Grid) {
+        (&self.entrance, &self.lyot)
     }
 
     fn scratch_bytes(&self) -> usize {

@@ -85,12 +85,8 @@ struct PerfectScratch {
 /// The perfect coronagraph as an operator: entrance field -> focal field on the image grid
 /// (projection, then the image FFT); the adjoint is the FFT's adjoint, then the projection.
 impl Operator for PerfectCoronagraph {
-    fn input_grid(&self) -> &Grid {
-        self.pupil.grid()
-    }
-
-    fn output_grid(&self) -> &Grid {
-        self.fft.output_grid_ref()
+    fn grids(&self) -> (&Grid, &Grid) {
+        (self.pupil.grid(), self.fft.output_grid_ref())
     }
 
     fn scratch_bytes(&self) -> usize {

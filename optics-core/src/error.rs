@@ -10,6 +10,10 @@ use std::borrow::Cow;
 use std::fmt;
 use thiserror::Error;
 
+/// The name of a parameter in a [`ParamError`]: borrowed where it is a literal (`"beam_ratio"`),
+/// owned where it is built (a TOML key path).
+pub type ParamName = Cow<'static, str>;
+
 /// The offending value of a [`ParamError`], as the user gave it.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParamValue {
@@ -96,7 +100,7 @@ impl From<&String> for ParamValue {
 #[derive(Debug, Error, Clone, PartialEq)]
 #[error("{name} = {value} is out of range: allowed {allowed}")]
 pub struct ParamError {
-    name: Cow<'static, str>,
+    name: ParamName,
     value: ParamValue,
     allowed: String,
 }
@@ -105,7 +109,7 @@ impl ParamError {
     /// `name` (as the user knows it: a TOML key path where the value came from a config) has
     /// the offending `value`; `allowed` says what would have been accepted, in words.
     pub fn new(
-        name: impl Into<Cow<'static, str>>,
+        name: impl Into<ParamName>,
         value: impl Into<ParamValue>,
         allowed: impl Into<String>,
     ) -> Self {
@@ -133,7 +137,7 @@ impl ParamError {
 
     /// The same error under another name (a library parameter renamed to the config key it
     /// came from, e.g. `amplitude` to `spot.amplitude_rad`).
-    pub fn renamed(self, name: impl Into<Cow<'static, str>>) -> Self {
+    pub fn renamed(self, name: impl Into<ParamName>) -> Self {
         Self {
             name: name.into(),
             ..self
@@ -253,38 +257,36 @@ pub type ParamResult<T> = std::result::Result<T, ParamError>;
 /// `Ok(value)` when `ok`, else the [`ParamError`] for `name` with `allowed`: the general form
 /// of the checks below, for ranges with open ends, units or conditions between parameters.
 pub fn check<T: Into<ParamValue>>(
-    name: impl Into<Cow<'static, str>>,
+    name: impl Into<ParamName>,
     value: T,
     ok: bool,
     allowed: impl Into<String>,
 ) -> ParamResult<T> {
+    check_with(name, value, ok, || allowed.into())
+}
+
+/// [`check`] with the allowed range written only on failure (a `format!` of the bounds).
+fn check_with<T: Into<ParamValue>>(
+    name: impl Into<ParamName>,
+    value: T,
+    ok: bool,
+    allowed: impl FnOnce() -> String,
+) -> ParamResult<T> {
     if ok {
         Ok(value)
     } else {
-        Err(ParamError::new(name, value, allowed))
+        Err(ParamError::new(name, value, allowed()))
     }
 }
 
 /// Checks that `value` is finite and within `[min, max]`.
-pub fn check_range(
-    name: impl Into<Cow<'static, str>>,
-    value: f64,
-    min: f64,
-    max: f64,
-) -> ParamResult<f64> {
-    if value.is_finite() && value >= min && value <= max {
-        Ok(value)
-    } else {
-        Err(ParamError::new(
-            name,
-            value,
-            format!("finite, in [{min}, {max}]"),
-        ))
-    }
+pub fn check_range(name: impl Into<ParamName>, value: f64, min: f64, max: f64) -> ParamResult<f64> {
+    let ok = value.is_finite() && value >= min && value <= max;
+    check_with(name, value, ok, || format!("finite, in [{min}, {max}]"))
 }
 
 /// Checks that `value` is finite and strictly positive.
-pub fn check_positive(name: impl Into<Cow<'static, str>>, value: f64) -> ParamResult<f64> {
+pub fn check_positive(name: impl Into<ParamName>, value: f64) -> ParamResult<f64> {
     check(
         name,
         value,
@@ -294,7 +296,7 @@ pub fn check_positive(name: impl Into<Cow<'static, str>>, value: f64) -> ParamRe
 }
 
 /// Checks that `value` is finite and `>= 0`.
-pub fn check_non_negative(name: impl Into<Cow<'static, str>>, value: f64) -> ParamResult<f64> {
+pub fn check_non_negative(name: impl Into<ParamName>, value: f64) -> ParamResult<f64> {
     check(
         name,
         value,
@@ -304,26 +306,19 @@ pub fn check_non_negative(name: impl Into<Cow<'static, str>>, value: f64) -> Par
 }
 
 /// Checks that `value` is finite (any sign).
-pub fn check_finite(name: impl Into<Cow<'static, str>>, value: f64) -> ParamResult<f64> {
+pub fn check_finite(name: impl Into<ParamName>, value: f64) -> ParamResult<f64> {
     check(name, value, value.is_finite(), "finite")
 }
 
 /// Checks that an integer lies in `[min, max]`.
 pub fn check_size(
-    name: impl Into<Cow<'static, str>>,
+    name: impl Into<ParamName>,
     value: usize,
     min: usize,
     max: usize,
 ) -> ParamResult<usize> {
-    if (min..=max).contains(&value) {
-        Ok(value)
-    } else {
-        Err(ParamError::new(
-            name,
-            value,
-            format!("an integer in [{min}, {max}]"),
-        ))
-    }
+    let ok = (min..=max).contains(&value);
+    check_with(name, value, ok, || format!("an integer in [{min}, {max}]"))
 }
 
 #[cfg(test)]

@@ -146,11 +146,8 @@ struct FraunhoferScratch {
 }
 
 impl Operator for FraunhoferPropagator {
-    fn input_grid(&self) -> &Grid {
-        &self.pupil
-    }
-    fn output_grid(&self) -> &Grid {
-        &self.focal
+    fn grids(&self) -> (&Grid, &Grid) {
+        (&self.pupil, &self.focal)
     }
     fn scratch_bytes(&self) -> usize {
         let n = self.focal.n();

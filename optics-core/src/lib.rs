@@ -61,7 +61,7 @@ pub mod testkit;
 
 pub use detector::Detector;
 pub use element::{AmplitudeMask, PhaseScreen};
-pub use error::{Error, ParamError, ParamResult, ParamValue, Result};
+pub use error::{Error, ParamError, ParamName, ParamResult, ParamValue, Result};
 pub use fft::{image_size_for_beam_ratio, FftFloat, FftPropagator, FftScratch, Precision};
 pub use fraunhofer::FraunhoferPropagator;
 pub use grid::{Grid, Plane};

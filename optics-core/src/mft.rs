@@ -113,11 +113,8 @@ fn sandwich(
 }
 
 impl Operator for MftPropagator {
-    fn input_grid(&self) -> &Grid {
-        &self.input
-    }
-    fn output_grid(&self) -> &Grid {
-        &self.output
+    fn grids(&self) -> (&Grid, &Grid) {
+        (&self.input, &self.output)
     }
     fn scratch_bytes(&self) -> usize {
         2 * self.input.n() * self.output.n() * std::mem::size_of::<Complex64>()

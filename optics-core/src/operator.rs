@@ -69,11 +69,19 @@ impl std::fmt::Debug for Scratch {
 /// no allocation once it has the right size). `backward_into` is the adjoint, from the output
 /// grid back to the input grid.
 pub trait Operator: Send + Sync {
-    /// The grid a `forward` input must live on.
-    fn input_grid(&self) -> &Grid;
+    /// The grids of the two planes: a `forward` input must live on the first, its output
+    /// lives on the second (the adjoint goes the other way).
+    fn grids(&self) -> (&Grid, &Grid);
 
-    /// The grid a `forward` output lives on.
-    fn output_grid(&self) -> &Grid;
+    /// The grid a `forward` input must live on (the first of [`Operator::grids`]).
+    fn input_grid(&self) -> &Grid {
+        self.grids().0
+    }
+
+    /// The grid a `forward` output lives on (the second of [`Operator::grids`]).
+    fn output_grid(&self) -> &Grid {
+        self.grids().1
+    }
 
     /// Bytes of working memory [`Operator::make_scratch`] allocates (the size query; 0 for
     /// pointwise operators).
@@ -140,12 +148,8 @@ pub trait Element: Send + Sync {
 }
 
 impl<E: Element> Operator for E {
-    fn input_grid(&self) -> &Grid {
-        self.grid()
-    }
-
-    fn output_grid(&self) -> &Grid {
-        self.grid()
+    fn grids(&self) -> (&Grid, &Grid) {
+        (self.grid(), self.grid())
     }
 
     fn forward_into(&self, input: &Wavefront, out: &mut Wavefront, _: &mut Scratch) -> Result<()> {
@@ -333,14 +337,13 @@ impl std::fmt::Debug for System {
 }
 
 impl Operator for System {
-    fn input_grid(&self) -> &Grid {
-        &self.entrance
-    }
-
-    fn output_grid(&self) -> &Grid {
-        self.operators
-            .last()
-            .map_or(&self.entrance, |o| o.output_grid())
+    fn grids(&self) -> (&Grid, &Grid) {
+        (
+            &self.entrance,
+            self.operators
+                .last()
+                .map_or(&self.entrance, |o| o.output_grid()),
+        )
     }
 
     fn scratch_bytes(&self) -> usize {

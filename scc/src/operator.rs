@@ -115,12 +115,8 @@ impl SccModel {
 /// The SCC camera as an operator (module docs). `forward_into` and `backward_into` do not
 /// allocate: every buffer, the image transform's included, is in the scratch.
 impl Operator for SccModel {
-    fn input_grid(&self) -> &Grid {
-        &self.grid
-    }
-
-    fn output_grid(&self) -> &Grid {
-        &self.image_grid
+    fn grids(&self) -> (&Grid, &Grid) {
+        (&self.grid, &self.image_grid)
     }
 
     fn scratch_bytes(&self) -> usize {

@@ -403,11 +403,8 @@ fn layout_error(context: &'static str, side: usize, dim: (usize, usize)) -> Erro
 }
 
 impl<T: FftFloat> Operator for FftPropagator<T> {
-    fn input_grid(&self) -> &Grid {
-        &self.input
-    }
-    fn output_grid(&self) -> &Grid {
-        &self.output
+    fn grids(&self) -> (&Grid, &Grid) {
+        (&self.input, &self.output)
     }
     fn scratch_bytes(&self) -> usize {
         let block = worker_block_len::<T>(self.n);
