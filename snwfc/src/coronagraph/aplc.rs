@@ -7,7 +7,7 @@ use super::config::{
     AplcConfig, ApodizerConfig, ApodizerKind, Criterion, FocalMaskConfig, LyotStopConfig,
     LyotStopKind, PupilKind,
 };
-use crate::bounds::{check, declare_bounds};
+use crate::bounds::{check, declare_bounds, Bound, End};
 use crate::error::{config_error, Result};
 use coronagraph::fpm::MAX_MASK_GRID;
 use coronagraph::{design_apodizer, Apodizer, ApodizerDesign, DesignCriterion};
@@ -17,8 +17,8 @@ use optics_core::{ensure_finite, AmplitudeMask, Grid};
 use pupil::{gpi, ObstructedAperture};
 
 declare_bounds! {
-    /// The bounds of the `[coronagraph]` table (both experiments).
-    pub APLC_BOUNDS {
+    /// The bounds of the `[coronagraph]` table's focal mask and apodizer (both experiments).
+    pub APLC_MASK_BOUNDS {
         FPM_DIAMETER = Bound::real(
             "coronagraph.focal_mask.diameter_lambda_d",
             Closed(1.0),
@@ -32,15 +32,24 @@ declare_bounds! {
             "samples per λ/D (eigen apodizer: diameter × samples_per_lambda_d ≲ 87)"
         );
         CANDIDATES = Bound::int("coronagraph.apodizer.candidates", Closed(1.0), Closed(100.0), "eigenfunctions");
-        OUTER = Bound::real(
-            "coronagraph.lyot_stop.outer_diameter",
-            Open(0.0),
-            Depends("lyot_pixels/pupil_pixels", true),
-            "D"
-        );
+    }
+}
+
+declare_bounds! {
+    /// The bounds of the `[coronagraph]` table's Lyot stop after its outer diameter (both
+    /// experiments; the outer diameter's upper end is each experiment's Lyot grid,
+    /// [`lyot_outer_bound`]).
+    pub APLC_STOP_BOUNDS {
         INNER = Bound::real("coronagraph.lyot_stop.inner_diameter", Closed(0.0), Depends("outer_diameter", false), "D");
         SPIDER = Bound::real("coronagraph.lyot_stop.spider_width", Closed(0.0), Closed(1.0), "D");
     }
+}
+
+/// The bound of `coronagraph.lyot_stop.outer_diameter` on a Lyot grid `hi` across (in D):
+/// `snwfc coronagraph`'s grid is `lyot_pixels/pupil_pixels` wide, `snwfc scc`'s stop is on the
+/// entrance grid (1 D).
+pub const fn lyot_outer_bound(hi: End) -> Bound {
+    Bound::real("coronagraph.lyot_stop.outer_diameter", End::Open(0.0), hi, "D")
 }
 
 impl AplcConfig {
@@ -175,7 +184,7 @@ impl LyotStopConfig {
     pub fn validate(&self, max_outer_d: f64) -> Result<()> {
         if self.kind == LyotStopKind::Annular {
             for (b, v) in [
-                (OUTER, self.outer_diameter),
+                (lyot_outer_bound(End::Infinite), self.outer_diameter),
                 (INNER, self.inner_diameter),
                 (SPIDER, self.spider_width),
             ] {
@@ -189,10 +198,11 @@ impl LyotStopConfig {
             }
         }
         if let Some(o) = self.outer_diameter {
-            OUTER.check(o)?;
+            // The declared bound with this grid's width as its upper end.
+            let outer = lyot_outer_bound(End::Closed(max_outer_d));
             check(
-                o <= max_outer_d,
-                OUTER.key,
+                outer.admits(o),
+                outer.key,
                 o,
                 &format!("finite, in (0, {max_outer_d}] D (the Lyot grid)"),
             )?;

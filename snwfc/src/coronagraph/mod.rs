@@ -19,7 +19,7 @@ mod memory;
 mod physics;
 mod validate;
 
-pub use aplc::APLC_BOUNDS;
+pub use aplc::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS};
 pub use config::{
     AberrationConfig, AplcConfig, ApodizerConfig, ApodizerKind, ContrastConfig, CoronagraphConfig,
     Criterion, FloatPrecision, FocalMaskConfig, LyotStopConfig, LyotStopKind, PupilKind,

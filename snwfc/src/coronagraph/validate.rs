@@ -3,15 +3,15 @@
 //! [`CoronagraphConfig::validate`] before anything is built; each error names the field by its
 //! TOML key path (`aberrations.amplitude_rms`) and the allowed range.
 
-use super::aplc::APLC_BOUNDS;
+use super::aplc::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS};
 use super::config::{AberrationConfig, ContrastConfig, CoronagraphConfig};
-use crate::bounds::{check, declare_bounds, Bound};
+use crate::bounds::{check, declare_bounds, Bound, End};
 use crate::error::{config_error, Result};
 use optics_core::PowerLawScreen;
 
 declare_bounds! {
     /// The bounds of the experiment's own fields (the `[coronagraph]` table's are
-    /// [`APLC_BOUNDS`]; [`BOUNDS`] lists both).
+    /// [`APLC_MASK_BOUNDS`] and [`APLC_STOP_BOUNDS`]; [`BOUNDS`] lists them all).
     pub TOP_BOUNDS {
         WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
         PUPIL_PIXELS = Bound::int(
@@ -54,9 +54,19 @@ declare_bounds! {
     }
 }
 
+/// The Lyot stop's outer diameter in `snwfc coronagraph`: at most the Lyot grid,
+/// `lyot_pixels/pupil_pixels` D across.
+const LYOT_OUTER: Bound = lyot_outer_bound(End::Depends("lyot_pixels/pupil_pixels", true));
+
 /// Every bound of `snwfc coronagraph`, in the README's order: the experiment's own, the
 /// `[coronagraph]` table's, the aberrations' and the contrast curve's.
-pub const BOUNDS: &[&[Bound]] = &[TOP_BOUNDS, APLC_BOUNDS, ABERRATION_BOUNDS];
+pub const BOUNDS: &[&[Bound]] = &[
+    TOP_BOUNDS,
+    APLC_MASK_BOUNDS,
+    &[LYOT_OUTER],
+    APLC_STOP_BOUNDS,
+    ABERRATION_BOUNDS,
+];
 
 impl CoronagraphConfig {
     /// Checks every field (the library constructors check the rest when building); the error

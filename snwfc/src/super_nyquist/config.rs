@@ -6,7 +6,9 @@
 //! calibration's identity (the cache key).
 
 use crate::bounds::{check, declare_bounds, Bound};
-use crate::coronagraph::{AplcConfig, FloatPrecision, RmsBandChoice, APLC_BOUNDS};
+use crate::bounds::End;
+use crate::coronagraph::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS};
+use crate::coronagraph::{AplcConfig, FloatPrecision, RmsBandChoice};
 use crate::error::Result;
 use optics_core::RobustStd;
 use scc::cache::CacheKey;
@@ -30,7 +32,7 @@ pub const CALIBRATION_FINGERPRINT: [f64; 3] =
 
 declare_bounds! {
     /// The bounds of `snwfc scc`'s own numeric fields (the `[coronagraph]` table's are
-    /// [`APLC_BOUNDS`]; [`BOUNDS`] lists both).
+    /// in [`BOUNDS`] after them).
     pub SCC_BOUNDS {
         WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Open(1e-3), "m");
         PUPIL_PIXELS = Bound::int("pupil_pixels", ClosedCoupled(16.0), ClosedCoupled(2048.0), "px");
@@ -64,9 +66,19 @@ declare_bounds! {
     }
 }
 
+/// Width of the grid of the SCC's Lyot stop, D: the stop is on the entrance grid, so its
+/// outer diameter is at most 1 D (the `[coronagraph]` table's check takes this width).
+const LYOT_GRID_D: f64 = 1.0;
+
 /// Every bound of `snwfc scc`, in the README's order: the experiment's own, then the
-/// `[coronagraph]` table's (shared with `snwfc coronagraph`).
-pub const BOUNDS: &[&[Bound]] = &[SCC_BOUNDS, APLC_BOUNDS];
+/// `[coronagraph]` table's (shared with `snwfc coronagraph`, but for the Lyot stop's outer
+/// diameter: at most [`LYOT_GRID_D`] here).
+pub const BOUNDS: &[&[Bound]] = &[
+    SCC_BOUNDS,
+    APLC_MASK_BOUNDS,
+    &[lyot_outer_bound(End::Closed(LYOT_GRID_D))],
+    APLC_STOP_BOUNDS,
+];
 
 /// The robust standard deviation of the contrast.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -415,7 +427,7 @@ impl SccConfig {
         let sampled = act as f64 <= c.pupil_pixels as f64 / 2.0;
         check(sampled, ACTUATORS.key, act, "at most pupil_pixels / 2")?;
         // The stop is on the entrance grid: at most 1 D across.
-        c.coronagraph.validate(c.pupil_pixels, 1.0)?;
+        c.coronagraph.validate(c.pupil_pixels, LYOT_GRID_D)?;
         let a = &c.aberrations;
         PHASE_RMS.check(a.phase_rms_nm)?;
         AMPLITUDE_RMS.check(a.amplitude_rms)?;
