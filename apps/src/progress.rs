@@ -45,4 +45,7 @@ impl snwfc::Progress for Bar {
     fn tick(&self) {
         self.0.inc(1);
     }
+    fn step(&self, what: &str) {
+        self.0.set_message(what.to_string());
+    }
 }

@@ -25,7 +25,7 @@ fn fast() -> &'static Reproduction {
             fast: true,
             cache_dir: cache.path().to_path_buf(),
         };
-        reproduce::run(&opts, &mut |_| {}).unwrap()
+        reproduce::run(&opts, &snwfc::NoProgress).unwrap()
     })
 }
 

@@ -44,20 +44,9 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         fast: args.fast,
         cache_dir: args.out.join("cache"),
     };
-    let pb = crate::progress::bar(
-        snwfc::reproduce::step_count(&opts) as u64,
-        "reproduce",
-        args.quiet,
-    );
-    let mut started = false;
-    let r = snwfc::reproduce::run(&opts, &mut |snwfc::reproduce::Step::Start(what)| {
-        if started {
-            pb.inc(1);
-        }
-        started = true;
-        pb.set_message(what);
-    })?;
-    pb.finish_and_clear();
+    let bar = crate::progress::Bar::new("reproduce", args.quiet);
+    let r = snwfc::reproduce::run(&opts, &bar)?;
+    bar.finish();
     output::write_json(&args.out.join("reproduction.json"), &r)?;
     let md = r.tables_markdown();
     output::write_atomic(&args.out.join("tables.md"), md.as_bytes())?;

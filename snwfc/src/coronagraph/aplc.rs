@@ -49,7 +49,12 @@ declare_bounds! {
 /// `snwfc coronagraph`'s grid is `lyot_pixels/pupil_pixels` wide, `snwfc scc`'s stop is on the
 /// entrance grid (1 D).
 pub const fn lyot_outer_bound(hi: End) -> Bound {
-    Bound::real("coronagraph.lyot_stop.outer_diameter", End::Open(0.0), hi, "D")
+    Bound::real(
+        "coronagraph.lyot_stop.outer_diameter",
+        End::Open(0.0),
+        hi,
+        "D",
+    )
 }
 
 impl AplcConfig {

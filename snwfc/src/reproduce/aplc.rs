@@ -4,9 +4,9 @@
 //! the section's aberrations for seeds 1-4.
 
 use super::markdown::{fixed, sci, Table};
-use super::Step;
+use super::step;
 use crate::coronagraph::CoronagraphConfig;
-use crate::Result;
+use crate::{Progress, Result};
 use coronagraph::annulus_mean;
 use optics_core::ParamError;
 use serde::Serialize;
@@ -58,9 +58,13 @@ pub struct AplcTable {
     pub aberrated: Vec<AberratedContrast>,
 }
 
-/// Designs the APLC and images it for every seed.
-pub fn run(step: &mut dyn FnMut(Step)) -> Result<AplcTable> {
-    step(Step::Start("GPI APLC: design and images".into()));
+/// Designs the APLC and images it for every seed (one step of the reproduction).
+pub fn run(progress: &dyn Progress) -> Result<AplcTable> {
+    step(progress, "GPI APLC: design and images", design_and_image)
+}
+
+/// The design and the images of [`run`].
+fn design_and_image() -> Result<AplcTable> {
     let config = CoronagraphConfig::gpi_paper();
     let setup = config.build()?;
     let design = setup.design.as_ref().ok_or_else(|| {
@@ -111,7 +115,7 @@ pub fn run(step: &mut dyn FnMut(Step)) -> Result<AplcTable> {
 
 /// The APLC table: one row per quantity.
 pub fn table(t: &AplcTable) -> Table {
-    let mut tab = Table::new("aplc", &["quantity", "value"], 1);
+    let mut tab = Table::new("aplc", "quantity | value", 1);
     let c = &t.config;
     let mut row = |q: String, v: String| tab.push(vec![q, v]);
     row(

@@ -2,10 +2,10 @@
 //! eq. 5, seed 1) and the same bench with the centre origin, against the paper's values.
 
 use super::markdown::{fixed, sci, Table};
-use super::Step;
+use super::step;
 use crate::lab::{self, LabConfig, LabSummary};
 use crate::null::OriginChoice;
-use crate::Result;
+use crate::{Progress, Result};
 use serde::Serialize;
 
 /// One lab run: its config and its whole summary.
@@ -27,13 +27,14 @@ pub struct LabTable {
 }
 
 /// Runs both benches.
-pub fn run(step: &mut dyn FnMut(Step)) -> Result<LabTable> {
-    let mut one = |origin: OriginChoice, label: &str| -> Result<LabRun> {
-        step(Step::Start(format!("lab, {label} origin")));
-        let mut config = LabConfig::paper();
-        config.origin = origin;
-        let summary = lab::run(&config)?.summary;
-        Ok(LabRun { config, summary })
+pub fn run(progress: &dyn Progress) -> Result<LabTable> {
+    let one = |origin: OriginChoice, label: &str| -> Result<LabRun> {
+        step(progress, &format!("lab, {label} origin"), || {
+            let mut config = LabConfig::paper();
+            config.origin = origin;
+            let summary = lab::run(&config)?.summary;
+            Ok(LabRun { config, summary })
+        })
     };
     Ok(LabTable {
         corner: one(OriginChoice::Corner, "corner")?,
@@ -41,25 +42,39 @@ pub fn run(step: &mut dyn FnMut(Step)) -> Result<LabTable> {
     })
 }
 
+/// How a row of the lab table prints a summary's value.
+#[derive(Clone, Copy)]
+enum Cell {
+    /// As the function writes it.
+    Text(fn(&LabSummary) -> String),
+    /// A contrast, with two significant digits.
+    Contrast(fn(&LabSummary) -> f64),
+}
+
+impl Cell {
+    fn print(self, s: &LabSummary) -> String {
+        match self {
+            Cell::Text(f) => f(s),
+            Cell::Contrast(f) => sci(f(s), 1),
+        }
+    }
+}
+
 /// A row of the lab table: the quantity, how to print it from a summary, the paper's value.
-type Row = (&'static str, fn(&LabSummary) -> String, &'static str);
+type Row = (&'static str, Cell, &'static str);
 
 /// The lab table: one row per quantity, columns corner, centre, paper.
 pub fn table(t: &LabTable) -> Table {
     let mut tab = Table::new(
         "lab",
-        &[
-            "quantity",
-            "corner origin (seed 1)",
-            "centre origin (seed 1)",
-            "paper",
-        ],
+        "quantity | corner origin (seed 1) | centre origin (seed 1) | paper",
         1,
     );
-    let rows: [Row; 10] = [
+    use Cell::{Contrast, Text};
+    let rows: [Row; 7] = [
         (
             "loop residual, three waves",
-            |s| {
+            Text(|s| {
                 let r = &s.control.residual_slope_rms;
                 let (a, b) = (r[0], r[r.len() - 1]);
                 format!(
@@ -69,12 +84,12 @@ pub fn table(t: &LabTable) -> Table {
                     fixed(a / b, 0),
                     s.control.iterations
                 )
-            },
+            }),
             "-",
         ),
         (
             "achieved spot / speckle / anti-speckle amplitude (requested)",
-            |s| {
+            Text(|s| {
                 let (a, r) = (
                     &s.control.achieved_amplitude_nm,
                     &s.control.requested_amplitude_nm,
@@ -88,27 +103,27 @@ pub fn table(t: &LabTable) -> Table {
                     fixed(r.speckle, 2),
                     fixed(r.anti_speckle, 1)
                 )
-            },
+            }),
             "-",
         ),
         (
             "noise floor per pixel, contrast",
-            |s| sci(s.noise_floor_contrast, 1),
+            Contrast(|s| s.noise_floor_contrast),
             "reached after two phase iterations",
         ),
         (
             "phase / amplitude iterations",
-            |s| format!("{} / {}", s.phase_iterations, s.fudge_iterations),
+            Text(|s| format!("{} / {}", s.phase_iterations, s.fudge_iterations)),
             "2 / -",
         ),
         (
             "reached the noise floor",
-            |s| if s.reached_noise_floor { "yes" } else { "no" }.into(),
+            Text(|s| if s.reached_noise_floor { "yes" } else { "no" }.into()),
             "yes",
         ),
         (
             "anti-speckle amplitude",
-            |s| {
+            Text(|s| {
                 let a = &s.anti_speckle;
                 format!(
                     "{} nm of wavefront ({} rad; {} nm of surface)",
@@ -116,35 +131,32 @@ pub fn table(t: &LabTable) -> Table {
                     fixed(a.amplitude_rad, 3),
                     fixed(a.amplitude_surface_nm, 1)
                 )
-            },
+            }),
             "88 nm",
         ),
         (
             "anti-speckle phase (rad)",
-            |s| fixed(s.anti_speckle.phase_rad, 3),
+            Text(|s| fixed(s.anti_speckle.phase_rad, 3)),
             "-0.12",
         ),
-        (
-            "final contrast, exact point (noiseless)",
-            |s| sci(s.final_contrast_noiseless.point, 1),
-            "-",
-        ),
-        (
-            "final contrast, noisy pixel",
-            |s| sci(s.final_contrast.pixel, 1),
-            "5.6e-4",
-        ),
-        (
-            "final contrast, noisy disc mean",
-            |s| sci(s.final_contrast.disc, 1),
-            "-",
-        ),
     ];
-    for (quantity, f, paper) in rows {
+    // The final contrasts, exact and noisy.
+    let finals: [(&str, fn(&LabSummary) -> f64, &str); 3] = [
+        (
+            "exact point (noiseless)",
+            |s| s.final_contrast_noiseless.point,
+            "-",
+        ),
+        ("noisy pixel", |s| s.final_contrast.pixel, "5.6e-4"),
+        ("noisy disc mean", |s| s.final_contrast.disc, "-"),
+    ];
+    let finals = finals.map(|(q, f, paper)| (format!("final contrast, {q}"), Contrast(f), paper));
+    let rows = rows.map(|(q, cell, paper)| (q.to_string(), cell, paper));
+    for (quantity, cell, paper) in rows.into_iter().chain(finals) {
         tab.push(vec![
-            quantity.into(),
-            f(&t.corner.summary),
-            f(&t.centre.summary),
+            quantity,
+            cell.print(&t.corner.summary),
+            cell.print(&t.centre.summary),
             paper.into(),
         ]);
     }

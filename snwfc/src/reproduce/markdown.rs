@@ -58,11 +58,12 @@ pub struct Table {
 }
 
 impl Table {
-    /// A table with the given marker name, header and key width.
-    pub fn new(name: &'static str, header: &[&str], key_cells: usize) -> Self {
+    /// A table with the given marker name, header (its column titles as the Markdown header
+    /// row writes them, separated by ` | `) and key width.
+    pub fn new(name: &'static str, header: &str, key_cells: usize) -> Self {
         Self {
             name,
-            header: header.iter().map(|s| s.to_string()).collect(),
+            header: header.split(" | ").map(str::to_string).collect(),
             rows: Vec::new(),
             key_cells,
         }
@@ -223,7 +224,7 @@ mod tests {
 
     #[test]
     fn splice_then_compare_finds_no_difference_and_a_moved_cell() {
-        let mut t = Table::new("demo", &["case", "value"], 1);
+        let mut t = Table::new("demo", "case | value", 1);
         t.push(vec!["a".into(), "1.00e-3".into()]);
         t.push(vec!["b \\| c".into(), "2.00e-3".into()]);
         let readme =
@@ -233,7 +234,7 @@ mod tests {
         assert!(new.ends_with("<!-- reproduce:demo:end -->\nend\n"));
         assert!(differences(&new, std::slice::from_ref(&t)).is_empty());
         // A subset of the rows compares clean; a moved cell does not.
-        let mut fast = Table::new("demo", &["case", "value"], 1);
+        let mut fast = Table::new("demo", "case | value", 1);
         fast.push(vec!["a".into(), "1.01e-3".into()]);
         let d = differences(&new, &[fast]);
         assert_eq!(d.len(), 1, "{d:?}");
@@ -242,7 +243,7 @@ mod tests {
 
     #[test]
     fn missing_markers_are_reported() {
-        let t = Table::new("absent", &["x"], 1);
+        let t = Table::new("absent", "x", 1);
         assert!(splice("no markers", std::slice::from_ref(&t)).is_err());
         assert_eq!(differences("no markers", &[t]).len(), 1);
     }

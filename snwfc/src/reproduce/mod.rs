@@ -15,7 +15,7 @@
 //!
 //! ```no_run
 //! let opts = snwfc::reproduce::Options { fast: true, cache_dir: std::env::temp_dir() };
-//! let r = snwfc::reproduce::run(&opts, &mut |_| {}).unwrap();
+//! let r = snwfc::reproduce::run(&opts, &snwfc::NoProgress).unwrap();
 //! for t in r.tables() {
 //!     print!("{}", t.markdown());
 //! }
@@ -27,7 +27,7 @@ pub mod markdown;
 pub mod scc;
 pub mod table1;
 
-use crate::Result;
+use crate::{Progress, Result};
 use markdown::Table;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -42,14 +42,7 @@ pub struct Options {
     pub cache_dir: PathBuf,
 }
 
-/// Progress of a reproduction.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Step {
-    /// A run starts (its description).
-    Start(String),
-}
-
-/// The number of runs [`run`] makes, for a progress bar (one [`Step::Start`] each).
+/// The number of runs [`run`] makes: the steps of its one progress phase.
 pub fn step_count(opts: &Options) -> usize {
     let scc = if opts.fast {
         2
@@ -106,13 +99,15 @@ impl Reproduction {
     }
 }
 
-/// Runs the reproduction; `step` is called as each run starts.
-pub fn run(opts: &Options, step: &mut dyn FnMut(Step)) -> Result<Reproduction> {
+/// Runs the reproduction, reporting one phase of [`step_count`] steps to `progress`: each run
+/// is named ([`Progress::step`]) as it starts and ticked when it is done.
+pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let t0 = Instant::now();
-    let table1 = table1::run(step)?;
-    let lab = lab::run(step)?;
-    let aplc = aplc::run(step)?;
-    let scc = scc::run(opts.fast, &opts.cache_dir, step)?;
+    progress.start("reproduce", step_count(opts) as u64);
+    let table1 = table1::run(progress)?;
+    let lab = lab::run(progress)?;
+    let aplc = aplc::run(progress)?;
+    let scc = scc::run(opts.fast, &opts.cache_dir, progress)?;
     Ok(Reproduction {
         fast: opts.fast,
         table1,
@@ -121,4 +116,12 @@ pub fn run(opts: &Options, step: &mut dyn FnMut(Step)) -> Result<Reproduction> {
         scc,
         runtime_s: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// Runs one step of the reproduction: names it `what`, runs `f`, ticks when it is done.
+fn step<T>(progress: &dyn Progress, what: &str, f: impl FnOnce() -> Result<T>) -> Result<T> {
+    progress.step(what);
+    let r = f()?;
+    progress.tick();
+    Ok(r)
 }

@@ -5,9 +5,9 @@
 //! paragraphs quote, each the default with one thing changed.
 
 use super::markdown::{fixed, sci, Table};
-use super::Step;
+use super::step;
 use crate::super_nyquist::{self, NoProgress, SccConfig, SccSummary};
-use crate::Result;
+use crate::{Progress, Result};
 use serde::Serialize;
 use std::path::Path;
 
@@ -43,12 +43,13 @@ fn case(
     name: String,
     mut config: SccConfig,
     cache: &Path,
-    step: &mut dyn FnMut(Step),
+    progress: &dyn Progress,
 ) -> Result<SccCase> {
-    step(Step::Start(format!("SCC, {name}")));
     config.cache.enabled = true;
     config.cache.dir = Some(cache.to_path_buf());
-    let summary = super_nyquist::run(&config, &NoProgress)?.summary;
+    let summary = step(progress, &format!("SCC, {name}"), || {
+        Ok(super_nyquist::run(&config, &NoProgress)?.summary)
+    })?;
     // The cache folder is the reproduction's, not part of the configuration a user reruns.
     config.cache.dir = None;
     Ok(SccCase {
@@ -107,7 +108,7 @@ pub fn variants() -> Vec<(&'static str, SccConfig)> {
 
 /// Runs the seeds (the first only when `fast`) under both regularisations, and the variants
 /// when not `fast`; calibrations are cached in `cache` and reused where they coincide.
-pub fn run(fast: bool, cache: &Path, step: &mut dyn FnMut(Step)) -> Result<SccTable> {
+pub fn run(fast: bool, cache: &Path, progress: &dyn Progress) -> Result<SccTable> {
     let seeds: &[u64] = if fast { &SEEDS[..1] } else { &SEEDS };
     let mut t = SccTable {
         seeds: Vec::new(),
@@ -116,16 +117,20 @@ pub fn run(fast: bool, cache: &Path, step: &mut dyn FnMut(Step)) -> Result<SccTa
     };
     for &s in seeds {
         t.seeds
-            .push(case(format!("seed {s}"), seed(s), cache, step)?);
+            .push(case(format!("seed {s}"), seed(s), cache, progress)?);
         let mut c = seed(s);
         c.control.regularisation = crate::super_nyquist::RegularisationChoice::Truncated;
         c.control.regularisation_parameter = TRUNCATED_RCOND;
-        t.truncated
-            .push(case(format!("seed {s}, truncated pinv"), c, cache, step)?);
+        t.truncated.push(case(
+            format!("seed {s}, truncated pinv"),
+            c,
+            cache,
+            progress,
+        )?);
     }
     if !fast {
         for (name, c) in variants() {
-            t.variants.push(case(name.into(), c, cache, step)?);
+            t.variants.push(case(name.into(), c, cache, progress)?);
         }
     }
     Ok(t)
@@ -135,14 +140,8 @@ pub fn run(fast: bool, cache: &Path, step: &mut dyn FnMut(Step)) -> Result<SccTa
 pub fn seeds_table(t: &SccTable) -> Table {
     let mut tab = Table::new(
         "scc",
-        &[
-            "seed",
-            "raw (plate in)",
-            "raw, same region without the plate",
-            "corrected",
-            "gain",
-            "gain, truncated pinv",
-        ],
+        "seed | raw (plate in) | raw, same region without the plate | \
+         corrected | gain | gain, truncated pinv",
         1,
     );
     for (a, b) in t.seeds.iter().zip(&t.truncated) {
@@ -195,7 +194,7 @@ fn second_dark_ring() -> f64 {
 
 /// The geometry of the default configuration (from seed 1's run).
 pub fn geometry_table(t: &SccTable) -> Table {
-    let mut tab = Table::new("scc-geometry", &["quantity", "value"], 1);
+    let mut tab = Table::new("scc-geometry", "quantity | value", 1);
     let Some(first) = t.seeds.first() else {
         return tab;
     };
@@ -253,13 +252,7 @@ pub fn geometry_table(t: &SccTable) -> Table {
 pub fn variants_table(t: &SccTable) -> Table {
     let mut tab = Table::new(
         "scc-variants",
-        &[
-            "seed 1, default but",
-            "raw",
-            "corrected",
-            "gain",
-            "contrast per iteration",
-        ],
+        "seed 1, default but | raw | corrected | gain | contrast per iteration",
         1,
     );
     for v in &t.variants {

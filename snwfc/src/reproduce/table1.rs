@@ -4,9 +4,9 @@
 //! there, eq. 1's and the Bessel initial amplitudes).
 
 use super::markdown::{contrast, fixed, sci, Table};
-use super::Step;
+use super::step;
 use crate::null::{self, FigureOfMerit, NullConfig, NullSummary, OriginChoice, Side};
-use crate::Result;
+use crate::{Progress, Result};
 use serde::Serialize;
 
 /// One nulling run of the grid: its config and its whole summary.
@@ -57,17 +57,17 @@ pub fn configs() -> Vec<NullConfig> {
 }
 
 /// Runs the grid (24 full-size nulling runs).
-pub fn run(step: &mut dyn FnMut(Step)) -> Result<Table1> {
+pub fn run(progress: &dyn Progress) -> Result<Table1> {
     let mut runs = Vec::new();
     for config in configs() {
-        step(Step::Start(format!(
+        let what = format!(
             "Table 1 {} {} {} {}",
             config.case,
             name(config.origin),
             name(config.side),
             name(config.figure_of_merit)
-        )));
-        let summary = null::run(&config)?.summary;
+        );
+        let summary = step(progress, &what, || Ok(null::run(&config)?.summary))?;
         runs.push(NullRun { config, summary });
     }
     Ok(Table1 { runs })
@@ -77,21 +77,9 @@ pub fn run(step: &mut dyn FnMut(Step)) -> Result<Table1> {
 pub fn results_table(t: &Table1) -> Table {
     let mut tab = Table::new(
         "table1",
-        &[
-            "case",
-            "origin",
-            "side",
-            "FoM",
-            "phase (rad)",
-            "amplitude (rad)",
-            "f",
-            "initial",
-            "single pass",
-            "final point",
-            "final pixel",
-            "final disc",
-            "passes",
-        ],
+        "case | origin | side | FoM | phase (rad) | amplitude (rad) | f | \
+         initial | single pass | final point | final pixel | final disc | \
+         passes",
         4,
     );
     for r in &t.runs {
@@ -121,17 +109,9 @@ pub fn results_table(t: &Table1) -> Table {
 pub fn geometry_table(t: &Table1) -> Table {
     let mut tab = Table::new(
         "table1-geometry",
-        &[
-            "case",
-            "side",
-            "anti-speckle, ours",
-            "Table 1",
-            "point of interest (lambda/D)",
-            "from the spot",
-            "star's own contrast",
-            "eq. 1 amplitude",
-            "Bessel amplitude",
-        ],
+        "case | side | anti-speckle, ours | Table 1 | \
+         point of interest (lambda/D) | from the spot | star's own contrast | \
+         eq. 1 amplitude | Bessel amplitude",
         2,
     );
     for r in t.runs.iter().filter(|r| {

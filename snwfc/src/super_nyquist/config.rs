@@ -5,8 +5,8 @@
 //! declared bounds of every numeric field ([`BOUNDS`]) and their validation, and the
 //! calibration's identity (the cache key).
 
-use crate::bounds::{check, declare_bounds, Bound};
 use crate::bounds::End;
+use crate::bounds::{check, declare_bounds, Bound};
 use crate::coronagraph::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS};
 use crate::coronagraph::{AplcConfig, FloatPrecision, RmsBandChoice};
 use crate::error::Result;
