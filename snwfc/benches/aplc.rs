@@ -23,7 +23,7 @@ fn gpi_aplc() -> (CoronagraphConfig, Aplc, AmplitudeMask, FocalPlaneMask) {
 
 fn bench(c: &mut Criterion) {
     let (config, aplc, pupil, fpm) = gpi_aplc();
-    let wl = config.wavelength_m;
+    let wl = config.wavelength_m.get();
     let star = aplc.entrance(wl).unwrap();
     let mut s = aplc.make_scratch(wl).unwrap();
     let mut img = Array2::zeros((1012, 1012));

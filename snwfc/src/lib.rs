@@ -11,13 +11,15 @@
 //! loop or scan) and `summary` (what it reports); [`scan`] is the coarse-to-fine scan of
 //! section 2.1-2.2 that `null` and `lab` share. The configs are the one config layer: the
 //! `[coronagraph]` table ([`coronagraph::AplcConfig`]) is shared by `coronagraph` and
-//! `super_nyquist`, and every numeric field's bound is declared once ([`bounds`]).
+//! `super_nyquist`, and every numeric field's bound is declared once ([`bounds`]; the fields of type
+//! [`bounded::Real`] and [`bounded::Int`] are checked against it at parse time).
 //!
 //! ```no_run
 //! let result = snwfc::null::run(&snwfc::null::NullConfig::airy_ring()).unwrap();
 //! println!("final contrast {:e}", result.summary.final_contrast.pixel);
 //! ```
 
+pub mod bounded;
 pub mod bounds;
 pub mod coronagraph;
 pub mod error;

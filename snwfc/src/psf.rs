@@ -1,7 +1,9 @@
 //! The image of a grey circular pupil with any set of sine waves of eq. 5 (`snwfc psf`).
 
+use crate::bounded::{Int, Real};
 use crate::bounds::declare_bounds;
 use crate::error::{config_error, Result};
+use crate::null::Supersampling;
 use crate::null::{OriginChoice, SineSpec};
 use dm::SineWaveSet;
 use ndarray::Array2;
@@ -15,7 +17,7 @@ declare_bounds! {
         IMAGE_SIZE = crate::null::IMAGE_BOUNDS[0];
         BEAM_RATIO = crate::null::IMAGE_BOUNDS[1];
         SUPERSAMPLING = crate::null::IMAGE_BOUNDS[2];
-        WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
         VIEW = Bound::real("view_half_width_lambda_d", Open(0.0), Infinite, "λ/D");
     }
 }
@@ -30,10 +32,10 @@ pub struct PsfConfig {
     pub beam_ratio: f64,
     /// Supersampling of the grey pupil.
     #[serde(default = "default_supersampling")]
-    pub supersampling: usize,
+    pub supersampling: Int<Supersampling>,
     /// Wavelength, metres (FITS headers).
     #[serde(default = "default_wavelength")]
-    pub wavelength_m: f64,
+    pub wavelength_m: Real<Wavelength>,
     /// Origin of eq. 5.
     #[serde(default = "default_origin")]
     pub origin: OriginChoice,
@@ -45,11 +47,11 @@ pub struct PsfConfig {
     pub view_half_width_lambda_d: f64,
 }
 
-fn default_supersampling() -> usize {
-    10
+fn default_supersampling() -> Int<Supersampling> {
+    Int::of(10)
 }
-fn default_wavelength() -> f64 {
-    655e-9
+fn default_wavelength() -> Real<Wavelength> {
+    Real::of(655e-9)
 }
 fn default_origin() -> OriginChoice {
     OriginChoice::Corner
@@ -88,8 +90,8 @@ impl PsfConfig {
         Self {
             image_size: 2048,
             beam_ratio: 8.0,
-            supersampling: 10,
-            wavelength_m: 655e-9,
+            supersampling: default_supersampling(),
+            wavelength_m: default_wavelength(),
             origin: OriginChoice::Corner,
             sine_waves: Vec::new(),
             view_half_width_lambda_d: 8.0,
@@ -101,8 +103,6 @@ impl PsfConfig {
     /// Validates the config and returns the pupil grid.
     pub fn validate(&self) -> Result<Grid> {
         let p = crate::null::pupil_pixels(self.image_size, self.beam_ratio)?;
-        SUPERSAMPLING.check_int(self.supersampling)?;
-        WAVELENGTH.check(self.wavelength_m)?;
         VIEW.check(self.view_half_width_lambda_d)?;
         for (i, w) in self.sine_waves.iter().enumerate() {
             let wave = w.wave(&format!("sine_waves[{i}]"))?;
@@ -125,7 +125,7 @@ impl PsfConfig {
     /// [`optics_core::PhaseScreen`]). The image plane is [`PsfConfig::propagator`]'s.
     pub fn pupil_optics(&self) -> Result<System> {
         let grid = self.validate()?;
-        let amplitude = pupil::circular_pupil(&grid, self.supersampling)?;
+        let amplitude = pupil::circular_pupil(&grid, self.supersampling.get())?;
         let waves = self
             .sine_waves
             .iter()
@@ -151,7 +151,7 @@ pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
     let start = std::time::Instant::now();
     let optics = config.pupil_optics()?;
     let grid = *optics.input_grid();
-    let pupil_field = optics.forward(&Wavefront::flat(grid, config.wavelength_m)?)?;
+    let pupil_field = optics.forward(&Wavefront::flat(grid, config.wavelength_m.get())?)?;
     let img = config.propagator()?.intensity(&pupil_field)?;
     optics_core::ensure_finite("psf image", &img)?;
     let peak = img.iter().cloned().fold(0.0, f64::max);

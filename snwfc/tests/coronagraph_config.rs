@@ -3,6 +3,7 @@
 //! validation names the field by its TOML key path, unknown variants fail at parse time, and a
 //! NaN in the aberrations stops the images naming the stage.
 
+use snwfc::bounded::{Int, Real};
 use snwfc::coronagraph::{
     AberrationConfig, AplcConfig, ApodizerConfig, ContrastConfig, CoronagraphConfig, Criterion,
     FloatPrecision, FocalMaskConfig, LyotStopKind, RmsBandChoice,
@@ -11,10 +12,10 @@ use snwfc::coronagraph::{
 /// A small GPI APLC config (the shipped file at 32 pixels).
 fn small() -> CoronagraphConfig {
     CoronagraphConfig {
-        wavelength_m: 1.65e-6,
+        wavelength_m: Real::of(1.65e-6),
         pupil_pixels: 32,
         image_size: 128,
-        supersampling: 2,
+        supersampling: Int::of(2),
         lyot_pixels: None,
         precision: FloatPrecision::F64,
         coronagraph: AplcConfig {

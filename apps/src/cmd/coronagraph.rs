@@ -158,7 +158,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
     let stop_map = aplc.lyot_stop().transmission().clone();
     let (fm, ls) = (&c.coronagraph.focal_mask, &c.coronagraph.lyot_stop);
     let ab = &c.aberrations;
-    let wl = c.wavelength_m;
+    let wl = c.wavelength_m.get();
     let ig = *aplc.image_grid();
     let k = &c.contrast;
     let curve = radial_profile(

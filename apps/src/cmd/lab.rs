@@ -44,7 +44,7 @@ impl Experiment for Lab {
         let s = &result.summary;
         let q = config.camera.beam_ratio as f64;
         let n = result.after.nrows();
-        let header = header(s, q, n, config.wavelength_m)?;
+        let header = header(s, q, n, config.wavelength_m.get())?;
         let floor = s.noise_floor_contrast;
         let mut views = Vec::new();
         for (name, img, title) in [

@@ -35,7 +35,7 @@ impl Experiment for Null {
     fn run(config: NullConfig, _: RunContext, progress: &dyn Progress) -> Result<Report> {
         let result = snwfc::null::run_with_progress(&config, progress)?;
         let s = &result.summary;
-        let header = header(s, config.wavelength_m)?;
+        let header = header(s, config.wavelength_m.get())?;
         let mut views = Vec::new();
         for (name, img, title) in [
             (

@@ -32,7 +32,7 @@ impl Experiment for Psf {
         let (img, summary) = snwfc::psf::run(&config)?;
         let q = config.beam_ratio;
         let grid = Grid::focal(config.image_size, 1.0 / q)?;
-        let header = Header::focal(&grid, config.wavelength_m, None).with([HeaderCard::int(
+        let header = Header::focal(&grid, config.wavelength_m.get(), None).with([HeaderCard::int(
             "PUPILPX",
             summary.pupil_pixels as i64,
             "pupil pixels across",

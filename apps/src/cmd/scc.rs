@@ -228,7 +228,7 @@ fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
     let n = r.before.nrows();
     let focal = Header::focal(
         &Grid::focal(n, 1.0 / r.beam_ratio)?,
-        config.wavelength_m,
+        config.wavelength_m.get(),
         Some(d_m),
     );
     let contrast = focal

@@ -216,7 +216,7 @@ fn export_aplc(d: &Path) -> Result<()> {
     let stop_map = config
         .coronagraph
         .lyot_stop
-        .build(&g, setup.aperture.as_ref(), config.supersampling)?
+        .build(&g, setup.aperture.as_ref(), config.supersampling.get())?
         .transmission()
         .clone();
     let aplc = setup.aplc;

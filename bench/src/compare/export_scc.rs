@@ -40,7 +40,7 @@ pub(super) fn export_scc(d: &Path) -> Result<()> {
     // The maps the model was built from.
     let apodizer = model.apodizer().clone();
     let stop = model.lyot_stop().clone();
-    let rad = 2.0 * std::f64::consts::PI * 1e-9 / c.wavelength_m;
+    let rad = 2.0 * std::f64::consts::PI * 1e-9 / c.wavelength_m.get();
     let amplitude_rad = c.control.reference_amplitude_nm * rad;
     let zero = Array2::<f64>::zeros((p, p));
     let field = |a: &Array2<f64>, f: &Array2<f64>| {

@@ -23,8 +23,8 @@ pub fn rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
         Ok(())
     })?;
     let aplc = setup.aplc;
-    let entrance = aplc.entrance(config.wavelength_m)?;
-    let mut scratch = aplc.make_scratch(config.wavelength_m)?;
+    let entrance = aplc.entrance(config.wavelength_m.get())?;
+    let mut scratch = aplc.make_scratch(config.wavelength_m.get())?;
     let mut img = Array2::zeros((1012, 1012));
     let image = time(reps, || {
         Ok(aplc.image_with_scratch(&entrance, &mut img, &mut scratch)?)

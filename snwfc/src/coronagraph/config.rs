@@ -7,6 +7,8 @@
 //! Every choice is a serde enum (an unknown spelling fails at parse time with serde's
 //! "expected one of"); the numeric bounds are declared in [`crate::bounds`].
 
+use super::validate::{Supersampling, Wavelength};
+use crate::bounded::{Int, Real};
 use optics_core::{Precision, RmsBand};
 use serde::{Deserialize, Serialize};
 
@@ -15,14 +17,14 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct CoronagraphConfig {
     /// Wavelength, m (converts nm of wavefront error to radians; FITS headers).
-    pub wavelength_m: f64,
+    pub wavelength_m: Real<Wavelength>,
     /// Pupil diameter in pixels (the grid is exactly one pupil across).
     pub pupil_pixels: usize,
     /// Side of the final image, pixels (beam ratio = image_size / pupil_pixels).
     pub image_size: usize,
     /// Supersampling of the grey pupil and Lyot stop.
     #[serde(default = "default_supersampling")]
-    pub supersampling: usize,
+    pub supersampling: Int<Supersampling>,
     /// Lyot-plane grid side in pixels (default: the pupil's); larger lets a stop exceed 1 D.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lyot_pixels: Option<usize>,
@@ -41,8 +43,8 @@ pub struct CoronagraphConfig {
     pub contrast: ContrastConfig,
 }
 
-fn default_supersampling() -> usize {
-    4
+fn default_supersampling() -> Int<Supersampling> {
+    Int::of(4)
 }
 
 /// The coronagraph (the `[coronagraph]` table of `snwfc coronagraph` and `snwfc scc`); every
@@ -323,10 +325,10 @@ impl CoronagraphConfig {
     /// experiment and benchmark of section 3 builds its APLC from this one description.
     pub fn gpi_paper() -> Self {
         Self {
-            wavelength_m: 1.65e-6,
+            wavelength_m: Real::of(1.65e-6),
             pupil_pixels: 253,
             image_size: 1012,
-            supersampling: 4,
+            supersampling: default_supersampling(),
             lyot_pixels: None,
             precision: FloatPrecision::F64,
             coronagraph: AplcConfig::default(),
@@ -345,6 +347,6 @@ impl CoronagraphConfig {
 
     /// The phase screen rms in radians at the wavelength.
     pub fn phase_rms_rad(&self) -> f64 {
-        2.0 * std::f64::consts::PI * self.aberrations.phase_rms_nm * 1e-9 / self.wavelength_m
+        2.0 * std::f64::consts::PI * self.aberrations.phase_rms_nm * 1e-9 / self.wavelength_m.get()
     }
 }

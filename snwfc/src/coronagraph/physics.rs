@@ -61,7 +61,7 @@ impl CoronagraphConfig {
     pub fn build(&self) -> Result<AplcSetup> {
         self.validate()?;
         let grid = Grid::pupil_across(self.pupil_pixels)?;
-        let ss = self.supersampling;
+        let ss = self.supersampling.get();
         let c = &self.coronagraph;
         let (pupil_map, aperture) = c.pupil.build(&grid, ss)?;
         let pupil_mask = AmplitudeMask::new(grid, pupil_map.clone())?;
@@ -116,7 +116,7 @@ impl CoronagraphConfig {
     pub fn images(&self, setup: &AplcSetup, aberrations: &Aberrations) -> Result<ContrastImages> {
         contrast_images(
             &setup.aplc,
-            self.wavelength_m,
+            self.wavelength_m.get(),
             &aberrations.phase,
             &aberrations.amplitude,
         )

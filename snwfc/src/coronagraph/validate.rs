@@ -13,7 +13,7 @@ declare_bounds! {
     /// The bounds of the experiment's own fields (the `[coronagraph]` table's are
     /// [`APLC_MASK_BOUNDS`] and [`APLC_STOP_BOUNDS`]; [`BOUNDS`] lists them all).
     pub TOP_BOUNDS {
-        WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
         PUPIL_PIXELS = Bound::int(
             "pupil_pixels",
             Closed(8.0),
@@ -21,7 +21,7 @@ declare_bounds! {
             "px (the aberration screens are drawn on 4 × pupil_pixels ≤ 8192 samples)"
         );
         IMAGE_SIZE = Bound::int("image_size", Depends("pupil_pixels", true), Closed(16384.0), "px");
-        SUPERSAMPLING = Bound::int("supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
+        SUPERSAMPLING: Supersampling = Bound::int("supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
         LYOT_PIXELS = Bound::int(
             "lyot_pixels",
             Depends("pupil_pixels", true),
@@ -72,10 +72,8 @@ impl CoronagraphConfig {
     /// Checks every field (the library constructors check the rest when building); the error
     /// names the field by its TOML key path.
     pub fn validate(&self) -> Result<()> {
-        let w = self.wavelength_m;
-        WAVELENGTH.check(w)?;
+        let w = self.wavelength_m.get();
         PUPIL_PIXELS.check_int(self.pupil_pixels)?;
-        SUPERSAMPLING.check_int(self.supersampling)?;
         let lyot = self.lyot_pixels.unwrap_or(self.pupil_pixels);
         if let Some(l) = self.lyot_pixels {
             if !(l >= self.pupil_pixels && l <= self.image_size && (l - self.pupil_pixels) % 2 == 0)

@@ -3,6 +3,7 @@
 //! validation of every field (ranges, then the geometry that needs the DM: every wave below
 //! the DM's, the sensor's and the camera's limits).
 
+use crate::bounded::{Int, Real};
 use crate::bounds::{check, declare_bounds, fudge_range, wave_amplitude};
 use crate::error::{config_error, Error, Result};
 use crate::null::{anti_speckle_geometry, NullConfig, OriginChoice, SineSpec};
@@ -12,10 +13,10 @@ use serde::{Deserialize, Serialize};
 declare_bounds! {
     /// The bounds of `snwfc lab`'s numeric fields (the README's "Validated parameters").
     pub BOUNDS {
-        WAVELENGTH = Bound::real("wavelength_m", Closed(1e-8), Closed(1e-4), "m");
+        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Closed(1e-8), Closed(1e-4), "m");
         PUPIL_PIXELS = Bound::int("camera.pupil_pixels", ClosedCoupled(16.0), Closed(1024.0), "px (at least 4 × the largest cpa)");
         BEAM_RATIO = Bound::int("camera.beam_ratio", Closed(2.0), Closed(16.0), "px per λ/D");
-        SUPERSAMPLING = Bound::int("camera.supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
+        SUPERSAMPLING: Supersampling = Bound::int("camera.supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
         FLUX = Bound::real("camera.flux_photons", Open(0.0), Infinite, "photo-electrons per exposure");
         READ_NOISE = Bound::real("camera.read_noise_e", Closed(0.0), Closed(1e6), "e- rms per pixel");
         DARK = Bound::real("camera.dark_e", Closed(0.0), Closed(1e9), "e- per pixel per exposure");
@@ -55,7 +56,7 @@ pub struct CameraConfig {
     /// Camera pixels per lambda/D (the image is `pupil_pixels * beam_ratio`).
     pub beam_ratio: usize,
     /// Supersampling of the grey pupil.
-    pub supersampling: usize,
+    pub supersampling: Int<Supersampling>,
     /// Photo-electrons per exposure in the whole image (> 0).
     pub flux_photons: f64,
     /// Read noise, electrons rms per pixel (>= 0).
@@ -75,7 +76,7 @@ impl Default for CameraConfig {
         Self {
             pupil_pixels: 128,
             beam_ratio: 4,
-            supersampling: 4,
+            supersampling: Int::of(4),
             flux_photons: 8e5,
             read_noise_e: 10.0,
             dark_e: 0.0,
@@ -243,8 +244,8 @@ impl Default for LabScanConfig {
     }
 }
 
-fn default_wavelength() -> f64 {
-    655e-9
+fn default_wavelength() -> Real<Wavelength> {
+    Real::of(655e-9)
 }
 fn default_origin() -> OriginChoice {
     OriginChoice::Corner
@@ -259,7 +260,7 @@ fn default_seed() -> u64 {
 pub struct LabConfig {
     /// Wavelength, metres (the lab: 655 nm).
     #[serde(default = "default_wavelength")]
-    pub wavelength_m: f64,
+    pub wavelength_m: Real<Wavelength>,
     /// Origin of eq. 5.
     #[serde(default = "default_origin")]
     pub origin: OriginChoice,
@@ -292,7 +293,7 @@ impl LabConfig {
     pub fn paper() -> Self {
         let n = NullConfig::airy_ring();
         Self {
-            wavelength_m: 655e-9,
+            wavelength_m: default_wavelength(),
             origin: OriginChoice::Corner,
             spot: n.spot,
             speckle: n.speckle,
@@ -309,10 +310,8 @@ impl LabConfig {
     /// [`BOUNDS`]), builds nothing expensive.
     pub fn validate(&self) -> Result<()> {
         let (c, d, w, l, s) = (&self.camera, &self.dm, &self.wfs, &self.control, &self.scan);
-        WAVELENGTH.check(self.wavelength_m)?;
         PUPIL_PIXELS.check_int(c.pupil_pixels)?;
         BEAM_RATIO.check_int(c.beam_ratio)?;
-        SUPERSAMPLING.check_int(c.supersampling)?;
         FLUX.check(c.flux_photons)?;
         READ_NOISE.check(c.read_noise_e)?;
         DARK.check(c.dark_e)?;

@@ -5,6 +5,7 @@
 
 use super::config::{LabConfig, UsedRule};
 use super::summary::{loop_summary, LabContrast, LoopSummary, NamedCurve};
+use crate::bounded::{Int, Real};
 use crate::error::{config_error, Error, Result};
 use crate::null::{bessel_amplitude, NullConfig, NullSetup};
 use dm::{SineFit, SineWaveSet};
@@ -57,7 +58,7 @@ impl Camera {
     pub(crate) fn new(cfg: &LabConfig, poi: (f64, f64)) -> Result<Self> {
         let c = &cfg.camera;
         let grid = Grid::pupil_across(c.pupil_pixels)?;
-        let amplitude = pupil::circular_pupil(&grid, c.supersampling)?;
+        let amplitude = pupil::circular_pupil(&grid, c.supersampling.get())?;
         let power: f64 = amplitude.iter().map(|a| a * a).sum();
         let q = c.beam_ratio as f64;
         let du = 1.0 / q;
@@ -96,7 +97,7 @@ impl Camera {
                 c.calibration_frames,
             )?,
             n_image,
-            wavelength: cfg.wavelength_m,
+            wavelength: cfg.wavelength_m.get(),
             pixel_index: ((iy + h) as usize, (ix + h) as usize),
             disc_count,
             grid,
@@ -237,7 +238,7 @@ pub fn build_loop(cfg: &LabConfig) -> Result<ClosedLoop> {
     let l = &cfg.control;
     let regularisation = l.regularisation_kind.with_value(l.regularisation);
     let config = LoopConfig {
-        wavelength: cfg.wavelength_m,
+        wavelength: cfg.wavelength_m.get(),
         poke: l.poke_nm * 1e-9,
         regularisation,
         gain: l.gain,
@@ -257,9 +258,9 @@ pub fn noiseless_curves(cfg: &LabConfig) -> Result<Vec<NamedCurve>> {
         let nc = NullConfig {
             image_size: cfg.camera.pupil_pixels * cfg.camera.beam_ratio,
             beam_ratio: cfg.camera.beam_ratio as f64,
-            supersampling: cfg.camera.supersampling,
+            supersampling: Int::new(cfg.camera.supersampling.get())?,
             origin: cfg.origin,
-            wavelength_m: cfg.wavelength_m,
+            wavelength_m: Real::new(cfg.wavelength_m.get())?,
             ..base
         };
         let setup = NullSetup::new(&nc)?;

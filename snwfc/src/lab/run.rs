@@ -42,7 +42,8 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
         cfg.control.iterations_per_setting,
     );
     let two = SineWaveSet::new(vec![spot, speckle], origin);
-    let (fit2, two_wave_loop) = close_from_flat(&mut lp, &camera, &two, settle, cfg.wavelength_m)?;
+    let (fit2, two_wave_loop) =
+        close_from_flat(&mut lp, &camera, &two, settle, cfg.wavelength_m.get())?;
     let field_before = camera.field(&lp.dm_phase(&camera.grid))?;
     let initial = camera.expose_points(&field_before, &mut rng)?.noisy;
     progress.tick();
@@ -131,7 +132,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
 
     // 4. Final: close the loop from the flat DM on the three waves at the best phase.
     let three = three_waves(fudge, best_phase)?;
-    let (_, control) = close_from_flat(&mut lp, &camera, &three, settle, cfg.wavelength_m)?;
+    let (_, control) = close_from_flat(&mut lp, &camera, &three, settle, cfg.wavelength_m.get())?;
     let field_after = camera.field(&lp.dm_phase(&camera.grid))?;
     let peak_electrons = camera.detector.flux() * camera.peak_fraction(&field_after);
     let (before, before_noiseless) = camera.image(field_before, &mut rng)?;
@@ -168,8 +169,8 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
         reached_noise_floor: reached,
         scan_evaluations: scan.len(),
         anti_speckle: AntiSpeckleSummary {
-            amplitude_nm: to_nm(fudge * a_anti, cfg.wavelength_m),
-            amplitude_surface_nm: 0.5 * to_nm(fudge * a_anti, cfg.wavelength_m),
+            amplitude_nm: to_nm(fudge * a_anti, cfg.wavelength_m.get()),
+            amplitude_surface_nm: 0.5 * to_nm(fudge * a_anti, cfg.wavelength_m.get()),
             amplitude_rad: fudge * a_anti,
             phase_rad: best_phase,
             cpa: anti_cpa,
@@ -186,7 +187,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
         nearest_pixel_lambda_d: [pix.0, pix.1],
         peak_electrons,
         origin: cfg.origin,
-        wavelength_m: cfg.wavelength_m,
+        wavelength_m: cfg.wavelength_m.get(),
         seed: cfg.seed,
         peak_memory_estimate_bytes: cfg.peak_memory_bytes(),
         runtime_s: start.elapsed().as_secs_f64(),

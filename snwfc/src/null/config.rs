@@ -2,6 +2,7 @@
 //! eq. 5 as written in a config, the conventions (origin, side, figure of merit), the scan
 //! settings, the two Table 1 presets and the validation of every field.
 
+use crate::bounded::{Int, Real};
 use crate::bounds::{declare_bounds, fudge_range};
 use crate::error::{config_error, Error, Result};
 use dm::{Origin, SineWave};
@@ -14,7 +15,7 @@ declare_bounds! {
         NULL_IMAGE_SIZE = IMAGE_SIZE.coupled_low();
         NULL_BEAM_RATIO = BEAM_RATIO;
         NULL_SUPERSAMPLING = SUPERSAMPLING;
-        WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
         DISC = Bound::real("disc_radius_lambda_d", Open(0.0), Closed(5.0), "λ/D");
         SPOT_AMPLITUDE = Bound::real("spot.amplitude_rad", Closed(0.0), Closed(3.0), "rad");
         SPOT_CPA = Bound::real("spot.cpa", Closed(0.0), Depends("pupil_pixels/4", false), "cycles per D");
@@ -38,7 +39,7 @@ declare_bounds! {
     pub IMAGE_BOUNDS {
         IMAGE_SIZE = Bound::int("image_size", Closed(16.0), Closed(8192.0), "px");
         BEAM_RATIO = Bound::real("beam_ratio", Closed(2.0), Closed(64.0), "px per λ/D (must divide image_size)");
-        SUPERSAMPLING = Bound::int("supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
+        SUPERSAMPLING: Supersampling = Bound::int("supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
     }
 }
 
@@ -198,7 +199,7 @@ pub struct NullConfig {
     pub beam_ratio: f64,
     /// Supersampling of the grey pupil (paper: 10).
     #[serde(default = "default_supersampling")]
-    pub supersampling: usize,
+    pub supersampling: Int<Supersampling>,
     /// Origin of eq. 5.
     #[serde(default = "default_origin")]
     pub origin: OriginChoice,
@@ -216,7 +217,7 @@ pub struct NullConfig {
     pub initial_amplitude: InitialAmplitude,
     /// Wavelength, metres (only recorded in the FITS headers; the experiment is in radians).
     #[serde(default = "default_wavelength")]
-    pub wavelength_m: f64,
+    pub wavelength_m: Real<Wavelength>,
     /// The spot (user-defined).
     pub spot: SineSpec,
     /// The speckle (user-defined).
@@ -235,8 +236,8 @@ fn default_image_size() -> usize {
 fn default_beam_ratio() -> f64 {
     4.0
 }
-fn default_supersampling() -> usize {
-    10
+fn default_supersampling() -> Int<Supersampling> {
+    Int::of(10)
 }
 fn default_origin() -> OriginChoice {
     OriginChoice::Corner
@@ -253,8 +254,8 @@ fn default_disc_radius() -> f64 {
 fn default_initial() -> InitialAmplitude {
     InitialAmplitude::Bessel
 }
-fn default_wavelength() -> f64 {
-    655e-9
+fn default_wavelength() -> Real<Wavelength> {
+    Real::of(655e-9)
 }
 
 impl NullConfig {
@@ -282,13 +283,13 @@ impl NullConfig {
             case: case.into(),
             image_size: 2048,
             beam_ratio: 4.0,
-            supersampling: 10,
+            supersampling: default_supersampling(),
             origin: OriginChoice::Corner,
             side: Side::Plus,
             figure_of_merit: FigureOfMerit::Pixel,
             disc_radius_lambda_d: 0.5,
             initial_amplitude: InitialAmplitude::Bessel,
-            wavelength_m: 655e-9,
+            wavelength_m: default_wavelength(),
             spot: SineSpec {
                 amplitude_rad: 0.13,
                 angle_deg: 1.0,
@@ -313,7 +314,6 @@ impl NullConfig {
     /// Validates every field; called by [`super::run`] before any work.
     pub fn validate(&self) -> Result<()> {
         let p = self.pupil_pixels()?;
-        SUPERSAMPLING.check_int(self.supersampling)?;
         let nyquist = p as f64 / 2.0;
         let waves = [
             ("spot", &self.spot, SPOT_AMPLITUDE),
@@ -336,7 +336,6 @@ impl NullConfig {
             amplitude.check(w.amplitude())?;
         }
         DISC.check(self.disc_radius_lambda_d)?;
-        WAVELENGTH.check(self.wavelength_m)?;
         let s = &self.scan;
         fudge_range(s.fudge_min, s.fudge_max)?;
         PHASE_POINTS.check_int(s.phase_points)?;

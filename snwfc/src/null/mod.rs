@@ -35,7 +35,7 @@ mod summary;
 pub use crate::scan::{scan_coarse_to_fine, scan_phase, Scan};
 pub use config::{
     pupil_pixels, FigureOfMerit, InitialAmplitude, NullConfig, OriginChoice, ScanConfig, Side,
-    SineSpec, BOUNDS, IMAGE_BOUNDS,
+    SineSpec, Supersampling, BOUNDS, IMAGE_BOUNDS,
 };
 pub use physics::{
     anti_speckle_geometry, bessel_amplitude, bright_rings, dark_rings, eq1_amplitude,

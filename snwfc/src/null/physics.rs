@@ -261,7 +261,7 @@ impl NullSetup {
         config.validate()?;
         let p = config.pupil_pixels()?;
         let grid = Grid::pupil_across(p)?;
-        let amplitude = pupil::circular_pupil(&grid, config.supersampling)?;
+        let amplitude = pupil::circular_pupil(&grid, config.supersampling.get())?;
         let spot = config.spot.wave("spot")?;
         let speckle = config.speckle.wave("speckle")?;
         let (cpa, angle) = anti_speckle_geometry(&spot, &speckle);
@@ -271,7 +271,7 @@ impl NullSetup {
         let poi = (sign * kx, sign * ky);
         let origin = config.origin.origin();
         let base = pupil_optics(&grid, &amplitude, vec![spot, speckle], origin)?
-            .forward(&Wavefront::flat(grid, config.wavelength_m)?)?
+            .forward(&Wavefront::flat(grid, config.wavelength_m.get())?)?
             .into_field();
         let q = config.beam_ratio;
         let pixel = ((poi.0 * q).round() / q, (poi.1 * q).round() / q);
@@ -347,7 +347,7 @@ impl NullSetup {
             waves,
             self.config.origin.origin(),
         )?;
-        let wf = optics.forward(&Wavefront::flat(self.grid, self.config.wavelength_m)?)?;
+        let wf = optics.forward(&Wavefront::flat(self.grid, self.config.wavelength_m.get())?)?;
         let mut img = fft.intensity(&wf)?;
         let c = self.config.image_size / 2;
         let peak = img[[c, c]];

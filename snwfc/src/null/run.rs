@@ -130,7 +130,7 @@ pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result
         image_size: config.image_size,
         beam_ratio: q,
         pupil_pixels: setup.grid.n(),
-        supersampling: config.supersampling,
+        supersampling: config.supersampling.get(),
         evaluations,
         peak_memory_estimate_bytes: config.peak_memory_bytes(),
         runtime_s: start.elapsed().as_secs_f64(),

@@ -5,6 +5,7 @@
 //! declared bounds of every numeric field ([`BOUNDS`]) and their validation, and the
 //! calibration's identity (the cache key).
 
+use crate::bounded::{Int, Real};
 use crate::bounds::End;
 use crate::bounds::{check, declare_bounds, Bound};
 use crate::coronagraph::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS};
@@ -34,10 +35,10 @@ declare_bounds! {
     /// The bounds of `snwfc scc`'s own numeric fields (the `[coronagraph]` table's are
     /// in [`BOUNDS`] after them).
     pub SCC_BOUNDS {
-        WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Open(1e-3), "m");
+        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Open(0.0), Open(1e-3), "m");
         PUPIL_PIXELS = Bound::int("pupil_pixels", ClosedCoupled(16.0), ClosedCoupled(2048.0), "px");
         IMAGE_SIZE = Bound::int("image_size", Depends("2·pupil_pixels", true), Closed(8192.0), "px");
-        SUPERSAMPLING = Bound::int("supersampling", Closed(1.0), Closed(16.0), "sub-pixels per pixel side");
+        SUPERSAMPLING: Supersampling = Bound::int("supersampling", Closed(1.0), Closed(16.0), "sub-pixels per pixel side");
         ACTUATORS = Bound::int("n_actuators", ClosedCoupled(4.0), ClosedCoupled(128.0), "actuators (at most pupil_pixels/2)");
         PHASE_RMS = Bound::real("aberrations.phase_rms_nm", Closed(0.0), Closed(500.0), "nm of wavefront");
         AMPLITUDE_RMS = Bound::real("aberrations.amplitude_rms", Closed(0.0), Closed(0.2), "fraction");
@@ -135,13 +136,13 @@ pub enum Weighting {
 #[serde(deny_unknown_fields, default)]
 pub struct SccConfig {
     /// Wavelength, m (1.65e-6).
-    pub wavelength_m: f64,
+    pub wavelength_m: Real<Wavelength>,
     /// Pupil pixels across (253).
     pub pupil_pixels: usize,
     /// Image side (1012: beam ratio 4).
     pub image_size: usize,
     /// Supersampling of the grey pupil and stop.
-    pub supersampling: usize,
+    pub supersampling: Int<Supersampling>,
     /// DM actuators across (32).
     pub n_actuators: usize,
     /// The coronagraph (GPI pupil, 5.6 lambda/D disk, designed apodizer, 080m12_04 stop), on
@@ -291,10 +292,10 @@ pub struct SweepConfig {
 impl Default for SccConfig {
     fn default() -> Self {
         Self {
-            wavelength_m: 1.65e-6,
+            wavelength_m: Real::of(1.65e-6),
             pupil_pixels: 253,
             image_size: 1012,
-            supersampling: 4,
+            supersampling: Int::of(4),
             n_actuators: 32,
             coronagraph: AplcConfig::default(),
             reference_hole: HoleConfig::default(),
@@ -400,7 +401,7 @@ impl SccConfig {
         let mut c = Self {
             pupil_pixels: 64,
             image_size: 256,
-            supersampling: 2,
+            supersampling: Int::of(2),
             n_actuators: 16,
             ..Self::default()
         };
@@ -415,13 +416,11 @@ impl SccConfig {
     /// model is built).
     pub fn validate(&self) -> Result<()> {
         let c = self;
-        WAVELENGTH.check(c.wavelength_m)?;
         PUPIL_PIXELS.check_int(c.pupil_pixels)?;
         IMAGE_SIZE.check_int(c.image_size)?;
         let size = c.image_size;
         let image_ok = size >= 2 * c.pupil_pixels;
         check(image_ok, IMAGE_SIZE.key, size, "2 x pupil_pixels to 8192")?;
-        SUPERSAMPLING.check_int(c.supersampling)?;
         ACTUATORS.check_int(c.n_actuators)?;
         let act = c.n_actuators;
         let sampled = act as f64 <= c.pupil_pixels as f64 / 2.0;
@@ -520,7 +519,7 @@ impl SccConfig {
 
     /// Radians of phase for `nm` of wavefront at the wavelength.
     pub(crate) fn phase_rad(&self, nm: f64) -> f64 {
-        2.0 * std::f64::consts::PI * nm * 1e-9 / self.wavelength_m
+        2.0 * std::f64::consts::PI * nm * 1e-9 / self.wavelength_m.get()
     }
 
     /// The canonical text of everything the calibration depends on (the cache key's input):

@@ -53,14 +53,14 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     // The optics come from the `[coronagraph]` table's builders, the same ones the
     // `coronagraph` experiment uses, so the two experiments cannot drift apart.
     let optics = &c.coronagraph;
-    let (pupil, aperture) = optics.pupil.build(&grid, c.supersampling)?;
+    let (pupil, aperture) = optics.pupil.build(&grid, c.supersampling.get())?;
     let pupil_mask = AmplitudeMask::new(grid, pupil.clone())?;
     let fpm = optics.focal_mask.build()?;
     let (apodizer, design) = optics.apodizer.build(&pupil_mask, &fpm)?;
     let eig = design.map_or(0.0, |d| d.eigenvalue);
     let stop = optics
         .lyot_stop
-        .build(&grid, aperture.as_ref(), c.supersampling)?;
+        .build(&grid, aperture.as_ref(), c.supersampling.get())?;
     // The SCC camera is this APLC (the coronagraph crate's one Lyot kernel) plus the hole.
     let coronagraph = coronagraph::Aplc::new(pupil_mask, apodizer, fpm, stop, c.image_size)?;
     let h = &c.reference_hole;
@@ -70,7 +70,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
             .unwrap_or_else(|| ReferenceHole::mazoyer_diameter(c.n_actuators)),
         h.angle_deg,
     )?;
-    let model = SccModel::new(coronagraph, hole, c.wavelength_m, h.sideband_radius_d)?;
+    let model = SccModel::new(coronagraph, hole, c.wavelength_m.get(), h.sideband_radius_d)?;
     let half = c.n_actuators as f64 / 2.0;
     let (plate, spot, dh, kind) = if c.phase_plate.enabled {
         let cpa = c.phase_plate.cpa_factor * c.n_actuators as f64;
