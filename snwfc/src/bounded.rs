@@ -1,5 +1,5 @@
 //! Newtypes for the constrained numbers of the configs: a field of type [`Real<B>`] (a float)
-//! or [`Int<B>`] (an integer) holds only values within the bound its marker `B` declares
+//! or [`Int<B>`] (an integer), both a [`Bounded`] number, holds only values within the bound its marker `B` declares
 //! ([`Declared::BOUND`], one row of the README's "Validated parameters", [`crate::bounds`]).
 //! Deserialisation goes through that bound, so a value out of range fails at parse time with
 //! the one line that names the TOML key and the allowed range (the same
@@ -20,16 +20,37 @@ pub trait Declared {
     const BOUND: Bound;
 }
 
+/// A number of a config field within the bound `B` declares: [`Real`] or [`Int`].
+pub struct Bounded<T, B>(T, PhantomData<B>);
+
 /// A float config field within the bound `B` declares (finite, within its ends).
-pub struct Real<B>(f64, PhantomData<B>);
+pub type Real<B> = Bounded<f64, B>;
 
 /// An integer config field within the bound `B` declares.
-pub struct Int<B>(usize, PhantomData<B>);
+pub type Int<B> = Bounded<usize, B>;
 
-impl<B: Declared> Real<B> {
+/// The numbers a [`Bounded`] holds: checked against a [`Bound`] as a real or an integer.
+pub trait Number: Copy + PartialEq + fmt::Debug + fmt::Display + Serialize {
+    /// `Ok` when `self` is within `bound`, else its config error.
+    fn check(self, bound: &Bound) -> Result<()>;
+}
+
+impl Number for f64 {
+    fn check(self, bound: &Bound) -> Result<()> {
+        bound.check(self)
+    }
+}
+
+impl Number for usize {
+    fn check(self, bound: &Bound) -> Result<()> {
+        bound.check_int(self)
+    }
+}
+
+impl<T: Number, B: Declared> Bounded<T, B> {
     /// `v` when it is within the declared bound, else the error naming the field and range.
-    pub fn new(v: f64) -> Result<Self> {
-        B::BOUND.check(v)?;
+    pub fn new(v: T) -> Result<Self> {
+        v.check(&B::BOUND)?;
         Ok(Self(v, PhantomData))
     }
 
@@ -38,120 +59,54 @@ impl<B: Declared> Real<B> {
     /// # Panics
     /// When `v` is outside the declared bound: a preset written out of its own range (the
     /// presets' tests validate each one).
-    pub fn of(v: f64) -> Self {
+    pub fn of(v: T) -> Self {
         Self::new(v).unwrap_or_else(|e| panic!("preset: {e}"))
     }
+}
 
+impl<T: Copy, B> Bounded<T, B> {
     /// The value.
-    pub const fn get(self) -> f64 {
+    pub const fn get(self) -> T {
         self.0
-    }
-}
-
-impl<B: Declared> Int<B> {
-    /// `v` when it is within the declared bound, else the error naming the field and range.
-    pub fn new(v: usize) -> Result<Self> {
-        B::BOUND.check_int(v)?;
-        Ok(Self(v, PhantomData))
-    }
-
-    /// A preset's value.
-    ///
-    /// # Panics
-    /// When `v` is outside the declared bound: a preset written out of its own range (the
-    /// presets' tests validate each one).
-    pub fn of(v: usize) -> Self {
-        Self::new(v).unwrap_or_else(|e| panic!("preset: {e}"))
-    }
-
-    /// The value.
-    pub const fn get(self) -> usize {
-        self.0
-    }
-}
-
-impl<B: Declared> TryFrom<f64> for Real<B> {
-    type Error = crate::Error;
-    fn try_from(v: f64) -> Result<Self> {
-        Self::new(v)
-    }
-}
-
-impl<B: Declared> TryFrom<usize> for Int<B> {
-    type Error = crate::Error;
-    fn try_from(v: usize) -> Result<Self> {
-        Self::new(v)
     }
 }
 
 // By hand rather than derived: the marker needs none of these traits, and `Debug` and
 // `Display` show the number alone.
-impl<B> Clone for Real<B> {
+impl<T: Copy, B> Clone for Bounded<T, B> {
     fn clone(&self) -> Self {
         *self
     }
 }
-impl<B> Copy for Real<B> {}
-impl<B> PartialEq for Real<B> {
+impl<T: Copy, B> Copy for Bounded<T, B> {}
+impl<T: PartialEq, B> PartialEq for Bounded<T, B> {
     fn eq(&self, other: &Self) -> bool {
         self.0 == other.0
     }
 }
-impl<B> fmt::Debug for Real<B> {
+impl<T: Eq, B> Eq for Bounded<T, B> {}
+impl<T: fmt::Debug, B> fmt::Debug for Bounded<T, B> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(&self.0, f)
+        self.0.fmt(f)
     }
 }
-impl<B> Clone for Int<B> {
-    fn clone(&self) -> Self {
-        *self
-    }
-}
-impl<B> Copy for Int<B> {}
-impl<B> PartialEq for Int<B> {
-    fn eq(&self, other: &Self) -> bool {
-        self.0 == other.0
-    }
-}
-impl<B> Eq for Int<B> {}
-impl<B> fmt::Debug for Int<B> {
+impl<T: fmt::Display, B> fmt::Display for Bounded<T, B> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(&self.0, f)
+        self.0.fmt(f)
     }
 }
 
-impl<B> fmt::Display for Real<B> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Display::fmt(&self.0, f)
-    }
-}
-impl<B> fmt::Display for Int<B> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Display::fmt(&self.0, f)
-    }
-}
-
-impl<B> Serialize for Real<B> {
+impl<T: Serialize, B> Serialize for Bounded<T, B> {
     fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         self.0.serialize(s)
     }
 }
 
-impl<B> Serialize for Int<B> {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        self.0.serialize(s)
-    }
-}
-
-impl<'de, B: Declared> Deserialize<'de> for Real<B> {
+/// Deserialised through the declared bound: a value out of range is a parse error, the one
+/// line of [`Bound::check`].
+impl<'de, T: Number + Deserialize<'de>, B: Declared> Deserialize<'de> for Bounded<T, B> {
     fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        Self::new(f64::deserialize(d)?).map_err(D::Error::custom)
-    }
-}
-
-impl<'de, B: Declared> Deserialize<'de> for Int<B> {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        Self::new(usize::deserialize(d)?).map_err(D::Error::custom)
+        Self::new(T::deserialize(d)?).map_err(D::Error::custom)
     }
 }
 

@@ -271,14 +271,14 @@ pub(crate) fn wave_amplitude(name: &str, wave: &dm::SineWave) -> Result<()> {
     )
 }
 
-/// Declares one private `const` [`Bound`] per numeric field (`GAIN = Bound::real("loop.gain",
+/// Declares one crate-visible `const` [`Bound`] per numeric field (`GAIN = Bound::real("loop.gain",
 /// Closed(1e-3), Closed(1.999), "—");`, with the [`End`] variants in scope) and the public
 /// table that lists them in order. `NAME: Marker = ...` also declares the public marker type
 /// of the field's newtype ([`crate::bounded::Real<Marker>`] or [`crate::bounded::Int<Marker>`],
 /// checked at parse time).
 macro_rules! declare_bounds {
     ($(#[$m:meta])* $vis:vis $table:ident { $($name:ident $(: $marker:ident)? = $e:expr;)* }) => {
-        $(const $name: $crate::bounds::Bound = {
+        $(pub(crate) const $name: $crate::bounds::Bound = {
             #[allow(unused_imports)]
             use $crate::bounds::{Bound, End::*};
             $e

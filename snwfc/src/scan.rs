@@ -9,8 +9,22 @@
 //! the sample positions level by level; [`minimise`] runs the levels with a measurement and a
 //! stopping rule.
 
+use crate::bounds::declare_bounds;
 use std::f64::consts::PI;
 use std::ops::ControlFlow;
+
+declare_bounds! {
+    /// The bounds of the scan settings that `null` and `lab` share (`[scan]`: the samples per
+    /// level of each scan, the samples of the noiseless curves and the fudge-factor range of
+    /// eq. 1, checked by `fudge_range`).
+    pub SCAN_BOUNDS {
+        PHASE_POINTS: PhasePoints = Bound::int("scan.phase_points", Closed(3.0), Closed(1e4), "samples");
+        FUDGE_POINTS: FudgePoints = Bound::int("scan.fudge_points", Closed(3.0), Closed(1e4), "samples");
+        CURVE_POINTS: CurvePoints = Bound::int("scan.curve_points", Closed(2.0), Closed(1e5), "samples");
+        FUDGE_MIN = Bound::real("scan.fudge_min", Open(0.0), Depends("fudge_max", false), "—");
+        FUDGE_MAX = Bound::real("scan.fudge_max", Depends("fudge_min", false), Closed(10.0), "—");
+    }
+}
 
 /// The outcome of a one-dimensional coarse-to-fine scan.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

@@ -20,6 +20,20 @@ fn gpi_pupil(n: usize, ss: usize) -> AmplitudeMask {
     AmplitudeMask::new(g, pupil::gpi::pupil(&g, ss).unwrap()).unwrap()
 }
 
+/// The GPI pupil of `n` px (`ss` supersampling), its grid, and an occulting disk of
+/// `diameter` lambda/D sampled `q` times per lambda/D.
+fn gpi_with_disk(
+    n: usize,
+    ss: usize,
+    diameter: f64,
+    q: f64,
+) -> (AmplitudeMask, Grid, FocalPlaneMask) {
+    let pupil = gpi_pupil(n, ss);
+    let g = *pupil.grid();
+    let fpm = FocalPlaneMask::occulting_disk(diameter, q).unwrap();
+    (pupil, g, fpm)
+}
+
 /// The Lyot field by brute force: embed on the Lyot grid, zero-padded FFT to `n_fft`, multiply
 /// by `1 - b` on the FFT samples, inverse FFT back to the Lyot grid.
 fn brute_force_lyot(
@@ -58,9 +72,7 @@ fn mft_lyot_field_equals_a_brute_force_padded_fft() {
     // 24-px pupil, 16 samples per lambda/D -> the FFT needs 384 px; a Lyot grid of 40 px holds
     // the diffraction outside the pupil too.
     let p = 24;
-    let pupil = gpi_pupil(p, 4);
-    let g = *pupil.grid();
-    let fpm = FocalPlaneMask::occulting_disk(3.3, 16.0).unwrap();
+    let (pupil, g, fpm) = gpi_with_disk(p, 4, 3.3, 16.0);
     let apod = Array2::from_shape_fn((p, p), |(r, c)| {
         let (x, y) = (g.coord(c), g.coord(r));
         (1.0 - 2.0 * (x * x + y * y)).max(0.0) + 0.1 * x
@@ -110,9 +122,7 @@ fn apodized_on(apodized: &Wavefront, lg: &Grid) -> Array2<Complex64> {
 /// The defining property: with the Lyot stop equal to the pupil, the Lyot field where the
 /// pupil is fully open is (1 - Lambda) times the apodized field.
 fn check_eigen_property(n: usize, diameter: f64, q: f64, criterion: DesignCriterion) -> f64 {
-    let pupil = gpi_pupil(n, 4);
-    let g = *pupil.grid();
-    let fpm = FocalPlaneMask::occulting_disk(diameter, q).unwrap();
+    let (pupil, g, fpm) = gpi_with_disk(n, 4, diameter, q);
     let d = design_apodizer(&pupil, &fpm, criterion, 4).unwrap();
     let stop = LyotStop::new(g, pupil.transmission().clone()).unwrap();
     let apod = d.apodizer.transmission().clone();
@@ -214,9 +224,7 @@ fn power_iteration_on_a_clear_pupil_agrees_with_the_eigen_solver() {
 /// that stood here were 96x and 840x above them.)
 #[test]
 fn physics_gpi_aplc_contrast_equals_a_brute_force_propagation() {
-    let pupil = gpi_pupil(253, 4);
-    let g = *pupil.grid();
-    let fpm = FocalPlaneMask::occulting_disk(5.6, 6.0).unwrap();
+    let (pupil, g, fpm) = gpi_with_disk(253, 4, 5.6, 6.0);
     let d = design_apodizer(
         &pupil,
         &fpm,
@@ -397,9 +405,7 @@ proptest! {
 #[test]
 fn scratch_paths_agree_with_allocating_paths() {
     let n = 40;
-    let pupil = gpi_pupil(n, 2);
-    let g = *pupil.grid();
-    let fpm = FocalPlaneMask::occulting_disk(4.0, 4.0).unwrap();
+    let (pupil, g, fpm) = gpi_with_disk(n, 2, 4.0, 4.0);
     let d = design_apodizer(&pupil, &fpm, DesignCriterion::LargestEigenvalue, 1).unwrap();
     let lg = lyot_grid_for(&g, 60).unwrap();
     let stop = LyotStop::gpi_080m12_04(&lg, 2).unwrap();

@@ -4,6 +4,13 @@ use ndarray::Array2;
 use optics_core::{weighted_rms, Grid, PowerLawScreen, RmsBand, ZernikeBasis};
 use proptest::prelude::*;
 
+/// The 128-px grid and the GPI pupil on it (4x supersampled).
+fn gpi_pupil_128() -> (Grid, Array2<f64>) {
+    let g = Grid::pupil_across(128).unwrap();
+    let pupil = pupil::gpi::pupil(&g, 4).unwrap();
+    (g, pupil)
+}
+
 /// Log-log slope of the azimuthally averaged power spectrum of a periodic `m x m` screen between
 /// `k_lo` and `k_hi` cycles per array.
 fn psd_slope(screen: &Array2<f64>, k_lo: usize, k_hi: usize) -> f64 {
@@ -91,8 +98,7 @@ fn screen_psd_slope_fits_the_exponent() {
 
 #[test]
 fn screen_rms_equals_its_target_in_either_band() {
-    let g = Grid::pupil_across(128).unwrap();
-    let pupil = pupil::gpi::pupil(&g, 4).unwrap();
+    let (g, pupil) = gpi_pupil_128();
     // All frequencies.
     let s = PowerLawScreen::new(-2.0, 0.37)
         .unwrap()
@@ -151,8 +157,7 @@ fn zernikes_are_orthonormal_on_the_grey_pupil() {
 
 #[test]
 fn removing_21_zernikes_leaves_no_projection_on_them() {
-    let g = Grid::pupil_across(128).unwrap();
-    let pupil = pupil::gpi::pupil(&g, 4).unwrap();
+    let (g, pupil) = gpi_pupil_128();
     let screen = PowerLawScreen::new(-2.0, 1.0)
         .unwrap()
         .generate(&g, &pupil, 3)

@@ -135,7 +135,7 @@ fn amplitude_iterations_follow_when_the_floor_is_not_reached() {
     assert!((1..=cfg.scan.max_fudge_iterations).contains(&s.fudge_iterations));
     assert_eq!(
         res.fudge_scan.len(),
-        s.fudge_iterations * cfg.scan.fudge_points
+        s.fudge_iterations * cfg.scan.fudge_points.get()
     );
     // Stopping early means the floor was reached by an amplitude iteration.
     assert!(s.fudge_iterations == cfg.scan.max_fudge_iterations || s.reached_noise_floor);

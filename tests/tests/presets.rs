@@ -5,6 +5,7 @@
 //! under `configs/` is covered.
 
 use snwfc::coronagraph::CoronagraphConfig;
+use snwfc::coronagraph::CoronagraphConfig as Aplc;
 use snwfc::lab::LabConfig;
 use snwfc::null::NullConfig;
 use snwfc::psf::PsfConfig;
@@ -31,41 +32,27 @@ where
 
 #[test]
 fn every_shipped_config_is_its_preset_and_validates() {
-    same(
-        "airy-ring.toml",
-        NullConfig::airy_ring(),
-        NullConfig::validate,
-    );
-    same(
-        "dark-ring.toml",
-        NullConfig::dark_ring(),
-        NullConfig::validate,
-    );
-    same("psf-clear.toml", PsfConfig::clear(), PsfConfig::validate);
-    same("lab.toml", LabConfig::paper(), LabConfig::validate);
-    same("slopes-lab.toml", SlopesConfig::lab(), SlopesConfig::setup);
-    same(
-        "slopes-2.5cpa.toml",
-        SlopesConfig::single_wave(),
-        SlopesConfig::setup,
-    );
-    same(
-        "gpi-aplc.toml",
-        CoronagraphConfig::gpi_paper(),
-        CoronagraphConfig::validate,
-    );
-    same("scc-gpi.toml", SccConfig::default(), SccConfig::validate);
-    same("scc-small.toml", SccConfig::small(), SccConfig::validate);
-    let files = std::fs::read_dir(format!("{}/../configs", env!("CARGO_MANIFEST_DIR")))
-        .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .path()
-                .extension()
-                .is_some_and(|x| x == "toml")
-        })
-        .count();
+    let dir = format!("{}/../configs", env!("CARGO_MANIFEST_DIR"));
+    let mut files = 0;
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if !name.ends_with(".toml") {
+            continue;
+        }
+        files += 1;
+        match name.as_str() {
+            "airy-ring.toml" => same(&name, NullConfig::airy_ring(), NullConfig::validate),
+            "dark-ring.toml" => same(&name, NullConfig::dark_ring(), NullConfig::validate),
+            "psf-clear.toml" => same(&name, PsfConfig::clear(), PsfConfig::validate),
+            "lab.toml" => same(&name, LabConfig::paper(), LabConfig::validate),
+            "slopes-lab.toml" => same(&name, SlopesConfig::lab(), SlopesConfig::setup),
+            "slopes-2.5cpa.toml" => same(&name, SlopesConfig::single_wave(), SlopesConfig::setup),
+            "gpi-aplc.toml" => same(&name, Aplc::gpi_paper(), Aplc::validate),
+            "scc-gpi.toml" => same(&name, SccConfig::default(), SccConfig::validate),
+            "scc-small.toml" => same(&name, SccConfig::small(), SccConfig::validate),
+            other => panic!("configs/{other} needs its preset here"),
+        }
+    }
     assert_eq!(files, 9, "a new configs/*.toml needs its preset here");
 }
 

@@ -7,6 +7,7 @@ use crate::bounded::{Int, Real};
 use crate::bounds::{check, declare_bounds, fudge_range, wave_amplitude};
 use crate::error::{config_error, Error, Result};
 use crate::null::{anti_speckle_geometry, NullConfig, OriginChoice, SineSpec};
+use crate::scan::{self, CurvePoints, FudgePoints, PhasePoints};
 use dm::{ActuatorDm, ActuatorDmConfig, SineWave, StrokePolicy};
 use serde::{Deserialize, Serialize};
 
@@ -36,14 +37,14 @@ declare_bounds! {
         REGULARISATION = Bound::real("loop.regularisation", Closed(0.0), Closed(0.999), "relative");
         SETTLE = Bound::int("loop.settle_iterations", Closed(1.0), Closed(1e4), "iterations");
         PER_SETTING = Bound::int("loop.iterations_per_setting", Closed(1.0), Closed(1e4), "iterations");
-        PHASE_POINTS = Bound::int("scan.phase_points", Closed(3.0), Closed(1e4), "samples");
+        PHASE_POINTS = scan::PHASE_POINTS;
         PHASE_ITERATIONS = Bound::int("scan.max_phase_iterations", Closed(1.0), Closed(30.0), "iterations");
         FLOOR = Bound::real("scan.floor_factor", Closed(0.0), Closed(1e6), "× noise floor");
-        CURVE_POINTS = Bound::int("scan.curve_points", Closed(2.0), Closed(1e5), "samples");
+        CURVE_POINTS = scan::CURVE_POINTS;
         FUDGE_ITERATIONS = Bound::int("scan.max_fudge_iterations", Closed(0.0), Closed(30.0), "iterations");
-        FUDGE_POINTS = Bound::int("scan.fudge_points", Closed(3.0), Closed(1e4), "samples");
-        FUDGE_MIN = Bound::real("scan.fudge_min", Open(0.0), Depends("fudge_max", false), "—");
-        FUDGE_MAX = Bound::real("scan.fudge_max", Depends("fudge_min", false), Closed(10.0), "—");
+        FUDGE_POINTS = scan::FUDGE_POINTS;
+        FUDGE_MIN = scan::FUDGE_MIN;
+        FUDGE_MAX = scan::FUDGE_MAX;
     }
 }
 
@@ -211,18 +212,18 @@ impl Default for LoopSection {
 #[serde(deny_unknown_fields, default)]
 pub struct LabScanConfig {
     /// Phases per phase iteration (over [-pi, pi) first, then around the best).
-    pub phase_points: usize,
+    pub phase_points: Int<PhasePoints>,
     /// Most phase iterations (scan levels).
     pub max_phase_iterations: usize,
     /// Stop when the best noisy contrast is <= this times the noise floor.
     pub floor_factor: f64,
     /// Samples of the noiseless simulation curves (Fig. 5a overlay).
-    pub curve_points: usize,
+    pub curve_points: Int<CurvePoints>,
     /// Amplitude (fudge-factor) iterations when the phase scan did not reach the floor (0: the
     /// lab's phase-only procedure).
     pub max_fudge_iterations: usize,
     /// Fudge factors per amplitude iteration.
-    pub fudge_points: usize,
+    pub fudge_points: Int<FudgePoints>,
     /// Smallest fudge factor (paper: 0.5).
     pub fudge_min: f64,
     /// Largest fudge factor (paper: 2).
@@ -232,12 +233,12 @@ pub struct LabScanConfig {
 impl Default for LabScanConfig {
     fn default() -> Self {
         Self {
-            phase_points: 12,
+            phase_points: Int::of(12),
             max_phase_iterations: 5,
             floor_factor: 1.0,
-            curve_points: 181,
+            curve_points: Int::of(181),
             max_fudge_iterations: 3,
-            fudge_points: 9,
+            fudge_points: Int::of(9),
             fudge_min: 0.5,
             fudge_max: 2.0,
         }
@@ -337,12 +338,9 @@ impl LabConfig {
         REGULARISATION.check(l.regularisation)?;
         SETTLE.check_int(l.settle_iterations)?;
         PER_SETTING.check_int(l.iterations_per_setting)?;
-        PHASE_POINTS.check_int(s.phase_points)?;
         PHASE_ITERATIONS.check_int(s.max_phase_iterations)?;
         FLOOR.check(s.floor_factor)?;
-        CURVE_POINTS.check_int(s.curve_points)?;
         FUDGE_ITERATIONS.check_int(s.max_fudge_iterations)?;
-        FUDGE_POINTS.check_int(s.fudge_points)?;
         fudge_range(s.fudge_min, s.fudge_max)?;
         for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
             wave_amplitude(name, &spec.wave(name)?)?;

@@ -265,7 +265,7 @@ pub fn noiseless_curves(cfg: &LabConfig) -> Result<Vec<NamedCurve>> {
         };
         let setup = NullSetup::new(&nc)?;
         let a0 = bessel_amplitude(setup.spot.amplitude(), setup.speckle.amplitude()).unwrap_or(0.0);
-        let n = cfg.scan.curve_points;
+        let n = cfg.scan.curve_points.get();
         let curve = (0..n)
             .map(|i| {
                 let phi = -PI + 2.0 * PI * i as f64 / (n - 1) as f64;

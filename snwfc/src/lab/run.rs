@@ -92,7 +92,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
     };
     let mut scan = Vec::new();
     let phase = minimise::<Error>(
-        CoarseToFine::phase(sc.phase_points, PeriodicWindow::TwiceStep),
+        CoarseToFine::phase(sc.phase_points.get(), PeriodicWindow::TwiceStep),
         sc.max_phase_iterations,
         (0.0, f64::INFINITY),
         |level, phi| {
@@ -117,7 +117,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
         (1.0, 0, true)
     } else {
         let found = minimise::<Error>(
-            CoarseToFine::interval(sc.fudge_min, sc.fudge_max, sc.fudge_points),
+            CoarseToFine::interval(sc.fudge_min, sc.fudge_max, sc.fudge_points.get()),
             sc.max_fudge_iterations,
             (1.0, phase.value),
             |_, f| {

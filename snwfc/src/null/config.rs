@@ -5,6 +5,7 @@
 use crate::bounded::{Int, Real};
 use crate::bounds::{declare_bounds, fudge_range};
 use crate::error::{config_error, Error, Result};
+use crate::scan::{self, CurvePoints, FudgePoints, PhasePoints};
 use dm::{Origin, SineWave};
 use serde::{Deserialize, Serialize};
 
@@ -21,15 +22,15 @@ declare_bounds! {
         SPOT_CPA = Bound::real("spot.cpa", Closed(0.0), Depends("pupil_pixels/4", false), "cycles per D");
         SPECKLE_AMPLITUDE = Bound::real("speckle.amplitude_rad", Closed(0.0), Closed(3.0), "rad");
         SPECKLE_CPA = Bound::real("speckle.cpa", Closed(0.0), Depends("pupil_pixels/4", false), "cycles per D");
-        PHASE_POINTS = Bound::int("scan.phase_points", Closed(3.0), Closed(1e4), "samples");
+        PHASE_POINTS = scan::PHASE_POINTS;
         PHASE_LEVELS = Bound::int("scan.phase_levels", Closed(1.0), Closed(30.0), "levels");
-        FUDGE_POINTS = Bound::int("scan.fudge_points", Closed(3.0), Closed(1e4), "samples");
+        FUDGE_POINTS = scan::FUDGE_POINTS;
         FUDGE_LEVELS = Bound::int("scan.fudge_levels", Closed(1.0), Closed(30.0), "levels");
-        FUDGE_MIN = Bound::real("scan.fudge_min", Open(0.0), Depends("fudge_max", false), "—");
-        FUDGE_MAX = Bound::real("scan.fudge_max", Depends("fudge_min", false), Closed(10.0), "—");
+        FUDGE_MIN = scan::FUDGE_MIN;
+        FUDGE_MAX = scan::FUDGE_MAX;
         ALTERNATIONS = Bound::int("scan.max_alternations", Closed(0.0), Closed(1000.0), "passes");
         TOLERANCE = Bound::real("scan.tolerance", Closed(0.0), Open(1.0), "relative");
-        CURVE_POINTS = Bound::int("scan.curve_points", Closed(2.0), Closed(1e5), "samples");
+        CURVE_POINTS = scan::CURVE_POINTS;
     }
 }
 
@@ -149,7 +150,7 @@ pub enum InitialAmplitude {
 #[serde(deny_unknown_fields, default)]
 pub struct ScanConfig {
     /// Phase samples per level over [-pi, pi) (level 0) or around the best (finer levels).
-    pub phase_points: usize,
+    pub phase_points: Int<PhasePoints>,
     /// Coarse-to-fine levels of the phase scan.
     pub phase_levels: usize,
     /// Smallest fudge factor f (paper: 0.5).
@@ -157,7 +158,7 @@ pub struct ScanConfig {
     /// Largest fudge factor f (paper: 2).
     pub fudge_max: f64,
     /// Fudge samples per level.
-    pub fudge_points: usize,
+    pub fudge_points: Int<FudgePoints>,
     /// Coarse-to-fine levels of the fudge scan.
     pub fudge_levels: usize,
     /// Most phase+fudge alternations after the first pass (0 = the paper's single pass).
@@ -165,21 +166,21 @@ pub struct ScanConfig {
     /// Stop alternating when the figure of merit improves by less than this fraction.
     pub tolerance: f64,
     /// Samples of the dense phase curve written for Fig. 5a.
-    pub curve_points: usize,
+    pub curve_points: Int<CurvePoints>,
 }
 
 impl Default for ScanConfig {
     fn default() -> Self {
         Self {
-            phase_points: 24,
+            phase_points: Int::of(24),
             phase_levels: 6,
             fudge_min: 0.5,
             fudge_max: 2.0,
-            fudge_points: 16,
+            fudge_points: Int::of(16),
             fudge_levels: 6,
             max_alternations: 100,
             tolerance: 1e-7,
-            curve_points: 361,
+            curve_points: Int::of(361),
         }
     }
 }
@@ -338,13 +339,10 @@ impl NullConfig {
         DISC.check(self.disc_radius_lambda_d)?;
         let s = &self.scan;
         fudge_range(s.fudge_min, s.fudge_max)?;
-        PHASE_POINTS.check_int(s.phase_points)?;
-        FUDGE_POINTS.check_int(s.fudge_points)?;
         PHASE_LEVELS.check_int(s.phase_levels)?;
         FUDGE_LEVELS.check_int(s.fudge_levels)?;
         ALTERNATIONS.check_int(s.max_alternations)?;
-        TOLERANCE.check(s.tolerance)?;
-        CURVE_POINTS.check_int(s.curve_points)
+        TOLERANCE.check(s.tolerance)
     }
 }
 

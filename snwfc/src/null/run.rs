@@ -34,9 +34,9 @@ pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result
     let initial = setup.engine.contrasts(0.0, 0.0);
 
     // Dense noiseless phase curve at the initial amplitude (Fig. 5a).
-    let phase_curve: Vec<(f64, Contrasts)> = (0..sc.curve_points)
+    let phase_curve: Vec<(f64, Contrasts)> = (0..sc.curve_points.get())
         .map(|i| {
-            let phi = -PI + 2.0 * PI * i as f64 / (sc.curve_points - 1) as f64;
+            let phi = -PI + 2.0 * PI * i as f64 / (sc.curve_points.get() - 1) as f64;
             (phi, setup.engine.contrasts(a0, phi))
         })
         .collect();
@@ -48,13 +48,17 @@ pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result
     let mut phi;
     let mut best = f64::INFINITY;
     for pass in 1..=(1 + sc.max_alternations) {
-        let ps = scan_phase(|p| setup.merit(f * a0, p), sc.phase_points, sc.phase_levels);
+        let ps = scan_phase(
+            |p| setup.merit(f * a0, p),
+            sc.phase_points.get(),
+            sc.phase_levels,
+        );
         phi = ps.best;
         let fs = scan_coarse_to_fine(
             |x| setup.merit(x * a0, phi),
             sc.fudge_min,
             sc.fudge_max,
-            sc.fudge_points,
+            sc.fudge_points.get(),
             sc.fudge_levels,
         );
         evaluations += ps.evaluations + fs.evaluations;
