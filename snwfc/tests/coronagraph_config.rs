@@ -3,44 +3,26 @@
 //! validation names the field by its TOML key path, unknown variants fail at parse time, and a
 //! NaN in the aberrations stops the images naming the stage.
 
-use snwfc::bounded::{Int, Real};
+use snwfc::bounded::Int;
 use snwfc::coronagraph::{
-    AberrationConfig, AplcConfig, ApodizerConfig, ContrastConfig, CoronagraphConfig, Criterion,
-    FloatPrecision, FocalMaskConfig, LyotStopKind, RmsBandChoice,
+    CoronagraphConfig, Criterion, FloatPrecision, FocalMaskConfig, LyotStopKind,
 };
 
-/// A small GPI APLC config (the shipped file at 32 pixels).
+/// A small GPI APLC config (the shipped file at 32 pixels, a 16-actuator aberration band, the
+/// largest-eigenvalue apodizer on a mask at 3 samples per lambda/D).
 fn small() -> CoronagraphConfig {
-    CoronagraphConfig {
-        wavelength_m: Real::of(1.65e-6),
-        pupil_pixels: 32,
-        image_size: 128,
-        supersampling: Int::of(2),
-        lyot_pixels: None,
-        precision: FloatPrecision::F64,
-        coronagraph: AplcConfig {
-            focal_mask: FocalMaskConfig {
-                diameter_lambda_d: 5.6,
-                samples_per_lambda_d: 3.0,
-            },
-            apodizer: ApodizerConfig {
-                criterion: Criterion::LargestEigenvalue,
-                candidates: 1,
-                ..ApodizerConfig::default()
-            },
-            ..AplcConfig::default()
-        },
-        aberrations: AberrationConfig {
-            phase_rms_nm: 40.0,
-            amplitude_rms: 0.01,
-            exponent: -2.0,
-            rms_band: RmsBandChoice::Dm,
-            n_actuators: 16,
-            zernikes_removed: 21,
-            seed: 1,
-        },
-        contrast: ContrastConfig::default(),
-    }
+    let mut c = CoronagraphConfig::gpi_paper();
+    c.pupil_pixels = 32;
+    c.image_size = 128;
+    c.supersampling = Int::of(2);
+    c.coronagraph.focal_mask = FocalMaskConfig {
+        diameter_lambda_d: 5.6,
+        samples_per_lambda_d: 3.0,
+    };
+    c.coronagraph.apodizer.criterion = Criterion::LargestEigenvalue;
+    c.coronagraph.apodizer.candidates = 1;
+    c.aberrations.n_actuators = 16;
+    c
 }
 
 #[test]

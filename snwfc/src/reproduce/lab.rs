@@ -42,13 +42,16 @@ pub fn run(progress: &dyn Progress) -> Result<LabTable> {
     })
 }
 
+/// A contrast of a lab summary.
+type Contrast = fn(&LabSummary) -> f64;
+
 /// How a row of the lab table prints a summary's value.
 #[derive(Clone, Copy)]
 enum Cell {
     /// As the function writes it.
     Text(fn(&LabSummary) -> String),
     /// A contrast, with two significant digits.
-    Contrast(fn(&LabSummary) -> f64),
+    Contrast(Contrast),
 }
 
 impl Cell {
@@ -70,7 +73,7 @@ pub fn table(t: &LabTable) -> Table {
         "quantity | corner origin (seed 1) | centre origin (seed 1) | paper",
         1,
     );
-    use Cell::{Contrast, Text};
+    use Cell::Text;
     let rows: [Row; 7] = [
         (
             "loop residual, three waves",
@@ -108,7 +111,7 @@ pub fn table(t: &LabTable) -> Table {
         ),
         (
             "noise floor per pixel, contrast",
-            Contrast(|s| s.noise_floor_contrast),
+            Cell::Contrast(|s| s.noise_floor_contrast),
             "reached after two phase iterations",
         ),
         (
@@ -141,7 +144,7 @@ pub fn table(t: &LabTable) -> Table {
         ),
     ];
     // The final contrasts, exact and noisy.
-    let finals: [(&str, fn(&LabSummary) -> f64, &str); 3] = [
+    let finals: [(&str, Contrast, &str); 3] = [
         (
             "exact point (noiseless)",
             |s| s.final_contrast_noiseless.point,
@@ -150,7 +153,8 @@ pub fn table(t: &LabTable) -> Table {
         ("noisy pixel", |s| s.final_contrast.pixel, "5.6e-4"),
         ("noisy disc mean", |s| s.final_contrast.disc, "-"),
     ];
-    let finals = finals.map(|(q, f, paper)| (format!("final contrast, {q}"), Contrast(f), paper));
+    let finals =
+        finals.map(|(q, f, paper)| (format!("final contrast, {q}"), Cell::Contrast(f), paper));
     let rows = rows.map(|(q, cell, paper)| (q.to_string(), cell, paper));
     for (quantity, cell, paper) in rows.into_iter().chain(finals) {
         tab.push(vec![
