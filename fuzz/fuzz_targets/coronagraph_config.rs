@@ -11,7 +11,7 @@ fuzz_target!(|data: &[u8]| {
                 && c.pupil_pixels <= 24
                 && c.image_size <= 96
                 && c.lyot_pixels.unwrap_or(0) <= 32
-                && c.supersampling <= 4
+                && c.supersampling.get() <= 4
                 && c.coronagraph.focal_mask.diameter_lambda_d
                     * c.coronagraph.focal_mask.samples_per_lambda_d
                     <= 24.0
