@@ -3,19 +3,21 @@
 //! validation of every field (ranges, then the geometry that needs the DM: every wave below
 //! the DM's, the sensor's and the camera's limits).
 
+use crate::bounded::{Int, Real};
 use crate::bounds::{check, declare_bounds, fudge_range, wave_amplitude};
 use crate::error::{config_error, Error, Result};
 use crate::null::{anti_speckle_geometry, NullConfig, OriginChoice, SineSpec};
+use crate::scan::{self, CurvePoints, FudgePoints, PhasePoints};
 use dm::{ActuatorDm, ActuatorDmConfig, SineWave, StrokePolicy};
 use serde::{Deserialize, Serialize};
 
 declare_bounds! {
     /// The bounds of `snwfc lab`'s numeric fields (the README's "Validated parameters").
     pub BOUNDS {
-        WAVELENGTH = Bound::real("wavelength_m", Closed(1e-8), Closed(1e-4), "m");
+        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Closed(1e-8), Closed(1e-4), "m");
         PUPIL_PIXELS = Bound::int("camera.pupil_pixels", ClosedCoupled(16.0), Closed(1024.0), "px (at least 4 × the largest cpa)");
         BEAM_RATIO = Bound::int("camera.beam_ratio", Closed(2.0), Closed(16.0), "px per λ/D");
-        SUPERSAMPLING = Bound::int("camera.supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
+        SUPERSAMPLING: Supersampling = Bound::int("camera.supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
         FLUX = Bound::real("camera.flux_photons", Open(0.0), Infinite, "photo-electrons per exposure");
         READ_NOISE = Bound::real("camera.read_noise_e", Closed(0.0), Closed(1e6), "e- rms per pixel");
         DARK = Bound::real("camera.dark_e", Closed(0.0), Closed(1e9), "e- per pixel per exposure");
@@ -35,14 +37,14 @@ declare_bounds! {
         REGULARISATION = Bound::real("loop.regularisation", Closed(0.0), Closed(0.999), "relative");
         SETTLE = Bound::int("loop.settle_iterations", Closed(1.0), Closed(1e4), "iterations");
         PER_SETTING = Bound::int("loop.iterations_per_setting", Closed(1.0), Closed(1e4), "iterations");
-        PHASE_POINTS = Bound::int("scan.phase_points", Closed(3.0), Closed(1e4), "samples");
+        PHASE_POINTS = scan::PHASE_POINTS;
         PHASE_ITERATIONS = Bound::int("scan.max_phase_iterations", Closed(1.0), Closed(30.0), "iterations");
         FLOOR = Bound::real("scan.floor_factor", Closed(0.0), Closed(1e6), "× noise floor");
-        CURVE_POINTS = Bound::int("scan.curve_points", Closed(2.0), Closed(1e5), "samples");
+        CURVE_POINTS = scan::CURVE_POINTS;
         FUDGE_ITERATIONS = Bound::int("scan.max_fudge_iterations", Closed(0.0), Closed(30.0), "iterations");
-        FUDGE_POINTS = Bound::int("scan.fudge_points", Closed(3.0), Closed(1e4), "samples");
-        FUDGE_MIN = Bound::real("scan.fudge_min", Open(0.0), Depends("fudge_max", false), "—");
-        FUDGE_MAX = Bound::real("scan.fudge_max", Depends("fudge_min", false), Closed(10.0), "—");
+        FUDGE_POINTS = scan::FUDGE_POINTS;
+        FUDGE_MIN = scan::FUDGE_MIN;
+        FUDGE_MAX = scan::FUDGE_MAX;
     }
 }
 
@@ -55,7 +57,7 @@ pub struct CameraConfig {
     /// Camera pixels per lambda/D (the image is `pupil_pixels * beam_ratio`).
     pub beam_ratio: usize,
     /// Supersampling of the grey pupil.
-    pub supersampling: usize,
+    pub supersampling: Int<Supersampling>,
     /// Photo-electrons per exposure in the whole image (> 0).
     pub flux_photons: f64,
     /// Read noise, electrons rms per pixel (>= 0).
@@ -75,7 +77,7 @@ impl Default for CameraConfig {
         Self {
             pupil_pixels: 128,
             beam_ratio: 4,
-            supersampling: 4,
+            supersampling: Int::of(4),
             flux_photons: 8e5,
             read_noise_e: 10.0,
             dark_e: 0.0,
@@ -210,18 +212,18 @@ impl Default for LoopSection {
 #[serde(deny_unknown_fields, default)]
 pub struct LabScanConfig {
     /// Phases per phase iteration (over [-pi, pi) first, then around the best).
-    pub phase_points: usize,
+    pub phase_points: Int<PhasePoints>,
     /// Most phase iterations (scan levels).
     pub max_phase_iterations: usize,
     /// Stop when the best noisy contrast is <= this times the noise floor.
     pub floor_factor: f64,
     /// Samples of the noiseless simulation curves (Fig. 5a overlay).
-    pub curve_points: usize,
+    pub curve_points: Int<CurvePoints>,
     /// Amplitude (fudge-factor) iterations when the phase scan did not reach the floor (0: the
     /// lab's phase-only procedure).
     pub max_fudge_iterations: usize,
     /// Fudge factors per amplitude iteration.
-    pub fudge_points: usize,
+    pub fudge_points: Int<FudgePoints>,
     /// Smallest fudge factor (paper: 0.5).
     pub fudge_min: f64,
     /// Largest fudge factor (paper: 2).
@@ -231,20 +233,20 @@ pub struct LabScanConfig {
 impl Default for LabScanConfig {
     fn default() -> Self {
         Self {
-            phase_points: 12,
+            phase_points: Int::of(12),
             max_phase_iterations: 5,
             floor_factor: 1.0,
-            curve_points: 181,
+            curve_points: Int::of(181),
             max_fudge_iterations: 3,
-            fudge_points: 9,
+            fudge_points: Int::of(9),
             fudge_min: 0.5,
             fudge_max: 2.0,
         }
     }
 }
 
-fn default_wavelength() -> f64 {
-    655e-9
+fn default_wavelength() -> Real<Wavelength> {
+    Real::of(655e-9)
 }
 fn default_origin() -> OriginChoice {
     OriginChoice::Corner
@@ -259,7 +261,7 @@ fn default_seed() -> u64 {
 pub struct LabConfig {
     /// Wavelength, metres (the lab: 655 nm).
     #[serde(default = "default_wavelength")]
-    pub wavelength_m: f64,
+    pub wavelength_m: Real<Wavelength>,
     /// Origin of eq. 5.
     #[serde(default = "default_origin")]
     pub origin: OriginChoice,
@@ -292,7 +294,7 @@ impl LabConfig {
     pub fn paper() -> Self {
         let n = NullConfig::airy_ring();
         Self {
-            wavelength_m: 655e-9,
+            wavelength_m: default_wavelength(),
             origin: OriginChoice::Corner,
             spot: n.spot,
             speckle: n.speckle,
@@ -309,10 +311,8 @@ impl LabConfig {
     /// [`BOUNDS`]), builds nothing expensive.
     pub fn validate(&self) -> Result<()> {
         let (c, d, w, l, s) = (&self.camera, &self.dm, &self.wfs, &self.control, &self.scan);
-        WAVELENGTH.check(self.wavelength_m)?;
         PUPIL_PIXELS.check_int(c.pupil_pixels)?;
         BEAM_RATIO.check_int(c.beam_ratio)?;
-        SUPERSAMPLING.check_int(c.supersampling)?;
         FLUX.check(c.flux_photons)?;
         READ_NOISE.check(c.read_noise_e)?;
         DARK.check(c.dark_e)?;
@@ -338,12 +338,9 @@ impl LabConfig {
         REGULARISATION.check(l.regularisation)?;
         SETTLE.check_int(l.settle_iterations)?;
         PER_SETTING.check_int(l.iterations_per_setting)?;
-        PHASE_POINTS.check_int(s.phase_points)?;
         PHASE_ITERATIONS.check_int(s.max_phase_iterations)?;
         FLOOR.check(s.floor_factor)?;
-        CURVE_POINTS.check_int(s.curve_points)?;
         FUDGE_ITERATIONS.check_int(s.max_fudge_iterations)?;
-        FUDGE_POINTS.check_int(s.fudge_points)?;
         fudge_range(s.fudge_min, s.fudge_max)?;
         for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
             wave_amplitude(name, &spec.wave(name)?)?;

@@ -2,8 +2,10 @@
 //! eq. 5 as written in a config, the conventions (origin, side, figure of merit), the scan
 //! settings, the two Table 1 presets and the validation of every field.
 
+use crate::bounded::{Int, Real};
 use crate::bounds::{declare_bounds, fudge_range};
 use crate::error::{config_error, Error, Result};
+use crate::scan::{self, CurvePoints, FudgePoints, PhasePoints};
 use dm::{Origin, SineWave};
 use serde::{Deserialize, Serialize};
 
@@ -14,21 +16,21 @@ declare_bounds! {
         NULL_IMAGE_SIZE = IMAGE_SIZE.coupled_low();
         NULL_BEAM_RATIO = BEAM_RATIO;
         NULL_SUPERSAMPLING = SUPERSAMPLING;
-        WAVELENGTH = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
         DISC = Bound::real("disc_radius_lambda_d", Open(0.0), Closed(5.0), "λ/D");
         SPOT_AMPLITUDE = Bound::real("spot.amplitude_rad", Closed(0.0), Closed(3.0), "rad");
         SPOT_CPA = Bound::real("spot.cpa", Closed(0.0), Depends("pupil_pixels/4", false), "cycles per D");
         SPECKLE_AMPLITUDE = Bound::real("speckle.amplitude_rad", Closed(0.0), Closed(3.0), "rad");
         SPECKLE_CPA = Bound::real("speckle.cpa", Closed(0.0), Depends("pupil_pixels/4", false), "cycles per D");
-        PHASE_POINTS = Bound::int("scan.phase_points", Closed(3.0), Closed(1e4), "samples");
+        PHASE_POINTS = scan::PHASE_POINTS;
         PHASE_LEVELS = Bound::int("scan.phase_levels", Closed(1.0), Closed(30.0), "levels");
-        FUDGE_POINTS = Bound::int("scan.fudge_points", Closed(3.0), Closed(1e4), "samples");
+        FUDGE_POINTS = scan::FUDGE_POINTS;
         FUDGE_LEVELS = Bound::int("scan.fudge_levels", Closed(1.0), Closed(30.0), "levels");
-        FUDGE_MIN = Bound::real("scan.fudge_min", Open(0.0), Depends("fudge_max", false), "—");
-        FUDGE_MAX = Bound::real("scan.fudge_max", Depends("fudge_min", false), Closed(10.0), "—");
+        FUDGE_MIN = scan::FUDGE_MIN;
+        FUDGE_MAX = scan::FUDGE_MAX;
         ALTERNATIONS = Bound::int("scan.max_alternations", Closed(0.0), Closed(1000.0), "passes");
         TOLERANCE = Bound::real("scan.tolerance", Closed(0.0), Open(1.0), "relative");
-        CURVE_POINTS = Bound::int("scan.curve_points", Closed(2.0), Closed(1e5), "samples");
+        CURVE_POINTS = scan::CURVE_POINTS;
     }
 }
 
@@ -38,7 +40,7 @@ declare_bounds! {
     pub IMAGE_BOUNDS {
         IMAGE_SIZE = Bound::int("image_size", Closed(16.0), Closed(8192.0), "px");
         BEAM_RATIO = Bound::real("beam_ratio", Closed(2.0), Closed(64.0), "px per λ/D (must divide image_size)");
-        SUPERSAMPLING = Bound::int("supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
+        SUPERSAMPLING: Supersampling = Bound::int("supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
     }
 }
 
@@ -148,7 +150,7 @@ pub enum InitialAmplitude {
 #[serde(deny_unknown_fields, default)]
 pub struct ScanConfig {
     /// Phase samples per level over [-pi, pi) (level 0) or around the best (finer levels).
-    pub phase_points: usize,
+    pub phase_points: Int<PhasePoints>,
     /// Coarse-to-fine levels of the phase scan.
     pub phase_levels: usize,
     /// Smallest fudge factor f (paper: 0.5).
@@ -156,7 +158,7 @@ pub struct ScanConfig {
     /// Largest fudge factor f (paper: 2).
     pub fudge_max: f64,
     /// Fudge samples per level.
-    pub fudge_points: usize,
+    pub fudge_points: Int<FudgePoints>,
     /// Coarse-to-fine levels of the fudge scan.
     pub fudge_levels: usize,
     /// Most phase+fudge alternations after the first pass (0 = the paper's single pass).
@@ -164,21 +166,21 @@ pub struct ScanConfig {
     /// Stop alternating when the figure of merit improves by less than this fraction.
     pub tolerance: f64,
     /// Samples of the dense phase curve written for Fig. 5a.
-    pub curve_points: usize,
+    pub curve_points: Int<CurvePoints>,
 }
 
 impl Default for ScanConfig {
     fn default() -> Self {
         Self {
-            phase_points: 24,
+            phase_points: Int::of(24),
             phase_levels: 6,
             fudge_min: 0.5,
             fudge_max: 2.0,
-            fudge_points: 16,
+            fudge_points: Int::of(16),
             fudge_levels: 6,
             max_alternations: 100,
             tolerance: 1e-7,
-            curve_points: 361,
+            curve_points: Int::of(361),
         }
     }
 }
@@ -198,7 +200,7 @@ pub struct NullConfig {
     pub beam_ratio: f64,
     /// Supersampling of the grey pupil (paper: 10).
     #[serde(default = "default_supersampling")]
-    pub supersampling: usize,
+    pub supersampling: Int<Supersampling>,
     /// Origin of eq. 5.
     #[serde(default = "default_origin")]
     pub origin: OriginChoice,
@@ -216,7 +218,7 @@ pub struct NullConfig {
     pub initial_amplitude: InitialAmplitude,
     /// Wavelength, metres (only recorded in the FITS headers; the experiment is in radians).
     #[serde(default = "default_wavelength")]
-    pub wavelength_m: f64,
+    pub wavelength_m: Real<Wavelength>,
     /// The spot (user-defined).
     pub spot: SineSpec,
     /// The speckle (user-defined).
@@ -235,8 +237,8 @@ fn default_image_size() -> usize {
 fn default_beam_ratio() -> f64 {
     4.0
 }
-fn default_supersampling() -> usize {
-    10
+fn default_supersampling() -> Int<Supersampling> {
+    Int::of(10)
 }
 fn default_origin() -> OriginChoice {
     OriginChoice::Corner
@@ -253,8 +255,8 @@ fn default_disc_radius() -> f64 {
 fn default_initial() -> InitialAmplitude {
     InitialAmplitude::Bessel
 }
-fn default_wavelength() -> f64 {
-    655e-9
+fn default_wavelength() -> Real<Wavelength> {
+    Real::of(655e-9)
 }
 
 impl NullConfig {
@@ -282,13 +284,13 @@ impl NullConfig {
             case: case.into(),
             image_size: 2048,
             beam_ratio: 4.0,
-            supersampling: 10,
+            supersampling: default_supersampling(),
             origin: OriginChoice::Corner,
             side: Side::Plus,
             figure_of_merit: FigureOfMerit::Pixel,
             disc_radius_lambda_d: 0.5,
             initial_amplitude: InitialAmplitude::Bessel,
-            wavelength_m: 655e-9,
+            wavelength_m: default_wavelength(),
             spot: SineSpec {
                 amplitude_rad: 0.13,
                 angle_deg: 1.0,
@@ -313,7 +315,6 @@ impl NullConfig {
     /// Validates every field; called by [`super::run`] before any work.
     pub fn validate(&self) -> Result<()> {
         let p = self.pupil_pixels()?;
-        SUPERSAMPLING.check_int(self.supersampling)?;
         let nyquist = p as f64 / 2.0;
         let waves = [
             ("spot", &self.spot, SPOT_AMPLITUDE),
@@ -336,16 +337,12 @@ impl NullConfig {
             amplitude.check(w.amplitude())?;
         }
         DISC.check(self.disc_radius_lambda_d)?;
-        WAVELENGTH.check(self.wavelength_m)?;
         let s = &self.scan;
         fudge_range(s.fudge_min, s.fudge_max)?;
-        PHASE_POINTS.check_int(s.phase_points)?;
-        FUDGE_POINTS.check_int(s.fudge_points)?;
         PHASE_LEVELS.check_int(s.phase_levels)?;
         FUDGE_LEVELS.check_int(s.fudge_levels)?;
         ALTERNATIONS.check_int(s.max_alternations)?;
-        TOLERANCE.check(s.tolerance)?;
-        CURVE_POINTS.check_int(s.curve_points)
+        TOLERANCE.check(s.tolerance)
     }
 }
 
