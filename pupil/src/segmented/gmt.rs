@@ -37,13 +37,14 @@ struct Ellipse {
     centre: (f64, f64),
     radial: f64,
     tangential: f64,
-    angle: f64,
+    /// `(cos, sin)` of the radial axis' angle from +x.
+    axis: (f64, f64),
 }
 
 impl Ellipse {
     fn contains(&self, x: f64, y: f64) -> bool {
         let (dx, dy) = (x - self.centre.0, y - self.centre.1);
-        let (c, s) = (self.angle.cos(), self.angle.sin());
+        let (c, s) = self.axis;
         let u = (dx * c + dy * s) / self.radial;
         let v = (-dx * s + dy * c) / self.tangential;
         u * u + v * v < 1.0
@@ -74,7 +75,7 @@ impl GmtAperture {
                 centre: (distance * angle.cos(), distance * angle.sin()),
                 radial: OFF_AXIS_SEGMENT_DIAMETER_M / 2.0 * tilt.cos() / d,
                 tangential: OFF_AXIS_SEGMENT_DIAMETER_M / 2.0 / d,
-                angle,
+                axis: (angle.cos(), angle.sin()),
             }
         });
         Self {

@@ -313,32 +313,27 @@ impl HexSegmentedAperture {
 
     /// The lattice cell whose hexagonal Voronoi cell (inradius `pitch / 2`) holds `(x, y)`:
     /// the axial coordinates solved from `v = a e1 + b e2`, then cube rounding.
-    fn nearest_cell(&self, x: f64, y: f64) -> (i32, i32) {
+    fn nearest_cell(&self, x: f64, y: f64) -> Option<(i32, i32)> {
         let [e1, e2, _] = self.axes;
         let p = self.layout.pitch();
         let det = p * (e1.0 * e2.1 - e1.1 * e2.0);
         let fa = (x * e2.1 - y * e2.0) / det;
         let fb = (e1.0 * y - e1.1 * x) / det;
+        // Far outside every ring (at most 64): no cell, and no overflow below.
+        if fa.abs() > 512.0 || fb.abs() > 512.0 {
+            return None;
+        }
         let fc = -fa - fb;
-        let (mut ra, mut rb, rc) = (fa.round(), fb.round(), fc.round());
+        // Nearest integer by truncation of a positive shifted value (no libm call).
+        let nearest = |v: f64| ((v + 1024.5) as i64 - 1024) as f64;
+        let (mut ra, mut rb, rc) = (nearest(fa), nearest(fb), nearest(fc));
         let (da, db, dc) = ((ra - fa).abs(), (rb - fb).abs(), (rc - fc).abs());
         if da > db && da > dc {
             ra = -rb - rc;
         } else if db > dc {
             rb = -ra - rc;
         }
-        (ra as i32, rb as i32)
-    }
-
-    /// True when `(x, y)` is on a spider of half-width `extra` wider than its own.
-    fn on_spider(&self, x: f64, y: f64, extra: f64) -> bool {
-        self.spiders.iter().any(|s| {
-            let a = s.angle_deg().to_radians();
-            let d = (-a.sin(), a.cos());
-            let (o, w) = (s.offset(), s.width());
-            let (dx, dy) = (x - o.0, y - o.1);
-            dx * d.0 + dy * d.1 > 0.0 && (-dx * d.1 + dy * d.0).abs() < 0.5 * w + extra
-        })
+        Some((ra as i32, rb as i32))
     }
 
     /// The grey-scale transmission on `grid` (without the index map: [`super::SegmentedPupil`]
@@ -362,9 +357,15 @@ impl HexSegmentedAperture {
                 format!("below half the segment pitch, {half_pitch} D"),
             )?;
         }
+        let spiders = self
+            .spiders
+            .iter()
+            .map(|s| s.with_width(s.width() + 2.0 * margins.spider()))
+            .collect::<Result<Vec<_>>>()?;
         Ok(HexLyotStop {
             pupil: self.clone(),
             margins,
+            spiders,
         })
     }
 }
@@ -406,7 +407,9 @@ impl SegmentedAperture for HexSegmentedAperture {
 
     #[inline]
     fn segment_at(&self, x: f64, y: f64) -> u32 {
-        let (a, b) = self.nearest_cell(x, y);
+        let Some((a, b)) = self.nearest_cell(x, y) else {
+            return 0;
+        };
         let id = self.id_of(a, b);
         if id == 0 {
             return 0;
@@ -420,7 +423,7 @@ impl SegmentedAperture for HexSegmentedAperture {
         if x * x + y * y < self.obscuration_radius * self.obscuration_radius {
             return 0;
         }
-        if self.on_spider(x, y, 0.0) {
+        if self.spiders.iter().any(|s| s.covers(x, y)) {
             return 0;
         }
         id
@@ -463,6 +466,8 @@ impl SegmentedAperture for HexSegmentedAperture {
 pub struct HexLyotStop {
     pupil: HexSegmentedAperture,
     margins: LyotMargins,
+    /// The pupil's spiders widened by `2 margins.spider`.
+    spiders: Vec<Spider>,
 }
 
 impl HexLyotStop {
@@ -485,7 +490,9 @@ impl HexLyotStop {
 impl Aperture for HexLyotStop {
     fn contains(&self, x: f64, y: f64) -> bool {
         let p = &self.pupil;
-        let (a, b) = p.nearest_cell(x, y);
+        let Some((a, b)) = p.nearest_cell(x, y) else {
+            return false;
+        };
         if p.id_of(a, b) == 0 {
             return false;
         }
@@ -515,6 +522,6 @@ impl Aperture for HexLyotStop {
                 return false;
             }
         }
-        !p.on_spider(x, y, self.margins.spider())
+        !self.spiders.iter().any(|s| s.covers(x, y))
     }
 }
