@@ -226,7 +226,9 @@ impl HexLayout {
         let first_vertex = self.orientation.first_axis() + FRAC_PI_6;
         self.cells()
             .iter()
-            .flat_map(|&(a, b)| geometry::hexagon(self.centre(a, b), 0.5 * self.flat_to_flat, first_vertex))
+            .flat_map(|&(a, b)| {
+                geometry::hexagon(self.centre(a, b), 0.5 * self.flat_to_flat, first_vertex)
+            })
             .map(|v| v.0.hypot(v.1))
             .fold(0.0, f64::max)
     }

@@ -210,7 +210,9 @@ impl SegmentedPupil {
     /// lose every pixel to its neighbours).
     pub fn segments_present(&self) -> usize {
         let mut seen = vec![false; self.segment_count + 1];
-        self.segments.iter().for_each(|&id| seen[id as usize] = true);
+        self.segments
+            .iter()
+            .for_each(|&id| seen[id as usize] = true);
         seen.iter().skip(1).filter(|&&b| b).count()
     }
 
