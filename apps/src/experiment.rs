@@ -7,7 +7,7 @@
 //! experiment's own checks at the start of [`Experiment::run`]) happens before the output
 //! folder exists, so bad input leaves no file behind (exit code 2, [`crate::failure`]).
 
-use crate::output::{Artefact, Provenance};
+use crate::output::{Artefact, ColourRange, Provenance};
 use crate::RunArgs;
 use anyhow::{Context, Result};
 use serde::de::DeserializeOwned;
@@ -62,17 +62,71 @@ pub struct Report {
     pub warnings: Vec<String>,
 }
 
+/// A library config's own checks, one signature for every experiment: its validation (every
+/// error is bad input naming the parameter), then its peak-memory estimate in bytes.
+pub trait Checked {
+    /// Validates the whole config, then estimates the run's peak memory (bytes).
+    fn checked_peak_memory(&self) -> Result<u64>;
+}
+
+/// A peak-memory estimate as a library config returns it: bytes, or bytes or an error.
+trait PeakBytes {
+    fn bytes(self) -> Result<u64>;
+}
+
+impl PeakBytes for u64 {
+    fn bytes(self) -> Result<u64> {
+        Ok(self)
+    }
+}
+
+impl PeakBytes for snwfc::Result<u64> {
+    fn bytes(self) -> Result<u64> {
+        Ok(self?)
+    }
+}
+
+/// [`Checked`] for the configs whose `validate()` and `peak_memory_bytes()` are the library's
+/// whole check (a macro: the two are inherent methods of unrelated types).
+macro_rules! validate_then_estimate {
+    ($($config:ty),+) => {$(
+        impl Checked for $config {
+            fn checked_peak_memory(&self) -> Result<u64> {
+                self.validate()?;
+                self.peak_memory_bytes().bytes()
+            }
+        }
+    )+};
+}
+
+validate_then_estimate!(
+    snwfc::null::NullConfig,
+    snwfc::psf::PsfConfig,
+    snwfc::lab::LabConfig,
+    snwfc::coronagraph::CoronagraphConfig,
+    snwfc::super_nyquist::SccConfig
+);
+
 /// An experiment of the paper as a subcommand: its config, its checks, its run.
 pub trait Experiment {
     /// The TOML config (strict: unknown fields are errors).
-    type Config: DeserializeOwned + Serialize;
+    type Config: DeserializeOwned + Serialize + Checked;
 
-    /// Validates the whole config: every error is bad input naming the parameter.
-    fn validate(config: &Self::Config) -> Result<()>;
+    /// The parameters to reduce when the run's memory estimate does not fit, e.g.
+    /// `"image_size, beam_ratio"`.
+    const REDUCE: &'static str;
 
-    /// The run's peak-memory estimates (each checked against the machine and
-    /// `--max-memory`).
-    fn peak_memory(config: &Self::Config) -> Result<Vec<MemoryEstimate>>;
+    /// The experiment's images are on a log scale (so `--vmin` must be > 0).
+    const LOG_IMAGES: bool = true;
+
+    /// Validates the config and returns the run's peak-memory estimates (each checked against
+    /// the machine and `--max-memory`): by default the config's one [`Checked`] estimate.
+    fn peak_memory(config: &Self::Config) -> Result<Vec<MemoryEstimate>> {
+        Ok(vec![MemoryEstimate::new(
+            config.checked_peak_memory()?,
+            Self::REDUCE,
+        )])
+    }
 
     /// Runs the experiment; reports progress through `progress`. Must not write into
     /// `ctx.out` before its last bad-input check.
@@ -87,7 +141,7 @@ fn load<C: DeserializeOwned>(args: &RunArgs) -> Result<C> {
 /// Runs experiment `E` on `args`: the sequence of the module docs.
 pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
     let config: E::Config = load(args)?;
-    E::validate(&config)?;
+    let range = ColourRange::from_args(args.vmin, args.vmax, E::LOG_IMAGES)?;
     for m in E::peak_memory(&config)? {
         crate::memory::check(args.max_memory, m.bytes, &m.reduce)?;
     }
@@ -96,7 +150,10 @@ pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
     let ctx = RunContext { out: &args.out };
     let report = E::run(config, ctx, &bar);
     bar.finish();
-    let report = report?;
+    let mut report = report?;
+    if let Some(range) = range {
+        report.artefacts.iter_mut().for_each(|a| range.set(a));
+    }
     ctx.create_out_dir()?;
     for a in &report.artefacts {
         a.write(&args.out, &provenance)?;

@@ -62,72 +62,35 @@ fn is_bad_input(e: &(dyn StdError + 'static)) -> bool {
 // The wrappers are `#[error(transparent)]`: their `source()` skips the wrapped error, so each
 // is opened here rather than found in the chain.
 
-fn core(e: &optics_core::Error) -> bool {
-    matches!(e, optics_core::Error::Param(_))
+/// One classifier per crate error, as a table: `name(Type) [bad-input variants] {wrapping
+/// variant => the classifier of what it wraps}` (a macro: the variants are each type's own).
+macro_rules! classifiers {
+    ($($name:ident($($ty:ident)::+) [$($leaf:ident)|+] {$($wrap:ident => $open:ident),*})*) => {$(
+        fn $name(e: &$($ty)::+) -> bool {
+            use $($ty)::+ as E;
+            #[allow(unreachable_patterns)]
+            match e {
+                $(E::$leaf { .. })|+ => true,
+                $(E::$wrap(e) => $open(e),)*
+                _ => false,
+            }
+        }
+    )*};
 }
 
-fn aperture(e: &pupil::Error) -> bool {
-    match e {
-        pupil::Error::Param(_) => true,
-        pupil::Error::Core(e) => core(e),
-        _ => false,
+classifiers! {
+    core(optics_core::Error) [Param] {}
+    aperture(pupil::Error) [Param] { Core => core }
+    mirror(dm::Error) [Param | AboveNyquist] { Core => core }
+    sensor(wfs::Error) [Param] { Dm => mirror, Core => core, Control => steering }
+    coronagraph_input(coronagraph::Error) [Param | Geometry] { Core => core, Pupil => aperture }
+    self_coherent(scc::Error) [Param | Geometry] {
+        Core => core, Dm => mirror, Control => steering
     }
-}
-
-fn mirror(e: &dm::Error) -> bool {
-    match e {
-        dm::Error::Param(_) | dm::Error::AboveNyquist { .. } => true,
-        dm::Error::Core(e) => core(e),
-        _ => false,
-    }
-}
-
-fn sensor(e: &wfs::Error) -> bool {
-    match e {
-        wfs::Error::Param(_) => true,
-        wfs::Error::Dm(e) => mirror(e),
-        wfs::Error::Core(e) => core(e),
-        wfs::Error::Control(e) => steering(e),
-        _ => false,
-    }
-}
-
-fn coronagraph_input(e: &coronagraph::Error) -> bool {
-    match e {
-        coronagraph::Error::Param(_) | coronagraph::Error::Geometry { .. } => true,
-        coronagraph::Error::Core(e) => core(e),
-        coronagraph::Error::Pupil(e) => aperture(e),
-        _ => false,
-    }
-}
-
-fn self_coherent(e: &scc::Error) -> bool {
-    match e {
-        scc::Error::Param(_) | scc::Error::Geometry { .. } => true,
-        scc::Error::Core(e) => core(e),
-        scc::Error::Dm(e) => mirror(e),
-        scc::Error::Control(e) => steering(e),
-        _ => false,
-    }
-}
-
-fn steering(e: &control::Error) -> bool {
-    match e {
-        control::Error::Param(_) => true,
-        control::Error::Core(e) => core(e),
-        _ => false,
-    }
-}
-
-fn experiment(e: &snwfc::Error) -> bool {
-    match e {
-        snwfc::Error::Param(_) => true,
-        snwfc::Error::Core(e) => core(e),
-        snwfc::Error::Pupil(e) => aperture(e),
-        snwfc::Error::Dm(e) => mirror(e),
-        snwfc::Error::Scc(e) => self_coherent(e),
-        snwfc::Error::Coronagraph(e) => coronagraph_input(e),
-        _ => false,
+    steering(control::Error) [Param] { Core => core }
+    experiment(snwfc::Error) [Param] {
+        Core => core, Pupil => aperture, Dm => mirror, Scc => self_coherent,
+        Coronagraph => coronagraph_input
     }
 }
 

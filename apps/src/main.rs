@@ -45,6 +45,16 @@ pub struct RunArgs {
     /// or T, powers of 1024, e.g. 512M or 2GiB); the machine's available memory is a limit too.
     #[arg(long, value_name = "BYTES", value_parser = memory::parse_bytes)]
     pub max_memory: Option<u64>,
+    /// Colour-bar bottom of the image PNGs (set with --vmax): the value, in the units of the
+    /// plotted quantity (contrast; rad / D for `slopes`), drawn darkest, as matplotlib's
+    /// `vmin` or DS9's scale limits; > 0 where the images are on a log scale. The maps of
+    /// optics and regions (apodizer, Lyot stop, dark hole) keep their own scale.
+    #[arg(long, value_name = "VALUE", value_parser = output::parse_finite, allow_negative_numbers = true)]
+    pub vmin: Option<f64>,
+    /// Colour-bar top of the image PNGs (set with --vmin): the value drawn brightest; must be
+    /// > --vmin.
+    #[arg(long, value_name = "VALUE", value_parser = output::parse_finite, allow_negative_numbers = true)]
+    pub vmax: Option<f64>,
 }
 
 #[derive(Subcommand, Debug)]

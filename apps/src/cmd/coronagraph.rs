@@ -15,19 +15,20 @@
 //! validated and every optical element is built and designed before the output folder is
 //! created, so a bad config leaves no file behind.
 
-use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
+use crate::experiment::{Experiment, Report, RunContext};
 use crate::output::{
-    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Quantity, Scale,
+    Artefact, Curve, FocalView, Header, HeaderCard, ImagePlot, LinePlot, Quantity, Scale,
 };
 use anyhow::Result;
 use coronagraph::{annulus_mean, radial_profile, RadialBin};
 use ndarray::Array2;
+use num_complex::Complex64;
 use optics_core::{weighted_rms, Grid, RmsBand};
 use pupil::gpi;
 use serde::Serialize;
 use snwfc::coronagraph::{
-    Aberrations, AplcSetup, ContrastImages, CoronagraphConfig, FloatPrecision, LyotStopKind,
-    PupilKind, RmsBandChoice,
+    Aberrations, ContrastImages, CoronagraphConfig, FloatPrecision, LyotStopKind, PupilKind,
+    RmsBandChoice,
 };
 use snwfc::Progress;
 
@@ -113,6 +114,9 @@ struct Results {
     lyot_stop: Array2<f64>,
     image: Array2<f64>,
     image_aberrated: Array2<f64>,
+    /// The complex focal fields of the two images (`|field|^2 = image`).
+    field: Array2<Complex64>,
+    field_aberrated: Array2<Complex64>,
     phase: Array2<f64>,
     curve: Vec<RadialBin>,
     curve_aberrated: Vec<RadialBin>,
@@ -134,14 +138,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
     let setup = c.build()?;
     let ab = c.aberrations(&setup)?;
     let images = c.images(&setup, &ab)?;
-    let AplcSetup {
-        grid,
-        pupil: pupil_map,
-        aperture,
-        design,
-        design_seconds,
-        aplc,
-    } = setup;
+    let aplc = &setup.aplc;
     let Aberrations {
         raw_phase,
         phase,
@@ -151,6 +148,8 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
     let ContrastImages {
         image,
         image_aberrated,
+        field,
+        field_aberrated,
         image_seconds: aplc_image_seconds,
         ..
     } = images;
@@ -177,8 +176,8 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
     );
     let to_nm = |rad: f64| rad * wl / (2.0 * std::f64::consts::PI) * 1e9;
     let d_m = gpi::PRIMARY_DIAMETER_M;
-    let area_d2 = pupil::open_area(&grid, &pupil_map);
-    let analytic = match &aperture {
+    let area_d2 = pupil::open_area(&setup.grid, &setup.pupil);
+    let analytic = match &setup.aperture {
         Some(ap) => Some(ap.analytic_area()),
         None => Some(std::f64::consts::PI / 4.0),
     };
@@ -190,7 +189,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         focal_mask_diameter_lambda_d: fm.diameter_lambda_d,
         focal_mask_samples_per_lambda_d: fm.samples_per_lambda_d,
         lyot_stop: ls.kind,
-        apodizer: match &design {
+        apodizer: match &setup.design {
             Some(d) => ApodizerSummary {
                 design: "eigen".into(),
                 criterion: c.coronagraph.apodizer.criterion.name().into(),
@@ -200,7 +199,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
                 peak_throughput: d.peak_throughput,
                 mask_samples: d.mask_samples,
                 eigen_residual: d.residual,
-                design_seconds,
+                design_seconds: setup.design_seconds,
             },
             None => ApodizerSummary {
                 design: "none".into(),
@@ -211,7 +210,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
                 peak_throughput: 1.0,
                 mask_samples: 0,
                 eigen_residual: 0.0,
-                design_seconds,
+                design_seconds: setup.design_seconds,
             },
         },
         pupil: PupilSummary {
@@ -220,7 +219,10 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
             area_m2: area_d2 * d_m * d_m,
             analytic_area_m2: analytic.map(|a| a * d_m * d_m),
             area_relative_error: analytic.map(|a| (area_d2 - a) / a),
-            obscuration_ratio: aperture.as_ref().map_or(0.0, |a| a.obscuration_ratio()),
+            obscuration_ratio: setup
+                .aperture
+                .as_ref()
+                .map_or(0.0, |a| a.obscuration_ratio()),
             pixels: c.pupil_pixels,
         },
         contrast_normalisation: "peak of the image without the focal-plane mask (apodizer and \
@@ -242,8 +244,8 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
                 RmsBand::Below { cutoff_cpa } => Some(cutoff_cpa),
                 _ => None,
             },
-            phase_rms_after_zernike_removal_nm: to_nm(weighted_rms(&phase, &pupil_map)),
-            phase_rms_total_before_removal_nm: to_nm(weighted_rms(&raw_phase, &pupil_map)),
+            phase_rms_after_zernike_removal_nm: to_nm(weighted_rms(&phase, &setup.pupil)),
+            phase_rms_total_before_removal_nm: to_nm(weighted_rms(&raw_phase, &setup.pupil)),
             seed: ab.seed,
         },
         aplc_image_seconds,
@@ -252,11 +254,13 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
     };
     Ok(Results {
         summary,
-        pupil: pupil_map,
+        pupil: setup.pupil,
         apodizer: apod_map,
         lyot_stop: stop_map,
         image,
         image_aberrated,
+        field,
+        field_aberrated,
         phase,
         curve,
         curve_aberrated,
@@ -269,17 +273,7 @@ pub struct Coronagraph;
 
 impl Experiment for Coronagraph {
     type Config = CoronagraphConfig;
-
-    fn validate(config: &CoronagraphConfig) -> Result<()> {
-        Ok(config.validate()?)
-    }
-
-    fn peak_memory(config: &CoronagraphConfig) -> Result<Vec<MemoryEstimate>> {
-        Ok(vec![MemoryEstimate::new(
-            config.peak_memory_bytes(),
-            "pupil_pixels, image_size, aberrations.zernikes_removed",
-        )])
-    }
+    const REDUCE: &'static str = "pupil_pixels, image_size, aberrations.zernikes_removed";
 
     fn run(config: CoronagraphConfig, _: RunContext, progress: &dyn Progress) -> Result<Report> {
         progress.start("coronagraph", 1);
@@ -330,32 +324,25 @@ impl Experiment for Coronagraph {
                 extent: (-half_d(map), half_d(map)),
                 scale: Scale::Linear { lo, hi: 1.0 },
                 markers: Vec::new(),
+                fixed_scale: true,
             };
             artefacts.push(Artefact::image(name, map.clone(), plot));
         }
-        let view = config.contrast.max_radius_lambda_d;
-        for (name, img, title) in [
-            ("image.png", &r.image, "APLC, no aberrations"),
-            (
-                "image_aberrated.png",
-                &r.image_aberrated,
-                "APLC with section 3 aberrations",
-            ),
-        ] {
-            let (v, half) = output::crop_focal(img, s.beam_ratio, view)?;
-            let plot = ImagePlot {
-                title: title.into(),
-                bar_label: "contrast".into(),
-                axis_label: "lambda/D".into(),
-                extent: (-half, half),
-                scale: Scale::Log {
-                    lo: 1e-11,
-                    hi: 1e-2,
-                },
-                markers: Vec::new(),
-            };
-            artefacts.push(Artefact::image(name, v, plot));
-        }
+        let view = FocalView {
+            beam_ratio: s.beam_ratio,
+            half_width: config.contrast.max_radius_lambda_d,
+            scale: Scale::Log {
+                lo: 1e-11,
+                hi: 1e-2,
+            },
+            markers: Vec::new(),
+        };
+        artefacts.push(view.image("image.png", &r.image, "APLC, no aberrations".into())?);
+        artefacts.push(view.image(
+            "image_aberrated.png",
+            &r.image_aberrated,
+            "APLC with section 3 aberrations".into(),
+        )?);
         let rows = r
             .curve
             .iter()
@@ -415,8 +402,15 @@ impl Experiment for Coronagraph {
         let Results {
             image,
             image_aberrated,
+            field,
+            field_aberrated,
             ..
         } = r;
+        artefacts.push(Artefact::complex_npy("image_field", field));
+        artefacts.push(Artefact::complex_npy(
+            "image_aberrated_field",
+            field_aberrated,
+        ));
         artefacts.insert(4, Artefact::fits("image", image, image_header.clone()));
         artefacts.insert(
             5,

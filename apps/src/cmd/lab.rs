@@ -10,83 +10,62 @@
 //!   `phase_scan.png` with both on the same axes; `fudge_scan.csv` when amplitude iterations
 //!   were needed (the phase scan ended above the noise floor).
 
-use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
-use crate::output::{
-    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Marker, Quantity, Scale,
-};
+use crate::experiment::{Experiment, Report, RunContext};
+use crate::output::{Artefact, Curve, FocalView, Header, HeaderCard, LinePlot, Quantity, Scale};
 use anyhow::Result;
 use optics_core::Grid;
 use snwfc::lab::{LabConfig, LabSummary};
 use snwfc::Progress;
-
-/// Half width of the PNG views, lambda/D.
-const VIEW_HALF_WIDTH: f64 = 8.0;
 
 /// The simulated lab bench.
 pub struct Lab;
 
 impl Experiment for Lab {
     type Config = LabConfig;
-
-    fn validate(config: &LabConfig) -> Result<()> {
-        Ok(config.validate()?)
-    }
-
-    fn peak_memory(config: &LabConfig) -> Result<Vec<MemoryEstimate>> {
-        Ok(vec![MemoryEstimate::new(
-            config.peak_memory_bytes(),
-            "camera.pupil_pixels, camera.beam_ratio",
-        )])
-    }
+    const REDUCE: &'static str = "camera.pupil_pixels, camera.beam_ratio";
+    // Calibrated camera images keep their negative pixels.
+    const LOG_IMAGES: bool = false;
 
     fn run(config: LabConfig, _: RunContext, progress: &dyn Progress) -> Result<Report> {
         let result = snwfc::lab::run_with_progress(&config, progress)?;
         let s = &result.summary;
         let q = config.camera.beam_ratio as f64;
-        let n = result.after.nrows();
-        let header = header(s, q, n, config.wavelength_m)?;
+        let header = header(s, q, result.after.nrows(), config.wavelength_m)?;
         let floor = s.noise_floor_contrast;
-        let mut views = Vec::new();
-        for (name, img, title) in [
-            (
+        let view = FocalView::around_point(
+            s.point_of_interest_lambda_d,
+            q,
+            Scale::Linear {
+                lo: -4.0 * floor,
+                hi: 20.0 * floor,
+            },
+        );
+        let views = [
+            view.image(
                 "before.png",
                 &result.before,
                 "lab: spot + speckle (dark/background subtracted)".to_string(),
-            ),
-            (
+            )?,
+            view.image(
                 "after.png",
                 &result.after,
                 format!(
                     "lab: spot + speckle + anti-speckle, phase {:.2} rad",
                     s.anti_speckle.phase_rad
                 ),
-            ),
-        ] {
-            let (view, half) = output::crop_focal(img, q, VIEW_HALF_WIDTH)?;
-            let plot = ImagePlot {
-                title,
-                bar_label: "contrast".into(),
-                axis_label: "lambda/D".into(),
-                extent: (-half, half),
-                scale: Scale::Linear {
-                    lo: -4.0 * floor,
-                    hi: 20.0 * floor,
-                },
-                // The point the anti-speckle nulls.
-                markers: vec![Marker::Point(
-                    s.point_of_interest_lambda_d[0],
-                    s.point_of_interest_lambda_d[1],
-                )],
-            };
-            views.push(Artefact::image(name, view, plot));
-        }
-        let mut artefacts = vec![
-            Artefact::fits("before", result.before, header.clone()),
-            Artefact::fits("after", result.after, header.clone()),
-            Artefact::fits("before_noiseless", result.before_noiseless, header.clone()),
-            Artefact::fits("after_noiseless", result.after_noiseless, header),
+            )?,
         ];
-        artefacts.extend(views);
+        let images = [
+            ("before", result.before),
+            ("after", result.after),
+            ("before_noiseless", result.before_noiseless),
+            ("after_noiseless", result.after_noiseless),
+        ];
+        let mut artefacts: Vec<Artefact> = images
+            .into_iter()
+            .map(|(stem, image)| Artefact::fits(stem, image, header.clone()))
+            .chain(views)
+            .collect();
         let rows = result
             .scan
             .iter()

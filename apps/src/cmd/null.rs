@@ -3,67 +3,41 @@
 //! with `.npy` twins), `before.png` / `after.png` (log scale, colour bar, like Fig. 2),
 //! `phase_scan.csv` and `phase_scan.png` (Fig. 5a) into the output folder.
 
-use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
-use crate::output::{
-    self, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Marker, Quantity, Scale,
-};
+use crate::experiment::{Experiment, Report, RunContext};
+use crate::output::{Artefact, Curve, FocalView, Header, HeaderCard, LinePlot, Quantity, Scale};
 use anyhow::Result;
 use optics_core::Grid;
 use snwfc::null::{Contrasts, FigureOfMerit, NullConfig, NullSummary};
 use snwfc::Progress;
-
-/// Half width of the PNG views, lambda/D.
-const VIEW_HALF_WIDTH: f64 = 8.0;
 
 /// The nulling experiment.
 pub struct Null;
 
 impl Experiment for Null {
     type Config = NullConfig;
-
-    fn validate(config: &NullConfig) -> Result<()> {
-        Ok(config.validate()?)
-    }
-
-    fn peak_memory(config: &NullConfig) -> Result<Vec<MemoryEstimate>> {
-        Ok(vec![MemoryEstimate::new(
-            config.peak_memory_bytes(),
-            "image_size, beam_ratio",
-        )])
-    }
+    const REDUCE: &'static str = "image_size, beam_ratio";
 
     fn run(config: NullConfig, _: RunContext, progress: &dyn Progress) -> Result<Report> {
         let result = snwfc::null::run_with_progress(&config, progress)?;
         let s = &result.summary;
         let header = header(s, config.wavelength_m)?;
-        let mut views = Vec::new();
-        for (name, img, title) in [
-            (
+        let view = FocalView::around_point(
+            s.point_of_interest_lambda_d,
+            s.beam_ratio,
+            Scale::Log { lo: 1e-8, hi: 1.0 },
+        );
+        let views = [
+            view.image(
                 "before.png",
                 &result.before,
                 format!("{}: spot + speckle", s.case),
-            ),
-            (
+            )?,
+            view.image(
                 "after.png",
                 &result.after,
                 format!("{}: spot + speckle + anti-speckle", s.case),
-            ),
-        ] {
-            let (view, half) = output::crop_focal(img, s.beam_ratio, VIEW_HALF_WIDTH)?;
-            let plot = ImagePlot {
-                title,
-                bar_label: "contrast".into(),
-                axis_label: "lambda/D".into(),
-                extent: (-half, half),
-                scale: Scale::Log { lo: 1e-8, hi: 1.0 },
-                // The point the anti-speckle nulls.
-                markers: vec![Marker::Point(
-                    s.point_of_interest_lambda_d[0],
-                    s.point_of_interest_lambda_d[1],
-                )],
-            };
-            views.push(Artefact::image(name, view, plot));
-        }
+            )?,
+        ];
         let mut artefacts = vec![
             Artefact::fits("before", result.before, header.clone()),
             Artefact::fits("after", result.after, header),

@@ -3,8 +3,8 @@
 //! (intensity, unitary normalisation), `contrast.fits` (normalised to the peak), their `.npy`
 //! twins, and `psf.png` (log contrast).
 
-use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
-use crate::output::{self, Artefact, Header, HeaderCard, ImagePlot, Quantity, Scale};
+use crate::experiment::{Experiment, Report, RunContext};
+use crate::output::{Artefact, FocalView, Header, HeaderCard, Quantity, Scale};
 use anyhow::Result;
 use optics_core::Grid;
 use snwfc::psf::PsfConfig;
@@ -15,18 +15,7 @@ pub struct Psf;
 
 impl Experiment for Psf {
     type Config = PsfConfig;
-
-    fn validate(config: &PsfConfig) -> Result<()> {
-        config.validate()?;
-        Ok(())
-    }
-
-    fn peak_memory(config: &PsfConfig) -> Result<Vec<MemoryEstimate>> {
-        Ok(vec![MemoryEstimate::new(
-            config.peak_memory_bytes(),
-            "image_size, beam_ratio",
-        )])
-    }
+    const REDUCE: &'static str = "image_size, beam_ratio";
 
     fn run(config: PsfConfig, _: RunContext, _: &dyn Progress) -> Result<Report> {
         let (img, summary) = snwfc::psf::run(&config)?;
@@ -38,7 +27,17 @@ impl Experiment for Psf {
             "pupil pixels across",
         )]);
         let contrast = img.mapv(|v| v / summary.peak);
-        let (view, half) = output::crop_focal(&contrast, q, config.view_half_width_lambda_d)?;
+        let view = FocalView {
+            beam_ratio: q,
+            half_width: config.view_half_width_lambda_d,
+            scale: Scale::Log { lo: 1e-8, hi: 1.0 },
+            markers: Vec::new(),
+        };
+        let png = view.image(
+            "psf.png",
+            &contrast,
+            format!("PSF, {} sine wave(s)", config.sine_waves.len()),
+        )?;
         let artefacts = vec![
             Artefact::fits(
                 "psf",
@@ -52,18 +51,7 @@ impl Experiment for Psf {
                 contrast,
                 header.quantity(Quantity::Dimensionless("contrast: intensity / peak")),
             ),
-            Artefact::image(
-                "psf.png",
-                view,
-                ImagePlot {
-                    title: format!("PSF, {} sine wave(s)", config.sine_waves.len()),
-                    bar_label: "contrast".into(),
-                    axis_label: "lambda/D".into(),
-                    extent: (-half, half),
-                    scale: Scale::Log { lo: 1e-8, hi: 1.0 },
-                    markers: Vec::new(),
-                },
-            ),
+            png,
             Artefact::json("summary.json", &summary)?,
         ];
         Ok(Report {

@@ -7,10 +7,10 @@
 //! `<out>/cache` (or `cache.dir`) keyed by a BLAKE3 of the configuration and the calibration
 //! format version.
 
-use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
+use crate::experiment::{Checked, Experiment, MemoryEstimate, Report, RunContext};
 use crate::output::{
-    self, mask_outline, Artefact, Curve, Header, HeaderCard, ImagePlot, LinePlot, Marker, Quantity,
-    Scale,
+    self, mask_outline, Artefact, Curve, FocalView, Header, HeaderCard, ImagePlot, LinePlot,
+    Marker, Quantity, Scale,
 };
 use anyhow::{Context, Result};
 use ndarray::ArcArray2;
@@ -24,24 +24,21 @@ pub struct Scc;
 
 impl Experiment for Scc {
     type Config = SccConfig;
-
-    fn validate(config: &SccConfig) -> Result<()> {
-        Ok(config.validate()?)
-    }
+    const REDUCE: &'static str = "n_actuators, pupil_pixels, image_size";
 
     // The memory check comes before the setup, whose apodizer design takes seconds at large
     // sizes (the sweeps reuse the same arrays one run at a time).
     fn peak_memory(config: &SccConfig) -> Result<Vec<MemoryEstimate>> {
         let mut estimates = vec![MemoryEstimate::new(
-            config.peak_memory_bytes()?,
-            "n_actuators, pupil_pixels, image_size",
+            config.checked_peak_memory()?,
+            Self::REDUCE,
         )];
         for (i, f) in config.sweep.cpa_factors.iter().enumerate() {
             let mut c = config.clone();
             c.phase_plate.cpa_factor = *f;
             estimates.push(MemoryEstimate::new(
                 c.peak_memory_bytes()?,
-                &format!("sweep.cpa_factors[{i}], n_actuators, pupil_pixels, image_size"),
+                &format!("sweep.cpa_factors[{i}], {}", Self::REDUCE),
             ));
         }
         Ok(estimates)
@@ -195,20 +192,15 @@ fn dark_hole_zoom(
     let crop = |img| output::crop_focal(img, r.beam_ratio, half_width);
     let (control, half) = crop(&r.control_mask)?;
     let (score, _) = crop(&r.score_mask)?;
-    let markers = dark_hole_outline(&control, &score, (-half, half));
+    let view = FocalView {
+        beam_ratio: r.beam_ratio,
+        half_width,
+        scale,
+        markers: dark_hole_outline(&control, &score, (-half, half)),
+    };
     let panel = |img, title: String| -> Result<_> {
-        let (view, half) = crop(img)?;
-        Ok((
-            view.into_shared(),
-            ImagePlot {
-                title,
-                bar_label: "contrast".into(),
-                axis_label: "lambda/D".into(),
-                extent: (-half, half),
-                scale,
-                markers: markers.clone(),
-            },
-        ))
+        let (view, plot) = view.plot(img, title)?;
+        Ok((view.into_shared(), plot))
     };
     Ok(Artefact::panels(
         "dark_hole_zoom.png",
@@ -280,6 +272,7 @@ fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
                 extent,
                 scale,
                 markers: Vec::new(),
+                fixed_scale: false,
             },
         )
     };
@@ -306,6 +299,7 @@ fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
     );
     if let Artefact::Image { plot, .. } = &mut mask_png {
         plot.bar_label = "region".into();
+        plot.fixed_scale = true;
     }
     out.push(mask_png);
     let rows = s

@@ -6,7 +6,7 @@
 //! subapertures at 0) with their FITS and `.npy` twins `x_slopes.fits` / `y_slopes.fits`
 //! (one pixel per subaperture, WCS in D from the lower-left corner) and `summary.json`.
 
-use crate::experiment::{Experiment, MemoryEstimate, Report, RunContext};
+use crate::experiment::{Checked, Experiment, Report, RunContext};
 use crate::output::{Artefact, Header, ImagePlot, Quantity, Scale};
 use anyhow::Result;
 use ndarray::Array2;
@@ -15,6 +15,14 @@ use serde::Serialize;
 use snwfc::null::OriginChoice;
 use snwfc::slopes::{SlopesConfig, SlopesSetup};
 use snwfc::Progress;
+
+// Its validation is the sensor's setup.
+impl Checked for SlopesConfig {
+    fn checked_peak_memory(&self) -> Result<u64> {
+        self.setup().map_err(crate::failure::bad_input)?;
+        Ok(self.peak_memory_bytes())
+    }
+}
 
 #[derive(Serialize)]
 struct Summary {
@@ -35,17 +43,9 @@ pub struct Slopes;
 
 impl Experiment for Slopes {
     type Config = SlopesConfig;
-
-    fn validate(config: &SlopesConfig) -> Result<()> {
-        config.setup().map(drop).map_err(crate::failure::bad_input)
-    }
-
-    fn peak_memory(config: &SlopesConfig) -> Result<Vec<MemoryEstimate>> {
-        Ok(vec![MemoryEstimate::new(
-            config.peak_memory_bytes(),
-            "subapertures_across, lattice_intervals",
-        )])
-    }
+    const REDUCE: &'static str = "subapertures_across, lattice_intervals";
+    // Signed slopes.
+    const LOG_IMAGES: bool = false;
 
     fn run(config: SlopesConfig, _: RunContext, _: &dyn Progress) -> Result<Report> {
         let SlopesSetup {
@@ -124,6 +124,7 @@ impl Experiment for Slopes {
                 extent: (0.5 * d, 1.0 - 0.5 * d),
                 scale: Scale::Linear { lo: -max, hi: max },
                 markers: Vec::new(),
+                fixed_scale: false,
             };
             artefacts.push(Artefact::image(name, map, plot));
         }

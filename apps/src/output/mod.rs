@@ -1,6 +1,6 @@
 //! Every file the CLI writes goes through here. An experiment declares its files as
-//! [`Artefact`]s (FITS images and cubes with their [`Header`] and `.npy` twins, PNG images and
-//! line plots, CSV tables, JSON); [`Artefact::write`] encodes and writes each one.
+//! [`Artefact`]s (FITS images and cubes with their [`Header`] and `.npy` twins, complex fields
+//! as `complex128` `.npy`, PNG images and line plots, CSV tables, JSON); [`Artefact::write`] encodes and writes each one.
 //!
 //! All writes are atomic ([`write_atomic`]): bytes go to a temporary dot-file in the same
 //! folder, are `fsync`ed, renamed over the target, and the folder is `fsync`ed, so a crash
@@ -10,6 +10,7 @@ mod fits;
 mod header;
 mod npy;
 mod plot;
+mod view;
 
 pub use fits::write_fits;
 pub use header::{Header, HeaderCard, Provenance, Quantity};
@@ -18,9 +19,11 @@ pub use plot::{
     crop_focal, mask_outline, write_image_png, write_line_png, write_panels_png, Curve, ImagePlot,
     LinePlot, Marker, Scale,
 };
+pub use view::{parse_finite, ColourRange, FocalView};
 
 use anyhow::{Context, Result};
 use ndarray::{ArcArray, ArcArray2, Array, Array2, Dimension, IxDyn};
+use num_complex::Complex64;
 use std::path::Path;
 
 /// Writes `bytes` to `path` atomically through the workspace's one atomic-write path,
@@ -100,6 +103,14 @@ pub enum Artefact {
         /// Rows.
         rows: Vec<Vec<f64>>,
     },
+    /// `<name>.npy` of a complex field as `complex128`, `[row, col]` (no FITS twin: FITS has
+    /// no complex image type; the field's intensity is the matching FITS image).
+    ComplexNpy {
+        /// File name without extension.
+        stem: String,
+        /// The field.
+        data: Array2<Complex64>,
+    },
     /// A JSON document (serialised when declared, so its key order is the type's).
     Json {
         /// File name.
@@ -164,6 +175,14 @@ impl Artefact {
         }
     }
 
+    /// `<stem>.npy` of the complex field `data` (complex128).
+    pub fn complex_npy(stem: &str, data: Array2<Complex64>) -> Self {
+        Self::ComplexNpy {
+            stem: stem.into(),
+            data,
+        }
+    }
+
     /// A JSON document of `value`.
     pub fn json<T: serde::Serialize>(name: &str, value: &T) -> Result<Self> {
         Ok(Self::Json {
@@ -192,6 +211,7 @@ impl Artefact {
             Self::Csv { name, header, rows } => {
                 write_atomic(&out.join(name), csv_text(header, rows).as_bytes())
             }
+            Self::ComplexNpy { stem, data } => write_npy(&out.join(format!("{stem}.npy")), data),
             Self::Json { name, text } => write_atomic(&out.join(name), text.as_bytes()),
         }
     }

@@ -144,6 +144,9 @@ pub struct ImagePlot {
     pub scale: Scale,
     /// Marks drawn over the image (point of interest, dark-hole outline).
     pub markers: Vec<Marker>,
+    /// The scale is the map's own (a transmission, a region number), not the run's
+    /// `--vmin` / `--vmax` ([`super::ColourRange`]).
+    pub fixed_scale: bool,
 }
 
 /// The display pixels of `image` (row 0 at the bottom) on a `pw` x `ph` plot area, as RGB
@@ -448,20 +451,29 @@ pub fn write_line_png(path: &Path, curves: &[Curve], opts: &LinePlot) -> Result<
 mod tests {
     use super::*;
 
-    #[test]
-    fn pngs_render() {
-        let img = Array2::from_shape_fn((64, 64), |(r, c)| 1e-6 + ((r * c) as f64).sin().abs());
-        let opts = ImagePlot {
+    /// A log-scale contrast plot from 1e-6 to 1 over `+-half` lambda/D with `markers`.
+    fn log_plot(half: f64, markers: Vec<Marker>) -> ImagePlot {
+        ImagePlot {
             title: "test".into(),
             bar_label: "contrast".into(),
             axis_label: "lambda/D".into(),
-            extent: (-8.0, 8.0),
+            extent: (-half, half),
             scale: Scale::Log { lo: 1e-6, hi: 1.0 },
-            markers: vec![
+            markers,
+            fixed_scale: false,
+        }
+    }
+
+    #[test]
+    fn pngs_render() {
+        let img = Array2::from_shape_fn((64, 64), |(r, c)| 1e-6 + ((r * c) as f64).sin().abs());
+        let opts = log_plot(
+            8.0,
+            vec![
                 Marker::Point(1.0, -2.0),
                 mask_outline(&img, |v| v > 0.5, (-8.0, 8.0)),
             ],
-        };
+        );
         let png = image_png_bytes(&img, &opts).unwrap();
         check_png(&png);
         let c = Curve {
@@ -502,14 +514,7 @@ mod tests {
     #[test]
     fn panels_render_side_by_side() {
         let img = Array2::from_shape_fn((40, 40), |(r, c)| 1e-6 + (r + c) as f64 / 80.0);
-        let opts = ImagePlot {
-            title: "p".into(),
-            bar_label: "contrast".into(),
-            axis_label: "lambda/D".into(),
-            extent: (-4.0, 4.0),
-            scale: Scale::Log { lo: 1e-6, hi: 1.0 },
-            markers: vec![Marker::Point(0.0, 0.0)],
-        };
+        let opts = log_plot(4.0, vec![Marker::Point(0.0, 0.0)]);
         let one = image_rgb(&img, &opts).unwrap();
         let png = panels_png_bytes(&[
             (img.clone().into_shared(), opts.clone()),

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use coronagraph::{lyot_grid_for, Aplc, ApodizerDesign};
 use ndarray::{Array2, Zip};
 use num_complex::Complex64;
-use optics_core::{ensure_finite, AmplitudeMask, Grid, PowerLawScreen, ZernikeBasis};
+use optics_core::{ensure_finite, AmplitudeMask, Grid, PowerLawScreen, Wavefront, ZernikeBasis};
 use pupil::ObstructedAperture;
 use std::time::Instant;
 
@@ -49,6 +49,12 @@ pub struct ContrastImages {
     pub image: Array2<f64>,
     /// Contrast with the aberrations.
     pub image_aberrated: Array2<f64>,
+    /// The coronagraphic focal-plane field of [`ContrastImages::image`], in the image's
+    /// normalisation (the field over the square root of `peak`: `|field|^2` is `image` to
+    /// rounding).
+    pub field: Array2<Complex64>,
+    /// The field of [`ContrastImages::image_aberrated`], normalised the same way.
+    pub field_aberrated: Array2<Complex64>,
     /// The normalisation: peak of the unaberrated image without the focal mask.
     pub peak: f64,
     /// Wall time of one APLC image, s.
@@ -175,9 +181,22 @@ pub fn contrast_images(
     image_aberrated.mapv_inplace(|v| v / peak);
     ensure_finite("coronagraphic image", &image)?;
     ensure_finite("aberrated coronagraphic image", &image_aberrated)?;
+    let mut field = |entrance: &Wavefront, stage: &'static str| -> Result<Array2<Complex64>> {
+        let mut out = Wavefront::zeros(*aplc.image_grid(), wavelength)?;
+        aplc.focal_field_with_scratch(entrance, &mut out, &mut scratch)?;
+        let mut field = out.into_field();
+        let scale = 1.0 / peak.sqrt();
+        field.mapv_inplace(|e| e * scale);
+        ensure_finite(stage, &field)?;
+        Ok(field)
+    };
+    let field_unaberrated = field(&star, "coronagraphic focal field")?;
+    let field_aberrated = field(&aberrated, "aberrated coronagraphic focal field")?;
     Ok(ContrastImages {
         image,
         image_aberrated,
+        field: field_unaberrated,
+        field_aberrated,
         peak,
         image_seconds,
     })
