@@ -3,9 +3,11 @@
 //! with the library's progress protocol, then create the output folder, write every declared
 //! [`Artefact`] atomically and print the one-line summary.
 //!
-//! Everything that can reject user input (parsing, validation, the memory check, and an
-//! experiment's own checks at the start of [`Experiment::run`]) happens before the output
-//! folder exists, so bad input leaves no file behind (exit code 2, [`crate::failure`]).
+//! Everything that can reject user input (parsing, the `--vmin` / `--vmax` colour range,
+//! validation, the memory check, and an experiment's own checks at the start of
+//! [`Experiment::run`]) happens before the output folder exists, so bad input leaves no file
+//! behind (exit code 2, [`crate::failure`]). The colour range, when set, replaces the ends of
+//! every image plot's scale that is not fixed ([`crate::output::ColourRange`]).
 
 use crate::output::{Artefact, ColourRange, Provenance};
 use crate::RunArgs;

@@ -70,46 +70,32 @@ fn set_overrides_the_file_in_order_before_validation() {
 #[test]
 fn a_bad_override_names_its_key_and_exits_2() {
     let small = std::fs::read_to_string(root().join("configs/scc-small.toml")).unwrap();
+    // Each message names the override (`--set <set>`) and says what is wrong with it.
     for (set, needles) in [
         // An unknown key, at the top and inside a table.
-        ("bogus=1", &["--set bogus=1", "unknown field `bogus`"][..]),
-        (
-            "control.bogus=1",
-            &["--set control.bogus=1", "unknown field"][..],
-        ),
-        (
-            "bogus.key=1",
-            &["--set bogus.key=1", "unknown field `bogus`"][..],
-        ),
+        ("bogus=1", &["unknown field `bogus`"][..]),
+        ("control.bogus=1", &["unknown field"]),
+        ("bogus.key=1", &["unknown field `bogus`"]),
         // A wrong type.
-        (
-            "pupil_pixels=big",
-            &["--set pupil_pixels=big", "invalid type"][..],
-        ),
-        ("control=3", &["--set control=3", "invalid type"][..]),
+        ("pupil_pixels=big", &["invalid type"]),
+        ("control=3", &["invalid type"]),
         // Through a value that is not a table.
-        (
-            "pupil_pixels.x=1",
-            &["--set pupil_pixels.x=1", "not a table"][..],
-        ),
+        ("pupil_pixels.x=1", &["not a table"]),
         // No `=`.
-        (
-            "pupil_pixels",
-            &["--set pupil_pixels", "key.path=value"][..],
-        ),
+        ("pupil_pixels", &["key.path=value"]),
         // An unknown variant: serde's "expected one of" at parse time.
         (
             "coronagraph.pupil=keck",
-            &[
-                "--set coronagraph.pupil=keck",
-                "unknown variant `keck`",
-                "expected one of",
-            ][..],
+            &["unknown variant `keck`", "expected one of"],
         ),
     ] {
         let dir = tempfile::tempdir().unwrap();
         let o = run_set("scc", &small, dir.path(), &[set]);
-        assert_bad(&o, dir.path(), needles);
+        let named = format!("--set {set}");
+        let needles: Vec<&str> = std::iter::once(named.as_str())
+            .chain(needles.iter().copied())
+            .collect();
+        assert_bad(&o, dir.path(), &needles);
     }
 }
 
@@ -147,15 +133,10 @@ fn small_coronagraph(pupil: &str) -> String {
 }
 
 fn print(name: &str) -> String {
-    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
-        .args(["config", "print", name])
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{name}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let mut print = Command::new(env!("CARGO_BIN_EXE_snwfc"));
+    let o = print.args(["config", "print", name]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{name}: {stderr}");
     String::from_utf8(o.stdout).unwrap()
 }
 

@@ -6,7 +6,11 @@
 mod common;
 use std::process::Command;
 
-const NULL: &str = "image_size = 128\nbeam_ratio = 4.0\nsupersampling = 2\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n[scan]\nmax_alternations = 1\n";
+const NULL: &str = concat!(
+    "image_size = 128\nbeam_ratio = 4.0\nsupersampling = 2\n",
+    common::table1_spot_and_speckle!(),
+    "[scan]\nmax_alternations = 1\n"
+);
 const PSF: &str = "image_size = 64\nbeam_ratio = 4.0\nsupersampling = 2\n";
 const SLOPES: &str = "subapertures_across = 9\n[[waves]]\namplitude_rad = 0.3\nangle_deg = 30.0\ncpa = 2.5\nphase_rad = 0.4\n";
 const SCC: &str = include_str!("../../configs/scc-small.toml");

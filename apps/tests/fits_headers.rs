@@ -13,7 +13,8 @@
 mod common;
 
 use fitsio_pure::value::Value;
-use ndarray::ArrayD;
+use ndarray::{Array2, ArrayD};
+use num_complex::Complex64;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -224,6 +225,31 @@ fn check_npy(f: &Fits, out: &Path) {
     assert!(same, "{} differs from its FITS", npy.display());
 }
 
+/// The complex field `<stem>.npy` in `out` (complex128, read back as `Array2<Complex64>`).
+fn complex_field(out: &Path, stem: &str) -> Array2<Complex64> {
+    let npy = out.join(format!("{stem}.npy"));
+    ndarray_npy::read_npy(&npy).unwrap_or_else(|e| panic!("{}: {e}", npy.display()))
+}
+
+/// `|E|^2` of the field `<image>_field.npy` is the FITS intensity `<image>.fits` to 1e-12
+/// relative, pixel by pixel (the field is the intensity's own FFT output over the square root
+/// of the same normalisation, so only rounding separates them).
+fn check_field_intensity(files: &[Fits], out: &Path, image: &str) {
+    let f = files
+        .iter()
+        .find(|f| f.name == format!("{image}.fits"))
+        .unwrap();
+    let field = complex_field(out, &format!("{image}_field"));
+    assert_eq!(field.shape(), &f.shape[..], "{image}_field.npy");
+    for (e, &v) in field.iter().zip(&f.data) {
+        let e2 = e.norm_sqr();
+        assert!(
+            (e2 - v).abs() <= 1e-12 * v.abs(),
+            "{image}: |E|^2 = {e2:e}, FITS {v:e}"
+        );
+    }
+}
+
 /// Checks every FITS file in `out`, each against the plane its `WCSNAME*` names; returns them.
 fn check_folder(out: &Path) -> Vec<Fits> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(out)
@@ -274,16 +300,15 @@ fn oracle(out: &Path) {
     };
     let script = root.join("bench/compare/fits_oracle.py");
     let o = std::process::Command::new(python)
-        .arg(script)
-        .arg(out)
+        .args([script.as_os_str(), out.as_os_str()])
         .output()
         .unwrap();
+    let report = [&o.stdout, &o.stderr].map(|b| String::from_utf8_lossy(b).into_owned());
     assert!(
         o.status.success(),
-        "astropy oracle on {}: {}{}",
+        "astropy oracle on {}: {}",
         out.display(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
+        report.concat()
     );
 }
 
@@ -321,13 +346,20 @@ fn psf_fits_of_odd_and_even_sizes_put_the_star_at_crpix() {
 fn null_and_lab_fits_have_focal_plane_headers() {
     let (_a, out) = common::run_ok(
         "null",
-        "image_size = 256\nbeam_ratio = 4.0\nsupersampling = 4\n[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n[scan]\nmax_alternations = 1\n",
+        concat!(
+            "image_size = 256\nbeam_ratio = 4.0\nsupersampling = 4\n",
+            common::table1_spot_and_speckle!(),
+            "[scan]\nmax_alternations = 1\n"
+        ),
     );
     let names: Vec<String> = check_folder(&out).into_iter().map(|f| f.name).collect();
     assert_eq!(names, ["after.fits", "before.fits"]);
     let (_b, out) = common::run_ok(
         "lab",
-        "[spot]\namplitude_rad = 0.13\nangle_deg = 1.0\ncpa = 4.0\n[speckle]\namplitude_rad = 0.064\nangle_deg = 28.7\ncpa = 2.95\n[camera]\npupil_pixels = 64\n",
+        concat!(
+            common::table1_spot_and_speckle!(),
+            "[camera]\npupil_pixels = 64\n"
+        ),
     );
     assert_eq!(check_folder(&out).len(), 4);
 }
@@ -349,6 +381,9 @@ fn coronagraph_fits_have_arcsec_and_metre_coordinates() {
         .find(|f| f.name == "phase_screen.fits")
         .unwrap();
     assert_eq!(phase.text("BUNIT"), "rad");
+    // The coronagraphic focal fields, complex128 beside their intensity images.
+    check_field_intensity(&files, &out, "image");
+    check_field_intensity(&files, &out, "image_aberrated");
 }
 
 #[test]
@@ -365,6 +400,30 @@ fn scc_and_slopes_fits_have_their_planes() {
             "dm_phase.fits"
         ]
     );
+    // The true focal field after correction is the after image's; the SCC estimates `I-`
+    // (eq. 1-3) live on the control dark hole's pixels (inside dark_hole.fits's regions, as
+    // many as summary.json counts) and nowhere else, and the correction lowers them as it
+    // lowers the contrast.
+    check_field_intensity(&files, &out, "after");
+    let hole = files.iter().find(|f| f.name == "dark_hole.fits").unwrap();
+    let pixels = common::summary(&out)["dark_hole"]["pixels"]
+        .as_u64()
+        .unwrap() as usize;
+    let mut power = [0.0; 2];
+    for (k, stem) in ["i_minus_before", "i_minus_after"].iter().enumerate() {
+        let estimate = complex_field(&out, stem);
+        assert_eq!(estimate.shape(), &hole.shape[..], "{stem}");
+        let mut measured = 0;
+        for (e, &region) in estimate.iter().zip(&hole.data) {
+            if *e != Complex64::default() {
+                assert!(region >= 1.0, "{stem}: {e} outside the dark hole");
+                measured += 1;
+            }
+            power[k] += e.norm_sqr();
+        }
+        assert_eq!(measured, pixels, "{stem}");
+    }
+    assert!(power[1] < power[0], "sum |I-|^2 {power:?}");
     let (_b, out) = common::run_ok(
         "slopes",
         "subapertures_across = 8\n[[waves]]\namplitude_rad = 0.1\nangle_deg = 0.0\ncpa = 2.5\n",

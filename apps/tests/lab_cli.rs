@@ -8,18 +8,10 @@ use common::{
 };
 
 /// The paper's lab (Table 1 Airy-ring spot and speckle) on a smaller camera simulation.
-const SMALL_LAB: &str = r#"
-[spot]
-amplitude_rad = 0.13
-angle_deg = 1.0
-cpa = 4.0
-[speckle]
-amplitude_rad = 0.064
-angle_deg = 28.7
-cpa = 2.95
-[camera]
-pupil_pixels = 64
-"#;
+const SMALL_LAB: &str = concat!(
+    common::table1_spot_and_speckle!(),
+    "[camera]\npupil_pixels = 64\n"
+);
 
 const SLOPES: &str = r#"
 subapertures_across = 29

@@ -7,22 +7,11 @@ use common::{
     read_fits, run, run_ok, summary, LINE_PNG_SIZE,
 };
 
-const SMALL: &str = r#"
-case = "small"
-image_size = 256
-beam_ratio = 4.0
-supersampling = 4
-[spot]
-amplitude_rad = 0.13
-angle_deg = 1.0
-cpa = 4.0
-[speckle]
-amplitude_rad = 0.064
-angle_deg = 28.7
-cpa = 2.95
-[scan]
-max_alternations = 3
-"#;
+const SMALL: &str = concat!(
+    "case = \"small\"\nimage_size = 256\nbeam_ratio = 4.0\nsupersampling = 4\n",
+    common::table1_spot_and_speckle!(),
+    "[scan]\nmax_alternations = 3\n"
+);
 
 #[test]
 fn small_null_run_writes_every_output() {

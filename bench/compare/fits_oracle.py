@@ -6,7 +6,10 @@ For every `*.fits` in each folder: `astropy.io.fits.open(checksum=True)` (CHECKS
 DATASUM verified), `verify("exception")` (the standard's rules), `astropy.wcs.WCS` of the
 primary WCS and of every alternate one (`WCSNAMEa`), the optical axis's world coordinate
 (CRPIX maps to 0), and the `.npy` beside it equal to the FITS data (dtype float64, same
-shape, bit for bit). Any warning is an error. Exit code 0 when every file passes.
+shape, bit for bit). Every `*.npy` without a FITS twin is a complex field: dtype
+complex128, 2-d, and where a `<image>.fits` matches its name `<image>_field.npy`, `|E|^2`
+equals that FITS intensity to 1e-12 relative. Any warning is an error. Exit code 0 when every
+file passes.
 """
 
 import pathlib
@@ -42,20 +45,40 @@ def check(path: pathlib.Path) -> None:
         )
 
 
+def check_complex(path: pathlib.Path) -> None:
+    field = np.load(path)
+    assert field.dtype == np.complex128, f"{path}: dtype {field.dtype}"
+    assert field.ndim == 2, f"{path}: shape {field.shape}"
+    if path.stem.endswith("_field"):
+        image = path.with_name(path.stem[: -len("_field")] + ".fits")
+        intensity = fits.getdata(image).astype(np.float64)
+        assert field.shape == intensity.shape, f"{path}: {field.shape} vs {intensity.shape}"
+        assert np.allclose(np.abs(field) ** 2, intensity, rtol=1e-12, atol=0.0), (
+            f"{path}: |E|^2 differs from {image.name}"
+        )
+
+
 def main() -> int:
     warnings.simplefilter("error")
     folders = [pathlib.Path(a) for a in sys.argv[1:]]
     if not folders:
         print(__doc__)
         return 2
-    n = 0
+    n = m = 0
     for folder in folders:
         files = sorted(folder.glob("*.fits"))
         assert files, f"no FITS file in {folder}"
         for path in files:
             check(path)
             n += 1
-    print(f"fits_oracle: {n} FITS file(s) pass astropy's checksum, verify and WCS")
+        for path in sorted(folder.glob("*.npy")):
+            if not path.with_suffix(".fits").exists():
+                check_complex(path)
+                m += 1
+    print(
+        f"fits_oracle: {n} FITS file(s) pass astropy's checksum, verify and WCS; "
+        f"{m} complex128 field(s) load in numpy"
+    )
     return 0
 
 

@@ -24,11 +24,8 @@ fn export(dir: &Path, only: &str) {
         .arg(dir)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "export failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "export failed: {stderr}");
 }
 
 fn json(path: &Path) -> serde_json::Value {

@@ -6,7 +6,9 @@
 //! `phase_screen.fits` (radians, after the Zernike removal), `contrast_curve.csv` / `.png`
 //! (mean and robust std per lambda/D annulus, log y-axis) and `summary.json`; every FITS has
 //! its `.npy` twin (pupil maps with a WCS in metres on the GPI primary, images in arcsec and
-//! lambda/D). Contrast is the
+//! lambda/D), and `image_field.npy` / `image_aberrated_field.npy` are the complex (complex128)
+//! coronagraphic focal fields of the two images, normalised so that `|E|^2` is the image
+//! (no FITS twin: FITS has no complex image type). Contrast is the
 //! intensity over the peak of the matching non-coronagraphic image (focal mask removed,
 //! apodizer and Lyot stop in place, no aberrations).
 //!

@@ -3,7 +3,11 @@
 //! closed) and their PNGs on one colour scale with the dark hole outlined, `dark_hole_zoom.png`
 //! (before and after, cropped to the dark hole, on that scale), `dark_hole.fits` / `dark_hole.png` (control
 //! region 1, scored region 2), `dm_phase.fits`, `contrast.csv` / `contrast.png` (per
-//! iteration), and `sweep.csv` when a sweep is configured; every FITS has its `.npy` twin. The calibration is cached in
+//! iteration), and `sweep.csv` when a sweep is configured; every FITS has its `.npy` twin.
+//! Complex fields (complex128 `.npy`, no FITS twin): `i_minus_before.npy` / `i_minus_after.npy`,
+//! the SCC estimate `I-` (eq. 1-3) of the first frame and of one frame after the last
+//! iteration on the control dark hole (contrast units, zero elsewhere), and `after_field.npy`,
+//! the true science field after correction (`|E|^2` is `after.fits`). The calibration is cached in
 //! `<out>/cache` (or `cache.dir`) keyed by a BLAKE3 of the configuration and the calibration
 //! format version.
 
@@ -337,5 +341,10 @@ fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
         Artefact::fits("dm_phase", r.dm_phase, dm_header),
     ];
     all.extend(out);
+    all.extend([
+        Artefact::complex_npy("i_minus_before", r.estimate_before),
+        Artefact::complex_npy("i_minus_after", r.estimate_after),
+        Artefact::complex_npy("after_field", r.field_after),
+    ]);
     Ok(all)
 }

@@ -6,6 +6,25 @@
 use std::path::Path;
 use std::process::Command;
 
+/// The paper's Table 1 Airy-ring spot and its speckle, as the TOML tables `[spot]` and
+/// `[speckle]` (a macro, so that `concat!` builds the test configs as constants).
+#[allow(unused_macros)] // each test binary uses some of these helpers
+macro_rules! table1_spot_and_speckle {
+    () => {
+        "[spot]
+amplitude_rad = 0.13
+angle_deg = 1.0
+cpa = 4.0
+[speckle]
+amplitude_rad = 0.064
+angle_deg = 28.7
+cpa = 2.95
+"
+    };
+}
+#[allow(unused_imports)]
+pub(crate) use table1_spot_and_speckle;
+
 /// The `snwfc <sub> --quiet --config <config> --out <out>` command, with a fixed
 /// `SOURCE_DATE_EPOCH` (the FITS `DATE` card), so that two runs write the same bytes.
 pub fn snwfc(sub: &str, config: &Path, out: &Path) -> Command {

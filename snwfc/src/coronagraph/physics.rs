@@ -49,16 +49,15 @@ pub struct ContrastImages {
     pub image: Array2<f64>,
     /// Contrast with the aberrations.
     pub image_aberrated: Array2<f64>,
-    /// The coronagraphic focal-plane field of [`ContrastImages::image`], in the image's
-    /// normalisation (the field over the square root of `peak`: `|field|^2` is `image` to
-    /// rounding).
-    pub field: Array2<Complex64>,
-    /// The field of [`ContrastImages::image_aberrated`], normalised the same way.
-    pub field_aberrated: Array2<Complex64>,
     /// The normalisation: peak of the unaberrated image without the focal mask.
     pub peak: f64,
     /// Wall time of one APLC image, s.
     pub image_seconds: f64,
+    /// The coronagraphic focal-plane field of [`ContrastImages::image`] over the square root
+    /// of `peak` (so `|field|^2` is `image` to rounding).
+    pub field: Array2<Complex64>,
+    /// The field of [`ContrastImages::image_aberrated`], normalised the same way.
+    pub field_aberrated: Array2<Complex64>,
 }
 
 impl CoronagraphConfig {

@@ -3,13 +3,16 @@
 //! the corrected science image; progress is reported per calibrated mode.
 
 use super::config::SccConfig;
-use super::physics::{aberrations, add_noise, calibrate, entrance, science_image_with, setup};
+use super::physics::{
+    aberrations, add_noise, calibrate, entrance, science_image_with, setup, Setup,
+};
 use super::summary::{
     DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary, SidebandSummary, StepTimes,
 };
 use crate::coronagraph::FloatPrecision;
 use crate::error::Result;
 use ndarray::Array2;
+use num_complex::Complex64;
 use optics_core::{ensure_finite, Grid};
 use scc::cache::{self, CacheStatus};
 use scc::{contrast, Calibration, Extractor, ImageScratch, ModeSynthesis};
@@ -58,9 +61,7 @@ impl CorrectionStep {
         frame: &Array2<f64>,
         dm: &mut Array2<f64>,
     ) -> Result<()> {
-        ensure_finite("SCC frame", frame)?;
-        extractor.measure(frame, &mut self.measure_scratch, &mut self.y)?;
-        ensure_finite("I- measurement", &self.y[..])?;
+        self.measure(extractor, frame)?;
         controller.coefficients_into(&self.y, gain, single, &mut self.coefficients)?;
         ensure_finite("DM coefficients", &self.coefficients[..])?;
         self.synthesis.phase_into(
@@ -70,6 +71,15 @@ impl CorrectionStep {
         )?;
         *dm += &self.delta;
         ensure_finite("DM command", &*dm)?;
+        Ok(())
+    }
+
+    /// Measures `I-` (paper eq. 1-3) from `frame` at the extractor's dark-hole pixels, the
+    /// first half of [`CorrectionStep::apply`]; errors name the first non-finite stage.
+    pub fn measure(&mut self, extractor: &Extractor, frame: &Array2<f64>) -> Result<()> {
+        ensure_finite("SCC frame", frame)?;
+        extractor.measure(frame, &mut self.measure_scratch, &mut self.y)?;
+        ensure_finite("I- measurement", &self.y[..])?;
         Ok(())
     }
 
@@ -185,6 +195,14 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
     let mut images = s.model.make_image_scratch();
     let mut scc_image = Array2::zeros((s.model.image_size(), s.model.image_size()));
     let mut single = (c.control.precision == FloatPrecision::F32).then(|| ctrl.solution.to_f32());
+    // The SCC frame of the entrance field for `dm` (photon noise drawn for `iteration`).
+    let frame = |dm: &Array2<f64>, iteration, images: &mut ImageScratch, out: &mut Array2<f64>| {
+        let e = entrance(&s, &amp, &phase, plate, dm)?;
+        s.model.image_with_scratch(&e, true, images, out)?;
+        add_noise(out, c, s.peak, iteration);
+        Result::Ok(())
+    };
+    let mut estimate_before = None;
     for it in 1..=c.control.iterations {
         if it > 1 && c.control.recalibrate {
             // Linearise around the current field: the current DM command on top of what the
@@ -201,10 +219,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         }
         // The simulated SCC frame (what the camera would deliver; not part of the step).
         let tf = Instant::now();
-        let e = entrance(&s, &amp, &phase, plate, &dm)?;
-        s.model
-            .image_with_scratch(&e, true, &mut images, &mut scc_image)?;
-        add_noise(&mut scc_image, c, s.peak, it);
+        frame(&dm, it, &mut images, &mut scc_image)?;
         let frame_s = tf.elapsed().as_secs_f64();
         // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
@@ -217,6 +232,9 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
             &mut dm,
         )?;
         let correction_s = tk.elapsed().as_secs_f64();
+        if it == 1 {
+            estimate_before = Some(estimate_image(&ex, step.measurement(), &s));
+        }
         // The science image (hole closed), for the report.
         let ts = Instant::now();
         after = science(&dm, plate, &mut images)?;
@@ -233,6 +251,11 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
             contrast: contrast(&after, &s.score, 1.0, est),
         });
     }
+    // What the SCC measures after the correction (one more frame), and the truth.
+    frame(&dm, c.control.iterations + 1, &mut images, &mut scc_image)?;
+    step.measure(&ex, &scc_image)?;
+    let estimate_after = estimate_image(&ex, step.measurement(), &s);
+    let field_after = science_field(&s, &entrance(&s, &amp, &phase, plate, &dm)?)?;
     let corrected = iterations[1].contrast;
     let sb = *s.model.sideband();
     let ((x0, x1), (y0, y1)) = s.dark_hole.ranges();
@@ -298,5 +321,32 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         dm_phase: dm,
         beam_ratio: s.model.beam_ratio(),
         step_times,
+        estimate_before: estimate_before.unwrap_or_else(|| estimate_after.clone()),
+        estimate_after,
+        field_after,
     })
+}
+
+/// The `I-` measurement `y` (real parts then imaginary parts at `extractor`'s dark-hole
+/// pixels) as an `N x N` complex image over the setup's peak (the science images'
+/// normalisation), zero outside the dark hole.
+fn estimate_image(extractor: &Extractor, y: &[f64], s: &Setup) -> Array2<Complex64> {
+    let n = s.model.image_size();
+    let (re, im) = y.split_at(extractor.pixels().len());
+    let mut out = Array2::zeros((n, n));
+    for ((&pixel, &re), &im) in extractor.pixels().iter().zip(re).zip(im) {
+        out[pixel] = Complex64::new(re, im) / s.peak;
+    }
+    out
+}
+
+/// The science focal field (reference hole closed) of an entrance field over the square root
+/// of the setup's peak, so that its `|E|^2` is the science image to rounding.
+fn science_field(s: &Setup, entrance: &Array2<Complex64>) -> Result<Array2<Complex64>> {
+    let mut lyot = s.model.make_scratch();
+    s.model.lyot_windows(entrance, true, &mut lyot)?;
+    let scale = 1.0 / s.peak.sqrt();
+    let field = s.model.focal_field(&lyot.pupil, None).mapv(|e| e * scale);
+    ensure_finite("science focal field", &field)?;
+    Ok(field)
 }

@@ -3,6 +3,7 @@
 //! and its side lobe, the calibration (cache status, timings), and the images of the run.
 
 use ndarray::Array2;
+use num_complex::Complex64;
 use serde::Serialize;
 
 /// One entry of the contrast per iteration.
@@ -128,6 +129,14 @@ pub struct SccRun {
     /// Wall-clock times of each iteration (not in the summary JSON, which stays the same
     /// bytes from run to run apart from its `*_s` fields).
     pub step_times: Vec<StepTimes>,
+    /// The SCC estimate `I-` (paper eq. 1-3) of the first frame, before any correction, at
+    /// the control dark-hole pixels (zero elsewhere), over the non-coronagraphic peak.
+    pub estimate_before: Array2<Complex64>,
+    /// `I-` of one more frame after the last iteration, normalised the same way.
+    pub estimate_after: Array2<Complex64>,
+    /// The true science focal field after the last iteration (hole closed) over the square
+    /// root of the peak: `|E|^2` is [`SccRun::after`] to rounding.
+    pub field_after: Array2<Complex64>,
 }
 
 /// Wall-clock times of one iteration, s.
