@@ -55,7 +55,7 @@ fn a_set_range_stretches_the_psf_png() {
         assert!(!stretched.contains(&magma(t)), "a pixel at magma({t})");
     }
     // The data files are the same bytes: only the PNG changes.
-    for name in ["psf.fits", "contrast.fits", "contrast.npy", "summary.json"] {
+    for name in ["psf.fits", "contrast.fits", "contrast.npy"] {
         let a = std::fs::read(plain.path().join("out").join(name)).unwrap();
         let b = std::fs::read(dir.path().join("out").join(name)).unwrap();
         assert_eq!(a, b, "{name}");

@@ -18,6 +18,8 @@
 //! Every file under a final name must parse (FITS header and data, PNG decoded, JSON, CSV of
 //! numbers, the cache verified against its key); a file of any other kind fails the test.
 
+use ndarray::ArrayD;
+use num_complex::Complex64;
 use std::collections::HashMap;
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
@@ -158,9 +160,12 @@ fn check_file(path: &Path, cache_key: Option<&scc::cache::CacheKey>) -> bool {
         }
         Some("csv") => check_csv(&name, bytes),
         Some("npy") => {
-            ndarray_npy::ReadNpyExt::read_npy(&bytes[..])
-                .map(|_: ndarray::ArrayD<f64>| ())
-                .unwrap_or_else(|e| panic!("{name}: invalid .npy {e}"));
+            // Real images (float64) or complex fields (complex128).
+            let real = ndarray_npy::ReadNpyExt::read_npy(&bytes[..]).map(|_: ArrayD<f64>| ());
+            real.or_else(|_| {
+                ndarray_npy::ReadNpyExt::read_npy(&bytes[..]).map(|_: ArrayD<Complex64>| ())
+            })
+            .unwrap_or_else(|e| panic!("{name}: invalid .npy {e}"));
         }
         Some("bin") => {
             let key = cache_key.unwrap_or_else(|| panic!("{name}: a cache file outside scc"));
