@@ -24,11 +24,14 @@
 mod geometry;
 pub mod gmt;
 pub mod hex;
+pub mod hex_lyot;
+pub mod layout;
 pub mod mirror;
 pub mod telescopes;
 
 pub use gmt::{GmtAperture, GMT_SEGMENT_COUNT};
-pub use hex::{HexLayout, HexLyotStop, HexOrientation, HexSegmentedAperture, OuterClip};
+pub use hex::{HexLayout, HexOrientation, HexSegmentedAperture, OuterClip};
+pub use hex_lyot::HexLyotStop;
 pub use mirror::{SegmentPose, SegmentedMirror};
 pub use telescopes::{elt, keck, tmt};
 
