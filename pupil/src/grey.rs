@@ -41,6 +41,15 @@ pub fn check_supersampling(supersampling: usize) -> Result<usize> {
     }
 }
 
+/// The offsets (D) of the `s` sub-pixel centres from a pixel centre along either axis:
+/// `dx (-1/2 + (k + 1/2) / s)`, `k = 0..s`.
+pub(crate) fn subpixel_offsets(grid: &Grid, s: usize) -> Vec<f64> {
+    let dx = grid.pixel_scale();
+    (0..s)
+        .map(|k| dx * (-0.5 + (k as f64 + 0.5) / s as f64))
+        .collect()
+}
+
 /// The grey-scale transmission of `aperture` on `grid`: per pixel, the mean of the binary
 /// aperture over `supersampling x supersampling` sub-pixel centres. Rows in parallel.
 pub fn grey_mask(
@@ -50,10 +59,7 @@ pub fn grey_mask(
 ) -> Result<Array2<f64>> {
     let s = check_supersampling(supersampling)?;
     let n = grid.n();
-    let dx = grid.pixel_scale();
-    let offsets: Vec<f64> = (0..s)
-        .map(|k| dx * (-0.5 + (k as f64 + 0.5) / s as f64))
-        .collect();
+    let offsets = subpixel_offsets(grid, s);
     let inv = 1.0 / (s * s) as f64;
     let mut out = Array2::zeros((n, n));
     out.axis_iter_mut(Axis(0))

@@ -33,6 +33,7 @@ pub use gmt::{GmtAperture, GMT_SEGMENT_COUNT};
 pub use hex::{HexLayout, HexOrientation, HexSegmentedAperture, OuterClip};
 pub use hex_lyot::HexLyotStop;
 pub use mirror::{SegmentPose, SegmentedMirror};
+pub use telescopes::HexTelescope;
 pub use telescopes::{elt, keck, tmt};
 
 use crate::error::Result;
@@ -135,10 +136,7 @@ impl SegmentedPupil {
         let s = check_supersampling(supersampling)?;
         check_fits(grid, aperture.extent_radius())?;
         let n = grid.n();
-        let dx = grid.pixel_scale();
-        let offsets: Vec<f64> = (0..s)
-            .map(|k| dx * (-0.5 + (k as f64 + 0.5) / s as f64))
-            .collect();
+        let offsets = crate::grey::subpixel_offsets(grid, s);
         let inv = 1.0 / (s * s) as f64;
         let mut transmission = Array2::zeros((n, n));
         let mut segments = Array2::zeros((n, n));

@@ -24,20 +24,87 @@ fn flat_to_flat(corner_to_corner: f64) -> f64 {
     corner_to_corner * 3f64.sqrt() / 2.0
 }
 
-/// Builds an aperture from a layout in metres: D is the layout's circumscribed diameter, every
-/// length is divided by it. `spiders` are `(angle from +x in deg, width in m)`, from the centre.
-fn build(
-    layout_m: HexLayout,
-    obscuration_m: f64,
-    spiders: &[(f64, f64)],
-) -> Result<(HexSegmentedAperture, f64)> {
-    let d = 2.0 * layout_m.circumscribed_radius();
-    let spiders = spiders
-        .iter()
-        .map(|&(angle, width)| Spider::new(angle - 90.0, width / d, 0.0, 0.0))
-        .collect::<Result<Vec<_>>>()?;
-    let aperture = HexSegmentedAperture::new(layout_m.scaled(1.0 / d), obscuration_m / d, spiders)?;
-    Ok((aperture, d))
+/// A hexagonal-segment telescope's published dimensions (metres; spiders from the centre).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HexTelescope {
+    segment_corner_to_corner_m: f64,
+    segment_gap_m: f64,
+    rings: usize,
+    removed_inner_rings: usize,
+    outer_clip_m: OuterClip,
+    obscuration_diameter_m: f64,
+    spider_width_m: f64,
+    spider_angles_from_x_deg: [f64; 6],
+}
+
+impl HexTelescope {
+    /// The segment layout in metres (flat-top: HCIPy's `pointy_top=False` for all three).
+    pub fn layout_m(&self) -> HexLayout {
+        HexLayout::new(
+            self.rings,
+            flat_to_flat(self.segment_corner_to_corner_m),
+            self.segment_gap_m,
+            HexOrientation::FlatTop,
+        )
+        .and_then(|l| l.with_removed_inner_rings(self.removed_inner_rings))
+        .and_then(|l| l.with_outer_clip(self.outer_clip_m))
+        .expect("the telescope constants are valid")
+    }
+
+    /// The unit D, m: the circumscribed diameter of the kept segments.
+    pub fn diameter_m(&self) -> f64 {
+        2.0 * self.layout_m().circumscribed_radius()
+    }
+
+    /// The aperture in units of D = [`HexTelescope::diameter_m`]: every length divided by D,
+    /// each spider built at `angle - 90` deg from +y.
+    pub fn aperture(&self) -> HexSegmentedAperture {
+        let d = self.diameter_m();
+        let spiders = self
+            .spider_angles_from_x_deg
+            .iter()
+            .map(|&angle| Spider::new(angle - 90.0, self.spider_width_m / d, 0.0, 0.0))
+            .collect::<Result<Vec<_>>>()
+            .expect("the telescope constants are valid");
+        HexSegmentedAperture::new(
+            self.layout_m().scaled(1.0 / d),
+            self.obscuration_diameter_m / d,
+            spiders,
+        )
+        .expect("the telescope constants are valid")
+    }
+}
+
+/// The constants of a telescope module as a [`HexTelescope`] (`TELESCOPE`) and its
+/// `aperture()` and `diameter_m()`; the module defines the constants the struct reads.
+macro_rules! hex_telescope {
+    ($name:literal, $d:literal, clip: $clip:expr, obscuration: $obscuration:expr) => {
+        /// The published dimensions.
+        pub const TELESCOPE: HexTelescope = HexTelescope {
+            segment_corner_to_corner_m: SEGMENT_CORNER_TO_CORNER_M,
+            segment_gap_m: SEGMENT_GAP_M,
+            rings: RINGS,
+            removed_inner_rings: REMOVED_INNER_RINGS,
+            outer_clip_m: $clip,
+            obscuration_diameter_m: $obscuration,
+            spider_width_m: SPIDER_WIDTH_M,
+            spider_angles_from_x_deg: SPIDER_ANGLES_FROM_X_DEG,
+        };
+
+        #[doc = concat!("The ", $name, " aperture in units of D = [`diameter_m`].")]
+        pub fn aperture() -> HexSegmentedAperture {
+            TELESCOPE.aperture()
+        }
+
+        #[doc = concat!(
+                    "The unit D of [`aperture`], m: the circumscribed diameter of the segments (",
+                    $d,
+                    ")."
+                )]
+        pub fn diameter_m() -> f64 {
+            TELESCOPE.diameter_m()
+        }
+    };
 }
 
 /// The European Extremely Large Telescope: 798 segments, six spiders. HCIPy after Figure 3.66 of
@@ -68,33 +135,12 @@ pub mod elt {
     /// Number of segments.
     pub const SEGMENT_COUNT: usize = 798;
 
-    /// The segment layout in metres (flat-top: HCIPy's `pointy_top=False`).
-    pub fn layout_m() -> HexLayout {
-        HexLayout::new(
-            RINGS,
-            flat_to_flat(SEGMENT_CORNER_TO_CORNER_M),
-            SEGMENT_GAP_M,
-            HexOrientation::FlatTop,
-        )
-        .and_then(|l| l.with_removed_inner_rings(REMOVED_INNER_RINGS))
-        .and_then(|l| l.with_outer_clip(OuterClip::CentreHexagon(0.99 * NOMINAL_DIAMETER_M / 2.0)))
-        .expect("ELT constants are valid")
-    }
-
-    fn built() -> (HexSegmentedAperture, f64) {
-        let spiders = SPIDER_ANGLES_FROM_X_DEG.map(|a| (a, SPIDER_WIDTH_M));
-        build(layout_m(), 0.0, &spiders).expect("ELT constants are valid")
-    }
-
-    /// The ELT aperture in units of D = [`diameter_m`].
-    pub fn aperture() -> HexSegmentedAperture {
-        built().0
-    }
-
-    /// The unit D of [`aperture`], m: the circumscribed diameter of the segments (40.18 m).
-    pub fn diameter_m() -> f64 {
-        built().1
-    }
+    hex_telescope!(
+        "ELT",
+        "40.18 m",
+        clip: OuterClip::CentreHexagon(0.99 * NOMINAL_DIAMETER_M / 2.0),
+        obscuration: 0.0
+    );
 }
 
 /// The Thirty Meter Telescope: 492 segments, a central obscuration, six spiders. HCIPy after
@@ -123,33 +169,12 @@ pub mod tmt {
     /// Number of segments.
     pub const SEGMENT_COUNT: usize = 492;
 
-    /// The segment layout in metres (flat-top).
-    pub fn layout_m() -> HexLayout {
-        HexLayout::new(
-            RINGS,
-            flat_to_flat(SEGMENT_CORNER_TO_CORNER_M),
-            SEGMENT_GAP_M,
-            HexOrientation::FlatTop,
-        )
-        .and_then(|l| l.with_removed_inner_rings(REMOVED_INNER_RINGS))
-        .and_then(|l| l.with_outer_clip(OuterClip::CentreRadius(0.98 * NOMINAL_DIAMETER_M / 2.0)))
-        .expect("TMT constants are valid")
-    }
-
-    fn built() -> (HexSegmentedAperture, f64) {
-        let spiders = SPIDER_ANGLES_FROM_X_DEG.map(|a| (a, SPIDER_WIDTH_M));
-        build(layout_m(), OBSCURATION_DIAMETER_M, &spiders).expect("TMT constants are valid")
-    }
-
-    /// The TMT aperture in units of D = [`diameter_m`].
-    pub fn aperture() -> HexSegmentedAperture {
-        built().0
-    }
-
-    /// The unit D of [`aperture`], m: the circumscribed diameter of the segments (30.23 m).
-    pub fn diameter_m() -> f64 {
-        built().1
-    }
+    hex_telescope!(
+        "TMT",
+        "30.23 m",
+        clip: OuterClip::CentreRadius(0.98 * NOMINAL_DIAMETER_M / 2.0),
+        obscuration: OBSCURATION_DIAMETER_M
+    );
 }
 
 /// The Keck primary: 36 segments (three rings, no central segment), a central obscuration, six
@@ -165,6 +190,8 @@ pub mod keck {
     pub const RINGS: usize = 3;
     /// Nominal circumscribed diameter, m.
     pub const NOMINAL_DIAMETER_M: f64 = 10.95;
+    /// Inner rings removed: the central cell (Keck has no central segment).
+    pub const REMOVED_INNER_RINGS: usize = 1;
     /// Central obscuration diameter, m (it covers the central cell, which Keck does not have).
     pub const OBSCURATION_DIAMETER_M: f64 = 2.6;
     /// Spider width, m.
@@ -174,30 +201,10 @@ pub mod keck {
     /// Number of segments.
     pub const SEGMENT_COUNT: usize = 36;
 
-    /// The segment layout in metres (flat-top, the central cell removed).
-    pub fn layout_m() -> HexLayout {
-        HexLayout::new(
-            RINGS,
-            flat_to_flat(SEGMENT_CORNER_TO_CORNER_M),
-            SEGMENT_GAP_M,
-            HexOrientation::FlatTop,
-        )
-        .and_then(|l| l.with_removed_inner_rings(1))
-        .expect("Keck constants are valid")
-    }
-
-    fn built() -> (HexSegmentedAperture, f64) {
-        let spiders = SPIDER_ANGLES_FROM_X_DEG.map(|a| (a, SPIDER_WIDTH_M));
-        build(layout_m(), OBSCURATION_DIAMETER_M, &spiders).expect("Keck constants are valid")
-    }
-
-    /// The Keck aperture in units of D = [`diameter_m`].
-    pub fn aperture() -> HexSegmentedAperture {
-        built().0
-    }
-
-    /// The unit D of [`aperture`], m: the circumscribed diameter of the segments (10.97 m).
-    pub fn diameter_m() -> f64 {
-        built().1
-    }
+    hex_telescope!(
+        "Keck",
+        "10.97 m",
+        clip: OuterClip::None,
+        obscuration: OBSCURATION_DIAMETER_M
+    );
 }
