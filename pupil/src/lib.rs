@@ -1,7 +1,7 @@
 //! # pupil
 //!
 //! Telescope apertures as grey-scale amplitude masks on an [`optics_core::Grid`]: the clear
-//! circular pupil of the paper's section 2 ([`circular`]), and the obstructed pupils with
+//! circular pupil of the paper's section 2 ([`circular`]), the obstructed pupils with
 //! spiders of section 3 (the GPI pupil, Lyot stops: [`obstructed`]), and the segmented pupils
 //! the paper's conclusion points to (ELT, TMT, Keck, GMT, a generic hexagonal-ring builder,
 //! segment index maps, a segmented mirror and Lyot stops from the same geometry:

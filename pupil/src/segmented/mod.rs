@@ -20,6 +20,22 @@
 //!
 //! Every length is in units of the aperture's diameter `D` (the grid's unit), `x, y` from the
 //! pupil centre, x along columns and y along rows (up), as in the rest of the crate.
+//!
+//! ```
+//! use optics_core::{Grid, Operator, Passage, Wavefront};
+//! use pupil::{keck, SegmentPose, SegmentedAperture, SegmentedMirror, SegmentedPupil};
+//! let grid = Grid::pupil_across(128).unwrap();
+//! let ap = keck::aperture();
+//! let pupil = SegmentedPupil::sample(&grid, &ap, 4).unwrap();
+//! assert_eq!(pupil.segments_present(), 36);
+//! // 50 nm of piston on segment 3, met in reflection (100 nm of path).
+//! let mut mirror = SegmentedMirror::new(&pupil, &ap, Passage::Reflected).unwrap();
+//! mirror.set_pose(3, SegmentPose::piston_only(50e-9).unwrap()).unwrap();
+//! let out = mirror.forward(&Wavefront::flat(grid, 1.6e-6).unwrap()).unwrap();
+//! let (r, c) = pupil.segment_map().indexed_iter().find(|(_, &id)| id == 3).unwrap().0;
+//! let phase = out.field()[[r, c]].arg();
+//! assert!((phase - 2.0 * std::f64::consts::PI * 100e-9 / 1.6e-6).abs() < 1e-12);
+//! ```
 
 mod geometry;
 pub mod gmt;
