@@ -20,16 +20,36 @@
 //!
 //! Every length is in units of the aperture's diameter `D` (the grid's unit), `x, y` from the
 //! pupil centre, x along columns and y along rows (up), as in the rest of the crate.
+//!
+//! ```
+//! use optics_core::{Grid, Operator, Passage, Wavefront};
+//! use pupil::{keck, SegmentPose, SegmentedAperture, SegmentedMirror, SegmentedPupil};
+//! let grid = Grid::pupil_across(128).unwrap();
+//! let ap = keck::aperture();
+//! let pupil = SegmentedPupil::sample(&grid, &ap, 4).unwrap();
+//! assert_eq!(pupil.segments_present(), 36);
+//! // 50 nm of piston on segment 3, met in reflection (100 nm of path).
+//! let mut mirror = SegmentedMirror::new(&pupil, &ap, Passage::Reflected).unwrap();
+//! mirror.set_pose(3, SegmentPose::piston_only(50e-9).unwrap()).unwrap();
+//! let out = mirror.forward(&Wavefront::flat(grid, 1.6e-6).unwrap()).unwrap();
+//! let (r, c) = pupil.segment_map().indexed_iter().find(|(_, &id)| id == 3).unwrap().0;
+//! let phase = out.field()[[r, c]].arg();
+//! assert!((phase - 2.0 * std::f64::consts::PI * 100e-9 / 1.6e-6).abs() < 1e-12);
+//! ```
 
 mod geometry;
 pub mod gmt;
 pub mod hex;
+pub mod hex_lyot;
+pub mod layout;
 pub mod mirror;
 pub mod telescopes;
 
 pub use gmt::{GmtAperture, GMT_SEGMENT_COUNT};
-pub use hex::{HexLayout, HexLyotStop, HexOrientation, HexSegmentedAperture, OuterClip};
+pub use hex::{HexLayout, HexOrientation, HexSegmentedAperture, OuterClip};
+pub use hex_lyot::HexLyotStop;
 pub use mirror::{SegmentPose, SegmentedMirror};
+pub use telescopes::HexTelescope;
 pub use telescopes::{elt, keck, tmt};
 
 use crate::error::Result;
@@ -132,10 +152,7 @@ impl SegmentedPupil {
         let s = check_supersampling(supersampling)?;
         check_fits(grid, aperture.extent_radius())?;
         let n = grid.n();
-        let dx = grid.pixel_scale();
-        let offsets: Vec<f64> = (0..s)
-            .map(|k| dx * (-0.5 + (k as f64 + 0.5) / s as f64))
-            .collect();
+        let offsets = crate::grey::subpixel_offsets(grid, s);
         let inv = 1.0 / (s * s) as f64;
         let mut transmission = Array2::zeros((n, n));
         let mut segments = Array2::zeros((n, n));
