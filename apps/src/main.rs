@@ -49,11 +49,13 @@ pub struct RunArgs {
     /// plotted quantity (contrast; rad / D for `slopes`), drawn darkest, as matplotlib's
     /// `vmin` or DS9's scale limits; > 0 where the images are on a log scale. The maps of
     /// optics and regions (apodizer, Lyot stop, dark hole) keep their own scale.
-    #[arg(long, value_name = "VALUE", value_parser = output::parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "VALUE", allow_negative_numbers = true)]
+    #[arg(value_parser = output::parse_finite)]
     pub vmin: Option<f64>,
-    /// Colour-bar top of the image PNGs (set with --vmin): the value drawn brightest; must be
-    /// > --vmin.
-    #[arg(long, value_name = "VALUE", value_parser = output::parse_finite, allow_negative_numbers = true)]
+    /// Colour-bar top of the image PNGs (set with --vmin): the value drawn brightest, greater
+    /// than --vmin.
+    #[arg(long, value_name = "VALUE", allow_negative_numbers = true)]
+    #[arg(value_parser = output::parse_finite)]
     pub vmax: Option<f64>,
 }
 

@@ -162,6 +162,8 @@ pub struct LabResult {
     pub before: Array2<f64>,
     /// Calibrated camera image with the three waves at the best phase (Fig. 4 right).
     pub after: Array2<f64>,
+    /// Camera pixel scale of the images, lambda/D.
+    pub pixel_scale: f64,
     /// Noiseless images (contrast), same states.
     pub before_noiseless: Array2<f64>,
     /// Noiseless after image.
@@ -174,8 +176,6 @@ pub struct LabResult {
     /// Noiseless simulation curves (Fig. 5a) of the Airy-ring and dark-ring cases: (name,
     /// (phase, pixel contrast)).
     pub noiseless_curves: Vec<NamedCurve>,
-    /// Camera pixel scale, lambda/D.
-    pub pixel_scale: f64,
 }
 
 /// Radians of phase to nm of wavefront at `wavelength`.

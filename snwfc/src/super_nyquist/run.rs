@@ -319,11 +319,11 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         control_mask: s.control.mask(),
         score_mask: s.score.mask(),
         dm_phase: dm,
-        beam_ratio: s.model.beam_ratio(),
-        step_times,
         estimate_before: estimate_before.unwrap_or_else(|| estimate_after.clone()),
         estimate_after,
         field_after,
+        beam_ratio: s.model.beam_ratio(),
+        step_times,
     })
 }
 
