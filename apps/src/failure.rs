@@ -85,7 +85,7 @@ classifiers! {
     sensor(wfs::Error) [Param] { Dm => mirror, Core => core, Control => steering }
     coronagraph_input(coronagraph::Error) [Param | Geometry] { Core => core, Pupil => aperture }
     self_coherent(scc::Error) [Param | Geometry] {
-        Core => core, Dm => mirror, Control => steering
+        Core => core, Dm => mirror, Control => steering, Coronagraph => coronagraph_input
     }
     steering(control::Error) [Param] { Core => core }
     experiment(snwfc::Error) [Param] {
@@ -122,6 +122,11 @@ mod tests {
             snwfc::Error::Dm(dm::Error::Core(range())).into(),
             wfs::Error::Dm(dm::Error::Core(range())).into(),
             snwfc::Error::Scc(scc::Error::Control(control::Error::Core(range()))).into(),
+            // The SCC camera's coronagraph (its mask or Lyot stop) rejecting a parameter.
+            snwfc::Error::Scc(scc::Error::Coronagraph(coronagraph::Error::Param(
+                optics_core::ParamError::new("lyot_stop.outer_diameter", 1.2, "(0, 1]"),
+            )))
+            .into(),
             wfs::Error::Control(control::Error::Core(range())).into(),
             snwfc::error::config_error("image_size", 3, "in [16, 8192]").into(),
             anyhow::Error::from(snwfc::error::config_error("x", 1, "y"))

@@ -224,7 +224,9 @@ impl SccConfig {
     ///   and its noisy copy) with its Lyot scratch;
     /// - a phase screen ([`screen_bytes`]) with the Zernike basis (`z x P x P` f64);
     /// - the apodizer design (`m x m` f64 three times, `m` the blocked mask samples);
-    /// - the writing stage: five `N x N` images of the run, the region sum and a FITS buffer;
+    /// - the writing stage: five `N x N` images of the run, the region sum and a FITS buffer,
+    ///   and the three complex fields written as `.npy` (I- before and after, the focal field
+    ///   after correction: `N x N` c64 each);
     ///
     /// plus [`PROCESS_BASELINE_BYTES`].
     pub fn peak_memory_bytes(&self) -> Result<u64> {
@@ -235,7 +237,8 @@ impl SccConfig {
         let f = scc::fourier::smooth_size(self.pupil_pixels + s.hole_side - 1)? as u64;
         let t = threads();
         let r = F64 * 2 * d * k;
-        let held = 8 * F64 * p * p + 2 * C64 * p * m + image(self.image_size);
+        // The I- of the first frame is kept for its `.npy` (`N x N` c64).
+        let held = 8 * F64 * p * p + 2 * C64 * p * m + image(self.image_size) + C64 * n * n;
         let lyot = 4 * C64 * p * p + C64 * m * m;
         let mut copies = 3;
         if self.control.weighting == crate::super_nyquist::Weighting::Reference {
@@ -283,7 +286,7 @@ impl SccConfig {
         } else {
             0
         };
-        let writing = 7 * image(self.image_size);
+        let writing = 7 * image(self.image_size) + 3 * C64 * n * n;
         Ok(PROCESS_BASELINE_BYTES
             + (held + calibration.max(frame).max(screens).max(design)).max(writing))
     }

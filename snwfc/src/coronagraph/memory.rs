@@ -22,9 +22,10 @@ impl CoronagraphConfig {
     /// - a phase screen ([`screen_bytes`]) with the raw phase kept;
     /// - the Zernike basis (`z x P x P` f64) with the raw and cleaned phases;
     /// - the images: the two entrance fields, the scratch (apodized field, mask field, two Lyot
-    ///   fields, the FFT's `L x N` intermediate), the two images (f64) and the three aberration
+    ///   fields, the FFT's `L x N` intermediate), the two images (f64), their two focal fields
+    ///   (c64, written as complex `.npy`) and the three aberration maps;
+    /// - the writing stage: the two images, their two focal fields, one FITS buffer and the
     ///   maps;
-    /// - the writing stage: the two images, one FITS buffer and the maps;
     ///
     /// plus [`PROCESS_BASELINE_BYTES`].
     pub fn peak_memory_bytes(&self) -> u64 {
@@ -49,8 +50,9 @@ impl CoronagraphConfig {
             + 2 * C64 * ll
             + C64 * l * n
             + 2 * F64 * nn
+            + 2 * C64 * nn
             + 3 * F64 * pp;
-        let writing = 3 * F64 * nn + 3 * F64 * pp;
+        let writing = 3 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
         PROCESS_BASELINE_BYTES + held + design.max(screens).max(zernikes).max(images).max(writing)
     }
 
