@@ -1,4 +1,4 @@
-//! The segmented pupils of issue 16: for each of the ELT, TMT, Keck and GMT, the segment
+//! Segmented telescope pupils: for each of the ELT, TMT, Keck and GMT, the segment
 //! count, the unit D in metres and the binned open area against the exact one.
 //!
 //! `cargo run --release -p pupil --example segmented_pupils [pixels] [supersampling] [name]`

@@ -1,5 +1,5 @@
 //! Segmented pupils: the ELT, TMT, Keck and GMT primaries and a generic hexagonal-ring builder
-//! (issue 16, part 1: the paper's conclusion names "using a segmented pupil" as the next step;
+//! (the paper's conclusion names "using a segmented pupil" as the next step;
 //! its section 3 uses the GPI pupil, [`crate::obstructed`]).
 //!
 //! A segmented aperture ([`SegmentedAperture`]) knows, for every point, which segment (if any)
