@@ -20,7 +20,7 @@ use anyhow::{Context, Result};
 use ndarray::ArcArray2;
 use optics_core::Grid;
 use pupil::gpi;
-use snwfc::super_nyquist::{run as run_scc, setup, SccConfig, SccRun};
+use snwfc::super_nyquist::{run as run_scc, run_with, setup, RunOptions, SccConfig, SccRun};
 use snwfc::{NoProgress, Progress};
 
 /// The super-Nyquist SCC experiment.
@@ -65,7 +65,11 @@ impl Experiment for Scc {
         if config.cache.enabled && config.cache.dir.is_none() {
             config.cache.dir = Some(ctx.out.join("cache"));
         }
-        let result = run_scc(&config, progress)?;
+        // The CLI writes the complex fields too (`i_minus_*.npy`, `after_field.npy`).
+        let options = RunOptions {
+            complex_fields: true,
+        };
+        let result = run_with(&config, progress, options)?;
         let s = &result.summary;
         let mut warnings = s.warnings.clone();
         if let Some(why) = s.cache.strip_prefix("computed: ") {
@@ -341,10 +345,12 @@ fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
         Artefact::fits("dm_phase", r.dm_phase, dm_header),
     ];
     all.extend(out);
-    all.extend([
-        Artefact::complex_npy("i_minus_before", r.estimate_before),
-        Artefact::complex_npy("i_minus_after", r.estimate_after),
-        Artefact::complex_npy("after_field", r.field_after),
-    ]);
+    if let Some(f) = r.fields {
+        all.extend([
+            Artefact::complex_npy("i_minus_before", f.estimate_before),
+            Artefact::complex_npy("i_minus_after", f.estimate_after),
+            Artefact::complex_npy("after_field", f.field_after),
+        ]);
+    }
     Ok(all)
 }

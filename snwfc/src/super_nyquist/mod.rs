@@ -41,7 +41,8 @@ pub use config::{
     Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
 };
 pub use physics::{aberrations, pupil_optics, science_image, setup, Setup};
-pub use run::{run, CorrectionStep, NoProgress, Progress};
+pub use run::{run, run_with, CorrectionStep, NoProgress, Progress};
 pub use summary::{
-    DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary, SidebandSummary, StepTimes,
+    ComplexFields, DarkHoleSummary, HoleSummary, IterationContrast, RunOptions, SccRun, SccSummary,
+    SidebandSummary, StepTimes,
 };

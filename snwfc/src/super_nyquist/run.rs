@@ -7,7 +7,8 @@ use super::physics::{
     aberrations, add_noise, calibrate, entrance, science_image_with, setup, Setup,
 };
 use super::summary::{
-    DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary, SidebandSummary, StepTimes,
+    ComplexFields, DarkHoleSummary, HoleSummary, IterationContrast, RunOptions, SccRun, SccSummary,
+    SidebandSummary, StepTimes,
 };
 use crate::coronagraph::FloatPrecision;
 use crate::error::Result;
@@ -94,9 +95,15 @@ impl CorrectionStep {
     }
 }
 
-/// Runs the experiment (module docs). The cache is used when `cache.enabled` and `cache.dir`
-/// is set.
+/// Runs the experiment (module docs) without the complex fields ([`run_with`]). The cache is
+/// used when `cache.enabled` and `cache.dir` is set.
 pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
+    run_with(c, progress, RunOptions::default())
+}
+
+/// Runs the experiment (module docs), computing what `options` asks beyond the summary and
+/// images.
+pub fn run_with(c: &SccConfig, progress: &dyn Progress, options: RunOptions) -> Result<SccRun> {
     let t0 = Instant::now();
     let peak_memory_estimate_bytes = c.peak_memory_bytes()?;
     let s = setup(c)?;
@@ -232,7 +239,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
             &mut dm,
         )?;
         let correction_s = tk.elapsed().as_secs_f64();
-        if it == 1 {
+        if it == 1 && options.complex_fields {
             estimate_before = Some(estimate_image(&ex, step.measurement(), &s));
         }
         // The science image (hole closed), for the report.
@@ -252,10 +259,18 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         });
     }
     // What the SCC measures after the correction (one more frame), and the truth.
-    frame(&dm, c.control.iterations + 1, &mut images, &mut scc_image)?;
-    step.measure(&ex, &scc_image)?;
-    let estimate_after = estimate_image(&ex, step.measurement(), &s);
-    let field_after = science_field(&s, &entrance(&s, &amp, &phase, plate, &dm)?)?;
+    let fields = if options.complex_fields {
+        frame(&dm, c.control.iterations + 1, &mut images, &mut scc_image)?;
+        step.measure(&ex, &scc_image)?;
+        let estimate_after = estimate_image(&ex, step.measurement(), &s);
+        Some(ComplexFields {
+            estimate_before: estimate_before.unwrap_or_else(|| estimate_after.clone()),
+            estimate_after,
+            field_after: science_field(&s, &entrance(&s, &amp, &phase, plate, &dm)?)?,
+        })
+    } else {
+        None
+    };
     let corrected = iterations[1].contrast;
     let sb = *s.model.sideband();
     let ((x0, x1), (y0, y1)) = s.dark_hole.ranges();
@@ -319,9 +334,7 @@ pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
         control_mask: s.control.mask(),
         score_mask: s.score.mask(),
         dm_phase: dm,
-        estimate_before: estimate_before.unwrap_or_else(|| estimate_after.clone()),
-        estimate_after,
-        field_after,
+        fields,
         beam_ratio: s.model.beam_ratio(),
         step_times,
     })

@@ -124,6 +124,27 @@ pub struct SccRun {
     pub score_mask: Array2<f64>,
     /// The final DM phase, radians.
     pub dm_phase: Array2<f64>,
+    /// The complex focal fields, when the run was asked for them ([`RunOptions`]).
+    pub fields: Option<ComplexFields>,
+    /// Beam ratio.
+    pub beam_ratio: f64,
+    /// Wall-clock times of each iteration (not in the summary JSON, which stays the same
+    /// bytes from run to run apart from its `*_s` fields).
+    pub step_times: Vec<StepTimes>,
+}
+
+/// What a run computes beyond its summary and images (the CLI asks for everything; a
+/// library caller that only wants the numbers, e.g. `reproduce` or a sweep, asks for nothing).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RunOptions {
+    /// The complex focal fields ([`ComplexFields`]): one more SCC frame after the last
+    /// iteration, its `I-` and one science propagation.
+    pub complex_fields: bool,
+}
+
+/// The complex focal fields of a run (written as complex128 `.npy`).
+#[derive(Debug, Clone)]
+pub struct ComplexFields {
     /// The SCC estimate `I-` (paper eq. 1-3) of the first frame, before any correction, at
     /// the control dark-hole pixels (zero elsewhere), over the non-coronagraphic peak.
     pub estimate_before: Array2<Complex64>,
@@ -132,11 +153,6 @@ pub struct SccRun {
     /// The true science focal field after the last iteration (hole closed) over the square
     /// root of the peak: `|E|^2` is [`SccRun::after`] to rounding.
     pub field_after: Array2<Complex64>,
-    /// Beam ratio.
-    pub beam_ratio: f64,
-    /// Wall-clock times of each iteration (not in the summary JSON, which stays the same
-    /// bytes from run to run apart from its `*_s` fields).
-    pub step_times: Vec<StepTimes>,
 }
 
 /// Wall-clock times of one iteration, s.
