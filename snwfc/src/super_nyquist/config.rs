@@ -73,7 +73,7 @@ const LYOT_GRID_D: f64 = 1.0;
 
 /// Every bound of `snwfc scc`, in the README's order: the experiment's own, then the
 /// `[coronagraph]` table's (shared with `snwfc coronagraph`, but for the Lyot stop's outer
-/// diameter: at most [`LYOT_GRID_D`] here).
+/// diameter: at most 1 D here, the width of the entrance grid that holds the stop).
 pub const BOUNDS: &[&[Bound]] = &[
     SCC_BOUNDS,
     APLC_MASK_BOUNDS,
