@@ -20,7 +20,7 @@ use anyhow::{Context, Result};
 use ndarray::ArcArray2;
 use optics_core::Grid;
 use pupil::gpi;
-use snwfc::super_nyquist::{run as run_scc, run_with, setup, RunOptions, SccConfig, SccRun};
+use snwfc::super_nyquist::{run as run_scc, run_with_fields, setup, SccConfig, SccRun};
 use snwfc::{NoProgress, Progress};
 
 /// The super-Nyquist SCC experiment.
@@ -66,10 +66,7 @@ impl Experiment for Scc {
             config.cache.dir = Some(ctx.out.join("cache"));
         }
         // The CLI writes the complex fields too (`i_minus_*.npy`, `after_field.npy`).
-        let options = RunOptions {
-            complex_fields: true,
-        };
-        let result = run_with(&config, progress, options)?;
+        let result = run_with_fields(&config, progress)?;
         let s = &result.summary;
         let mut warnings = s.warnings.clone();
         if let Some(why) = s.cache.strip_prefix("computed: ") {

@@ -41,8 +41,8 @@ pub use config::{
     Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
 };
 pub use physics::{aberrations, pupil_optics, science_image, setup, Setup};
-pub use run::{run, run_with, CorrectionStep, NoProgress, Progress};
+pub use run::{run, run_with_fields, CorrectionStep, NoProgress, Progress};
 pub use summary::{
-    ComplexFields, DarkHoleSummary, HoleSummary, IterationContrast, RunOptions, SccRun, SccSummary,
+    ComplexFields, DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary,
     SidebandSummary, StepTimes,
 };

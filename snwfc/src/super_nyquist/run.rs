@@ -7,7 +7,7 @@ use super::physics::{
     aberrations, add_noise, calibrate, entrance, science_image_with, setup, Setup,
 };
 use super::summary::{
-    ComplexFields, DarkHoleSummary, HoleSummary, IterationContrast, RunOptions, SccRun, SccSummary,
+    ComplexFields, DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary,
     SidebandSummary, StepTimes,
 };
 use crate::coronagraph::FloatPrecision;
@@ -95,15 +95,18 @@ impl CorrectionStep {
     }
 }
 
-/// Runs the experiment (module docs) without the complex fields ([`run_with`]). The cache is
-/// used when `cache.enabled` and `cache.dir` is set.
+/// Runs the experiment (module docs) without the complex fields ([`run_with_fields`]). The
+/// cache is used when `cache.enabled` and `cache.dir` is set.
 pub fn run(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
-    run_with(c, progress, RunOptions::default())
+    run_computing(c, progress, false)
 }
 
-/// Runs the experiment (module docs), computing what `options` asks beyond the summary and
-/// images.
-pub fn run_with(c: &SccConfig, progress: &dyn Progress, options: RunOptions) -> Result<SccRun> {
+/// [`run`], and the complex focal fields of [`SccRun::fields`] (what the CLI writes).
+pub fn run_with_fields(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun> {
+    run_computing(c, progress, true)
+}
+
+fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -> Result<SccRun> {
     let t0 = Instant::now();
     let peak_memory_estimate_bytes = c.peak_memory_bytes()?;
     let s = setup(c)?;
@@ -239,7 +242,7 @@ pub fn run_with(c: &SccConfig, progress: &dyn Progress, options: RunOptions) -> 
             &mut dm,
         )?;
         let correction_s = tk.elapsed().as_secs_f64();
-        if it == 1 && options.complex_fields {
+        if it == 1 && complex_fields {
             estimate_before = Some(estimate_image(&ex, step.measurement(), &s));
         }
         // The science image (hole closed), for the report.
@@ -259,7 +262,7 @@ pub fn run_with(c: &SccConfig, progress: &dyn Progress, options: RunOptions) -> 
         });
     }
     // What the SCC measures after the correction (one more frame), and the truth.
-    let fields = if options.complex_fields {
+    let fields = if complex_fields {
         frame(&dm, c.control.iterations + 1, &mut images, &mut scc_image)?;
         step.measure(&ex, &scc_image)?;
         let estimate_after = estimate_image(&ex, step.measurement(), &s);

@@ -124,7 +124,8 @@ pub struct SccRun {
     pub score_mask: Array2<f64>,
     /// The final DM phase, radians.
     pub dm_phase: Array2<f64>,
-    /// The complex focal fields, when the run was asked for them ([`RunOptions`]).
+    /// The complex focal fields, when the run was asked for them
+    /// ([`run_with_fields`](super::run_with_fields)).
     pub fields: Option<ComplexFields>,
     /// Beam ratio.
     pub beam_ratio: f64,
@@ -133,16 +134,8 @@ pub struct SccRun {
     pub step_times: Vec<StepTimes>,
 }
 
-/// What a run computes beyond its summary and images (the CLI asks for everything; a
-/// library caller that only wants the numbers, e.g. `reproduce` or a sweep, asks for nothing).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct RunOptions {
-    /// The complex focal fields ([`ComplexFields`]): one more SCC frame after the last
-    /// iteration, its `I-` and one science propagation.
-    pub complex_fields: bool,
-}
-
-/// The complex focal fields of a run (written as complex128 `.npy`).
+/// The complex focal fields of a run (written as complex128 `.npy`): they cost one more SCC
+/// frame after the last iteration, its `I-` and one science propagation.
 #[derive(Debug, Clone)]
 pub struct ComplexFields {
     /// The SCC estimate `I-` (paper eq. 1-3) of the first frame, before any correction, at
