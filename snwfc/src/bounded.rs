@@ -1,6 +1,7 @@
 //! Newtypes for the constrained numbers of the configs: a field of type [`Real<B>`] (a float)
-//! or [`Int<B>`] (an integer), both a [`Bounded`] number, holds only values within the bound its marker `B` declares
-//! ([`Declared::BOUND`], one row of the README's "Validated parameters", [`crate::bounds`]).
+//! or [`Int<B>`] (an integer), both a [`Bounded`] number, holds only values within the bound
+//! its marker `B` declares ([`Declared::BOUND`], one row of the README's "Validated
+//! parameters", [`crate::bounds`]).
 //! Deserialisation goes through that bound, so a value out of range fails at parse time with
 //! the one line that names the TOML key and the allowed range (the same
 //! [`optics_core::ParamError`] that `validate()` returns); the value serialises back as the
