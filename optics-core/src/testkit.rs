@@ -57,7 +57,7 @@ pub fn assert_field_close(a: &Array2<Complex64>, b: &Array2<Complex64>, tol: f64
 }
 
 /// The workspace's proptest configuration: `cases` cases drawn from the fixed seed `seed` (every
-/// run draws the same cases, issue 12), failures persisted in `regressions` (a path relative
+/// run draws the same cases), failures persisted in `regressions` (a path relative
 /// to the crate, e.g. `"proptest-regressions/product.txt"`).
 pub fn fixed_seed_config(cases: u32, seed: u64, regressions: &'static str) -> ProptestConfig {
     ProptestConfig {

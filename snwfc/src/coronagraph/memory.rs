@@ -1,5 +1,5 @@
 //! Peak memory of the `coronagraph` experiment (paper section 3), estimated from the config
-//! before anything is allocated (issue 12): the arrays the run holds at once at its largest
+//! before anything is allocated: the arrays the run holds at once at its largest
 //! stage, counted in the code (listed in [`CoronagraphConfig::peak_memory_bytes`]).
 
 use super::config::{ApodizerKind, CoronagraphConfig};
