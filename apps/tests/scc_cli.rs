@@ -28,6 +28,12 @@ fn small_run_writes_outputs_and_reuses_a_verified_cache() {
         "raw_contrast",
         "corrected_contrast",
         "gain",
+        "gain_without_plate",
+        "paper_comparable_gain",
+        "corrected_over_paper",
+        "normalisation",
+        "calibration",
+        "cost",
         "iterations",
         "modes",
         "dark_hole",
@@ -130,6 +136,15 @@ fn bad_input_is_one_line_exit_2_and_no_output() {
     bad(
         &format!("{SMALL}\n[control]\ngain = -1.0\n"),
         "control.gain",
+    );
+    // The removed boolean names its replacement.
+    bad(
+        &format!("{SMALL}\n[control]\ncalibrate_with_aberrations = true\n"),
+        "control.calibration",
+    );
+    bad(
+        &format!("{SMALL}\n[control]\nstatic_fraction = 1.5\n"),
+        "control.static_fraction",
     );
 }
 

@@ -66,7 +66,7 @@ fn physics_iterations_and_recalibration() {
     assert_ne!(seq(&recal)[2], seq(&plain)[2]);
 }
 
-/// `calibrate_with_aberrations`: the interaction matrix depends on the field it is taken
+/// `control.calibration` (full against unaberrated): the interaction matrix depends on the field it is taken
 /// around only at second order in the aberrations, so for 0.2 nm of phase and no amplitude
 /// error the two calibrations give the same corrected contrast to 1%; at the small config's
 /// 20 nm and 1% amplitude the SCC reference (starlight diffracted by the mask) changes and the
@@ -77,8 +77,9 @@ fn physics_calibration_without_aberrations_matters_only_beyond_the_linear_regime
         let mut c = small();
         c.aberrations.phase_rms_nm = phase_nm;
         c.aberrations.amplitude_rms = amplitude;
+        c.control.calibration = snwfc::super_nyquist::CalibrationModel::Full;
         let with = run(&c, &NoProgress).unwrap().summary.corrected_contrast;
-        c.control.calibrate_with_aberrations = false;
+        c.control.calibration = snwfc::super_nyquist::CalibrationModel::Unaberrated;
         let without = run(&c, &NoProgress).unwrap().summary.corrected_contrast;
         let d = (with / without - 1.0).abs();
         eprintln!("{phase_nm} nm: corrected {with:e} (with) vs {without:e} (without): {d:e}");

@@ -75,13 +75,19 @@ impl Experiment for Scc {
             }
         }
         let summary = format!(
-            "SCC {}: contrast {:.3e} -> {:.3e} (gain {:.2}, {} estimator), {} modes ({} kept), \
+            "SCC {}: contrast {:.3e} -> {:.3e} (gain {:.2}; against the raw without the plate \
+             {:.2}, the paper's reading; {:.2}x the paper's 1.6e-7; {} estimator, {} \
+             normalisation, {} calibration), {} modes ({} kept), \
              {} dark-hole pixels; calibration {:.2} s ({}), correction {:.3} s, total {:.2} s",
             s.dark_hole.kind,
             s.raw_contrast,
             s.corrected_contrast,
             s.gain,
+            s.gain_without_plate,
+            s.corrected_over_paper,
             s.contrast_estimator,
+            s.normalisation.kind,
+            s.calibration.model,
             s.modes,
             s.modes_kept,
             s.dark_hole.pixels,

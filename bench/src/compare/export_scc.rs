@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 /// Writes the SCC rows' inputs and references into `d`.
 pub(super) fn export_scc(d: &Path) -> Result<()> {
     use scc::interaction_matrix_by_differences;
-    use snwfc::super_nyquist::{aberrations, run as scc_run, setup, NoProgress, SccConfig};
+    use snwfc::super_nyquist::{aberration_parts, run as scc_run, setup, NoProgress, SccConfig};
     let path = PathBuf::from(SCC_CONFIG);
     if !path.is_file() {
         bail!(
@@ -33,16 +33,15 @@ pub(super) fn export_scc(d: &Path) -> Result<()> {
     c.cache.enabled = true;
     c.cache.dir = Some(cache.clone());
     let s = setup(&c)?;
-    let (amp, phase) = aberrations(&c, &s)?;
+    let ab = aberration_parts(&c, &s)?;
+    let (amp, phase) = (ab.amplitude.clone(), ab.phase.clone());
     let model = &s.model;
     let grid = *model.grid();
-    let p = grid.n();
     // The maps the model was built from.
     let apodizer = model.apodizer().clone();
     let stop = model.lyot_stop().clone();
     let rad = 2.0 * std::f64::consts::PI * 1e-9 / c.wavelength_m.get();
     let amplitude_rad = c.control.reference_amplitude_nm * rad;
-    let zero = Array2::<f64>::zeros((p, p));
     let field = |a: &Array2<f64>, f: &Array2<f64>| {
         ndarray::Zip::from(&s.pupil)
             .and(a)
@@ -56,11 +55,8 @@ pub(super) fn export_scc(d: &Path) -> Result<()> {
             })
     };
     let aberrated = field(&amp, &phase);
-    let e0 = if c.control.calibrate_with_aberrations {
-        aberrated.clone()
-    } else {
-        field(&zero, &zero)
-    };
+    // Around what the calibration model knows (the run's own choice).
+    let e0 = field(&ab.static_amplitude, &ab.static_phase);
     let ex = model.extractor(&s.control)?;
     // Reference of one calibration mode: the straightforward path (two full SCC images).
     let mode = s.modes.modes()[0];

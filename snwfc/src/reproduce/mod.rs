@@ -5,7 +5,8 @@
 //! - [`lab`]: the section 2.3 bench in simulation, with the corner and the centre origin;
 //! - [`aplc`]: the GPI pupil and APLC of section 3, with the aberrations of seeds 1-4;
 //! - [`scc`]: super-Nyquist control with the SCC (section 3, Fig. 6) for seeds 1-4 under both
-//!   regularisations, its geometry, and the variants the README quotes.
+//!   regularisations, the calibration models over seeds 1-8, the cost of the control, its
+//!   geometry, and the variants the README quotes.
 //!
 //! [`Options::fast`] runs the subset that fits CI (everything at the paper's size except the SCC
 //! seeds 2-4 and the SCC variants). [`Reproduction::tables`] gives the README's tables, each
@@ -44,11 +45,7 @@ pub struct Options {
 
 /// The number of runs [`run`] makes: the steps of its one progress phase.
 pub fn step_count(opts: &Options) -> usize {
-    let scc = if opts.fast {
-        2
-    } else {
-        2 * scc::SEEDS.len() + scc::variants().len()
-    };
+    let scc = scc::run_count(opts.fast);
     table1::configs().len() + 2 + 1 + scc
 }
 
@@ -80,8 +77,13 @@ impl Reproduction {
             lab::table(&self.lab),
             aplc::table(&self.aplc),
             scc::seeds_table(&self.scc),
-            scc::geometry_table(&self.scc),
         ];
+        let m = scc::models_table(&self.scc);
+        if !m.rows.is_empty() {
+            t.push(m);
+        }
+        t.push(scc::cost_table(&self.scc));
+        t.push(scc::geometry_table(&self.scc));
         let v = scc::variants_table(&self.scc);
         if !v.rows.is_empty() {
             t.push(v);

@@ -63,6 +63,7 @@ declare_bounds! {
         REGULARISATION = Bound::real("control.regularisation_parameter", Open(0.0), Open(1.0), "relative");
         GAIN = Bound::real("control.gain", Open(0.0), Closed(2.0), "—");
         ITERATIONS = Bound::int("control.iterations", Closed(1.0), Closed(20.0), "iterations");
+        STATIC_FRACTION = Bound::real("control.static_fraction", Closed(0.0), Closed(1.0), "of the screens' power");
         PHOTONS = Bound::real("photon_noise.peak_photons", Closed(1.0), Closed(1e18), "photons in the peak");
     }
 }
@@ -131,6 +132,61 @@ pub enum Weighting {
     Reference,
 }
 
+/// The contrast normalisation: the peak of a non-coronagraphic image (focal mask removed,
+/// reference hole closed, apodizer and stop in place).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Normalisation {
+    /// The paper's "peak value in the initial non-coronagraphic image" (section 3): the
+    /// initial entrance field, aberrations and (when enabled) the plate in, DM flat. The plate
+    /// takes `1 - J0(a)^2` of the peak into its spots (2.6% at 60 nm) and the aberrations'
+    /// Strehl the rest (the default).
+    #[default]
+    Initial,
+    /// The unaberrated, plate-free pupil (before the paper's normalisation was followed).
+    Unaberrated,
+}
+
+impl Normalisation {
+    /// The config's spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Initial => "initial",
+            Self::Unaberrated => "unaberrated",
+        }
+    }
+}
+
+/// The field the interaction matrix is linearised around (plate in, DM flat): what the
+/// instrument knows of its aberrations when it calibrates (paper section 3: "could be
+/// implemented on an instrument during daytime calibrations").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CalibrationModel {
+    /// (a) Around the unaberrated pupil: the calibration knows nothing of the aberrations.
+    Unaberrated,
+    /// (b) Around the static part of the aberrations only (`control.static_fraction` of the
+    /// phase and amplitude screens' power, the rest an uncalibrated residual): a daytime
+    /// calibration sees the instrument's static aberrations, not the AO residual or the drift
+    /// that the night adds. The default, the most defensible physical reading.
+    #[default]
+    Static,
+    /// (c) Around the full target aberrations: an upper bound (no instrument knows its AO
+    /// residual when it calibrates).
+    Full,
+}
+
+impl CalibrationModel {
+    /// The config's spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Unaberrated => "unaberrated",
+            Self::Static => "static",
+            Self::Full => "full",
+        }
+    }
+}
+
 /// Configuration of `snwfc scc` (defaults: the paper's section 3).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -162,6 +218,8 @@ pub struct SccConfig {
     pub photon_noise: PhotonNoiseConfig,
     /// `biweight` (IDL ROBUST_SIGMA) or `mad`.
     pub contrast_estimator: ContrastEstimator,
+    /// The contrast normalisation: `initial` (the paper's, default) or `unaberrated`.
+    pub normalisation: Normalisation,
     /// Calibration cache.
     pub cache: CacheConfig,
     /// Sweeps printed as tables (empty: none).
@@ -247,10 +305,24 @@ pub struct ControlConfig {
     /// Iterations (1 in the paper).
     pub iterations: usize,
     /// Recalibrate around the current DM command at each iteration after the first (with the
-    /// aberrations when `calibrate_with_aberrations`, as the first calibration).
+    /// aberrations that `calibration` knows, as the first calibration).
     pub recalibrate: bool,
-    /// Calibrate around the aberrated field (default) instead of the unaberrated one.
-    pub calibrate_with_aberrations: bool,
+    /// The field the calibration is linearised around: `unaberrated`, `static` (the default:
+    /// an instrument calibrates in daytime with its static aberrations present, not the AO
+    /// residual) or `full` (the exact target aberrations, an upper bound).
+    pub calibration: CalibrationModel,
+    /// The static part of the aberrations for `calibration = "static"`: the fraction `f` of the
+    /// phase and amplitude screens' power that is static (0.5). Each screen `phi` splits into
+    /// `phi_s = f phi + sqrt(f (1 - f)) n` and `phi_r = phi - phi_s`, with `n` an independent
+    /// screen of the same law and normalisation (seeds `seed + 1000000`, phase, and
+    /// `seed + 1000001`, amplitude): `phi_s` and `phi_r` are independent Gaussian screens of the
+    /// same power law with powers `f` and `1 - f` of `phi`'s (in expectation), and they add up
+    /// to the target screen exactly. `f = 1` is `full`, `f = 0` is `unaberrated`.
+    pub static_fraction: f64,
+    /// Removed: `calibration` replaces it (`true` was `"full"`, `false` was `"unaberrated"`);
+    /// a config that sets it is rejected with a line naming the new key.
+    #[serde(default, skip_serializing)]
+    pub calibrate_with_aberrations: Option<bool>,
     /// Storage of the least-squares solution in the correction: `f64` (default) or `f32`
     /// (half the bytes read per step; the corrected contrast moves by far less than 1%,
     /// tested). The calibration and its cache are f64 either way.
@@ -305,6 +377,7 @@ impl Default for SccConfig {
             control: ControlConfig::default(),
             photon_noise: PhotonNoiseConfig::default(),
             contrast_estimator: ContrastEstimator::Biweight,
+            normalisation: Normalisation::Initial,
             cache: CacheConfig::default(),
             sweep: SweepConfig::default(),
         }
@@ -368,7 +441,9 @@ impl Default for ControlConfig {
             gain: 1.0,
             iterations: 1,
             recalibrate: false,
-            calibrate_with_aberrations: true,
+            calibration: CalibrationModel::Static,
+            static_fraction: 0.5,
+            calibrate_with_aberrations: None,
             precision: FloatPrecision::F64,
         }
     }
@@ -489,6 +564,14 @@ impl SccConfig {
         REGULARISATION.check(k.regularisation_parameter)?;
         GAIN.check(k.gain)?;
         ITERATIONS.check_int(k.iterations)?;
+        STATIC_FRACTION.check(k.static_fraction)?;
+        if let Some(old) = k.calibrate_with_aberrations {
+            return Err(crate::error::config_error(
+                "control.calibrate_with_aberrations",
+                old.to_string(),
+                "removed: set control.calibration = \"full\" (was true), \"unaberrated\" (was false) or \"static\" (the default)",
+            ));
+        }
         PHOTONS.check(c.photon_noise.peak_photons)?;
         for v in &c.sweep.cpa_factors {
             CPA_FACTOR.check_named("sweep.cpa_factors", *v)?;
@@ -523,8 +606,9 @@ impl SccConfig {
     }
 
     /// The canonical text of everything the calibration depends on (the cache key's input):
-    /// optics, hole, plate, dark hole, modes and regularisation; not the aberrations (unless
-    /// the calibration uses them), the noise, the iterations or the cache settings.
+    /// optics, hole, plate, dark hole, modes, regularisation and the calibration model; the
+    /// aberrations only as far as the model uses them (`static_fraction` only for `static`);
+    /// not the normalisation, the noise, the iterations or the cache settings.
     pub fn calibration_identity(&self) -> String {
         let mut c = self.clone();
         c.control.iterations = 1;
@@ -537,8 +621,15 @@ impl SccConfig {
         c.contrast_estimator = ContrastEstimator::Biweight;
         c.dark_hole.edge_lambda_d = 0.0;
         c.dark_hole.spot_exclusion_lambda_d = 0.0;
-        if !c.control.calibrate_with_aberrations {
-            c.aberrations = AberrationConfig::default();
+        c.normalisation = Normalisation::default();
+        let defaults = ControlConfig::default();
+        match c.control.calibration {
+            CalibrationModel::Unaberrated => {
+                c.aberrations = AberrationConfig::default();
+                c.control.static_fraction = defaults.static_fraction;
+            }
+            CalibrationModel::Full => c.control.static_fraction = defaults.static_fraction,
+            CalibrationModel::Static => {}
         }
         serde_json::to_string(&c).expect("config serialises")
     }

@@ -36,13 +36,18 @@ mod run;
 mod summary;
 
 pub use config::{
-    AberrationConfig, CacheConfig, ContrastEstimator, ControlConfig, DarkHoleConfig, DarkHoleSide,
-    HoleConfig, PhotonNoiseConfig, PlateConfig, RegularisationChoice, SccConfig, SweepConfig,
-    Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
+    AberrationConfig, CacheConfig, CalibrationModel, ContrastEstimator, ControlConfig,
+    DarkHoleConfig, DarkHoleSide, HoleConfig, Normalisation, PhotonNoiseConfig, PlateConfig,
+    RegularisationChoice, SccConfig, SweepConfig, Weighting, BOUNDS, CALIBRATION_FINGERPRINT,
+    CALIBRATION_VERSION, SCC_BOUNDS,
 };
-pub use physics::{aberrations, pupil_optics, science_image, setup, Setup};
+pub use physics::{
+    aberration_parts, aberrations, dm_stroke_nm_surface, non_coronagraphic_peak,
+    normalisation_peak, pupil_optics, science_image, setup, Aberrations, Setup,
+};
 pub use run::{run, run_with_fields, CorrectionStep, NoProgress, Progress};
 pub use summary::{
-    ComplexFields, DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary,
-    SidebandSummary, StepTimes,
+    CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
+    IterationContrast, NormalisationSummary, SccRun, SccSummary, SidebandSummary, StepTimes,
+    PAPER_COMPARABLE_GAIN, PAPER_CORRECTED_CONTRAST,
 };

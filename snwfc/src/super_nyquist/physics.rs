@@ -2,10 +2,12 @@
 //! GPI pupil, the APLC and the SCC model with its reference hole built from the coronagraph
 //! crate's config builders, the phase plate, the dark-hole regions and the DM modes, the seeded
 //! aberrations, the pupil-plane optics as a `System` and the entrance field, the science
-//! image, photon noise on the SCC frame, and the calibration (interaction matrix and
-//! least-squares solution).
+//! image and its normalisation (the paper's "peak value in the initial non-coronagraphic
+//! image"), photon noise on the SCC frame, the calibration (interaction matrix and
+//! least-squares solution) and the part of the aberrations it knows, and the costs of the
+//! control (sub-Nyquist contrast, DM stroke).
 
-use super::config::{DarkHoleSide, SccConfig, Weighting};
+use super::config::{CalibrationModel, DarkHoleSide, Normalisation, SccConfig, Weighting};
 use crate::error::Result;
 use crate::progress::Progress;
 use dm::{FourierModeSet, Origin, SineWave, SineWaveSet};
@@ -13,7 +15,9 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::screens::PowerLawScreen;
 use optics_core::zernike::ZernikeBasis;
-use optics_core::{ensure_finite, AmplitudeMask, Grid, Operator, PhaseScreen, System, Wavefront};
+use optics_core::{
+    ensure_finite, weighted_rms, AmplitudeMask, Grid, Operator, PhaseScreen, System, Wavefront,
+};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::{
@@ -38,11 +42,16 @@ pub struct Setup {
     pub score: Region,
     /// Control rectangle.
     pub dark_hole: HalfDarkHole,
+    /// The sub-Nyquist half of the DM's region on the dark hole's side (from the focal mask's
+    /// edge to `N_act / 2` lambda/D, 1 lambda/D removed at each edge as for the contrast):
+    /// where super-Nyquist control costs contrast.
+    pub sub_nyquist: Region,
     /// The modes.
     pub modes: FourierModeSet,
     /// Apodizer eigenvalue.
     pub apodizer_eigenvalue: f64,
-    /// Contrast normalisation.
+    /// Contrast normalisation: the unaberrated peak after [`setup`]; [`super::run`] sets the
+    /// configured one ([`normalisation_peak`]).
     pub peak: f64,
 }
 
@@ -100,6 +109,16 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     };
     let _ = kind;
     let ig = model.image_grid();
+    let inner = 0.5 * c.coronagraph.focal_mask.diameter_lambda_d;
+    // On the star's side of the spot (the plate's direction), where the dark hole is.
+    let side_deg = if c.phase_plate.enabled {
+        spot.1.atan2(spot.0).to_degrees()
+    } else {
+        c.dark_hole.direction_deg
+    };
+    let sub = HalfDarkHole::new((0.0, 0.0), side_deg, (inner, half), half)?
+        .shrunk(c.dark_hole.edge_lambda_d)?;
+    let sub_nyquist = Region::from_half_dark_hole(&ig, &sub, &[], "sub-Nyquist region")?;
     // The control region leaves out the plate's spot (its core and first rings are the plate's
     // own light, which the DM cannot cancel in the linear regime) over the same radius as the
     // contrast; modes whose copy falls there are dropped (Gerard's scripts likewise zero the
@@ -131,6 +150,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
         control,
         score,
         dark_hole: dh,
+        sub_nyquist,
         modes,
         apodizer_eigenvalue: eig,
         peak,
@@ -139,29 +159,146 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
 
 /// The aberrated entrance amplitude `(1 + a)` and phase `phi` (radians), seeded.
 pub fn aberrations(c: &SccConfig, s: &Setup) -> Result<(Array2<f64>, Array2<f64>)> {
+    let a = aberration_parts(c, s)?;
+    Ok((a.amplitude, a.phase))
+}
+
+/// The seed offset of the independent screens that split the aberrations into a static and a
+/// residual part (`control.static_fraction`).
+const SPLIT_SEED_OFFSET: u64 = 1_000_000;
+
+/// The aberrations of a run: the target's, the part the calibration knows
+/// (`control.calibration`), and the rms the target leaves in the DM band.
+#[derive(Debug, Clone)]
+pub struct Aberrations {
+    /// Target amplitude error `a` (the entrance has `1 + a`).
+    pub amplitude: Array2<f64>,
+    /// Target phase, radians.
+    pub phase: Array2<f64>,
+    /// The calibrated (static) amplitude error: zeros for `unaberrated`, the target's for
+    /// `full`, `f a + sqrt(f (1 - f)) n_a` for `static`.
+    pub static_amplitude: Array2<f64>,
+    /// The calibrated (static) phase, radians, split like the amplitude.
+    pub static_phase: Array2<f64>,
+    /// rms over the pupil of the target phase's DM-band part (below `N_act / 2` cycles per D,
+    /// the band of the `40 nm`) after the same Zernikes are removed from it, nm of wavefront.
+    pub band_rms_after_zernikes_nm: f64,
+}
+
+/// One seeded screen of `rms` (0: zeros) in the config's band, and its band-limited part.
+fn screen(c: &SccConfig, s: &Setup, rms: f64, seed: u64) -> Result<(Array2<f64>, Array2<f64>)> {
+    let a = &c.aberrations;
+    if rms <= 0.0 {
+        let z = Array2::zeros(s.pupil.dim());
+        return Ok((z.clone(), z));
+    }
+    let parts = PowerLawScreen::new(a.exponent, rms)?
+        .with_band(a.rms_band.band(c.n_actuators))?
+        .generate_parts(s.model.grid(), &s.pupil, seed)?;
+    Ok((parts.map, parts.band_limited))
+}
+
+/// The aberrations ([`Aberrations`]): the phase screen (seed `seed`, the first Zernikes
+/// removed) and the amplitude screen (seed `seed + 1`), and their static parts.
+pub fn aberration_parts(c: &SccConfig, s: &Setup) -> Result<Aberrations> {
     let grid = *s.model.grid();
     let a = &c.aberrations;
-    let band = a.rms_band.band(c.n_actuators);
     let phase_rms = c.phase_rad(a.phase_rms_nm);
-    let mut phase = if phase_rms > 0.0 {
-        PowerLawScreen::new(a.exponent, phase_rms)?
-            .with_band(band)?
-            .generate(&grid, &s.pupil, a.seed)?
-    } else {
-        Array2::zeros(s.pupil.dim())
+    let basis = (a.zernikes_removed > 0 && phase_rms > 0.0)
+        .then(|| ZernikeBasis::new(&grid, a.zernikes_removed, 0.5))
+        .transpose()?;
+    let unzern = |m: Array2<f64>| -> Result<Array2<f64>> {
+        match &basis {
+            Some(b) => Ok(b.remove(&m, &s.pupil, a.zernikes_removed)?.0),
+            None => Ok(m),
+        }
     };
-    if a.zernikes_removed > 0 && phase_rms > 0.0 {
-        let basis = ZernikeBasis::new(&grid, a.zernikes_removed, 0.5)?;
-        phase = basis.remove(&phase, &s.pupil, a.zernikes_removed)?.0;
+    let (phase, band) = screen(c, s, phase_rms, a.seed)?;
+    let phase = unzern(phase)?;
+    let band = unzern(band)?;
+    let nm = c.wavelength_m.get() * 1e9 / (2.0 * std::f64::consts::PI);
+    let band_rms_after_zernikes_nm = weighted_rms(&band, &s.pupil) * nm;
+    let amp_seed = a.seed.wrapping_add(1);
+    let amplitude = screen(c, s, a.amplitude_rms, amp_seed)?.0;
+    let (static_amplitude, static_phase) = match c.control.calibration {
+        CalibrationModel::Unaberrated => {
+            let z = Array2::zeros(s.pupil.dim());
+            (z.clone(), z)
+        }
+        CalibrationModel::Full => (amplitude.clone(), phase.clone()),
+        CalibrationModel::Static => {
+            let f = c.control.static_fraction;
+            let g = (f * (1.0 - f)).sqrt();
+            let split = |target: &Array2<f64>, n: Array2<f64>| {
+                ndarray::Zip::from(target)
+                    .and(&n)
+                    .map_collect(|t, n| f * t + g * n)
+            };
+            let seed = a.seed.wrapping_add(SPLIT_SEED_OFFSET);
+            let n_phase = unzern(screen(c, s, phase_rms, seed)?.0)?;
+            let n_amp = screen(c, s, a.amplitude_rms, seed.wrapping_add(1))?.0;
+            (split(&amplitude, n_amp), split(&phase, n_phase))
+        }
+    };
+    Ok(Aberrations {
+        amplitude,
+        phase,
+        static_amplitude,
+        static_phase,
+        band_rms_after_zernikes_nm,
+    })
+}
+
+/// The contrast normalisation of `c.normalisation`: the peak of the non-coronagraphic image
+/// (focal mask removed, hole closed, apodizer and stop in place) of the initial entrance field
+/// (`initial`: `amp`, `phase` and, when enabled, the plate; DM flat) or of the unaberrated
+/// plate-free pupil (`unaberrated`: [`SccModel::reference_peak`]).
+pub fn normalisation_peak(
+    c: &SccConfig,
+    s: &Setup,
+    amp: &Array2<f64>,
+    phase: &Array2<f64>,
+) -> Result<f64> {
+    let peak = match c.normalisation {
+        Normalisation::Unaberrated => s.model.reference_peak()?,
+        Normalisation::Initial => {
+            let zero = Array2::zeros(s.pupil.dim());
+            let e = entrance(s, amp, phase, c.phase_plate.enabled, &zero)?;
+            non_coronagraphic_peak(s, &e)?
+        }
+    };
+    ensure_finite("normalisation peak", &peak)?;
+    Ok(peak)
+}
+
+/// The peak of the image of `entrance` with the focal mask removed and the hole closed.
+pub fn non_coronagraphic_peak(s: &Setup, entrance: &Array2<Complex64>) -> Result<f64> {
+    let mut lyot = s.model.make_scratch();
+    s.model.lyot_windows(entrance, false, &mut lyot)?;
+    let n = s.model.image_size();
+    let mut image = Array2::zeros((n, n));
+    s.model.image_of_windows(&lyot.pupil, None, &mut image)?;
+    Ok(image.iter().fold(0.0, |m: f64, v| m.max(*v)))
+}
+
+/// The DM stroke of a command (radians of wavefront) over the pupil (pixels of non-zero
+/// transmission): rms and peak `|.|` about its mean, nm of **surface** (wavefront / 2, the
+/// DM's reflection doubles its surface).
+pub fn dm_stroke_nm_surface(c: &SccConfig, s: &Setup, dm: &Array2<f64>) -> (f64, f64) {
+    let surface_nm = c.wavelength_m.get() * 1e9 / (4.0 * std::f64::consts::PI);
+    let inside: Vec<f64> = dm
+        .iter()
+        .zip(&s.pupil)
+        .filter(|(_, p)| **p > 0.0)
+        .map(|(d, _)| *d)
+        .collect();
+    if inside.is_empty() {
+        return (0.0, 0.0);
     }
-    let amp = if a.amplitude_rms > 0.0 {
-        PowerLawScreen::new(a.exponent, a.amplitude_rms)?
-            .with_band(band)?
-            .generate(&grid, &s.pupil, a.seed.wrapping_add(1))?
-    } else {
-        Array2::zeros(s.pupil.dim())
-    };
-    Ok((amp, phase))
+    let mean = inside.iter().sum::<f64>() / inside.len() as f64;
+    let ms = inside.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / inside.len() as f64;
+    let peak = inside.iter().fold(0.0f64, |m, d| m.max((d - mean).abs()));
+    (ms.sqrt() * surface_nm, peak * surface_nm)
 }
 
 /// The pupil-plane optics of section 3 as an [`optics_core::System`], like the other

@@ -2,19 +2,21 @@
 //! each iteration's SCC frame, `I-` extraction, least-squares coefficients and DM command, and
 //! the corrected science image; progress is reported per calibrated mode.
 
-use super::config::SccConfig;
+use super::config::{Normalisation, SccConfig};
 use super::physics::{
-    aberrations, add_noise, calibrate, entrance, science_image_with, setup, Setup,
+    aberration_parts, add_noise, calibrate, dm_stroke_nm_surface, entrance, normalisation_peak,
+    science_image_with, setup, Setup,
 };
 use super::summary::{
-    ComplexFields, DarkHoleSummary, HoleSummary, IterationContrast, SccRun, SccSummary,
-    SidebandSummary, StepTimes,
+    CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
+    IterationContrast, NormalisationSummary, SccRun, SccSummary, SidebandSummary, StepTimes,
+    PAPER_COMPARABLE_GAIN, PAPER_CORRECTED_CONTRAST,
 };
 use crate::coronagraph::FloatPrecision;
 use crate::error::Result;
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::{ensure_finite, Grid};
+use optics_core::{ensure_finite, weighted_rms, Grid};
 use scc::cache::{self, CacheStatus};
 use scc::{contrast, Calibration, Extractor, ImageScratch, ModeSynthesis};
 use std::time::Instant;
@@ -109,10 +111,18 @@ pub fn run_with_fields(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun>
 fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -> Result<SccRun> {
     let t0 = Instant::now();
     let peak_memory_estimate_bytes = c.peak_memory_bytes()?;
-    let s = setup(c)?;
-    let (amp, phase) = aberrations(c, &s)?;
-    ensure_finite("aberrations (amplitude)", &amp)?;
-    ensure_finite("aberrations (phase)", &phase)?;
+    let mut s = setup(c)?;
+    let ab = aberration_parts(c, &s)?;
+    let (amp, phase) = (&ab.amplitude, &ab.phase);
+    ensure_finite("aberrations (amplitude)", amp)?;
+    ensure_finite("aberrations (phase)", phase)?;
+    ensure_finite("calibrated aberrations (amplitude)", &ab.static_amplitude)?;
+    ensure_finite("calibrated aberrations (phase)", &ab.static_phase)?;
+    // The contrast normalisation (paper: "the peak value in the initial non-coronagraphic
+    // image"); `setup` left the unaberrated peak.
+    let unaberrated_peak = s.peak;
+    s.peak = normalisation_peak(c, &s, amp, phase)?;
+    let s = s;
     let est = c.estimator();
     let ex = s.model.extractor(&s.control)?;
     let zero = Array2::zeros(s.pupil.dim());
@@ -121,11 +131,12 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
     // the next; dropped while the calibration holds its matrices (the run's peak).
     let mut images = s.model.make_image_scratch();
     let science = |dm: &Array2<f64>, with_plate: bool, images: &mut ImageScratch| {
-        let e = entrance(&s, &amp, &phase, with_plate, dm)?;
+        let e = entrance(&s, amp, phase, with_plate, dm)?;
         science_image_with(&s, &e, images)
     };
     let before = science(&zero, plate, &mut images)?;
     let raw = contrast(&before, &s.score, 1.0, est);
+    let sub_nyquist_before = contrast(&before, &s.sub_nyquist, 1.0, est);
     let raw_no_plate = if plate {
         contrast(&science(&zero, false, &mut images)?, &s.score, 1.0, est)
     } else {
@@ -134,11 +145,9 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
     drop(images);
     // Calibration (cached).
     let tc = Instant::now();
-    let e0 = if c.control.calibrate_with_aberrations {
-        entrance(&s, &amp, &phase, plate, &zero)?
-    } else {
-        entrance(&s, &zero, &zero, plate, &zero)?
-    };
+    // Linearised around what the calibration knows (`control.calibration`).
+    let (known_amp, known_phase) = (&ab.static_amplitude, &ab.static_phase);
+    let e0 = entrance(&s, known_amp, known_phase, plate, &zero)?;
     ensure_finite("calibration entrance field", &e0)?;
     let key = c.calibration_key();
     let path = c.cache.dir.as_ref().map(|d| d.join(key.file_name()));
@@ -207,7 +216,7 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
     let mut single = (c.control.precision == FloatPrecision::F32).then(|| ctrl.solution.to_f32());
     // The SCC frame of the entrance field for `dm` (photon noise drawn for `iteration`).
     let frame = |dm: &Array2<f64>, iteration, images: &mut ImageScratch, out: &mut Array2<f64>| {
-        let e = entrance(&s, &amp, &phase, plate, dm)?;
+        let e = entrance(&s, amp, phase, plate, dm)?;
         s.model.image_with_scratch(&e, true, images, out)?;
         add_noise(out, c, s.peak, iteration);
         Result::Ok(())
@@ -216,14 +225,8 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
     for it in 1..=c.control.iterations {
         if it > 1 && c.control.recalibrate {
             // Linearise around the current field: the current DM command on top of what the
-            // first calibration assumed (the aberrations when it used them). Before, the
-            // aberrations were left out here even with `calibrate_with_aberrations`, so the
-            // recalibration linearised around a field the instrument never had.
-            let e0 = if c.control.calibrate_with_aberrations {
-                entrance(&s, &amp, &phase, plate, &dm)?
-            } else {
-                entrance(&s, &zero, &zero, plate, &dm)?
-            };
+            // first calibration knew (`control.calibration`).
+            let e0 = entrance(&s, known_amp, known_phase, plate, &dm)?;
             ctrl.solution = calibrate(c, &s, &ex, e0, &NoProgress)?.0;
             single = single.map(|_| ctrl.solution.to_f32());
         }
@@ -269,12 +272,26 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
         Some(ComplexFields {
             estimate_before: estimate_before.unwrap_or_else(|| estimate_after.clone()),
             estimate_after,
-            field_after: science_field(&s, &entrance(&s, &amp, &phase, plate, &dm)?)?,
+            field_after: science_field(&s, &entrance(&s, amp, phase, plate, &dm)?)?,
         })
     } else {
         None
     };
     let corrected = iterations[1].contrast;
+    let sub_nyquist_after = contrast(&after_first, &s.sub_nyquist, 1.0, est);
+    let (stroke_rms, stroke_peak) = dm_stroke_nm_surface(c, &s, &dm);
+    let nm = c.wavelength_m.get() * 1e9 / (2.0 * std::f64::consts::PI);
+    let inner = 0.5 * c.coronagraph.focal_mask.diameter_lambda_d;
+    let initial_peak = match c.normalisation {
+        Normalisation::Initial => s.peak,
+        Normalisation::Unaberrated => {
+            let initial = SccConfig {
+                normalisation: Normalisation::Initial,
+                ..c.clone()
+            };
+            normalisation_peak(&initial, &s, amp, phase)?
+        }
+    };
     let sb = *s.model.sideband();
     let ((x0, x1), (y0, y1)) = s.dark_hole.ranges();
     let summary = SccSummary {
@@ -282,6 +299,32 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
         raw_contrast_without_plate: raw_no_plate,
         corrected_contrast: corrected,
         gain: raw / corrected,
+        gain_without_plate: raw_no_plate / corrected,
+        paper_comparable_gain: PAPER_COMPARABLE_GAIN.into(),
+        corrected_over_paper: corrected / PAPER_CORRECTED_CONTRAST,
+        normalisation: NormalisationSummary {
+            kind: c.normalisation.name().into(),
+            initial_over_unaberrated: initial_peak / unaberrated_peak,
+        },
+        calibration: CalibrationSummary {
+            model: c.control.calibration.name().into(),
+            static_fraction: c.control.static_fraction,
+            static_phase_rms_nm: weighted_rms(known_phase, &s.pupil) * nm,
+            target_phase_rms_nm: weighted_rms(phase, &s.pupil) * nm,
+        },
+        cost: ControlCost {
+            sub_nyquist_before,
+            sub_nyquist_after,
+            region: format!(
+                "the sub-Nyquist half on the dark hole's side, {inner} to {} lambda/D \
+                 ({} lambda/D removed at each edge)",
+                c.n_actuators as f64 / 2.0,
+                c.dark_hole.edge_lambda_d
+            ),
+            dm_stroke_rms_nm_surface: stroke_rms,
+            dm_stroke_peak_nm_surface: stroke_peak,
+            aberration_band_rms_nm: ab.band_rms_after_zernikes_nm,
+        },
         iterations,
         modes: s.modes.len(),
         modes_kept: ctrl.solution.kept(),

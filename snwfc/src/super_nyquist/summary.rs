@@ -1,6 +1,9 @@
 //! What the super-Nyquist SCC experiment reports (paper section 3, Fig. 6): the raw and
-//! corrected contrasts per iteration in the half dark hole, the dark hole, the reference hole
-//! and its side lobe, the calibration (cache status, timings), and the images of the run.
+//! corrected contrasts per iteration in the half dark hole, both gains (against the raw with
+//! and without the plate: the second is the paper's) and the corrected contrast over the
+//! paper's 1.6e-7, the normalisation, the cost of the control (sub-Nyquist contrast, DM
+//! stroke, the aberrations in the DM band), the dark hole, the reference hole and its side
+//! lobe, the calibration (model, cache status, timings), and the images of the run.
 
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -54,6 +57,57 @@ pub struct SidebandSummary {
     pub limit_d: f64,
 }
 
+/// The paper's corrected contrast (section 3: "in the SCC image it goes down to 1.6e-7").
+pub const PAPER_CORRECTED_CONTRAST: f64 = 1.6e-7;
+
+/// Which gain compares with the paper's "about 5", and why (`summary.json`).
+pub const PAPER_COMPARABLE_GAIN: &str = "gain_without_plate: the paper's raw 7.3e-7 is the \
+    image without the plate (it removes 5 lambda/D around the spot 'to remove brighter \
+    diffraction effects from the spot that are not present in the raw image without a spot')";
+
+/// The contrast normalisation in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NormalisationSummary {
+    /// `initial` (the paper's) or `unaberrated`.
+    pub kind: String,
+    /// The initial peak (aberrations and, when enabled, the plate in) over the unaberrated,
+    /// plate-free one: about `J0(a)^2` (0.974 for the 60 nm plate) times the aberrations'
+    /// Strehl ratio.
+    pub initial_over_unaberrated: f64,
+}
+
+/// The calibration model in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CalibrationSummary {
+    /// `unaberrated`, `static` or `full` (an upper bound).
+    pub model: String,
+    /// `control.static_fraction` (used by `static` only).
+    pub static_fraction: f64,
+    /// rms over the pupil of the calibrated (static) phase, nm of wavefront.
+    pub static_phase_rms_nm: f64,
+    /// rms over the pupil of the target phase, nm of wavefront.
+    pub target_phase_rms_nm: f64,
+}
+
+/// What super-Nyquist control costs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControlCost {
+    /// Contrast in the sub-Nyquist half on the dark hole's side ([`ControlCost::region`])
+    /// before the correction (plate in, if enabled).
+    pub sub_nyquist_before: f64,
+    /// The same after the first iteration.
+    pub sub_nyquist_after: f64,
+    /// The sub-Nyquist region, in words.
+    pub region: String,
+    /// rms of the final DM command over the pupil, nm of surface (wavefront / 2).
+    pub dm_stroke_rms_nm_surface: f64,
+    /// Largest `|command - mean|` over the pupil, nm of surface (wavefront / 2).
+    pub dm_stroke_peak_nm_surface: f64,
+    /// rms of the target phase's DM-band part after the Zernike removal, nm of wavefront (the
+    /// configured rms is set in that band before the removal).
+    pub aberration_band_rms_nm: f64,
+}
+
 /// `summary.json` of `snwfc scc`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SccSummary {
@@ -63,8 +117,21 @@ pub struct SccSummary {
     pub raw_contrast_without_plate: f64,
     /// After the first iteration.
     pub corrected_contrast: f64,
-    /// `raw_contrast / corrected_contrast`.
+    /// `raw_contrast / corrected_contrast` (against the raw with the plate).
     pub gain: f64,
+    /// `raw_contrast_without_plate / corrected_contrast`: the gain comparable with the paper's
+    /// "about 5" ([`SccSummary::paper_comparable_gain`]).
+    pub gain_without_plate: f64,
+    /// Which gain compares with the paper's, and why ([`PAPER_COMPARABLE_GAIN`]).
+    pub paper_comparable_gain: String,
+    /// `corrected_contrast` over the paper's 1.6e-7 ([`PAPER_CORRECTED_CONTRAST`]).
+    pub corrected_over_paper: f64,
+    /// The contrast normalisation.
+    pub normalisation: NormalisationSummary,
+    /// The calibration model.
+    pub calibration: CalibrationSummary,
+    /// What the control costs.
+    pub cost: ControlCost,
     /// Contrast per iteration, iteration 0 = raw.
     pub iterations: Vec<IterationContrast>,
     /// Number of DM modes.
