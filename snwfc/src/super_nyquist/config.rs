@@ -23,13 +23,16 @@ use std::path::PathBuf;
 /// recomputed instead of reused. The test `snwfc/tests/calibration_version.rs` ties it to the
 /// code: it calibrates a small configuration and compares its values with
 /// [`CALIBRATION_FINGERPRINT`], recorded with this version.
-pub const CALIBRATION_VERSION: u32 = 2;
+pub const CALIBRATION_VERSION: u32 = 3;
 
 /// What the calibration of the small test configuration (`configs/scc-small.toml`) gave when
 /// [`CALIBRATION_VERSION`] was set: the sum of its eigenvalues, the Frobenius norm of `S` and a
 /// seeded projection of `S` (the definitions are in `snwfc/tests/calibration_version.rs`).
-pub const CALIBRATION_FINGERPRINT: [f64; 3] =
-    [2.1664033547686262e-10, 27565910.09780021, 897293.968434781];
+pub const CALIBRATION_FINGERPRINT: [f64; 3] = [
+    2.2156853618724975e-10,
+    27661705.423214924,
+    -409450.60051569965,
+];
 
 declare_bounds! {
     /// The bounds of `snwfc scc`'s own numeric fields (the `[coronagraph]` table's are
