@@ -51,7 +51,9 @@ fn one_iteration(seed: u64, reg: Regularisation, weighted: bool) -> Case {
     };
     let peak = model.reference_peak().unwrap();
     let zero = Array2::zeros(phase.dim());
-    // Calibrated without aberrations, as the paper's daytime calibration.
+    // Calibrated around the unaberrated pupil (model (a) of `snwfc scc`'s
+    // `control.calibration`: the calibration knows none of the aberrations; a daytime
+    // calibration on an instrument would see its static part, `snwfc scc`'s default).
     let lr = LinearResponse::new(&model, &ex, model.entrance()).unwrap();
     let im = lr.interaction_matrix(&modes, amp, &|| ()).unwrap();
     let ctrl = Calibration {

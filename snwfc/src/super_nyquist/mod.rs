@@ -13,22 +13,32 @@
 //! - "40 nm rms" is the rms of the screen's DM-band part (`rms_band = "dm"`, the first author's
 //!   normalisation); the first 21 Noll Zernikes are removed by least squares over the pupil
 //!   (the clean equivalent of the paper's fit on images); the amplitude screen is not.
-//! - The interaction matrix is calibrated around the entrance field with the plate **and the
-//!   static aberrations** (`calibrate_with_aberrations = true`, the default): a daytime
-//!   calibration on the instrument sees its static aberrations, and the SCC reference is
-//!   starlight diffracted by the focal mask, which the aberrations change (paper-notes.md). At
-//!   the paper's size the unaberrated calibration gains about 2x, the aberrated one about 3x
-//!   (seed 1). `false` calibrates around the unaberrated pupil with the plate.
+//! - The interaction matrix is linearised around the entrance field with the plate and the
+//!   part of the aberrations the calibration knows (`control.calibration`): `static` (the
+//!   default) splits each screen into a static part of `static_fraction` of its power
+//!   (calibrated: a daytime calibration sees the instrument's static aberrations, and the SCC
+//!   reference is starlight diffracted by the focal mask, which they change) and an
+//!   independent uncalibrated residual (the AO residual and the drift the paper's 40 nm also
+//!   stands for); `unaberrated` knows none of them, `full` the exact target screen (an upper
+//!   bound). The README's models table gives each over seeds 1-8.
 //! - The control region leaves out the plate's spot (`spot_exclusion_lambda_d`, as the contrast
 //!   does) and the modes whose copy falls there; without the plate, the modes inside the mask.
-//! - Contrast: the science image with the reference hole closed, normalised to the peak of the
-//!   unaberrated image without the focal mask (apodizer and stop in place, hole closed); the
-//!   robust std is Tukey's biweight (IDL `ROBUST_SIGMA`) by default, `"mad"` otherwise.
-//!   Both readings of the paper's "raw contrast" are reported: with the plate (the headline)
-//!   and the same region without the plate.
+//! - Contrast: the science image with the reference hole closed, normalised to the paper's
+//!   "peak value in the initial non-coronagraphic image" (`normalisation = "initial"`): the
+//!   initial entrance field (aberrations and plate in, DM flat) without the focal mask
+//!   (apodizer and stop in place, hole closed), `J0(a)^2 = 0.974` of the unaberrated peak for
+//!   the plate times the aberrations' Strehl ratio; `"unaberrated"` divides by the unaberrated,
+//!   plate-free peak instead. The robust std is Tukey's biweight (IDL `ROBUST_SIGMA`) by
+//!   default, `"mad"` otherwise. Both readings of the paper's "raw contrast" are reported, with
+//!   the plate and the same region without it, and both gains: the one against the raw without
+//!   the plate is the paper's (it removes 5 lambda/D around the spot "to remove brighter
+//!   diffraction effects from the spot that are not present in the raw image without a spot").
+//! - The cost of the control: the contrast of the sub-Nyquist half on the dark hole's side
+//!   before and after, the DM stroke (nm of surface) and the phase rms left in the DM band
+//!   after the Zernike removal.
 //! - The least squares: Tikhonov with `alpha = 1e-3` of the largest eigenvalue of `R^T R` (the
-//!   default: gain 3.9 at seed 1), or truncated eigenvalues below `rcond` of the largest
-//!   (Gerard's `pinv(rcond=1e-4)`: gain 3.0 at seed 1).
+//!   default), or truncated eigenvalues below `rcond` of the largest (Gerard's
+//!   `pinv(rcond=1e-4)`); the README's per-seed table gives both.
 
 mod config;
 mod physics;
