@@ -152,13 +152,30 @@ fn regression_pin_scc_seed_1() {
     let t = &fast().scc;
     let s = &t.seeds[0].summary;
     assert_eq!(t.seeds[0].config.aberrations.seed, 1);
-    assert_eq!(sci(s.raw_contrast, 2), "1.64e-6");
-    assert_eq!(sci(s.raw_contrast_without_plate, 2), "8.21e-7");
-    assert_eq!(sci(s.corrected_contrast, 2), "4.24e-7");
-    assert_eq!(fixed(s.gain, 2), "3.88");
-    assert_eq!(fixed(t.truncated[0].summary.gain, 2), "3.04");
+    // Normalised to the initial non-coronagraphic peak, calibrated around the static half of
+    // the aberrations (the defaults since issue 15).
+    assert_eq!(s.normalisation.kind, "initial");
+    assert_eq!(s.calibration.model, "static");
+    assert_eq!(sci(s.raw_contrast, 2), "1.74e-6");
+    assert_eq!(sci(s.raw_contrast_without_plate, 2), "8.66e-7");
+    assert_eq!(sci(s.corrected_contrast, 2), "4.14e-7");
+    assert_eq!(fixed(s.gain, 2), "4.19");
+    assert_eq!(fixed(s.gain_without_plate, 2), "2.09");
+    assert_eq!(fixed(t.truncated[0].summary.gain, 2), "3.57");
     assert_eq!(
         (s.modes, s.dark_hole.pixels, s.dark_hole.scored_pixels),
         (944, 7490, 6182)
     );
+}
+
+#[test]
+fn regression_pin_scc_seed_1_normalisation_and_cost() {
+    let s = &fast().scc.seeds[0].summary;
+    assert_eq!(fixed(s.normalisation.initial_over_unaberrated, 4), "0.9473");
+    assert_eq!(sci(s.cost.sub_nyquist_before, 2), "1.23e-5");
+    assert_eq!(sci(s.cost.sub_nyquist_after, 2), "7.54e-5");
+    assert_eq!(fixed(s.cost.dm_stroke_rms_nm_surface, 1), "59.1");
+    assert_eq!(fixed(s.cost.dm_stroke_peak_nm_surface, 1), "421.1");
+    assert_eq!(fixed(s.cost.aberration_band_rms_nm, 1), "30.2");
+    assert_eq!(fixed(s.sideband.reach_d, 3), "2.023");
 }
