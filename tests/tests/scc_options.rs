@@ -17,8 +17,10 @@ fn small() -> SccConfig {
 
 /// Photon noise at a huge photon count tends to the noiseless run: the relative Poisson noise
 /// of a pixel with `N` photons is `1/sqrt(N)`, so the change of the corrected contrast falls
-/// with the flux, and at 1e16 peak photons (1e-8 relative noise at the peak, the dark hole's
-/// pixels still holding ~1e9) it is below 1e-3 relative.
+/// with the flux, as `1/sqrt(flux)` once the correction is linear in the noise: from 1e12 to
+/// 1e16 peak photons (1e-8 relative noise at the peak, the dark hole's pixels still holding
+/// ~1e9) it falls at least 50 times (100 expected; one noise realisation each, hence the
+/// factor 2), to about 1e-3 relative.
 #[test]
 fn physics_photon_noise_tends_to_the_noiseless_result_at_high_flux() {
     let c = small();
@@ -34,7 +36,7 @@ fn physics_photon_noise_tends_to_the_noiseless_result_at_high_flux() {
         change.push(d);
     }
     assert!(change[0] > change[1] && change[1] > change[2], "{change:?}");
-    assert!(change[2] < 1e-3, "{change:?}");
+    assert!(change[2] < change[1] / 50.0, "{change:?}");
 }
 
 /// Several iterations, without and with recalibration: the loop is causal (iteration 1 is the

@@ -15,6 +15,9 @@ use optics_core::RobustStd;
 use scc::cache::CacheKey;
 use scc::Regularisation;
 use serde::{Deserialize, Serialize};
+
+pub use super::calibration_model::CalibrationModel;
+pub use super::normalisation::Normalisation;
 use std::path::PathBuf;
 
 /// Version of the calibration's bytes (the cache key's second input, with
@@ -133,61 +136,6 @@ pub enum Weighting {
     None,
     /// `1 / |A_ref|`.
     Reference,
-}
-
-/// The contrast normalisation: the peak of a non-coronagraphic image (focal mask removed,
-/// reference hole closed, apodizer and stop in place).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Normalisation {
-    /// The paper's "peak value in the initial non-coronagraphic image" (section 3): the
-    /// initial entrance field, aberrations and (when enabled) the plate in, DM flat. The plate
-    /// takes `1 - J0(a)^2` of the peak into its spots (2.6% at 60 nm) and the aberrations'
-    /// Strehl the rest (the default).
-    #[default]
-    Initial,
-    /// The unaberrated, plate-free pupil (before the paper's normalisation was followed).
-    Unaberrated,
-}
-
-impl Normalisation {
-    /// The config's spelling.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Initial => "initial",
-            Self::Unaberrated => "unaberrated",
-        }
-    }
-}
-
-/// The field the interaction matrix is linearised around (plate in, DM flat): what the
-/// instrument knows of its aberrations when it calibrates (paper section 3: "could be
-/// implemented on an instrument during daytime calibrations").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CalibrationModel {
-    /// (a) Around the unaberrated pupil: the calibration knows nothing of the aberrations.
-    Unaberrated,
-    /// (b) Around the static part of the aberrations only (`control.static_fraction` of the
-    /// phase and amplitude screens' power, the rest an uncalibrated residual): a daytime
-    /// calibration sees the instrument's static aberrations, not the AO residual or the drift
-    /// that the night adds. The default, the most defensible physical reading.
-    #[default]
-    Static,
-    /// (c) Around the full target aberrations: an upper bound (no instrument knows its AO
-    /// residual when it calibrates).
-    Full,
-}
-
-impl CalibrationModel {
-    /// The config's spelling.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Unaberrated => "unaberrated",
-            Self::Static => "static",
-            Self::Full => "full",
-        }
-    }
 }
 
 /// Configuration of `snwfc scc` (defaults: the paper's section 3).

@@ -40,7 +40,9 @@
 //!   default), or truncated eigenvalues below `rcond` of the largest (Gerard's
 //!   `pinv(rcond=1e-4)`); the README's per-seed table gives both.
 
+mod calibration_model;
 mod config;
+mod normalisation;
 mod physics;
 mod run;
 mod summary;
