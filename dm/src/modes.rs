@@ -18,6 +18,13 @@
 //! sine and cosine of one frequency give both quadratures of the field at `+f`: the set
 //! controls amplitude and phase in the half dark hole `f . d > 0` (and its mirror image).
 //!
+//! **The DM's own Nyquist square.** A DM of `N_act` actuators across makes frequencies with
+//! `|fx| < N_act/2` and `|fy| < N_act/2` along *its* axes (the grid's x and y), whatever the
+//! half plane's direction: for a direction that is not a multiple of 90 deg the rotated set's
+//! corners fall outside that square (up to `N_act/2 sqrt(2)` cycles per D along an axis,
+//! 21.9 for 31 of a 32-actuator DM at 45 deg), and [`FourierModeSet::half_nyquist`] leaves
+//! them out. For the axis-aligned directions every mode is inside and the set is unchanged.
+//!
 //! These are Fourier modes of a perfect DM (no influence functions or fitting error, as the
 //! paper's simulation); the DM command is `sum_m c_m a phi_m` with `a` the mode amplitude.
 
@@ -102,7 +109,9 @@ impl FourierModeSet {
     /// The half-Nyquist set of a DM with `n_act` actuators across (2 to 256), for the half
     /// plane in the direction `direction_deg` (degrees, counter-clockwise from +x), on a grid of
     /// frequencies offset by `offset` cycles per D (in `[0, 1)`; 0.5 in the paper). Modes are
-    /// ordered by frequency (`p` outer, `q` inner), the sine before the cosine of each.
+    /// ordered by frequency (`p` outer, `q` inner), the sine before the cosine of each; the
+    /// frequencies outside the DM's own Nyquist square (`|fx|, |fy| < n_act / 2`, module docs)
+    /// are left out.
     pub fn half_nyquist(n_act: usize, direction_deg: f64, offset: f64) -> Result<Self> {
         if !(2..=256).contains(&n_act) {
             return Err(ParamError::new("n_act", n_act, "2 to 256 actuators across").into());
@@ -131,10 +140,16 @@ impl FourierModeSet {
             .filter(|q| *q > -half && *q < half)
             .collect();
         let mut modes = Vec::with_capacity(2 * along.len() * across.len());
+        // The DM's Nyquist square in its own axes; the tolerance absorbs the rounding of the
+        // rotation at multiples of 90 deg (cos 90 deg = 6e-17), where every mode is inside.
+        let inside = |f: f64| f.abs() < half - 1e-9;
         for p in &along {
             for q in &across {
                 let fx = p * c - q * s;
                 let fy = p * s + q * c;
+                if !(inside(fx) && inside(fy)) {
+                    continue;
+                }
                 for quadrature in [Quadrature::Sin, Quadrature::Cos] {
                     modes.push(FourierMode { fx, fy, quadrature });
                 }
@@ -270,6 +285,40 @@ mod tests {
         let set = FourierModeSet::half_nyquist(8, 90.0, 0.5).unwrap();
         assert_eq!(set.len(), 2 * 4 * 8);
         assert!(set.modes().iter().all(|m| m.fy > 0.0));
+    }
+
+    #[test]
+    fn rotated_sets_stay_inside_the_dms_nyquist_square() {
+        // At 30 deg the rotated half-Nyquist square reaches 15.5 (cos 30 + sin 30) = 21.2
+        // cycles per D along x; the DM makes at most N/2 = 16 along either of its axes.
+        for angle in [30.0, 45.0, 131.0] {
+            let set = FourierModeSet::half_nyquist(32, angle, 0.5).unwrap();
+            assert!(set.len() < 1024 && !set.is_empty(), "{angle}: {}", set.len());
+            assert!(
+                set.modes()
+                    .iter()
+                    .all(|m| m.fx.abs() < 16.0 && m.fy.abs() < 16.0),
+                "{angle}"
+            );
+            // Every kept frequency is in the half plane of the direction.
+            let (c, s) = (angle.to_radians().cos(), angle.to_radians().sin());
+            assert!(set.modes().iter().all(|m| m.fx * c + m.fy * s > 0.0));
+            // And nothing the DM can make on the rotated lattice is missing: a brute-force
+            // count of the lattice points inside the square (each a sine and a cosine).
+            let mut count = 0;
+            for i in 0..16 {
+                for j in 0..32 {
+                    let (p, q) = (i as f64 + 0.5, j as f64 - 15.5);
+                    let (fx, fy) = (p * c - q * s, p * s + q * c);
+                    count += 2 * usize::from(fx.abs() < 16.0 && fy.abs() < 16.0);
+                }
+            }
+            assert_eq!(set.len(), count, "{angle}");
+        }
+        // Axis-aligned directions keep the whole set.
+        for angle in [0.0, 90.0, 180.0, 270.0] {
+            assert_eq!(FourierModeSet::half_nyquist(32, angle, 0.5).unwrap().len(), 1024);
+        }
     }
 
     #[test]
