@@ -3,7 +3,7 @@
 //! Deformable mirrors: the sine waves of the paper's eq. 5 and sets of them as phase elements
 //! ([`sine`]); Fourier sine/cosine mode sets for the SCC interaction matrix ([`modes`]); actuator
 //! DMs with influence functions, such as the 11x11 ALPAO DM97 of the lab and a 32x32 DM
-//! ([`actuator`]). Each is also a wavelength-aware phase element with an adjoint ([`opd`]).
+//! ([`actuator`]), and the Fourier modes as such a DM samples them ([`actuator_modes`]). Each is also a wavelength-aware phase element with an adjoint ([`opd`]).
 //!
 //! ```
 //! use dm::{SineWave, SineWaveSet, Origin};
@@ -19,12 +19,14 @@
 //! A reflective DM surface `s` (metres) gives the wavefront phase `4 pi s / lambda`.
 
 pub mod actuator;
+pub mod actuator_modes;
 pub mod error;
 pub mod modes;
 pub mod opd;
 pub mod sine;
 pub mod synthesis;
 
+pub use actuator_modes::{ActuatorModes, CommandSynthesis};
 pub use actuator::{fit_sines, ActuatorDm, ActuatorDmConfig, SineFit, StrokePolicy, StrokeReport};
 pub use error::{Error, Result};
 pub use sine::{Origin, SineWave, SineWaveSet};

@@ -68,7 +68,6 @@ pub struct LinearResponse<'a> {
 /// Per-thread buffers of [`LinearResponse`].
 pub struct ResponseScratch {
     lyot: LyotScratch,
-    entrance: Array2<Complex64>,
     x: Vec<Complex64>,
     y: Vec<Complex64>,
     fft: Fft2Scratch,
@@ -137,10 +136,8 @@ impl<'a> LinearResponse<'a> {
     /// Buffers for [`LinearResponse::response`].
     pub fn make_scratch(&self) -> ResponseScratch {
         let f = self.fft.n();
-        let p = self.model.grid().n();
         ResponseScratch {
             lyot: self.model.make_scratch(),
-            entrance: Array2::zeros((p, p)),
             x: vec![Complex64::default(); f * f],
             y: vec![Complex64::default(); f * f],
             fft: self.fft.make_scratch(),
@@ -194,47 +191,97 @@ impl<'a> LinearResponse<'a> {
         amplitude_rad: f64,
         progress: &(dyn Fn() + Sync),
     ) -> Result<InteractionMatrix> {
-        check_amplitude(amplitude_rad)?;
-        let npix = self.extractor.pixels().len();
-        let rows = 2 * npix;
-        let mut im = InteractionMatrix::zeros(rows, modes.len())?;
         let grid = *self.model.grid();
-        let results: Vec<Result<()>> = im
-            .responses_mut()
-            .par_chunks_mut(rows)
-            .zip(modes.modes().par_iter())
-            .map_init(
-                || self.make_scratch(),
-                |s, (col, mode)| {
-                    let ex = mode.exponentials(&grid, true);
-                    let ey = mode.exponentials(&grid, false);
-                    let i_amp = Complex64::new(0.0, amplitude_rad);
-                    for ((r, c), d) in s.entrance.indexed_iter_mut() {
-                        let z = ey[r] * ex[c];
-                        let phi = match mode.quadrature {
-                            Quadrature::Sin => z.im,
-                            Quadrature::Cos => z.re,
-                        };
-                        *d = self.e0[[r, c]] * i_amp * phi;
-                    }
-                    let de = std::mem::take(&mut s.entrance);
-                    let out = self.response(&de, s).map(|v| {
-                        for (k, z) in v.iter().enumerate() {
-                            col[k] = z.re;
-                            col[npix + k] = z.im;
-                        }
-                    });
-                    s.entrance = de;
-                    progress();
-                    out
-                },
-            )
-            .collect();
-        for r in results {
-            r?;
-        }
-        Ok(im)
+        let phase_of = |m: usize, phi: &mut Array2<f64>| {
+            let mode = &modes.modes()[m];
+            let ex = mode.exponentials(&grid, true);
+            let ey = mode.exponentials(&grid, false);
+            for ((r, c), v) in phi.indexed_iter_mut() {
+                let z = ey[r] * ex[c];
+                *v = match mode.quadrature {
+                    Quadrature::Sin => z.im,
+                    Quadrature::Cos => z.re,
+                };
+            }
+        };
+        self.interaction_matrix_of_phases(modes.len(), amplitude_rad, &phase_of, progress)
     }
+
+    /// The interaction matrix of `count` DM modes given as phase maps: `phase_of(m, phi)`
+    /// writes mode `m`'s unit phase on the entrance grid (e.g. a Fourier mode as an actuator
+    /// DM makes it); in parallel over modes, `progress` once per mode.
+    pub fn interaction_matrix_of_phases(
+        &self,
+        count: usize,
+        amplitude_rad: f64,
+        phase_of: &(dyn Fn(usize, &mut Array2<f64>) + Sync),
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<InteractionMatrix> {
+        let npix = self.extractor.pixels().len();
+        let respond = |de: &Array2<Complex64>, s: &mut ResponseScratch, col: &mut [f64]| {
+            let v = self.response(de, s)?;
+            for (k, z) in v.iter().enumerate() {
+                col[k] = z.re;
+                col[npix + k] = z.im;
+            }
+            Ok(())
+        };
+        interaction_matrix_of_maps(
+            &self.e0,
+            2 * npix,
+            count,
+            amplitude_rad,
+            &|| self.make_scratch(),
+            phase_of,
+            &respond,
+            progress,
+        )
+    }
+}
+
+/// The interaction matrix of any sensor linear in the entrance field: column `m` is
+/// `respond(i a phi_m E0)` (`rows` values) with `phi_m` from `phase_of(m, phi)` on the
+/// entrance grid, `E0 = e0` and `a = amplitude_rad` (the first-order change of
+/// `E0 exp(i a phi_m)`, exact for a linear sensor: the SCC's `I-` through [`LinearResponse`],
+/// the true field through [`crate::perfect::TrueField`]). In parallel over modes, each thread
+/// with its own `make_scratch()`; `progress` is called once per mode.
+#[allow(clippy::too_many_arguments)]
+pub fn interaction_matrix_of_maps<S: Send>(
+    e0: &Array2<Complex64>,
+    rows: usize,
+    count: usize,
+    amplitude_rad: f64,
+    make_scratch: &(dyn Fn() -> S + Sync),
+    phase_of: &(dyn Fn(usize, &mut Array2<f64>) + Sync),
+    respond: &(dyn Fn(&Array2<Complex64>, &mut S, &mut [f64]) -> Result<()> + Sync),
+    progress: &(dyn Fn() + Sync),
+) -> Result<InteractionMatrix> {
+    check_amplitude(amplitude_rad)?;
+    let mut im = InteractionMatrix::zeros(rows, count)?;
+    let dim = e0.dim();
+    let i_amp = Complex64::new(0.0, amplitude_rad);
+    let results: Vec<Result<()>> = im
+        .responses_mut()
+        .par_chunks_mut(rows)
+        .enumerate()
+        .map_init(
+            || (make_scratch(), Array2::zeros(dim), Array2::zeros(dim)),
+            |(s, phi, de), (m, col)| {
+                phase_of(m, phi);
+                ndarray::Zip::from(&mut *de)
+                    .and(e0)
+                    .and(&*phi)
+                    .for_each(|d, e, p| *d = e * i_amp * *p);
+                let out = respond(de, s, col);
+                progress();
+                out
+            },
+        )
+        .collect();
+    for r in results {
+        r?;
+    }
+    Ok(im)
 }
 
 fn check_amplitude(a: f64) -> Result<()> {

@@ -13,6 +13,8 @@
 //! - [`calibration`]: the interaction matrix of sine/cosine DM modes by the exact linear
 //!   response, its regularised least squares (the `control` crate's, through faer), the
 //!   correction;
+//! - [`perfect`]: the perfect estimator of the error budget, the true science field at the
+//!   dark-hole pixels in place of `I-`;
 //! - [`cache`]: the calibration saved keyed by a BLAKE3 of the configuration, verified by a
 //!   checksum of its contents.
 //!
@@ -50,6 +52,7 @@ pub mod fourier;
 pub mod geometry;
 pub mod model;
 pub mod operator;
+pub mod perfect;
 pub mod region;
 
 pub use cache::{CacheKey, CacheStatus};
@@ -65,4 +68,5 @@ pub use extract::{Extractor, MeasureScratch};
 pub use geometry::{ReferenceHole, SidebandReport};
 pub use model::{classical_lyot, ImageScratch, SccCoronagraph, SccModel};
 pub use operator::SccOperatorScratch;
+pub use perfect::{TrueField, TrueFieldScratch};
 pub use region::{contrast, mean_contrast, HalfDarkHole, Region};

@@ -6,6 +6,7 @@
 //! - [`aplc`]: the GPI pupil and APLC of section 3, with the aberrations of seeds 1-4;
 //! - [`scc`]: super-Nyquist control with the SCC (section 3, Fig. 6) for seeds 1-4 under both
 //!   regularisations, its geometry, and the variants the README quotes.
+//! - [`budget`]: the error budget of the SCC's corrected dark hole (full run only).
 //!
 //! [`Options::fast`] runs the subset that fits CI (everything at the paper's size except the SCC
 //! seeds 2-4 and the SCC variants). [`Reproduction::tables`] gives the README's tables, each
@@ -22,6 +23,7 @@
 //! ```
 
 pub mod aplc;
+pub mod budget;
 pub mod lab;
 pub mod markdown;
 pub mod scc;
@@ -47,7 +49,7 @@ pub fn step_count(opts: &Options) -> usize {
     let scc = if opts.fast {
         2
     } else {
-        2 * scc::SEEDS.len() + scc::variants().len()
+        2 * scc::SEEDS.len() + scc::variants().len() + budget::step_count()
     };
     table1::configs().len() + 2 + 1 + scc
 }
@@ -66,6 +68,8 @@ pub struct Reproduction {
     pub aplc: aplc::AplcTable,
     /// The SCC.
     pub scc: scc::SccTable,
+    /// The SCC's error budget (full run only).
+    pub budget: Option<budget::Budget>,
     /// Wall time of the whole reproduction, s.
     pub runtime_s: f64,
 }
@@ -86,6 +90,7 @@ impl Reproduction {
         if !v.rows.is_empty() {
             t.push(v);
         }
+        t.extend(self.budget.as_ref().map(budget::table));
         t
     }
 
@@ -108,12 +113,16 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let lab = lab::run(progress)?;
     let aplc = aplc::run(progress)?;
     let scc = scc::run(opts.fast, &opts.cache_dir, progress)?;
+    let budget = (!opts.fast)
+        .then(|| budget::run(&opts.cache_dir, progress))
+        .transpose()?;
     Ok(Reproduction {
         fast: opts.fast,
         table1,
         lab,
         aplc,
         scc,
+        budget,
         runtime_s: t0.elapsed().as_secs_f64(),
     })
 }

@@ -166,6 +166,51 @@ pub struct SccConfig {
     pub cache: CacheConfig,
     /// Sweeps printed as tables (empty: none).
     pub sweep: SweepConfig,
+    /// The focal-field estimator of the correction: `scc` (`I-`, the paper's; default) or
+    /// `perfect` (the true science field at the dark-hole pixels, the error budget's floor of
+    /// the controller and the DM basis). Left out of the serialised config when `scc`.
+    #[serde(skip_serializing_if = "FieldEstimator::is_scc")]
+    pub field_estimator: FieldEstimator,
+    /// The DM that makes the modes: `fourier` (the paper's perfect synthesiser; default) or
+    /// `actuator` (an `n_actuators x n_actuators` DM with Gaussian influence functions of
+    /// coupling 0.3 sampling each mode: its replicas at `n_actuators + k` cycles per D land in
+    /// the super-Nyquist hole). Left out of the serialised config when `fourier`.
+    #[serde(skip_serializing_if = "DmKind::is_fourier")]
+    pub dm: DmKind,
+}
+
+/// The focal-field estimator of the correction ([`SccConfig::field_estimator`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FieldEstimator {
+    /// The SCC's `I-` (paper eq. 1-3).
+    #[default]
+    Scc,
+    /// The true science field at the dark-hole pixels ([`scc::TrueField`]).
+    Perfect,
+}
+
+impl FieldEstimator {
+    fn is_scc(&self) -> bool {
+        *self == Self::Scc
+    }
+}
+
+/// The DM that makes the modes ([`SccConfig::dm`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DmKind {
+    /// Every sine and cosine exactly ([`dm::ModeSynthesis`]).
+    #[default]
+    Fourier,
+    /// The modes sampled at the actuators of a Gaussian-influence DM ([`dm::ActuatorModes`]).
+    Actuator,
+}
+
+impl DmKind {
+    fn is_fourier(&self) -> bool {
+        *self == Self::Fourier
+    }
 }
 
 /// The reference hole.
@@ -307,6 +352,8 @@ impl Default for SccConfig {
             contrast_estimator: ContrastEstimator::Biweight,
             cache: CacheConfig::default(),
             sweep: SweepConfig::default(),
+            field_estimator: FieldEstimator::Scc,
+            dm: DmKind::Fourier,
         }
     }
 }

@@ -30,6 +30,7 @@
 //!   default: gain 3.9 at seed 1), or truncated eigenvalues below `rcond` of the largest
 //!   (Gerard's `pinv(rcond=1e-4)`: gain 3.0 at seed 1).
 
+pub mod budget;
 mod config;
 mod physics;
 mod run;
@@ -37,7 +38,7 @@ mod summary;
 
 pub use config::{
     AberrationConfig, CacheConfig, ContrastEstimator, ControlConfig, DarkHoleConfig, DarkHoleSide,
-    HoleConfig, PhotonNoiseConfig, PlateConfig, RegularisationChoice, SccConfig, SweepConfig,
+    DmKind, FieldEstimator, HoleConfig, PhotonNoiseConfig, PlateConfig, RegularisationChoice, SccConfig, SweepConfig,
     Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
 };
 pub use physics::{aberrations, pupil_optics, science_image, setup, Setup};

@@ -5,10 +5,12 @@
 //! image, photon noise on the SCC frame, and the calibration (interaction matrix and
 //! least-squares solution).
 
-use super::config::{DarkHoleSide, SccConfig, Weighting};
+use super::config::{DarkHoleSide, DmKind, FieldEstimator, SccConfig, Weighting};
 use crate::error::Result;
 use crate::progress::Progress;
-use dm::{FourierModeSet, Origin, SineWave, SineWaveSet};
+use dm::{
+    ActuatorModes, CommandSynthesis, FourierModeSet, ModeSynthesis, Origin, SineWave, SineWaveSet,
+};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::screens::PowerLawScreen;
@@ -18,7 +20,7 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::{
     reference_weights, Extractor, HalfDarkHole, ImageScratch, LinearResponse, Method,
-    Reconstructor, ReferenceHole, Region, SccModel,
+    Reconstructor, ReferenceHole, Region, SccModel, TrueField,
 };
 use std::time::Instant;
 
@@ -206,7 +208,9 @@ pub(crate) fn entrance(
         .into_field())
 }
 
-/// Calibrates around `e0` (interaction matrix and solution).
+/// Calibrates around `e0` (interaction matrix and solution): the response of the configured
+/// estimator (`I-`, or the true field: [`SccConfig::field_estimator`]) to each mode as the
+/// configured DM makes it ([`SccConfig::dm`]).
 pub(crate) fn calibrate(
     c: &SccConfig,
     s: &Setup,
@@ -216,12 +220,27 @@ pub(crate) fn calibrate(
 ) -> Result<(Reconstructor, f64)> {
     progress.start("calibration", s.modes.len() as u64);
     let t = Instant::now();
-    let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
-    let im = lr.interaction_matrix(
-        &s.modes,
-        c.phase_rad(c.control.reference_amplitude_nm),
-        &|| progress.tick(),
-    )?;
+    let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
+    let tick = || progress.tick();
+    let actuator = command_synthesis(c, s)?;
+    let grid = *s.model.grid();
+    let phase_of = |m: usize, phi: &mut Array2<f64>| match &actuator {
+        CommandSynthesis::Actuator(a) => a.mode_phase_into(m, phi),
+        CommandSynthesis::Fourier(_) => phi.assign(&s.modes.modes()[m].phase_map(&grid)),
+    };
+    let n = s.modes.len();
+    let im = match (c.field_estimator, &actuator) {
+        (FieldEstimator::Scc, CommandSynthesis::Fourier(_)) => {
+            let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
+            lr.interaction_matrix(&s.modes, amplitude, &tick)?
+        }
+        (FieldEstimator::Scc, CommandSynthesis::Actuator(_)) => {
+            let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
+            lr.interaction_matrix_of_phases(n, amplitude, &phase_of, &tick)?
+        }
+        (FieldEstimator::Perfect, _) => TrueField::new(&s.model, ex.pixels())?
+            .interaction_matrix(&s.model, &e0, n, amplitude, &phase_of, &tick)?,
+    };
     let rate = s.modes.len() as f64 / t.elapsed().as_secs_f64().max(1e-9);
     let sol = if c.control.weighting == Weighting::Reference {
         let a_ref = s.model.reference_field(&e0, ex.pixels())?;
@@ -237,6 +256,21 @@ pub(crate) fn calibrate(
             .map_err(scc::Error::from)?
     };
     Ok((sol, rate))
+}
+
+/// The DM of the configuration ([`SccConfig::dm`]) for the setup's modes.
+pub(crate) fn command_synthesis(c: &SccConfig, s: &Setup) -> Result<CommandSynthesis> {
+    let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
+    let grid = s.model.grid();
+    Ok(match c.dm {
+        DmKind::Fourier => CommandSynthesis::Fourier(ModeSynthesis::new(&s.modes, grid, amplitude)),
+        DmKind::Actuator => CommandSynthesis::Actuator(ActuatorModes::new(
+            &s.modes,
+            grid,
+            amplitude,
+            dm::actuator_modes::DEFAULT_COUPLING,
+        )?),
+    })
 }
 
 /// Adds photon noise (Poisson, Gaussian above 1e7 photons) to `image` in place when it is

@@ -2,7 +2,7 @@
 //! each iteration's SCC frame, `I-` extraction, least-squares coefficients and DM command, and
 //! the corrected science image; progress is reported per calibrated mode.
 
-use super::config::SccConfig;
+use super::config::{FieldEstimator, SccConfig};
 use super::physics::{
     aberrations, add_noise, calibrate, entrance, science_image_with, setup, Setup,
 };
@@ -16,7 +16,9 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{ensure_finite, Grid};
 use scc::cache::{self, CacheStatus};
+use dm::CommandSynthesis;
 use scc::{contrast, Calibration, Extractor, ImageScratch, ModeSynthesis};
+use scc::{TrueField, TrueFieldScratch};
 use std::time::Instant;
 
 pub use crate::progress::{NoProgress, Progress};
@@ -29,7 +31,7 @@ pub use crate::progress::{NoProgress, Progress};
 /// simulated frame; it is public so that a frame from elsewhere (a camera, or a test injecting
 /// non-finite values) takes the same path.
 pub struct CorrectionStep {
-    synthesis: ModeSynthesis,
+    synthesis: CommandSynthesis,
     synthesis_scratch: (Vec<f64>, Vec<f64>),
     measure_scratch: scc::MeasureScratch,
     y: Vec<f64>,
@@ -41,6 +43,17 @@ impl CorrectionStep {
     /// Buffers for `extractor`'s measurements and `controller`'s modes on the entrance `grid`.
     pub fn new(extractor: &Extractor, controller: &Calibration, grid: &Grid) -> Self {
         let synthesis = ModeSynthesis::new(&controller.modes, grid, controller.amplitude_rad);
+        Self::with_dm(extractor, controller, grid, CommandSynthesis::Fourier(synthesis))
+    }
+
+    /// [`CorrectionStep::new`] with the DM `synthesis` (e.g. an actuator DM's) making the
+    /// command.
+    pub fn with_dm(
+        extractor: &Extractor,
+        controller: &Calibration,
+        grid: &Grid,
+        synthesis: CommandSynthesis,
+    ) -> Self {
         Self {
             synthesis_scratch: synthesis.make_scratch(),
             synthesis,
@@ -63,6 +76,36 @@ impl CorrectionStep {
         dm: &mut Array2<f64>,
     ) -> Result<()> {
         self.measure(extractor, frame)?;
+        self.correct(controller, gain, single, dm)
+    }
+
+    /// [`CorrectionStep::apply`] with the perfect estimator: the true science field of
+    /// `entrance` at the dark-hole pixels in place of `I-` from a frame.
+    #[allow(clippy::too_many_arguments)]
+    pub fn apply_true_field(
+        &mut self,
+        truth: &TrueField,
+        scratch: &mut TrueFieldScratch,
+        model: &scc::SccModel,
+        entrance: &Array2<Complex64>,
+        controller: &Calibration,
+        gain: f64,
+        single: Option<&scc::ReconstructorF32>,
+        dm: &mut Array2<f64>,
+    ) -> Result<()> {
+        truth.measure(model, entrance, scratch, &mut self.y)?;
+        ensure_finite("true-field measurement", &self.y[..])?;
+        self.correct(controller, gain, single, dm)
+    }
+
+    /// Least squares and DM command from the last measurement.
+    fn correct(
+        &mut self,
+        controller: &Calibration,
+        gain: f64,
+        single: Option<&scc::ReconstructorF32>,
+        dm: &mut Array2<f64>,
+    ) -> Result<()> {
         controller.coefficients_into(&self.y, gain, single, &mut self.coefficients)?;
         ensure_finite("DM coefficients", &self.coefficients[..])?;
         self.synthesis.phase_into(
@@ -199,7 +242,14 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
     let mut after = before.clone();
     let mut after_first = before.clone();
     // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
-    let mut step = CorrectionStep::new(&ex, &ctrl, s.model.grid());
+    let dm_synthesis = super::physics::command_synthesis(c, &s)?;
+    let mut step = CorrectionStep::with_dm(&ex, &ctrl, s.model.grid(), dm_synthesis);
+    // The perfect estimator (`field_estimator = "perfect"`): the true field at the pixels.
+    let truth = match c.field_estimator {
+        FieldEstimator::Perfect => Some(TrueField::new(&s.model, ex.pixels())?),
+        FieldEstimator::Scc => None,
+    };
+    let mut truth_scratch = truth.as_ref().map(|t| t.make_scratch(&s.model));
     let mut step_times = Vec::with_capacity(c.control.iterations);
     // The SCC frame and the image buffers, made once and reused by every iteration.
     let mut images = s.model.make_image_scratch();
@@ -233,14 +283,20 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
         let frame_s = tf.elapsed().as_secs_f64();
         // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
-        step.apply(
-            &ex,
-            &ctrl,
-            c.control.gain,
-            single.as_ref(),
-            &scc_image,
-            &mut dm,
-        )?;
+        if let (Some(t), Some(ts)) = (&truth, truth_scratch.as_mut()) {
+            let e = entrance(&s, &amp, &phase, plate, &dm)?;
+            let gain = c.control.gain;
+            step.apply_true_field(t, ts, &s.model, &e, &ctrl, gain, single.as_ref(), &mut dm)?;
+        } else {
+            step.apply(
+                &ex,
+                &ctrl,
+                c.control.gain,
+                single.as_ref(),
+                &scc_image,
+                &mut dm,
+            )?;
+        }
         let correction_s = tk.elapsed().as_secs_f64();
         if it == 1 && complex_fields {
             estimate_before = Some(estimate_image(&ex, step.measurement(), &s));
