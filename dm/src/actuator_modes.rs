@@ -77,7 +77,9 @@ impl ActuatorModes {
         Ok(Self {
             modes: modes.modes().to_vec(),
             amplitude: amplitude_rad,
-            coords: (0..n).map(|i| (i as f64 - (n as f64 - 1.0) / 2.0) * p).collect(),
+            coords: (0..n)
+                .map(|i| (i as f64 - (n as f64 - 1.0) / 2.0) * p)
+                .collect(),
             gx_t: g.t().to_owned(),
             gy: g,
             width: -coupling.ln() / (p * p),

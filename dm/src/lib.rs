@@ -26,8 +26,8 @@ pub mod opd;
 pub mod sine;
 pub mod synthesis;
 
-pub use actuator_modes::{ActuatorModes, CommandSynthesis};
 pub use actuator::{fit_sines, ActuatorDm, ActuatorDmConfig, SineFit, StrokePolicy, StrokeReport};
+pub use actuator_modes::{ActuatorModes, CommandSynthesis};
 pub use error::{Error, Result};
 pub use sine::{Origin, SineWave, SineWaveSet};
 

@@ -293,7 +293,11 @@ mod tests {
         // cycles per D along x; the DM makes at most N/2 = 16 along either of its axes.
         for angle in [30.0, 45.0, 131.0] {
             let set = FourierModeSet::half_nyquist(32, angle, 0.5).unwrap();
-            assert!(set.len() < 1024 && !set.is_empty(), "{angle}: {}", set.len());
+            assert!(
+                set.len() < 1024 && !set.is_empty(),
+                "{angle}: {}",
+                set.len()
+            );
             assert!(
                 set.modes()
                     .iter()
@@ -317,7 +321,10 @@ mod tests {
         }
         // Axis-aligned directions keep the whole set.
         for angle in [0.0, 90.0, 180.0, 270.0] {
-            assert_eq!(FourierModeSet::half_nyquist(32, angle, 0.5).unwrap().len(), 1024);
+            assert_eq!(
+                FourierModeSet::half_nyquist(32, angle, 0.5).unwrap().len(),
+                1024
+            );
         }
     }
 

@@ -46,12 +46,17 @@ fn a_sampled_sine_has_its_replicas_where_the_influence_transform_puts_them() {
         // actuators sit at half pitches from the centre, so the first replicas change sign.
         for (f, expected) in [(k, g(k)), (32.0 - k, g(32.0 - k)), (32.0 + k, -g(32.0 + k))] {
             let (s, c) = projection(&grid, &map, f);
-            assert!((s - expected).abs() < 1e-12, "c {coupling}, f {f}: {s} vs {expected}");
+            assert!(
+                (s - expected).abs() < 1e-12,
+                "c {coupling}, f {f}: {s} vs {expected}"
+            );
             assert!(c.abs() < 1e-12, "c {coupling}, f {f}: cosine {c}");
             assert!((dm.transfer(f) - expected.abs()).abs() < 1e-15);
         }
-        // The replica at 36 cycles per D is what lands in the super-Nyquist hole.
-        assert!(g(36.0) > 1e-6 && g(36.0) < 1e-3);
+        // The replica at 36 cycles per D (what lands in the super-Nyquist hole) is weaker than
+        // the one at 28, and a softer coupling (0.15: narrower Gaussian) lets more through.
+        assert!(g(36.0) < g(28.0));
+        assert_eq!(coupling < 0.2, g(36.0) > 1e-3, "{}", g(36.0));
     }
 }
 

@@ -109,7 +109,11 @@ impl TrueField {
         if out.len() != 2 * npix {
             return Err(Error::Geometry {
                 context: "perfect estimator",
-                reason: format!("the measurement holds {} values, not {}", 2 * npix, out.len()),
+                reason: format!(
+                    "the measurement holds {} values, not {}",
+                    2 * npix,
+                    out.len()
+                ),
             });
         }
         model.lyot_windows(entrance, true, &mut s.lyot)?;

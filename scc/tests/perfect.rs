@@ -56,9 +56,13 @@ fn its_interaction_matrix_is_the_fields_response_to_each_mode() {
                 .and(&phi)
                 .map_collect(|e, p| e * Complex64::from_polar(1.0, sign * a * p))
         };
-        truth.measure(&model, &poke(1.0), &mut s, &mut plus).unwrap();
-        truth.measure(&model, &poke(-1.0), &mut s, &mut minus).unwrap();
-        let col = &im.responses()[m * rows..(m + 1) * rows];
+        truth
+            .measure(&model, &poke(1.0), &mut s, &mut plus)
+            .unwrap();
+        truth
+            .measure(&model, &poke(-1.0), &mut s, &mut minus)
+            .unwrap();
+        let col = im.response(m);
         let scale = col.iter().fold(0.0f64, |x, v| x.max(v.abs()));
         for ((c, p), q) in col.iter().zip(&plus).zip(&minus) {
             // The central difference's error is O(a^2) of the response.

@@ -28,8 +28,15 @@ pub fn step_count() -> usize {
 /// Runs every term of the default configuration at its seeds, caching the calibrations in
 /// `cache`.
 pub fn run(cache: &Path, progress: &dyn Progress) -> Result<Budget> {
+    run_seeds(cache, progress, usize::MAX)
+}
+
+/// [`run`] with each term's first `max_seeds` seeds only (a quick look: the table's seeds
+/// column says which ran).
+pub fn run_seeds(cache: &Path, progress: &dyn Progress, max_seeds: usize) -> Result<Budget> {
     let mut terms = Vec::new();
-    for t in budget::terms(&SccConfig::default()) {
+    for mut t in budget::terms(&SccConfig::default()) {
+        t.seeds = &t.seeds[..t.seeds.len().min(max_seeds)];
         let mut summaries = Vec::new();
         for &seed in t.seeds {
             let mut c = t.config.clone();
@@ -82,11 +89,16 @@ pub fn table(b: &Budget) -> Table {
         } else {
             format!("{}%", fixed(100.0 * t.share_of_gap(default), 0))
         };
+        let sd = if t.seeds.len() > 1 {
+            sci(s, 1)
+        } else {
+            "".into()
+        };
         tab.push(vec![
             t.name.clone(),
             seed_list(&t.seeds),
             sci(m, 2),
-            sci(s, 1),
+            sd,
             share,
         ]);
     }

@@ -110,12 +110,20 @@ pub fn terms(default: &SccConfig) -> Vec<Term> {
             one,
             &|c| c.reference_hole.diameter_d = Some(d_r),
         ),
-        term(format!("4. regularisation {:.0e}", alpha / 10.0), one, &|c| {
-            c.control.regularisation_parameter = alpha / 10.0;
-        }),
-        term(format!("4. regularisation {:.0e}", alpha * 10.0), one, &|c| {
-            c.control.regularisation_parameter = alpha * 10.0;
-        }),
+        term(
+            format!("4. regularisation {:.0e}", alpha / 10.0),
+            one,
+            &|c| {
+                c.control.regularisation_parameter = alpha / 10.0;
+            },
+        ),
+        term(
+            format!("4. regularisation {:.0e}", alpha * 10.0),
+            one,
+            &|c| {
+                c.control.regularisation_parameter = alpha * 10.0;
+            },
+        ),
         term(format!("4. gain {:.1}", 0.8 * gain), &SEEDS, &|c| {
             c.control.gain = 0.8 * gain;
         }),
@@ -162,7 +170,11 @@ impl TermResult {
     pub fn contrasts(&self) -> Vec<f64> {
         self.summaries
             .iter()
-            .map(|s| s.iterations.last().map_or(s.corrected_contrast, |i| i.contrast))
+            .map(|s| {
+                s.iterations
+                    .last()
+                    .map_or(s.corrected_contrast, |i| i.contrast)
+            })
             .collect()
     }
 
@@ -236,7 +248,9 @@ mod tests {
     fn the_perfect_estimator_and_the_actuator_dm_correct_the_small_case() {
         let mut c = SccConfig::small();
         c.cache.enabled = false;
-        let scc = crate::super_nyquist::run(&c, &crate::NoProgress).unwrap().summary;
+        let scc = crate::super_nyquist::run(&c, &crate::NoProgress)
+            .unwrap()
+            .summary;
         for (estimator, dm) in [
             (FieldEstimator::Perfect, DmKind::Fourier),
             (FieldEstimator::Scc, DmKind::Actuator),
@@ -244,7 +258,9 @@ mod tests {
             let mut v = c.clone();
             v.field_estimator = estimator;
             v.dm = dm;
-            let s = crate::super_nyquist::run(&v, &crate::NoProgress).unwrap().summary;
+            let s = crate::super_nyquist::run(&v, &crate::NoProgress)
+                .unwrap()
+                .summary;
             assert_eq!(s.raw_contrast, scc.raw_contrast);
             assert!(s.gain > 1.5, "{estimator:?} {dm:?}: {}", s.gain);
             // A different estimator or DM is a different calibration: its own cache key.
@@ -254,14 +270,20 @@ mod tests {
 
     /// The whole budget at the paper's size (minutes): `cargo test --release -p snwfc --lib
     /// budget -- --ignored --nocapture` prints its table and writes `budget.json` to
-    /// `$SNWFC_BUDGET_OUT` (default: the temporary folder).
+    /// `$SNWFC_BUDGET_OUT` (default: the temporary folder); `SNWFC_BUDGET_SEEDS=n` keeps each
+    /// term's first `n` seeds.
     #[test]
     #[ignore]
     fn budget_at_the_papers_size() {
         let out = std::env::var_os("SNWFC_BUDGET_OUT")
             .map(std::path::PathBuf::from)
             .unwrap_or_else(std::env::temp_dir);
-        let b = crate::reproduce::budget::run(&out.join("cache"), &crate::NoProgress).unwrap();
+        let seeds = std::env::var("SNWFC_BUDGET_SEEDS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(usize::MAX);
+        let cache = out.join("cache");
+        let b = crate::reproduce::budget::run_seeds(&cache, &crate::NoProgress, seeds).unwrap();
         let json = serde_json::to_string_pretty(&b).unwrap();
         std::fs::write(out.join("budget.json"), json).unwrap();
         print!("{}", crate::reproduce::budget::table(&b).markdown());

@@ -38,8 +38,9 @@ mod summary;
 
 pub use config::{
     AberrationConfig, CacheConfig, ContrastEstimator, ControlConfig, DarkHoleConfig, DarkHoleSide,
-    DmKind, FieldEstimator, HoleConfig, PhotonNoiseConfig, PlateConfig, RegularisationChoice, SccConfig, SweepConfig,
-    Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
+    DmKind, FieldEstimator, HoleConfig, PhotonNoiseConfig, PlateConfig, RegularisationChoice,
+    SccConfig, SweepConfig, Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION,
+    SCC_BOUNDS,
 };
 pub use physics::{aberrations, pupil_optics, science_image, setup, Setup};
 pub use run::{run, run_with_fields, CorrectionStep, NoProgress, Progress};

@@ -12,11 +12,11 @@ use super::summary::{
 };
 use crate::coronagraph::FloatPrecision;
 use crate::error::Result;
+use dm::CommandSynthesis;
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{ensure_finite, Grid};
 use scc::cache::{self, CacheStatus};
-use dm::CommandSynthesis;
 use scc::{contrast, Calibration, Extractor, ImageScratch, ModeSynthesis};
 use scc::{TrueField, TrueFieldScratch};
 use std::time::Instant;
@@ -43,7 +43,12 @@ impl CorrectionStep {
     /// Buffers for `extractor`'s measurements and `controller`'s modes on the entrance `grid`.
     pub fn new(extractor: &Extractor, controller: &Calibration, grid: &Grid) -> Self {
         let synthesis = ModeSynthesis::new(&controller.modes, grid, controller.amplitude_rad);
-        Self::with_dm(extractor, controller, grid, CommandSynthesis::Fourier(synthesis))
+        Self::with_dm(
+            extractor,
+            controller,
+            grid,
+            CommandSynthesis::Fourier(synthesis),
+        )
     }
 
     /// [`CorrectionStep::new`] with the DM `synthesis` (e.g. an actuator DM's) making the
