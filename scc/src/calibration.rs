@@ -239,6 +239,10 @@ impl<'a> LinearResponse<'a> {
     }
 }
 
+/// A linear sensor's response to an entrance perturbation, written into a column through its
+/// per-thread buffers `S` ([`interaction_matrix_of_maps`]).
+pub type Respond<'a, S> = dyn Fn(&Array2<Complex64>, &mut S, &mut [f64]) -> Result<()> + Sync + 'a;
+
 /// The interaction matrix of any sensor linear in the entrance field: column `m` is
 /// `respond(i a phi_m E0)` (`rows` values) with `phi_m` from `phase_of(m, phi)` on the
 /// entrance grid, `E0 = e0` and `a = amplitude_rad` (the first-order change of
@@ -253,7 +257,7 @@ pub fn interaction_matrix_of_maps<S: Send>(
     amplitude_rad: f64,
     make_scratch: &(dyn Fn() -> S + Sync),
     phase_of: &(dyn Fn(usize, &mut Array2<f64>) + Sync),
-    respond: &(dyn Fn(&Array2<Complex64>, &mut S, &mut [f64]) -> Result<()> + Sync),
+    respond: &Respond<'_, S>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<InteractionMatrix> {
     check_amplitude(amplitude_rad)?;
