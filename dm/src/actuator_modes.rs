@@ -17,15 +17,16 @@
 //! **Replicas.** By Poisson's sum, a sampled `sin(2 pi k x)` on the infinite lattice has copies
 //! at `k + n N` cycles per D (`n` any integer), each weighted by the normalised transform of
 //! `g`, `G(f) = exp(-pi^2 f^2 p^2 / -ln c)` ([`ActuatorModes::transfer`]), and by `(-1)^n`
-//! (the actuators sit at half-integer pitches from the centre for even `N`): the main copy at
-//! `k` has `G(k)`, the replicas at `N - k` and `N + k` have `-G(N - k)` (a sine's replica at
-//! `N - k` also flips its sign with the frequency) and `-G(N + k)`. With the plate at
+//! (the actuators sit at half-integer pitches from the centre for even `N`): the main copy is
+//! the mode times `G(k)`, the first replicas are the mode moved to `k + N` times `-G(N + k)` and
+//! moved to `k - N` times `-G(N - k)` (for a sine, `+G(N - k)` times the sine at `N - k`;
+//! `dm/tests/actuator_modes.rs` checks both to 1e-12). With the plate at
 //! `1.1 N`, the replicas at `N + k` land in the super-Nyquist dark hole.
 
 use crate::actuator::{ActuatorDm, ActuatorDmConfig};
 use crate::error::Result;
 use crate::modes::{FourierMode, FourierModeSet, Quadrature};
-use crate::synthesis::ModeSynthesis;
+use crate::synthesis::{check_coefficients, ModeSynthesis};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::error::ParamError;
@@ -112,14 +113,7 @@ impl ActuatorModes {
     /// (one per mode, in units of the reference amplitude): the commanded phase sampled at the
     /// actuator centres.
     pub fn commands(&self, coefficients: &[f64]) -> Result<Array2<f64>> {
-        if coefficients.len() != self.modes.len() || coefficients.iter().any(|c| !c.is_finite()) {
-            return Err(ParamError::new(
-                "coefficients",
-                coefficients.len(),
-                format!("{} finite values, one per mode", self.modes.len()),
-            )
-            .into());
-        }
+        check_coefficients(coefficients, self.modes.len())?;
         let n = self.n_act();
         let mut command = Array2::zeros((n, n));
         for (m, &c) in self.modes.iter().zip(coefficients) {

@@ -78,14 +78,7 @@ impl ModeSynthesis {
         out: &mut Array2<f64>,
     ) -> Result<()> {
         let n = self.n;
-        if coefficients.len() != self.modes.len() || coefficients.iter().any(|c| !c.is_finite()) {
-            return Err(ParamError::new(
-                "coefficients",
-                coefficients.len(),
-                format!("{} finite values, one per mode", self.modes.len()),
-            )
-            .into());
-        }
+        check_coefficients(coefficients, self.modes.len())?;
         if out.dim() != (n, n) {
             return Err(ParamError::new("phase", out.len(), format!("{n}x{n} values")).into());
         }
@@ -124,4 +117,17 @@ impl ModeSynthesis {
             });
         Ok(())
     }
+}
+
+/// Errors unless `coefficients` holds `modes` finite values (one per mode).
+pub(crate) fn check_coefficients(coefficients: &[f64], modes: usize) -> Result<()> {
+    if coefficients.len() != modes || coefficients.iter().any(|c| !c.is_finite()) {
+        return Err(ParamError::new(
+            "coefficients",
+            coefficients.len(),
+            format!("{modes} finite values, one per mode"),
+        )
+        .into());
+    }
+    Ok(())
 }
