@@ -6,7 +6,8 @@
 //! - [`aplc`]: the GPI pupil and APLC of section 3, with the aberrations of seeds 1-4;
 //! - [`scc`]: super-Nyquist control with the SCC (section 3, Fig. 6) for seeds 1-4 under both
 //!   regularisations, the calibration models over seeds 1-8, the cost of the control, its
-//!   geometry, and the variants the README quotes.
+//!   geometry, and the variants the README quotes;
+//! - [`budget`]: the error budget of the SCC's corrected dark hole (full run only).
 //!
 //! [`Options::fast`] runs the subset that fits CI (everything at the paper's size except the SCC
 //! seeds 2-4 and the SCC variants). [`Reproduction::tables`] gives the README's tables, each
@@ -23,6 +24,7 @@
 //! ```
 
 pub mod aplc;
+pub mod budget;
 pub mod lab;
 pub mod markdown;
 pub mod scc;
@@ -45,7 +47,7 @@ pub struct Options {
 
 /// The number of runs [`run`] makes: the steps of its one progress phase.
 pub fn step_count(opts: &Options) -> usize {
-    let scc = scc::run_count(opts.fast);
+    let scc = scc::run_count(opts.fast) + if opts.fast { 0 } else { budget::step_count() };
     table1::configs().len() + 2 + 1 + scc
 }
 
@@ -63,6 +65,8 @@ pub struct Reproduction {
     pub aplc: aplc::AplcTable,
     /// The SCC.
     pub scc: scc::SccTable,
+    /// The SCC's error budget (full run only).
+    pub budget: Option<budget::Budget>,
     /// Wall time of the whole reproduction, s.
     pub runtime_s: f64,
 }
@@ -88,6 +92,7 @@ impl Reproduction {
         if !v.rows.is_empty() {
             t.push(v);
         }
+        t.extend(self.budget.as_ref().map(budget::table));
         t
     }
 
@@ -110,12 +115,16 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let lab = lab::run(progress)?;
     let aplc = aplc::run(progress)?;
     let scc = scc::run(opts.fast, &opts.cache_dir, progress)?;
+    let budget = (!opts.fast)
+        .then(|| budget::run(&opts.cache_dir, progress))
+        .transpose()?;
     Ok(Reproduction {
         fast: opts.fast,
         table1,
         lab,
         aplc,
         scc,
+        budget,
         runtime_s: t0.elapsed().as_secs_f64(),
     })
 }

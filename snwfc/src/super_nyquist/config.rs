@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 pub use super::calibration_model::CalibrationModel;
 pub use super::normalisation::Normalisation;
+pub use super::sensing::{DmKind, FieldEstimator};
 use std::path::PathBuf;
 
 /// Version of the calibration's bytes (the cache key's second input, with
@@ -175,6 +176,17 @@ pub struct SccConfig {
     pub cache: CacheConfig,
     /// Sweeps printed as tables (empty: none).
     pub sweep: SweepConfig,
+    /// The focal-field estimator of the correction: `scc` (`I-`, the paper's; default) or
+    /// `perfect` (the true science field at the dark-hole pixels, the error budget's floor of
+    /// the controller and the DM basis). Left out of the serialised config when `scc`.
+    #[serde(skip_serializing_if = "FieldEstimator::is_scc")]
+    pub field_estimator: FieldEstimator,
+    /// The DM that makes the modes: `fourier` (the paper's perfect synthesiser; default) or
+    /// `actuator` (an `n_actuators x n_actuators` DM with Gaussian influence functions of
+    /// coupling 0.3 sampling each mode: its replicas at `n_actuators + k` cycles per D land in
+    /// the super-Nyquist hole). Left out of the serialised config when `fourier`.
+    #[serde(skip_serializing_if = "DmKind::is_fourier")]
+    pub dm: DmKind,
 }
 
 /// The reference hole.
@@ -331,6 +343,8 @@ impl Default for SccConfig {
             normalisation: Normalisation::Initial,
             cache: CacheConfig::default(),
             sweep: SweepConfig::default(),
+            field_estimator: FieldEstimator::Scc,
+            dm: DmKind::Fourier,
         }
     }
 }

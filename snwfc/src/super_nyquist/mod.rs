@@ -40,18 +40,20 @@
 //!   default), or truncated eigenvalues below `rcond` of the largest (Gerard's
 //!   `pinv(rcond=1e-4)`); the README's per-seed table gives both.
 
+pub mod budget;
 mod calibration_model;
 mod config;
 mod normalisation;
 mod physics;
 mod run;
+mod sensing;
 mod summary;
 
 pub use config::{
     AberrationConfig, CacheConfig, CalibrationModel, ContrastEstimator, ControlConfig,
-    DarkHoleConfig, DarkHoleSide, HoleConfig, Normalisation, PhotonNoiseConfig, PlateConfig,
-    RegularisationChoice, SccConfig, SweepConfig, Weighting, BOUNDS, CALIBRATION_FINGERPRINT,
-    CALIBRATION_VERSION, SCC_BOUNDS,
+    DarkHoleConfig, DarkHoleSide, DmKind, FieldEstimator, HoleConfig, Normalisation,
+    PhotonNoiseConfig, PlateConfig, RegularisationChoice, SccConfig, SweepConfig, Weighting,
+    BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
 };
 pub use physics::{
     aberration_parts, aberrations, dm_stroke_nm_surface, non_coronagraphic_peak,
