@@ -92,7 +92,22 @@ pub struct ApodizerDesign {
     pub criterion: DesignCriterion,
     /// `(eigenvalue, peak throughput)` of every candidate examined, by descending eigenvalue.
     pub candidates: Vec<(f64, f64)>,
+    /// The minimum over the open pupil (`P > 0`) of every candidate (normalised to a maximum
+    /// of 1), in the order of [`ApodizerDesign::candidates`]: below [`NEGATIVE_LOBE_TOLERANCE`]
+    /// the candidate has a negative (pi-phase) lobe and is rejected.
+    pub candidate_minima: Vec<f64>,
+    /// The minimum of the chosen apodizer over the open pupil (at least
+    /// `-NEGATIVE_LOBE_TOLERANCE`: the design is an amplitude mask).
+    pub minimum: f64,
 }
+
+/// The most negative value (relative to the maximum, 1) an apodizer may take on the open pupil
+/// and still count as an amplitude mask: an eigenfunction whose minimum is below
+/// `-NEGATIVE_LOBE_TOLERANCE` has a pi-phase lobe (a phase apodizer, not GPI's amplitude
+/// mask) and [`design_apodizer`] rejects it. 1e-6 is far above the eigen-solve's rounding
+/// (its residual is ~1e-13) and far below any lobe that changes the image (a lobe of 1e-6 in
+/// amplitude is 1e-12 of the pupil's energy).
+pub const NEGATIVE_LOBE_TOLERANCE: f64 = 1e-6;
 
 /// How the apodizer is chosen among the eigenfunctions.
 ///
@@ -112,7 +127,10 @@ pub enum DesignCriterion {
 }
 
 /// Designs the APLC apodizer for `pupil` and `fpm` by the exact eigen-solve (module docs).
-/// `n_report` eigenvalues are returned in [`ApodizerDesign::top_eigenvalues`].
+/// `n_report` eigenvalues are returned in [`ApodizerDesign::top_eigenvalues`]. Candidates with
+/// a negative lobe on the open pupil ([`NEGATIVE_LOBE_TOLERANCE`]) are rejected; when every
+/// candidate the criterion examines has one, the design fails with [`Error::Design`] naming the
+/// minima.
 pub fn design_apodizer(
     pupil: &AmplitudeMask,
     fpm: &FocalPlaneMask,
@@ -198,6 +216,7 @@ pub fn design_apodizer(
     };
     let mut best: Option<(f64, usize, Array2<f64>)> = None;
     let mut candidates = Vec::with_capacity(n_candidates);
+    let mut candidate_minima = Vec::with_capacity(n_candidates);
     for j in 0..n_candidates {
         let col = m - 1 - j;
         let psi = eigenfunction(
@@ -212,12 +231,29 @@ pub fn design_apodizer(
         )?;
         let pa = p * &psi;
         let peak_tp = (pa.sum() / p.sum()).powi(2);
+        let minimum = open_minimum(&psi, p);
         candidates.push((values[col], peak_tp));
-        if best.as_ref().is_none_or(|(t, _, _)| peak_tp > *t) {
+        candidate_minima.push(minimum);
+        if minimum >= -NEGATIVE_LOBE_TOLERANCE && best.as_ref().is_none_or(|(t, _, _)| peak_tp > *t)
+        {
             best = Some((peak_tp, col, psi));
         }
     }
-    let (_, chosen, psi) = best.expect("at least one candidate");
+    let Some((_, chosen, psi)) = best else {
+        let minima: Vec<String> = candidate_minima
+            .iter()
+            .map(|m| format!("{m:.3e}"))
+            .collect();
+        return Err(Error::Design {
+            reason: format!(
+                "every candidate eigenfunction has a negative lobe (minima over the open pupil \
+                 [{}], below -{NEGATIVE_LOBE_TOLERANCE:e}): examine more \
+                 candidates",
+                minima.join(", ")
+            ),
+        });
+    };
+    let minimum = open_minimum(&psi, p);
     let eigenvalue = values[chosen];
     // Self-check: apply P K P to psi.
     let residual = {
@@ -255,7 +291,17 @@ pub fn design_apodizer(
         residual,
         criterion,
         candidates,
+        candidate_minima,
+        minimum,
     })
+}
+
+/// The minimum of `psi` where the pupil transmits (`p > 0`).
+fn open_minimum(psi: &Array2<f64>, p: &Array2<f64>) -> f64 {
+    psi.iter()
+        .zip(p)
+        .filter(|(_, &t)| t > 0.0)
+        .fold(f64::INFINITY, |m, (&v, _)| m.min(v))
 }
 
 /// Eigenvalues (ascending) and eigenvectors of the real symmetric `s` (lower triangle read).

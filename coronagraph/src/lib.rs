@@ -10,6 +10,8 @@
 //! - [`LyotStop`]: any stop on a Lyot grid that may exceed the pupil (SCC hole);
 //! - [`Aplc`]: the semi-analytic propagation (Soummer et al. 2007), the Lyot-plane field of any
 //!   entrance field, the image through one FFT;
+//! - [`Vortex`]: the vortex coronagraph of even charge (2, 4, 6) by the multi-scale Fourier
+//!   method ([`VortexMask`]), the second coronagraph behind the same operator model;
 //! - [`PerfectCoronagraph`]: the ideal reference;
 //! - [`contrast`]: radial profiles and annulus means of normalised images.
 //!
@@ -44,12 +46,16 @@ pub mod kernel;
 pub mod lyot;
 pub mod memory;
 pub mod perfect;
+pub mod vortex;
 
 pub use aplc::{lyot_grid_for, Aplc, AplcScratch};
-pub use apodizer::{design_apodizer, Apodizer, ApodizerDesign, DesignCriterion};
+pub use apodizer::{
+    design_apodizer, Apodizer, ApodizerDesign, DesignCriterion, NEGATIVE_LOBE_TOLERANCE,
+};
 pub use contrast::{annulus_mean, annulus_values, radial_profile, RadialBin};
 pub use error::{Error, Result};
 pub use fpm::{FocalPlaneMask, EDGE_SUPERSAMPLING};
 pub use kernel::{FocalMask, LyotKernel, LyotKernelScratch};
 pub use lyot::LyotStop;
 pub use perfect::PerfectCoronagraph;
+pub use vortex::{Vortex, VortexMask, VortexMaskScratch, VortexSampling, VortexScratch};
