@@ -22,7 +22,8 @@
 //! let grid = Grid::pupil_across(48).unwrap();
 //! let pupil = AmplitudeMask::new(grid, pupil::gpi::pupil(&grid, 2).unwrap()).unwrap();
 //! let fpm = FocalPlaneMask::occulting_disk(4.0, 3.0).unwrap();
-//! let design = design_apodizer(&pupil, &fpm, DesignCriterion::LargestEigenvalue, 3).unwrap();
+//! let criterion = DesignCriterion::MaxPeakThroughput { candidates: 4 };
+//! let design = design_apodizer(&pupil, &fpm, criterion, 3).unwrap();
 //! assert!(design.eigenvalue > 0.5 && design.eigenvalue < 1.0);
 //! let stop = LyotStop::gpi_080m12_04(&grid, 2).unwrap();
 //! let aplc = Aplc::new(pupil, design.apodizer, fpm, stop, 4 * 48).unwrap();

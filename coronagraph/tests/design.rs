@@ -56,3 +56,40 @@ fn small_eigenproblem_matches_the_dense_operator() {
     }
     assert!(d.residual < 1e-10);
 }
+
+/// The design is an amplitude mask (issue "the designed apodizer is never checked to be
+/// non-negative"): on the GPI pupil the top eigenfunction is a zero-mean mode with a pi-phase
+/// lobe (its minimum is far below 0); the largest-eigenvalue criterion refuses it, naming the
+/// minimum, and the max-peak-throughput criterion skips every candidate with a negative lobe
+/// and returns one whose minimum over the open pupil is not below the tolerance.
+#[test]
+fn candidates_with_negative_lobes_are_rejected() {
+    let pupil = gpi_pupil(48, 2);
+    let fpm = FocalPlaneMask::occulting_disk(4.0, 3.0).unwrap();
+    let e = design_apodizer(&pupil, &fpm, DesignCriterion::LargestEigenvalue, 3).unwrap_err();
+    assert!(e.to_string().contains("negative lobe"), "{e}");
+    let crit = DesignCriterion::MaxPeakThroughput { candidates: 6 };
+    let d = design_apodizer(&pupil, &fpm, crit, 3).unwrap();
+    let tol = coronagraph::NEGATIVE_LOBE_TOLERANCE;
+    assert!(d.minimum >= -tol, "chosen minimum {}", d.minimum);
+    assert!(d.candidate_minima.iter().any(|&m| m < -0.1), "{:?}", d.candidate_minima);
+    // The reported minimum is the apodizer's own over the open pupil.
+    let own = d
+        .apodizer
+        .transmission()
+        .iter()
+        .zip(pupil.transmission())
+        .filter(|(_, &p)| p > 0.0)
+        .fold(f64::INFINITY, |m, (&a, _)| m.min(a));
+    assert_eq!(own, d.minimum);
+    // Every candidate the criterion could pick is non-negative; the chosen one has the largest
+    // peak throughput among them.
+    let best = d
+        .candidates
+        .iter()
+        .zip(&d.candidate_minima)
+        .filter(|(_, &m)| m >= -tol)
+        .map(|(c, _)| c.1)
+        .fold(0.0, f64::max);
+    assert_eq!(best, d.peak_throughput);
+}

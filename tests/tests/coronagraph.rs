@@ -154,7 +154,13 @@ fn check_eigen_property(n: usize, diameter: f64, q: f64, criterion: DesignCriter
 
 #[test]
 fn lyot_field_is_one_minus_eigenvalue_times_the_apodized_pupil() {
-    check_eigen_property(64, 4.0, 4.0, DesignCriterion::LargestEigenvalue);
+    // The GPI pupil's top eigenfunction has a negative lobe (rejected): the best of the top 6.
+    check_eigen_property(
+        64,
+        4.0,
+        4.0,
+        DesignCriterion::MaxPeakThroughput { candidates: 6 },
+    );
     check_eigen_property(
         64,
         5.6,
@@ -406,7 +412,8 @@ proptest! {
 fn scratch_paths_agree_with_allocating_paths() {
     let n = 40;
     let (pupil, g, fpm) = gpi_with_disk(n, 2, 4.0, 4.0);
-    let d = design_apodizer(&pupil, &fpm, DesignCriterion::LargestEigenvalue, 1).unwrap();
+    let crit = DesignCriterion::MaxPeakThroughput { candidates: 6 };
+    let d = design_apodizer(&pupil, &fpm, crit, 1).unwrap();
     let lg = lyot_grid_for(&g, 60).unwrap();
     let stop = LyotStop::gpi_080m12_04(&lg, 2).unwrap();
     let aplc = Aplc::new(pupil, d.apodizer, fpm, stop, 160).unwrap();

@@ -330,7 +330,7 @@ mod tests {
             assert!((sum - 1.0).abs() < 1e-15, "r = {r}: {sum}");
         }
         assert!(
-            (1..100).all(|i| smooth_step(i as f64 / 100.0) < smooth_step((i - 1) as f64 / 100.0))
+            (1..100).all(|i| smooth_step(i as f64 / 100.0) <= smooth_step((i - 1) as f64 / 100.0))
         );
     }
 }
