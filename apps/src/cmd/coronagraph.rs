@@ -26,11 +26,10 @@ use coronagraph::{annulus_mean, radial_profile, RadialBin};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{weighted_rms, Grid, RmsBand};
-use pupil::gpi;
 use serde::Serialize;
 use snwfc::coronagraph::{
-    Aberrations, ContrastImages, CoronagraphConfig, FloatPrecision, LyotStopKind, PupilKind,
-    RmsBandChoice,
+    vortex_contrast_images, Aberrations, ContrastImages, CoronagraphConfig, CoronagraphKind,
+    FloatPrecision, LyotStopKind, PupilKind, RmsBandChoice,
 };
 use snwfc::Progress;
 
@@ -46,6 +45,32 @@ struct ApodizerSummary {
     mask_samples: usize,
     eigen_residual: f64,
     design_seconds: f64,
+    /// The apodizer's minimum over the open pupil (an amplitude mask: not below -1e-6).
+    minimum: f64,
+    /// The candidates skipped for a negative (pi-phase) lobe.
+    rejected_candidates: Vec<RejectedCandidate>,
+}
+
+/// An eigenfunction the design skipped, and why.
+#[derive(Debug, Serialize)]
+struct RejectedCandidate {
+    eigenvalue: f64,
+    peak_throughput: f64,
+    minimum: f64,
+    reason: &'static str,
+}
+
+/// `aplc_comparison` in summary.json (`[vortex] compare_aplc = true`): the APLC of the same
+/// `[coronagraph]` table behind the same pupil.
+#[derive(Debug, Serialize)]
+struct ComparisonSummary {
+    apodizer_eigenvalue: f64,
+    contrast_curve: Vec<CurvePoint>,
+    contrast_curve_aberrated: Vec<CurvePoint>,
+    mean_contrast_5_15: f64,
+    mean_contrast_19_51: f64,
+    mean_contrast_5_15_aberrated: f64,
+    mean_contrast_19_51_aberrated: f64,
 }
 
 /// `pupil` in summary.json.
@@ -83,6 +108,13 @@ struct CurvePoint {
 
 #[derive(Debug, Serialize)]
 struct Summary {
+    /// `vortex` (absent for the APLC, so its summary keeps its keys).
+    #[serde(skip_serializing_if = "CoronagraphKind::is_aplc")]
+    coronagraph: CoronagraphKind,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    vortex_charge: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    aplc_comparison: Option<ComparisonSummary>,
     wavelength_m: f64,
     pupil_pixels: usize,
     image_size: usize,
@@ -122,8 +154,91 @@ struct Results {
     phase: Array2<f64>,
     curve: Vec<RadialBin>,
     curve_aberrated: Vec<RadialBin>,
+    /// The APLC's two curves beside the vortex's (`compare_aplc`).
+    aplc_curves: Option<(Vec<RadialBin>, Vec<RadialBin>)>,
     /// The grid of the two images (the star at its origin).
     image_grid: Grid,
+}
+
+/// The built coronagraph of either kind, as `compute` needs it.
+struct Built {
+    grid: Grid,
+    pupil: Array2<f64>,
+    aperture: Option<pupil::ObstructedAperture>,
+    design: Option<coronagraph::ApodizerDesign>,
+    design_seconds: f64,
+    apodizer: Array2<f64>,
+    lyot_stop: Array2<f64>,
+    image_grid: Grid,
+    images: ContrastImages,
+    aberrations: Aberrations,
+}
+
+fn build(c: &CoronagraphConfig) -> Result<Built> {
+    if c.kind == CoronagraphKind::Vortex {
+        let setup = c.build_vortex()?;
+        let ab = c.aberrations_on(&setup.grid, &setup.pupil)?;
+        let v = &setup.vortex;
+        let images = vortex_contrast_images(v, c.wavelength_m.get(), &ab.phase, &ab.amplitude)?;
+        let n = setup.grid.n();
+        return Ok(Built {
+            apodizer: Array2::ones((n, n)),
+            lyot_stop: v.lyot_stop().transmission().clone(),
+            image_grid: *v.image_grid(),
+            grid: setup.grid,
+            pupil: setup.pupil,
+            aperture: setup.aperture,
+            design: None,
+            design_seconds: 0.0,
+            images,
+            aberrations: ab,
+        });
+    }
+    let setup = c.build()?;
+    let ab = c.aberrations(&setup)?;
+    let images = c.images(&setup, &ab)?;
+    let aplc = &setup.aplc;
+    Ok(Built {
+        apodizer: aplc.apodizer().transmission().clone(),
+        lyot_stop: aplc.lyot_stop().transmission().clone(),
+        image_grid: *aplc.image_grid(),
+        grid: setup.grid,
+        pupil: setup.pupil,
+        aperture: setup.aperture,
+        design: setup.design,
+        design_seconds: setup.design_seconds,
+        images,
+        aberrations: ab,
+    })
+}
+
+/// The APLC of the same table beside a vortex run (`[vortex] compare_aplc = true`).
+fn aplc_comparison(
+    c: &CoronagraphConfig,
+) -> Result<Option<(ComparisonSummary, Vec<RadialBin>, Vec<RadialBin>)>> {
+    if c.kind != CoronagraphKind::Vortex || !c.vortex.as_ref().is_some_and(|v| v.compare_aplc) {
+        return Ok(None);
+    }
+    let mut aplc = c.clone();
+    aplc.kind = CoronagraphKind::Aplc;
+    aplc.vortex = None;
+    let b = build(&aplc)?;
+    let (ig, k) = (b.image_grid, &c.contrast);
+    let prof = |img: &Array2<f64>| {
+        radial_profile(img, &ig, 1.0, k.bin_width_lambda_d, k.max_radius_lambda_d)
+    };
+    let (curve, curve_ab) = (prof(&b.images.image), prof(&b.images.image_aberrated));
+    let (im, ia) = (&b.images.image, &b.images.image_aberrated);
+    let summary = ComparisonSummary {
+        apodizer_eigenvalue: b.design.as_ref().map_or(0.0, |d| d.eigenvalue),
+        contrast_curve: to_points(&curve),
+        contrast_curve_aberrated: to_points(&curve_ab),
+        mean_contrast_5_15: annulus_mean(im, &ig, 1.0, 5.0, 15.0),
+        mean_contrast_19_51: annulus_mean(im, &ig, 1.0, 19.0, 51.0),
+        mean_contrast_5_15_aberrated: annulus_mean(ia, &ig, 1.0, 5.0, 15.0),
+        mean_contrast_19_51_aberrated: annulus_mean(ia, &ig, 1.0, 19.0, 51.0),
+    };
+    Ok(Some((summary, curve, curve_ab)))
 }
 
 fn to_points(bins: &[RadialBin]) -> Vec<CurvePoint> {
@@ -137,10 +252,9 @@ fn to_points(bins: &[RadialBin]) -> Vec<CurvePoint> {
 }
 
 fn compute(c: &CoronagraphConfig) -> Result<Results> {
-    let setup = c.build()?;
-    let ab = c.aberrations(&setup)?;
-    let images = c.images(&setup, &ab)?;
-    let aplc = &setup.aplc;
+    let setup = build(c)?;
+    let comparison = aplc_comparison(c)?;
+    let (ab, images) = (setup.aberrations, setup.images);
     let Aberrations {
         raw_phase,
         phase,
@@ -155,12 +269,11 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         image_seconds: aplc_image_seconds,
         ..
     } = images;
-    let apod_map = aplc.apodizer().transmission().clone();
-    let stop_map = aplc.lyot_stop().transmission().clone();
+    let (apod_map, stop_map) = (setup.apodizer, setup.lyot_stop);
     let (fm, ls) = (&c.coronagraph.focal_mask, &c.coronagraph.lyot_stop);
     let ab = &c.aberrations;
     let wl = c.wavelength_m.get();
-    let ig = *aplc.image_grid();
+    let ig = setup.image_grid;
     let k = &c.contrast;
     let curve = radial_profile(
         &image,
@@ -177,13 +290,21 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         k.max_radius_lambda_d,
     );
     let to_nm = |rad: f64| rad * wl / (2.0 * std::f64::consts::PI) * 1e9;
-    let d_m = gpi::PRIMARY_DIAMETER_M;
+    let d_m = c.coronagraph.pupil.diameter_m();
     let area_d2 = pupil::open_area(&setup.grid, &setup.pupil);
     let analytic = match &setup.aperture {
         Some(ap) => Some(ap.analytic_area()),
-        None => Some(std::f64::consts::PI / 4.0),
+        None => c.coronagraph.pupil.analytic_area(),
+    };
+    let (aplc_comparison, aplc_curves) = match comparison {
+        Some((s, a, b)) => (Some(s), Some((a, b))),
+        None => (None, None),
     };
     let summary = Summary {
+        coronagraph: c.kind,
+        vortex_charge: (c.kind == CoronagraphKind::Vortex)
+            .then(|| c.vortex.clone().unwrap_or_default().charge),
+        aplc_comparison,
         wavelength_m: wl,
         pupil_pixels: c.pupil_pixels,
         image_size: c.image_size,
@@ -202,6 +323,19 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
                 mask_samples: d.mask_samples,
                 eigen_residual: d.residual,
                 design_seconds: setup.design_seconds,
+                minimum: d.minimum,
+                rejected_candidates: d
+                    .candidates
+                    .iter()
+                    .zip(&d.candidate_minima)
+                    .filter(|(_, &m)| m < -coronagraph::NEGATIVE_LOBE_TOLERANCE)
+                    .map(|(&(eigenvalue, peak_throughput), &minimum)| RejectedCandidate {
+                        eigenvalue,
+                        peak_throughput,
+                        minimum,
+                        reason: "negative lobe (a pi-phase apodizer, not an amplitude mask)",
+                    })
+                    .collect(),
             },
             None => ApodizerSummary {
                 design: "none".into(),
@@ -213,6 +347,8 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
                 mask_samples: 0,
                 eigen_residual: 0.0,
                 design_seconds: setup.design_seconds,
+                minimum: 1.0,
+                rejected_candidates: Vec::new(),
             },
         },
         pupil: PupilSummary {
@@ -266,6 +402,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         phase,
         curve,
         curve_aberrated,
+        aplc_curves,
         image_grid: ig,
     })
 }
@@ -282,7 +419,11 @@ impl Experiment for Coronagraph {
         let r = compute(&config)?;
         progress.tick();
         let s = &r.summary;
-        let d_m = gpi::PRIMARY_DIAMETER_M;
+        let d_m = config.coronagraph.pupil.diameter_m();
+        let name = match s.vortex_charge {
+            Some(l) => format!("vortex (charge {l})"),
+            None => "APLC".to_string(),
+        };
         let pupil_scale = 1.0 / config.pupil_pixels as f64;
         let transmission = Quantity::Dimensionless("amplitude transmission");
         let mut artefacts = Vec::new();
@@ -339,29 +480,39 @@ impl Experiment for Coronagraph {
             },
             markers: Vec::new(),
         };
-        artefacts.push(view.image("image.png", &r.image, "APLC, no aberrations".into())?);
+        artefacts.push(view.image("image.png", &r.image, format!("{name}, no aberrations"))?);
         artefacts.push(view.image(
             "image_aberrated.png",
             &r.image_aberrated,
-            "APLC with section 3 aberrations".into(),
+            format!("{name} with section 3 aberrations"),
         )?);
-        let rows = r
-            .curve
-            .iter()
-            .zip(r.curve_aberrated.iter())
-            .map(|(a, b)| vec![a.r_lambda_d, a.mean, a.robust_std, b.mean, b.robust_std])
-            .collect();
-        artefacts.push(Artefact::csv(
-            "contrast_curve.csv",
-            &[
-                "r_lambda_d",
-                "mean",
-                "robust_std",
-                "mean_aberrated",
-                "robust_std_aberrated",
-            ],
-            rows,
-        ));
+        let mut columns = vec![
+            "r_lambda_d",
+            "mean",
+            "robust_std",
+            "mean_aberrated",
+            "robust_std_aberrated",
+        ];
+        let rows = match &r.aplc_curves {
+            None => r
+                .curve
+                .iter()
+                .zip(r.curve_aberrated.iter())
+                .map(|(a, b)| vec![a.r_lambda_d, a.mean, a.robust_std, b.mean, b.robust_std])
+                .collect(),
+            Some((ca, cb)) => {
+                columns.extend(["aplc_mean", "aplc_mean_aberrated"]);
+                r.curve
+                    .iter()
+                    .zip(r.curve_aberrated.iter())
+                    .zip(ca.iter().zip(cb))
+                    .map(|((a, b), (x, y))| {
+                        vec![a.r_lambda_d, a.mean, a.robust_std, b.mean, b.robust_std, x.mean, y.mean]
+                    })
+                    .collect()
+            }
+        };
+        artefacts.push(Artefact::csv("contrast_curve.csv", &columns, rows));
         let pts = |bins: &[RadialBin], f: fn(&RadialBin) -> f64| {
             bins.iter()
                 .map(|b| (b.r_lambda_d, f(b)))
@@ -372,35 +523,62 @@ impl Experiment for Coronagraph {
             label: label.into(),
             points: pts(bins, f),
         };
+        let mut curves = vec![
+            curve("mean, no aberrations", &r.curve, |b| b.mean),
+            curve("robust std, no aberrations", &r.curve, |b| b.robust_std),
+            curve("mean, aberrated", &r.curve_aberrated, |b| b.mean),
+            curve("robust std, aberrated", &r.curve_aberrated, |b| {
+                b.robust_std
+            }),
+        ];
+        if let Some((ca, cb)) = &r.aplc_curves {
+            curves.push(curve("APLC mean, no aberrations", ca, |b| b.mean));
+            curves.push(curve("APLC mean, aberrated", cb, |b| b.mean));
+        }
+        let title = match &r.aplc_curves {
+            Some(_) => format!("{name} and APLC azimuthal contrast"),
+            None => format!("{name} azimuthal contrast"),
+        };
         artefacts.push(Artefact::lines(
             "contrast_curve.png",
-            vec![
-                curve("mean, no aberrations", &r.curve, |b| b.mean),
-                curve("robust std, no aberrations", &r.curve, |b| b.robust_std),
-                curve("mean, aberrated", &r.curve_aberrated, |b| b.mean),
-                curve("robust std, aberrated", &r.curve_aberrated, |b| {
-                    b.robust_std
-                }),
-            ],
+            curves,
             LinePlot {
-                title: "APLC azimuthal contrast".into(),
+                title,
                 x_label: "separation (lambda/D)".into(),
                 y_label: "contrast".into(),
                 log_y: true,
             },
         ));
         artefacts.push(Artefact::json("summary.json", s)?);
-        let summary = format!(
-            "APLC: eigenvalue {:.6}, throughput {:.4} (peak {:.4}); mean contrast 5-15 {:.3e}, \
-             19-51 {:.3e} (aberrated {:.3e}, {:.3e})",
-            s.apodizer.eigenvalue,
-            s.apodizer.throughput,
-            s.apodizer.peak_throughput,
-            s.mean_contrast_5_15,
-            s.mean_contrast_19_51,
-            s.mean_contrast_5_15_aberrated,
-            s.mean_contrast_19_51_aberrated,
-        );
+        let summary = match s.vortex_charge {
+            None => format!(
+                "APLC: eigenvalue {:.6}, throughput {:.4} (peak {:.4}), apodizer minimum \
+                 {:.3e}; mean contrast 5-15 {:.3e}, 19-51 {:.3e} (aberrated {:.3e}, {:.3e})",
+                s.apodizer.eigenvalue,
+                s.apodizer.throughput,
+                s.apodizer.peak_throughput,
+                s.apodizer.minimum,
+                s.mean_contrast_5_15,
+                s.mean_contrast_19_51,
+                s.mean_contrast_5_15_aberrated,
+                s.mean_contrast_19_51_aberrated,
+            ),
+            Some(l) => format!(
+                "vortex charge {l}: mean contrast 5-15 {:.3e}, 19-51 {:.3e} (aberrated {:.3e}, \
+                 {:.3e}){}",
+                s.mean_contrast_5_15,
+                s.mean_contrast_19_51,
+                s.mean_contrast_5_15_aberrated,
+                s.mean_contrast_19_51_aberrated,
+                s.aplc_comparison.as_ref().map_or(String::new(), |a| format!(
+                    "; APLC 5-15 {:.3e}, 19-51 {:.3e} (aberrated {:.3e}, {:.3e})",
+                    a.mean_contrast_5_15,
+                    a.mean_contrast_19_51,
+                    a.mean_contrast_5_15_aberrated,
+                    a.mean_contrast_19_51_aberrated
+                )),
+            ),
+        };
         let Results {
             image,
             image_aberrated,

@@ -14,7 +14,8 @@ use coronagraph::{design_apodizer, Apodizer, ApodizerDesign, DesignCriterion};
 use coronagraph::{FocalPlaneMask, LyotStop};
 use ndarray::Array2;
 use optics_core::{ensure_finite, AmplitudeMask, Grid};
-use pupil::{gpi, ObstructedAperture};
+use pupil::{elt, gpi, keck, tmt, GmtAperture, LyotMargins, ObstructedAperture};
+use pupil::SegmentedAperture;
 
 declare_bounds! {
     /// The bounds of the `[coronagraph]` table's focal mask and apodizer (both experiments).
@@ -45,6 +46,19 @@ declare_bounds! {
     }
 }
 
+declare_bounds! {
+    /// The bounds of the `segmented` Lyot stop's margins (`snwfc coronagraph` only: the SCC
+    /// refuses the segmented pupils).
+    pub SEGMENTED_STOP_BOUNDS {
+        OUTER_MARGIN = Bound::real("coronagraph.lyot_stop.outer_margin", Closed(0.0), Closed(0.25), "D (segmented stop)");
+        INNER_MARGIN = Bound::real("coronagraph.lyot_stop.inner_margin", Closed(0.0), Closed(0.25), "D (segmented stop)");
+        SPIDER_MARGIN = Bound::real("coronagraph.lyot_stop.spider_margin", Closed(0.0), Closed(0.25), "D (segmented stop)");
+    }
+}
+
+/// Default margins of the `segmented` Lyot stop, D: outer, inner, spider.
+pub const DEFAULT_SEGMENTED_MARGINS: [f64; 3] = [0.01, 0.01, 0.005];
+
 /// The bound of `coronagraph.lyot_stop.outer_diameter` on a Lyot grid `hi` across (in D):
 /// `snwfc coronagraph`'s grid is `lyot_pixels/pupil_pixels` wide, `snwfc scc`'s stop is on the
 /// entrance grid (1 D).
@@ -60,8 +74,45 @@ pub const fn lyot_outer_bound(hi: End) -> Bound {
 impl AplcConfig {
     /// Checks every field of the table: the disk against the image field of view
     /// (`pupil_pixels` lambda/D wide) and the eigen design's size, the apodizer, and the Lyot
-    /// stop against its grid (`max_outer_d` D across).
+    /// stop against its grid (`max_outer_d` D across). This is the SCC's check (`snwfc scc`),
+    /// which refuses the segmented pupils with one line; `snwfc coronagraph` takes them
+    /// ([`AplcConfig::validate_with_segmented`]).
     pub fn validate(&self, pupil_pixels: usize, max_outer_d: f64) -> Result<()> {
+        if self.pupil.is_segmented() {
+            return Err(config_error(
+                "coronagraph.pupil",
+                self.pupil.name(),
+                "gpi, gpi-symmetric or circular here (the segmented pupils elt, tmt, keck, gmt \
+                 are available in snwfc coronagraph)",
+            ));
+        }
+        self.validate_with_segmented(pupil_pixels, max_outer_d)
+    }
+
+    /// [`AplcConfig::validate`] with the segmented pupils allowed: a segmented pupil takes the
+    /// `segmented` stop (or `pupil`, its own geometry with no margin), never GPI's or an
+    /// annulus; the `segmented` stop takes only a segmented pupil.
+    pub fn validate_with_segmented(&self, pupil_pixels: usize, max_outer_d: f64) -> Result<()> {
+        let kind = self.lyot_stop.kind;
+        let segmented_stop = matches!(kind, LyotStopKind::Segmented | LyotStopKind::Pupil);
+        if self.pupil.is_segmented() && !segmented_stop {
+            return Err(config_error(
+                "coronagraph.lyot_stop.kind",
+                kind.name(),
+                format!(
+                    "\"segmented\" or \"pupil\" for pupil = \"{}\" (a stop from its own \
+                     geometry)",
+                    self.pupil.name()
+                ),
+            ));
+        }
+        if kind == LyotStopKind::Segmented && !self.pupil.is_segmented() {
+            return Err(config_error(
+                "coronagraph.lyot_stop.kind",
+                kind.name(),
+                "gpi-080m12_04, pupil or annular for a non-segmented pupil",
+            ));
+        }
         self.focal_mask.validate(pupil_pixels as f64)?;
         self.apodizer.validate()?;
         if self.apodizer.design == ApodizerKind::Eigen {
@@ -71,7 +122,51 @@ impl AplcConfig {
     }
 }
 
+impl AplcConfig {
+    /// The Lyot stop on `lyot_grid` for this table's pupil: a segmented pupil's from its own
+    /// geometry (`segmented`: with the margins; `pupil`: none), else
+    /// [`LyotStopConfig::build`] with the GPI `aperture`.
+    pub fn build_lyot_stop(
+        &self,
+        lyot_grid: &Grid,
+        aperture: Option<&ObstructedAperture>,
+        supersampling: usize,
+    ) -> Result<LyotStop> {
+        if !self.pupil.is_segmented() {
+            return self.lyot_stop.build(lyot_grid, aperture, supersampling);
+        }
+        let margins = match self.lyot_stop.kind {
+            LyotStopKind::Segmented => self.lyot_stop.margins()?,
+            _ => LyotMargins::new(0.0, 0.0, 0.0)?,
+        };
+        let map = match self.pupil {
+            PupilKind::Elt => elt::aperture().lyot_stop(margins)?.mask(lyot_grid, supersampling)?,
+            PupilKind::Tmt => tmt::aperture().lyot_stop(margins)?.mask(lyot_grid, supersampling)?,
+            PupilKind::Keck => keck::aperture()
+                .lyot_stop(margins)?
+                .mask(lyot_grid, supersampling)?,
+            _ => GmtAperture::new()
+                .lyot_stop(margins)?
+                .mask(lyot_grid, supersampling)?,
+        };
+        Ok(LyotStop::new(*lyot_grid, map)?)
+    }
+}
+
 impl PupilKind {
+    /// The analytic open area in D^2 of the pupils that have one (the circle and the segmented
+    /// pupils; the GPI pupils report theirs through their aperture).
+    pub fn analytic_area(self) -> Option<f64> {
+        Some(match self {
+            PupilKind::Circular => std::f64::consts::PI / 4.0,
+            PupilKind::Elt => elt::aperture().analytic_area(),
+            PupilKind::Tmt => tmt::aperture().analytic_area(),
+            PupilKind::Keck => keck::aperture().analytic_area(),
+            PupilKind::Gmt => GmtAperture::new().analytic_area(),
+            PupilKind::Gpi | PupilKind::GpiSymmetric => return None,
+        })
+    }
+
     /// The grey pupil on `grid` and, for the GPI pupils, its aperture (for analytic areas and
     /// Lyot stops with the same vanes).
     pub fn build(
@@ -89,6 +184,10 @@ impl PupilKind {
                 (ap.mask(grid, supersampling)?, Some(ap))
             }
             PupilKind::Circular => (pupil::circular_pupil(grid, supersampling)?, None),
+            PupilKind::Elt => (elt::aperture().mask(grid, supersampling)?, None),
+            PupilKind::Tmt => (tmt::aperture().mask(grid, supersampling)?, None),
+            PupilKind::Keck => (keck::aperture().mask(grid, supersampling)?, None),
+            PupilKind::Gmt => (GmtAperture::new().mask(grid, supersampling)?, None),
         })
     }
 }
@@ -225,7 +324,27 @@ impl LyotStopConfig {
         if let Some(w) = self.spider_width {
             SPIDER.check(w)?;
         }
+        for (b, v) in [
+            (OUTER_MARGIN, self.outer_margin),
+            (INNER_MARGIN, self.inner_margin),
+            (SPIDER_MARGIN, self.spider_margin),
+        ] {
+            if let Some(v) = v {
+                b.check(v)?;
+            }
+        }
         Ok(())
+    }
+
+    /// The `segmented` stop's margins (the defaults [`DEFAULT_SEGMENTED_MARGINS`] where not
+    /// given).
+    pub fn margins(&self) -> Result<LyotMargins> {
+        let [o, i, w] = DEFAULT_SEGMENTED_MARGINS;
+        Ok(LyotMargins::new(
+            self.outer_margin.unwrap_or(o),
+            self.inner_margin.unwrap_or(i),
+            self.spider_margin.unwrap_or(w),
+        )?)
     }
 
     /// The stop on `lyot_grid`; `aperture` is the entrance pupil's (its vanes for `annular`,
@@ -254,6 +373,13 @@ impl LyotStopConfig {
                     self.spider_width.unwrap_or_default(),
                 );
                 LyotStop::annular(lyot_grid, &template, o, i, w, supersampling)?
+            }
+            LyotStopKind::Segmented => {
+                return Err(config_error(
+                    "coronagraph.lyot_stop.kind",
+                    self.kind.name(),
+                    "a segmented pupil (build it with AplcConfig::build_lyot_stop)",
+                ))
             }
         })
     }

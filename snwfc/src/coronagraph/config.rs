@@ -34,6 +34,14 @@ pub struct CoronagraphConfig {
     /// per-pixel work or differences of nearly equal images.
     #[serde(default)]
     pub precision: FloatPrecision,
+    /// Which coronagraph: `aplc` (default: the `[coronagraph]` table's APLC) or `vortex` (the
+    /// table's pupil and Lyot stop behind a vortex of `[vortex]`'s charge; the focal mask and
+    /// apodizer are not used).
+    #[serde(default, skip_serializing_if = "CoronagraphKind::is_aplc")]
+    pub kind: CoronagraphKind,
+    /// The vortex (`kind = "vortex"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vortex: Option<VortexConfig>,
     /// The coronagraph: pupil, focal mask, apodizer, Lyot stop.
     pub coronagraph: AplcConfig,
     /// Aberrations of the "aberrated" image.
@@ -45,6 +53,53 @@ pub struct CoronagraphConfig {
 
 fn default_supersampling() -> Int<Supersampling> {
     Int::of(4)
+}
+
+/// Which coronagraph `snwfc coronagraph` builds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CoronagraphKind {
+    /// The apodized pupil Lyot coronagraph of the `[coronagraph]` table (the paper's).
+    #[default]
+    Aplc,
+    /// A vortex coronagraph (`coronagraph::Vortex`) behind the table's pupil and Lyot stop.
+    Vortex,
+}
+
+impl CoronagraphKind {
+    /// Whether this is the default APLC (not written out, so APLC configs keep their bytes).
+    pub fn is_aplc(&self) -> bool {
+        *self == Self::Aplc
+    }
+
+    /// The config's spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Aplc => "aplc",
+            Self::Vortex => "vortex",
+        }
+    }
+}
+
+/// The vortex of `kind = "vortex"` (the `[vortex]` table).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VortexConfig {
+    /// Topological charge: 2, 4 or 6.
+    pub charge: u32,
+    /// Also build the APLC of the `[coronagraph]` table and write its contrast curves beside
+    /// the vortex's (`contrast_curve.csv` / `.png`, `summary.json`): the side-by-side
+    /// comparison behind the same pupil.
+    pub compare_aplc: bool,
+}
+
+impl Default for VortexConfig {
+    fn default() -> Self {
+        Self {
+            charge: 2,
+            compare_aplc: false,
+        }
+    }
 }
 
 /// The coronagraph (the `[coronagraph]` table of `snwfc coronagraph` and `snwfc scc`); every
@@ -85,6 +140,14 @@ pub enum PupilKind {
     GpiSymmetric,
     /// A clear disk.
     Circular,
+    /// The ELT: 798 hexagonal segments, central hole, six spiders (`pupil::elt`).
+    Elt,
+    /// The TMT: 492 segments, central obscuration, six spiders (`pupil::tmt`).
+    Tmt,
+    /// Keck: 36 segments (`pupil::keck`).
+    Keck,
+    /// The GMT: seven circular 8.4 m segments (`pupil::GmtAperture`).
+    Gmt,
 }
 
 impl PupilKind {
@@ -94,6 +157,26 @@ impl PupilKind {
             Self::Gpi => "gpi",
             Self::GpiSymmetric => "gpi-symmetric",
             Self::Circular => "circular",
+            Self::Elt => "elt",
+            Self::Tmt => "tmt",
+            Self::Keck => "keck",
+            Self::Gmt => "gmt",
+        }
+    }
+
+    /// Whether this is one of the segmented pupils (ELT, TMT, Keck, GMT).
+    pub fn is_segmented(self) -> bool {
+        matches!(self, Self::Elt | Self::Tmt | Self::Keck | Self::Gmt)
+    }
+
+    /// The pupil's diameter in metres (the unit D of its geometry).
+    pub fn diameter_m(self) -> f64 {
+        match self {
+            Self::Gpi | Self::GpiSymmetric | Self::Circular => pupil::gpi::PRIMARY_DIAMETER_M,
+            Self::Elt => pupil::elt::diameter_m(),
+            Self::Tmt => pupil::tmt::diameter_m(),
+            Self::Keck => pupil::keck::diameter_m(),
+            Self::Gmt => pupil::segmented::gmt::DIAMETER_M,
         }
     }
 }
@@ -182,6 +265,11 @@ pub enum LyotStopKind {
     /// An annulus with the GPI vanes: `outer_diameter`, `inner_diameter`, `spider_width`.
     #[serde(rename = "annular")]
     Annular,
+    /// A segmented pupil's own geometry with margins (`outer_margin`, `inner_margin`,
+    /// `spider_margin`, in D): the outer edge undersized, the obscuration and the spiders
+    /// oversized (`pupil::LyotMargins`). Only for the segmented pupils.
+    #[serde(rename = "segmented")]
+    Segmented,
 }
 
 impl LyotStopKind {
@@ -191,6 +279,7 @@ impl LyotStopKind {
             Self::Gpi080m12_04 => "gpi-080m12_04",
             Self::Pupil => "pupil",
             Self::Annular => "annular",
+            Self::Segmented => "segmented",
         }
     }
 }
@@ -210,6 +299,15 @@ pub struct LyotStopConfig {
     /// `annular`: spider width in D (angles and offsets of the GPI vanes).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub spider_width: Option<f64>,
+    /// `segmented`: inward shift of the outer edge, D (default 0.01).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub outer_margin: Option<f64>,
+    /// `segmented`: outward shift of the central obscuration's edge, D (default 0.01).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inner_margin: Option<f64>,
+    /// `segmented`: extra half-width of each spider, D (default 0.005).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spider_margin: Option<f64>,
 }
 
 impl Default for LyotStopConfig {
@@ -219,6 +317,9 @@ impl Default for LyotStopConfig {
             outer_diameter: None,
             inner_diameter: None,
             spider_width: None,
+            outer_margin: None,
+            inner_margin: None,
+            spider_margin: None,
         }
     }
 }
@@ -331,6 +432,8 @@ impl CoronagraphConfig {
             supersampling: default_supersampling(),
             lyot_pixels: None,
             precision: FloatPrecision::F64,
+            kind: CoronagraphKind::Aplc,
+            vortex: None,
             coronagraph: AplcConfig::default(),
             aberrations: AberrationConfig {
                 phase_rms_nm: 40.0,

@@ -1,6 +1,9 @@
 //! The `snwfc coronagraph` experiment (paper section 3: "We used the GPI aperture and apodized
 //! Lyot coronagraph (APLC) design"): the GPI pupil and APLC, the section's aberrations and the
-//! two contrast images, from `configs/gpi-aplc.toml`.
+//! two contrast images, from `configs/gpi-aplc.toml`; beyond the paper (its conclusion: "using
+//! a segmented pupil, using different coronagraphs"), the segmented pupils (ELT, TMT, Keck,
+//! GMT, each with a Lyot stop from its own geometry) and a vortex coronagraph (`kind =
+//! "vortex"`, `configs/gpi-vortex.toml`).
 //!
 //! - [`config`]: the typed configuration and the paper's preset
 //!   ([`CoronagraphConfig::gpi_paper`]); [`AplcConfig`] is the `[coronagraph]` table that the
@@ -19,11 +22,16 @@ mod memory;
 mod physics;
 mod validate;
 
-pub use aplc::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS};
+pub use aplc::{
+    lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS, DEFAULT_SEGMENTED_MARGINS,
+    SEGMENTED_STOP_BOUNDS,
+};
 pub use config::{
     AberrationConfig, AplcConfig, ApodizerConfig, ApodizerKind, ContrastConfig, CoronagraphConfig,
-    Criterion, FloatPrecision, FocalMaskConfig, LyotStopConfig, LyotStopKind, PupilKind,
-    RmsBandChoice,
+    CoronagraphKind, Criterion, FloatPrecision, FocalMaskConfig, LyotStopConfig, LyotStopKind,
+    PupilKind, RmsBandChoice, VortexConfig,
 };
-pub use physics::{contrast_images, Aberrations, AplcSetup, ContrastImages};
-pub use validate::{ABERRATION_BOUNDS, BOUNDS, TOP_BOUNDS};
+pub use physics::{
+    contrast_images, vortex_contrast_images, Aberrations, AplcSetup, ContrastImages, VortexSetup,
+};
+pub use validate::{ABERRATION_BOUNDS, BOUNDS, TOP_BOUNDS, VORTEX_BOUNDS, VORTEX_MIN_PUPIL_PIXELS};

@@ -3,8 +3,8 @@
 //! [`CoronagraphConfig::validate`] before anything is built; each error names the field by its
 //! TOML key path (`aberrations.amplitude_rms`) and the allowed range.
 
-use super::aplc::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS};
-use super::config::{AberrationConfig, ContrastConfig, CoronagraphConfig};
+use super::aplc::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS, SEGMENTED_STOP_BOUNDS};
+use super::config::{AberrationConfig, ContrastConfig, CoronagraphConfig, CoronagraphKind};
 use crate::bounds::{check, declare_bounds, Bound, End};
 use crate::error::{config_error, Result};
 use optics_core::PowerLawScreen;
@@ -54,6 +54,17 @@ declare_bounds! {
     }
 }
 
+declare_bounds! {
+    /// The bounds of the `[vortex]` table (`kind = "vortex"`).
+    pub VORTEX_BOUNDS {
+        CHARGE = Bound::int("vortex.charge", Closed(2.0), Closed(6.0), "even topological charge (2, 4, 6)");
+    }
+}
+
+/// The smallest pupil the vortex takes: its first window (8 lambda/D) must fit half the
+/// focal field's half-width, `pupil_pixels / 4` lambda/D.
+pub const VORTEX_MIN_PUPIL_PIXELS: usize = 32;
+
 /// The Lyot stop's outer diameter in `snwfc coronagraph`: at most the Lyot grid,
 /// `lyot_pixels/pupil_pixels` D across.
 const LYOT_OUTER: Bound = lyot_outer_bound(End::Depends("lyot_pixels/pupil_pixels", true));
@@ -65,6 +76,8 @@ pub const BOUNDS: &[&[Bound]] = &[
     APLC_MASK_BOUNDS,
     &[LYOT_OUTER],
     APLC_STOP_BOUNDS,
+    SEGMENTED_STOP_BOUNDS,
+    VORTEX_BOUNDS,
     ABERRATION_BOUNDS,
 ];
 
@@ -99,7 +112,8 @@ impl CoronagraphConfig {
         )?;
         // The image field of view is 1 / dx = pupil_pixels lambda/D wide.
         self.coronagraph
-            .validate(self.pupil_pixels, lyot as f64 / self.pupil_pixels as f64)?;
+            .validate_with_segmented(self.pupil_pixels, lyot as f64 / self.pupil_pixels as f64)?;
+        self.validate_vortex(lyot)?;
         self.aberrations.validate()?;
         let rad = self.phase_rms_rad();
         check(
@@ -109,6 +123,46 @@ impl CoronagraphConfig {
             &format!("finite and >= 0, and finite in radians at wavelength_m = {w}"),
         )?;
         self.contrast.validate()
+    }
+}
+
+impl CoronagraphConfig {
+    /// Checks `kind` and `[vortex]`: the charge, the Lyot grid (the vortex's stop is on the
+    /// entrance grid) and the smallest pupil.
+    fn validate_vortex(&self, lyot: usize) -> Result<()> {
+        if self.kind != CoronagraphKind::Vortex {
+            if self.vortex.is_some() {
+                return Err(config_error(
+                    "vortex",
+                    "a [vortex] table",
+                    "only with kind = \"vortex\"",
+                ));
+            }
+            return Ok(());
+        }
+        let charge = self.vortex.clone().unwrap_or_default().charge;
+        CHARGE.check_int(charge as usize)?;
+        check(
+            charge % 2 == 0,
+            CHARGE.key,
+            charge as usize,
+            "2, 4 or 6 (an even charge: only those reject an on-axis star)",
+        )?;
+        check(
+            lyot == self.pupil_pixels,
+            LYOT_PIXELS.key,
+            lyot,
+            &format!(
+                "pupil_pixels = {} with kind = \"vortex\" (its stop is on the entrance grid)",
+                self.pupil_pixels
+            ),
+        )?;
+        check(
+            self.pupil_pixels >= VORTEX_MIN_PUPIL_PIXELS,
+            PUPIL_PIXELS.key,
+            self.pupil_pixels,
+            &format!("at least {VORTEX_MIN_PUPIL_PIXELS} with kind = \"vortex\""),
+        )
     }
 }
 
