@@ -117,7 +117,81 @@ fn bad_input_gives_one_line_exit_2_and_no_output() {
             // Unknown keys and unknown presets.
             ("seed = 3", "seed = 3\nsed = 4", "sed"),
             // An unknown variant fails at parse time, with serde's list of the allowed ones.
-            ("pupil = \"gpi\"", "pupil = \"keck\"", "expected one of"),
+            ("pupil = \"gpi\"", "pupil = \"vlt\"", "expected one of"),
+            // A segmented pupil never gets GPI's stop (nor a circular one).
+            ("pupil = \"gpi\"", "pupil = \"keck\"", "lyot_stop.kind"),
+            // The segmented stop needs a segmented pupil.
+            ("kind = \"gpi-080m12_04\"", "kind = \"segmented\"", "lyot_stop.kind"),
+            // Vortex: an odd charge, a [vortex] table without kind = "vortex".
+            (
+                "\n[coronagraph]\n",
+                "kind = \"vortex\"\n[vortex]\ncharge = 3\n[coronagraph]\n",
+                "vortex.charge",
+            ),
+            (
+                "\n[coronagraph]\n",
+                "[vortex]\ncharge = 2\n[coronagraph]\n",
+                "kind = \"vortex\"",
+            ),
+            (
+                "\n[coronagraph]\n",
+                "lyot_pixels = 80\nkind = \"vortex\"\n[coronagraph]\n",
+                "lyot_pixels",
+            ),
         ],
     );
+}
+
+/// `kind = "vortex"` behind the small GPI pupil with `compare_aplc`: the vortex's outputs, the
+/// APLC's curves beside them in the CSV and the summary, and the physics of a clear circular
+/// pupil with a stop equal to it (the 64-px pixelated-edge leak, coronagraph/tests/vortex.rs:
+/// 2.6e-5 of the peak at most).
+#[test]
+fn small_vortex_run_writes_both_curves() {
+    let cfg = SMALL.replace(
+        "\n[coronagraph]\n",
+        "kind = \"vortex\"\n[vortex]\ncharge = 2\ncompare_aplc = true\n[coronagraph]\n",
+    );
+    let (_dir, out) = run_ok("coronagraph", &cfg);
+    assert_files(
+        &out,
+        "pupil.fits lyot_stop.fits image.fits image_aberrated.fits contrast_curve.csv \
+         contrast_curve.png summary.json",
+    );
+    let s = summary(&out);
+    assert_eq!(s["coronagraph"], "vortex");
+    assert_eq!(s["vortex_charge"], 2);
+    let a = &s["aplc_comparison"];
+    assert!(a["mean_contrast_5_15"].as_f64().unwrap() > 0.0);
+    let csv = std::fs::read_to_string(out.join("contrast_curve.csv")).unwrap();
+    assert!(csv.starts_with("r_lambda_d,mean,robust_std,mean_aberrated,robust_std_aberrated,aplc_mean,aplc_mean_aberrated"));
+    let clear = cfg
+        .replace("pupil = \"gpi\"", "pupil = \"circular\"")
+        .replace("kind = \"gpi-080m12_04\"", "kind = \"pupil\"")
+        .replace("compare_aplc = true", "compare_aplc = false");
+    let (_dir2, out2) = run_ok("coronagraph", &clear);
+    let (_, _, img) = read_fits(&out2.join("image.fits"));
+    let max = img.iter().cloned().fold(0.0, f64::max);
+    assert!(max < 3e-5, "clear circular pupil, stop = pupil: max contrast {max:e}");
+}
+
+/// A segmented pupil with its own Lyot stop (behind the vortex: at 5.6 lambda/D every top
+/// eigenfunction of the 64-px Keck pupil has a negative lobe, so the APLC design refuses it):
+/// the Keck pupil's open area against the analytic one (36 hexagons minus gaps), and a stop
+/// smaller than the pupil.
+#[test]
+fn small_segmented_run_builds_the_stop_from_the_pupil() {
+    let cfg = SMALL
+        .replace("\n[coronagraph]\n", "kind = \"vortex\"\n[coronagraph]\n")
+        .replace("pupil = \"gpi\"", "pupil = \"keck\"")
+        .replace("kind = \"gpi-080m12_04\"", "kind = \"segmented\"");
+    let (_dir, out) = run_ok("coronagraph", &cfg);
+    let s = summary(&out);
+    let err = s["pupil"]["area_relative_error"].as_f64().unwrap();
+    // Binning error of a 64-px grey pupil along 36 hexagons' edges: of order 1e-3.
+    assert!(err.abs() < 5e-3, "Keck open area relative error {err:e}");
+    let (_, _, pupil) = read_fits(&out.join("pupil.fits"));
+    let (_, _, stop) = read_fits(&out.join("lyot_stop.fits"));
+    let (sp, pp): (f64, f64) = (stop.iter().sum(), pupil.iter().sum());
+    assert!(sp < pp && sp > 0.8 * pp, "stop {sp} vs pupil {pp}");
 }
