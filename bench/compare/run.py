@@ -33,10 +33,10 @@ def main():
     for v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS"):
         os.environ[v] = str(a.threads)
     import common
-    import fft, psf, shwfs, aplc, scc, null
+    import fft, psf, shwfs, aplc, scc, null, elt
 
     rows = {}
-    for m in (fft, psf, shwfs, aplc, scc, null):
+    for m in (fft, psf, shwfs, aplc, scc, null, elt):
         rows.update(m.ROWS)
     wanted = [r for r in a.rows.split(",") if r] or list(rows)
     ctx = common.Context(max(1, a.repeats), max(1, a.threads), a.check_only)

@@ -99,6 +99,7 @@ fn run(args: &BenchArgs) -> Result<()> {
     rows::fourier::fft_rows(&plan, &mut rows)?;
     rows::fourier::psf_rows(&plan, &mut rows)?;
     rows::aplc::rows(&plan, &mut rows)?;
+    rows::segmented::rows(&plan, &mut rows)?;
     rows::shwfs::rows(&plan, &mut rows)?;
     rows::end_to_end::lab_row(&plan, &mut rows)?;
     rows::scc::rows(&plan, &mut rows)?;

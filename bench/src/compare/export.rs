@@ -40,6 +40,7 @@ pub const COMPARED_ROWS: &[&str] = &[
     "scc_run_cold",
     "scc_run_cached",
     "null_table1_airy",
+    "elt_pupil_1024_ss8",
 ];
 
 /// The rows the SCC export serves (one folder, `scc/`).
@@ -90,6 +91,7 @@ pub fn export(dir: &Path, wanted: &dyn Fn(&str) -> bool) -> Result<Vec<&'static 
             "shwfs_slopes_numeric" => export_shwfs_numeric,
             "aplc_gpi_253_in_1012" => export_aplc,
             "null_table1_airy" => export_null,
+            "elt_pupil_1024_ss8" => export_elt,
             _ => continue,
         };
         write(&sub(dir, key)?)?;
@@ -245,6 +247,24 @@ fn export_aplc(d: &Path) -> Result<()> {
             "beam_ratio": q, "reference_peak": peak, "peak": img.iter().fold(0.0, |m: f64, v| m.max(*v)),
             "total": img.sum(), "annulus_lambda_d": [3.0, 20.0],
             "annulus_mean_contrast": sum / count as f64,
+        }),
+    )
+}
+
+fn export_elt(d: &Path) -> Result<()> {
+    // The bench row's pupil: the ELT on 1024 px, supersampling 8, one pupil (D = the
+    // circumscribed diameter of the kept segments, `pupil::elt::diameter_m`) across.
+    use crate::rows::segmented::{ELT_PIXELS, ELT_SUPERSAMPLING};
+    let grid = Grid::pupil_across(ELT_PIXELS)?;
+    let ap = pupil::elt::aperture();
+    let sampled = pupil::SegmentedPupil::sample(&grid, &ap, ELT_SUPERSAMPLING)?;
+    write_fits(&d.join("pupil.fits"), sampled.transmission())?;
+    write_json(
+        &d.join("ref.json"),
+        &json!({
+            "grid": grid_json(&grid), "supersampling": ELT_SUPERSAMPLING,
+            "diameter_m": pupil::elt::diameter_m(),
+            "analytic_area_d2": pupil::SegmentedAperture::analytic_area(&ap),
         }),
     )
 }

@@ -27,8 +27,15 @@ impl CoronagraphConfig {
     /// - the writing stage: the two images, their two focal fields, one FITS buffer and the
     ///   maps;
     ///
-    /// plus [`PROCESS_BASELINE_BYTES`].
+    /// plus [`PROCESS_BASELINE_BYTES`]. With `kind = "vortex"` the image stage holds instead
+    /// the vortex: its level-0 mask and focal field (`n0 x n0` c64, `n0 = 4 P`), the FFT's
+    /// `P x n0` intermediate, four fine levels (mask, focal field, MFT matrices and buffers,
+    /// at most `258 x 258` and `4 x 258 x P` c64 each); `compare_aplc` adds the APLC's run
+    /// held at the same time (its images and curves), so it counts the APLC's peak too.
     pub fn peak_memory_bytes(&self) -> u64 {
+        if self.kind == super::config::CoronagraphKind::Vortex {
+            return self.vortex_peak_memory_bytes();
+        }
         let p = self.pupil_pixels as u64;
         let l = self.lyot_pixels.unwrap_or(self.pupil_pixels) as u64;
         let n = self.image_size as u64;
@@ -54,6 +61,30 @@ impl CoronagraphConfig {
             + 3 * F64 * pp;
         let writing = 3 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
         PROCESS_BASELINE_BYTES + held + design.max(screens).max(zernikes).max(images).max(writing)
+    }
+
+    fn vortex_peak_memory_bytes(&self) -> u64 {
+        let p = self.pupil_pixels as u64;
+        let n = self.image_size as u64;
+        let n0 = 4 * p + 2;
+        let (pp, nn) = (p * p, n * n);
+        let fine = 4 * (2 * C64 * 258 * 258 + 6 * C64 * 258 * p);
+        let vortex = 2 * C64 * n0 * n0 + C64 * p * n0 + fine + 3 * C64 * pp;
+        let held = 4 * F64 * pp;
+        let screens = screen_bytes(self.pupil_pixels) + F64 * pp;
+        let zernikes = F64 * (self.aberrations.zernikes_removed as u64 + 2) * pp;
+        let images = vortex + C64 * p * n + 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
+        let writing = 3 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
+        let own = held + screens.max(zernikes).max(images).max(writing);
+        let aplc = if self.vortex.as_ref().is_some_and(|v| v.compare_aplc) {
+            let mut a = self.clone();
+            a.kind = super::config::CoronagraphKind::Aplc;
+            a.vortex = None;
+            a.peak_memory_bytes()
+        } else {
+            0
+        };
+        PROCESS_BASELINE_BYTES + own + aplc
     }
 
     /// [`CoronagraphConfig::peak_memory_bytes`] against a limit: the configuration error
