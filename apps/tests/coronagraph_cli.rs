@@ -172,7 +172,10 @@ fn small_vortex_run_writes_both_curves() {
     let (_dir2, out2) = run_ok("coronagraph", &clear);
     let (_, _, img) = read_fits(&out2.join("image.fits"));
     let max = img.iter().cloned().fold(0.0, f64::max);
-    assert!(max < 3e-5, "clear circular pupil, stop = pupil: max contrast {max:e}");
+    assert!(
+        max < 3e-5,
+        "clear circular pupil, stop = pupil: max contrast {max:e}"
+    );
 }
 
 /// A segmented pupil with its own Lyot stop (behind the vortex: at 5.6 lambda/D every top

@@ -72,7 +72,11 @@ fn candidates_with_negative_lobes_are_rejected() {
     let d = design_apodizer(&pupil, &fpm, crit, 3).unwrap();
     let tol = coronagraph::NEGATIVE_LOBE_TOLERANCE;
     assert!(d.minimum >= -tol, "chosen minimum {}", d.minimum);
-    assert!(d.candidate_minima.iter().any(|&m| m < -0.1), "{:?}", d.candidate_minima);
+    assert!(
+        d.candidate_minima.iter().any(|&m| m < -0.1),
+        "{:?}",
+        d.candidate_minima
+    );
     // The reported minimum is the apodizer's own over the open pupil.
     let own = d
         .apodizer

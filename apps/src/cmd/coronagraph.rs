@@ -212,10 +212,11 @@ fn build(c: &CoronagraphConfig) -> Result<Built> {
     })
 }
 
+/// The APLC's summary and its two curves (no aberrations, aberrated).
+type Comparison = (ComparisonSummary, Vec<RadialBin>, Vec<RadialBin>);
+
 /// The APLC of the same table beside a vortex run (`[vortex] compare_aplc = true`).
-fn aplc_comparison(
-    c: &CoronagraphConfig,
-) -> Result<Option<(ComparisonSummary, Vec<RadialBin>, Vec<RadialBin>)>> {
+fn aplc_comparison(c: &CoronagraphConfig) -> Result<Option<Comparison>> {
     if c.kind != CoronagraphKind::Vortex || !c.vortex.as_ref().is_some_and(|v| v.compare_aplc) {
         return Ok(None);
     }
@@ -329,12 +330,14 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
                     .iter()
                     .zip(&d.candidate_minima)
                     .filter(|(_, &m)| m < -coronagraph::NEGATIVE_LOBE_TOLERANCE)
-                    .map(|(&(eigenvalue, peak_throughput), &minimum)| RejectedCandidate {
-                        eigenvalue,
-                        peak_throughput,
-                        minimum,
-                        reason: "negative lobe (a pi-phase apodizer, not an amplitude mask)",
-                    })
+                    .map(
+                        |(&(eigenvalue, peak_throughput), &minimum)| RejectedCandidate {
+                            eigenvalue,
+                            peak_throughput,
+                            minimum,
+                            reason: "negative lobe (a pi-phase apodizer, not an amplitude mask)",
+                        },
+                    )
                     .collect(),
             },
             None => ApodizerSummary {
@@ -507,7 +510,15 @@ impl Experiment for Coronagraph {
                     .zip(r.curve_aberrated.iter())
                     .zip(ca.iter().zip(cb))
                     .map(|((a, b), (x, y))| {
-                        vec![a.r_lambda_d, a.mean, a.robust_std, b.mean, b.robust_std, x.mean, y.mean]
+                        vec![
+                            a.r_lambda_d,
+                            a.mean,
+                            a.robust_std,
+                            b.mean,
+                            b.robust_std,
+                            x.mean,
+                            y.mean,
+                        ]
                     })
                     .collect()
             }
@@ -550,20 +561,21 @@ impl Experiment for Coronagraph {
             },
         ));
         artefacts.push(Artefact::json("summary.json", s)?);
-        let summary = match s.vortex_charge {
-            None => format!(
-                "APLC: eigenvalue {:.6}, throughput {:.4} (peak {:.4}), apodizer minimum \
+        let summary =
+            match s.vortex_charge {
+                None => format!(
+                    "APLC: eigenvalue {:.6}, throughput {:.4} (peak {:.4}), apodizer minimum \
                  {:.3e}; mean contrast 5-15 {:.3e}, 19-51 {:.3e} (aberrated {:.3e}, {:.3e})",
-                s.apodizer.eigenvalue,
-                s.apodizer.throughput,
-                s.apodizer.peak_throughput,
-                s.apodizer.minimum,
-                s.mean_contrast_5_15,
-                s.mean_contrast_19_51,
-                s.mean_contrast_5_15_aberrated,
-                s.mean_contrast_19_51_aberrated,
-            ),
-            Some(l) => format!(
+                    s.apodizer.eigenvalue,
+                    s.apodizer.throughput,
+                    s.apodizer.peak_throughput,
+                    s.apodizer.minimum,
+                    s.mean_contrast_5_15,
+                    s.mean_contrast_19_51,
+                    s.mean_contrast_5_15_aberrated,
+                    s.mean_contrast_19_51_aberrated,
+                ),
+                Some(l) => format!(
                 "vortex charge {l}: mean contrast 5-15 {:.3e}, 19-51 {:.3e} (aberrated {:.3e}, \
                  {:.3e}){}",
                 s.mean_contrast_5_15,
@@ -578,7 +590,7 @@ impl Experiment for Coronagraph {
                     a.mean_contrast_19_51_aberrated
                 )),
             ),
-        };
+            };
         let Results {
             image,
             image_aberrated,

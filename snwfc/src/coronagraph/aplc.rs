@@ -14,8 +14,8 @@ use coronagraph::{design_apodizer, Apodizer, ApodizerDesign, DesignCriterion};
 use coronagraph::{FocalPlaneMask, LyotStop};
 use ndarray::Array2;
 use optics_core::{ensure_finite, AmplitudeMask, Grid};
-use pupil::{elt, gpi, keck, tmt, GmtAperture, LyotMargins, ObstructedAperture};
 use pupil::SegmentedAperture;
+use pupil::{elt, gpi, keck, tmt, GmtAperture, LyotMargins, ObstructedAperture};
 
 declare_bounds! {
     /// The bounds of the `[coronagraph]` table's focal mask and apodizer (both experiments).
@@ -140,8 +140,12 @@ impl AplcConfig {
             _ => LyotMargins::new(0.0, 0.0, 0.0)?,
         };
         let map = match self.pupil {
-            PupilKind::Elt => elt::aperture().lyot_stop(margins)?.mask(lyot_grid, supersampling)?,
-            PupilKind::Tmt => tmt::aperture().lyot_stop(margins)?.mask(lyot_grid, supersampling)?,
+            PupilKind::Elt => elt::aperture()
+                .lyot_stop(margins)?
+                .mask(lyot_grid, supersampling)?,
+            PupilKind::Tmt => tmt::aperture()
+                .lyot_stop(margins)?
+                .mask(lyot_grid, supersampling)?,
             PupilKind::Keck => keck::aperture()
                 .lyot_stop(margins)?
                 .mask(lyot_grid, supersampling)?,

@@ -123,23 +123,20 @@ impl CoronagraphConfig {
 
     /// [`CoronagraphConfig::aberrations`] on any entrance `grid` and grey `pupil`.
     pub fn aberrations_on(&self, grid: &Grid, pupil: &Array2<f64>) -> Result<Aberrations> {
-        let setup = PupilRef { grid, pupil };
         let ab = &self.aberrations;
         let phase_screen = ab.screen(self.phase_rms_rad())?;
-        let raw_phase = phase_screen.generate(setup.grid, setup.pupil, ab.seed)?;
+        let raw_phase = phase_screen.generate(grid, pupil, ab.seed)?;
         ensure_finite("phase screen", &raw_phase)?;
         let phase = if ab.zernikes_removed > 0 {
-            let z = ZernikeBasis::new(setup.grid, ab.zernikes_removed, 0.5)?;
-            z.remove(&raw_phase, setup.pupil, ab.zernikes_removed)?.0
+            let z = ZernikeBasis::new(grid, ab.zernikes_removed, 0.5)?;
+            z.remove(&raw_phase, pupil, ab.zernikes_removed)?.0
         } else {
             raw_phase.clone()
         };
         ensure_finite("phase after the Zernike removal", &phase)?;
-        let amplitude = ab.screen(ab.amplitude_rms)?.generate(
-            setup.grid,
-            setup.pupil,
-            ab.seed.wrapping_add(1),
-        )?;
+        let amplitude =
+            ab.screen(ab.amplitude_rms)?
+                .generate(grid, pupil, ab.seed.wrapping_add(1))?;
         ensure_finite("amplitude screen", &amplitude)?;
         Ok(Aberrations {
             raw_phase,
@@ -171,12 +168,6 @@ pub struct VortexSetup {
     pub aperture: Option<ObstructedAperture>,
     /// The coronagraph.
     pub vortex: Vortex,
-}
-
-/// The entrance grid and pupil the aberrations are drawn on.
-struct PupilRef<'a> {
-    grid: &'a Grid,
-    pupil: &'a Array2<f64>,
 }
 
 /// What [`contrast_images`] needs of a coronagraph: the APLC and the vortex alike.
