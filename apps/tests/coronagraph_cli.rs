@@ -122,16 +122,11 @@ fn bad_input_gives_one_line_exit_2_and_no_output() {
             ("pupil = \"gpi\"", "pupil = \"keck\"", "lyot_stop.kind"),
             // The segmented stop needs a segmented pupil.
             ("kind = \"gpi-080m12_04\"", "kind = \"segmented\"", "lyot_stop.kind"),
-            // Vortex: an odd charge, a [vortex] table without kind = "vortex".
+            // Vortex: an odd charge, a Lyot grid larger than the entrance grid.
             (
                 "\n[coronagraph]\n",
                 "kind = \"vortex\"\n[vortex]\ncharge = 3\n[coronagraph]\n",
                 "vortex.charge",
-            ),
-            (
-                "\n[coronagraph]\n",
-                "[vortex]\ncharge = 2\n[coronagraph]\n",
-                "kind = \"vortex\"",
             ),
             (
                 "\n[coronagraph]\n",

@@ -127,19 +127,10 @@ impl CoronagraphConfig {
 }
 
 impl CoronagraphConfig {
-    /// Checks `kind` and `[vortex]`: the charge, the Lyot grid (the vortex's stop is on the
-    /// entrance grid) and the smallest pupil.
+    /// Checks `[vortex]` (the charge) and, for `kind = "vortex"`, the Lyot grid (the vortex's
+    /// stop is on the entrance grid) and the smallest pupil.
     fn validate_vortex(&self, lyot: usize) -> Result<()> {
-        if self.kind != CoronagraphKind::Vortex {
-            if self.vortex.is_some() {
-                return Err(config_error(
-                    "vortex",
-                    "a [vortex] table",
-                    "only with kind = \"vortex\"",
-                ));
-            }
-            return Ok(());
-        }
+        // A `[vortex]` table is checked wherever it is (it is read only with kind = "vortex").
         let charge = self.vortex.clone().unwrap_or_default().charge;
         CHARGE.check_int(charge as usize)?;
         check(
@@ -148,6 +139,9 @@ impl CoronagraphConfig {
             charge as usize,
             "2, 4 or 6 (an even charge: only those reject an on-axis star)",
         )?;
+        if self.kind != CoronagraphKind::Vortex {
+            return Ok(());
+        }
         check(
             lyot == self.pupil_pixels,
             LYOT_PIXELS.key,
