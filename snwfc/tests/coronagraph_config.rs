@@ -19,8 +19,9 @@ fn small() -> CoronagraphConfig {
         diameter_lambda_d: 5.6,
         samples_per_lambda_d: 3.0,
     };
-    c.coronagraph.apodizer.criterion = Criterion::LargestEigenvalue;
-    c.coronagraph.apodizer.candidates = 1;
+    // The GPI pupil's top eigenfunction has a pi-phase lobe, which the design refuses.
+    c.coronagraph.apodizer.criterion = Criterion::MaxPeakThroughput;
+    c.coronagraph.apodizer.candidates = 6;
     c.aberrations.n_actuators = 16;
     c
 }
