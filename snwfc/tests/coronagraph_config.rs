@@ -8,16 +8,17 @@ use snwfc::coronagraph::{
     CoronagraphConfig, Criterion, FloatPrecision, FocalMaskConfig, LyotStopKind,
 };
 
-/// A small GPI APLC config (the shipped file at 32 pixels, a 16-actuator aberration band, the
-/// largest-eigenvalue apodizer on a mask at 3 samples per lambda/D).
+/// A small GPI APLC config (the shipped file at 64 pixels (at 32 no top eigenfunction of the
+/// GPI pupil is free of negative lobes), a 16-actuator aberration band, the
+/// best-of-6 apodizer on a mask at 4 samples per lambda/D).
 fn small() -> CoronagraphConfig {
     let mut c = CoronagraphConfig::gpi_paper();
-    c.pupil_pixels = 32;
-    c.image_size = 128;
+    c.pupil_pixels = 64;
+    c.image_size = 256;
     c.supersampling = Int::of(2);
     c.coronagraph.focal_mask = FocalMaskConfig {
         diameter_lambda_d: 5.6,
-        samples_per_lambda_d: 3.0,
+        samples_per_lambda_d: 4.0,
     };
     // The GPI pupil's top eigenfunction has a pi-phase lobe, which the design refuses.
     c.coronagraph.apodizer.criterion = Criterion::MaxPeakThroughput;
@@ -45,7 +46,7 @@ fn precision_f32_builds_an_f32_image_fft_and_unknown_variants_fail_to_parse() {
         "{e}"
     );
     let e =
-        toml::from_str::<CoronagraphConfig>(&text.replace("pupil = \"gpi\"", "pupil = \"keck\""))
+        toml::from_str::<CoronagraphConfig>(&text.replace("pupil = \"gpi\"", "pupil = \"vlt\""))
             .unwrap_err()
             .to_string();
     assert!(e.contains("expected one of"), "{e}");
@@ -57,7 +58,7 @@ fn the_small_config_builds_and_its_images_are_dark_behind_the_mask() {
     let s = c.build().unwrap();
     let ab = c.aberrations(&s).unwrap();
     let im = c.images(&s, &ab).unwrap();
-    let centre = im.image[[64, 64]];
+    let centre = im.image[[128, 128]];
     assert!(centre < 0.1, "on-axis contrast {centre}");
     assert!(im
         .image_aberrated
@@ -81,7 +82,7 @@ fn validation_names_the_field_by_its_key_path() {
     c.lyot_pixels = Some(33);
     assert!(message(c).contains("lyot_pixels"));
     let mut c = small();
-    c.coronagraph.focal_mask.diameter_lambda_d = 40.0;
+    c.coronagraph.focal_mask.diameter_lambda_d = 70.0;
     let e = message(c);
     assert!(
         e.contains("coronagraph.focal_mask.diameter_lambda_d") && e.contains("field of view"),
