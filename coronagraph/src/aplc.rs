@@ -216,11 +216,7 @@ impl<M: FocalMask> Aplc<M> {
 
     /// The unaberrated entrance field: the pupil amplitude `P` at `wavelength` (m).
     pub fn entrance(&self, wavelength: f64) -> Result<Wavefront> {
-        Ok(Wavefront::from_field(
-            self.pupil.transmission().mapv(|t| Complex64::new(t, 0.0)),
-            *self.pupil.grid(),
-            wavelength,
-        )?)
+        pupil_field(&self.pupil, wavelength)
     }
 
     /// Buffers for the `*_with_scratch` calls.
@@ -421,6 +417,15 @@ fn retag(wf: &mut Wavefront, wavelength: f64) -> Result<()> {
     let grid = *wf.grid();
     wf.retarget(grid, wavelength);
     Ok(())
+}
+
+/// The unaberrated entrance field of a pupil: its amplitude at `wavelength` (m).
+pub(crate) fn pupil_field(pupil: &AmplitudeMask, wavelength: f64) -> Result<Wavefront> {
+    Ok(Wavefront::from_field(
+        pupil.transmission().mapv(|t| Complex64::new(t, 0.0)),
+        *pupil.grid(),
+        wavelength,
+    )?)
 }
 
 /// A Lyot grid for an entrance grid: same pixel scale, `lyot_pixels` (>= the entrance side,

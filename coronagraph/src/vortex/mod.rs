@@ -125,11 +125,7 @@ impl Vortex {
 
     /// The unaberrated entrance field: the pupil amplitude at `wavelength` (m).
     pub fn entrance(&self, wavelength: f64) -> Result<Wavefront> {
-        Ok(Wavefront::from_field(
-            self.pupil.transmission().mapv(|t| Complex64::new(t, 0.0)),
-            *self.pupil.grid(),
-            wavelength,
-        )?)
+        crate::aplc::pupil_field(&self.pupil, wavelength)
     }
 
     /// Buffers for the `*_with_scratch` calls.
