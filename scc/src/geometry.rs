@@ -184,10 +184,13 @@ mod tests {
 
     #[test]
     fn paper_geometry_wraps_at_beam_ratio_4_but_not_on_the_diagonal() {
-        let r = SidebandReport::new((1.5, 0.0), 0.983 / 2.0, 0.027, 0.5, 2.0);
+        // The default configuration's stop (the 080m12_04's outer radius as the model measures
+        // it on the 253-px pupil, 0.496 D) and Mazoyer's hole (0.0539 D): the reach is the
+        // README geometry table's 2.023 D.
+        let r = SidebandReport::new((1.5, 0.0), 0.496, 0.0539 / 2.0, 0.5, 2.0);
         assert!(r.wraps, "{r:?}");
-        assert!((r.reach_d - 2.018).abs() < 1e-3);
-        assert!(r.warning().unwrap().contains("2.018"));
+        assert!((r.reach_d - 2.023).abs() < 1e-3);
+        assert!(r.warning().unwrap().contains("2.023"));
         let d = 1.5 / std::f64::consts::SQRT_2;
         assert!(!SidebandReport::new((d, d), 0.4915, 0.027, 0.5, 2.0).wraps);
         assert!(!SidebandReport::new((1.5, 0.0), 0.4915, 0.027, 0.5, 3.0).wraps);
