@@ -108,6 +108,16 @@ impl FraunhoferPropagator {
         self.plan.operator().output_grid()
     }
 
+    /// The intensity `|F|^2` on the fixed-angle focal grid (the FFT plan fuses it into its
+    /// last pass: the monochromatic [`FftPropagator::intensity`]'s bytes at the centre).
+    pub fn intensity(&self, wf: &Wavefront) -> Result<ndarray::Array2<f64>> {
+        self.check_wavelength(wf)?;
+        match &self.plan {
+            Plan::Fft(fft) => fft.intensity(wf),
+            Plan::Mft(mft) => Ok(mft.forward(wf)?.intensity()),
+        }
+    }
+
     fn check_wavelength(&self, wf: &Wavefront) -> Result<()> {
         let l = wf.wavelength();
         if (l - self.wavelength).abs() <= 1e-12 * self.wavelength {

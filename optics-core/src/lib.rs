@@ -38,6 +38,7 @@
 //!   `a sin(2 pi (u0 x + v0 y))` puts its `+1` copy at `(u0, v0)` lambda/D.
 //! - Contrast = intensity / peak of the matching non-coronagraphic image.
 
+pub mod bandpass;
 pub mod bessel;
 pub mod detector;
 pub mod element;
@@ -50,6 +51,7 @@ pub mod mft;
 pub mod opd;
 pub mod operator;
 pub mod points;
+pub mod polychromatic;
 pub mod propagator;
 pub mod screens;
 pub mod stats;
@@ -59,6 +61,7 @@ pub mod zernike;
 #[cfg(any(test, feature = "testkit"))]
 pub mod testkit;
 
+pub use bandpass::Bandpass;
 pub use detector::Detector;
 pub use element::{AmplitudeMask, PhaseScreen};
 pub use error::{Error, ParamError, ParamName, ParamResult, ParamValue, Result};
@@ -70,6 +73,7 @@ pub use mft::{MftPropagator, MftScratch};
 pub use opd::{OpdElement, Passage};
 pub use operator::{Element, Operator, Scratch, System};
 pub use points::{disc_points, FocalPoints};
+pub use polychromatic::{BroadbandImage, Polychromatic};
 pub use screens::{weighted_mean, weighted_rms, PowerLawScreen, RmsBand, Screen};
 pub use stats::{mad_sigma, mean, median, robust_sigma, RobustStd};
 pub use wavefront::Wavefront;
