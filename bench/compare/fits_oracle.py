@@ -5,7 +5,7 @@
 For every `*.fits` in each folder: `astropy.io.fits.open(checksum=True)` (CHECKSUM and
 DATASUM verified), `verify("exception")` (the standard's rules), `astropy.wcs.WCS` of the
 primary WCS and of every alternate one (`WCSNAMEa`), the optical axis's world coordinate
-(CRPIX maps to 0), and the `.npy` beside it equal to the FITS data (dtype float64, same
+(CRPIX maps to 0; a wavelength cube's third axis is `CTYPE3 = 'WAVE'` in metres), and the `.npy` beside it equal to the FITS data (dtype float64, same
 shape, bit for bit). Every `*.npy` without a FITS twin is a complex field: dtype
 complex128, 2-d, and where a `<image>.fits` matches its name `<image>_field.npy`, `|E|^2`
 equals that FITS intensity to 1e-12 relative. Any warning is an error. Exit code 0 when every
@@ -33,9 +33,18 @@ def check(path: pathlib.Path) -> None:
         keys = [""] + [k[-1] for k in header if k.startswith("WCSNAME") and len(k) == 8]
         for key in keys:
             wcs = WCS(header, key=key or " ")
-            assert wcs.naxis == 2, f"{path}: WCS {key!r} has {wcs.naxis} axes"
+            cube = header["NAXIS"] == 3
+            assert wcs.naxis == (3 if cube else 2), f"{path}: WCS {key!r} has {wcs.naxis} axes"
             crpix = [header[f"CRPIX{i}{key}"] for i in (1, 2)]
-            world = wcs.wcs_pix2world([crpix], 1)[0]
+            if cube:
+                # A wavelength cube: the spectral axis is CTYPE3 = 'WAVE' in metres, plane k at
+                # CRVAL3 + (k - 1) CDELT3.
+                assert header[f"CTYPE3{key}"] == "WAVE" and header[f"CUNIT3{key}"] == "m", path
+                world = wcs.wcs_pix2world([crpix + [1.0]], 1)[0]
+                assert np.isclose(world[2], header[f"CRVAL3{key}"], rtol=1e-12), path
+                world = world[:2]
+            else:
+                world = wcs.wcs_pix2world([crpix], 1)[0]
             assert np.allclose(world, 0.0, atol=1e-12), f"{path}: {key!r} axis at {world}"
         npy = np.load(path.with_suffix(".npy"))
         assert npy.dtype == np.float64, f"{path}: .npy dtype {npy.dtype}"

@@ -98,6 +98,7 @@ fn run(args: &BenchArgs) -> Result<()> {
     let mut rows = Vec::new();
     rows::fourier::fft_rows(&plan, &mut rows)?;
     rows::fourier::psf_rows(&plan, &mut rows)?;
+    rows::broadband::broadband_rows(&plan, &mut rows)?;
     rows::aplc::rows(&plan, &mut rows)?;
     rows::shwfs::rows(&plan, &mut rows)?;
     rows::end_to_end::lab_row(&plan, &mut rows)?;

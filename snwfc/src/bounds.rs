@@ -201,8 +201,8 @@ pub fn markdown_table(tables: &[ExperimentBounds]) -> String {
 /// Every experiment's declared bounds, in the README's order.
 pub fn all_bounds() -> [ExperimentBounds; 6] {
     [
-        ("null", &[crate::null::BOUNDS]),
-        ("psf", &[crate::psf::BOUNDS]),
+        ("null", &[crate::null::BOUNDS, crate::null::BANDPASS_BOUNDS]),
+        ("psf", &[crate::psf::BOUNDS, crate::null::BANDPASS_BOUNDS]),
         ("lab", &[crate::lab::BOUNDS]),
         ("slopes", &[crate::slopes::BOUNDS]),
         ("coronagraph", crate::coronagraph::BOUNDS),

@@ -84,6 +84,8 @@ impl NullConfig {
     ///   the pupil field with the anti-speckle (c64), the FFT's `P x N` intermediate (c64) and
     ///   the two `N x N` images (f64);
     /// - the writing stage: the two images and the FITS byte buffer of one of them;
+    /// - with a `[bandpass]`, the images stage adds every wavelength's plan and one MFT
+    ///   propagation;
     ///
     /// plus [`PROCESS_BASELINE_BYTES`].
     pub fn peak_memory_bytes(&self) -> u64 {
@@ -92,7 +94,16 @@ impl NullConfig {
         let pupil = (p * p) as u64;
         let images = (F64 + 2 * C64) * pupil + tiles(p, n) + 2 * image(n);
         let writing = 3 * image(n);
-        PROCESS_BASELINE_BYTES + self.setup_bytes().max(images).max(writing)
+        // A band: the images stage holds every wavelength's plan (an MFT: four `N x P` c64) and
+        // one MFT propagation (two `N x P` products, the `N x N` c64 field) at a time; the
+        // per-wavelength engines are built one after the other (each the setup's size).
+        let samples = crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get())
+            .ok()
+            .flatten()
+            .map_or(0, |b| b.len() as u64);
+        let np = (n * p) as u64;
+        let band = samples * 4 * C64 * np + 2 * C64 * np + C64 * (n * n) as u64;
+        PROCESS_BASELINE_BYTES + self.setup_bytes().max(images + band).max(writing)
     }
 }
 
@@ -100,14 +111,30 @@ impl PsfConfig {
     /// Peak memory of `snwfc psf` (a validated config), bytes: the larger of the FFT stage (the
     /// grey pupil, the pupil field, the FFT's `P x N` intermediate and the image) and the
     /// writing stage (the intensity and contrast images and one FITS byte buffer), plus
-    /// [`PROCESS_BASELINE_BYTES`].
+    /// [`PROCESS_BASELINE_BYTES`]; with a `[bandpass]`, the per-wavelength plans, one
+    /// propagation and the cube (counted in the code).
     pub fn peak_memory_bytes(&self) -> u64 {
         let n = self.image_size;
         let p = (n as f64 / self.beam_ratio).round() as usize;
         let pupil = (p * p) as u64;
         let fft = (F64 + C64) * pupil + tiles(p, n) + image(n);
         let writing = 3 * image(n);
-        PROCESS_BASELINE_BYTES + fft.max(writing)
+        let samples = crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get())
+            .ok()
+            .flatten()
+            .map_or(0, |b| b.len() as u64);
+        if samples == 0 {
+            return PROCESS_BASELINE_BYTES + fft.max(writing);
+        }
+        // A band: every wavelength's plan is held (an MFT keeps four `N x P` c64 matrices), one
+        // wavelength is propagated at a time (the MFT's two `N x P` products and the `N x N` c64
+        // field), the cube and the sum are kept, and the writing stage adds the cube's FITS
+        // buffer.
+        let (np, cube) = ((n * p) as u64, samples * image(n));
+        let plans = samples * 4 * C64 * np;
+        let propagation = (F64 + C64) * pupil + 2 * C64 * np + C64 * (n * n) as u64 + image(n);
+        let band = plans + propagation + cube + image(n);
+        PROCESS_BASELINE_BYTES + band.max(writing + 2 * cube)
     }
 }
 

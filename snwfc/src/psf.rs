@@ -4,10 +4,12 @@ use crate::bounded::{Int, Real};
 use crate::bounds::declare_bounds;
 use crate::error::{config_error, Result};
 use crate::null::Supersampling;
-use crate::null::{OriginChoice, SineSpec};
+use crate::null::{optional_bandpass, BandpassConfig, OriginChoice, SineSpec};
 use dm::SineWaveSet;
 use ndarray::Array2;
-use optics_core::{AmplitudeMask, FftPropagator, Grid, Operator, System, Wavefront};
+use optics_core::{
+    AmplitudeMask, Bandpass, FftPropagator, Grid, Operator, Polychromatic, System, Wavefront,
+};
 use serde::{Deserialize, Serialize};
 
 declare_bounds! {
@@ -45,6 +47,10 @@ pub struct PsfConfig {
     /// Half width of the PNG view, lambda/D.
     #[serde(default = "default_view")]
     pub view_half_width_lambda_d: f64,
+    /// Optional band about `wavelength_m` (absent: monochromatic, the FFT image as before;
+    /// [`crate::null::BandpassConfig`]): the sine waves are radians at `wavelength_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandpass: Option<BandpassConfig>,
 }
 
 fn default_supersampling() -> Int<Supersampling> {
@@ -81,6 +87,12 @@ pub struct PsfSummary {
     pub peak_memory_estimate_bytes: u64,
     /// Wall time, seconds.
     pub runtime_s: f64,
+    /// The band's wavelengths (metres), when a `[bandpass]` is set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wavelengths_m: Option<Vec<f64>>,
+    /// The band's normalised weights, when a `[bandpass]` is set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Vec<f64>>,
 }
 
 impl PsfConfig {
@@ -95,6 +107,7 @@ impl PsfConfig {
             origin: OriginChoice::Corner,
             sine_waves: Vec::new(),
             view_half_width_lambda_d: 8.0,
+            bandpass: None,
         }
     }
 }
@@ -104,6 +117,7 @@ impl PsfConfig {
     pub fn validate(&self) -> Result<Grid> {
         let p = crate::null::pupil_pixels(self.image_size, self.beam_ratio)?;
         VIEW.check(self.view_half_width_lambda_d)?;
+        optional_bandpass(&self.bandpass, self.wavelength_m.get())?;
         for (i, w) in self.sine_waves.iter().enumerate() {
             let wave = w.wave(&format!("sine_waves[{i}]"))?;
             let nyquist = p as f64 / 2.0;
@@ -138,21 +152,90 @@ impl PsfConfig {
             .then(waves)?)
     }
 
+    /// [`PsfConfig::pupil_optics`] for a band: the sine waves as an [`optics_core::OpdElement`]
+    /// whose amplitudes are radians at `wavelength_m` (`a lambda_ref / lambda` at `lambda`).
+    pub fn broadband_optics(&self) -> Result<System> {
+        let grid = self.validate()?;
+        let amplitude = pupil::circular_pupil(&grid, self.supersampling.get())?;
+        let waves = self
+            .sine_waves
+            .iter()
+            .enumerate()
+            .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
+            .collect::<Result<Vec<_>>>()?;
+        let waves = SineWaveSet::new(waves, self.origin.origin())
+            .opd_element(&grid, self.wavelength_m.get())?;
+        Ok(System::new(grid)
+            .then(AmplitudeMask::new(grid, amplitude)?)?
+            .then(waves)?)
+    }
+
     /// The unitary FFT from the pupil to the `image_size` image plane.
     pub fn propagator(&self) -> Result<FftPropagator> {
         Ok(FftPropagator::new(&self.validate()?, self.image_size)?)
     }
 }
 
-/// Computes the PSF (intensity, unitary normalisation) and its summary: a flat wavefront
-/// through [`PsfConfig::pupil_optics`], imaged by [`PsfConfig::propagator`] (the intensity
-/// fused into the FFT's last pass; every map is checked finite when the optics are built).
+/// Computes the PSF (intensity, unitary normalisation) and its summary ([`run_with_cube`]'s
+/// broadband image, without the cube).
 pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
+    let out = run_with_cube(config)?;
+    Ok((out.image, out.summary))
+}
+
+/// A broadband PSF's per-wavelength images (each on the focal grid fixed in angle,
+/// [`optics_core::Polychromatic`]), with the band.
+#[derive(Debug, Clone)]
+pub struct WavelengthCube {
+    /// The band.
+    pub bandpass: Bandpass,
+    /// One intensity image per wavelength (unweighted, the band's order).
+    pub images: Vec<Array2<f64>>,
+}
+
+/// What [`run_with_cube`] computes.
+#[derive(Debug, Clone)]
+pub struct PsfOutput {
+    /// The (broadband) intensity.
+    pub image: Array2<f64>,
+    /// The per-wavelength images when the band has more than one sample.
+    pub cube: Option<WavelengthCube>,
+    /// The summary.
+    pub summary: PsfSummary,
+}
+
+/// Computes the PSF: without a `[bandpass]`, a flat wavefront through
+/// [`PsfConfig::pupil_optics`] imaged by [`PsfConfig::propagator`] (the intensity fused into the
+/// FFT's last pass); with one, the sine waves as an OPD (radians at `wavelength_m`) and one
+/// propagator per wavelength onto the same grid fixed in angle, the intensities summed with the
+/// weights ([`optics_core::Polychromatic`]). Every map is checked finite.
+pub fn run_with_cube(config: &PsfConfig) -> Result<PsfOutput> {
     let start = std::time::Instant::now();
-    let optics = config.pupil_optics()?;
-    let grid = *optics.input_grid();
-    let pupil_field = optics.forward(&Wavefront::flat(grid, config.wavelength_m.get())?)?;
-    let img = config.propagator()?.intensity(&pupil_field)?;
+    let band = optional_bandpass(&config.bandpass, config.wavelength_m.get())?;
+    let grid = config.validate()?;
+    let (img, cube) = match &band {
+        None => {
+            let optics = config.pupil_optics()?;
+            let pupil_field = optics.forward(&Wavefront::flat(grid, config.wavelength_m.get())?)?;
+            (config.propagator()?.intensity(&pupil_field)?, None)
+        }
+        Some(b) => {
+            let optics = config.broadband_optics()?;
+            let focal = *config.propagator()?.output_grid_ref();
+            let poly = Polychromatic::new(&grid, &focal, b.clone())?;
+            let field = |l: f64| Ok(optics.forward(&Wavefront::flat(grid, l)?)?);
+            if b.len() > 1 {
+                let c = poly.intensity_cube(field)?;
+                let cube = WavelengthCube {
+                    bandpass: b.clone(),
+                    images: c.per_wavelength,
+                };
+                (c.image, Some(cube))
+            } else {
+                (poly.intensity(field)?, None)
+            }
+        }
+    };
     optics_core::ensure_finite("psf image", &img)?;
     let peak = img.iter().cloned().fold(0.0, f64::max);
     let summary = PsfSummary {
@@ -165,6 +248,12 @@ pub fn run(config: &PsfConfig) -> Result<(Array2<f64>, PsfSummary)> {
         sine_waves: config.sine_waves.len(),
         peak_memory_estimate_bytes: config.peak_memory_bytes(),
         runtime_s: start.elapsed().as_secs_f64(),
+        wavelengths_m: band.as_ref().map(|b| b.wavelengths().to_vec()),
+        weights: band.as_ref().map(|b| b.weights().to_vec()),
     };
-    Ok((img, summary))
+    Ok(PsfOutput {
+        image: img,
+        cube,
+        summary,
+    })
 }

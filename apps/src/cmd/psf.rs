@@ -1,7 +1,9 @@
 //! `snwfc psf`: the image of the grey circular pupil with any set of sine waves (eq. 5).
 //! Writes `summary.json` (`peak`, `total_power`, `lambda_d_per_pixel`), `psf.fits`
 //! (intensity, unitary normalisation), `contrast.fits` (normalised to the peak), their `.npy`
-//! twins, and `psf.png` (log contrast).
+//! twins, and `psf.png` (log contrast); with a `[bandpass]` of more than one wavelength the
+//! images are broadband (the weighted sum) and `psf_cube.fits` holds each wavelength's image
+//! (`NAXIS3` = wavelengths, `CTYPE3 = 'WAVE'` with `CRVAL3` / `CDELT3` for a uniform band).
 
 use crate::experiment::{Experiment, Report, RunContext};
 use crate::output::{Artefact, FocalView, Header, HeaderCard, Quantity, Scale};
@@ -18,7 +20,8 @@ impl Experiment for Psf {
     const REDUCE: &'static str = "image_size, beam_ratio";
 
     fn run(config: PsfConfig, _: RunContext, _: &dyn Progress) -> Result<Report> {
-        let (img, summary) = snwfc::psf::run(&config)?;
+        let out = snwfc::psf::run_with_cube(&config)?;
+        let (img, summary) = (out.image, out.summary);
         let q = config.beam_ratio;
         let grid = Grid::focal(config.image_size, 1.0 / q)?;
         let header = Header::focal(&grid, config.wavelength_m.get(), None).with([HeaderCard::int(
@@ -49,11 +52,34 @@ impl Experiment for Psf {
             Artefact::fits(
                 "contrast",
                 contrast,
-                header.quantity(Quantity::Dimensionless("contrast: intensity / peak")),
+                header
+                    .clone()
+                    .quantity(Quantity::Dimensionless("contrast: intensity / peak")),
             ),
             png,
             Artefact::json("summary.json", &summary)?,
         ];
+        let mut artefacts = artefacts;
+        if let Some(cube) = out.cube {
+            // The per-wavelength images, [plane, row, col]: NAXIS3 = wavelengths.
+            let n = config.image_size;
+            let mut data = ndarray::Array3::<f64>::zeros((cube.images.len(), n, n));
+            for (mut plane, img) in data.outer_iter_mut().zip(&cube.images) {
+                plane.assign(img);
+            }
+            let b = &cube.bandpass;
+            let samples: Vec<(f64, f64)> = b.samples().collect();
+            artefacts.push(Artefact::fits(
+                "psf_cube",
+                data,
+                header
+                    .clone()
+                    .wavelength_axis(b.uniform_axis(), &samples)
+                    .quantity(Quantity::Dimensionless(
+                        "intensity per wavelength, unweighted: sum = pupil power",
+                    )),
+            ));
+        }
         Ok(Report {
             artefacts,
             summary: format!(

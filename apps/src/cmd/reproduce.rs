@@ -2,7 +2,8 @@
 //! ([`snwfc::reproduce`]) into `DIR/reproduction.json` (every run's config and summary at full
 //! precision) and `DIR/tables.md` (the README's tables, between their markers). `--fast` runs
 //! the CI subset; `--update-readme README.md` also writes the tables into the README in place
-//! (only from a full run, so the README never loses the rows the fast run leaves out).
+//! (only from a full run, so the README never loses the rows the fast run leaves out), and
+//! `DIR/table1_broadband.png` (Table 1's contrast against bandwidth, log y).
 
 use crate::output;
 use anyhow::{bail, Context, Result};
@@ -48,6 +49,7 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let r = snwfc::reproduce::run(&opts, &bar)?;
     bar.finish();
     output::write_json(&args.out.join("reproduction.json"), &r)?;
+    write_broadband_plot(&args.out, &r.table1_broadband)?;
     let md = r.tables_markdown();
     output::write_atomic(&args.out.join("tables.md"), md.as_bytes())?;
     if let Some((path, text)) = readme {
@@ -65,4 +67,38 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `table1_broadband.png`: Table 1's pixel contrast at the point of interest against the
+/// bandwidth (log y), one curve per case and anti-speckle solution.
+fn write_broadband_plot(
+    out: &std::path::Path,
+    t: &snwfc::reproduce::table1::BroadbandTable1,
+) -> Result<()> {
+    let mut curves: Vec<output::Curve> = Vec::new();
+    for r in &t.rows {
+        let label = format!(
+            "{} ({})",
+            r.case,
+            serde_json::to_value(r.solution)?.as_str().unwrap_or_default()
+        );
+        let point = (100.0 * r.bandwidth, r.contrast.pixel);
+        match curves.iter_mut().find(|c| c.label == label) {
+            Some(c) => c.points.push(point),
+            None => curves.push(output::Curve {
+                label,
+                points: vec![point],
+            }),
+        }
+    }
+    output::write_line_png(
+        &out.join("table1_broadband.png"),
+        &curves,
+        &output::LinePlot {
+            title: "Table 1 in broadband: contrast at the point of interest".into(),
+            x_label: "bandwidth dlambda / lambda (%)".into(),
+            y_label: "pixel contrast (broadband)".into(),
+            log_y: true,
+        },
+    )
 }

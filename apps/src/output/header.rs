@@ -201,6 +201,38 @@ impl Header {
             .map(|c| &c.value)
     }
 
+    /// The third axis of a cube of per-wavelength images: a linear spectral WCS (`CTYPE3 =
+    /// 'WAVE'`, `CUNIT3 = 'm'`, plane 1 at `start`, `step` per plane, for the primary and the
+    /// `L` WCS) when the wavelengths are uniformly spaced (`Some((start, step))`); for an
+    /// explicit list, one `WAVEnnn` card per plane instead (no spectral WCS). Either way, one
+    /// `WGHTnnn` card per plane gives the normalised weight.
+    pub fn wavelength_axis(mut self, uniform: Option<(f64, f64)>, samples: &[(f64, f64)]) -> Self {
+        if let Some((start, step)) = uniform {
+            for alt in ["", "L"] {
+                self.push(HeaderCard::text(format!("CTYPE3{alt}"), "WAVE", "wavelength"));
+                self.push(HeaderCard::text(format!("CUNIT3{alt}"), "m", ""));
+                self.push(HeaderCard::float(format!("CRPIX3{alt}"), 1.0, "first plane"));
+                self.push(HeaderCard::float(format!("CRVAL3{alt}"), start, "wavelength (m)"));
+                self.push(HeaderCard::float(format!("CDELT3{alt}"), step, "m per plane"));
+            }
+        }
+        for (k, &(lambda, weight)) in samples.iter().enumerate() {
+            if uniform.is_none() {
+                self.push(HeaderCard::float(
+                    format!("WAVE{:03}", k + 1),
+                    lambda,
+                    "plane's wavelength (m)",
+                ));
+            }
+            self.push(HeaderCard::float(
+                format!("WGHT{:03}", k + 1),
+                weight,
+                "plane's normalised weight",
+            ));
+        }
+        self
+    }
+
     /// Adds a card, replacing an earlier one of the same keyword.
     fn push(&mut self, card: HeaderCard) {
         match self.cards.iter_mut().find(|c| c.keyword == card.keyword) {

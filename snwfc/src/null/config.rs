@@ -216,7 +216,8 @@ pub struct NullConfig {
     /// Start of the amplitude scan.
     #[serde(default = "default_initial")]
     pub initial_amplitude: InitialAmplitude,
-    /// Wavelength, metres (only recorded in the FITS headers; the experiment is in radians).
+    /// Wavelength, metres (recorded in the FITS headers; the experiment is in radians at this
+    /// wavelength, the centre of the `[bandpass]` when there is one).
     #[serde(default = "default_wavelength")]
     pub wavelength_m: Real<Wavelength>,
     /// The spot (user-defined).
@@ -226,6 +227,10 @@ pub struct NullConfig {
     /// Scan settings.
     #[serde(default)]
     pub scan: ScanConfig,
+    /// Optional band about `wavelength_m` (absent: monochromatic; [`super::BandpassConfig`]):
+    /// the scans minimise the broadband contrast and the images are broadband.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandpass: Option<super::BandpassConfig>,
 }
 
 fn default_case() -> String {
@@ -304,6 +309,7 @@ impl NullConfig {
                 phase_rad: 0.0,
             },
             scan: ScanConfig::default(),
+            bandpass: None,
         }
     }
 
@@ -315,6 +321,7 @@ impl NullConfig {
     /// Validates every field; called by [`super::run`] before any work.
     pub fn validate(&self) -> Result<()> {
         let p = self.pupil_pixels()?;
+        super::optional_bandpass(&self.bandpass, self.wavelength_m.get())?;
         let nyquist = p as f64 / 2.0;
         let waves = [
             ("spot", &self.spot, SPOT_AMPLITUDE),

@@ -27,12 +27,16 @@
 //! - Contrast: intensity over the peak of the *same* image (paper section 2.1), the peak being
 //!   the on-axis intensity `I(0, 0)` (a pixel centre of the FFT image).
 
+mod bandpass;
+mod broadband;
 mod config;
 mod physics;
 mod run;
 mod summary;
 
 pub use crate::scan::{scan_coarse_to_fine, scan_phase, Scan};
+pub use bandpass::{optional_bandpass, BandpassConfig, BANDPASS_BOUNDS};
+pub use broadband::{broadband_image, BroadbandEngine};
 pub use config::{
     pupil_pixels, FigureOfMerit, InitialAmplitude, NullConfig, OriginChoice, ScanConfig, Side,
     SineSpec, Supersampling, BOUNDS, IMAGE_BOUNDS,
@@ -41,7 +45,7 @@ pub use physics::{
     anti_speckle_geometry, bessel_amplitude, bright_rings, dark_rings, eq1_amplitude,
     point_of_interest, pupil_optics, Contrasts, NullEngine, NullSetup,
 };
-pub use run::{run, run_with_progress};
+pub use run::{alternate_scans, run, run_with_progress};
 pub use summary::{
     paper_anti_speckle, AntiSpeckle, NullResult, NullSummary, Pass, PointGeometry, StageTimes,
 };

@@ -73,6 +73,18 @@ pub struct Contrasts {
 }
 
 impl Contrasts {
+    /// The contrasts from the intensities at [`NullEngine`]'s evaluation points (0 = axis,
+    /// 1 = exact point, 2 = nearest pixel, 3.. = disc), each over the on-axis one.
+    pub fn of_intensities(i: &[f64]) -> Self {
+        let peak = i[0];
+        let disc = i[3..].iter().sum::<f64>() / (i.len() - 3) as f64;
+        Contrasts {
+            point: i[1] / peak,
+            pixel: i[2] / peak,
+            disc: disc / peak,
+        }
+    }
+
     /// The value of one figure of merit.
     pub fn get(&self, fom: FigureOfMerit) -> f64 {
         match fom {

@@ -3,6 +3,8 @@
 //! the figure of merit stops improving, and the before/after images; progress is reported
 //! after each stage.
 
+use super::bandpass::optional_bandpass;
+use super::broadband::{broadband_image, BroadbandEngine};
 use super::config::NullConfig;
 use super::physics::{Contrasts, NullSetup};
 use super::summary::{
@@ -11,7 +13,7 @@ use super::summary::{
 use crate::error::Result;
 use crate::progress::{NoProgress, Progress};
 use crate::scan::{scan_coarse_to_fine, scan_phase};
-use optics_core::{ensure_finite, FftPropagator};
+use optics_core::{ensure_finite, FftPropagator, Polychromatic};
 use std::f64::consts::PI;
 
 /// Runs the whole procedure of section 2.1 (plus the alternation) and the before/after images.
@@ -31,61 +33,26 @@ pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result
     let fom = config.figure_of_merit;
 
     let (bessel, eq1, a0) = (setup.a_bessel, setup.a_eq1, setup.a0);
-    let initial = setup.engine.contrasts(0.0, 0.0);
+    let band = optional_bandpass(&config.bandpass, config.wavelength_m.get())?;
+    let broadband = band
+        .clone()
+        .map(|b| BroadbandEngine::new(&setup, b, a0 * sc.fudge_max))
+        .transpose()?;
+    let contrasts = |a: f64, phi: f64| match &broadband {
+        Some(b) => b.contrasts(a, phi),
+        None => setup.engine.contrasts(a, phi),
+    };
+    let initial = contrasts(0.0, 0.0);
 
     // Dense noiseless phase curve at the initial amplitude (Fig. 5a).
     let phase_curve: Vec<(f64, Contrasts)> = (0..sc.curve_points.get())
         .map(|i| {
             let phi = -PI + 2.0 * PI * i as f64 / (sc.curve_points.get() - 1) as f64;
-            (phi, setup.engine.contrasts(a0, phi))
+            (phi, contrasts(a0, phi))
         })
         .collect();
 
-    // Pass 1 = the paper: phase scan at f = 1, then fudge scan at that phase.
-    let mut evaluations = 0;
-    let mut passes = Vec::new();
-    let mut f = 1.0;
-    let mut phi;
-    let mut best = f64::INFINITY;
-    for pass in 1..=(1 + sc.max_alternations) {
-        let ps = scan_phase(
-            |p| setup.merit(f * a0, p),
-            sc.phase_points.get(),
-            sc.phase_levels,
-        );
-        phi = ps.best;
-        let fs = scan_coarse_to_fine(
-            |x| setup.merit(x * a0, phi),
-            sc.fudge_min,
-            sc.fudge_max,
-            sc.fudge_points.get(),
-            sc.fudge_levels,
-        );
-        evaluations += ps.evaluations + fs.evaluations;
-        // Keep the previous fudge factor if the scan found nothing better (it samples a grid).
-        let current = setup.merit(f * a0, phi);
-        if fs.value < current {
-            f = fs.best;
-        }
-        let c = setup.engine.contrasts(f * a0, phi);
-        ensure_finite(
-            "phase and fudge scans (contrast of the pass)",
-            &[phi, f, c.point, c.pixel, c.disc],
-        )?;
-        passes.push(Pass {
-            pass,
-            phase_rad: phi,
-            fudge_factor: f,
-            contrast: c,
-        });
-        progress.tick();
-        let v = c.get(fom);
-        let improved = v < best * (1.0 - sc.tolerance);
-        best = best.min(v);
-        if pass > 1 && !improved {
-            break;
-        }
-    }
+    let (passes, evaluations) = alternate_scans(&contrasts, a0, config, progress)?;
     // The best pass (the last one never worsens much, but keep the minimum honestly).
     let chosen = passes
         .iter()
@@ -96,8 +63,17 @@ pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result
 
     let t_scans = start.elapsed().as_secs_f64();
     let fft = FftPropagator::new(&setup.grid, config.image_size)?;
-    let before = setup.image(&fft, None)?;
-    let after = setup.image(&fft, Some((chosen.fudge_factor * a0, chosen.phase_rad)))?;
+    let anti = Some((chosen.fudge_factor * a0, chosen.phase_rad));
+    let (before, after) = match band {
+        None => (setup.image(&fft, None)?, setup.image(&fft, anti)?),
+        Some(b) => {
+            let poly = Polychromatic::new(&setup.grid, fft.output_grid_ref(), b)?;
+            (
+                broadband_image(&setup, &poly, None)?,
+                broadband_image(&setup, &poly, anti)?,
+            )
+        }
+    };
     progress.tick();
     let t_images = start.elapsed().as_secs_f64();
 
@@ -150,4 +126,64 @@ pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result
         after,
         phase_curve,
     })
+}
+
+/// The scans of section 2.1 on the contrasts `contrasts(a, phi)` (monochromatic or broadband):
+/// pass 1 is the paper's (phase at f = 1, then the fudge factor at that phase), then the two
+/// alternate until the figure of merit improves by less than `scan.tolerance`. Returns the
+/// passes and the number of evaluations.
+pub fn alternate_scans(
+    contrasts: &dyn Fn(f64, f64) -> Contrasts,
+    a0: f64,
+    config: &NullConfig,
+    progress: &dyn Progress,
+) -> Result<(Vec<Pass>, usize)> {
+    let sc = config.scan;
+    let fom = config.figure_of_merit;
+    // Pass 1 = the paper: phase scan at f = 1, then fudge scan at that phase.
+    let mut evaluations = 0;
+    let mut passes = Vec::new();
+    let mut f = 1.0;
+    let mut phi;
+    let mut best = f64::INFINITY;
+    for pass in 1..=(1 + sc.max_alternations) {
+        let ps = scan_phase(
+            |p| contrasts(f * a0, p).get(fom),
+            sc.phase_points.get(),
+            sc.phase_levels,
+        );
+        phi = ps.best;
+        let fs = scan_coarse_to_fine(
+            |x| contrasts(x * a0, phi).get(fom),
+            sc.fudge_min,
+            sc.fudge_max,
+            sc.fudge_points.get(),
+            sc.fudge_levels,
+        );
+        evaluations += ps.evaluations + fs.evaluations;
+        // Keep the previous fudge factor if the scan found nothing better (it samples a grid).
+        let current = contrasts(f * a0, phi).get(fom);
+        if fs.value < current {
+            f = fs.best;
+        }
+        let c = contrasts(f * a0, phi);
+        ensure_finite(
+            "phase and fudge scans (contrast of the pass)",
+            &[phi, f, c.point, c.pixel, c.disc],
+        )?;
+        passes.push(Pass {
+            pass,
+            phase_rad: phi,
+            fudge_factor: f,
+            contrast: c,
+        });
+        progress.tick();
+        let v = c.get(fom);
+        let improved = v < best * (1.0 - sc.tolerance);
+        best = best.min(v);
+        if pass > 1 && !improved {
+            break;
+        }
+    }
+    Ok((passes, evaluations))
 }

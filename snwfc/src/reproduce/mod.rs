@@ -1,7 +1,8 @@
 //! `snwfc reproduce`: every table of the README's paper sections, regenerated from the code.
 //!
 //! - [`table1`]: Table 1 of section 2.1-2.2 (both cases x both origins of eq. 5 x both sides x
-//!   the three figures of merit, at the paper's full size) and each case's geometry;
+//!   the three figures of merit, at the paper's full size), each case's geometry, and the
+//!   presets' contrast against bandwidth (0-20%);
 //! - [`lab`]: the section 2.3 bench in simulation, with the corner and the centre origin;
 //! - [`aplc`]: the GPI pupil and APLC of section 3, with the aberrations of seeds 1-4;
 //! - [`scc`]: super-Nyquist control with the SCC (section 3, Fig. 6) for seeds 1-4 under both
@@ -49,7 +50,7 @@ pub fn step_count(opts: &Options) -> usize {
     } else {
         2 * scc::SEEDS.len() + scc::variants().len()
     };
-    table1::configs().len() + 2 + 1 + scc
+    table1::configs().len() + table1::broadband_steps(opts.fast) + 2 + 1 + scc
 }
 
 /// Every run of the reproduction, with its config and summary at full precision
@@ -60,6 +61,8 @@ pub struct Reproduction {
     pub fast: bool,
     /// Table 1.
     pub table1: table1::Table1,
+    /// Table 1 in broadband.
+    pub table1_broadband: table1::BroadbandTable1,
     /// The lab bench.
     pub lab: lab::LabTable,
     /// The GPI APLC.
@@ -77,6 +80,7 @@ impl Reproduction {
         let mut t = vec![
             table1::geometry_table(&self.table1),
             table1::results_table(&self.table1),
+            table1::broadband_table(&self.table1_broadband),
             lab::table(&self.lab),
             aplc::table(&self.aplc),
             scc::seeds_table(&self.scc),
@@ -105,12 +109,14 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let t0 = Instant::now();
     progress.start("reproduce", step_count(opts) as u64);
     let table1 = table1::run(progress)?;
+    let table1_broadband = table1::broadband(&table1, opts.fast, progress)?;
     let lab = lab::run(progress)?;
     let aplc = aplc::run(progress)?;
     let scc = scc::run(opts.fast, &opts.cache_dir, progress)?;
     Ok(Reproduction {
         fast: opts.fast,
         table1,
+        table1_broadband,
         lab,
         aplc,
         scc,
