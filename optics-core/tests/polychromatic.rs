@@ -100,13 +100,6 @@ fn analytic_grey_airy(u: f64, v: f64, lambda: f64, du_ref: f64, dx: f64) -> f64 
     (du / dx * amplitude).powi(2)
 }
 
-fn focal(n: usize, du: f64) -> Grid {
-    Grid::focal(n, du)
-        .unwrap()
-        .with_reference_wavelength(LAMBDA_REF)
-        .unwrap()
-}
-
 #[test]
 fn physics_broadband_psf_of_the_clear_pupil_is_the_weighted_sum_of_airy_patterns() {
     // 20% band, 7 samples with unequal weights; 128 px pupil, 4 px per lambda_ref/D over

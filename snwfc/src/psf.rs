@@ -223,7 +223,7 @@ pub fn run_with_cube(config: &PsfConfig) -> Result<PsfOutput> {
             let optics = config.broadband_optics()?;
             let focal = *config.propagator()?.output_grid_ref();
             let poly = Polychromatic::new(&grid, &focal, b.clone())?;
-            let field = |l: f64| Ok(optics.forward(&Wavefront::flat(grid, l)?)?);
+            let field = |l: f64| optics.forward(&Wavefront::flat(grid, l)?);
             if b.len() > 1 {
                 let c = poly.intensity_cube(field)?;
                 let cube = WavelengthCube {

@@ -49,7 +49,9 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let r = snwfc::reproduce::run(&opts, &bar)?;
     bar.finish();
     output::write_json(&args.out.join("reproduction.json"), &r)?;
-    write_broadband_plot(&args.out, &r.table1_broadband)?;
+    if !r.table1_broadband.rows.is_empty() {
+        write_broadband_plot(&args.out, &r.table1_broadband)?;
+    }
     let md = r.tables_markdown();
     output::write_atomic(&args.out.join("tables.md"), md.as_bytes())?;
     if let Some((path, text)) = readme {
@@ -80,7 +82,9 @@ fn write_broadband_plot(
         let label = format!(
             "{} ({})",
             r.case,
-            serde_json::to_value(r.solution)?.as_str().unwrap_or_default()
+            serde_json::to_value(r.solution)?
+                .as_str()
+                .unwrap_or_default()
         );
         let point = (100.0 * r.bandwidth, r.contrast.pixel);
         match curves.iter_mut().find(|c| c.label == label) {

@@ -209,11 +209,27 @@ impl Header {
     pub fn wavelength_axis(mut self, uniform: Option<(f64, f64)>, samples: &[(f64, f64)]) -> Self {
         if let Some((start, step)) = uniform {
             for alt in ["", "L"] {
-                self.push(HeaderCard::text(format!("CTYPE3{alt}"), "WAVE", "wavelength"));
+                self.push(HeaderCard::text(
+                    format!("CTYPE3{alt}"),
+                    "WAVE",
+                    "wavelength",
+                ));
                 self.push(HeaderCard::text(format!("CUNIT3{alt}"), "m", ""));
-                self.push(HeaderCard::float(format!("CRPIX3{alt}"), 1.0, "first plane"));
-                self.push(HeaderCard::float(format!("CRVAL3{alt}"), start, "wavelength (m)"));
-                self.push(HeaderCard::float(format!("CDELT3{alt}"), step, "m per plane"));
+                self.push(HeaderCard::float(
+                    format!("CRPIX3{alt}"),
+                    1.0,
+                    "first plane",
+                ));
+                self.push(HeaderCard::float(
+                    format!("CRVAL3{alt}"),
+                    start,
+                    "wavelength (m)",
+                ));
+                self.push(HeaderCard::float(
+                    format!("CDELT3{alt}"),
+                    step,
+                    "m per plane",
+                ));
             }
         }
         for (k, &(lambda, weight)) in samples.iter().enumerate() {

@@ -29,7 +29,9 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
         let wf = Wavefront::from_field(field.clone(), g, 655e-9)?;
         let mut s = fft.make_scratch();
         let mut out = Array2::zeros((2048, 2048));
-        time(reps, || Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?))?
+        time(reps, || {
+            Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?)
+        })?
     };
     let (med, min) = time(reps, || {
         poly.intensity(|l| Wavefront::from_field(field.clone(), g, l))?;

@@ -177,7 +177,11 @@ mod tests {
         let ours = engine.contrasts(a, phi).pixel;
         let rel = (img[[r, c]] - ours).abs() / ours;
         // Both are exact to rounding (the Jacobi-Anger truncation is below 1e-17).
-        assert!(rel < 1e-8, "engine {ours:e}, image {:e} ({rel:e})", img[[r, c]]);
+        assert!(
+            rel < 1e-8,
+            "engine {ours:e}, image {:e} ({rel:e})",
+            img[[r, c]]
+        );
         // And the band changes it: the monochromatic value differs.
         let mono = setup.engine.contrasts(a, phi).pixel;
         assert!((mono - ours).abs() > 1e-3 * mono);

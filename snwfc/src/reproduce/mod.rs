@@ -74,18 +74,21 @@ pub struct Reproduction {
 }
 
 impl Reproduction {
-    /// The README's tables, in README order (the variants table is empty in the fast subset
-    /// and then left out).
+    /// The README's tables, in README order (the broadband Table 1 and the variants tables are
+    /// empty in the fast subset and then left out).
     pub fn tables(&self) -> Vec<Table> {
         let mut t = vec![
             table1::geometry_table(&self.table1),
             table1::results_table(&self.table1),
-            table1::broadband_table(&self.table1_broadband),
             lab::table(&self.lab),
             aplc::table(&self.aplc),
             scc::seeds_table(&self.scc),
             scc::geometry_table(&self.scc),
         ];
+        let b = table1::broadband_table(&self.table1_broadband);
+        if !b.rows.is_empty() {
+            t.insert(2, b);
+        }
         let v = scc::variants_table(&self.scc);
         if !v.rows.is_empty() {
             t.push(v);

@@ -200,10 +200,11 @@ fn preset_runs(t: &Table1) -> Vec<&NullRun> {
         .collect()
 }
 
-/// The number of steps of [`broadband`] (one per case).
+/// The number of steps of [`broadband`] (one per case; none in the fast subset: even one cell
+/// costs 11 engines, ~6 s quiet, too much for CI's budget).
 pub fn broadband_steps(fast: bool) -> usize {
     if fast {
-        1
+        0
     } else {
         2
     }
@@ -211,8 +212,7 @@ pub fn broadband_steps(fast: bool) -> usize {
 
 /// Table 1 in broadband ([`BroadbandTable1`]): each preset's monochromatic solution evaluated
 /// in 0, 2, 5, 10 and 20% bands, and the scans re-run in each band
-/// ([`null::BroadbandEngine`]). `fast`: the Airy-ring case's monochromatic solution at 10%
-/// only (one cell, for CI).
+/// ([`null::BroadbandEngine`]). `fast`: no rows ([`broadband_steps`]).
 pub fn broadband(t: &Table1, fast: bool, progress: &dyn Progress) -> Result<BroadbandTable1> {
     let mut rows = Vec::new();
     let runs = preset_runs(t);
@@ -226,8 +226,7 @@ pub fn broadband(t: &Table1, fast: bool, progress: &dyn Progress) -> Result<Broa
                 run.summary.anti_speckle.amplitude_rad,
                 run.summary.anti_speckle.phase_rad,
             );
-            let widths: &[f64] = if fast { &[0.10] } else { &BANDWIDTHS };
-            for &bw in widths {
+            for &bw in &BANDWIDTHS {
                 let samples = if bw == 0.0 { 1 } else { BAND_SAMPLES };
                 let band = optics_core::Bandpass::uniform(config.wavelength_m.get(), bw, samples)?;
                 let engine = null::BroadbandEngine::new(&setup, band, a_max)?;
@@ -242,7 +241,7 @@ pub fn broadband(t: &Table1, fast: bool, progress: &dyn Progress) -> Result<Broa
                     contrast: engine.contrasts(a, phi),
                 };
                 rows.push(row(Solution::Monochromatic, mono));
-                if !fast {
+                if bw > 0.0 {
                     let contrasts = |a: f64, phi: f64| engine.contrasts(a, phi);
                     let (passes, _) =
                         null::alternate_scans(&contrasts, setup.a0, config, &crate::NoProgress)?;
