@@ -138,23 +138,23 @@ impl PsfConfig {
     /// ([`AmplitudeMask`]), then the sine waves of eq. 5 on the DM ([`dm::SineWaveSet`]'s
     /// [`optics_core::PhaseScreen`]). The image plane is [`PsfConfig::propagator`]'s.
     pub fn pupil_optics(&self) -> Result<System> {
-        let grid = self.validate()?;
-        let amplitude = pupil::circular_pupil(&grid, self.supersampling.get())?;
-        let waves = self
-            .sine_waves
-            .iter()
-            .enumerate()
-            .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
-            .collect::<Result<Vec<_>>>()?;
-        let waves = SineWaveSet::new(waves, self.origin.origin()).element(&grid)?;
+        let (grid, amplitude, waves) = self.pupil_and_waves()?;
         Ok(System::new(grid)
             .then(AmplitudeMask::new(grid, amplitude)?)?
-            .then(waves)?)
+            .then(waves.element(&grid)?)?)
     }
 
     /// [`PsfConfig::pupil_optics`] for a band: the sine waves as an [`optics_core::OpdElement`]
     /// whose amplitudes are radians at `wavelength_m` (`a lambda_ref / lambda` at `lambda`).
     pub fn broadband_optics(&self) -> Result<System> {
+        let (grid, amplitude, waves) = self.pupil_and_waves()?;
+        Ok(System::new(grid)
+            .then(AmplitudeMask::new(grid, amplitude)?)?
+            .then(waves.opd_element(&grid, self.wavelength_m.get())?)?)
+    }
+
+    /// The pupil grid, the grey circular pupil and the sine waves of eq. 5.
+    fn pupil_and_waves(&self) -> Result<(Grid, Array2<f64>, SineWaveSet)> {
         let grid = self.validate()?;
         let amplitude = pupil::circular_pupil(&grid, self.supersampling.get())?;
         let waves = self
@@ -163,11 +163,7 @@ impl PsfConfig {
             .enumerate()
             .map(|(i, w)| w.wave(&format!("sine_waves[{i}]")))
             .collect::<Result<Vec<_>>>()?;
-        let waves = SineWaveSet::new(waves, self.origin.origin())
-            .opd_element(&grid, self.wavelength_m.get())?;
-        Ok(System::new(grid)
-            .then(AmplitudeMask::new(grid, amplitude)?)?
-            .then(waves)?)
+        Ok((grid, amplitude, SineWaveSet::new(waves, self.origin.origin())))
     }
 
     /// The unitary FFT from the pupil to the `image_size` image plane.
