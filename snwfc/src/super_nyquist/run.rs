@@ -292,7 +292,7 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
         // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
         if let (Some(t), Some(ts)) = (&truth, truth_scratch.as_mut()) {
-            let e = entrance(&s, &amp, &phase, plate, &dm)?;
+            let e = entrance(&s, amp, phase, plate, &dm)?;
             let gain = c.control.gain;
             step.apply_true_field(t, ts, &s.model, &e, &ctrl, gain, single.as_ref(), &mut dm)?;
         } else {
