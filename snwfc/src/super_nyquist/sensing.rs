@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The focal-field estimator of the correction ([`SccConfig::field_estimator`]).
+/// The focal-field estimator of the correction ([`SccConfig::field_estimator`](super::SccConfig::field_estimator)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum FieldEstimator {
@@ -21,7 +21,7 @@ impl FieldEstimator {
     }
 }
 
-/// The DM that makes the modes ([`SccConfig::dm`]).
+/// The DM that makes the modes ([`SccConfig::dm`](super::SccConfig::dm)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DmKind {
