@@ -191,6 +191,8 @@ pub const PRESETS: &[&str] = &[
     "slopes-lab",
     "slopes-2.5cpa",
     "gpi-aplc",
+    "gpi-vortex",
+    "tmt-aplc",
     "scc-gpi",
     "scc-small",
 ];
@@ -214,6 +216,8 @@ pub fn preset(name: &str) -> Option<Result<String>> {
         "slopes" | "slopes-lab" => text(SlopesConfig::lab()),
         "slopes-2.5cpa" => text(SlopesConfig::single_wave()),
         "coronagraph" | "gpi-aplc" => text(CoronagraphConfig::gpi_paper()),
+        "gpi-vortex" => text(CoronagraphConfig::gpi_vortex()),
+        "tmt-aplc" => text(CoronagraphConfig::tmt_aplc()),
         "scc" | "scc-gpi" => text(SccConfig::default()),
         "scc-small" => text(SccConfig::small()),
         _ => return None,

@@ -85,8 +85,8 @@ fn a_bad_override_names_its_key_and_exits_2() {
         ("pupil_pixels", &["key.path=value"]),
         // An unknown variant: serde's "expected one of" at parse time.
         (
-            "coronagraph.pupil=keck",
-            &["unknown variant `keck`", "expected one of"],
+            "coronagraph.pupil=hubble",
+            &["unknown variant `hubble`", "expected one of"],
         ),
     ] {
         let dir = tempfile::tempdir().unwrap();
@@ -116,14 +116,14 @@ fn an_unknown_variant_in_the_file_fails_at_parse_time_with_its_line() {
     );
     let o = run_set(
         "coronagraph",
-        &small_coronagraph("pupil = \"keck\""),
+        &small_coronagraph("pupil = \"hubble\""),
         dir.path(),
         &[],
     );
     assert_bad(
         &o,
         dir.path(),
-        &["unknown variant `keck`", "expected one of"],
+        &["unknown variant `hubble`", "expected one of"],
     );
 }
 
@@ -165,6 +165,8 @@ fn config_print_round_trips_to_every_shipped_config() {
     round_trip::<SlopesConfig>(&["slopes", "slopes-lab"], "slopes-lab.toml");
     round_trip::<SlopesConfig>(&["slopes-2.5cpa"], "slopes-2.5cpa.toml");
     round_trip::<CoronagraphConfig>(&["coronagraph", "gpi-aplc"], "gpi-aplc.toml");
+    round_trip::<CoronagraphConfig>(&["gpi-vortex"], "gpi-vortex.toml");
+    round_trip::<CoronagraphConfig>(&["tmt-aplc"], "tmt-aplc.toml");
     round_trip::<SccConfig>(&["scc", "scc-gpi"], "scc-gpi.toml");
     round_trip::<SccConfig>(&["scc-small"], "scc-small.toml");
     // Every shipped config has its preset.
@@ -177,7 +179,7 @@ fn config_print_round_trips_to_every_shipped_config() {
     for f in &files {
         print(f.trim_end_matches(".toml"));
     }
-    assert_eq!(files.len(), 9, "{files:?}");
+    assert_eq!(files.len(), 11, "{files:?}");
     // An unknown experiment is bad input.
     let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
         .args(["config", "print", "vortex"])

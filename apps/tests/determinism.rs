@@ -122,12 +122,14 @@ fn lab_is_deterministic_across_runs_and_threads() {
 
 #[test]
 fn coronagraph_is_deterministic_across_runs_and_threads() {
+    // 64 px: at 48 px every one of the GPI pupil's top 4 eigenfunctions has a negative lobe,
+    // which the apodizer design now refuses (issue 15).
     check(
         "coronagraph",
         r#"
 wavelength_m = 1.65e-6
-pupil_pixels = 48
-image_size = 192
+pupil_pixels = 64
+image_size = 256
 supersampling = 2
 [coronagraph]
 pupil = "gpi"

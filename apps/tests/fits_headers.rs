@@ -342,6 +342,20 @@ fn psf_fits_of_odd_and_even_sizes_put_the_star_at_crpix() {
     }
 }
 
+/// A `[bandpass]` run's wavelength cube (`psf_cube.fits`, `CTYPE3 = 'WAVE'`) and its
+/// broadband image pass the astropy oracle: checksums, a WCS astropy reads without a warning,
+/// the `.npy` twins equal to the data.
+#[test]
+fn a_bandpass_psf_cube_passes_the_astropy_oracle() {
+    let (_dir, out) = common::run_ok(
+        "psf",
+        "image_size = 64\nbeam_ratio = 4.0\nsupersampling = 2\n\
+         [bandpass]\nfractional_width = 0.2\nsamples = 4\n",
+    );
+    assert!(out.join("psf_cube.fits").is_file());
+    oracle(&out);
+}
+
 #[test]
 fn null_and_lab_fits_have_focal_plane_headers() {
     let (_a, out) = common::run_ok(

@@ -73,13 +73,10 @@ impl Bandpass {
     /// `samples` equal-weight midpoints of the band of fractional width `fractional_width`
     /// (in `[0, 2)`) about `centre` (metres, > 0); module docs.
     pub fn uniform(centre: f64, fractional_width: f64, samples: usize) -> Result<Self> {
-        Self::weighted(centre, fractional_width, &vec![1.0; samples.max(1)]).map_err(|e| {
-            if samples == 0 {
-                samples_error(samples).into()
-            } else {
-                e
-            }
-        })
+        if samples == 0 {
+            return Err(samples_error(samples).into());
+        }
+        Self::weighted(centre, fractional_width, &vec![1.0; samples])
     }
 
     /// The uniform band's midpoints (one per weight) with the given relative weights (each

@@ -448,6 +448,37 @@ impl CoronagraphConfig {
         }
     }
 
+    /// `configs/gpi-vortex.toml`: [`CoronagraphConfig::gpi_paper`] with a charge-2 vortex in
+    /// place of the APLC's mask and apodizer, and the APLC's curves beside it
+    /// (`compare_aplc`).
+    pub fn gpi_vortex() -> Self {
+        Self {
+            kind: CoronagraphKind::Vortex,
+            vortex: Some(VortexConfig {
+                charge: 2,
+                compare_aplc: true,
+            }),
+            ..Self::gpi_paper()
+        }
+    }
+
+    /// `configs/tmt-aplc.toml`: [`CoronagraphConfig::gpi_paper`] behind the TMT pupil with its
+    /// own Lyot stop (`segmented`, the default margins) and a 4 lambda/D mask: at 5.6 every
+    /// one of the top 40 eigenfunctions of the TMT pupil has a negative lobe.
+    pub fn tmt_aplc() -> Self {
+        let mut c = Self::gpi_paper();
+        c.coronagraph.pupil = PupilKind::Tmt;
+        c.coronagraph.focal_mask.diameter_lambda_d = 4.0;
+        c.coronagraph.lyot_stop = LyotStopConfig {
+            kind: LyotStopKind::Segmented,
+            outer_margin: Some(0.01),
+            inner_margin: Some(0.01),
+            spider_margin: Some(0.005),
+            ..LyotStopConfig::default()
+        };
+        c
+    }
+
     /// The phase screen rms in radians at the wavelength.
     pub fn phase_rms_rad(&self) -> f64 {
         2.0 * std::f64::consts::PI * self.aberrations.phase_rms_nm * 1e-9 / self.wavelength_m.get()
