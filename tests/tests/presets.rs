@@ -48,12 +48,14 @@ fn every_shipped_config_is_its_preset_and_validates() {
             "slopes-lab.toml" => same(&name, SlopesConfig::lab(), SlopesConfig::setup),
             "slopes-2.5cpa.toml" => same(&name, SlopesConfig::single_wave(), SlopesConfig::setup),
             "gpi-aplc.toml" => same(&name, Aplc::gpi_paper(), Aplc::validate),
+            "gpi-vortex.toml" => same(&name, Aplc::gpi_vortex(), Aplc::validate),
+            "tmt-aplc.toml" => same(&name, Aplc::tmt_aplc(), Aplc::validate),
             "scc-gpi.toml" => same(&name, SccConfig::default(), SccConfig::validate),
             "scc-small.toml" => same(&name, SccConfig::small(), SccConfig::validate),
             other => panic!("configs/{other} needs its preset here"),
         }
     }
-    assert_eq!(files, 9, "a new configs/*.toml needs its preset here");
+    assert_eq!(files, 11, "a new configs/*.toml needs its preset here");
 }
 
 /// The coronagraph table is one type: the SCC's default optics are the paper's APLC.
