@@ -150,8 +150,16 @@ def run_correction(d, ctx):
         w = np.where(is_sin, -1j * coeffs * amp, coeffs * amp)
         return (ey.T @ (w[:, None] * ex)).real
 
+    # The run's contrast normalisation: the paper's "peak value in the initial
+    # non-coronagraphic image" (the aberrated entrance with the plate, no focal mask), computed
+    # here from the same field, or the unaberrated peak above.
+    initial = m.image(e, False, with_fpm=False).max()
+    ctx.check(row, "initial / unaberrated peak",
+              abs(initial / peak / ref["initial_over_unaberrated"] - 1), 1e-6)
+    norm = initial if ref.get("normalisation", "unaberrated") == "initial" else peak
+
     dm = step()
-    after = m.image(e * np.exp(1j * dm), False) / peak
+    after = m.image(e * np.exp(1j * dm), False) / norm
     ctx.check(row, "DM phase max|diff|/max", rel(fits(d, "dm_phase.fits"), dm), 1e-6)
     ours = fits(d, "after_first.fits")
     ctx.check(row, "corrected image max|diff|/max", rel(ours, after), 1e-6)

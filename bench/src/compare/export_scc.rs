@@ -117,6 +117,8 @@ pub(super) fn export_scc(d: &Path) -> Result<()> {
                 / s.score.len() as f64,
             "corrected_contrast": run.summary.corrected_contrast,
             "run_iterations": run_iterations, "run_plate": run_plate,
+            "normalisation": run.summary.normalisation.kind,
+            "initial_over_unaberrated": run.summary.normalisation.initial_over_unaberrated,
         }),
     )
 }
