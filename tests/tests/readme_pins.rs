@@ -24,6 +24,7 @@ fn fast() -> &'static Reproduction {
         let opts = Options {
             fast: true,
             cache_dir: cache.path().to_path_buf(),
+            only: Vec::new(),
         };
         reproduce::run(&opts, &snwfc::NoProgress).unwrap()
     })
@@ -75,7 +76,7 @@ const TABLE1: [&str; 24] = [
 
 #[test]
 fn regression_pin_table1_every_cell() {
-    let table = reproduce::table1::results_table(&fast().table1);
+    let table = reproduce::table1::results_table(fast().table1.as_ref().unwrap());
     let got: Vec<String> = table.rows.iter().map(|r| r.join(" | ")).collect();
     let moved: Vec<String> = got
         .iter()
@@ -89,7 +90,7 @@ fn regression_pin_table1_every_cell() {
 
 #[test]
 fn regression_pin_table1_geometry_and_initial_amplitudes() {
-    let runs = &fast().table1.runs;
+    let runs = &fast().table1.as_ref().unwrap().runs;
     // The airy-ring and dark-ring corner/plus/pixel runs (rows 1 and 13).
     let (airy, dark) = (&runs[1].summary, &runs[13].summary);
     for (s, star, eq1) in [(airy, "1.98e-3", "0.154"), (dark, "3.67e-3", "0.046")] {
@@ -106,7 +107,7 @@ fn regression_pin_table1_geometry_and_initial_amplitudes() {
 
 #[test]
 fn regression_pin_lab_final_contrasts_and_iterations() {
-    let l = &fast().lab;
+    let l = fast().lab.as_ref().unwrap();
     let (c, z) = (&l.corner.summary, &l.centre.summary);
     assert_eq!(sci(c.final_contrast_noiseless.point, 1), "1.5e-4");
     assert_eq!(sci(c.final_contrast.pixel, 1), "2.3e-5");
@@ -121,7 +122,7 @@ fn regression_pin_lab_final_contrasts_and_iterations() {
 
 #[test]
 fn regression_pin_aplc_eigenvalue_throughputs_and_contrasts() {
-    let a = &fast().aplc;
+    let a = fast().aplc.as_ref().unwrap();
     assert_eq!(fixed(a.eigenvalue, 6), "0.991940");
     assert_eq!(fixed(a.top_eigenvalues[0], 6), "0.996384");
     assert_eq!(fixed(a.throughput, 3), "0.257");
@@ -149,7 +150,7 @@ fn regression_pin_aplc_eigenvalue_throughputs_and_contrasts() {
 
 #[test]
 fn regression_pin_scc_seed_1() {
-    let t = &fast().scc;
+    let t = fast().scc.as_ref().unwrap();
     let s = &t.seeds[0].summary;
     assert_eq!(t.seeds[0].config.aberrations.seed, 1);
     // Normalised to the initial non-coronagraphic peak, calibrated around the static half of
@@ -170,7 +171,7 @@ fn regression_pin_scc_seed_1() {
 
 #[test]
 fn regression_pin_scc_seed_1_normalisation_and_cost() {
-    let s = &fast().scc.seeds[0].summary;
+    let s = &fast().scc.as_ref().unwrap().seeds[0].summary;
     assert_eq!(fixed(s.normalisation.initial_over_unaberrated, 4), "0.9473");
     assert_eq!(sci(s.cost.sub_nyquist_before, 2), "1.23e-5");
     assert_eq!(sci(s.cost.sub_nyquist_after, 2), "7.54e-5");

@@ -3,7 +3,9 @@
 //! precision) and `DIR/tables.md` (the README's tables, between their markers). `--fast` runs
 //! the CI subset; `--update-readme README.md` also writes the tables into the README in place
 //! (only from a full run, so the README never loses the rows the fast run leaves out), and
-//! `DIR/table1_broadband.png` (Table 1's contrast against bandwidth, log y).
+//! `DIR/table1_broadband.png` (Table 1's contrast against bandwidth, log y). `--only
+//! lab,scc` runs those sections alone ([`snwfc::reproduce::Section`]); with `--update-readme`
+//! it replaces only their tables.
 
 use crate::output;
 use anyhow::{bail, Context, Result};
@@ -21,6 +23,10 @@ pub struct ReproduceArgs {
     /// Replace the generated tables of this README in place (full run only).
     #[arg(long)]
     pub update_readme: Option<PathBuf>,
+    /// Run only these sections (comma-separated): table1, table1-broadband, lab, aplc, scc,
+    /// budget. Default: all.
+    #[arg(long, value_delimiter = ',', value_parser = parse_section)]
+    pub only: Vec<snwfc::reproduce::Section>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -44,13 +50,14 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     let opts = snwfc::reproduce::Options {
         fast: args.fast,
         cache_dir: args.out.join("cache"),
+        only: args.only.clone(),
     };
     let bar = crate::progress::Bar::new("reproduce", args.quiet);
     let r = snwfc::reproduce::run(&opts, &bar)?;
     bar.finish();
     output::write_json(&args.out.join("reproduction.json"), &r)?;
-    if !r.table1_broadband.rows.is_empty() {
-        write_broadband_plot(&args.out, &r.table1_broadband)?;
+    if let Some(b) = r.table1_broadband.as_ref().filter(|b| !b.rows.is_empty()) {
+        write_broadband_plot(&args.out, b)?;
     }
     let md = r.tables_markdown();
     output::write_atomic(&args.out.join("tables.md"), md.as_bytes())?;
@@ -69,6 +76,11 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `--only`'s value parser: one section name.
+fn parse_section(name: &str) -> std::result::Result<snwfc::reproduce::Section, String> {
+    snwfc::reproduce::Section::parse(name)
 }
 
 /// `table1_broadband.png`: Table 1's pixel contrast at the point of interest against the

@@ -11,13 +11,18 @@
 //! - [`budget`]: the error budget of the SCC's corrected dark hole (full run only).
 //!
 //! [`Options::fast`] runs the subset that fits CI (everything at the paper's size except the SCC
-//! seeds 2-4 and the SCC variants). [`Reproduction::tables`] gives the README's tables, each
+//! seeds 2-4 and the SCC variants); [`Options::only`] runs some [`Section`]s alone, so one
+//! section's README tables can be regenerated without the whole run. [`Reproduction::tables`] gives the README's tables, each
 //! between `<!-- reproduce:NAME:begin/end -->` markers ([`markdown`]); the README's tables are
 //! exactly the full run's, and a test regenerates the fast subset and compares every cell it
 //! produces with the README's at the printed precision.
 //!
 //! ```no_run
-//! let opts = snwfc::reproduce::Options { fast: true, cache_dir: std::env::temp_dir() };
+//! let opts = snwfc::reproduce::Options {
+//!     fast: true,
+//!     cache_dir: std::env::temp_dir(),
+//!     only: vec![snwfc::reproduce::Section::Lab],
+//! };
 //! let r = snwfc::reproduce::run(&opts, &snwfc::NoProgress).unwrap();
 //! for t in r.tables() {
 //!     print!("{}", t.markdown());
@@ -44,30 +49,113 @@ pub struct Options {
     pub fast: bool,
     /// Where the SCC calibrations are cached (reused between runs that share one).
     pub cache_dir: PathBuf,
+    /// The sections to run; empty runs them all. [`Section::Table1Broadband`] also runs
+    /// [`Section::Table1`] (its bands start from Table 1's solutions) but gives only its own table.
+    pub only: Vec<Section>,
+}
+
+impl Options {
+    /// Whether `section` is run and its tables given.
+    pub fn wants(&self, section: Section) -> bool {
+        self.only.is_empty() || self.only.contains(&section)
+    }
+}
+
+/// A section of the reproduction: the unit of [`Options::only`] (`snwfc reproduce --only`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Section {
+    /// Table 1 and its geometry ([`table1`]).
+    Table1,
+    /// Table 1 in four bands ([`table1::broadband`]; full run only).
+    Table1Broadband,
+    /// The section 2.3 bench ([`lab`]).
+    Lab,
+    /// The GPI APLC ([`aplc`]).
+    Aplc,
+    /// The SCC: seeds, calibration models, cost, geometry, variants ([`scc`]).
+    Scc,
+    /// The SCC's error budget ([`budget`]; full run only).
+    Budget,
+}
+
+impl Section {
+    /// Every section, in run order.
+    pub const ALL: [Section; 6] = [
+        Section::Table1,
+        Section::Table1Broadband,
+        Section::Lab,
+        Section::Aplc,
+        Section::Scc,
+        Section::Budget,
+    ];
+
+    /// The name `--only` takes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Section::Table1 => "table1",
+            Section::Table1Broadband => "table1-broadband",
+            Section::Lab => "lab",
+            Section::Aplc => "aplc",
+            Section::Scc => "scc",
+            Section::Budget => "budget",
+        }
+    }
+
+    /// The section named `name`, or a one-line error listing the names.
+    pub fn parse(name: &str) -> std::result::Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|s| s.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|s| s.name()).collect();
+                format!("unknown section `{name}`: one of {}", names.join(", "))
+            })
+    }
 }
 
 /// The number of runs [`run`] makes: the steps of its one progress phase.
 pub fn step_count(opts: &Options) -> usize {
-    let scc = scc::run_count(opts.fast) + if opts.fast { 0 } else { budget::step_count() };
-    table1::configs().len() + table1::broadband_steps(opts.fast) + 2 + 1 + scc
+    let mut n = 0;
+    if opts.wants(Section::Table1) || opts.wants(Section::Table1Broadband) {
+        n += table1::configs().len();
+    }
+    if opts.wants(Section::Table1Broadband) {
+        n += table1::broadband_steps(opts.fast);
+    }
+    if opts.wants(Section::Lab) {
+        n += 2;
+    }
+    if opts.wants(Section::Aplc) {
+        n += 1;
+    }
+    if opts.wants(Section::Scc) {
+        n += scc::run_count(opts.fast);
+    }
+    if opts.wants(Section::Budget) && !opts.fast {
+        n += budget::step_count();
+    }
+    n
 }
 
 /// Every run of the reproduction, with its config and summary at full precision
-/// (`reproduction.json`).
+/// (`reproduction.json`); a section that was not run ([`Options::only`]) is `None`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Reproduction {
     /// Whether this is the fast (CI) subset.
     pub fast: bool,
+    /// The sections run (empty: all).
+    pub only: Vec<Section>,
     /// Table 1.
-    pub table1: table1::Table1,
+    pub table1: Option<table1::Table1>,
     /// Table 1 in broadband.
-    pub table1_broadband: table1::BroadbandTable1,
+    pub table1_broadband: Option<table1::BroadbandTable1>,
     /// The lab bench.
-    pub lab: lab::LabTable,
+    pub lab: Option<lab::LabTable>,
     /// The GPI APLC.
-    pub aplc: aplc::AplcTable,
+    pub aplc: Option<aplc::AplcTable>,
     /// The SCC.
-    pub scc: scc::SccTable,
+    pub scc: Option<scc::SccTable>,
     /// The SCC's error budget (full run only).
     pub budget: Option<budget::Budget>,
     /// Wall time of the whole reproduction, s.
@@ -75,32 +163,41 @@ pub struct Reproduction {
 }
 
 impl Reproduction {
-    /// The README's tables, in README order (the broadband Table 1 and the variants tables are
-    /// empty in the fast subset and then left out).
+    /// The README's tables of the sections run, in README order (the broadband Table 1 and
+    /// the variants tables are empty in the fast subset and then left out).
     pub fn tables(&self) -> Vec<Table> {
-        let mut t = vec![
-            table1::geometry_table(&self.table1),
-            table1::results_table(&self.table1),
-            lab::table(&self.lab),
-            aplc::table(&self.aplc),
-            scc::seeds_table(&self.scc),
-        ];
-        let b = table1::broadband_table(&self.table1_broadband);
-        if !b.rows.is_empty() {
-            t.insert(2, b);
+        let mut t = Vec::new();
+        if let Some(t1) = self.table1.as_ref().filter(|_| self.wants(Section::Table1)) {
+            t.push(table1::geometry_table(t1));
+            t.push(table1::results_table(t1));
         }
-        let m = scc::models_table(&self.scc);
-        if !m.rows.is_empty() {
-            t.push(m);
+        if let Some(b) = &self.table1_broadband {
+            let b = table1::broadband_table(b);
+            if !b.rows.is_empty() {
+                t.push(b);
+            }
         }
-        t.push(scc::cost_table(&self.scc));
-        t.push(scc::geometry_table(&self.scc));
-        let v = scc::variants_table(&self.scc);
-        if !v.rows.is_empty() {
-            t.push(v);
+        t.extend(self.lab.as_ref().map(lab::table));
+        t.extend(self.aplc.as_ref().map(aplc::table));
+        if let Some(s) = &self.scc {
+            t.push(scc::seeds_table(s));
+            let m = scc::models_table(s);
+            if !m.rows.is_empty() {
+                t.push(m);
+            }
+            t.push(scc::cost_table(s));
+            t.push(scc::geometry_table(s));
+            let v = scc::variants_table(s);
+            if !v.rows.is_empty() {
+                t.push(v);
+            }
         }
         t.extend(self.budget.as_ref().map(budget::table));
         t
+    }
+
+    fn wants(&self, section: Section) -> bool {
+        self.only.is_empty() || self.only.contains(&section)
     }
 
     /// `tables.md`: every table with its markers, separated by blank lines.
@@ -118,16 +215,31 @@ impl Reproduction {
 pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let t0 = Instant::now();
     progress.start("reproduce", step_count(opts) as u64);
-    let table1 = table1::run(progress)?;
-    let table1_broadband = table1::broadband(&table1, opts.fast, progress)?;
-    let lab = lab::run(progress)?;
-    let aplc = aplc::run(progress)?;
-    let scc = scc::run(opts.fast, &opts.cache_dir, progress)?;
-    let budget = (!opts.fast)
+    let wants = |s| opts.wants(s);
+    let table1 = (wants(Section::Table1) || wants(Section::Table1Broadband))
+        .then(|| table1::run(progress))
+        .transpose()?;
+    let table1_broadband = match &table1 {
+        Some(t1) if wants(Section::Table1Broadband) => {
+            Some(table1::broadband(t1, opts.fast, progress)?)
+        }
+        _ => None,
+    };
+    let lab = wants(Section::Lab)
+        .then(|| lab::run(progress))
+        .transpose()?;
+    let aplc = wants(Section::Aplc)
+        .then(|| aplc::run(progress))
+        .transpose()?;
+    let scc = wants(Section::Scc)
+        .then(|| scc::run(opts.fast, &opts.cache_dir, progress))
+        .transpose()?;
+    let budget = (wants(Section::Budget) && !opts.fast)
         .then(|| budget::run(&opts.cache_dir, progress))
         .transpose()?;
     Ok(Reproduction {
         fast: opts.fast,
+        only: opts.only.clone(),
         table1,
         table1_broadband,
         lab,
