@@ -12,12 +12,30 @@
 //!   `FftPropagator` of a monochromatic run, bit for bit;
 //! - the [`MftPropagator`] (Soummer et al. 2007) on the rescaled sampling otherwise.
 //!
+//! [`FraunhoferPropagator::snapped`] (what [`crate::Polychromatic`] plans) first moves the
+//! wavelength to the nearest one whose sampling is an integer padding `M = 1 / (du dx)` of the
+//! pupil (`M = round(N_ref lambda / lambda_ref)`, `N_ref = 1 / (du_ref dx)`; the wavelength
+//! moves by at most `1 / (2 M)` relative, and not at all where `M` is already an integer) and
+//! plans the `M`-point FFT kept on the focal grid ([`WindowedFft`]: a crop, or the periodic
+//! continuation where the grid is wider than `M`), exact at the moved wavelength; the MFT at
+//! the requested wavelength where it costs less (a focal grid much smaller than `M`), by the
+//! operation counts of `plan_cost` and `mft_cost`.
+//!
+//! [`FraunhoferPropagator::snapped`] (what [`crate::Polychromatic`] plans) first moves the
+//! wavelength to the nearest one whose sampling is an integer padding `M = 1 / (du dx)` of the
+//! pupil (`M = round(N_ref lambda / lambda_ref)`, `N_ref = 1 / (du_ref dx)`; the wavelength
+//! moves by at most `1 / (2 M)` relative, and not at all where `M` is already an integer) and
+//! plans the `M`-point FFT kept on the focal grid ([`WindowedFft`]: a crop, or the periodic
+//! continuation where the grid is wider than `M`), exact at the moved wavelength; the MFT at
+//! the requested wavelength where it costs less (a focal grid much smaller than `M`), by the
+//! operation counts of `plan_cost`.
+//!
 //! Plans are built once per (grid, wavelength) and held explicitly, no hidden cache: a
 //! polychromatic run makes one propagator per wavelength ([`FraunhoferPropagator::for_band`])
 //! and a wavefront at another wavelength is an error, not a silent re-plan.
 
 use crate::error::{check_positive, Error, Result};
-use crate::fft::FftPropagator;
+use crate::fft::{FftPropagator, FftScratch, WindowedFft};
 use crate::grid::{Grid, Plane};
 use crate::mft::MftPropagator;
 use crate::operator::{Operator, Scratch};
@@ -27,6 +45,8 @@ use crate::wavefront::Wavefront;
 enum Plan {
     /// Integer padding: the zero-padded FFT.
     Fft(FftPropagator),
+    /// An integer padding `M` other than the focal side: the `M`-point FFT on a window.
+    Window(WindowedFft),
     /// Any other sampling: the matrix Fourier transform.
     Mft(MftPropagator),
 }
@@ -35,9 +55,47 @@ impl Plan {
     fn operator(&self) -> &dyn Operator {
         match self {
             Plan::Fft(p) => p,
+            Plan::Window(p) => p,
             Plan::Mft(p) => p,
         }
     }
+}
+
+/// Relative cost per point and `log2` of a RustFFT of size `m`, by its largest prime factor
+/// (measured on this project's 2-core machine at sizes near 2048, f64, 512 transforms: 7-smooth
+/// 0.85-1.06 ns, 13 1.6 ns, 41 2.3 ns, larger primes 2.7-5.3 ns per point and `log2`).
+fn fft_rate(m: usize) -> f64 {
+    let mut rest = m;
+    let mut largest = 1;
+    let mut f = 2;
+    while f * f <= rest {
+        while rest % f == 0 {
+            rest /= f;
+            largest = f;
+        }
+        f += 1;
+    }
+    largest = largest.max(rest);
+    match largest {
+        0..=7 => 1.0,
+        8..=13 => 1.8,
+        14..=47 => 2.6,
+        _ => 5.0,
+    }
+}
+
+/// Operation count of the windowed `m`-point FFT of a `p`-pixel pupil onto an `n`-pixel side:
+/// `p` column and `n` row transforms, 5 flops per point and `log2` (radix-2 count) times
+/// [`fft_rate`].
+fn plan_cost(m: usize, p: usize, n: usize) -> f64 {
+    let mf = m as f64;
+    5.0 * (p + n) as f64 * mf * mf.log2() * fft_rate(m)
+}
+
+/// Operation count of the MFT of a `p`-pixel pupil onto an `n`-pixel side: two complex matrix
+/// products, `p n (p + n)` multiply-adds of 8 flops.
+fn mft_cost(p: usize, n: usize) -> f64 {
+    8.0 * (p * n) as f64 * (p + n) as f64
 }
 
 /// A pupil-to-focal propagator for one wavelength onto a focal grid fixed in angle (module
@@ -46,6 +104,7 @@ pub struct FraunhoferPropagator {
     pupil: Grid,
     focal: Grid,
     wavelength: f64,
+    requested: f64,
     plan: Plan,
 }
 
@@ -80,8 +139,104 @@ impl FraunhoferPropagator {
             pupil: *pupil,
             focal: *focal,
             wavelength,
+            requested: wavelength,
             plan,
         })
+    }
+
+    /// Plans the propagation at the wavelength nearest `wavelength` whose sampling is an
+    /// integer padding of the pupil (module docs): the FFT there, or [`FraunhoferPropagator::new`]
+    /// at `wavelength` itself where that is cheaper or no such plan exists (a focal grid without
+    /// a reference wavelength, an axis between pixels, a padding below the pupil's side).
+    /// [`FraunhoferPropagator::wavelength`] is the one planned (wavefronts must be at it),
+    /// [`FraunhoferPropagator::requested_wavelength`] the one asked for.
+    pub fn snapped(pupil: &Grid, focal: &Grid, wavelength: f64) -> Result<Self> {
+        Self::snapped_within(pupil, focal, wavelength, 0.0)
+    }
+
+    /// [`FraunhoferPropagator::snapped`], choosing among the integer paddings within
+    /// `tolerance` (relative, in `[0, 0.05]`) of the exact one the cheapest FFT size (sizes
+    /// with prime factors above 7 cost 2 to 5 times more per point in RustFFT, measured), the
+    /// nearest on ties; 0 takes the nearest integer.
+    pub fn snapped_within(
+        pupil: &Grid,
+        focal: &Grid,
+        wavelength: f64,
+        tolerance: f64,
+    ) -> Result<Self> {
+        check_positive("wavelength", wavelength)?;
+        crate::error::check_range("fft size tolerance", tolerance, 0.0, 0.05)?;
+        let exact = Self::new(pupil, focal, wavelength)?;
+        if exact.uses_fft() || focal.reference_wavelength().is_none() {
+            return Ok(exact);
+        }
+        let sampled = focal.at_wavelength(wavelength)?;
+        let padding = 1.0 / (sampled.pixel_scale() * pupil.pixel_scale());
+        let (n, p) = (focal.n(), pupil.n());
+        let origin = focal.origin();
+        let lo = (padding * (1.0 - tolerance)).ceil().max(p.max(2) as f64) as usize;
+        let hi = (padding * (1.0 + tolerance)).floor() as usize;
+        let nearest = padding.round() as usize;
+        let candidates = (lo..=hi)
+            .chain(std::iter::once(nearest))
+            .filter(|&m| m >= p.max(2) && m <= crate::grid::MAX_GRID_SIZE);
+        let best = candidates.min_by(|&a, &b| {
+            let key = |m: usize| (plan_cost(m, p, n), (m as f64 - padding).abs());
+            key(a).partial_cmp(&key(b)).expect("finite costs")
+        });
+        let m = match best {
+            Some(m) if origin.fract() == 0.0 && origin < n as f64 => m,
+            _ => return Ok(exact),
+        };
+        if plan_cost(m, p, n) >= mft_cost(p, n) {
+            return Ok(exact);
+        }
+        let moved = wavelength * m as f64 / padding;
+        let mut prop = if m == n && origin == (n / 2) as f64 {
+            Self::new(pupil, focal, moved)?
+        } else {
+            let window = WindowedFft::new(pupil, m, n, origin as usize)?;
+            window
+                .focal_grid()
+                .check_same(&focal.at_wavelength(moved)?, "FraunhoferPropagator window")?;
+            Self {
+                pupil: *pupil,
+                focal: *focal,
+                wavelength: moved,
+                requested: wavelength,
+                plan: Plan::Window(window),
+            }
+        };
+        prop.requested = wavelength;
+        Ok(prop)
+    }
+
+    /// One [`FraunhoferPropagator::snapped_within`] per wavelength of a band.
+    pub fn for_band_snapped(
+        pupil: &Grid,
+        focal: &Grid,
+        wavelengths: &[f64],
+        tolerance: f64,
+    ) -> Result<Vec<Self>> {
+        wavelengths
+            .iter()
+            .map(|&l| Self::snapped_within(pupil, focal, l, tolerance))
+            .collect()
+    }
+
+    /// The wavelength asked for (metres): [`FraunhoferPropagator::wavelength`] unless the
+    /// plan was [`FraunhoferPropagator::snapped`].
+    pub fn requested_wavelength(&self) -> f64 {
+        self.requested
+    }
+
+    /// The FFT size of the plan (`None` for the MFT).
+    pub fn fft_size(&self) -> Option<usize> {
+        match &self.plan {
+            Plan::Fft(_) => Some(self.focal.n()),
+            Plan::Window(w) => Some(w.fft_size()),
+            Plan::Mft(_) => None,
+        }
     }
 
     /// One propagator per wavelength of a band (the explicit per-wavelength plans of a
@@ -98,9 +253,10 @@ impl FraunhoferPropagator {
         self.wavelength
     }
 
-    /// True when the plan is the zero-padded FFT, false for the MFT.
+    /// True when the plan is the zero-padded FFT (of the focal side or on a window), false for
+    /// the MFT.
     pub fn uses_fft(&self) -> bool {
-        matches!(self.plan, Plan::Fft(_))
+        matches!(self.plan, Plan::Fft(_) | Plan::Window(_))
     }
 
     /// The focal sampling in `lambda/D` of this wavelength that the plan computes.
@@ -114,7 +270,57 @@ impl FraunhoferPropagator {
         self.check_wavelength(wf)?;
         match &self.plan {
             Plan::Fft(fft) => fft.intensity(wf),
+            Plan::Window(w) => w.intensity(wf),
             Plan::Mft(mft) => Ok(mft.forward(wf)?.intensity()),
+        }
+    }
+
+    /// Buffers for [`FraunhoferPropagator::add_intensity_with_scratch`].
+    pub fn make_intensity_scratch(&self) -> Scratch {
+        match &self.plan {
+            Plan::Fft(fft) => Scratch::new(fft.make_scratch()),
+            Plan::Window(w) => Scratch::new(w.make_intensity_scratch()),
+            Plan::Mft(_) => Scratch::none(),
+        }
+    }
+
+    /// `out += weight |F|^2` on the fixed-angle focal grid (`out` its side squared): the
+    /// FFT plans fuse the modulus and the weight into their last pass and do not allocate
+    /// (the MFT computes the field first).
+    pub fn add_intensity_with_scratch(
+        &self,
+        wf: &Wavefront,
+        weight: f64,
+        out: &mut ndarray::Array2<f64>,
+        scratch: &mut Scratch,
+    ) -> Result<()> {
+        self.check_wavelength(wf)?;
+        let context = "FraunhoferPropagator intensity scratch";
+        match &self.plan {
+            Plan::Fft(fft) => fft.add_intensity_with_scratch(
+                wf,
+                weight,
+                out,
+                scratch.get_mut::<FftScratch>(context)?,
+            ),
+            Plan::Window(w) => w.add_intensity_with_scratch(
+                wf,
+                weight,
+                out,
+                scratch.get_mut::<FftScratch>(context)?,
+            ),
+            Plan::Mft(mft) => {
+                let f = mft.forward(wf)?;
+                if out.dim() != f.field().dim() {
+                    return Err(Error::GridMismatch {
+                        context: "FraunhoferPropagator::add_intensity output",
+                        expected: format!("{:?}", f.field().dim()),
+                        found: format!("{:?}", out.dim()),
+                    });
+                }
+                out.zip_mut_with(f.field(), |o, z| *o += weight * z.norm_sqr());
+                Ok(())
+            }
         }
     }
 
@@ -143,7 +349,8 @@ impl std::fmt::Debug for FraunhoferPropagator {
             .field("pupil", &self.pupil)
             .field("focal", &self.focal)
             .field("wavelength", &self.wavelength)
-            .field("plan", &if self.uses_fft() { "fft" } else { "mft" })
+            .field("requested", &self.requested)
+            .field("fft_size", &self.fft_size())
             .finish()
     }
 }
@@ -328,5 +535,74 @@ mod tests {
         // The sum blurs the rings: no zero left near the reference ring.
         let ring_ref = (1.2197_f64 * 32.0).round() as usize + 48;
         assert!(broadband[[48, ring_ref]] > 1e-3 * broadband[[48, 48]]);
+    }
+}
+
+#[cfg(test)]
+mod snapped_tests {
+    use super::*;
+    use crate::testkit::{assert_adjoint, assert_field_close, naive_dft, random_wavefront};
+
+    const LAMBDA_REF: f64 = 1.6e-6;
+
+    /// Physics check: the snapped plan at a wavelength whose padding is not the focal side
+    /// (a crop, `M > n`, and the periodic continuation, `M < n`; odd and even sizes, an axis
+    /// off the centre) is the naive DFT at the moved wavelength, its adjoint is the adjoint,
+    /// and the wavelength moved by at most `1 / (2 M)` relative.
+    #[test]
+    fn physics_snapped_window_is_the_naive_dft_at_the_moved_wavelength() {
+        for (p, n, origin, lambda) in [
+            (20, 64, 32.0, 1.13 * LAMBDA_REF),
+            (20, 64, 32.0, 0.87 * LAMBDA_REF),
+            (21, 75, 30.0, 0.61 * LAMBDA_REF),
+            (16, 48, 24.0, 1.07 * LAMBDA_REF),
+        ] {
+            let pupil = Grid::pupil_across(p).unwrap();
+            // A focal grid that is an integer padding (n) at lambda_ref.
+            let focal = Grid::new(n, p as f64 / n as f64, origin, Plane::Focal)
+                .unwrap()
+                .with_reference_wavelength(LAMBDA_REF)
+                .unwrap();
+            let prop = FraunhoferPropagator::snapped(&pupil, &focal, lambda).unwrap();
+            let m = prop.fft_size().expect("an FFT plan");
+            assert_ne!(m, n);
+            let moved = prop.wavelength();
+            assert_eq!(prop.requested_wavelength(), lambda);
+            assert!(
+                (moved / lambda - 1.0).abs() <= 0.5 / m as f64 + 1e-15,
+                "{moved} {lambda} {m}"
+            );
+            let sampled = focal.at_wavelength(moved).unwrap();
+            let x = random_wavefront(pupil, moved, 3);
+            let out = prop.forward(&x).unwrap();
+            assert_eq!(out.grid(), &focal);
+            assert_field_close(out.field(), &naive_dft(&x, &sampled), 1e-11);
+            let i = prop.intensity(&x).unwrap();
+            let want = naive_dft(&x, &sampled).mapv(|z| z.norm_sqr());
+            let peak = want.iter().cloned().fold(0.0, f64::max);
+            let err = (&i - &want).iter().fold(0.0_f64, |a, d| a.max(d.abs()));
+            assert!(err < 1e-12 * peak, "intensity {err:e} of {peak:e}");
+            assert_adjoint(&prop, moved, 4, 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_centre_does_not_move_and_small_grids_keep_the_mft() {
+        let pupil = Grid::pupil_across(24).unwrap();
+        let focal = Grid::focal(96, 0.25)
+            .unwrap()
+            .with_reference_wavelength(LAMBDA_REF)
+            .unwrap();
+        let centre = FraunhoferPropagator::snapped(&pupil, &focal, LAMBDA_REF).unwrap();
+        assert_eq!(centre.wavelength(), LAMBDA_REF);
+        assert_eq!(centre.fft_size(), Some(96));
+        // 8 pixels of 1/32 lambda_ref/D: the 768-point FFT costs more than the MFT.
+        let small = Grid::focal(8, 1.0 / 32.0)
+            .unwrap()
+            .with_reference_wavelength(LAMBDA_REF)
+            .unwrap();
+        let p = FraunhoferPropagator::snapped(&pupil, &small, 1.1 * LAMBDA_REF).unwrap();
+        assert!(!p.uses_fft());
+        assert_eq!(p.wavelength(), 1.1 * LAMBDA_REF);
     }
 }

@@ -102,9 +102,12 @@ fn analytic_grey_airy(u: f64, v: f64, lambda: f64, du_ref: f64, dx: f64) -> f64 
 
 #[test]
 fn physics_broadband_psf_of_the_clear_pupil_is_the_weighted_sum_of_airy_patterns() {
-    // 20% band, 7 samples with unequal weights; 128 px pupil, 4 px per lambda_ref/D over
-    // +-8 lambda_ref/D (no integer padding: an MFT at every wavelength; the MFT against the
-    // FFT and the naive DFT is `fraunhofer`'s unit test).
+    // 20% band, 7 samples with unequal weights; 256 px pupil, 4 px per lambda_ref/D over
+    // +-8 lambda_ref/D: a 1024-point FFT at the centre, and each other wavelength moved to its
+    // nearest integer padding (at most 1/(2 M) relative) and imaged by that FFT cropped to the
+    // 64 px grid, or by the MFT at the requested wavelength where that size's FFT would cost
+    // more (`fraunhofer`'s unit tests check both plans against the naive DFT). The analytic
+    // model is evaluated at the propagated wavelengths.
     let (g, disc) = exact_grey_disc(256);
     let du = 0.25;
     let f = Grid::focal(64, du).unwrap();
@@ -114,8 +117,20 @@ fn physics_broadband_psf_of_the_clear_pupil_is_the_weighted_sum_of_airy_patterns
         .intensity(|l| Wavefront::from_field(disc.clone(), g, l))
         .unwrap();
     let fg = poly.focal_grid();
+    let sizes: Vec<_> = poly.propagators().iter().map(|p| p.fft_size()).collect();
+    let moved = poly.largest_wavelength_move();
+    println!("FFT sizes {sizes:?}, largest wavelength move {moved:.3e} (bound 1/(2 M))");
+    assert_eq!(sizes[3], Some(1024));
+    assert!(sizes.iter().filter(|s| s.is_some()).count() > 1);
+    for p in poly.propagators() {
+        let bound = p.fft_size().map_or(0.0, |m| 0.5 / m as f64);
+        assert!((p.wavelength() / p.requested_wavelength() - 1.0).abs() <= bound + 1e-15);
+    }
+    let propagated = poly.propagated_bandpass().unwrap();
+    assert_eq!(propagated.weights(), band.weights());
     let expected = Array2::from_shape_fn((64, 64), |(r, c)| {
-        band.samples()
+        propagated
+            .samples()
             .map(|(l, w)| w * analytic_grey_airy(fg.coord(c), fg.coord(r), l, du, g.pixel_scale()))
             .sum::<f64>()
     });
@@ -235,11 +250,7 @@ fn physics_a_sine_waves_copy_moves_radially_as_lambda_over_lambda_ref() {
         .intensity_cube(|l| wave.forward(&Wavefront::from_field(disc.clone(), g, l)?))
         .unwrap();
     let fg = *poly.focal_grid();
-    for (img, &l) in cube
-        .per_wavelength
-        .iter()
-        .zip(poly.bandpass().wavelengths())
-    {
+    for (img, l) in cube.per_wavelength.iter().zip(poly.wavelengths()) {
         let s = LAMBDA_REF / l;
         let j = optics_core::bessel::bessel_j_all(8, a * s);
         let model = |r: usize, c: usize| {
@@ -297,7 +308,9 @@ fn physics_parseval_holds_at_every_wavelength() {
     // A Gaussian pupil field (sigma 0.08 D: 3e-9 at the grid's edge) has a focal field of
     // sigma 2 lambda/D that the +-24 lambda_ref/D grid holds to exp(-30) at every wavelength,
     // sampled at <= 1/3 lambda/D (no aliasing of a pupil that fits in 1 D): the focal power
-    // equals the pupil power to rounding, for the FFT (centre) and the MFT (the others).
+    // equals the pupil power to rounding, for the FFT at the centre (192 points) and the
+    // windowed FFTs of the other (moved) wavelengths, cropped (red) or periodically continued
+    // (blue: the 192 px grid is wider than their period).
     let g = Grid::pupil_across(48).unwrap();
     let gauss = Array2::from_shape_fn((48, 48), |(r, c)| {
         let r2 = g.coord(r).powi(2) + g.coord(c).powi(2);
@@ -314,8 +327,12 @@ fn physics_parseval_holds_at_every_wavelength() {
         let rel = (img.sum() - power).abs() / power;
         assert!(rel < 1e-10, "lambda {}: {rel:e}", p.wavelength());
     }
-    assert!(poly.propagators()[2].uses_fft());
-    assert!(!poly.propagators()[0].uses_fft());
+    let sizes: Vec<_> = poly.propagators().iter().map(|p| p.fft_size()).collect();
+    assert_eq!(sizes[2], Some(192));
+    assert!(
+        sizes[0].unwrap() < 192 && sizes[4].unwrap() > 192,
+        "{sizes:?}"
+    );
     // The broadband image's power is the weighted sum (weights sum to 1).
     assert!((cube.image.sum() - power).abs() < 1e-10 * power);
 }

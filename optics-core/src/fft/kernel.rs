@@ -4,6 +4,7 @@
 
 use super::precision::FftFloat;
 use super::unsafe_ops::{for_each_column_block, prefetch, store_fence, BlockDest};
+use super::window::FocalWindow;
 use super::{FftPropagator, FftScratch};
 use num_complex::Complex;
 use rayon::prelude::*;
@@ -103,7 +104,7 @@ impl<T> InputFactor<'_, T> {
 /// `keep_off..keep_off + keep_len` kept of each transform's output and the output factors
 /// `fout` (per kept index of either axis).
 #[derive(Clone, Copy)]
-struct Pass<'a, T> {
+pub(super) struct Pass<'a, T> {
     fft: &'a Arc<dyn Fft<T>>,
     m_in: usize,
     pad_off: usize,
@@ -333,10 +334,35 @@ impl<T: FftFloat> FftPropagator<T> {
         input: &[I],
         load: impl Fn(&I) -> Complex<T> + Sync,
         output: &mut [O],
-        store: impl Fn(Complex<T>) -> O + Sync,
+        store: impl Fn(&mut O, Complex<T>) + Sync,
         s: &mut FftScratch<T>,
     ) {
-        let pass = self.pass(direction);
+        self.core_pass(self.pass(direction), input, load, output, store, s);
+    }
+
+    /// The forward transform kept on a [`FocalWindow`] of its output (crop or periodic wrap
+    /// of the `N`-periodic DFT, `super::window`).
+    pub(super) fn window_pass<'a>(&'a self, window: &'a FocalWindow<T>) -> Pass<'a, T> {
+        Pass {
+            keep_off: window.start,
+            keep_len: window.len,
+            fout: &window.fout,
+            ..self.pass(Direction::Forward)
+        }
+    }
+
+    /// [`Self::core`] for any [`Pass`]: `keep_len` may exceed `N` (the kept window then wraps
+    /// around the periodic output, each kept index with its own factor in `fout`). `store`
+    /// writes (or accumulates) one output value.
+    pub(super) fn core_pass<I: Sync, O: Send>(
+        &self,
+        pass: Pass<'_, T>,
+        input: &[I],
+        load: impl Fn(&I) -> Complex<T> + Sync,
+        output: &mut [O],
+        store: impl Fn(&mut O, Complex<T>) + Sync,
+        s: &mut FftScratch<T>,
+    ) {
         let (fft, m_in, pad_off, fin) = (pass.fft, pass.m_in, pass.pad_off, pass.fin);
         let (keep_off, keep_len, fout) = (pass.keep_off, pass.keep_len, pass.fout);
         let n = self.n;
@@ -383,15 +409,17 @@ impl<T: FftFloat> FftPropagator<T> {
                         .chunks_exact_mut(keep_len)
                         .zip(buf.chunks_exact(ld))
                     {
-                        // orow[x] from row[(start + x) mod N], in two straight runs.
-                        let first = keep_len.min(n - start);
-                        let (o1, o2) = orow.split_at_mut(first);
-                        let (f1, f2) = fout[..keep_len].split_at(first);
-                        for ((o, v), f) in o1.iter_mut().zip(&row[start..]).zip(f1) {
-                            *o = store(*v * *f);
-                        }
-                        for ((o, v), f) in o2.iter_mut().zip(&row[..n]).zip(f2) {
-                            *o = store(*v * *f);
+                        // orow[x] from row[(start + x) mod N], in straight runs (two
+                        // for a crop, more where a window wraps the periodic output).
+                        let (mut x, mut from) = (0, start);
+                        while x < keep_len {
+                            let run = (keep_len - x).min(n - from);
+                            let o = &mut orow[x..x + run];
+                            for ((o, v), f) in o.iter_mut().zip(&row[from..]).zip(&fout[x..]) {
+                                store(o, *v * *f);
+                            }
+                            x += run;
+                            from = 0;
                         }
                     }
                 }

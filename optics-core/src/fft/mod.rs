@@ -62,8 +62,10 @@
 mod kernel;
 mod precision;
 mod unsafe_ops;
+mod window;
 
 pub use precision::{FftFloat, Precision};
+pub use window::WindowedFft;
 
 use crate::error::{check_size, Error, ParamError, Result};
 use crate::grid::{Grid, Plane, MAX_GRID_SIZE};
@@ -215,13 +217,19 @@ impl<T: FftFloat> FftPropagator<T> {
     /// Buffers for the `*_with_scratch` calls: the `P x N` intermediate plus one block of
     /// `max(ROW_GROUP, columns per block) x N` values per rayon chunk.
     pub fn make_scratch(&self) -> FftScratch<T> {
+        self.scratch_with_tiles(self.p * self.n)
+    }
+
+    /// [`FftPropagator::make_scratch`] with an intermediate of `tiles` values (at least
+    /// `P x N`; more for a focal window wider than `N`, `window`).
+    fn scratch_with_tiles(&self, tiles: usize) -> FftScratch<T> {
         let len = self
             .forward_fft
             .get_inplace_scratch_len()
             .max(self.inverse_fft.get_inplace_scratch_len());
         let zero = Complex::new(T::zero(), T::zero());
         FftScratch {
-            tiles: vec![zero; self.p * self.n],
+            tiles: vec![zero; tiles.max(self.p * self.n)],
             workers: (0..self.chunks)
                 .map(|_| Worker {
                     block: vec![zero; worker_block_len::<T>(self.n)],
@@ -233,7 +241,7 @@ impl<T: FftFloat> FftPropagator<T> {
 
     fn check_scratch(&self, s: &FftScratch<T>) -> Result<()> {
         let block = worker_block_len::<T>(self.n);
-        if s.tiles.len() != self.p * self.n
+        if s.tiles.len() < self.p * self.n
             || s.workers.len() != self.chunks
             || s.workers.iter().any(|w| w.block.len() != block)
         {
@@ -260,7 +268,14 @@ impl<T: FftFloat> FftPropagator<T> {
         let output = to.as_mut_slice();
         match T::as_working_mut(output) {
             Some(output) => self.forward_in_place(input, |v| narrow(*v), output, scratch),
-            None => self.core(Forward, input, |v| narrow(*v), output, widen, scratch),
+            None => self.core(
+                Forward,
+                input,
+                |v| narrow(*v),
+                output,
+                store_widened,
+                scratch,
+            ),
         }
         Ok(())
     }
@@ -298,7 +313,33 @@ impl<T: FftFloat> FftPropagator<T> {
             input,
             |v| narrow(*v),
             output,
-            |c| c.norm_sqr().as_f64(),
+            |o, c| *o = c.norm_sqr().as_f64(),
+            scratch,
+        );
+        Ok(())
+    }
+
+    /// `out += weight |F|^2` (`out` is `N x N`): the accumulation of a weighted broadband
+    /// image ([`crate::Polychromatic`]), the modulus and the weight fused into the last pass.
+    /// Does not allocate.
+    pub fn add_intensity_with_scratch(
+        &self,
+        from: &Wavefront,
+        weight: f64,
+        out: &mut Array2<f64>,
+        scratch: &mut FftScratch<T>,
+    ) -> Result<()> {
+        self.input
+            .check_same(from.grid(), "FftPropagator::intensity input")?;
+        self.check_scratch(scratch)?;
+        let input = standard(from.field(), "FftPropagator::intensity input", self.p)?;
+        let output = standard_mut(out, "FftPropagator::intensity output", self.n)?;
+        self.core(
+            Forward,
+            input,
+            |v| narrow(*v),
+            output,
+            |o, c| *o += weight * c.norm_sqr().as_f64(),
             scratch,
         );
         Ok(())
@@ -327,7 +368,14 @@ impl<T: FftFloat> FftPropagator<T> {
     ) -> Result<()> {
         let input = self.checked_input(Backward, from, to, scratch)?;
         let output = to.as_mut_slice();
-        self.core(Backward, input, |v| narrow(*v), output, widen, scratch);
+        self.core(
+            Backward,
+            input,
+            |v| narrow(*v),
+            output,
+            store_widened,
+            scratch,
+        );
         Ok(())
     }
 
@@ -371,6 +419,11 @@ impl<T: FftFloat> FftPropagator<T> {
     pub fn output_grid_ref(&self) -> &Grid {
         &self.output
     }
+}
+
+/// `*o = widen(c)`: the store of a `Complex64` output.
+fn store_widened<T: FftFloat>(o: &mut Complex64, c: Complex<T>) {
+    *o = widen(c);
 }
 
 /// The samples of a `side x side` array in standard (row-major) layout, or an error.
