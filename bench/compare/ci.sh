@@ -6,8 +6,9 @@
 # in the pinned virtual environment (bench/compare/setup.sh makes it, .ci/run calls setup.sh
 # first). Each of the rows below must record its agreement checks and pass them: numpy / pyFFTW
 # FFT, the PSF (numpy, pyFFTW, HCIPy), both Shack-Hartmann slope rows, the GPI APLC (numpy,
-# HCIPy), the SCC interaction-matrix column, the SCC frame and correction step, and the Table 1
-# null. The rows
+# HCIPy), the SCC interaction-matrix column, the SCC frame and correction step, the Table 1
+# null and the ELT pupil (open area against the analytic value and HCIPy's
+# evaluate_supersampled(make_elt_aperture(), grid, 8), 1024 px). The rows
 # scc_calibration, scc_run_cold and scc_run_cached are timing estimates built from these pieces
 # and have no checks of their own. A disagreement, a crash or a row without checks prints one
 # line per failing row, starting with "CI: oracles:", and exits 1; success prints one line with
@@ -18,7 +19,7 @@ tool="${1:?usage: bench/compare/ci.sh SNWFC_BENCH_BINARY}"
 py="$here/.venv/bin/python"
 rows=fft_2048_c64,psf_512_in_2048,shwfs_slopes_closed_form,shwfs_slopes_numeric
 rows=$rows,aplc_gpi_253_in_1012,scc_calibration_mode,scc_frame,scc_correction_step
-rows=$rows,null_table1_airy
+rows=$rows,null_table1_airy,elt_pupil_1024_ss8
 if [ ! -x "$py" ]; then
     echo "CI: oracles: $py is missing (bash bench/compare/setup.sh makes it)" >&2
     exit 1

@@ -93,6 +93,11 @@ pub struct PsfSummary {
     /// The band's normalised weights, when a `[bandpass]` is set.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub weights: Option<Vec<f64>>,
+    /// The wavelengths (metres) each image was propagated at, when a `[bandpass]` is set: the
+    /// band's own, each moved to its FFT's integer padding (at most `1 / (2 M)` relative,
+    /// [`optics_core::Polychromatic`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub propagated_wavelengths_m: Option<Vec<f64>>,
 }
 
 impl PsfConfig {
@@ -213,6 +218,7 @@ pub fn run_with_cube(config: &PsfConfig) -> Result<PsfOutput> {
     let start = std::time::Instant::now();
     let band = optional_bandpass(&config.bandpass, config.wavelength_m.get())?;
     let grid = config.validate()?;
+    let mut propagated = None;
     let (img, cube) = match &band {
         None => {
             let optics = config.pupil_optics()?;
@@ -223,6 +229,7 @@ pub fn run_with_cube(config: &PsfConfig) -> Result<PsfOutput> {
             let optics = config.broadband_optics()?;
             let focal = *config.propagator()?.output_grid_ref();
             let poly = Polychromatic::new(&grid, &focal, b.clone())?;
+            propagated = Some(poly.wavelengths());
             let field = |l: f64| optics.forward(&Wavefront::flat(grid, l)?);
             if b.len() > 1 {
                 let c = poly.intensity_cube(field)?;
@@ -250,6 +257,7 @@ pub fn run_with_cube(config: &PsfConfig) -> Result<PsfOutput> {
         runtime_s: start.elapsed().as_secs_f64(),
         wavelengths_m: band.as_ref().map(|b| b.wavelengths().to_vec()),
         weights: band.as_ref().map(|b| b.weights().to_vec()),
+        propagated_wavelengths_m: propagated,
     };
     Ok(PsfOutput {
         image: img,

@@ -4,10 +4,11 @@
 
 use super::Plan;
 use crate::report::Row;
-use crate::timing::time;
+use crate::timing::median_and_min;
 use anyhow::Result;
 use ndarray::Array2;
 use optics_core::{Bandpass, Complex64, FftPropagator, Grid, Polychromatic, Wavefront};
+use std::time::Instant;
 
 /// `psf_broadband_5`: the grey circular pupil of `configs/psf-clear.toml` (256 px, 2048^2
 /// image) in a 10% band of 5 wavelengths, plans made once, against 5 x the monochromatic
@@ -17,7 +18,7 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
     if !(plan.wanted)(name) {
         return Ok(());
     }
-    let reps = plan.repeats.clamp(1, 3);
+    let reps = plan.repeats.clamp(1, 5);
     let g = Grid::pupil_across(256)?;
     let a = pupil::circular_pupil(&g, 10)?;
     let field = a.mapv(|v| Complex64::new(v, 0.0));
@@ -25,31 +26,81 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
     let band = Bandpass::uniform(655e-9, 0.1, 5)?;
     let samples = band.len();
     let poly = Polychromatic::new(&g, fft.output_grid_ref(), band)?;
-    let (mono_med, _) = {
-        let wf = Wavefront::from_field(field.clone(), g, 655e-9)?;
-        let mut s = fft.make_scratch();
-        let mut out = Array2::zeros((2048, 2048));
-        time(reps, || {
-            Ok(fft.intensity_with_scratch(&wf, &mut out, &mut s)?)
-        })?
+    let wf = Wavefront::from_field(field.clone(), g, 655e-9)?;
+    let mut s = fft.make_scratch();
+    let mut out = Array2::zeros((2048, 2048));
+    let fast = Polychromatic::with_fft_size_tolerance(
+        &g,
+        fft.output_grid_ref(),
+        poly.bandpass().clone(),
+        0.01,
+    )?;
+    let describe = |p: &Polychromatic| {
+        let sizes: Vec<String> = p
+            .propagators()
+            .iter()
+            .map(|q| q.fft_size().map_or("MFT".into(), |m| m.to_string()))
+            .collect();
+        format!(
+            "FFT sizes {}, largest wavelength move {:.1e}",
+            sizes.join("/"),
+            p.largest_wavelength_move()
+        )
     };
-    let (med, min) = time(reps, || {
-        poly.intensity(|l| Wavefront::from_field(field.clone(), g, l))?;
-        Ok(())
-    })?;
+    // Interleaved, after one warm-up each: the monochromatic image, the nearest sizes, the fast
+    // sizes, again (the same load on the shared machine for all three).
+    let mut runs = [Vec::new(), Vec::new(), Vec::new()];
+    for rep in 0..=reps {
+        let start = Instant::now();
+        fft.intensity_with_scratch(&wf, &mut out, &mut s)?;
+        let mono = start.elapsed().as_secs_f64() * 1e3;
+        let mut times = vec![mono];
+        for p in [&poly, &fast] {
+            let start = Instant::now();
+            p.intensity(|l| Wavefront::from_field(field.clone(), g, l))?;
+            times.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+        if rep > 0 {
+            for (r, t) in runs.iter_mut().zip(times) {
+                r.push(t);
+            }
+        }
+    }
+    let mono_med = median_and_min(&mut runs[0]).0;
     let other = samples as f64 * mono_med;
-    rows.push(Row {
-        name: format!("{name} (grey pupil 256 px, 2048^2, 10% band, 5 wavelengths)"),
-        median_ms: med,
-        min_ms: min,
-        repeats: reps,
-        compared_with: Some(format!("{samples} x the monochromatic 2048^2 FFT image")),
-        other_median_ms: Some(other),
-        ratio: Some(med / other),
-        note: "one plan per wavelength made before timing: the zero-padded FFT at the centre, \
-               the MFT (two 2048 x 256 matrix products) at the other four; the budget is a \
-               ratio <= 1.1"
-            .into(),
-    });
+    for (k, (label, p, budget)) in [
+        (
+            "nearest integer padding per wavelength (moves <= 1/(2 M))",
+            &poly,
+            "the budget is a ratio <= 1.1",
+        ),
+        (
+            "the cheapest FFT size within 1% per wavelength",
+            &fast,
+            "Polychromatic::with_fft_size_tolerance(.., 0.01)",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let (med, min) = median_and_min(&mut runs[k + 1]);
+        let suffix = if k == 0 { "" } else { "_fast_sizes" };
+        rows.push(Row {
+            name: format!(
+                "{name}{suffix} (grey pupil 256 px, 2048^2, 10% band, 5 wavelengths, {label})"
+            ),
+            median_ms: med,
+            min_ms: min,
+            repeats: reps,
+            compared_with: Some(format!("{samples} x the monochromatic 2048^2 FFT image")),
+            other_median_ms: Some(other),
+            ratio: Some(med / other),
+            note: format!(
+                "one plan and scratch per wavelength made before timing, each wavelength moved \
+                 to an integer padding and imaged by that FFT kept on the 2048^2 grid ({}); {budget}",
+                describe(p)
+            ),
+        });
+    }
     Ok(())
 }

@@ -166,9 +166,12 @@ mod tests {
         let setup = small();
         let band = Bandpass::uniform(setup.config.wavelength_m.get(), 0.2, 3).unwrap();
         let (a, phi) = (1.2, 0.7);
-        let engine = BroadbandEngine::new(&setup, band.clone(), 2.0).unwrap();
         let fft = FftPropagator::new(&setup.grid, setup.config.image_size).unwrap();
         let poly = Polychromatic::new(&setup.grid, fft.output_grid_ref(), band).unwrap();
+        // The engine at the wavelengths the images propagate (each moved to its FFT's integer
+        // padding by at most 1/(2 M) = 1e-3 relative here, which alone moves the contrast by
+        // more than the 1e-8 asked).
+        let engine = BroadbandEngine::new(&setup, poly.propagated_bandpass().unwrap(), 2.0).unwrap();
         let img = broadband_image(&setup, &poly, Some((a, phi))).unwrap();
         let (u, v) = setup.engine.points()[2];
         let q = setup.config.beam_ratio;

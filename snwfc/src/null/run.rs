@@ -34,9 +34,15 @@ pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result
 
     let (bessel, eq1, a0) = (setup.a_bessel, setup.a_eq1, setup.a0);
     let band = optional_bandpass(&config.bandpass, config.wavelength_m.get())?;
-    let broadband = band
-        .clone()
-        .map(|b| BroadbandEngine::new(&setup, b, a0 * sc.fudge_max))
+    let fft = FftPropagator::new(&setup.grid, config.image_size)?;
+    // One band for the scans and the images: the wavelengths the images propagate (each moved
+    // to its FFT's integer padding, at most 1/(2 M) relative; `Polychromatic`).
+    let poly = band
+        .map(|b| Polychromatic::new(&setup.grid, fft.output_grid_ref(), b))
+        .transpose()?;
+    let broadband = poly
+        .as_ref()
+        .map(|p| BroadbandEngine::new(&setup, p.propagated_bandpass()?, a0 * sc.fudge_max))
         .transpose()?;
     let contrasts = |a: f64, phi: f64| match &broadband {
         Some(b) => b.contrasts(a, phi),
@@ -62,17 +68,13 @@ pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result
     let single_pass = passes[0].clone();
 
     let t_scans = start.elapsed().as_secs_f64();
-    let fft = FftPropagator::new(&setup.grid, config.image_size)?;
     let anti = Some((chosen.fudge_factor * a0, chosen.phase_rad));
-    let (before, after) = match band {
+    let (before, after) = match &poly {
         None => (setup.image(&fft, None)?, setup.image(&fft, anti)?),
-        Some(b) => {
-            let poly = Polychromatic::new(&setup.grid, fft.output_grid_ref(), b)?;
-            (
-                broadband_image(&setup, &poly, None)?,
-                broadband_image(&setup, &poly, anti)?,
-            )
-        }
+        Some(poly) => (
+            broadband_image(&setup, poly, None)?,
+            broadband_image(&setup, poly, anti)?,
+        ),
     };
     progress.tick();
     let t_images = start.elapsed().as_secs_f64();
