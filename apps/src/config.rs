@@ -47,7 +47,14 @@ pub fn load<'a, T: DeserializeOwned>(source: impl Into<Source<'a>>) -> Result<T>
     let Source { path, set } = source.into();
     let text = std::fs::read_to_string(path)
         .map_err(|e| BadInput(format!("cannot read config {}: {e}", path.display())))?;
-    let bad = |e: String| BadInput(format!("config {}: {e}", path.display()));
+    load_text(&text, &path.display().to_string(), set)
+}
+
+/// [`load`] of a config already read: `text` (TOML) named `origin` in the messages (the
+/// file's path, or e.g. `<dict>` for a config given as a Python dict), with the `set`
+/// overrides; the same parsing, layering and one-line messages.
+pub fn load_text<T: DeserializeOwned>(text: &str, origin: &str, set: &[String]) -> Result<T> {
+    let bad = |e: String| BadInput(format!("config {origin}: {e}"));
     if set.is_empty() {
         return Ok(parse(&text).map_err(bad)?);
     }

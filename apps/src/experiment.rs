@@ -140,6 +140,26 @@ fn load<C: DeserializeOwned>(args: &RunArgs) -> Result<C> {
     crate::config::load(args)
 }
 
+/// Runs experiment `E` on a config given as TOML `text` (named `origin` in the messages) with
+/// the `set` overrides, in memory: the checks of [`run`] (parsing, validation, the memory
+/// check against the machine and `max_memory`), then the run; returns the [`Report`] with
+/// its artefacts unwritten (the Python package's path). `out` is where a run may keep a
+/// cache (the SCC calibration); nothing else is written.
+pub fn run_in_memory<E: Experiment>(
+    text: &str,
+    origin: &str,
+    set: &[String],
+    max_memory: Option<u64>,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<Report> {
+    let config: E::Config = crate::config::load_text(text, origin, set)?;
+    for m in E::peak_memory(&config)? {
+        crate::memory::check(max_memory, m.bytes, &m.reduce)?;
+    }
+    E::run(config, RunContext { out }, progress)
+}
+
 /// Runs experiment `E` on `args`: the sequence of the module docs.
 pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
     let config: E::Config = load(args)?;
