@@ -1,0 +1,82 @@
+"""The Python call's overhead over the Rust time (a bench, not a test): for a PSF and for
+an SCC run (the scc-small config, calibration cached: its time is the correction loop's
+steps), the same in-memory run timed in Rust alone (`_snwfc.bench_rust`: the CLI's path, no
+Python object made) and through `snwfc.run` (config text, GIL release, the summary parsed,
+the images moved into numpy), interleaved, `--rounds` rounds of `--repeat` calls each; prints
+the medians and the overhead in percent.
+
+    python python/bench/overhead.py --rounds 7
+"""
+import argparse
+import pathlib
+import statistics
+import tempfile
+import time
+
+import snwfc
+from snwfc import _snwfc
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def case_psf():
+    text = snwfc.preset("psf")
+    overrides = {"image_size": 1024, "beam_ratio": 4.0, "supersampling": 4,
+                 "sine_waves": [{"amplitude_rad": 0.1, "angle_deg": 10.0, "cpa": 12.0,
+                                 "phase_rad": 0.3}]}
+    return "psf", text, overrides
+
+
+def case_scc():
+    text = (ROOT / "configs" / "scc-small.toml").read_text()
+    return "scc", text, {"iterations": 2}
+
+
+def measure(name, text, overrides, rounds, repeat, out):
+    merged = _merged_text(text, snwfc._set_strings(overrides))
+    cfg = pathlib.Path(out) / f"{name}.toml"
+    cfg.write_text(merged)
+    snwfc.run(name, cfg, out=out)  # warm-up (and the SCC calibration cache in `out`)
+    rust, python = [], []
+    for _ in range(rounds):
+        rust.append(_snwfc.bench_rust(name, merged, repeat, out))
+        start = time.perf_counter()
+        for _ in range(repeat):
+            snwfc.run(name, cfg, out=out)
+        python.append((time.perf_counter() - start) / repeat)
+    return statistics.median(rust), statistics.median(python)
+
+
+def _merged_text(text, sets):
+    """`text` with the `key=value` overrides appended as TOML (top-level or dotted keys)."""
+    import json
+    import tomllib
+
+    table = tomllib.loads(text)
+    for s in sets:
+        key, value = s.split("=", 1)
+        v = tomllib.loads(f"v = {value}")["v"]
+        t = table
+        parts = key.split(".")
+        for p in parts[:-1]:
+            t = t.setdefault(p, {})
+        t[parts[-1]] = v
+    return _snwfc.toml_from_json(json.dumps(table))
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--rounds", type=int, default=7)
+    ap.add_argument("--repeat", type=int, default=3)
+    a = ap.parse_args()
+    with tempfile.TemporaryDirectory() as out:
+        for case in (case_psf, case_scc):
+            name, text, overrides = case()
+            rust, py = measure(name, text, overrides, a.rounds, a.repeat, out)
+            print(f"{name}: Rust {rust * 1e3:.2f} ms, Python {py * 1e3:.2f} ms, "
+                  f"overhead {100 * (py / rust - 1):+.2f} % (median of {a.rounds} rounds "
+                  f"of {a.repeat})")
+
+
+if __name__ == "__main__":
+    main()
