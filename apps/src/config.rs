@@ -56,9 +56,9 @@ pub fn load<'a, T: DeserializeOwned>(source: impl Into<Source<'a>>) -> Result<T>
 pub fn load_text<T: DeserializeOwned>(text: &str, origin: &str, set: &[String]) -> Result<T> {
     let bad = |e: String| BadInput(format!("config {origin}: {e}"));
     if set.is_empty() {
-        return Ok(parse(&text).map_err(bad)?);
+        return Ok(parse(text).map_err(bad)?);
     }
-    let mut table: Table = parse(&text).map_err(bad)?;
+    let mut table: Table = parse(text).map_err(bad)?;
     let mut overrides = Vec::new();
     for s in set {
         let (key, value) = split_override(s).map_err(|e| BadInput(format!("--set {s}: {e}")))?;
@@ -81,7 +81,7 @@ pub fn load_text<T: DeserializeOwned>(text: &str, origin: &str, set: &[String]) 
             match culprit {
                 Some((_, s)) => Err(BadInput(format!("--set {s}: {msg}")).into()),
                 // Not an override's fault: the file's own error, with its line.
-                None => Err(match parse::<T>(&text) {
+                None => Err(match parse::<T>(text) {
                     Err(e) => bad(e),
                     Ok(_) => bad(msg),
                 }

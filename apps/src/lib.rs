@@ -47,4 +47,3 @@ pub struct RunArgs {
     #[arg(value_parser = output::parse_finite)]
     pub vmax: Option<f64>,
 }
-

@@ -157,7 +157,7 @@ fn report_dict(py: Python<'_>, report: Report) -> PyResult<Bound<'_, PyDict>> {
             Artefact::Csv { name, header, rows } => {
                 let cols = header.len();
                 let flat: Vec<f64> = rows.into_iter().flatten().collect();
-                let n = if cols == 0 { 0 } else { flat.len() / cols };
+                let n = flat.len().checked_div(cols).unwrap_or(0);
                 let arr = ndarray::Array2::from_shape_vec((n, cols), flat)
                     .map_err(|e| PyValueError::new_err(e.to_string()))?;
                 tables.set_item(name, (header, arr.into_pyarray(py)))?
@@ -218,7 +218,13 @@ fn override_from_json(key: &str, json: &str) -> PyResult<String> {
 /// overhead bench (`python/bench/overhead.py`).
 #[pyfunction]
 #[pyo3(signature = (name, text, repeat, out=None))]
-fn bench_rust(py: Python<'_>, name: &str, text: &str, repeat: usize, out: Option<PathBuf>) -> PyResult<f64> {
+fn bench_rust(
+    py: Python<'_>,
+    name: &str,
+    text: &str,
+    repeat: usize,
+    out: Option<PathBuf>,
+) -> PyResult<f64> {
     py.detach(|| {
         let dir = out.unwrap_or_else(scratch_dir);
         let start = std::time::Instant::now();

@@ -132,7 +132,11 @@ impl PyCoronagraph {
         Ok(img.py()?.into_pyarray(py))
     }
     /// The image of `wf` without the focal mask (the contrast's reference).
-    fn image_without_mask<'py>(&self, py: Python<'py>, wf: &PyWavefront) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn image_without_mask<'py>(
+        &self,
+        py: Python<'py>,
+        wf: &PyWavefront,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let w = &wf.0;
         let img = py.detach(|| match &self.built {
             Built::Aplc(a) => a.image_without_mask(w),
@@ -158,12 +162,21 @@ impl PyCoronagraph {
         let d = PyDict::new(py);
         match &self.built {
             Built::Aplc(a) => {
-                d.set_item("apodizer", a.apodizer().transmission().clone().into_pyarray(py))?;
-                d.set_item("lyot_stop", a.lyot_stop().transmission().clone().into_pyarray(py))?;
+                d.set_item(
+                    "apodizer",
+                    a.apodizer().transmission().clone().into_pyarray(py),
+                )?;
+                d.set_item(
+                    "lyot_stop",
+                    a.lyot_stop().transmission().clone().into_pyarray(py),
+                )?;
                 d.set_item("blocked", a.focal_mask().blocked().clone().into_pyarray(py))?;
             }
             Built::Vortex(v) => {
-                d.set_item("lyot_stop", v.lyot_stop().transmission().clone().into_pyarray(py))?;
+                d.set_item(
+                    "lyot_stop",
+                    v.lyot_stop().transmission().clone().into_pyarray(py),
+                )?;
             }
         }
         Ok(d)
@@ -215,10 +228,20 @@ impl Operator for SccModelOf {
     fn make_scratch(&self) -> Scratch {
         Operator::make_scratch(&self.0.model)
     }
-    fn forward_into(&self, i: &Wavefront, o: &mut Wavefront, s: &mut Scratch) -> optics_core::Result<()> {
+    fn forward_into(
+        &self,
+        i: &Wavefront,
+        o: &mut Wavefront,
+        s: &mut Scratch,
+    ) -> optics_core::Result<()> {
         self.0.model.forward_into(i, o, s)
     }
-    fn backward_into(&self, i: &Wavefront, o: &mut Wavefront, s: &mut Scratch) -> optics_core::Result<()> {
+    fn backward_into(
+        &self,
+        i: &Wavefront,
+        o: &mut Wavefront,
+        s: &mut Scratch,
+    ) -> optics_core::Result<()> {
         self.0.model.backward_into(i, o, s)
     }
 }

@@ -92,7 +92,11 @@ pub struct PyWavefront(pub Wavefront);
 impl PyWavefront {
     /// The wavefront of `field` (complex, `n x n`) on `grid` at `wavelength` m.
     #[new]
-    fn new(field: PyReadonlyArray2<'_, Complex64>, grid: PyGrid, wavelength: f64) -> PyResult<Self> {
+    fn new(
+        field: PyReadonlyArray2<'_, Complex64>,
+        grid: PyGrid,
+        wavelength: f64,
+    ) -> PyResult<Self> {
         Wavefront::from_field(field.as_array().to_owned(), grid.0, wavelength)
             .py()
             .map(Self)
@@ -167,10 +171,20 @@ impl Operator for Shared {
     fn make_scratch(&self) -> Scratch {
         self.0.make_scratch()
     }
-    fn forward_into(&self, i: &Wavefront, o: &mut Wavefront, s: &mut Scratch) -> optics_core::Result<()> {
+    fn forward_into(
+        &self,
+        i: &Wavefront,
+        o: &mut Wavefront,
+        s: &mut Scratch,
+    ) -> optics_core::Result<()> {
         self.0.forward_into(i, o, s)
     }
-    fn backward_into(&self, i: &Wavefront, o: &mut Wavefront, s: &mut Scratch) -> optics_core::Result<()> {
+    fn backward_into(
+        &self,
+        i: &Wavefront,
+        o: &mut Wavefront,
+        s: &mut Scratch,
+    ) -> optics_core::Result<()> {
         self.0.backward_into(i, o, s)
     }
 }
@@ -255,14 +269,21 @@ impl PySystem {
 #[pyfunction]
 fn fraunhofer(pupil: PyGrid, focal: PyGrid, wavelength: f64) -> PyResult<PyOperator> {
     let p = FraunhoferPropagator::new(&pupil.0, &focal.0, wavelength).py()?;
-    let kind = if p.uses_fft() { "fraunhofer FFT" } else { "fraunhofer MFT" };
+    let kind = if p.uses_fft() {
+        "fraunhofer FFT"
+    } else {
+        "fraunhofer MFT"
+    };
     Ok(PyOperator::new(p, kind))
 }
 
 /// The matrix Fourier transform from `pupil` to `focal` (Soummer et al. 2007).
 #[pyfunction]
 fn mft(pupil: PyGrid, focal: PyGrid) -> PyResult<PyOperator> {
-    Ok(PyOperator::new(MftPropagator::new(&pupil.0, &focal.0).py()?, "mft"))
+    Ok(PyOperator::new(
+        MftPropagator::new(&pupil.0, &focal.0).py()?,
+        "mft",
+    ))
 }
 
 /// An amplitude mask (`transmission`, real, on `grid`).
@@ -282,15 +303,27 @@ fn phase_screen(grid: PyGrid, phase: PyReadonlyArray2<'_, f64>) -> PyResult<PyOp
 /// The grey (area-sampled) circular pupil of diameter 1 D on `grid`.
 #[pyfunction]
 #[pyo3(signature = (grid, supersampling=8))]
-fn circular_pupil<'py>(py: Python<'py>, grid: PyGrid, supersampling: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    Ok(pupil::circular_pupil(&grid.0, supersampling).py()?.into_pyarray(py))
+fn circular_pupil<'py>(
+    py: Python<'py>,
+    grid: PyGrid,
+    supersampling: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Ok(pupil::circular_pupil(&grid.0, supersampling)
+        .py()?
+        .into_pyarray(py))
 }
 
 /// The grey GPI pupil (Gemini South: 7.7701 m, secondary, four spiders) on `grid`.
 #[pyfunction]
 #[pyo3(signature = (grid, supersampling=8))]
-fn gpi_pupil<'py>(py: Python<'py>, grid: PyGrid, supersampling: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    Ok(pupil::gpi::pupil(&grid.0, supersampling).py()?.into_pyarray(py))
+fn gpi_pupil<'py>(
+    py: Python<'py>,
+    grid: PyGrid,
+    supersampling: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Ok(pupil::gpi::pupil(&grid.0, supersampling)
+        .py()?
+        .into_pyarray(py))
 }
 
 /// A sine wave of the DM (eq. 5): `amplitude` rad, `angle_deg`, `cpa` cycles per aperture,
@@ -305,7 +338,9 @@ impl PySineWave {
     #[new]
     #[pyo3(signature = (amplitude, angle_deg, cpa, phase=0.0))]
     fn new(amplitude: f64, angle_deg: f64, cpa: f64, phase: f64) -> PyResult<Self> {
-        dm::SineWave::new(amplitude, angle_deg, cpa, phase).py().map(Self)
+        dm::SineWave::new(amplitude, angle_deg, cpa, phase)
+            .py()
+            .map(Self)
     }
     /// Amplitude, rad.
     #[getter]
@@ -342,15 +377,26 @@ fn wave_set(waves: Vec<PySineWave>, origin: &str) -> PyResult<dm::SineWaveSet> {
             )))
         }
     };
-    Ok(dm::SineWaveSet::new(waves.into_iter().map(|w| w.0).collect(), origin))
+    Ok(dm::SineWaveSet::new(
+        waves.into_iter().map(|w| w.0).collect(),
+        origin,
+    ))
 }
 
 /// The DM phase (radians) of the sum of `waves` on `grid` (origin `"corner"`, the paper's,
 /// or `"centre"`).
 #[pyfunction]
 #[pyo3(signature = (waves, grid, origin="corner"))]
-fn sine_phase<'py>(py: Python<'py>, waves: Vec<PySineWave>, grid: PyGrid, origin: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    Ok(wave_set(waves, origin)?.phase_map(&grid.0).py()?.into_pyarray(py))
+fn sine_phase<'py>(
+    py: Python<'py>,
+    waves: Vec<PySineWave>,
+    grid: PyGrid,
+    origin: &str,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Ok(wave_set(waves, origin)?
+        .phase_map(&grid.0)
+        .py()?
+        .into_pyarray(py))
 }
 
 /// The DM of `waves` on `grid` as a phase element.
