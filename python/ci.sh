@@ -17,6 +17,8 @@ part() {
     echo "CI: python $name took $((SECONDS - start)) s"
 }
 [ -x "$venv/bin/python" ] || "$py" -m venv "$venv"
+# The pinned maturin (the PEP 517 backend calls `maturin` from PATH).
+export PATH="$venv/bin:$PATH"
 part venv "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
     --only-binary :all: -r python/requirements-ci.txt
 part wheel "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \

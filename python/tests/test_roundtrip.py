@@ -1,8 +1,11 @@
 """Round trips against the `snwfc` binary: the same config run from Python and by the CLI
 gives the same bytes (the `summary.json` text, and each image's float64 data equal to the
 `.npy` the binary writes, bit for bit), for `psf` (with a sine wave) and `null`.
-Regression checks of the binding (no tolerance: the same code path, so the same bits)."""
-import pathlib
+Regression checks of the binding (no tolerance: the same code path, so the same bits). The
+summary's wall times (`runtime_s`, `stage_times_s`) are the one thing two runs do not share:
+their values are masked, every other byte of the text is compared."""
+import json
+import re
 
 import numpy as np
 import pytest
@@ -20,7 +23,15 @@ NULL_SET = {"image_size": 256, "beam_ratio": 4.0}
 
 
 def _cli_set(overrides):
-    return [a for k, v in overrides.items() for a in ("--set", snwfc._snwfc.override_from_json(k, __import__("json").dumps(v)))]
+    return [a for k, v in overrides.items()
+            for a in ("--set", snwfc._snwfc.override_from_json(k, json.dumps(v)))]
+
+
+def _timeless(text):
+    """The summary text with the values of its wall times masked (`"runtime_s": 0.87` and the
+    numbers inside `"stage_times_s": {...}`)."""
+    text = re.sub(r'("[a-z_]*times?_s": )[0-9.e+-]+', r"\1T", text)
+    return re.sub(r'("stage_times_s": \{)[^}]*\}', r"\1T}", text)
 
 
 def _roundtrip(tmp_path, snwfc_bin, experiment, overrides, stems):
@@ -31,7 +42,9 @@ def _roundtrip(tmp_path, snwfc_bin, experiment, overrides, stems):
                            *_cli_set(overrides))
     assert code == 0, err
     r = snwfc.run(experiment, cfg, overrides)
-    assert r.summary_json == (out / "summary.json").read_text()
+    theirs = (out / "summary.json").read_text()
+    assert _timeless(r.summary_json) == _timeless(theirs)
+    assert _timeless(theirs) != theirs  # the mask found the wall time
     for stem in stems:
         theirs = np.load(out / f"{stem}.npy")
         ours = r.images[stem]
@@ -58,7 +71,7 @@ def test_dict_config_equals_toml_path(tmp_path):
     as_dict = tomllib.loads(cfg.read_text())
     a = snwfc.psf(as_dict, PSF_SET)
     b = snwfc.psf(cfg, PSF_SET)
-    assert a.summary_json == b.summary_json
+    assert _timeless(a.summary_json) == _timeless(b.summary_json)
     assert a.images["psf"].tobytes() == b.images["psf"].tobytes()
 
 
