@@ -1,6 +1,6 @@
 """The Python call's overhead over the Rust time (a bench, not a test): for a PSF and for
-an SCC run (the scc-small config, calibration cached: its time is the correction loop's
-steps), the same in-memory run timed in Rust alone (`_snwfc.bench_rust`: the CLI's path, no
+an SCC run (configs/scc-small.toml with its calibration cached in the run's folder: setup,
+the correction loop's steps and the final images), the same in-memory run timed in Rust alone (`_snwfc.bench_rust`: the CLI's path, no
 Python object made) and through `snwfc.run` (config text, GIL release, the summary parsed,
 the images moved into numpy), interleaved, `--rounds` rounds of `--repeat` calls each; prints
 the medians and the overhead in percent.
@@ -29,7 +29,7 @@ def case_psf():
 
 def case_scc():
     text = (ROOT / "configs" / "scc-small.toml").read_text()
-    return "scc", text, {"iterations": 2}
+    return "scc", text, None
 
 
 def measure(name, text, overrides, rounds, repeat, out):
@@ -38,12 +38,20 @@ def measure(name, text, overrides, rounds, repeat, out):
     cfg.write_text(merged)
     snwfc.run(name, cfg, out=out)  # warm-up (and the SCC calibration cache in `out`)
     rust, python = [], []
-    for _ in range(rounds):
-        rust.append(_snwfc.bench_rust(name, merged, repeat, out))
+
+    def py_time():
         start = time.perf_counter()
         for _ in range(repeat):
             snwfc.run(name, cfg, out=out)
-        python.append((time.perf_counter() - start) / repeat)
+        return (time.perf_counter() - start) / repeat
+
+    for i in range(rounds):  # interleaved, the order alternating (ABBA): no drift bias
+        if i % 2:
+            python.append(py_time())
+            rust.append(_snwfc.bench_rust(name, merged, repeat, out))
+        else:
+            rust.append(_snwfc.bench_rust(name, merged, repeat, out))
+            python.append(py_time())
     return statistics.median(rust), statistics.median(python)
 
 
