@@ -154,19 +154,24 @@ pub fn run_in_memory<E: Experiment>(
     progress: &dyn Progress,
 ) -> Result<Report> {
     let config: E::Config = crate::config::load_text(text, origin, set)?;
-    for m in E::peak_memory(&config)? {
+    check_memory::<E>(&config, max_memory)?;
+    E::run(config, RunContext { out }, progress)
+}
+
+/// Validates `config` and checks each of its peak-memory estimates against the machine and
+/// `max_memory` (the checks of [`run`] between parsing and running).
+fn check_memory<E: Experiment>(config: &E::Config, max_memory: Option<u64>) -> Result<()> {
+    for m in E::peak_memory(config)? {
         crate::memory::check(max_memory, m.bytes, &m.reduce)?;
     }
-    E::run(config, RunContext { out }, progress)
+    Ok(())
 }
 
 /// Runs experiment `E` on `args`: the sequence of the module docs.
 pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
     let config: E::Config = load(args)?;
     let range = ColourRange::from_args(args.vmin, args.vmax, E::LOG_IMAGES)?;
-    for m in E::peak_memory(&config)? {
-        crate::memory::check(args.max_memory, m.bytes, &m.reduce)?;
-    }
+    check_memory::<E>(&config, args.max_memory)?;
     let provenance = Provenance::new(&config)?;
     let bar = crate::progress::Bar::new("running", args.quiet);
     let ctx = RunContext { out: &args.out };

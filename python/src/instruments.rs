@@ -5,31 +5,34 @@
 //! behind it (the `scc` config's optics: pupil, plate, coronagraph, reference hole).
 
 use crate::errors::IntoPy;
-use crate::optics::{PyGrid, PyOperator, PyWavefront};
+use crate::optics::{Delegate, PyGrid, PyOperator, PyWavefront};
 use apps::experiment::Checked;
 use numpy::{IntoPyArray, PyArray2};
-use optics_core::{Grid, Operator, Scratch, Wavefront};
+use optics_core::{Grid, Operator};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use snwfc::coronagraph::{CoronagraphConfig, CoronagraphKind};
 use snwfc::super_nyquist::{self as physics, SccConfig};
 use std::sync::Arc;
 
-/// The TOML text, origin and `--set` strings of a Python config and overrides (the package's
-/// `_config_text` and `_set_strings`: a dict, a TOML path or `None` for the preset).
-fn config_source(
+/// The config of `experiment` from a Python config and overrides (the package's
+/// `_config_text` and `_set_strings`: a dict, a TOML path or `None` for the preset), parsed
+/// and validated as the CLI does (its peak memory estimated, which validates it whole).
+fn load_checked<C: serde::de::DeserializeOwned + Checked>(
     py: Python<'_>,
     experiment: &str,
     config: Option<Bound<'_, PyAny>>,
     overrides: Option<Bound<'_, PyAny>>,
-) -> PyResult<(String, String, Vec<String>)> {
+) -> PyResult<C> {
     let m = py.import("snwfc")?;
     let (text, origin): (String, String) = m
         .getattr("_config_text")?
         .call1((experiment, config))?
         .extract()?;
     let set: Vec<String> = m.getattr("_set_strings")?.call1((overrides,))?.extract()?;
-    Ok((text, origin, set))
+    let c: C = apps::config::load_text(&text, &origin, &set).py()?;
+    c.checked_peak_memory().py()?;
+    Ok(c)
 }
 
 /// The built coronagraph.
@@ -59,9 +62,7 @@ impl PyCoronagraph {
         config: Option<Bound<'_, PyAny>>,
         overrides: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let (text, origin, set) = config_source(py, "coronagraph", config, overrides)?;
-        let c: CoronagraphConfig = apps::config::load_text(&text, &origin, &set).py()?;
-        c.checked_peak_memory().py()?;
+        let c: CoronagraphConfig = load_checked(py, "coronagraph", config, overrides)?;
         let wavelength = c.wavelength_m.get();
         py.detach(|| -> anyhow::Result<Self> {
             Ok(match c.kind {
@@ -215,34 +216,13 @@ impl PyCoronagraph {
     }
 }
 
-/// The SCC camera's model as an operator (shared with the camera).
-struct SccModelOf(Arc<physics::Setup>);
+/// The SCC camera's model inside its shared setup (an operator through [`Delegate`]).
+struct ModelOf(Arc<physics::Setup>);
 
-impl Operator for SccModelOf {
-    fn grids(&self) -> (&Grid, &Grid) {
-        self.0.model.grids()
-    }
-    fn scratch_bytes(&self) -> usize {
-        Operator::scratch_bytes(&self.0.model)
-    }
-    fn make_scratch(&self) -> Scratch {
-        Operator::make_scratch(&self.0.model)
-    }
-    fn forward_into(
-        &self,
-        i: &Wavefront,
-        o: &mut Wavefront,
-        s: &mut Scratch,
-    ) -> optics_core::Result<()> {
-        self.0.model.forward_into(i, o, s)
-    }
-    fn backward_into(
-        &self,
-        i: &Wavefront,
-        o: &mut Wavefront,
-        s: &mut Scratch,
-    ) -> optics_core::Result<()> {
-        self.0.model.backward_into(i, o, s)
+impl std::ops::Deref for ModelOf {
+    type Target = scc::SccModel;
+    fn deref(&self) -> &scc::SccModel {
+        &self.0.model
     }
 }
 
@@ -266,9 +246,7 @@ impl PySccCamera {
         config: Option<Bound<'_, PyAny>>,
         overrides: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let (text, origin, set) = config_source(py, "scc", config, overrides)?;
-        let c: SccConfig = apps::config::load_text(&text, &origin, &set).py()?;
-        c.checked_peak_memory().py()?;
+        let c: SccConfig = load_checked(py, "scc", config, overrides)?;
         let s = py.detach(|| physics::setup(&c)).py()?;
         Ok(Self {
             grid: *s.model.input_grid(),
@@ -307,7 +285,7 @@ impl PySccCamera {
     /// The camera as an operator (entrance field to image field, with its adjoint).
     fn operator(&self) -> PyOperator {
         PyOperator {
-            op: Arc::new(SccModelOf(self.setup.clone())),
+            op: Arc::new(Delegate(ModelOf(self.setup.clone()))),
             kind: "scc".into(),
         }
     }

@@ -158,10 +158,15 @@ impl PyOperator {
     }
 }
 
-/// An [`Arc`]'d operator as an [`Operator`] (what `System::push` takes).
-struct Shared(Arc<dyn Operator>);
+/// An operator reached through a pointer (an `Arc<dyn Operator>`, or a field of a shared
+/// instrument) as an [`Operator`]: what `System::push` takes.
+pub struct Delegate<P>(pub P);
 
-impl Operator for Shared {
+impl<P> Operator for Delegate<P>
+where
+    P: std::ops::Deref + Send + Sync,
+    P::Target: Operator,
+{
     fn grids(&self) -> (&Grid, &Grid) {
         self.0.grids()
     }
@@ -239,7 +244,7 @@ impl PySystem {
     fn push(&mut self, op: &PyOperator) -> PyResult<()> {
         let system = Arc::get_mut(&mut self.system)
             .ok_or_else(|| PyValueError::new_err("System is in use by an operator made from it"))?;
-        system.push(Shared(op.op.clone())).py()?;
+        system.push(Delegate(op.op.clone())).py()?;
         self.kinds.push(op.kind.clone());
         Ok(())
     }
