@@ -47,11 +47,18 @@ pub fn load<'a, T: DeserializeOwned>(source: impl Into<Source<'a>>) -> Result<T>
     let Source { path, set } = source.into();
     let text = std::fs::read_to_string(path)
         .map_err(|e| BadInput(format!("cannot read config {}: {e}", path.display())))?;
-    let bad = |e: String| BadInput(format!("config {}: {e}", path.display()));
+    load_text(&text, &path.display().to_string(), set)
+}
+
+/// [`load`] of a config already read: `text` (TOML) named `origin` in the messages (the
+/// file's path, or e.g. `<dict>` for a config given as a Python dict), with the `set`
+/// overrides; the same parsing, layering and one-line messages.
+pub fn load_text<T: DeserializeOwned>(text: &str, origin: &str, set: &[String]) -> Result<T> {
+    let bad = |e: String| BadInput(format!("config {origin}: {e}"));
     if set.is_empty() {
-        return Ok(parse(&text).map_err(bad)?);
+        return Ok(parse(text).map_err(bad)?);
     }
-    let mut table: Table = parse(&text).map_err(bad)?;
+    let mut table: Table = parse(text).map_err(bad)?;
     let mut overrides = Vec::new();
     for s in set {
         let (key, value) = split_override(s).map_err(|e| BadInput(format!("--set {s}: {e}")))?;
@@ -74,7 +81,7 @@ pub fn load<'a, T: DeserializeOwned>(source: impl Into<Source<'a>>) -> Result<T>
             match culprit {
                 Some((_, s)) => Err(BadInput(format!("--set {s}: {msg}")).into()),
                 // Not an override's fault: the file's own error, with its line.
-                None => Err(match parse::<T>(&text) {
+                None => Err(match parse::<T>(text) {
                     Err(e) => bad(e),
                     Ok(_) => bad(msg),
                 }
