@@ -103,7 +103,7 @@ fn split_override(s: &str) -> std::result::Result<(String, Value), String> {
 }
 
 /// Sets `key` (dotted) in `table` to `value`, creating the tables on the way.
-fn apply(table: &mut Table, key: &str, value: Value) -> std::result::Result<(), String> {
+pub(crate) fn apply(table: &mut Table, key: &str, value: Value) -> std::result::Result<(), String> {
     let parts: Vec<&str> = key.split('.').map(str::trim).collect();
     let (last, path) = parts.split_last().expect("a key has one part");
     let mut t = table;

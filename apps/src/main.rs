@@ -75,6 +75,9 @@ enum Command {
     Scc(RunArgs),
     /// Every table of the README's paper sections, regenerated (`--fast`: the CI subset).
     Reproduce(cmd::reproduce::ReproduceArgs),
+    /// Parameter sweeps over any experiment: the cases of a spec, resumable, sharded
+    /// (`--shard K/N`, Slurm job arrays) and merged (`sweep merge DIR...`).
+    Sweep(cmd::sweep::SweepArgs),
     /// The experiments' presets and the table of validated parameters.
     #[command(subcommand)]
     Config(ConfigCommand),
@@ -136,6 +139,7 @@ fn main() {
         Command::Coronagraph(a) => experiment::run::<cmd::coronagraph::Coronagraph>(a),
         Command::Scc(a) => experiment::run::<cmd::scc::Scc>(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
+        Command::Sweep(a) => cmd::sweep::run(a),
         Command::Config(c) => config_command(c),
     };
     if let Err(e) = result {

@@ -1,6 +1,6 @@
 //! One module per subcommand. The six experiments (`null`, `psf`, `lab`, `slopes`,
 //! `coronagraph`, `scc`) are [`crate::experiment::Experiment`]s run by the one generic path;
-//! `reproduce` and `bench` have their own drivers.
+//! `reproduce`, `sweep` and `bench` have their own drivers.
 
 pub mod coronagraph;
 pub mod lab;
@@ -9,6 +9,7 @@ pub mod psf;
 pub mod reproduce;
 pub mod scc;
 pub mod slopes;
+pub mod sweep;
 
 use anyhow::{Context, Result};
 use std::path::Path;
