@@ -24,7 +24,6 @@ use crate::failure::BadInput;
 use crate::output::write_atomic;
 use crate::RunArgs;
 use anyhow::{Context, Result};
-use rayon::prelude::*;
 use spec::{Case, Spec};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -170,13 +169,43 @@ fn is_done(dir: &Path) -> bool {
     dir.join("summary.json").is_file()
 }
 
+/// This machine's name as the temporary folders carry it (`-` where none is known).
+fn host() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .map(|h| h.trim().replace(|c: char| !c.is_ascii_alphanumeric() && c != '-', "-"))
+        .filter(|h| !h.is_empty())
+        .unwrap_or_else(|| "-".into())
+}
+
+/// Removes the temporary case folders that a killed run of this machine left (their process
+/// is gone; Linux, where `/proc` tells); another machine's, or a live one's, stay.
+fn remove_stale(out: &Path) {
+    let me = host();
+    let Ok(entries) = std::fs::read_dir(out.join("cases")) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let parts: Vec<&str> = name.split('.').collect();
+        if let [_, _, h, pid, _, "tmp"] = parts[..] {
+            if h == me && Path::new("/proc/self").exists() && !Path::new("/proc").join(pid).exists()
+            {
+                let _ = std::fs::remove_dir_all(e.path());
+            }
+        }
+    }
+}
+
 /// Runs one case into `out/cases/<hash>/` through a temporary folder renamed when complete.
 fn run_case(spec: &Spec, out: &Path, p: &Planned) -> Result<()> {
     static SERIAL: AtomicUsize = AtomicUsize::new(0);
     let done = case_dir(out, &p.hash);
     let tmp = out.join("cases").join(format!(
-        ".{}.{}.{}.tmp",
+        ".{}.{}.{}.{}.tmp",
         p.hash,
+        host(),
         std::process::id(),
         SERIAL.fetch_add(1, Ordering::Relaxed)
     ));
@@ -293,23 +322,28 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         .iter()
         .filter(|p| !is_done(&case_dir(out, &p.hash)))
         .collect();
+    remove_stale(out);
     let bar = crate::progress::bar(todo.len() as u64, "sweep", args.quiet);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs)
-        .build()?;
-    let results: Vec<Result<()>> = pool.install(|| {
-        todo.par_iter()
-            .with_max_len(1)
-            .map(|p| {
-                let r = run_case(&spec, out, p);
+    // Plain threads, each taking the next case: a case's own parallel work stays on the
+    // global rayon pool (a rayon pool here would let a blocked case start another).
+    let next = AtomicUsize::new(0);
+    let failed = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..args.jobs.min(todo.len()) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(p) = todo.get(i) else { break };
+                if let Err(e) = run_case(&spec, out, p) {
+                    failed.lock().unwrap_or_else(|e| e.into_inner()).push((i, e));
+                }
                 bar.inc(1);
-                r
-            })
-            .collect()
+            });
+        }
     });
     bar.finish_and_clear();
-    let failed: Vec<anyhow::Error> = results.into_iter().filter_map(|r| r.err()).collect();
-    if let Some(first) = failed.into_iter().next() {
+    let mut failed = failed.into_inner().unwrap_or_else(|e| e.into_inner());
+    failed.sort_by_key(|(i, _)| *i);
+    if let Some((_, first)) = failed.into_iter().next() {
         return Err(first.context(format!(
             "sweep {}: a case failed (the others finished are kept; rerun to resume)",
             spec_path.display()

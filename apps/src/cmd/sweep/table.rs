@@ -4,6 +4,7 @@
 //! part ending in `_s` or `_seconds`: they differ from run to run, and the table of a resumed,
 //! sharded or distributed sweep must be the bytes of the serial run's). Written as CSV (numbers
 //! in Rust's shortest round-trip form) and Parquet ([`super::parquet`]); the per-group table
+//! A summary key that is also a parameter's is `summary.<key>`. The per-group table
 //! averages the [`Spec::metrics`] over the seeds (mean and sample standard deviation, as the
 //! README's multi-seed tables).
 
@@ -72,7 +73,7 @@ impl Cell {
     }
 }
 
-/// The table: named columns and rows of cells.
+/// The table: named columns (each name once) and rows of cells.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Table {
     /// Column names: `case`, `hash`, the parameters' keys, then the summary's keys.
@@ -131,8 +132,20 @@ impl Table {
         let mut columns: Vec<String> = vec!["case".into(), "hash".into()];
         columns.extend(spec.axes.iter().map(|a| a.key.clone()));
         let key_columns = columns.len();
-        let numbers: Vec<Vec<(String, Cell)>> =
-            cases.iter().map(|(_, _, s)| summary_numbers(s)).collect();
+        // A summary key that names a parameter too (an experiment that reports its input)
+        // becomes `summary.<key>`: one name, one column.
+        let numbers: Vec<Vec<(String, Cell)>> = cases
+            .iter()
+            .map(|(_, _, s)| {
+                let mut n = summary_numbers(s);
+                for (k, _) in &mut n {
+                    if columns[..key_columns].contains(k) {
+                        *k = format!("summary.{k}");
+                    }
+                }
+                n
+            })
+            .collect();
         for row in &numbers {
             for (k, _) in row {
                 if !columns[key_columns..].contains(k) {
