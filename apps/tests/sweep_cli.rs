@@ -28,7 +28,12 @@ fn ok(o: Output) -> String {
 
 fn run(out: &Path, extra: &[&str]) -> String {
     let spec = spec();
-    let mut args = vec!["--spec", spec.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    let mut args = vec![
+        "--spec",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
     args.extend_from_slice(extra);
     ok(sweep(&args).output().unwrap())
 }
@@ -79,7 +84,10 @@ fn a_killed_sweep_resumes_the_missing_cases_and_writes_the_same_table() {
     }
     // Run again: nothing to do, the same bytes.
     assert!(run(&killed, &[]).contains("(0 run now, 8 already done)"));
-    assert_eq!(read(killed.join("results.csv")), read(whole.join("results.csv")));
+    assert_eq!(
+        read(killed.join("results.csv")),
+        read(whole.join("results.csv"))
+    );
     // Four plots: two metrics against each of the two parameters.
     assert_eq!(std::fs::read_dir(whole.join("plots")).unwrap().count(), 4);
 }
@@ -105,9 +113,14 @@ fn shards_merged_are_the_serial_table_and_rows_are_the_case_summaries() {
         assert_eq!(read(merged.join(f)), read(serial.join(f)), "{f}");
     }
     // A merge with a shard missing fails at run time, naming how many cases are missing.
-    let o = sweep(&["merge", shards[0].to_str().unwrap()]).output().unwrap();
+    let o = sweep(&["merge", shards[0].to_str().unwrap()])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(1));
-    common::assert_one_line_error(&String::from_utf8_lossy(&o.stderr), "5 of 8 cases are missing");
+    common::assert_one_line_error(
+        &String::from_utf8_lossy(&o.stderr),
+        "5 of 8 cases are missing",
+    );
     // Each row's peak is its case folder's summary (the table reads, it does not recompute).
     let csv = String::from_utf8(read(serial.join("results.csv"))).unwrap();
     let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
@@ -116,7 +129,10 @@ fn shards_merged_are_the_serial_table_and_rows_are_the_case_summaries() {
         let cells: Vec<&str> = line.split(',').collect();
         let summary = read(serial.join("cases").join(cells[1]).join("summary.json"));
         let v: serde_json::Value = serde_json::from_slice(&summary).unwrap();
-        assert_eq!(cells[peak].parse::<f64>().unwrap(), v["peak"].as_f64().unwrap());
+        assert_eq!(
+            cells[peak].parse::<f64>().unwrap(),
+            v["peak"].as_f64().unwrap()
+        );
     }
 }
 
@@ -142,7 +158,10 @@ fn bad_specs_are_refused_in_one_line_before_any_output() {
             "parameter no_such_key = 1: unknown field `no_such_key`",
         ),
         ("experiment = \"psf\"\nseed = 3\n", "unknown field `seed`"),
-        ("experiment = \"bench\"\n", "experiment = \"bench\": allowed null, psf"),
+        (
+            "experiment = \"bench\"\n",
+            "experiment = \"bench\": allowed null, psf",
+        ),
         (
             "experiment = \"psf\"\n[base]\nimage_size = 96\n[[parameter]]\nkey = \"beam_ratio\"\n\
              values = [4.0, 5.0]\n",
@@ -154,14 +173,21 @@ fn bad_specs_are_refused_in_one_line_before_any_output() {
         let spec = dir.path().join("spec.toml");
         std::fs::write(&spec, text).unwrap();
         let out = dir.path().join("out");
-        let o = sweep(&["--spec", spec.to_str().unwrap(), "--out", out.to_str().unwrap()])
-            .output()
-            .unwrap();
+        let o = sweep(&[
+            "--spec",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
         assert_eq!(o.status.code(), Some(2), "{needle}");
         common::assert_one_line_error(&String::from_utf8_lossy(&o.stderr), needle);
         assert!(!out.exists(), "{needle}: no output on bad input");
     }
-    let o = sweep(&["--shard", "4/3", "--spec", "x", "--out", "y"]).output().unwrap();
+    let o = sweep(&["--shard", "4/3", "--spec", "x", "--out", "y"])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     common::assert_one_line_error(&String::from_utf8_lossy(&o.stderr), "--shard 4/3");
 }

@@ -174,7 +174,10 @@ fn host() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname")
         .ok()
         .or_else(|| std::env::var("HOSTNAME").ok())
-        .map(|h| h.trim().replace(|c: char| !c.is_ascii_alphanumeric() && c != '-', "-"))
+        .map(|h| {
+            h.trim()
+                .replace(|c: char| !c.is_ascii_alphanumeric() && c != '-', "-")
+        })
         .filter(|h| !h.is_empty())
         .unwrap_or_else(|| "-".into())
 }
@@ -212,8 +215,7 @@ fn run_case(spec: &Spec, out: &Path, p: &Planned) -> Result<()> {
     if tmp.exists() {
         std::fs::remove_dir_all(&tmp)?;
     }
-    std::fs::create_dir_all(&tmp)
-        .with_context(|| format!("cannot create {}", tmp.display()))?;
+    std::fs::create_dir_all(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     let config = tmp.join("case.toml");
     write_atomic(&config, p.config.as_bytes())?;
     let args = RunArgs {
@@ -241,7 +243,11 @@ fn collect(spec: &Spec, cases: &[&Planned], dirs: &[PathBuf]) -> Result<Table> {
     let mut rows = Vec::new();
     let mut missing = Vec::new();
     for p in cases {
-        match dirs.iter().map(|d| case_dir(d, &p.hash)).find(|d| is_done(d)) {
+        match dirs
+            .iter()
+            .map(|d| case_dir(d, &p.hash))
+            .find(|d| is_done(d))
+        {
             Some(d) => rows.push((p.case.clone(), p.hash.clone(), table::read_summary(&d)?)),
             None => missing.push(p),
         }
@@ -334,7 +340,10 @@ pub fn run(args: &SweepArgs) -> Result<()> {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(p) = todo.get(i) else { break };
                 if let Err(e) = run_case(&spec, out, p) {
-                    failed.lock().unwrap_or_else(|e| e.into_inner()).push((i, e));
+                    failed
+                        .lock()
+                        .unwrap_or_else(|e| e.into_inner())
+                        .push((i, e));
                 }
                 bar.inc(1);
             });

@@ -50,14 +50,18 @@ pub fn bytes(t: &Table) -> Result<Vec<u8>> {
             Kind::Bool => Physical::BOOLEAN,
             Kind::Text => Physical::BYTE_ARRAY,
         };
-        let mut b = Type::primitive_type_builder(name, physical)
-            .with_repetition(Repetition::OPTIONAL);
+        let mut b =
+            Type::primitive_type_builder(name, physical).with_repetition(Repetition::OPTIONAL);
         if *k == Kind::Text {
             b = b.with_logical_type(Some(LogicalType::String));
         }
         fields.push(Arc::new(b.build()?));
     }
-    let schema = Arc::new(Type::group_type_builder("sweep").with_fields(fields).build()?);
+    let schema = Arc::new(
+        Type::group_type_builder("sweep")
+            .with_fields(fields)
+            .build()?,
+    );
     let props = Arc::new(WriterProperties::builder().build());
     let mut buf = Vec::new();
     let mut writer = SerializedFileWriter::new(&mut buf, schema, props)?;
@@ -82,7 +86,8 @@ pub fn bytes(t: &Table) -> Result<Vec<u8>> {
             }
             Kind::Float => {
                 let v: Vec<f64> = cells.iter().filter_map(|c| c.as_f64()).collect();
-                col.typed::<DoubleType>().write_batch(&v, Some(&def), None)?;
+                col.typed::<DoubleType>()
+                    .write_batch(&v, Some(&def), None)?;
             }
             Kind::Bool => {
                 let v: Vec<bool> = cells

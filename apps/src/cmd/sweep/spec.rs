@@ -104,7 +104,11 @@ pub struct Case {
 impl Case {
     /// The case's parameters as `key = value, ...` (for messages).
     pub fn describe(&self) -> String {
-        let p: Vec<String> = self.params.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        let p: Vec<String> = self
+            .params
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect();
         format!("case {} ({})", self.index, p.join(", "))
     }
 }
@@ -116,8 +120,8 @@ fn bad(spec: &Path, what: String) -> anyhow::Error {
 impl Spec {
     /// Reads and checks the spec at `path` (the base config file relative to its folder).
     pub fn load(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| bad(path, format!("cannot read it: {e}")))?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| bad(path, format!("cannot read it: {e}")))?;
         let file: SpecFile = crate::config::parse(&text).map_err(|e| bad(path, e))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         Self::from_file(file, dir, path)
@@ -138,7 +142,14 @@ impl Spec {
             Some(c) => {
                 let p = dir.join(c);
                 let text = std::fs::read_to_string(&p).map_err(|e| {
-                    bad(path, format!("config = \"{}\": cannot read {}: {e}", c.display(), p.display()))
+                    bad(
+                        path,
+                        format!(
+                            "config = \"{}\": cannot read {}: {e}",
+                            c.display(),
+                            p.display()
+                        ),
+                    )
                 })?;
                 crate::config::parse::<Table>(&text)
                     .map_err(|e| bad(path, format!("config {}: {e}", p.display())))?
@@ -267,7 +278,10 @@ fn flatten(t: &Table, prefix: &str) -> Vec<(String, Value)> {
 fn axis(a: &AxisFile, seed: bool, name: &str, path: &Path) -> Result<Axis> {
     let key = a.key.trim();
     if key.is_empty() || key.split('.').any(|p| p.trim().is_empty()) {
-        return Err(bad(path, format!("{name}.key = \"{}\" is not a key path (a.b.c)", a.key)));
+        return Err(bad(
+            path,
+            format!("{name}.key = \"{}\" is not a key path (a.b.c)", a.key),
+        ));
     }
     let at = format!("{name} ({key})");
     let values = match (&a.values, &a.range) {
@@ -276,7 +290,10 @@ fn axis(a: &AxisFile, seed: bool, name: &str, path: &Path) -> Result<Axis> {
         }
         (None, None) => return Err(bad(path, format!("{at}: give values or range"))),
         (Some(v), None) if v.is_empty() => {
-            return Err(bad(path, format!("{at}: values is empty: give at least one")))
+            return Err(bad(
+                path,
+                format!("{at}: values is empty: give at least one"),
+            ))
         }
         (Some(v), None) => v.clone(),
         (None, Some(r)) => range(r).map_err(|e| bad(path, format!("{at}: range: {e}")))?,
@@ -310,7 +327,9 @@ fn range(r: &RangeFile) -> std::result::Result<Vec<Value>, String> {
     let (start, si) = number(&r.start, "start")?;
     let (stop, ei) = number(&r.stop, "stop")?;
     if stop < start {
-        return Err(format!("stop = {stop} is below start = {start}: allowed stop >= start"));
+        return Err(format!(
+            "stop = {stop} is below start = {start}: allowed stop >= start"
+        ));
     }
     match (&r.step, r.num) {
         (Some(_), Some(_)) => Err("give step or num, not both".into()),
@@ -401,7 +420,10 @@ mod tests {
             num: Some(3),
         })
         .unwrap();
-        assert_eq!(v, vec![Value::Float(0.1), Value::Float(0.2), Value::Float(0.3)]);
+        assert_eq!(
+            v,
+            vec![Value::Float(0.1), Value::Float(0.2), Value::Float(0.3)]
+        );
     }
 
     #[test]

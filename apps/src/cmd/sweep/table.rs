@@ -122,7 +122,8 @@ pub fn summary_numbers(v: &serde_json::Value) -> Vec<(String, Cell)> {
 /// Reads `summary.json` of a finished case folder.
 pub fn read_summary(case_dir: &Path) -> Result<serde_json::Value> {
     let p = case_dir.join("summary.json");
-    let text = std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
+    let text =
+        std::fs::read_to_string(&p).with_context(|| format!("cannot read {}", p.display()))?;
     serde_json::from_str(&text).with_context(|| format!("{} is not JSON", p.display()))
 }
 
@@ -199,15 +200,13 @@ impl Table {
 /// Mean and sample standard deviation of `metric` over the rows whose parameter columns `by`
 /// hold one combination of values, per combination in order of first appearance: the labels
 /// of the combination, the mean, the sd and the count.
-pub fn grouped(
-    t: &Table,
-    by: &[usize],
-    metric: usize,
-) -> Vec<(Vec<Cell>, f64, f64, usize)> {
+pub fn grouped(t: &Table, by: &[usize], metric: usize) -> Vec<(Vec<Cell>, f64, f64, usize)> {
     let mut groups: Vec<(Vec<Cell>, Vec<f64>)> = Vec::new();
     for r in &t.rows {
         let key: Vec<Cell> = by.iter().map(|&i| r[i].clone()).collect();
-        let Some(x) = r[metric].as_f64() else { continue };
+        let Some(x) = r[metric].as_f64() else {
+            continue;
+        };
         match groups.iter_mut().find(|(k, _)| *k == key) {
             Some((_, v)) => v.push(x),
             None => groups.push((key, vec![x])),
@@ -252,7 +251,11 @@ pub fn groups(spec: &Spec, t: &Table) -> Option<(String, String)> {
     let mut md_head = names.clone();
     md_head.push("cases".into());
     md_head.extend(metrics.iter().map(|(m, _)| format!("{m} (mean ± sd)")));
-    let mut md = format!("| {} |\n|{}\n", md_head.join(" | "), "---|".repeat(md_head.len()));
+    let mut md = format!(
+        "| {} |\n|{}\n",
+        md_head.join(" | "),
+        "---|".repeat(md_head.len())
+    );
     let mut csv_head = names;
     csv_head.push("cases".into());
     for (m, _) in &metrics {
@@ -306,7 +309,10 @@ mod tests {
 
     #[test]
     fn csv_cells_round_trip_and_quote() {
-        assert_eq!(Cell::Float(1.7360149133974524e-6).csv(), "1.7360149133974524e-6");
+        assert_eq!(
+            Cell::Float(1.7360149133974524e-6).csv(),
+            "1.7360149133974524e-6"
+        );
         assert_eq!(Cell::Text("a, \"b\"".into()).csv(), "\"a, \"\"b\"\"\"");
         assert_eq!(Cell::Missing.csv(), "");
     }
