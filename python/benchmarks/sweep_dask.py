@@ -13,6 +13,7 @@ Loads ``python/snwfc/sweep.py`` on its own (the compiled extension is not needed
 import argparse
 import importlib.util
 import os
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -23,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[2]
 def load_sweep():
     spec = importlib.util.spec_from_file_location("snwfc_sweep", ROOT / "python/snwfc/sweep.py")
     module = importlib.util.module_from_spec(spec)
+    sys.modules["snwfc_sweep"] = module
     spec.loader.exec_module(module)
     return module
 
