@@ -11,7 +11,7 @@ Loads ``python/snwfc/sweep.py`` on its own (the compiled extension is not needed
 """
 
 import argparse
-import importlib.util
+import shutil
 import os
 import sys
 import tempfile
@@ -21,12 +21,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def load_sweep():
-    spec = importlib.util.spec_from_file_location("snwfc_sweep", ROOT / "python/snwfc/sweep.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["snwfc_sweep"] = module
-    spec.loader.exec_module(module)
-    return module
+def load_sweep(tmp):
+    """``snwfc.sweep`` from a package that holds only it (on the workers' path too)."""
+    pkg = tmp / "pkg" / "snwfc"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    shutil.copy(ROOT / "python/snwfc/sweep.py", pkg / "sweep.py")
+    sys.path.insert(0, str(pkg.parent))
+    os.environ["PYTHONPATH"] = os.pathsep.join(
+        filter(None, [str(pkg.parent), os.environ.get("PYTHONPATH")]))
+    import snwfc.sweep
+
+    return snwfc.sweep
 
 
 def main():
@@ -35,13 +41,10 @@ def main():
     ap.add_argument("--repeats", type=int, default=2)
     a = ap.parse_args()
     os.environ.setdefault("SNWFC_BIN", str(ROOT / "target/release/snwfc"))
-    sweep = load_sweep()
-    # Dask pickles run_case by reference to its module: register the module by value.
-    import cloudpickle
+    tmp = Path(tempfile.mkdtemp(prefix="snwfc-bench-"))
+    sweep = load_sweep(tmp)
     from dask.distributed import Client, LocalCluster
 
-    cloudpickle.register_pickle_by_value(sweep)
-    tmp = Path(tempfile.mkdtemp(prefix="snwfc-bench-"))
     config = ROOT / "apps/tests/common/coronagraph-small.toml"
     spec = tmp / "spec.toml"
     spec.write_text(
