@@ -191,3 +191,43 @@ fn bad_specs_are_refused_in_one_line_before_any_output() {
     assert_eq!(o.status.code(), Some(2));
     common::assert_one_line_error(&String::from_utf8_lossy(&o.stderr), "--shard 4/3");
 }
+
+/// Regression pin of the shipped spec against the README's `reproduce:scc-models` runs: the 24
+/// cases of `configs/sweeps/scc-models.toml` are, in order, `snwfc reproduce`'s models table
+/// (`snwfc::reproduce::scc::{MODELS, MODEL_SEEDS}` on `SccConfig::default()`), config for
+/// config (each case's hash is the BLAKE3 of the experiment and the full config the reproduce
+/// run uses), so the spec's `groups.md` is that table (checked once by hand: 18 of 18 cells).
+#[test]
+fn the_scc_models_spec_runs_the_readme_tables_configs() {
+    use snwfc::reproduce::scc::{MODELS, MODEL_SEEDS};
+    use snwfc::super_nyquist::SccConfig;
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/sweeps/scc-models.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let listed = ok(sweep(&[
+        "--spec",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--list",
+    ])
+    .output()
+    .unwrap());
+    let lines: Vec<serde_json::Value> = listed
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let mut expected = Vec::new();
+    for model in MODELS {
+        for &s in &MODEL_SEEDS {
+            let mut c = SccConfig::default();
+            c.aberrations.seed = s;
+            c.control.calibration = model;
+            let text = format!("scc\n{}", toml::to_string(&c).unwrap());
+            expected.push(blake3::hash(text.as_bytes()).to_hex()[..16].to_string());
+        }
+    }
+    let hashes: Vec<&str> = lines.iter().map(|l| l["hash"].as_str().unwrap()).collect();
+    assert_eq!(hashes, expected);
+    assert!(!out.exists(), "--list writes nothing");
+}
