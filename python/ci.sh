@@ -23,6 +23,8 @@ part venv "$venv/bin/python" -m pip install --quiet --disable-pip-version-check 
     --only-binary :all: -r python/requirements-ci.txt
 part wheel "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
     --no-build-isolation --no-deps --force-reinstall ./python
-part pytest "$venv/bin/python" -m pytest -q python/tests
+# test_sweep.py runs the cases with the binary the test step built.
+part pytest env SNWFC_BIN="$(cd "${CARGO_TARGET_DIR:-target}" && pwd)/release/snwfc" \
+    "$venv/bin/python" -m pytest -q python/tests
 part notebook-script "$venv/bin/python" examples/notebooks/paper_figures.py --small \
     --out "${CARGO_TARGET_DIR:-target}/notebooks"
