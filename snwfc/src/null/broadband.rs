@@ -171,7 +171,8 @@ mod tests {
         // The engine at the wavelengths the images propagate (each moved to its FFT's integer
         // padding by at most 1/(2 M) = 1e-3 relative here, which alone moves the contrast by
         // more than the 1e-8 asked).
-        let engine = BroadbandEngine::new(&setup, poly.propagated_bandpass().unwrap(), 2.0).unwrap();
+        let engine =
+            BroadbandEngine::new(&setup, poly.propagated_bandpass().unwrap(), 2.0).unwrap();
         let img = broadband_image(&setup, &poly, Some((a, phi))).unwrap();
         let (u, v) = setup.engine.points()[2];
         let q = setup.config.beam_ratio;
