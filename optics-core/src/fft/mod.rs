@@ -303,20 +303,7 @@ impl<T: FftFloat> FftPropagator<T> {
         out: &mut Array2<f64>,
         scratch: &mut FftScratch<T>,
     ) -> Result<()> {
-        self.input
-            .check_same(from.grid(), "FftPropagator::intensity input")?;
-        self.check_scratch(scratch)?;
-        let input = standard(from.field(), "FftPropagator::intensity input", self.p)?;
-        let output = standard_mut(out, "FftPropagator::intensity output", self.n)?;
-        self.core(
-            Forward,
-            input,
-            |v| narrow(*v),
-            output,
-            |o, c| *o = c.norm_sqr().as_f64(),
-            scratch,
-        );
-        Ok(())
+        self.intensity_stored(from, out, scratch, |o, c| *o = c.norm_sqr().as_f64())
     }
 
     /// `out += weight |F|^2` (`out` is `N x N`): the accumulation of a weighted broadband
@@ -329,19 +316,25 @@ impl<T: FftFloat> FftPropagator<T> {
         out: &mut Array2<f64>,
         scratch: &mut FftScratch<T>,
     ) -> Result<()> {
+        self.intensity_stored(from, out, scratch, |o, c| {
+            *o += weight * c.norm_sqr().as_f64()
+        })
+    }
+
+    /// The forward transform of `from` with `store` writing each value of `out` (`N x N`).
+    fn intensity_stored(
+        &self,
+        from: &Wavefront,
+        out: &mut Array2<f64>,
+        scratch: &mut FftScratch<T>,
+        store: impl Fn(&mut f64, Complex<T>) + Sync,
+    ) -> Result<()> {
         self.input
             .check_same(from.grid(), "FftPropagator::intensity input")?;
         self.check_scratch(scratch)?;
         let input = standard(from.field(), "FftPropagator::intensity input", self.p)?;
         let output = standard_mut(out, "FftPropagator::intensity output", self.n)?;
-        self.core(
-            Forward,
-            input,
-            |v| narrow(*v),
-            output,
-            |o, c| *o += weight * c.norm_sqr().as_f64(),
-            scratch,
-        );
+        self.core(Forward, input, |v| narrow(*v), output, store, scratch);
         Ok(())
     }
 
