@@ -9,13 +9,17 @@
 //! Format (little-endian): a text header of `key value` lines ending with an empty line —
 //! `SNWFC-SCC-CALIBRATION 2`, `key`, `version`, `modes`, `measurements`, `kept`,
 //! `regularisation`, `payload_bytes`, `blake3` (of the header lines above it and the payload)
-//! — then the payload: `S` (row-major `f64`) and the eigenvalues. Written by [`write_atomic`]
+//! — then the payload: `S` (row-major `f64`) and the eigenvalues ([`checked_to_bytes`], the
+//! layout the apodizer design's cache shares with its own magic line). [`load`] streams the
+//! file ([`read_checked`]): the key is checked before the payload is read, and the payload is
+//! hashed and decoded chunk by chunk straight into the solution, so no copy of the 113 MB file
+//! is held. Written by [`write_atomic`]
 //! (a temporary dot-file in the same folder, fsync, rename, fsync of the folder), so a reader
 //! never sees a half-written file under the final name.
 
 use crate::error::{Error, Result};
 use control::{Reconstructor, Regularisation};
-use std::io::Write;
+use std::io::{BufRead, Read, Write};
 use std::path::{Path, PathBuf};
 
 /// Layout of the file (the `sha256` of format 1 became `blake3`).
@@ -92,28 +96,224 @@ fn parse_reg(s: &str) -> Option<Regularisation> {
     }
 }
 
-/// The file's bytes for `solution` under `key`.
-pub fn to_bytes(key: &CacheKey, solution: &Reconstructor) -> Vec<u8> {
-    let mut payload = Vec::with_capacity(8 * (solution.data().len() + solution.modes()));
-    for v in solution.data().iter().chain(solution.eigenvalues()) {
-        payload.extend_from_slice(&v.to_le_bytes());
+/// The bytes of a checked file of format `magic`: the header (`magic`, `key`, `version`, then
+/// `fields` in order, `payload_bytes`, and `blake3` of the lines before it and the payload),
+/// an empty line, then `payload` as little-endian `f64`. The one layout of the workspace's
+/// cache files ([`to_bytes`] for the calibration; the apodizer design uses it too).
+pub fn checked_to_bytes(
+    magic: &str,
+    key: &CacheKey,
+    fields: &[(&str, String)],
+    payload: &[f64],
+) -> Vec<u8> {
+    let mut bytes = Vec::with_capacity(8 * payload.len());
+    for v in payload {
+        bytes.extend_from_slice(&v.to_le_bytes());
     }
-    let head = format!(
-        "{MAGIC}\nkey {}\nversion {}\nmodes {}\nmeasurements {}\nkept {}\nregularisation {}\n\
-         payload_bytes {}\n",
-        key.hex,
-        key.version,
-        solution.modes(),
-        solution.measurements(),
-        solution.kept(),
-        reg_text(solution.regularisation()),
-        payload.len()
-    );
-    let digest = checksum(head.as_bytes(), &payload);
+    let mut head = format!("{magic}\nkey {}\nversion {}\n", key.hex, key.version);
+    for (k, v) in fields {
+        head.push_str(&format!("{k} {v}\n"));
+    }
+    head.push_str(&format!("payload_bytes {}\n", bytes.len()));
+    let digest = checksum(head.as_bytes(), &bytes);
     let header = format!("{head}blake3 {digest}\n\n");
     let mut out = header.into_bytes();
-    out.extend_from_slice(&payload);
+    out.extend_from_slice(&bytes);
     out
+}
+
+/// A verified checked file: its header fields (besides `key`, `version`, `payload_bytes` and
+/// `blake3`, which [`read_checked`] has checked) and its payload.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CheckedFile {
+    /// `name value` header fields, in any order.
+    pub fields: std::collections::HashMap<String, String>,
+    /// The payload, decoded.
+    pub payload: Vec<f64>,
+}
+
+impl CheckedFile {
+    /// The header field `k` as text; the error names the file.
+    pub fn field(&self, k: &str, path: &str) -> Result<&str> {
+        self.fields
+            .get(k)
+            .map(String::as_str)
+            .ok_or_else(|| Error::Cache {
+                path: path.to_string(),
+                reason: format!("corrupted header: no {k}"),
+            })
+    }
+
+    /// The header field `k` as a count.
+    pub fn count(&self, k: &str, path: &str) -> Result<usize> {
+        self.field(k, path)?.parse().map_err(|_| Error::Cache {
+            path: path.to_string(),
+            reason: format!("corrupted header: {k}"),
+        })
+    }
+}
+
+/// Payload bytes decoded and hashed per read: large enough that the hash runs on the rayon
+/// pool, small enough to stay in cache between the read, the hash and the decoding.
+const READ_CHUNK: usize = 1 << 22;
+
+/// Reads and verifies a checked file of format `magic` for `key` from `reader` (module docs):
+/// the header is parsed and the key checked first (a file for another configuration is
+/// rejected before its payload is read); the payload is then read in chunks, each hashed
+/// and decoded while it is in cache, straight into the returned `Vec<f64>` (no copy of the
+/// whole file is held); a short or long payload, a checksum that does not match, or a
+/// non-finite value is rejected. `path` names the file in errors.
+pub fn read_checked(
+    mut reader: impl std::io::BufRead,
+    magic: &str,
+    key: &CacheKey,
+    path: &str,
+) -> Result<CheckedFile> {
+    let bad = |reason: String| Error::Cache {
+        path: path.to_string(),
+        reason,
+    };
+    let io = |e: std::io::Error| bad(format!("cannot read: {e}"));
+    // The header: lines up to the first empty one (at most 64 KiB).
+    let mut head = Vec::new();
+    loop {
+        let start = head.len();
+        let n = (&mut reader)
+            .take(65_536)
+            .read_until(b'\n', &mut head)
+            .map_err(io)?;
+        if n == 0 || head.len() >= 65_536 || head[start..].last() != Some(&b'\n') {
+            return Err(bad(
+                "truncated or not a calibration file (no header end)".into()
+            ));
+        }
+        if n == 1 {
+            if head.len() < 2 {
+                return Err(bad("corrupted header (empty)".into()));
+            }
+            break;
+        }
+    }
+    let header = std::str::from_utf8(&head[..head.len() - 2])
+        .map_err(|_| bad("corrupted header (not text)".into()))?;
+    let mut lines = header.lines();
+    if lines.next() != Some(magic) {
+        return Err(bad("not a calibration file of this format".into()));
+    }
+    let mut fields = std::collections::HashMap::new();
+    for l in lines {
+        let (k, v) = l
+            .split_once(' ')
+            .ok_or_else(|| bad(format!("corrupted header line {l:?}")))?;
+        fields.insert(k.to_string(), v.to_string());
+    }
+    let mut file = CheckedFile {
+        fields,
+        payload: Vec::new(),
+    };
+    if file.field("key", path)? != key.hex || file.field("version", path)? != key.version {
+        return Err(bad(format!(
+            "made for another configuration or code version (key {}, version {}); recomputing",
+            &file
+                .field("key", path)?
+                .chars()
+                .take(16)
+                .collect::<String>(),
+            file.field("version", path)?
+        )));
+    }
+    let nbytes = file.count("payload_bytes", path)?;
+    if nbytes % 8 != 0 {
+        return Err(bad("corrupted header: payload_bytes".into()));
+    }
+    let sum_at = header
+        .rfind("\nblake3 ")
+        .ok_or_else(|| bad("corrupted header: no blake3".into()))?;
+    let expected = file.field("blake3", path)?.to_string();
+    let mut h = blake3::Hasher::new();
+    h.update(&head[..sum_at + 1]);
+    let mut payload = Vec::new();
+    payload
+        .try_reserve_exact(nbytes / 8)
+        .map_err(|_| bad(format!("corrupted header: {nbytes} payload bytes")))?;
+    let mut chunk = vec![0u8; READ_CHUNK.min(nbytes)];
+    let mut left = nbytes;
+    while left > 0 {
+        let c = &mut chunk[..READ_CHUNK.min(left)];
+        reader.read_exact(c).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                bad(format!(
+                    "truncated: {} payload bytes, expected {nbytes}",
+                    nbytes - left
+                ))
+            } else {
+                io(e)
+            }
+        })?;
+        h.update_rayon(c);
+        payload.extend(
+            c.chunks_exact(8)
+                .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))),
+        );
+        left -= c.len();
+    }
+    let mut extra = [0u8; 1];
+    if reader.read(&mut extra).map_err(io)? != 0 {
+        return Err(bad(format!(
+            "truncated or padded: more than {nbytes} payload bytes"
+        )));
+    }
+    if h.finalize().to_hex().as_str() != expected {
+        return Err(bad(
+            "corrupted: the BLAKE3 of the contents does not match".into()
+        ));
+    }
+    if payload.iter().any(|v| !v.is_finite()) {
+        return Err(bad("corrupted: non-finite values".into()));
+    }
+    file.payload = payload;
+    Ok(file)
+}
+
+/// Opens `path` for [`read_checked`]; a missing file's error says so.
+pub fn open_checked(path: &Path) -> Result<std::io::BufReader<std::fs::File>> {
+    std::fs::File::open(path)
+        .map(|f| std::io::BufReader::with_capacity(1 << 16, f))
+        .map_err(|e| Error::Cache {
+            path: path.display().to_string(),
+            reason: if e.kind() == std::io::ErrorKind::NotFound {
+                "not found; computing the calibration".into()
+            } else {
+                format!("cannot read: {e}")
+            },
+        })
+}
+
+/// Hex BLAKE3 of `values` as little-endian bytes: a key input for arrays (a pupil map, a
+/// mask), so that a cache keyed by it misses whenever any value changes.
+pub fn digest_f64(values: impl IntoIterator<Item = f64>) -> String {
+    let mut h = blake3::Hasher::new();
+    for v in values {
+        h.update(&v.to_le_bytes());
+    }
+    h.finalize().to_hex().to_string()
+}
+
+/// The file's bytes for `solution` under `key`.
+pub fn to_bytes(key: &CacheKey, solution: &Reconstructor) -> Vec<u8> {
+    let payload: Vec<f64> = solution
+        .data()
+        .iter()
+        .chain(solution.eigenvalues())
+        .copied()
+        .collect();
+    let fields = [
+        ("modes", solution.modes().to_string()),
+        ("measurements", solution.measurements().to_string()),
+        ("kept", solution.kept().to_string()),
+        ("regularisation", reg_text(solution.regularisation())),
+    ];
+    checked_to_bytes(MAGIC, key, &fields, &payload)
 }
 
 /// The temporary name [`write_atomic`] uses for `path`: `.<name>.<pid>.tmp` in the same folder
@@ -182,100 +382,37 @@ pub fn save(path: &Path, key: &CacheKey, solution: &Reconstructor) -> Result<()>
 
 /// Parses and verifies cache bytes against `key`; the error's reason says why it is unusable.
 pub fn from_bytes(bytes: &[u8], key: &CacheKey, path: &str) -> Result<Reconstructor> {
+    solution_of(read_checked(bytes, MAGIC, key, path)?, path)
+}
+
+/// The solution of a verified calibration file.
+fn solution_of(file: CheckedFile, path: &str) -> Result<Reconstructor> {
     let bad = |reason: String| Error::Cache {
         path: path.to_string(),
         reason,
     };
-    let end = bytes
-        .windows(2)
-        .position(|w| w == b"\n\n")
-        .ok_or_else(|| bad("truncated or not a calibration file (no header end)".into()))?;
-    let header = std::str::from_utf8(&bytes[..end])
-        .map_err(|_| bad("corrupted header (not text)".into()))?;
-    let mut lines = header.lines();
-    if lines.next() != Some(MAGIC) {
-        return Err(bad("not a calibration file of this format".into()));
-    }
-    let mut field = std::collections::HashMap::new();
-    for l in lines {
-        let (k, v) = l
-            .split_once(' ')
-            .ok_or_else(|| bad(format!("corrupted header line {l:?}")))?;
-        field.insert(k, v);
-    }
-    let get = |k: &str| {
-        field
-            .get(k)
-            .copied()
-            .ok_or_else(|| bad(format!("corrupted header: no {k}")))
-    };
-    if get("key")? != key.hex || get("version")? != key.version {
-        return Err(bad(format!(
-            "made for another configuration or code version (key {}, version {}); recomputing",
-            &get("key")?.chars().take(16).collect::<String>(),
-            get("version")?
-        )));
-    }
-    let num = |k: &str| -> Result<usize> {
-        get(k)?
-            .parse::<usize>()
-            .map_err(|_| bad(format!("corrupted header: {k}")))
-    };
-    let (modes, meas, kept, nbytes) = (
-        num("modes")?,
-        num("measurements")?,
-        num("kept")?,
-        num("payload_bytes")?,
+    let (modes, meas, kept) = (
+        file.count("modes", path)?,
+        file.count("measurements", path)?,
+        file.count("kept", path)?,
     );
-    let reg = parse_reg(get("regularisation")?)
+    let reg = parse_reg(file.field("regularisation", path)?)
         .ok_or_else(|| bad("corrupted header: regularisation".into()))?;
-    let payload = &bytes[end + 2..];
-    let expected = modes
-        .checked_mul(meas)
-        .and_then(|v| v.checked_add(modes))
-        .and_then(|v| v.checked_mul(8));
-    if expected != Some(nbytes) {
+    let expected = modes.checked_mul(meas).and_then(|v| v.checked_add(modes));
+    if expected != Some(file.payload.len()) {
         return Err(bad("corrupted header: sizes disagree".into()));
     }
-    if payload.len() != nbytes {
-        return Err(bad(format!(
-            "truncated or padded: {} payload bytes, expected {nbytes}",
-            payload.len()
-        )));
-    }
-    let sum_at = header
-        .rfind("\nblake3 ")
-        .ok_or_else(|| bad("corrupted header: no blake3".into()))?;
-    if checksum(&bytes[..sum_at + 1], payload) != get("blake3")? {
-        return Err(bad(
-            "corrupted: the BLAKE3 of the contents does not match".into()
-        ));
-    }
-    let mut values = payload
-        .chunks_exact(8)
-        .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")));
-    let data: Vec<f64> = values.by_ref().take(modes * meas).collect();
-    let eig: Vec<f64> = values.collect();
-    if data.iter().chain(&eig).any(|v| !v.is_finite()) {
-        return Err(bad("corrupted: non-finite values".into()));
-    }
+    let mut data = file.payload;
+    let eig = data.split_off(modes * meas);
     Ok(Reconstructor::from_parts(
         modes, meas, data, eig, kept, reg,
     )?)
 }
 
-/// Loads and verifies the cache at `path` for `key`.
+/// Loads and verifies the cache at `path` for `key`, streaming the file ([`read_checked`]).
 pub fn load(path: &Path, key: &CacheKey) -> Result<Reconstructor> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| Error::Cache {
-        path: name.clone(),
-        reason: if e.kind() == std::io::ErrorKind::NotFound {
-            "not found; computing the calibration".into()
-        } else {
-            format!("cannot read: {e}")
-        },
-    })?;
-    from_bytes(&bytes, key, &name)
+    solution_of(read_checked(open_checked(path)?, MAGIC, key, &name)?, &name)
 }
 
 #[cfg(test)]

@@ -20,7 +20,7 @@ use anyhow::{Context, Result};
 use ndarray::ArcArray2;
 use optics_core::Grid;
 use pupil::gpi;
-use snwfc::super_nyquist::{run as run_scc, run_with_fields, setup, SccConfig, SccRun};
+use snwfc::super_nyquist::{run as run_scc, run_with_fields_from, setup, SccConfig, SccRun};
 use snwfc::{NoProgress, Progress};
 
 /// The super-Nyquist SCC experiment.
@@ -49,8 +49,11 @@ impl Experiment for Scc {
     }
 
     fn run(mut config: SccConfig, ctx: RunContext, progress: &dyn Progress) -> Result<Report> {
-        // Full validation (geometry included) before anything is written.
-        drop(setup(&config)?);
+        if config.cache.enabled && config.cache.dir.is_none() {
+            config.cache.dir = Some(ctx.out.join("cache"));
+        }
+        // Full validation (geometry included) before anything is written; the run reuses it.
+        let validated = setup(&config)?;
         for (i, f) in config.sweep.cpa_factors.iter().enumerate() {
             let mut c = config.clone();
             c.phase_plate.cpa_factor = *f;
@@ -62,11 +65,8 @@ impl Experiment for Scc {
             setup_check(&c, "sweep.hole_diameters_d", i)?;
         }
         ctx.create_out_dir()?;
-        if config.cache.enabled && config.cache.dir.is_none() {
-            config.cache.dir = Some(ctx.out.join("cache"));
-        }
         // The CLI writes the complex fields too (`i_minus_*.npy`, `after_field.npy`).
-        let result = run_with_fields(&config, progress)?;
+        let result = run_with_fields_from(&config, validated, progress)?;
         let s = &result.summary;
         let mut warnings = s.warnings.clone();
         if let Some(why) = s.cache.strip_prefix("computed: ") {

@@ -40,6 +40,7 @@
 //!   default), or truncated eigenvalues below `rcond` of the largest (Gerard's
 //!   `pinv(rcond=1e-4)`); the README's per-seed table gives both.
 
+pub mod apodizer_cache;
 pub mod budget;
 mod calibration_model;
 mod config;
@@ -59,7 +60,7 @@ pub use physics::{
     aberration_parts, aberrations, dm_stroke_nm_surface, non_coronagraphic_peak,
     normalisation_peak, pupil_optics, science_image, setup, Aberrations, Setup,
 };
-pub use run::{run, run_with_fields, CorrectionStep, NoProgress, Progress};
+pub use run::{run, run_with_fields, run_with_fields_from, CorrectionStep, NoProgress, Progress};
 pub use summary::{
     CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
     IterationContrast, NormalisationSummary, SccRun, SccSummary, SidebandSummary, StepTimes,

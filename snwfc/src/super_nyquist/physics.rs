@@ -7,6 +7,7 @@
 //! least-squares solution) and the part of the aberrations it knows, and the costs of the
 //! control (sub-Nyquist contrast, DM stroke).
 
+use super::apodizer_cache::{self, DesignCache};
 use super::config::{
     CalibrationModel, DarkHoleSide, DmKind, FieldEstimator, Normalisation, SccConfig, Weighting,
 };
@@ -54,12 +55,25 @@ pub struct Setup {
     pub modes: FourierModeSet,
     /// Apodizer eigenvalue.
     pub apodizer_eigenvalue: f64,
-    /// Contrast normalisation: the unaberrated peak after [`setup`]; [`super::run`] sets the
-    /// configured one ([`normalisation_peak`]).
+    /// Whether the apodizer design came from the cache, was computed (and saved), or no cache
+    /// was used.
+    pub apodizer_cache: DesignCache,
+    /// The aberrations of the configuration ([`aberration_parts`]), made once here.
+    pub aberrations: Aberrations,
+    /// The peak of the non-coronagraphic image of the unaberrated, plate-free pupil
+    /// ([`SccModel::reference_peak`]).
+    pub unaberrated_peak: f64,
+    /// The contrast normalisation of the configuration ([`normalisation_peak`] of
+    /// `c.normalisation` with [`Setup::aberrations`]): what every science image and frame of
+    /// the run is divided by, set here once.
     pub peak: f64,
 }
 
-/// Builds the optics, the regions and the modes (all geometry errors surface here).
+/// Builds the optics, the regions, the modes, the aberrations and the contrast normalisation
+/// (all geometry errors surface here). With `c.cache.enabled` and a `c.cache.dir`, the
+/// apodizer design is read from that folder when it holds a valid one
+/// ([`super::apodizer_cache`]); a computed one is saved there by the run
+/// ([`Setup::save_apodizer_design`]).
 pub fn setup(c: &SccConfig) -> Result<Setup> {
     c.validate()?;
     let grid = Grid::pupil_across(c.pupil_pixels)?;
@@ -69,7 +83,9 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     let (pupil, aperture) = optics.pupil.build(&grid, c.supersampling.get())?;
     let pupil_mask = AmplitudeMask::new(grid, pupil.clone())?;
     let fpm = optics.focal_mask.build()?;
-    let (apodizer, design) = optics.apodizer.build(&pupil_mask, &fpm)?;
+    let dir = c.cache.dir.as_deref().filter(|_| c.cache.enabled);
+    let (apodizer, design, apodizer_cache) =
+        apodizer_cache::build(&optics.apodizer, &pupil_mask, &fpm, dir)?;
     let eig = design.map_or(0.0, |d| d.eigenvalue);
     let stop = optics
         .lyot_stop
@@ -144,9 +160,10 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     let modes =
         FourierModeSet::half_nyquist(c.n_actuators, dh.direction_deg, c.control.mode_offset)?
             .filtered(|m| m.radius() >= min_f);
-    let peak = model.reference_peak()?;
-    ensure_finite("reference peak", &peak)?;
-    Ok(Setup {
+    let unaberrated_peak = model.reference_peak()?;
+    ensure_finite("reference peak", &unaberrated_peak)?;
+    let zeros = Array2::zeros(pupil.dim());
+    let mut s = Setup {
         model,
         pupil,
         plate,
@@ -157,8 +174,39 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
         sub_nyquist,
         modes,
         apodizer_eigenvalue: eig,
-        peak,
-    })
+        apodizer_cache,
+        aberrations: Aberrations {
+            amplitude: zeros.clone(),
+            phase: zeros.clone(),
+            static_amplitude: zeros.clone(),
+            static_phase: zeros,
+            band_rms_after_zernikes_nm: 0.0,
+        },
+        unaberrated_peak,
+        peak: unaberrated_peak,
+    };
+    let ab = aberration_parts(c, &s)?;
+    ensure_finite("aberrations (amplitude)", &ab.amplitude)?;
+    ensure_finite("aberrations (phase)", &ab.phase)?;
+    ensure_finite("calibrated aberrations (amplitude)", &ab.static_amplitude)?;
+    ensure_finite("calibrated aberrations (phase)", &ab.static_phase)?;
+    s.peak = normalisation_peak(c, &s, &ab.amplitude, &ab.phase)?;
+    s.aberrations = ab;
+    Ok(s)
+}
+
+impl Setup {
+    /// Saves a freshly computed apodizer design to the cache ([`Setup::apodizer_cache`]); a
+    /// no-op otherwise. [`super::run`] calls it, so that a setup made only to validate a
+    /// configuration writes nothing.
+    pub fn save_apodizer_design(&self) -> Result<()> {
+        match &self.apodizer_cache {
+            DesignCache::Computed {
+                path, key, design, ..
+            } => apodizer_cache::save(path, key, design),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// The aberrated entrance amplitude `(1 + a)` and phase `phi` (radians), seeded.
@@ -264,7 +312,7 @@ pub fn normalisation_peak(
     phase: &Array2<f64>,
 ) -> Result<f64> {
     let peak = match c.normalisation {
-        Normalisation::Unaberrated => s.model.reference_peak()?,
+        Normalisation::Unaberrated => s.unaberrated_peak,
         Normalisation::Initial => {
             let zero = Array2::zeros(s.pupil.dim());
             let e = entrance(s, amp, phase, c.phase_plate.enabled, &zero)?;

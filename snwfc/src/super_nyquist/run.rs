@@ -4,8 +4,8 @@
 
 use super::config::{FieldEstimator, Normalisation, SccConfig};
 use super::physics::{
-    aberration_parts, add_noise, calibrate, dm_stroke_nm_surface, entrance, normalisation_peak,
-    science_image_with, setup, Setup,
+    add_noise, calibrate, dm_stroke_nm_surface, entrance, normalisation_peak, science_image_with,
+    setup, Setup,
 };
 use super::summary::{
     CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
@@ -156,21 +156,30 @@ pub fn run_with_fields(c: &SccConfig, progress: &dyn Progress) -> Result<SccRun>
     run_computing(c, progress, true)
 }
 
+/// [`run_with_fields`] on a setup already made from `c` (`setup(c)`, e.g. the CLI's
+/// validation), so that it is not built twice.
+pub fn run_with_fields_from(c: &SccConfig, s: Setup, progress: &dyn Progress) -> Result<SccRun> {
+    run_on(c, s, Instant::now(), progress, true)
+}
+
 fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -> Result<SccRun> {
     let t0 = Instant::now();
+    run_on(c, setup(c)?, t0, progress, complex_fields)
+}
+
+fn run_on(
+    c: &SccConfig,
+    s: Setup,
+    t0: Instant,
+    progress: &dyn Progress,
+    complex_fields: bool,
+) -> Result<SccRun> {
     let peak_memory_estimate_bytes = c.peak_memory_bytes()?;
-    let mut s = setup(c)?;
-    let ab = aberration_parts(c, &s)?;
+    s.save_apodizer_design()?;
+    // `setup` made the aberrations and the contrast normalisation (paper: "the peak value in
+    // the initial non-coronagraphic image").
+    let ab = &s.aberrations;
     let (amp, phase) = (&ab.amplitude, &ab.phase);
-    ensure_finite("aberrations (amplitude)", amp)?;
-    ensure_finite("aberrations (phase)", phase)?;
-    ensure_finite("calibrated aberrations (amplitude)", &ab.static_amplitude)?;
-    ensure_finite("calibrated aberrations (phase)", &ab.static_phase)?;
-    // The contrast normalisation (paper: "the peak value in the initial non-coronagraphic
-    // image"); `setup` left the unaberrated peak.
-    let unaberrated_peak = s.peak;
-    s.peak = normalisation_peak(c, &s, amp, phase)?;
-    let s = s;
     let est = c.estimator();
     let ex = s.model.extractor(&s.control)?;
     let zero = Array2::zeros(s.pupil.dim());
@@ -343,6 +352,7 @@ fn run_computing(c: &SccConfig, progress: &dyn Progress, complex_fields: bool) -
     let (stroke_rms, stroke_peak) = dm_stroke_nm_surface(c, &s, &dm);
     let nm = c.wavelength_m.get() * 1e9 / (2.0 * std::f64::consts::PI);
     let inner = 0.5 * c.coronagraph.focal_mask.diameter_lambda_d;
+    let unaberrated_peak = s.unaberrated_peak;
     let initial_peak = match c.normalisation {
         Normalisation::Initial => s.peak,
         Normalisation::Unaberrated => {
