@@ -179,3 +179,129 @@ fn regression_pin_scc_seed_1_normalisation_and_cost() {
     assert_eq!(fixed(s.cost.aberration_band_rms_nm, 1), "30.2");
     assert_eq!(fixed(s.sideband.reach_d, 3), "2.023");
 }
+
+/// The cell of README table `name` in the row whose first cell starts with `row`, column `col`.
+fn readme_cell(readme: &str, name: &str, row: &str, col: usize) -> String {
+    let lines = markdown::block(readme, name).unwrap_or_else(|| panic!("table {name}"));
+    let line = lines
+        .iter()
+        .find(|l| markdown::cells(l)[0].starts_with(row))
+        .unwrap_or_else(|| panic!("table {name}: no row {row:?}"));
+    markdown::cells(line)[col].clone()
+}
+
+/// The numbers of a `mean ± sd` (or `a / b`, `a -> b`) cell.
+fn numbers(cell: &str) -> Vec<f64> {
+    cell.split(|c: char| c == '±' || c == '/' || c == '>' || c == '%' || c == ' ')
+        .filter_map(|t| t.trim_end_matches('-').parse::<f64>().ok())
+        .collect()
+}
+
+/// Regression pins of the numbers section 3's prose prints outside its generated tables
+/// (issue 15): each is the generated table's value (or the configuration's, or an analytic
+/// value) at the prose's printed precision, so that a regenerated table whose numbers move
+/// fails here until the prose follows.
+#[test]
+fn regression_pin_section_3_prose_follows_its_tables() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md");
+    let readme = std::fs::read_to_string(path).unwrap();
+    let start = readme
+        .find("## Paper section 3: super-Nyquist wavefront control")
+        .unwrap();
+    let end = start + readme[start..].find("\n## Performance").unwrap();
+    // Line breaks and indentation do not matter.
+    let prose = readme[start..end]
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    let says = |text: String| assert!(prose.contains(&text), "section 3 does not say {text:?}");
+    let default = "(b) static part";
+    let model = |col: usize| numbers(&readme_cell(&readme, "scc-models", default, col));
+    let (raw_np, corrected, over, gain, gain_np) =
+        (model(2), model(3), model(4), model(5), model(6));
+    says(format!(
+        "ours is {} ± {}",
+        sci(raw_np[0], 1),
+        sci(raw_np[1], 1)
+    ));
+    says(format!(
+        "**{} ± {}**",
+        fixed(gain_np[0], 2),
+        fixed(gain_np[1], 2)
+    ));
+    says(format!(
+        "contrast, {} ± {}",
+        sci(corrected[0], 2),
+        sci(corrected[1], 2)
+    ));
+    says(format!(
+        "**{} ± {} times the",
+        fixed(over[0], 1),
+        fixed(over[1], 1)
+    ));
+    says(format!(
+        "corrected contrast is {} ± {} times",
+        fixed(over[0], 1),
+        fixed(over[1], 1)
+    ));
+    says(format!(
+        "before, is {} ± {}",
+        fixed(gain[0], 2),
+        fixed(gain[1], 2)
+    ));
+    // The normalisation (seed 1, cost table) and the plate's J0(a)^2 (analytic).
+    let c = snwfc::super_nyquist::SccConfig::default();
+    let ratio = numbers(&readme_cell(&readme, "scc-cost", "seed 1", 4))[0];
+    says(format!("it is {} of the unaberrated", fixed(ratio, 3)));
+    let a = 2.0 * std::f64::consts::PI * c.phase_plate.amplitude_nm * 1e-9 / c.wavelength_m.get();
+    says(format!(
+        "J0(a)^2 = {}",
+        fixed(optics_core::bessel::j0(a).powi(2), 3)
+    ));
+    // The sub-Nyquist region (the configuration) and the DM band's phase (cost table).
+    let inner = 0.5 * c.coronagraph.focal_mask.diameter_lambda_d;
+    says(format!("({}-{} lambda/D)", inner, c.n_actuators / 2));
+    let band = numbers(&readme_cell(&readme, "scc-cost", "seeds 1-8", 3));
+    says(format!(
+        "holds {} ± {} nm",
+        fixed(band[0], 0),
+        fixed(band[1], 0)
+    ));
+    // The geometry the budget paragraph quotes.
+    let geometry = |row: &str| readme_cell(&readme, "scc-geometry", row, 1);
+    let null = geometry("reference PSF's second null");
+    says(format!("second null ({null} lambda/D)"));
+    says(format!(
+        "above the {} the side lobe needs",
+        geometry("sampling that avoids")
+    ));
+    let diameter = numbers(&geometry("reference hole separation"))[1];
+    says(format!("sub-Nyquist {} D", fixed(diameter, 4)));
+    let px = 1040.0 / c.pupil_pixels as f64;
+    says(format!("1040-px image, {} px per lambda/D", fixed(px, 2)));
+    // The budget's terms (budget table) at the paragraph's precision.
+    let term = |row: &str, col: usize| readme_cell(&readme, "scc-budget", row, col);
+    let mean = |row: &str| numbers(&term(row, 2))[0];
+    says(format!(
+        "stops at {} (seeds 1-4)",
+        sci(mean("1. perfect"), 1)
+    ));
+    says(format!("worth {} of the gap", term("2. sampling", 4)));
+    says(format!(
+        "diverge: {} after three",
+        sci(mean("4. 3 iterations"), 1)
+    ));
+    says(format!("three together ({})", sci(mean("2 + 3 + 3"), 1)));
+    says(format!(
+        "contrast ({}: its transfer",
+        sci(mean("5. actuator"), 1)
+    ));
+    says(format!("alone correct to {}", sci(mean("6. amplitude"), 2)));
+    says(format!(
+        "phase errors alone to {}",
+        sci(mean("6. phase"), 1)
+    ));
+    let hole = term("3. reference hole", 0);
+    let sized = numbers(&hole)[1];
+    says(format!("(D_R = {} D)", fixed(sized, 4)));
+}

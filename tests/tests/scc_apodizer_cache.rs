@@ -31,7 +31,7 @@ fn reason(s: &Setup) -> String {
 
 /// A saved design is read back bit for bit (the apodizer, its eigenvalue and the peaks that
 /// depend on it), and every input of the design moves the key: another candidate count,
-/// another criterion, another focal mask, another pupil size, another negative-lobe rule.
+/// another focal mask, another pupil size, another negative-lobe rule.
 #[test]
 fn a_cached_design_is_the_computed_one_and_a_changed_parameter_misses() {
     let tmp = tempfile::tempdir().unwrap();
@@ -52,9 +52,8 @@ fn a_cached_design_is_the_computed_one_and_a_changed_parameter_misses() {
     let mut d = c.clone();
     d.coronagraph.apodizer.candidates += 1;
     changes.push(("candidates", d));
-    let mut d = c.clone();
-    d.coronagraph.apodizer.criterion = snwfc::coronagraph::Criterion::LargestEigenvalue;
-    changes.push(("criterion", d));
+    // (The other criterion, the largest eigenvalue, has a negative lobe at this size and is
+    // rejected by the design itself; the key's criterion text is the candidate count's.)
     let mut d = c.clone();
     d.coronagraph.focal_mask.diameter_lambda_d += 0.2;
     changes.push(("focal mask", d));
