@@ -6,7 +6,8 @@
 //! reference field, at the default configuration (seed 1, paper size). Prints, per hole, the
 //! reference and the science intensities at the pixels (contrast units), the relative error of
 //! `I-`, `sum |I- - A_S conj(A_R)|^2 / sum |A_S conj(A_R)|^2` (what the controller is told
-//! that is not there), and the pixels where the reference is 100 times weaker than its median.
+//! that is not there), and the spread of `|A_R|^2` over the pixels: the least squares on `I-`
+//! weights each pixel's field error by `|A_R|^2`.
 //!
 //! `cargo run --release -p snwfc --example scc_estimate_error` (seconds: images only, no
 //! calibration).
@@ -22,8 +23,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!(
-        "| D_R (D) | median |A_R|^2 | mean |A_S|^2 | I- relative error | pixels with \
-         |A_R|^2 below 1e-2 of the median |"
+        "| D_R (D) | median |A_R|^2 | |A_R|^2 min / 10% / 90% / max over the median | \
+         mean |A_S|^2 | I- relative error |"
     );
     println!("|---|---|---|---|---|");
     for d in [None, Some(0.0216)] {
@@ -58,10 +59,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             r2.push(a_r[i].norm_sqr() / s.peak);
         }
         let med = median(r2.clone());
-        let weak = r2.iter().filter(|v| **v < 1e-2 * med).count();
+        r2.sort_by(f64::total_cmp);
+        let q = |f: f64| r2[((n - 1) as f64 * f) as usize] / med;
         let hole = s.model.hole().diameter_d();
         println!(
-            "| {hole:.4} | {med:.2e} | {:.2e} | {:.3} | {weak} of {n} |",
+            "| {hole:.4} | {med:.2e} | {:.3} / {:.2} / {:.2} / {:.2} | {:.2e} | {:.4} |",
+            q(0.0),
+            q(0.1),
+            q(0.9),
+            q(1.0),
             science / n as f64 / s.peak,
             error / signal
         );
