@@ -192,7 +192,7 @@ fn readme_cell(readme: &str, name: &str, row: &str, col: usize) -> String {
 
 /// The numbers of a `mean ± sd` (or `a / b`, `a -> b`) cell.
 fn numbers(cell: &str) -> Vec<f64> {
-    cell.split(|c: char| c == '±' || c == '/' || c == '>' || c == '%' || c == ' ')
+    cell.split(['±', '/', '>', '%', ' '])
         .filter_map(|t| t.trim_end_matches('-').parse::<f64>().ok())
         .collect()
 }
