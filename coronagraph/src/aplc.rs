@@ -214,6 +214,11 @@ impl<M: FocalMask> Aplc<M> {
         &self.fft
     }
 
+    /// The pupil, the Lyot kernel and the stop (the broadband coronagraph's parts).
+    pub(crate) fn into_parts(self) -> (AmplitudeMask, LyotKernel<M>, LyotStop) {
+        (self.pupil, self.kernel, self.lyot_stop)
+    }
+
     /// The unaberrated entrance field: the pupil amplitude `P` at `wavelength` (m).
     pub fn entrance(&self, wavelength: f64) -> Result<Wavefront> {
         pupil_field(&self.pupil, wavelength)

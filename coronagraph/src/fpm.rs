@@ -99,6 +99,29 @@ impl FocalPlaneMask {
         })
     }
 
+    /// The same disk, fixed in angle, in `lambda/D` of another wavelength: `factor` is
+    /// `lambda_ref / lambda` (a mask of `d` `lambda_ref/D` is `d lambda_ref / lambda`
+    /// `lambda/D` at `lambda`, smaller at the red end). The samples and their blocked fractions
+    /// are this mask's, at the same angles: the diameter and the pixel scale are multiplied by
+    /// `factor` (`factor = 1` is this mask). `factor` must be finite and > 0; the scaled
+    /// diameter may be below the 1 `lambda/D` that [`FocalPlaneMask::occulting_disk`] asks of a
+    /// designed mask.
+    pub fn scaled(&self, factor: f64) -> Result<Self> {
+        check(
+            "focal mask scale (lambda_ref / lambda)",
+            factor,
+            factor.is_finite() && factor > 0.0,
+            "finite and > 0",
+        )?;
+        let grid = Grid::focal(self.grid.n(), self.grid.pixel_scale() * factor)?;
+        Ok(Self {
+            diameter: self.diameter * factor,
+            samples_per_lambda_d: self.samples_per_lambda_d / factor,
+            grid,
+            blocked: self.blocked.clone(),
+        })
+    }
+
     /// Diameter in lambda/D.
     pub fn diameter(&self) -> f64 {
         self.diameter

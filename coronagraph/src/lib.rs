@@ -12,6 +12,9 @@
 //!   entrance field, the image through one FFT;
 //! - [`Vortex`]: the vortex coronagraph of even charge (2, 4, 6) by the multi-scale Fourier
 //!   method ([`VortexMask`]), the second coronagraph behind the same operator model;
+//! - [`BroadbandCoronagraph`]: the APLC and the vortex over a band, one operator per
+//!   wavelength ([`Channel`]), the occulting disk fixed in angle, the image on one focal grid
+//!   fixed in angle (optics-core's `Polychromatic` convention);
 //! - [`PerfectCoronagraph`]: the ideal reference;
 //! - [`contrast`]: radial profiles and annulus means of normalised images.
 //!
@@ -40,6 +43,7 @@
 
 pub mod aplc;
 pub mod apodizer;
+pub mod broadband;
 pub mod contrast;
 pub mod error;
 pub mod fpm;
@@ -53,6 +57,7 @@ pub use aplc::{lyot_grid_for, Aplc, AplcScratch};
 pub use apodizer::{
     design_apodizer, Apodizer, ApodizerDesign, DesignCriterion, NEGATIVE_LOBE_TOLERANCE,
 };
+pub use broadband::{BroadbandCoronagraph, Channel, ChannelScratch};
 pub use contrast::{annulus_mean, annulus_values, radial_profile, RadialBin};
 pub use error::{Error, Result};
 pub use fpm::{FocalPlaneMask, EDGE_SUPERSAMPLING};

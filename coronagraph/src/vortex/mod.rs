@@ -123,6 +123,11 @@ impl Vortex {
         &self.fft
     }
 
+    /// The pupil, the vortex mask and the stop (the broadband coronagraph's parts).
+    pub(crate) fn into_parts(self) -> (AmplitudeMask, VortexMask, LyotStop) {
+        (self.pupil, self.mask, self.lyot_stop)
+    }
+
     /// The unaberrated entrance field: the pupil amplitude at `wavelength` (m).
     pub fn entrance(&self, wavelength: f64) -> Result<Wavefront> {
         crate::aplc::pupil_field(&self.pupil, wavelength)

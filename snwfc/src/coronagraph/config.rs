@@ -49,6 +49,11 @@ pub struct CoronagraphConfig {
     /// Contrast curve binning.
     #[serde(default)]
     pub contrast: ContrastConfig,
+    /// Optional `[bandpass]` (the table of `psf` and `null`, [`crate::null::BandpassConfig`])
+    /// centred on `wavelength_m`: broadband images, the occulting disk fixed in angle, the
+    /// phase screen an OPD (its radians are at `wavelength_m`); absent, monochromatic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandpass: Option<crate::null::BandpassConfig>,
 }
 
 fn default_supersampling() -> Int<Supersampling> {
@@ -445,6 +450,7 @@ impl CoronagraphConfig {
                 seed: 1,
             },
             contrast: ContrastConfig::default(),
+            bandpass: None,
         }
     }
 

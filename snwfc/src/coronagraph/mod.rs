@@ -13,11 +13,14 @@
 //!   disk, designed apodizer, Lyot stop) with the `coronagraph` crate;
 //! - `validate`: every field's declared bound ([`BOUNDS`]) and the checks;
 //! - `physics`: the built coronagraph ([`AplcSetup`]), the aberrations and the images;
+//! - `broadband`: the `[bandpass]` run: the coronagraph over the band
+//!   ([`coronagraph::BroadbandCoronagraph`]), the broadband images and each wavelength's;
 //! - `memory`: the peak-memory estimate.
 
 pub mod config;
 
 mod aplc;
+mod broadband;
 mod memory;
 mod physics;
 mod validate;
@@ -25,6 +28,9 @@ mod validate;
 pub use aplc::{
     lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS, DEFAULT_SEGMENTED_MARGINS,
     SEGMENTED_STOP_BOUNDS,
+};
+pub use broadband::{
+    aplc_broadband, broadband_contrast, vortex_broadband, BroadbandContrast, WavelengthContrast,
 };
 pub use config::{
     AberrationConfig, AplcConfig, ApodizerConfig, ApodizerKind, ContrastConfig, CoronagraphConfig,

@@ -86,6 +86,7 @@ impl CoronagraphConfig {
     /// names the field by its TOML key path.
     pub fn validate(&self) -> Result<()> {
         let w = self.wavelength_m.get();
+        crate::null::optional_bandpass(&self.bandpass, w)?;
         PUPIL_PIXELS.check_int(self.pupil_pixels)?;
         let lyot = self.lyot_pixels.unwrap_or(self.pupil_pixels);
         if let Some(l) = self.lyot_pixels {
