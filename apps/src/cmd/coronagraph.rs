@@ -8,7 +8,11 @@
 //! its `.npy` twin (pupil maps with a WCS in metres on the GPI primary, images in arcsec and
 //! lambda/D), and `image_field.npy` / `image_aberrated_field.npy` are the complex (complex128)
 //! coronagraphic focal fields of the two images, normalised so that `|E|^2` is the image
-//! (no FITS twin: FITS has no complex image type). Contrast is the
+//! (no FITS twin: FITS has no complex image type). With a `[bandpass]` (as `psf`'s) the two
+//! images, their curves and means are broadband (the occulting disk fixed in angle, the phase
+//! screen an OPD), `image_cube.fits` / `image_aberrated_cube.fits` hold each wavelength's
+//! image (`CTYPE3 = 'WAVE'`), `summary.json`'s `bandpass` each wavelength's means, and the
+//! complex fields stay those of `wavelength_m` (monochromatic). Contrast is the
 //! intensity over the peak of the matching non-coronagraphic image (focal mask removed,
 //! apodizer and Lyot stop in place, no aberrations).
 //!
@@ -28,9 +32,11 @@ use num_complex::Complex64;
 use optics_core::{weighted_rms, Grid, RmsBand};
 use serde::Serialize;
 use snwfc::coronagraph::{
-    vortex_contrast_images, Aberrations, ContrastImages, CoronagraphConfig, CoronagraphKind,
-    FloatPrecision, LyotStopKind, PupilKind, RmsBandChoice,
+    aplc_broadband, vortex_broadband, vortex_contrast_images, Aberrations, BroadbandContrast,
+    ContrastImages, CoronagraphConfig, CoronagraphKind, FloatPrecision, LyotStopKind, PupilKind,
+    RmsBandChoice, WavelengthContrast,
 };
+use snwfc::null::optional_bandpass;
 use snwfc::Progress;
 
 /// `apodizer` in summary.json.
@@ -138,6 +144,19 @@ struct Summary {
     precision: FloatPrecision,
     /// Peak memory estimated from the config before the run (bytes).
     peak_memory_estimate_bytes: u64,
+    /// The `[bandpass]` run: the band and each wavelength's contrasts (the means above are
+    /// then broadband).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bandpass: Option<BandSummary>,
+}
+
+/// `bandpass` in summary.json.
+#[derive(Debug, Serialize)]
+struct BandSummary {
+    centre_m: f64,
+    fractional_width: f64,
+    reference_peak: f64,
+    per_wavelength: Vec<WavelengthContrast>,
 }
 
 /// Everything computed before any file is written.
@@ -158,6 +177,8 @@ struct Results {
     aplc_curves: Option<(Vec<RadialBin>, Vec<RadialBin>)>,
     /// The grid of the two images (the star at its origin).
     image_grid: Grid,
+    /// The per-wavelength images and the band (`[bandpass]`).
+    cubes: Option<(Vec<Array2<f64>>, Vec<Array2<f64>>, optics_core::Bandpass)>,
 }
 
 /// The built coronagraph of either kind, as `compute` needs it.
@@ -172,6 +193,8 @@ struct Built {
     image_grid: Grid,
     images: ContrastImages,
     aberrations: Aberrations,
+    /// The `[bandpass]` run (its images replace `images`' two images).
+    broadband: Option<BroadbandContrast>,
 }
 
 fn build(c: &CoronagraphConfig) -> Result<Built> {
@@ -181,34 +204,51 @@ fn build(c: &CoronagraphConfig) -> Result<Built> {
         let v = &setup.vortex;
         let images = vortex_contrast_images(v, c.wavelength_m.get(), &ab.phase, &ab.amplitude)?;
         let n = setup.grid.n();
+        let (lyot_stop, image_grid) = (v.lyot_stop().transmission().clone(), *v.image_grid());
+        let (grid, pupil, aperture) = (setup.grid, setup.pupil.clone(), setup.aperture.clone());
+        let broadband = match optional_bandpass(&c.bandpass, c.wavelength_m.get())? {
+            Some(band) => Some(vortex_broadband(setup, band, &ab)?),
+            None => None,
+        };
         return Ok(Built {
             apodizer: Array2::ones((n, n)),
-            lyot_stop: v.lyot_stop().transmission().clone(),
-            image_grid: *v.image_grid(),
-            grid: setup.grid,
-            pupil: setup.pupil,
-            aperture: setup.aperture,
+            lyot_stop,
+            image_grid,
+            grid,
+            pupil,
+            aperture,
             design: None,
             design_seconds: 0.0,
             images,
             aberrations: ab,
+            broadband,
         });
     }
     let setup = c.build()?;
     let ab = c.aberrations(&setup)?;
     let images = c.images(&setup, &ab)?;
     let aplc = &setup.aplc;
+    let apodizer = aplc.apodizer().transmission().clone();
+    let lyot_stop = aplc.lyot_stop().transmission().clone();
+    let image_grid = *aplc.image_grid();
+    let (grid, pupil, aperture) = (setup.grid, setup.pupil.clone(), setup.aperture.clone());
+    let (design, design_seconds) = (setup.design.clone(), setup.design_seconds);
+    let broadband = match optional_bandpass(&c.bandpass, c.wavelength_m.get())? {
+        Some(band) => Some(aplc_broadband(setup, band, &ab)?),
+        None => None,
+    };
     Ok(Built {
-        apodizer: aplc.apodizer().transmission().clone(),
-        lyot_stop: aplc.lyot_stop().transmission().clone(),
-        image_grid: *aplc.image_grid(),
-        grid: setup.grid,
-        pupil: setup.pupil,
-        aperture: setup.aperture,
-        design: setup.design,
-        design_seconds: setup.design_seconds,
+        apodizer,
+        lyot_stop,
+        image_grid,
+        grid,
+        pupil,
+        aperture,
+        design,
+        design_seconds,
         images,
         aberrations: ab,
+        broadband,
     })
 }
 
@@ -255,7 +295,21 @@ fn to_points(bins: &[RadialBin]) -> Vec<CurvePoint> {
 fn compute(c: &CoronagraphConfig) -> Result<Results> {
     let setup = build(c)?;
     let comparison = aplc_comparison(c)?;
-    let (ab, images) = (setup.aberrations, setup.images);
+    let (ab, mut images) = (setup.aberrations, setup.images);
+    let (band_summary, cubes) = match setup.broadband {
+        Some(b) => {
+            images.image = b.image;
+            images.image_aberrated = b.image_aberrated;
+            let summary = BandSummary {
+                centre_m: b.bandpass.centre(),
+                fractional_width: b.bandpass.fractional_width(),
+                reference_peak: b.peak,
+                per_wavelength: b.per_wavelength,
+            };
+            (Some(summary), Some((b.cube, b.cube_aberrated, b.bandpass)))
+        }
+        None => (None, None),
+    };
     let Aberrations {
         raw_phase,
         phase,
@@ -392,6 +446,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         aplc_image_seconds,
         precision: c.precision,
         peak_memory_estimate_bytes: c.peak_memory_bytes(),
+        bandpass: band_summary,
     };
     Ok(Results {
         summary,
@@ -407,6 +462,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         curve_aberrated,
         aplc_curves,
         image_grid: ig,
+        cubes,
     })
 }
 
@@ -596,8 +652,29 @@ impl Experiment for Coronagraph {
             image_aberrated,
             field,
             field_aberrated,
+            cubes,
             ..
         } = r;
+        if let Some((cube, cube_aberrated, band)) = cubes {
+            let samples: Vec<(f64, f64)> = band.samples().collect();
+            for (stem, planes) in [
+                ("image_cube", cube),
+                ("image_aberrated_cube", cube_aberrated),
+            ] {
+                let n = image.nrows();
+                let mut data = ndarray::Array3::<f64>::zeros((planes.len(), n, n));
+                for (mut plane, img) in data.outer_iter_mut().zip(&planes) {
+                    plane.assign(img);
+                }
+                let header = image_header
+                    .clone()
+                    .wavelength_axis(band.uniform_axis(), &samples)
+                    .quantity(Quantity::Dimensionless(
+                        "contrast per wavelength over the broadband peak, unweighted",
+                    ));
+                artefacts.push(Artefact::fits(stem, data, header));
+            }
+        }
         artefacts.push(Artefact::complex_npy("image_field", field));
         artefacts.push(Artefact::complex_npy(
             "image_aberrated_field",
