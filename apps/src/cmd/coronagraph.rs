@@ -178,8 +178,11 @@ struct Results {
     /// The grid of the two images (the star at its origin).
     image_grid: Grid,
     /// The per-wavelength images and the band (`[bandpass]`).
-    cubes: Option<(Vec<Array2<f64>>, Vec<Array2<f64>>, optics_core::Bandpass)>,
+    cubes: Option<Cubes>,
 }
+
+/// The per-wavelength images without and with the aberrations, and their band.
+type Cubes = (Vec<Array2<f64>>, Vec<Array2<f64>>, optics_core::Bandpass);
 
 /// The built coronagraph of either kind, as `compute` needs it.
 struct Built {
