@@ -15,6 +15,9 @@
 //!   correction;
 //! - [`perfect`]: the perfect estimator of the error budget, the true science field at the
 //!   dark-hole pixels in place of `I-`;
+//! - [`broadband`]: the camera in broadband light (one model per wavelength, the detector
+//!   image on a grid fixed in angle), the side-lobe separation condition over a band and the
+//!   broadband interaction matrix;
 //! - [`cache`]: the calibration saved keyed by a BLAKE3 of the configuration, verified by a
 //!   checksum of its contents.
 //!
@@ -44,6 +47,7 @@
 //! `F = dx du sum E exp(-2 pi i u x)`; phases in radians (wavefront), the DM command a
 //! wavefront phase. rustfft's unnormalised transforms for the image's transfer function.
 
+pub mod broadband;
 pub mod cache;
 pub mod calibration;
 pub mod error;
@@ -55,6 +59,8 @@ pub mod operator;
 pub mod perfect;
 pub mod region;
 
+pub use broadband::calibration::{BroadbandResponse, BroadbandResponseScratch};
+pub use broadband::{minimum_separation_d, BroadbandScc, BroadbandScratch};
 pub use cache::{CacheKey, CacheStatus};
 pub use calibration::{
     interaction_matrix_by_differences, reference_weights, Calibration, LinearResponse,

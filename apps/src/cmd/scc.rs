@@ -51,6 +51,13 @@ impl Experiment for Scc {
     fn run(mut config: SccConfig, ctx: RunContext, progress: &dyn Progress) -> Result<Report> {
         // Full validation (geometry included) before anything is written.
         drop(setup(&config)?);
+        if let Some(band) =
+            snwfc::null::optional_bandpass(&config.bandpass, config.wavelength_m.get())?
+        {
+            drop(snwfc::super_nyquist::broadband::broadband_setup(
+                &config, &band,
+            )?);
+        }
         for (i, f) in config.sweep.cpa_factors.iter().enumerate() {
             let mut c = config.clone();
             c.phase_plate.cpa_factor = *f;
@@ -64,6 +71,9 @@ impl Experiment for Scc {
         ctx.create_out_dir()?;
         if config.cache.enabled && config.cache.dir.is_none() {
             config.cache.dir = Some(ctx.out.join("cache"));
+        }
+        if config.bandpass.is_some() {
+            return broadband(&config, progress);
         }
         // The CLI writes the complex fields too (`i_minus_*.npy`, `after_field.npy`).
         let result = run_with_fields(&config, progress)?;
@@ -110,6 +120,38 @@ impl Experiment for Scc {
             warnings,
         })
     }
+}
+
+/// A run with a `[bandpass]` table (`snwfc::super_nyquist::broadband`): `summary.json` and
+/// the one-line summary (the camera and its separation condition were checked before).
+fn broadband(config: &SccConfig, progress: &dyn Progress) -> Result<Report> {
+    let s = snwfc::super_nyquist::broadband::run_broadband(config, progress)?;
+    let last = |v: &[f64]| v.last().copied().unwrap_or(f64::NAN);
+    let summary = format!(
+        "SCC broadband ({:.1}% band, {} wavelengths, hole at {:.3} D >= {:.3} D): raw {:.3e}, \
+         corrected {:.3e} (monochromatic calibration) / {:.3e} (broadband calibration); spot \
+         smear {:.3} lambda/D (expected {:.3}); fringe visibility {:.3}; calibrations {:.2} s \
+         / {:.2} s, total {:.2} s",
+        100.0 * s.fractional_width,
+        s.wavelengths_m.len(),
+        s.separation_d,
+        s.minimum_separation_d,
+        s.raw_contrast,
+        last(&s.corrected_monochromatic_calibration),
+        last(&s.corrected_broadband_calibration),
+        s.spot.smear_lambda_d,
+        s.spot.expected_smear_lambda_d,
+        s.fringe.visibility,
+        s.monochromatic_calibration_s,
+        s.broadband_calibration_s,
+        s.runtime_s,
+    );
+    Ok(Report {
+        artefacts: vec![Artefact::json("summary.json", &s)?],
+        summary,
+        details: Vec::new(),
+        warnings: Vec::new(),
+    })
 }
 
 fn setup_check(c: &SccConfig, field: &str, i: usize) -> Result<()> {

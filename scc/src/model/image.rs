@@ -153,7 +153,7 @@ impl SccModel {
     }
 
     /// `|A|^2` of two windows through `s`'s transform buffers.
-    fn intensity_into(
+    pub(crate) fn intensity_into(
         &self,
         pupil: &Array2<Complex64>,
         hole: Option<&Array2<Complex64>>,

@@ -187,6 +187,11 @@ pub struct SccConfig {
     /// the super-Nyquist hole). Left out of the serialised config when `fourier`.
     #[serde(skip_serializing_if = "DmKind::is_fourier")]
     pub dm: DmKind,
+    /// Optional band about `wavelength_m` ([`crate::null::BandpassConfig`]; absent: the
+    /// monochromatic run, unchanged): `snwfc scc` then runs [`super::broadband`]. Left out of
+    /// the serialised config (and so of the monochromatic cache key) when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bandpass: Option<crate::null::BandpassConfig>,
 }
 
 /// The reference hole.
@@ -345,6 +350,7 @@ impl Default for SccConfig {
             sweep: SweepConfig::default(),
             field_estimator: FieldEstimator::Scc,
             dm: DmKind::Fourier,
+            bandpass: None,
         }
     }
 }
@@ -545,6 +551,7 @@ impl SccConfig {
             let ok = v.is_finite() && *v > 0.0 && *v <= 0.5;
             check(ok, "sweep.hole_diameters_d", *v, "(0, 0.5] D each")?;
         }
+        crate::null::optional_bandpass(&c.bandpass, c.wavelength_m.get())?;
         Ok(())
     }
 
