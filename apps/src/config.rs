@@ -195,6 +195,7 @@ pub const PRESETS: &[&str] = &[
     "tmt-aplc",
     "scc-gpi",
     "scc-small",
+    "scc-broadband",
 ];
 
 /// The preset `name` ([`PRESETS`]) as TOML text, or `None` for an unknown name.
@@ -220,6 +221,7 @@ pub fn preset(name: &str) -> Option<Result<String>> {
         "tmt-aplc" => text(CoronagraphConfig::tmt_aplc()),
         "scc" | "scc-gpi" => text(SccConfig::default()),
         "scc-small" => text(SccConfig::small()),
+        "scc-broadband" => text(SccConfig::broadband()),
         _ => return None,
     })
 }

@@ -104,6 +104,7 @@ fn run(args: &BenchArgs) -> Result<()> {
     rows::shwfs::rows(&plan, &mut rows)?;
     rows::end_to_end::lab_row(&plan, &mut rows)?;
     rows::scc::rows(&plan, &mut rows)?;
+    rows::scc_broadband::rows(&plan, &mut rows)?;
     rows::end_to_end::null_row(&plan, &mut rows)?;
 
     let comparison = if args.compare {

@@ -9,6 +9,7 @@ pub mod broadband;
 pub mod end_to_end;
 pub mod fourier;
 pub mod scc;
+pub mod scc_broadband;
 pub mod segmented;
 pub mod shwfs;
 

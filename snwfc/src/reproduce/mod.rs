@@ -8,7 +8,8 @@
 //! - [`scc`]: super-Nyquist control with the SCC (section 3, Fig. 6) for seeds 1-4 under both
 //!   regularisations, the calibration models over seeds 1-8, the cost of the control, its
 //!   geometry, and the variants the README quotes;
-//! - [`budget`]: the error budget of the SCC's corrected dark hole (full run only).
+//! - [`budget`]: the error budget of the SCC's corrected dark hole (full run only);
+//! - [`scc_broadband`]: section 3 in broadband light, 0-20% (full run only).
 //!
 //! [`Options::fast`] runs the subset that fits CI (everything at the paper's size except the SCC
 //! seeds 2-4 and the SCC variants). [`Reproduction::tables`] gives the README's tables, each
@@ -29,6 +30,7 @@ pub mod budget;
 pub mod lab;
 pub mod markdown;
 pub mod scc;
+pub mod scc_broadband;
 pub mod table1;
 
 use crate::{Progress, Result};
@@ -48,7 +50,8 @@ pub struct Options {
 
 /// The number of runs [`run`] makes: the steps of its one progress phase.
 pub fn step_count(opts: &Options) -> usize {
-    let scc = scc::run_count(opts.fast) + if opts.fast { 0 } else { budget::step_count() };
+    let full = budget::step_count() + scc_broadband::step_count();
+    let scc = scc::run_count(opts.fast) + if opts.fast { 0 } else { full };
     table1::configs().len() + table1::broadband_steps(opts.fast) + 2 + 1 + scc
 }
 
@@ -70,6 +73,8 @@ pub struct Reproduction {
     pub scc: scc::SccTable,
     /// The SCC's error budget (full run only).
     pub budget: Option<budget::Budget>,
+    /// Section 3 in broadband light (full run only).
+    pub scc_broadband: Option<scc_broadband::SccBroadband>,
     /// Wall time of the whole reproduction, s.
     pub runtime_s: f64,
 }
@@ -100,6 +105,7 @@ impl Reproduction {
             t.push(v);
         }
         t.extend(self.budget.as_ref().map(budget::table));
+        t.extend(self.scc_broadband.as_ref().map(scc_broadband::table));
         t
     }
 
@@ -126,6 +132,9 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let budget = (!opts.fast)
         .then(|| budget::run(&opts.cache_dir, progress))
         .transpose()?;
+    let scc_broadband = (!opts.fast)
+        .then(|| scc_broadband::run(progress))
+        .transpose()?;
     Ok(Reproduction {
         fast: opts.fast,
         table1,
@@ -134,6 +143,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
         aplc,
         scc,
         budget,
+        scc_broadband,
         runtime_s: t0.elapsed().as_secs_f64(),
     })
 }

@@ -93,6 +93,19 @@ pub struct BroadbandSccSummary {
     pub runtime_s: f64,
 }
 
+impl SccConfig {
+    /// `configs/scc-broadband.toml`: the paper's set-up with a 10% band of 5 wavelengths and
+    /// the reference hole at 1.75 D and 45 degrees (clear of the central MTF peak over a 20%
+    /// band, and unwrapped at beam ratio 4).
+    pub fn broadband() -> Self {
+        let mut c = Self::default();
+        c.reference_hole.separation_d = 1.75;
+        c.reference_hole.angle_deg = 45.0;
+        c.bandpass = Some(crate::null::BandpassConfig::uniform(0.1, 5));
+        c
+    }
+}
+
 /// The broadband optics of a configuration: the monochromatic setup at the band's centre
 /// (regions, modes, the centre model) and the per-wavelength camera.
 pub struct BroadbandSetup {
@@ -213,33 +226,17 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
     let spot = spot_smear(c, &b)?;
     // The two extractors and calibrations.
     let mono_ex = s.model.extractor(&s.control)?;
-    let band_ex = Extractor::new(
-        s.model.image_size(),
-        b.scc.sideband_mask().to_vec(),
-        &s.control,
-        *s.model.sideband(),
-    )?;
+    let band_ex = broadband_extractor(&b)?;
     let (known_amp, known_phase) = (&ab.static_amplitude, &ab.static_phase);
     let tc = Instant::now();
     let e0 = entrance(s, known_amp, known_phase, plate, &zero)?;
     let (mono_solution, _) = calibrate(c, s, &mono_ex, e0, progress)?;
     let monochromatic_calibration_s = tc.elapsed().as_secs_f64();
     let tb = Instant::now();
-    let e0s = entrances(&b, known_amp, known_phase, plate, &zero)?;
-    let response = BroadbandResponse::new(&b.scc, e0s, band_ex.pixels())?;
+    let (band_solution, response) = calibrate_broadband(c, &b, &band_ex, progress)?;
+    let broadband_calibration_s = tb.elapsed().as_secs_f64();
     let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
     let grid = *s.model.grid();
-    let modes = &s.modes;
-    progress.start("broadband calibration", modes.len() as u64);
-    let im = response.interaction_matrix(
-        modes.len(),
-        amplitude,
-        &|m, phi| phi.assign(&modes.modes()[m].phase_map(&grid)),
-        &|| progress.tick(),
-    )?;
-    let band_solution = Reconstructor::new(&im, c.regularisation(), Method::NormalEquations)
-        .map_err(scc::Error::from)?;
-    let broadband_calibration_s = tb.elapsed().as_secs_f64();
     // Fringe blurring on the initial frame.
     let frame0 = b.scc.image(
         &entrances(&b, amp, phase, plate, &zero)?,
@@ -288,6 +285,48 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
         modes: s.modes.len(),
         runtime_s: t0.elapsed().as_secs_f64(),
     })
+}
+
+/// The broadband calibration of `c` ([`scc::BroadbandResponse`]): linearised around each
+/// wavelength's entrance field with the aberrations the calibration knows
+/// (`control.calibration`) and the plate, measured at `extractor`'s dark-hole pixels; the
+/// interaction matrix of the setup's modes and its regularised least squares.
+pub fn calibrate_broadband<'a>(
+    c: &SccConfig,
+    b: &'a BroadbandSetup,
+    extractor: &Extractor,
+    progress: &dyn Progress,
+) -> Result<(Reconstructor, BroadbandResponse<'a>)> {
+    let s = &b.setup;
+    let ab = aberration_parts(c, s)?;
+    let zero = Array2::zeros(s.pupil.dim());
+    let plate = c.phase_plate.enabled;
+    let e0s = entrances(b, &ab.static_amplitude, &ab.static_phase, plate, &zero)?;
+    let response = BroadbandResponse::new(&b.scc, e0s, extractor.pixels())?;
+    let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
+    let grid = *s.model.grid();
+    let modes = &s.modes;
+    progress.start("broadband calibration", modes.len() as u64);
+    let im = response.interaction_matrix(
+        modes.len(),
+        amplitude,
+        &|m, phi| phi.assign(&modes.modes()[m].phase_map(&grid)),
+        &|| progress.tick(),
+    )?;
+    let solution = Reconstructor::new(&im, c.regularisation(), Method::NormalEquations)
+        .map_err(scc::Error::from)?;
+    Ok((solution, response))
+}
+
+/// The broadband side-lobe extractor: the band's union mask on the control region.
+pub fn broadband_extractor(b: &BroadbandSetup) -> Result<Extractor> {
+    let s = &b.setup;
+    Ok(Extractor::new(
+        s.model.image_size(),
+        b.scc.sideband_mask().to_vec(),
+        &s.control,
+        *s.model.sideband(),
+    )?)
 }
 
 /// Each wavelength's spot copy (plate alone, no aberrations, hole closed) located by a
