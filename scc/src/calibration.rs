@@ -288,7 +288,7 @@ pub fn interaction_matrix_of_maps<S: Send>(
     Ok(im)
 }
 
-fn check_amplitude(a: f64) -> Result<()> {
+pub(crate) fn check_amplitude(a: f64) -> Result<()> {
     if !(a.is_finite() && a > 0.0 && a < 1.0) {
         return Err(
             ParamError::new("reference amplitude", a, "(0, 1) radian of wavefront phase").into(),

@@ -184,3 +184,46 @@ fn print_small_bandwidth_sweep() {
         eprintln!("{w}: {}", serde_json::to_string(&r).unwrap());
     }
 }
+
+/// Physics check (the SCC's geometry with a segmented pupil): the small set-up with the TMT
+/// pupil (4 lambda/D occulter, the apodizer designed for it, its segmented Lyot stop) builds,
+/// the reference hole lies outside the segmented stop's circumscribed radius, and one
+/// monochromatic correction lowers the dark hole's contrast (gain > 1).
+#[test]
+fn physics_tmt_pupil_runs_behind_the_scc() {
+    let mut c: SccConfig = toml::from_str(
+        r#"
+pupil_pixels = 64
+image_size = 256
+supersampling = 2
+n_actuators = 16
+[coronagraph]
+pupil = "tmt"
+[coronagraph.focal_mask]
+diameter_lambda_d = 4.0
+samples_per_lambda_d = 4.0
+[coronagraph.apodizer]
+candidates = 6
+[coronagraph.lyot_stop]
+kind = "segmented"
+[aberrations]
+phase_rms_nm = 20.0
+seed = 3
+"#,
+    )
+    .unwrap();
+    c.cache.enabled = false;
+    let s = setup(&c).unwrap();
+    let stop = s.model.stop_radius_d();
+    eprintln!(
+        "TMT stop radius {stop} D, hole at {} D",
+        s.model.hole().separation_d()
+    );
+    assert!(s.model.hole().separation_d() - s.model.hole_radius_d() > stop);
+    let r = snwfc::super_nyquist::run(&c, &NoProgress).unwrap().summary;
+    eprintln!(
+        "TMT raw {:e} -> corrected {:e}",
+        r.raw_contrast, r.corrected_contrast
+    );
+    assert!(r.corrected_contrast < r.raw_contrast);
+}

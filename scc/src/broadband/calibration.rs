@@ -146,23 +146,30 @@ impl<'a> BroadbandResponse<'a> {
         Ok(())
     }
 
-    /// The ideal broadband `I-` (`sum_k w_k A_k conj R_k`) of per-wavelength entrance fields
-    /// at the pixels, real parts then imaginary parts: what a perfect lobe extraction gives.
-    pub fn ideal_measurement(&self, entrances: &[Array2<Complex64>]) -> Result<Vec<f64>> {
+    /// The weighted sum over wavelengths of `term(A_k, R_k)` at the pixels, for one entrance
+    /// field per wavelength.
+    fn weighted_sum<T: Copy + Default + std::ops::AddAssign + std::ops::Mul<f64, Output = T>>(
+        &self,
+        entrances: &[Array2<Complex64>],
+        term: impl Fn(Complex64, Complex64) -> T,
+    ) -> Result<Vec<T>> {
         let mut s = self.make_scratch();
-        let npix = self.pixels.len();
-        let mut acc = vec![Complex64::default(); npix];
-        for (k, (e, &w)) in entrances
-            .iter()
-            .zip(self.scc.bandpass().weights())
-            .enumerate()
-        {
+        let mut acc = vec![T::default(); self.pixels.len()];
+        let weights = self.scc.bandpass().weights();
+        for (k, (e, &w)) in entrances.iter().zip(weights).enumerate() {
             self.fields(k, e, &mut s)?;
             for (a, &(r, c)) in acc.iter_mut().zip(&self.pixels) {
                 let ij = [r - self.rows.0, c - self.cols.0];
-                *a += w * s.science[ij] * s.reference[ij].conj();
+                *a += term(s.science[ij], s.reference[ij]) * w;
             }
         }
+        Ok(acc)
+    }
+
+    /// The ideal broadband `I-` (`sum_k w_k A_k conj R_k`) of per-wavelength entrance fields
+    /// at the pixels, real parts then imaginary parts: what a perfect lobe extraction gives.
+    pub fn ideal_measurement(&self, entrances: &[Array2<Complex64>]) -> Result<Vec<f64>> {
+        let acc = self.weighted_sum(entrances, |a, r| a * r.conj())?;
         Ok(acc
             .iter()
             .map(|z| z.re)
@@ -174,20 +181,7 @@ impl<'a> BroadbandResponse<'a> {
     /// per-wavelength entrance fields at the pixels: the modulus a broadband `I-` would have
     /// if the fringes of all wavelengths added in phase.
     pub fn fringe_amplitudes(&self, entrances: &[Array2<Complex64>]) -> Result<Vec<f64>> {
-        let mut s = self.make_scratch();
-        let mut acc = vec![0.0; self.pixels.len()];
-        for (k, (e, &w)) in entrances
-            .iter()
-            .zip(self.scc.bandpass().weights())
-            .enumerate()
-        {
-            self.fields(k, e, &mut s)?;
-            for (a, &(r, c)) in acc.iter_mut().zip(&self.pixels) {
-                let ij = [r - self.rows.0, c - self.cols.0];
-                *a += w * s.science[ij].norm() * s.reference[ij].norm();
-            }
-        }
-        Ok(acc)
+        self.weighted_sum(entrances, |a, r| a.norm() * r.norm())
     }
 
     /// The interaction matrix of `count` DM modes at `amplitude_rad` (radians of wavefront at
@@ -200,14 +194,7 @@ impl<'a> BroadbandResponse<'a> {
         phase_of: &(dyn Fn(usize, &mut Array2<f64>) + Sync),
         progress: &(dyn Fn() + Sync),
     ) -> Result<InteractionMatrix> {
-        if !(amplitude_rad.is_finite() && amplitude_rad > 0.0 && amplitude_rad < 1.0) {
-            return Err(optics_core::ParamError::new(
-                "reference amplitude",
-                amplitude_rad,
-                "(0, 1) radian of wavefront phase",
-            )
-            .into());
-        }
+        crate::calibration::check_amplitude(amplitude_rad)?;
         let npix = self.pixels.len();
         let rows = 2 * npix;
         let mut im = InteractionMatrix::zeros(rows, count)?;

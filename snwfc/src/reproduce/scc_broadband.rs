@@ -59,7 +59,9 @@ pub fn run(progress: &dyn Progress) -> Result<SccBroadband> {
     for &w in &WIDTHS {
         for &seed in &SEEDS {
             let what = format!("SCC broadband, {}% band, seed {seed}", 100.0 * w);
-            let s = step(progress, &what, || run_broadband(&config(w, seed), &NoProgress))?;
+            let s = step(progress, &what, || {
+                run_broadband(&config(w, seed), &NoProgress)
+            })?;
             runs.push((w, seed, s));
         }
     }

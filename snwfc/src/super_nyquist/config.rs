@@ -471,8 +471,10 @@ impl SccConfig {
         let act = c.n_actuators;
         let sampled = act as f64 <= c.pupil_pixels as f64 / 2.0;
         check(sampled, ACTUATORS.key, act, "at most pupil_pixels / 2")?;
-        // The stop is on the entrance grid: at most 1 D across.
-        c.coronagraph.validate(c.pupil_pixels, LYOT_GRID_D)?;
+        // The stop is on the entrance grid: at most 1 D across. Segmented pupils (TMT, ...)
+        // take their segmented stop; the model checks that the hole lies outside it.
+        c.coronagraph
+            .validate_with_segmented(c.pupil_pixels, LYOT_GRID_D)?;
         let a = &c.aberrations;
         PHASE_RMS.check(a.phase_rms_nm)?;
         AMPLITUDE_RMS.check(a.amplitude_rms)?;

@@ -71,9 +71,8 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     let fpm = optics.focal_mask.build()?;
     let (apodizer, design) = optics.apodizer.build(&pupil_mask, &fpm)?;
     let eig = design.map_or(0.0, |d| d.eigenvalue);
-    let stop = optics
-        .lyot_stop
-        .build(&grid, aperture.as_ref(), c.supersampling.get())?;
+    // A segmented pupil's stop from its own geometry; the others' exactly as before.
+    let stop = optics.build_lyot_stop(&grid, aperture.as_ref(), c.supersampling.get())?;
     // The SCC camera is this APLC (the coronagraph crate's one Lyot kernel) plus the hole.
     let coronagraph = coronagraph::Aplc::new(pupil_mask, apodizer, fpm, stop, c.image_size)?;
     let h = &c.reference_hole;
