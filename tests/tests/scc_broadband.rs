@@ -43,7 +43,10 @@ fn physics_fixed_angle_image_equals_the_fft_image_of_the_matching_size() {
     let bb = broadband_setup(&b, &band).unwrap();
     let e = bb.setup.model.entrance();
     let mut s = bb.scc.make_scratch();
-    let wide = bb.scc.image(&[e.clone()], true, true, &mut s).unwrap();
+    let wide = bb
+        .scc
+        .image(std::slice::from_ref(&e), true, true, &mut s)
+        .unwrap();
     let mut m = b.clone();
     m.bandpass = None;
     m.wavelength_m = snwfc::bounded::Real::of(l);
@@ -69,7 +72,10 @@ fn physics_one_sample_band_is_the_monochromatic_image() {
     let bb = broadband_setup(&c, &band).unwrap();
     let e = bb.setup.model.entrance();
     let mut s = bb.scc.make_scratch();
-    let img = bb.scc.image(&[e.clone()], true, true, &mut s).unwrap();
+    let img = bb
+        .scc
+        .image(std::slice::from_ref(&e), true, true, &mut s)
+        .unwrap();
     assert_eq!(img, bb.setup.model.image(&e, true).unwrap());
 }
 
