@@ -10,6 +10,7 @@ pub mod end_to_end;
 pub mod fourier;
 pub mod scc;
 pub mod scc_cached;
+pub mod scc_broadband;
 pub mod segmented;
 pub mod shwfs;
 

@@ -8,7 +8,8 @@
 //! - [`scc`]: super-Nyquist control with the SCC (section 3, Fig. 6) for seeds 1-4 under both
 //!   regularisations, the calibration models over seeds 1-8, the cost of the control, its
 //!   geometry, and the variants the README quotes;
-//! - [`budget`]: the error budget of the SCC's corrected dark hole (full run only).
+//! - [`budget`]: the error budget of the SCC's corrected dark hole (full run only);
+//! - [`scc_broadband`]: section 3 in broadband light, 0-20% (full run only).
 //!
 //! [`Options::fast`] runs the subset that fits CI (everything at the paper's size except the SCC
 //! seeds 2-4 and the SCC variants); [`Options::only`] runs some [`Section`]s alone, so one
@@ -34,6 +35,7 @@ pub mod budget;
 pub mod lab;
 pub mod markdown;
 pub mod scc;
+pub mod scc_broadband;
 pub mod table1;
 
 use crate::{Progress, Result};
@@ -77,17 +79,20 @@ pub enum Section {
     Scc,
     /// The SCC's error budget ([`budget`]; full run only).
     Budget,
+    /// Section 3 in broadband light ([`scc_broadband`]; full run only).
+    SccBroadband,
 }
 
 impl Section {
     /// Every section, in run order.
-    pub const ALL: [Section; 6] = [
+    pub const ALL: [Section; 7] = [
         Section::Table1,
         Section::Table1Broadband,
         Section::Lab,
         Section::Aplc,
         Section::Scc,
         Section::Budget,
+        Section::SccBroadband,
     ];
 
     /// The name `--only` takes.
@@ -99,6 +104,7 @@ impl Section {
             Section::Aplc => "aplc",
             Section::Scc => "scc",
             Section::Budget => "budget",
+            Section::SccBroadband => "scc-broadband",
         }
     }
 
@@ -135,6 +141,9 @@ pub fn step_count(opts: &Options) -> usize {
     if opts.wants(Section::Budget) && !opts.fast {
         n += budget::step_count();
     }
+    if opts.wants(Section::SccBroadband) && !opts.fast {
+        n += scc_broadband::step_count();
+    }
     n
 }
 
@@ -158,6 +167,8 @@ pub struct Reproduction {
     pub scc: Option<scc::SccTable>,
     /// The SCC's error budget (full run only).
     pub budget: Option<budget::Budget>,
+    /// Section 3 in broadband light (full run only).
+    pub scc_broadband: Option<scc_broadband::SccBroadband>,
     /// Wall time of the whole reproduction, s.
     pub runtime_s: f64,
 }
@@ -193,6 +204,7 @@ impl Reproduction {
             }
         }
         t.extend(self.budget.as_ref().map(budget::table));
+        t.extend(self.scc_broadband.as_ref().map(scc_broadband::table));
         t
     }
 
@@ -237,6 +249,9 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let budget = (wants(Section::Budget) && !opts.fast)
         .then(|| budget::run(&opts.cache_dir, progress))
         .transpose()?;
+    let scc_broadband = (wants(Section::SccBroadband) && !opts.fast)
+        .then(|| scc_broadband::run(progress))
+        .transpose()?;
     Ok(Reproduction {
         fast: opts.fast,
         only: opts.only.clone(),
@@ -246,6 +261,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
         aplc,
         scc,
         budget,
+        scc_broadband,
         runtime_s: t0.elapsed().as_secs_f64(),
     })
 }

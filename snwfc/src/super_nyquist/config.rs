@@ -187,6 +187,11 @@ pub struct SccConfig {
     /// the super-Nyquist hole). Left out of the serialised config when `fourier`.
     #[serde(skip_serializing_if = "DmKind::is_fourier")]
     pub dm: DmKind,
+    /// Optional band about `wavelength_m` ([`crate::null::BandpassConfig`]; absent: the
+    /// monochromatic run, unchanged): `snwfc scc` then runs [`super::broadband`]. Left out of
+    /// the serialised config (and so of the monochromatic cache key) when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bandpass: Option<crate::null::BandpassConfig>,
 }
 
 /// The reference hole.
@@ -345,6 +350,7 @@ impl Default for SccConfig {
             sweep: SweepConfig::default(),
             field_estimator: FieldEstimator::Scc,
             dm: DmKind::Fourier,
+            bandpass: None,
         }
     }
 }
@@ -465,8 +471,10 @@ impl SccConfig {
         let act = c.n_actuators;
         let sampled = act as f64 <= c.pupil_pixels as f64 / 2.0;
         check(sampled, ACTUATORS.key, act, "at most pupil_pixels / 2")?;
-        // The stop is on the entrance grid: at most 1 D across.
-        c.coronagraph.validate(c.pupil_pixels, LYOT_GRID_D)?;
+        // The stop is on the entrance grid: at most 1 D across. Segmented pupils (TMT, ...)
+        // take their segmented stop; the model checks that the hole lies outside it.
+        c.coronagraph
+            .validate_with_segmented(c.pupil_pixels, LYOT_GRID_D)?;
         let a = &c.aberrations;
         PHASE_RMS.check(a.phase_rms_nm)?;
         AMPLITUDE_RMS.check(a.amplitude_rms)?;
@@ -545,6 +553,7 @@ impl SccConfig {
             let ok = v.is_finite() && *v > 0.0 && *v <= 0.5;
             check(ok, "sweep.hole_diameters_d", *v, "(0, 0.5] D each")?;
         }
+        crate::null::optional_bandpass(&c.bandpass, c.wavelength_m.get())?;
         Ok(())
     }
 

@@ -41,6 +41,7 @@
 //!   `pinv(rcond=1e-4)`); the README's per-seed table gives both.
 
 pub mod apodizer_cache;
+pub mod broadband;
 pub mod budget;
 mod calibration_model;
 mod config;
