@@ -9,8 +9,8 @@ pub mod broadband;
 pub mod end_to_end;
 pub mod fourier;
 pub mod scc;
-pub mod scc_cached;
 pub mod scc_broadband;
+pub mod scc_cached;
 pub mod segmented;
 pub mod shwfs;
 
