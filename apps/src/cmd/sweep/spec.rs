@@ -225,6 +225,11 @@ impl Spec {
         self.axes.iter().map(|a| a.values.len()).product()
     }
 
+    /// Whether the spec has no case (never, once parsed: an empty list is refused).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
     /// Case `index` of the product (the last axis fastest).
     pub fn case(&self, index: usize) -> Case {
         let mut rest = index;
