@@ -87,15 +87,19 @@ impl BroadbandCoronagraph {
         let (pupil, kernel, lyot_stop) = aplc.into_parts();
         let entrance = *kernel.entrance_grid();
         let (apodizer, fpm) = kernel.into_parts();
-        let kernels = bandpass
+        let centre = bandpass.centre();
+        let images = Polychromatic::new(&lyot_grid, &focal, bandpass)?;
+        // The disk is scaled at the wavelengths the images are propagated at (the nearest ones
+        // the fixed focal grid makes exactly, `Polychromatic::wavelengths`), so each channel is
+        // one wavelength throughout.
+        let kernels = images
             .wavelengths()
             .iter()
             .map(|&l| {
-                let mask = fpm.scaled(bandpass.centre() / l)?;
+                let mask = fpm.scaled(centre / l)?;
                 LyotKernel::new(entrance, apodizer.clone(), mask, lyot_grid)
             })
             .collect::<Result<Vec<_>>>()?;
-        let images = Polychromatic::new(&lyot_grid, &focal, bandpass)?;
         Ok(Self {
             pupil,
             lyot_stop,
@@ -180,12 +184,14 @@ impl BroadbandCoronagraph {
         }
     }
 
-    /// Wavelength `k` (metres) of the band.
+    /// Wavelength `k` (metres) as propagated: the band's sample moved to the nearest one the
+    /// fixed focal grid makes exactly ([`Polychromatic::wavelengths`]; at most `1/(2M)`
+    /// relative, the centre never).
     pub fn wavelength(&self, k: usize) -> Result<f64> {
-        self.bandpass()
-            .wavelengths()
+        self.images
+            .propagators()
             .get(k)
-            .copied()
+            .map(FraunhoferPropagator::wavelength)
             .ok_or_else(|| Error::Geometry {
                 context: "broadband wavelength index",
                 reason: format!("{k} is not below the band's {} samples", self.len()),
@@ -267,7 +273,7 @@ impl BroadbandCoronagraph {
 impl Channel<'_> {
     /// The wavelength (metres).
     pub fn wavelength(&self) -> f64 {
-        self.coronagraph.bandpass().wavelengths()[self.index]
+        self.coronagraph.images.propagators()[self.index].wavelength()
     }
 
     /// The image propagator of this wavelength.

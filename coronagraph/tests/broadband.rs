@@ -170,7 +170,7 @@ fn the_disk_edge_moves_as_lambda_ref_over_lambda() {
     let r_ref = radius_of(blocked(2));
     eprintln!("radius at lambda_ref {r_ref} (disk 1.0)");
     assert!((r_ref - 1.0).abs() < 4e-3, "{r_ref}");
-    for (k, &l) in band.wavelengths().iter().enumerate() {
+    for (k, l) in (0..bb.len()).map(|k| (k, bb.wavelength(k).unwrap())) {
         let ratio = radius_of(blocked(k)) / r_ref;
         let expected = LAMBDA / l;
         eprintln!(
@@ -200,7 +200,7 @@ fn each_wavelength_matches_a_scaled_disk_and_a_naive_dft() {
     // A window of the focal grid around the mask edge and the first speckles (naive DFT cost).
     let fg = bb.focal_grid();
     let win = 41;
-    for (k, &l) in band.wavelengths().iter().enumerate() {
+    for (k, l) in (0..bb.len()).map(|k| (k, bb.wavelength(k).unwrap())) {
         let f = LAMBDA / l;
         let fpm = FocalPlaneMask::occulting_disk(4.0 * f, 3.3 / f).unwrap();
         let ind = Aplc::new(
@@ -321,7 +321,7 @@ fn the_vortex_rejects_a_clear_pupil_at_every_wavelength() {
             })
             .collect();
         let fg = *bb.focal_grid();
-        for (k, &l) in band.wavelengths().iter().enumerate() {
+        for (k, l) in (0..bb.len()).map(|k| (k, bb.wavelength(k).unwrap())) {
             let img = bb.image(k, &bb.entrance(k).unwrap()).unwrap();
             let inside = img
                 .indexed_iter()
@@ -347,12 +347,12 @@ fn the_vortex_rejects_a_clear_pupil_at_every_wavelength() {
 fn every_wavelength_has_its_adjoint() {
     let band = Bandpass::uniform(LAMBDA, 0.1, 3).unwrap();
     let bb = BroadbandCoronagraph::aplc(small_aplc(52), band.clone()).unwrap();
-    for (k, &l) in band.wavelengths().iter().enumerate() {
+    for (k, l) in (0..bb.len()).map(|k| (k, bb.wavelength(k).unwrap())) {
         assert_adjoint(&bb.channel(k).unwrap(), l, 7 + k as u64, 1e-12);
     }
     for charge in [2, 6] {
         let bv = BroadbandCoronagraph::vortex(small_vortex(charge), band.clone()).unwrap();
-        for (k, &l) in band.wavelengths().iter().enumerate() {
+        for (k, l) in (0..bv.len()).map(|k| (k, bv.wavelength(k).unwrap())) {
             assert_adjoint(&bv.channel(k).unwrap(), l, 11 + k as u64, 1e-12);
         }
     }
