@@ -98,27 +98,34 @@ fn parse_reg(s: &str) -> Option<Regularisation> {
 
 /// The bytes of a checked file of format `magic`: the header (`magic`, `key`, `version`, then
 /// `fields` in order, `payload_bytes`, and `blake3` of the lines before it and the payload),
-/// an empty line, then `payload` as little-endian `f64`. The one layout of the workspace's
-/// cache files ([`to_bytes`] for the calibration; the apodizer design uses it too).
+/// an empty line, then the `payload` slices, one after the other, as little-endian `f64`. The
+/// one layout of the workspace's cache files ([`to_bytes`] for the calibration; the apodizer
+/// design uses it too). The payload is written once, straight into the returned buffer (the
+/// header's length is known before its digest), so a save holds one copy of the solution
+/// besides the solution itself (the SCC's peak-memory estimate counts one).
 pub fn checked_to_bytes(
     magic: &str,
     key: &CacheKey,
     fields: &[(&str, String)],
-    payload: &[f64],
+    payload: &[&[f64]],
 ) -> Vec<u8> {
-    let mut bytes = Vec::with_capacity(8 * payload.len());
-    for v in payload {
-        bytes.extend_from_slice(&v.to_le_bytes());
-    }
+    let payload_bytes = 8 * payload.iter().map(|p| p.len()).sum::<usize>();
     let mut head = format!("{magic}\nkey {}\nversion {}\n", key.hex, key.version);
     for (k, v) in fields {
         head.push_str(&format!("{k} {v}\n"));
     }
-    head.push_str(&format!("payload_bytes {}\n", bytes.len()));
-    let digest = checksum(head.as_bytes(), &bytes);
+    head.push_str(&format!("payload_bytes {payload_bytes}\n"));
+    // "blake3 " + 64 hex digits + "\n\n".
+    let header_len = head.len() + 7 + 64 + 2;
+    let mut out = Vec::with_capacity(header_len + payload_bytes);
+    out.resize(header_len, 0);
+    for v in payload.iter().flat_map(|p| p.iter()) {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    let digest = checksum(head.as_bytes(), &out[header_len..]);
     let header = format!("{head}blake3 {digest}\n\n");
-    let mut out = header.into_bytes();
-    out.extend_from_slice(&bytes);
+    debug_assert_eq!(header.len(), header_len);
+    out[..header_len].copy_from_slice(header.as_bytes());
     out
 }
 
@@ -301,19 +308,18 @@ pub fn digest_f64(values: impl IntoIterator<Item = f64>) -> String {
 
 /// The file's bytes for `solution` under `key`.
 pub fn to_bytes(key: &CacheKey, solution: &Reconstructor) -> Vec<u8> {
-    let payload: Vec<f64> = solution
-        .data()
-        .iter()
-        .chain(solution.eigenvalues())
-        .copied()
-        .collect();
     let fields = [
         ("modes", solution.modes().to_string()),
         ("measurements", solution.measurements().to_string()),
         ("kept", solution.kept().to_string()),
         ("regularisation", reg_text(solution.regularisation())),
     ];
-    checked_to_bytes(MAGIC, key, &fields, &payload)
+    checked_to_bytes(
+        MAGIC,
+        key,
+        &fields,
+        &[solution.data(), solution.eigenvalues()],
+    )
 }
 
 /// The temporary name [`write_atomic`] uses for `path`: `.<name>.<pid>.tmp` in the same folder
