@@ -111,7 +111,7 @@ pub(super) fn export_scc(d: &Path) -> Result<()> {
                      "origin": model.hole_origin(), "side": model.hole_side(), "supersampling": 8},
             "sideband_mask": mask, "dark_hole": ex.pixels(), "score": score_mask,
             "modes": modes, "mode_index": 0, "amplitude_rad": amplitude_rad,
-            "gain": c.control.gain, "peak": s.peak,
+            "gain": c.control.gain, "peak": s.unaberrated_peak,
             "column": column.response(0),
             "after_first_score_mean": s.score.values(&run.after_first).iter().sum::<f64>()
                 / s.score.len() as f64,
