@@ -3,34 +3,10 @@
 //! one equal to the monochromatic run's), and a bad band rejected in one line (exit 2).
 
 mod common;
-use common::{assert_edits_rejected, assert_files, run_ok, summary};
+use common::{assert_edits_rejected, assert_files, card_float, read_fits_cards, run_ok, summary};
 use fitsio_pure::value::Value;
-use std::collections::HashMap;
 
 const SMALL: &str = include_str!("common/coronagraph-small.toml");
-
-fn read(path: &std::path::Path) -> (HashMap<String, Value>, Vec<f64>) {
-    let bytes = std::fs::read(path).unwrap();
-    let fits = fitsio_pure::hdu::parse_fits(&bytes).unwrap();
-    let hdu = &fits.hdus[0];
-    let cards = hdu
-        .cards
-        .iter()
-        .filter_map(|c| Some((c.keyword_str().to_string(), c.value.clone()?)))
-        .collect();
-    (
-        cards,
-        fitsio_pure::image::read_image_physical(&bytes, hdu).unwrap(),
-    )
-}
-
-fn float(v: &Value) -> f64 {
-    match v {
-        Value::Float(v) => *v,
-        Value::Integer(v) => *v as f64,
-        other => panic!("not a number: {other:?}"),
-    }
-}
 
 /// Physics checks: the broadband image is the mean of the cube's planes (uniform weights, each
 /// plane over the broadband peak); the centre wavelength's 5-15 lambda/D mean (over its own
@@ -48,10 +24,10 @@ fn a_band_writes_cubes_their_weighted_sums_and_per_wavelength_means() {
             ("image_cube.fits", "image.fits"),
             ("image_aberrated_cube.fits", "image_aberrated.fits"),
         ] {
-            let (cards, cube) = read(&out.join(cube_file));
-            assert_eq!(float(&cards["NAXIS3"]), 3.0);
+            let (cards, cube) = read_fits_cards(&out.join(cube_file));
+            assert_eq!(card_float(&cards["NAXIS3"]), 3.0);
             assert_eq!(cards["CTYPE3"], Value::String("WAVE".into()));
-            let (_, image) = read(&out.join(image_file));
+            let (_, image) = read_fits_cards(&out.join(image_file));
             let plane = 256 * 256;
             assert_eq!(cube.len(), 3 * plane);
             for (i, b) in image.iter().enumerate() {

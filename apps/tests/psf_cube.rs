@@ -2,32 +2,10 @@
 //! with a spectral axis `CTYPE3 = 'WAVE'` in metres whose planes are the band's midpoints, and
 //! the broadband `psf.fits` is the weighted sum of the planes (uniform weights: their mean).
 
+mod common;
+use common::{card_float, read_fits_cards};
 use fitsio_pure::value::Value;
-use std::collections::HashMap;
 use std::process::Command;
-
-fn read(path: &std::path::Path) -> (HashMap<String, Value>, Vec<f64>) {
-    let bytes = std::fs::read(path).unwrap();
-    let fits = fitsio_pure::hdu::parse_fits(&bytes).unwrap();
-    let hdu = &fits.hdus[0];
-    let cards = hdu
-        .cards
-        .iter()
-        .filter_map(|c| Some((c.keyword_str().to_string(), c.value.clone()?)))
-        .collect();
-    (
-        cards,
-        fitsio_pure::image::read_image_physical(&bytes, hdu).unwrap(),
-    )
-}
-
-fn float(v: &Value) -> f64 {
-    match v {
-        Value::Float(v) => *v,
-        Value::Integer(v) => *v as f64,
-        other => panic!("not a number: {other:?}"),
-    }
-}
 
 #[test]
 fn a_band_writes_a_wavelength_cube_and_its_weighted_sum() {
@@ -48,17 +26,17 @@ fn a_band_writes_a_wavelength_cube_and_its_weighted_sum() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (cube_cards, cube) = read(&out.join("psf_cube.fits"));
-    assert_eq!(float(&cube_cards["NAXIS"]), 3.0);
-    assert_eq!(float(&cube_cards["NAXIS3"]), 4.0);
+    let (cube_cards, cube) = read_fits_cards(&out.join("psf_cube.fits"));
+    assert_eq!(card_float(&cube_cards["NAXIS"]), 3.0);
+    assert_eq!(card_float(&cube_cards["NAXIS3"]), 4.0);
     assert_eq!(cube_cards["CTYPE3"], Value::String("WAVE".into()));
     assert_eq!(cube_cards["CUNIT3"], Value::String("m".into()));
     // Midpoints of 4 sub-bands of [0.9, 1.1] um: 0.925, 0.975, ... (plane k = CRVAL3 + (k - 1)
     // CDELT3 with CRPIX3 = 1).
-    assert_eq!(float(&cube_cards["CRPIX3"]), 1.0);
-    assert!((float(&cube_cards["CRVAL3"]) - 0.925e-6).abs() < 1e-18);
-    assert!((float(&cube_cards["CDELT3"]) - 0.05e-6).abs() < 1e-18);
-    let (_, broadband) = read(&out.join("psf.fits"));
+    assert_eq!(card_float(&cube_cards["CRPIX3"]), 1.0);
+    assert!((card_float(&cube_cards["CRVAL3"]) - 0.925e-6).abs() < 1e-18);
+    assert!((card_float(&cube_cards["CDELT3"]) - 0.05e-6).abs() < 1e-18);
+    let (_, broadband) = read_fits_cards(&out.join("psf.fits"));
     let plane = 64 * 64;
     assert_eq!(cube.len(), 4 * plane);
     for (i, b) in broadband.iter().enumerate() {

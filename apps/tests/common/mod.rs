@@ -185,3 +185,35 @@ pub fn read_fits(path: &Path) -> (usize, usize, Vec<f64>) {
     assert_eq!(data.len(), rows * cols);
     (rows, cols, data)
 }
+
+/// The primary HDU of the FITS file at `path`: its header cards (keyword -> value) and its
+/// data in physical units (the wavelength-cube tests read `NAXIS3`, `CTYPE3`, ... from these).
+pub fn read_fits_cards(
+    path: &Path,
+) -> (
+    std::collections::HashMap<String, fitsio_pure::value::Value>,
+    Vec<f64>,
+) {
+    let bytes = std::fs::read(path).unwrap();
+    let fits = fitsio_pure::hdu::parse_fits(&bytes).unwrap();
+    let hdu = &fits.hdus[0];
+    let cards = hdu
+        .cards
+        .iter()
+        .filter_map(|c| Some((c.keyword_str().to_string(), c.value.clone()?)))
+        .collect();
+    (
+        cards,
+        fitsio_pure::image::read_image_physical(&bytes, hdu).unwrap(),
+    )
+}
+
+/// A numeric header value as `f64` (integers widened).
+pub fn card_float(v: &fitsio_pure::value::Value) -> f64 {
+    use fitsio_pure::value::Value;
+    match v {
+        Value::Float(v) => *v,
+        Value::Integer(v) => *v as f64,
+        other => panic!("not a number: {other:?}"),
+    }
+}
