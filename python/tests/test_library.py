@@ -1,0 +1,54 @@
+"""Physics checks of the bound library: each operator's `backward` is the adjoint of its
+`forward` (the dot-product identity <A x, y> = <x, A* y> for random fields, to 1e-10 of
+|A x| |y|: double-precision FFT/MFT round-off), for a System (phase screen, then a Fraunhofer
+MFT), the APLC and the SCC camera; and a System equals its operators applied in turn."""
+import pathlib
+
+import numpy as np
+
+import snwfc
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+RNG = np.random.default_rng(17)
+
+
+def rand_field(grid):
+    n = grid.n
+    return RNG.standard_normal((n, n)) + 1j * RNG.standard_normal((n, n))
+
+
+def adjoint_error(op, wavelength):
+    x = snwfc.Wavefront(rand_field(op.input_grid), op.input_grid, wavelength)
+    y = snwfc.Wavefront(rand_field(op.output_grid), op.output_grid, wavelength)
+    ax, aty = op.forward(x).field, op.backward(y).field
+    lhs, rhs = np.vdot(y.field, ax), np.vdot(aty, x.field)
+    return abs(lhs - rhs) / (np.linalg.norm(ax) * np.linalg.norm(y.field))
+
+
+def test_system_is_its_operators_in_turn_and_has_the_adjoint():
+    wl = 1.65e-6
+    grid = snwfc.Grid.pupil_across(48)
+    focal = snwfc.Grid.focal(64, 0.3)
+    dm = snwfc.sine_dm([snwfc.SineWave(0.2, 30.0, 5.0, 0.1)], grid)
+    prop = snwfc.fraunhofer(grid, focal, wl)
+    system = snwfc.System(grid)
+    system.push(dm)
+    system.push(prop)
+    assert len(system) == 2
+    wf = snwfc.Wavefront(snwfc.circular_pupil(grid, 4).astype(complex), grid, wl)
+    np.testing.assert_array_equal(system.forward(wf).field, prop.forward(dm.forward(wf)).field)
+    x = snwfc.Wavefront(rand_field(grid), grid, wl)
+    y = snwfc.Wavefront(rand_field(focal), focal, wl)
+    lhs = np.vdot(y.field, system.forward(x).field)
+    rhs = np.vdot(system.backward(y).field, x.field)
+    assert abs(lhs - rhs) / abs(lhs) < 1e-10
+
+
+def test_aplc_and_scc_operators_have_their_adjoints():
+    aplc = snwfc.Coronagraph.from_config(None, {"pupil_pixels": 64, "image_size": 256,
+                                                "supersampling": 2})
+    assert adjoint_error(aplc.operator(), aplc.wavelength) < 1e-10
+    cam = snwfc.SccCamera.from_config(ROOT / "configs" / "scc-small.toml")
+    assert adjoint_error(cam.operator(), cam.wavelength) < 1e-10
+    img = cam.image(snwfc.Wavefront(cam.pupil.astype(complex), cam.grid, cam.wavelength))
+    assert img.shape == (256, 256) and np.all(np.isfinite(img))
