@@ -39,10 +39,14 @@ def measure(name, text, overrides, rounds, repeat, out):
     snwfc.run(name, cfg, out=out)  # warm-up (and the SCC calibration cache in `out`)
     rust, python = [], []
 
+    inside = []  # per call: (Python wall time, the Rust run's wall time inside that call)
+
     def py_time():
         start = time.perf_counter()
         for _ in range(repeat):
-            snwfc.run(name, cfg, out=out)
+            t0 = time.perf_counter()
+            r = snwfc.run(name, cfg, out=out)
+            inside.append((time.perf_counter() - t0, r.rust_seconds))
         return (time.perf_counter() - start) / repeat
 
     for i in range(rounds):  # interleaved, the order alternating (ABBA): no drift bias
@@ -52,6 +56,11 @@ def measure(name, text, overrides, rounds, repeat, out):
         else:
             rust.append(_snwfc.bench_rust(name, merged, repeat, out))
             python.append(py_time())
+    # The same call's split: immune to the machine's load drifting between calls.
+    same_call = statistics.median((p - r) / r for p, r in inside)
+    print(f"{name}: binding's share of each call (Python wall - Rust wall inside it) / Rust: "
+          f"median {100 * same_call:+.3f} % over {len(inside)} calls; max "
+          f"{1e3 * max(p - r for p, r in inside):.3f} ms")
     return statistics.median(rust), statistics.median(python)
 
 

@@ -72,7 +72,8 @@ class Result:
     row 0 at the bottom as in the FITS files); ``fields``: complex fields by stem; ``tables``:
     CSV tables by file name as ``(columns, array)``; ``json``: every JSON document by file name;
     ``message``: the one-line summary the CLI prints; ``warnings`` and ``details``: its other
-    lines.
+    lines; ``rust_seconds``: the wall time of the Rust run inside the call (the rest of the
+    call's time is the binding's).
     """
 
     summary: Dict[str, Any]
@@ -84,6 +85,7 @@ class Result:
     message: str = ""
     warnings: List[str] = field(default_factory=list)
     details: List[str] = field(default_factory=list)
+    rust_seconds: float = 0.0
 
 
 class TextProgress:
@@ -193,6 +195,7 @@ def run(
         message=d["message"],
         warnings=list(d["warnings"]),
         details=list(d["details"]),
+        rust_seconds=d["rust_seconds"],
     )
 
 

@@ -29,6 +29,7 @@ class Result:
     message: str
     warnings: List[str]
     details: List[str]
+    rust_seconds: float
 
 class TextProgress:
     def __init__(self, stream: Any = ..., tqdm: bool = ...) -> None: ...

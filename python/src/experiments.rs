@@ -92,7 +92,8 @@ fn scratch_dir() -> PathBuf {
 /// `set` overrides (`key.path=value`); returns a dict of `message`, `warnings`, `details`,
 /// `json` (file name -> text, e.g. `summary.json`), `images` (stem -> float64 array, the
 /// FITS images and cubes), `fields` (stem -> complex128 array) and `tables` (file name ->
-/// (columns, float64 array)). `out` keeps a run's cache (the SCC calibration); without it a
+/// (columns, float64 array)) and `rust_seconds` (the wall time of the Rust run inside this
+/// call, for the overhead bench). `out` keeps a run's cache (the SCC calibration); without it a
 /// scratch folder is used and removed.
 #[pyfunction]
 #[pyo3(signature = (name, text, origin, set, max_memory=None, out=None, progress=None))]
@@ -112,14 +113,18 @@ fn run_experiment<'py>(
         Some(d) => (d, false),
         None => (scratch_dir(), true),
     };
-    let report = py.detach(|| {
+    let (report, seconds) = py.detach(|| {
+        let start = std::time::Instant::now();
         let r = run_named(name, text, origin, &set, max_memory, &dir, &progress);
+        let seconds = start.elapsed().as_secs_f64();
         if scratch {
             let _ = std::fs::remove_dir_all(&dir);
         }
-        r
+        (r, seconds)
     });
-    report_dict(py, report.py()?)
+    let d = report_dict(py, report.py()?)?;
+    d.set_item("rust_seconds", seconds)?;
+    Ok(d)
 }
 
 /// The report as the dict of [`run_experiment`] (the arrays move into numpy, uncopied when
