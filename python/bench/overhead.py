@@ -3,7 +3,10 @@ an SCC run (configs/scc-small.toml with its calibration cached in the run's fold
 the correction loop's steps and the final images), the same in-memory run timed in Rust alone (`_snwfc.bench_rust`: the CLI's path, no
 Python object made) and through `snwfc.run` (config text, GIL release, the summary parsed,
 the images moved into numpy), interleaved, `--rounds` rounds of `--repeat` calls each; prints
-the medians and the overhead in percent.
+the medians and the overhead in percent. Then one SCC correction step (`SccController.step`:
+`I-` from a frame, least squares, DM command, the numpy frame and DM borrowed without a copy)
+at the paper's size (the `scc` preset; its calibration is computed once, about a minute),
+timed from Python against the same steps timed in Rust alone (`SccController.bench_step`).
 
     python python/bench/overhead.py --rounds 7
 """
@@ -64,6 +67,31 @@ def measure(name, text, overrides, rounds, repeat, out):
     return statistics.median(rust), statistics.median(python)
 
 
+def measure_step(config, rounds, repeat, out):
+    """Medians (Rust alone, through Python) of one correction step's seconds."""
+    ctrl = snwfc.SccController.from_config(config, cache_dir=pathlib.Path(out) / "cache")
+    dm = ctrl.flat_dm()
+    frame = ctrl.frame(dm, 1)
+    ctrl.step(frame, dm.copy())  # warm-up
+
+    def py_time():
+        d = dm.copy()
+        start = time.perf_counter()
+        for _ in range(repeat):
+            ctrl.step(frame, d)
+        return (time.perf_counter() - start) / repeat
+
+    rust, python = [], []
+    for i in range(rounds):  # interleaved, ABBA
+        if i % 2:
+            python.append(py_time())
+            rust.append(ctrl.bench_step(frame, dm, repeat))
+        else:
+            rust.append(ctrl.bench_step(frame, dm, repeat))
+            python.append(py_time())
+    return statistics.median(rust), statistics.median(python)
+
+
 def _merged_text(text, sets):
     """`text` with the `key=value` overrides appended as TOML (top-level or dotted keys)."""
     import json
@@ -85,6 +113,9 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--step-config", default=None,
+                    help="the scc config of the correction-step case (default: the preset)")
+    ap.add_argument("--step-repeat", type=int, default=20)
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as out:
         for case in (case_psf, case_scc):
@@ -93,6 +124,10 @@ def main():
             print(f"{name}: Rust {rust * 1e3:.2f} ms, Python {py * 1e3:.2f} ms, "
                   f"overhead {100 * (py / rust - 1):+.2f} % (median of {a.rounds} rounds "
                   f"of {a.repeat})")
+        rust, py = measure_step(a.step_config, a.rounds, a.step_repeat, out)
+        print(f"scc step: Rust {rust * 1e3:.3f} ms, Python {py * 1e3:.3f} ms, "
+              f"overhead {100 * (py / rust - 1):+.2f} % (median of {a.rounds} rounds "
+              f"of {a.step_repeat})")
 
 
 if __name__ == "__main__":

@@ -34,6 +34,7 @@ from ._snwfc import (  # noqa: F401  (re-exported)
     Grid,
     Operator,
     SccCamera,
+    SccController,
     SineWave,
     System,
     Wavefront,
@@ -56,7 +57,7 @@ Overrides = Union[None, Mapping[str, Any], List[str]]
 ProgressArg = Union[None, bool, Callable[[str, str, int], None]]
 
 __all__ = [
-    "EXPERIMENTS", "Coronagraph", "Grid", "Operator", "Result", "SccCamera", "SineWave",
+    "EXPERIMENTS", "Coronagraph", "Grid", "Operator", "Result", "SccCamera", "SccController", "SineWave",
     "System", "Wavefront", "amplitude_mask", "circular_pupil", "coronagraph", "fraunhofer",
     "gpi_pupil", "lab", "mft", "null", "phase_screen", "preset", "presets", "psf", "run", "scc",
     "sine_dm", "sine_phase", "slopes", "TextProgress",

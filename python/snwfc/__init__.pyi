@@ -7,7 +7,8 @@ import numpy as np
 
 from ._snwfc import (
     EXPERIMENTS as EXPERIMENTS, Coronagraph as Coronagraph, Grid as Grid, Operator as Operator,
-    SccCamera as SccCamera, SineWave as SineWave, System as System, Wavefront as Wavefront,
+    SccCamera as SccCamera, SccController as SccController, SineWave as SineWave,
+    System as System, Wavefront as Wavefront,
     amplitude_mask as amplitude_mask, circular_pupil as circular_pupil, fraunhofer as fraunhofer,
     gpi_pupil as gpi_pupil, mft as mft, phase_screen as phase_screen, preset as preset,
     presets as presets, sine_dm as sine_dm, sine_phase as sine_phase,

@@ -20,7 +20,7 @@ pub const EXPERIMENTS: &[&str] = &["psf", "null", "lab", "coronagraph", "scc", "
 
 /// Progress forwarded to a Python callable (called with the GIL re-acquired, from whichever
 /// thread reports; an exception in the callback is printed and ignored).
-struct PyProgress(Option<Py<PyAny>>);
+pub(crate) struct PyProgress(pub(crate) Option<Py<PyAny>>);
 
 impl PyProgress {
     fn call(&self, event: &str, what: &str, steps: u64) {

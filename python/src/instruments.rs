@@ -18,7 +18,7 @@ use std::sync::Arc;
 /// The config of `experiment` from a Python config and overrides (the package's
 /// `_config_text` and `_set_strings`: a dict, a TOML path or `None` for the preset), parsed
 /// and validated as the CLI does (its peak memory estimated, which validates it whole).
-fn load_checked<C: serde::de::DeserializeOwned + Checked>(
+pub(crate) fn load_checked<C: serde::de::DeserializeOwned + Checked>(
     py: Python<'_>,
     experiment: &str,
     config: Option<Bound<'_, PyAny>>,

@@ -5,11 +5,13 @@
 //! ([`apps::experiment::run_in_memory`]): the same parsing, validation, messages and numbers
 //! as the `snwfc` binary. [`optics`] binds the library: grids, wavefronts, pupils, sine waves,
 //! the FFT/MFT propagators, operators and `System`; [`instruments`] the coronagraphs (APLC,
-//! vortex) and the SCC camera built from their config tables. The Python package
+//! vortex) and the SCC camera built from their config tables, [`controller`] the section 3 loop
+//! one correction step at a time. The Python package
 //! (`python/snwfc/`) wraps this module.
 
 use pyo3::prelude::*;
 
+mod controller;
 mod errors;
 mod experiments;
 mod instruments;
@@ -22,5 +24,6 @@ fn _snwfc(m: &Bound<'_, PyModule>) -> PyResult<()> {
     experiments::register(m)?;
     optics::register(m)?;
     instruments::register(m)?;
+    controller::register(m)?;
     Ok(())
 }

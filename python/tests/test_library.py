@@ -5,6 +5,7 @@ MFT), the APLC and the SCC camera; and a System equals its operators applied in 
 import pathlib
 
 import numpy as np
+import pytest
 
 import snwfc
 
@@ -52,3 +53,31 @@ def test_aplc_and_scc_operators_have_their_adjoints():
     assert adjoint_error(cam.operator(), cam.wavelength) < 1e-10
     img = cam.image(snwfc.Wavefront(cam.pupil.astype(complex), cam.grid, cam.wavelength))
     assert img.shape == (256, 256) and np.all(np.isfinite(img))
+
+
+def test_scc_controller_steps_are_the_runs_loop_bit_for_bit(tmp_path):
+    """Round trip: the section 3 loop driven from Python one correction step at a time (the
+    simulated frame of each iteration, `step` updating the numpy DM in place) ends on the
+    `scc` run's DM command and corrected contrast exactly, and reuses the run's cached
+    calibration (same cache key)."""
+    cfg = ROOT / "configs" / "scc-small.toml"
+    over = {"control.iterations": 2, "control.recalibrate": False}
+    r = snwfc.scc(cfg, over, out=tmp_path)
+    ctrl = snwfc.SccController.from_config(cfg, over, cache_dir=tmp_path / "cache")
+    assert ctrl.cache == "reused"
+    assert ctrl.modes == r.summary["modes"]
+    dm = ctrl.flat_dm()
+    for it in (1, 2):
+        ctrl.step(ctrl.frame(dm, it), dm)
+    np.testing.assert_array_equal(dm, r.images["dm_phase"])
+    assert ctrl.contrast(ctrl.science(dm)) == r.summary["iterations"][-1]["contrast"]
+    assert len(ctrl.coefficients()) == ctrl.modes
+
+
+def test_scc_controller_refuses_a_dm_of_the_wrong_shape():
+    ctrl = snwfc.SccController.from_config(ROOT / "configs" / "scc-small.toml")
+    frame = ctrl.frame(ctrl.flat_dm())
+    with pytest.raises(ValueError, match=r"^dm = 3x3 .*allowed 64x64 \(the entrance grid\)$"):
+        ctrl.step(frame, np.zeros((3, 3)))
+    with pytest.raises(ValueError, match=r"^frame = 255x255 .*allowed 256x256 \(the image size\)$"):
+        ctrl.step(frame[:-1, :-1], ctrl.flat_dm())

@@ -70,6 +70,17 @@ pub enum CacheStatus {
     },
 }
 
+impl std::fmt::Display for CacheStatus {
+    /// `disabled`, `reused` or `computed: <reason>` (the summaries' `cache` field).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CacheStatus::Disabled => f.write_str("disabled"),
+            CacheStatus::Reused => f.write_str("reused"),
+            CacheStatus::Computed { reason } => write!(f, "computed: {reason}"),
+        }
+    }
+}
+
 /// BLAKE3 (hex) of the header lines before the checksum line and the payload (the payload,
 /// 113 MB at the paper's size, is hashed on the rayon pool).
 fn checksum(head: &[u8], payload: &[u8]) -> String {

@@ -20,7 +20,7 @@ use crate::error::{Error, Result};
 use crate::fourier::Fft2;
 use crate::geometry::SidebandReport;
 use crate::region::Region;
-use ndarray::Array2;
+use ndarray::{Array2, ArrayView2, AsArray, Ix2};
 use num_complex::Complex64;
 use rayon::prelude::*;
 use rustfft::{Fft, FftPlanner};
@@ -165,13 +165,13 @@ impl Extractor {
     /// columns only), then column FFTs of the mask's columns only; parallel.
     pub fn mask_spectrum(&self, image: &Array2<f64>, out: &mut [Complex64]) -> Result<()> {
         let mut rows = vec![Complex64::default(); self.n * self.mask_cols.len()];
-        self.mask_spectrum_with(image, out, &mut rows)
+        self.mask_spectrum_with(image.view(), out, &mut rows)
     }
 
     /// [`Extractor::mask_spectrum`] with the row-pass buffer (`N x mask columns`) given.
     fn mask_spectrum_with(
         &self,
-        image: &Array2<f64>,
+        image: ArrayView2<'_, f64>,
         out: &mut [Complex64],
         rows: &mut [Complex64],
     ) -> Result<()> {
@@ -373,14 +373,15 @@ impl Extractor {
 
     /// The measurement `[Re I-, Im I-]` of an image at the dark-hole pixels into `y`
     /// ([`Extractor::extract_dh`] then [`Extractor::measurement_into`]), with the big buffers
-    /// reused from `s` (no page faults on fresh allocations in the loop).
-    pub fn measure(
+    /// reused from `s` (no page faults on fresh allocations in the loop). `image` is an owned
+    /// array or a view (e.g. a numpy array borrowed without a copy).
+    pub fn measure<'a>(
         &self,
-        image: &Array2<f64>,
+        image: impl AsArray<'a, f64, Ix2>,
         s: &mut MeasureScratch,
         y: &mut [f64],
     ) -> Result<()> {
-        self.mask_spectrum_with(image, &mut s.spectrum, &mut s.rows)?;
+        self.mask_spectrum_with(image.into(), &mut s.spectrum, &mut s.rows)?;
         self.dh_from_spectrum_par_with(&s.spectrum, &mut s.dh, &mut s.partial)?;
         Self::measurement_into(&s.dh, y)
     }

@@ -45,6 +45,7 @@ pub mod broadband;
 pub mod budget;
 mod calibration_model;
 mod config;
+mod controller;
 mod normalisation;
 mod physics;
 mod run;
@@ -57,6 +58,7 @@ pub use config::{
     PhotonNoiseConfig, PlateConfig, RegularisationChoice, SccConfig, SweepConfig, Weighting,
     BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
 };
+pub use controller::SccController;
 pub use physics::{
     aberration_parts, aberrations, dm_stroke_nm_surface, non_coronagraphic_peak,
     normalisation_peak, pupil_optics, science_image, setup, Aberrations, Setup,

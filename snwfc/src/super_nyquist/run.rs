@@ -3,6 +3,7 @@
 //! the corrected science image; progress is reported per calibrated mode.
 
 use super::config::{FieldEstimator, Normalisation, SccConfig};
+use super::controller::cached_calibration;
 use super::physics::{
     add_noise, calibrate, dm_stroke_nm_surface, entrance, normalisation_peak, science_image_with,
     setup, Setup,
@@ -15,10 +16,9 @@ use super::summary::{
 use crate::coronagraph::FloatPrecision;
 use crate::error::Result;
 use dm::CommandSynthesis;
-use ndarray::Array2;
+use ndarray::{Array2, ArrayBase, AsArray, DataMut, Ix2};
 use num_complex::Complex64;
 use optics_core::{ensure_finite, weighted_rms, Grid};
-use scc::cache::{self, CacheStatus};
 use scc::{contrast, Calibration, Extractor, ImageScratch, ModeSynthesis};
 use scc::{TrueField, TrueFieldScratch};
 use std::time::Instant;
@@ -73,14 +73,16 @@ impl CorrectionStep {
 
     /// Adds to `dm` (radians of wavefront) the correction computed from `frame` at loop `gain`
     /// (with `single`, the f32 copy of the solution). Errors name the first non-finite stage.
-    pub fn apply(
+    /// `frame` is an owned array or a view, `dm` an owned array or a mutable view (e.g. numpy
+    /// arrays borrowed without a copy).
+    pub fn apply<'a, S: DataMut<Elem = f64>>(
         &mut self,
         extractor: &Extractor,
         controller: &Calibration,
         gain: f64,
         single: Option<&scc::ReconstructorF32>,
-        frame: &Array2<f64>,
-        dm: &mut Array2<f64>,
+        frame: impl AsArray<'a, f64, Ix2>,
+        dm: &mut ArrayBase<S, Ix2>,
     ) -> Result<()> {
         self.measure(extractor, frame)?;
         self.correct(controller, gain, single, dm)
@@ -106,12 +108,12 @@ impl CorrectionStep {
     }
 
     /// Least squares and DM command from the last measurement.
-    fn correct(
+    fn correct<S: DataMut<Elem = f64>>(
         &mut self,
         controller: &Calibration,
         gain: f64,
         single: Option<&scc::ReconstructorF32>,
-        dm: &mut Array2<f64>,
+        dm: &mut ArrayBase<S, Ix2>,
     ) -> Result<()> {
         controller.coefficients_into(&self.y, gain, single, &mut self.coefficients)?;
         ensure_finite("DM coefficients", &self.coefficients[..])?;
@@ -127,8 +129,13 @@ impl CorrectionStep {
 
     /// Measures `I-` (paper eq. 1-3) from `frame` at the extractor's dark-hole pixels, the
     /// first half of [`CorrectionStep::apply`]; errors name the first non-finite stage.
-    pub fn measure(&mut self, extractor: &Extractor, frame: &Array2<f64>) -> Result<()> {
-        ensure_finite("SCC frame", frame)?;
+    pub fn measure<'a>(
+        &mut self,
+        extractor: &Extractor,
+        frame: impl AsArray<'a, f64, Ix2>,
+    ) -> Result<()> {
+        let frame = frame.into();
+        ensure_finite("SCC frame", &frame)?;
         extractor.measure(frame, &mut self.measure_scratch, &mut self.y)?;
         ensure_finite("I- measurement", &self.y[..])?;
         Ok(())
@@ -200,62 +207,12 @@ fn run_on(
         raw
     };
     drop(images);
-    // Calibration (cached).
+    // Calibration (cached), linearised around what the calibration knows
+    // (`control.calibration`).
     let tc = Instant::now();
-    // Linearised around what the calibration knows (`control.calibration`).
     let (known_amp, known_phase) = (&ab.static_amplitude, &ab.static_phase);
-    let e0 = entrance(&s, known_amp, known_phase, plate, &zero)?;
-    ensure_finite("calibration entrance field", &e0)?;
-    let key = c.calibration_key();
-    let path = c.cache.dir.as_ref().map(|d| d.join(key.file_name()));
-    let mut status = CacheStatus::Disabled;
-    let mut rate = 0.0;
-    let cached = match (&path, c.cache.enabled) {
-        (Some(p), true) => match cache::load(p, &key) {
-            Ok(sol)
-                if sol.modes() == s.modes.len() && sol.measurements() == 2 * ex.pixels().len() =>
-            {
-                status = CacheStatus::Reused;
-                Some(sol)
-            }
-            Ok(_) => {
-                status = CacheStatus::Computed {
-                    reason: "cache sizes do not match this configuration".into(),
-                };
-                None
-            }
-            Err(e) => {
-                status = CacheStatus::Computed {
-                    reason: e.to_string(),
-                };
-                None
-            }
-        },
-        _ => None,
-    };
-    let solution = match cached {
-        Some(sol) => sol,
-        None => {
-            let (sol, r) = calibrate(c, &s, &ex, e0, progress)?;
-            rate = r;
-            if let (Some(p), true) = (&path, c.cache.enabled) {
-                if let Some(d) = p.parent() {
-                    std::fs::create_dir_all(d).map_err(|e| scc::Error::Cache {
-                        path: d.display().to_string(),
-                        reason: format!("cannot create: {e}"),
-                    })?;
-                }
-                cache::save(p, &key, &sol)?;
-            }
-            sol
-        }
-    };
+    let (mut ctrl, status, rate) = cached_calibration(c, &s, &ex, progress)?;
     let calibration_s = tc.elapsed().as_secs_f64();
-    let mut ctrl = Calibration {
-        modes: s.modes.clone(),
-        amplitude_rad: c.phase_rad(c.control.reference_amplitude_nm),
-        solution,
-    };
     // Iterations.
     let mut dm = zero.clone();
     let mut iterations = vec![IterationContrast {
@@ -432,11 +389,7 @@ fn run_on(
         contrast_estimator: est.name().into(),
         regularisation: c.regularisation().describe(),
         apodizer_eigenvalue: s.apodizer_eigenvalue,
-        cache: match &status {
-            CacheStatus::Disabled => "disabled".into(),
-            CacheStatus::Reused => "reused".into(),
-            CacheStatus::Computed { reason } => format!("computed: {reason}"),
-        },
+        cache: status.to_string(),
         calibration_s,
         modes_per_s: rate,
         correction_s: step_times.first().map_or(0.0, |t| t.correction_s),
