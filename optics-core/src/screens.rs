@@ -159,36 +159,49 @@ impl PowerLawScreen {
         cutoff: Option<f64>,
         seed: u64,
     ) -> Result<(Array2<f64>, Option<Array2<f64>>)> {
+        self.periodic_window(m, dx, cutoff, seed, 0, m)
+    }
+
+    /// [`PowerLawScreen::periodic`]'s rows and columns `off..off + n` only, the same bytes as
+    /// cropping the whole array: the white noise is drawn over all `m x m` frequencies in the
+    /// same order, the PSD is evaluated once per `|f_x|, |f_y|` pair (the spectrum's four
+    /// quadrants share it, and `hypot` of the negated frequencies is the same number), and the
+    /// inverse FFT's column pass runs on the kept columns only.
+    fn periodic_window(
+        &self,
+        m: usize,
+        dx: f64,
+        cutoff: Option<f64>,
+        seed: u64,
+        off: usize,
+        n: usize,
+    ) -> Result<(Array2<f64>, Option<Array2<f64>>)> {
         check_size("screen array size", m, 2, MAX_SCREEN)?;
         check_positive("screen pixel", dx)?;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let df = 1.0 / (m as f64 * dx);
-        let freq = |k: usize| {
-            let s = if k <= m / 2 {
-                k as f64
-            } else {
-                k as f64 - m as f64
-            };
-            s * df
-        };
+        // |f| of index k is that of index m - k: `(k - m) df` is `-(m - k) df` exactly.
+        let half = m / 2;
+        let fold = |k: usize| if k <= half { k } else { m - k };
+        let q = half + 1;
+        let freq = |k: usize| k as f64 * df;
+        let radius = Array2::from_shape_fn((q, q), |(r, c)| freq(c).hypot(freq(r)));
+        let amplitude = radius.mapv(|f| self.psd(f).sqrt());
         let mut spec = Array2::<Complex64>::zeros((m, m));
+        let mut low = cutoff.map(|_| Array2::<Complex64>::zeros((m, m)));
         for ((r, c), v) in spec.indexed_iter_mut() {
             let re: f64 = StandardNormal.sample(&mut rng);
             let im: f64 = StandardNormal.sample(&mut rng);
-            let f = freq(c).hypot(freq(r));
-            *v = Complex64::new(re, im) * self.psd(f).sqrt();
-        }
-        let low = cutoff.map(|fc| {
-            let mut s = spec.clone();
-            for ((r, c), v) in s.indexed_iter_mut() {
-                if freq(c).hypot(freq(r)) >= fc {
-                    *v = Complex64::default();
+            let (fr, fc) = (fold(r), fold(c));
+            *v = Complex64::new(re, im) * amplitude[[fr, fc]];
+            if let (Some(l), Some(cut)) = (low.as_mut(), cutoff) {
+                if radius[[fr, fc]] < cut {
+                    l[[r, c]] = *v;
                 }
             }
-            s
-        });
-        let full = inverse_fft2_real(spec);
-        Ok((full, low.map(inverse_fft2_real)))
+        }
+        let full = inverse_fft2_real(spec, off, n);
+        Ok((full, low.map(|l| inverse_fft2_real(l, off, n))))
     }
 
     /// Generates the screen on `grid`, normalised over the pupil `weight` (its transmission).
@@ -213,11 +226,9 @@ impl PowerLawScreen {
             RmsBand::All => None,
             RmsBand::Below { cutoff_cpa } => Some(cutoff_cpa),
         };
-        let (full, low) = self.periodic(m, grid.pixel_scale(), cutoff, seed)?;
         let off = (m - n) / 2;
-        let crop = |a: &Array2<f64>| a.slice(ndarray::s![off..off + n, off..off + n]).to_owned();
-        let mut map = crop(&full);
-        let mut band_limited = low.as_ref().map_or_else(|| map.clone(), crop);
+        let (mut map, low) = self.periodic_window(m, grid.pixel_scale(), cutoff, seed, off, n)?;
+        let mut band_limited = low.unwrap_or_else(|| map.clone());
         let mean_full = weighted_mean(&map, weight);
         let mean_low = weighted_mean(&band_limited, weight);
         map.mapv_inplace(|v| v - mean_full);
@@ -294,23 +305,92 @@ pub fn weighted_rms(map: &Array2<f64>, weight: &Array2<f64>) -> f64 {
 }
 
 /// `Re` of the inverse 2-D DFT (unnormalised) of a square array, rows then columns.
-fn inverse_fft2_real(mut a: Array2<Complex64>) -> Array2<f64> {
+/// The real part of the unnormalised 2-D inverse FFT of `a` (`m x m`), at rows and columns
+/// `off..off + n`: every row is transformed, then only the kept columns.
+fn inverse_fft2_real(mut a: Array2<Complex64>, off: usize, n: usize) -> Array2<f64> {
     let m = a.nrows();
     let fft = FftPlanner::new().plan_fft_inverse(m);
     let rows = a.as_slice_mut().expect("owned arrays are contiguous");
     rows.par_chunks_mut(m).for_each(|row| fft.process(row));
-    let mut t = a.t().as_standard_layout().into_owned();
+    // The kept columns as contiguous rows of `t`: t[j][r] holds the value at (r, off + j).
+    let mut t = a
+        .slice(ndarray::s![.., off..off + n])
+        .t()
+        .as_standard_layout()
+        .into_owned();
     t.as_slice_mut()
         .expect("contiguous")
         .par_chunks_mut(m)
         .for_each(|col| fft.process(col));
-    // t[c][r] holds the value at (r, c).
-    Array2::from_shape_fn((m, m), |(r, c)| t[[c, r]].re)
+    Array2::from_shape_fn((n, n), |(r, c)| t[[c, off + r]].re)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The direct synthesis (signed frequencies, the PSD at every element, the whole inverse
+    /// FFT, then the crop): the reference the windowed, quadrant-folded one must equal.
+    fn direct_window(
+        s: &PowerLawScreen,
+        m: usize,
+        dx: f64,
+        cutoff: Option<f64>,
+        seed: u64,
+        (off, n): (usize, usize),
+    ) -> (Array2<f64>, Option<Array2<f64>>) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let df = 1.0 / (m as f64 * dx);
+        let freq = |k: usize| {
+            let s = if k <= m / 2 {
+                k as f64
+            } else {
+                k as f64 - m as f64
+            };
+            s * df
+        };
+        let mut spec = Array2::<Complex64>::zeros((m, m));
+        for ((r, c), v) in spec.indexed_iter_mut() {
+            let re: f64 = StandardNormal.sample(&mut rng);
+            let im: f64 = StandardNormal.sample(&mut rng);
+            *v = Complex64::new(re, im) * s.psd(freq(c).hypot(freq(r))).sqrt();
+        }
+        let low = cutoff.map(|fc| {
+            let mut l = spec.clone();
+            for ((r, c), v) in l.indexed_iter_mut() {
+                if freq(c).hypot(freq(r)) >= fc {
+                    *v = Complex64::default();
+                }
+            }
+            l
+        });
+        let crop = |a: Array2<Complex64>| {
+            let full = inverse_fft2_real(a, 0, m);
+            full.slice(ndarray::s![off..off + n, off..off + n])
+                .to_owned()
+        };
+        (crop(spec), low.map(crop))
+    }
+
+    #[test]
+    fn windowed_synthesis_is_the_direct_one_bit_for_bit() {
+        // Regression of the fast path (same seed, same bytes): odd and even sizes, a band.
+        let s = PowerLawScreen::new(-2.0, 1.0).unwrap();
+        for (m, n, cut) in [(64, 16, Some(5.0)), (63, 21, Some(3.0)), (48, 48, None)] {
+            let off = (m - n) / 2;
+            let (a, al) = s
+                .periodic_window(m, 1.0 / n as f64, cut, 9, off, n)
+                .unwrap();
+            let (b, bl) = direct_window(&s, m, 1.0 / n as f64, cut, 9, (off, n));
+            let bits = |x: &Array2<f64>| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b), "m = {m}");
+            assert_eq!(
+                al.as_ref().map(bits),
+                bl.as_ref().map(bits),
+                "m = {m} (band)"
+            );
+        }
+    }
 
     #[test]
     fn same_seed_same_bytes_and_different_seeds_differ() {

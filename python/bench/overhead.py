@@ -74,11 +74,15 @@ def measure_step(config, rounds, repeat, out):
     frame = ctrl.frame(dm, 1)
     ctrl.step(frame, dm.copy())  # warm-up
 
+    inside = []  # per call: (Python wall time, the step's Rust wall time inside that call)
+
     def py_time():
         d = dm.copy()
         start = time.perf_counter()
         for _ in range(repeat):
+            t0 = time.perf_counter()
             ctrl.step(frame, d)
+            inside.append((time.perf_counter() - t0, ctrl.last_step_seconds))
         return (time.perf_counter() - start) / repeat
 
     rust, python = [], []
@@ -89,6 +93,10 @@ def measure_step(config, rounds, repeat, out):
         else:
             rust.append(ctrl.bench_step(frame, dm, repeat))
             python.append(py_time())
+    same_call = statistics.median((p - r) / r for p, r in inside)
+    print(f"scc step: binding's share of each call (Python wall - Rust wall inside it) / Rust: "
+          f"median {100 * same_call:+.3f} % over {len(inside)} calls; max "
+          f"{1e3 * max(p - r for p, r in inside):.3f} ms")
     return statistics.median(rust), statistics.median(python)
 
 

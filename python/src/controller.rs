@@ -13,7 +13,7 @@ use std::path::PathBuf;
 
 /// The calibrated SCC loop of an `scc` config, one correction step per call.
 #[pyclass(name = "SccController", module = "snwfc")]
-pub struct PySccController(SccController);
+pub struct PySccController(SccController, f64);
 
 #[pymethods]
 impl PySccController {
@@ -40,7 +40,7 @@ impl PySccController {
                 SccController::new(&c, s, &progress)
             })
             .py()?;
-        Ok(Self(ctrl))
+        Ok(Self(ctrl, 0.0))
     }
 
     /// The number of calibrated modes.
@@ -85,7 +85,21 @@ impl PySccController {
     ) -> PyResult<()> {
         let frame = frame.as_array();
         let mut dm = dm.as_array_mut();
-        py.detach(|| self.0.step(frame, &mut dm)).py()
+        let ctrl = &mut self.0;
+        let (r, seconds) = py.detach(|| {
+            let start = std::time::Instant::now();
+            let r = ctrl.step(frame, &mut dm);
+            (r, start.elapsed().as_secs_f64())
+        });
+        self.1 = seconds;
+        r.py()
+    }
+
+    /// The wall time of the last `step`'s Rust work inside the call, seconds (for the
+    /// overhead bench: the rest of the call's wall time is the binding's).
+    #[getter]
+    fn last_step_seconds(&self) -> f64 {
+        self.1
     }
 
     /// The science image (reference hole closed, contrast units) with the DM phase `dm`.

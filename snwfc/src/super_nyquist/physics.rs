@@ -159,8 +159,6 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     let modes =
         FourierModeSet::half_nyquist(c.n_actuators, dh.direction_deg, c.control.mode_offset)?
             .filtered(|m| m.radius() >= min_f);
-    let unaberrated_peak = model.reference_peak()?;
-    ensure_finite("reference peak", &unaberrated_peak)?;
     let zeros = Array2::zeros(pupil.dim());
     let mut s = Setup {
         model,
@@ -181,10 +179,16 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
             static_phase: zeros,
             band_rms_after_zernikes_nm: 0.0,
         },
-        unaberrated_peak,
-        peak: unaberrated_peak,
+        unaberrated_peak: 0.0,
+        peak: 0.0,
     };
-    let ab = aberration_parts(c, &s)?;
+    // The reference peak and the aberrations are independent: computed in parallel.
+    let (unaberrated_peak, ab) =
+        rayon::join(|| s.model.reference_peak(), || aberration_parts(c, &s));
+    let unaberrated_peak = unaberrated_peak?;
+    ensure_finite("reference peak", &unaberrated_peak)?;
+    (s.unaberrated_peak, s.peak) = (unaberrated_peak, unaberrated_peak);
+    let ab = ab?;
     ensure_finite("aberrations (amplitude)", &ab.amplitude)?;
     ensure_finite("aberrations (phase)", &ab.phase)?;
     ensure_finite("calibrated aberrations (amplitude)", &ab.static_amplitude)?;
@@ -255,22 +259,49 @@ pub fn aberration_parts(c: &SccConfig, s: &Setup) -> Result<Aberrations> {
     let grid = *s.model.grid();
     let a = &c.aberrations;
     let phase_rms = c.phase_rad(a.phase_rms_nm);
-    let basis = (a.zernikes_removed > 0 && phase_rms > 0.0)
-        .then(|| ZernikeBasis::new(&grid, a.zernikes_removed, 0.5))
-        .transpose()?;
+    // The Zernike basis and the screens (each with its own seed) are independent: made in
+    // parallel, the same bytes.
+    let amp_seed = a.seed.wrapping_add(1);
+    let split_seed = a.seed.wrapping_add(SPLIT_SEED_OFFSET);
+    let split = c.control.calibration == CalibrationModel::Static;
+    let (basis, ((target_phase, target_amplitude), split_noise)) = rayon::join(
+        || {
+            (a.zernikes_removed > 0 && phase_rms > 0.0)
+                .then(|| ZernikeBasis::new(&grid, a.zernikes_removed, 0.5))
+                .transpose()
+        },
+        || {
+            rayon::join(
+                || {
+                    rayon::join(
+                        || screen(c, s, phase_rms, a.seed),
+                        || screen(c, s, a.amplitude_rms, amp_seed),
+                    )
+                },
+                || {
+                    split.then(|| {
+                        rayon::join(
+                            || screen(c, s, phase_rms, split_seed),
+                            || screen(c, s, a.amplitude_rms, split_seed.wrapping_add(1)),
+                        )
+                    })
+                },
+            )
+        },
+    );
+    let basis = basis?;
     let unzern = |m: Array2<f64>| -> Result<Array2<f64>> {
         match &basis {
             Some(b) => Ok(b.remove(&m, &s.pupil, a.zernikes_removed)?.0),
             None => Ok(m),
         }
     };
-    let (phase, band) = screen(c, s, phase_rms, a.seed)?;
+    let (phase, band) = target_phase?;
     let phase = unzern(phase)?;
     let band = unzern(band)?;
     let nm = c.wavelength_m.get() * 1e9 / (2.0 * std::f64::consts::PI);
     let band_rms_after_zernikes_nm = weighted_rms(&band, &s.pupil) * nm;
-    let amp_seed = a.seed.wrapping_add(1);
-    let amplitude = screen(c, s, a.amplitude_rms, amp_seed)?.0;
+    let amplitude = target_amplitude?.0;
     let (static_amplitude, static_phase) = match c.control.calibration {
         CalibrationModel::Unaberrated => {
             let z = Array2::zeros(s.pupil.dim());
@@ -285,9 +316,9 @@ pub fn aberration_parts(c: &SccConfig, s: &Setup) -> Result<Aberrations> {
                     .and(&n)
                     .map_collect(|t, n| f * t + g * n)
             };
-            let seed = a.seed.wrapping_add(SPLIT_SEED_OFFSET);
-            let n_phase = unzern(screen(c, s, phase_rms, seed)?.0)?;
-            let n_amp = screen(c, s, a.amplitude_rms, seed.wrapping_add(1))?.0;
+            let (n_phase, n_amp) = split_noise.expect("drawn for the static model");
+            let n_phase = unzern(n_phase?.0)?;
+            let n_amp = n_amp?.0;
             (split(&amplitude, n_amp), split(&phase, n_phase))
         }
     };
