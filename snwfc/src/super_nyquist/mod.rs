@@ -45,6 +45,7 @@ pub mod broadband;
 pub mod budget;
 mod calibration_model;
 mod config;
+pub mod iteration_diagnosis;
 mod normalisation;
 mod physics;
 mod run;

@@ -26,8 +26,8 @@ use optics_core::{
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::{
-    reference_weights, Extractor, HalfDarkHole, ImageScratch, LinearResponse, Method,
-    Reconstructor, ReferenceHole, Region, SccModel, TrueField,
+    reference_weights, Extractor, HalfDarkHole, ImageScratch, InteractionMatrix, LinearResponse,
+    Method, Reconstructor, ReferenceHole, Region, SccModel, TrueField,
 };
 use std::time::Instant;
 
@@ -404,6 +404,18 @@ pub(crate) fn calibrate(
     e0: Array2<Complex64>,
     progress: &dyn Progress,
 ) -> Result<(Reconstructor, f64)> {
+    let (im, rate) = interaction_matrix(c, s, ex, &e0, progress)?;
+    Ok((solve(c, s, ex, &e0, &im)?, rate))
+}
+
+/// The interaction matrix of [`calibrate`] around `e0` and its rate (modes per second).
+pub(crate) fn interaction_matrix(
+    c: &SccConfig,
+    s: &Setup,
+    ex: &Extractor,
+    e0: &Array2<Complex64>,
+    progress: &dyn Progress,
+) -> Result<(InteractionMatrix, f64)> {
     progress.start("calibration", s.modes.len() as u64);
     let t = Instant::now();
     let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
@@ -425,23 +437,34 @@ pub(crate) fn calibrate(
             lr.interaction_matrix_of_phases(n, amplitude, &phase_of, &tick)?
         }
         (FieldEstimator::Perfect, _) => TrueField::new(&s.model, ex.pixels())?
-            .interaction_matrix(&s.model, &e0, n, amplitude, &phase_of, &tick)?,
+            .interaction_matrix(&s.model, e0, n, amplitude, &phase_of, &tick)?,
     };
     let rate = s.modes.len() as f64 / t.elapsed().as_secs_f64().max(1e-9);
-    let sol = if c.control.weighting == Weighting::Reference {
-        let a_ref = s.model.reference_field(&e0, ex.pixels())?;
+    Ok((im, rate))
+}
+
+/// The regularised least-squares solution of the interaction matrix `im` calibrated around
+/// `e0` (`control.regularisation`, and `control.weighting`'s weights from `e0`'s reference).
+pub(crate) fn solve(
+    c: &SccConfig,
+    s: &Setup,
+    ex: &Extractor,
+    e0: &Array2<Complex64>,
+    im: &InteractionMatrix,
+) -> Result<Reconstructor> {
+    Ok(if c.control.weighting == Weighting::Reference {
+        let a_ref = s.model.reference_field(e0, ex.pixels())?;
         Reconstructor::weighted(
-            &im,
+            im,
             c.regularisation(),
             Method::NormalEquations,
             &reference_weights(&a_ref, 0.05),
         )
         .map_err(scc::Error::from)?
     } else {
-        Reconstructor::new(&im, c.regularisation(), Method::NormalEquations)
+        Reconstructor::new(im, c.regularisation(), Method::NormalEquations)
             .map_err(scc::Error::from)?
-    };
-    Ok((sol, rate))
+    })
 }
 
 /// The DM of the configuration ([`SccConfig::dm`]) for the setup's modes.

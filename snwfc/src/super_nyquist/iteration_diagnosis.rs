@@ -1,0 +1,245 @@
+//! Why the iterations of section 3 diverge (issue 15, error-budget term 4): the loop of
+//! [`super::run`] (calibration around what `control.calibration` knows plus the current DM,
+//! `I-` or the true field, `-gain S y`, DM command), instrumented per iteration with the terms
+//! that separate the estimator from the controller:
+//!
+//! - the SCC estimate's error against the truth at the dark-hole pixels,
+//!   `sum |I- - A_S conj(A_R)|^2 / sum |A_S conj(A_R)|^2` (paper eq. 1-3: `I-` is `A_S conj(A_R)`
+//!   when the side lobe holds the cross term alone), `A_S` the true science field
+//!   ([`scc::TrueField`]) and `A_R` the reference field of the *current* entrance field;
+//! - the least squares' own prediction, `|y + R c|^2 / |y|^2`, against what the next
+//!   measurement is, `|y'|^2 / |y|^2` (`y` the measurement, `R` the interaction matrix, `c` the
+//!   coefficients);
+//! - the change `dy = y' - y` split into its first-order part around the *true* current field,
+//!   `dy_lin = (y(E (1 + i d)) - y(E (1 - i d))) / 2` (exact: `y` is quadratic in `E` for `I-`,
+//!   linear for the true field), whose distance to `dy` is the **nonlinearity** of the step
+//!   (`exp(i d) != 1 + i d`), and the interaction matrix's prediction `R c`, whose distance to
+//!   `dy_lin` is the error of the **linearisation point** (the calibration's field is not the
+//!   true one: the uncalibrated residual of the aberrations);
+//! - the command: `|c|` (units of the reference amplitude), the increment's and the total DM's
+//!   rms surface (nm), and the share of `|c|^2` on the eigenvectors of `R^T R` whose eigenvalue
+//!   is below `alpha lambda_max` (the modes the Tikhonov parameter damps) and below
+//!   `10 alpha lambda_max`.
+//!
+//! Frames are noise-free (photon noise is not drawn). The example
+//! `cargo run --release -p snwfc --example iteration_divergence` prints these tables.
+
+use super::config::{FieldEstimator, SccConfig};
+use super::physics::{
+    command_synthesis, dm_stroke_nm_surface, entrance, interaction_matrix, science_image_with,
+    setup, solve,
+};
+use crate::error::Result;
+use crate::progress::Progress;
+use faer::{Accum, Mat, MatRef, Par, Side};
+use ndarray::Array2;
+use num_complex::Complex64;
+use scc::{contrast, Calibration, InteractionMatrix, TrueField};
+use serde::Serialize;
+
+/// One iteration's terms (module docs).
+#[derive(Debug, Clone, Serialize)]
+pub struct IterationDiagnosis {
+    /// The iteration, from 1.
+    pub iteration: usize,
+    /// Scored contrast before the iteration's command.
+    pub contrast_before: f64,
+    /// Relative error of `I-` against `A_S conj(A_R)` at the dark-hole pixels (0 for the
+    /// perfect estimator).
+    pub estimate_error: f64,
+    /// `|y + R c|^2 / |y|^2`: what the least squares expects to leave of the measurement.
+    pub predicted_residual: f64,
+    /// `|y'|^2 / |y|^2`: what it leaves.
+    pub actual_residual: f64,
+    /// `|dy - dy_lin| / |dy|`: the step's nonlinearity.
+    pub nonlinearity: f64,
+    /// `|dy_lin - R c| / |dy|`: the error of the interaction matrix's linearisation point.
+    pub linearisation_point_error: f64,
+    /// `|c|`, units of the reference amplitude.
+    pub coefficient_norm: f64,
+    /// Share of `|c|^2` on eigenvectors of `R^T R` with eigenvalue below `alpha lambda_max`.
+    pub damped_share: f64,
+    /// Share of `|c|^2` on eigenvectors with eigenvalue below `10 alpha lambda_max`.
+    pub weak_share: f64,
+    /// rms surface of the increment over the pupil, nm.
+    pub increment_rms_nm: f64,
+    /// rms surface of the whole DM command after the iteration, nm.
+    pub dm_rms_nm: f64,
+    /// Scored contrast after the iteration's command.
+    pub contrast_after: f64,
+    /// Contrast of the sub-Nyquist region after the iteration's command.
+    pub sub_nyquist_after: f64,
+}
+
+/// The eigenvalues (ascending) and eigenvectors of `R^T R`.
+fn gram_eigen(im: &InteractionMatrix) -> Result<(Vec<f64>, Mat<f64>)> {
+    let (rows, cols) = (im.measurements(), im.modes());
+    let r = MatRef::from_column_major_slice(im.data(), rows, cols);
+    let mut g = Mat::<f64>::zeros(cols, cols);
+    faer::linalg::matmul::matmul(&mut g, Accum::Replace, r.transpose(), r, 1.0, Par::rayon(0));
+    let evd = g
+        .self_adjoint_eigen(Side::Lower)
+        .map_err(|e| scc::Error::Geometry {
+            context: "iteration diagnosis",
+            reason: format!("eigendecomposition of R^T R: {e:?}"),
+        })?;
+    let lambda = evd.S().column_vector().iter().copied().collect();
+    Ok((lambda, evd.U().to_owned()))
+}
+
+/// Shares of `|c|^2` on the eigenvectors below `alpha lambda_max` and `10 alpha lambda_max`.
+fn damped_shares(lambda: &[f64], u: &Mat<f64>, c: &[f64], alpha: f64) -> (f64, f64) {
+    let lmax = lambda.iter().copied().fold(0.0, f64::max);
+    let (mut below, mut weak, mut total) = (0.0, 0.0, 0.0);
+    for (k, &l) in lambda.iter().enumerate() {
+        let p: f64 = (0..c.len()).map(|i| u[(i, k)] * c[i]).sum();
+        let p2 = p * p;
+        total += p2;
+        if l < alpha * lmax {
+            below += p2;
+        }
+        if l < 10.0 * alpha * lmax {
+            weak += p2;
+        }
+    }
+    let t = total.max(f64::MIN_POSITIVE);
+    (below / t, weak / t)
+}
+
+fn norm2(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum()
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Runs `c`'s loop (`control.iterations`, `control.recalibrate`, `control.gain`,
+/// `field_estimator`) noise-free and returns each iteration's terms (module docs).
+pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationDiagnosis>> {
+    let s = setup(c)?;
+    let ex = s.model.extractor(&s.control)?;
+    let ab = &s.aberrations;
+    let plate = c.phase_plate.enabled;
+    let est = c.estimator();
+    let truth = TrueField::new(&s.model, ex.pixels())?;
+    let mut truth_scratch = truth.make_scratch(&s.model);
+    let mut estimate_scratch = truth.make_scratch(&s.model);
+    let mut measure_scratch = ex.make_measure_scratch();
+    let mut images = s.model.make_image_scratch();
+    let n = s.model.image_size();
+    let mut frame = Array2::zeros((n, n));
+    let npix = ex.pixels().len();
+    let mut measure = |e: &Array2<Complex64>| -> Result<Vec<f64>> {
+        let mut y = vec![0.0; 2 * npix];
+        match c.field_estimator {
+            FieldEstimator::Scc => {
+                s.model
+                    .image_with_scratch(e, true, &mut images, &mut frame)?;
+                ex.measure(&frame, &mut measure_scratch, &mut y)?;
+            }
+            FieldEstimator::Perfect => truth.measure(&s.model, e, &mut truth_scratch, &mut y)?,
+        }
+        Ok(y)
+    };
+    let mut science_images = s.model.make_image_scratch();
+    let mut contrasts = |e: &Array2<Complex64>| -> Result<(f64, f64)> {
+        let image = science_image_with(&s, e, &mut science_images)?;
+        Ok((
+            contrast(&image, &s.score, 1.0, est),
+            contrast(&image, &s.sub_nyquist, 1.0, est),
+        ))
+    };
+    let synthesis = command_synthesis(c, &s)?;
+    let mut synthesis_scratch = synthesis.make_scratch();
+    let mut delta = Array2::zeros(s.pupil.dim());
+    let mut dm = Array2::<f64>::zeros(s.pupil.dim());
+    let (known_amp, known_phase) = (&ab.static_amplitude, &ab.static_phase);
+    let amplitude_rad = c.phase_rad(c.control.reference_amplitude_nm);
+    let mut calibrated = None;
+    let mut out = Vec::with_capacity(c.control.iterations);
+    for it in 1..=c.control.iterations {
+        if it == 1 || c.control.recalibrate {
+            let e0 = entrance(&s, known_amp, known_phase, plate, &dm)?;
+            let (im, _) = interaction_matrix(c, &s, &ex, &e0, progress)?;
+            let solution = solve(c, &s, &ex, &e0, &im)?;
+            let eigen = gram_eigen(&im)?;
+            let ctrl = Calibration {
+                modes: s.modes.clone(),
+                amplitude_rad,
+                solution,
+            };
+            calibrated = Some((im, ctrl, eigen));
+        }
+        let Some((im, ctrl, (lambda, u))) = &calibrated else {
+            unreachable!("calibrated at the first iteration");
+        };
+        let e = entrance(&s, &ab.amplitude, &ab.phase, plate, &dm)?;
+        let (contrast_before, _) = contrasts(&e)?;
+        let y = measure(&e)?;
+        let estimate_error = match c.field_estimator {
+            FieldEstimator::Perfect => 0.0,
+            FieldEstimator::Scc => {
+                let mut a_s = vec![0.0; 2 * npix];
+                truth.measure(&s.model, &e, &mut estimate_scratch, &mut a_s)?;
+                let a_r = s.model.reference_field(&e, ex.pixels())?;
+                let (mut signal, mut error) = (0.0, 0.0);
+                for (i, r) in a_r.iter().enumerate() {
+                    let cross = Complex64::new(a_s[i], a_s[npix + i]) * r.conj();
+                    signal += cross.norm_sqr();
+                    error += (Complex64::new(y[i], y[npix + i]) - cross).norm_sqr();
+                }
+                error / signal.max(f64::MIN_POSITIVE)
+            }
+        };
+        let coefficients = ctrl.coefficients(&y, c.control.gain)?;
+        synthesis.phase_into(&coefficients, &mut synthesis_scratch, &mut delta)?;
+        let predicted_change = im.apply(&coefficients).map_err(scc::Error::from)?;
+        let first_order = |sign: f64| {
+            ndarray::Zip::from(&e)
+                .and(&delta)
+                .map_collect(|e, d| e * Complex64::new(1.0, sign * d))
+        };
+        let y_plus = measure(&first_order(1.0))?;
+        let y_minus = measure(&first_order(-1.0))?;
+        let dy_lin: Vec<f64> = y_plus
+            .iter()
+            .zip(&y_minus)
+            .map(|(p, m)| 0.5 * (p - m))
+            .collect();
+        dm += &delta;
+        let e_next = entrance(&s, &ab.amplitude, &ab.phase, plate, &dm)?;
+        let y_next = measure(&e_next)?;
+        let dy: Vec<f64> = y_next.iter().zip(&y).map(|(a, b)| a - b).collect();
+        let dy_norm = norm2(&dy).sqrt().max(f64::MIN_POSITIVE);
+        let predicted: Vec<f64> = y
+            .iter()
+            .zip(&predicted_change)
+            .map(|(a, b)| a + b)
+            .collect();
+        let (damped_share, weak_share) =
+            damped_shares(lambda, u, &coefficients, c.control.regularisation_parameter);
+        let (contrast_after, sub_nyquist_after) = contrasts(&e_next)?;
+        out.push(IterationDiagnosis {
+            iteration: it,
+            contrast_before,
+            estimate_error,
+            predicted_residual: norm2(&predicted) / norm2(&y),
+            actual_residual: norm2(&y_next) / norm2(&y),
+            nonlinearity: distance(&dy, &dy_lin) / dy_norm,
+            linearisation_point_error: distance(&dy_lin, &predicted_change) / dy_norm,
+            coefficient_norm: norm2(&coefficients).sqrt(),
+            damped_share,
+            weak_share,
+            increment_rms_nm: dm_stroke_nm_surface(c, &s, &delta).0,
+            dm_rms_nm: dm_stroke_nm_surface(c, &s, &dm).0,
+            contrast_after,
+            sub_nyquist_after,
+        });
+    }
+    Ok(out)
+}
