@@ -63,6 +63,8 @@ pub struct LinearResponse<'a> {
     y0: Vec<Complex64>,
     /// Per mask pixel: flat index of `Q(j)` and of `Q(-j)` in the correlation, and the factor.
     gather: Vec<(Option<usize>, Option<usize>, Complex64)>,
+    /// Drop the reference's change (`E0_pupil conj dE_hole`), [`Self::with_frozen_reference`].
+    frozen_reference: bool,
 }
 
 /// Per-thread buffers of [`LinearResponse`].
@@ -130,7 +132,18 @@ impl<'a> LinearResponse<'a> {
             x0,
             y0,
             gather,
+            frozen_reference: false,
         })
+    }
+
+    /// This response without the reference's change: `Q(j) = sum dE_pupil[n - j]
+    /// conj E0_hole[n]` only, the `I-` response of a DM mode with the reference field held at
+    /// `E0`'s. The interaction matrix of a controller that does not steer the reference: with
+    /// the full response the least squares can cancel `I- = A_S conj(A_R)` by dimming `A_R`
+    /// (README, error budget: why the recalibrated iterations diverge).
+    pub fn with_frozen_reference(mut self) -> Self {
+        self.frozen_reference = true;
+        self
     }
 
     /// Buffers for [`LinearResponse::response`].
@@ -163,9 +176,15 @@ impl<'a> LinearResponse<'a> {
         place(&s.lyot.pupil, &mut s.x, f);
         place(&s.lyot.hole, &mut s.y, f);
         self.fft.forward(&mut s.x, p, &mut s.fft);
-        self.fft.forward(&mut s.y, hs, &mut s.fft);
-        for (((x, y), x0), y0) in s.x.iter_mut().zip(&s.y).zip(&self.x0).zip(&self.y0) {
-            *x = *x * y0.conj() + x0 * y.conj();
+        if self.frozen_reference {
+            for (x, y0) in s.x.iter_mut().zip(&self.y0) {
+                *x *= y0.conj();
+            }
+        } else {
+            self.fft.forward(&mut s.y, hs, &mut s.fft);
+            for (((x, y), x0), y0) in s.x.iter_mut().zip(&s.y).zip(&self.x0).zip(&self.y0) {
+                *x = *x * y0.conj() + x0 * y.conj();
+            }
         }
         self.fft.inverse(&mut s.x, f, &mut s.fft);
         for (o, (i1, i2, factor)) in s.spectrum.iter_mut().zip(&self.gather) {

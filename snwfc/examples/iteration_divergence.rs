@@ -9,19 +9,21 @@
 //! `cargo run --release -p snwfc --example iteration_divergence -- [SEEDS] [VARIANT...]`:
 //! `SEEDS` like `1` or `1,2` (default 1); a `VARIANT` is `key=value[;key=value]` of
 //! `estimator` (`scc`, `perfect`), `recalibrate` (`true`, `false`), `gain`, `alpha` (the
-//! Tikhonov parameter), `iterations`, `calibration` (`static`, `full`, `unaberrated`); the
+//! Tikhonov parameter), `weighting` (`none`, `reference`), `reference` (`full`, `frozen`: the
+//! SCC's interaction matrix without the reference's change), `iterations`, `calibration` (`static`, `full`, `unaberrated`); the
 //! default variants are the SCC and the perfect estimator recalibrated and the SCC not
 //! recalibrated. Each recalibrated iteration is one calibration (about 10-20 s on 2 cores).
 
 use snwfc::super_nyquist::iteration_diagnosis::diagnose;
-use snwfc::super_nyquist::{CalibrationModel, FieldEstimator, NoProgress, SccConfig};
+use snwfc::super_nyquist::{CalibrationModel, FieldEstimator, NoProgress, SccConfig, Weighting};
 
-fn variant(spec: &str, seed: u64) -> Result<SccConfig, String> {
+fn variant(spec: &str, seed: u64) -> Result<(SccConfig, bool), String> {
     let mut c = SccConfig::default();
     c.cache.enabled = false;
     c.aberrations.seed = seed;
     c.control.iterations = 3;
     c.control.recalibrate = true;
+    let mut frozen = false;
     for kv in spec.split(';').filter(|s| !s.is_empty()) {
         let (k, v) = kv.split_once('=').ok_or(format!("{kv}: not key=value"))?;
         let bad = |_| format!("{k}={v}: bad value");
@@ -31,6 +33,20 @@ fn variant(spec: &str, seed: u64) -> Result<SccConfig, String> {
                     "scc" => FieldEstimator::Scc,
                     "perfect" => FieldEstimator::Perfect,
                     _ => return Err(format!("estimator={v}: scc or perfect")),
+                }
+            }
+            "reference" => {
+                frozen = match v {
+                    "full" => false,
+                    "frozen" => true,
+                    _ => return Err(format!("reference={v}: full or frozen")),
+                }
+            }
+            "weighting" => {
+                c.control.weighting = match v {
+                    "none" => Weighting::None,
+                    "reference" => Weighting::Reference,
+                    _ => return Err(format!("weighting={v}: none or reference")),
                 }
             }
             "recalibrate" => c.control.recalibrate = v.parse().map_err(|_| bad(()))?,
@@ -49,7 +65,7 @@ fn variant(spec: &str, seed: u64) -> Result<SccConfig, String> {
         }
     }
     c.validate().map_err(|e| e.to_string())?;
-    Ok(c)
+    Ok((c, frozen))
 }
 
 fn main() {
@@ -74,7 +90,7 @@ fn main() {
     }
     for seed in &seeds {
         for v in &variants {
-            let c = match variant(v, *seed) {
+            let (c, frozen) = match variant(v, *seed) {
                 Ok(c) => c,
                 Err(e) => {
                     eprintln!("{e}");
@@ -82,7 +98,7 @@ fn main() {
                 }
             };
             let t = std::time::Instant::now();
-            let d = match diagnose(&c, &NoProgress) {
+            let d = match diagnose(&c, frozen, &NoProgress) {
                 Ok(d) => d,
                 Err(e) => {
                     eprintln!("{e}");
@@ -97,13 +113,13 @@ fn main() {
             );
             println!(
                 "| it | contrast before -> after | sub-Nyquist after | I- error | \
-                 predicted / actual residual | nonlinearity | linearisation point | \
+                 predicted / actual residual | field residual | reference change | nonlinearity | linearisation point | \
                  abs(c) | damped / weak share | increment / DM rms (nm surface) |"
             );
-            println!("|---|---|---|---|---|---|---|---|---|---|");
+            println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
             for i in &d {
                 println!(
-                    "| {} | {:.2e} -> {:.2e} | {:.2e} | {:.4} | {:.3} / {:.3} | {:.3} | {:.3} | \
+                    "| {} | {:.2e} -> {:.2e} | {:.2e} | {:.4} | {:.3} / {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | \
                      {:.1} | {:.3} / {:.3} | {:.1} / {:.1} |",
                     i.iteration,
                     i.contrast_before,
@@ -112,6 +128,8 @@ fn main() {
                     i.estimate_error,
                     i.predicted_residual,
                     i.actual_residual,
+                    i.field_residual,
+                    i.reference_change,
                     i.nonlinearity,
                     i.linearisation_point_error,
                     i.coefficient_norm,

@@ -26,7 +26,7 @@
 
 use super::config::{FieldEstimator, SccConfig};
 use super::physics::{
-    command_synthesis, dm_stroke_nm_surface, entrance, interaction_matrix, science_image_with,
+    command_synthesis, dm_stroke_nm_surface, entrance, interaction_matrix_with, science_image_with,
     setup, solve,
 };
 use crate::error::Result;
@@ -51,6 +51,13 @@ pub struct IterationDiagnosis {
     pub predicted_residual: f64,
     /// `|y'|^2 / |y|^2`: what it leaves.
     pub actual_residual: f64,
+    /// `sum |A_S'|^2 / sum |A_S|^2` at the dark-hole pixels: what the step leaves of the true
+    /// science field, unweighted (the quantity the contrast follows; `actual_residual` is it
+    /// weighted by `|A_R|^2`, for the SCC).
+    pub field_residual: f64,
+    /// `sum |A_R'|^2 / sum |A_R|^2` at the dark-hole pixels: how much the step changes the
+    /// reference's power.
+    pub reference_change: f64,
     /// `|dy - dy_lin| / |dy|`: the step's nonlinearity.
     pub nonlinearity: f64,
     /// `|dy_lin - R c| / |dy|`: the error of the interaction matrix's linearisation point.
@@ -118,9 +125,37 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
         .sqrt()
 }
 
+/// `(y(E (1 + i d)) - y(E (1 - i d))) / 2`: the first-order change of the measurement `y` of
+/// `E exp(i d)` in the DM phase `d`, exact for a sensor at most quadratic in the field (the
+/// SCC's `I-`, the true field); `y(E exp(i d)) - y(E)` minus it is second order in `d`.
+fn first_order_change(
+    measure: &mut dyn FnMut(&Array2<Complex64>) -> Result<Vec<f64>>,
+    e: &Array2<Complex64>,
+    delta: &Array2<f64>,
+) -> Result<Vec<f64>> {
+    let first_order = |sign: f64| {
+        ndarray::Zip::from(e)
+            .and(delta)
+            .map_collect(|e, d| e * Complex64::new(1.0, sign * d))
+    };
+    let plus = measure(&first_order(1.0))?;
+    let minus = measure(&first_order(-1.0))?;
+    Ok(plus
+        .iter()
+        .zip(&minus)
+        .map(|(p, m)| 0.5 * (p - m))
+        .collect())
+}
+
 /// Runs `c`'s loop (`control.iterations`, `control.recalibrate`, `control.gain`,
-/// `field_estimator`) noise-free and returns each iteration's terms (module docs).
-pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationDiagnosis>> {
+/// `field_estimator`) noise-free and returns each iteration's terms (module docs); with
+/// `frozen_reference`, the SCC's interaction matrices leave out the reference's change
+/// ([`scc::LinearResponse::with_frozen_reference`]).
+pub fn diagnose(
+    c: &SccConfig,
+    frozen_reference: bool,
+    progress: &dyn Progress,
+) -> Result<Vec<IterationDiagnosis>> {
     let s = setup(c)?;
     let ex = s.model.extractor(&s.control)?;
     let ab = &s.aberrations;
@@ -165,7 +200,7 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
     for it in 1..=c.control.iterations {
         if it == 1 || c.control.recalibrate {
             let e0 = entrance(&s, known_amp, known_phase, plate, &dm)?;
-            let (im, _) = interaction_matrix(c, &s, &ex, &e0, progress)?;
+            let (im, _) = interaction_matrix_with(c, &s, &ex, &e0, frozen_reference, progress)?;
             let solution = solve(c, &s, &ex, &e0, &im)?;
             let eigen = gram_eigen(&im)?;
             let ctrl = Calibration {
@@ -181,12 +216,12 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
         let e = entrance(&s, &ab.amplitude, &ab.phase, plate, &dm)?;
         let (contrast_before, _) = contrasts(&e)?;
         let y = measure(&e)?;
+        let mut a_s = vec![0.0; 2 * npix];
+        truth.measure(&s.model, &e, &mut estimate_scratch, &mut a_s)?;
+        let a_r = s.model.reference_field(&e, ex.pixels())?;
         let estimate_error = match c.field_estimator {
             FieldEstimator::Perfect => 0.0,
             FieldEstimator::Scc => {
-                let mut a_s = vec![0.0; 2 * npix];
-                truth.measure(&s.model, &e, &mut estimate_scratch, &mut a_s)?;
-                let a_r = s.model.reference_field(&e, ex.pixels())?;
                 let (mut signal, mut error) = (0.0, 0.0);
                 for (i, r) in a_r.iter().enumerate() {
                     let cross = Complex64::new(a_s[i], a_s[npix + i]) * r.conj();
@@ -199,21 +234,14 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
         let coefficients = ctrl.coefficients(&y, c.control.gain)?;
         synthesis.phase_into(&coefficients, &mut synthesis_scratch, &mut delta)?;
         let predicted_change = im.apply(&coefficients).map_err(scc::Error::from)?;
-        let first_order = |sign: f64| {
-            ndarray::Zip::from(&e)
-                .and(&delta)
-                .map_collect(|e, d| e * Complex64::new(1.0, sign * d))
-        };
-        let y_plus = measure(&first_order(1.0))?;
-        let y_minus = measure(&first_order(-1.0))?;
-        let dy_lin: Vec<f64> = y_plus
-            .iter()
-            .zip(&y_minus)
-            .map(|(p, m)| 0.5 * (p - m))
-            .collect();
+        let dy_lin = first_order_change(&mut measure, &e, &delta)?;
         dm += &delta;
         let e_next = entrance(&s, &ab.amplitude, &ab.phase, plate, &dm)?;
         let y_next = measure(&e_next)?;
+        let mut a_s_next = vec![0.0; 2 * npix];
+        truth.measure(&s.model, &e_next, &mut estimate_scratch, &mut a_s_next)?;
+        let a_r_next = s.model.reference_field(&e_next, ex.pixels())?;
+        let power = |a: &[Complex64]| a.iter().map(|z| z.norm_sqr()).sum::<f64>();
         let dy: Vec<f64> = y_next.iter().zip(&y).map(|(a, b)| a - b).collect();
         let dy_norm = norm2(&dy).sqrt().max(f64::MIN_POSITIVE);
         let predicted: Vec<f64> = y
@@ -230,6 +258,8 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
             estimate_error,
             predicted_residual: norm2(&predicted) / norm2(&y),
             actual_residual: norm2(&y_next) / norm2(&y),
+            field_residual: norm2(&a_s_next) / norm2(&a_s),
+            reference_change: power(&a_r_next) / power(&a_r),
             nonlinearity: distance(&dy, &dy_lin) / dy_norm,
             linearisation_point_error: distance(&dy_lin, &predicted_change) / dy_norm,
             coefficient_norm: norm2(&coefficients).sqrt(),
@@ -242,4 +272,72 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
         });
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Physics check: the step's nonlinearity `y(E exp(i d)) - y(E) - dy_lin` of the SCC's
+    /// `I-` is second order in the DM phase `d` (`exp(i d) - 1 - i d = -d^2/2 + O(d^3)`, and
+    /// `I-`'s own quadratic term), so halving the step quarters it, while `dy_lin` halves.
+    #[test]
+    fn the_nonlinearity_of_a_step_is_second_order() {
+        let mut c = SccConfig::small();
+        c.cache.enabled = false;
+        let s = setup(&c).unwrap();
+        let ex = s.model.extractor(&s.control).unwrap();
+        let ab = &s.aberrations;
+        let zero = Array2::zeros(s.pupil.dim());
+        let e = entrance(&s, &ab.amplitude, &ab.phase, c.phase_plate.enabled, &zero).unwrap();
+        let mut images = s.model.make_image_scratch();
+        let n = s.model.image_size();
+        let mut frame = Array2::zeros((n, n));
+        let mut scratch = ex.make_measure_scratch();
+        let mut measure = |e: &Array2<Complex64>| -> Result<Vec<f64>> {
+            let mut y = vec![0.0; 2 * ex.pixels().len()];
+            s.model
+                .image_with_scratch(e, true, &mut images, &mut frame)?;
+            ex.measure(&frame, &mut scratch, &mut y)?;
+            Ok(y)
+        };
+        let y = measure(&e).unwrap();
+        // A DM phase of a few modes, 0.2 rad peak at the larger step.
+        let grid = *s.model.grid();
+        let mut phi = Array2::<f64>::zeros(s.pupil.dim());
+        for (k, m) in s.modes.modes().iter().step_by(7).take(5).enumerate() {
+            phi.scaled_add(if k % 2 == 0 { 1.0 } else { -1.0 }, &m.phase_map(&grid));
+        }
+        let peak = phi.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let remainder =
+            |h: f64, measure: &mut dyn FnMut(&Array2<Complex64>) -> Result<Vec<f64>>| {
+                let d = phi.mapv(|v| v * h / peak);
+                let lin = first_order_change(measure, &e, &d).unwrap();
+                let stepped = ndarray::Zip::from(&e)
+                    .and(&d)
+                    .map_collect(|e, d| e * Complex64::from_polar(1.0, *d));
+                let dy: Vec<f64> = measure(&stepped)
+                    .unwrap()
+                    .iter()
+                    .zip(&y)
+                    .map(|(a, b)| a - b)
+                    .collect();
+                (distance(&dy, &lin), norm2(&lin).sqrt())
+            };
+        let (r1, l1) = remainder(0.2, &mut measure);
+        let (r2, l2) = remainder(0.1, &mut measure);
+        let (r4, _) = remainder(0.05, &mut measure);
+        assert!(
+            (l1 / l2 - 2.0).abs() < 1e-9,
+            "first-order part: {l1} / {l2}"
+        );
+        // Third-order terms shift the ratio by O(h): within 10% at these steps.
+        for (a, b) in [(r1, r2), (r2, r4)] {
+            assert!((a / b - 4.0).abs() < 0.4, "{a} / {b} = {}", a / b);
+        }
+        assert!(
+            r2 < 0.2 * l2,
+            "the remainder is small at 0.1 rad: {r2} vs {l2}"
+        );
+    }
 }

@@ -416,6 +416,19 @@ pub(crate) fn interaction_matrix(
     e0: &Array2<Complex64>,
     progress: &dyn Progress,
 ) -> Result<(InteractionMatrix, f64)> {
+    interaction_matrix_with(c, s, ex, e0, false, progress)
+}
+
+/// [`interaction_matrix`], with `frozen_reference` the SCC's without the reference's change
+/// ([`LinearResponse::with_frozen_reference`]; no effect on the perfect estimator).
+pub(crate) fn interaction_matrix_with(
+    c: &SccConfig,
+    s: &Setup,
+    ex: &Extractor,
+    e0: &Array2<Complex64>,
+    frozen_reference: bool,
+    progress: &dyn Progress,
+) -> Result<(InteractionMatrix, f64)> {
     progress.start("calibration", s.modes.len() as u64);
     let t = Instant::now();
     let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
@@ -427,14 +440,20 @@ pub(crate) fn interaction_matrix(
         CommandSynthesis::Fourier(_) => phi.assign(&s.modes.modes()[m].phase_map(&grid)),
     };
     let n = s.modes.len();
+    let response = || -> Result<LinearResponse<'_>> {
+        let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
+        Ok(if frozen_reference {
+            lr.with_frozen_reference()
+        } else {
+            lr
+        })
+    };
     let im = match (c.field_estimator, &actuator) {
         (FieldEstimator::Scc, CommandSynthesis::Fourier(_)) => {
-            let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
-            lr.interaction_matrix(&s.modes, amplitude, &tick)?
+            response()?.interaction_matrix(&s.modes, amplitude, &tick)?
         }
         (FieldEstimator::Scc, CommandSynthesis::Actuator(_)) => {
-            let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
-            lr.interaction_matrix_of_phases(n, amplitude, &phase_of, &tick)?
+            response()?.interaction_matrix_of_phases(n, amplitude, &phase_of, &tick)?
         }
         (FieldEstimator::Perfect, _) => TrueField::new(&s.model, ex.pixels())?
             .interaction_matrix(&s.model, e0, n, amplitude, &phase_of, &tick)?,
