@@ -16,6 +16,9 @@
 //!   (`exp(i d) != 1 + i d`), and the interaction matrix's prediction `R c`, whose distance to
 //!   `dy_lin` is the error of the **linearisation point** (the calibration's field is not the
 //!   true one: the uncalibrated residual of the aberrations);
+//! - what the step leaves of the true science field at the dark-hole pixels, unweighted,
+//!   `sum |A_S'|^2 / sum |A_S|^2`, and how it changes the reference's power there,
+//!   `sum |A_R'|^2 / sum |A_R|^2` (the SCC's `I-` falls when either does);
 //! - the command: `|c|` (units of the reference amplitude), the increment's and the total DM's
 //!   rms surface (nm), and the share of `|c|^2` on the eigenvectors of `R^T R` whose eigenvalue
 //!   is below `alpha lambda_max` (the modes the Tikhonov parameter damps) and below
