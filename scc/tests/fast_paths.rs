@@ -124,3 +124,48 @@ proptest! {
         prop_assert!(rel(&fast, &slow) < 1e-8, "{}", rel(&fast, &slow));
     }
 }
+
+/// The frozen-reference response (`LinearResponse::with_frozen_reference`) equals half the
+/// difference of the images whose Lyot pupil window is `P0 +- dP` with the hole window held
+/// at `E0`'s `H0` (`dP` the pupil window of `dE`): the brute-force path, through
+/// `SccModel::focal_field` on the windows. And the full response differs from it (the
+/// reference's change is not zero for this field), so the check can tell the two apart.
+#[test]
+fn frozen_reference_response_equals_the_difference_of_images_with_the_hole_held() {
+    let model = lyot_model(
+        32,
+        128,
+        0.95,
+        3.0,
+        ReferenceHole::new(1.5, 0.08, 30.0).unwrap(),
+    );
+    let region = half_dh(&model, 2.0, 10.0, 8.0);
+    let ex = model.extractor(&region).unwrap();
+    let e0 = field(&model, &phase_screen(&model, 0.02, 6.0, 3));
+    let phi = phase_screen(&model, 1.0, 10.0, 10);
+    let de = ndarray::Zip::from(&e0)
+        .and(&phi)
+        .map_collect(|e, p| e * Complex64::new(0.01 * p, 0.3 * p));
+    let lr = LinearResponse::new(&model, &ex, e0.clone()).unwrap();
+    let mut s = lr.make_scratch();
+    let full = lr.response(&de, &mut s).unwrap().to_vec();
+    let frozen = lr.with_frozen_reference();
+    let mut s = frozen.make_scratch();
+    let fast = frozen.response(&de, &mut s).unwrap().to_vec();
+    let mut w0 = model.make_scratch();
+    model.lyot_windows(&e0, true, &mut w0).unwrap();
+    let mut wd = model.make_scratch();
+    model.lyot_windows(&de, true, &mut wd).unwrap();
+    let extract = |sign: f64| {
+        let pupil = &w0.pupil + &wd.pupil.mapv(|z| z * sign);
+        let image = model
+            .focal_field(&pupil, Some(&w0.hole))
+            .mapv(|z| z.norm_sqr());
+        ex.extract_dh(&image).unwrap()
+    };
+    let (ip, im) = (extract(1.0), extract(-1.0));
+    let slow: Vec<Complex64> = ip.iter().zip(&im).map(|(a, b)| 0.5 * (a - b)).collect();
+    // 1e-8 relative, as for the full response: the difference cancels the common part.
+    assert!(rel(&fast, &slow) < 1e-8, "{}", rel(&fast, &slow));
+    assert!(rel(&full, &slow) > 1e-4, "{}", rel(&full, &slow));
+}
