@@ -24,6 +24,11 @@
 //!   is below `alpha lambda_max` (the modes the Tikhonov parameter damps) and below
 //!   `10 alpha lambda_max`.
 //!
+//! What it measured (README, section 3, error budget): recalibrated, the SCC loop cancels `I-`
+//! by dimming the reference (the exact response holds the DM's change of `A_R`), so `I-` falls
+//! while the true field grows; with `frozen_reference`
+//! ([`scc::LinearResponse::with_frozen_reference`]) it converges like the perfect estimator.
+//!
 //! Frames are noise-free (photon noise is not drawn). The example
 //! `cargo run --release -p snwfc --example iteration_divergence` prints these tables.
 
