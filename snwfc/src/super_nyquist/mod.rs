@@ -46,6 +46,7 @@ pub mod budget;
 mod calibration_model;
 mod config;
 mod controller;
+pub mod iteration_diagnosis;
 mod normalisation;
 mod physics;
 mod run;

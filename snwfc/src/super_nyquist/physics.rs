@@ -26,8 +26,8 @@ use optics_core::{
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::{
-    reference_weights, Extractor, HalfDarkHole, ImageScratch, LinearResponse, Method,
-    Reconstructor, ReferenceHole, Region, SccModel, TrueField,
+    reference_weights, Extractor, HalfDarkHole, ImageScratch, InteractionMatrix, LinearResponse,
+    Method, Reconstructor, ReferenceHole, Region, SccModel, TrueField,
 };
 use std::time::Instant;
 
@@ -435,6 +435,31 @@ pub(crate) fn calibrate(
     e0: Array2<Complex64>,
     progress: &dyn Progress,
 ) -> Result<(Reconstructor, f64)> {
+    let (im, rate) = interaction_matrix(c, s, ex, &e0, progress)?;
+    Ok((solve(c, s, ex, &e0, &im)?, rate))
+}
+
+/// The interaction matrix of [`calibrate`] around `e0` and its rate (modes per second).
+pub(crate) fn interaction_matrix(
+    c: &SccConfig,
+    s: &Setup,
+    ex: &Extractor,
+    e0: &Array2<Complex64>,
+    progress: &dyn Progress,
+) -> Result<(InteractionMatrix, f64)> {
+    interaction_matrix_with(c, s, ex, e0, false, progress)
+}
+
+/// [`interaction_matrix`], with `frozen_reference` the SCC's without the reference's change
+/// ([`LinearResponse::with_frozen_reference`]; no effect on the perfect estimator).
+pub(crate) fn interaction_matrix_with(
+    c: &SccConfig,
+    s: &Setup,
+    ex: &Extractor,
+    e0: &Array2<Complex64>,
+    frozen_reference: bool,
+    progress: &dyn Progress,
+) -> Result<(InteractionMatrix, f64)> {
     progress.start("calibration", s.modes.len() as u64);
     let t = Instant::now();
     let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
@@ -446,33 +471,50 @@ pub(crate) fn calibrate(
         CommandSynthesis::Fourier(_) => phi.assign(&s.modes.modes()[m].phase_map(&grid)),
     };
     let n = s.modes.len();
+    let response = || -> Result<LinearResponse<'_>> {
+        let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
+        Ok(if frozen_reference {
+            lr.with_frozen_reference()
+        } else {
+            lr
+        })
+    };
     let im = match (c.field_estimator, &actuator) {
         (FieldEstimator::Scc, CommandSynthesis::Fourier(_)) => {
-            let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
-            lr.interaction_matrix(&s.modes, amplitude, &tick)?
+            response()?.interaction_matrix(&s.modes, amplitude, &tick)?
         }
         (FieldEstimator::Scc, CommandSynthesis::Actuator(_)) => {
-            let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
-            lr.interaction_matrix_of_phases(n, amplitude, &phase_of, &tick)?
+            response()?.interaction_matrix_of_phases(n, amplitude, &phase_of, &tick)?
         }
         (FieldEstimator::Perfect, _) => TrueField::new(&s.model, ex.pixels())?
-            .interaction_matrix(&s.model, &e0, n, amplitude, &phase_of, &tick)?,
+            .interaction_matrix(&s.model, e0, n, amplitude, &phase_of, &tick)?,
     };
     let rate = s.modes.len() as f64 / t.elapsed().as_secs_f64().max(1e-9);
-    let sol = if c.control.weighting == Weighting::Reference {
-        let a_ref = s.model.reference_field(&e0, ex.pixels())?;
+    Ok((im, rate))
+}
+
+/// The regularised least-squares solution of the interaction matrix `im` calibrated around
+/// `e0` (`control.regularisation`, and `control.weighting`'s weights from `e0`'s reference).
+pub(crate) fn solve(
+    c: &SccConfig,
+    s: &Setup,
+    ex: &Extractor,
+    e0: &Array2<Complex64>,
+    im: &InteractionMatrix,
+) -> Result<Reconstructor> {
+    Ok(if c.control.weighting == Weighting::Reference {
+        let a_ref = s.model.reference_field(e0, ex.pixels())?;
         Reconstructor::weighted(
-            &im,
+            im,
             c.regularisation(),
             Method::NormalEquations,
             &reference_weights(&a_ref, 0.05),
         )
         .map_err(scc::Error::from)?
     } else {
-        Reconstructor::new(&im, c.regularisation(), Method::NormalEquations)
+        Reconstructor::new(im, c.regularisation(), Method::NormalEquations)
             .map_err(scc::Error::from)?
-    };
-    Ok((sol, rate))
+    })
 }
 
 /// The DM of the configuration ([`SccConfig::dm`]) for the setup's modes.
