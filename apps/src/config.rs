@@ -203,6 +203,7 @@ pub const PRESETS: &[&str] = &[
     "scc-gpi",
     "scc-small",
     "scc-broadband",
+    "lab-broadband",
 ];
 
 /// The preset `name` ([`PRESETS`]) as TOML text, or `None` for an unknown name.
@@ -221,6 +222,7 @@ pub fn preset(name: &str) -> Option<Result<String>> {
         "dark-ring" => text(NullConfig::dark_ring()),
         "psf" | "psf-clear" => text(PsfConfig::clear()),
         "lab" => text(LabConfig::paper()),
+        "lab-broadband" => text(LabConfig::broadband()),
         "slopes" | "slopes-lab" => text(SlopesConfig::lab()),
         "slopes-2.5cpa" => text(SlopesConfig::single_wave()),
         "coronagraph" | "gpi-aplc" => text(CoronagraphConfig::gpi_paper()),

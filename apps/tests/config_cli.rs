@@ -162,6 +162,7 @@ fn config_print_round_trips_to_every_shipped_config() {
     round_trip::<NullConfig>(&["dark-ring"], "dark-ring.toml");
     round_trip::<PsfConfig>(&["psf", "psf-clear"], "psf-clear.toml");
     round_trip::<LabConfig>(&["lab"], "lab.toml");
+    round_trip::<LabConfig>(&["lab-broadband"], "lab-broadband.toml");
     round_trip::<SlopesConfig>(&["slopes", "slopes-lab"], "slopes-lab.toml");
     round_trip::<SlopesConfig>(&["slopes-2.5cpa"], "slopes-2.5cpa.toml");
     round_trip::<CoronagraphConfig>(&["coronagraph", "gpi-aplc"], "gpi-aplc.toml");
@@ -180,7 +181,7 @@ fn config_print_round_trips_to_every_shipped_config() {
     for f in &files {
         print(f.trim_end_matches(".toml"));
     }
-    assert_eq!(files.len(), 12, "{files:?}");
+    assert_eq!(files.len(), 13, "{files:?}");
     // An unknown experiment is bad input.
     let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
         .args(["config", "print", "vortex"])

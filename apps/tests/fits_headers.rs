@@ -356,6 +356,21 @@ fn a_bandpass_psf_cube_passes_the_astropy_oracle() {
     oracle(&out);
 }
 
+/// The lab's wavelength cubes (`before_cube.fits`, `after_cube.fits`) of a `[bandpass]` run
+/// pass the astropy oracle as the psf's do.
+#[test]
+fn a_bandpass_lab_cube_passes_the_astropy_oracle() {
+    let (_dir, out) = common::run_ok(
+        "lab",
+        concat!(
+            common::table1_spot_and_speckle!(),
+            "[camera]\npupil_pixels = 64\n[bandpass]\nfractional_width = 0.1\nsamples = 3\n"
+        ),
+    );
+    assert!(out.join("after_cube.fits").is_file());
+    oracle(&out);
+}
+
 #[test]
 fn null_and_lab_fits_have_focal_plane_headers() {
     let (_a, out) = common::run_ok(

@@ -158,3 +158,111 @@ fn unknown_fields_and_bad_toml_are_one_line_errors() {
     );
     assert_rejected("slopes", "waves = 3", "line 1");
 }
+
+/// The small lab in a 10% band of three wavelengths.
+fn small_lab_in_band() -> String {
+    format!("{SMALL_LAB}[bandpass]\nfractional_width = 0.1\nsamples = 3\n")
+}
+
+/// A three-wavelength band writes the cubes: three planes on a `WAVE` axis at the band's
+/// midpoints, with their weights; and (consistency of the files, not physics: the physics
+/// check against a naive DFT per wavelength is in `snwfc::lab::broadband`) the noiseless
+/// broadband image is `sum_k WGHTk plane_k` to rounding.
+#[test]
+fn a_band_writes_the_wavelength_cubes_and_their_weighted_sum() {
+    use common::{card_float, read_fits_cards};
+    use fitsio_pure::value::Value;
+    let (_dir, out) = run_ok("lab", &small_lab_in_band());
+    assert_files(
+        &out,
+        "summary.json before.fits after.fits before_noiseless.fits after_noiseless.fits \
+         before_cube.fits after_cube.fits before_cube.npy after_cube.npy phase_scan.csv \
+         noiseless_curves.csv",
+    );
+    let s = summary(&out);
+    assert_eq!(s["wavelengths_m"].as_array().unwrap().len(), 3);
+    assert_eq!(s["propagated_wavelengths_m"].as_array().unwrap().len(), 3);
+    for stem in ["before", "after"] {
+        let (cards, cube) = read_fits_cards(&out.join(format!("{stem}_cube.fits")));
+        assert_eq!(card_float(&cards["NAXIS3"]), 3.0);
+        assert_eq!(cards["CTYPE3"], Value::String("WAVE".into()));
+        // Midpoints of 3 sub-bands of 655 nm +- 5%, 655 nm x 0.1 / 3 apart.
+        assert!((card_float(&cards["CRVAL3"]) - 655e-9 * (1.0 - 0.1 / 3.0)).abs() < 1e-18);
+        assert!((card_float(&cards["CDELT3"]) - 655e-9 * 0.1 / 3.0).abs() < 1e-18);
+        let w: Vec<f64> = (1..=3)
+            .map(|k| card_float(&cards[&format!("WGHT{k:03}")]))
+            .collect();
+        assert!(w.iter().all(|x| (x - 1.0 / 3.0).abs() < 1e-15), "{w:?}");
+        let (_, image) = read_fits_cards(&out.join(format!("{stem}_noiseless.fits")));
+        let plane = image.len();
+        assert_eq!(cube.len(), 3 * plane);
+        let peak = image.iter().cloned().fold(0.0, f64::max);
+        for (i, b) in image.iter().enumerate() {
+            let sum = (0..3).map(|k| w[k] * cube[k * plane + i]).sum::<f64>();
+            assert!(
+                (b - sum).abs() <= 1e-14 * peak,
+                "{stem} {i}: {b:e} vs {sum:e}"
+            );
+        }
+    }
+}
+
+/// Physics check (the limit of a zero-width band): a one-wavelength `[bandpass]` (the centre,
+/// weight 1) is the monochromatic run: the same scan, the same final contrasts and the same
+/// images bit for bit, and no cube (one plane).
+#[test]
+fn a_one_wavelength_band_is_the_monochromatic_run() {
+    let (_m, mono) = run_ok("lab", SMALL_LAB);
+    let (_b, one) = run_ok("lab", &format!("{SMALL_LAB}[bandpass]\nsamples = 1\n"));
+    assert!(!one.join("after_cube.fits").exists());
+    let read = |dir: &std::path::Path, f: &str| std::fs::read(dir.join(f)).unwrap();
+    for f in ["phase_scan.csv", "noiseless_curves.csv"] {
+        assert!(read(&mono, f) == read(&one, f), "{f} differs");
+    }
+    let (sm, so) = (summary(&mono), summary(&one));
+    for key in [
+        "final_contrast",
+        "noise_floor_contrast",
+        "anti_speckle",
+        "loop",
+    ] {
+        assert_eq!(sm[key], so[key], "summary {key}");
+    }
+    // Bit for bit: the centre is an integer padding, so its plan is the monochromatic FFT.
+    for f in ["before", "after", "before_noiseless", "after_noiseless"] {
+        let (_, _, a) = read_fits(&mono.join(format!("{f}.fits")));
+        let (_, _, b) = read_fits(&one.join(format!("{f}.fits")));
+        assert!(a == b, "{f}.fits differs");
+    }
+}
+
+/// Bad `[bandpass]` input is one line naming the key, exit code 2.
+#[test]
+fn a_bad_bandpass_is_refused_naming_the_key() {
+    let cfg = small_lab_in_band();
+    assert_rejected(
+        "lab",
+        &cfg.replace("fractional_width = 0.1", "fractional_width = 2.5"),
+        "bandpass.fractional_width",
+    );
+    assert_rejected(
+        "lab",
+        &cfg.replace("samples = 3", "samples = 3\nweights = [1.0, 2.0]"),
+        "bandpass.weights",
+    );
+    assert_rejected(
+        "lab",
+        &cfg.replace("samples = 3", "samples = 0"),
+        "bandpass.samples",
+    );
+    assert_rejected(
+        "lab",
+        &cfg.replace("samples = 3", "samples = 3\nwavelengths_m = [655e-9, -1.0]"),
+        "bandpass.wavelengths_m[1]",
+    );
+    assert_rejected(
+        "lab",
+        &cfg.replace("samples = 3", "samples = 3\nwidth = 0.2"),
+        "width",
+    );
+}

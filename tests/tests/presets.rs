@@ -45,6 +45,7 @@ fn every_shipped_config_is_its_preset_and_validates() {
             "dark-ring.toml" => same(&name, NullConfig::dark_ring(), NullConfig::validate),
             "psf-clear.toml" => same(&name, PsfConfig::clear(), PsfConfig::validate),
             "lab.toml" => same(&name, LabConfig::paper(), LabConfig::validate),
+            "lab-broadband.toml" => same(&name, LabConfig::broadband(), LabConfig::validate),
             "slopes-lab.toml" => same(&name, SlopesConfig::lab(), SlopesConfig::setup),
             "slopes-2.5cpa.toml" => same(&name, SlopesConfig::single_wave(), SlopesConfig::setup),
             "gpi-aplc.toml" => same(&name, Aplc::gpi_paper(), Aplc::validate),
@@ -56,7 +57,7 @@ fn every_shipped_config_is_its_preset_and_validates() {
             other => panic!("configs/{other} needs its preset here"),
         }
     }
-    assert_eq!(files, 12, "a new configs/*.toml needs its preset here");
+    assert_eq!(files, 13, "a new configs/*.toml needs its preset here");
 }
 
 /// The coronagraph table is one type: the SCC's default optics are the paper's APLC.

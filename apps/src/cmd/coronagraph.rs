@@ -659,23 +659,19 @@ impl Experiment for Coronagraph {
             ..
         } = r;
         if let Some((cube, cube_aberrated, band)) = cubes {
-            let samples: Vec<(f64, f64)> = band.samples().collect();
             for (stem, planes) in [
                 ("image_cube", cube),
                 ("image_aberrated_cube", cube_aberrated),
             ] {
-                let n = image.nrows();
-                let mut data = ndarray::Array3::<f64>::zeros((planes.len(), n, n));
-                for (mut plane, img) in data.outer_iter_mut().zip(&planes) {
-                    plane.assign(img);
-                }
-                let header = image_header
-                    .clone()
-                    .wavelength_axis(band.uniform_axis(), &samples)
-                    .quantity(Quantity::Dimensionless(
+                artefacts.push(Artefact::wavelength_cube(
+                    stem,
+                    &planes,
+                    &band,
+                    image_header.clone(),
+                    Quantity::Dimensionless(
                         "contrast per wavelength over the broadband peak, unweighted",
-                    ));
-                artefacts.push(Artefact::fits(stem, data, header));
+                    ),
+                ));
             }
         }
         artefacts.push(Artefact::complex_npy("image_field", field));

@@ -8,7 +8,12 @@
 //! - `before.png` / `after.png` (linear scale with negative values, like Fig. 4),
 //! - `phase_scan.csv` (the measured scan, Fig. 5b), `noiseless_curves.csv` (Fig. 5a) and
 //!   `phase_scan.png` with both on the same axes; `fudge_scan.csv` when amplitude iterations
-//!   were needed (the phase scan ended above the noise floor).
+//!   were needed (the phase scan ended above the noise floor);
+//! - with a `[bandpass]` of more than one wavelength the images are broadband (the weighted sum
+//!   of the per-wavelength images, one exposure of the summed electrons), and
+//!   `before_cube.fits` / `after_cube.fits` hold the noiseless per-wavelength images, unweighted
+//!   and over the broadband image's axis pixel (`NAXIS3` = wavelengths, `CTYPE3 = 'WAVE'` with
+//!   `CRVAL3` / `CDELT3` for a uniform band), so `sum_k WGHTk plane_k` is `*_noiseless.fits`.
 
 use crate::experiment::{Experiment, Report, RunContext};
 use crate::output::{Artefact, Curve, FocalView, Header, HeaderCard, LinePlot, Quantity, Scale};
@@ -66,6 +71,19 @@ impl Experiment for Lab {
             .map(|(stem, image)| Artefact::fits(stem, image, header.clone()))
             .chain(views)
             .collect();
+        if let Some(cubes) = &result.cubes {
+            for (stem, planes) in [("before_cube", &cubes.before), ("after_cube", &cubes.after)] {
+                artefacts.push(Artefact::wavelength_cube(
+                    stem,
+                    planes,
+                    &cubes.bandpass,
+                    header.clone(),
+                    Quantity::Dimensionless(
+                        "noiseless contrast per wavelength over the broadband axis pixel, unweighted",
+                    ),
+                ));
+            }
+        }
         let rows = result
             .scan
             .iter()

@@ -61,23 +61,12 @@ impl Experiment for Psf {
         ];
         let mut artefacts = artefacts;
         if let Some(cube) = out.cube {
-            // The per-wavelength images, [plane, row, col]: NAXIS3 = wavelengths.
-            let n = config.image_size;
-            let mut data = ndarray::Array3::<f64>::zeros((cube.images.len(), n, n));
-            for (mut plane, img) in data.outer_iter_mut().zip(&cube.images) {
-                plane.assign(img);
-            }
-            let b = &cube.bandpass;
-            let samples: Vec<(f64, f64)> = b.samples().collect();
-            artefacts.push(Artefact::fits(
+            artefacts.push(Artefact::wavelength_cube(
                 "psf_cube",
-                data,
-                header
-                    .clone()
-                    .wavelength_axis(b.uniform_axis(), &samples)
-                    .quantity(Quantity::Dimensionless(
-                        "intensity per wavelength, unweighted: sum = pupil power",
-                    )),
+                &cube.images,
+                &cube.bandpass,
+                header.clone(),
+                Quantity::Dimensionless("intensity per wavelength, unweighted: sum = pupil power"),
             ));
         }
         Ok(Report {

@@ -135,6 +135,32 @@ impl Artefact {
         }
     }
 
+    /// A wavelength cube `stem` (`[plane, row, col]`, `NAXIS3` = wavelengths) of the
+    /// per-wavelength images `planes` of `band` (the band's order): `header`, the band's axis
+    /// ([`Header::wavelength_axis`]: `CTYPE3 = 'WAVE'` with `CRVAL3` / `CDELT3` for a uniform
+    /// band, `WAVEnnn` cards for an explicit list; `WGHTnnn` either way), then `quantity`.
+    pub fn wavelength_cube(
+        stem: &str,
+        planes: &[Array2<f64>],
+        band: &optics_core::Bandpass,
+        header: Header,
+        quantity: Quantity,
+    ) -> Self {
+        let (rows, cols) = planes.first().map_or((0, 0), |p| p.dim());
+        let mut data = ndarray::Array3::<f64>::zeros((planes.len(), rows, cols));
+        for (mut plane, img) in data.outer_iter_mut().zip(planes) {
+            plane.assign(img);
+        }
+        let samples: Vec<(f64, f64)> = band.samples().collect();
+        Self::fits(
+            stem,
+            data,
+            header
+                .wavelength_axis(band.uniform_axis(), &samples)
+                .quantity(quantity),
+        )
+    }
+
     /// A PNG image plot.
     pub fn image(name: &str, data: Array2<f64>, plot: ImagePlot) -> Self {
         Self::image_shared(name, data.into_shared(), plot)

@@ -6,7 +6,9 @@
 use crate::bounded::{Int, Real};
 use crate::bounds::{check, declare_bounds, fudge_range, wave_amplitude};
 use crate::error::{config_error, Error, Result};
-use crate::null::{anti_speckle_geometry, NullConfig, OriginChoice, SineSpec};
+use crate::null::{
+    anti_speckle_geometry, optional_bandpass, BandpassConfig, NullConfig, OriginChoice, SineSpec,
+};
 use crate::scan::{self, CurvePoints, FudgePoints, PhasePoints};
 use dm::{ActuatorDm, ActuatorDmConfig, SineWave, StrokePolicy};
 use serde::{Deserialize, Serialize};
@@ -287,6 +289,12 @@ pub struct LabConfig {
     /// Seed of every noise source (camera: `seed`, sensor: `seed + 1`).
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// Optional band about `wavelength_m` (the table of `psf` and `null`,
+    /// [`crate::null::BandpassConfig`]; absent: the monochromatic bench, byte for byte as
+    /// before): the science camera images every wavelength ([`super::broadband`]); the loop,
+    /// whose slopes are achromatic for the DM's optical path, is unchanged.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bandpass: Option<BandpassConfig>,
 }
 
 impl LabConfig {
@@ -304,6 +312,16 @@ impl LabConfig {
             control: LoopSection::default(),
             scan: LabScanConfig::default(),
             seed: 1,
+            bandpass: None,
+        }
+    }
+
+    /// `configs/lab-broadband.toml`: the paper's lab ([`LabConfig::paper`]) with the science
+    /// camera in a 10% band of 5 wavelengths about 655 nm (issue 16 part 2).
+    pub fn broadband() -> Self {
+        Self {
+            bandpass: Some(BandpassConfig::uniform(0.1, 5)),
+            ..Self::paper()
         }
     }
 
@@ -342,6 +360,7 @@ impl LabConfig {
         FLOOR.check(s.floor_factor)?;
         FUDGE_ITERATIONS.check_int(s.max_fudge_iterations)?;
         fudge_range(s.fudge_min, s.fudge_max)?;
+        optional_bandpass(&self.bandpass, self.wavelength_m.get())?;
         for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
             wave_amplitude(name, &spec.wave(name)?)?;
         }

@@ -43,6 +43,7 @@
 //! Everything in [`crate::null`]'s conventions (origin of eq. 5, `+1` copy at
 //! `cpa (cos a, -sin a)`, y up). The sensor, DM and camera share one pupil of diameter D.
 
+mod broadband;
 mod config;
 pub(crate) mod physics;
 mod run;
@@ -55,6 +56,6 @@ pub use config::{
 pub use physics::{build_loop, noiseless_curves};
 pub use run::{run, run_with_progress};
 pub use summary::{
-    AntiSpeckleSummary, LabContrast, LabResult, LabSummary, LoopSummary, NamedCurve, PerWave,
-    ScanPoint,
+    AntiSpeckleSummary, LabContrast, LabCubes, LabResult, LabSummary, LoopSummary, NamedCurve,
+    PerWave, ScanPoint,
 };

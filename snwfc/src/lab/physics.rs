@@ -3,16 +3,17 @@
 //! (grey pupil, focal points of the scan, full images, detector noise), one DM setting written
 //! through the loop and exposed, and the noiseless curves of Fig. 5a at the camera's sampling.
 
+use super::broadband::BroadbandCamera;
 use super::config::{LabConfig, UsedRule};
 use super::summary::{loop_summary, LabContrast, LoopSummary, NamedCurve};
 use crate::bounded::{Int, Real};
 use crate::error::{config_error, Error, Result};
-use crate::null::{bessel_amplitude, NullConfig, NullSetup};
+use crate::null::{bessel_amplitude, optional_bandpass, BroadbandEngine, NullConfig, NullSetup};
 use dm::{SineFit, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{
-    ensure_finite, AmplitudeMask, Detector, FftPropagator, FocalPoints, Grid, Operator,
+    ensure_finite, AmplitudeMask, Bandpass, Detector, FftPropagator, FocalPoints, Grid, Operator,
     PhaseScreen, System, Wavefront,
 };
 use rand_chacha::ChaCha8Rng;
@@ -43,6 +44,16 @@ pub(crate) struct Camera {
     pub(crate) wavelength: f64,
     pub(crate) pixel_index: (usize, usize),
     pub(crate) disc_count: usize,
+    /// The band's propagators and points, with a `[bandpass]` ([`super::broadband`]).
+    pub(crate) broadband: Option<BroadbandCamera>,
+}
+
+/// A full camera image: calibrated (noisy) and noiseless contrast, and with a `[bandpass]` the
+/// noiseless per-wavelength images over the same (broadband) axis pixel, unweighted.
+pub(crate) struct CameraImage {
+    pub(crate) noisy: Array2<f64>,
+    pub(crate) noiseless: Array2<f64>,
+    pub(crate) per_wavelength: Option<Vec<Array2<f64>>>,
 }
 
 /// A scan exposure: contrasts from the noisy camera and the noiseless truth.
@@ -86,7 +97,12 @@ impl Camera {
             ));
         }
         let dx = grid.pixel_scale();
+        let broadband = match optional_bandpass(&cfg.bandpass, cfg.wavelength_m.get())? {
+            Some(band) => Some(BroadbandCamera::new(&grid, n_image, &pts, band)?),
+            None => None,
+        };
         Ok(Self {
+            broadband,
             points: FocalPoints::new(&grid, &pts)?,
             scale: (du / dx).powi(2),
             detector: Detector::new(
@@ -137,8 +153,36 @@ impl Camera {
     ) -> Result<Exposure> {
         let f = self.points.field_of(field);
         let i: Vec<f64> = f.iter().map(|z| z.norm_sqr() * self.scale).collect();
-        ensure_finite("camera intensities at the scan points", &i)?;
-        let e = self.detector.expose_pixels(&i, self.power, rng);
+        self.expose_intensities(&i, rng)
+    }
+
+    /// A scan exposure of the DM phase `phase` (radians at `wavelength_m`): monochromatic,
+    /// [`Camera::expose_points`] of its field; with a `[bandpass]`, of the broadband intensities
+    /// at the points ([`BroadbandCamera::point_intensities`]).
+    pub(crate) fn expose_phase(
+        &self,
+        phase: &Array2<f64>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Exposure> {
+        match &self.broadband {
+            None => self.expose_points(&self.field(phase)?, rng),
+            Some(b) => self.expose_intensities(&b.point_intensities(self, phase)?, rng),
+        }
+    }
+
+    /// Peak fraction of the flux in the axis pixel for the DM phase `phase` (broadband with a
+    /// `[bandpass]`).
+    pub(crate) fn peak_fraction_of_phase(&self, phase: &Array2<f64>) -> Result<f64> {
+        match &self.broadband {
+            None => Ok(self.peak_fraction(&self.field(phase)?)),
+            Some(b) => Ok(b.point_intensities(self, phase)?[0] / self.power),
+        }
+    }
+
+    /// The noisy and noiseless contrasts of the per-pixel energies `i` at the points.
+    fn expose_intensities(&self, i: &[f64], rng: &mut ChaCha8Rng) -> Result<Exposure> {
+        ensure_finite("camera intensities at the scan points", i)?;
+        let e = self.detector.expose_pixels(i, self.power, rng);
         ensure_finite("camera exposure at the scan points", &e)?;
         let disc_noisy = e[3..].iter().sum::<f64>() / self.disc_count as f64;
         let disc_true = i[3..].iter().sum::<f64>() / self.disc_count as f64;
@@ -165,6 +209,51 @@ impl Camera {
         let fft = FftPropagator::new(&self.grid, self.n_image)?;
         let wf = Wavefront::from_field(field, self.grid, self.wavelength)?;
         let img = fft.intensity(&wf)?;
+        self.calibrate(img, rng)
+    }
+
+    /// A full image of the DM phase `phase`: monochromatic, [`Camera::image`] of its field;
+    /// with a `[bandpass]`, the broadband image exposed once, and the per-wavelength images.
+    pub(crate) fn image_of_phase(
+        &self,
+        phase: &Array2<f64>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<CameraImage> {
+        match &self.broadband {
+            None => {
+                let (noisy, noiseless) = self.image(self.field(phase)?, rng)?;
+                Ok(CameraImage {
+                    noisy,
+                    noiseless,
+                    per_wavelength: None,
+                })
+            }
+            Some(b) => {
+                let cube = b.images(self, phase)?;
+                let c = self.n_image / 2;
+                let peak = cube.image[[c, c]];
+                let per_wavelength = cube
+                    .per_wavelength
+                    .into_iter()
+                    .map(|i| i.mapv(|v| v / peak))
+                    .collect();
+                let (noisy, noiseless) = self.calibrate(cube.image, rng)?;
+                Ok(CameraImage {
+                    noisy,
+                    noiseless,
+                    per_wavelength: Some(per_wavelength),
+                })
+            }
+        }
+    }
+
+    /// The calibrated exposure of the intensity `img` and `img` itself, each over its own axis
+    /// pixel.
+    fn calibrate(
+        &self,
+        img: Array2<f64>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<(Array2<f64>, Array2<f64>)> {
         ensure_finite("science camera intensity", &img)?;
         let e = self.detector.expose(&img, rng);
         let c = self.n_image / 2;
@@ -204,7 +293,7 @@ pub(crate) fn settle_and_expose(
 ) -> Result<Exposure> {
     let t = lp.target_for(set).map_err(wfs_error)?;
     lp.run(&t, iterations).map_err(wfs_error)?;
-    camera.expose_points(&camera.field(&lp.dm_phase(&camera.grid))?, rng)
+    camera.expose_phase(&lp.dm_phase(&camera.grid), rng)
 }
 
 /// Closes the loop on `set` from the flat DM (`iterations` steps): the sines achieved on the
@@ -251,8 +340,18 @@ pub fn build_loop(cfg: &LabConfig) -> Result<ClosedLoop> {
 
 /// Noiseless phase curves of Table 1's Airy-ring and dark-ring cases at the camera's sampling
 /// (pixel figure of merit, at each case's exact-cancellation amplitude), for the Fig. 5a/5b
-/// overlay. Uses [`crate::null::NullSetup`].
+/// overlay. Uses [`crate::null::NullSetup`]; with a `[bandpass]`, the broadband contrast over
+/// the requested band ([`crate::null::BroadbandEngine`]).
 pub fn noiseless_curves(cfg: &LabConfig) -> Result<Vec<NamedCurve>> {
+    let band = optional_bandpass(&cfg.bandpass, cfg.wavelength_m.get())?;
+    noiseless_curves_in(cfg, band.as_ref())
+}
+
+/// [`noiseless_curves`] over `band` (the run passes the camera's propagated band).
+pub(crate) fn noiseless_curves_in(
+    cfg: &LabConfig,
+    band: Option<&Bandpass>,
+) -> Result<Vec<NamedCurve>> {
     let mut out = Vec::new();
     for base in [NullConfig::airy_ring(), NullConfig::dark_ring()] {
         let nc = NullConfig {
@@ -266,12 +365,18 @@ pub fn noiseless_curves(cfg: &LabConfig) -> Result<Vec<NamedCurve>> {
         let setup = NullSetup::new(&nc)?;
         let a0 = bessel_amplitude(setup.spot.amplitude(), setup.speckle.amplitude()).unwrap_or(0.0);
         let n = cfg.scan.curve_points.get();
-        let curve = (0..n)
-            .map(|i| {
-                let phi = -PI + 2.0 * PI * i as f64 / (n - 1) as f64;
-                (phi, setup.engine.contrasts(a0, phi).pixel)
-            })
-            .collect();
+        let phases = (0..n).map(|i| -PI + 2.0 * PI * i as f64 / (n - 1) as f64);
+        let curve = match band {
+            None => phases
+                .map(|phi| (phi, setup.engine.contrasts(a0, phi).pixel))
+                .collect(),
+            Some(b) => {
+                let engine = BroadbandEngine::new(&setup, b.clone(), a0)?;
+                phases
+                    .map(|phi| (phi, engine.contrasts(a0, phi).pixel))
+                    .collect()
+            }
+        };
         out.push((nc.case.clone(), curve));
     }
     Ok(out)

@@ -4,7 +4,7 @@
 //! iterations when the phase scan did not reach it, and the final closing and images.
 
 use super::config::LabConfig;
-use super::physics::{build_loop, close_from_flat, noiseless_curves, settle_and_expose, Camera};
+use super::physics::{build_loop, close_from_flat, noiseless_curves_in, settle_and_expose, Camera};
 use super::summary::{to_nm, AntiSpeckleSummary, LabContrast, LabResult, LabSummary, ScanPoint};
 use crate::error::{config_error, Error, Result};
 use crate::null::{anti_speckle_geometry, bessel_amplitude, point_of_interest};
@@ -44,8 +44,8 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
     let two = SineWaveSet::new(vec![spot, speckle], origin);
     let (fit2, two_wave_loop) =
         close_from_flat(&mut lp, &camera, &two, settle, cfg.wavelength_m.get())?;
-    let field_before = camera.field(&lp.dm_phase(&camera.grid))?;
-    let initial = camera.expose_points(&field_before, &mut rng)?.noisy;
+    let phase_before = lp.dm_phase(&camera.grid);
+    let initial = camera.expose_phase(&phase_before, &mut rng)?.noisy;
     progress.tick();
 
     // 2. Anti-speckle amplitude from the achieved amplitudes.
@@ -64,8 +64,12 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
     // The noise floor of the images the scan reads: the anti-speckle takes its share of the
     // peak (J0(a_anti)^2), so the floor in contrast units is computed for the three waves.
     let floor = {
-        let ideal = three_waves(1.0, 0.0)?.pupil_field(&camera.grid, &camera.amplitude)?;
-        camera.detector.floor_contrast(camera.peak_fraction(&ideal))
+        let ideal = three_waves(1.0, 0.0)?;
+        let fraction = match camera.broadband {
+            None => camera.peak_fraction(&ideal.pupil_field(&camera.grid, &camera.amplitude)?),
+            Some(_) => camera.peak_fraction_of_phase(&ideal.phase_map(&camera.grid)?)?,
+        };
+        camera.detector.floor_contrast(fraction)
     };
     let floor_disc = floor / (camera.disc_count as f64).sqrt();
 
@@ -133,13 +137,14 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
     // 4. Final: close the loop from the flat DM on the three waves at the best phase.
     let three = three_waves(fudge, best_phase)?;
     let (_, control) = close_from_flat(&mut lp, &camera, &three, settle, cfg.wavelength_m.get())?;
-    let field_after = camera.field(&lp.dm_phase(&camera.grid))?;
-    let peak_electrons = camera.detector.flux() * camera.peak_fraction(&field_after);
-    let (before, before_noiseless) = camera.image(field_before, &mut rng)?;
-    let (after, after_noiseless) = camera.image(field_after.clone(), &mut rng)?;
+    let phase_after = lp.dm_phase(&camera.grid);
+    let peak_electrons = camera.detector.flux() * camera.peak_fraction_of_phase(&phase_after)?;
+    let before = camera.image_of_phase(&phase_before, &mut rng)?;
+    let after_image = camera.image_of_phase(&phase_after, &mut rng)?;
+    let after = after_image.noisy;
     let (pr, pc) = camera.pixel_index;
     let exact = camera
-        .expose_points(&field_after, &mut ChaCha8Rng::seed_from_u64(0))?
+        .expose_phase(&phase_after, &mut ChaCha8Rng::seed_from_u64(0))?
         .noiseless;
     // Disc mean from the after image's own pixels.
     let du = 1.0 / cfg.camera.beam_ratio as f64;
@@ -155,7 +160,11 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
     };
     let measured_floor = camera.corner_sigma(&after);
     progress.tick();
-    let noiseless_curves = noiseless_curves(cfg)?;
+    let propagated = match &camera.broadband {
+        Some(b) => Some(b.propagated_bandpass()?),
+        None => None,
+    };
+    let noiseless_curves = noiseless_curves_in(cfg, propagated.as_ref())?;
     let pix = camera.points.points()[2];
     let summary = LabSummary {
         control,
@@ -188,16 +197,37 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
         peak_electrons,
         origin: cfg.origin,
         wavelength_m: cfg.wavelength_m.get(),
+        wavelengths_m: camera
+            .broadband
+            .as_ref()
+            .map(|b| b.bandpass().wavelengths().to_vec()),
+        weights: camera
+            .broadband
+            .as_ref()
+            .map(|b| b.bandpass().weights().to_vec()),
+        propagated_wavelengths_m: propagated.as_ref().map(|b| b.wavelengths().to_vec()),
         seed: cfg.seed,
         peak_memory_estimate_bytes: cfg.peak_memory_bytes(),
         runtime_s: start.elapsed().as_secs_f64(),
     };
     Ok(LabResult {
         summary,
-        before,
+        before: before.noisy,
         after,
-        before_noiseless,
-        after_noiseless,
+        before_noiseless: before.noiseless,
+        after_noiseless: after_image.noiseless,
+        cubes: match (
+            before.per_wavelength,
+            after_image.per_wavelength,
+            &camera.broadband,
+        ) {
+            (Some(b), Some(a), Some(bb)) if bb.bandpass().len() > 1 => Some(super::LabCubes {
+                bandpass: bb.bandpass().clone(),
+                before: b,
+                after: a,
+            }),
+            _ => None,
+        },
         scan,
         fudge_scan,
         noiseless_curves,

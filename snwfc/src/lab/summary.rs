@@ -140,8 +140,19 @@ pub struct LabSummary {
     pub peak_electrons: f64,
     /// Origin of eq. 5.
     pub origin: OriginChoice,
-    /// Wavelength, metres.
+    /// Wavelength, metres (the band's centre with a `[bandpass]`).
     pub wavelength_m: f64,
+    /// The band's wavelengths (metres), with a `[bandpass]` (absent without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wavelengths_m: Option<Vec<f64>>,
+    /// The band's normalised weights, with a `[bandpass]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub weights: Option<Vec<f64>>,
+    /// The wavelengths (metres) the camera propagated, with a `[bandpass]`: each moved to its
+    /// FFT's integer padding ([`optics_core::Polychromatic`]); the scan's points and the noiseless
+    /// curves use the same ones.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub propagated_wavelengths_m: Option<Vec<f64>>,
     /// Seed.
     pub seed: u64,
     /// Peak memory estimated from the config before the run (bytes; [`crate::memory`]).
@@ -176,6 +187,21 @@ pub struct LabResult {
     /// Noiseless simulation curves (Fig. 5a) of the Airy-ring and dark-ring cases: (name,
     /// (phase, pixel contrast)).
     pub noiseless_curves: Vec<NamedCurve>,
+    /// With a `[bandpass]` of more than one wavelength, the noiseless per-wavelength images.
+    pub cubes: Option<LabCubes>,
+}
+
+/// The noiseless before/after images per wavelength of a `[bandpass]` run: each over the
+/// broadband image's axis pixel and unweighted, so `sum_k w_k plane_k` is `before_noiseless` /
+/// `after_noiseless`.
+#[derive(Debug, Clone)]
+pub struct LabCubes {
+    /// The requested band (the FITS wavelength axis).
+    pub bandpass: optics_core::Bandpass,
+    /// Spot + speckle, one image per wavelength.
+    pub before: Vec<Array2<f64>>,
+    /// The three waves at the best phase, one image per wavelength.
+    pub after: Vec<Array2<f64>>,
 }
 
 /// Radians of phase to nm of wavefront at `wavelength`.
