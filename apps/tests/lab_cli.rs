@@ -207,6 +207,15 @@ fn a_band_writes_the_wavelength_cubes_and_their_weighted_sum() {
     }
 }
 
+#[test]
+fn a_band_run_is_reproducible_byte_for_byte() {
+    assert_reproducible(
+        "lab",
+        &small_lab_in_band(),
+        "after.fits before.fits after_cube.fits before_cube.fits phase_scan.csv",
+    );
+}
+
 /// Physics check (the limit of a zero-width band): a one-wavelength `[bandpass]` (the centre,
 /// weight 1) is the monochromatic run: the same scan, the same final contrasts and the same
 /// images bit for bit, and no cube (one plane).

@@ -203,7 +203,7 @@ pub fn all_bounds() -> [ExperimentBounds; 6] {
     [
         ("null", &[crate::null::BOUNDS, crate::null::BANDPASS_BOUNDS]),
         ("psf", &[crate::psf::BOUNDS, crate::null::BANDPASS_BOUNDS]),
-        ("lab", &[crate::lab::BOUNDS]),
+        ("lab", &[crate::lab::BOUNDS, crate::null::BANDPASS_BOUNDS]),
         ("slopes", &[crate::slopes::BOUNDS]),
         ("coronagraph", crate::coronagraph::BOUNDS),
         ("scc", crate::super_nyquist::BOUNDS),
