@@ -146,7 +146,10 @@ impl LabConfig {
     /// noiseless curves (Table 1's two cases at the camera's sampling,
     /// [`NullConfig::setup_bytes`]), plus
     /// [`PROCESS_BASELINE_BYTES`]. The DM (separable influence), the sensor and the loop hold
-    /// small matrices.
+    /// small matrices. A `[bandpass]` is not counted yet: its per-wavelength plans, cubes and
+    /// broadband curves grow the peak non-monotonically with the band's FFT sizes (measured
+    /// maximum RSS of the 128 px lab at 10%: 54, 134, 83, 198 and 339 MiB for 1, 2, 3, 5 and 9
+    /// samples, against this estimate's 26 MiB).
     pub fn peak_memory_bytes(&self) -> u64 {
         let p = self.camera.pupil_pixels;
         let n = p * self.camera.beam_ratio.max(1);
