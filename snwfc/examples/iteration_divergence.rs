@@ -15,15 +15,16 @@
 //! recalibrated. Each recalibrated iteration is one calibration (about 10-20 s on 2 cores).
 
 use snwfc::super_nyquist::iteration_diagnosis::diagnose;
-use snwfc::super_nyquist::{CalibrationModel, FieldEstimator, NoProgress, SccConfig, Weighting};
+use snwfc::super_nyquist::{
+    CalibrationModel, FieldEstimator, NoProgress, ReferenceResponse, SccConfig, Weighting,
+};
 
-fn variant(spec: &str, seed: u64) -> Result<(SccConfig, bool), String> {
+fn variant(spec: &str, seed: u64) -> Result<SccConfig, String> {
     let mut c = SccConfig::default();
     c.cache.enabled = false;
     c.aberrations.seed = seed;
     c.control.iterations = 3;
     c.control.recalibrate = true;
-    let mut frozen = false;
     for kv in spec.split(';').filter(|s| !s.is_empty()) {
         let (k, v) = kv.split_once('=').ok_or(format!("{kv}: not key=value"))?;
         let bad = |_| format!("{k}={v}: bad value");
@@ -36,9 +37,9 @@ fn variant(spec: &str, seed: u64) -> Result<(SccConfig, bool), String> {
                 }
             }
             "reference" => {
-                frozen = match v {
-                    "full" => false,
-                    "frozen" => true,
+                c.control.reference_response = match v {
+                    "full" => ReferenceResponse::Full,
+                    "frozen" => ReferenceResponse::Frozen,
                     _ => return Err(format!("reference={v}: full or frozen")),
                 }
             }
@@ -65,7 +66,7 @@ fn variant(spec: &str, seed: u64) -> Result<(SccConfig, bool), String> {
         }
     }
     c.validate().map_err(|e| e.to_string())?;
-    Ok((c, frozen))
+    Ok(c)
 }
 
 fn main() {
@@ -90,7 +91,7 @@ fn main() {
     }
     for seed in &seeds {
         for v in &variants {
-            let (c, frozen) = match variant(v, *seed) {
+            let c = match variant(v, *seed) {
                 Ok(c) => c,
                 Err(e) => {
                     eprintln!("{e}");
@@ -98,7 +99,7 @@ fn main() {
                 }
             };
             let t = std::time::Instant::now();
-            let d = match diagnose(&c, frozen, &NoProgress) {
+            let d = match diagnose(&c, &NoProgress) {
                 Ok(d) => d,
                 Err(e) => {
                     eprintln!("{e}");

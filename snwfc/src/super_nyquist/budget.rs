@@ -9,12 +9,13 @@
 //! reach (no wrap); (3) a reference hole whose PSF has its first null beyond the dark hole,
 //! against Mazoyer's sub-Nyquist `D_R = 1.22 sqrt(2) / N_act`, whose second null (41 lambda/D
 //! for 32 actuators) falls inside the super-Nyquist hole; (4) the regularisation and the gain
-//! swept, and three iterations recalibrated around the current field; (5) an actuator DM
+//! swept, and three iterations recalibrated around the current field (with the exact response
+//! and with the reference's response frozen, [`super::ReferenceResponse`]); (5) an actuator DM
 //! sampling the modes; (6) the amplitude errors alone and the phase errors alone; and the
 //! physical combination of (2), (3) and (4)'s iterations. The contrast of a term is its last
 //! iteration's.
 
-use super::config::{DmKind, FieldEstimator, SccConfig};
+use super::config::{DmKind, FieldEstimator, ReferenceResponse, SccConfig};
 use super::summary::SccSummary;
 use serde::Serialize;
 
@@ -134,6 +135,14 @@ pub fn terms(default: &SccConfig) -> Vec<Term> {
             "4. 3 iterations, recalibrated around the current field".into(),
             &SEEDS_RECALIBRATED,
             &iterated,
+        ),
+        term(
+            "4. 3 iterations recalibrated, the reference's response frozen".into(),
+            one,
+            &|c| {
+                iterated(c);
+                c.control.reference_response = ReferenceResponse::Frozen;
+            },
         ),
         term("5. actuator DM (32 x 32, coupling 0.3)".into(), one, &|c| {
             c.dm = DmKind::Actuator;

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 pub use super::calibration_model::CalibrationModel;
 pub use super::normalisation::Normalisation;
-pub use super::sensing::{DmKind, FieldEstimator};
+pub use super::sensing::{DmKind, FieldEstimator, ReferenceResponse};
 use std::path::PathBuf;
 
 /// Version of the calibration's bytes (the cache key's second input, with
@@ -291,6 +291,10 @@ pub struct ControlConfig {
     /// a config that sets it is rejected with a line naming the new key.
     #[serde(default, skip_serializing)]
     pub calibrate_with_aberrations: Option<bool>,
+    /// `full` (default) or `frozen`: whether the SCC's interaction matrix includes the DM's
+    /// change of the reference ([`ReferenceResponse`]).
+    #[serde(default, skip_serializing_if = "ReferenceResponse::is_full")]
+    pub reference_response: ReferenceResponse,
     /// Storage of the least-squares solution in the correction: `f64` (default) or `f32`
     /// (half the bytes read per step; the corrected contrast moves by far less than 1%,
     /// tested). The calibration and its cache are f64 either way.
@@ -415,6 +419,7 @@ impl Default for ControlConfig {
             calibration: CalibrationModel::Static,
             static_fraction: 0.5,
             calibrate_with_aberrations: None,
+            reference_response: ReferenceResponse::Full,
             precision: FloatPrecision::F64,
         }
     }

@@ -26,7 +26,7 @@
 //!
 //! What it measured (README, section 3, error budget): recalibrated, the SCC loop cancels `I-`
 //! by dimming the reference (the exact response holds the DM's change of `A_R`), so `I-` falls
-//! while the true field grows; with `frozen_reference`
+//! while the true field grows; with `control.reference_response = "frozen"`
 //! ([`scc::LinearResponse::with_frozen_reference`]) it converges like the perfect estimator.
 //!
 //! Frames are noise-free (photon noise is not drawn). The example
@@ -34,7 +34,7 @@
 
 use super::config::{FieldEstimator, SccConfig};
 use super::physics::{
-    command_synthesis, dm_stroke_nm_surface, entrance, interaction_matrix_with, science_image_with,
+    command_synthesis, dm_stroke_nm_surface, entrance, interaction_matrix, science_image_with,
     setup, solve,
 };
 use crate::error::Result;
@@ -156,14 +156,9 @@ fn first_order_change(
 }
 
 /// Runs `c`'s loop (`control.iterations`, `control.recalibrate`, `control.gain`,
-/// `field_estimator`) noise-free and returns each iteration's terms (module docs); with
-/// `frozen_reference`, the SCC's interaction matrices leave out the reference's change
-/// ([`scc::LinearResponse::with_frozen_reference`]).
-pub fn diagnose(
-    c: &SccConfig,
-    frozen_reference: bool,
-    progress: &dyn Progress,
-) -> Result<Vec<IterationDiagnosis>> {
+/// `field_estimator`, `control.reference_response`) noise-free and returns each iteration's
+/// terms (module docs).
+pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationDiagnosis>> {
     let s = setup(c)?;
     let ex = s.model.extractor(&s.control)?;
     let ab = &s.aberrations;
@@ -208,7 +203,7 @@ pub fn diagnose(
     for it in 1..=c.control.iterations {
         if it == 1 || c.control.recalibrate {
             let e0 = entrance(&s, known_amp, known_phase, plate, &dm)?;
-            let (im, _) = interaction_matrix_with(c, &s, &ex, &e0, frozen_reference, progress)?;
+            let (im, _) = interaction_matrix(c, &s, &ex, &e0, progress)?;
             let solution = solve(c, &s, &ex, &e0, &im)?;
             let eigen = gram_eigen(&im)?;
             let ctrl = Calibration {

@@ -56,8 +56,8 @@ mod summary;
 pub use config::{
     AberrationConfig, CacheConfig, CalibrationModel, ContrastEstimator, ControlConfig,
     DarkHoleConfig, DarkHoleSide, DmKind, FieldEstimator, HoleConfig, Normalisation,
-    PhotonNoiseConfig, PlateConfig, RegularisationChoice, SccConfig, SweepConfig, Weighting,
-    BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
+    PhotonNoiseConfig, PlateConfig, ReferenceResponse, RegularisationChoice, SccConfig,
+    SweepConfig, Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
 };
 pub use controller::SccController;
 pub use physics::{

@@ -9,7 +9,8 @@
 
 use super::apodizer_cache::{self, DesignCache};
 use super::config::{
-    CalibrationModel, DarkHoleSide, DmKind, FieldEstimator, Normalisation, SccConfig, Weighting,
+    CalibrationModel, DarkHoleSide, DmKind, FieldEstimator, Normalisation, ReferenceResponse,
+    SccConfig, Weighting,
 };
 use crate::error::Result;
 use crate::progress::Progress;
@@ -447,19 +448,6 @@ pub(crate) fn interaction_matrix(
     e0: &Array2<Complex64>,
     progress: &dyn Progress,
 ) -> Result<(InteractionMatrix, f64)> {
-    interaction_matrix_with(c, s, ex, e0, false, progress)
-}
-
-/// [`interaction_matrix`], with `frozen_reference` the SCC's without the reference's change
-/// ([`LinearResponse::with_frozen_reference`]; no effect on the perfect estimator).
-pub(crate) fn interaction_matrix_with(
-    c: &SccConfig,
-    s: &Setup,
-    ex: &Extractor,
-    e0: &Array2<Complex64>,
-    frozen_reference: bool,
-    progress: &dyn Progress,
-) -> Result<(InteractionMatrix, f64)> {
     progress.start("calibration", s.modes.len() as u64);
     let t = Instant::now();
     let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
@@ -473,11 +461,13 @@ pub(crate) fn interaction_matrix_with(
     let n = s.modes.len();
     let response = || -> Result<LinearResponse<'_>> {
         let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
-        Ok(if frozen_reference {
-            lr.with_frozen_reference()
-        } else {
-            lr
-        })
+        Ok(
+            if c.control.reference_response == ReferenceResponse::Frozen {
+                lr.with_frozen_reference()
+            } else {
+                lr
+            },
+        )
     };
     let im = match (c.field_estimator, &actuator) {
         (FieldEstimator::Scc, CommandSynthesis::Fourier(_)) => {

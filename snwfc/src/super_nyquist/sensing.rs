@@ -21,6 +21,32 @@ impl FieldEstimator {
     }
 }
 
+/// What the SCC's interaction matrix linearises (`control.reference_response`): the DM
+/// changes both fields of `I- = A_S conj(A_R)` (paper eq. 1-3), the science field `A_S` and,
+/// through the Lyot stop's hole, the reference `A_R`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReferenceResponse {
+    /// The exact linear response, the reference's change included (the paper's calibration:
+    /// each mode's measured `I-` difference). Iterated with recalibration, the least squares
+    /// learns to cancel `I-` by dimming the reference, and the true field grows (README,
+    /// error budget term 4).
+    #[default]
+    Full,
+    /// The reference held at the calibration field's ([`scc::LinearResponse::with_frozen_reference`]):
+    /// the matrix sees only the science field's response, so the controller cannot aim at
+    /// the reference. No effect on the perfect estimator.
+    Frozen,
+}
+
+impl ReferenceResponse {
+    /// True for [`ReferenceResponse::Full`] (the default, left out of the serialised config
+    /// so that configs and calibration keys without it keep their bytes).
+    pub fn is_full(&self) -> bool {
+        *self == Self::Full
+    }
+}
+
 /// The DM that makes the modes ([`SccConfig::dm`](super::SccConfig::dm)).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
