@@ -22,15 +22,9 @@ use serde::Serialize;
 /// The paper's corrected contrast (section 3).
 pub const PAPER_CONTRAST: f64 = 1.6e-7;
 
-/// The seeds of the default and of the terms that reuse its calibration (the multi-seed
-/// table's).
+/// The seeds of the default and of every term (the multi-seed table's): the terms are compared
+/// over the same aberrations.
 pub const SEEDS: [u64; 8] = [1, 2, 3, 4, 5, 6, 7, 8];
-
-/// The seeds of a term that needs one new calibration per seed.
-pub const SEEDS_ONE_CALIBRATION: [u64; 4] = [1, 2, 3, 4];
-
-/// The seeds of a term that recalibrates at every iteration.
-pub const SEEDS_RECALIBRATED: [u64; 2] = [1, 2];
 
 /// The image side of term (2): 1040 px for the 253-px pupil is 4.11 px per lambda/D, above
 /// the 4.05 that the side lobe's reach (2.023 D) needs.
@@ -88,19 +82,19 @@ pub fn terms(default: &SccConfig) -> Vec<Term> {
             seeds,
         }
     };
-    let one = &SEEDS_ONE_CALIBRATION[..];
+    let all = &SEEDS[..];
     let alpha = default.control.regularisation_parameter;
     let gain = default.control.gain;
     let d_r = sized_hole_diameter(default);
     let px = UNWRAPPED_IMAGE_SIZE as f64 / default.pupil_pixels as f64;
     vec![
         term("default".into(), &SEEDS, &|_| {}),
-        term("1. perfect estimator".into(), one, &|c| {
+        term("1. perfect estimator".into(), all, &|c| {
             c.field_estimator = FieldEstimator::Perfect;
         }),
         term(
             format!("2. sampling {px:.2} px per lambda/D (no side-lobe wrap)"),
-            one,
+            all,
             &|c| c.image_size = UNWRAPPED_IMAGE_SIZE,
         ),
         term(
@@ -108,19 +102,19 @@ pub fn terms(default: &SccConfig) -> Vec<Term> {
                 "3. reference hole {d_r:.4} D (first null at {:.1} lambda/D)",
                 AIRY_FIRST_NULL / d_r
             ),
-            one,
+            all,
             &|c| c.reference_hole.diameter_d = Some(d_r),
         ),
         term(
             format!("4. regularisation {:.0e}", alpha / 10.0),
-            one,
+            all,
             &|c| {
                 c.control.regularisation_parameter = alpha / 10.0;
             },
         ),
         term(
             format!("4. regularisation {:.0e}", alpha * 10.0),
-            one,
+            all,
             &|c| {
                 c.control.regularisation_parameter = alpha * 10.0;
             },
@@ -133,29 +127,29 @@ pub fn terms(default: &SccConfig) -> Vec<Term> {
         }),
         term(
             "4. 3 iterations, recalibrated around the current field".into(),
-            &SEEDS_RECALIBRATED,
+            &SEEDS,
             &iterated,
         ),
         term(
             "4. 3 iterations recalibrated, the reference's response frozen".into(),
-            one,
+            all,
             &|c| {
                 iterated(c);
                 c.control.reference_response = ReferenceResponse::Frozen;
             },
         ),
-        term("5. actuator DM (32 x 32, coupling 0.3)".into(), one, &|c| {
+        term("5. actuator DM (32 x 32, coupling 0.3)".into(), all, &|c| {
             c.dm = DmKind::Actuator;
         }),
-        term("6. amplitude errors alone".into(), one, &|c| {
+        term("6. amplitude errors alone".into(), all, &|c| {
             c.aberrations.phase_rms_nm = 0.0;
         }),
-        term("6. phase errors alone".into(), one, &|c| {
+        term("6. phase errors alone".into(), all, &|c| {
             c.aberrations.amplitude_rms = 0.0;
         }),
         term(
             format!("2 + 3 + 3 iterations recalibrated ({px:.2} px, {d_r:.4} D)"),
-            &SEEDS_RECALIBRATED,
+            &SEEDS,
             &combined,
         ),
     ]
