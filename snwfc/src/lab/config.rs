@@ -291,7 +291,7 @@ pub struct LabConfig {
     pub seed: u64,
     /// Optional band about `wavelength_m` (the table of `psf` and `null`,
     /// [`crate::null::BandpassConfig`]; absent: the monochromatic bench, byte for byte as
-    /// before): the science camera images every wavelength ([`super::broadband`]); the loop,
+    /// before): the science camera images every wavelength (`lab::broadband`); the loop,
     /// whose slopes are achromatic for the DM's optical path, is unchanged.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bandpass: Option<BandpassConfig>,

@@ -109,7 +109,7 @@ pub struct SccController {
 
 impl SccController {
     /// The controller of `c` on its setup `s` (`setup(c)`): the extractor, the calibration
-    /// ([`cached_calibration`], progress per mode when computed) and the step's buffers.
+    /// (the run's cached calibration, progress per mode when computed) and the step's buffers.
     pub fn new(c: &SccConfig, s: Setup, progress: &dyn Progress) -> Result<Self> {
         let extractor = s.model.extractor(&s.control)?;
         let (calibration, cache, _) = cached_calibration(c, &s, &extractor, progress)?;
