@@ -275,3 +275,24 @@ fn a_bad_bandpass_is_refused_naming_the_key() {
         "width",
     );
 }
+
+/// Regression pins of the README's section 2.3 "In broadband" numbers, at their printed
+/// precision: `configs/lab-broadband.toml` (the paper's lab in a 10% band of 5 samples, corner
+/// origin, seed 1). The monochromatic numbers beside them are the `reproduce` lab table's.
+#[test]
+fn regression_pin_readme_lab_in_a_10_percent_band() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../configs/lab-broadband.toml"
+    ))
+    .unwrap();
+    let (_dir, out) = run_ok("lab", &text);
+    let s = summary(&out);
+    let e2 = |v: &serde_json::Value| format!("{:.2e}", v.as_f64().unwrap());
+    let e1 = |v: &serde_json::Value| format!("{:.1e}", v.as_f64().unwrap());
+    assert_eq!(e2(&s["final_contrast_noiseless"]["point"]), "2.08e-4");
+    assert_eq!(e2(&s["final_contrast_noiseless"]["pixel"]), "2.60e-4");
+    assert_eq!(e1(&s["final_contrast"]["pixel"]), "9.6e-5");
+    assert_eq!(e1(&s["final_contrast"]["disc"]), "6.3e-4");
+    assert_eq!(e1(&s["noise_floor_contrast"]), "4.7e-4");
+}
