@@ -284,14 +284,22 @@ fn regression_pin_section_3_prose_follows_its_tables() {
     let term = |row: &str, col: usize| readme_cell(&readme, "scc-budget", row, col);
     let mean = |row: &str| numbers(&term(row, 2))[0];
     says(format!(
-        "stops at {} (seeds 1-4)",
+        "stops at {} (seeds 1-8)",
         sci(mean("1. perfect"), 1)
     ));
     says(format!("worth {} of the gap", term("2. sampling", 4)));
     says(format!(
         "diverge: {} after three",
-        sci(mean("4. 3 iterations"), 1)
+        sci(mean("4. 3 iterations, recalibrated"), 1)
     ));
+    // The frozen-reference iterations, in the budget's prose and in section 3's first paragraph.
+    let frozen = "4. 3 iterations recalibrated, the reference's response frozen";
+    let (f_mean, f_sd) = (term(frozen, 2), term(frozen, 3));
+    says(format!(
+        "{f_mean} ± {f_sd} over seeds 1-8, {} of the gap",
+        term(frozen, 4)
+    ));
+    says(format!("reach {f_mean} ± {f_sd} over the same seeds"));
     says(format!("three together ({})", sci(mean("2 + 3 + 3"), 1)));
     says(format!(
         "contrast ({}: its transfer",
