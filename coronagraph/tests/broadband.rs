@@ -6,6 +6,8 @@
 //! square of the bandwidth; the ideal vortex rejects a clear circular pupil at every
 //! wavelength of a 20 % band; the adjoint of every wavelength's operator.
 
+mod common;
+use common::small_vortex;
 use coronagraph::{
     annulus_mean, design_apodizer, Aplc, Apodizer, BroadbandCoronagraph, DesignCriterion,
     FocalPlaneMask, LyotStop, Vortex, VortexSampling,
@@ -266,26 +268,6 @@ fn broadband_contrast_of_a_clear_aplc_grows_as_the_bandwidth_squared() {
         (ratio - 4.0).abs() < 0.4,
         "excess ratio 10 % / 5 %: {ratio}"
     );
-}
-
-/// A small vortex (24 px, light sampling) with a grey, non-symmetric stop (the adjoint test's).
-fn small_vortex(charge: u32) -> Vortex {
-    let grid = Grid::pupil_across(24).unwrap();
-    let pupil = AmplitudeMask::new(grid, pupil::circular_pupil(&grid, 2).unwrap()).unwrap();
-    let stop = Array2::from_shape_fn((24, 24), |(r, c)| ((r + 2 * c) % 5) as f64 / 4.0);
-    let sampling = VortexSampling {
-        window_radius: 4.0,
-        levels: 4,
-        ..Default::default()
-    };
-    Vortex::new(
-        pupil,
-        charge,
-        sampling,
-        LyotStop::new(grid, stop).unwrap(),
-        48,
-    )
-    .unwrap()
 }
 
 /// Physics check (the ideal vortex is achromatic): `exp(i l theta)` has no length scale, so a

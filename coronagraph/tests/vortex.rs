@@ -3,6 +3,8 @@
 //! off-axis throughput against HCIPy's and its small-offset power law, the adjoint, and two
 //! invariants (90-degree rotation covariance, no energy created).
 
+mod common;
+use common::small_vortex;
 use coronagraph::{LyotStop, Vortex, VortexMask, VortexSampling};
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -216,25 +218,6 @@ fn only_charges_2_4_6_are_accepted() {
     };
     let msg = VortexMask::new(grid, 2, tight).err().unwrap().to_string();
     assert!(msg.contains("window_radius"), "{msg}");
-}
-
-fn small_vortex(charge: u32) -> Vortex {
-    let grid = Grid::pupil_across(24).unwrap();
-    let pupil = AmplitudeMask::new(grid, pupil::circular_pupil(&grid, 2).unwrap()).unwrap();
-    let stop = Array2::from_shape_fn((24, 24), |(r, c)| ((r + 2 * c) % 5) as f64 / 4.0);
-    let sampling = VortexSampling {
-        window_radius: 4.0,
-        levels: 4,
-        ..Default::default()
-    };
-    Vortex::new(
-        pupil,
-        charge,
-        sampling,
-        LyotStop::new(grid, stop).unwrap(),
-        48,
-    )
-    .unwrap()
 }
 
 #[test]
