@@ -38,7 +38,7 @@ fn a_cached_design_is_the_computed_one_and_a_changed_parameter_misses() {
     let c = cached(tmp.path());
     let fresh = setup(&c).unwrap();
     assert!(reason(&fresh).contains("not found"), "{}", reason(&fresh));
-    fresh.save_apodizer_design().unwrap();
+    fresh.save_caches().unwrap();
     let again = setup(&c).unwrap();
     assert!(matches!(again.apodizer_cache, DesignCache::Reused));
     assert_eq!(bits(&fresh), bits(&again));
@@ -92,13 +92,13 @@ fn a_foreign_corrupted_or_truncated_file_is_never_used() {
         panic!("computed")
     };
     let path = path.clone();
-    fresh.save_apodizer_design().unwrap();
+    fresh.save_caches().unwrap();
     let good = std::fs::read(&path).unwrap();
     // Another configuration's design under this name.
     let mut other = cached(tmp.path());
     other.coronagraph.apodizer.candidates += 1;
     let o = setup(&other).unwrap();
-    o.save_apodizer_design().unwrap();
+    o.save_caches().unwrap();
     let DesignCache::Computed { path: opath, .. } = &o.apodizer_cache else {
         panic!("computed")
     };

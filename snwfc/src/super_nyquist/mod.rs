@@ -40,6 +40,7 @@
 //!   default), or truncated eigenvalues below `rcond` of the largest (Gerard's
 //!   `pinv(rcond=1e-4)`); the README's per-seed table gives both.
 
+pub mod aberration_cache;
 pub mod apodizer_cache;
 pub mod broadband;
 pub mod budget;

@@ -7,6 +7,7 @@
 //! least-squares solution) and the part of the aberrations it knows, and the costs of the
 //! control (sub-Nyquist contrast, DM stroke).
 
+use super::aberration_cache::{self, AberrationCache};
 use super::apodizer_cache::{self, DesignCache};
 use super::config::{
     CalibrationModel, DarkHoleSide, DmKind, FieldEstimator, Normalisation, ReferenceResponse,
@@ -59,6 +60,8 @@ pub struct Setup {
     /// Whether the apodizer design came from the cache, was computed (and saved), or no cache
     /// was used.
     pub apodizer_cache: DesignCache,
+    /// What became of the aberrations' cache ([`super::aberration_cache`]).
+    pub aberration_cache: AberrationCache,
     /// The aberrations of the configuration ([`aberration_parts`]), made once here.
     pub aberrations: Aberrations,
     /// The peak of the non-coronagraphic image of the unaberrated, plate-free pupil
@@ -72,9 +75,9 @@ pub struct Setup {
 
 /// Builds the optics, the regions, the modes, the aberrations and the contrast normalisation
 /// (all geometry errors surface here). With `c.cache.enabled` and a `c.cache.dir`, the
-/// apodizer design is read from that folder when it holds a valid one
-/// ([`super::apodizer_cache`]); a computed one is saved there by the run
-/// ([`Setup::save_apodizer_design`]).
+/// apodizer design and the aberrations are read from that folder when it holds valid ones
+/// ([`super::apodizer_cache`], [`super::aberration_cache`]); computed ones are saved there by
+/// the run ([`Setup::save_caches`]).
 pub fn setup(c: &SccConfig) -> Result<Setup> {
     c.validate()?;
     let grid = Grid::pupil_across(c.pupil_pixels)?;
@@ -173,6 +176,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
         modes,
         apodizer_eigenvalue: eig,
         apodizer_cache,
+        aberration_cache: AberrationCache::Disabled,
         aberrations: Aberrations {
             amplitude: zeros.clone(),
             phase: zeros.clone(),
@@ -184,12 +188,15 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
         peak: 0.0,
     };
     // The reference peak and the aberrations are independent: computed in parallel.
-    let (unaberrated_peak, ab) =
-        rayon::join(|| s.model.reference_peak(), || aberration_parts(c, &s));
+    let (unaberrated_peak, ab) = rayon::join(
+        || s.model.reference_peak(),
+        || aberration_cache::build(c, &s.pupil, dir, || aberration_parts(c, &s)),
+    );
     let unaberrated_peak = unaberrated_peak?;
     ensure_finite("reference peak", &unaberrated_peak)?;
     (s.unaberrated_peak, s.peak) = (unaberrated_peak, unaberrated_peak);
-    let ab = ab?;
+    let (ab, aberration_cache) = ab?;
+    s.aberration_cache = aberration_cache;
     ensure_finite("aberrations (amplitude)", &ab.amplitude)?;
     ensure_finite("aberrations (phase)", &ab.phase)?;
     ensure_finite("calibrated aberrations (amplitude)", &ab.static_amplitude)?;
@@ -200,16 +207,21 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
 }
 
 impl Setup {
-    /// Saves a freshly computed apodizer design to the cache ([`Setup::apodizer_cache`]); a
-    /// no-op otherwise. [`super::run`] calls it, so that a setup made only to validate a
+    /// Saves a freshly computed apodizer design and aberrations to the cache
+    /// ([`Setup::apodizer_cache`], [`Setup::aberration_cache`]); a no-op for what was reused or
+    /// not cached. [`super::run`] calls it, so that a setup made only to validate a
     /// configuration writes nothing.
-    pub fn save_apodizer_design(&self) -> Result<()> {
-        match &self.apodizer_cache {
-            DesignCache::Computed {
-                path, key, design, ..
-            } => apodizer_cache::save(path, key, design),
-            _ => Ok(()),
+    pub fn save_caches(&self) -> Result<()> {
+        if let DesignCache::Computed {
+            path, key, design, ..
+        } = &self.apodizer_cache
+        {
+            apodizer_cache::save(path, key, design)?;
         }
+        if let AberrationCache::Computed { path, key, .. } = &self.aberration_cache {
+            aberration_cache::save(path, key, &self.aberrations)?;
+        }
+        Ok(())
     }
 }
 

@@ -182,7 +182,7 @@ fn run_on(
     complex_fields: bool,
 ) -> Result<SccRun> {
     let peak_memory_estimate_bytes = c.peak_memory_bytes()?;
-    s.save_apodizer_design()?;
+    s.save_caches()?;
     // `setup` made the aberrations and the contrast normalisation (paper: "the peak value in
     // the initial non-coronagraphic image").
     let ab = &s.aberrations;
