@@ -182,8 +182,14 @@ pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
         report.artefacts.iter_mut().for_each(|a| range.set(a));
     }
     ctx.create_out_dir()?;
-    for a in &report.artefacts {
-        a.write(&args.out, &provenance)?;
+    // Each artefact is its own file: written in parallel (the same bytes; the first error in
+    // the artefacts' order is not guaranteed when several fail).
+    {
+        use rayon::prelude::*;
+        report
+            .artefacts
+            .par_iter()
+            .try_for_each(|a| a.write(&args.out, &provenance))?;
     }
     if !args.quiet {
         for w in &report.warnings {

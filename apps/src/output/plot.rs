@@ -153,22 +153,35 @@ pub struct ImagePlot {
 /// bytes, top row first: each display pixel shows the maximum of the image pixels it covers,
 /// so faint-but-real structure (a speckle) is not lost to decimation.
 fn blit<S: Data<Elem = f64>>(image: &ArrayBase<S, Ix2>, scale: Scale, pw: u32, ph: u32) -> Vec<u8> {
+    use rayon::prelude::*;
+    let image = image.view();
     let (rows, cols) = image.dim();
     let (pw, ph) = (pw as usize, ph as usize);
-    let mut rgb = Vec::with_capacity(pw * ph * 3);
-    for py in 0..ph {
-        let r0 = ((ph - 1 - py) * rows) / ph;
-        let r1 = (((ph - py) * rows) / ph).max(r0 + 1).min(rows);
-        for px in 0..pw {
+    let columns: Vec<(usize, usize)> = (0..pw)
+        .map(|px| {
             let c0 = (px * cols) / pw;
-            let c1 = (((px + 1) * cols) / pw).max(c0 + 1).min(cols);
-            let v = image
-                .slice(ndarray::s![r0..r1, c0..c1])
-                .fold(f64::NEG_INFINITY, |m, &x| m.max(x));
-            let RGBColor(r, g, b) = colour(scale.normalise(v));
-            rgb.extend_from_slice(&[r, g, b]);
-        }
-    }
+            (c0, (((px + 1) * cols) / pw).max(c0 + 1).min(cols))
+        })
+        .collect();
+    let mut rgb = vec![0u8; pw * ph * 3];
+    // Each display row is its own block of image rows: rendered in parallel, the same bytes
+    // (each pixel's maximum runs over its block in the same order).
+    rgb.par_chunks_mut(3 * pw.max(1))
+        .enumerate()
+        .for_each(|(py, line)| {
+            let r0 = ((ph - 1 - py) * rows) / ph;
+            let r1 = (((ph - py) * rows) / ph).max(r0 + 1).min(rows);
+            for (&(c0, c1), px) in columns.iter().zip(line.chunks_exact_mut(3)) {
+                let mut v = f64::NEG_INFINITY;
+                for r in r0..r1 {
+                    for c in c0..c1 {
+                        v = v.max(image[[r, c]]);
+                    }
+                }
+                let RGBColor(r, g, b) = colour(scale.normalise(v));
+                px.copy_from_slice(&[r, g, b]);
+            }
+        });
     rgb
 }
 
