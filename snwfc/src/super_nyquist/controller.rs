@@ -26,11 +26,13 @@ use scc::{contrast, Calibration, Extractor, ImageScratch, ReconstructorF32};
 /// aberrations, with the plate and a flat DM): read from `cache.dir` when `cache.enabled` and
 /// the cached solution matches this configuration's sizes, else computed (and then cached).
 /// Returns the calibration, what the cache did, and the calibration's rate (modes per second;
-/// 0 when read).
+/// 0 when read). `preloaded` is the cache file already read ([`preload_calibration`]), if the
+/// caller read it while it did something else.
 pub(crate) fn cached_calibration(
     c: &SccConfig,
     s: &Setup,
     ex: &Extractor,
+    preloaded: Option<scc::Result<scc::Reconstructor>>,
     progress: &dyn Progress,
 ) -> Result<(Calibration, CacheStatus, f64)> {
     let ab = &s.aberrations;
@@ -47,7 +49,7 @@ pub(crate) fn cached_calibration(
     let path = c.cache.dir.as_ref().map(|d| d.join(key.file_name()));
     let mut status = CacheStatus::Disabled;
     let cached = match (&path, c.cache.enabled) {
-        (Some(p), true) => match cache::load(p, &key) {
+        (Some(p), true) => match preloaded.unwrap_or_else(|| cache::load(p, &key)) {
             Ok(sol)
                 if sol.modes() == s.modes.len() && sol.measurements() == 2 * ex.pixels().len() =>
             {
@@ -95,6 +97,15 @@ pub(crate) fn cached_calibration(
     Ok((calibration, status, rate))
 }
 
+/// The cache file of `c`'s calibration read and checked (BLAKE3, sizes of the header), when the
+/// cache is on: what [`cached_calibration`] reads, for a caller that reads it beside other
+/// work (the run reads it while it makes the raw images).
+pub(crate) fn preload_calibration(c: &SccConfig) -> Option<scc::Result<scc::Reconstructor>> {
+    let dir = c.cache.dir.as_ref().filter(|_| c.cache.enabled)?;
+    let key = c.calibration_key();
+    Some(cache::load(&dir.join(key.file_name()), &key))
+}
+
 /// The calibrated section 3 loop, one correction step per call (module docs).
 pub struct SccController {
     config: SccConfig,
@@ -112,7 +123,7 @@ impl SccController {
     /// (the run's cached calibration, progress per mode when computed) and the step's buffers.
     pub fn new(c: &SccConfig, s: Setup, progress: &dyn Progress) -> Result<Self> {
         let extractor = s.model.extractor(&s.control)?;
-        let (calibration, cache, _) = cached_calibration(c, &s, &extractor, progress)?;
+        let (calibration, cache, _) = cached_calibration(c, &s, &extractor, None, progress)?;
         let synthesis = command_synthesis(c, &s)?;
         let step = CorrectionStep::with_dm(&extractor, &calibration, s.model.grid(), synthesis);
         let single =

@@ -3,7 +3,7 @@
 //! the corrected science image; progress is reported per calibrated mode.
 
 use super::config::{FieldEstimator, Normalisation, SccConfig};
-use super::controller::cached_calibration;
+use super::controller::{cached_calibration, preload_calibration};
 use super::physics::{
     add_noise, calibrate, dm_stroke_nm_surface, entrance, normalisation_peak, science_image_with,
     setup, Setup,
@@ -198,20 +198,32 @@ fn run_on(
         let e = entrance(&s, amp, phase, with_plate, dm)?;
         science_image_with(&s, &e, images)
     };
-    let before = science(&zero, plate, &mut images)?;
+    // The raw images; beside them, the calibration's cache file is read and checked (the
+    // 113 MB of the paper's size: I/O, BLAKE3 and decoding, independent of the images).
+    let (preloaded, raws) = rayon::join(
+        || preload_calibration(c),
+        || -> Result<(Array2<f64>, Option<f64>)> {
+            let before = science(&zero, plate, &mut images)?;
+            let raw_no_plate = if plate {
+                let image = science(&zero, false, &mut images)?;
+                Some(contrast(&image, &s.score, 1.0, est))
+            } else {
+                None
+            };
+            Ok((before, raw_no_plate))
+        },
+    );
+    let (before, raw_no_plate) = raws?;
     let raw = contrast(&before, &s.score, 1.0, est);
     let sub_nyquist_before = contrast(&before, &s.sub_nyquist, 1.0, est);
-    let raw_no_plate = if plate {
-        contrast(&science(&zero, false, &mut images)?, &s.score, 1.0, est)
-    } else {
-        raw
-    };
+    let raw_no_plate = raw_no_plate.unwrap_or(raw);
     drop(images);
     // Calibration (cached), linearised around what the calibration knows
-    // (`control.calibration`).
+    // (`control.calibration`); `calibration_s` is what is left of a cached read after the
+    // overlap.
     let tc = Instant::now();
     let (known_amp, known_phase) = (&ab.static_amplitude, &ab.static_phase);
-    let (mut ctrl, status, rate) = cached_calibration(c, &s, &ex, progress)?;
+    let (mut ctrl, status, rate) = cached_calibration(c, &s, &ex, preloaded, progress)?;
     let calibration_s = tc.elapsed().as_secs_f64();
     // Iterations.
     let mut dm = zero.clone();

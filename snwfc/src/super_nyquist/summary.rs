@@ -160,7 +160,8 @@ pub struct SccSummary {
     pub apodizer_eigenvalue: f64,
     /// Cache: `disabled`, `reused` or `computed: <reason>`.
     pub cache: String,
-    /// Calibration (interaction matrix and solve, or cache load), s.
+    /// Calibration (interaction matrix and solve, or what is left of the cache load after it
+    /// overlapped the raw images), s.
     pub calibration_s: f64,
     /// Modes per second of the interaction matrix (0 when cached).
     pub modes_per_s: f64,
