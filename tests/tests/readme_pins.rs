@@ -1,8 +1,9 @@
 //! The README's generated tables, and the regression pins of its headline numbers (issue 12).
 //!
 //! One fast reproduction ([`snwfc::reproduce`] with `fast = true`: everything at the paper's
-//! size except SCC seeds 2-4 and the SCC variants) is computed once and shared by every test
-//! here (about a minute in release on 2 cores):
+//! size at seed 1 -- Table 1, the lab, the APLC, the SCC with its variants and every term of
+//! its error budget -- but not the means over seeds 2-8 nor the bands) is computed once and
+//! shared by every test here:
 //!
 //! - `readme_tables_equal_what_the_code_produces` compares every cell the fast run produces
 //!   with the README's, as printed: a number that moves at its printed precision fails CI until
@@ -287,7 +288,7 @@ fn regression_pin_section_3_prose_follows_its_tables() {
         "stops at {} (seeds 1-8)",
         sci(mean("1. perfect"), 1)
     ));
-    says(format!("worth {} of the gap", term("2. sampling", 4)));
+    says(format!("worth {} of the gap", term("2. sampling", 5)));
     says(format!(
         "diverge: {} after three",
         sci(mean("4. 3 iterations, recalibrated"), 1)
@@ -297,7 +298,7 @@ fn regression_pin_section_3_prose_follows_its_tables() {
     let (f_mean, f_sd) = (term(frozen, 2), term(frozen, 3));
     says(format!(
         "{f_mean} ± {f_sd} over seeds 1-8, {} of the gap",
-        term(frozen, 4)
+        term(frozen, 5)
     ));
     says(format!("reach {f_mean} ± {f_sd} over the same seeds"));
     says(format!("three together ({})", sci(mean("2 + 3 + 3"), 1)));
@@ -310,6 +311,27 @@ fn regression_pin_section_3_prose_follows_its_tables() {
         "phase errors alone to {}",
         sci(mean("6. phase"), 1)
     ));
+    // The iteration diagnosis's seed-1 contrasts that the generated tables hold: the
+    // recalibrated loop per iteration (variants), the frozen loop's third iteration and the
+    // perfect estimator's first (the budget's seed-1 column).
+    let recal = readme_cell(
+        &readme,
+        "scc-variants",
+        "3 iterations, recalibrated around the current DM",
+        4,
+    );
+    let per_it = numbers(&recal);
+    says(format!(
+        "the contrast rises ({}, {}, {})",
+        sci(per_it[1], 2),
+        sci(per_it[2], 2),
+        sci(per_it[3], 2)
+    ));
+    says(format!(
+        "{} after three recalibrated iterations",
+        term(frozen, 4)
+    ));
+    says(format!("converges ({},", term("1. perfect", 4)));
     let hole = term("3. reference hole", 0);
     let sized = numbers(&hole)[1];
     says(format!("(D_R = {} D)", fixed(sized, 4)));

@@ -17,7 +17,8 @@ pub struct ReproduceArgs {
     /// Output folder (created if missing).
     #[arg(long)]
     pub out: PathBuf,
-    /// The CI subset: everything at the paper's size except SCC seeds 2-4 and the SCC variants.
+    /// The CI subset: everything at the paper's size at seed 1 (not the SCC's seeds 2-8 and
+    /// their means, nor the bands).
     #[arg(long)]
     pub fast: bool,
     /// Replace the generated tables of this README in place (full run only).

@@ -1,8 +1,10 @@
 //! The error budget of the corrected dark hole (section 3; [`crate::super_nyquist::budget`]):
 //! every term of the default configuration over its seeds, with the calibrations cached (the
-//! gain terms reuse the default's), and its README table (full run only).
+//! gain terms reuse the default's), and its README table. The fast (CI) subset runs each term's
+//! seed 1 alone: its table fills the `seed 1` column and leaves the columns over every seed
+//! [`NOT_RUN`], so CI pins every term's seed-1 contrast and the full run the rest.
 
-use super::markdown::{fixed, sci, Table};
+use super::markdown::{fixed, sci, Table, NOT_RUN};
 use super::step;
 use crate::super_nyquist::budget::{self, TermResult, PAPER_CONTRAST};
 use crate::super_nyquist::{self, NoProgress, SccConfig};
@@ -15,24 +17,27 @@ use std::path::Path;
 pub struct Budget {
     /// Each term with its seeds' summaries.
     pub terms: Vec<TermResult>,
+    /// Whether this is the fast subset (each term's first seed only; [`run_seeds`]).
+    pub fast: bool,
 }
 
-/// The number of runs of [`run`].
-pub fn step_count() -> usize {
-    budget::terms(&SccConfig::default())
-        .iter()
-        .map(|t| t.seeds.len())
-        .sum()
+/// The number of runs of [`run`] (`fast`: one per term).
+pub fn step_count(fast: bool) -> usize {
+    let terms = budget::terms(&SccConfig::default());
+    if fast {
+        return terms.len();
+    }
+    terms.iter().map(|t| t.seeds.len()).sum()
 }
 
-/// Runs every term of the default configuration at its seeds, caching the calibrations in
-/// `cache`.
-pub fn run(cache: &Path, progress: &dyn Progress) -> Result<Budget> {
-    run_seeds(cache, progress, usize::MAX)
+/// Runs every term of the default configuration at its seeds (`fast`: its first seed alone),
+/// caching the calibrations in `cache`.
+pub fn run(fast: bool, cache: &Path, progress: &dyn Progress) -> Result<Budget> {
+    run_seeds(cache, progress, if fast { 1 } else { usize::MAX })
 }
 
-/// [`run`] with each term's first `max_seeds` seeds only (a quick look: the table's seeds
-/// column says which ran).
+/// [`run`] with each term's first `max_seeds` seeds only. With one seed the table is the fast
+/// one (the seed-1 column alone); with more, the seeds column says which ran.
 pub fn run_seeds(cache: &Path, progress: &dyn Progress, max_seeds: usize) -> Result<Budget> {
     let mut terms = Vec::new();
     for mut t in budget::terms(&SccConfig::default()) {
@@ -55,7 +60,10 @@ pub fn run_seeds(cache: &Path, progress: &dyn Progress, max_seeds: usize) -> Res
             summaries,
         });
     }
-    Ok(Budget { terms })
+    Ok(Budget {
+        terms,
+        fast: max_seeds == 1,
+    })
 }
 
 /// `1-8`, or the seeds listed.
@@ -71,18 +79,43 @@ fn seed_list(seeds: &[u64]) -> String {
     }
 }
 
-/// The README's table: each term's corrected contrast (mean and sd over its seeds) and its
-/// share of the gap between the default and the paper.
+/// The README's table: each term's corrected contrast (mean and sd over its seeds, and at its
+/// seed 1) and its share of the gap between the default and the paper. The fast budget fills
+/// the seed-1 column alone (the others [`NOT_RUN`]).
 pub fn table(b: &Budget) -> Table {
     let mut tab = Table::new(
         "scc-budget",
-        "default but | seeds | corrected, mean | sd | share of the gap to 1.6e-7",
+        "default but | seeds | corrected, mean | sd | seed 1 | share of the gap to 1.6e-7",
         1,
     );
     let Some(default) = b.terms.first() else {
         return tab;
     };
+    let seed1 = |t: &TermResult| {
+        t.seeds
+            .iter()
+            .zip(t.contrasts())
+            .find(|(s, _)| **s == 1)
+            .map_or_else(String::new, |(_, c)| sci(c, 2))
+    };
     for t in &b.terms {
+        if b.fast {
+            let not_run = || NOT_RUN.to_string();
+            let share = if std::ptr::eq(t, default) {
+                String::new()
+            } else {
+                not_run()
+            };
+            tab.push(vec![
+                t.name.clone(),
+                not_run(),
+                not_run(),
+                not_run(),
+                seed1(t),
+                share,
+            ]);
+            continue;
+        }
         let (m, s) = t.mean_sd();
         let share = if std::ptr::eq(t, default) {
             "".into()
@@ -99,6 +132,7 @@ pub fn table(b: &Budget) -> Table {
             seed_list(&t.seeds),
             sci(m, 2),
             sd,
+            seed1(t),
             share,
         ]);
     }
@@ -106,6 +140,7 @@ pub fn table(b: &Budget) -> Table {
         "paper".into(),
         "".into(),
         sci(PAPER_CONTRAST, 1),
+        "".into(),
         "".into(),
         "100%".into(),
     ]);

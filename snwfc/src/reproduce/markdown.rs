@@ -14,6 +14,11 @@ use std::fmt::Write as _;
 /// physics; the table prints `< 1e-12` for them.
 pub const ROUNDING_FLOOR: f64 = 1e-12;
 
+/// A cell the run did not compute (the fast subset's columns over every seed): printed as is,
+/// and never compared with the README ([`differences`]), so the fast run pins the cells it
+/// computes and leaves the full run's to the full run.
+pub const NOT_RUN: &str = "(not run)";
+
 /// `x` in scientific notation with `digits` digits after the point, Rust style (`4.24e-7`).
 pub fn sci(x: f64, digits: usize) -> String {
     if x == 0.0 {
@@ -151,7 +156,8 @@ pub fn splice(text: &str, tables: &[Table]) -> Result<String, String> {
 /// Every difference between the rows of `tables` and the README `text`, one line each: a
 /// missing block, a different header, a row whose key is not in the README, or a cell that
 /// differs as printed. Rows of the README that `tables` does not have (the full run's rows, when
-/// `tables` come from the fast one) are not compared.
+/// `tables` come from the fast one) are not compared, nor are the [`NOT_RUN`] cells of a row it
+/// has.
 pub fn differences(text: &str, tables: &[Table]) -> Vec<String> {
     let mut diffs = Vec::new();
     for t in tables {
@@ -183,7 +189,7 @@ pub fn differences(text: &str, tables: &[Table]) -> Vec<String> {
                 )),
                 Some(readme) => {
                     for (i, (ours, theirs)) in row.iter().zip(readme.iter()).enumerate() {
-                        if ours != theirs {
+                        if ours != theirs && ours != NOT_RUN {
                             diffs.push(format!(
                                 "table {}, row {:?}, column {:?}: README {theirs}, code {ours}",
                                 t.name,
@@ -239,6 +245,24 @@ mod tests {
         let d = differences(&new, &[fast]);
         assert_eq!(d.len(), 1, "{d:?}");
         assert!(d[0].contains("README 1.00e-3, code 1.01e-3"), "{}", d[0]);
+    }
+
+    #[test]
+    fn a_not_run_cell_is_not_compared_and_the_others_are() {
+        let mut full = Table::new("demo", "case | mean | seed 1", 1);
+        full.push(vec!["a".into(), "4.00e-7".into(), "3.00e-7".into()]);
+        let readme = splice(
+            "<!-- reproduce:demo:begin -->\n<!-- reproduce:demo:end -->\n",
+            std::slice::from_ref(&full),
+        )
+        .unwrap();
+        let mut fast = Table::new("demo", "case | mean | seed 1", 1);
+        fast.push(vec!["a".into(), NOT_RUN.into(), "3.00e-7".into()]);
+        assert!(differences(&readme, std::slice::from_ref(&fast)).is_empty());
+        fast.rows[0][2] = "3.01e-7".into();
+        let d = differences(&readme, &[fast]);
+        assert_eq!(d.len(), 1, "{d:?}");
+        assert!(d[0].contains("column \"seed 1\""), "{}", d[0]);
     }
 
     #[test]

@@ -8,11 +8,12 @@
 //! - [`scc`]: super-Nyquist control with the SCC (section 3, Fig. 6) for seeds 1-4 under both
 //!   regularisations, the calibration models over seeds 1-8, the cost of the control, its
 //!   geometry, and the variants the README quotes;
-//! - [`budget`]: the error budget of the SCC's corrected dark hole (full run only);
+//! - [`budget`]: the error budget of the SCC's corrected dark hole (the fast run: each term's
+//!   seed 1);
 //! - [`scc_broadband`]: section 3 in broadband light, 0-20% (full run only).
 //!
-//! [`Options::fast`] runs the subset that fits CI (everything at the paper's size except the SCC
-//! seeds 2-4 and the SCC variants); [`Options::only`] runs some [`Section`]s alone, so one
+//! [`Options::fast`] runs the subset that fits CI (everything at the paper's size at seed 1:
+//! not the SCC's seeds 2-8 nor their means, nor the bands); [`Options::only`] runs some [`Section`]s alone, so one
 //! section's README tables can be regenerated without the whole run. [`Reproduction::tables`] gives the README's tables, each
 //! between `<!-- reproduce:NAME:begin/end -->` markers ([`markdown`]); the README's tables are
 //! exactly the full run's, and a test regenerates the fast subset and compares every cell it
@@ -77,7 +78,7 @@ pub enum Section {
     Aplc,
     /// The SCC: seeds, calibration models, cost, geometry, variants ([`scc`]).
     Scc,
-    /// The SCC's error budget ([`budget`]; full run only).
+    /// The SCC's error budget ([`budget`]; the fast run: each term's seed 1).
     Budget,
     /// Section 3 in broadband light ([`scc_broadband`]; full run only).
     SccBroadband,
@@ -138,8 +139,8 @@ pub fn step_count(opts: &Options) -> usize {
     if opts.wants(Section::Scc) {
         n += scc::run_count(opts.fast);
     }
-    if opts.wants(Section::Budget) && !opts.fast {
-        n += budget::step_count();
+    if opts.wants(Section::Budget) {
+        n += budget::step_count(opts.fast);
     }
     if opts.wants(Section::SccBroadband) && !opts.fast {
         n += scc_broadband::step_count();
@@ -165,7 +166,7 @@ pub struct Reproduction {
     pub aplc: Option<aplc::AplcTable>,
     /// The SCC.
     pub scc: Option<scc::SccTable>,
-    /// The SCC's error budget (full run only).
+    /// The SCC's error budget (the fast run: each term's seed 1).
     pub budget: Option<budget::Budget>,
     /// Section 3 in broadband light (full run only).
     pub scc_broadband: Option<scc_broadband::SccBroadband>,
@@ -175,7 +176,7 @@ pub struct Reproduction {
 
 impl Reproduction {
     /// The README's tables of the sections run, in README order (the broadband Table 1 and
-    /// the variants tables are empty in the fast subset and then left out).
+    /// the models' tables are empty in the fast subset and then left out).
     pub fn tables(&self) -> Vec<Table> {
         let mut t = Vec::new();
         if let Some(t1) = self.table1.as_ref().filter(|_| self.wants(Section::Table1)) {
@@ -246,8 +247,8 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let scc = wants(Section::Scc)
         .then(|| scc::run(opts.fast, &opts.cache_dir, progress))
         .transpose()?;
-    let budget = (wants(Section::Budget) && !opts.fast)
-        .then(|| budget::run(&opts.cache_dir, progress))
+    let budget = wants(Section::Budget)
+        .then(|| budget::run(opts.fast, &opts.cache_dir, progress))
         .transpose()?;
     let scc_broadband = (wants(Section::SccBroadband) && !opts.fast)
         .then(|| scc_broadband::run(progress))

@@ -17,7 +17,8 @@ use std::path::Path;
 /// first.
 pub const SEEDS: [u64; 4] = [1, 2, 3, 4];
 
-/// The aberration seeds of the calibration models' table (full run only).
+/// The aberration seeds of the calibration models' table (the fast run has the first: the
+/// variants table's model rows, no models table).
 pub const MODEL_SEEDS: [u64; 8] = [1, 2, 3, 4, 5, 6, 7, 8];
 
 /// The calibration models in the table's order.
@@ -48,10 +49,13 @@ pub struct SccTable {
     pub seeds: Vec<SccCase>,
     /// Per seed: the truncated-pinv run.
     pub truncated: Vec<SccCase>,
-    /// The variants of seed 1 (full run only).
+    /// The variants of seed 1.
     pub variants: Vec<SccCase>,
-    /// Per calibration model ([`MODELS`]): its runs over [`MODEL_SEEDS`] (full run only).
+    /// Per calibration model ([`MODELS`]): its runs over [`MODEL_SEEDS`] (seed 1 alone in the
+    /// fast run).
     pub models: Vec<Vec<SccCase>>,
+    /// Whether this is the fast subset: seed 1 alone, so the tables over seeds are left out.
+    pub fast: bool,
 }
 
 fn case(
@@ -126,39 +130,45 @@ pub fn variants() -> Vec<(&'static str, SccConfig)> {
 /// model's come from the models' table in the full run), the models over [`MODEL_SEEDS`] and
 /// the variants.
 pub fn run_count(fast: bool) -> usize {
-    if fast {
-        2
+    let (models, seeds) = if fast {
+        (MODELS.len(), 1)
     } else {
-        MODELS.len() * MODEL_SEEDS.len() + SEEDS.len() + variants().len()
-    }
+        (MODELS.len() * MODEL_SEEDS.len(), SEEDS.len())
+    };
+    models + seeds + variants().len()
 }
 
-/// Runs the seeds (the first only when `fast`) under both regularisations, and the variants
-/// when not `fast`; calibrations are cached in `cache` and reused where they coincide.
+/// Runs the calibration models and the seeds under both regularisations (the first seed only
+/// when `fast`) and the variants; calibrations are cached in `cache` and reused where they
+/// coincide.
 pub fn run(fast: bool, cache: &Path, progress: &dyn Progress) -> Result<SccTable> {
     let seeds: &[u64] = if fast { &SEEDS[..1] } else { &SEEDS };
+    let model_seeds: &[u64] = if fast {
+        &MODEL_SEEDS[..1]
+    } else {
+        &MODEL_SEEDS
+    };
     let mut t = SccTable {
         seeds: Vec::new(),
         truncated: Vec::new(),
         variants: Vec::new(),
         models: Vec::new(),
+        fast,
     };
-    if !fast {
-        // Model (a)'s calibration is seed-free: one calibration for its eight runs.
-        for model in MODELS {
-            let mut runs = Vec::new();
-            for &s in &MODEL_SEEDS {
-                let mut c = seed(s);
-                c.control.calibration = model;
-                runs.push(case(
-                    format!("seed {s}, {} calibration", model.name()),
-                    c,
-                    cache,
-                    progress,
-                )?);
-            }
-            t.models.push(runs);
+    // Model (a)'s calibration is seed-free: one calibration for its eight runs.
+    for model in MODELS {
+        let mut runs = Vec::new();
+        for &s in model_seeds {
+            let mut c = seed(s);
+            c.control.calibration = model;
+            runs.push(case(
+                format!("seed {s}, {} calibration", model.name()),
+                c,
+                cache,
+                progress,
+            )?);
         }
+        t.models.push(runs);
     }
     let default = MODELS
         .iter()
@@ -184,10 +194,8 @@ pub fn run(fast: bool, cache: &Path, progress: &dyn Progress) -> Result<SccTable
             progress,
         )?);
     }
-    if !fast {
-        for (name, c) in variants() {
-            t.variants.push(case(name.into(), c, cache, progress)?);
-        }
+    for (name, c) in variants() {
+        t.variants.push(case(name.into(), c, cache, progress)?);
     }
     Ok(t)
 }
@@ -267,7 +275,8 @@ fn spread(
     format!("{} ± {}", print(m), print(sd))
 }
 
-/// The calibration models' table (full run): mean ± sample sd over [`MODEL_SEEDS`].
+/// The calibration models' table (full run; empty in the fast one): mean ± sample sd over
+/// [`MODEL_SEEDS`].
 pub fn models_table(t: &SccTable) -> Table {
     let mut tab = Table::new(
         "scc-models",
@@ -275,6 +284,9 @@ pub fn models_table(t: &SccTable) -> Table {
          corrected | corrected / 1.6e-7 | gain (plate in) | gain without the plate (the paper's)",
         1,
     );
+    if t.fast {
+        return tab;
+    }
     let c2 = |x: f64| sci(x, 2);
     let f2 = |x: f64| fixed(x, 2);
     for (model, runs) in MODELS.iter().zip(&t.models) {
@@ -349,6 +361,7 @@ pub fn cost_table(t: &SccTable) -> Table {
         .iter()
         .position(|m| *m == default)
         .and_then(|i| t.models.get(i))
+        .filter(|_| !t.fast)
     {
         row(format!("seeds 1-{}, mean ± sd", runs.len()), runs);
     }
