@@ -1,6 +1,9 @@
 //! The broadband row: a polychromatic PSF (paper's conclusion; [`optics_core::Polychromatic`])
 //! against as many monochromatic FFT images, for the budget "an N-wavelength image costs at most
-//! 1.1 x N monochromatic images".
+//! 1.1 x N monochromatic images": against N times the centre wavelength's 2048^2 image, and
+//! against the N monochromatic images of the band's own wavelengths, each a whole `M_k^2` FFT
+//! image of its own (`FftPropagator::new(pupil, M_k)`, a plan per size made before timing: what
+//! a user computes for one wavelength at the same sampling in angle).
 
 use super::Plan;
 use crate::report::Row;
@@ -47,9 +50,39 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
             p.largest_wavelength_move()
         )
     };
+    // The band's own monochromatic images: one FFT image of side M_k per wavelength.
+    let own = |p: &Polychromatic| -> Result<Vec<(FftPropagator, Wavefront)>> {
+        p.propagators()
+            .iter()
+            .filter_map(|q| q.fft_size().map(|m| (m, q.wavelength())))
+            .map(|(m, l)| {
+                Ok((
+                    FftPropagator::new(&g, m)?,
+                    Wavefront::from_field(field.clone(), g, l)?,
+                ))
+            })
+            .collect()
+    };
+    let own_sets = [own(&poly)?, own(&fast)?];
+    let mut own_scratch: Vec<Vec<_>> = own_sets
+        .iter()
+        .map(|set| set.iter().map(|(f, _)| f.make_scratch()).collect())
+        .collect();
+    let mut own_out: Vec<Vec<Array2<f64>>> = own_sets
+        .iter()
+        .map(|set| {
+            set.iter()
+                .map(|(f, _)| {
+                    let m = f.output_grid_ref().n();
+                    Array2::zeros((m, m))
+                })
+                .collect()
+        })
+        .collect();
     // Interleaved, after one warm-up each: the monochromatic image, the nearest sizes, the fast
-    // sizes, again (the same load on the shared machine for all three).
-    let mut runs = [Vec::new(), Vec::new(), Vec::new()];
+    // sizes, the band's own monochromatic images at both, again (the same load on the shared
+    // machine for all five).
+    let mut runs = [Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()];
     for rep in 0..=reps {
         let start = Instant::now();
         fft.intensity_with_scratch(&wf, &mut out, &mut s)?;
@@ -58,6 +91,13 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
         for p in [&poly, &fast] {
             let start = Instant::now();
             p.intensity(|l| Wavefront::from_field(field.clone(), g, l))?;
+            times.push(start.elapsed().as_secs_f64() * 1e3);
+        }
+        for ((set, scratch), out) in own_sets.iter().zip(&mut own_scratch).zip(&mut own_out) {
+            let start = Instant::now();
+            for (((f, w), s), o) in set.iter().zip(scratch.iter_mut()).zip(out.iter_mut()) {
+                f.intensity_with_scratch(w, o, s)?;
+            }
             times.push(start.elapsed().as_secs_f64() * 1e3);
         }
         if rep > 0 {
@@ -84,6 +124,7 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
     .enumerate()
     {
         let (med, min) = median_and_min(&mut runs[k + 1]);
+        let own_med = median_and_min(&mut runs[k + 3]).0;
         let suffix = if k == 0 { "" } else { "_fast_sizes" };
         rows.push(Row {
             name: format!(
@@ -97,8 +138,11 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
             ratio: Some(med / other),
             note: format!(
                 "one plan and scratch per wavelength made before timing, each wavelength moved \
-                 to an integer padding and imaged by that FFT kept on the 2048^2 grid ({}); {budget}",
-                describe(p)
+                 to an integer padding and imaged by that FFT kept on the 2048^2 grid ({}); {budget}; \
+                 against the band's own {samples} monochromatic images (each a whole M_k^2 FFT \
+                 image) {own_med:.1} ms: ratio {:.2}",
+                describe(p),
+                med / own_med
             ),
         });
     }
