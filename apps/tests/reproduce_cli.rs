@@ -62,3 +62,55 @@ fn an_unknown_section_is_refused_in_one_line() {
     common::assert_one_line_error(&err, "unknown section `hubble`");
     assert!(err.contains("table1-broadband") && err.contains("budget"));
 }
+
+/// `scc_broadband.png` from a hand-made `scc-broadband` table (the section itself runs for
+/// 12 min): the PNG is written, decodes, and has the line plots' size (900 x 600), with the
+/// three curves drawn (the palette's first three colours present).
+#[test]
+fn the_scc_broadband_plot_is_written_from_a_table() {
+    use snwfc::reproduce::scc_broadband::SccBroadband;
+    use snwfc::super_nyquist::broadband::{BroadbandSccSummary, FringeBlur, SpotSmear};
+    let run = |w: f64, raw: f64, mono: f64, broad: f64| BroadbandSccSummary {
+        fractional_width: w,
+        wavelengths_m: vec![1.6e-6],
+        separation_d: 1.75,
+        minimum_separation_d: 1.5,
+        raw_contrast: raw,
+        raw_contrast_without_plate: raw,
+        corrected_monochromatic_calibration: vec![mono],
+        corrected_broadband_calibration: vec![broad],
+        spot: SpotSmear {
+            measured_lambda_d: vec![],
+            expected_lambda_d: vec![],
+            smear_lambda_d: 0.0,
+            expected_smear_lambda_d: 0.0,
+        },
+        fringe: FringeBlur {
+            visibility: 1.0,
+            sidelobe_energy: 1.0,
+        },
+        monochromatic_calibration_s: 0.0,
+        broadband_calibration_s: 0.0,
+        modes: 1,
+        runtime_s: 0.0,
+    };
+    let table = SccBroadband {
+        runs: vec![
+            (0.0, 1, run(0.0, 1.7e-6, 2.5e-7, 2.5e-7)),
+            (0.02, 1, run(0.02, 1.6e-6, 1.8e-6, 5.7e-7)),
+            (0.1, 1, run(0.1, 1.7e-6, 1.8e-6, 9.1e-7)),
+        ],
+    };
+    let dir = tempfile::tempdir().unwrap();
+    apps::cmd::reproduce::write_scc_broadband_plot(dir.path(), &table).unwrap();
+    let img = image::open(dir.path().join("scc_broadband.png"))
+        .unwrap()
+        .to_rgb8();
+    assert_eq!(img.dimensions(), (900, 600));
+    for colour in [[31, 119, 180], [214, 39, 40], [44, 160, 44]] {
+        assert!(
+            img.pixels().any(|p| p.0 == colour),
+            "no curve in {colour:?}"
+        );
+    }
+}

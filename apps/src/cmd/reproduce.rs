@@ -3,7 +3,9 @@
 //! precision) and `DIR/tables.md` (the README's tables, between their markers). `--fast` runs
 //! the CI subset; `--update-readme README.md` also writes the tables into the README in place
 //! (only from a full run, so the README never loses the rows the fast run leaves out), and
-//! `DIR/table1_broadband.png` (Table 1's contrast against bandwidth, log y). `--only
+//! `DIR/table1_broadband.png` (Table 1's contrast against bandwidth, log y) and
+//! `DIR/scc_broadband.png` (section 3's raw and corrected contrast against bandwidth, log y),
+//! each written when its section ran. `--only
 //! lab,scc` runs those sections alone ([`snwfc::reproduce::Section`]); with `--update-readme`
 //! it replaces only their tables.
 
@@ -59,6 +61,9 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     if let Some(b) = r.table1_broadband.as_ref().filter(|b| !b.rows.is_empty()) {
         write_broadband_plot(&args.out, b)?;
     }
+    if let Some(b) = r.scc_broadband.as_ref().filter(|b| !b.runs.is_empty()) {
+        write_scc_broadband_plot(&args.out, b)?;
+    }
     let md = r.tables_markdown();
     output::write_atomic(&args.out.join("tables.md"), md.as_bytes())?;
     if let Some((path, text)) = readme {
@@ -89,7 +94,7 @@ fn write_broadband_plot(
     out: &std::path::Path,
     t: &snwfc::reproduce::table1::BroadbandTable1,
 ) -> Result<()> {
-    let mut curves: Vec<output::Curve> = Vec::new();
+    let mut points = Vec::new();
     for r in &t.rows {
         let label = format!(
             "{} ({})",
@@ -98,7 +103,66 @@ fn write_broadband_plot(
                 .as_str()
                 .unwrap_or_default()
         );
-        let point = (100.0 * r.bandwidth, r.contrast.pixel);
+        points.push((label, r.bandwidth, r.contrast.pixel));
+    }
+    write_bandwidth_plot(
+        &out.join("table1_broadband.png"),
+        "Table 1 in broadband: contrast at the point of interest",
+        "pixel contrast (broadband)",
+        points,
+    )
+}
+
+/// `scc_broadband.png`: the `scc-broadband` section's dark-hole contrast against the bandwidth
+/// (log y): raw, corrected with the monochromatic calibration and corrected with the broadband
+/// calibration (each the last iteration), one curve each (per seed where several are run).
+pub fn write_scc_broadband_plot(
+    out: &std::path::Path,
+    b: &snwfc::reproduce::scc_broadband::SccBroadband,
+) -> Result<()> {
+    let last = |v: &[f64]| v.last().copied().unwrap_or(f64::NAN);
+    let several_seeds = b.runs.iter().any(|r| r.1 != b.runs[0].1);
+    let mut points = Vec::new();
+    for (w, seed, s) in &b.runs {
+        for (what, c) in [
+            ("raw", s.raw_contrast),
+            (
+                "corrected, monochromatic calibration",
+                last(&s.corrected_monochromatic_calibration),
+            ),
+            (
+                "corrected, broadband calibration",
+                last(&s.corrected_broadband_calibration),
+            ),
+        ] {
+            let label = if several_seeds {
+                format!("{what}, seed {seed}")
+            } else {
+                what.to_string()
+            };
+            points.push((label, *w, c));
+        }
+    }
+    write_bandwidth_plot(
+        &out.join("scc_broadband.png"),
+        "Section 3 in broadband: SCC dark-hole contrast",
+        "dark-hole contrast (broadband)",
+        points,
+    )
+}
+
+/// The contrast-against-bandwidth plot both broadband sections write: `(label, fractional
+/// width, contrast)` points, one curve per label in order of first appearance, the x-axis in
+/// percent, the y-axis logarithmic (non-positive contrasts are dropped).
+fn write_bandwidth_plot(
+    path: &std::path::Path,
+    title: &str,
+    y_label: &str,
+    points: Vec<(String, f64, f64)>,
+) -> Result<()> {
+    let mut curves: Vec<output::Curve> = Vec::new();
+    for (label, width, contrast) in points {
+        let point = (100.0 * width, contrast);
         match curves.iter_mut().find(|c| c.label == label) {
             Some(c) => c.points.push(point),
             None => curves.push(output::Curve {
@@ -108,12 +172,12 @@ fn write_broadband_plot(
         }
     }
     output::write_line_png(
-        &out.join("table1_broadband.png"),
+        path,
         &curves,
         &output::LinePlot {
-            title: "Table 1 in broadband: contrast at the point of interest".into(),
+            title: title.into(),
             x_label: "bandwidth dlambda / lambda (%)".into(),
-            y_label: "pixel contrast (broadband)".into(),
+            y_label: y_label.into(),
             log_y: true,
         },
     )
