@@ -61,6 +61,7 @@ fn an_unknown_section_is_refused_in_one_line() {
     let err = String::from_utf8_lossy(&o.stderr);
     common::assert_one_line_error(&err, "unknown section `hubble`");
     assert!(err.contains("table1-broadband") && err.contains("budget"));
+    assert!(err.contains("coronagraph"));
 }
 
 /// `scc_broadband.png` from a hand-made `scc-broadband` table (the section itself runs for

@@ -25,8 +25,8 @@ pub struct ReproduceArgs {
     /// Replace the generated tables of this README in place (full run only).
     #[arg(long)]
     pub update_readme: Option<PathBuf>,
-    /// Run only these sections (comma-separated): table1, table1-broadband, lab, aplc, scc,
-    /// budget, scc-broadband. Default: all.
+    /// Run only these sections (comma-separated): table1, table1-broadband, lab, aplc,
+    /// coronagraph, scc, budget, scc-broadband. Default: all.
     #[arg(long, value_delimiter = ',', value_parser = parse_section)]
     pub only: Vec<snwfc::reproduce::Section>,
     /// No progress bar.

@@ -5,6 +5,7 @@
 //!   presets' contrast against bandwidth (0-20%);
 //! - [`lab`]: the section 2.3 bench in simulation, with the corner and the centre origin;
 //! - [`aplc`]: the GPI pupil and APLC of section 3, with the aberrations of seeds 1-4;
+//! - [`coronagraph`]: the vortex (charges 2, 4, 6) beside the APLC behind the GPI pupil;
 //! - [`scc`]: super-Nyquist control with the SCC (section 3, Fig. 6) for seeds 1-4 under both
 //!   regularisations, the calibration models over seeds 1-8, the cost of the control, its
 //!   geometry, and the variants the README quotes;
@@ -32,6 +33,7 @@
 
 pub mod aplc;
 pub mod budget;
+pub mod coronagraph;
 pub mod lab;
 pub mod markdown;
 pub mod scc;
@@ -75,6 +77,8 @@ pub enum Section {
     Lab,
     /// The GPI APLC ([`aplc`]).
     Aplc,
+    /// The vortex beside the APLC ([`coronagraph`]).
+    Coronagraph,
     /// The SCC: seeds, calibration models, cost, geometry, variants ([`scc`]).
     Scc,
     /// The SCC's error budget ([`budget`]; full run only).
@@ -85,11 +89,12 @@ pub enum Section {
 
 impl Section {
     /// Every section, in run order.
-    pub const ALL: [Section; 7] = [
+    pub const ALL: [Section; 8] = [
         Section::Table1,
         Section::Table1Broadband,
         Section::Lab,
         Section::Aplc,
+        Section::Coronagraph,
         Section::Scc,
         Section::Budget,
         Section::SccBroadband,
@@ -102,6 +107,7 @@ impl Section {
             Section::Table1Broadband => "table1-broadband",
             Section::Lab => "lab",
             Section::Aplc => "aplc",
+            Section::Coronagraph => "coronagraph",
             Section::Scc => "scc",
             Section::Budget => "budget",
             Section::SccBroadband => "scc-broadband",
@@ -135,6 +141,9 @@ pub fn step_count(opts: &Options) -> usize {
     if opts.wants(Section::Aplc) {
         n += 1;
     }
+    if opts.wants(Section::Coronagraph) {
+        n += coronagraph::step_count();
+    }
     if opts.wants(Section::Scc) {
         n += scc::run_count(opts.fast);
     }
@@ -163,6 +172,8 @@ pub struct Reproduction {
     pub lab: Option<lab::LabTable>,
     /// The GPI APLC.
     pub aplc: Option<aplc::AplcTable>,
+    /// The vortex beside the APLC.
+    pub coronagraph: Option<coronagraph::CoronagraphComparison>,
     /// The SCC.
     pub scc: Option<scc::SccTable>,
     /// The SCC's error budget (full run only).
@@ -190,6 +201,7 @@ impl Reproduction {
         }
         t.extend(self.lab.as_ref().map(lab::table));
         t.extend(self.aplc.as_ref().map(aplc::table));
+        t.extend(self.coronagraph.as_ref().map(coronagraph::table));
         if let Some(s) = &self.scc {
             t.push(scc::seeds_table(s));
             let m = scc::models_table(s);
@@ -243,6 +255,9 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let aplc = wants(Section::Aplc)
         .then(|| aplc::run(progress))
         .transpose()?;
+    let coronagraph = wants(Section::Coronagraph)
+        .then(|| coronagraph::run(progress))
+        .transpose()?;
     let scc = wants(Section::Scc)
         .then(|| scc::run(opts.fast, &opts.cache_dir, progress))
         .transpose()?;
@@ -259,6 +274,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
         table1_broadband,
         lab,
         aplc,
+        coronagraph,
         scc,
         budget,
         scc_broadband,
