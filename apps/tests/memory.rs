@@ -5,7 +5,8 @@
 //!
 //! Checks of the accounting (no physics): the estimate against the measured peak resident set
 //! of the child process (`VmHWM` of `/proc/<pid>/status`, polled), within 1.5x at two sizes
-//! of `null` and of `scc`, and at the shipped size of `psf`, `coronagraph` and `slopes`.
+//! of `null` and of `scc`, at the shipped size of `psf`, `coronagraph` and `slopes`, and for
+//! the lab in a band of 1, 5 and 9 samples.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -244,8 +245,39 @@ fn other_estimates_match_the_measured_peak_at_the_shipped_size() {
     assert_estimate_close("psf", &shipped("psf-clear.toml"), "psf 2048");
     assert_estimate_close("coronagraph", &shipped("gpi-aplc.toml"), "coronagraph 1012");
     assert_estimate_close("slopes", &shipped("slopes-lab.toml"), "slopes 29");
-    // Not `lab`: its estimate is 0.62x the measured peak at the shipped size (about 16 MiB of
-    // the closed-loop stage are not counted yet).
+    // Not `lab`: its estimate is 0.75x the measured peak at the shipped size (21.3 MiB against
+    // 28.3 MiB; part of the closed-loop stage is not counted yet).
+}
+
+/// The lab's estimate counts its `[bandpass]` (`LabConfig::band_bytes`): within 1.5x of the
+/// measured peak at 1, 5 and 9 samples of `configs/lab-broadband.toml` (128 px, 10% band;
+/// measured once with `/usr/bin/time -v`: 37.4 / 89.3 / 122.8 MiB against 30.5 / 85.8 / 134.9
+/// MiB estimated), and `--max-memory` between the 1- and the 9-sample estimates refuses the
+/// 9-sample run and lets the 1-sample one through.
+#[test]
+fn the_lab_estimate_follows_its_band() {
+    let samples = |n: &str| {
+        let base = shipped("lab-broadband.toml");
+        assert!(
+            base.contains("\nsamples = 5 "),
+            "the shipped band has 5 samples"
+        );
+        base.replacen("\nsamples = 5 ", &format!("\nsamples = {n} "), 1)
+    };
+    for n in ["1", "5", "9"] {
+        assert_estimate_close("lab", &samples(n), &format!("lab, {n}-sample band"));
+    }
+    let r = run("lab", &samples("9"), &["--max-memory", "100M"]);
+    assert_refused(
+        &r,
+        &[
+            "camera.pupil_pixels",
+            "estimated peak memory",
+            "--max-memory",
+        ],
+    );
+    let r = run("lab", &samples("1"), &["--max-memory", "100M"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
 }
 
 /// Issue 12's unreachable bound: `coronagraph` accepted pupils its screen stage refused. The

@@ -55,18 +55,14 @@ fn tiles(p: usize, n: usize) -> u64 {
 impl NullConfig {
     /// Columns of the nulling engine's focal-point kernels: the axis, the point, its pixel and
     /// the disc points, each shifted by `n k_anti` for `|n| <= n_max + 2`, with `n_max` from
-    /// the same truncation loop as [`crate::null::NullSetup::new`] (at the Bessel start, which
-    /// eq. 1's start is within a few percent of).
+    /// the truncation [`crate::null::NullSetup::new`] uses ([`crate::null::jacobi_anger_order`]
+    /// at the Bessel start, which eq. 1's start is within a few percent of).
     pub fn engine_points(&self) -> u64 {
         let q = self.beam_ratio;
         let disc = optics_core::disc_points((0.0, 0.0), self.disc_radius_lambda_d, 1.0 / q).len();
         let a0 = crate::null::bessel_amplitude(self.spot.amplitude_rad, self.speckle.amplitude_rad)
             .unwrap_or(0.0);
-        let a_max = a0 * self.scan.fudge_max;
-        let mut n_max = a_max.ceil() as i32 + 1;
-        while optics_core::bessel::bessel_j(n_max, a_max).abs() > 1e-17 && n_max < 10_000 {
-            n_max += 1;
-        }
+        let n_max = crate::null::jacobi_anger_order(a0 * self.scan.fudge_max);
         ((3 + disc) * (2 * (n_max as usize + 2) + 1)) as u64
     }
 
@@ -102,7 +98,11 @@ impl NullConfig {
             .flatten()
             .map_or(0, |b| b.len() as u64);
         let np = (n * p) as u64;
-        let band = samples * 4 * C64 * np + 2 * C64 * np + C64 * (n * n) as u64;
+        let band = if samples == 0 {
+            0
+        } else {
+            samples * 4 * C64 * np + 2 * C64 * np + C64 * (n * n) as u64
+        };
         PROCESS_BASELINE_BYTES + self.setup_bytes().max(images + band).max(writing)
     }
 }
@@ -144,31 +144,118 @@ impl LabConfig {
     /// intermediate, the intensity, the electrons and the two contrast images: 32 bytes per
     /// image pixel), the writing stage (four images and a FITS buffer) or the setup of the
     /// noiseless curves (Table 1's two cases at the camera's sampling,
-    /// [`NullConfig::setup_bytes`]), plus
-    /// [`PROCESS_BASELINE_BYTES`]. The DM (separable influence), the sensor and the loop hold
-    /// small matrices. A `[bandpass]` is not counted yet: its per-wavelength plans, cubes and
-    /// broadband curves grow the peak non-monotonically with the band's FFT sizes (measured
-    /// maximum RSS of the 128 px lab at 10%: 54, 134, 83, 198 and 339 MiB for 1, 2, 3, 5 and 9
-    /// samples, against this estimate's 26 MiB).
+    /// [`NullConfig::setup_bytes`]), plus [`PROCESS_BASELINE_BYTES`]. The DM (separable
+    /// influence), the sensor and the loop hold small matrices. With a `[bandpass]`, the
+    /// band's arrays at their actual sizes ([`LabConfig::band_bytes`]) are added.
+    ///
+    /// This estimate over the measured maximum resident set (`/usr/bin/time -v`): 0.75 without
+    /// a band (`configs/lab.toml`: 21.3 MiB against 28.3 MiB); with one, see
+    /// [`LabConfig::band_bytes`].
     pub fn peak_memory_bytes(&self) -> u64 {
         let p = self.camera.pupil_pixels;
         let n = p * self.camera.beam_ratio.max(1);
         let exposure = C64 * (p * p) as u64 + tiles(p, n) + 4 * image(n);
         let kept = 2 * image(n);
         let writing = 5 * image(n);
-        let curves = [NullConfig::airy_ring(), NullConfig::dark_ring()]
+        let curves = self
+            .curve_cases()
             .iter()
-            .map(|base| {
-                NullConfig {
-                    image_size: n,
-                    beam_ratio: self.camera.beam_ratio as f64,
-                    ..base.clone()
+            .map(NullConfig::setup_bytes)
+            .max()
+            .unwrap_or(0);
+        PROCESS_BASELINE_BYTES + (kept + exposure).max(writing).max(curves) + self.band_bytes()
+    }
+
+    /// Table 1's two cases at the camera's sampling, as the noiseless curves set them up
+    /// ([`crate::lab::noiseless_curves`]).
+    fn curve_cases(&self) -> [NullConfig; 2] {
+        let n = self.camera.pupil_pixels * self.camera.beam_ratio.max(1);
+        [NullConfig::airy_ring(), NullConfig::dark_ring()].map(|base| NullConfig {
+            image_size: n,
+            beam_ratio: self.camera.beam_ratio as f64,
+            ..base
+        })
+    }
+
+    /// What a `[bandpass]` adds to [`LabConfig::peak_memory_bytes`], bytes (0 without one),
+    /// each wavelength `lambda_k` at its own sizes: its FFT padding `M_k = round(N lambda_k /
+    /// lambda_ref)` ([`optics_core::Polychromatic`]'s snapped plans; the propagated wavelength
+    /// is `lambda_ref M_k / N`, so `s_k = N / M_k`) and its Jacobi-Anger order `n_k`
+    /// ([`crate::null::jacobi_anger_order`] of `a0 s_k`), summed over the band:
+    /// - the camera's plans: one intensity scratch per wavelength (the `P x max(M_k, N)` c64
+    ///   intermediate), and an image of the band (every wavelength's `N x N` f64 image, the sum
+    ///   and one more scratch);
+    /// - the noiseless curves' broadband engines (the larger of Table 1's two cases): per
+    ///   wavelength the focal-point kernels `K_x^T`, `K_y` and `E K_x^T` of its `K_k = (3 +
+    ///   disc) (2 (n_k + 2) + 1)` points (three `P x K_k` c64). They are built one after the
+    ///   other and freed; counted summed, an upper bound on what the allocator keeps;
+    /// - with more than one wavelength, the per-wavelength noiseless cubes before and after
+    ///   (`2 x samples` `N x N` f64) and one cube's FITS buffer when they are written.
+    ///
+    /// [`LabConfig::peak_memory_bytes`] with this term over the measured maximum resident set
+    /// (`/usr/bin/time -v`) of `configs/lab-broadband.toml` (128 px, 10% band): 0.82 at 1
+    /// sample (30.5 MiB against 37.4), 1.05 at 2, 0.98 at 3, 0.96 at 5 (85.8 against 89.3) and
+    /// 1.10 at 9 (134.9 against 122.8); the estimate grows by 13.1 MiB per added wavelength,
+    /// the measured peak by 10.7 (`apps/tests/memory.rs` holds it within 1.5x at 1, 5 and 9).
+    pub fn band_bytes(&self) -> u64 {
+        let band = match crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get()) {
+            Ok(Some(b)) => b,
+            _ => return 0,
+        };
+        let p = self.camera.pupil_pixels;
+        let n = p * self.camera.beam_ratio.max(1);
+        let centre = band.centre();
+        let paddings: Vec<usize> = band
+            .wavelengths()
+            .iter()
+            .map(|&l| ((n as f64 * l / centre).round() as usize).max(p))
+            .collect();
+        let scales: Vec<f64> = band
+            .wavelengths()
+            .iter()
+            .zip(&paddings)
+            .map(|(&l, &m)| {
+                if l == centre {
+                    1.0
+                } else {
+                    n as f64 / m as f64
                 }
-                .setup_bytes()
+            })
+            .collect();
+        let samples = paddings.len() as u64;
+        let plans: u64 = paddings.iter().map(|&m| tiles(p, m.max(n))).sum();
+        let largest = paddings
+            .iter()
+            .map(|&m| tiles(p, m.max(n)))
+            .max()
+            .unwrap_or(0);
+        let camera = plans + (samples + 1) * image(n) + largest;
+        let q = self.camera.beam_ratio.max(1) as f64;
+        let engines = self
+            .curve_cases()
+            .iter()
+            .map(|c| {
+                let disc = optics_core::disc_points((0.0, 0.0), c.disc_radius_lambda_d, 1.0 / q);
+                let a0 =
+                    crate::null::bessel_amplitude(c.spot.amplitude_rad, c.speckle.amplitude_rad)
+                        .unwrap_or(0.0);
+                scales
+                    .iter()
+                    .map(|&s| {
+                        let order = crate::null::jacobi_anger_order(a0 * s) as u64;
+                        let points = (3 + disc.len() as u64) * (2 * (order + 2) + 1);
+                        3 * C64 * p as u64 * points
+                    })
+                    .sum::<u64>()
             })
             .max()
             .unwrap_or(0);
-        PROCESS_BASELINE_BYTES + (kept + exposure).max(writing).max(curves)
+        let cubes = if samples > 1 {
+            (2 * samples + samples) * image(n)
+        } else {
+            0
+        };
+        camera + engines + cubes
     }
 }
 

@@ -59,7 +59,7 @@ const TABLE1: [&str; 24] = [
     "airy-ring | centre | plus | disc | 0.000 | 1.164 | 1.319 | 4.07e-3 | 3.40e-3 | 4.40e-3 | 5.25e-3 | 3.40e-3 | 2",
     "airy-ring | centre | minus | point | -2.380 | 0.442 | 0.500 | 3.30e-4 | 1.68e-4 | 6.25e-5 | 9.28e-5 | 5.30e-4 | 3",
     "airy-ring | centre | minus | pixel | 2.933 | 0.442 | 0.500 | 4.34e-4 | 2.29e-4 | 1.16e-4 | 5.34e-5 | 4.92e-4 | 3",
-    "airy-ring | centre | minus | disc | 2.932 | 0.442 | 0.500 | 8.72e-4 | 6.41e-4 | 1.16e-4 | 5.34e-5 | 4.92e-4 | 3",
+    "airy-ring | centre | minus | disc | -2.932 | 0.442 | 0.500 | 8.72e-4 | 6.41e-4 | 1.16e-4 | 5.34e-5 | 4.92e-4 | 3",
     "dark-ring | corner | plus | point | 2.319 | 1.766 | 2.000 | 3.31e-3 | 1.57e-3 | 1.06e-3 | 1.88e-4 | 4.91e-3 | 8",
     "dark-ring | corner | plus | pixel | 2.305 | 1.766 | 2.000 | 2.81e-3 | 8.63e-4 | 1.06e-3 | 1.87e-4 | 4.92e-3 | 5",
     "dark-ring | corner | plus | disc | -1.854 | 0.837 | 0.948 | 2.09e-3 | 1.23e-3 | 2.39e-3 | 2.06e-3 | 1.23e-3 | 10",

@@ -14,7 +14,6 @@ use super::physics::{Contrasts, NullEngine, NullSetup};
 use crate::error::Result;
 use dm::{SineWave, SineWaveSet};
 use ndarray::Array2;
-use optics_core::bessel::bessel_j;
 use optics_core::{
     ensure_finite, AmplitudeMask, Bandpass, Operator, Polychromatic, System, Wavefront,
 };
@@ -52,11 +51,7 @@ impl BroadbandEngine {
                 .iter()
                 .map(|&(u, v)| (u * s, v * s))
                 .collect();
-            let a = a_max * s;
-            let mut n_max = a.ceil() as i32 + 1;
-            while bessel_j(n_max, a).abs() > 1e-17 {
-                n_max += 1;
-            }
+            let n_max = super::physics::jacobi_anger_order(a_max * s);
             engines.push(NullEngine::new(
                 &setup.grid,
                 &base,

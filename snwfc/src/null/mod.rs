@@ -43,7 +43,7 @@ pub use config::{
 };
 pub use physics::{
     anti_speckle_geometry, bessel_amplitude, bright_rings, dark_rings, eq1_amplitude,
-    point_of_interest, pupil_optics, Contrasts, NullEngine, NullSetup,
+    jacobi_anger_order, point_of_interest, pupil_optics, Contrasts, NullEngine, NullSetup,
 };
 pub use run::{alternate_scans, run, run_with_progress};
 pub use summary::{

@@ -95,6 +95,32 @@ impl Contrasts {
     }
 }
 
+/// The order where the Jacobi-Anger expansion of an anti-speckle of amplitude up to `a_max`
+/// radians is truncated: the first `n > a_max` whose bound `|J_n(a)| <= (a / 2)^n / n!`
+/// (DLMF 10.14.4, real `a`, `n >= 0`) is at most 1e-17, so every dropped order is below it
+/// (the bound falls with `n` there); the engines take two more orders for margin. One function
+/// for the engines and for the memory estimates that count their kernels ([`crate::memory`]).
+///
+/// The bound, not [`bessel_j`] itself: the trapezoid rule's rounding leaves `|J_n|` at about
+/// 1e-17 for every `n >> a`, so a loop on `|bessel_j(n, a)| > 1e-17` stopped at a random
+/// order (15 at the lab's `a0 = 0.883`, but 66 to 1102 at `a0 lambda_ref / lambda_k` for the
+/// wavelengths of a 10% band, 93 at `2 a0` where the bound stops at 19), so the engines'
+/// kernels were up to 70 times larger than the expansion needs and their memory was not
+/// monotonic in the band's sampling.
+pub fn jacobi_anger_order(a_max: f64) -> i32 {
+    let a = a_max.abs();
+    let mut n_max = a.ceil() as i32 + 1;
+    // log10 of (a / 2)^n / n! at n = n_max, then one factor a / (2 (n + 1)) per order.
+    let mut log_bound = (1..=n_max)
+        .map(|k| (0.5 * a).log10() - (k as f64).log10())
+        .sum::<f64>();
+    while log_bound > -17.0 && n_max < 10_000 {
+        n_max += 1;
+        log_bound += (0.5 * a).log10() - (n_max as f64).log10();
+    }
+    n_max
+}
+
 /// Exact, fast focal-field evaluation for a scanned anti-speckle (see the module docs).
 pub struct NullEngine {
     /// Evaluation points: 0 = axis, 1 = exact point, 2 = nearest pixel, 3.. = disc.
@@ -316,12 +342,8 @@ impl NullSetup {
                 format!("fudge_max x initial amplitude {a0} <= 20 rad"),
             ));
         }
-        // Truncate Jacobi-Anger where |J_n(a_max)| < 1e-17 (two more orders for margin).
         let a_max = a0 * config.scan.fudge_max;
-        let mut n_max = a_max.ceil() as i32 + 1;
-        while bessel_j(n_max, a_max).abs() > 1e-17 {
-            n_max += 1;
-        }
+        let n_max = jacobi_anger_order(a_max);
         let engine = NullEngine::new(&grid, &base, &anti, origin, points, n_max + 2)?;
         Ok(Self {
             config: config.clone(),
