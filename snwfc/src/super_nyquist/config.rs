@@ -51,6 +51,7 @@ declare_bounds! {
         AMPLITUDE_RMS = Bound::real("aberrations.amplitude_rms", Closed(0.0), Closed(0.2), "fraction");
         EXPONENT = Bound::real("aberrations.exponent", Closed(-6.0), Closed(0.0), "PSD power law");
         ZERNIKES = Bound::int("aberrations.zernikes_removed", Closed(0.0), Closed(66.0), "Noll modes");
+        SEGMENT_PISTON = Bound::real("aberrations.segment_piston_rms_m", Closed(0.0), ClosedCoupled(1e-6), "m of segment surface piston (0 unless the pupil is segmented)");
         PLATE_AMPLITUDE = Bound::real("phase_plate.amplitude_nm", Closed(0.0), Closed(500.0), "nm of wavefront");
         CPA_FACTOR = Bound::real(
             "phase_plate.cpa_factor",
@@ -222,8 +223,19 @@ pub struct AberrationConfig {
     pub rms_band: RmsBandChoice,
     /// Noll Zernikes removed from the phase (21).
     pub zernikes_removed: usize,
-    /// Seed (phase: `seed`, amplitude: `seed + 1`).
+    /// Seed (phase: `seed`, amplitude: `seed + 1`, segment pistons: `seed + 2000000`).
     pub seed: u64,
+    /// Segment phasing errors: rms of the segments' surface pistons, m (0, the default: none;
+    /// only on a segmented pupil). Met in reflection, an OPD of `2 p`
+    /// ([`super::segment_phasing`]: the draw, and which calibration sees it). Left out of the
+    /// serialised config when 0, so the calibration keys of the existing configs hold.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub segment_piston_rms_m: f64,
+}
+
+/// Whether `v` is exactly 0 (serde's `skip_serializing_if`).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// The sine phase plate.
@@ -379,6 +391,7 @@ impl Default for AberrationConfig {
             rms_band: RmsBandChoice::Dm,
             zernikes_removed: 21,
             seed: 1,
+            segment_piston_rms_m: 0.0,
         }
     }
 }
@@ -485,6 +498,13 @@ impl SccConfig {
         AMPLITUDE_RMS.check(a.amplitude_rms)?;
         EXPONENT.check(a.exponent)?;
         ZERNIKES.check_int(a.zernikes_removed)?;
+        SEGMENT_PISTON.check(a.segment_piston_rms_m)?;
+        if a.segment_piston_rms_m > 0.0 && !c.coronagraph.pupil.is_segmented() {
+            return Err(super::segment_phasing::not_segmented(
+                a.segment_piston_rms_m,
+                c.coronagraph.pupil,
+            ));
+        }
         let p = &c.phase_plate;
         PLATE_AMPLITUDE.check(p.amplitude_nm)?;
         let finite_angle = p.angle_deg.is_finite();

@@ -50,6 +50,7 @@ pub mod iteration_diagnosis;
 mod normalisation;
 mod physics;
 mod run;
+pub mod segment_phasing;
 mod sensing;
 mod summary;
 

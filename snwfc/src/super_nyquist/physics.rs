@@ -299,6 +299,12 @@ pub fn aberration_parts(c: &SccConfig, s: &Setup) -> Result<Aberrations> {
     };
     let (phase, band) = target_phase?;
     let phase = unzern(phase)?;
+    // Segment phasing errors (segmented pupils only; none when the rms is 0): part of the
+    // target phase, so the calibration model treats them as it treats the screen.
+    let phase = match super::segment_phasing::segment_piston_phase(c, &grid)? {
+        Some(p) => phase + p,
+        None => phase,
+    };
     let band = unzern(band)?;
     let nm = c.wavelength_m.get() * 1e9 / (2.0 * std::f64::consts::PI);
     let band_rms_after_zernikes_nm = weighted_rms(&band, &s.pupil) * nm;
