@@ -3,7 +3,9 @@
 //! precision) and `DIR/tables.md` (the README's tables, between their markers). `--fast` runs
 //! the CI subset; `--update-readme README.md` also writes the tables into the README in place
 //! (only from a full run, so the README never loses the rows the fast run leaves out), and
-//! `DIR/table1_broadband.png` (Table 1's contrast against bandwidth, log y). `--only
+//! `DIR/table1_broadband.png` (Table 1's contrast against bandwidth, log y) and
+//! `DIR/scc_segmented.png` (the TMT pupil's SCC contrast against bandwidth, with and without
+//! segment phasing errors, log y). `--only
 //! lab,scc` runs those sections alone ([`snwfc::reproduce::Section`]); with `--update-readme`
 //! it replaces only their tables.
 
@@ -24,7 +26,7 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub update_readme: Option<PathBuf>,
     /// Run only these sections (comma-separated): table1, table1-broadband, lab, aplc, scc,
-    /// budget, scc-broadband. Default: all.
+    /// budget, scc-broadband, scc-segmented. Default: all.
     #[arg(long, value_delimiter = ',', value_parser = parse_section)]
     pub only: Vec<snwfc::reproduce::Section>,
     /// No progress bar.
@@ -58,6 +60,9 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
     output::write_json(&args.out.join("reproduction.json"), &r)?;
     if let Some(b) = r.table1_broadband.as_ref().filter(|b| !b.rows.is_empty()) {
         write_broadband_plot(&args.out, b)?;
+    }
+    if let Some(s) = &r.scc_segmented {
+        write_segmented_plot(&args.out, s)?;
     }
     let md = r.tables_markdown();
     output::write_atomic(&args.out.join("tables.md"), md.as_bytes())?;
@@ -114,6 +119,28 @@ fn write_broadband_plot(
             title: "Table 1 in broadband: contrast at the point of interest".into(),
             x_label: "bandwidth dlambda / lambda (%)".into(),
             y_label: "pixel contrast (broadband)".into(),
+            log_y: true,
+        },
+    )
+}
+
+/// `scc_segmented.png`: the TMT pupil's raw and corrected (broadband calibration) dark-hole
+/// contrast against bandwidth, with and without segment phasing errors.
+fn write_segmented_plot(
+    out: &std::path::Path,
+    s: &snwfc::reproduce::scc_segmented::SccSegmented,
+) -> Result<()> {
+    let curves: Vec<output::Curve> = snwfc::reproduce::scc_segmented::curves(s)
+        .into_iter()
+        .map(|(label, points)| output::Curve { label, points })
+        .collect();
+    output::write_line_png(
+        &out.join("scc_segmented.png"),
+        &curves,
+        &output::LinePlot {
+            title: "SCC behind the TMT pupil: dark-hole contrast, seed 1".into(),
+            x_label: "bandwidth dlambda / lambda (%)".into(),
+            y_label: "contrast (broadband calibration)".into(),
             log_y: true,
         },
     )

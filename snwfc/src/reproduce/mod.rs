@@ -9,7 +9,9 @@
 //!   regularisations, the calibration models over seeds 1-8, the cost of the control, its
 //!   geometry, and the variants the README quotes;
 //! - [`budget`]: the error budget of the SCC's corrected dark hole (full run only);
-//! - [`scc_broadband`]: section 3 in broadband light, 0-20% (full run only).
+//! - [`scc_broadband`]: section 3 in broadband light, 0-20% (full run only);
+//! - [`scc_segmented`]: section 3 with the TMT pupil and segment phasing errors, monochromatic
+//!   and at 10% (full run only).
 //!
 //! [`Options::fast`] runs the subset that fits CI (everything at the paper's size except the SCC
 //! seeds 2-4 and the SCC variants); [`Options::only`] runs some [`Section`]s alone, so one
@@ -36,6 +38,7 @@ pub mod lab;
 pub mod markdown;
 pub mod scc;
 pub mod scc_broadband;
+pub mod scc_segmented;
 pub mod table1;
 
 use crate::{Progress, Result};
@@ -81,11 +84,14 @@ pub enum Section {
     Budget,
     /// Section 3 in broadband light ([`scc_broadband`]; full run only).
     SccBroadband,
+    /// Section 3 with the TMT pupil and segment phasing errors ([`scc_segmented`]; full run
+    /// only).
+    SccSegmented,
 }
 
 impl Section {
     /// Every section, in run order.
-    pub const ALL: [Section; 7] = [
+    pub const ALL: [Section; 8] = [
         Section::Table1,
         Section::Table1Broadband,
         Section::Lab,
@@ -93,6 +99,7 @@ impl Section {
         Section::Scc,
         Section::Budget,
         Section::SccBroadband,
+        Section::SccSegmented,
     ];
 
     /// The name `--only` takes.
@@ -105,6 +112,7 @@ impl Section {
             Section::Scc => "scc",
             Section::Budget => "budget",
             Section::SccBroadband => "scc-broadband",
+            Section::SccSegmented => "scc-segmented",
         }
     }
 
@@ -144,6 +152,9 @@ pub fn step_count(opts: &Options) -> usize {
     if opts.wants(Section::SccBroadband) && !opts.fast {
         n += scc_broadband::step_count();
     }
+    if opts.wants(Section::SccSegmented) && !opts.fast {
+        n += scc_segmented::step_count();
+    }
     n
 }
 
@@ -169,6 +180,8 @@ pub struct Reproduction {
     pub budget: Option<budget::Budget>,
     /// Section 3 in broadband light (full run only).
     pub scc_broadband: Option<scc_broadband::SccBroadband>,
+    /// Section 3 with the TMT pupil and segment phasing errors (full run only).
+    pub scc_segmented: Option<scc_segmented::SccSegmented>,
     /// Wall time of the whole reproduction, s.
     pub runtime_s: f64,
 }
@@ -205,6 +218,7 @@ impl Reproduction {
         }
         t.extend(self.budget.as_ref().map(budget::table));
         t.extend(self.scc_broadband.as_ref().map(scc_broadband::table));
+        t.extend(self.scc_segmented.as_ref().map(scc_segmented::table));
         t
     }
 
@@ -252,6 +266,9 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let scc_broadband = (wants(Section::SccBroadband) && !opts.fast)
         .then(|| scc_broadband::run(progress))
         .transpose()?;
+    let scc_segmented = (wants(Section::SccSegmented) && !opts.fast)
+        .then(|| scc_segmented::run(progress))
+        .transpose()?;
     Ok(Reproduction {
         fast: opts.fast,
         only: opts.only.clone(),
@@ -262,6 +279,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
         scc,
         budget,
         scc_broadband,
+        scc_segmented,
         runtime_s: t0.elapsed().as_secs_f64(),
     })
 }
