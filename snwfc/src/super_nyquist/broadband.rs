@@ -171,8 +171,8 @@ fn entrance_at(
     Ok(optics.forward(&flat)?.into_field())
 }
 
-/// One entrance field per wavelength.
-fn entrances(
+/// One entrance field per wavelength of `b` (each at its own `lambda_ref / lambda`).
+pub fn entrances(
     b: &BroadbandSetup,
     amp: &Array2<f64>,
     phase: &Array2<f64>,
