@@ -11,7 +11,9 @@
 //!   geometry, and the variants the README quotes;
 //! - [`budget`]: the error budget of the SCC's corrected dark hole (the fast run: each term's
 //!   seed 1);
-//! - [`scc_broadband`]: section 3 in broadband light, 0-20% (full run only).
+//! - [`scc_broadband`]: section 3 in broadband light, 0-20% (full run only);
+//! - [`scc_segmented`]: section 3 with the TMT pupil and segment phasing errors, monochromatic
+//!   and at 10% (full run only).
 //!
 //! [`Options::fast`] runs the subset that fits CI (everything at the paper's size at seed 1:
 //! not the SCC's seeds 2-8 nor their means, nor the bands); [`Options::only`] runs some [`Section`]s alone, so one
@@ -39,6 +41,7 @@ pub mod lab;
 pub mod markdown;
 pub mod scc;
 pub mod scc_broadband;
+pub mod scc_segmented;
 pub mod table1;
 
 use crate::{Progress, Result};
@@ -86,11 +89,14 @@ pub enum Section {
     Budget,
     /// Section 3 in broadband light ([`scc_broadband`]; full run only).
     SccBroadband,
+    /// Section 3 with the TMT pupil and segment phasing errors ([`scc_segmented`]; full run
+    /// only).
+    SccSegmented,
 }
 
 impl Section {
     /// Every section, in run order.
-    pub const ALL: [Section; 8] = [
+    pub const ALL: [Section; 9] = [
         Section::Table1,
         Section::Table1Broadband,
         Section::Lab,
@@ -99,6 +105,7 @@ impl Section {
         Section::Scc,
         Section::Budget,
         Section::SccBroadband,
+        Section::SccSegmented,
     ];
 
     /// The name `--only` takes.
@@ -112,6 +119,7 @@ impl Section {
             Section::Scc => "scc",
             Section::Budget => "budget",
             Section::SccBroadband => "scc-broadband",
+            Section::SccSegmented => "scc-segmented",
         }
     }
 
@@ -154,6 +162,9 @@ pub fn step_count(opts: &Options) -> usize {
     if opts.wants(Section::SccBroadband) && !opts.fast {
         n += scc_broadband::step_count();
     }
+    if opts.wants(Section::SccSegmented) && !opts.fast {
+        n += scc_segmented::step_count();
+    }
     n
 }
 
@@ -181,6 +192,8 @@ pub struct Reproduction {
     pub budget: Option<budget::Budget>,
     /// Section 3 in broadband light (full run only).
     pub scc_broadband: Option<scc_broadband::SccBroadband>,
+    /// Section 3 with the TMT pupil and segment phasing errors (full run only).
+    pub scc_segmented: Option<scc_segmented::SccSegmented>,
     /// Wall time of the whole reproduction, s.
     pub runtime_s: f64,
 }
@@ -218,6 +231,7 @@ impl Reproduction {
         }
         t.extend(self.budget.as_ref().map(budget::table));
         t.extend(self.scc_broadband.as_ref().map(scc_broadband::table));
+        t.extend(self.scc_segmented.as_ref().map(scc_segmented::table));
         t
     }
 
@@ -268,6 +282,9 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let scc_broadband = (wants(Section::SccBroadband) && !opts.fast)
         .then(|| scc_broadband::run(progress))
         .transpose()?;
+    let scc_segmented = (wants(Section::SccSegmented) && !opts.fast)
+        .then(|| scc_segmented::run(progress))
+        .transpose()?;
     Ok(Reproduction {
         fast: opts.fast,
         only: opts.only.clone(),
@@ -279,6 +296,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
         scc,
         budget,
         scc_broadband,
+        scc_segmented,
         runtime_s: t0.elapsed().as_secs_f64(),
     })
 }
