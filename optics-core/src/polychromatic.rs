@@ -22,7 +22,7 @@
 //! `1 / lambda`, [`crate::OpdElement`]).
 
 use crate::bandpass::Bandpass;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::fraunhofer::FraunhoferPropagator;
 use crate::grid::Grid;
 use crate::operator::Scratch;
@@ -145,10 +145,32 @@ impl Polychromatic {
     /// at a time.
     pub fn intensity(
         &self,
-        mut pupil_field: impl FnMut(f64) -> Result<Wavefront>,
+        pupil_field: impl FnMut(f64) -> Result<Wavefront>,
     ) -> Result<Array2<f64>> {
         let n = self.focal.n();
         let mut sum = Array2::<f64>::zeros((n, n));
+        self.intensity_into(pupil_field, &mut sum)?;
+        Ok(sum)
+    }
+
+    /// [`Polychromatic::intensity`] written into `out` (the focal grid's side squared, any
+    /// previous content overwritten): no allocation once the plans' scratch exists, for loops
+    /// that image the band many times (a fresh 2048^2 result costs its page faults, about as
+    /// much as one wavelength's FFT, measured in the `psf_broadband` bench row).
+    pub fn intensity_into(
+        &self,
+        mut pupil_field: impl FnMut(f64) -> Result<Wavefront>,
+        out: &mut Array2<f64>,
+    ) -> Result<()> {
+        let n = self.focal.n();
+        if out.dim() != (n, n) {
+            return Err(Error::GridMismatch {
+                context: "Polychromatic::intensity_into output",
+                expected: format!("{n}x{n}"),
+                found: format!("{}x{}", out.nrows(), out.ncols()),
+            });
+        }
+        out.fill(0.0);
         let mut own = Vec::new();
         let mut guard = self.scratch.try_lock().ok();
         let scratch: &mut Vec<Scratch> = match guard.as_deref_mut() {
@@ -165,9 +187,9 @@ impl Polychromatic {
             .zip(scratch.iter_mut())
         {
             let wf = pupil_field(prop.wavelength())?;
-            prop.add_intensity_with_scratch(&wf, *w, &mut sum, s)?;
+            prop.add_intensity_with_scratch(&wf, *w, out, s)?;
         }
-        Ok(sum)
+        Ok(())
     }
 
     /// [`Polychromatic::intensity`], keeping every monochromatic image (a FITS cube).

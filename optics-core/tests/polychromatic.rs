@@ -146,6 +146,30 @@ fn physics_broadband_psf_of_the_clear_pupil_is_the_weighted_sum_of_airy_patterns
     assert!(err < 1e-6, "max error {err:e} of the peak");
 }
 
+/// `intensity_into` a reused buffer holding an earlier image (and garbage) gives the allocating
+/// call's image bit for bit, twice in a row; a buffer of the wrong side is refused.
+#[test]
+fn intensity_into_a_reused_buffer_overwrites_it() {
+    let (g, disc) = exact_grey_disc(64);
+    let f = Grid::focal(48, 0.25).unwrap();
+    let band = Bandpass::uniform(LAMBDA_REF, 0.1, 5).unwrap();
+    let poly = Polychromatic::new(&g, &f, band).unwrap();
+    let fresh = poly
+        .intensity(|l| Wavefront::from_field(disc.clone(), g, l))
+        .unwrap();
+    let mut out = Array2::from_elem((48, 48), 7.0);
+    for _ in 0..2 {
+        poly.intensity_into(|l| Wavefront::from_field(disc.clone(), g, l), &mut out)
+            .unwrap();
+        assert_eq!(out, fresh);
+    }
+    let mut wrong = Array2::zeros((47, 48));
+    let err = poly
+        .intensity_into(|l| Wavefront::from_field(disc.clone(), g, l), &mut wrong)
+        .unwrap_err();
+    assert!(err.to_string().contains("48x48"), "{err}");
+}
+
 /// `int w(lambda) (lambda_ref/lambda)^2 airy(r lambda_ref / lambda) dlambda` over a uniform band
 /// of fractional width `width`, by Simpson's rule on 4000 intervals (the continuous band).
 fn band_integral(r: f64, width: f64) -> f64 {

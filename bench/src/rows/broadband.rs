@@ -32,6 +32,9 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
     let wf = Wavefront::from_field(field.clone(), g, 655e-9)?;
     let mut s = fft.make_scratch();
     let mut out = Array2::zeros((2048, 2048));
+    // The broadband image reused across calls, as the monochromatic one is (a fresh 2048^2
+    // result costs its page faults: about one wavelength's FFT).
+    let mut sum = Array2::zeros((2048, 2048));
     let fast = Polychromatic::with_fft_size_tolerance(
         &g,
         fft.output_grid_ref(),
@@ -90,7 +93,7 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
         let mut times = vec![mono];
         for p in [&poly, &fast] {
             let start = Instant::now();
-            p.intensity(|l| Wavefront::from_field(field.clone(), g, l))?;
+            p.intensity_into(|l| Wavefront::from_field(field.clone(), g, l), &mut sum)?;
             times.push(start.elapsed().as_secs_f64() * 1e3);
         }
         for ((set, scratch), out) in own_sets.iter().zip(&mut own_scratch).zip(&mut own_out) {
@@ -137,7 +140,8 @@ pub fn broadband_rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
             other_median_ms: Some(other),
             ratio: Some(med / other),
             note: format!(
-                "one plan and scratch per wavelength made before timing, each wavelength moved \
+                "one plan and scratch per wavelength made before timing, the image written into a reused \
+                 2048^2 array (`Polychromatic::intensity_into`), each wavelength moved \
                  to an integer padding and imaged by that FFT kept on the 2048^2 grid ({}); {budget}; \
                  against the band's own {samples} monochromatic images (each a whole M_k^2 FFT \
                  image) {own_med:.1} ms: ratio {:.2}",
