@@ -70,12 +70,52 @@ struct RejectedCandidate {
 #[derive(Debug, Serialize)]
 struct ComparisonSummary {
     apodizer_eigenvalue: f64,
+    #[serde(flatten)]
+    contrast: ContrastSummary,
+}
+
+/// The contrast keys of summary.json for one coronagraph's pair of images (no aberrations,
+/// aberrated), flattened into the run's summary and into `aplc_comparison`: the radial
+/// curves and the annulus means at 5-15 and 19-51 `lambda/D`.
+#[derive(Debug, Serialize)]
+struct ContrastSummary {
     contrast_curve: Vec<CurvePoint>,
     contrast_curve_aberrated: Vec<CurvePoint>,
     mean_contrast_5_15: f64,
     mean_contrast_19_51: f64,
     mean_contrast_5_15_aberrated: f64,
     mean_contrast_19_51_aberrated: f64,
+}
+
+impl ContrastSummary {
+    /// The curves and the annulus means of `image` and `aberrated` on the image grid `ig`.
+    fn new(
+        image: &Array2<f64>,
+        aberrated: &Array2<f64>,
+        ig: &Grid,
+        curve: &[RadialBin],
+        curve_aberrated: &[RadialBin],
+    ) -> Self {
+        Self {
+            contrast_curve: to_points(curve),
+            contrast_curve_aberrated: to_points(curve_aberrated),
+            mean_contrast_5_15: annulus_mean(image, ig, 1.0, 5.0, 15.0),
+            mean_contrast_19_51: annulus_mean(image, ig, 1.0, 19.0, 51.0),
+            mean_contrast_5_15_aberrated: annulus_mean(aberrated, ig, 1.0, 5.0, 15.0),
+            mean_contrast_19_51_aberrated: annulus_mean(aberrated, ig, 1.0, 19.0, 51.0),
+        }
+    }
+
+    /// `5-15 m, 19-51 m (aberrated m, m)`: the means of the one-line summary.
+    fn means_line(&self) -> String {
+        format!(
+            "5-15 {:.3e}, 19-51 {:.3e} (aberrated {:.3e}, {:.3e})",
+            self.mean_contrast_5_15,
+            self.mean_contrast_19_51,
+            self.mean_contrast_5_15_aberrated,
+            self.mean_contrast_19_51_aberrated
+        )
+    }
 }
 
 /// `pupil` in summary.json.
@@ -131,12 +171,8 @@ struct Summary {
     pupil: PupilSummary,
     contrast_normalisation: &'static str,
     robust_std: &'static str,
-    contrast_curve: Vec<CurvePoint>,
-    contrast_curve_aberrated: Vec<CurvePoint>,
-    mean_contrast_5_15: f64,
-    mean_contrast_19_51: f64,
-    mean_contrast_5_15_aberrated: f64,
-    mean_contrast_19_51_aberrated: f64,
+    #[serde(flatten)]
+    contrast: ContrastSummary,
     aberrations: AberrationSummary,
     aplc_image_seconds: f64,
     /// Precision of the image FFT (`f64` or `f32`).
@@ -274,12 +310,7 @@ fn aplc_comparison(c: &CoronagraphConfig) -> Result<Option<Comparison>> {
     let (im, ia) = (&b.images.image, &b.images.image_aberrated);
     let summary = ComparisonSummary {
         apodizer_eigenvalue: b.design.as_ref().map_or(0.0, |d| d.eigenvalue),
-        contrast_curve: to_points(&curve),
-        contrast_curve_aberrated: to_points(&curve_ab),
-        mean_contrast_5_15: annulus_mean(im, &ig, 1.0, 5.0, 15.0),
-        mean_contrast_19_51: annulus_mean(im, &ig, 1.0, 19.0, 51.0),
-        mean_contrast_5_15_aberrated: annulus_mean(ia, &ig, 1.0, 5.0, 15.0),
-        mean_contrast_19_51_aberrated: annulus_mean(ia, &ig, 1.0, 19.0, 51.0),
+        contrast: ContrastSummary::new(im, ia, &ig, &curve, &curve_ab),
     };
     Ok(Some((summary, curve, curve_ab)))
 }
@@ -425,12 +456,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         contrast_normalisation: "peak of the image without the focal-plane mask (apodizer and \
                                  Lyot stop in place, no aberrations)",
         robust_std: "biweight (IDL ROBUST_SIGMA)",
-        contrast_curve: to_points(&curve),
-        contrast_curve_aberrated: to_points(&curve_aberrated),
-        mean_contrast_5_15: annulus_mean(&image, &ig, 1.0, 5.0, 15.0),
-        mean_contrast_19_51: annulus_mean(&image, &ig, 1.0, 19.0, 51.0),
-        mean_contrast_5_15_aberrated: annulus_mean(&image_aberrated, &ig, 1.0, 5.0, 15.0),
-        mean_contrast_19_51_aberrated: annulus_mean(&image_aberrated, &ig, 1.0, 19.0, 51.0),
+        contrast: ContrastSummary::new(&image, &image_aberrated, &ig, &curve, &curve_aberrated),
         aberrations: AberrationSummary {
             phase_rms_nm: ab.phase_rms_nm,
             amplitude_rms: ab.amplitude_rms,

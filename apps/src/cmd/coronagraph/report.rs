@@ -160,31 +160,21 @@ pub(super) fn report(config: &CoronagraphConfig, r: Results) -> Result<Report> {
     let summary = match s.vortex_charge {
         None => format!(
             "APLC: eigenvalue {:.6}, throughput {:.4} (peak {:.4}), apodizer minimum \
-             {:.3e}; mean contrast 5-15 {:.3e}, 19-51 {:.3e} (aberrated {:.3e}, {:.3e})",
+             {:.3e}; mean contrast {}",
             s.apodizer.eigenvalue,
             s.apodizer.throughput,
             s.apodizer.peak_throughput,
             s.apodizer.minimum,
-            s.mean_contrast_5_15,
-            s.mean_contrast_19_51,
-            s.mean_contrast_5_15_aberrated,
-            s.mean_contrast_19_51_aberrated,
+            s.contrast.means_line(),
         ),
         Some(l) => format!(
-            "vortex charge {l}: mean contrast 5-15 {:.3e}, 19-51 {:.3e} (aberrated {:.3e}, \
-             {:.3e}){}",
-            s.mean_contrast_5_15,
-            s.mean_contrast_19_51,
-            s.mean_contrast_5_15_aberrated,
-            s.mean_contrast_19_51_aberrated,
+            "vortex charge {l}: mean contrast {}{}",
+            s.contrast.means_line(),
             s.aplc_comparison
                 .as_ref()
                 .map_or(String::new(), |a| format!(
-                    "; APLC 5-15 {:.3e}, 19-51 {:.3e} (aberrated {:.3e}, {:.3e})",
-                    a.mean_contrast_5_15,
-                    a.mean_contrast_19_51,
-                    a.mean_contrast_5_15_aberrated,
-                    a.mean_contrast_19_51_aberrated
+                    "; APLC {}",
+                    a.contrast.means_line()
                 )),
         ),
     };
