@@ -171,6 +171,10 @@ fn check_file(path: &Path, cache_key: Option<&scc::cache::CacheKey>) -> bool {
             snwfc::super_nyquist::apodizer_cache::verify(path)
                 .unwrap_or_else(|e| panic!("{name}: invalid apodizer design cache: {e}"));
         }
+        Some("bin") if name.starts_with("scc-aberrations-") => {
+            snwfc::super_nyquist::aberration_cache::verify(path)
+                .unwrap_or_else(|e| panic!("{name}: invalid aberrations cache: {e}"));
+        }
         Some("bin") => {
             let key = cache_key.unwrap_or_else(|| panic!("{name}: a cache file outside scc"));
             scc::cache::from_bytes(&bytes, key, &name)

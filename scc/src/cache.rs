@@ -307,6 +307,40 @@ pub fn open_checked(path: &Path) -> Result<std::io::BufReader<std::fs::File>> {
         })
 }
 
+/// Verifies that `path` is a whole checked file of `magic` under its own name: the header's
+/// key gives the name (`file_name` of it), and [`read_checked`]'s checksum covers the header
+/// and the payload, so a truncated, corrupted or foreign file fails; `what` names the kind in
+/// the error ("an apodizer design file"). It does not say which inputs the file is for: the
+/// caller's `load` checks that against the key it computes. Returns the verified file.
+pub fn verify_named(
+    path: &Path,
+    magic: &str,
+    what: &str,
+    file_name: impl Fn(&CacheKey) -> String,
+) -> Result<CheckedFile> {
+    let name = path.display().to_string();
+    let bad = |reason: String| Error::Cache {
+        path: name.clone(),
+        reason,
+    };
+    let mut lines = open_checked(path)?.lines();
+    let mut next = || -> Option<String> { lines.next()?.ok() };
+    if next().as_deref() != Some(magic) {
+        return Err(bad(format!("not {what}")));
+    }
+    let field = |l: Option<String>, k: &str| {
+        l.and_then(|l| l.strip_prefix(&format!("{k} ")).map(str::to_string))
+    };
+    let (Some(hex), Some(version)) = (field(next(), "key"), field(next(), "version")) else {
+        return Err(bad("corrupted header".into()));
+    };
+    let key = CacheKey { hex, version };
+    if key.hex.len() < 16 || path.file_name().and_then(|n| n.to_str()) != Some(&file_name(&key)) {
+        return Err(bad("its key is not its name".into()));
+    }
+    read_checked(open_checked(path)?, magic, &key, &name)
+}
+
 /// Hex BLAKE3 of `values` as little-endian bytes: a key input for arrays (a pupil map, a
 /// mask), so that a cache keyed by it misses whenever any value changes.
 pub fn digest_f64(values: impl IntoIterator<Item = f64>) -> String {

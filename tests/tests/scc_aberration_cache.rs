@@ -117,6 +117,38 @@ fn a_corrupted_or_truncated_file_is_recomputed_with_the_reason() {
     }
 }
 
+/// `aberration_cache::verify` (what the kill test checks a killed run's leftovers with) passes
+/// the saved file and fails it flipped, truncated, under another name, or with another kind's
+/// magic line.
+#[test]
+fn verify_passes_the_saved_file_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let c = cached(tmp.path());
+    let fresh = setup(&c).unwrap();
+    fresh.save_caches().unwrap();
+    let AberrationCache::Computed { path, .. } = &fresh.aberration_cache else {
+        unreachable!()
+    };
+    aberration_cache::verify(path).unwrap();
+    let good = std::fs::read(path).unwrap();
+    let mut flipped = good.clone();
+    flipped[good.len() - 1000] ^= 0x40;
+    let foreign = [b"SNWFC-SCC-CALIBRATION".as_slice(), &good[23..]].concat();
+    for (what, bytes, expect) in [
+        ("flipped", flipped, "BLAKE3"),
+        ("truncated", good[..good.len() - 1000].to_vec(), "truncated"),
+        ("another kind", foreign, "not an aberrations file"),
+    ] {
+        std::fs::write(path, &bytes).unwrap();
+        let e = aberration_cache::verify(path).unwrap_err().to_string();
+        assert!(e.contains(expect), "{what}: {e}");
+    }
+    let renamed = path.with_file_name("scc-aberrations-0000000000000000.bin");
+    std::fs::write(&renamed, &good).unwrap();
+    let e = aberration_cache::verify(&renamed).unwrap_err().to_string();
+    assert!(e.contains("its key is not its name"), "{e}");
+}
+
 #[test]
 fn a_cached_run_is_the_uncached_run() {
     let tmp = tempfile::tempdir().unwrap();

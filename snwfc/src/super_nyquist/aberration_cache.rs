@@ -87,6 +87,24 @@ pub fn save(path: &Path, key: &CacheKey, a: &Aberrations) -> Result<()> {
     .map_err(|e| failed("write", e, path))
 }
 
+/// Verifies that `path` is a whole aberrations file under its own name, its payload the four
+/// maps its header's sizes say ([`scc::cache::verify_named`]: a truncated, corrupted or
+/// foreign file fails). Does not say which configuration it is for: [`load`] checks that,
+/// against the key.
+pub fn verify(path: &Path) -> Result<()> {
+    let name = path.display().to_string();
+    let f = cache::verify_named(path, MAGIC, "an aberrations file", file_name)?;
+    let n = f.count("rows", &name)? * f.count("cols", &name)?;
+    if f.payload.len() != 4 * n {
+        return Err(scc::Error::Cache {
+            path: name,
+            reason: "the payload is not four maps of the header's sizes".into(),
+        }
+        .into());
+    }
+    Ok(())
+}
+
 /// Loads and verifies the aberrations at `path` for `key` on a pupil of `dim`; the error says
 /// why the file is unusable.
 pub fn load(path: &Path, key: &CacheKey, dim: (usize, usize)) -> Result<Aberrations> {

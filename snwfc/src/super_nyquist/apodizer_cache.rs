@@ -107,31 +107,7 @@ pub fn save(path: &Path, key: &CacheKey, design: &ApodizerDesign) -> Result<()> 
 /// name, and the checksum covers the header and the payload (a truncated, corrupted or foreign
 /// file fails). Does not say which pupil it is for: [`load`] checks that, against the key.
 pub fn verify(path: &Path) -> Result<()> {
-    use std::io::BufRead;
-    let name = path.display().to_string();
-    let bad = |reason: &str| -> crate::Error {
-        scc::Error::Cache {
-            path: name.clone(),
-            reason: reason.into(),
-        }
-        .into()
-    };
-    let mut lines = cache::open_checked(path)?.lines();
-    let mut next = || -> Option<String> { lines.next()?.ok() };
-    if next().as_deref() != Some(MAGIC) {
-        return Err(bad("not an apodizer design file"));
-    }
-    let field = |l: Option<String>, k: &str| {
-        l.and_then(|l| l.strip_prefix(&format!("{k} ")).map(str::to_string))
-    };
-    let (Some(hex), Some(version)) = (field(next(), "key"), field(next(), "version")) else {
-        return Err(bad("corrupted header"));
-    };
-    let key = CacheKey { hex, version };
-    if key.hex.len() < 16 || path.file_name().and_then(|n| n.to_str()) != Some(&file_name(&key)) {
-        return Err(bad("its key is not its name"));
-    }
-    cache::read_checked(cache::open_checked(path)?, MAGIC, &key, &name)?;
+    cache::verify_named(path, MAGIC, "an apodizer design file", file_name)?;
     Ok(())
 }
 
