@@ -400,11 +400,13 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
             .x_label_area_size(44)
             .y_label_area_size(80);
         if opts.log_y {
-            let mut chart = builder.build_cartesian_2d(x0..x1, (y0 / 1.5..y1 * 1.5).log_scale())?;
+            let (lo, hi, labels) = log_axis(y0, y1);
+            let mut chart = builder.build_cartesian_2d(x0..x1, (lo..hi).log_scale())?;
             chart
                 .configure_mesh()
                 .x_desc(&opts.x_label)
                 .y_desc(&opts.y_label)
+                .y_labels(labels)
                 .y_label_formatter(&|v| format!("{v:.0e}"))
                 .label_style(("sans-serif", 14))
                 .draw()?;
@@ -423,6 +425,17 @@ pub fn line_png_bytes(curves: &[Curve], opts: &LinePlot) -> Result<Vec<u8>> {
         root.present()?;
     }
     encode_png(&buf, w, h)
+}
+
+/// The log y-axis of a line plot holding `[y0, y1]` (positive): whole decades with a 20% margin
+/// (plotters labels a log axis from its first power of ten up, so a range that starts inside
+/// a decade left its lowest curve unlabelled), and the number of labels to ask for: every
+/// `k 10^n` (k = 1..9) over one or two decades, the powers of ten beyond.
+fn log_axis(y0: f64, y1: f64) -> (f64, f64, usize) {
+    let lo = 10f64.powf((y0 / 1.2).log10().floor());
+    let hi = 10f64.powf((y1 * 1.2).log10().ceil());
+    let decades = (hi / lo).log10().round() as usize;
+    (lo, hi, if decades <= 2 { 10 * decades + 1 } else { 10 })
 }
 
 /// Draws each curve (its points through `pts`) in the next colour of the palette, and the
@@ -504,6 +517,18 @@ mod tests {
         )
         .unwrap();
         check_png(&png);
+    }
+
+    /// The log axis spans whole decades around the data (2.5e-7 to 1.8e-6: 1e-7 to 1e-5,
+    /// labelled at every k 10^n), and beyond two decades asks for the powers of ten only.
+    #[test]
+    fn log_axis_spans_whole_decades() {
+        let (lo, hi, n) = log_axis(2.5e-7, 1.8e-6);
+        assert!((lo / 1e-7 - 1.0).abs() < 1e-12 && (hi / 1e-5 - 1.0).abs() < 1e-12);
+        assert_eq!(n, 21);
+        let (lo, hi, n) = log_axis(1e-5, 1e-3);
+        assert!((lo / 1e-6 - 1.0).abs() < 1e-12 && (hi / 1e-2 - 1.0).abs() < 1e-12);
+        assert_eq!(n, 10);
     }
 
     /// The colour map is the crate's `magma` end to end, and its endpoints are matplotlib's
