@@ -33,6 +33,24 @@ pub fn threads() -> u64 {
     std::thread::available_parallelism().map_or(1, |n| n.get() as u64)
 }
 
+/// The write buffers of the writing stage: the `snwfc` binary writes a run's files in
+/// parallel (one rayon task per file), so up to one encoded file per core is in memory at once, each at most `largest` bytes (the largest artefact's FITS or
+/// `.npy` bytes). Measured: with 2 threads `snwfc coronagraph` peaked 23 MB above its 1-thread
+/// run (121 against 98 MB, `configs/gpi-aplc.toml`).
+pub fn write_buffers(largest: u64) -> u64 {
+    threads() * largest
+}
+
+/// Bytes of rendering one image PNG of a `rows x cols` image (the `snwfc` binary's image
+/// plots): the RGB canvas (the plot side `s = clamp(max(rows, cols), 560, 800)` plus 240 x 90
+/// pixels of axes and colour bar), its copy handed to the encoder, and the plot area's bitmap
+/// (at most `s x s` RGB). A run's writing stage holds one per core ([`write_buffers`]) where
+/// its PNGs are the largest files.
+pub fn png_render_bytes(rows: usize, cols: usize) -> u64 {
+    let side = rows.max(cols).clamp(560, 800) as u64;
+    3 * (2 * (side + 240) * (side + 90) + side * side)
+}
+
 /// The refusal when `estimate` exceeds `limit_bytes`: the configuration error that
 /// `validate()` returns, naming the parameters to reduce (`reduce`) and the limit's source.
 pub fn check_peak(estimate: u64, limit_bytes: u64, limit_source: &str, reduce: &str) -> Result<()> {
@@ -79,7 +97,8 @@ impl NullConfig {
     /// - the images stage: the grey pupil (f64) and the spot+speckle field (c64) of the setup,
     ///   the pupil field with the anti-speckle (c64), the FFT's `P x N` intermediate (c64) and
     ///   the two `N x N` images (f64);
-    /// - the writing stage: the two images and the FITS byte buffer of one of them;
+    /// - the writing stage: the two images and one file's bytes per core
+    ///   ([`write_buffers`]);
     /// - with a `[bandpass]`, the images stage adds every wavelength's plan and one MFT
     ///   propagation;
     ///
@@ -89,7 +108,7 @@ impl NullConfig {
         let p = (n as f64 / self.beam_ratio).round() as usize;
         let pupil = (p * p) as u64;
         let images = (F64 + 2 * C64) * pupil + tiles(p, n) + 2 * image(n);
-        let writing = 3 * image(n);
+        let writing = 2 * image(n) + write_buffers(image(n).max(png_render_bytes(n, n)));
         // A band: the images stage holds every wavelength's plan (an MFT: four `N x P` c64) and
         // one MFT propagation (two `N x P` products, the `N x N` c64 field) at a time; the
         // per-wavelength engines are built one after the other (each the setup's size).
@@ -110,7 +129,8 @@ impl NullConfig {
 impl PsfConfig {
     /// Peak memory of `snwfc psf` (a validated config), bytes: the larger of the FFT stage (the
     /// grey pupil, the pupil field, the FFT's `P x N` intermediate and the image) and the
-    /// writing stage (the intensity and contrast images and one FITS byte buffer), plus
+    /// writing stage (the intensity and contrast images and one file's bytes per core,
+    /// [`write_buffers`]), plus
     /// [`PROCESS_BASELINE_BYTES`]; with a `[bandpass]`, the per-wavelength plans, one
     /// propagation and the cube (counted in the code).
     pub fn peak_memory_bytes(&self) -> u64 {
@@ -118,7 +138,7 @@ impl PsfConfig {
         let p = (n as f64 / self.beam_ratio).round() as usize;
         let pupil = (p * p) as u64;
         let fft = (F64 + C64) * pupil + tiles(p, n) + image(n);
-        let writing = 3 * image(n);
+        let writing = 2 * image(n) + write_buffers(image(n).max(png_render_bytes(n, n)));
         let samples = crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get())
             .ok()
             .flatten()

@@ -4,7 +4,7 @@
 
 use super::config::{ApodizerKind, CoronagraphConfig};
 use crate::error::Result;
-use crate::memory::{check_peak, screen_bytes, PROCESS_BASELINE_BYTES};
+use crate::memory::{check_peak, screen_bytes, write_buffers, PROCESS_BASELINE_BYTES};
 use coronagraph::apodizer::MAX_DESIGN_SAMPLES;
 
 const F64: u64 = 8;
@@ -24,8 +24,8 @@ impl CoronagraphConfig {
     /// - the images: the two entrance fields, the scratch (apodized field, mask field, two Lyot
     ///   fields, the FFT's `L x N` intermediate), the two images (f64), their two focal fields
     ///   (c64, written as complex `.npy`) and the three aberration maps;
-    /// - the writing stage: the two images, their two focal fields, one FITS buffer and the
-    ///   maps;
+    /// - the writing stage: the two images, their two focal fields, the maps and one file's
+    ///   bytes per core (at most a focal field's complex `.npy`, [`crate::memory::write_buffers`]);
     ///
     /// plus [`PROCESS_BASELINE_BYTES`]. With `kind = "vortex"` the image stage holds instead
     /// the vortex: its level-0 mask and focal field (`n0 x n0` c64, `n0 = 4 P`), the FFT's
@@ -59,7 +59,7 @@ impl CoronagraphConfig {
             + 2 * F64 * nn
             + 2 * C64 * nn
             + 3 * F64 * pp;
-        let writing = 3 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
+        let writing = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp + write_buffers(C64 * nn);
         PROCESS_BASELINE_BYTES + held + design.max(screens).max(zernikes).max(images).max(writing)
     }
 
@@ -74,7 +74,7 @@ impl CoronagraphConfig {
         let screens = screen_bytes(self.pupil_pixels) + F64 * pp;
         let zernikes = F64 * (self.aberrations.zernikes_removed as u64 + 2) * pp;
         let images = vortex + C64 * p * n + 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
-        let writing = 3 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
+        let writing = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp + write_buffers(C64 * nn);
         let own = held + screens.max(zernikes).max(images).max(writing);
         let aplc = if self.vortex.as_ref().is_some_and(|v| v.compare_aplc) {
             let mut a = self.clone();

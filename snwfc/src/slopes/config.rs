@@ -168,11 +168,14 @@ impl SlopesConfig {
 
     /// Peak memory of `snwfc slopes`, bytes: the phase sampled on the edge lattice
     /// (`(n i + 1)^2` f64 for `n` subapertures of `i` intervals; the numeric slopes read it in
-    /// place), the two PNG maps and the process baseline. The closed-form slopes are two values
-    /// per subaperture.
+    /// place), the two slope maps, one PNG rendering per core (the maps' PNGs are written in
+    /// parallel, [`crate::memory::png_render_bytes`]) and the process baseline. The
+    /// closed-form slopes are two values per subaperture.
     pub fn peak_memory_bytes(&self) -> u64 {
+        use crate::memory::{png_render_bytes, write_buffers, PROCESS_BASELINE_BYTES};
         let len = (self.subapertures_across * self.lattice_intervals + 1) as u64;
-        let n = self.subapertures_across as u64;
-        crate::memory::PROCESS_BASELINE_BYTES + 8 * len * len + 2 * 8 * n * n
+        let n = self.subapertures_across;
+        let maps = 2 * 8 * (n * n) as u64;
+        PROCESS_BASELINE_BYTES + 8 * len * len + maps + write_buffers(png_render_bytes(n, n))
     }
 }
