@@ -78,14 +78,18 @@ fn small_run_writes_outputs_and_reuses_a_verified_cache() {
     let s2 = summary(&out);
     assert_eq!(s2["cache"].as_str(), Some("reused"));
     assert!(std::fs::read(out.join("after.fits")).unwrap() == first);
-    // Corrupt the cache: detected, reported, recomputed, same result.
+    // Corrupt the calibration cache (the folder also holds the apodizer design's and the
+    // aberrations' files): detected, reported, recomputed, same result.
     let cache_dir = out.join("cache");
     let file = std::fs::read_dir(&cache_dir)
         .unwrap()
-        .next()
-        .unwrap()
-        .unwrap()
-        .path();
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("scc-calibration-"))
+        })
+        .expect("a calibration file in the cache folder");
     let mut bytes = std::fs::read(&file).unwrap();
     let at = bytes.len() / 2;
     bytes[at] ^= 0x40;
