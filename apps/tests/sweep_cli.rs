@@ -60,9 +60,13 @@ fn a_killed_sweep_resumes_the_missing_cases_and_writes_the_same_table() {
     .spawn()
     .unwrap();
     let cases = killed.join("cases");
+    // Finished cases only: a case runs in a `.<hash>....tmp` folder renamed when complete, and
+    // its files (summary.json among them) are written in parallel, so a temporary folder can
+    // hold summary.json before the case is done.
     let done = || {
         std::fs::read_dir(&cases).map_or(0, |d| {
             d.flatten()
+                .filter(|e| !e.file_name().to_string_lossy().starts_with('.'))
                 .filter(|e| e.path().join("summary.json").is_file())
                 .count()
         })
