@@ -183,13 +183,21 @@ pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
     }
     ctx.create_out_dir()?;
     // Each artefact is its own file: written in parallel (the same bytes; the first error in
-    // the artefacts' order is not guaranteed when several fail).
+    // the artefacts' order is not guaranteed when several fail), and `summary.json` after all
+    // of them, so that a folder with a summary holds the whole run (a run killed while writing
+    // leaves no summary).
     {
         use rayon::prelude::*;
-        report
+        let (summary, files): (Vec<&Artefact>, Vec<&Artefact>) = report
             .artefacts
+            .iter()
+            .partition(|a| matches!(a, Artefact::Json { name, .. } if name == "summary.json"));
+        files
             .par_iter()
             .try_for_each(|a| a.write(&args.out, &provenance))?;
+        for a in summary {
+            a.write(&args.out, &provenance)?;
+        }
     }
     if !args.quiet {
         for w in &report.warnings {

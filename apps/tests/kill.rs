@@ -205,6 +205,18 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
         .map(|i| timed_run(sub, &cfg, &dir.path().join(format!("timed{i}"))))
         .min_by(|a, b| a.0.total_cmp(&b.0))
         .unwrap();
+    // The files of a whole run (its output folder's top level): a killed run that has written
+    // summary.json has written all of them (summary.json goes last).
+    let whole: Vec<std::ffi::OsString> = std::fs::read_dir(dir.path().join("timed0"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().is_file() && !is_temporary(&e.path()))
+        .map(|e| e.file_name())
+        .collect();
+    assert!(
+        whole.iter().any(|n| n == "summary.json"),
+        "{sub}: {whole:?}"
+    );
     let mut state = seed;
     let mut moments: Vec<f64> = (0..STRATA)
         .map(|k| {
@@ -227,6 +239,14 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
                 status.success(),
                 "{sub}: trial {trial} ended by itself and failed"
             );
+        }
+        if out.join("summary.json").is_file() {
+            for n in &whole {
+                assert!(
+                    out.join(n).is_file(),
+                    "{sub}: trial {trial} has summary.json but not {n:?}"
+                );
+            }
         }
         let mut temporary = false;
         for f in files(out) {
