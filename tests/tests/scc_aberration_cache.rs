@@ -13,7 +13,7 @@ use snwfc::super_nyquist::aberration_cache::{
     self, AberrationCache, ABERRATIONS_FINGERPRINT, ABERRATIONS_VERSION,
 };
 use snwfc::super_nyquist::{run, setup, CalibrationModel, NoProgress, SccConfig, Setup};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn cached(dir: &Path) -> SccConfig {
     let mut c = SccConfig::small();
@@ -90,15 +90,23 @@ fn cached_aberrations_are_the_computed_ones_and_a_changed_input_misses() {
     }
 }
 
-#[test]
-fn a_corrupted_or_truncated_file_is_recomputed_with_the_reason() {
-    let tmp = tempfile::tempdir().unwrap();
-    let c = cached(tmp.path());
+/// A fresh setup in `dir`'s cache with its aberrations saved, and the file's path.
+fn saved(dir: &Path) -> (SccConfig, Setup, PathBuf) {
+    let c = cached(dir);
     let fresh = setup(&c).unwrap();
     fresh.save_caches().unwrap();
     let AberrationCache::Computed { path, .. } = &fresh.aberration_cache else {
-        unreachable!()
+        panic!("a fresh setup computes its aberrations")
     };
+    let path = path.clone();
+    (c, fresh, path)
+}
+
+#[test]
+fn a_corrupted_or_truncated_file_is_recomputed_with_the_reason() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (c, fresh, path) = saved(tmp.path());
+    let path = &path;
     let good = std::fs::read(path).unwrap();
     let mut flipped = good.clone();
     let at = good.len() - 1000;
@@ -123,12 +131,8 @@ fn a_corrupted_or_truncated_file_is_recomputed_with_the_reason() {
 #[test]
 fn verify_passes_the_saved_file_only() {
     let tmp = tempfile::tempdir().unwrap();
-    let c = cached(tmp.path());
-    let fresh = setup(&c).unwrap();
-    fresh.save_caches().unwrap();
-    let AberrationCache::Computed { path, .. } = &fresh.aberration_cache else {
-        unreachable!()
-    };
+    let (_, _, path) = saved(tmp.path());
+    let path = &path;
     aberration_cache::verify(path).unwrap();
     let good = std::fs::read(path).unwrap();
     let mut flipped = good.clone();
