@@ -42,6 +42,7 @@
 use crate::apodizer::Apodizer;
 use crate::error::{Error, Result};
 use crate::fpm::FocalPlaneMask;
+use crate::interface::Coronagraph;
 use crate::kernel::{FocalMask, LyotKernel, LyotKernelScratch, OpResult};
 use crate::lyot::LyotStop;
 use ndarray::{Array2, Zip};
@@ -406,6 +407,68 @@ impl<M: FocalMask> Operator for Aplc<M> {
         out.retarget(*self.pupil.grid(), input.wavelength());
         let s = s.get_mut::<AplcScratch>("Aplc")?;
         Ok(self.adjoint_with_scratch(input, out, s)?)
+    }
+}
+
+/// The APLC as a [`Coronagraph`]: kind `"lyot"` when the apodizer is clear (every sample
+/// exactly 1, [`Apodizer::clear`]: a classical Lyot coronagraph, as crate `scc`'s
+/// `classical_lyot` builds), `"aplc"` otherwise. Its Lyot grid is [`Aplc::lyot_grid`], the stop's
+/// grid (centred, the entrance pixel scale, possibly larger than the entrance grid: the SCC
+/// hole). Every method delegates to the inherent one of the same name (same numbers).
+impl<M: FocalMask> Coronagraph for Aplc<M> {
+    fn kind(&self) -> &'static str {
+        if self.apodizer().transmission().iter().all(|&a| a == 1.0) {
+            "lyot"
+        } else {
+            "aplc"
+        }
+    }
+
+    fn pupil(&self) -> &AmplitudeMask {
+        &self.pupil
+    }
+
+    fn lyot_grid(&self) -> &Grid {
+        &self.lyot_grid
+    }
+
+    fn lyot_stop(&self) -> Option<&LyotStop> {
+        Some(&self.lyot_stop)
+    }
+
+    fn reference_peak(&self, wavelength: f64) -> Result<f64> {
+        Aplc::reference_peak(self, wavelength)
+    }
+
+    fn lyot_field_into(
+        &self,
+        entrance: &Wavefront,
+        lyot: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> Result<()> {
+        lyot.retarget(self.lyot_grid, entrance.wavelength());
+        let s = scratch.get_mut::<AplcScratch>("Aplc")?;
+        self.lyot_field_with_scratch(entrance, lyot, s)
+    }
+
+    fn lyot_field_adjoint_into(
+        &self,
+        lyot: &Wavefront,
+        entrance: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> Result<()> {
+        self.lyot_grid
+            .check_same(lyot.grid(), "Aplc Lyot field adjoint input")?;
+        entrance.retarget(*self.pupil.grid(), lyot.wavelength());
+        let s = scratch.get_mut::<AplcScratch>("Aplc")?;
+        let wl = lyot.wavelength();
+        self.kernel.adjoint_into(
+            lyot.field().view(),
+            wl,
+            None,
+            entrance.field_mut(),
+            &mut s.kernel,
+        )
     }
 }
 

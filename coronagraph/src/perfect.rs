@@ -4,7 +4,9 @@
 //! what any real coronagraph can reach.
 
 use crate::error::Result;
+use crate::interface::Coronagraph;
 use crate::kernel::OpResult;
+use crate::lyot::LyotStop;
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{AmplitudeMask, FftPropagator, FftScratch, Grid, Operator, Scratch, Wavefront};
@@ -117,6 +119,62 @@ impl Operator for PerfectCoronagraph {
         out.retarget(*self.pupil.grid(), input.wavelength());
         self.fft.backward_with_scratch(input, out, &mut s.fft)?;
         self.project_out(out);
+        Ok(())
+    }
+}
+
+/// The perfect coronagraph as a [`Coronagraph`] (kind `"perfect"`): no Lyot stop, its Lyot
+/// grid is the entrance grid and the Lyot-plane field is the projected one
+/// ([`PerfectCoronagraph::lyot_field`]); the projection is self-adjoint, so the adjoint is the
+/// same projection.
+impl Coronagraph for PerfectCoronagraph {
+    fn kind(&self) -> &'static str {
+        "perfect"
+    }
+
+    fn pupil(&self) -> &AmplitudeMask {
+        &self.pupil
+    }
+
+    fn lyot_grid(&self) -> &Grid {
+        self.pupil.grid()
+    }
+
+    fn lyot_stop(&self) -> Option<&LyotStop> {
+        None
+    }
+
+    fn reference_peak(&self, wavelength: f64) -> Result<f64> {
+        PerfectCoronagraph::reference_peak(self, wavelength)
+    }
+
+    fn lyot_field_into(
+        &self,
+        entrance: &Wavefront,
+        lyot: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> Result<()> {
+        scratch.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
+        self.pupil
+            .grid()
+            .check_same(entrance.grid(), "PerfectCoronagraph entrance")?;
+        lyot.assign_from(entrance);
+        self.project_out(lyot);
+        Ok(())
+    }
+
+    fn lyot_field_adjoint_into(
+        &self,
+        lyot: &Wavefront,
+        entrance: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> Result<()> {
+        scratch.get_mut::<PerfectScratch>("PerfectCoronagraph")?;
+        self.pupil
+            .grid()
+            .check_same(lyot.grid(), "PerfectCoronagraph Lyot field")?;
+        entrance.assign_from(lyot);
+        self.project_out(entrance);
         Ok(())
     }
 }

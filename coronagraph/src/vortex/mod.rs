@@ -23,6 +23,7 @@ mod mask;
 pub use mask::{VortexMask, VortexMaskScratch, VortexSampling};
 
 use crate::error::Result;
+use crate::interface::Coronagraph;
 use crate::kernel::OpResult;
 use crate::lyot::LyotStop;
 use ndarray::{Array2, Zip};
@@ -154,6 +155,28 @@ impl Vortex {
         Ok(())
     }
 
+    /// The Lyot-plane field before the stop, for any entrance field, into `lyot` (re-targeted
+    /// to the entrance grid, which is the Lyot grid). Does not allocate.
+    pub fn lyot_field_with_scratch(
+        &self,
+        entrance: &Wavefront,
+        lyot: &mut Wavefront,
+        s: &mut VortexScratch,
+    ) -> Result<()> {
+        self.mask.apply_into(entrance, lyot, false, &mut s.mask)
+    }
+
+    /// The adjoint of [`Vortex::lyot_field_with_scratch`]: a Lyot-plane field (before the
+    /// stop) back to the entrance grid, into `entrance`. Does not allocate.
+    pub fn lyot_field_adjoint_with_scratch(
+        &self,
+        lyot: &Wavefront,
+        entrance: &mut Wavefront,
+        s: &mut VortexScratch,
+    ) -> Result<()> {
+        self.mask.apply_into(lyot, entrance, true, &mut s.mask)
+    }
+
     /// The Lyot-plane field before the stop (allocating convenience).
     pub fn lyot_field(&self, entrance: &Wavefront) -> Result<Wavefront> {
         let mut s = self.make_scratch(entrance.wavelength())?;
@@ -260,5 +283,51 @@ impl Operator for Vortex {
         out.retarget(*self.pupil.grid(), input.wavelength());
         let s = s.get_mut::<VortexScratch>("Vortex")?;
         Ok(self.adjoint_with_scratch(input, out, s)?)
+    }
+}
+
+/// The vortex as a [`Coronagraph`] (kind `"vortex"`). Its Lyot grid is the entrance grid
+/// ([`Vortex::pupil_grid`]), where the stop lives; the Lyot-plane access is the
+/// [`VortexMask`] and its adjoint ([`Vortex::lyot_field_with_scratch`],
+/// [`Vortex::lyot_field_adjoint_with_scratch`]).
+impl Coronagraph for Vortex {
+    fn kind(&self) -> &'static str {
+        "vortex"
+    }
+
+    fn pupil(&self) -> &AmplitudeMask {
+        &self.pupil
+    }
+
+    fn lyot_grid(&self) -> &Grid {
+        self.pupil.grid()
+    }
+
+    fn lyot_stop(&self) -> Option<&LyotStop> {
+        Some(&self.lyot_stop)
+    }
+
+    fn reference_peak(&self, wavelength: f64) -> Result<f64> {
+        Vortex::reference_peak(self, wavelength)
+    }
+
+    fn lyot_field_into(
+        &self,
+        entrance: &Wavefront,
+        lyot: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> Result<()> {
+        let s = scratch.get_mut::<VortexScratch>("Vortex")?;
+        self.lyot_field_with_scratch(entrance, lyot, s)
+    }
+
+    fn lyot_field_adjoint_into(
+        &self,
+        lyot: &Wavefront,
+        entrance: &mut Wavefront,
+        scratch: &mut Scratch,
+    ) -> Result<()> {
+        let s = scratch.get_mut::<VortexScratch>("Vortex")?;
+        self.lyot_field_adjoint_with_scratch(lyot, entrance, s)
     }
 }
