@@ -5,44 +5,12 @@
 //! and the planes each kind reports.
 
 mod common;
-use common::small_vortex;
+use common::{small_vortex, LyotAccess};
 use coronagraph::{Aplc, Apodizer, Coronagraph, FocalPlaneMask, LyotStop, PerfectCoronagraph};
 use ndarray::Array2;
-use optics_core::{AmplitudeMask, Grid, Operator, Scratch, Wavefront};
+use optics_core::{AmplitudeMask, Grid, Operator, Wavefront};
 
 const WAVELENGTH: f64 = 1.65e-6;
-
-/// The Lyot-plane access of a coronagraph as an [`Operator`] entrance grid -> Lyot grid, so
-/// optics-core's dot-product test applies to it.
-struct LyotAccess<'a, C: Coronagraph>(&'a C);
-
-impl<C: Coronagraph> Operator for LyotAccess<'_, C> {
-    fn grids(&self) -> (&Grid, &Grid) {
-        (self.0.input_grid(), self.0.lyot_grid())
-    }
-
-    fn make_scratch(&self) -> Scratch {
-        self.0.make_scratch()
-    }
-
-    fn forward_into(
-        &self,
-        input: &Wavefront,
-        out: &mut Wavefront,
-        s: &mut Scratch,
-    ) -> optics_core::Result<()> {
-        Ok(self.0.lyot_field_into(input, out, s)?)
-    }
-
-    fn backward_into(
-        &self,
-        input: &Wavefront,
-        out: &mut Wavefront,
-        s: &mut Scratch,
-    ) -> optics_core::Result<()> {
-        Ok(self.0.lyot_field_adjoint_into(input, out, s)?)
-    }
-}
 
 fn circular_pupil(p: usize) -> AmplitudeMask {
     let grid = Grid::pupil_across(p).unwrap();

@@ -20,6 +20,9 @@
 //! none on the axis, where `V` is undefined); the last level's unresolved core
 //! (`~ (delta)^2` of `F(0)`) is what limits the on-axis rejection.
 //!
+//! The same method serves the four-quadrant phase mask ([`crate::Fqpm`], its module docs say
+//! what limits it there): only the mask's value at each sample differs (`AzimuthalMask`).
+//!
 //! Every level is `G^H M G` with `|M| <= 1`, so the adjoint is the same sum with `conj(M)`.
 //! Level 0 leaves out the FFT's Nyquist row and column (`-n0/2`, which has no `+n0/2`
 //! partner), so every level has the quarter-turn symmetry of the mask: `L[R E] = i^l R L[E]`.
@@ -138,6 +141,38 @@ fn vortex(charge: u32, u: f64, v: f64) -> Complex64 {
     Complex64::from_polar(1.0, charge as f64 * v.atan2(u))
 }
 
+/// `sign(x)` with `sign(0) = 0` (the mean of the two sides of a step).
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// The azimuthal focal-plane masks the multi-scale method samples: each depends on the
+/// azimuth only, so the same radial partition of unity applies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum AzimuthalMask {
+    /// `exp(i l theta)` of charge `l`, 0 on the axis.
+    Vortex(u32),
+    /// The four-quadrant phase mask (Rouan et al. 2000): `sign(u) sign(v)`, +1 in quadrants 1
+    /// and 3, -1 in 2 and 4 (a pi phase step), 0 on the axes (the mean across each step).
+    FourQuadrant,
+}
+
+impl AzimuthalMask {
+    /// The mask's transmission at `(u, v)` lambda/D.
+    fn value(self, u: f64, v: f64) -> Complex64 {
+        match self {
+            Self::Vortex(charge) => vortex(charge, u, v),
+            Self::FourQuadrant => Complex64::new(sign(u) * sign(v), 0.0),
+        }
+    }
+}
+
 impl VortexMask {
     /// The vortex of `charge` (2, 4 or 6) on the entrance `grid` (a centred pupil grid).
     pub fn new(grid: Grid, charge: u32, sampling: VortexSampling) -> Result<Self> {
@@ -149,6 +184,17 @@ impl VortexMask {
             )
             .into());
         }
+        Self::multi_scale(grid, AzimuthalMask::Vortex(charge), charge, sampling)
+    }
+
+    /// The multi-scale method for any azimuthal `mask` (module docs); `charge` is what
+    /// [`VortexMask::charge`] reports.
+    pub(crate) fn multi_scale(
+        grid: Grid,
+        mask: AzimuthalMask,
+        charge: u32,
+        sampling: VortexSampling,
+    ) -> Result<Self> {
         sampling.validate()?;
         if grid.plane() != Plane::Pupil {
             return Err(Error::Geometry {
@@ -182,7 +228,7 @@ impl VortexMask {
                 return Complex64::default();
             }
             let (u, v) = (cg.coord(c), cg.coord(r));
-            vortex(charge, u, v) * (1.0 - window(u.hypot(v), b(0)))
+            mask.value(u, v) * (1.0 - window(u.hypot(v), b(0)))
         });
         let delta0 = cg.pixel_scale();
         let mut fine = Vec::with_capacity(sampling.levels - 1);
@@ -192,16 +238,16 @@ impl VortexMask {
             let m = 2 * ((half / delta).ceil() as usize + 1);
             let fg = Grid::focal_centred(m, delta)?;
             let last = k + 1 == sampling.levels;
-            let mask = Array2::from_shape_fn((m, m), |(r, c)| {
+            let level_mask = Array2::from_shape_fn((m, m), |(r, c)| {
                 let (u, v) = (fg.coord(c), fg.coord(r));
                 let rho = u.hypot(v);
                 let outer = window(rho, half);
                 let inner = if last { 0.0 } else { window(rho, b(k)) };
-                vortex(charge, u, v) * (outer - inner)
+                mask.value(u, v) * (outer - inner)
             });
             fine.push(FineLevel {
                 mft: MftPropagator::new(&grid, &fg)?,
-                mask,
+                mask: level_mask,
             });
         }
         Ok(Self {

@@ -20,6 +20,7 @@
 
 mod mask;
 
+pub(crate) use mask::AzimuthalMask;
 pub use mask::{VortexMask, VortexMaskScratch, VortexSampling};
 
 use crate::error::Result;
@@ -85,6 +86,20 @@ impl Vortex {
         let grid = *pupil.grid();
         grid.check_same(lyot_stop.grid(), "Vortex Lyot stop")?;
         let mask = VortexMask::new(grid, charge, sampling)?;
+        Self::from_mask(pupil, mask, lyot_stop, image_size)
+    }
+
+    /// The coronagraph of any multi-scale azimuthal `mask` on the pupil's grid (the FQPM's
+    /// constructor, [`crate::Fqpm`], shares the vortex's machinery through it).
+    pub(crate) fn from_mask(
+        pupil: AmplitudeMask,
+        mask: VortexMask,
+        lyot_stop: LyotStop,
+        image_size: usize,
+    ) -> Result<Self> {
+        let grid = *pupil.grid();
+        grid.check_same(lyot_stop.grid(), "Vortex Lyot stop")?;
+        grid.check_same(mask.grid(), "Vortex mask")?;
         let fft = FftPropagator::new(&grid, image_size)?;
         Ok(Self {
             pupil,
