@@ -12,6 +12,14 @@
 //!   entrance field, the image through one FFT;
 //! - [`Vortex`]: the vortex coronagraph of even charge (2, 4, 6) by the multi-scale Fourier
 //!   method ([`VortexMask`]), the second coronagraph behind the same operator model;
+//! - [`Fqpm`]: the four-quadrant phase mask coronagraph (Rouan et al. 2000) on the vortex's
+//!   multi-scale machinery (the mask `sign(u) sign(v)` instead of `exp(i l theta)`);
+//! - [`Coronagraph`]: the trait every kind implements above [`optics_core::Operator`] (kind
+//!   name, pupil, Lyot grid and stop, reference peak, Lyot-plane field and its adjoint), so
+//!   the SCC camera and the instrument take any kind: [`Aplc`] (`"aplc"`, or `"lyot"` with a
+//!   clear apodizer; Lyot grid: the stop's, possibly larger than the entrance grid),
+//!   [`Vortex`] (`"vortex"`), [`Fqpm`] (`"fqpm"`) and [`PerfectCoronagraph`] (`"perfect"`, no
+//!   stop), the last three with the entrance grid as Lyot grid;
 //! - [`BroadbandCoronagraph`]: the APLC and the vortex over a band, one operator per
 //!   wavelength ([`Channel`]), the occulting disk fixed in angle, the image on one focal grid
 //!   fixed in angle (optics-core's `Polychromatic` convention);
