@@ -86,7 +86,7 @@ impl<'a> LinearResponse<'a> {
         extractor: &'a Extractor,
         e0: Array2<Complex64>,
     ) -> Result<Self> {
-        let p = model.grid().n();
+        let p = model.window_grid().n();
         let hs = model.hole_side();
         let f = smooth_size(p + hs - 1)?;
         let fft = Fft2::new(f)?;
@@ -167,7 +167,7 @@ impl<'a> LinearResponse<'a> {
         de: &Array2<Complex64>,
         s: &'s mut ResponseScratch,
     ) -> Result<&'s [Complex64]> {
-        let p = self.model.grid().n();
+        let p = self.model.window_grid().n();
         let hs = self.model.hole_side();
         let f = self.fft.n();
         self.model.lyot_windows(de, true, &mut s.lyot)?;

@@ -3,14 +3,16 @@
 //! reference hole open, and its adjoint, so Jacobians follow from the model:
 //! `d I / d c = 2 Re(conj(A E0) A(i phi E0))` for a phase mode `phi`.
 //!
-//! Forward: the coronagraph's Lyot kernel on the pupil window and the hole window
+//! Forward: the coronagraph's Lyot-plane field on the pupil window and the hole window
 //! ([`SccModel::lyot_windows`]), then the zero-padded image transform ([`SccModel::focal_field`],
 //! `A = (1/N) sum X_n s_n exp(-2 pi i k n / N)` with the centring phase `s_n`). Adjoint, in
 //! reverse: `X' = conj(s) (1/N) sum A' exp(+2 pi i k n / N)` cut to the two windows, the stops,
-//! the hole's back-propagation transposed onto the mask samples, and the kernel's adjoint
-//! ([`coronagraph::LyotKernel::adjoint_into`]).
+//! then on the Babinet path the hole's back-propagation transposed onto the mask samples and
+//! the kernel's adjoint ([`coronagraph::LyotKernel::adjoint_into`]), on the general path the
+//! two windows embedded on the Lyot grid and the coronagraph's Lyot-plane adjoint
+//! ([`coronagraph::Coronagraph::lyot_field_adjoint_into`]).
 
-use crate::model::{ImageScratch, SccModel};
+use crate::model::{scratch_mismatch, ImageScratch, LyotPath, PathScratch, SccModel};
 use ndarray::linalg::general_mat_mul;
 use ndarray::Array2;
 use num_complex::Complex64;
@@ -32,7 +34,8 @@ pub struct SccOperatorScratch {
     hole_tmp: Array2<Complex64>,
     /// The hole term on the mask samples (`M x M`).
     extra: Array2<Complex64>,
-    /// `by^H` (`M x hs`) and `bx^H` (`hs x M`), made once with the scratch.
+    /// `by^H` (`M x hs`) and `bx^H` (`hs x M`), made once with the scratch (the Babinet path's;
+    /// `M = 0` on the general path).
     hole_by_h: Array2<Complex64>,
     hole_bx_h: Array2<Complex64>,
 }
@@ -40,8 +43,16 @@ pub struct SccOperatorScratch {
 impl SccModel {
     /// Buffers for the operator calls.
     pub fn make_operator_scratch(&self) -> SccOperatorScratch {
-        let (p, n, hs) = (self.grid.n(), self.n, self.hole_side);
-        let m = self.fpm_grid().n();
+        let (p, n, hs) = (self.window.n(), self.n, self.hole_side);
+        let empty = || Array2::zeros((0, 0));
+        let (m, hole_by_h, hole_bx_h) = match &self.path {
+            LyotPath::Babinet(b) => (
+                self.fpm_grid().n(),
+                b.hole_by.t().mapv(|v| v.conj()),
+                b.hole_bx_t.t().mapv(|v| v.conj()),
+            ),
+            LyotPath::General(_) => (0, empty(), empty()),
+        };
         SccOperatorScratch {
             image: self.make_image_scratch(),
             spectrum: vec![Complex64::default(); n * n],
@@ -51,8 +62,8 @@ impl SccModel {
             hole: Array2::zeros((hs, hs)),
             hole_tmp: Array2::zeros((m, hs)),
             extra: Array2::zeros((m, m)),
-            hole_by_h: self.hole_by.t().mapv(|v| v.conj()),
-            hole_bx_h: self.hole_bx_t.t().mapv(|v| v.conj()),
+            hole_by_h,
+            hole_bx_h,
         }
     }
 
@@ -96,18 +107,28 @@ impl SccModel {
         for ((r, c), v) in s.hole.indexed_iter_mut() {
             *v = x(hr + r, hc + c) * self.hole_stop[[r, c]];
         }
-        // extra = by^H (t_h H') bx^H (the forward's hole window is -(by F bx) t_h).
-        let one = Complex64::new(1.0, 0.0);
-        let zero = Complex64::default();
-        general_mat_mul(one, &s.hole_by_h, &s.hole, zero, &mut s.hole_tmp);
-        general_mat_mul(one, &s.hole_tmp, &s.hole_bx_h, zero, &mut s.extra);
-        self.coronagraph.kernel().adjoint_into(
-            s.pupil.view(),
-            focal.wavelength(),
-            Some(s.extra.view()),
-            out.field_mut(),
-            &mut s.image.lyot.kernel,
-        )?;
+        let wavelength = focal.wavelength();
+        let lyot = &mut s.image.lyot.path;
+        match (&self.path, lyot) {
+            (LyotPath::Babinet(b), PathScratch::Babinet { kernel, .. }) => {
+                // extra = by^H (t_h H') bx^H (the forward's hole window is -(by F bx) t_h).
+                let one = Complex64::new(1.0, 0.0);
+                let zero = Complex64::default();
+                general_mat_mul(one, &s.hole_by_h, &s.hole, zero, &mut s.hole_tmp);
+                general_mat_mul(one, &s.hole_tmp, &s.hole_bx_h, zero, &mut s.extra);
+                b.coronagraph.kernel().adjoint_into(
+                    s.pupil.view(),
+                    wavelength,
+                    Some(s.extra.view()),
+                    out.field_mut(),
+                    kernel,
+                )?;
+            }
+            (LyotPath::General(g), PathScratch::General(gs)) => {
+                g.adjoint(&s.pupil, &s.hole, wavelength, out, gs)?;
+            }
+            _ => return Err(scratch_mismatch()),
+        }
         Ok(())
     }
 }
@@ -120,10 +141,15 @@ impl Operator for SccModel {
     }
 
     fn scratch_bytes(&self) -> usize {
-        let (p, n, hs, m) = (self.grid.n(), self.n, self.hole_side, self.fpm_grid().n());
+        let (p, n, hs) = (self.window.n(), self.n, self.hole_side);
+        let (m, general) = match &self.path {
+            LyotPath::Babinet(_) => (self.fpm_grid().n(), 0),
+            LyotPath::General(g) => (0, g.scratch_bytes(&self.grid)),
+        };
         (n * n + 2 * n + 3 * p * p + 2 * hs * hs + 3 * m * hs + 3 * m * m)
             * std::mem::size_of::<Complex64>()
             + self.image_scratch_samples() * std::mem::size_of::<Complex64>()
+            + general
     }
 
     fn make_scratch(&self) -> Scratch {

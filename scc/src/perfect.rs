@@ -47,7 +47,7 @@ impl TrueField {
     /// The field of `model` at `pixels` (`(row, col)` of its `N x N` image, e.g. an
     /// [`crate::Extractor`]'s dark-hole pixels).
     pub fn new(model: &SccModel, pixels: &[(usize, usize)]) -> Result<Self> {
-        let (n, p, o) = (model.n, model.grid.n(), model.offset);
+        let (n, p, o) = (model.n, model.window.n(), model.offset);
         if pixels.is_empty() || pixels.iter().any(|&(r, c)| r >= n || c >= n) {
             return Err(Error::Geometry {
                 context: "perfect estimator",
@@ -88,7 +88,7 @@ impl TrueField {
 
     /// Buffers for [`TrueField::measure`] with `model`.
     pub fn make_scratch(&self, model: &SccModel) -> TrueFieldScratch {
-        let p = model.grid.n();
+        let p = model.window.n();
         TrueFieldScratch {
             lyot: model.make_scratch(),
             rows: Array2::zeros((self.wy.nrows(), p)),

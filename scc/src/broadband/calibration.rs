@@ -104,12 +104,13 @@ impl<'a> BroadbandResponse<'a> {
     pub fn make_scratch(&self) -> BroadbandResponseScratch {
         let models = self.scc.models();
         let (p, hs) = (models[0].grid().n(), models[0].hole_side());
+        let w = models[0].window_grid().n();
         let (nr, nc) = (self.rows.1 - self.rows.0, self.cols.1 - self.cols.0);
         BroadbandResponseScratch {
             lyot: models.iter().map(|m| m.make_scratch()).collect(),
             de: Array2::zeros((p, p)),
             phi: Array2::zeros((p, p)),
-            tmp_p: Array2::zeros((nr, p)),
+            tmp_p: Array2::zeros((nr, w)),
             tmp_h: Array2::zeros((nr, hs)),
             science: Array2::zeros((nr, nc)),
             reference: Array2::zeros((nr, nc)),

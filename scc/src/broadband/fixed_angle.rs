@@ -33,7 +33,7 @@ pub(crate) struct FixedAngleScratch {
 impl FixedAngle {
     /// The matrices of `model` at `s = lambda_ref / lambda` onto `detector` (`lambda_ref/D`).
     pub(crate) fn new(model: &SccModel, s: f64, detector: &Grid) -> Self {
-        let grid = model.grid();
+        let grid = model.window_grid();
         let (p, n, hs) = (grid.n(), model.image_size(), model.hole_side());
         let (r0, c0) = model.hole_origin();
         let dx = grid.pixel_scale();

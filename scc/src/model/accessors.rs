@@ -1,11 +1,12 @@
 //! Read access to an [`SccModel`]: its grids, maps, hole and side-lobe geometry (section 3's
 //! camera as built), kept apart from the model's construction and propagation.
 
-use super::{SccCoronagraph, SccModel};
+use super::{LyotPath, SccCoronagraph, SccModel};
 use crate::error::Result;
 use crate::extract::Extractor;
 use crate::geometry::{ReferenceHole, SidebandReport};
 use crate::region::Region;
+use coronagraph::Coronagraph;
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::Grid;
@@ -21,9 +22,39 @@ impl SccModel {
         self.image_grid
     }
 
-    /// The coronagraph (without the hole).
+    /// The APLC (without the hole) of a model built by [`SccModel::new`].
+    ///
+    /// # Panics
+    /// On a model built by [`SccModel::with_coronagraph`] (any coronagraph kind): use
+    /// [`SccModel::aplc`] or [`SccModel::general_coronagraph`] there.
     pub fn coronagraph(&self) -> &SccCoronagraph {
-        &self.coronagraph
+        self.aplc()
+            .expect("SccModel::coronagraph: a model of SccModel::with_coronagraph has no APLC")
+    }
+
+    /// The APLC of the Babinet path ([`SccModel::new`]); `None` on the general path.
+    pub fn aplc(&self) -> Option<&SccCoronagraph> {
+        match &self.path {
+            LyotPath::Babinet(b) => Some(&b.coronagraph),
+            LyotPath::General(_) => None,
+        }
+    }
+
+    /// The coronagraph of the general path ([`SccModel::with_coronagraph`]); `None` on the
+    /// Babinet path.
+    pub fn general_coronagraph(&self) -> Option<&dyn Coronagraph> {
+        match &self.path {
+            LyotPath::Babinet(_) => None,
+            LyotPath::General(g) => Some(g.coronagraph()),
+        }
+    }
+
+    /// The pupil window: centred on the entrance grid, the entrance pixel scale; the entrance
+    /// grid itself on the Babinet path, the smallest centred square holding the Lyot stop on
+    /// the general path. [`SccModel::lyot_stop`] and the `pupil` windows of
+    /// [`SccModel::lyot_windows`] live on it.
+    pub fn window_grid(&self) -> &Grid {
+        &self.window
     }
 
     /// Image side `N`.
@@ -43,27 +74,43 @@ impl SccModel {
 
     /// The entrance pupil amplitude.
     pub fn pupil(&self) -> &Array2<f64> {
-        self.coronagraph.pupil().transmission()
+        match &self.path {
+            LyotPath::Babinet(b) => b.coronagraph.pupil().transmission(),
+            LyotPath::General(g) => g.coronagraph().pupil().transmission(),
+        }
     }
 
     /// The apodizer transmission on the pupil grid.
+    ///
+    /// # Panics
+    /// On the general path, as [`SccModel::coronagraph`].
     pub fn apodizer(&self) -> &Array2<f64> {
-        self.coronagraph.apodizer().transmission()
+        self.coronagraph().apodizer().transmission()
     }
 
     /// The focal-plane mask's sample grid.
+    ///
+    /// # Panics
+    /// On the general path, as [`SccModel::coronagraph`].
     pub fn fpm_grid(&self) -> &Grid {
-        self.coronagraph.focal_mask().grid()
+        self.coronagraph().focal_mask().grid()
     }
 
     /// The focal-plane mask's blocked fraction per sample (1 = opaque), on [`Self::fpm_grid`].
+    ///
+    /// # Panics
+    /// On the general path, as [`SccModel::coronagraph`].
     pub fn fpm_blocked(&self) -> &Array2<f64> {
-        self.coronagraph.focal_mask().blocked()
+        self.coronagraph().focal_mask().blocked()
     }
 
-    /// The Lyot stop transmission (the classical stop, without the reference hole).
+    /// The Lyot stop transmission (the classical stop, without the reference hole) on the
+    /// pupil window ([`SccModel::window_grid`]).
     pub fn lyot_stop(&self) -> &Array2<f64> {
-        self.coronagraph.lyot_stop().transmission()
+        match &self.path {
+            LyotPath::Babinet(b) => b.coronagraph.lyot_stop().transmission(),
+            LyotPath::General(g) => g.window_stop(),
+        }
     }
 
     /// The reference hole.

@@ -42,7 +42,7 @@ impl SccModel {
     pub fn make_image_scratch(&self) -> ImageScratch {
         let n = self.n;
         let len = self.fft_scratch_len();
-        let p = self.grid.n();
+        let p = self.window.n();
         ImageScratch {
             lyot: self.make_scratch(),
             transform: TransformBuffers {
@@ -62,7 +62,7 @@ impl SccModel {
 
     /// Complex samples an [`ImageScratch`] holds beyond its Lyot windows.
     pub(crate) fn image_scratch_samples(&self) -> usize {
-        let (n, p, len) = (self.n, self.grid.n(), self.fft_scratch_len());
+        let (n, p, len) = (self.n, self.window.n(), self.fft_scratch_len());
         let rows = self.rows.len();
         rows * n + n * n + (rows.div_ceil(BLOCK) + n.div_ceil(BLOCK)) * len + p * p
     }
@@ -230,7 +230,7 @@ impl SccModel {
         hole: Option<&Array2<Complex64>>,
         s: &mut TransformBuffers,
     ) -> Result<()> {
-        let (n, p, hs) = (self.n, self.grid.n(), self.hole_side);
+        let (n, p, hs) = (self.n, self.window.n(), self.hole_side);
         if pupil.dim() != (p, p) || hole.is_some_and(|h| h.dim() != (hs, hs)) {
             return Err(Error::Geometry {
                 context: "SCC Lyot windows",
