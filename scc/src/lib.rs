@@ -5,8 +5,10 @@
 //! - [`geometry`]: the off-axis reference hole in the Lyot stop (Mazoyer's `epsilon0 > 1.5 D`,
 //!   `D_R < 1.22 sqrt(2) / N_act D`) and the MTF side lobe, with the check that the image's
 //!   sampling holds it ([`SidebandReport::wraps`]);
-//! - [`model`]: the camera, `coronagraph::Aplc` plus the reference hole, as a linear map from the
-//!   entrance field to two small Lyot-plane windows, and the SCC image;
+//! - [`model`]: the camera, a coronagraph plus the reference hole, as a linear map from the
+//!   entrance field to two small Lyot-plane windows, and the SCC image: the APLC by its
+//!   Babinet kernel ([`SccModel::new`]), any [`coronagraph::Coronagraph`] (vortex, FQPM...)
+//!   by its full Lyot-plane field ([`SccModel::with_coronagraph`], [`padded_for_hole`]);
 //! - [`extract`]: `I-` extraction (FFT, side-lobe mask, inverse FFT), full and partial;
 //! - [`region`]: half dark holes (either side of the star or of the super-Nyquist spot) and the
 //!   paper's robust-std contrast;
@@ -22,9 +24,10 @@
 //!   checksum of its contents.
 //!
 //! ## Architecture note
-//! `coronagraph -> scc`: the SCC camera is a `coronagraph::Aplc` (its
-//! one Lyot kernel) plus the reference hole, and propagates only the two Lyot-plane windows
-//! the SCC needs (pupil and reference hole).
+//! `coronagraph -> scc`: the SCC camera is a coronagraph plus the reference hole, and keeps
+//! only the two Lyot-plane windows the SCC needs (pupil and reference hole): for the
+//! `coronagraph::Aplc` through its one Lyot kernel and the hole's own MFTs, for any other
+//! kind through the `coronagraph::Coronagraph` trait's Lyot-plane access and its adjoint.
 //!
 //! ## Quick start: a classical Lyot coronagraph with an SCC on a small clear pupil
 //! ```

@@ -49,8 +49,8 @@ mod general;
 mod image;
 
 use frame::{Frame, HoleWindow};
-pub(crate) use general::{General, GeneralScratch};
 pub use general::{lyot_side_for_hole, pad_to_side, padded_for_hole};
+pub(crate) use general::{General, GeneralScratch};
 pub use image::ImageScratch;
 
 /// The coronagraph of an SCC: an APLC (or, with a clear apodizer, a classical Lyot

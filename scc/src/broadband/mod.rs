@@ -101,7 +101,11 @@ impl BroadbandScc {
             )));
         }
         let first = &models[0];
-        let (n, p, w) = (first.image_size(), first.grid().n(), first.window_grid().n());
+        let (n, p, w) = (
+            first.image_size(),
+            first.grid().n(),
+            first.window_grid().n(),
+        );
         let hole = *first.hole();
         for (m, &l) in models.iter().zip(band.wavelengths()) {
             let grids = m.image_size() == n && m.grid().n() == p && m.window_grid().n() == w;

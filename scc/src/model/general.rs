@@ -137,7 +137,9 @@ impl SccModel {
             window_stop,
         };
         let path = super::LyotPath::General(general);
-        Ok(Self::assemble(grid, window, wavelength, path, hole, n, frame))
+        Ok(Self::assemble(
+            grid, window, wavelength, path, hole, n, frame,
+        ))
     }
 }
 
