@@ -125,6 +125,8 @@ pub struct SccModel {
 }
 
 /// How the Lyot-plane windows are computed (module docs).
+// One per model, held in place: the Babinet variant's inline size is paid once.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum LyotPath {
     /// The APLC's Lyot kernel on the pupil window, the hole's own MFTs on the hole window.
     Babinet(Babinet),
@@ -153,6 +155,8 @@ pub struct LyotScratch {
 }
 
 /// The path's own buffers in a [`LyotScratch`].
+// One per scratch, made once and reused: the Babinet variant's inline size is paid once.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum PathScratch {
     /// The Lyot kernel's buffers and the hole's intermediate product (`hs x M`).
     Babinet {

@@ -28,7 +28,7 @@ pub(super) struct Frame {
     pub(super) stop_radius_px: f64,
     pub(super) hole_radius_px: f64,
     pub(super) sideband: SidebandReport,
-    pub(super) mask: Vec<(usize, usize, f64)>,
+    pub(super) mask: SidebandMask,
 }
 
 /// The reference hole's window relative to a centred window of origin `origin` (pixels) and
@@ -218,6 +218,9 @@ fn row_sources(n: usize, offset: usize, p: usize, hole_start: isize, hs: usize) 
     rows
 }
 
+/// The extraction mask: `(row, col, weight)` FFT indices of the side lobe, by column.
+type SidebandMask = Vec<(usize, usize, f64)>;
+
 /// The MTF side lobe of a stop and a hole on an `n`-pixel image of pupil pixel `dx`.
 struct Lobe<'a> {
     hole: &'a ReferenceHole,
@@ -233,7 +236,7 @@ impl Lobe<'_> {
     fn mask(
         &self,
         sideband_radius_d: Option<f64>,
-    ) -> Result<(SidebandReport, Vec<(usize, usize, f64)>)> {
+    ) -> Result<(SidebandReport, SidebandMask)> {
         let (hole, n, dx) = (self.hole, self.n, self.dx);
         let (stop_radius_px, hole_radius_px) = (self.stop_radius_px, self.hole_radius_px);
         let (hx, hy) = hole.centre();
