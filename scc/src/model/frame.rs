@@ -233,10 +233,7 @@ struct Lobe<'a> {
 impl Lobe<'_> {
     /// The side lobe's report and its extraction mask of radius `sideband_radius_d` (default:
     /// the lobe's radius, capped clear of the central peak).
-    fn mask(
-        &self,
-        sideband_radius_d: Option<f64>,
-    ) -> Result<(SidebandReport, SidebandMask)> {
+    fn mask(&self, sideband_radius_d: Option<f64>) -> Result<(SidebandReport, SidebandMask)> {
         let (hole, n, dx) = (self.hole, self.n, self.dx);
         let (stop_radius_px, hole_radius_px) = (self.stop_radius_px, self.hole_radius_px);
         let (hx, hy) = hole.centre();

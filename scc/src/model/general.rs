@@ -65,13 +65,12 @@ impl SccModel {
     /// use coronagraph::{Vortex, VortexSampling};
     /// use optics_core::{AmplitudeMask, Grid};
     /// use scc::{padded_for_hole, ReferenceHole, SccModel};
-    /// let grid = Grid::pupil_across(24).unwrap();
+    /// let grid = Grid::pupil_across(32).unwrap();
     /// let pupil = AmplitudeMask::new(grid, pupil::circular_pupil(&grid, 4).unwrap()).unwrap();
     /// let stop = pupil.transmission().mapv(|t| if t > 0.999 { 1.0 } else { 0.0 });
-    /// let hole = ReferenceHole::new(1.6, 0.12, 45.0).unwrap();
+    /// let hole = ReferenceHole::new(1.6, 0.1, 45.0).unwrap();
     /// let (pupil, stop) = padded_for_hole(&pupil, &stop, &hole).unwrap();
-    /// let side = pupil.grid().n();
-    /// let vortex = Vortex::new(pupil, 2, VortexSampling::default(), stop, 6 * side).unwrap();
+    /// let vortex = Vortex::new(pupil, 2, VortexSampling::default(), stop, 4 * 32).unwrap();
     /// let model = SccModel::with_coronagraph(Box::new(vortex), hole, 1.65e-6, None).unwrap();
     /// let image = model.image(&model.entrance(), true).unwrap();
     /// assert!(image.iter().all(|v| v.is_finite()));
