@@ -61,7 +61,9 @@ pub fn load_text<T: DeserializeOwned>(text: &str, origin: &str, set: &[String]) 
     let mut table: Table = parse(text).map_err(bad)?;
     let mut overrides = Vec::new();
     for s in set {
-        let (key, value) = split_override(s).map_err(|e| BadInput(format!("--set {s}: {e}")))?;
+        let shown = s.replace('\n', "\\n").replace('\r', "\\r");
+        let (key, value) =
+            split_override(s).map_err(|e| BadInput(format!("--set {shown}: {e}")))?;
         apply(&mut table, &key, value).map_err(|e| BadInput(format!("--set {s}: {e}")))?;
         overrides.push((key, s.as_str()));
     }
@@ -94,6 +96,9 @@ pub fn load_text<T: DeserializeOwned>(text: &str, origin: &str, set: &[String]) 
 /// `key.path=value` split into the key and the value, parsed as a TOML value (a number, a
 /// boolean, a quoted string, an array, an inline table) or else taken as a bare string.
 fn split_override(s: &str) -> std::result::Result<(String, Value), String> {
+    if s.contains(['\n', '\r']) {
+        return Err("holds a line break: give one key.path=value per --set".into());
+    }
     let (key, raw) = s
         .split_once('=')
         .ok_or("expected key.path=value (e.g. --set aberrations.seed=3)")?;
@@ -249,6 +254,10 @@ mod tests {
         assert_eq!(v, Value::String("f32".into()));
         assert!(split_override("seed").is_err());
         assert!(split_override("a..b=1").is_err());
+        // A second assignment after a line break would be dropped: refused instead.
+        assert!(split_override("a=1\nb=2")
+            .unwrap_err()
+            .contains("line break"));
     }
 
     #[test]

@@ -4,11 +4,14 @@
 //! [`Artefact`] atomically and print the one-line summary.
 //!
 //! Everything that can reject user input (parsing, the `--vmin` / `--vmax` colour range,
-//! validation, the memory check, and an experiment's own checks at the start of
-//! [`Experiment::run`]) happens before the output folder exists, so bad input leaves no file
-//! behind (exit code 2, [`crate::failure`]). The colour range, when set, replaces the ends of
-//! every image plot's scale that is not fixed ([`crate::output::ColourRange`]).
+//! validation, the memory check) happens before the output folder exists; then the folder is
+//! created and checked writable ([`OutputFolder::prepare`]: an unwritable folder is a failure
+//! at run time, exit code 1, before any compute), and an experiment's own checks at the start
+//! of [`Experiment::run`] that refuse remove it again while it is empty, so bad input leaves no
+//! file behind (exit code 2, [`crate::failure`]). The colour range, when set, replaces the ends
+//! of every image plot's scale that is not fixed ([`crate::output::ColourRange`]).
 
+use crate::output::temporary::OutputFolder;
 use crate::output::{Artefact, ColourRange, Provenance};
 use crate::RunArgs;
 use anyhow::{Context, Result};
@@ -39,12 +42,14 @@ impl MemoryEstimate {
 /// Where a run writes (only the SCC calibration cache needs it while running).
 #[derive(Debug, Clone, Copy)]
 pub struct RunContext<'a> {
-    /// The output folder (not created yet when [`Experiment::run`] starts).
+    /// The output folder (created and checked writable before [`Experiment::run`] starts; a
+    /// run refused for its input there has it removed while it is still empty).
     pub out: &'a Path,
 }
 
 impl RunContext<'_> {
-    /// Creates the output folder (after the last bad-input check).
+    /// Creates the output folder (again, after the last bad-input check: a concurrent run into
+    /// the same folder that was refused may have removed it while it was empty).
     pub fn create_out_dir(&self) -> Result<()> {
         std::fs::create_dir_all(self.out)
             .with_context(|| format!("cannot create output folder {}", self.out.display()))
@@ -173,11 +178,16 @@ pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
     let range = ColourRange::from_args(args.vmin, args.vmax, E::LOG_IMAGES)?;
     check_memory::<E>(&config, args.max_memory)?;
     let provenance = Provenance::new(&config)?;
+    let folder = OutputFolder::prepare(&args.out)?;
     let bar = crate::progress::Bar::new("running", args.quiet);
     let ctx = RunContext { out: &args.out };
     let report = E::run(config, ctx, &bar);
     bar.finish();
-    let mut report = report?;
+    let mut report = report.inspect_err(|e| {
+        if crate::failure::exit_code(e) == crate::failure::BAD_INPUT {
+            folder.remove_if_empty();
+        }
+    })?;
     if let Some(range) = range {
         report.artefacts.iter_mut().for_each(|a| range.set(a));
     }

@@ -72,6 +72,25 @@ fn config_command(c: &ConfigCommand) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// A clap error as one line: its first line with the indented lines under it (the names of
+/// the missing required arguments), up to the usage.
+fn one_line(text: &str) -> String {
+    let mut lines = text.lines();
+    let mut line = lines
+        .next()
+        .unwrap_or("bad arguments")
+        .trim_start_matches("error: ")
+        .trim_end()
+        .to_string();
+    for more in lines.take_while(|l| l.starts_with(char::is_whitespace)) {
+        if !more.trim().is_empty() {
+            line.push(' ');
+            line.push_str(more.trim());
+        }
+    }
+    line
+}
+
 fn main() {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -79,13 +98,10 @@ fn main() {
         // `--max-memory` that does not parse, ...) is bad input: one line, exit code 2.
         Err(e) if !e.use_stderr() => e.exit(),
         Err(e) => {
-            let text = e.to_string();
-            let line = text
-                .lines()
-                .next()
-                .unwrap_or("bad arguments")
-                .trim_start_matches("error: ");
-            eprintln!("snwfc: error: {line} (see snwfc --help)");
+            eprintln!(
+                "snwfc: error: {} (see snwfc --help)",
+                one_line(&e.to_string())
+            );
             std::process::exit(2);
         }
     };

@@ -4,15 +4,72 @@
 //!
 //! A large allocation that fails aborts the process (it cannot be caught), so each subcommand
 //! estimates its peak from the config and refuses before the output folder is created and
-//! before any large allocation. The refusal is the library's configuration error (bad input,
-//! exit code 2), built by [`coronagraph::memory::memory_refusal`] and its callers.
+//! before any large allocation. The estimate is not the peak: the measured peak has been up to
+//! [`MARGIN`] times the estimate, so a run is refused when `MARGIN x estimate` exceeds the
+//! limit. The refusal is the library's configuration error (bad input, exit code 2) naming the
+//! estimate, the margin, the limit and `--max-memory` ([`refusal`]).
+
+use optics_core::ParamError;
+
+/// How far the measured peak may exceed the estimate: the band `apps/tests/memory.rs` holds
+/// every estimate to is `[1 / MARGIN, MARGIN]` times the measured peak (`VmHWM`), whose
+/// lowest measured ratios are 0.74 (scc, 96 px) and 0.75 (lab), inside its floor of 0.67.
+pub const MARGIN: f64 = 1.5;
 
 /// Checks an `snwfc` experiment's estimate against [`limit`]: the library's configuration
 /// error naming `reduce` (the parameters to lower) when it does not fit.
 pub fn check(max_memory: Option<u64>, estimate: u64, reduce: &str) -> snwfc::Result<()> {
-    match limit(max_memory) {
+    match limit(max_memory).and_then(|l| refusal(estimate, &l, reduce)) {
         None => Ok(()),
-        Some(l) => snwfc::memory::check_peak(estimate, l.bytes, &l.source, reduce),
+        Some(e) => Err(e.into()),
+    }
+}
+
+/// The largest estimate that fits `limit`: `limit / MARGIN`, bytes.
+pub fn usable(limit: &Limit) -> u64 {
+    (limit.bytes as f64 / MARGIN) as u64
+}
+
+/// `None` when `estimate` fits `limit` with the [`MARGIN`]; otherwise the configuration error,
+/// named by the parameters to reduce (`reduce`, comma-separated, joined by `/`), with the
+/// estimate as its value and the limit, the margin and `--max-memory` in the allowed range.
+pub fn refusal(estimate: u64, limit: &Limit, reduce: &str) -> Option<ParamError> {
+    (estimate > usable(limit)).then(|| {
+        ParamError::new(
+            reduce.replace(", ", "/"),
+            format!("an estimated peak memory of {}", format_bytes(estimate)),
+            format!("{}: reduce {reduce}", allowance(limit)),
+        )
+    })
+}
+
+/// `at most <limit> (<source>) / <margin> = <usable>, ...`: the words of a refusal's range.
+pub fn allowance(limit: &Limit) -> String {
+    let lower = if limit.source == "--max-memory" {
+        String::new()
+    } else {
+        "; --max-memory sets a lower limit".into()
+    };
+    format!(
+        "at most {} ({}{lower}) / {MARGIN} = {} (the margin: measured peaks reach {MARGIN}x \
+         the estimate)",
+        format_bytes(limit.bytes),
+        limit.source,
+        format_bytes(usable(limit)),
+    )
+}
+
+/// Bytes in words: GiB from 1 GiB, MiB from 1 MiB, KiB from 1 KiB, else bytes.
+pub fn format_bytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    if bytes >= 1 << 30 {
+        format!("{:.2} GiB", b / (1u64 << 30) as f64)
+    } else if bytes >= 1 << 20 {
+        format!("{:.1} MiB", b / (1u64 << 20) as f64)
+    } else if bytes >= 1 << 10 {
+        format!("{:.1} KiB", b / 1024.0)
+    } else {
+        format!("{bytes} B")
     }
 }
 
@@ -113,6 +170,29 @@ mod tests {
         ] {
             assert!(parse_bytes(bad).is_err(), "{bad:?} accepted");
         }
+    }
+
+    #[test]
+    fn the_refusal_keeps_the_margin_and_prints_small_limits_in_kib() {
+        let l = |bytes| Limit {
+            bytes,
+            source: "--max-memory".into(),
+        };
+        // An estimate at 0.74 of its peak: it fits only where the limit holds the peak it
+        // may reach, 1.5x the estimate.
+        assert!(refusal(1000 << 20, &l(1400 << 20), "image_size").is_some());
+        assert!(refusal(1000 << 20, &l(1500 << 20), "image_size").is_none());
+        let e = refusal(600, &l(1024), "image_size, beam_ratio").unwrap();
+        assert_eq!(e.name(), "image_size/beam_ratio");
+        assert_eq!(
+            e.to_string(),
+            "image_size/beam_ratio = an estimated peak memory of 600 B is out of range: \
+             allowed at most 1.0 KiB (--max-memory) / 1.5 = 682 B (the margin: measured peaks \
+             reach 1.5x the estimate): reduce image_size, beam_ratio"
+        );
+        assert_eq!(format_bytes(3 << 10), "3.0 KiB");
+        assert_eq!(format_bytes(3 << 20), "3.0 MiB");
+        assert_eq!(format_bytes(3 << 30), "3.00 GiB");
     }
 
     #[test]

@@ -190,3 +190,31 @@ fn config_print_round_trips_to_every_shipped_config() {
     assert_eq!(o.status.code(), Some(2));
     assert_one_line_error(&String::from_utf8_lossy(&o.stderr), "unknown experiment");
 }
+
+/// A `--set` holding a line break would set only its first assignment (the rest parsed away
+/// as another TOML key): refused, naming `--set`, on one line.
+#[test]
+fn a_set_with_a_line_break_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run_set("psf", PSF, dir.path(), &["beam_ratio=4.0\nimage_size=3"]);
+    assert_bad(
+        &o,
+        dir.path(),
+        &["--set beam_ratio=4.0\\nimage_size=3", "line break"],
+    );
+}
+
+/// A missing required argument is named (clap lists it on the lines under its message).
+#[test]
+fn a_missing_required_argument_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = write_config(dir.path(), PSF);
+    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args(["psf", "--config"])
+        .arg(&cfg)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_one_line_error(&err, "required arguments were not provided: --out <OUT>");
+}

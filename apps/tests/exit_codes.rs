@@ -93,6 +93,31 @@ fn run_time_failures_exit_with_1() {
     }
 }
 
+/// An output folder that exists but cannot be written is found before any compute, in every
+/// experiment: exit code 1 (the environment, as a folder that cannot be created), one line
+/// naming the folder.
+#[test]
+fn an_unwritable_output_folder_exits_with_1_naming_it() {
+    let (out, dir) = common::unwritable();
+    let lab = include_str!("../../configs/lab.toml");
+    let coronagraph = include_str!("common/coronagraph-small.toml");
+    for (sub, config) in [
+        ("null", NULL),
+        ("psf", PSF),
+        ("slopes", SLOPES),
+        ("scc", SCC),
+        ("lab", lab),
+        ("coronagraph", coronagraph),
+    ] {
+        let (got, _, err) = common::run_to(sub, config, dir.path(), &out);
+        assert_eq!(got, 1, "{sub}: {err}");
+        common::assert_one_line_error(
+            &err,
+            &format!("output folder {} is not writable", out.display()),
+        );
+    }
+}
+
 #[test]
 fn a_cache_folder_that_cannot_be_created_exits_with_1() {
     // The failure comes from inside the library (scc::Error::Cache), after the calibration.

@@ -1,8 +1,10 @@
 //! Crash safety (issue 7; issue 12 section 3): a run killed with SIGKILL at any moment never
 //! leaves a truncated or invalid file under a final name in its output folder, its
-//! calibration cache included. Every writer goes through one path (a temporary dot-file
-//! `.<name>.<pid>.tmp` in the same folder, fsync, rename, fsync of the folder), so the
-//! temporaries are the only partial files.
+//! calibration cache included. Every writer writes a temporary dot-file (`.<name>.<host>.<pid>.
+//! <serial>.tmp` for the CLI's outputs, `.<name>.<pid>.tmp` for the calibration cache) in the
+//! same folder, fsyncs it, renames it and fsyncs the folder, so the temporaries are the only
+//! partial files; the first trial of each command that leaves one in its output folder is
+//! run again into that folder, which must end with none there.
 //!
 //! For each of `null` (at the paper's 2048 size: 64 MiB of FITS, so writing is a quarter of
 //! the run), `coronagraph` and `scc` (with its calibration cache), one unkilled run is timed
@@ -229,6 +231,7 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
         .collect();
     moments.extend(&middles);
     let (mut killed, mut left_temporary, mut cache_temporaries) = (0, 0, 0);
+    let mut rerun = false;
     let mut finish = |trial: &str, mut child: Child, out: &Path| {
         let _ = child.kill(); // SIGKILL on Unix
         let status = child.wait().unwrap();
@@ -255,6 +258,17 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
             cache_temporaries += usize::from(t && f.parent().is_some_and(|d| d.ends_with("cache")));
         }
         left_temporary += usize::from(temporary);
+        // The next run into the folder removes the killed run's temporaries there.
+        let top = |out: &Path| {
+            std::fs::read_dir(out)
+                .map(|d| d.flatten().filter(|e| is_temporary(&e.path())).count())
+                .unwrap_or(0)
+        };
+        if !rerun && top(out) > 0 {
+            rerun = true;
+            assert!(spawn(sub, &cfg, out).wait().unwrap().success(), "{sub}: rerun");
+            assert_eq!(top(out), 0, "{sub}: trial {trial} rerun left a temporary");
+        }
     };
     for (trial, at) in moments.iter().enumerate() {
         let out = dir.path().join(format!("out{trial}"));

@@ -1,16 +1,26 @@
 //! Memory estimates and the refusal (issue 12): every subcommand estimates its peak memory
 //! from the config before it allocates, reports it as `peak_memory_estimate_bytes` in
 //! `summary.json`, and refuses (exit code 2, one line naming the parameters to reduce, no
-//! output folder) when the estimate exceeds the machine's available memory or `--max-memory`.
+//! output folder) when the estimate times the margin `apps::memory::MARGIN` exceeds the
+//! machine's available memory or `--max-memory`.
 //!
 //! Checks of the accounting (no physics): the estimate against the measured peak resident set
-//! of the child process (`VmHWM` of `/proc/<pid>/status`, polled), within 1.5x at two sizes
-//! of `null` and of `scc`, at the shipped size of `psf`, `coronagraph` and `slopes`, and for
-//! the lab in a band of 1, 5 and 9 samples.
+//! of the child process (`VmHWM` of `/proc/<pid>/status`, polled), within `MARGIN` (1.5x) at
+//! two sizes of `null` and of `scc`, at the shipped size of `psf`, `coronagraph` and `slopes`,
+//! and for the lab in a band of 1, 5 and 9 samples: the band the refusal's margin relies on.
+//! No wall-clock limits: that a refusal or a failure comes before the compute is read from the
+//! peak resident set instead (a run refused before it allocates peaks at a few MiB).
 
+mod common;
+
+use apps::memory::MARGIN;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
+
+/// A peak resident set that no compute stage reaches: a run refused (or failed) before it
+/// allocates its arrays peaks at the binary's own few MiB (6-14 MiB measured).
+const BEFORE_ANY_ARRAY: u64 = 48 << 20;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
@@ -59,9 +69,14 @@ fn vm_hwm(pid: u32) -> Option<u64> {
 /// the last millisecond (every measured run ends by writing files at its peak or below it).
 fn run(sub: &str, config: &str, extra: &[&str]) -> Run {
     let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run_into(sub, config, extra, out, dir)
+}
+
+/// [`run`] into the output folder `out` (the config in `dir`).
+fn run_into(sub: &str, config: &str, extra: &[&str], out: PathBuf, dir: tempfile::TempDir) -> Run {
     let cfg = dir.path().join("config.toml");
     std::fs::write(&cfg, config).unwrap();
-    let out = dir.path().join("out");
     let t = Instant::now();
     let mut child = Command::new(env!("CARGO_BIN_EXE_snwfc"))
         .args([sub, "--quiet", "--config"])
@@ -103,7 +118,7 @@ fn estimate(r: &Run) -> u64 {
         .expect("peak_memory_estimate_bytes in summary.json")
 }
 
-/// The estimate within 1.5x of the measured peak, either way.
+/// The estimate within [`MARGIN`] (1.5x) of the measured peak, either way.
 fn assert_estimate_close(sub: &str, config: &str, label: &str) {
     let r = run(sub, config, &[]);
     assert_eq!(r.code, 0, "{label}: {}", r.stderr);
@@ -116,7 +131,7 @@ fn assert_estimate_close(sub: &str, config: &str, label: &str) {
         r.seconds
     );
     assert!(
-        (1.0 / 1.5..=1.5).contains(&ratio),
+        (1.0 / MARGIN..=MARGIN).contains(&ratio),
         "{label}: estimate {e} B vs measured peak {} B (ratio {ratio:.2})",
         r.max_rss
     );
@@ -150,9 +165,49 @@ fn max_memory_refuses_every_subcommand_before_any_output() {
         let r = run(sub, &shipped(cfg), &["--max-memory", "1M"]);
         assert_refused(
             &r,
-            &[names, "estimated peak memory", "--max-memory", "1.0 MiB"],
+            &[names, "estimated peak memory", "--max-memory", "1.0 MiB", "/ 1.5 ="],
         );
     }
+    // A limit under 1 MiB in KiB, not "0.0 MiB".
+    let r = run("psf", &shipped("psf-clear.toml"), &["--max-memory", "1K"]);
+    assert_refused(&r, &["at most 1.0 KiB (--max-memory) / 1.5 = 682 B"]);
+}
+
+/// The refusal keeps the margin: a limit between the estimate and 1.5x the estimate (where
+/// the measured peak may be) refuses the run; 1.5x the estimate lets it through.
+#[test]
+fn a_limit_under_the_estimate_times_the_margin_refuses() {
+    let config = shipped("slopes-lab.toml");
+    let r = run("slopes", &config, &[]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let e = estimate(&r);
+    let tight = format!("{}", (1.2 * e as f64) as u64);
+    let r = run("slopes", &config, &["--max-memory", &tight]);
+    assert_refused(
+        &r,
+        &["estimated peak memory", "(--max-memory) / 1.5 =", "the margin"],
+    );
+    let enough = format!("{}", (MARGIN * e as f64).ceil() as u64);
+    let r = run("slopes", &config, &["--max-memory", &enough]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+}
+
+/// An output folder that cannot be written is a failure at run time (exit code 1, the
+/// environment) found before any compute: one line naming the folder, and the peak resident
+/// set of a 2048 px `psf` stays under any of its arrays (it used to compute, then fail).
+#[test]
+fn an_unwritable_output_folder_fails_before_the_compute() {
+    let (out, dir) = common::unwritable();
+    let r = run_into("psf", &shipped("psf-clear.toml"), &[], out.clone(), dir);
+    assert_eq!(r.code, 1, "{}", r.stderr);
+    assert_eq!(r.stderr.trim_end().lines().count(), 1, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains(&format!("output folder {} is not writable", out.display())),
+        "{}",
+        r.stderr
+    );
+    assert!(r.max_rss < BEFORE_ANY_ARRAY, "peak {} B", r.max_rss);
 }
 
 #[test]
@@ -208,7 +263,8 @@ fn the_34_gb_scc_config_is_refused_at_once() {
             "estimated peak memory",
         ],
     );
-    assert!(r.seconds < 1.0, "refused after {:.2} s", r.seconds);
+    // Refused before any array (no wall-clock limit: a loaded machine can take any time).
+    assert!(r.max_rss < BEFORE_ANY_ARRAY, "peak {} B", r.max_rss);
     eprintln!("refused in {:.3} s: {}", r.seconds, r.stderr.trim_end());
 }
 
@@ -290,7 +346,8 @@ fn the_largest_coronagraph_sizes_reach_the_memory_check_not_an_inner_limit() {
     let big = with(&with(&base, "pupil_pixels", "2048"), "image_size", "16384");
     let r = run("coronagraph", &big, &["--max-memory", "1G"]);
     assert_refused(&r, &["estimated peak memory", "--max-memory"]);
-    assert!(r.seconds < 1.0, "refused after {:.2} s", r.seconds);
+    // Refused before any array, never by an inner constructor (no wall-clock limit).
+    assert!(r.max_rss < BEFORE_ANY_ARRAY, "peak {} B", r.max_rss);
     let r = run("coronagraph", &with(&big, "pupil_pixels", "2050"), &[]);
     assert_refused(&r, &["pupil_pixels = 2050", "[8, 2048]"]);
 }

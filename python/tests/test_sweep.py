@@ -123,8 +123,9 @@ def test_a_worker_killed_mid_sweep_loses_no_case(sweep, spec, serial, tmp_path):
         next(done)
         pids = client.run(os.getpid)
         killed = None
-        deadline = time.time() + 60
-        while killed is None and time.time() < deadline:
+        # No wall-clock deadline (a loaded machine can take any time): the wait ends when a
+        # worker is busy or when every case is done (then the assert below fails).
+        while killed is None and not all(f.done() for f in futures):
             busy = [w for w, keys in client.processing().items() if keys]
             if busy:
                 killed = pids[busy[0]]

@@ -11,11 +11,11 @@ pub mod scc;
 pub mod slopes;
 pub mod sweep;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::path::Path;
 
-/// Creates the output folder (after validation succeeded).
+/// Creates the output folder (after validation succeeded) and checks it writable, before
+/// any compute ([`crate::output::temporary::OutputFolder::prepare`]).
 pub fn create_out_dir(out: &Path) -> Result<()> {
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create output folder {}", out.display()))
+    crate::output::temporary::OutputFolder::prepare(out).map(drop)
 }

@@ -2,14 +2,15 @@
 //! [`Artefact`]s (FITS images and cubes with their [`Header`] and `.npy` twins, complex fields
 //! as `complex128` `.npy`, PNG images and line plots, CSV tables, JSON); [`Artefact::write`] encodes and writes each one.
 //!
-//! All writes are atomic ([`write_atomic`]): bytes go to a temporary dot-file in the same
-//! folder, are `fsync`ed, renamed over the target, and the folder is `fsync`ed, so a crash
-//! never leaves a half-written file under a final name.
+//! All writes are atomic ([`write_atomic`]): bytes go to a temporary dot-file of their own in
+//! the same folder ([`temporary`]), are `fsync`ed, renamed over the target, and the folder is
+//! `fsync`ed, so a crash never leaves a half-written file under a final name.
 
 mod fits;
 mod header;
 mod npy;
 mod plot;
+pub mod temporary;
 mod view;
 
 pub use fits::write_fits;
@@ -26,12 +27,11 @@ use ndarray::{ArcArray, ArcArray2, Array, Array2, Dimension, IxDyn};
 use num_complex::Complex64;
 use std::path::Path;
 
-/// Writes `bytes` to `path` atomically through the workspace's one atomic-write path,
-/// [`scc::cache::write_atomic`] (the calibration cache uses it too): a temporary dot-file
-/// `.<name>.<pid>.tmp` in the same folder, fsync, rename over `path`, fsync of the folder.
+/// Writes `bytes` to `path` atomically ([`temporary::write_atomic`]): a fresh temporary
+/// dot-file `.<name>.<host>.<pid>.<serial>.tmp` in the same folder, opened with `create_new`,
+/// fsync, rename over `path`, fsync of the folder.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    scc::cache::write_atomic(path, bytes)
-        .with_context(|| format!("cannot write {}", path.display()))
+    temporary::write_atomic(path, bytes).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Writes any serialisable value as pretty JSON, atomically.

@@ -90,6 +90,21 @@ pub fn assert_edits_rejected(sub: &str, base: &str, edits: &[(&str, &str, &str)]
     }
 }
 
+/// A folder no one can write into, kept alive by the returned temporary folder: a read-only
+/// folder, or, where this process writes regardless of modes (root), `/proc/1` (procfs takes
+/// no new file).
+pub fn unwritable() -> (std::path::PathBuf, tempfile::TempDir) {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let ro = dir.path().join("read-only");
+    std::fs::create_dir(&ro).unwrap();
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o555)).unwrap();
+    if std::fs::write(ro.join("probe"), b"").is_err() {
+        return (ro, dir);
+    }
+    (std::path::PathBuf::from("/proc/1"), dir)
+}
+
 /// Asserts that every file of `names` (separated by white space) exists in `out`.
 pub fn assert_files(out: &Path, names: &str) {
     for f in names.split_whitespace() {

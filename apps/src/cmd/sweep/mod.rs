@@ -1,8 +1,11 @@
 //! `snwfc sweep`: parameter sweeps over any experiment (issue 17, part 2).
 //!
-//! `snwfc sweep --spec F --out DIR` expands the spec ([`spec`]) into its cases, checks every
-//! case's config (parse and validation: bad input, exit code 2, before anything runs), and runs
-//! the cases that `DIR` does not hold yet, each an ordinary run of its experiment through the
+//! `snwfc sweep --spec F --out DIR` expands the spec ([`spec`]) into its cases and checks, before
+//! anything is written, every case's config (parse and validation), that no two cases are the
+//! same config, the `metrics` ([`metrics`]), and the memory: each case's estimate, and the sum
+//! of the `--jobs` largest (the cases running at once), against the machine's available memory
+//! and `--max-memory` with the margin of [`crate::memory`] (bad input, exit code 2). Then it
+//! creates `DIR`, checks it writable, and runs the cases that `DIR` does not hold yet, each an ordinary run of its experiment through the
 //! one experiment path ([`crate::experiment`]), into `DIR/cases/<hash>/` (written in a
 //! temporary folder and renamed when complete, so a killed sweep leaves no half case). The
 //! hash is a BLAKE3 of the experiment's name and the case's full config as the experiment
@@ -14,13 +17,15 @@
 //! JSON lines; `snwfc sweep merge DIR...` joins the folders of a sharded sweep into the table
 //! of the serial run.
 
+pub mod metrics;
 mod parquet;
 mod plot;
 pub mod spec;
 pub mod table;
 
-use crate::experiment::{self, Experiment};
+use crate::experiment::{self, Experiment, MemoryEstimate};
 use crate::failure::BadInput;
+use crate::output::temporary::{self, OutputFolder};
 use crate::output::write_atomic;
 use crate::RunArgs;
 use anyhow::{Context, Result};
@@ -58,6 +63,11 @@ pub struct SweepArgs {
     /// No progress bar, no summary line.
     #[arg(long)]
     pub quiet: bool,
+    /// Refuse the sweep when a case's estimated peak memory, or the sum of the `--jobs`
+    /// largest, exceeds this many bytes (suffix K, M, G or T, powers of 1024, e.g. 512M); the
+    /// machine's available memory is a limit too. Each case is held to it as well.
+    #[arg(long, value_name = "BYTES", value_parser = crate::memory::parse_bytes)]
+    pub max_memory: Option<u64>,
 }
 
 /// `snwfc sweep` subcommands.
@@ -91,17 +101,21 @@ fn parse_shard(s: &str) -> std::result::Result<(usize, usize), String> {
     Ok((k, n))
 }
 
-/// The full config text of an experiment `E` for `table`, validated.
-fn canonical<E: Experiment>(table: &toml::Table) -> Result<String> {
+/// The full config text of an experiment `E` for `table`, validated, and its largest
+/// peak-memory estimate.
+fn canonical<E: Experiment>(table: &toml::Table) -> Result<(String, MemoryEstimate)> {
     let text = toml::to_string(table)?;
     let config: E::Config =
         toml::from_str(&text).map_err(|e| BadInput(e.message().replace('\n', " ")))?;
-    E::peak_memory(&config)?;
-    Ok(toml::to_string(&config)?)
+    let peak = E::peak_memory(&config)?
+        .into_iter()
+        .max_by_key(|m| m.bytes)
+        .unwrap_or_else(|| MemoryEstimate::new(0, E::REDUCE));
+    Ok((toml::to_string(&config)?, peak))
 }
 
 /// [`canonical`] for the experiment named `name`.
-fn canonical_config(name: &str, table: &toml::Table) -> Result<String> {
+fn canonical_config(name: &str, table: &toml::Table) -> Result<(String, MemoryEstimate)> {
     use super::*;
     match name {
         "null" => canonical::<null::Null>(table),
@@ -128,15 +142,18 @@ fn run_experiment(name: &str, args: &RunArgs) -> Result<()> {
     }
 }
 
-/// A case with its full config text and hash.
+/// A case with its full config text, hash and peak-memory estimate.
 struct Planned {
     case: Case,
     config: String,
     hash: String,
+    peak: MemoryEstimate,
 }
 
-/// Every case of `spec`, checked and hashed; a bad parameter is named by its axis first.
+/// Every case of `spec`, checked and hashed, and its `metrics`; a bad parameter is named by
+/// its axis first; two cases of one config (`4` and `4.0`) are refused naming the parameter.
 fn plan(spec: &Spec, path: &Path) -> Result<Vec<Planned>> {
+    metrics::check(spec, path)?;
     let bad = |what: String, e: anyhow::Error| -> anyhow::Error {
         BadInput(format!("sweep spec {}: {what}: {e:#}", path.display())).into()
     };
@@ -148,17 +165,76 @@ fn plan(spec: &Spec, path: &Path) -> Result<Vec<Planned>> {
         canonical_config(&spec.experiment, &t)
             .map_err(|e| bad(format!("parameter {} = {}", axis.key, axis.values[0]), e))?;
     }
-    spec.cases()
+    let planned = spec
+        .cases()
         .into_iter()
         .map(|case| {
             let table = spec.config(&case).map_err(|e| bad(case.describe(), e))?;
-            let config =
+            let (config, peak) =
                 canonical_config(&spec.experiment, &table).map_err(|e| bad(case.describe(), e))?;
             let digest = blake3::hash(format!("{}\n{config}", spec.experiment).as_bytes());
             let hash = digest.to_hex()[..16].to_string();
-            Ok(Planned { case, config, hash })
+            Ok(Planned {
+                case,
+                config,
+                hash,
+                peak,
+            })
         })
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    let mut seen = std::collections::HashMap::new();
+    for p in &planned {
+        if let Some(first) = seen.insert(p.hash.as_str(), &p.case) {
+            let same: Vec<String> = first
+                .params
+                .iter()
+                .zip(&p.case.params)
+                .filter(|(a, b)| a.1 != b.1)
+                .map(|((k, a), (_, b))| format!("parameter {k}: values {a} and {b}"))
+                .collect();
+            return Err(BadInput(format!(
+                "sweep spec {}: {} give the same case (hash {}): list each value once",
+                path.display(),
+                same.join(", "),
+                p.hash
+            ))
+            .into());
+        }
+    }
+    Ok(planned)
+}
+
+/// Checks the memory of the cases to run before any is written: each case's estimate, then,
+/// with `jobs` cases at once, the sum of the `jobs` largest estimates (the worst moment), each
+/// times the margin of [`crate::memory`] against the machine and `--max-memory`.
+fn check_memory(todo: &[&&Planned], jobs: usize, max_memory: Option<u64>) -> Result<()> {
+    let Some(limit) = crate::memory::limit(max_memory) else {
+        return Ok(());
+    };
+    for p in todo {
+        if let Some(e) = crate::memory::refusal(p.peak.bytes, &limit, &p.peak.reduce) {
+            return Err(anyhow::Error::from(e).context(p.case.describe()));
+        }
+    }
+    let at_once = jobs.min(todo.len());
+    let mut peaks: Vec<u64> = todo.iter().map(|p| p.peak.bytes).collect();
+    peaks.sort_unstable_by(|a, b| b.cmp(a));
+    let total: u64 = peaks[..at_once].iter().sum();
+    if total > crate::memory::usable(&limit) {
+        return Err(optics_core::ParamError::new(
+            "--jobs",
+            at_once,
+            format!(
+                "a number of cases at once whose estimated peak memories sum to at most {} \
+                 (the {at_once} largest of the {} to run sum to {}): lower --jobs",
+                crate::memory::allowance(&limit),
+                todo.len(),
+                crate::memory::format_bytes(total)
+            ),
+        )
+        .into());
+    }
+    Ok(())
 }
 
 fn case_dir(out: &Path, hash: &str) -> PathBuf {
@@ -169,53 +245,13 @@ fn is_done(dir: &Path) -> bool {
     dir.join("summary.json").is_file()
 }
 
-/// This machine's name as the temporary folders carry it (`-` where none is known).
-fn host() -> String {
-    std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .ok()
-        .or_else(|| std::env::var("HOSTNAME").ok())
-        .map(|h| {
-            h.trim()
-                .replace(|c: char| !c.is_ascii_alphanumeric() && c != '-', "-")
-        })
-        .filter(|h| !h.is_empty())
-        .unwrap_or_else(|| "-".into())
-}
-
-/// Removes the temporary case folders that a killed run of this machine left (their process
-/// is gone; Linux, where `/proc` tells); another machine's, or a live one's, stay.
-fn remove_stale(out: &Path) {
-    let me = host();
-    let Ok(entries) = std::fs::read_dir(out.join("cases")) else {
-        return;
-    };
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        let parts: Vec<&str> = name.split('.').collect();
-        if let [_, _, h, pid, _, "tmp"] = parts[..] {
-            if h == me && Path::new("/proc/self").exists() && !Path::new("/proc").join(pid).exists()
-            {
-                let _ = std::fs::remove_dir_all(e.path());
-            }
-        }
-    }
-}
-
 /// Runs one case into `out/cases/<hash>/` through a temporary folder renamed when complete.
-fn run_case(spec: &Spec, out: &Path, p: &Planned) -> Result<()> {
-    static SERIAL: AtomicUsize = AtomicUsize::new(0);
+fn run_case(spec: &Spec, out: &Path, p: &Planned, max_memory: Option<u64>) -> Result<()> {
     let done = case_dir(out, &p.hash);
-    let tmp = out.join("cases").join(format!(
-        ".{}.{}.{}.{}.tmp",
-        p.hash,
-        host(),
-        std::process::id(),
-        SERIAL.fetch_add(1, Ordering::Relaxed)
-    ));
-    if tmp.exists() {
-        std::fs::remove_dir_all(&tmp)?;
-    }
-    std::fs::create_dir_all(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    // A fresh name (`.<hash>.<host>.<pid>.<serial>.tmp`); `create_dir` fails on any entry
+    // already there, a symlink included.
+    let tmp = out.join("cases").join(temporary::name(&p.hash));
+    std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
     let config = tmp.join("case.toml");
     write_atomic(&config, p.config.as_bytes())?;
     let args = RunArgs {
@@ -223,7 +259,7 @@ fn run_case(spec: &Spec, out: &Path, p: &Planned) -> Result<()> {
         set: Vec::new(),
         out: tmp.clone(),
         quiet: true,
-        max_memory: None,
+        max_memory,
         vmin: None,
         vmax: None,
     };
@@ -265,8 +301,13 @@ fn collect(spec: &Spec, cases: &[&Planned], dirs: &[PathBuf]) -> Result<Table> {
 }
 
 /// Writes the whole table of a sweep into `out`: CSV, Parquet, the per-group table, plots.
-fn write_outputs(spec: &Spec, t: &Table, out: &Path) -> Result<()> {
+fn write_outputs(spec: &Spec, t: &Table, out: &Path, quiet: bool) -> Result<()> {
     std::fs::create_dir_all(out)?;
+    for m in spec.metrics.iter().filter(|m| t.column(m).is_none()) {
+        if !quiet {
+            eprintln!("snwfc: warning: metric {m} is in no case's summary (left out)");
+        }
+    }
     write_atomic(&out.join("results.csv"), t.csv().as_bytes())?;
     write_atomic(&out.join("results.parquet"), &parquet::bytes(t)?)?;
     if let Some((md, csv)) = table::groups(spec, t) {
@@ -321,14 +362,19 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         }
         return Ok(());
     }
-    std::fs::create_dir_all(out.join("cases"))
-        .with_context(|| format!("cannot create sweep folder {}", out.display()))?;
-    write_atomic(&out.join("sweep.toml"), spec.to_toml()?.as_bytes())?;
     let todo: Vec<&&Planned> = selected
         .iter()
         .filter(|p| !is_done(&case_dir(out, &p.hash)))
         .collect();
-    remove_stale(out);
+    check_memory(&todo, args.jobs, args.max_memory)
+        .map_err(|e| BadInput(format!("sweep spec {}: {e:#}", spec_path.display())))?;
+    OutputFolder::prepare(out)?;
+    std::fs::create_dir_all(out.join("cases"))
+        .with_context(|| format!("cannot create sweep folder {}", out.display()))?;
+    write_atomic(&out.join("sweep.toml"), spec.to_toml()?.as_bytes())?;
+    for folder in [out.join("cases"), out.join("plots")] {
+        temporary::remove_stale(&folder);
+    }
     let bar = crate::progress::bar(todo.len() as u64, "sweep", args.quiet);
     // Plain threads, each taking the next case: a case's own parallel work stays on the
     // global rayon pool (a rayon pool here would let a blocked case start another).
@@ -339,7 +385,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             s.spawn(|| loop {
                 let i = next.fetch_add(1, Ordering::Relaxed);
                 let Some(p) = todo.get(i) else { break };
-                if let Err(e) = run_case(&spec, out, p) {
+                if let Err(e) = run_case(&spec, out, p, args.max_memory) {
                     failed
                         .lock()
                         .unwrap_or_else(|e| e.into_inner())
@@ -369,7 +415,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             format!("{stem}.csv")
         }
         None => {
-            write_outputs(&spec, &t, out)?;
+            write_outputs(&spec, &t, out, args.quiet)?;
             "results.csv".into()
         }
     };
@@ -407,9 +453,10 @@ fn merge(dirs: &[PathBuf], out: Option<&Path>, quiet: bool) -> Result<()> {
     let spec = Spec::from_toml(&text, &path)?;
     let planned = plan(&spec, &path)?;
     let all: Vec<&Planned> = planned.iter().collect();
-    let t = collect(&spec, &all, dirs)?;
     let out = out.unwrap_or(&dirs[0]);
-    write_outputs(&spec, &t, out)?;
+    OutputFolder::prepare(out)?;
+    let t = collect(&spec, &all, dirs)?;
+    write_outputs(&spec, &t, out, quiet)?;
     if !quiet {
         println!(
             "sweep merge: {} cases from {} folders; table in {}",
