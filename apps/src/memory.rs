@@ -182,11 +182,11 @@ mod tests {
         // may reach, 1.5x the estimate.
         assert!(refusal(1000 << 20, &l(1400 << 20), "image_size").is_some());
         assert!(refusal(1000 << 20, &l(1500 << 20), "image_size").is_none());
-        let e = refusal(600, &l(1024), "image_size, beam_ratio").unwrap();
+        let e = refusal(700, &l(1024), "image_size, beam_ratio").unwrap();
         assert_eq!(e.name(), "image_size/beam_ratio");
         assert_eq!(
             e.to_string(),
-            "image_size/beam_ratio = an estimated peak memory of 600 B is out of range: \
+            "image_size/beam_ratio = an estimated peak memory of 700 B is out of range: \
              allowed at most 1.0 KiB (--max-memory) / 1.5 = 682 B (the margin: measured peaks \
              reach 1.5x the estimate): reduce image_size, beam_ratio"
         );

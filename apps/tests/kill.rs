@@ -266,7 +266,10 @@ fn trials(sub: &str, config: &str, seed: u64) -> (usize, usize, usize) {
         };
         if !rerun && top(out) > 0 {
             rerun = true;
-            assert!(spawn(sub, &cfg, out).wait().unwrap().success(), "{sub}: rerun");
+            assert!(
+                spawn(sub, &cfg, out).wait().unwrap().success(),
+                "{sub}: rerun"
+            );
             assert_eq!(top(out), 0, "{sub}: trial {trial} rerun left a temporary");
         }
     };

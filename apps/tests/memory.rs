@@ -165,7 +165,13 @@ fn max_memory_refuses_every_subcommand_before_any_output() {
         let r = run(sub, &shipped(cfg), &["--max-memory", "1M"]);
         assert_refused(
             &r,
-            &[names, "estimated peak memory", "--max-memory", "1.0 MiB", "/ 1.5 ="],
+            &[
+                names,
+                "estimated peak memory",
+                "--max-memory",
+                "1.0 MiB",
+                "/ 1.5 =",
+            ],
         );
     }
     // A limit under 1 MiB in KiB, not "0.0 MiB".
@@ -185,7 +191,11 @@ fn a_limit_under_the_estimate_times_the_margin_refuses() {
     let r = run("slopes", &config, &["--max-memory", &tight]);
     assert_refused(
         &r,
-        &["estimated peak memory", "(--max-memory) / 1.5 =", "the margin"],
+        &[
+            "estimated peak memory",
+            "(--max-memory) / 1.5 =",
+            "the margin",
+        ],
     );
     let enough = format!("{}", (MARGIN * e as f64).ceil() as u64);
     let r = run("slopes", &config, &["--max-memory", &enough]);

@@ -78,7 +78,10 @@ fn the_declared_metrics_are_the_summary_numbers() {
     );
     assert_declared(
         "psf",
-        &[("image_size = 64\nbeam_ratio = 4.0\nsupersampling = 2\n", no_set)],
+        &[(
+            "image_size = 64\nbeam_ratio = 4.0\nsupersampling = 2\n",
+            no_set,
+        )],
     );
     assert_declared(
         "slopes",

@@ -8,9 +8,14 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-/// The PSF base of every spec here: 64 px, one sine wave.
-const BASE: &str = "experiment = \"psf\"\n[base]\nimage_size = 64\nbeam_ratio = 4.0\n\
-                    supersampling = 1\n";
+/// A PSF spec: the top-level `head` (e.g. `metrics = [...]`), a base of `image_size` px, and
+/// the `[[parameter]]` tables `parameters`.
+fn psf_spec(head: &str, image_size: usize, parameters: &str) -> String {
+    format!(
+        "experiment = \"psf\"\n{head}\n[base]\nimage_size = {image_size}\nbeam_ratio = 4.0\n\
+         supersampling = 1\n{parameters}"
+    )
+}
 
 /// Runs `snwfc sweep --spec <dir>/spec.toml --out <dir>/out [extra]` on `spec`.
 fn sweep(dir: &Path, spec: &str, extra: &[&str]) -> (Output, PathBuf) {
@@ -37,7 +42,11 @@ fn assert_refused(spec: &str, extra: &[&str], needles: &[&str]) {
     for n in needles {
         common::assert_one_line_error(&err, n);
     }
-    assert!(!out.exists(), "{needles:?}: the sweep wrote {}", out.display());
+    assert!(
+        !out.exists(),
+        "{needles:?}: the sweep wrote {}",
+        out.display()
+    );
 }
 
 /// The estimated peak memory of the PSF case `config` (the library's own estimate).
@@ -49,13 +58,23 @@ fn psf_estimate(config: &str) -> u64 {
 
 #[test]
 fn a_case_over_the_memory_limit_is_refused_before_the_first_case_runs() {
-    // Case 0 (64 px) fits 8 MiB; case 1 (2048 px, hundreds of MiB) does not. Before the check
-    // case 0 ran and its folder, `sweep.toml` and a temporary folder were on disk.
-    let spec = format!("{BASE}[[parameter]]\nkey = \"image_size\"\nvalues = [64, 2048]\n");
+    // Case 0 (64 px, 16 MiB estimated) fits 64 MiB; case 1 (2048 px, hundreds of MiB) does
+    // not. Before the check case 0 ran and its folder, `sweep.toml` and a temporary folder
+    // were on disk.
+    let text = psf_spec(
+        "",
+        64,
+        "[[parameter]]\nkey = \"image_size\"\nvalues = [64, 2048]\n",
+    );
     assert_refused(
-        &spec,
-        &["--max-memory", "8M"],
-        &["case 1 (image_size = 2048)", "estimated peak memory", "--max-memory", "/ 1.5"],
+        &text,
+        &["--max-memory", "64M"],
+        &[
+            "case 1 (image_size = 2048)",
+            "estimated peak memory",
+            "--max-memory",
+            "/ 1.5",
+        ],
     );
 }
 
@@ -64,42 +83,61 @@ fn jobs_at_once_are_held_to_the_sum_of_their_estimates() {
     // Two cases of the same size: one fits the limit with the margin, two at once do not.
     let one = psf_estimate("image_size = 96\nbeam_ratio = 4.0\nsupersampling = 1\n");
     let limit = format!("{}", (2.25 * one as f64) as u64 + 1024);
-    let spec = format!(
-        "{BASE}image_size = 96\n[[parameter]]\nkey = \"wavelength_m\"\n\
-         values = [1.6e-6, 1.65e-6]\n"
+    let text = psf_spec(
+        "",
+        96,
+        "[[parameter]]\nkey = \"wavelength_m\"\nvalues = [1.6e-6, 1.65e-6]\n",
     );
     assert_refused(
-        &spec,
+        &text,
         &["--max-memory", &limit, "--jobs", "2"],
-        &["--jobs = 2", "the 2 largest of the 2 to run", "lower --jobs"],
+        &[
+            "--jobs = 2",
+            "the 2 largest of the 2 to run",
+            "lower --jobs",
+        ],
     );
     let dir = tempfile::tempdir().unwrap();
-    let (o, out) = sweep(dir.path(), &spec, &["--max-memory", &limit, "--jobs", "1"]);
+    let (o, out) = sweep(dir.path(), &text, &["--max-memory", &limit, "--jobs", "1"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(out.join("results.csv").is_file());
 }
 
 #[test]
 fn values_that_are_one_config_are_refused_naming_the_parameter() {
-    let spec = format!("{BASE}[[parameter]]\nkey = \"beam_ratio\"\nvalues = [4, 4.0]\n");
-    assert_refused(&spec, &[], &["parameter beam_ratio: values 4 and 4.0 give the same case"]);
+    let text = psf_spec(
+        "",
+        64,
+        "[[parameter]]\nkey = \"beam_ratio\"\nvalues = [4, 4.0]\n",
+    );
+    assert_refused(
+        &text,
+        &[],
+        &["parameter beam_ratio: values 4 and 4.0 give the same case"],
+    );
 }
 
 #[test]
 fn unknown_metrics_are_refused_naming_the_closest() {
-    let spec = format!(
-        "{BASE}metrics = [\"peak\", \"totl_power\"]\n[[parameter]]\nkey = \"beam_ratio\"\n\
-         values = [4.0, 5.0]\n"
+    let text = psf_spec(
+        "metrics = [\"peak\", \"totl_power\"]",
+        64,
+        "[[parameter]]\nkey = \"beam_ratio\"\nvalues = [4.0, 5.0]\n",
     );
     assert_refused(
-        &spec,
+        &text,
         &[],
-        &["metrics[1] = \"totl_power\"", "closest \"total_power\"", "allowed image_size"],
+        &[
+            "metrics[1] = \"totl_power\"",
+            "closest \"total_power\"",
+            "allowed image_size",
+        ],
     );
     // A summary number that is also a swept key is the column `summary.<key>`.
-    let swept = format!(
-        "{BASE}metrics = [\"image_size\"]\n[[parameter]]\nkey = \"image_size\"\n\
-         values = [64, 96]\n"
+    let swept = psf_spec(
+        "metrics = [\"image_size\"]",
+        64,
+        "[[parameter]]\nkey = \"image_size\"\nvalues = [64, 96]\n",
     );
     assert_refused(&swept, &[], &["\"summary.image_size\""]);
     let dir = tempfile::tempdir().unwrap();
@@ -114,6 +152,10 @@ fn unknown_metrics_are_refused_naming_the_closest() {
 
 #[test]
 fn bad_max_memory_values_are_bad_input() {
-    let spec = format!("{BASE}[[parameter]]\nkey = \"beam_ratio\"\nvalues = [4.0]\n");
-    assert_refused(&spec, &["--max-memory", "12 parsecs"], &["--max-memory"]);
+    let text = psf_spec(
+        "",
+        64,
+        "[[parameter]]\nkey = \"beam_ratio\"\nvalues = [4.0]\n",
+    );
+    assert_refused(&text, &["--max-memory", "12 parsecs"], &["--max-memory"]);
 }
