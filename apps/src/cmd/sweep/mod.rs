@@ -225,11 +225,11 @@ fn check_memory(todo: &[&&Planned], jobs: usize, max_memory: Option<u64>) -> Res
             "--jobs",
             at_once,
             format!(
-                "a number of cases at once whose estimated peak memories sum to at most {} \
-                 (the {at_once} largest of the {} to run sum to {}): lower --jobs",
-                crate::memory::allowance(&limit),
+                "as many cases at once as fit: the {at_once} largest of the {} to run sum to \
+                 an estimated peak memory of {}, allowed {}: lower --jobs",
                 todo.len(),
-                crate::memory::format_bytes(total)
+                crate::memory::format_bytes(total),
+                crate::memory::allowance(&limit),
             ),
         )
         .into());
