@@ -345,22 +345,7 @@ pub fn run(args: &SweepArgs) -> Result<()> {
         .filter(|p| args.shard.is_none_or(|(k, n)| p.case.index % n == k - 1))
         .collect();
     if args.list {
-        for p in &selected {
-            let params: serde_json::Map<String, serde_json::Value> = p
-                .case
-                .params
-                .iter()
-                .map(|(k, v)| Ok((k.clone(), serde_json::to_value(v)?)))
-                .collect::<Result<_>>()?;
-            let line = serde_json::json!({
-                "case": p.case.index,
-                "hash": p.hash,
-                "done": is_done(&case_dir(out, &p.hash)),
-                "parameters": params,
-            });
-            println!("{line}");
-        }
-        return Ok(());
+        return list(&selected, out);
     }
     let todo: Vec<&&Planned> = selected
         .iter()
@@ -427,6 +412,26 @@ pub fn run(args: &SweepArgs) -> Result<()> {
             selected.len() - todo.len(),
             out.join(name).display()
         );
+    }
+    Ok(())
+}
+
+/// Prints the cases `selected` as JSON lines (case, hash, done in `out`, parameters).
+fn list(selected: &[&Planned], out: &Path) -> Result<()> {
+    for p in selected {
+        let params: serde_json::Map<String, serde_json::Value> = p
+            .case
+            .params
+            .iter()
+            .map(|(k, v)| Ok((k.clone(), serde_json::to_value(v)?)))
+            .collect::<Result<_>>()?;
+        let line = serde_json::json!({
+            "case": p.case.index,
+            "hash": p.hash,
+            "done": is_done(&case_dir(out, &p.hash)),
+            "parameters": params,
+        });
+        println!("{line}");
     }
     Ok(())
 }
