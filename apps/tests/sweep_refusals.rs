@@ -122,7 +122,7 @@ fn unknown_metrics_are_refused_naming_the_closest() {
     let text = psf_spec(
         "metrics = [\"peak\", \"totl_power\"]",
         64,
-        "[[parameter]]\nkey = \"beam_ratio\"\nvalues = [4.0, 5.0]\n",
+        "[[parameter]]\nkey = \"beam_ratio\"\nvalues = [4.0, 8.0]\n",
     );
     assert_refused(
         &text,
@@ -150,12 +150,18 @@ fn unknown_metrics_are_refused_naming_the_closest() {
     assert!(out.join("groups.md").is_file());
 }
 
+/// `sweep --max-memory` takes the other subcommands' syntax: a bad value is bad input, a
+/// value that fits lets the sweep through.
 #[test]
-fn bad_max_memory_values_are_bad_input() {
+fn sweep_takes_max_memory() {
     let text = psf_spec(
         "",
         64,
         "[[parameter]]\nkey = \"beam_ratio\"\nvalues = [4.0]\n",
     );
     assert_refused(&text, &["--max-memory", "12 parsecs"], &["--max-memory"]);
+    let dir = tempfile::tempdir().unwrap();
+    let (o, out) = sweep(dir.path(), &text, &["--max-memory", "1G"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("results.csv").is_file());
 }
