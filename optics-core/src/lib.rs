@@ -31,7 +31,7 @@
 //!   the bottom, as DS9 shows a FITS image).
 //! - Pupil coordinates in units of the pupil diameter `D`, focal coordinates in `lambda/D`.
 //! - Phase in radians; lengths in metres (nm only in configs and reports). A reflective DM
-//!   surface `s` gives the phase `4 pi s / lambda`.
+//!   surface `s` gives the phase `4 pi s / lambda`; the conversions are [`units`]'.
 //! - Angles counter-clockwise from +x (degrees in configs, radians inside).
 //! - Fourier convention: `F(u, v) = dx du sum E(x, y) exp(-2 pi i (u x + v y))`, unitary for
 //!   the FFT ([`propagator`] module docs). With this sign, a pupil phase
@@ -55,6 +55,7 @@ pub mod polychromatic;
 pub mod propagator;
 pub mod screens;
 pub mod stats;
+pub mod units;
 pub mod wavefront;
 pub mod zernike;
 

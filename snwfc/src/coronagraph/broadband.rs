@@ -68,7 +68,7 @@ pub fn broadband_contrast(
     let centre = bb.bandpass().centre();
     let aberrated = |k: usize, lambda: f64| -> coronagraph::Result<Wavefront> {
         let mut e = bb.entrance(k)?;
-        let s = centre / lambda;
+        let s = optics_core::units::phase_scale(centre, lambda);
         Zip::from(e.field_mut())
             .and(phase)
             .and(amplitude)

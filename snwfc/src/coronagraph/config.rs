@@ -487,6 +487,6 @@ impl CoronagraphConfig {
 
     /// The phase screen rms in radians at the wavelength.
     pub fn phase_rms_rad(&self) -> f64 {
-        2.0 * std::f64::consts::PI * self.aberrations.phase_rms_nm * 1e-9 / self.wavelength_m.get()
+        optics_core::units::nm_opd_to_phase(self.aberrations.phase_rms_nm, self.wavelength_m.get())
     }
 }

@@ -113,7 +113,7 @@ impl Default for DmConfig {
             actuators_across: d.actuators_across,
             pupil_diameter_pitches: d.pupil_diameter_pitches,
             coupling: d.coupling,
-            max_stroke_nm: d.max_stroke * 1e9,
+            max_stroke_nm: optics_core::units::m_to_nm(d.max_stroke),
             clip: true,
         }
     }
@@ -414,7 +414,7 @@ impl LabConfig {
             actuators_across: d.actuators_across,
             pupil_diameter_pitches: d.pupil_diameter_pitches,
             coupling: d.coupling,
-            max_stroke: d.max_stroke_nm * 1e-9,
+            max_stroke: optics_core::units::nm_to_m(d.max_stroke_nm),
             stroke_policy: if d.clip {
                 StrokePolicy::Clip
             } else {

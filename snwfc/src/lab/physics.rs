@@ -328,7 +328,7 @@ pub fn build_loop(cfg: &LabConfig) -> Result<ClosedLoop> {
     let regularisation = l.regularisation_kind.with_value(l.regularisation);
     let config = LoopConfig {
         wavelength: cfg.wavelength_m.get(),
-        poke: l.poke_nm * 1e-9,
+        poke: optics_core::units::nm_to_m(l.poke_nm),
         regularisation,
         gain: l.gain,
         slope_noise: w.slope_noise_rad_per_d,

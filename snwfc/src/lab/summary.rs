@@ -6,7 +6,6 @@ use crate::null::OriginChoice;
 use dm::{SineFit, SineWave};
 use ndarray::Array2;
 use serde::Serialize;
-use std::f64::consts::PI;
 use wfs::{ClosedLoop, LoopReport};
 
 /// A value per sine wave of the experiment.
@@ -206,7 +205,7 @@ pub struct LabCubes {
 
 /// Radians of phase to nm of wavefront at `wavelength`.
 pub(crate) fn to_nm(rad: f64, wavelength: f64) -> f64 {
-    rad * wavelength / (2.0 * PI) * 1e9
+    optics_core::units::phase_to_nm_opd(rad, wavelength)
 }
 
 /// The summary of one closing of the loop on `requested` (`fits`: what the DM achieved).

@@ -35,11 +35,7 @@ impl BroadbandEngine {
         let mut scales = Vec::with_capacity(bandpass.len());
         let centre = bandpass.centre();
         for &lambda in bandpass.wavelengths() {
-            let s = if lambda == centre {
-                1.0
-            } else {
-                centre / lambda
-            };
+            let s = optics_core::units::phase_scale(centre, lambda);
             let scaled = |w: &SineWave| w.with_amplitude(w.amplitude() * s);
             let waves = vec![scaled(&setup.spot)?, scaled(&setup.speckle)?];
             let base = super::physics::pupil_optics(&setup.grid, &setup.amplitude, waves, origin)?
