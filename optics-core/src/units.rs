@@ -117,8 +117,14 @@ mod tests {
         let g = Grid::pupil_across(4).unwrap();
         let map = Array2::from_shape_fn((4, 4), |(r, c)| 1e-8 * (r as f64 - 0.3 * c as f64));
         let lambda = 1.37e-6;
-        let t = OpdElement::new(g, map.clone()).unwrap().phase_at(lambda).unwrap();
-        let s = OpdElement::reflective(g, map.clone()).unwrap().phase_at(lambda).unwrap();
+        let t = OpdElement::new(g, map.clone())
+            .unwrap()
+            .phase_at(lambda)
+            .unwrap();
+        let s = OpdElement::reflective(g, map.clone())
+            .unwrap()
+            .phase_at(lambda)
+            .unwrap();
         for ((a, b), m) in t.iter().zip(&s).zip(&map) {
             assert_eq!(*a, opd_to_phase(*m, lambda));
             assert_eq!(*b, surface_to_phase(*m, lambda));

@@ -7,7 +7,16 @@ optics_core::error_enum! {
     /// Errors raised by the experiments: a configuration value out of range is the
     /// workspace's one parameter error in `Param`, named by its TOML key path.
     #[derive(Debug)]
-    pub enum Error {}
+    pub enum Error {
+        /// A file could not be read or written, or holds the wrong thing.
+        #[error("file {path}: {reason}")]
+        File {
+            /// The file.
+            path: String,
+            /// What is wrong (the shape expected for a map).
+            reason: String,
+        },
+    }
     transparent {
         Param(optics_core::ParamError), Core(optics_core::Error), Pupil(pupil::Error),
         Dm(dm::Error), Scc(scc::Error), Coronagraph(coronagraph::Error),

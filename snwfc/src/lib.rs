@@ -23,6 +23,7 @@ pub mod bounded;
 pub mod bounds;
 pub mod coronagraph;
 pub mod error;
+pub mod instrument;
 pub mod lab;
 pub mod memory;
 pub mod null;

@@ -216,7 +216,8 @@ mod tests {
             let (u, v) = ((c as f64 - h) / q, (r as f64 - h) / q);
             let mut want = 0.0;
             for (l, w) in band.samples() {
-                let field = phase.mapv(|p| optics_core::units::phase_at_wavelength(p, centre, l));
+                let s = optics_core::units::phase_scale(centre, l);
+                let field = phase.mapv(|p| p * s);
                 let e = Array2::from_shape_fn(field.dim(), |ij| {
                     Complex64::from_polar(camera.amplitude[ij], field[ij])
                 });
