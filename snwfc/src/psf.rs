@@ -3,13 +3,12 @@
 use crate::bounded::{Int, Real};
 use crate::bounds::declare_bounds;
 use crate::error::{config_error, Result};
+use crate::instrument::{Camera, Instrument};
 use crate::null::Supersampling;
 use crate::null::{optional_bandpass, BandpassConfig, OriginChoice, SineSpec};
 use dm::SineWaveSet;
 use ndarray::Array2;
-use optics_core::{
-    AmplitudeMask, Bandpass, FftPropagator, Grid, Operator, Polychromatic, System, Wavefront,
-};
+use optics_core::{AmplitudeMask, Bandpass, FftPropagator, Grid, System};
 use serde::{Deserialize, Serialize};
 
 declare_bounds! {
@@ -175,6 +174,17 @@ impl PsfConfig {
         ))
     }
 
+    /// The instrument of the experiment: the grey circular pupil, the sine waves of eq. 5 on a
+    /// DM as an OPD (radians at `wavelength_m`, [`dm::SineWaveSet::opd_element`]), and the
+    /// camera on [`PsfConfig::propagator`]'s image grid fixed in angle at `wavelength_m`.
+    pub fn instrument(&self) -> Result<Instrument> {
+        let (grid, amplitude, waves) = self.pupil_and_waves()?;
+        let lambda = self.wavelength_m.get();
+        let camera = Camera::new(*self.propagator()?.output_grid_ref(), lambda)?;
+        Instrument::new(AmplitudeMask::new(grid, amplitude)?, camera)
+            .with_dm(waves.opd_element(&grid, lambda)?)
+    }
+
     /// The unitary FFT from the pupil to the `image_size` image plane.
     pub fn propagator(&self) -> Result<FftPropagator> {
         Ok(FftPropagator::new(&self.validate()?, self.image_size)?)
@@ -209,39 +219,37 @@ pub struct PsfOutput {
     pub summary: PsfSummary,
 }
 
-/// Computes the PSF: without a `[bandpass]`, a flat wavefront through
-/// [`PsfConfig::pupil_optics`] imaged by [`PsfConfig::propagator`] (the intensity fused into the
-/// FFT's last pass); with one, the sine waves as an OPD (radians at `wavelength_m`) and one
-/// propagator per wavelength onto the same grid fixed in angle, the intensities summed with the
-/// weights ([`optics_core::Polychromatic`]). Every map is checked finite.
+/// Computes the PSF through the config's [`crate::instrument::Instrument`]
+/// ([`PsfConfig::instrument`]): the band path ([`crate::instrument::Band`]) over the
+/// `[bandpass]`, or over the one wavelength `wavelength_m` without one (the FFT image, the
+/// intensity fused into its last pass). The sine waves are an OPD (radians at `wavelength_m`);
+/// each wavelength is propagated onto the same grid fixed in angle and the intensities summed
+/// with the weights (the per-wavelength images kept when the band has more than one sample).
+/// Every map is checked finite.
 pub fn run_with_cube(config: &PsfConfig) -> Result<PsfOutput> {
     let start = std::time::Instant::now();
     let band = optional_bandpass(&config.bandpass, config.wavelength_m.get())?;
     let grid = config.validate()?;
-    let mut propagated = None;
-    let (img, cube) = match &band {
-        None => {
-            let optics = config.pupil_optics()?;
-            let pupil_field = optics.forward(&Wavefront::flat(grid, config.wavelength_m.get())?)?;
-            (config.propagator()?.intensity(&pupil_field)?, None)
-        }
-        Some(b) => {
-            let optics = config.broadband_optics()?;
-            let focal = *config.propagator()?.output_grid_ref();
-            let poly = Polychromatic::new(&grid, &focal, b.clone())?;
-            propagated = Some(poly.wavelengths());
-            let field = |l: f64| optics.forward(&Wavefront::flat(grid, l)?);
-            if b.len() > 1 {
-                let c = poly.intensity_cube(field)?;
-                let cube = WavelengthCube {
-                    bandpass: b.clone(),
-                    images: c.per_wavelength,
-                };
-                (c.image, Some(cube))
-            } else {
-                (poly.intensity(field)?, None)
-            }
-        }
+    let instrument = config.instrument()?;
+    let imaged = match &band {
+        Some(b) => b.clone(),
+        None => Bandpass::monochromatic(config.wavelength_m.get())?,
+    };
+    let systems = instrument.band(&imaged)?;
+    let propagated = band.as_ref().map(|_| systems.wavelengths());
+    let mut scratch = systems.make_scratch()?;
+    let n = config.image_size;
+    let mut img = Array2::zeros((n, n));
+    let cube = if imaged.len() > 1 {
+        let mut images = vec![Array2::zeros((n, n)); imaged.len()];
+        systems.cube_into(None, &mut images, &mut img, &mut scratch)?;
+        Some(WavelengthCube {
+            bandpass: imaged,
+            images,
+        })
+    } else {
+        systems.image_into(None, &mut img, &mut scratch)?;
+        None
     };
     optics_core::ensure_finite("psf image", &img)?;
     let peak = img.iter().cloned().fold(0.0, f64::max);

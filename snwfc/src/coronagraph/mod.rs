@@ -15,6 +15,10 @@
 //! - `physics`: the built coronagraph ([`AplcSetup`]), the aberrations and the images;
 //! - `broadband`: the `[bandpass]` run: the coronagraph over the band
 //!   ([`coronagraph::BroadbandCoronagraph`]), the broadband images and each wavelength's;
+//! - [`registry`]: the one table from a config `kind` to its constructor (`Box<dyn
+//!   Coronagraph>`, and its broadband coronagraph);
+//! - `run`: the experiment through the [`crate::instrument::Instrument`] and its band path
+//!   ([`CoronagraphConfig::run_instrument`]);
 //! - `memory`: the peak-memory estimate.
 
 pub mod config;
@@ -23,6 +27,8 @@ mod aplc;
 mod broadband;
 mod memory;
 mod physics;
+pub mod registry;
+mod run;
 mod validate;
 
 pub use aplc::{
@@ -39,5 +45,10 @@ pub use config::{
 };
 pub use physics::{
     contrast_images, vortex_contrast_images, Aberrations, AplcSetup, ContrastImages, VortexSetup,
+};
+pub use registry::{entry, kind_entry, CoronagraphParts, KindEntry, KINDS};
+pub use run::{
+    coronagraph_instrument, entrance_aberration, instrument_broadband_contrast,
+    instrument_contrast_images, CoronagraphRun,
 };
 pub use validate::{ABERRATION_BOUNDS, BOUNDS, TOP_BOUNDS, VORTEX_BOUNDS, VORTEX_MIN_PUPIL_PIXELS};
