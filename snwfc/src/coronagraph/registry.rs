@@ -154,18 +154,19 @@ impl CoronagraphConfig {
         let ss = self.supersampling.get();
         let c = &self.coronagraph;
         let (pupil, aperture) = c.pupil.build(&grid, ss)?;
-        let lyot_grid = match entry.uses_apodizer {
-            true => lyot_grid_for(&grid, self.lyot_pixels.unwrap_or(self.pupil_pixels))?,
-            false => grid,
+        let lyot_grid = if entry.uses_apodizer {
+            lyot_grid_for(&grid, self.lyot_pixels.unwrap_or(self.pupil_pixels))?
+        } else {
+            grid
         };
         let lyot_stop = c.build_lyot_stop(&lyot_grid, aperture.as_ref(), ss)?;
         let focal_mask = c.focal_mask.build()?;
         let t0 = Instant::now();
-        let (apodizer, design) = match entry.uses_apodizer {
-            true => c
-                .apodizer
-                .build(&AmplitudeMask::new(grid, pupil.clone())?, &focal_mask)?,
-            false => (Apodizer::clear(grid), None),
+        let (apodizer, design) = if entry.uses_apodizer {
+            let pupil_mask = AmplitudeMask::new(grid, pupil.clone())?;
+            c.apodizer.build(&pupil_mask, &focal_mask)?
+        } else {
+            (Apodizer::clear(grid), None)
         };
         Ok(CoronagraphParts {
             grid,

@@ -203,6 +203,8 @@ impl CoronagraphConfig {
         };
         let instrument = coronagraph_instrument(coronagraph, wavelength)?;
         let images = instrument_contrast_images(&instrument, aberration.clone())?;
+        // The monochromatic coronagraph's plans are not held while the band's are built.
+        drop(instrument);
         let broadband = match crate::null::optional_bandpass(&self.bandpass, wavelength)? {
             None => None,
             Some(band) => {
