@@ -132,7 +132,7 @@ pub struct Instrument {
 /// The last stage of one wavelength's optics.
 pub(crate) enum ImageStage {
     /// No coronagraph: the propagator onto the camera's grid.
-    Fraunhofer(FraunhoferPropagator),
+    Fraunhofer(Box<FraunhoferPropagator>),
     /// A coronagraph's operator (entrance field -> focal field).
     Coronagraph(Box<dyn Operator>),
     /// One wavelength of a band coronagraph (its image fused into the propagator's last pass).
@@ -306,7 +306,7 @@ impl Instrument {
                     camera.fft_size_tolerance,
                 )?;
                 let planned = prop.wavelength();
-                (ImageStage::Fraunhofer(prop), planned)
+                (ImageStage::Fraunhofer(Box::new(prop)), planned)
             }
             Some(CoronagraphOptics::Monochromatic(c)) => {
                 let reference = camera.reference_wavelength();
@@ -350,7 +350,7 @@ impl Instrument {
     pub fn at(&self, wavelength: f64) -> Result<System> {
         let mut system = self.pupil_optics()?;
         match self.image_stage(wavelength)?.0 {
-            ImageStage::Fraunhofer(p) => system.push(p)?,
+            ImageStage::Fraunhofer(p) => system.push(*p)?,
             ImageStage::Coronagraph(c) => system.push(Shared(Arc::<dyn Operator>::from(c)))?,
             ImageStage::BandCoronagraph(c) => system.push(c)?,
         }
