@@ -50,7 +50,7 @@ fn physics_band_image_equals_polychromatic_bit_for_bit() {
     let optics = inst.pupil_optics().unwrap();
     let poly = Polychromatic::new(inst.grid(), inst.camera().focal_grid(), band.clone()).unwrap();
     let want = poly
-        .intensity(|l| Ok(optics.forward(&Wavefront::flat(*inst.grid(), l)?)?))
+        .intensity(|l| optics.forward(&Wavefront::flat(*inst.grid(), l)?))
         .unwrap();
     let b = inst.band(&band).unwrap();
     assert_eq!(b.wavelengths(), poly.wavelengths());
