@@ -75,7 +75,7 @@ fn psf_through_the_instrument_is_polychromatic_bit_for_bit() {
         .unwrap();
     let poly = Polychromatic::new(&grid, &focal, band).unwrap();
     let old = poly
-        .intensity_cube(|l| Ok(optics.forward(&Wavefront::flat(grid, l)?)?))
+        .intensity_cube(|l| optics.forward(&Wavefront::flat(grid, l)?))
         .unwrap();
     assert_eq!(out.image, old.image);
     assert_eq!(out.cube.unwrap().images, old.per_wavelength);
