@@ -173,6 +173,39 @@ fn small_vortex_run_writes_both_curves() {
     );
 }
 
+/// `kind = "fqpm"`: the four-quadrant phase mask (coronagraph/src/fqpm.rs) runs behind the
+/// small GPI pupil from the config arm alone, and behind a clear circular pupil with a stop
+/// equal to it it rejects the star down to the pixelated edge's leak (physics check: the
+/// analytic rejection of a circular pupil is total, Rouan et al. 2000; coronagraph/tests/fqpm.rs
+/// measures the 64-px edge's leak at 4.15e-5 of the reference peak, halving with each doubling
+/// of the pupil's pixels).
+#[test]
+fn small_fqpm_run_rejects_a_clear_circular_star_to_its_edge_leak() {
+    let cfg = SMALL.replace("\n[coronagraph]\n", "kind = \"fqpm\"\n[coronagraph]\n");
+    let (_dir, out) = run_ok("coronagraph", &cfg);
+    assert_files(
+        &out,
+        "pupil.fits lyot_stop.fits image.fits image_aberrated.fits contrast_curve.csv \
+         contrast_curve.png summary.json",
+    );
+    let s = summary(&out);
+    assert_eq!(s["coronagraph"], "fqpm");
+    assert!(s["mean_contrast_5_15_aberrated"].as_f64().unwrap() > 0.0);
+    let clear = cfg
+        .replace("pupil = \"gpi\"", "pupil = \"circular\"")
+        .replace("kind = \"gpi-080m12_04\"", "kind = \"pupil\"");
+    let (_dir2, out2) = run_ok("coronagraph", &clear);
+    let (_, _, img) = read_fits(&out2.join("image.fits"));
+    let max = img.iter().cloned().fold(0.0, f64::max);
+    // The leak of the grey (supersampled) 64-px edge, of the order of the library test's
+    // 4.15e-5 for its pupil; a pupil the FQPM did not reject would leave about 1.
+    assert!(
+        max < 1e-4,
+        "clear circular pupil, stop = pupil: max contrast {max:e}"
+    );
+    eprintln!("FQPM clear circular pupil, 64 px: max contrast {max:e}");
+}
+
 /// A segmented pupil with its own Lyot stop (behind the vortex: at 5.6 lambda/D every top
 /// eigenfunction of the 64-px Keck pupil has a negative lobe, so the APLC design refuses it):
 /// the Keck pupil's open area against the analytic one (36 hexagons minus gaps), and a stop

@@ -1,7 +1,7 @@
 //! The coronagraphs and the SCC camera from Python, built from the experiments' own config
 //! tables (so a Python instrument is the one the `coronagraph` and `scc` subcommands run):
 //! [`PyCoronagraph`] is the GPI APLC of section 3 of the paper (apodizer designed for the
-//! config) or the vortex (`kind = "vortex"`); [`PySccCamera`] is the self-coherent camera
+//! config) or the vortex (`kind = "vortex"`) or the four-quadrant phase mask (`kind = "fqpm"`); [`PySccCamera`] is the self-coherent camera
 //! behind it (the `scc` config's optics: pupil, plate, coronagraph, reference hole).
 
 use crate::errors::IntoPy;
@@ -39,6 +39,7 @@ pub(crate) fn load_checked<C: serde::de::DeserializeOwned + Checked>(
 enum Built {
     Aplc(Arc<coronagraph::Aplc>),
     Vortex(Arc<coronagraph::Vortex>),
+    Fqpm(Arc<coronagraph::Fqpm>),
 }
 
 /// A coronagraph of a `coronagraph` config: the APLC (default) or the vortex.
@@ -84,6 +85,16 @@ impl PyCoronagraph {
                         wavelength,
                     }
                 }
+                CoronagraphKind::Fqpm => {
+                    let parts = c.parts("fqpm")?;
+                    let fqpm = snwfc::coronagraph::registry::fqpm(&c, &parts)?;
+                    Self {
+                        built: Built::Fqpm(Arc::new(fqpm)),
+                        grid: parts.grid,
+                        pupil: parts.pupil,
+                        wavelength,
+                    }
+                }
             })
         })
         .py()
@@ -94,6 +105,7 @@ impl PyCoronagraph {
         match self.built {
             Built::Aplc(_) => "aplc",
             Built::Vortex(_) => "vortex",
+            Built::Fqpm(_) => "fqpm",
         }
     }
     /// The entrance-pupil grid.
@@ -119,6 +131,7 @@ impl PyCoronagraph {
         match &self.built {
             Built::Aplc(a) => a.entrance(wl),
             Built::Vortex(v) => v.entrance(wl),
+            Built::Fqpm(f) => f.entrance(wl),
         }
         .py()
         .map(PyWavefront)
@@ -129,6 +142,7 @@ impl PyCoronagraph {
         let img = py.detach(|| match &self.built {
             Built::Aplc(a) => a.image(w),
             Built::Vortex(v) => v.image(w),
+            Built::Fqpm(f) => f.image(w),
         });
         Ok(img.py()?.into_pyarray(py))
     }
@@ -142,6 +156,7 @@ impl PyCoronagraph {
         let img = py.detach(|| match &self.built {
             Built::Aplc(a) => a.image_without_mask(w),
             Built::Vortex(v) => v.image_without_mask(w),
+            Built::Fqpm(f) => f.image_without_mask(w),
         });
         Ok(img.py()?.into_pyarray(py))
     }
@@ -153,6 +168,7 @@ impl PyCoronagraph {
         py.detach(|| match &self.built {
             Built::Aplc(a) => a.reference_peak(wl),
             Built::Vortex(v) => v.reference_peak(wl),
+            Built::Fqpm(f) => f.reference_peak(wl),
         })
         .py()
     }
@@ -179,6 +195,12 @@ impl PyCoronagraph {
                     v.lyot_stop().transmission().clone().into_pyarray(py),
                 )?;
             }
+            Built::Fqpm(f) => {
+                d.set_item(
+                    "lyot_stop",
+                    f.lyot_stop().transmission().clone().into_pyarray(py),
+                )?;
+            }
         }
         Ok(d)
     }
@@ -187,7 +209,7 @@ impl PyCoronagraph {
     fn focal_mask_grid(&self) -> Option<PyGrid> {
         match &self.built {
             Built::Aplc(a) => Some(PyGrid(*a.focal_mask().grid())),
-            Built::Vortex(_) => None,
+            Built::Vortex(_) | Built::Fqpm(_) => None,
         }
     }
     /// The APLC's Lyot grid (the entrance grid for the vortex).
@@ -196,6 +218,7 @@ impl PyCoronagraph {
         match &self.built {
             Built::Aplc(a) => PyGrid(*a.lyot_grid()),
             Built::Vortex(v) => PyGrid(*v.pupil_grid()),
+            Built::Fqpm(f) => PyGrid(*f.pupil_grid()),
         }
     }
     /// The coronagraph as an operator (entrance field to image field, with its adjoint).
@@ -208,6 +231,10 @@ impl PyCoronagraph {
             Built::Vortex(v) => PyOperator {
                 op: v.clone(),
                 kind: "vortex".into(),
+            },
+            Built::Fqpm(f) => PyOperator {
+                op: f.clone(),
+                kind: "fqpm".into(),
             },
         }
     }

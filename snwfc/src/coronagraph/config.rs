@@ -69,6 +69,9 @@ pub enum CoronagraphKind {
     Aplc,
     /// A vortex coronagraph (`coronagraph::Vortex`) behind the table's pupil and Lyot stop.
     Vortex,
+    /// A four-quadrant phase mask (`coronagraph::Fqpm`, Rouan et al. 2000) behind the table's
+    /// pupil and Lyot stop (on the entrance grid, as the vortex's).
+    Fqpm,
 }
 
 impl CoronagraphKind {
@@ -82,6 +85,7 @@ impl CoronagraphKind {
         match self {
             Self::Aplc => "aplc",
             Self::Vortex => "vortex",
+            Self::Fqpm => "fqpm",
         }
     }
 }

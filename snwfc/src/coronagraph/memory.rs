@@ -33,7 +33,8 @@ impl CoronagraphConfig {
     /// at most `258 x 258` and `4 x 258 x P` c64 each); `compare_aplc` adds the APLC's run
     /// held at the same time (its images and curves), so it counts the APLC's peak too.
     pub fn peak_memory_bytes(&self) -> u64 {
-        if self.kind == super::config::CoronagraphKind::Vortex {
+        // The FQPM runs on the vortex's multi-scale engine: the same arrays.
+        if !super::registry::entry(self.kind).uses_apodizer {
             return self.vortex_peak_memory_bytes();
         }
         let p = self.pupil_pixels as u64;

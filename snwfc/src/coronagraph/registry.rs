@@ -4,9 +4,9 @@
 //! [`CoronagraphParts`] (the entrance pupil, the apodizer designed once, the Lyot stop), and,
 //! for the kinds that have one, its [`coronagraph::BroadbandCoronagraph`] over a band.
 //!
-//! `aplc` and `vortex` are config kinds ([`CoronagraphKind`]); `perfect` and `fqpm` are in the
-//! table for the library (an [`crate::instrument::Instrument`] takes any of them) and become
-//! config kinds with a [`CoronagraphKind`] variant each.
+//! `aplc`, `vortex` and `fqpm` are config kinds ([`CoronagraphKind`]); `perfect` is in the
+//! table for the library (an [`crate::instrument::Instrument`] takes any of them) and becomes a
+//! config kind with a [`CoronagraphKind`] variant.
 
 use super::config::{CoronagraphConfig, CoronagraphKind};
 use crate::error::{config_error, Result};
@@ -88,16 +88,7 @@ pub const KINDS: &[KindEntry] = &[
     KindEntry {
         name: "fqpm",
         uses_apodizer: false,
-        build: |c, p| {
-            let sampling = VortexSampling::default();
-            let stop = p.lyot_stop.clone();
-            Ok(Box::new(Fqpm::new(
-                pupil_mask(p)?,
-                sampling,
-                stop,
-                c.image_size,
-            )?))
-        },
+        build: |c, p| Ok(Box::new(fqpm(c, p)?)),
         build_band: None,
     },
 ];
@@ -139,6 +130,17 @@ fn vortex(c: &CoronagraphConfig, p: &CoronagraphParts) -> Result<Vortex> {
         charge,
         sampling,
         stop,
+        c.image_size,
+    )?)
+}
+
+/// The four-quadrant phase mask of a config (`kind = "fqpm"`): the pupil and the Lyot stop of
+/// `parts` (entrance grid), the vortex's default multi-scale sampling.
+pub fn fqpm(c: &CoronagraphConfig, p: &CoronagraphParts) -> Result<Fqpm> {
+    Ok(Fqpm::new(
+        pupil_mask(p)?,
+        VortexSampling::default(),
+        p.lyot_stop.clone(),
         c.image_size,
     )?)
 }

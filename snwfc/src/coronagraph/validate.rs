@@ -140,15 +140,18 @@ impl CoronagraphConfig {
             charge as usize,
             "2, 4 or 6 (an even charge: only those reject an on-axis star)",
         )?;
-        if self.kind != CoronagraphKind::Vortex {
+        // The kinds without the APLC's apodizer (vortex, FQPM) have their stop on the entrance
+        // grid and the multi-scale focal mask, whose refinement window needs the field.
+        if super::registry::entry(self.kind).uses_apodizer {
             return Ok(());
         }
+        let name = self.kind.name();
         check(
             lyot == self.pupil_pixels,
             LYOT_PIXELS.key,
             lyot,
             &format!(
-                "pupil_pixels = {} with kind = \"vortex\" (its stop is on the entrance grid)",
+                "pupil_pixels = {} with kind = \"{name}\" (its stop is on the entrance grid)",
                 self.pupil_pixels
             ),
         )?;
@@ -156,7 +159,7 @@ impl CoronagraphConfig {
             self.pupil_pixels >= VORTEX_MIN_PUPIL_PIXELS,
             PUPIL_PIXELS.key,
             self.pupil_pixels,
-            &format!("at least {VORTEX_MIN_PUPIL_PIXELS} with kind = \"vortex\""),
+            &format!("at least {VORTEX_MIN_PUPIL_PIXELS} with kind = \"{name}\""),
         )
     }
 }
