@@ -170,8 +170,8 @@ def run(
     experiment's preset (``snwfc config print EXPERIMENT``). ``overrides``: ``{"key.path":
     value}``, applied after the config as the CLI's ``--set``. ``progress``: a callable
     ``(event, what, steps)`` (``event`` in ``"start"``, ``"tick"``, ``"step"``), or ``True`` for
-    :class:`TextProgress`. ``max_memory``: refuse runs whose estimated peak exceeds this many
-    bytes. ``out``: a folder for the run's caches (the SCC calibration; nothing else is
+    :class:`TextProgress`. ``max_memory``: refuse runs whose estimated peak, times the CLI's
+    margin of 1.5 (measured peaks reach 1.5x the estimate), exceeds this many bytes. ``out``: a folder for the run's caches (the SCC calibration; nothing else is
     written). Raises ``ValueError`` for bad input (the CLI's message), ``RuntimeError`` for a
     failure while running.
     """
