@@ -9,13 +9,13 @@ use crate::coronagraph::CoronagraphConfig;
 use crate::{Progress, Result};
 use coronagraph::annulus_mean;
 use optics_core::ParamError;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The aberration seeds of the table.
 pub const SEEDS: [u64; 4] = [1, 2, 3, 4];
 
 /// Contrasts with the aberrations of one seed.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct AberratedContrast {
     /// Seed of the phase screen (the amplitude screen uses `seed + 1`).
     pub seed: u64,
@@ -26,7 +26,7 @@ pub struct AberratedContrast {
 }
 
 /// The APLC numbers.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct AplcTable {
     /// The configuration (seed 1; the other seeds change only `aberrations.seed`).
     pub config: CoronagraphConfig,

@@ -5,6 +5,7 @@
 //! [`NOT_RUN`], so CI pins every term's seed-1 contrast and the full run the rest.
 
 use super::markdown::{fixed, sci, Table, NOT_RUN};
+use super::record;
 use super::step;
 use crate::super_nyquist::budget::{self, TermResult, PAPER_CONTRAST};
 use crate::super_nyquist::{self, NoProgress, SccConfig};
@@ -83,6 +84,11 @@ fn seed_list(seeds: &[u64]) -> String {
 /// seed 1) and its share of the gap between the default and the paper. The fast budget fills
 /// the seed-1 column alone (the others [`NOT_RUN`]).
 pub fn table(b: &Budget) -> Table {
+    table_from_record(&record::of(b))
+}
+
+/// [`table`] from a saved reproduction.
+pub fn table_from_record(b: &record::Budget) -> Table {
     let mut tab = Table::new(
         "scc-budget",
         "default but | seeds | corrected, mean | sd | seed 1 | share of the gap to 1.6e-7",
@@ -91,7 +97,7 @@ pub fn table(b: &Budget) -> Table {
     let Some(default) = b.terms.first() else {
         return tab;
     };
-    let seed1 = |t: &TermResult| {
+    let seed1 = |t: &record::Term| {
         t.seeds
             .iter()
             .zip(t.contrasts())

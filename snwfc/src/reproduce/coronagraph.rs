@@ -13,13 +13,13 @@ use crate::coronagraph::{
 use crate::{Progress, Result};
 use ::coronagraph::annulus_mean;
 use optics_core::Grid;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The vortex charges of the table.
 pub const CHARGES: [u32; 3] = [2, 4, 6];
 
 /// One coronagraph's mean contrasts.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CoronagraphRow {
     /// The vortex's charge; `None` for the APLC.
     pub vortex_charge: Option<u32>,
@@ -34,7 +34,7 @@ pub struct CoronagraphRow {
 }
 
 /// The comparison: the APLC first, then the vortex at each of [`CHARGES`].
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CoronagraphComparison {
     /// The vortex configuration at charge 2 (the others change only `vortex.charge`; the APLC
     /// is the same with `kind = "aplc"`).

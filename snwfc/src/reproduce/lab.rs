@@ -2,8 +2,10 @@
 //! eq. 5, seed 1) and the same bench with the centre origin, against the paper's values.
 
 use super::markdown::{fixed, sci, Table};
+use super::record;
 use super::step;
 use crate::lab::{self, LabConfig, LabSummary};
+use record::LabSummary as Printed;
 use crate::null::OriginChoice;
 use crate::{Progress, Result};
 use serde::Serialize;
@@ -43,19 +45,19 @@ pub fn run(progress: &dyn Progress) -> Result<LabTable> {
 }
 
 /// A contrast of a lab summary.
-type Contrast = fn(&LabSummary) -> f64;
+type Contrast = fn(&Printed) -> f64;
 
 /// How a row of the lab table prints a summary's value.
 #[derive(Clone, Copy)]
 enum Cell {
     /// As the function writes it.
-    Text(fn(&LabSummary) -> String),
+    Text(fn(&Printed) -> String),
     /// A contrast, with two significant digits.
     Contrast(Contrast),
 }
 
 impl Cell {
-    fn print(self, s: &LabSummary) -> String {
+    fn print(self, s: &Printed) -> String {
         match self {
             Cell::Text(f) => f(s),
             Cell::Contrast(f) => sci(f(s), 1),
@@ -68,6 +70,11 @@ type Row = (&'static str, Cell, &'static str);
 
 /// The lab table: one row per quantity, columns corner, centre, paper.
 pub fn table(t: &LabTable) -> Table {
+    table_from_record(&record::of(t))
+}
+
+/// [`table`] from a saved reproduction.
+pub fn table_from_record(t: &record::Lab) -> Table {
     let mut tab = Table::new(
         "lab",
         "quantity | corner origin (seed 1) | centre origin (seed 1) | paper",

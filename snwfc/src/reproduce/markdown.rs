@@ -214,6 +214,83 @@ pub fn differences(text: &str, tables: &[Table]) -> Vec<String> {
     diffs
 }
 
+/// Every difference between `tables` (a full run's) and the README `text`, one line each,
+/// naming the table, the row and the column: a table without markers, a README table that
+/// `tables` lacks, a different header, a row missing on either side or out of order, a cell
+/// that differs as printed, and any [`NOT_RUN`] cell (a full run has none). Where
+/// [`differences`] checks the rows a fast run produces, this checks every generated cell.
+pub fn every_difference(text: &str, tables: &[Table]) -> Vec<String> {
+    let mut diffs = Vec::new();
+    for name in marker_names(text) {
+        if !tables.iter().any(|t| t.name == name) {
+            diffs.push(format!("table {name}: in the README, not generated"));
+        }
+    }
+    for t in tables {
+        let Some(lines) = block(text, t.name) else {
+            diffs.push(format!("table {}: no markers in the README", t.name));
+            continue;
+        };
+        let parsed: Vec<Vec<String>> = lines.iter().map(|l| cells(l)).collect();
+        if parsed.first() != Some(&t.header) {
+            diffs.push(format!(
+                "table {}: header differs: README {:?}, code {:?}",
+                t.name,
+                parsed.first(),
+                t.header
+            ));
+            continue;
+        }
+        let body = parsed.get(2..).unwrap_or_default();
+        for i in 0..body.len().max(t.rows.len()) {
+            let key = |row: &[String]| row[..t.key_cells.min(row.len())].join(" | ");
+            match (t.rows.get(i), body.get(i)) {
+                (Some(row), Some(readme)) if key(row) != key(readme) => diffs.push(format!(
+                    "table {}, row {}: README {:?}, code {:?}",
+                    t.name,
+                    i + 1,
+                    key(readme),
+                    key(row)
+                )),
+                (Some(row), Some(readme)) => {
+                    for (j, column) in t.header.iter().enumerate() {
+                        let (ours, theirs) = (row.get(j), readme.get(j));
+                        if ours != theirs || ours.is_some_and(|c| c == NOT_RUN) {
+                            diffs.push(format!(
+                                "table {}, row {:?}, column {column:?}: README {}, code {}",
+                                t.name,
+                                key(row),
+                                theirs.map_or("(none)", String::as_str),
+                                ours.map_or("(none)", String::as_str)
+                            ));
+                        }
+                    }
+                }
+                (Some(row), None) => diffs.push(format!(
+                    "table {}, row {:?}: generated, not in the README",
+                    t.name,
+                    key(row)
+                )),
+                (None, Some(readme)) => diffs.push(format!(
+                    "table {}, row {:?}: in the README, not generated",
+                    t.name,
+                    key(readme)
+                )),
+                (None, None) => {}
+            }
+        }
+    }
+    diffs
+}
+
+/// The names of every `<!-- reproduce:NAME:begin -->` marker in `text`, in order.
+pub fn marker_names(text: &str) -> Vec<&str> {
+    text.match_indices("<!-- reproduce:")
+        .filter_map(|(at, m)| text[at + m.len()..].split_once(" -->"))
+        .filter_map(|(inner, _)| inner.strip_suffix(":begin"))
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -270,5 +347,38 @@ mod tests {
         let t = Table::new("absent", "x", 1);
         assert!(splice("no markers", std::slice::from_ref(&t)).is_err());
         assert_eq!(differences("no markers", &[t]).len(), 1);
+    }
+
+    #[test]
+    fn every_difference_finds_each_kind_of_mismatch_and_none_on_a_splice() {
+        let mut t = Table::new("demo", "case | value", 1);
+        t.push(vec!["a".into(), "1.00e-3".into()]);
+        t.push(vec!["b".into(), "2.00e-3".into()]);
+        let readme = "<!-- reproduce:demo:begin -->\n<!-- reproduce:demo:end -->\n\
+                      <!-- reproduce:other:begin -->\n<!-- reproduce:other:end -->\n";
+        let new = splice(readme, std::slice::from_ref(&t)).unwrap();
+        assert_eq!(marker_names(&new), ["demo", "other"]);
+        // The README's `other` table is not generated.
+        assert_eq!(every_difference(&new, std::slice::from_ref(&t)).len(), 1);
+        let only = splice(
+            "<!-- reproduce:demo:begin -->\n<!-- reproduce:demo:end -->\n",
+            std::slice::from_ref(&t),
+        )
+        .unwrap();
+        assert!(every_difference(&only, std::slice::from_ref(&t)).is_empty());
+        // A moved cell, a missing row, a NOT_RUN cell.
+        let mut moved = t.clone();
+        moved.rows[1][1] = "2.01e-3".into();
+        let d = every_difference(&only, &[moved]);
+        assert_eq!(d.len(), 1, "{d:?}");
+        assert!(d[0].contains("row \"b\", column \"value\""), "{}", d[0]);
+        let mut short = t.clone();
+        short.rows.pop();
+        let d = every_difference(&only, &[short]);
+        assert!(d.len() == 1 && d[0].contains("not generated"), "{d:?}");
+        let mut not_run = t.clone();
+        not_run.rows[0][1] = NOT_RUN.into();
+        let readme = splice(&only, std::slice::from_ref(&not_run)).unwrap();
+        assert_eq!(every_difference(&readme, &[not_run]).len(), 1);
     }
 }

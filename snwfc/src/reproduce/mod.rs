@@ -19,8 +19,11 @@
 //! not the SCC's seeds 2-8 nor their means, nor the bands); [`Options::only`] runs some [`Section`]s alone, so one
 //! section's README tables can be regenerated without the whole run. [`Reproduction::tables`] gives the README's tables, each
 //! between `<!-- reproduce:NAME:begin/end -->` markers ([`markdown`]); the README's tables are
-//! exactly the full run's, and a test regenerates the fast subset and compares every cell it
-//! produces with the README's at the printed precision.
+//! exactly the full run's. The tables render from a [`record::Record`] (the fields of
+//! `reproduction.json` they print), a fresh run's and a saved one's alike, so the README test
+//! renders every table from the committed full run (`tests/data/reproduction.json`, read bit for
+//! bit by [`json`]) and compares it with the README cell by cell, and requires the fast subset it
+//! runs to equal that file's seed-1 runs at full precision.
 //!
 //! ```no_run
 //! let opts = snwfc::reproduce::Options {
@@ -37,8 +40,10 @@
 pub mod aplc;
 pub mod budget;
 pub mod coronagraph;
+pub mod json;
 pub mod lab;
 pub mod markdown;
+pub mod record;
 pub mod scc;
 pub mod scc_broadband;
 pub mod scc_segmented;
@@ -46,7 +51,7 @@ pub mod table1;
 
 use crate::{Progress, Result};
 use markdown::Table;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -70,7 +75,7 @@ impl Options {
 }
 
 /// A section of the reproduction: the unit of [`Options::only`] (`snwfc reproduce --only`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Section {
     /// Table 1 and its geometry ([`table1`]).
@@ -199,44 +204,11 @@ pub struct Reproduction {
 }
 
 impl Reproduction {
-    /// The README's tables of the sections run, in README order (the broadband Table 1 and
-    /// the models' tables are empty in the fast subset and then left out).
+    /// The README's tables of the sections run, in README order, rendered from the run read
+    /// back as a saved `reproduction.json` would be ([`record::Record::tables`]: the one
+    /// rendering path of a fresh run and of a saved one).
     pub fn tables(&self) -> Vec<Table> {
-        let mut t = Vec::new();
-        if let Some(t1) = self.table1.as_ref().filter(|_| self.wants(Section::Table1)) {
-            t.push(table1::geometry_table(t1));
-            t.push(table1::results_table(t1));
-        }
-        if let Some(b) = &self.table1_broadband {
-            let b = table1::broadband_table(b);
-            if !b.rows.is_empty() {
-                t.push(b);
-            }
-        }
-        t.extend(self.lab.as_ref().map(lab::table));
-        t.extend(self.aplc.as_ref().map(aplc::table));
-        t.extend(self.coronagraph.as_ref().map(coronagraph::table));
-        if let Some(s) = &self.scc {
-            t.push(scc::seeds_table(s));
-            let m = scc::models_table(s);
-            if !m.rows.is_empty() {
-                t.push(m);
-            }
-            t.push(scc::cost_table(s));
-            t.push(scc::geometry_table(s));
-            let v = scc::variants_table(s);
-            if !v.rows.is_empty() {
-                t.push(v);
-            }
-        }
-        t.extend(self.budget.as_ref().map(budget::table));
-        t.extend(self.scc_broadband.as_ref().map(scc_broadband::table));
-        t.extend(self.scc_segmented.as_ref().map(scc_segmented::table));
-        t
-    }
-
-    fn wants(&self, section: Section) -> bool {
-        self.only.is_empty() || self.only.contains(&section)
+        record::of::<_, record::Record>(self).tables()
     }
 
     /// `tables.md`: every table with its markers, separated by blank lines.

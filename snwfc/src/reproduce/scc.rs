@@ -7,6 +7,7 @@
 //! the default with one thing changed.
 
 use super::markdown::{fixed, sci, Table};
+use super::record;
 use super::step;
 use crate::super_nyquist::{self, CalibrationModel, NoProgress, SccConfig, SccSummary};
 use crate::{Progress, Result};
@@ -203,6 +204,11 @@ pub fn run(fast: bool, cache: &Path, progress: &dyn Progress) -> Result<SccTable
 /// The per-seed table (default calibration model), with the paper's row: the paper's raw
 /// 7.3e-7 is the image without the plate, so its gain compares with the gain without it.
 pub fn seeds_table(t: &SccTable) -> Table {
+    seeds_table_from_record(&record::of(t))
+}
+
+/// [`seeds_table`] from a saved reproduction.
+pub fn seeds_table_from_record(t: &record::Scc) -> Table {
     let mut tab = Table::new(
         "scc",
         "seed | raw (plate in) | raw, same region without the plate | \
@@ -223,7 +229,7 @@ pub fn seeds_table(t: &SccTable) -> Table {
         ]);
     }
     if t.seeds.len() > 1 {
-        let range = |g: &dyn Fn(&SccSummary) -> f64| {
+        let range = |g: &dyn Fn(&record::SccSummary) -> f64| {
             let (lo, hi) = t
                 .seeds
                 .iter()
@@ -263,8 +269,8 @@ pub fn mean_sd(v: &[f64]) -> (f64, f64) {
 
 /// `mean ± sd` of `f` over `runs`, each printed by `print`.
 fn spread(
-    runs: &[SccCase],
-    f: impl Fn(&SccSummary) -> f64,
+    runs: &[record::SccCase],
+    f: impl Fn(&record::SccSummary) -> f64,
     print: impl Fn(f64) -> String,
 ) -> String {
     let v: Vec<f64> = runs.iter().map(|c| f(&c.summary)).collect();
@@ -278,6 +284,11 @@ fn spread(
 /// The calibration models' table (full run; empty in the fast one): mean ± sample sd over
 /// [`MODEL_SEEDS`].
 pub fn models_table(t: &SccTable) -> Table {
+    models_table_from_record(&record::of(t))
+}
+
+/// [`models_table`] from a saved reproduction.
+pub fn models_table_from_record(t: &record::Scc) -> Table {
     let mut tab = Table::new(
         "scc-models",
         "calibration model (seeds 1-8, mean ± sd) | raw (plate in) | raw without the plate | \
@@ -326,6 +337,11 @@ pub fn models_table(t: &SccTable) -> Table {
 /// The cost of super-Nyquist control and the normalisation: seed 1 of the default model, and
 /// (full run) mean ± sd over the default model's [`MODEL_SEEDS`].
 pub fn cost_table(t: &SccTable) -> Table {
+    cost_table_from_record(&record::of(t))
+}
+
+/// [`cost_table`] from a saved reproduction.
+pub fn cost_table_from_record(t: &record::Scc) -> Table {
     let mut tab = Table::new(
         "scc-cost",
         "default calibration | sub-Nyquist contrast before -> after | \
@@ -336,7 +352,7 @@ pub fn cost_table(t: &SccTable) -> Table {
     let c2 = |x: f64| sci(x, 2);
     let f1 = |x: f64| fixed(x, 1);
     let f4 = |x: f64| fixed(x, 4);
-    let mut row = |name: String, runs: &[SccCase]| {
+    let mut row = |name: String, runs: &[record::SccCase]| {
         tab.push(vec![
             name,
             format!(
@@ -384,6 +400,11 @@ fn second_dark_ring() -> f64 {
 
 /// The geometry of the default configuration (from seed 1's run).
 pub fn geometry_table(t: &SccTable) -> Table {
+    geometry_table_from_record(&record::of(t))
+}
+
+/// [`geometry_table`] from a saved reproduction.
+pub fn geometry_table_from_record(t: &record::Scc) -> Table {
     let mut tab = Table::new("scc-geometry", "quantity | value", 1);
     let Some(first) = t.seeds.first() else {
         return tab;
@@ -440,6 +461,11 @@ pub fn geometry_table(t: &SccTable) -> Table {
 
 /// The variants table (full run).
 pub fn variants_table(t: &SccTable) -> Table {
+    variants_table_from_record(&record::of(t))
+}
+
+/// [`variants_table`] from a saved reproduction.
+pub fn variants_table_from_record(t: &record::Scc) -> Table {
     let mut tab = Table::new(
         "scc-variants",
         "seed 1, default but | raw | corrected | gain | contrast per iteration",
@@ -454,12 +480,12 @@ pub fn variants_table(t: &SccTable) -> Table {
             CalibrationModel::Full => "calibrated around the full target (upper bound)".into(),
             m => format!("calibrated around the {} field", m.name()),
         };
-        Some(SccCase {
+        Some(record::SccCase {
             name,
             ..first.clone()
         })
     });
-    let rows: Vec<SccCase> = model_rows.chain(t.variants.iter().cloned()).collect();
+    let rows: Vec<record::SccCase> = model_rows.chain(t.variants.iter().cloned()).collect();
     for v in &rows {
         let s = &v.summary;
         tab.push(vec![

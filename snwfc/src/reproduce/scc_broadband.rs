@@ -24,6 +24,7 @@
 //! contrast still rises (3.3e-6): the blurred `I-` does not see the light the command adds.
 
 use super::markdown::{fixed, sci, Table};
+use super::record;
 use super::step;
 use crate::null::BandpassConfig;
 use crate::super_nyquist::broadband::{run_broadband, BroadbandSccSummary};
@@ -97,6 +98,11 @@ pub fn run(progress: &dyn Progress) -> Result<SccBroadband> {
 
 /// The README table `scc-broadband`.
 pub fn table(b: &SccBroadband) -> Table {
+    table_from_record(&record::of(b))
+}
+
+/// [`table`] from a saved reproduction.
+pub fn table_from_record(b: &record::SccBroadband) -> Table {
     let mut t = Table::new(
         "scc-broadband",
         "band | samples | seed | Tikhonov alpha | raw | corrected, monochromatic calibration | corrected, broadband calibration | spot smear (expected), λ/D | fringe visibility | side-lobe energy vs 0%",

@@ -17,6 +17,7 @@
 
 use super::markdown::{fixed, sci, Table};
 use super::scc_broadband::samples;
+use super::record;
 use super::step;
 use crate::coronagraph::{LyotStopKind, PupilKind};
 use crate::null::BandpassConfig;
@@ -109,6 +110,11 @@ fn last(v: &[f64]) -> f64 {
 
 /// The README table `scc-segmented`.
 pub fn table(s: &SccSegmented) -> Table {
+    table_from_record(&record::of(s))
+}
+
+/// [`table`] from a saved reproduction.
+pub fn table_from_record(s: &record::SccSegmented) -> Table {
     let mut t = Table::new(
         "scc-segmented",
         "segment piston (surface rms) | band | samples | raw | corrected, monochromatic calibration | corrected, broadband calibration | gain, broadband calibration",

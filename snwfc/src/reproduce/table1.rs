@@ -5,11 +5,12 @@
 //! contrast at the point of interest against bandwidth, [`broadband`]).
 
 use super::markdown::{contrast, fixed, sci, Table};
+use super::record;
 use super::step;
 use crate::null::{self, FigureOfMerit, NullConfig, NullSummary, OriginChoice, Side};
 
 use crate::{Progress, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One nulling run of the grid: its config and its whole summary.
 #[derive(Debug, Clone, Serialize)]
@@ -77,6 +78,11 @@ pub fn run(progress: &dyn Progress) -> Result<Table1> {
 
 /// The results table.
 pub fn results_table(t: &Table1) -> Table {
+    results_table_from_record(&record::of(t))
+}
+
+/// [`results_table`] from a saved reproduction.
+pub fn results_table_from_record(t: &record::Table1) -> Table {
     let mut tab = Table::new(
         "table1",
         "case | origin | side | FoM | phase (rad) | amplitude (rad) | f | \
@@ -109,6 +115,11 @@ pub fn results_table(t: &Table1) -> Table {
 /// The geometry table: one row per case and side (from the corner-origin pixel runs; the
 /// geometry and the initial amplitudes do not depend on the origin or the figure of merit).
 pub fn geometry_table(t: &Table1) -> Table {
+    geometry_table_from_record(&record::of(t))
+}
+
+/// [`geometry_table`] from a saved reproduction.
+pub fn geometry_table_from_record(t: &record::Table1) -> Table {
     let mut tab = Table::new(
         "table1-geometry",
         "case | side | anti-speckle, ours | Table 1 | \
@@ -154,7 +165,7 @@ pub const BANDWIDTHS: [f64; 5] = [0.0, 0.02, 0.05, 0.10, 0.20];
 pub const BAND_SAMPLES: usize = 11;
 
 /// How the anti-speckle of a broadband row was chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Solution {
     /// The monochromatic Table 1 solution (amplitude and phase at the centre wavelength).
@@ -269,6 +280,11 @@ pub fn broadband(t: &Table1, fast: bool, progress: &dyn Progress) -> Result<Broa
 
 /// The table of Table 1 in broadband (pixel contrast = the presets' figure of merit).
 pub fn broadband_table(t: &BroadbandTable1) -> Table {
+    broadband_table_from_record(&record::of(t))
+}
+
+/// [`broadband_table`] from a saved reproduction.
+pub fn broadband_table_from_record(t: &record::BroadbandTable1) -> Table {
     let mut tab = Table::new(
         "table1-broadband",
         "case | side | anti-speckle | bandwidth | samples | phase (rad) | amplitude (rad) | \
