@@ -1,0 +1,145 @@
+//! Regression pins of the numbers the README's prose prints outside its generated tables and
+//! outside section 3's SCC prose (that one is `readme_pins.rs`): the APLC design's figures of
+//! section 3 (GPI: the chosen apodizer's minimum and the rejected candidates; TMT: the design
+//! of `configs/tmt-aplc.toml` and the negative lobes at GPI's 5.6 lambda/D mask).
+//!
+//! Each test is a **regression pin**, not a physics check: it recomputes the number from the
+//! library (the source is named beside each), requires it at the README's printed precision,
+//! and requires the README's prose to print that text, so neither the code nor the prose can
+//! move alone. A pin changes only in a commit whose message says why the number moved.
+
+use snwfc::coronagraph::CoronagraphConfig;
+use snwfc::reproduce::markdown::{fixed, sci};
+
+/// The README's section `heading` up to the next `## ` heading, white space collapsed.
+fn section(heading: &str) -> String {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md")).unwrap();
+    let start = readme
+        .find(heading)
+        .unwrap_or_else(|| panic!("no {heading:?}"));
+    let body = &readme[start + heading.len()..];
+    let end = body.find("\n## ").unwrap_or(body.len());
+    body[..end].split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+const APLC_SECTION: &str = "## Paper section 3: GPI pupil and apodized pupil Lyot coronagraph";
+
+/// `x` with an explicit sign and `digits` digits after the point (`+1.19e-3`).
+fn signed_sci(x: f64, digits: usize) -> String {
+    format!("{x:+.digits$e}")
+}
+
+#[test]
+fn regression_pin_gpi_apodizer_minimum_and_rejected_candidates() {
+    // Source: the GPI design (`CoronagraphConfig::gpi_paper`, `configs/gpi-aplc.toml`), the
+    // `apodizer.minimum` and `rejected_candidates` of its `summary.json`.
+    let setup = CoronagraphConfig::gpi_paper().build().unwrap();
+    let design = setup.design.as_ref().unwrap();
+    let rejected = design
+        .candidate_minima
+        .iter()
+        .filter(|m| **m < -coronagraph::NEGATIVE_LOBE_TOLERANCE)
+        .count();
+    let text = format!(
+        "minimum {}; {rejected} of the top {} are rejected, the largest-eigenvalue mode with a \
+         minimum of {})",
+        signed_sci(design.minimum, 2),
+        design.candidates.len(),
+        fixed(design.candidate_minima[0], 2)
+    );
+    assert_eq!(
+        text,
+        "minimum +1.19e-3; 7 of the top 8 are rejected, the largest-eigenvalue mode with a \
+         minimum of -0.77)"
+    );
+    let prose = section(APLC_SECTION);
+    assert!(prose.contains(&text), "the APLC section does not say {text:?}");
+}
+
+#[test]
+fn regression_pin_tmt_aplc_design_and_contrasts() {
+    // Source: `configs/tmt-aplc.toml` (`CoronagraphConfig::tmt_aplc`): its design and its
+    // images' mean contrasts, as `snwfc coronagraph` writes them in `summary.json`.
+    let config = CoronagraphConfig::tmt_aplc();
+    let setup = config.build().unwrap();
+    let design = setup.design.as_ref().unwrap();
+    let grid = *setup.aplc.image_grid();
+    let images = config
+        .images(&setup, &config.aberrations(&setup).unwrap())
+        .unwrap();
+    let mean = |lo: f64, hi: f64| coronagraph::annulus_mean(&images.image, &grid, 1.0, lo, hi);
+    let text = format!(
+        "eigenvalue {}, peak throughput {}, apodizer minimum {}; mean contrast 5-15 / 19-51 \
+         lambda/D {} / {})",
+        fixed(design.eigenvalue, 3),
+        fixed(design.peak_throughput, 3),
+        signed_sci(design.minimum, 2),
+        sci(mean(5.0, 15.0), 1),
+        sci(mean(19.0, 51.0), 2)
+    );
+    assert_eq!(
+        text,
+        "eigenvalue 0.898, peak throughput 0.469, apodizer minimum +1.44e-2; mean contrast \
+         5-15 / 19-51 lambda/D 9.9e-7 / 1.37e-7)"
+    );
+    let prose = section(APLC_SECTION);
+    assert!(prose.contains(&text), "the APLC section does not say {text:?}");
+}
+
+#[test]
+fn regression_pin_tmt_pupil_has_only_negative_lobes_at_gpis_mask() {
+    // Source: the TMT design at GPI's 5.6 lambda/D mask over the top 40 candidates
+    // (`configs/tmt-aplc.toml`'s comment): refused, every candidate's minimum listed in the
+    // error; the best of them is what the README prints.
+    let mut config = CoronagraphConfig::tmt_aplc();
+    config.coronagraph.focal_mask.diameter_lambda_d = 5.6;
+    config.coronagraph.apodizer.candidates = 40;
+    let error = config.build().err().expect("refused").to_string();
+    let list = error
+        .split_once('[')
+        .and_then(|(_, rest)| rest.split_once(']'))
+        .map(|(list, _)| list)
+        .unwrap_or_else(|| panic!("no minima in {error:?}"));
+    let minima: Vec<f64> = list.split(", ").map(|m| m.parse().unwrap()).collect();
+    assert_eq!(minima.len(), 40, "{error}");
+    let best = minima.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let text = format!(
+        "at 5.6 lambda/D every one of the top {} eigenfunctions of the TMT pupil has a negative \
+         lobe (the best: {})",
+        minima.len(),
+        sci(best, 1)
+    );
+    assert!(best < 0.0);
+    let prose = section(APLC_SECTION);
+    assert!(prose.contains(&text), "the APLC section does not say {text:?}");
+    assert_eq!(sci(best, 1), "-4.4e-2");
+}
+
+#[test]
+fn regression_pin_reliability_fuzzing_totals_follow_the_logged_run() {
+    // Source: `fuzz/logs/summary.md` (written by `fuzz/logged-run.sh`), its `Total:` line.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../fuzz/logs/summary.md");
+    let log = std::fs::read_to_string(path).unwrap();
+    let total = log
+        .lines()
+        .find_map(|l| l.strip_prefix("Total: "))
+        .expect("a Total line");
+    let words: Vec<&str> = total.split_whitespace().collect();
+    // `N executions in S s of wall time over T targets.`
+    let executions: f64 = words[0].parse().unwrap();
+    let seconds: f64 = words[3].parse().unwrap();
+    let targets: usize = words[9].parse().unwrap();
+    assert_eq!(targets, 6, "{total}");
+    let text = format!(
+        "made {} million executions over the six targets in {} min without a finding",
+        fixed(executions / 1e6, 1),
+        fixed(seconds / 60.0, 1)
+    );
+    assert_eq!(
+        text,
+        "made 2.1 million executions over the six targets in 4.2 min without a finding"
+    );
+    let prose = section("## Reliability");
+    assert!(prose.contains(&text), "Reliability does not say {text:?}");
+}
