@@ -5,9 +5,9 @@ use super::markdown::{fixed, sci, Table};
 use super::record;
 use super::step;
 use crate::lab::{self, LabConfig, LabSummary};
-use record::LabSummary as Printed;
 use crate::null::OriginChoice;
 use crate::{Progress, Result};
+use record::LabSummary as Printed;
 use serde::Serialize;
 
 /// One lab run: its config and its whole summary.

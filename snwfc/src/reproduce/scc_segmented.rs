@@ -16,8 +16,8 @@
 //! segment (1.44 m of 30 m) is about 6 px across.
 
 use super::markdown::{fixed, sci, Table};
-use super::scc_broadband::samples;
 use super::record;
+use super::scc_broadband::samples;
 use super::step;
 use crate::coronagraph::{LyotStopKind, PupilKind};
 use crate::null::BandpassConfig;

@@ -12,8 +12,10 @@ use super::markdown::Table;
 use super::table1::Solution;
 use super::{budget, lab, scc, scc_broadband, scc_segmented, table1, Section};
 use crate::null::{FigureOfMerit, OriginChoice, Side};
-use crate::super_nyquist::budget::{mean_sd, PAPER_CONTRAST};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
+
+mod scc_records;
+pub use scc_records::*;
 
 /// A whole reproduction as the tables read it ([`super::Reproduction`]'s JSON).
 #[derive(Debug, Clone, Deserialize)]
@@ -52,6 +54,12 @@ pub fn of<T: Serialize, R: DeserializeOwned>(value: &T) -> R {
         .unwrap_or_else(|e| panic!("a reproduce record is out of step with its run: {e}"))
 }
 
+/// An `f64` field that JSON may hold as `null`: `serde_json` writes a NaN (a gain without its
+/// reference, say) as `null`, read back as NaN.
+fn nan_if_null<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(deserializer)?.unwrap_or(f64::NAN))
+}
+
 impl Record {
     /// A saved `reproduction.json`, every float read back bit for bit ([`super::json`]).
     pub fn from_json(text: &str) -> Result<Self, String> {
@@ -86,8 +94,16 @@ impl Record {
             t.extend(nonempty(scc::variants_table_from_record(s)));
         }
         t.extend(self.budget.as_ref().map(budget::table_from_record));
-        t.extend(self.scc_broadband.as_ref().map(scc_broadband::table_from_record));
-        t.extend(self.scc_segmented.as_ref().map(scc_segmented::table_from_record));
+        t.extend(
+            self.scc_broadband
+                .as_ref()
+                .map(scc_broadband::table_from_record),
+        );
+        t.extend(
+            self.scc_segmented
+                .as_ref()
+                .map(scc_segmented::table_from_record),
+        );
         t
     }
 }
@@ -96,10 +112,13 @@ impl Record {
 #[derive(Debug, Clone, Copy, Deserialize)]
 pub struct Contrasts {
     /// At the point of interest.
+    #[serde(deserialize_with = "nan_if_null")]
     pub point: f64,
     /// In its pixel.
+    #[serde(deserialize_with = "nan_if_null")]
     pub pixel: f64,
     /// Mean over the disc.
+    #[serde(deserialize_with = "nan_if_null")]
     pub disc: f64,
 }
 
@@ -153,6 +172,7 @@ pub struct NullSummary {
     /// The anti-speckle found.
     pub anti_speckle: NullAntiSpeckle,
     /// The amplitude's fudge factor f.
+    #[serde(deserialize_with = "nan_if_null")]
     pub fudge_factor: f64,
     /// The contrasts before the anti-speckle.
     pub initial_contrast: Contrasts,
@@ -167,8 +187,10 @@ pub struct NullSummary {
     /// The point of interest, lambda/D.
     pub point_of_interest_lambda_d: [f64; 2],
     /// Eq. 1's initial amplitude, rad.
+    #[serde(deserialize_with = "nan_if_null")]
     pub initial_amplitude_eq1_rad: f64,
     /// The Bessel initial amplitude, rad.
+    #[serde(deserialize_with = "nan_if_null")]
     pub initial_amplitude_bessel_rad: f64,
 }
 
@@ -176,12 +198,16 @@ pub struct NullSummary {
 #[derive(Debug, Clone, Deserialize)]
 pub struct NullAntiSpeckle {
     /// Cycles per aperture.
+    #[serde(deserialize_with = "nan_if_null")]
     pub cpa: f64,
     /// Angle, degrees.
+    #[serde(deserialize_with = "nan_if_null")]
     pub angle_deg: f64,
     /// Phase, rad.
+    #[serde(deserialize_with = "nan_if_null")]
     pub phase_rad: f64,
     /// Amplitude, rad.
+    #[serde(deserialize_with = "nan_if_null")]
     pub amplitude_rad: f64,
     /// Table 1's cycles per aperture.
     pub paper_cpa: Option<f64>,
@@ -200,10 +226,13 @@ pub struct Pass {
 #[derive(Debug, Clone, Deserialize)]
 pub struct PointGeometry {
     /// Distance to the star, lambda/D.
+    #[serde(deserialize_with = "nan_if_null")]
     pub r_star_lambda_d: f64,
     /// Distance to the spot's copy, lambda/D.
+    #[serde(deserialize_with = "nan_if_null")]
     pub r_spot_lambda_d: f64,
     /// The star's own contrast there.
+    #[serde(deserialize_with = "nan_if_null")]
     pub star_contrast: f64,
 }
 
@@ -224,12 +253,15 @@ pub struct BroadbandRow {
     /// How the anti-speckle was chosen.
     pub solution: Solution,
     /// Fractional bandwidth.
+    #[serde(deserialize_with = "nan_if_null")]
     pub bandwidth: f64,
     /// Wavelength samples.
     pub samples: usize,
     /// Phase, rad.
+    #[serde(deserialize_with = "nan_if_null")]
     pub phase_rad: f64,
     /// Amplitude, rad.
+    #[serde(deserialize_with = "nan_if_null")]
     pub amplitude_rad: f64,
     /// The contrasts.
     pub contrast: Contrasts,
@@ -258,6 +290,7 @@ pub struct LabSummary {
     #[serde(rename = "loop")]
     pub control: LabLoop,
     /// The noise floor per pixel, contrast.
+    #[serde(deserialize_with = "nan_if_null")]
     pub noise_floor_contrast: f64,
     /// Phase iterations.
     pub phase_iterations: usize,
@@ -290,10 +323,13 @@ pub struct LabLoop {
 #[derive(Debug, Clone, Copy, Deserialize)]
 pub struct PerWave {
     /// The spot's.
+    #[serde(deserialize_with = "nan_if_null")]
     pub spot: f64,
     /// The speckle's.
+    #[serde(deserialize_with = "nan_if_null")]
     pub speckle: f64,
     /// The anti-speckle found.
+    #[serde(deserialize_with = "nan_if_null")]
     pub anti_speckle: f64,
 }
 
@@ -301,10 +337,13 @@ pub struct PerWave {
 #[derive(Debug, Clone, Copy, Deserialize)]
 pub struct LabContrast {
     /// At the point of interest.
+    #[serde(deserialize_with = "nan_if_null")]
     pub point: f64,
     /// In its pixel.
+    #[serde(deserialize_with = "nan_if_null")]
     pub pixel: f64,
     /// Mean over the disc.
+    #[serde(deserialize_with = "nan_if_null")]
     pub disc: f64,
 }
 
@@ -312,272 +351,15 @@ pub struct LabContrast {
 #[derive(Debug, Clone, Deserialize)]
 pub struct LabAntiSpeckle {
     /// Amplitude, nm of wavefront.
+    #[serde(deserialize_with = "nan_if_null")]
     pub amplitude_nm: f64,
     /// Amplitude, nm of surface.
+    #[serde(deserialize_with = "nan_if_null")]
     pub amplitude_surface_nm: f64,
     /// Amplitude, rad.
+    #[serde(deserialize_with = "nan_if_null")]
     pub amplitude_rad: f64,
     /// Phase, rad.
+    #[serde(deserialize_with = "nan_if_null")]
     pub phase_rad: f64,
-}
-
-/// The SCC runs ([`scc::SccTable`]).
-#[derive(Debug, Clone, Deserialize)]
-pub struct Scc {
-    /// Per seed: the default (Tikhonov) run.
-    pub seeds: Vec<SccCase>,
-    /// Per seed: the truncated-pinv run.
-    pub truncated: Vec<SccCase>,
-    /// The variants of seed 1.
-    pub variants: Vec<SccCase>,
-    /// Per calibration model: its runs over the seeds.
-    pub models: Vec<Vec<SccCase>>,
-    /// Whether this is the fast subset.
-    pub fast: bool,
-}
-
-/// One SCC run ([`scc::SccCase`]).
-#[derive(Debug, Clone, Deserialize)]
-pub struct SccCase {
-    /// What the run is.
-    pub name: String,
-    /// The configuration's printed fields.
-    pub config: SccConfig,
-    /// The summary's printed fields.
-    pub summary: SccSummary,
-}
-
-/// The fields of an [`crate::super_nyquist::SccConfig`] the tables print.
-#[derive(Debug, Clone, Deserialize)]
-pub struct SccConfig {
-    /// The aberrations.
-    pub aberrations: SccAberrations,
-    /// The closed loop.
-    pub control: SccControl,
-}
-
-/// The aberrations' seed.
-#[derive(Debug, Clone, Deserialize)]
-pub struct SccAberrations {
-    /// The seed.
-    pub seed: u64,
-}
-
-/// The calibration's static fraction.
-#[derive(Debug, Clone, Deserialize)]
-pub struct SccControl {
-    /// The static part of the aberrations the calibration model `static` uses.
-    pub static_fraction: f64,
-}
-
-/// The fields of an [`crate::super_nyquist::SccSummary`] the tables print.
-#[derive(Debug, Clone, Deserialize)]
-pub struct SccSummary {
-    /// Raw contrast, plate in.
-    pub raw_contrast: f64,
-    /// Raw contrast of the same region without the plate.
-    pub raw_contrast_without_plate: f64,
-    /// Corrected contrast.
-    pub corrected_contrast: f64,
-    /// Gain, plate in.
-    pub gain: f64,
-    /// Gain without the plate (the paper's).
-    pub gain_without_plate: f64,
-    /// Corrected contrast over the paper's 1.6e-7.
-    pub corrected_over_paper: f64,
-    /// The normalisation.
-    pub normalisation: Normalisation,
-    /// The cost of the control.
-    pub cost: Cost,
-    /// Iterations.
-    pub iterations: Vec<Iteration>,
-    /// DM modes.
-    pub modes: usize,
-    /// Modes kept by the regularisation.
-    pub modes_kept: usize,
-    /// The dark hole.
-    pub dark_hole: DarkHole,
-    /// Plate cpa.
-    pub plate_cpa: f64,
-    /// The reference hole.
-    pub reference_hole: ReferenceHole,
-    /// The side lobe.
-    pub sideband: Sideband,
-}
-
-/// The normalisation's ratio.
-#[derive(Debug, Clone, Deserialize)]
-pub struct Normalisation {
-    /// The initial over the unaberrated peak.
-    pub initial_over_unaberrated: f64,
-}
-
-/// The fields of a [`crate::super_nyquist::ControlCost`] the cost table prints.
-#[derive(Debug, Clone, Deserialize)]
-pub struct Cost {
-    /// Sub-Nyquist contrast before.
-    pub sub_nyquist_before: f64,
-    /// Sub-Nyquist contrast after.
-    pub sub_nyquist_after: f64,
-    /// DM stroke rms, nm of surface.
-    pub dm_stroke_rms_nm_surface: f64,
-    /// DM stroke peak, nm of surface.
-    pub dm_stroke_peak_nm_surface: f64,
-    /// Phase rms in the DM band after the Zernikes, nm.
-    pub aberration_band_rms_nm: f64,
-}
-
-/// One iteration's contrast.
-#[derive(Debug, Clone, Deserialize)]
-pub struct Iteration {
-    /// The dark hole's mean contrast after it.
-    pub contrast: f64,
-}
-
-/// The fields of the dark hole the geometry table prints.
-#[derive(Debug, Clone, Deserialize)]
-pub struct DarkHole {
-    /// Control pixels.
-    pub pixels: usize,
-    /// Scored pixels.
-    pub scored_pixels: usize,
-    /// Control region in x, lambda/D.
-    pub x_range_lambda_d: (f64, f64),
-    /// Control region in y, lambda/D.
-    pub y_range_lambda_d: (f64, f64),
-}
-
-/// The reference hole's geometry.
-#[derive(Debug, Clone, Deserialize)]
-pub struct ReferenceHole {
-    /// Separation, D.
-    pub separation_d: f64,
-    /// Diameter, D.
-    pub diameter_d: f64,
-}
-
-/// The side lobe's geometry.
-#[derive(Debug, Clone, Deserialize)]
-pub struct Sideband {
-    /// Side lobe radius, D.
-    pub lobe_radius_d: f64,
-    /// Side lobe reach, D.
-    pub reach_d: f64,
-    /// Sampled limit, D.
-    pub limit_d: f64,
-}
-
-/// The error budget ([`budget::Budget`]).
-#[derive(Debug, Clone, Deserialize)]
-pub struct Budget {
-    /// Each term, the default's first.
-    pub terms: Vec<Term>,
-    /// Whether this is the fast subset.
-    pub fast: bool,
-}
-
-/// One term of the budget ([`crate::super_nyquist::budget::TermResult`]).
-#[derive(Debug, Clone, Deserialize)]
-pub struct Term {
-    /// The term's name.
-    pub name: String,
-    /// The seeds.
-    pub seeds: Vec<u64>,
-    /// Each seed's summary.
-    pub summaries: Vec<SccSummary>,
-}
-
-impl Term {
-    /// The corrected contrast of each seed: its last iteration's
-    /// ([`TermResult::contrasts`](crate::super_nyquist::budget::TermResult::contrasts)).
-    pub fn contrasts(&self) -> Vec<f64> {
-        self.summaries
-            .iter()
-            .map(|s| {
-                s.iterations
-                    .last()
-                    .map_or(s.corrected_contrast, |i| i.contrast)
-            })
-            .collect()
-    }
-
-    /// Mean and sample standard deviation of [`Self::contrasts`].
-    pub fn mean_sd(&self) -> (f64, f64) {
-        mean_sd(&self.contrasts())
-    }
-
-    /// The share of the gap between `default`'s mean (over this term's seeds) and the paper's
-    /// contrast that this term closes
-    /// ([`TermResult::share_of_gap`](crate::super_nyquist::budget::TermResult::share_of_gap)).
-    pub fn share_of_gap(&self, default: &Term) -> f64 {
-        let d: Vec<f64> = default
-            .seeds
-            .iter()
-            .zip(default.contrasts())
-            .filter(|(s, _)| self.seeds.contains(s))
-            .map(|(_, c)| c)
-            .collect();
-        let d = mean_sd(&d).0;
-        (d - self.mean_sd().0) / (d - PAPER_CONTRAST)
-    }
-}
-
-/// Section 3 in broadband ([`scc_broadband::SccBroadband`]).
-#[derive(Debug, Clone, Deserialize)]
-pub struct SccBroadband {
-    /// `(width, seed, summary)`.
-    pub runs: Vec<(f64, u64, BroadbandSummary)>,
-}
-
-/// The fields of a [`crate::super_nyquist::broadband::BroadbandSccSummary`] the tables print.
-#[derive(Debug, Clone, Deserialize)]
-pub struct BroadbandSummary {
-    /// The wavelengths, m.
-    pub wavelengths_m: Vec<f64>,
-    /// Raw contrast, plate in.
-    pub raw_contrast: f64,
-    /// Corrected contrast per iteration, monochromatic calibration.
-    pub corrected_monochromatic_calibration: Vec<f64>,
-    /// Corrected contrast per iteration, broadband calibration.
-    pub corrected_broadband_calibration: Vec<f64>,
-    /// The spot's.
-    pub spot: SpotSmear,
-    /// The fringes' blur.
-    pub fringe: FringeBlur,
-}
-
-/// The spot's smear.
-#[derive(Debug, Clone, Deserialize)]
-pub struct SpotSmear {
-    /// Measured smear, lambda/D.
-    pub smear_lambda_d: f64,
-    /// Expected smear, lambda/D.
-    pub expected_smear_lambda_d: f64,
-}
-
-/// The fringes' blur.
-#[derive(Debug, Clone, Deserialize)]
-pub struct FringeBlur {
-    /// Fringe visibility.
-    pub visibility: f64,
-    /// Side-lobe energy.
-    pub sidelobe_energy: f64,
-}
-
-/// Section 3 with the TMT pupil ([`scc_segmented::SccSegmented`]).
-#[derive(Debug, Clone, Deserialize)]
-pub struct SccSegmented {
-    /// The runs, pistons outer, widths inner.
-    pub runs: Vec<SegmentedRun>,
-}
-
-/// One run of the segmented table ([`scc_segmented::SegmentedRun`]).
-#[derive(Debug, Clone, Deserialize)]
-pub struct SegmentedRun {
-    /// Segment piston rms, m of surface.
-    pub piston_rms_m: f64,
-    /// Fractional bandwidth.
-    pub width: f64,
-    /// The summary's printed fields.
-    pub summary: BroadbandSummary,
 }
