@@ -54,7 +54,10 @@ fn regression_pin_gpi_apodizer_minimum_and_rejected_candidates() {
          minimum of -0.77)"
     );
     let prose = section(APLC_SECTION);
-    assert!(prose.contains(&text), "the APLC section does not say {text:?}");
+    assert!(
+        prose.contains(&text),
+        "the APLC section does not say {text:?}"
+    );
 }
 
 #[test]
@@ -84,7 +87,10 @@ fn regression_pin_tmt_aplc_design_and_contrasts() {
          5-15 / 19-51 lambda/D 9.9e-7 / 1.37e-7)"
     );
     let prose = section(APLC_SECTION);
-    assert!(prose.contains(&text), "the APLC section does not say {text:?}");
+    assert!(
+        prose.contains(&text),
+        "the APLC section does not say {text:?}"
+    );
 }
 
 #[test]
@@ -112,7 +118,10 @@ fn regression_pin_tmt_pupil_has_only_negative_lobes_at_gpis_mask() {
     );
     assert!(best < 0.0);
     let prose = section(APLC_SECTION);
-    assert!(prose.contains(&text), "the APLC section does not say {text:?}");
+    assert!(
+        prose.contains(&text),
+        "the APLC section does not say {text:?}"
+    );
     assert_eq!(sci(best, 1), "-4.4e-2");
 }
 
@@ -142,4 +151,58 @@ fn regression_pin_reliability_fuzzing_totals_follow_the_logged_run() {
     );
     let prose = section("## Reliability");
     assert!(prose.contains(&text), "Reliability does not say {text:?}");
+}
+
+/// The root of `f` in `[lo, hi]` (a sign change), by bisection to the last bit.
+fn root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(lo) * f(mid) <= 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn regression_pin_section_2_airy_rings_and_the_speckle_ratio() {
+    // Source: the Airy pattern `(2 J1(x) / x)^2` (`optics_core::bessel`): its dark rings are the
+    // zeros of J1, its bright rings those of J2 = 2 J1(x) / x - J0(x), over pi in lambda/D;
+    // the speckle's own ratio is `(J1(a) / J0(a))^2` at the speckle's 0.064 rad, and the
+    // small-amplitude Bessel amplitude `2 a_speckle / a_spot` (0.13 rad, Table 1's spot).
+    use optics_core::bessel::{j0, j1};
+    let pi = std::f64::consts::PI;
+    let dark: Vec<String> = [(3.0, 4.5), (6.5, 7.5), (9.5, 10.5)]
+        .iter()
+        .map(|&(lo, hi)| fixed(root(j1, lo, hi) / pi, 4))
+        .collect();
+    let j2 = |x: f64| 2.0 * j1(x) / x - j0(x);
+    let bright: Vec<String> = [(4.5, 5.5), (8.0, 9.0), (11.0, 12.0)]
+        .iter()
+        .map(|&(lo, hi)| fixed(root(j2, lo, hi) / pi, 4))
+        .collect();
+    let ratio = (j1(0.064) / j0(0.064)).powi(2);
+    let texts = [
+        format!(
+            "the dark rings are at {}, {}, {} lambda/D and the bright rings at {}, {}, {}.",
+            dark[0], dark[1], dark[2], bright[0], bright[1], bright[2]
+        ),
+        format!("((J1(0.064)/J0(0.064))^2 = {})", sci(ratio, 1)),
+        format!("limit 2 x 0.064 / 0.13 = {})", fixed(2.0 * 0.064 / 0.13, 3)),
+    ];
+    assert_eq!(
+        texts,
+        [
+            "the dark rings are at 1.2197, 2.2331, 3.2383 lambda/D and the bright rings at \
+             1.6347, 2.6793, 3.6987.",
+            "((J1(0.064)/J0(0.064))^2 = 1.0e-3)",
+            "limit 2 x 0.064 / 0.13 = 0.985)",
+        ]
+    );
+    let prose = section("## Paper section 2.1-2.2: Table 1 against ours");
+    for text in &texts {
+        assert!(prose.contains(text.as_str()), "section 2.1-2.2 does not say {text:?}");
+    }
 }
