@@ -179,12 +179,12 @@ mod tests {
     fn reads_what_serde_json_writes_with_every_float_bit_for_bit() {
         // Floats whose 17-digit mantissa or small exponent the best-effort reader may round
         // one ulp away; the standard library's parse is correctly rounded.
-        let floats = [
-            1.2345678901234567e-10,
-            4.142345678901234e-7,
-            9.876543210987654e-30,
+        let floats: [f64; 7] = [
+            1e-10 / 3.0,
+            2f64.sqrt() * 1e-7,
+            1e-30 / 7.0,
             0.1 + 0.2,
-            -3.1415926535897931,
+            -std::f64::consts::PI,
             1e300,
             5e-324,
         ];
