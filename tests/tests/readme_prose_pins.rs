@@ -203,6 +203,9 @@ fn regression_pin_section_2_airy_rings_and_the_speckle_ratio() {
     );
     let prose = section("## Paper section 2.1-2.2: Table 1 against ours");
     for text in &texts {
-        assert!(prose.contains(text.as_str()), "section 2.1-2.2 does not say {text:?}");
+        assert!(
+            prose.contains(text.as_str()),
+            "section 2.1-2.2 does not say {text:?}"
+        );
     }
 }
