@@ -14,6 +14,7 @@
 //!   say that the code still produces what the README reports. A pin changes only in a commit
 //!   whose message says why the number moved.
 
+use serde_json::Value;
 use snwfc::reproduce::markdown::{self, fixed, sci};
 use snwfc::reproduce::{self, Options, Reproduction};
 use std::sync::OnceLock;
@@ -43,6 +44,118 @@ fn readme_tables_equal_what_the_code_produces() {
          and say in the commit why the numbers moved:\n{}",
         diffs.len(),
         diffs.join("\n")
+    );
+}
+
+/// The paths (object keys, `*` for an array index) whose arrays the fast run holds the first
+/// entries of: the SCC's seeds 1-4 and the models' seeds 1-8 (seed 1 in the fast run), each
+/// budget term's seeds and their summaries (the first), Table 1's bands (none).
+const SEED_PREFIXES: [&str; 6] = [
+    "scc.seeds",
+    "scc.truncated",
+    "scc.models.*",
+    "budget.terms.*.seeds",
+    "budget.terms.*.summaries",
+    "table1_broadband.rows",
+];
+
+/// Wall times (`*_s`, `stage_times_s`), the cache's status (`computed` or `reused` depends on
+/// which run made the calibration first) and what says fast or full: the only fields in which
+/// a fast run and the full run's same runs may differ.
+fn skipped(key: &str, fast: &serde_json::Value) -> bool {
+    key.ends_with("_s") || key == "fast" || key == "only" || (key == "cache" && fast.is_string())
+}
+
+/// Every difference between `fast` (the fast run) and `full` (the committed full run) at `path`:
+/// equal numbers bit for bit, equal strings and booleans, the same keys; an array of
+/// [`SEED_PREFIXES`] is the full one's first entries, any other has the same length; a section
+/// the fast run leaves out (`null`) is not compared.
+fn subset_differences(path: &mut Vec<String>, fast: &Value, full: &Value, out: &mut Vec<String>) {
+    let here = path.join(".");
+    match (fast, full) {
+        (Value::Object(a), Value::Object(b)) => {
+            for (key, va) in a {
+                if skipped(key, va) || (path.is_empty() && va.is_null()) {
+                    continue;
+                }
+                match b.get(key) {
+                    None => out.push(format!("{here}.{key}: not in the committed run")),
+                    Some(vb) => {
+                        path.push(key.clone());
+                        subset_differences(path, va, vb, out);
+                        path.pop();
+                    }
+                }
+            }
+            for key in b
+                .keys()
+                .filter(|k| !a.contains_key(*k) && !skipped(k, &b[*k]))
+            {
+                out.push(format!("{here}.{key}: not in the fast run"));
+            }
+        }
+        (Value::Array(a), Value::Array(b)) => {
+            let generic: Vec<&str> = path
+                .iter()
+                .map(|p| if p.parse::<usize>().is_ok() { "*" } else { p })
+                .collect();
+            let prefix = SEED_PREFIXES.contains(&generic.join(".").as_str());
+            if a.len() > b.len() || (!prefix && a.len() != b.len()) {
+                out.push(format!(
+                    "{here}: {} entries, committed {}",
+                    a.len(),
+                    b.len()
+                ));
+            }
+            for (i, (va, vb)) in a.iter().zip(b).enumerate() {
+                path.push(i.to_string());
+                subset_differences(path, va, vb, out);
+                path.pop();
+            }
+        }
+        (Value::Number(a), Value::Number(b)) => {
+            let same = match (a.as_f64(), b.as_f64()) {
+                (Some(x), Some(y)) if a.is_f64() || b.is_f64() => x.to_bits() == y.to_bits(),
+                _ => a == b,
+            };
+            if !same {
+                out.push(format!("{here}: fast {a}, committed {b}"));
+            }
+        }
+        (a, b) if a != b => out.push(format!("{here}: fast {a}, committed {b}")),
+        _ => {}
+    }
+}
+
+/// The fast run's results (Table 1, the lab, the APLC, the vortex, the SCC at seed 1 with its
+/// variants, each budget term's first seed) equal the committed full run's same runs at full
+/// precision, so a physics change fails here until the full run is redone and committed
+/// (`tests/data/reproduction.json`, from which `readme_tables.rs` renders every README table).
+#[test]
+fn fast_run_equals_the_committed_full_runs_seed_1_at_full_precision() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/reproduction.json");
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let full = reproduce::json::parse(&text).unwrap();
+    assert_eq!(
+        full["fast"],
+        Value::Bool(false),
+        "the committed run is a full one"
+    );
+    let fast = serde_json::to_value(fast()).unwrap();
+    let mut diffs = Vec::new();
+    subset_differences(&mut Vec::new(), &fast, &full, &mut diffs);
+    assert!(
+        diffs.is_empty(),
+        "the fast run differs from the committed full run ({} values): a physics number moved; \
+         rerun `cargo run --release -p apps -- reproduce --out DIR --update-readme README.md`, \
+         commit DIR/reproduction.json as tests/data/reproduction.json and say why:\n{}",
+        diffs.len(),
+        diffs
+            .iter()
+            .take(40)
+            .cloned()
+            .collect::<Vec<_>>()
+            .join("\n")
     );
 }
 
