@@ -14,6 +14,12 @@
 //! `super_nyquist`, and every numeric field's bound is declared once ([`bounds`]; the fields of type
 //! [`bounded::Real`] and [`bounded::Int`] are checked against it at parse time).
 //!
+//! [`instrument`] is the optical train as typed data (entrance, DMs, any
+//! [`::coronagraph::Coronagraph`], camera): [`instrument::Instrument::at`] builds the
+//! `System` of one wavelength once, and a band is the weighted sum over the same Systems. The
+//! `psf` and `coronagraph` experiments image through it; the coronagraph kinds come from one
+//! registry ([`coronagraph::KINDS`]).
+//!
 //! ```no_run
 //! let result = snwfc::null::run(&snwfc::null::NullConfig::airy_ring()).unwrap();
 //! println!("final contrast {:e}", result.summary.final_contrast.pixel);

@@ -4,7 +4,7 @@
 //! TOML key path (`aberrations.amplitude_rms`) and the allowed range.
 
 use super::aplc::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS, SEGMENTED_STOP_BOUNDS};
-use super::config::{AberrationConfig, ContrastConfig, CoronagraphConfig, CoronagraphKind};
+use super::config::{AberrationConfig, ContrastConfig, CoronagraphConfig};
 use crate::bounds::{check, declare_bounds, Bound, End};
 use crate::error::{config_error, Result};
 use optics_core::PowerLawScreen;
