@@ -171,7 +171,8 @@ impl<E: Element> Operator for E {
 /// reads like its layout. `backward` applies the adjoints in reverse order, so a `System` is
 /// itself an [`Operator`] and nests.
 ///
-/// Its scratch holds two ping-pong wavefronts (sized to the largest grid of the chain) and each
+/// Its scratch holds two ping-pong wavefronts (sized to the largest intermediate grid of the
+/// chain: the last operator writes straight into the output) and each
 /// operator's own scratch; elements act in place on the current buffer. Each operator's input
 /// grid must equal the previous one's output grid (checked when it is added).
 pub struct System {
@@ -234,9 +235,13 @@ impl System {
         self.operators.iter().map(|o| o.as_ref())
     }
 
-    /// The side of the largest grid along the chain.
+    /// The side of the largest grid the ping-pong buffers hold: the outputs of every operator
+    /// but the last (which writes into the caller's output, forward; backward, the first
+    /// operator's adjoint does), and at least the entrance side. A coronagraph or propagator
+    /// at the end of a pupil-plane chain then costs no image-sized buffer.
     fn largest_side(&self) -> usize {
-        self.operators
+        let intermediate = self.operators.len().saturating_sub(1);
+        self.operators[..intermediate]
             .iter()
             .map(|o| o.output_grid().n())
             .fold(self.entrance.n(), usize::max)
