@@ -27,6 +27,14 @@ use coronagraph::{Coronagraph, LyotStop};
 use ndarray::{s, Array2, Zip};
 use num_complex::Complex64;
 use optics_core::{AmplitudeMask, Grid, Plane, Scratch, Wavefront};
+use std::sync::Mutex;
+
+/// The coronagraph's scratch out of its `Mutex` (exclusive access: no lock; a poisoned mutex
+/// still holds valid buffers, which every call overwrites).
+fn scratch_of(slot: &mut Mutex<Scratch>) -> &mut Scratch {
+    slot.get_mut()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
 
 /// The general path: the coronagraph and where the windows lie on its Lyot grid.
 pub(crate) struct General {
@@ -45,9 +53,11 @@ pub(crate) struct General {
 }
 
 /// Buffers of the general path: the coronagraph's own scratch, an entrance-grid field and a
-/// Lyot-grid field.
+/// Lyot-grid field. The coronagraph's scratch sits in a `Mutex` only so that the buffers are
+/// `Sync` (a camera's scratch lives in structs shared with Python); it is reached through
+/// `get_mut`, which never locks.
 pub(crate) struct GeneralScratch {
-    coronagraph: Scratch,
+    coronagraph: Mutex<Scratch>,
     entrance: Wavefront,
     lyot: Wavefront,
 }
@@ -163,7 +173,7 @@ impl General {
     pub(crate) fn make_scratch(&self, entrance: &Grid) -> GeneralScratch {
         let field = |grid: &Grid| Wavefront::zeros(*grid, 1.0).expect("a positive wavelength");
         GeneralScratch {
-            coronagraph: self.coronagraph.make_scratch(),
+            coronagraph: Mutex::new(self.coronagraph.make_scratch()),
             entrance: field(entrance),
             lyot: field(&self.lyot_grid),
         }
@@ -181,8 +191,11 @@ impl General {
         if with_fpm {
             s.entrance.retarget(model.grid, model.wavelength);
             s.entrance.field_mut().assign(entrance);
-            self.coronagraph
-                .lyot_field_into(&s.entrance, &mut s.lyot, &mut s.coronagraph)?;
+            self.coronagraph.lyot_field_into(
+                &s.entrance,
+                &mut s.lyot,
+                scratch_of(&mut s.coronagraph),
+            )?;
         } else {
             if !self.relay {
                 return Err(Error::Geometry {
@@ -232,9 +245,11 @@ impl General {
         Zip::from(lyot.slice_mut(s![hr..hr + hs, hc..hc + hs]))
             .and(hole)
             .for_each(|o, &h| *o += h);
-        Ok(self
-            .coronagraph
-            .lyot_field_adjoint_into(&s.lyot, out, &mut s.coronagraph)?)
+        Ok(self.coronagraph.lyot_field_adjoint_into(
+            &s.lyot,
+            out,
+            scratch_of(&mut s.coronagraph),
+        )?)
     }
 }
 
