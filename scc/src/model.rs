@@ -262,7 +262,7 @@ impl SccModel {
                     .expect("validated wavelength"),
                 hole_tmp: Array2::zeros((self.hole_side, b.coronagraph.focal_mask().grid().n())),
             },
-            LyotPath::General(g) => PathScratch::General(g.make_scratch(&self.grid)),
+            LyotPath::General(g) => PathScratch::General(g.make_scratch()),
         };
         LyotScratch {
             path,

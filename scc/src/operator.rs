@@ -144,7 +144,7 @@ impl Operator for SccModel {
         let (p, n, hs) = (self.window.n(), self.n, self.hole_side);
         let (m, general) = match &self.path {
             LyotPath::Babinet(_) => (self.fpm_grid().n(), 0),
-            LyotPath::General(g) => (0, g.scratch_bytes(&self.grid)),
+            LyotPath::General(g) => (0, g.scratch_bytes()),
         };
         (n * n + 2 * n + 3 * p * p + 2 * hs * hs + 3 * m * hs + 3 * m * m)
             * std::mem::size_of::<Complex64>()

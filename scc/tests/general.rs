@@ -280,3 +280,57 @@ fn an_scc_behind_a_vortex_or_an_fqpm_measures_the_true_field() {
         assert!(r < 1e-9, "{kind}: {r:e}");
     }
 }
+
+/// A model built on the unpadded pupil grid (`SccModel::with_coronagraph_on`) is the padded
+/// model with the zero-padding inside: its image of a field on the pupil grid equals, bit for
+/// bit, the padded model's image of that field zero-padded (the same floating-point
+/// operations on the same arrays); its pupil is the padded pupil cropped; its operator has an
+/// adjoint (the crop is the padding's adjoint).
+#[test]
+fn a_model_on_the_unpadded_grid_pads_inside() {
+    let hole = reference_hole(1.6, 0.12, 30.0);
+    for kind in ["vortex", "fqpm"] {
+        let (grid, padded) = padded_model(kind, 32, 4, hole);
+        let side = padded.grid().n();
+        // The same coronagraph as `padded_model`'s (its own is not reachable by value).
+        let pupil = AmplitudeMask::new(grid, pupil::circular_pupil(&grid, 4).unwrap()).unwrap();
+        let stop = pupil::grey_mask(&grid, &pupil::Circular::new(0.95).unwrap(), 4).unwrap();
+        let (pp, ps) = padded_for_hole(&pupil, &stop, &hole).unwrap();
+        let inner = SccModel::with_coronagraph_on(
+            build(kind, pp, ps, 4 * 32),
+            &grid,
+            hole,
+            WAVELENGTH,
+            None,
+        )
+        .unwrap();
+        assert_eq!(inner.grid().n(), 32);
+        let a = (side - 32) / 2;
+        assert_eq!(
+            inner.pupil(),
+            &padded
+                .pupil()
+                .slice(ndarray::s![a..a + 32, a..a + 32])
+                .to_owned()
+        );
+        let e_small = field(&inner, &phase_screen(&inner, 0.05, 8.0, 3));
+        let e_padded = pad_to_side(&e_small.mapv(|v| v.re), side)
+            .unwrap()
+            .mapv(|v| Complex64::new(v, 0.0))
+            + pad_to_side(&e_small.mapv(|v| v.im), side)
+                .unwrap()
+                .mapv(|v| Complex64::new(0.0, v));
+        for hole_open in [true, false] {
+            assert_eq!(
+                inner.image(&e_small, hole_open).unwrap(),
+                padded.image(&e_padded, hole_open).unwrap(),
+                "{kind}, hole {hole_open}"
+            );
+        }
+        assert_eq!(
+            inner.reference_peak().unwrap(),
+            padded.reference_peak().unwrap()
+        );
+        assert_adjoint(&inner, WAVELENGTH, 13, 1e-12);
+    }
+}

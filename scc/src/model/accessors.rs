@@ -76,7 +76,7 @@ impl SccModel {
     pub fn pupil(&self) -> &Array2<f64> {
         match &self.path {
             LyotPath::Babinet(b) => b.coronagraph.pupil().transmission(),
-            LyotPath::General(g) => g.coronagraph().pupil().transmission(),
+            LyotPath::General(g) => g.pupil(),
         }
     }
 

@@ -46,14 +46,20 @@ pub(crate) struct General {
     hole_at: (usize, usize),
     /// First Lyot-grid pixel (both axes) of the entrance grid.
     entrance_at: usize,
+    /// First pixel (both axes) of the model's entrance grid on the coronagraph's entrance
+    /// grid: 0 when they are one grid, else the zero-padding margin
+    /// ([`SccModel::with_coronagraph_on`]).
+    inner_at: usize,
+    /// The entrance pupil on the model's entrance grid (the coronagraph's, cropped).
+    pupil: Array2<f64>,
     /// The coronagraph's Lyot stop on the pupil window.
     window_stop: Array2<f64>,
     /// Whether the mask-removed Lyot field is the entrance field (module docs).
     relay: bool,
 }
 
-/// Buffers of the general path: the coronagraph's own scratch, an entrance-grid field and a
-/// Lyot-grid field. The coronagraph's scratch sits in a `Mutex` only so that the buffers are
+/// Buffers of the general path: the coronagraph's own scratch, a field on the coronagraph's
+/// entrance grid (the model's entrance zero-padded into it) and a Lyot-grid field. The coronagraph's scratch sits in a `Mutex` only so that the buffers are
 /// `Sync` (a camera's scratch lives in structs shared with Python); it is reached through
 /// `get_mut`, which never locks.
 pub(crate) struct GeneralScratch {
@@ -92,8 +98,42 @@ impl SccModel {
         sideband_radius_d: Option<f64>,
     ) -> Result<Self> {
         let grid = *coronagraph.input_grid();
+        Self::with_coronagraph_on(coronagraph, &grid, hole, wavelength, sideband_radius_d)
+    }
+
+    /// [`SccModel::with_coronagraph`] with the model's entrance on `entrance`, a centred grid
+    /// of the coronagraph's pixel scale no larger than its entrance grid: every entrance field
+    /// is zero-padded onto the coronagraph's entrance grid (the adjoint crops back). A vortex or
+    /// an FQPM built on the grid [`padded_for_hole`] gives then takes fields, aberrations and
+    /// DM phases on the unpadded pupil grid, the same arrays an APLC's SCC takes.
+    pub fn with_coronagraph_on(
+        coronagraph: Box<dyn Coronagraph>,
+        entrance: &Grid,
+        hole: ReferenceHole,
+        wavelength: f64,
+        sideband_radius_d: Option<f64>,
+    ) -> Result<Self> {
+        let grid = *entrance;
+        let outer = *coronagraph.input_grid();
+        check_lyot_grid(&grid, &outer, "entrance")?;
+        let inner_at = (outer.n() - grid.n()) / 2;
+        let pupil = {
+            let p = grid.n();
+            let t = coronagraph.pupil().transmission();
+            let inside = t.slice(s![inner_at..inner_at + p, inner_at..inner_at + p]);
+            if t.iter().map(|v| v.abs()).sum::<f64>() > inside.iter().map(|v| v.abs()).sum::<f64>()
+            {
+                return Err(Error::Geometry {
+                    context: "SCC entrance grid",
+                    reason: format!(
+                        "the coronagraph's pupil reaches outside the {p}-pixel entrance grid"
+                    ),
+                });
+            }
+            inside.to_owned()
+        };
         let lyot_grid = *coronagraph.lyot_grid();
-        check_lyot_grid(&grid, &lyot_grid)?;
+        check_lyot_grid(&grid, &lyot_grid, "Lyot")?;
         check_wavelength(wavelength)?;
         let (l, p) = (lyot_grid.n(), grid.n());
         let entrance_at = (l - p) / 2;
@@ -143,6 +183,8 @@ impl SccModel {
             window_at,
             hole_at: (at(r0) as usize, at(c0) as usize),
             entrance_at,
+            inner_at,
+            pupil,
             window_stop,
         };
         let path = super::LyotPath::General(general);
@@ -163,18 +205,24 @@ impl General {
         &self.window_stop
     }
 
+    /// The entrance pupil on the model's entrance grid.
+    pub(crate) fn pupil(&self) -> &Array2<f64> {
+        &self.pupil
+    }
+
     /// Bytes of a [`GeneralScratch`].
-    pub(crate) fn scratch_bytes(&self, entrance: &Grid) -> usize {
-        let (p, l) = (entrance.n(), self.lyot_grid.n());
+    pub(crate) fn scratch_bytes(&self) -> usize {
+        let (p, l) = (self.coronagraph.input_grid().n(), self.lyot_grid.n());
         self.coronagraph.scratch_bytes() + (p * p + l * l) * std::mem::size_of::<Complex64>()
     }
 
-    /// Buffers for the windows and the adjoint, the entrance field on `entrance`.
-    pub(crate) fn make_scratch(&self, entrance: &Grid) -> GeneralScratch {
+    /// Buffers for the windows and the adjoint, the entrance field on the coronagraph's
+    /// entrance grid.
+    pub(crate) fn make_scratch(&self) -> GeneralScratch {
         let field = |grid: &Grid| Wavefront::zeros(*grid, 1.0).expect("a positive wavelength");
         GeneralScratch {
             coronagraph: Mutex::new(self.coronagraph.make_scratch()),
-            entrance: field(entrance),
+            entrance: field(self.coronagraph.input_grid()),
             lyot: field(&self.lyot_grid),
         }
     }
@@ -189,8 +237,16 @@ impl General {
         (pupil, hole): (&mut Array2<Complex64>, &mut Array2<Complex64>),
     ) -> Result<()> {
         if with_fpm {
-            s.entrance.retarget(model.grid, model.wavelength);
-            s.entrance.field_mut().assign(entrance);
+            s.entrance
+                .retarget(*self.coronagraph.input_grid(), model.wavelength);
+            if self.inner_at == 0 {
+                s.entrance.field_mut().assign(entrance);
+            } else {
+                let (a, p) = (self.inner_at, entrance.nrows());
+                let mut field = s.entrance.field_mut();
+                field.fill(Complex64::default());
+                field.slice_mut(s![a..a + p, a..a + p]).assign(entrance);
+            }
             self.coronagraph.lyot_field_into(
                 &s.entrance,
                 &mut s.lyot,
@@ -227,7 +283,8 @@ impl General {
 
     /// The adjoint of the windows: the stopped pupil-window and hole-window fields (`pupil`,
     /// `hole`, the stops already applied) embedded on the Lyot grid, then the coronagraph's
-    /// Lyot-plane adjoint into `out` (entrance grid).
+    /// Lyot-plane adjoint into `out` (the model's entrance grid: cropped from the
+    /// coronagraph's when it is padded).
     pub(crate) fn adjoint(
         &self,
         pupil: &Array2<Complex64>,
@@ -245,17 +302,27 @@ impl General {
         Zip::from(lyot.slice_mut(s![hr..hr + hs, hc..hc + hs]))
             .and(hole)
             .for_each(|o, &h| *o += h);
-        Ok(self.coronagraph.lyot_field_adjoint_into(
-            &s.lyot,
-            out,
-            scratch_of(&mut s.coronagraph),
-        )?)
+        let scratch = scratch_of(&mut s.coronagraph);
+        if self.inner_at == 0 {
+            return Ok(self
+                .coronagraph
+                .lyot_field_adjoint_into(&s.lyot, out, scratch)?);
+        }
+        s.entrance
+            .retarget(*self.coronagraph.input_grid(), wavelength);
+        self.coronagraph
+            .lyot_field_adjoint_into(&s.lyot, &mut s.entrance, scratch)?;
+        let (a, p) = (self.inner_at, out.grid().n());
+        out.field_mut()
+            .assign(&s.entrance.field().slice(s![a..a + p, a..a + p]));
+        Ok(())
     }
 }
 
-/// The Lyot grid the general path needs: centred pupil grids, the entrance pixel scale, at
-/// least the entrance side, of its parity.
-fn check_lyot_grid(entrance: &Grid, lyot: &Grid) -> Result<()> {
+/// The coronagraph's `which` grid (its Lyot grid, or its entrance grid around the model's)
+/// the general path needs: centred pupil grids, the entrance pixel scale, at least the
+/// entrance side, of its parity.
+fn check_lyot_grid(entrance: &Grid, lyot: &Grid, which: &str) -> Result<()> {
     let (p, l) = (entrance.n(), lyot.n());
     let centred = |g: &Grid| (g.origin() - (g.n() as f64 - 1.0) / 2.0).abs() < 1e-9;
     let ok = entrance.plane() == Plane::Pupil
@@ -271,9 +338,9 @@ fn check_lyot_grid(entrance: &Grid, lyot: &Grid) -> Result<()> {
         Err(Error::Geometry {
             context: "SCC Lyot grid",
             reason: format!(
-                "the coronagraph's Lyot grid must be a centred pupil grid with the entrance \
+                "the coronagraph's {which} grid must be a centred pupil grid with the entrance \
                  pixel scale and at least as many pixels, of the same parity (entrance {p} px \
-                 of {} D, Lyot {l} px of {} D)",
+                 of {} D, {which} {l} px of {} D)",
                 entrance.pixel_scale(),
                 lyot.pixel_scale()
             ),
