@@ -87,7 +87,7 @@ impl PyCoronagraph {
                 }
                 CoronagraphKind::Fqpm => {
                     let parts = c.parts("fqpm")?;
-                    let fqpm = snwfc::coronagraph::registry::fqpm(&c, &parts)?;
+                    let fqpm = snwfc::coronagraph::registry::fqpm(&c.kind_options(), &parts)?;
                     Self {
                         built: Built::Fqpm(Arc::new(fqpm)),
                         grid: parts.grid,

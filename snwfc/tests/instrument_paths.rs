@@ -97,7 +97,7 @@ fn every_registered_kind_images_through_the_instrument() {
     let c = small(CoronagraphKind::Aplc, false);
     for entry in snwfc::coronagraph::KINDS {
         let parts = c.parts(entry.name).unwrap();
-        let coronagraph = (entry.build)(&c, &parts).unwrap();
+        let coronagraph = (entry.build)(&c.kind_options(), &parts).unwrap();
         assert_eq!(coronagraph.kind(), entry.name);
         let wl = c.wavelength_m.get();
         let instrument = snwfc::coronagraph::coronagraph_instrument(coronagraph, wl).unwrap();

@@ -46,9 +46,11 @@ pub use config::{
 pub use physics::{
     contrast_images, vortex_contrast_images, Aberrations, AplcSetup, ContrastImages, VortexSetup,
 };
-pub use registry::{entry, kind_entry, CoronagraphParts, KindEntry, KINDS};
+pub use registry::{entry, kind_entry, CoronagraphParts, KindEntry, KindOptions, KINDS};
 pub use run::{
     coronagraph_instrument, entrance_aberration, instrument_broadband_contrast,
     instrument_contrast_images, CoronagraphRun,
 };
-pub use validate::{ABERRATION_BOUNDS, BOUNDS, TOP_BOUNDS, VORTEX_BOUNDS, VORTEX_MIN_PUPIL_PIXELS};
+pub use validate::{
+    validate_kind, ABERRATION_BOUNDS, BOUNDS, TOP_BOUNDS, VORTEX_BOUNDS, VORTEX_MIN_PUPIL_PIXELS,
+};

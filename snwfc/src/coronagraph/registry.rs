@@ -8,7 +8,7 @@
 //! table for the library (an [`crate::instrument::Instrument`] takes any of them) and becomes a
 //! config kind with a [`CoronagraphKind`] variant.
 
-use super::config::{CoronagraphConfig, CoronagraphKind};
+use super::config::{AplcConfig, CoronagraphConfig, CoronagraphKind, FloatPrecision, VortexConfig};
 use crate::error::{config_error, Result};
 use coronagraph::{
     lyot_grid_for, Aplc, Apodizer, ApodizerDesign, BroadbandCoronagraph, Coronagraph,
@@ -41,12 +41,25 @@ pub struct CoronagraphParts {
     pub lyot_stop: LyotStop,
 }
 
+/// What a kind's constructor reads besides its [`CoronagraphParts`]: the few settings of the
+/// experiment's config that shape the coronagraph itself (every experiment that holds a
+/// coronagraph fills it from its own config: [`CoronagraphConfig::kind_options`], the SCC's).
+#[derive(Debug, Clone, PartialEq)]
+pub struct KindOptions {
+    /// Side of the image, pixels.
+    pub image_size: usize,
+    /// The vortex (`kind = "vortex"`; its charge).
+    pub vortex: VortexConfig,
+    /// Precision of the APLC's final image FFT.
+    pub precision: FloatPrecision,
+}
+
 /// A kind's constructor of its monochromatic coronagraph.
-pub type Constructor = fn(&CoronagraphConfig, &CoronagraphParts) -> Result<Box<dyn Coronagraph>>;
+pub type Constructor = fn(&KindOptions, &CoronagraphParts) -> Result<Box<dyn Coronagraph>>;
 
 /// A kind's constructor of its coronagraph over a band.
 pub type BandConstructor =
-    fn(&CoronagraphConfig, &CoronagraphParts, Bandpass) -> Result<BroadbandCoronagraph>;
+    fn(&KindOptions, &CoronagraphParts, Bandpass) -> Result<BroadbandCoronagraph>;
 
 /// One entry of the registry.
 pub struct KindEntry {
@@ -110,7 +123,7 @@ fn pupil_mask(parts: &CoronagraphParts) -> Result<AmplitudeMask> {
     Ok(AmplitudeMask::new(parts.grid, parts.pupil.clone())?)
 }
 
-fn aplc(c: &CoronagraphConfig, p: &CoronagraphParts) -> Result<Aplc> {
+fn aplc(c: &KindOptions, p: &CoronagraphParts) -> Result<Aplc> {
     let aplc = Aplc::new(
         pupil_mask(p)?,
         p.apodizer.clone(),
@@ -121,8 +134,8 @@ fn aplc(c: &CoronagraphConfig, p: &CoronagraphParts) -> Result<Aplc> {
     Ok(aplc.with_precision(c.precision.into())?)
 }
 
-fn vortex(c: &CoronagraphConfig, p: &CoronagraphParts) -> Result<Vortex> {
-    let charge = c.vortex.clone().unwrap_or_default().charge;
+fn vortex(c: &KindOptions, p: &CoronagraphParts) -> Result<Vortex> {
+    let charge = c.vortex.charge;
     let sampling = VortexSampling::default();
     let stop = p.lyot_stop.clone();
     Ok(Vortex::new(
@@ -136,7 +149,7 @@ fn vortex(c: &CoronagraphConfig, p: &CoronagraphParts) -> Result<Vortex> {
 
 /// The four-quadrant phase mask of a config (`kind = "fqpm"`): the pupil and the Lyot stop of
 /// `parts` (entrance grid), the vortex's default multi-scale sampling.
-pub fn fqpm(c: &CoronagraphConfig, p: &CoronagraphParts) -> Result<Fqpm> {
+pub fn fqpm(c: &KindOptions, p: &CoronagraphParts) -> Result<Fqpm> {
     Ok(Fqpm::new(
         pupil_mask(p)?,
         VortexSampling::default(),
@@ -145,28 +158,32 @@ pub fn fqpm(c: &CoronagraphConfig, p: &CoronagraphParts) -> Result<Fqpm> {
     )?)
 }
 
-impl CoronagraphConfig {
-    /// The parts of the config's coronagraph `kind` (registry name): the pupil, the Lyot stop
-    /// (the APLC's on its `lyot_pixels` grid, the others' on the entrance grid) and, for the
-    /// kinds that use it, the designed apodizer (module docs).
-    pub fn parts(&self, kind: &str) -> Result<CoronagraphParts> {
-        self.validate()?;
+impl AplcConfig {
+    /// The parts of coronagraph `kind` (registry name) from this `[coronagraph]` table on a
+    /// pupil of `pupil_pixels` (grey at `supersampling`): the pupil, the Lyot stop (the APLC's
+    /// on a `lyot_pixels` grid, default the pupil's; the others' on the entrance grid) and, for
+    /// the kinds that use it, the designed apodizer (module docs). The caller validates.
+    pub fn parts(
+        &self,
+        kind: &str,
+        pupil_pixels: usize,
+        supersampling: usize,
+        lyot_pixels: Option<usize>,
+    ) -> Result<CoronagraphParts> {
         let entry = kind_entry(kind)?;
-        let grid = Grid::pupil_across(self.pupil_pixels)?;
-        let ss = self.supersampling.get();
-        let c = &self.coronagraph;
-        let (pupil, aperture) = c.pupil.build(&grid, ss)?;
+        let grid = Grid::pupil_across(pupil_pixels)?;
+        let (pupil, aperture) = self.pupil.build(&grid, supersampling)?;
         let lyot_grid = if entry.uses_apodizer {
-            lyot_grid_for(&grid, self.lyot_pixels.unwrap_or(self.pupil_pixels))?
+            lyot_grid_for(&grid, lyot_pixels.unwrap_or(pupil_pixels))?
         } else {
             grid
         };
-        let lyot_stop = c.build_lyot_stop(&lyot_grid, aperture.as_ref(), ss)?;
-        let focal_mask = c.focal_mask.build()?;
+        let lyot_stop = self.build_lyot_stop(&lyot_grid, aperture.as_ref(), supersampling)?;
+        let focal_mask = self.focal_mask.build()?;
         let t0 = Instant::now();
         let (apodizer, design) = if entry.uses_apodizer {
             let pupil_mask = AmplitudeMask::new(grid, pupil.clone())?;
-            c.apodizer.build(&pupil_mask, &focal_mask)?
+            self.apodizer.build(&pupil_mask, &focal_mask)?
         } else {
             (Apodizer::clear(grid), None)
         };
@@ -185,12 +202,35 @@ impl CoronagraphConfig {
             lyot_stop,
         })
     }
+}
+
+impl CoronagraphConfig {
+    /// The parts of the config's coronagraph `kind` (registry name), validated first
+    /// ([`AplcConfig::parts`] of its `[coronagraph]` table).
+    pub fn parts(&self, kind: &str) -> Result<CoronagraphParts> {
+        self.validate()?;
+        self.coronagraph.parts(
+            kind,
+            self.pupil_pixels,
+            self.supersampling.get(),
+            self.lyot_pixels,
+        )
+    }
+
+    /// The settings of this config a kind's constructor reads.
+    pub fn kind_options(&self) -> KindOptions {
+        KindOptions {
+            image_size: self.image_size,
+            vortex: self.vortex.clone().unwrap_or_default(),
+            precision: self.precision,
+        }
+    }
 
     /// The config's coronagraph through the registry (its `kind`), with the parts it was
     /// built from.
     pub fn coronagraph(&self) -> Result<(Box<dyn Coronagraph>, CoronagraphParts)> {
         let entry = entry(self.kind);
         let parts = self.parts(entry.name)?;
-        Ok(((entry.build)(self, &parts)?, parts))
+        Ok(((entry.build)(&self.kind_options(), &parts)?, parts))
     }
 }

@@ -192,7 +192,7 @@ impl CoronagraphConfig {
     pub fn run_instrument(&self) -> Result<CoronagraphRun> {
         let kind = entry(self.kind);
         let parts = self.parts(kind.name)?;
-        let coronagraph = (kind.build)(self, &parts)?;
+        let coronagraph = (kind.build)(&self.kind_options(), &parts)?;
         let wavelength = self.wavelength_m.get();
         let aberrations = self.aberrations_on(&parts.grid, &parts.pupil)?;
         let aberration = entrance_aberration(parts.grid, &aberrations, wavelength)?;
@@ -215,7 +215,7 @@ impl CoronagraphConfig {
                         "a kind with a broadband model (aplc, vortex)",
                     )
                 })?;
-                let bb = build(self, &parts, band.clone())?;
+                let bb = build(&self.kind_options(), &parts, band.clone())?;
                 let pupil = AmplitudeMask::new(parts.grid, parts.pupil.clone())?;
                 let camera = Camera::new(*bb.focal_grid(), wavelength)?;
                 let band_instrument = Instrument::new(pupil, camera).with_band_coronagraph(bb)?;

@@ -4,7 +4,9 @@
 //! TOML key path (`aberrations.amplitude_rms`) and the allowed range.
 
 use super::aplc::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS, SEGMENTED_STOP_BOUNDS};
-use super::config::{AberrationConfig, ContrastConfig, CoronagraphConfig};
+use super::config::{
+    AberrationConfig, ContrastConfig, CoronagraphConfig, CoronagraphKind, VortexConfig,
+};
 use crate::bounds::{check, declare_bounds, Bound, End};
 use crate::error::{config_error, Result};
 use optics_core::PowerLawScreen;
@@ -131,37 +133,51 @@ impl CoronagraphConfig {
     /// Checks `[vortex]` (the charge) and, for `kind = "vortex"`, the Lyot grid (the vortex's
     /// stop is on the entrance grid) and the smallest pupil.
     fn validate_vortex(&self, lyot: usize) -> Result<()> {
-        // A `[vortex]` table is checked wherever it is (it is read only with kind = "vortex").
-        let charge = self.vortex.clone().unwrap_or_default().charge;
-        CHARGE.check_int(charge as usize)?;
-        check(
-            charge % 2 == 0,
-            CHARGE.key,
-            charge as usize,
-            "2, 4 or 6 (an even charge: only those reject an on-axis star)",
-        )?;
-        // The kinds without the APLC's apodizer (vortex, FQPM) have their stop on the entrance
-        // grid and the multi-scale focal mask, whose refinement window needs the field.
-        if super::registry::entry(self.kind).uses_apodizer {
-            return Ok(());
+        if !super::registry::entry(self.kind).uses_apodizer {
+            let name = self.kind.name();
+            check(
+                lyot == self.pupil_pixels,
+                LYOT_PIXELS.key,
+                lyot,
+                &format!(
+                    "pupil_pixels = {} with kind = \"{name}\" (its stop is on the entrance grid)",
+                    self.pupil_pixels
+                ),
+            )?;
         }
-        let name = self.kind.name();
-        check(
-            lyot == self.pupil_pixels,
-            LYOT_PIXELS.key,
-            lyot,
-            &format!(
-                "pupil_pixels = {} with kind = \"{name}\" (its stop is on the entrance grid)",
-                self.pupil_pixels
-            ),
-        )?;
-        check(
-            self.pupil_pixels >= VORTEX_MIN_PUPIL_PIXELS,
-            PUPIL_PIXELS.key,
-            self.pupil_pixels,
-            &format!("at least {VORTEX_MIN_PUPIL_PIXELS} with kind = \"{name}\""),
-        )
+        validate_kind(self.kind, self.vortex.as_ref(), self.pupil_pixels)
     }
+}
+
+/// The checks of a coronagraph `kind` every experiment that holds one shares: a `[vortex]`
+/// table's charge wherever it is (it is read only with `kind = "vortex"`) and, for the kinds
+/// without the APLC's apodizer (vortex, FQPM: the multi-scale focal mask, whose refinement
+/// window needs the field), the smallest pupil.
+pub fn validate_kind(
+    kind: CoronagraphKind,
+    vortex: Option<&VortexConfig>,
+    pupil_pixels: usize,
+) -> Result<()> {
+    let charge = vortex.cloned().unwrap_or_default().charge;
+    CHARGE.check_int(charge as usize)?;
+    check(
+        charge % 2 == 0,
+        CHARGE.key,
+        charge as usize,
+        "2, 4 or 6 (an even charge: only those reject an on-axis star)",
+    )?;
+    if super::registry::entry(kind).uses_apodizer {
+        return Ok(());
+    }
+    check(
+        pupil_pixels >= VORTEX_MIN_PUPIL_PIXELS,
+        PUPIL_PIXELS.key,
+        pupil_pixels,
+        &format!(
+            "at least {VORTEX_MIN_PUPIL_PIXELS} with kind = \"{}\"",
+            kind.name()
+        ),
+    )
 }
 
 impl AberrationConfig {

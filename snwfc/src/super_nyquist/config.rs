@@ -9,7 +9,9 @@ use crate::bounded::{Int, Real};
 use crate::bounds::End;
 use crate::bounds::{check, declare_bounds, Bound};
 use crate::coronagraph::{lyot_outer_bound, APLC_MASK_BOUNDS, APLC_STOP_BOUNDS};
-use crate::coronagraph::{AplcConfig, FloatPrecision, RmsBandChoice};
+use crate::coronagraph::{
+    AplcConfig, CoronagraphKind, FloatPrecision, RmsBandChoice, VortexConfig,
+};
 use crate::error::Result;
 use optics_core::RobustStd;
 use scc::cache::CacheKey;
@@ -157,6 +159,16 @@ pub struct SccConfig {
     /// The coronagraph (GPI pupil, 5.6 lambda/D disk, designed apodizer, 080m12_04 stop), on
     /// the entrance grid (the stop is at most 1 D across).
     pub coronagraph: AplcConfig,
+    /// Which coronagraph the SCC sits behind, from the registry ([`crate::coronagraph::KINDS`];
+    /// the spelling of `snwfc coronagraph`): `aplc` (default, the `[coronagraph]` table's),
+    /// `vortex` (`[vortex]`'s charge) or `fqpm`, the last two behind the table's pupil and
+    /// Lyot stop (the focal mask and apodizer unused; the dark hole's inner edge stays the
+    /// focal mask's radius). Left out of the serialised config when `aplc`.
+    #[serde(skip_serializing_if = "CoronagraphKind::is_aplc")]
+    pub kind: CoronagraphKind,
+    /// The vortex (`kind = "vortex"`; only its charge is read).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vortex: Option<VortexConfig>,
     /// The SCC reference hole.
     pub reference_hole: HoleConfig,
     /// The aberrations.
@@ -354,6 +366,8 @@ impl Default for SccConfig {
             supersampling: Int::of(4),
             n_actuators: 32,
             coronagraph: AplcConfig::default(),
+            kind: CoronagraphKind::Aplc,
+            vortex: None,
             reference_hole: HoleConfig::default(),
             aberrations: AberrationConfig::default(),
             phase_plate: PlateConfig::default(),
@@ -579,7 +593,20 @@ impl SccConfig {
             check(ok, "sweep.hole_diameters_d", *v, "(0, 0.5] D each")?;
         }
         crate::null::optional_bandpass(&c.bandpass, c.wavelength_m.get())?;
-        Ok(())
+        self.validate_kind()
+    }
+
+    /// The coronagraph kind against what the run needs: only the APLC has the SCC's broadband
+    /// model; the checks every kind has ([`crate::coronagraph::validate_kind`]).
+    fn validate_kind(&self) -> Result<()> {
+        if self.kind != CoronagraphKind::Aplc && self.bandpass.is_some() {
+            return Err(crate::error::config_error(
+                "kind",
+                self.kind.name(),
+                "aplc with a [bandpass] (the SCC's broadband model is the APLC's)",
+            ));
+        }
+        crate::coronagraph::validate_kind(self.kind, self.vortex.as_ref(), self.pupil_pixels)
     }
 
     /// The robust std estimator.

@@ -85,16 +85,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     // `coronagraph` experiment uses, so the two experiments cannot drift apart.
     let optics = &c.coronagraph;
     let (pupil, aperture) = optics.pupil.build(&grid, c.supersampling.get())?;
-    let pupil_mask = AmplitudeMask::new(grid, pupil.clone())?;
-    let fpm = optics.focal_mask.build()?;
     let dir = c.cache.dir.as_deref().filter(|_| c.cache.enabled);
-    let (apodizer, design, apodizer_cache) =
-        apodizer_cache::build(&optics.apodizer, &pupil_mask, &fpm, dir)?;
-    let eig = design.map_or(0.0, |d| d.eigenvalue);
-    // A segmented pupil's stop from its own geometry; the others' exactly as before.
-    let stop = optics.build_lyot_stop(&grid, aperture.as_ref(), c.supersampling.get())?;
-    // The SCC camera is this APLC (the coronagraph crate's one Lyot kernel) plus the hole.
-    let coronagraph = coronagraph::Aplc::new(pupil_mask, apodizer, fpm, stop, c.image_size)?;
     let h = &c.reference_hole;
     let hole = ReferenceHole::new(
         h.separation_d,
@@ -102,7 +93,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
             .unwrap_or_else(|| ReferenceHole::mazoyer_diameter(c.n_actuators)),
         h.angle_deg,
     )?;
-    let model = SccModel::new(coronagraph, hole, c.wavelength_m.get(), h.sideband_radius_d)?;
+    let (model, eig, apodizer_cache) = scc_model(c, &grid, &pupil, aperture.as_ref(), hole, dir)?;
     let half = c.n_actuators as f64 / 2.0;
     let (plate, spot, dh, kind) = if c.phase_plate.enabled {
         let cpa = c.phase_plate.cpa_factor * c.n_actuators as f64;
@@ -204,6 +195,59 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     s.peak = normalisation_peak(c, &s, &ab.amplitude, &ab.phase)?;
     s.aberrations = ab;
     Ok(s)
+}
+
+/// The SCC camera of the configuration, its apodizer eigenvalue (0 without a design) and
+/// what became of the apodizer's cache. `kind = "aplc"` (the paper's): the `[coronagraph]`
+/// table's APLC on the Babinet path ([`SccModel::new`]). Any other registry kind (vortex,
+/// FQPM): the table's pupil and Lyot stop zero-padded to the grid the reference hole needs
+/// ([`scc::padded_for_hole`]), the kind's registry constructor on them, and the general path
+/// with the entrance on the pupil grid ([`SccModel::with_coronagraph_on`]), so the
+/// aberrations, the plate and the DM modes are the APLC's arrays.
+fn scc_model(
+    c: &SccConfig,
+    grid: &Grid,
+    pupil: &Array2<f64>,
+    aperture: Option<&pupil::ObstructedAperture>,
+    hole: ReferenceHole,
+    dir: Option<&std::path::Path>,
+) -> Result<(SccModel, f64, DesignCache)> {
+    let optics = &c.coronagraph;
+    let ss = c.supersampling.get();
+    let pupil_mask = AmplitudeMask::new(*grid, pupil.clone())?;
+    let fpm = optics.focal_mask.build()?;
+    // A segmented pupil's stop from its own geometry; the others' exactly as before.
+    let stop = optics.build_lyot_stop(grid, aperture, ss)?;
+    let (wavelength, sideband) = (c.wavelength_m.get(), c.reference_hole.sideband_radius_d);
+    let entry = crate::coronagraph::entry(c.kind);
+    if entry.uses_apodizer {
+        let (apodizer, design, cache) =
+            apodizer_cache::build(&optics.apodizer, &pupil_mask, &fpm, dir)?;
+        let eig = design.map_or(0.0, |d| d.eigenvalue);
+        // The SCC camera is this APLC (the coronagraph crate's one Lyot kernel) plus the hole.
+        let aplc = coronagraph::Aplc::new(pupil_mask, apodizer, fpm, stop, c.image_size)?;
+        return Ok((SccModel::new(aplc, hole, wavelength, sideband)?, eig, cache));
+    }
+    let (padded_pupil, lyot_stop) = scc::padded_for_hole(&pupil_mask, stop.transmission(), &hole)?;
+    let padded = *padded_pupil.grid();
+    let parts = crate::coronagraph::CoronagraphParts {
+        grid: padded,
+        pupil: padded_pupil.transmission().clone(),
+        aperture: None,
+        design: None,
+        design_seconds: 0.0,
+        apodizer: coronagraph::Apodizer::clear(padded),
+        focal_mask: fpm,
+        lyot_stop,
+    };
+    let options = crate::coronagraph::KindOptions {
+        image_size: c.image_size,
+        vortex: c.vortex.clone().unwrap_or_default(),
+        precision: crate::coronagraph::FloatPrecision::F64,
+    };
+    let coronagraph = (entry.build)(&options, &parts)?;
+    let model = SccModel::with_coronagraph_on(coronagraph, grid, hole, wavelength, sideband)?;
+    Ok((model, 0.0, DesignCache::Disabled))
 }
 
 impl Setup {
