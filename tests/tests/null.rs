@@ -38,7 +38,8 @@ fn engine_equals_direct_evaluation() {
     }
 }
 
-/// The pixel figure of merit equals the FFT image at the nearest pixel.
+/// The pixel figure of merit (the engine: Jacobi-Anger and a direct DFT at the point) equals
+/// the instrument's FFT image at the nearest pixel.
 #[test]
 fn pixel_merit_equals_the_fft_image() {
     let mut c = NullConfig::dark_ring();
@@ -46,7 +47,10 @@ fn pixel_merit_equals_the_fft_image() {
     let setup = NullSetup::new(&c).unwrap();
     let fft = FftPropagator::new(&setup.grid, c.image_size).unwrap();
     let (a, phi) = (0.9, 0.4);
-    let img = setup.image(&fft, Some((a, phi))).unwrap();
+    let band = optics_core::Bandpass::monochromatic(c.wavelength_m.get()).unwrap();
+    let img = setup
+        .band_image(fft.output_grid_ref(), &band, Some((a, phi)))
+        .unwrap();
     let px = setup.engine.points()[2];
     let (col, row) = (
         (px.0 * 4.0).round() as i64 + 256,

@@ -12,11 +12,8 @@
 
 use super::physics::{Contrasts, NullEngine, NullSetup};
 use crate::error::Result;
-use dm::{SineWave, SineWaveSet};
-use ndarray::Array2;
-use optics_core::{
-    ensure_finite, AmplitudeMask, Bandpass, Operator, Polychromatic, System, Wavefront,
-};
+use dm::SineWave;
+use optics_core::{Bandpass, Operator, Wavefront};
 
 /// One [`NullEngine`] per wavelength of a band (module docs).
 pub struct BroadbandEngine {
@@ -93,36 +90,11 @@ impl BroadbandEngine {
     }
 }
 
-/// The broadband contrast image (its own on-axis peak = 1) of `setup` with the anti-speckle
-/// `(amplitude at the centre, phase)` (`None`: without it), through `poly`'s propagators.
-pub fn broadband_image(
-    setup: &NullSetup,
-    poly: &Polychromatic,
-    anti: Option<(f64, f64)>,
-) -> Result<Array2<f64>> {
-    let mut waves = vec![setup.spot, setup.speckle];
-    if let Some((a, phi)) = anti {
-        waves.push(setup.anti.with_amplitude(a)?.with_phase(phi)?);
-    }
-    let centre = poly.bandpass().centre();
-    let opd =
-        SineWaveSet::new(waves, setup.config.origin.origin()).opd_element(&setup.grid, centre)?;
-    let optics = System::new(setup.grid)
-        .then(AmplitudeMask::new(setup.grid, setup.amplitude.clone())?)?
-        .then(opd)?;
-    let mut img = poly.intensity(|l| optics.forward(&Wavefront::flat(setup.grid, l)?))?;
-    let c = poly.focal_grid().origin() as usize;
-    let peak = img[[c, c]];
-    img.mapv_inplace(|v| v / peak);
-    ensure_finite("broadband nulling image", &img)?;
-    Ok(img)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::null::NullConfig;
-    use optics_core::FftPropagator;
+    use optics_core::{FftPropagator, Polychromatic};
 
     /// The Airy-ring case at 512^2 (pupil 128 px), fast enough for a debug build.
     fn small() -> NullSetup {
@@ -152,8 +124,9 @@ mod tests {
     #[test]
     fn physics_broadband_engine_equals_the_broadband_image_at_the_pixel() {
         // Independent computations of the same broadband contrast: Jacobi-Anger with a direct
-        // DFT at a few points per wavelength (the engine) against whole images by MFT/FFT onto
-        // the fixed-angle grid (Polychromatic), at the point of interest's nearest pixel.
+        // DFT at a few points per wavelength (the engine) against whole images by FFT onto the
+        // fixed-angle grid (the instrument's band path), at the point of interest's nearest
+        // pixel.
         let setup = small();
         let band = Bandpass::uniform(setup.config.wavelength_m.get(), 0.2, 3).unwrap();
         let (a, phi) = (1.2, 0.7);
@@ -164,7 +137,9 @@ mod tests {
         // more than the 1e-8 asked).
         let engine =
             BroadbandEngine::new(&setup, poly.propagated_bandpass().unwrap(), 2.0).unwrap();
-        let img = broadband_image(&setup, &poly, Some((a, phi))).unwrap();
+        let img = setup
+            .band_image(poly.focal_grid(), poly.bandpass(), Some((a, phi)))
+            .unwrap();
         let (u, v) = setup.engine.points()[2];
         let q = setup.config.beam_ratio;
         let o = poly.focal_grid().origin();

@@ -36,7 +36,7 @@ mod summary;
 
 pub use crate::scan::{scan_coarse_to_fine, scan_phase, Scan};
 pub use bandpass::{optional_bandpass, BandpassConfig, BANDPASS_BOUNDS};
-pub use broadband::{broadband_image, BroadbandEngine};
+pub use broadband::BroadbandEngine;
 pub use config::{
     pupil_pixels, FigureOfMerit, InitialAmplitude, NullConfig, OriginChoice, ScanConfig, Side,
     SineSpec, Supersampling, BOUNDS, IMAGE_BOUNDS,

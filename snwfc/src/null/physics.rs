@@ -5,12 +5,13 @@
 
 use super::config::{FigureOfMerit, InitialAmplitude, NullConfig};
 use crate::error::{config_error, Result};
+use crate::instrument::{Camera, Instrument};
 use dm::{Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::bessel::{bessel_j, bessel_j_all, j0, j1};
 use optics_core::{
-    disc_points, ensure_finite, AmplitudeMask, FftPropagator, FocalPoints, Grid, Operator, System,
+    disc_points, ensure_finite, AmplitudeMask, Bandpass, FocalPoints, Grid, Operator, System,
     Wavefront,
 };
 use serde::Serialize;
@@ -369,21 +370,39 @@ impl NullSetup {
             .get(self.config.figure_of_merit)
     }
 
-    /// The contrast image (own on-axis peak = 1) for a given anti-speckle (`None`: without it).
-    pub fn image(&self, fft: &FftPropagator, anti: Option<(f64, f64)>) -> Result<Array2<f64>> {
+    /// The instrument of the experiment imaged onto `focal` (fixed in angle at the config's
+    /// wavelength): the grey pupil, the spot, the speckle and, with `anti = Some((amplitude,
+    /// phase))`, the anti-speckle as one DM's OPD (their radians at the wavelength,
+    /// [`dm::SineWaveSet::opd_element`]).
+    pub fn instrument(&self, focal: &Grid, anti: Option<(f64, f64)>) -> Result<Instrument> {
         let mut waves = vec![self.spot, self.speckle];
         if let Some((a, phi)) = anti {
             waves.push(self.anti.with_amplitude(a)?.with_phase(phi)?);
         }
-        let optics = pupil_optics(
-            &self.grid,
-            &self.amplitude,
-            waves,
-            self.config.origin.origin(),
-        )?;
-        let wf = optics.forward(&Wavefront::flat(self.grid, self.config.wavelength_m.get())?)?;
-        let mut img = fft.intensity(&wf)?;
-        let c = self.config.image_size / 2;
+        let lambda = self.config.wavelength_m.get();
+        let dm =
+            SineWaveSet::new(waves, self.config.origin.origin()).opd_element(&self.grid, lambda)?;
+        let camera = Camera::new(*focal, lambda)?;
+        Instrument::new(
+            AmplitudeMask::new(self.grid, self.amplitude.clone())?,
+            camera,
+        )
+        .with_dm(dm)
+    }
+
+    /// The contrast image (its own on-axis pixel = 1) with the anti-speckle `anti`
+    /// (`(amplitude, phase)` at the wavelength; `None`: without it) over `band` (centred on the
+    /// config's wavelength; one sample: the monochromatic image) on `focal`, through the
+    /// instrument's band path ([`crate::instrument::Band`]: each wavelength's image on the grid
+    /// fixed in angle, summed with the weights).
+    pub fn band_image(
+        &self,
+        focal: &Grid,
+        band: &Bandpass,
+        anti: Option<(f64, f64)>,
+    ) -> Result<Array2<f64>> {
+        let mut img = self.instrument(focal, anti)?.band_image(band, None)?;
+        let c = focal.n() / 2;
         let peak = img[[c, c]];
         img.mapv_inplace(|v| v / peak);
         optics_core::ensure_finite("nulling image", &img)?;

@@ -4,7 +4,7 @@
 //! after each stage.
 
 use super::bandpass::optional_bandpass;
-use super::broadband::{broadband_image, BroadbandEngine};
+use super::broadband::BroadbandEngine;
 use super::config::NullConfig;
 use super::physics::{Contrasts, NullSetup};
 use super::summary::{
@@ -13,7 +13,7 @@ use super::summary::{
 use crate::error::Result;
 use crate::progress::{NoProgress, Progress};
 use crate::scan::{scan_coarse_to_fine, scan_phase};
-use optics_core::{ensure_finite, FftPropagator, Polychromatic};
+use optics_core::{ensure_finite, Bandpass, FftPropagator, Polychromatic};
 use std::f64::consts::PI;
 
 /// Runs the whole procedure of section 2.1 (plus the alternation) and the before/after images.
@@ -69,13 +69,17 @@ pub fn run_with_progress(config: &NullConfig, progress: &dyn Progress) -> Result
 
     let t_scans = start.elapsed().as_secs_f64();
     let anti = Some((chosen.fudge_factor * a0, chosen.phase_rad));
-    let (before, after) = match &poly {
-        None => (setup.image(&fft, None)?, setup.image(&fft, anti)?),
-        Some(poly) => (
-            broadband_image(&setup, poly, None)?,
-            broadband_image(&setup, poly, anti)?,
-        ),
+    // The images through the instrument's band path (the band's own wavelengths: the band
+    // snaps each to the camera's FFT padding as `Polychromatic` does).
+    let imaged = match &poly {
+        None => Bandpass::monochromatic(config.wavelength_m.get())?,
+        Some(poly) => poly.bandpass().clone(),
     };
+    let focal = fft.output_grid_ref();
+    let (before, after) = (
+        setup.band_image(focal, &imaged, None)?,
+        setup.band_image(focal, &imaged, anti)?,
+    );
     progress.tick();
     let t_images = start.elapsed().as_secs_f64();
 
