@@ -85,28 +85,20 @@ pub fn instrument_contrast_images(
         }));
     }
     let band = Bandpass::monochromatic(wavelength)?;
-    let aberrated = instrument.clone().with_aberration(aberration)?;
-    let (star, ab) = (instrument.band(&band)?, aberrated.band(&band)?);
-    let (mut star_scratch, mut ab_scratch) = (star.make_scratch()?, ab.make_scratch()?);
-    let n = star.focal_grid().n();
-    let mut image = Array2::zeros((n, n));
-    let t1 = Instant::now();
-    star.image_into(None, &mut image, &mut star_scratch)?;
-    let image_seconds = t1.elapsed().as_secs_f64();
-    let mut image_aberrated = Array2::zeros((n, n));
-    ab.image_into(None, &mut image_aberrated, &mut ab_scratch)?;
-    image.mapv_inplace(|v| v / peak);
-    image_aberrated.mapv_inplace(|v| v / peak);
-    ensure_finite("coronagraphic image", &image)?;
-    ensure_finite("aberrated coronagraphic image", &image_aberrated)?;
     let scale = 1.0 / peak.sqrt();
-    let mut focal = Wavefront::zeros(*star.focal_grid(), wavelength)?;
-    star.field_into(0, None, &mut focal, &mut star_scratch)?;
-    let field = focal.field().mapv(|e| e * scale);
-    ensure_finite("coronagraphic focal field", &field)?;
-    ab.field_into(0, None, &mut focal, &mut ab_scratch)?;
-    let field_aberrated = focal.field().mapv(|e| e * scale);
-    ensure_finite("aberrated coronagraphic focal field", &field_aberrated)?;
+    // One instrument's band at a time (its plans and scratch dropped before the next is made),
+    // so the peak holds one set of buffers; the coronagraph itself is shared.
+    let (star, aberrated) = (instrument, &instrument.clone().with_aberration(aberration)?);
+    let t1 = Instant::now();
+    let names = ["coronagraphic image", "coronagraphic focal field"];
+    let (image, field) = image_and_field(star, &band, peak, scale, names)?;
+    let image_seconds = t1.elapsed().as_secs_f64();
+    let names = [
+        "aberrated coronagraphic image",
+        "aberrated coronagraphic focal field",
+    ];
+    let (image_aberrated, field_aberrated) =
+        image_and_field(aberrated, &band, peak, scale, names)?;
     Ok(ContrastImages {
         image,
         image_aberrated,
@@ -115,6 +107,29 @@ pub fn instrument_contrast_images(
         field,
         field_aberrated,
     })
+}
+
+/// The image of `instrument` over the one-wavelength `band` over `peak`, and its complex
+/// focal field times `scale`, each checked finite (`names`: the two in an error).
+fn image_and_field(
+    instrument: &Instrument,
+    band: &Bandpass,
+    peak: f64,
+    scale: f64,
+    names: [&'static str; 2],
+) -> Result<(Array2<f64>, Array2<num_complex::Complex64>)> {
+    let systems = instrument.band(band)?;
+    let mut scratch = systems.make_scratch()?;
+    let grid = *systems.focal_grid();
+    let mut image = Array2::zeros((grid.n(), grid.n()));
+    systems.image_into(None, &mut image, &mut scratch)?;
+    image.mapv_inplace(|v| v / peak);
+    ensure_finite(names[0], &image)?;
+    let mut focal = Wavefront::zeros(grid, band.centre())?;
+    systems.field_into(0, None, &mut focal, &mut scratch)?;
+    let field = focal.field().mapv(|e| e * scale);
+    ensure_finite(names[1], &field)?;
+    Ok((image, field))
 }
 
 /// The broadband images of `instrument` (a band coronagraph, no aberration) over `bandpass`
