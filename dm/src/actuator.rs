@@ -33,7 +33,6 @@ use crate::sine::{SineWave, SineWaveSet};
 use ndarray::{Array1, Array2};
 use optics_core::error::{check, ParamError};
 use optics_core::Grid;
-use std::f64::consts::PI;
 
 /// Largest actuator grid side accepted.
 pub const MAX_ACTUATORS_ACROSS: usize = 128;
@@ -339,7 +338,8 @@ impl ActuatorDm {
     /// `4 pi s / lambda` (reflective).
     pub fn phase_map(&self, grid: &Grid, wavelength: f64) -> Array2<f64> {
         let c = grid.coords();
-        self.surface_on(&c, &c).mapv(|s| 4.0 * PI * s / wavelength)
+        self.surface_on(&c, &c)
+            .mapv(|s| optics_core::units::surface_to_phase(s, wavelength))
     }
 
     /// Whether grid point `(row, col)` carries an actuator.

@@ -31,11 +31,10 @@ pub use actuator_modes::{ActuatorModes, CommandSynthesis};
 pub use error::{Error, Result};
 pub use sine::{Origin, SineWave, SineWaveSet};
 
-/// Wavefront phase (radians) of a reflective surface displacement `surface` (metres) at
-/// `wavelength` (metres): `4 pi s / lambda` (reflection doubles the path).
-pub fn surface_to_phase(surface: f64, wavelength: f64) -> f64 {
-    4.0 * std::f64::consts::PI * surface / wavelength
-}
 pub use modes::{FourierMode, FourierModeSet, Quadrature};
 pub use opd::ModalPhase;
+/// Wavefront phase (radians) of a reflective surface displacement `surface` (metres) at
+/// `wavelength` (metres): `4 pi s / lambda` (reflection doubles the path), the one conversion
+/// of [`optics_core::units`].
+pub use optics_core::units::surface_to_phase;
 pub use synthesis::ModeSynthesis;

@@ -84,6 +84,24 @@ pub fn phase_at_wavelength(phase: f64, reference: f64, wavelength: f64) -> f64 {
     phase * phase_scale(reference, wavelength)
 }
 
+/// The wavenumber `2 pi / wavelength` (rad/m): the phase (rad) per metre of optical path.
+pub fn wavenumber(wavelength: f64) -> f64 {
+    2.0 * PI / wavelength
+}
+
+/// Nanometres of optical path difference per radian of phase at `wavelength` (m):
+/// `wavelength 1e9 / (2 pi)`, evaluated as `(wavelength 1e9) / (2 pi)` (a phase rms times it
+/// is that rms in "nm of wavefront").
+pub fn nm_opd_per_radian(wavelength: f64) -> f64 {
+    wavelength * NM_PER_METRE / (2.0 * PI)
+}
+
+/// Nanometres of reflective surface per radian of phase at `wavelength` (m): half
+/// [`nm_opd_per_radian`], `(wavelength 1e9) / (4 pi)`.
+pub fn nm_surface_per_radian(wavelength: f64) -> f64 {
+    wavelength * NM_PER_METRE / (4.0 * PI)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -107,6 +125,11 @@ mod tests {
         // Radians at the reference are the same bits there and half at twice the wavelength.
         assert_eq!(phase_at_wavelength(0.37, 1.6e-6, 1.6e-6), 0.37);
         assert_eq!(phase_at_wavelength(0.37, 1.6e-6, 3.2e-6), 0.185);
+        // One wave of path is 2 pi rad; a radian is lambda / (2 pi) of path, half that of
+        // surface.
+        assert!((wavenumber(lambda) * lambda - 2.0 * PI).abs() < 1e-15);
+        assert!((nm_opd_per_radian(1.65e-6) * 2.0 * PI - 1650.0).abs() < 1e-9);
+        assert!((nm_surface_per_radian(1.65e-6) * 4.0 * PI - 1650.0).abs() < 1e-9);
     }
 
     #[test]

@@ -97,8 +97,7 @@ pub fn instrument_contrast_images(
         "aberrated coronagraphic image",
         "aberrated coronagraphic focal field",
     ];
-    let (image_aberrated, field_aberrated) =
-        image_and_field(aberrated, &band, peak, scale, names)?;
+    let (image_aberrated, field_aberrated) = image_and_field(aberrated, &band, peak, scale, names)?;
     Ok(ContrastImages {
         image,
         image_aberrated,

@@ -87,7 +87,7 @@ pub fn run(progress: &dyn Progress) -> Result<SccSegmented> {
         for &w in &WIDTHS {
             let what = format!(
                 "SCC, TMT pupil, {} nm rms segment piston, {}% band",
-                p * 1e9,
+                optics_core::units::m_to_nm(p),
                 100.0 * w
             );
             let summary = step(progress, &what, || {
@@ -123,7 +123,10 @@ pub fn table_from_record(s: &record::SccSegmented) -> Table {
     for r in &s.runs {
         let b = last(&r.summary.corrected_broadband_calibration);
         t.push(vec![
-            format!("{} nm", fixed(r.piston_rms_m * 1e9, 0)),
+            format!(
+                "{} nm",
+                fixed(optics_core::units::m_to_nm(r.piston_rms_m), 0)
+            ),
             format!("{}%", fixed(100.0 * r.width, 0)),
             r.summary.wavelengths_m.len().to_string(),
             sci(r.summary.raw_contrast, 2),
@@ -141,7 +144,7 @@ pub fn curves(s: &SccSegmented) -> Vec<(String, Vec<(f64, f64)>)> {
     let mut out = Vec::new();
     for &p in &PISTONS_M {
         let runs: Vec<&SegmentedRun> = s.runs.iter().filter(|r| r.piston_rms_m == p).collect();
-        let name = format!("{} nm piston", p * 1e9);
+        let name = format!("{} nm piston", optics_core::units::m_to_nm(p));
         let pts = |f: &dyn Fn(&SegmentedRun) -> f64| -> Vec<(f64, f64)> {
             runs.iter().map(|r| (100.0 * r.width, f(r))).collect()
         };

@@ -628,7 +628,7 @@ impl SccConfig {
 
     /// Radians of phase for `nm` of wavefront at the wavelength.
     pub(crate) fn phase_rad(&self, nm: f64) -> f64 {
-        2.0 * std::f64::consts::PI * nm * 1e-9 / self.wavelength_m.get()
+        optics_core::units::nm_opd_to_phase(nm, self.wavelength_m.get())
     }
 
     /// The canonical text of everything the calibration depends on (the cache key's input):

@@ -362,7 +362,7 @@ pub fn aberration_parts(c: &SccConfig, s: &Setup) -> Result<Aberrations> {
         None => phase,
     };
     let band = unzern(band)?;
-    let nm = c.wavelength_m.get() * 1e9 / (2.0 * std::f64::consts::PI);
+    let nm = optics_core::units::nm_opd_per_radian(c.wavelength_m.get());
     let band_rms_after_zernikes_nm = weighted_rms(&band, &s.pupil) * nm;
     let amplitude = target_amplitude?.0;
     let (static_amplitude, static_phase) = match c.control.calibration {
@@ -430,7 +430,7 @@ pub fn non_coronagraphic_peak(s: &Setup, entrance: &Array2<Complex64>) -> Result
 /// transmission): rms and peak `|.|` about its mean, nm of **surface** (wavefront / 2, the
 /// DM's reflection doubles its surface).
 pub fn dm_stroke_nm_surface(c: &SccConfig, s: &Setup, dm: &Array2<f64>) -> (f64, f64) {
-    let surface_nm = c.wavelength_m.get() * 1e9 / (4.0 * std::f64::consts::PI);
+    let surface_nm = optics_core::units::nm_surface_per_radian(c.wavelength_m.get());
     let inside: Vec<f64> = dm
         .iter()
         .zip(&s.pupil)

@@ -319,7 +319,7 @@ fn run_on(
     let corrected = iterations[1].contrast;
     let sub_nyquist_after = contrast(&after_first, &s.sub_nyquist, 1.0, est);
     let (stroke_rms, stroke_peak) = dm_stroke_nm_surface(c, &s, &dm);
-    let nm = c.wavelength_m.get() * 1e9 / (2.0 * std::f64::consts::PI);
+    let nm = optics_core::units::nm_opd_per_radian(c.wavelength_m.get());
     let inner = 0.5 * c.coronagraph.focal_mask.diameter_lambda_d;
     let unaberrated_peak = s.unaberrated_peak;
     let initial_peak = match c.normalisation {

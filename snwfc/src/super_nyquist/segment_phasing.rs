@@ -111,6 +111,6 @@ pub(crate) fn not_segmented(rms: f64, pupil: PupilKind) -> crate::Error {
 /// The segment pistons' phase in radians at the configuration's wavelength (`4 pi p /
 /// lambda_ref` inside each segment, 0 outside), `None` when the rms is 0.
 pub fn segment_piston_phase(c: &SccConfig, grid: &Grid) -> Result<Option<Array2<f64>>> {
-    let k = 2.0 * std::f64::consts::PI / c.wavelength_m.get();
+    let k = optics_core::units::wavenumber(c.wavelength_m.get());
     Ok(segment_mirror(c, grid)?.map(|(_, m)| m.opd().mapv(|v| k * v)))
 }

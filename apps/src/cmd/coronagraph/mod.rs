@@ -405,7 +405,7 @@ fn compute(c: &CoronagraphConfig) -> Result<Results> {
         k.bin_width_lambda_d,
         k.max_radius_lambda_d,
     );
-    let to_nm = |rad: f64| rad * wl / (2.0 * std::f64::consts::PI) * 1e9;
+    let to_nm = |rad: f64| optics_core::units::phase_to_nm_opd(rad, wl);
     let d_m = c.coronagraph.pupil.diameter_m();
     let area_d2 = pupil::open_area(&setup.grid, &setup.pupil);
     let analytic = match &setup.aperture {
