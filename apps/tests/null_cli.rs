@@ -134,6 +134,31 @@ fn bad_null_configs_are_rejected_with_one_line() {
     assert_rejected("null", "case = 'x'\n", "spot");
 }
 
+/// Regression (fuzz `null_run`, crash-cf64aa08): a band sample at 2.2e-308 m about 655 nm took
+/// the anti-speckle to 4e300 rad, the Jacobi-Anger order wrapped and the engine panicked. A
+/// band whose shortest wavelength takes the anti-speckle (fudge_max x its initial amplitude,
+/// here 2 x 0.883 rad at wavelength_m) past 20 rad is refused, naming the field that sets it.
+#[test]
+fn a_band_far_below_the_wavelength_is_rejected_with_one_line() {
+    let band = |table: &str| format!("{SMALL}[bandpass]\n{table}\n");
+    assert_rejected(
+        "null",
+        &band("wavelengths_m = [2.2250738585072014e-308, 1.3e-321]"),
+        "bandpass.wavelengths_m[1]",
+    );
+    assert_rejected(
+        "null",
+        &band("wavelengths_m = [655e-9, 1e-9]"),
+        "bandpass.wavelengths_m[1] = 1e-9 is out of range: allowed >= 5.78",
+    );
+    // 21 midpoints of a 1.99 band: the shortest at 0.052 times wavelength_m.
+    assert_rejected(
+        "null",
+        &band("fractional_width = 1.99\nsamples = 21"),
+        "bandpass.fractional_width",
+    );
+}
+
 #[test]
 fn bad_psf_configs_are_rejected_with_one_line() {
     let base = "image_size = 256\nbeam_ratio = 8.0\nsupersampling = 4\n";

@@ -76,11 +76,17 @@ impl NullConfig {
     /// the truncation [`crate::null::NullSetup::new`] uses ([`crate::null::jacobi_anger_order`]
     /// at the Bessel start, which eq. 1's start is within a few percent of).
     pub fn engine_points(&self) -> u64 {
+        self.engine_points_at(1.0)
+    }
+
+    /// [`NullConfig::engine_points`] of the engine at the wavelength `lambda_ref / scale`,
+    /// where the anti-speckle's amplitude is `scale` times larger.
+    fn engine_points_at(&self, scale: f64) -> u64 {
         let q = self.beam_ratio;
         let disc = optics_core::disc_points((0.0, 0.0), self.disc_radius_lambda_d, 1.0 / q).len();
         let a0 = crate::null::bessel_amplitude(self.spot.amplitude_rad, self.speckle.amplitude_rad)
             .unwrap_or(0.0);
-        let n_max = crate::null::jacobi_anger_order(a0 * self.scan.fudge_max);
+        let n_max = crate::null::jacobi_anger_order(a0 * self.scan.fudge_max * scale);
         ((3 + disc) * (2 * (n_max as usize + 2) + 1)) as u64
     }
 
@@ -111,18 +117,37 @@ impl NullConfig {
         let writing = 2 * image(n) + write_buffers(image(n).max(png_render_bytes(n, n)));
         // A band: the images stage holds every wavelength's plan (an MFT: four `N x P` c64) and
         // one MFT propagation (two `N x P` products, the `N x N` c64 field) at a time; the
-        // per-wavelength engines are built one after the other (each the setup's size).
-        let samples = crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get())
+        // per-wavelength engines are built one after the other, the largest at the shortest
+        // wavelength (its anti-speckle `lambda_ref / lambda` times the centre's), beside the
+        // setup's pupil and field.
+        let band = crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get())
             .ok()
-            .flatten()
-            .map_or(0, |b| b.len() as u64);
+            .flatten();
+        let samples = band.as_ref().map_or(0, |b| b.len() as u64);
         let np = (n * p) as u64;
-        let band = if samples == 0 {
-            0
-        } else {
-            samples * 4 * C64 * np + 2 * C64 * np + C64 * (n * n) as u64
+        let (band, engines) = match band {
+            None => (0, 0),
+            Some(b) => {
+                let shortest = b
+                    .wavelengths()
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min);
+                let scale = (b.centre() / shortest).max(1.0);
+                let engine =
+                    (F64 + C64) * pupil + 3 * C64 * p as u64 * self.engine_points_at(scale);
+                (
+                    samples * 4 * C64 * np + 2 * C64 * np + C64 * (n * n) as u64,
+                    engine,
+                )
+            }
         };
-        PROCESS_BASELINE_BYTES + self.setup_bytes().max(images + band).max(writing)
+        PROCESS_BASELINE_BYTES
+            + self
+                .setup_bytes()
+                .max(engines)
+                .max(images + band)
+                .max(writing)
     }
 }
 

@@ -85,7 +85,6 @@ fn null_run_corpus() {
 }
 
 #[test]
-#[ignore = "open finding: a valid band far below wavelength_m overflows snwfc::null::jacobi_anger_order (a.ceil() as i32 + 1 wraps) and NullEngine::new indexes an empty vector"]
 fn null_run_regressions() {
     regressions("null_run", bodies::null::run);
 }

@@ -7,7 +7,8 @@ use crate::bounded::{Int, Real};
 use crate::bounds::{check, declare_bounds, fudge_range, wave_amplitude};
 use crate::error::{config_error, Error, Result};
 use crate::null::{
-    anti_speckle_geometry, optional_bandpass, BandpassConfig, NullConfig, OriginChoice, SineSpec,
+    anti_speckle_geometry, bessel_amplitude, check_band_amplitude, BandpassConfig, NullConfig,
+    OriginChoice, SineSpec,
 };
 use crate::scan::{self, CurvePoints, FudgePoints, PhasePoints};
 use dm::{ActuatorDm, ActuatorDmConfig, SineWave, StrokePolicy};
@@ -360,7 +361,16 @@ impl LabConfig {
         FLOOR.check(s.floor_factor)?;
         FUDGE_ITERATIONS.check_int(s.max_fudge_iterations)?;
         fudge_range(s.fudge_min, s.fudge_max)?;
-        optional_bandpass(&self.bandpass, self.wavelength_m.get())?;
+        if let Some(table) = &self.bandpass {
+            // The noiseless curves expand Table 1's anti-speckles at their exact-cancellation
+            // amplitudes over the band (`noiseless_curves`).
+            let band = table.bandpass(self.wavelength_m.get())?;
+            for case in [NullConfig::airy_ring(), NullConfig::dark_ring()] {
+                let a0 = bessel_amplitude(case.spot.amplitude_rad, case.speckle.amplitude_rad)
+                    .unwrap_or(0.0);
+                check_band_amplitude(table, &band, a0)?;
+            }
+        }
         for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
             wave_amplitude(name, &spec.wave(name)?)?;
         }
@@ -445,6 +455,12 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("camera.flux_photons"));
+        // A band whose shortest wavelength takes the noiseless curves' anti-speckle (Table 1's
+        // 0.883 rad at wavelength_m) past 20 rad.
+        let mut c = LabConfig::broadband();
+        c.bandpass.as_mut().unwrap().wavelengths_m = Some(vec![655e-9, 1e-300]);
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("bandpass.wavelengths_m[1]"), "{e}");
         let mut c = LabConfig::paper();
         c.spot.cpa = 5.6;
         let e = c.validate().unwrap_err().to_string();

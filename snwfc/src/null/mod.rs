@@ -42,8 +42,9 @@ pub use config::{
     SineSpec, Supersampling, BOUNDS, IMAGE_BOUNDS,
 };
 pub use physics::{
-    anti_speckle_geometry, bessel_amplitude, bright_rings, dark_rings, eq1_amplitude,
-    jacobi_anger_order, point_of_interest, pupil_optics, Contrasts, NullEngine, NullSetup,
+    anti_speckle_geometry, bessel_amplitude, bright_rings, check_band_amplitude, dark_rings,
+    eq1_amplitude, jacobi_anger_order, point_of_interest, pupil_optics, Contrasts, NullEngine,
+    NullSetup, MAX_ANTI_SPECKLE_RAD, MAX_JACOBI_ANGER_ORDER,
 };
 pub use run::{alternate_scans, run, run_with_progress};
 pub use summary::{

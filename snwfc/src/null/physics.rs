@@ -3,6 +3,7 @@
 //! Jacobi-Anger cancellation), the rings of the Airy pattern, and the measurement: the exact,
 //! fast focal field of [`NullEngine`] and the full-size images of [`NullSetup`].
 
+use super::bandpass::BandpassConfig;
 use super::config::{FigureOfMerit, InitialAmplitude, NullConfig};
 use crate::error::{config_error, Result};
 use dm::{Origin, SineWave, SineWaveSet};
@@ -10,8 +11,8 @@ use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::bessel::{bessel_j, bessel_j_all, j0, j1};
 use optics_core::{
-    disc_points, ensure_finite, AmplitudeMask, FftPropagator, FocalPoints, Grid, Operator, System,
-    Wavefront,
+    disc_points, ensure_finite, AmplitudeMask, Bandpass, FftPropagator, FocalPoints, Grid,
+    Operator, System, Wavefront,
 };
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -95,6 +96,17 @@ impl Contrasts {
     }
 }
 
+/// The largest Jacobi-Anger order [`jacobi_anger_order`] returns (its search's cap).
+pub const MAX_JACOBI_ANGER_ORDER: i32 = 10_000;
+
+/// The largest anti-speckle amplitude, radians at the wavelength it is propagated at, that a
+/// nulling run expands: `scan.fudge_max` times the initial amplitude at `wavelength_m`
+/// ([`NullSetup::new`]), and that amplitude times `wavelength_m / lambda` at every wavelength
+/// `lambda` of a `[bandpass]` ([`check_band_amplitude`]). The engines' work and memory grow
+/// with the expansion's order ([`jacobi_anger_order`]: 19 at Table 1's 1.77 rad, 0.883 times
+/// the paper's largest fudge factor 2; 54 at 20 rad).
+pub const MAX_ANTI_SPECKLE_RAD: f64 = 20.0;
+
 /// The order where the Jacobi-Anger expansion of an anti-speckle of amplitude up to `a_max`
 /// radians is truncated: the first `n > a_max` whose bound `|J_n(a)| <= (a / 2)^n / n!`
 /// (DLMF 10.14.4, real `a`, `n >= 0`) is at most 1e-17, so every dropped order is below it
@@ -107,18 +119,75 @@ impl Contrasts {
 /// wavelengths of a 10% band, 93 at `2 a0` where the bound stops at 19), so the engines'
 /// kernels were up to 70 times larger than the expansion needs and their memory was not
 /// monotonic in the band's sampling.
+///
+/// The order is at most [`MAX_JACOBI_ANGER_ORDER`], which the search reaches from about 7000
+/// rad on; an amplitude of that many radians or more, NaN or an infinity gets the cap at once
+/// (a count the memory estimates can still add up; it once wrapped `i32` to a negative order).
+/// The bound does not hold at the cap, but no engine expands such an amplitude: every run keeps
+/// the anti-speckle within [`MAX_ANTI_SPECKLE_RAD`] at each wavelength it propagates (order 54).
 pub fn jacobi_anger_order(a_max: f64) -> i32 {
     let a = a_max.abs();
+    if a.is_nan() || a >= f64::from(MAX_JACOBI_ANGER_ORDER - 1) {
+        return MAX_JACOBI_ANGER_ORDER;
+    }
     let mut n_max = a.ceil() as i32 + 1;
     // log10 of (a / 2)^n / n! at n = n_max, then one factor a / (2 (n + 1)) per order.
     let mut log_bound = (1..=n_max)
         .map(|k| (0.5 * a).log10() - (k as f64).log10())
         .sum::<f64>();
-    while log_bound > -17.0 && n_max < 10_000 {
+    while log_bound > -17.0 && n_max < MAX_JACOBI_ANGER_ORDER {
         n_max += 1;
         log_bound += (0.5 * a).log10() - (n_max as f64).log10();
     }
     n_max
+}
+
+/// Refuses a `[bandpass]` (`table`, giving `band`) at whose shortest wavelength the
+/// anti-speckle, `a_max` radians at the band's centre (the caller holds it within the bound
+/// there), would pass [`MAX_ANTI_SPECKLE_RAD`]: its phase at `lambda` is
+/// `a_max lambda_ref / lambda`. The error names the field that sets that wavelength (the
+/// explicit list's shortest element, or a uniform band's fractional width) and its allowed
+/// range.
+pub fn check_band_amplitude(table: &BandpassConfig, band: &Bandpass, a_max: f64) -> Result<()> {
+    let centre = band.centre();
+    let (index, shortest) =
+        band.wavelengths()
+            .iter()
+            .copied()
+            .enumerate()
+            .fold(
+                (0, f64::INFINITY),
+                |best, (i, l)| if l < best.1 { (i, l) } else { best },
+            );
+    // `shortest >= centre a_max / MAX` written as a product, so no quotient overflows.
+    if shortest * MAX_ANTI_SPECKLE_RAD >= centre * a_max {
+        return Ok(());
+    }
+    let why = format!(
+        "the anti-speckle's {a_max:.4} rad at wavelength_m, times wavelength_m / lambda, at most \
+         {MAX_ANTI_SPECKLE_RAD} rad"
+    );
+    let lowest = centre * a_max / MAX_ANTI_SPECKLE_RAD;
+    if table.wavelengths_m.is_some() {
+        return Err(config_error(
+            format!("bandpass.wavelengths_m[{index}]"),
+            format!("{shortest:e}"),
+            format!(">= {lowest:.4e} m ({why})"),
+        ));
+    }
+    // A uniform band's shortest midpoint is `lambda_ref (1 - w (n - 1) / (2 n))` (the centre
+    // itself for one sample: no width helps an amplitude already past the bound there).
+    let n = band.len() as f64;
+    let widest = if band.len() > 1 {
+        ((1.0 - a_max / MAX_ANTI_SPECKLE_RAD) * 2.0 * n / (n - 1.0)).max(0.0)
+    } else {
+        0.0
+    };
+    Err(config_error(
+        "bandpass.fractional_width",
+        table.fractional_width,
+        format!("<= {widest:.4} with {} samples ({why})", band.len()),
+    ))
 }
 
 /// Exact, fast focal-field evaluation for a scanned anti-speckle (see the module docs).
@@ -335,14 +404,18 @@ impl NullSetup {
             InitialAmplitude::Bessel => a_bessel,
             InitialAmplitude::Eq1 => a_eq1,
         };
-        if !(a0.is_finite() && a0 * config.scan.fudge_max <= 20.0) {
+        if !(a0.is_finite() && a0 * config.scan.fudge_max <= MAX_ANTI_SPECKLE_RAD) {
             return Err(config_error(
                 "scan.fudge_max",
                 config.scan.fudge_max,
-                format!("fudge_max x initial amplitude {a0} <= 20 rad"),
+                format!("fudge_max x initial amplitude {a0} <= {MAX_ANTI_SPECKLE_RAD} rad"),
             ));
         }
         let a_max = a0 * config.scan.fudge_max;
+        if let Some(table) = &config.bandpass {
+            let band = table.bandpass(config.wavelength_m.get())?;
+            check_band_amplitude(table, &band, a_max)?;
+        }
         let n_max = jacobi_anger_order(a_max);
         let engine = NullEngine::new(&grid, &base, &anti, origin, points, n_max + 2)?;
         Ok(Self {
@@ -403,6 +476,53 @@ mod tests {
         assert_eq!(bessel_amplitude(0.13, f64::INFINITY), None);
         assert_eq!(bessel_amplitude(1e300, -1e300), None);
         assert_eq!(bessel_amplitude(f64::NAN, 0.064), None);
+    }
+
+    /// Regression (fuzz `null_run`, crash-cf64aa08): a band sample at 2.2e-308 m about 655 nm
+    /// took the anti-speckle to 4e300 rad, where `a.ceil() as i32 + 1` wrapped to a negative
+    /// order and the engine indexed an empty vector.
+    #[test]
+    fn jacobi_anger_order_is_capped_for_any_amplitude() {
+        for a in [4e300, f64::MAX, f64::INFINITY, f64::NAN, -1e12, 9999.0] {
+            assert_eq!(jacobi_anger_order(a), MAX_JACOBI_ANGER_ORDER, "{a}");
+        }
+        // Below the cap, the tail bound's order (the doc's figures).
+        assert_eq!(jacobi_anger_order(0.883), 15);
+        assert_eq!(jacobi_anger_order(2.0 * 0.883), 19);
+        assert_eq!(jacobi_anger_order(MAX_ANTI_SPECKLE_RAD), 54);
+    }
+
+    /// The band's shortest wavelength holds the anti-speckle within the bound: an explicit
+    /// list names its shortest element and the smallest wavelength allowed, a uniform band its
+    /// fractional width and the widest allowed; just inside the edge the band is accepted.
+    #[test]
+    fn a_band_that_takes_the_anti_speckle_past_the_bound_names_its_field() {
+        let centre = 655e-9;
+        let a_max = 2.0;
+        let check = |table: BandpassConfig| {
+            let band = table.bandpass(centre).unwrap();
+            check_band_amplitude(&table, &band, a_max).map_err(|e| e.to_string())
+        };
+        let mut listed = BandpassConfig::uniform(0.0, 1);
+        listed.wavelengths_m = Some(vec![centre, 2.2250738585072014e-308, 1.3e-321]);
+        let e = check(listed.clone()).unwrap_err();
+        assert!(
+            e.contains("bandpass.wavelengths_m[2]") && e.contains(">= 6.5500e-8 m"),
+            "{e}"
+        );
+        listed.wavelengths_m = Some(vec![
+            centre,
+            centre * a_max / MAX_ANTI_SPECKLE_RAD * (1.0 + 1e-12),
+        ]);
+        check(listed).unwrap();
+        // 21 midpoints of a 1.99 band: the shortest at 0.0524 lambda_ref, 38 rad.
+        let e = check(BandpassConfig::uniform(1.99, 21)).unwrap_err();
+        assert!(
+            e.contains("bandpass.fractional_width") && e.contains("<= 1.8900"),
+            "{e}"
+        );
+        check(BandpassConfig::uniform(1.88, 21)).unwrap();
+        check(BandpassConfig::uniform(1.99, 1)).unwrap();
     }
 
     #[test]
