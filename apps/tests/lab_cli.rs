@@ -149,6 +149,21 @@ fn negative_flux_is_refused() {
     assert_rejected("lab", &cfg, "camera.flux_photons");
 }
 
+/// Regression (fuzz `lab_run`, crash-b17849a4): a flux of 2.2e-308 photo-electrons validated
+/// and wrote an infinite noise floor into `summary.json`; below one photo-electron per exposure
+/// it is refused, naming the key and its range.
+#[test]
+fn a_flux_below_one_photo_electron_is_refused() {
+    for flux in ["2.2250738585072014e-308", "0.5"] {
+        let cfg = SMALL_LAB.replace(
+            "pupil_pixels = 64",
+            &format!("pupil_pixels = 64\nflux_photons = {flux}"),
+        );
+        assert_rejected("lab", &cfg, "camera.flux_photons");
+        assert_rejected("lab", &cfg, "[1, 1e18]");
+    }
+}
+
 #[test]
 fn unknown_fields_and_bad_toml_are_one_line_errors() {
     assert_rejected(

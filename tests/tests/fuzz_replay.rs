@@ -95,7 +95,6 @@ fn lab_run_corpus() {
 }
 
 #[test]
-#[ignore = "open finding: camera.flux_photons = 2.2e-308 validates (bound > 0) and gives summary.noise_floor_contrast = inf"]
 fn lab_run_regressions() {
     regressions("lab_run", bodies::lab::run);
 }

@@ -21,7 +21,7 @@ declare_bounds! {
         PUPIL_PIXELS = Bound::int("camera.pupil_pixels", ClosedCoupled(16.0), Closed(1024.0), "px (at least 4 × the largest cpa)");
         BEAM_RATIO = Bound::int("camera.beam_ratio", Closed(2.0), Closed(16.0), "px per λ/D");
         SUPERSAMPLING: Supersampling = Bound::int("camera.supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
-        FLUX = Bound::real("camera.flux_photons", Open(0.0), Infinite, "photo-electrons per exposure");
+        FLUX = Bound::real("camera.flux_photons", Closed(1.0), Closed(1e18), "photo-electrons per exposure");
         READ_NOISE = Bound::real("camera.read_noise_e", Closed(0.0), Closed(1e6), "e- rms per pixel");
         DARK = Bound::real("camera.dark_e", Closed(0.0), Closed(1e9), "e- per pixel per exposure");
         BACKGROUND = Bound::real("camera.background_e", Closed(0.0), Closed(1e9), "e- per pixel per exposure");
@@ -61,7 +61,10 @@ pub struct CameraConfig {
     pub beam_ratio: usize,
     /// Supersampling of the grey pupil.
     pub supersampling: Int<Supersampling>,
-    /// Photo-electrons per exposure in the whole image (> 0).
+    /// Photo-electrons per exposure in the whole image, in `[1, 1e18]`: below one the image
+    /// holds no photo-electron on average and the contrasts, over a peak of a fraction of one
+    /// electron, are noise (a flux of 1e-308 made the noise floor `sigma / (flux peak)`
+    /// infinite); 1e18 is the detector model's own limit ([`optics_core::Detector::new`]).
     pub flux_photons: f64,
     /// Read noise, electrons rms per pixel (>= 0).
     pub read_noise_e: f64,
@@ -455,6 +458,23 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("camera.flux_photons"));
+        // Regression (fuzz `lab_run`, crash-b17849a4): 2.2e-308 photo-electrons validated and
+        // made the noise floor infinite; below one photo-electron, or past the detector's 1e18,
+        // the flux is refused by its key.
+        for flux in [2.2250738585072014e-308, 0.999, 1.001e18, 1e300] {
+            let mut c = LabConfig::paper();
+            c.camera.flux_photons = flux;
+            let e = c.validate().unwrap_err().to_string();
+            assert!(
+                e.contains("camera.flux_photons") && e.contains("[1, 1e18]"),
+                "{e}"
+            );
+        }
+        for flux in [1.0, 1e18] {
+            let mut c = LabConfig::paper();
+            c.camera.flux_photons = flux;
+            c.validate().unwrap();
+        }
         // A band whose shortest wavelength takes the noiseless curves' anti-speckle (Table 1's
         // 0.883 rad at wavelength_m) past 20 rad.
         let mut c = LabConfig::broadband();
