@@ -152,6 +152,18 @@ fn bad_input_is_one_line_exit_2_and_no_output() {
     );
 }
 
+/// Regression (fuzz `scc_run`, crash-fb8f522e): `wavelength_m = 1e-300` validated and the
+/// summary's static phase rms came out infinite (a 20 nm screen is 1e293 rad there); below
+/// 10 nm the wavelength is refused, naming the key and its range.
+#[test]
+fn a_wavelength_below_10_nm_is_refused() {
+    for wavelength in ["1e-300", "9.9e-9"] {
+        let config = format!("wavelength_m = {wavelength}\n{SMALL}");
+        bad(&config, "wavelength_m");
+        bad(&config, "[1e-8, 0.001)");
+    }
+}
+
 fn run_threads(config: &Path, out: &Path, threads: &str) {
     let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
         .env("RAYON_NUM_THREADS", threads)

@@ -42,7 +42,7 @@ declare_bounds! {
     /// The bounds of `snwfc scc`'s own numeric fields (the `[coronagraph]` table's are
     /// in [`BOUNDS`] after them).
     pub SCC_BOUNDS {
-        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Open(0.0), Open(1e-3), "m");
+        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Closed(1e-8), Open(1e-3), "m");
         PUPIL_PIXELS = Bound::int("pupil_pixels", ClosedCoupled(16.0), ClosedCoupled(2048.0), "px");
         IMAGE_SIZE = Bound::int("image_size", Depends("2·pupil_pixels", true), Closed(8192.0), "px");
         SUPERSAMPLING: Supersampling = Bound::int("supersampling", Closed(1.0), Closed(16.0), "sub-pixels per pixel side");
@@ -144,7 +144,11 @@ pub enum Weighting {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SccConfig {
-    /// Wavelength, m (1.65e-6).
+    /// Wavelength, m (1.65e-6), in `[1e-8, 1e-3)`: the aberrations, the phase plate, the
+    /// reference amplitude and the segment pistons are lengths, so their phases scale as
+    /// `1 / wavelength_m`; at 10 nm (the lab's shortest wavelength too) the largest allowed
+    /// (a 1 µm rms segment piston of surface) is 1257 rad rms, where at 1e-300 m a 20 nm
+    /// screen was 1e293 rad and its rms overflowed.
     pub wavelength_m: Real<Wavelength>,
     /// Pupil pixels across (253).
     pub pupil_pixels: usize,
