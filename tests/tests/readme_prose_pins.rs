@@ -125,33 +125,126 @@ fn regression_pin_tmt_pupil_has_only_negative_lobes_at_gpis_mask() {
     assert_eq!(sci(best, 1), "-4.4e-2");
 }
 
+/// One row of `fuzz/logs/summary.md`'s table (`| target | date | seconds | executions | exec/s |
+/// cov | ft | corpus | exit | crash artifacts | wall s |`).
+struct FuzzRow {
+    target: String,
+    seconds: u64,
+    executions: u64,
+    exit: i64,
+    artifacts: String,
+    wall: u64,
+}
+
+/// The rows of the summary's table, in its order.
+fn fuzz_rows(log: &str) -> Vec<FuzzRow> {
+    log.lines()
+        .filter(|l| l.starts_with("| `"))
+        .map(|l| {
+            let cells: Vec<&str> = l.trim_matches('|').split('|').map(str::trim).collect();
+            assert_eq!(cells.len(), 11, "a summary row of 11 cells: {l}");
+            let number = |i: usize| -> u64 {
+                cells[i]
+                    .parse()
+                    .unwrap_or_else(|_| panic!("cell {i} of {l}"))
+            };
+            FuzzRow {
+                target: cells[0].trim_matches('`').to_string(),
+                seconds: number(2),
+                executions: number(3),
+                exit: cells[8].parse().unwrap_or_else(|_| panic!("exit of {l}")),
+                artifacts: cells[9].to_string(),
+                wall: number(10),
+            }
+        })
+        .collect()
+}
+
+/// A count of targets in words, as the README writes it.
+fn count_word(n: usize) -> &'static str {
+    [
+        "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
+        "eleven", "twelve",
+    ]
+    .get(n)
+    .copied()
+    .unwrap_or_else(|| panic!("{n} targets: extend count_word"))
+}
+
+/// The seconds every row of a group ran (the summary keeps each row's own).
+fn group_seconds(rows: &[&FuzzRow]) -> u64 {
+    let seconds = rows[0].seconds;
+    assert!(
+        rows.iter().all(|r| r.seconds == seconds),
+        "the README gives one duration per group of targets"
+    );
+    seconds
+}
+
 #[test]
 fn regression_pin_reliability_fuzzing_totals_follow_the_logged_run() {
-    // Source: `fuzz/logs/summary.md` (written by `fuzz/logged-run.sh`), its `Total:` line.
+    // Source: `fuzz/logs/summary.md` (written by `fuzz/logged-run.sh`): its rows, split into the
+    // config and constructor targets and the run targets (`*_run`), and its `Total:` line.
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../fuzz/logs/summary.md");
     let log = std::fs::read_to_string(path).unwrap();
+    let rows = fuzz_rows(&log);
     let total = log
         .lines()
         .find_map(|l| l.strip_prefix("Total: "))
         .expect("a Total line");
     let words: Vec<&str> = total.split_whitespace().collect();
     // `N executions in S s of wall time over T targets.`
-    let executions: f64 = words[0].parse().unwrap();
-    let seconds: f64 = words[3].parse().unwrap();
+    let executions: u64 = words[0].parse().unwrap();
+    let seconds: u64 = words[3].parse().unwrap();
     let targets: usize = words[9].parse().unwrap();
-    assert_eq!(targets, 6, "{total}");
-    let text = format!(
-        "made {} million executions over the six targets in {} min without a finding",
-        fixed(executions / 1e6, 1),
-        fixed(seconds / 60.0, 1)
-    );
+    assert_eq!(targets, rows.len(), "{total}");
     assert_eq!(
-        text,
-        "made 2.1 million executions over the six targets in 4.2 min without a finding"
+        executions,
+        rows.iter().map(|r| r.executions).sum::<u64>(),
+        "{total}"
     );
+    assert_eq!(seconds, rows.iter().map(|r| r.wall).sum::<u64>(), "{total}");
+    let (run, other): (Vec<&FuzzRow>, Vec<&FuzzRow>) =
+        rows.iter().partition(|r| r.target.ends_with("_run"));
+    assert!(
+        !run.is_empty() && !other.is_empty(),
+        "both groups in the summary"
+    );
+    let sum = |group: &[&FuzzRow]| group.iter().map(|r| r.executions).sum::<u64>() as f64;
+    let findings: Vec<String> = rows
+        .iter()
+        .filter(|r| r.exit != 0 || r.artifacts != "none")
+        .map(|r| format!("`{}`", r.target))
+        .collect();
+    let outcome = if findings.is_empty() {
+        "without a finding".to_string()
+    } else {
+        format!("with a finding in {}", findings.join(", "))
+    };
+    let text = format!(
+        "made {} million executions over the {} config and constructor targets ({} s each) and \
+         {} thousand over the {} run targets ({} s each), {} million over the {} targets in {} \
+         min of wall time, {outcome}",
+        fixed(sum(&other) / 1e6, 1),
+        count_word(other.len()),
+        group_seconds(&other),
+        fixed(sum(&run) / 1e3, 0),
+        count_word(run.len()),
+        group_seconds(&run),
+        fixed(executions as f64 / 1e6, 1),
+        count_word(targets),
+        fixed(seconds as f64 / 60.0, 1),
+    );
+    assert_eq!(text, README_FUZZING, "the summary moved: {text}");
     let prose = section("## Reliability");
     assert!(prose.contains(&text), "Reliability does not say {text:?}");
 }
+
+/// The README's fuzzing sentence as the committed summary gives it (a pin: it moves with a
+/// logged run, in the commit that brings its summary).
+const README_FUZZING: &str = "made 2.9 million executions over the six config and constructor \
+     targets (40 s each) and 591 thousand over the five run targets (600 s each), 3.5 million \
+     over the eleven targets in 49.6 min of wall time, with a finding in `scc_run`";
 
 /// The root of `f` in `[lo, hi]` (a sign change), by bisection to the last bit.
 fn root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
