@@ -7,7 +7,8 @@ use crate::bounded::{Int, Real};
 use crate::bounds::{check, declare_bounds, fudge_range, wave_amplitude};
 use crate::error::{config_error, Error, Result};
 use crate::null::{
-    anti_speckle_geometry, optional_bandpass, BandpassConfig, NullConfig, OriginChoice, SineSpec,
+    anti_speckle_geometry, bessel_amplitude, check_band_amplitude, BandpassConfig, NullConfig,
+    OriginChoice, SineSpec,
 };
 use crate::scan::{self, CurvePoints, FudgePoints, PhasePoints};
 use dm::{ActuatorDm, ActuatorDmConfig, SineWave, StrokePolicy};
@@ -20,7 +21,7 @@ declare_bounds! {
         PUPIL_PIXELS = Bound::int("camera.pupil_pixels", ClosedCoupled(16.0), Closed(1024.0), "px (at least 4 × the largest cpa)");
         BEAM_RATIO = Bound::int("camera.beam_ratio", Closed(2.0), Closed(16.0), "px per λ/D");
         SUPERSAMPLING: Supersampling = Bound::int("camera.supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");
-        FLUX = Bound::real("camera.flux_photons", Open(0.0), Infinite, "photo-electrons per exposure");
+        FLUX = Bound::real("camera.flux_photons", Closed(1.0), Closed(1e18), "photo-electrons per exposure");
         READ_NOISE = Bound::real("camera.read_noise_e", Closed(0.0), Closed(1e6), "e- rms per pixel");
         DARK = Bound::real("camera.dark_e", Closed(0.0), Closed(1e9), "e- per pixel per exposure");
         BACKGROUND = Bound::real("camera.background_e", Closed(0.0), Closed(1e9), "e- per pixel per exposure");
@@ -60,7 +61,10 @@ pub struct CameraConfig {
     pub beam_ratio: usize,
     /// Supersampling of the grey pupil.
     pub supersampling: Int<Supersampling>,
-    /// Photo-electrons per exposure in the whole image (> 0).
+    /// Photo-electrons per exposure in the whole image, in `[1, 1e18]`: below one the image
+    /// holds no photo-electron on average and the contrasts, over a peak of a fraction of one
+    /// electron, are noise (a flux of 1e-308 made the noise floor `sigma / (flux peak)`
+    /// infinite); 1e18 is the detector model's own limit ([`optics_core::Detector::new`]).
     pub flux_photons: f64,
     /// Read noise, electrons rms per pixel (>= 0).
     pub read_noise_e: f64,
@@ -360,7 +364,16 @@ impl LabConfig {
         FLOOR.check(s.floor_factor)?;
         FUDGE_ITERATIONS.check_int(s.max_fudge_iterations)?;
         fudge_range(s.fudge_min, s.fudge_max)?;
-        optional_bandpass(&self.bandpass, self.wavelength_m.get())?;
+        if let Some(table) = &self.bandpass {
+            // The noiseless curves expand Table 1's anti-speckles at their exact-cancellation
+            // amplitudes over the band (`noiseless_curves`).
+            let band = table.bandpass(self.wavelength_m.get())?;
+            for case in [NullConfig::airy_ring(), NullConfig::dark_ring()] {
+                let a0 = bessel_amplitude(case.spot.amplitude_rad, case.speckle.amplitude_rad)
+                    .unwrap_or(0.0);
+                check_band_amplitude(table, &band, a0)?;
+            }
+        }
         for (name, spec) in [("spot", &self.spot), ("speckle", &self.speckle)] {
             wave_amplitude(name, &spec.wave(name)?)?;
         }
@@ -445,6 +458,29 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("camera.flux_photons"));
+        // Regression (fuzz `lab_run`, crash-b17849a4): 2.2e-308 photo-electrons validated and
+        // made the noise floor infinite; below one photo-electron, or past the detector's 1e18,
+        // the flux is refused by its key.
+        for flux in [2.2250738585072014e-308, 0.999, 1.001e18, 1e300] {
+            let mut c = LabConfig::paper();
+            c.camera.flux_photons = flux;
+            let e = c.validate().unwrap_err().to_string();
+            assert!(
+                e.contains("camera.flux_photons") && e.contains("[1, 1e18]"),
+                "{e}"
+            );
+        }
+        for flux in [1.0, 1e18] {
+            let mut c = LabConfig::paper();
+            c.camera.flux_photons = flux;
+            c.validate().unwrap();
+        }
+        // A band whose shortest wavelength takes the noiseless curves' anti-speckle (Table 1's
+        // 0.883 rad at wavelength_m) past 20 rad.
+        let mut c = LabConfig::broadband();
+        c.bandpass.as_mut().unwrap().wavelengths_m = Some(vec![655e-9, 1e-300]);
+        let e = c.validate().unwrap_err().to_string();
+        assert!(e.contains("bandpass.wavelengths_m[1]"), "{e}");
         let mut c = LabConfig::paper();
         c.spot.cpa = 5.6;
         let e = c.validate().unwrap_err().to_string();
