@@ -92,6 +92,7 @@ fn one_line(text: &str) -> String {
 }
 
 fn main() {
+    apps::memory::release_freed_arrays();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         // --help and --version print in full; a bad argument (an unknown flag, a

@@ -16,6 +16,41 @@ use optics_core::ParamError;
 /// lowest measured ratios are 0.74 (scc, 96 px) and 0.75 (lab), inside its floor of 0.67.
 pub const MARGIN: f64 = 1.5;
 
+/// The allocation size from which glibc's `malloc` maps each block on its own
+/// ([`release_freed_arrays`]): its default starting value, 128 KiB.
+pub const MMAP_THRESHOLD_BYTES: usize = 128 << 10;
+
+/// Makes the resident set follow the arrays alive at once, which is what the estimates count:
+/// glibc's `malloc` maps every block of [`MMAP_THRESHOLD_BYTES`] or more on its own and unmaps
+/// it when freed. By default glibc raises that threshold to the size of each mapped block
+/// freed (up to 32 MiB), after which blocks below it come from its heaps, where a freed one
+/// stays resident until the blocks above it are freed too: measured with the default, `snwfc
+/// lab` (`configs/lab.toml`) peaked at 38.6 MiB against 26.6 MiB with the threshold fixed, `snwfc
+/// null` (`configs/airy-ring.toml`) at 156.8 MiB against 138.3 MiB. Setting the threshold turns
+/// the raising off. Blocks reallocated at every step then fault their pages in again: measured
+/// on `snwfc scc` (128 px, 32 actuators) a few tenths of a second of system time on a 4 s run.
+/// Called first in `main`, before any other thread exists; nothing elsewhere than Linux with
+/// glibc.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[allow(unsafe_code)]
+pub fn release_freed_arrays() {
+    use std::os::raw::c_int;
+    /// `M_MMAP_THRESHOLD` of glibc's `<malloc.h>`.
+    const M_MMAP_THRESHOLD: c_int = -3;
+    extern "C" {
+        fn mallopt(param: c_int, value: c_int) -> c_int;
+    }
+    // SAFETY: `mallopt` takes two integers and only sets a parameter of the allocator, which
+    // glibc guards with the allocator's own lock; no Rust object is touched.
+    unsafe {
+        mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES as c_int);
+    }
+}
+
+/// Elsewhere than Linux with glibc the allocator is left as it is.
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+pub fn release_freed_arrays() {}
+
 /// Checks an `snwfc` experiment's estimate against [`limit`]: the library's configuration
 /// error naming `reduce` (the parameters to lower) when it does not fit.
 pub fn check(max_memory: Option<u64>, estimate: u64, reduce: &str) -> snwfc::Result<()> {
