@@ -192,22 +192,16 @@ pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
         report.artefacts.iter_mut().for_each(|a| range.set(a));
     }
     ctx.create_out_dir()?;
-    // Each artefact is its own file: written in parallel (the same bytes; the first error in
-    // the artefacts' order is not guaranteed when several fail), and `summary.json` after all
-    // of them, so that a folder with a summary holds the whole run (a run killed while writing
-    // leaves no summary).
-    {
-        use rayon::prelude::*;
-        let (summary, files): (Vec<&Artefact>, Vec<&Artefact>) = report
-            .artefacts
-            .iter()
-            .partition(|a| matches!(a, Artefact::Json { name, .. } if name == "summary.json"));
-        files
-            .par_iter()
-            .try_for_each(|a| a.write(&args.out, &provenance))?;
-        for a in summary {
-            a.write(&args.out, &provenance)?;
-        }
+    // Each artefact is its own file, written in parallel ([`write_largest_first`]), and
+    // `summary.json` after all of them, so that a folder with a summary holds the whole run (a
+    // run killed while writing leaves no summary).
+    let (summary, files): (Vec<&Artefact>, Vec<&Artefact>) = report
+        .artefacts
+        .iter()
+        .partition(|a| matches!(a, Artefact::Json { name, .. } if name == "summary.json"));
+    write_largest_first(files, &args.out, &provenance)?;
+    for a in summary {
+        a.write(&args.out, &provenance)?;
     }
     if !args.quiet {
         for w in &report.warnings {
@@ -219,4 +213,32 @@ pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Writes `files` into `out` in parallel, largest first: each of rayon's threads takes the next
+/// largest file ([`Artefact::size_hint`]) until none is left, so the writing stage starts with
+/// the largest files, one per thread, and holds at most one encoded file per thread: the peak
+/// the memory estimates count ([`snwfc::memory::write_buffers`]), reached at every run rather
+/// than when the work stealing happens to pair two large files. The same bytes in every file;
+/// the first error in the files' order is not guaranteed when several fail.
+fn write_largest_first(
+    mut files: Vec<&Artefact>,
+    out: &Path,
+    provenance: &Provenance,
+) -> Result<()> {
+    use rayon::prelude::*;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+    files.sort_by_key(|a| std::cmp::Reverse(a.size_hint()));
+    let (next, failed) = (AtomicUsize::new(0), AtomicBool::new(false));
+    let workers = rayon::current_num_threads().clamp(1, files.len().max(1));
+    (0..workers).into_par_iter().try_for_each(|_| loop {
+        let i = next.fetch_add(1, Ordering::Relaxed);
+        if i >= files.len() || failed.load(Ordering::Relaxed) {
+            return Ok(());
+        }
+        if let Err(e) = files[i].write(out, provenance) {
+            failed.store(true, Ordering::Relaxed);
+            return Err(e);
+        }
+    })
 }

@@ -7,8 +7,12 @@
 
 use optics_core::ParamError;
 
-/// The process without its arrays: code, the allocator's arenas, thread stacks.
-pub const PROCESS_BASELINE_BYTES: u64 = 8 << 20;
+/// The `snwfc` binary's resident set without its arrays, measured: the pages of its code and
+/// libraries that a run touches, the threads' stacks and the small blocks. At the peak of runs
+/// whose arrays are known (`/proc/<pid>/smaps`), the file-backed pages were 7.3 MiB (`slopes`)
+/// to 11.6 MiB (`scc`, while it writes its PNGs) and the rest under 1 MiB; a run refused
+/// before it starts the thread pool peaks at 5-6 MiB.
+pub const PROCESS_BASELINE_BYTES: u64 = 10 << 20;
 
 const F64: u64 = 8;
 const C64: u64 = 16;

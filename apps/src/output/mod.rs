@@ -217,6 +217,29 @@ impl Artefact {
         })
     }
 
+    /// The bytes the artefact's largest encoded file holds in memory while it is written, in
+    /// order of magnitude (the order [`crate::experiment`] writes the files in): the FITS or
+    /// `.npy` bytes of the array, three bytes per pixel of a plot's canvas (image plots at
+    /// least 560 pixels across, the size of a line plot), the text of a table or a document.
+    pub fn size_hint(&self) -> usize {
+        let canvas = |rows: usize, cols: usize| {
+            let side = rows.max(cols).clamp(560, 800);
+            3 * (side + 240) * (side + 90)
+        };
+        match self {
+            Self::Fits { data, .. } => 8 * data.len(),
+            Self::ComplexNpy { data, .. } => 16 * data.len(),
+            Self::Image { data, .. } => canvas(data.nrows(), data.ncols()),
+            Self::Panels { panels, .. } => panels
+                .iter()
+                .map(|(d, _)| canvas(d.nrows(), d.ncols()))
+                .sum(),
+            Self::Lines { .. } => 3 * 900 * 600,
+            Self::Csv { rows, .. } => 24 * rows.iter().map(Vec::len).sum::<usize>(),
+            Self::Json { text, .. } => text.len(),
+        }
+    }
+
     /// Writes the artefact into the folder `out`, atomically; FITS headers get the run's
     /// `provenance` cards (then the checksums).
     pub fn write(&self, out: &Path, provenance: &Provenance) -> Result<()> {

@@ -4,8 +4,10 @@
 
 use super::config::{ApodizerKind, CoronagraphConfig};
 use crate::error::Result;
-use crate::memory::{check_peak, screen_bytes, write_buffers, PROCESS_BASELINE_BYTES};
-use coronagraph::apodizer::MAX_DESIGN_SAMPLES;
+use crate::memory::{
+    apodizer_design_bytes, blocked_mask_samples, check_peak, fits_write_bytes, line_png_bytes,
+    png_render_bytes, screen_bytes, write_buffers, PROCESS_BASELINE_BYTES,
+};
 
 const F64: u64 = 8;
 const C64: u64 = 16;
@@ -16,16 +18,18 @@ impl CoronagraphConfig {
     ///
     /// held through the run: the pupil map, its mask copy, the apodizer and the coronagraph's
     /// pupil (four `P x P` f64), the Lyot stop twice (`L x L` f64); the largest stage is one of
-    /// - the apodizer design: the `m x m` matrix `S`, its eigenvectors and the eigen workspace
-    ///   (`m <= min(M^2, 6000)` blocked samples), the squared pupil (c64) and two
-    ///   eigenfunctions;
+    /// - the apodizer design ([`crate::memory::apodizer_design_bytes`] of the mask's blocked
+    ///   samples, [`crate::memory::blocked_mask_samples`]);
     /// - a phase screen ([`screen_bytes`]) with the raw phase kept;
     /// - the Zernike basis (`z x P x P` f64) with the raw and cleaned phases;
     /// - the images: the two entrance fields, the scratch (apodized field, mask field, two Lyot
     ///   fields, the FFT's `L x N` intermediate), the two images (f64), their two focal fields
     ///   (c64, written as complex `.npy`) and the three aberration maps;
-    /// - the writing stage: the two images, their two focal fields, the maps and one file's
-    ///   bytes per core (at most a focal field's complex `.npy`, [`crate::memory::write_buffers`]);
+    /// - the writing stage: the two images, their two focal fields, the copies of the maps
+    ///   written (the pupil, apodizer, Lyot stop and phase as FITS, the apodizer and the stop
+    ///   as PNG: six `P x P` f64) and one file's bytes per core
+    ///   ([`crate::memory::write_buffers`]): the largest of a focal field's complex `.npy`, an
+    ///   image's FITS, an image's or a map's PNG rendering and the contrast curve's plot;
     ///
     /// plus [`PROCESS_BASELINE_BYTES`]. With `kind = "vortex"` the image stage holds instead
     /// the vortex: its level-0 mask and focal field (`n0 x n0` c64, `n0 = 4 P`), the FFT's
@@ -46,8 +50,8 @@ impl CoronagraphConfig {
         let (pp, ll, nn) = (p * p, l * l, n * n);
         let held = 4 * F64 * pp + 2 * F64 * ll;
         let design = if self.coronagraph.apodizer.design == ApodizerKind::Eigen {
-            let m = (side * side).min(MAX_DESIGN_SAMPLES as u64);
-            3 * F64 * m * m + C64 * pp + 2 * F64 * pp
+            let m = blocked_mask_samples(fm.diameter_lambda_d, fm.samples_per_lambda_d);
+            apodizer_design_bytes(m, self.pupil_pixels)
         } else {
             0
         };
@@ -60,7 +64,7 @@ impl CoronagraphConfig {
             + 2 * F64 * nn
             + 2 * C64 * nn
             + 3 * F64 * pp;
-        let writing = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp + write_buffers(C64 * nn);
+        let writing = 2 * F64 * nn + 2 * C64 * nn + 6 * F64 * pp + self.file_buffers();
         PROCESS_BASELINE_BYTES + held + design.max(screens).max(zernikes).max(images).max(writing)
     }
 
@@ -75,7 +79,7 @@ impl CoronagraphConfig {
         let screens = screen_bytes(self.pupil_pixels) + F64 * pp;
         let zernikes = F64 * (self.aberrations.zernikes_removed as u64 + 2) * pp;
         let images = vortex + C64 * p * n + 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
-        let writing = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp + write_buffers(C64 * nn);
+        let writing = 2 * F64 * nn + 2 * C64 * nn + 6 * F64 * pp + self.file_buffers();
         let own = held + screens.max(zernikes).max(images).max(writing);
         let aplc = if self.vortex.as_ref().is_some_and(|v| v.compare_aplc) {
             let mut a = self.clone();
@@ -86,6 +90,20 @@ impl CoronagraphConfig {
             0
         };
         PROCESS_BASELINE_BYTES + own + aplc
+    }
+
+    /// One file's bytes per core of the writing stage ([`crate::memory::write_buffers`]): the
+    /// largest of a focal field's complex `.npy` (`N x N` c64), an image's FITS, an image's or
+    /// a pupil map's PNG rendering and the contrast curve's plot.
+    fn file_buffers(&self) -> u64 {
+        let (p, n) = (self.pupil_pixels, self.image_size);
+        let nn = (n * n) as u64;
+        let file = (C64 * nn + 128)
+            .max(fits_write_bytes(nn))
+            .max(png_render_bytes(n, n))
+            .max(png_render_bytes(p, p))
+            .max(line_png_bytes());
+        write_buffers(file)
     }
 
     /// [`CoronagraphConfig::peak_memory_bytes`] against a limit: the configuration error

@@ -45,6 +45,7 @@
 
 mod broadband;
 mod config;
+mod memory;
 pub(crate) mod physics;
 mod run;
 mod summary;

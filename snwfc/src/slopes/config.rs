@@ -166,16 +166,19 @@ impl SlopesConfig {
         })
     }
 
-    /// Peak memory of `snwfc slopes`, bytes: the phase sampled on the edge lattice
-    /// (`(n i + 1)^2` f64 for `n` subapertures of `i` intervals; the numeric slopes read it in
-    /// place), the two slope maps, one PNG rendering per core (the maps' PNGs are written in
-    /// parallel, [`crate::memory::png_render_bytes`]) and the process baseline. The
-    /// closed-form slopes are two values per subaperture.
+    /// Peak memory of `snwfc slopes`, bytes: the two slope maps (`n x n` f64 for `n`
+    /// subapertures across) and the larger of the phase sampled on the edge lattice
+    /// (`(n i + 1)^2` f64 for `i` intervals; the numeric slopes read it in place, then it is
+    /// freed) and the writing stage (one file's bytes per core, [`crate::memory::write_buffers`]:
+    /// a map's PNG rendering, [`crate::memory::png_render_bytes`], or its FITS), plus the
+    /// process baseline. The closed-form slopes are two values per subaperture.
     pub fn peak_memory_bytes(&self) -> u64 {
-        use crate::memory::{png_render_bytes, write_buffers, PROCESS_BASELINE_BYTES};
+        use crate::memory::PROCESS_BASELINE_BYTES;
+        use crate::memory::{fits_write_bytes, png_render_bytes, write_buffers};
         let len = (self.subapertures_across * self.lattice_intervals + 1) as u64;
         let n = self.subapertures_across;
         let maps = 2 * 8 * (n * n) as u64;
-        PROCESS_BASELINE_BYTES + 8 * len * len + maps + write_buffers(png_render_bytes(n, n))
+        let file = png_render_bytes(n, n).max(fits_write_bytes((n * n) as u64));
+        PROCESS_BASELINE_BYTES + maps + (8 * len * len).max(write_buffers(file))
     }
 }

@@ -48,6 +48,7 @@ mod calibration_model;
 mod config;
 mod controller;
 pub mod iteration_diagnosis;
+mod memory;
 mod normalisation;
 mod physics;
 mod run;
@@ -62,6 +63,7 @@ pub use config::{
     SweepConfig, Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
 };
 pub use controller::SccController;
+pub use memory::SccSizes;
 pub use physics::{
     aberration_parts, aberrations, dm_stroke_nm_surface, non_coronagraphic_peak,
     normalisation_peak, pupil_optics, science_image, setup, Aberrations, Setup,
