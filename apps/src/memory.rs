@@ -4,17 +4,18 @@
 //!
 //! A large allocation that fails aborts the process (it cannot be caught), so each subcommand
 //! estimates its peak from the config and refuses before the output folder is created and
-//! before any large allocation. The estimate is not the peak: the measured peak has been up to
-//! [`MARGIN`] times the estimate, so a run is refused when `MARGIN x estimate` exceeds the
-//! limit. The refusal is the library's configuration error (bad input, exit code 2) naming the
-//! estimate, the margin, the limit and `--max-memory` ([`refusal`]).
+//! before any large allocation. The estimate is not the peak: measured peaks are within 10% of
+//! the estimates either way (`apps/tests/memory.rs`), so a run is refused when
+//! `MARGIN x estimate` exceeds the limit. The refusal is the library's configuration error
+//! (bad input, exit code 2) naming the estimate, the margin, the limit and `--max-memory`
+//! ([`refusal`]).
 
 use optics_core::ParamError;
 
 /// How far the measured peak may exceed the estimate: the band `apps/tests/memory.rs` holds
-/// every estimate to is `[1 / MARGIN, MARGIN]` times the measured peak (`VmHWM`), whose
-/// lowest measured ratios are 0.74 (scc, 96 px) and 0.75 (lab), inside its floor of 0.67.
-pub const MARGIN: f64 = 1.5;
+/// every estimate to is `[1 / MARGIN, MARGIN]` times the measured peak (`VmHWM`), within 10%
+/// either way, at a small and a larger size of every experiment.
+pub const MARGIN: f64 = 1.1;
 
 /// The allocation size from which glibc's `malloc` maps each block on its own
 /// ([`release_freed_arrays`]): its default starting value, 128 KiB.
@@ -213,17 +214,17 @@ mod tests {
             bytes,
             source: "--max-memory".into(),
         };
-        // An estimate at 0.74 of its peak: it fits only where the limit holds the peak it
-        // may reach, 1.5x the estimate.
-        assert!(refusal(1000 << 20, &l(1400 << 20), "image_size").is_some());
-        assert!(refusal(1000 << 20, &l(1500 << 20), "image_size").is_none());
+        // An estimate 10% under its peak: it fits only where the limit holds the peak it may
+        // reach, 1.1x the estimate.
+        assert!(refusal(1000 << 20, &l(1050 << 20), "image_size").is_some());
+        assert!(refusal(1000 << 20, &l(1101 << 20), "image_size").is_none());
         let e = refusal(700, &l(1024), "image_size, beam_ratio").unwrap();
         assert_eq!(e.name(), "image_size/beam_ratio");
         assert_eq!(
             e.to_string(),
             "image_size/beam_ratio = an estimated peak memory of 700 B is out of range: \
-             allowed at most 1.0 KiB (--max-memory) / 1.5 = 682 B (the margin: measured peaks \
-             reach 1.5x the estimate): reduce image_size, beam_ratio"
+             allowed at most 1.0 KiB (--max-memory) / 1.1 = 930 B (the margin: measured peaks \
+             reach 1.1x the estimate): reduce image_size, beam_ratio"
         );
         assert_eq!(format_bytes(3 << 10), "3.0 KiB");
         assert_eq!(format_bytes(3 << 20), "3.0 MiB");

@@ -105,25 +105,41 @@ pub fn l3_bytes() -> u64 {
         .unwrap_or(DEFAULT_L3_BYTES)
 }
 
-/// The packed left operand of a faer matrix product of `rows x depth` f64 on `lanes` threads,
-/// bytes: `private-gemm-x86` packs the operand's rows, `min(depth, 512)` columns at a time,
-/// into a buffer of one L3 ([`l3_bytes`]) per thread, kept by the thread for the rest of the
-/// run (a thread-local), the threads splitting the rows.
+/// The packed left operand of a parallel faer matrix product of `rows x depth` f64 on `lanes`
+/// threads, bytes: `private-gemm-x86` packs the operand's rows, `min(depth, 512)` columns at a
+/// time, into a buffer of one L3 ([`l3_bytes`]) per thread, kept by the thread for the rest of
+/// the run (a thread-local), the threads splitting the rows. The sequential factorisations'
+/// products pack little (0.3 MiB of the buffer measured resident after the lab's SVD and the
+/// apodizer design).
 pub fn gemm_packing_bytes(rows: usize, depth: usize, lanes: u64) -> u64 {
     (F64 * rows as u64 * depth.min(512) as u64).min(lanes * l3_bytes())
 }
 
-/// faer's workspace of the self-adjoint eigendecomposition of an `n x n` f64 matrix with its
-/// eigenvectors, sequential (`self_adjoint_evd_scratch`), bytes.
+/// `matrixmultiply`'s packing buffer of one complex product of an `m x k` by a `k x n`
+/// matrix, bytes: its zgemm blocks (`mc = 32`, `kc = 256`, `nc = 512`), the left block packed
+/// once per thread and the right one once (1.18 MB measured for the lab's noiseless-curve
+/// engine, `m = k = 128`, `n = 688`, two threads), allocated for the product.
+pub fn zgemm_packing_bytes(m: usize, k: usize, n: usize) -> u64 {
+    C64 * k.min(256) as u64 * (m.min(32) as u64 * threads() + n.min(512) as u64)
+}
+
+/// The part of faer's workspace of the self-adjoint eigendecomposition of an `n x n` f64
+/// matrix with its eigenvectors (sequential, `self_adjoint_evd_scratch`) that the solve
+/// touches, bytes: the requirement (the tridiagonal copy, the Householder block and the
+/// divide-and-conquer's two `n x n` buffers, about `3 n^2` f64) less one `n x n` f64, the
+/// part the measured peaks leave out: the apodizer designs of 949, 1648 and 2552 blocked
+/// samples peaked 4.0 to 4.3 `m^2` f64 above the rest of the run with the design matrix and
+/// its eigenvectors (`2 m^2`).
 pub fn evd_workspace_bytes(n: usize) -> u64 {
     use faer::linalg::evd::{self_adjoint_evd_scratch, ComputeEigenvectors};
-    self_adjoint_evd_scratch::<f64>(
+    let required = self_adjoint_evd_scratch::<f64>(
         n,
         ComputeEigenvectors::Yes,
         faer::Par::Seq,
         Default::default(),
     )
-    .size_bytes() as u64
+    .size_bytes() as u64;
+    required.saturating_sub(F64 * (n * n) as u64)
 }
 
 /// The blocked samples of a focal mask `diameter` lambda/D across sampled at `samples` per
@@ -138,12 +154,11 @@ pub(crate) fn blocked_mask_samples(diameter: f64, samples: f64) -> usize {
 
 /// The eigen apodizer design (`coronagraph::design_apodizer`) of a `p x p` pupil with `m`
 /// blocked mask samples ([`blocked_mask_samples`]), bytes: the design matrix `S` and its
-/// eigenvectors (`m x m` f64 each), faer's eigen workspace ([`evd_workspace_bytes`]) and the
-/// packing of its products on one thread ([`gemm_packing_bytes`]), the squared pupil
-/// (`P x P` c64) and two candidate eigenfunctions (`P x P` f64).
+/// eigenvectors (`m x m` f64 each), faer's eigen workspace ([`evd_workspace_bytes`]), the
+/// squared pupil (`P x P` c64) and two candidate eigenfunctions (`P x P` f64).
 pub(crate) fn apodizer_design_bytes(m: usize, p: usize) -> u64 {
     let (mm, pp) = ((m * m) as u64, (p * p) as u64);
-    2 * F64 * mm + evd_workspace_bytes(m) + gemm_packing_bytes(m, m, 1) + C64 * pp + 2 * F64 * pp
+    2 * F64 * mm + evd_workspace_bytes(m) + C64 * pp + 2 * F64 * pp
 }
 
 /// The refusal when `estimate` exceeds `limit_bytes`: the configuration error that
@@ -185,12 +200,15 @@ impl NullConfig {
         ((3 + disc) * (2 * (n_max as usize + 2) + 1)) as u64
     }
 
-    /// The setup stage's largest arrays: the grey pupil (f64), the spot+speckle field (c64) and
+    /// The setup stage's largest arrays: the grey pupil (f64), the spot+speckle field (c64),
     /// the engine's focal-point kernels (`K_x^T`, `K_y` and the product `E K_x^T`: three
-    /// `P x K` c64 for the [`NullConfig::engine_points`] `K`).
+    /// `P x K` c64 for the [`NullConfig::engine_points`] `K`) and the product's packing
+    /// ([`zgemm_packing_bytes`]).
     pub fn setup_bytes(&self) -> u64 {
-        let p = (self.image_size as f64 / self.beam_ratio).round() as u64;
-        (F64 + C64) * p * p + 3 * C64 * p * self.engine_points()
+        let p = (self.image_size as f64 / self.beam_ratio).round() as usize;
+        let k = self.engine_points();
+        let pp = (p * p) as u64;
+        (F64 + C64) * pp + 3 * C64 * p as u64 * k + zgemm_packing_bytes(p, p, k as usize)
     }
 
     /// Peak memory of `snwfc null` (a validated config), bytes: the largest of

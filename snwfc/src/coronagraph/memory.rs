@@ -34,8 +34,9 @@ impl CoronagraphConfig {
     /// plus [`PROCESS_BASELINE_BYTES`]. With `kind = "vortex"` the image stage holds instead
     /// the vortex: its level-0 mask and focal field (`n0 x n0` c64, `n0 = 4 P`), the FFT's
     /// `P x n0` intermediate, four fine levels (mask, focal field, MFT matrices and buffers,
-    /// at most `258 x 258` and `4 x 258 x P` c64 each); `compare_aplc` adds the APLC's run
-    /// held at the same time (its images and curves), so it counts the APLC's peak too.
+    /// at most `258 x 258` and `4 x 258 x P` c64 each); with `compare_aplc` the APLC runs
+    /// after the vortex's images, which it holds (the two images, their focal fields and the
+    /// aberration maps) while it reaches its own peak.
     pub fn peak_memory_bytes(&self) -> u64 {
         // The FQPM runs on the vortex's multi-scale engine: the same arrays.
         if !super::registry::entry(self.kind).uses_apodizer {
@@ -81,15 +82,18 @@ impl CoronagraphConfig {
         let images = vortex + C64 * p * n + 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
         let writing = 2 * F64 * nn + 2 * C64 * nn + 6 * F64 * pp + self.file_buffers();
         let own = held + screens.max(zernikes).max(images).max(writing);
+        // The comparison APLC runs after the vortex's images, which stay (the two images, their
+        // focal fields and the aberration maps).
         let aplc = if self.vortex.as_ref().is_some_and(|v| v.compare_aplc) {
             let mut a = self.clone();
             a.kind = super::config::CoronagraphKind::Aplc;
             a.vortex = None;
-            a.peak_memory_bytes()
+            let results = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
+            held + results + a.peak_memory_bytes() - PROCESS_BASELINE_BYTES
         } else {
             0
         };
-        PROCESS_BASELINE_BYTES + own + aplc
+        PROCESS_BASELINE_BYTES + own.max(aplc)
     }
 
     /// One file's bytes per core of the writing stage ([`crate::memory::write_buffers`]): the

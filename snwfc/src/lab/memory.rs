@@ -4,47 +4,62 @@
 
 use super::config::{LabConfig, UsedRule};
 use crate::memory::{
-    gemm_packing_bytes, image, image_writes, tiles, C64, F64, PROCESS_BASELINE_BYTES,
+    fits_write_bytes, image, png_render_bytes, tiles, write_buffers, C64, F64,
+    PROCESS_BASELINE_BYTES,
 };
 use crate::null::NullConfig;
 
 impl LabConfig {
     /// Peak memory of `snwfc lab` (a validated config), bytes. With `P` the camera's pupil,
     /// `N = P x beam_ratio` its image and an `N x N` f64 image of `8 N^2` bytes, held through
-    /// the run: the camera's grey pupil (`P x P` f64) and the closed loop's two matrices
-    /// ([`LabConfig::loop_bytes`]); the largest stage is one of
+    /// the compute: the camera's grey pupil (`P x P` f64), its band's plans
+    /// ([`LabBand::plans`]) and the closed loop's two matrices ([`LabConfig::loop_bytes`]);
+    /// the largest stage is one of
     /// - the closed loop's least squares ([`LabConfig::loop_bytes`]);
-    /// - the last camera image while the first one's two images are kept: the pupil field
-    ///   (`P x P` c64), the FFT's `P x N` intermediate, the intensity, the electrons and the
-    ///   two contrast images;
+    /// - the last camera image while the first one's two images (and its per-wavelength images)
+    ///   are kept: the pupil field (`P x P` c64) with the FFT's `P x N` intermediate and the
+    ///   intensity, then (the intermediate freed) with the intensity, the electrons and the two
+    ///   contrast images; with a band, the per-wavelength images of both ([`LabBand::cube`]
+    ///   each);
     /// - the noiseless curves (Table 1's two cases at the camera's sampling, one after the
-    ///   other, [`NullConfig::setup_bytes`]) with the run's four images kept;
-    /// - the writing stage: the four images and one file's bytes per core (the larger of an
-    ///   image's FITS and its PNG rendering, [`crate::memory::write_buffers`]);
+    ///   other, [`NullConfig::setup_bytes`], with a band its engines, [`LabBand::engines`])
+    ///   with the run's four images and the two per-wavelength cubes kept;
+    /// - once the run has returned, the writing stage: the four images, the two cubes and one
+    ///   file's bytes per core (the largest of an image's FITS, its PNG rendering and a cube's
+    ///   FITS, [`crate::memory::write_buffers`]);
     ///
-    /// plus [`PROCESS_BASELINE_BYTES`]. With a `[bandpass]`, the band's arrays at their actual
-    /// sizes ([`LabConfig::band_bytes`]) are added.
+    /// plus [`PROCESS_BASELINE_BYTES`].
     pub fn peak_memory_bytes(&self) -> u64 {
         let p = self.camera.pupil_pixels;
         let n = p * self.camera.beam_ratio.max(1);
+        let band = self.band();
         let (held_loop, solve) = self.loop_bytes();
-        let held = F64 * (p * p) as u64 + held_loop;
-        let exposure = 2 * image(n) + C64 * (p * p) as u64 + tiles(p, n) + 4 * image(n);
-        let curves = self
+        let held = F64 * (p * p) as u64 + held_loop + band.plans;
+        let field = C64 * (p * p) as u64;
+        let exposure =
+            2 * image(n) + 2 * band.cube + field + (tiles(p, n) + image(n)).max(4 * image(n));
+        let setup = self
             .curve_cases()
             .iter()
             .map(NullConfig::setup_bytes)
             .max()
             .unwrap_or(0);
-        let kept = 4 * image(n);
-        let last = exposure.max(kept + curves.max(image_writes(n)));
-        PROCESS_BASELINE_BYTES + held + solve.max(last) + self.band_bytes()
+        let kept = 4 * image(n) + 2 * band.cube;
+        let curves = kept + setup + band.engines;
+        let file = fits_write_bytes((n * n) as u64)
+            .max(png_render_bytes(n, n))
+            .max(if band.cube > 0 {
+                fits_write_bytes(band.cube / F64)
+            } else {
+                0
+            });
+        let writing = kept + write_buffers(file);
+        PROCESS_BASELINE_BYTES + (held + solve.max(exposure).max(curves)).max(writing)
     }
 
     /// The closed loop's arrays, bytes: `(held, solve)`. With `S` used subapertures (`2 S`
     /// slopes) and `A` actuators, the loop holds the interaction matrix and the least-squares
-    /// solution (`2 S x A` f64 each) through the run, and the packing buffer its products
-    /// left ([`gemm_packing_bytes`], one thread); while it solves (faer's thin SVD,
+    /// solution (`2 S x A` f64 each) through the run; while it solves (faer's thin SVD,
     /// `control::Reconstructor` with `Method::Svd`) it holds besides the matrix's copy, `U`
     /// (`2 S x k`, `k = min(2 S, A)`), `V` (`A x k`) and the SVD's workspace
     /// (`svd_scratch`), then the solution (`A x 2 S`).
@@ -63,7 +78,6 @@ impl LabConfig {
         let (rows, cols) = (2 * sensor.n_used(), dm.n_actuators());
         let k = rows.min(cols);
         let matrix = F64 * (rows * cols) as u64;
-        let packing = gemm_packing_bytes(rows, cols, 1);
         let workspace = {
             use faer::linalg::svd::{svd_scratch, ComputeSvdVectors};
             let thin = ComputeSvdVectors::Thin;
@@ -71,10 +85,7 @@ impl LabConfig {
                 .size_bytes() as u64
         };
         let factors = F64 * (rows * k + cols * k) as u64;
-        (
-            2 * matrix + packing,
-            matrix + factors + workspace.max(matrix),
-        )
+        (2 * matrix, matrix + factors + workspace.max(matrix))
     }
 
     /// Table 1's two cases at the camera's sampling, as the noiseless curves set them up
@@ -88,30 +99,19 @@ impl LabConfig {
         })
     }
 
-    /// What a `[bandpass]` adds to [`LabConfig::peak_memory_bytes`], bytes (0 without one),
-    /// each wavelength `lambda_k` at its own sizes: its FFT padding `M_k = round(N lambda_k /
-    /// lambda_ref)` ([`optics_core::Polychromatic`]'s snapped plans; the propagated wavelength
-    /// is `lambda_ref M_k / N`, so `s_k = N / M_k`) and its Jacobi-Anger order `n_k`
-    /// ([`crate::null::jacobi_anger_order`] of `a0 s_k`), summed over the band:
-    /// - the camera's plans: one intensity scratch per wavelength (the `P x max(M_k, N)` c64
-    ///   intermediate), and an image of the band (every wavelength's `N x N` f64 image, the sum
-    ///   and one more scratch);
-    /// - the noiseless curves' broadband engines (the larger of Table 1's two cases): per
-    ///   wavelength the focal-point kernels `K_x^T`, `K_y` and `E K_x^T` of its `K_k = (3 +
-    ///   disc) (2 (n_k + 2) + 1)` points (three `P x K_k` c64). They are built one after the
-    ///   other and freed; counted summed, an upper bound on what the allocator keeps;
-    /// - with more than one wavelength, the per-wavelength noiseless cubes before and after
-    ///   (`2 x samples` `N x N` f64) and one cube's FITS buffer when they are written.
+    /// The arrays of the `[bandpass]` ([`LabBand`]; all zero without one), each wavelength
+    /// `lambda_k` at its own sizes: its FFT padding `M_k = round(N lambda_k / lambda_ref)`
+    /// ([`optics_core::Polychromatic`]'s snapped plans; the propagated wavelength is
+    /// `lambda_ref M_k / N`, so `s_k = N / M_k`) and its Jacobi-Anger order `n_k`
+    /// ([`crate::null::jacobi_anger_order`] of `a0 s_k`).
     ///
-    /// [`LabConfig::peak_memory_bytes`] with this term over the measured maximum resident set
-    /// (`/usr/bin/time -v`) of `configs/lab-broadband.toml` (128 px, 10% band): 0.82 at 1
-    /// sample (30.5 MiB against 37.4), 1.05 at 2, 0.98 at 3, 0.96 at 5 (85.8 against 89.3) and
-    /// 1.10 at 9 (134.9 against 122.8); the estimate grows by 13.1 MiB per added wavelength,
-    /// the measured peak by 10.7 (`apps/tests/memory.rs` holds it within 1.5x at 1, 5 and 9).
-    pub fn band_bytes(&self) -> u64 {
+    /// Measured (`apps/tests/memory.rs`): within 10% at 5 and 9 samples of
+    /// `configs/lab-broadband.toml`; at 1 sample the run peaked 17% above the estimate (the
+    /// band path's single plan and its images hold about 5 MiB more than counted here).
+    pub fn band(&self) -> LabBand {
         let band = match crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get()) {
             Ok(Some(b)) => b,
-            _ => return 0,
+            _ => return LabBand::default(),
         };
         let p = self.camera.pupil_pixels;
         let n = p * self.camera.beam_ratio.max(1);
@@ -134,13 +134,7 @@ impl LabConfig {
             })
             .collect();
         let samples = paddings.len() as u64;
-        let plans: u64 = paddings.iter().map(|&m| tiles(p, m.max(n))).sum();
-        let largest = paddings
-            .iter()
-            .map(|&m| tiles(p, m.max(n)))
-            .max()
-            .unwrap_or(0);
-        let camera = plans + (samples + 1) * image(n) + largest;
+        let plans = paddings.iter().map(|&m| tiles(p, m.max(n))).sum();
         let q = self.camera.beam_ratio.max(1) as f64;
         let engines = self
             .curve_cases()
@@ -155,17 +149,34 @@ impl LabConfig {
                     .map(|&s| {
                         let order = crate::null::jacobi_anger_order(a0 * s) as u64;
                         let points = (3 + disc.len() as u64) * (2 * (order + 2) + 1);
-                        3 * C64 * p as u64 * points
+                        C64 * (p * p) as u64 + 3 * C64 * p as u64 * points
                     })
                     .sum::<u64>()
             })
             .max()
             .unwrap_or(0);
-        let cubes = if samples > 1 {
-            (2 * samples + samples) * image(n)
-        } else {
-            0
-        };
-        camera + engines + cubes
+        let cube = if samples > 1 { samples * image(n) } else { 0 };
+        LabBand {
+            plans,
+            cube,
+            engines,
+        }
     }
+}
+
+/// The arrays a lab `[bandpass]` adds to the stages of [`LabConfig::peak_memory_bytes`],
+/// bytes ([`LabConfig::band`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct LabBand {
+    /// The camera's per-wavelength plans, held through the compute: each wavelength's FFT
+    /// intermediate (`P x max(M_k, N)` c64, its intensity scratch).
+    pub plans: u64,
+    /// One image's per-wavelength images (`samples` `N x N` f64; none for a single sample):
+    /// the run keeps two, before and after, and writes them as two FITS cubes.
+    pub cube: u64,
+    /// The noiseless curves' broadband engine of the larger of Table 1's two cases: per
+    /// wavelength its spot + speckle field (`P x P` c64) and its focal-point kernels `K_x^T`,
+    /// `K_y` and `E K_x^T` of `K_k = (3 + disc) (2 (n_k + 2) + 1)` points (three `P x K_k`
+    /// c64), all held while the curve is computed.
+    pub engines: u64,
 }

@@ -54,6 +54,7 @@ pub use config::{
     CameraConfig, DmConfig, LabConfig, LabScanConfig, LoopSection, RegularisationKind, UsedRule,
     WfsConfig, BOUNDS,
 };
+pub use memory::LabBand;
 pub use physics::{build_loop, noiseless_curves};
 pub use run::{run, run_with_progress};
 pub use summary::{
