@@ -43,13 +43,15 @@ pub fn threads() -> u64 {
     std::thread::available_parallelism().map_or(1, |n| n.get() as u64)
 }
 
-/// The write buffers of the writing stage: the `snwfc` binary writes a run's files in
-/// parallel (one rayon task per file), so up to one encoded file per core is in memory at
-/// once, each at most `largest` bytes (the largest artefact's [`fits_write_bytes`], `.npy`
-/// bytes or PNG rendering). Measured: with 2 threads `snwfc coronagraph` peaked 23 MB above
-/// its 1-thread run (121 against 98 MB, `configs/gpi-aplc.toml`).
-pub fn write_buffers(largest: u64) -> u64 {
-    threads() * largest
+/// The write buffers of the writing stage, of a run whose files hold `files` bytes each in
+/// memory while they are written ([`fits_write_bytes`], `.npy` bytes, PNG renderings): the
+/// `snwfc` binary writes them in parallel, largest first, one per thread, so the
+/// [`threads`] largest are in memory at once (with two threads, `snwfc coronagraph` peaked
+/// 23 MB above its 1-thread run, 121 against 98 MB, `configs/gpi-aplc.toml`).
+pub fn write_buffers(files: &[u64]) -> u64 {
+    let mut sizes = files.to_vec();
+    sizes.sort_unstable_by(|a, b| b.cmp(a));
+    sizes.iter().take(threads() as usize).sum()
 }
 
 /// Bytes of writing one FITS image of `pixels` f64 (then its `.npy` twin, one after the other
@@ -180,10 +182,13 @@ pub(crate) fn tiles(p: usize, n: usize) -> u64 {
     C64 * p as u64 * n as u64
 }
 
-/// The writing stage's buffers of a run whose largest files are `N x N` FITS images and image
-/// PNGs: one [`fits_write_bytes`] or [`png_render_bytes`] per core, the larger.
-pub(crate) fn image_writes(n: usize) -> u64 {
-    write_buffers(fits_write_bytes((n * n) as u64).max(png_render_bytes(n, n)))
+/// The writing stage's buffers ([`write_buffers`]) of a run whose files are `fits` `N x N`
+/// FITS images (each with its `.npy` after it), `pngs` image PNGs and `lines` line plots.
+pub(crate) fn image_writes(n: usize, fits: usize, pngs: usize, lines: usize) -> u64 {
+    let mut files = vec![fits_write_bytes((n * n) as u64); fits];
+    files.extend(std::iter::repeat(png_render_bytes(n, n)).take(pngs));
+    files.extend(std::iter::repeat(line_png_bytes()).take(lines));
+    write_buffers(&files)
 }
 
 impl NullConfig {
@@ -216,8 +221,9 @@ impl NullConfig {
     /// - the images stage: the grey pupil (f64) and the spot+speckle field (c64) of the setup,
     ///   the pupil field with the anti-speckle (c64), the FFT's `P x N` intermediate (c64) and
     ///   the two `N x N` images (f64);
-    /// - the writing stage: the two images and one file's bytes per core (the larger of an
-    ///   image's [`fits_write_bytes`] and its [`png_render_bytes`], [`write_buffers`]);
+    /// - the writing stage: the two images and the buffers of the files written at once
+    ///   ([`write_buffers`] of the two images' [`fits_write_bytes`], two PNG renderings,
+    ///   [`png_render_bytes`], and the curve's plot);
     /// - with a `[bandpass]`, the images stage adds every wavelength's plan and one MFT
     ///   propagation;
     ///
@@ -227,7 +233,7 @@ impl NullConfig {
         let p = (n as f64 / self.beam_ratio).round() as usize;
         let pupil = (p * p) as u64;
         let images = (F64 + 2 * C64) * pupil + tiles(p, n) + 2 * image(n);
-        let writing = 2 * image(n) + image_writes(n);
+        let writing = 2 * image(n) + image_writes(n, 2, 2, 1);
         // A band: the images stage holds every wavelength's plan (an MFT: four `N x P` c64) and
         // one MFT propagation (two `N x P` products, the `N x N` c64 field) at a time; the
         // per-wavelength engines are built one after the other (each the setup's size).
@@ -248,9 +254,9 @@ impl NullConfig {
 impl PsfConfig {
     /// Peak memory of `snwfc psf` (a validated config), bytes: the larger of the FFT stage (the
     /// grey pupil, the pupil field, the FFT's `P x N` intermediate and the image) and the
-    /// writing stage (the intensity and contrast images and one file's bytes per core, the
-    /// larger of an image's [`fits_write_bytes`] and its [`png_render_bytes`],
-    /// [`write_buffers`]), plus
+    /// writing stage (the intensity and contrast images and the buffers of the files written at
+    /// once, [`write_buffers`] of the two images' [`fits_write_bytes`] and a PNG rendering,
+    /// [`png_render_bytes`]), plus
     /// [`PROCESS_BASELINE_BYTES`]; with a `[bandpass]`, the per-wavelength plans, one
     /// propagation and the cube (counted in the code).
     pub fn peak_memory_bytes(&self) -> u64 {
@@ -258,7 +264,7 @@ impl PsfConfig {
         let p = (n as f64 / self.beam_ratio).round() as usize;
         let pupil = (p * p) as u64;
         let fft = (F64 + C64) * pupil + tiles(p, n) + image(n);
-        let writing = 2 * image(n) + image_writes(n);
+        let writing = 2 * image(n) + image_writes(n, 2, 1, 0);
         let samples = crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get())
             .ok()
             .flatten()

@@ -27,9 +27,8 @@ impl CoronagraphConfig {
     ///   (c64, written as complex `.npy`) and the three aberration maps;
     /// - the writing stage: the two images, their two focal fields, the copies of the maps
     ///   written (the pupil, apodizer, Lyot stop and phase as FITS, the apodizer and the stop
-    ///   as PNG: six `P x P` f64) and one file's bytes per core
-    ///   ([`crate::memory::write_buffers`]): the largest of a focal field's complex `.npy`, an
-    ///   image's FITS, an image's or a map's PNG rendering and the contrast curve's plot;
+    ///   as PNG: six `P x P` f64) and the buffers of the files written at once
+    ///   ([`CoronagraphConfig::file_buffers`]);
     ///
     /// plus [`PROCESS_BASELINE_BYTES`]. With `kind = "vortex"` the image stage holds instead
     /// the vortex: its level-0 mask and focal field (`n0 x n0` c64, `n0 = 4 P`), the FFT's
@@ -96,18 +95,19 @@ impl CoronagraphConfig {
         PROCESS_BASELINE_BYTES + own.max(aplc)
     }
 
-    /// One file's bytes per core of the writing stage ([`crate::memory::write_buffers`]): the
-    /// largest of a focal field's complex `.npy` (`N x N` c64), an image's FITS, an image's or
-    /// a pupil map's PNG rendering and the contrast curve's plot.
-    fn file_buffers(&self) -> u64 {
+    /// The writing stage's buffers ([`crate::memory::write_buffers`]) of its files: the two
+    /// focal fields' complex `.npy` (`N x N` c64), the two images' and four pupil maps' FITS,
+    /// the two images' and two maps' PNG renderings and the contrast curve's plot.
+    pub fn file_buffers(&self) -> u64 {
         let (p, n) = (self.pupil_pixels, self.image_size);
-        let nn = (n * n) as u64;
-        let file = (C64 * nn + 128)
-            .max(fits_write_bytes(nn))
-            .max(png_render_bytes(n, n))
-            .max(png_render_bytes(p, p))
-            .max(line_png_bytes());
-        write_buffers(file)
+        let (nn, pp) = ((n * n) as u64, (p * p) as u64);
+        let (field, fits) = (C64 * nn + 128, fits_write_bytes(nn));
+        let (map, image_png) = (fits_write_bytes(pp), png_render_bytes(n, n));
+        let map_png = png_render_bytes(p, p);
+        let files = [
+            field, field, fits, fits, map, map, map, map, image_png, image_png,
+        ];
+        write_buffers(&[&files[..], &[map_png, map_png, line_png_bytes()]].concat())
     }
 
     /// [`CoronagraphConfig::peak_memory_bytes`] against a limit: the configuration error

@@ -4,7 +4,7 @@
 
 use super::config::{LabConfig, UsedRule};
 use crate::memory::{
-    fits_write_bytes, image, png_render_bytes, tiles, write_buffers, C64, F64,
+    fits_write_bytes, image, line_png_bytes, png_render_bytes, tiles, write_buffers, C64, F64,
     PROCESS_BASELINE_BYTES,
 };
 use crate::null::NullConfig;
@@ -24,9 +24,9 @@ impl LabConfig {
     /// - the noiseless curves (Table 1's two cases at the camera's sampling, one after the
     ///   other, [`NullConfig::setup_bytes`], with a band its engines, [`LabBand::engines`])
     ///   with the run's four images and the two per-wavelength cubes kept;
-    /// - once the run has returned, the writing stage: the four images, the two cubes and one
-    ///   file's bytes per core (the largest of an image's FITS, its PNG rendering and a cube's
-    ///   FITS, [`crate::memory::write_buffers`]);
+    /// - once the run has returned, the writing stage: the four images, the two cubes and the
+    ///   buffers of the files written at once ([`crate::memory::write_buffers`] of the four
+    ///   images' and the two cubes' FITS, the two PNG views and the curves' plot);
     ///
     /// plus [`PROCESS_BASELINE_BYTES`].
     pub fn peak_memory_bytes(&self) -> u64 {
@@ -46,14 +46,17 @@ impl LabConfig {
             .unwrap_or(0);
         let kept = 4 * image(n) + 2 * band.cube;
         let curves = kept + setup + band.engines;
-        let file = fits_write_bytes((n * n) as u64)
-            .max(png_render_bytes(n, n))
-            .max(if band.cube > 0 {
-                fits_write_bytes(band.cube / F64)
-            } else {
-                0
-            });
-        let writing = kept + write_buffers(file);
+        // Four images' FITS, two PNG views, the curves' plot and, with a band, two cubes' FITS.
+        let mut files = vec![fits_write_bytes((n * n) as u64); 4];
+        files.extend([
+            png_render_bytes(n, n),
+            png_render_bytes(n, n),
+            line_png_bytes(),
+        ]);
+        if band.cube > 0 {
+            files.extend([fits_write_bytes(band.cube / F64); 2]);
+        }
+        let writing = kept + write_buffers(&files);
         PROCESS_BASELINE_BYTES + (held + solve.max(exposure).max(curves)).max(writing)
     }
 

@@ -169,8 +169,8 @@ impl SlopesConfig {
     /// Peak memory of `snwfc slopes`, bytes: the two slope maps (`n x n` f64 for `n`
     /// subapertures across) and the larger of the phase sampled on the edge lattice
     /// (`(n i + 1)^2` f64 for `i` intervals; the numeric slopes read it in place, then it is
-    /// freed) and the writing stage (one file's bytes per core, [`crate::memory::write_buffers`]:
-    /// a map's PNG rendering, [`crate::memory::png_render_bytes`], or its FITS), plus the
+    /// freed) and the writing stage (the buffers of the two maps' PNG renderings,
+    /// [`crate::memory::png_render_bytes`], and FITS, [`crate::memory::write_buffers`]), plus the
     /// process baseline. The closed-form slopes are two values per subaperture.
     pub fn peak_memory_bytes(&self) -> u64 {
         use crate::memory::PROCESS_BASELINE_BYTES;
@@ -178,7 +178,7 @@ impl SlopesConfig {
         let len = (self.subapertures_across * self.lattice_intervals + 1) as u64;
         let n = self.subapertures_across;
         let maps = 2 * 8 * (n * n) as u64;
-        let file = png_render_bytes(n, n).max(fits_write_bytes((n * n) as u64));
-        PROCESS_BASELINE_BYTES + maps + (8 * len * len).max(write_buffers(file))
+        let (png, fits) = (png_render_bytes(n, n), fits_write_bytes((n * n) as u64));
+        PROCESS_BASELINE_BYTES + maps + (8 * len * len).max(write_buffers(&[png, png, fits, fits]))
     }
 }

@@ -172,18 +172,28 @@ impl SccConfig {
     /// The writing stage of `snwfc scc`, bytes: the run's images (before, after, the region
     /// image and the two region masks: five `N x N` f64), the DM phase (`P x P` f64), the
     /// three complex fields written as `.npy` (I- before and after, the focal field after
-    /// correction: `N x N` c64 each) and one file's bytes per core
-    /// ([`crate::memory::write_buffers`]): the largest of an image's FITS, a field's `.npy`,
-    /// an image's PNG rendering, the dark-hole zoom's two panels and the contrast plot.
+    /// correction: `N x N` c64 each) and the buffers of its files
+    /// ([`crate::memory::write_buffers`]): the three images' FITS and the DM phase's, the three
+    /// fields' `.npy`, three image PNGs, the dark-hole zoom's two panels and the contrast plot.
     pub fn writing_bytes(&self) -> u64 {
         let (p, n) = (self.pupil_pixels as u64, self.image_size);
         let nn = (n * n) as u64;
-        let file = fits_write_bytes(nn)
-            .max(C64 * nn + 128)
-            .max(png_render_bytes(n, n))
-            .max(panels_render_bytes(&[(n, n), (n, n)]))
-            .max(line_png_bytes());
-        5 * image(n) + F64 * p * p + 3 * C64 * nn + write_buffers(file)
+        let (fits, field, png) = (fits_write_bytes(nn), C64 * nn + 128, png_render_bytes(n, n));
+        let files = [
+            fits,
+            fits,
+            fits,
+            fits_write_bytes(p * p),
+            field,
+            field,
+            field,
+            png,
+            png,
+            png,
+            panels_render_bytes(&[(n, n), (n, n)]),
+            line_png_bytes(),
+        ];
+        5 * image(n) + F64 * p * p + 3 * C64 * nn + write_buffers(&files)
     }
 }
 
