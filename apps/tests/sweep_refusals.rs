@@ -73,7 +73,7 @@ fn a_case_over_the_memory_limit_is_refused_before_the_first_case_runs() {
             "case 1 (image_size = 2048)",
             "estimated peak memory",
             "--max-memory",
-            "/ 1.5",
+            "/ 1.1",
         ],
     );
 }
@@ -82,7 +82,7 @@ fn a_case_over_the_memory_limit_is_refused_before_the_first_case_runs() {
 fn jobs_at_once_are_held_to_the_sum_of_their_estimates() {
     // Two cases of the same size: one fits the limit with the margin, two at once do not.
     let one = psf_estimate("image_size = 96\nbeam_ratio = 4.0\nsupersampling = 1\n");
-    let limit = format!("{}", (2.25 * one as f64) as u64 + 1024);
+    let limit = format!("{}", (1.65 * one as f64) as u64 + 1024);
     let text = psf_spec(
         "",
         96,
