@@ -218,11 +218,11 @@ mod tests {
         // reach, 1.1x the estimate.
         assert!(refusal(1000 << 20, &l(1050 << 20), "image_size").is_some());
         assert!(refusal(1000 << 20, &l(1101 << 20), "image_size").is_none());
-        let e = refusal(700, &l(1024), "image_size, beam_ratio").unwrap();
+        let e = refusal(950, &l(1024), "image_size, beam_ratio").unwrap();
         assert_eq!(e.name(), "image_size/beam_ratio");
         assert_eq!(
             e.to_string(),
-            "image_size/beam_ratio = an estimated peak memory of 700 B is out of range: \
+            "image_size/beam_ratio = an estimated peak memory of 950 B is out of range: \
              allowed at most 1.0 KiB (--max-memory) / 1.1 = 930 B (the margin: measured peaks \
              reach 1.1x the estimate): reduce image_size, beam_ratio"
         );
