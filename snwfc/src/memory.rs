@@ -186,8 +186,8 @@ pub(crate) fn tiles(p: usize, n: usize) -> u64 {
 /// FITS images (each with its `.npy` after it), `pngs` image PNGs and `lines` line plots.
 pub(crate) fn image_writes(n: usize, fits: usize, pngs: usize, lines: usize) -> u64 {
     let mut files = vec![fits_write_bytes((n * n) as u64); fits];
-    files.extend(std::iter::repeat(png_render_bytes(n, n)).take(pngs));
-    files.extend(std::iter::repeat(line_png_bytes()).take(lines));
+    files.extend(std::iter::repeat_n(png_render_bytes(n, n), pngs));
+    files.extend(std::iter::repeat_n(line_png_bytes(), lines));
     write_buffers(&files)
 }
 
