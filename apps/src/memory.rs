@@ -4,17 +4,53 @@
 //!
 //! A large allocation that fails aborts the process (it cannot be caught), so each subcommand
 //! estimates its peak from the config and refuses before the output folder is created and
-//! before any large allocation. The estimate is not the peak: the measured peak has been up to
-//! [`MARGIN`] times the estimate, so a run is refused when `MARGIN x estimate` exceeds the
-//! limit. The refusal is the library's configuration error (bad input, exit code 2) naming the
-//! estimate, the margin, the limit and `--max-memory` ([`refusal`]).
+//! before any large allocation. The estimate is not the peak: measured peaks are within 10% of
+//! the estimates either way (`apps/tests/memory.rs`), so a run is refused when
+//! `MARGIN x estimate` exceeds the limit. The refusal is the library's configuration error
+//! (bad input, exit code 2) naming the estimate, the margin, the limit and `--max-memory`
+//! ([`refusal`]).
 
 use optics_core::ParamError;
 
 /// How far the measured peak may exceed the estimate: the band `apps/tests/memory.rs` holds
-/// every estimate to is `[1 / MARGIN, MARGIN]` times the measured peak (`VmHWM`), whose
-/// lowest measured ratios are 0.74 (scc, 96 px) and 0.75 (lab), inside its floor of 0.67.
-pub const MARGIN: f64 = 1.5;
+/// every estimate to is `[1 / MARGIN, MARGIN]` times the measured peak (`VmHWM`), within 10%
+/// either way, at a small and a larger size of every experiment.
+pub const MARGIN: f64 = 1.1;
+
+/// The allocation size from which glibc's `malloc` maps each block on its own
+/// ([`release_freed_arrays`]): its default starting value, 128 KiB.
+pub const MMAP_THRESHOLD_BYTES: usize = 128 << 10;
+
+/// Makes the resident set follow the arrays alive at once, which is what the estimates count:
+/// glibc's `malloc` maps every block of [`MMAP_THRESHOLD_BYTES`] or more on its own and unmaps
+/// it when freed. By default glibc raises that threshold to the size of each mapped block
+/// freed (up to 32 MiB), after which blocks below it come from its heaps, where a freed one
+/// stays resident until the blocks above it are freed too: measured with the default, `snwfc
+/// lab` (`configs/lab.toml`) peaked at 38.6 MiB against 26.6 MiB with the threshold fixed, `snwfc
+/// null` (`configs/airy-ring.toml`) at 156.8 MiB against 138.3 MiB. Setting the threshold turns
+/// the raising off. Blocks reallocated at every step then fault their pages in again: measured
+/// on `snwfc scc` (128 px, 32 actuators) a few tenths of a second of system time on a 4 s run.
+/// Called first in `main`, before any other thread exists; nothing elsewhere than Linux with
+/// glibc.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[allow(unsafe_code)]
+pub fn release_freed_arrays() {
+    use std::os::raw::c_int;
+    /// `M_MMAP_THRESHOLD` of glibc's `<malloc.h>`.
+    const M_MMAP_THRESHOLD: c_int = -3;
+    extern "C" {
+        fn mallopt(param: c_int, value: c_int) -> c_int;
+    }
+    // SAFETY: `mallopt` takes two integers and only sets a parameter of the allocator, which
+    // glibc guards with the allocator's own lock; no Rust object is touched.
+    unsafe {
+        mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES as c_int);
+    }
+}
+
+/// Elsewhere than Linux with glibc the allocator is left as it is.
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+pub fn release_freed_arrays() {}
 
 /// Checks an `snwfc` experiment's estimate against [`limit`]: the library's configuration
 /// error naming `reduce` (the parameters to lower) when it does not fit.
@@ -178,17 +214,17 @@ mod tests {
             bytes,
             source: "--max-memory".into(),
         };
-        // An estimate at 0.74 of its peak: it fits only where the limit holds the peak it
-        // may reach, 1.5x the estimate.
-        assert!(refusal(1000 << 20, &l(1400 << 20), "image_size").is_some());
-        assert!(refusal(1000 << 20, &l(1500 << 20), "image_size").is_none());
-        let e = refusal(700, &l(1024), "image_size, beam_ratio").unwrap();
+        // An estimate 10% under its peak: it fits only where the limit holds the peak it may
+        // reach, 1.1x the estimate.
+        assert!(refusal(1000 << 20, &l(1050 << 20), "image_size").is_some());
+        assert!(refusal(1000 << 20, &l(1101 << 20), "image_size").is_none());
+        let e = refusal(950, &l(1024), "image_size, beam_ratio").unwrap();
         assert_eq!(e.name(), "image_size/beam_ratio");
         assert_eq!(
             e.to_string(),
-            "image_size/beam_ratio = an estimated peak memory of 700 B is out of range: \
-             allowed at most 1.0 KiB (--max-memory) / 1.5 = 682 B (the margin: measured peaks \
-             reach 1.5x the estimate): reduce image_size, beam_ratio"
+            "image_size/beam_ratio = an estimated peak memory of 950 B is out of range: \
+             allowed at most 1.0 KiB (--max-memory) / 1.1 = 930 B (the margin: measured peaks \
+             reach 1.1x the estimate): reduce image_size, beam_ratio"
         );
         assert_eq!(format_bytes(3 << 10), "3.0 KiB");
         assert_eq!(format_bytes(3 << 20), "3.0 MiB");

@@ -4,8 +4,10 @@
 
 use super::config::{ApodizerKind, CoronagraphConfig};
 use crate::error::Result;
-use crate::memory::{check_peak, screen_bytes, write_buffers, PROCESS_BASELINE_BYTES};
-use coronagraph::apodizer::MAX_DESIGN_SAMPLES;
+use crate::memory::{
+    apodizer_design_bytes, blocked_mask_samples, check_peak, fits_write_bytes, line_png_bytes,
+    png_render_bytes, screen_bytes, write_buffers, PROCESS_BASELINE_BYTES,
+};
 
 const F64: u64 = 8;
 const C64: u64 = 16;
@@ -16,22 +18,24 @@ impl CoronagraphConfig {
     ///
     /// held through the run: the pupil map, its mask copy, the apodizer and the coronagraph's
     /// pupil (four `P x P` f64), the Lyot stop twice (`L x L` f64); the largest stage is one of
-    /// - the apodizer design: the `m x m` matrix `S`, its eigenvectors and the eigen workspace
-    ///   (`m <= min(M^2, 6000)` blocked samples), the squared pupil (c64) and two
-    ///   eigenfunctions;
+    /// - the apodizer design ([`crate::memory::apodizer_design_bytes`] of the mask's blocked
+    ///   samples, [`crate::memory::blocked_mask_samples`]);
     /// - a phase screen ([`screen_bytes`]) with the raw phase kept;
     /// - the Zernike basis (`z x P x P` f64) with the raw and cleaned phases;
     /// - the images: the two entrance fields, the scratch (apodized field, mask field, two Lyot
     ///   fields, the FFT's `L x N` intermediate), the two images (f64), their two focal fields
     ///   (c64, written as complex `.npy`) and the three aberration maps;
-    /// - the writing stage: the two images, their two focal fields, the maps and one file's
-    ///   bytes per core (at most a focal field's complex `.npy`, [`crate::memory::write_buffers`]);
+    /// - the writing stage: the two images, their two focal fields, the copies of the maps
+    ///   written (the pupil, apodizer, Lyot stop and phase as FITS, the apodizer and the stop
+    ///   as PNG: six `P x P` f64) and the buffers of the files written at once
+    ///   ([`CoronagraphConfig::file_buffers`]);
     ///
     /// plus [`PROCESS_BASELINE_BYTES`]. With `kind = "vortex"` the image stage holds instead
     /// the vortex: its level-0 mask and focal field (`n0 x n0` c64, `n0 = 4 P`), the FFT's
     /// `P x n0` intermediate, four fine levels (mask, focal field, MFT matrices and buffers,
-    /// at most `258 x 258` and `4 x 258 x P` c64 each); `compare_aplc` adds the APLC's run
-    /// held at the same time (its images and curves), so it counts the APLC's peak too.
+    /// at most `258 x 258` and `4 x 258 x P` c64 each); with `compare_aplc` the APLC runs
+    /// after the vortex's images, which it holds (the two images, their focal fields and the
+    /// aberration maps) while it reaches its own peak.
     pub fn peak_memory_bytes(&self) -> u64 {
         // The FQPM runs on the vortex's multi-scale engine: the same arrays.
         if !super::registry::entry(self.kind).uses_apodizer {
@@ -46,8 +50,8 @@ impl CoronagraphConfig {
         let (pp, ll, nn) = (p * p, l * l, n * n);
         let held = 4 * F64 * pp + 2 * F64 * ll;
         let design = if self.coronagraph.apodizer.design == ApodizerKind::Eigen {
-            let m = (side * side).min(MAX_DESIGN_SAMPLES as u64);
-            3 * F64 * m * m + C64 * pp + 2 * F64 * pp
+            let m = blocked_mask_samples(fm.diameter_lambda_d, fm.samples_per_lambda_d);
+            apodizer_design_bytes(m, self.pupil_pixels)
         } else {
             0
         };
@@ -60,7 +64,7 @@ impl CoronagraphConfig {
             + 2 * F64 * nn
             + 2 * C64 * nn
             + 3 * F64 * pp;
-        let writing = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp + write_buffers(C64 * nn);
+        let writing = 2 * F64 * nn + 2 * C64 * nn + 6 * F64 * pp + self.file_buffers();
         PROCESS_BASELINE_BYTES + held + design.max(screens).max(zernikes).max(images).max(writing)
     }
 
@@ -75,17 +79,35 @@ impl CoronagraphConfig {
         let screens = screen_bytes(self.pupil_pixels) + F64 * pp;
         let zernikes = F64 * (self.aberrations.zernikes_removed as u64 + 2) * pp;
         let images = vortex + C64 * p * n + 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
-        let writing = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp + write_buffers(C64 * nn);
+        let writing = 2 * F64 * nn + 2 * C64 * nn + 6 * F64 * pp + self.file_buffers();
         let own = held + screens.max(zernikes).max(images).max(writing);
+        // The comparison APLC runs after the vortex's images, which stay (the two images, their
+        // focal fields and the aberration maps).
         let aplc = if self.vortex.as_ref().is_some_and(|v| v.compare_aplc) {
             let mut a = self.clone();
             a.kind = super::config::CoronagraphKind::Aplc;
             a.vortex = None;
-            a.peak_memory_bytes()
+            let results = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
+            held + results + a.peak_memory_bytes() - PROCESS_BASELINE_BYTES
         } else {
             0
         };
-        PROCESS_BASELINE_BYTES + own + aplc
+        PROCESS_BASELINE_BYTES + own.max(aplc)
+    }
+
+    /// The writing stage's buffers ([`crate::memory::write_buffers`]) of its files: the two
+    /// focal fields' complex `.npy` (`N x N` c64), the two images' and four pupil maps' FITS,
+    /// the two images' and two maps' PNG renderings and the contrast curve's plot.
+    pub fn file_buffers(&self) -> u64 {
+        let (p, n) = (self.pupil_pixels, self.image_size);
+        let (nn, pp) = ((n * n) as u64, (p * p) as u64);
+        let (field, fits) = (C64 * nn + 128, fits_write_bytes(nn));
+        let (map, image_png) = (fits_write_bytes(pp), png_render_bytes(n, n));
+        let map_png = png_render_bytes(p, p);
+        let files = [
+            field, field, fits, fits, map, map, map, map, image_png, image_png,
+        ];
+        write_buffers(&[&files[..], &[map_png, map_png, line_png_bytes()]].concat())
     }
 
     /// [`CoronagraphConfig::peak_memory_bytes`] against a limit: the configuration error
