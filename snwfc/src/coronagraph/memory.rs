@@ -71,10 +71,8 @@ impl CoronagraphConfig {
     fn vortex_peak_memory_bytes(&self) -> u64 {
         let p = self.pupil_pixels as u64;
         let n = self.image_size as u64;
-        let n0 = 4 * p + 2;
         let (pp, nn) = (p * p, n * n);
-        let fine = 4 * (2 * C64 * 258 * 258 + 6 * C64 * 258 * p);
-        let vortex = 2 * C64 * n0 * n0 + C64 * p * n0 + fine + 3 * C64 * pp;
+        let vortex = multiscale_engine_bytes(p);
         let held = 4 * F64 * pp;
         let screens = screen_bytes(self.pupil_pixels) + F64 * pp;
         let zernikes = F64 * (self.aberrations.zernikes_removed as u64 + 2) * pp;
@@ -116,6 +114,16 @@ impl CoronagraphConfig {
         let reduce = "pupil_pixels, image_size, aberrations.zernikes_removed";
         check_peak(self.peak_memory_bytes(), limit_bytes, limit_source, reduce)
     }
+}
+
+/// The vortex's (and the FQPM's) multi-scale focal-mask engine at work on a `p`-pixel entrance
+/// grid, bytes: the 4x zero-padded focal field and its FFT buffer (two `(4p + 2)^2` c64), the
+/// MFT rows (`p (4p + 2)` c64), the four refinement levels (two `258^2` and six `258 p` c64
+/// each) and three `p^2` c64 fields.
+pub(crate) fn multiscale_engine_bytes(p: u64) -> u64 {
+    let n0 = 4 * p + 2;
+    let fine = 4 * (2 * C64 * 258 * 258 + 6 * C64 * 258 * p);
+    2 * C64 * n0 * n0 + C64 * p * n0 + fine + 3 * C64 * p * p
 }
 
 #[cfg(test)]

@@ -25,7 +25,7 @@ pub mod config;
 
 mod aplc;
 mod broadband;
-mod memory;
+pub(crate) mod memory;
 mod physics;
 pub mod registry;
 mod run;

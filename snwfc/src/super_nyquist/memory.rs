@@ -107,7 +107,7 @@ impl SccConfig {
         let t = threads();
         let r = F64 * 2 * s.control_pixels as u64 * k;
         let held = 8 * F64 * p * p + 2 * C64 * p * m + image(self.image_size) + C64 * n * n;
-        let lyot = 4 * C64 * p * p + C64 * m * m;
+        let lyot = self.lyot_scratch_bytes(&s)?;
         let fill = r + 2 * C64 * p * p + 2 * C64 * f * f + t * (lyot + 2 * C64 * f * f);
         let packing = gemm_packing_bytes(2 * s.control_pixels, s.modes, t);
         let single = if self.control.precision == crate::coronagraph::FloatPrecision::F32 {
@@ -143,6 +143,28 @@ impl SccConfig {
             .solve_bytes(&s)
             .max(packing + frame.max(self.writing_bytes()));
         Ok(PROCESS_BASELINE_BYTES + held + before.max(after))
+    }
+
+    /// One thread's Lyot-plane scratch, bytes: the APLC's Babinet path (four `P x P` c64 with
+    /// the entrance perturbation, the `M x M` mask field) or, behind a vortex or an FQPM
+    /// (`kind`), the general path on the grid padded for the hole (`L` pixels,
+    /// [`scc::lyot_side_for_hole`]): the multi-scale engine on `L` and two `L x L` c64 (the
+    /// padded entrance and the Lyot field), plus the Babinet path's four `P x P` c64.
+    fn lyot_scratch_bytes(&self, s: &SccSizes) -> Result<u64> {
+        let (p, m) = (self.pupil_pixels as u64, s.fpm_side as u64);
+        let babinet = 4 * C64 * p * p;
+        if crate::coronagraph::entry(self.kind).uses_apodizer {
+            return Ok(babinet + C64 * m * m);
+        }
+        let h = &self.reference_hole;
+        let diameter = h
+            .diameter_d
+            .unwrap_or_else(|| scc::ReferenceHole::mazoyer_diameter(self.n_actuators));
+        let hole = scc::ReferenceHole::new(h.separation_d, diameter, h.angle_deg)?;
+        let grid = Grid::pupil_across(self.pupil_pixels)?;
+        let l = scc::lyot_side_for_hole(&grid, &hole) as u64;
+        let engine = crate::coronagraph::memory::multiscale_engine_bytes(l);
+        Ok(babinet + engine + 2 * C64 * l * l)
     }
 
     /// The calibration's least squares (`control::Reconstructor` with
