@@ -33,8 +33,8 @@ use super::physics::Camera;
 use crate::error::Result;
 use ndarray::Array2;
 use optics_core::{
-    ensure_finite, AmplitudeMask, Bandpass, FftPropagator, FocalPoints, Grid, Operator,
-    PhaseScreen, Polychromatic, System, Wavefront,
+    ensure_finite, AmplitudeMask, Bandpass, BroadbandImage, FftPropagator, FocalPoints, Grid,
+    Operator, PhaseScreen, Polychromatic, System, Wavefront,
 };
 
 /// The camera's per-wavelength propagators and focal points (module docs).
@@ -129,6 +129,17 @@ impl BroadbandCamera {
         }
         Ok(sum)
     }
+
+    /// The broadband image of the DM phase `phase` and its per-wavelength images (unweighted,
+    /// the band's order), on the camera's focal grid.
+    pub(crate) fn images(&self, camera: &Camera, phase: &Array2<f64>) -> Result<BroadbandImage> {
+        ensure_finite("DM phase on the camera grid", phase)?;
+        let lambdas = self.poly.wavelengths();
+        Ok(self.poly.intensity_cube(|l| {
+            let k = lambdas.iter().position(|&m| m == l).unwrap_or(0);
+            self.wavefront(camera, phase, k)
+        })?)
+    }
 }
 
 #[cfg(test)]
@@ -189,12 +200,7 @@ mod tests {
         let camera = Camera::new(&cfg, poi).unwrap();
         let b = camera.broadband.as_ref().unwrap();
         let phase = three_wave_phase(&cfg, &camera, 0.9, 0.7);
-        // The camera's image through the instrument's band path (what the run writes).
-        let img = camera
-            .instrument(&phase)
-            .unwrap()
-            .band_image(b.bandpass(), None)
-            .unwrap();
+        let img = b.images(&camera, &phase).unwrap().image;
         let band = b.propagated_bandpass().unwrap();
         let centre = band.centre();
         assert!(

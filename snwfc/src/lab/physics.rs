@@ -8,14 +8,13 @@ use super::config::{LabConfig, UsedRule};
 use super::summary::{loop_summary, LabContrast, LoopSummary, NamedCurve};
 use crate::bounded::{Int, Real};
 use crate::error::{config_error, Error, Result};
-use crate::instrument::Instrument;
 use crate::null::{bessel_amplitude, optional_bandpass, BroadbandEngine, NullConfig, NullSetup};
 use dm::{SineFit, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{
-    ensure_finite, AmplitudeMask, Bandpass, Detector, FftPropagator, FocalPoints, Grid, OpdElement,
-    Operator, PhaseScreen, System, Wavefront,
+    ensure_finite, AmplitudeMask, Bandpass, Detector, FftPropagator, FocalPoints, Grid, Operator,
+    PhaseScreen, System, Wavefront,
 };
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
@@ -201,57 +200,51 @@ impl Camera {
         })
     }
 
-    /// The camera as an [`Instrument`]: its grey pupil, the DM's phase `phase` (radians at
-    /// `wavelength_m`) as one DM's OPD ([`optics_core::OpdElement::from_phase`]), and the
-    /// focal grid of its `n_image` FFT fixed in angle at `wavelength_m`.
-    pub(crate) fn instrument(&self, phase: &Array2<f64>) -> Result<Instrument> {
-        let focal = *FftPropagator::new(&self.grid, self.n_image)?.output_grid_ref();
-        let camera = crate::instrument::Camera::new(focal, self.wavelength)?;
-        let dm = OpdElement::from_phase(self.grid, phase.clone(), self.wavelength)?;
-        Instrument::new(
-            AmplitudeMask::new(self.grid, self.amplitude.clone())?,
-            camera,
-        )
-        .with_dm(dm)
+    /// A full calibrated image (contrast over the noisy axis pixel) and the noiseless one.
+    pub(crate) fn image(
+        &self,
+        field: Array2<Complex64>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<(Array2<f64>, Array2<f64>)> {
+        let fft = FftPropagator::new(&self.grid, self.n_image)?;
+        let wf = Wavefront::from_field(field, self.grid, self.wavelength)?;
+        let img = fft.intensity(&wf)?;
+        self.calibrate(img, rng)
     }
 
-    /// A full image of the DM phase `phase` through the instrument's band path
-    /// ([`crate::instrument::Band`]): monochromatic, the FFT image; with a `[bandpass]`, the
-    /// broadband image (each wavelength on the grid fixed in angle, summed with the weights)
-    /// and the per-wavelength images over its axis pixel. The image is exposed once
-    /// ([`Camera::calibrate`]).
+    /// A full image of the DM phase `phase`: monochromatic, [`Camera::image`] of its field;
+    /// with a `[bandpass]`, the broadband image exposed once, and the per-wavelength images.
     pub(crate) fn image_of_phase(
         &self,
         phase: &Array2<f64>,
         rng: &mut ChaCha8Rng,
     ) -> Result<CameraImage> {
-        ensure_finite("DM phase on the camera grid", phase)?;
-        let band = match &self.broadband {
-            None => Bandpass::monochromatic(self.wavelength)?,
-            Some(b) => b.bandpass().clone(),
-        };
-        let systems = self.instrument(phase)?.band(&band)?;
-        let mut scratch = systems.make_scratch()?;
-        let n = self.n_image;
-        let mut img = Array2::zeros((n, n));
-        let per_wavelength = match &self.broadband {
+        match &self.broadband {
             None => {
-                systems.image_into(None, &mut img, &mut scratch)?;
-                None
+                let (noisy, noiseless) = self.image(self.field(phase)?, rng)?;
+                Ok(CameraImage {
+                    noisy,
+                    noiseless,
+                    per_wavelength: None,
+                })
             }
-            Some(_) => {
-                let mut images = vec![Array2::zeros((n, n)); band.len()];
-                systems.cube_into(None, &mut images, &mut img, &mut scratch)?;
-                let peak = img[[n / 2, n / 2]];
-                Some(images.into_iter().map(|i| i.mapv(|v| v / peak)).collect())
+            Some(b) => {
+                let cube = b.images(self, phase)?;
+                let c = self.n_image / 2;
+                let peak = cube.image[[c, c]];
+                let per_wavelength = cube
+                    .per_wavelength
+                    .into_iter()
+                    .map(|i| i.mapv(|v| v / peak))
+                    .collect();
+                let (noisy, noiseless) = self.calibrate(cube.image, rng)?;
+                Ok(CameraImage {
+                    noisy,
+                    noiseless,
+                    per_wavelength: Some(per_wavelength),
+                })
             }
-        };
-        let (noisy, noiseless) = self.calibrate(img, rng)?;
-        Ok(CameraImage {
-            noisy,
-            noiseless,
-            per_wavelength,
-        })
+        }
     }
 
     /// The calibrated exposure of the intensity `img` and `img` itself, each over its own axis
@@ -412,9 +405,7 @@ mod tests {
             .expect("a non-finite field is rejected")
             .to_string();
         assert!(e.contains("camera intensities at the scan points"), "{e}");
-        let mut img = Array2::zeros((camera.n_image, camera.n_image));
-        img[[1, 2]] = f64::INFINITY;
-        let e = camera.calibrate(img, &mut rng).unwrap_err().to_string();
+        let e = camera.image(field, &mut rng).unwrap_err().to_string();
         assert!(e.contains("science camera intensity"), "{e}");
     }
 }
