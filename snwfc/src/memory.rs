@@ -88,7 +88,7 @@ pub fn line_png_bytes() -> u64 {
 }
 
 /// The L3 cache of this machine (`/sys/devices/system/cpu/cpu0/cache/index3/size`), bytes;
-/// [`DEFAULT_L3_BYTES`] where it cannot be read.
+/// `DEFAULT_L3_BYTES` where it cannot be read.
 pub fn l3_bytes() -> u64 {
     std::fs::read_to_string("/sys/devices/system/cpu/cpu0/cache/index3/size")
         .ok()

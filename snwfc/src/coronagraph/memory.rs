@@ -18,8 +18,8 @@ impl CoronagraphConfig {
     ///
     /// held through the run: the pupil map, its mask copy, the apodizer and the coronagraph's
     /// pupil (four `P x P` f64), the Lyot stop twice (`L x L` f64); the largest stage is one of
-    /// - the apodizer design ([`crate::memory::apodizer_design_bytes`] of the mask's blocked
-    ///   samples, [`crate::memory::blocked_mask_samples`]);
+    /// - the apodizer design (`crate::memory::apodizer_design_bytes` of the mask's blocked
+    ///   samples, `crate::memory::blocked_mask_samples`);
     /// - a phase screen ([`screen_bytes`]) with the raw phase kept;
     /// - the Zernike basis (`z x P x P` f64) with the raw and cleaned phases;
     /// - the images: the two entrance fields, the scratch (apodized field, mask field, two Lyot

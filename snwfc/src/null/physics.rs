@@ -319,7 +319,7 @@ pub fn bright_rings(count: usize) -> Vec<f64> {
 
 /// The pupil-plane optics of the nulling experiment as an [`optics_core::System`]: the grey
 /// pupil `amplitude` ([`AmplitudeMask`]), then `waves` (eq. 5, about `origin`) on the DM. The
-/// focal plane is reached by a unitary [`FftPropagator`] (full images) or by a direct DFT at a
+/// focal plane is reached by a unitary [`optics_core::FftPropagator`] (full images) or by a direct DFT at a
 /// few points ([`NullEngine`]).
 pub fn pupil_optics(
     grid: &Grid,

@@ -92,7 +92,7 @@ impl SccConfig {
     ///   being made (the padded rows `(P + hs) x N` and the spectrum `N x N` c64, the frame
     ///   and its noisy copy) with its Lyot scratch;
     /// - a phase screen ([`screen_bytes`]) with the Zernike basis (`z x P x P` f64);
-    /// - the apodizer design ([`crate::memory::apodizer_design_bytes`]);
+    /// - the apodizer design (`crate::memory::apodizer_design_bytes`);
     /// - the writing stage ([`SccConfig::writing_bytes`]);
     ///
     /// plus [`PROCESS_BASELINE_BYTES`]. The product packing of the least squares
