@@ -382,6 +382,17 @@ fn scc_estimate_matches_the_measured_peak_at_two_sizes() {
     assert_estimate_close("scc", &scc_sized(128), "scc 128 px / 32 actuators");
 }
 
+/// The SCC behind a vortex and an FQPM (the general Lyot path on the grid padded for the
+/// hole, its multi-scale engine held once and at work per thread): within 10% at
+/// `configs/scc-small.toml`'s 64 px. Not at a second size: at 96 px the run takes 73 s.
+#[test]
+fn scc_estimate_behind_a_vortex_and_an_fqpm() {
+    for kind in ["vortex", "fqpm"] {
+        let config = with(&shipped("scc-small.toml"), "kind", &format!("\"{kind}\""));
+        assert_estimate_close("scc", &config, &format!("scc 64 px behind the {kind}"));
+    }
+}
+
 /// The largest sizes in bounds that fit a 24 GiB machine with about 30% to spare (or that
 /// run in about two minutes, where that is smaller), each estimate within 10% of the measured
 /// peak: `psf` and `null` at their largest image (8192 px, about 2 GiB), `slopes` at its
@@ -419,10 +430,9 @@ const CORONAGRAPH_LARGEST: (usize, usize) = (2048, 8192);
 const SCC_LARGEST: usize = 256;
 
 /// The lab's estimate counts its `[bandpass]` (`LabConfig::band`): within 10% of the
-/// measured peak at 5 and 9 samples of `configs/lab-broadband.toml` (128 px, 10% band), and
+/// measured peak at 1, 5 and 9 samples of `configs/lab-broadband.toml` (128 px, 10% band), and
 /// `--max-memory` between the 1- and the 9-sample estimates refuses the 9-sample run and lets
-/// the 1-sample one through. The 1-sample band's ratio is printed, not held to the band: its
-/// single plan's path peaks about 5 MiB above what the estimate counts (0.84 measured).
+/// the 1-sample one through.
 #[test]
 fn the_lab_estimate_follows_its_band() {
     let samples = |n: &str| {
@@ -433,8 +443,7 @@ fn the_lab_estimate_follows_its_band() {
         );
         base.replacen("\nsamples = 5 ", &format!("\nsamples = {n} "), 1)
     };
-    measured_ratio("lab", &samples("1"), "lab, 1-sample band (not asserted)");
-    for n in ["5", "9"] {
+    for n in ["1", "5", "9"] {
         assert_estimate_close("lab", &samples(n), &format!("lab, {n}-sample band"));
     }
     let r = run("lab", &samples("9"), &["--max-memory", "100M"]);

@@ -108,9 +108,8 @@ impl LabConfig {
     /// `lambda_ref M_k / N`, so `s_k = N / M_k`) and its Jacobi-Anger order `n_k`
     /// ([`crate::null::jacobi_anger_order`] of `a0 s_k`).
     ///
-    /// Measured (`apps/tests/memory.rs`): within 10% at 5 and 9 samples of
-    /// `configs/lab-broadband.toml`; at 1 sample the run peaked 17% above the estimate (the
-    /// band path's single plan and its images hold about 5 MiB more than counted here).
+    /// Measured (`apps/tests/memory.rs`): within 10% at 1, 5 and 9 samples of
+    /// `configs/lab-broadband.toml`.
     pub fn band(&self) -> LabBand {
         let band = match crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get()) {
             Ok(Some(b)) => b,

@@ -48,8 +48,9 @@ pub(crate) struct Camera {
     pub(crate) broadband: Option<BroadbandCamera>,
 }
 
-/// A full camera image: calibrated (noisy) and noiseless contrast, and with a `[bandpass]` the
-/// noiseless per-wavelength images over the same (broadband) axis pixel, unweighted.
+/// A full camera image: calibrated (noisy) and noiseless contrast, and with a `[bandpass]` of
+/// more than one sample the noiseless per-wavelength images over the same (broadband) axis
+/// pixel, unweighted.
 pub(crate) struct CameraImage {
     pub(crate) noisy: Array2<f64>,
     pub(crate) noiseless: Array2<f64>,
@@ -232,16 +233,19 @@ impl Camera {
                 let cube = b.images(self, phase)?;
                 let c = self.n_image / 2;
                 let peak = cube.image[[c, c]];
-                let per_wavelength = cube
-                    .per_wavelength
-                    .into_iter()
-                    .map(|i| i.mapv(|v| v / peak))
-                    .collect();
+                // A one-sample band's only image is the band image: no cube is written, so
+                // none is kept through the run.
+                let per_wavelength = (cube.per_wavelength.len() > 1).then(|| {
+                    cube.per_wavelength
+                        .into_iter()
+                        .map(|i| i.mapv(|v| v / peak))
+                        .collect()
+                });
                 let (noisy, noiseless) = self.calibrate(cube.image, rng)?;
                 Ok(CameraImage {
                     noisy,
                     noiseless,
-                    per_wavelength: Some(per_wavelength),
+                    per_wavelength,
                 })
             }
         }

@@ -221,7 +221,7 @@ pub fn run_with_progress(cfg: &LabConfig, progress: &dyn Progress) -> Result<Lab
             after_image.per_wavelength,
             &camera.broadband,
         ) {
-            (Some(b), Some(a), Some(bb)) if bb.bandpass().len() > 1 => Some(super::LabCubes {
+            (Some(b), Some(a), Some(bb)) => Some(super::LabCubes {
                 bandpass: bb.bandpass().clone(),
                 before: b,
                 after: a,
