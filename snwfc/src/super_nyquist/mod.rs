@@ -41,6 +41,7 @@
 //!   `pinv(rcond=1e-4)`); the README's per-seed table gives both.
 
 pub mod aberration_cache;
+mod aberrations;
 pub mod apodizer_cache;
 pub mod broadband;
 pub mod budget;
@@ -52,6 +53,7 @@ mod memory;
 mod normalisation;
 mod physics;
 mod run;
+mod sections;
 pub mod segment_phasing;
 mod sensing;
 mod summary;
