@@ -72,7 +72,7 @@ impl CoronagraphConfig {
         let p = self.pupil_pixels as u64;
         let n = self.image_size as u64;
         let (pp, nn) = (p * p, n * n);
-        let vortex = multiscale_engine_bytes(p);
+        let vortex = multiscale_engine_bytes(p, p);
         let held = 4 * F64 * pp;
         let screens = screen_bytes(self.pupil_pixels) + F64 * pp;
         let zernikes = F64 * (self.aberrations.zernikes_removed as u64 + 2) * pp;
@@ -117,13 +117,24 @@ impl CoronagraphConfig {
 }
 
 /// The vortex's (and the FQPM's) multi-scale focal-mask engine at work on a `p`-pixel entrance
-/// grid, bytes: the 4x zero-padded focal field and its FFT buffer (two `(4p + 2)^2` c64), the
-/// MFT rows (`p (4p + 2)` c64), the four refinement levels (two `258^2` and six `258 p` c64
-/// each) and three `p^2` c64 fields.
-pub(crate) fn multiscale_engine_bytes(p: u64) -> u64 {
-    let n0 = 4 * p + 2;
+/// grid with `across` pixels across the pupil diameter (`p` itself for the `coronagraph`
+/// command, more on the SCC's grid padded for its hole), bytes: the focal field of 4 samples
+/// per lambda/D and its FFT buffer (two `n0^2` c64, `n0 = max(4 across + 2, p)`: the FFT
+/// covers the grid's whole field at that sampling), the MFT rows (`p n0` c64), the four
+/// refinement levels (two `258^2` and six `258 p` c64 each) and three `p^2` c64 fields.
+pub(crate) fn multiscale_engine_bytes(across: u64, p: u64) -> u64 {
+    let n0 = (4 * across + 2).max(p + p % 2);
     let fine = 4 * (2 * C64 * 258 * 258 + 6 * C64 * 258 * p);
     2 * C64 * n0 * n0 + C64 * p * n0 + fine + 3 * C64 * p * p
+}
+
+/// What the multi-scale focal-mask engine of [`multiscale_engine_bytes`] holds once, whatever
+/// the threads, bytes: the coarse mask and its window (two `n0^2` c64) and per refinement
+/// level its mask (`258^2` c64) and MFT matrices (forward and adjoint along each axis: four
+/// `258 p` c64).
+pub(crate) fn multiscale_engine_held_bytes(across: u64, p: u64) -> u64 {
+    let n0 = (4 * across + 2).max(p + p % 2);
+    2 * C64 * n0 * n0 + 4 * (C64 * 258 * 258 + 4 * C64 * 258 * p)
 }
 
 #[cfg(test)]

@@ -106,8 +106,9 @@ impl SccConfig {
         let f = scc::fourier::smooth_size(self.pupil_pixels + s.hole_side - 1)? as u64;
         let t = threads();
         let r = F64 * 2 * s.control_pixels as u64 * k;
-        let held = 8 * F64 * p * p + 2 * C64 * p * m + image(self.image_size) + C64 * n * n;
-        let lyot = self.lyot_scratch_bytes(&s)?;
+        let (coronagraph, lyot) = self.lyot_path_bytes(&s)?;
+        let held =
+            8 * F64 * p * p + 2 * C64 * p * m + image(self.image_size) + C64 * n * n + coronagraph;
         let fill = r + 2 * C64 * p * p + 2 * C64 * f * f + t * (lyot + 2 * C64 * f * f);
         let packing = gemm_packing_bytes(2 * s.control_pixels, s.modes, t);
         let single = if self.control.precision == crate::coronagraph::FloatPrecision::F32 {
@@ -145,16 +146,23 @@ impl SccConfig {
         Ok(PROCESS_BASELINE_BYTES + held + before.max(after))
     }
 
-    /// One thread's Lyot-plane scratch, bytes: the APLC's Babinet path (four `P x P` c64 with
-    /// the entrance perturbation, the `M x M` mask field) or, behind a vortex or an FQPM
-    /// (`kind`), the general path on the grid padded for the hole (`L` pixels,
-    /// [`scc::lyot_side_for_hole`]): the multi-scale engine on `L` and two `L x L` c64 (the
-    /// padded entrance and the Lyot field), plus the Babinet path's four `P x P` c64.
-    fn lyot_scratch_bytes(&self, s: &SccSizes) -> Result<u64> {
+    /// The Lyot-plane path's arrays, bytes: `(held, scratch)`, what its coronagraph holds
+    /// through the run and one thread's scratch. The APLC's Babinet path holds nothing beyond
+    /// the maps counted with the setup; its scratch is four `P x P` c64 with the entrance
+    /// perturbation and the `M x M` mask field. Behind a vortex or an FQPM (`kind`), the
+    /// general path on the grid padded for the hole (`L` pixels,
+    /// [`scc::lyot_side_for_hole`]) holds the multi-scale engine's masks and MFT matrices
+    /// ([`crate::coronagraph::memory::multiscale_engine_held_bytes`]); its scratch is the
+    /// engine at work on `L` and two `L x L` c64 (the padded entrance and the Lyot field),
+    /// plus the Babinet path's four `P x P` c64. Measured (`apps/tests/memory.rs`): within 10%
+    /// behind the vortex and the FQPM at `configs/scc-small.toml`'s 64 px (0.96); at 96 px the
+    /// vortex run peaked at 213.6 MiB against 173.8 MiB estimated (0.81): its resident set
+    /// grows through the calibration's 496 modes (107 to 138 MiB), which nothing here counts.
+    fn lyot_path_bytes(&self, s: &SccSizes) -> Result<(u64, u64)> {
         let (p, m) = (self.pupil_pixels as u64, s.fpm_side as u64);
         let babinet = 4 * C64 * p * p;
         if crate::coronagraph::entry(self.kind).uses_apodizer {
-            return Ok(babinet + C64 * m * m);
+            return Ok((0, babinet + C64 * m * m));
         }
         let h = &self.reference_hole;
         let diameter = h
@@ -163,8 +171,9 @@ impl SccConfig {
         let hole = scc::ReferenceHole::new(h.separation_d, diameter, h.angle_deg)?;
         let grid = Grid::pupil_across(self.pupil_pixels)?;
         let l = scc::lyot_side_for_hole(&grid, &hole) as u64;
-        let engine = crate::coronagraph::memory::multiscale_engine_bytes(l);
-        Ok(babinet + engine + 2 * C64 * l * l)
+        let engine = crate::coronagraph::memory::multiscale_engine_bytes(p, l);
+        let held = crate::coronagraph::memory::multiscale_engine_held_bytes(p, l);
+        Ok((held, babinet + engine + 2 * C64 * l * l))
     }
 
     /// The calibration's least squares (`control::Reconstructor` with
