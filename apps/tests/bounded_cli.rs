@@ -24,12 +24,12 @@ fn set(sub: &str, config: &str, dir: &Path, s: &str) -> (i32, String) {
 #[test]
 fn an_out_of_range_override_fails_at_parse_time_naming_key_and_range() {
     let dir = tempfile::tempdir().unwrap();
-    let (code, err) = set("lab", LAB, dir.path(), "wavelength_m=2e-4");
+    let (code, err) = set("lab", LAB, dir.path(), "wavelength_m=2e-3");
     assert_eq!(code, 2, "{err}");
     common::assert_one_line_error(
         &err,
-        "--set wavelength_m=2e-4: wavelength_m = 0.0002 is out of range: allowed finite, in \
-         [1e-8, 1e-4]",
+        "--set wavelength_m=2e-3: wavelength_m = 0.002 is out of range: allowed finite, in \
+         [1e-8, 0.001)",
     );
     assert!(!dir.path().join("out").exists(), "no output on bad input");
     // An integer newtype inside a table, and the same bound from the file.

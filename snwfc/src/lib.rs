@@ -35,6 +35,7 @@ pub mod memory;
 pub mod null;
 pub mod progress;
 pub mod psf;
+pub mod quantities;
 pub mod reproduce;
 pub mod scan;
 pub mod slopes;

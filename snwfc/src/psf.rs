@@ -11,6 +11,8 @@ use ndarray::Array2;
 use optics_core::{AmplitudeMask, Bandpass, FftPropagator, Grid, System};
 use serde::{Deserialize, Serialize};
 
+pub use crate::quantities::Wavelength;
+
 declare_bounds! {
     /// The bounds of `snwfc psf`'s numeric fields (the README's "Validated parameters"); the
     /// image geometry's are `null`'s ([`crate::null::IMAGE_BOUNDS`]).
@@ -18,7 +20,7 @@ declare_bounds! {
         IMAGE_SIZE = crate::null::IMAGE_BOUNDS[0];
         BEAM_RATIO = crate::null::IMAGE_BOUNDS[1];
         SUPERSAMPLING = crate::null::IMAGE_BOUNDS[2];
-        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        WAVELENGTH = crate::quantities::WAVELENGTH;
         VIEW = Bound::real("view_half_width_lambda_d", Open(0.0), Infinite, "λ/D");
     }
 }

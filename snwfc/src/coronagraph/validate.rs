@@ -11,11 +11,13 @@ use crate::bounds::{check, declare_bounds, Bound, End};
 use crate::error::{config_error, Result};
 use optics_core::PowerLawScreen;
 
+pub use crate::quantities::Wavelength;
+
 declare_bounds! {
     /// The bounds of the experiment's own fields (the `[coronagraph]` table's are
     /// [`APLC_MASK_BOUNDS`] and [`APLC_STOP_BOUNDS`]; [`BOUNDS`] lists them all).
     pub TOP_BOUNDS {
-        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        WAVELENGTH = crate::quantities::WAVELENGTH;
         PUPIL_PIXELS = Bound::int(
             "pupil_pixels",
             Closed(8.0),
@@ -36,11 +38,11 @@ declare_bounds! {
 declare_bounds! {
     /// The bounds of `[aberrations]` and `[contrast]`.
     pub ABERRATION_BOUNDS {
-        PHASE_RMS = Bound::real("aberrations.phase_rms_nm", Closed(0.0), Infinite, "nm of wavefront");
-        AMPLITUDE_RMS = Bound::real("aberrations.amplitude_rms", Closed(0.0), Closed(0.5), "fraction");
-        EXPONENT = Bound::real("aberrations.exponent", Closed(-6.0), Closed(0.0), "PSD power law");
+        PHASE_RMS = crate::quantities::PHASE_RMS;
+        AMPLITUDE_RMS = crate::quantities::AMPLITUDE_RMS;
+        EXPONENT = crate::quantities::EXPONENT;
         ACTUATORS = Bound::int("aberrations.n_actuators", Closed(1.0), Closed(256.0), "actuators");
-        ZERNIKES = Bound::int("aberrations.zernikes_removed", Closed(0.0), Closed(231.0), "Noll modes");
+        ZERNIKES = crate::quantities::ZERNIKES;
         BIN_WIDTH = Bound::real(
             "contrast.bin_width_lambda_d",
             Closed(0.01),

@@ -14,10 +14,12 @@ use crate::scan::{self, CurvePoints, FudgePoints, PhasePoints};
 use dm::{ActuatorDm, ActuatorDmConfig, SineWave, StrokePolicy};
 use serde::{Deserialize, Serialize};
 
+pub use crate::quantities::Wavelength;
+
 declare_bounds! {
     /// The bounds of `snwfc lab`'s numeric fields (the README's "Validated parameters").
     pub BOUNDS {
-        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Closed(1e-8), Closed(1e-4), "m");
+        WAVELENGTH = crate::quantities::WAVELENGTH;
         PUPIL_PIXELS = Bound::int("camera.pupil_pixels", ClosedCoupled(16.0), Closed(1024.0), "px (at least 4 × the largest cpa)");
         BEAM_RATIO = Bound::int("camera.beam_ratio", Closed(2.0), Closed(16.0), "px per λ/D");
         SUPERSAMPLING: Supersampling = Bound::int("camera.supersampling", Closed(1.0), Closed(64.0), "sub-pixels per pixel side");

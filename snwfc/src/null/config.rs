@@ -9,6 +9,8 @@ use crate::scan::{self, CurvePoints, FudgePoints, PhasePoints};
 use dm::{Origin, SineWave};
 use serde::{Deserialize, Serialize};
 
+pub use crate::quantities::Wavelength;
+
 declare_bounds! {
     /// The bounds of `snwfc null`'s numeric fields (the README's "Validated parameters"); `psf`
     /// shares the image, beam ratio and supersampling ones ([`IMAGE_BOUNDS`]).
@@ -16,7 +18,7 @@ declare_bounds! {
         NULL_IMAGE_SIZE = IMAGE_SIZE.coupled_low();
         NULL_BEAM_RATIO = BEAM_RATIO;
         NULL_SUPERSAMPLING = SUPERSAMPLING;
-        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Open(0.0), Infinite, "m");
+        WAVELENGTH = crate::quantities::WAVELENGTH;
         DISC = Bound::real("disc_radius_lambda_d", Open(0.0), Closed(5.0), "λ/D");
         SPOT_AMPLITUDE = Bound::real("spot.amplitude_rad", Closed(0.0), Closed(3.0), "rad");
         SPOT_CPA = Bound::real("spot.cpa", Closed(0.0), Depends("pupil_pixels/4", false), "cycles per D");

@@ -41,19 +41,21 @@ pub const CALIBRATION_FINGERPRINT: [f64; 3] = [
     -409450.60051569965,
 ];
 
+pub use crate::quantities::Wavelength;
+
 declare_bounds! {
     /// The bounds of `snwfc scc`'s own numeric fields (the `[coronagraph]` table's are
     /// in [`BOUNDS`] after them).
     pub SCC_BOUNDS {
-        WAVELENGTH: Wavelength = Bound::real("wavelength_m", Closed(1e-8), Open(1e-3), "m");
+        WAVELENGTH = crate::quantities::WAVELENGTH;
         PUPIL_PIXELS = Bound::int("pupil_pixels", ClosedCoupled(16.0), ClosedCoupled(2048.0), "px");
         IMAGE_SIZE = Bound::int("image_size", Depends("2·pupil_pixels", true), Closed(8192.0), "px");
         SUPERSAMPLING: Supersampling = Bound::int("supersampling", Closed(1.0), Closed(16.0), "sub-pixels per pixel side");
         ACTUATORS = Bound::int("n_actuators", ClosedCoupled(4.0), ClosedCoupled(128.0), "actuators (at most pupil_pixels/2)");
-        PHASE_RMS = Bound::real("aberrations.phase_rms_nm", Closed(0.0), Closed(500.0), "nm of wavefront");
-        AMPLITUDE_RMS = Bound::real("aberrations.amplitude_rms", Closed(0.0), Closed(0.2), "fraction");
-        EXPONENT = Bound::real("aberrations.exponent", Closed(-6.0), Closed(0.0), "PSD power law");
-        ZERNIKES = Bound::int("aberrations.zernikes_removed", Closed(0.0), Closed(66.0), "Noll modes");
+        PHASE_RMS = crate::quantities::PHASE_RMS;
+        AMPLITUDE_RMS = crate::quantities::AMPLITUDE_RMS;
+        EXPONENT = crate::quantities::EXPONENT;
+        ZERNIKES = crate::quantities::ZERNIKES;
         SEGMENT_PISTON = Bound::real("aberrations.segment_piston_rms_m", Closed(0.0), ClosedCoupled(1e-6), "m of segment surface piston (0 unless the pupil is segmented)");
         PLATE_AMPLITUDE = Bound::real("phase_plate.amplitude_nm", Closed(0.0), Closed(500.0), "nm of wavefront");
         CPA_FACTOR = Bound::real(
