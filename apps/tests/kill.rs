@@ -1,8 +1,7 @@
 //! Crash safety (issue 7; issue 12 section 3): a run killed with SIGKILL at any moment never
 //! leaves a truncated or invalid file under a final name in its output folder, its
-//! calibration cache included. Every writer writes a temporary dot-file (`.<name>.<host>.<pid>.
-//! <serial>.tmp` for the CLI's outputs, `.<name>.<pid>.tmp` for the calibration cache) in the
-//! same folder, fsyncs it, renames it and fsyncs the folder, so the temporaries are the only
+//! calibration cache included. Every writer writes a temporary dot-file
+//! (`.<name>.<host>.<pid>.<serial>.tmp`, `optics_core::atomic`) in the same folder, fsyncs it, renames it and fsyncs the folder, so the temporaries are the only
 //! partial files; the first trial of each command that leaves one in its output folder is
 //! run again into that folder, which must end with none there.
 //!

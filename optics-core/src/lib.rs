@@ -38,6 +38,7 @@
 //!   `a sin(2 pi (u0 x + v0 y))` puts its `+1` copy at `(u0, v0)` lambda/D.
 //! - Contrast = intensity / peak of the matching non-coronagraphic image.
 
+pub mod atomic;
 pub mod bandpass;
 pub mod bessel;
 pub mod detector;

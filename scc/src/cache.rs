@@ -19,8 +19,8 @@
 
 use crate::error::{Error, Result};
 use control::{Reconstructor, Regularisation};
-use std::io::{BufRead, Read, Write};
-use std::path::{Path, PathBuf};
+use std::io::{BufRead, Read};
+use std::path::Path;
 
 /// Layout of the file (the `sha256` of format 1 became `blake3`).
 const MAGIC: &str = "SNWFC-SCC-CALIBRATION 2";
@@ -367,60 +367,15 @@ pub fn to_bytes(key: &CacheKey, solution: &Reconstructor) -> Vec<u8> {
     )
 }
 
-/// The temporary name [`write_atomic`] uses for `path`: `.<name>.<pid>.tmp` in the same folder
-/// (a dot-file, so that no reader globbing the folder takes it for an output).
-pub fn temporary_path(path: &Path) -> std::io::Result<PathBuf> {
-    let name = path.file_name().ok_or_else(|| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            format!("{} has no file name", path.display()),
-        )
-    })?;
-    Ok(folder_of(path).join(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    )))
-}
-
-fn folder_of(path: &Path) -> &Path {
-    path.parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."))
-}
-
 /// Writes `bytes` to `path` so that a crash at any moment leaves either the old file, or the
-/// new one complete, under `path`: the bytes go to [`temporary_path`] in the same folder, are
-/// `fsync`ed, the temporary is renamed over `path`, and the folder is `fsync`ed so the rename
-/// itself is durable. The one atomic-write path of the workspace: the CLI's FITS, PNG, CSV and
-/// JSON outputs use it too. On an error the temporary is removed (best effort).
+/// new one complete, under `path` ([`optics_core::atomic::write_atomic`], the one atomic
+/// writer of the workspace: a fresh `create_new` dot-file beside `path`, `fsync`ed and
+/// renamed over it). The temporaries that killed processes left in the same folder are
+/// removed first ([`optics_core::atomic::remove_stale`]), so a cache folder never keeps them.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = temporary_path(path)?;
-    let written = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(e);
-    }
-    sync_folder(folder_of(path))
-}
-
-/// `fsync` of a folder (makes a rename in it durable); a no-op where folders cannot be opened.
-fn sync_folder(dir: &Path) -> std::io::Result<()> {
-    #[cfg(unix)]
-    {
-        std::fs::File::open(dir)?.sync_all()
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = dir;
-        Ok(())
-    }
+    let folder = optics_core::atomic::folder_of(path);
+    optics_core::atomic::remove_stale(folder);
+    optics_core::atomic::write_atomic(path, bytes)
 }
 
 /// Saves `solution` to `path` atomically ([`write_atomic`]).
@@ -460,8 +415,12 @@ fn solution_of(file: CheckedFile, path: &str) -> Result<Reconstructor> {
     )?)
 }
 
-/// Loads and verifies the cache at `path` for `key`, streaming the file ([`read_checked`]).
+/// Loads and verifies the cache at `path` for `key`, streaming the file ([`read_checked`]),
+/// after removing the temporaries that killed runs left in its folder
+/// ([`optics_core::atomic::remove_stale`]).
 pub fn load(path: &Path, key: &CacheKey) -> Result<Reconstructor> {
+    // A cache hit writes nothing: the temporaries of killed runs go here too.
+    optics_core::atomic::remove_stale(optics_core::atomic::folder_of(path));
     let name = path.display().to_string();
     solution_of(read_checked(open_checked(path)?, MAGIC, key, &name)?, &name)
 }
@@ -543,19 +502,20 @@ mod tests {
     }
 
     #[test]
-    fn the_temporary_is_a_dot_file_in_the_same_folder() {
-        let p = Path::new("some/dir/scc-calibration-0123.bin");
-        let t = temporary_path(p).unwrap();
-        assert_eq!(t.parent(), p.parent());
-        let name = t.file_name().unwrap().to_string_lossy().to_string();
-        assert!(
-            name.starts_with(".scc-calibration-0123.bin.") && name.ends_with(".tmp"),
-            "{name}"
-        );
-        assert_eq!(
-            temporary_path(Path::new("x.bin")).unwrap().parent(),
-            Some(Path::new("."))
-        );
+    fn a_save_removes_the_temporaries_of_killed_runs() {
+        let dir = tempfile::tempdir().unwrap();
+        let key = CacheKey::new("b", "v");
+        let path = dir.path().join(key.file_name());
+        // A killed run's temporary (no process has id 4294967295).
+        let host = optics_core::atomic::host();
+        let left = dir
+            .path()
+            .join(format!(".{}.{host}.4294967295.0.tmp", key.file_name()));
+        std::fs::write(&left, b"partial").unwrap();
+        save(&path, &key, &solution()).unwrap();
+        assert!(!left.exists());
+        let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().collect();
+        assert_eq!(names.len(), 1, "{names:?}");
     }
 
     #[test]
