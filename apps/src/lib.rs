@@ -32,7 +32,7 @@ pub struct RunArgs {
     pub quiet: bool,
     /// Refuse the run when its estimated peak memory exceeds this many bytes (suffix K, M, G
     /// or T, powers of 1024, e.g. 512M or 2GiB); the machine's available memory is a limit too.
-    #[arg(long, value_name = "BYTES", value_parser = memory::parse_bytes)]
+    #[arg(long, value_name = "BYTES", value_parser = memory::parse_bytes, allow_negative_numbers = true)]
     pub max_memory: Option<u64>,
     /// Colour-bar bottom of the image PNGs (set with --vmax): the value, in the units of the
     /// plotted quantity (contrast; rad / D for `slopes`), drawn darkest, as matplotlib's

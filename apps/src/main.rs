@@ -91,6 +91,18 @@ fn one_line(text: &str) -> String {
     line
 }
 
+/// The command line up to the missing subcommand (`snwfc` or `snwfc config`).
+fn missing_subcommand_of() -> String {
+    let words: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    std::iter::once("snwfc".to_string())
+        .chain(words)
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 fn main() {
     apps::memory::release_freed_arrays();
     let cli = match Cli::try_parse() {
@@ -98,6 +110,15 @@ fn main() {
         // --help and --version print in full; a bad argument (an unknown flag, a
         // `--max-memory` that does not parse, ...) is bad input: one line, exit code 2.
         Err(e) if !e.use_stderr() => e.exit(),
+        // No subcommand: clap's message is the whole help; name what is missing instead.
+        Err(e) if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            eprintln!(
+                "snwfc: error: a subcommand is required after `{}` (see `{} --help`)",
+                missing_subcommand_of(),
+                missing_subcommand_of()
+            );
+            std::process::exit(2);
+        }
         Err(e) => {
             eprintln!(
                 "snwfc: error: {} (see snwfc --help)",

@@ -141,7 +141,11 @@ fn bad_arguments_exit_with_2_on_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = common::write_config(dir.path(), NULL);
     let out = dir.path().join("out");
-    for extra in [["--max-memory", "12 parsecs"], ["--no-such-flag", "1"]] {
+    for extra in [
+        ["--max-memory", "12 parsecs"],
+        ["--max-memory", "-5"],
+        ["--no-such-flag", "1"],
+    ] {
         let o = common::snwfc("null", &cfg, &out)
             .args(extra)
             .output()
@@ -150,8 +154,34 @@ fn bad_arguments_exit_with_2_on_one_line() {
         assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
         assert!(err.starts_with("snwfc: error: "), "{extra:?}: {err}");
         assert_eq!(err.trim_end().lines().count(), 1, "{extra:?}: {err}");
+        if extra[0] == "--max-memory" {
+            // A negative value reaches the parser, which names the flag.
+            assert!(err.contains("--max-memory"), "{extra:?}: {err}");
+        }
         assert!(!out.exists());
     }
+    // A missing subcommand is named, in one line.
+    for args in [&[][..], &["config"][..]] {
+        let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        common::assert_one_line_error(&err, "a subcommand is required");
+    }
+    // A bad combination of flags is bad input too.
+    let o = Command::new(env!("CARGO_BIN_EXE_snwfc"))
+        .args(["reproduce", "--fast", "--quiet", "--update-readme"])
+        .arg(dir.path().join("README.md"))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    common::assert_one_line_error(&err, "--update-readme needs the full run");
+    assert!(!out.exists());
     let help = Command::new(env!("CARGO_BIN_EXE_snwfc"))
         .args(["null", "--help"])
         .output()

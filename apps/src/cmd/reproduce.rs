@@ -11,7 +11,7 @@
 //! it replaces only their tables.
 
 use crate::output;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use std::path::PathBuf;
 
 /// Arguments of `snwfc reproduce`.
@@ -39,9 +39,9 @@ pub struct ReproduceArgs {
 /// Runs the subcommand.
 pub fn run(args: &ReproduceArgs) -> Result<()> {
     if args.fast && args.update_readme.is_some() {
-        bail!(
+        return Err(crate::failure::bad_input(anyhow::anyhow!(
             "--update-readme needs the full run: the fast one leaves out README rows (drop --fast)"
-        );
+        )));
     }
     let readme = match &args.update_readme {
         Some(p) => Some((

@@ -58,7 +58,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub list: bool,
     /// Cases run at the same time on this machine (each one an ordinary run).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub jobs: usize,
     /// No progress bar, no summary line.
     #[arg(long)]
@@ -66,7 +66,7 @@ pub struct SweepArgs {
     /// Refuse the sweep when a case's estimated peak memory, or the sum of the `--jobs`
     /// largest, exceeds this many bytes (suffix K, M, G or T, powers of 1024, e.g. 512M); the
     /// machine's available memory is a limit too. Each case is held to it as well.
-    #[arg(long, value_name = "BYTES", value_parser = crate::memory::parse_bytes)]
+    #[arg(long, value_name = "BYTES", value_parser = crate::memory::parse_bytes, allow_negative_numbers = true)]
     pub max_memory: Option<u64>,
 }
 
