@@ -244,7 +244,7 @@ fn regression_pin_reliability_fuzzing_totals_follow_the_logged_run() {
 /// logged run, in the commit that brings its summary).
 const README_FUZZING: &str = "made 2.9 million executions over the six config and constructor \
      targets (40 s each) and 591 thousand over the five run targets (600 s each), 3.5 million \
-     over the eleven targets in 49.6 min of wall time, with a finding in `scc_run`";
+     over the eleven targets in 54.4 min of wall time, without a finding";
 
 /// The root of `f` in `[lo, hi]` (a sign change), by bisection to the last bit.
 fn root(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
