@@ -192,6 +192,7 @@ pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
         report.artefacts.iter_mut().for_each(|a| range.set(a));
     }
     ctx.create_out_dir()?;
+    check_destinations(&report.artefacts, &args.out)?;
     // Each artefact is its own file, written in parallel ([`write_largest_first`]), and
     // `summary.json` after all of them, so that a folder with a summary holds the whole run (a
     // run killed while writing leaves no summary).
@@ -210,6 +211,22 @@ pub fn run<E: Experiment>(args: &RunArgs) -> Result<()> {
         println!("{}; outputs in {}", report.summary, args.out.display());
         for line in &report.details {
             println!("{line}");
+        }
+    }
+    Ok(())
+}
+
+/// Fails, before any file is written, when a folder stands at the name of one of the files
+/// (a rename over it would fail half-way through the writing stage, and the folder would mix
+/// this run's files with an earlier run's).
+fn check_destinations(artefacts: &[Artefact], out: &Path) -> Result<()> {
+    for name in artefacts.iter().flat_map(Artefact::file_names) {
+        let path = out.join(&name);
+        if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir()) {
+            anyhow::bail!(
+                "cannot write {}: a folder is in the way (nothing was written)",
+                path.display()
+            );
         }
     }
     Ok(())

@@ -189,3 +189,37 @@ fn bad_arguments_exit_with_2_on_one_line() {
     assert_eq!(help.status.code(), Some(0));
     assert!(String::from_utf8_lossy(&help.stdout).contains("--max-memory"));
 }
+
+/// A folder at the name of one of a run's files (here `summary.json`) fails the run before it
+/// writes anything (exit code 1, one line naming the file): the earlier run's files in that
+/// folder are kept as they were, never mixed with this run's.
+#[test]
+fn a_folder_in_the_way_of_an_output_fails_before_any_file_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("psf.toml");
+    std::fs::copy(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/psf-clear.toml"),
+        &cfg,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let small = ["--set", "image_size=64", "--set", "beam_ratio=4"];
+    let first = common::snwfc("psf", &cfg, &out)
+        .args(small)
+        .output()
+        .unwrap();
+    assert!(first.status.success(), "{:?}", first);
+    let before = std::fs::read(out.join("psf.npy")).unwrap();
+    std::fs::remove_file(out.join("summary.json")).unwrap();
+    std::fs::create_dir(out.join("summary.json")).unwrap();
+    let wave = "sine_waves=[{amplitude_rad=0.05, angle_deg=0.0, cpa=4.0, phase_rad=0.0}]";
+    let o = common::snwfc("psf", &cfg, &out)
+        .args(small)
+        .args(["--set", wave])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    common::assert_one_line_error(&err, "summary.json: a folder is in the way");
+    assert_eq!(std::fs::read(out.join("psf.npy")).unwrap(), before);
+}

@@ -240,6 +240,19 @@ impl Artefact {
         }
     }
 
+    /// The names of the files the artefact writes (a FITS image also writes its `.npy`).
+    pub fn file_names(&self) -> Vec<String> {
+        match self {
+            Self::Fits { stem, .. } => vec![format!("{stem}.fits"), format!("{stem}.npy")],
+            Self::ComplexNpy { stem, .. } => vec![format!("{stem}.npy")],
+            Self::Image { name, .. }
+            | Self::Panels { name, .. }
+            | Self::Lines { name, .. }
+            | Self::Csv { name, .. }
+            | Self::Json { name, .. } => vec![name.clone()],
+        }
+    }
+
     /// Writes the artefact into the folder `out`, atomically; FITS headers get the run's
     /// `provenance` cards (then the checksums).
     pub fn write(&self, out: &Path, provenance: &Provenance) -> Result<()> {
