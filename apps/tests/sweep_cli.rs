@@ -235,3 +235,44 @@ fn the_scc_models_spec_runs_the_readme_tables_configs() {
     assert_eq!(hashes, expected);
     assert!(!out.exists(), "--list writes nothing");
 }
+
+/// A case that fails at run time (here the SCC's calibration cache folder is a file) ends the
+/// sweep with exit code 1 and one line naming the case, and leaves no temporary case folder.
+#[test]
+fn a_failed_case_leaves_no_temporary_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let blocker = dir.path().join("a-file");
+    std::fs::write(&blocker, "just a file\n").unwrap();
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../configs/scc-small.toml");
+    let spec = dir.path().join("sweep.toml");
+    std::fs::write(
+        &spec,
+        format!(
+            "experiment = \"scc\"\nconfig = \"{config}\"\nmetrics = [\"corrected_contrast\"]\n\n\
+             [base.cache]\ndir = \"{}\"\n\n[[parameter]]\nkey = \"aberrations.seed\"\n\
+             values = [3, 4]\n",
+            blocker.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = sweep(&[
+        "--spec",
+        spec.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ])
+    .output()
+    .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("a case failed"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    let left: Vec<_> = std::fs::read_dir(out.join("cases"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    assert!(left.is_empty(), "left in cases/: {left:?}");
+}

@@ -252,18 +252,12 @@ fn run_case(spec: &Spec, out: &Path, p: &Planned, max_memory: Option<u64>) -> Re
     // already there, a symlink included.
     let tmp = out.join("cases").join(temporary::name(&p.hash));
     std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
-    let config = tmp.join("case.toml");
-    write_atomic(&config, p.config.as_bytes())?;
-    let args = RunArgs {
-        config,
-        set: Vec::new(),
-        out: tmp.clone(),
-        quiet: true,
-        max_memory,
-        vmin: None,
-        vmax: None,
-    };
-    run_experiment(&spec.experiment, &args).with_context(|| p.case.describe())?;
+    let ran = run_case_in(spec, &tmp, p, max_memory);
+    if ran.is_err() {
+        // A failed case leaves nothing behind: its rerun starts afresh anyway.
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    ran?;
     if let Err(e) = std::fs::rename(&tmp, &done) {
         // Another process (a retried Dask task, an overlapping shard) finished it first.
         std::fs::remove_dir_all(&tmp)?;
@@ -272,6 +266,22 @@ fn run_case(spec: &Spec, out: &Path, p: &Planned, max_memory: Option<u64>) -> Re
         }
     }
     Ok(())
+}
+
+/// Runs one case into its temporary folder `tmp`: its config, then the experiment.
+fn run_case_in(spec: &Spec, tmp: &Path, p: &Planned, max_memory: Option<u64>) -> Result<()> {
+    let config = tmp.join("case.toml");
+    write_atomic(&config, p.config.as_bytes())?;
+    let args = RunArgs {
+        config,
+        set: Vec::new(),
+        out: tmp.to_path_buf(),
+        quiet: true,
+        max_memory,
+        vmin: None,
+        vmax: None,
+    };
+    run_experiment(&spec.experiment, &args).with_context(|| p.case.describe())
 }
 
 /// The table of `cases` read from the first of `dirs` that holds each.
