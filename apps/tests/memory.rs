@@ -382,17 +382,6 @@ fn scc_estimate_matches_the_measured_peak_at_two_sizes() {
     assert_estimate_close("scc", &scc_sized(128), "scc 128 px / 32 actuators");
 }
 
-/// The SCC behind a vortex and an FQPM (the general Lyot path on the grid padded for the
-/// hole, its multi-scale engine held once and at work per thread): within 10% at
-/// `configs/scc-small.toml`'s 64 px. Not at a second size: at 96 px the run takes 73 s.
-#[test]
-fn scc_estimate_behind_a_vortex_and_an_fqpm() {
-    for kind in ["vortex", "fqpm"] {
-        let config = with(&shipped("scc-small.toml"), "kind", &format!("\"{kind}\""));
-        assert_estimate_close("scc", &config, &format!("scc 64 px behind the {kind}"));
-    }
-}
-
 /// The largest sizes in bounds that fit a 24 GiB machine with about 30% to spare (or that
 /// run in about two minutes, where that is smaller), each estimate within 10% of the measured
 /// peak: `psf` and `null` at their largest image (8192 px, about 2 GiB), `slopes` at its

@@ -1,6 +1,7 @@
 //! The bounds of the quantities that several experiments share: one bound per physical
 //! quantity, declared once and listed by each experiment that reads it (each experiment's row
-//! of the README's "Validated parameters" is rendered from the same [`Bound`]).
+//! of the README's "Validated parameters" is rendered from the same
+//! [`Bound`](crate::bounds::Bound)).
 //!
 //! - `wavelength_m`: 10 nm to 1 mm, the range in which the experiments' radian conversions
 //!   ([`optics_core::units`]) stay finite for every other bounded length (a wavelength of

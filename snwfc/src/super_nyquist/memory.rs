@@ -153,11 +153,13 @@ impl SccConfig {
     /// general path on the grid padded for the hole (`L` pixels,
     /// [`scc::lyot_side_for_hole`]) holds the multi-scale engine's masks and MFT matrices
     /// ([`crate::coronagraph::memory::multiscale_engine_held_bytes`]); its scratch is the
-    /// engine at work on `L` and two `L x L` c64 (the padded entrance and the Lyot field),
-    /// plus the Babinet path's four `P x P` c64. Measured (`apps/tests/memory.rs`): within 10%
-    /// behind the vortex and the FQPM at `configs/scc-small.toml`'s 64 px (0.96); at 96 px the
-    /// vortex run peaked at 213.6 MiB against 173.8 MiB estimated (0.81): its resident set
-    /// grows through the calibration's 496 modes (107 to 138 MiB), which nothing here counts.
+    /// coronagraph's own at work
+    /// ([`crate::coronagraph::memory::multiscale_scratch_bytes`]) and two `L x L` c64 (the
+    /// padded entrance and the Lyot field). Measured behind the vortex (not in
+    /// `apps/tests/memory.rs`): one thread's scratch 11 MiB at `configs/scc-small.toml`'s
+    /// 64 px (11.6 MiB here); the whole run 1.00 at 96 px (171.0 MiB estimated, 170.9 MiB
+    /// measured) but 0.75 at 64 px (58.6 against 77.8 MiB), where the calibration's fill is the
+    /// peak and about 17 MiB held through it is not yet found.
     fn lyot_path_bytes(&self, s: &SccSizes) -> Result<(u64, u64)> {
         let (p, m) = (self.pupil_pixels as u64, s.fpm_side as u64);
         let babinet = 4 * C64 * p * p;
@@ -171,9 +173,9 @@ impl SccConfig {
         let hole = scc::ReferenceHole::new(h.separation_d, diameter, h.angle_deg)?;
         let grid = Grid::pupil_across(self.pupil_pixels)?;
         let l = scc::lyot_side_for_hole(&grid, &hole) as u64;
-        let engine = crate::coronagraph::memory::multiscale_engine_bytes(p, l);
+        let engine = crate::coronagraph::memory::multiscale_scratch_bytes(p, l);
         let held = crate::coronagraph::memory::multiscale_engine_held_bytes(p, l);
-        Ok((held, babinet + engine + 2 * C64 * l * l))
+        Ok((held, engine + 2 * C64 * l * l))
     }
 
     /// The calibration's least squares (`control::Reconstructor` with

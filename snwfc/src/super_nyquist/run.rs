@@ -311,7 +311,7 @@ fn run_on(
         Some(ComplexFields {
             estimate_before: estimate_before.unwrap_or_else(|| estimate_after.clone()),
             estimate_after,
-            field_after: science_field(&s, &entrance(&s, amp, phase, plate, &dm)?)?,
+            field_after: science_field(&s, &entrance(&s, amp, phase, plate, &dm)?, &mut images)?,
         })
     } else {
         None
@@ -436,12 +436,22 @@ fn estimate_image(extractor: &Extractor, y: &[f64], s: &Setup) -> Array2<Complex
 }
 
 /// The science focal field (reference hole closed) of an entrance field over the square root
-/// of the setup's peak, so that its `|E|^2` is the science image to rounding.
-fn science_field(s: &Setup, entrance: &Array2<Complex64>) -> Result<Array2<Complex64>> {
-    let mut lyot = s.model.make_scratch();
-    s.model.lyot_windows(entrance, true, &mut lyot)?;
+/// of the setup's peak, so that its `|E|^2` is the science image to rounding; through the
+/// run's image buffers `images` (a second set would hold a second Lyot scratch at the run's
+/// last stage: 24 MiB behind a vortex at 96 px).
+fn science_field(
+    s: &Setup,
+    entrance: &Array2<Complex64>,
+    images: &mut ImageScratch,
+) -> Result<Array2<Complex64>> {
+    s.model.lyot_windows(entrance, true, &mut images.lyot)?;
+    let pupil = images.lyot.pupil.clone();
+    let n = s.model.image_size();
+    let mut field = Array2::zeros((n, n));
+    s.model
+        .focal_field_with_scratch(&pupil, None, images, field.view_mut())?;
     let scale = 1.0 / s.peak.sqrt();
-    let field = s.model.focal_field(&lyot.pupil, None).mapv(|e| e * scale);
+    field.mapv_inplace(|e| e * scale);
     ensure_finite("science focal field", &field)?;
     Ok(field)
 }
