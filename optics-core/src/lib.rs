@@ -5,7 +5,9 @@
 //! `forward` / `backward`, backward being the adjoint; [`Element`]s act in place) and the
 //! [`System`] that chains them, a unitary zero-padded [`FftPropagator`], a [`MftPropagator`]
 //! (Soummer et al. 2007) for any focal sampling, [`FocalPoints`] for the exact field at a few
-//! points, Bessel functions, and the robust statistics the paper's contrast uses.
+//! points, Bessel functions, and the robust statistics the paper's contrast uses. Beside the
+//! optics, [`atomic`] is the workspace's one crash-safe file writer (the CLI's outputs and the
+//! SCC's caches).
 //!
 //! The wavelength is used, not carried: an [`OpdElement`] is an optical path in metres whose
 //! phase `2 pi OPD / lambda` is read at each wavefront's wavelength, and a focal [`Grid`] can be
