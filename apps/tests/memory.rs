@@ -1,4 +1,4 @@
-//! Memory estimates and the refusal (issue 12): every subcommand estimates its peak memory
+//! Memory estimates and the refusal: every subcommand estimates its peak memory
 //! from the config before it allocates, reports it as `peak_memory_estimate_bytes` in
 //! `summary.json`, and refuses (exit code 2, one line naming the parameters to reduce, no
 //! output folder) when the estimate times the margin `apps::memory::MARGIN` exceeds the
@@ -8,7 +8,7 @@
 //! of the child process (`VmHWM` of `/proc/<pid>/status`, polled), within 10% either way (the
 //! band `[1 / MARGIN, MARGIN]` the refusal relies on), at a small and a larger size of every
 //! experiment (`psf`, `null`, `lab`, `slopes`, `coronagraph`, `scc`), for the lab's band of
-//! 1, 5 and 9 samples and the vortex; each ratio is printed (`--nocapture`). The ignored
+//! 1, 5 and 9 samples, the vortex and the SCC behind it; each ratio is printed (`--nocapture`). The ignored
 //! `estimates_match_at_the_largest_sizes` runs the largest sizes in bounds that fit a 24 GiB
 //! machine. No wall-clock limits: that a refusal or a failure comes before the compute is read
 //! from the peak resident set instead (a run refused before it allocates peaks at a few MiB).
@@ -380,6 +380,16 @@ fn scc_estimate_matches_the_measured_peak_at_two_sizes() {
     // binary's baseline; from 96 px on the least squares' matrices dominate.
     assert_estimate_close("scc", &scc_sized(96), "scc 96 px / 24 actuators");
     assert_estimate_close("scc", &scc_sized(128), "scc 128 px / 32 actuators");
+    // Behind a vortex, the general Lyot path on the grid padded for the reference hole: at
+    // 64 px the calibration's fill (two threads' scratch, the coronagraph's own included) is
+    // the peak. No cache, so the aberrations are made in both runs.
+    assert_estimate_close("scc", &scc_vortex(64), "scc behind a vortex, 64 px");
+}
+
+/// [`scc_sized`] behind a vortex, without the cache.
+fn scc_vortex(pupil: usize) -> String {
+    let config = scc_sized(pupil);
+    format!("kind = \"vortex\"\n{config}\n[cache]\nenabled = false\n")
 }
 
 /// The largest sizes in bounds that fit a 24 GiB machine with about 30% to spare (or that
@@ -387,7 +397,8 @@ fn scc_estimate_matches_the_measured_peak_at_two_sizes() {
 /// peak: `psf` and `null` at their largest image (8192 px, about 2 GiB), `slopes` at its
 /// largest lattice (256 subapertures of 64 intervals, 2 GiB), the lab at its largest camera
 /// (1024 px, 0.8 GiB); the coronagraph (its 2048-px pupil on an 8192-px image, 5.4 GiB) and
-/// the SCC (256 px, 6.4 GiB) at the largest that run in about two minutes on two cores. Not in
+/// the SCC (256 px, 6.4 GiB) at the largest that run in about two minutes on two cores, and
+/// the SCC behind a vortex at its second size (96 px, about a minute). Not in
 /// the default run (`cargo test --release --workspace --test memory -- --ignored --nocapture`).
 #[test]
 #[ignore = "multi-GiB runs, minutes each"]
@@ -408,6 +419,7 @@ fn estimates_match_at_the_largest_sizes() {
     let (p, n) = CORONAGRAPH_LARGEST;
     assert_estimate_close("coronagraph", &sized(&aplc, p, n), "coronagraph largest");
     assert_estimate_close("scc", &scc_sized(SCC_LARGEST), "scc largest");
+    assert_estimate_close("scc", &scc_vortex(96), "scc behind a vortex, 96 px (56 s)");
 }
 
 /// The lab's camera pupil in [`estimates_match_at_the_largest_sizes`] (its bound).

@@ -260,3 +260,41 @@ proptest! {
         prop_assert!(l.power() <= e.power() * (1.0 + 1e-9), "{} > {}", l.power(), e.power());
     }
 }
+
+/// A vortex's (and an FQPM's) scratch size from the geometry alone, before anything is built,
+/// is the size the built coronagraph reports from its own arrays: on a grid the pupil fills,
+/// on one padded around it (the SCC's, with room for the reference hole), odd and even sides,
+/// the default sampling and a lighter one.
+#[test]
+fn the_scratch_size_from_the_geometry_is_the_built_coronagraphs() {
+    let light = VortexSampling {
+        window_radius: 4.0,
+        levels: 4,
+        ..Default::default()
+    };
+    for (across, side, image, sampling) in [
+        (32, 32, 128, VortexSampling::default()),
+        (34, 70, 96, VortexSampling::default()),
+        (21, 33, 100, light),
+    ] {
+        let grid = Grid::pupil(side, 1.0 / across as f64).unwrap();
+        let map = pupil::circular_pupil(&grid, 2).unwrap();
+        let stop = LyotStop::new(grid, map.clone()).unwrap();
+        let pupil = AmplitudeMask::new(grid, map).unwrap();
+        let expected = Vortex::scratch_bytes_for(&grid, &sampling, image).unwrap();
+        let mask = VortexMask::new(grid, 2, sampling).unwrap();
+        assert_eq!(
+            mask.scratch_bytes(),
+            VortexMask::scratch_bytes_for(&grid, &sampling).unwrap(),
+            "{across} px across on {side}"
+        );
+        let vortex = Vortex::new(pupil.clone(), 2, sampling, stop.clone(), image).unwrap();
+        assert_eq!(
+            Operator::scratch_bytes(&vortex),
+            expected,
+            "vortex, {side} px"
+        );
+        let fqpm = coronagraph::Fqpm::new(pupil, sampling, stop, image).unwrap();
+        assert_eq!(Operator::scratch_bytes(&fqpm), expected, "FQPM, {side} px");
+    }
+}

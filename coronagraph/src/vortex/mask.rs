@@ -173,6 +173,55 @@ impl AzimuthalMask {
     }
 }
 
+/// The levels of the multi-scale method on an entrance `grid` (module docs), from the geometry
+/// alone: the coarse level's FFT to `coarse_sampling` samples per lambda/D over the whole `1/dx`
+/// field (an even side, at least the grid's), and each finer level's centred focal grid,
+/// `scaling` times finer, reaching the previous level's window radius.
+fn levels(grid: &Grid, sampling: &VortexSampling) -> Result<(FftPropagator, Vec<Grid>)> {
+    sampling.validate()?;
+    if grid.plane() != Plane::Pupil {
+        return Err(Error::Geometry {
+            context: "vortex entrance grid",
+            reason: "must be a pupil-plane grid".into(),
+        });
+    }
+    let (p, dx) = (grid.n(), grid.pixel_scale());
+    let n0 = (sampling.coarse_sampling as f64 / dx - 1e-9).ceil() as usize;
+    let n0 = (n0 + n0 % 2).max(p + (p % 2));
+    let field = 0.5 / dx;
+    if sampling.window_radius > 0.5 * field {
+        return Err(ParamError::new(
+            "vortex window_radius",
+            sampling.window_radius,
+            format!(
+                "at most half the focal field's half-width, {} lambda/D",
+                0.5 * field
+            ),
+        )
+        .into());
+    }
+    let coarse = FftPropagator::new(grid, n0)?;
+    let delta0 = coarse.output_grid_ref().pixel_scale();
+    let b = |k: usize| sampling.window_radius / (sampling.scaling as f64).powi(k as i32);
+    let fine = (1..sampling.levels)
+        .map(|k| {
+            let delta = delta0 / (sampling.scaling as f64).powi(k as i32);
+            let m = 2 * ((b(k - 1) / delta).ceil() as usize + 1);
+            Ok(Grid::focal_centred(m, delta)?)
+        })
+        .collect::<Result<_>>()?;
+    Ok((coarse, fine))
+}
+
+/// Bytes of the scratch of `levels` on an entrance grid of `p` pixels: the coarse focal field
+/// (`n0^2` c64) and its FFT's, the field back on the entrance grid (`p^2` c64), and per finer
+/// level its focal field (`m^2` c64) and its MFT's two `m x p` intermediates.
+fn levels_scratch_bytes(p: usize, coarse: &FftPropagator, fine: &[Grid]) -> usize {
+    let n0 = coarse.output_grid_ref().n();
+    let fine: usize = fine.iter().map(|g| g.n() * g.n() + 2 * g.n() * p).sum();
+    (n0 * n0 + p * p + fine) * std::mem::size_of::<Complex64>() + coarse.scratch_bytes()
+}
+
 impl VortexMask {
     /// The vortex of `charge` (2, 4 or 6) on the entrance `grid` (a centred pupil grid).
     pub fn new(grid: Grid, charge: u32, sampling: VortexSampling) -> Result<Self> {
@@ -195,31 +244,9 @@ impl VortexMask {
         charge: u32,
         sampling: VortexSampling,
     ) -> Result<Self> {
-        sampling.validate()?;
-        if grid.plane() != Plane::Pupil {
-            return Err(Error::Geometry {
-                context: "vortex entrance grid",
-                reason: "must be a pupil-plane grid".into(),
-            });
-        }
-        let (p, dx) = (grid.n(), grid.pixel_scale());
-        // Level 0: `coarse_sampling` samples per lambda/D over the whole 1/dx field (even side).
-        let n0 = (sampling.coarse_sampling as f64 / dx - 1e-9).ceil() as usize;
-        let n0 = (n0 + n0 % 2).max(p + (p % 2));
-        let field = 0.5 / dx;
-        if sampling.window_radius > 0.5 * field {
-            return Err(ParamError::new(
-                "vortex window_radius",
-                sampling.window_radius,
-                format!(
-                    "at most half the focal field's half-width, {} lambda/D",
-                    0.5 * field
-                ),
-            )
-            .into());
-        }
-        let coarse = FftPropagator::new(&grid, n0)?;
+        let (coarse, fine_grids) = levels(&grid, &sampling)?;
         let cg = *coarse.output_grid_ref();
+        let n0 = cg.n();
         let b = |k: usize| sampling.window_radius / (sampling.scaling as f64).powi(k as i32);
         // Row and column 0 (the Nyquist frequency -n0/2, its own alias) are left out: they
         // have no partner at +n0/2, so keeping them would break the quarter-turn symmetry.
@@ -230,13 +257,9 @@ impl VortexMask {
             let (u, v) = (cg.coord(c), cg.coord(r));
             mask.value(u, v) * (1.0 - window(u.hypot(v), b(0)))
         });
-        let delta0 = cg.pixel_scale();
         let mut fine = Vec::with_capacity(sampling.levels - 1);
-        for k in 1..sampling.levels {
-            let delta = delta0 / (sampling.scaling as f64).powi(k as i32);
-            let half = b(k - 1);
-            let m = 2 * ((half / delta).ceil() as usize + 1);
-            let fg = Grid::focal_centred(m, delta)?;
+        for (k, fg) in (1..sampling.levels).zip(fine_grids) {
+            let (half, m) = (b(k - 1), fg.n());
             let last = k + 1 == sampling.levels;
             let level_mask = Array2::from_shape_fn((m, m), |(r, c)| {
                 let (u, v) = (fg.coord(c), fg.coord(r));
@@ -291,6 +314,15 @@ impl VortexMask {
             .map(|l| l.mask.len() + 2 * l.mask.nrows() * p)
             .sum();
         (n0 * n0 + p * p + fine) * std::mem::size_of::<Complex64>() + self.coarse.scratch_bytes()
+    }
+
+    /// What [`VortexMask::scratch_bytes`] reports for a mask on `grid` with `sampling`, from the
+    /// geometry alone: the coarse FFT is planned, no mask or MFT matrix is built. For memory
+    /// estimates made before anything is allocated; the same errors as [`VortexMask::new`]'s
+    /// for the grid and the sampling.
+    pub fn scratch_bytes_for(grid: &Grid, sampling: &VortexSampling) -> Result<usize> {
+        let (coarse, fine) = levels(grid, sampling)?;
+        Ok(levels_scratch_bytes(grid.n(), &coarse, &fine))
     }
 
     /// Buffers for the calls, labelled `wavelength` (re-labelled by each call).

@@ -89,6 +89,23 @@ impl Vortex {
         Self::from_mask(pupil, mask, lyot_stop, image_size)
     }
 
+    /// What a vortex's (or an FQPM's) [`Operator::scratch_bytes`] is on the entrance `grid`
+    /// with `sampling` and an `image_size` square image, from the geometry alone: the mask's
+    /// ([`VortexMask::scratch_bytes_for`]), the Lyot field (`p^2` c64) and the image FFT's (its
+    /// plan made, nothing else built). For memory estimates made before the coronagraph is;
+    /// the same errors as [`Vortex::new`]'s for the grid, the sampling and the image size.
+    pub fn scratch_bytes_for(
+        grid: &Grid,
+        sampling: &VortexSampling,
+        image_size: usize,
+    ) -> Result<usize> {
+        let p = grid.n();
+        let fft = FftPropagator::new(grid, image_size)?;
+        Ok(VortexMask::scratch_bytes_for(grid, sampling)?
+            + p * p * std::mem::size_of::<Complex64>()
+            + fft.scratch_bytes())
+    }
+
     /// The coronagraph of any multi-scale azimuthal `mask` on the pupil's grid (the FQPM's
     /// constructor, [`crate::Fqpm`], shares the vortex's machinery through it).
     pub(crate) fn from_mask(

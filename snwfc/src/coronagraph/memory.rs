@@ -128,16 +128,6 @@ pub(crate) fn multiscale_engine_bytes(across: u64, p: u64) -> u64 {
     2 * C64 * n0 * n0 + C64 * p * n0 + fine + 3 * C64 * p * p
 }
 
-/// One thread's scratch of a vortex (or an FQPM) on a `p`-pixel entrance grid with `across`
-/// pixels across the pupil, as its `make_scratch` allocates it, bytes: the coarse focal field
-/// (`n0^2` c64, `n0` as in [`multiscale_engine_bytes`]) and its FFT's `p x n0` intermediate,
-/// the field back on the entrance grid and the operator's own (two `p^2` c64), and per
-/// refinement level its focal field (`258^2` c64) and its MFT's `258 p` intermediate.
-pub(crate) fn multiscale_scratch_bytes(across: u64, p: u64) -> u64 {
-    let n0 = (4 * across + 2).max(p + p % 2);
-    C64 * (n0 * n0 + p * n0 + 2 * p * p + 4 * (258 * 258 + 258 * p))
-}
-
 /// What the multi-scale focal-mask engine of [`multiscale_engine_bytes`] holds once, whatever
 /// the threads, bytes: the coarse mask and its window (two `n0^2` c64) and per refinement
 /// level its mask (`258^2` c64) and MFT matrices (forward and adjoint along each axis: four

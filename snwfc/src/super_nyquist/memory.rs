@@ -84,8 +84,9 @@ impl SccConfig {
     /// matrices (`P x M` c64), the raw image and the first frame's `I-` (`N x N` c64, kept for
     /// its `.npy`). The largest stage is one of
     /// - the interaction matrix being filled: `R`, the two calibration entrance fields, the
-    ///   correlation spectra `x0`, `y0` (`F x F` c64) and per thread the Lyot scratch (four
-    ///   `P x P` c64 with the entrance perturbation, the mask field) and two `F x F` c64;
+    ///   correlation spectra `x0`, `y0` (`F x F` c64) and per thread the Lyot scratch
+    ///   (`lyot_path_bytes`, the coronagraph's own) and three `F x F` c64 (the two spectra and the
+    ///   FFT's transpose);
     /// - its least squares ([`SccConfig::solve_bytes`]);
     /// - an SCC frame after the calibration: the solution (and its f32 copy), the mode
     ///   synthesis (`K x P` c64), the images kept (raw, first, last: `N x N` f64) and the frame
@@ -109,7 +110,7 @@ impl SccConfig {
         let (coronagraph, lyot) = self.lyot_path_bytes(&s)?;
         let held =
             8 * F64 * p * p + 2 * C64 * p * m + image(self.image_size) + C64 * n * n + coronagraph;
-        let fill = r + 2 * C64 * p * p + 2 * C64 * f * f + t * (lyot + 2 * C64 * f * f);
+        let fill = r + 2 * C64 * p * p + 2 * C64 * f * f + t * (lyot + 3 * C64 * f * f);
         let packing = gemm_packing_bytes(2 * s.control_pixels, s.modes, t);
         let single = if self.control.precision == crate::coronagraph::FloatPrecision::F32 {
             r / 2
@@ -153,13 +154,9 @@ impl SccConfig {
     /// general path on the grid padded for the hole (`L` pixels,
     /// [`scc::lyot_side_for_hole`]) holds the multi-scale engine's masks and MFT matrices
     /// ([`crate::coronagraph::memory::multiscale_engine_held_bytes`]); its scratch is the
-    /// coronagraph's own at work
-    /// ([`crate::coronagraph::memory::multiscale_scratch_bytes`]) and two `L x L` c64 (the
-    /// padded entrance and the Lyot field). Measured behind the vortex (not in
-    /// `apps/tests/memory.rs`): one thread's scratch 11 MiB at `configs/scc-small.toml`'s
-    /// 64 px (11.6 MiB here); the whole run 1.00 at 96 px (171.0 MiB estimated, 170.9 MiB
-    /// measured) but 0.75 at 64 px (58.6 against 77.8 MiB), where the calibration's fill is the
-    /// peak and about 17 MiB held through it is not yet found.
+    /// coronagraph's own, as the built one reports it
+    /// ([`coronagraph::Vortex::scratch_bytes_for`], the registry's default sampling, the image
+    /// FFT's buffers included), and two `L x L` c64 (the padded entrance and the Lyot field).
     fn lyot_path_bytes(&self, s: &SccSizes) -> Result<(u64, u64)> {
         let (p, m) = (self.pupil_pixels as u64, s.fpm_side as u64);
         let babinet = 4 * C64 * p * p;
@@ -172,8 +169,12 @@ impl SccConfig {
             .unwrap_or_else(|| scc::ReferenceHole::mazoyer_diameter(self.n_actuators));
         let hole = scc::ReferenceHole::new(h.separation_d, diameter, h.angle_deg)?;
         let grid = Grid::pupil_across(self.pupil_pixels)?;
-        let l = scc::lyot_side_for_hole(&grid, &hole) as u64;
-        let engine = crate::coronagraph::memory::multiscale_scratch_bytes(p, l);
+        let side = scc::lyot_side_for_hole(&grid, &hole);
+        let padded = Grid::pupil(side, grid.pixel_scale())?;
+        let sampling = coronagraph::VortexSampling::default();
+        let engine = coronagraph::Vortex::scratch_bytes_for(&padded, &sampling, self.image_size)
+            .map_err(crate::Error::from)? as u64;
+        let l = side as u64;
         let held = crate::coronagraph::memory::multiscale_engine_held_bytes(p, l);
         Ok((held, engine + 2 * C64 * l * l))
     }
