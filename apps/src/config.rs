@@ -71,7 +71,7 @@ pub fn load_text<T: DeserializeOwned>(text: &str, origin: &str, set: &[String]) 
     match toml::from_str::<T>(&merged) {
         Ok(c) => Ok(c),
         Err(e) => {
-            let msg = e.message().replace('\n', " ");
+            let msg = in_words(&e.message().replace('\n', " "));
             let at = e.span().map(|s| key_at(&merged, s.start));
             let culprit = at.as_deref().and_then(|found| {
                 overrides.iter().rev().find(|(k, _)| {
@@ -174,18 +174,40 @@ fn table_header(line: &str) -> Option<String> {
     })
 }
 
-/// Parses TOML text into `T`; the error message is one line (with the line number).
+/// Parses TOML text into `T`; the error message is one line (with the line number, and for a
+/// value of the wrong type the key it is given to and the type wanted in words).
 pub fn parse<T: DeserializeOwned>(text: &str) -> std::result::Result<T, String> {
     toml::from_str::<T>(text).map_err(|e| {
-        let line = e
-            .span()
-            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
         let msg = e.message().replace('\n', " ");
-        match line {
-            Some(l) => format!("line {l}: {msg}"),
-            None => msg,
+        let Some(span) = e.span() else {
+            return msg;
+        };
+        let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+        if msg.starts_with("invalid type") || msg.starts_with("invalid value") {
+            let key = key_at(text, span.start);
+            return format!("line {line}: {key}: {}", in_words(&msg));
         }
+        format!("line {line}: {msg}")
     })
+}
+
+/// A serde type error with the Rust type it expected in words (`expected usize` ->
+/// `expected a non-negative integer`).
+fn in_words(msg: &str) -> String {
+    let words = [
+        ("expected usize", "expected a non-negative integer"),
+        ("expected u64", "expected a non-negative integer"),
+        ("expected u32", "expected a non-negative integer"),
+        ("expected i64", "expected an integer"),
+        ("expected f64", "expected a number"),
+        ("expected a boolean", "expected true or false"),
+    ];
+    words
+        .iter()
+        .find(|(rust, _)| msg.ends_with(rust))
+        .map_or(msg.to_string(), |(rust, plain)| {
+            format!("{}{plain}", &msg[..msg.len() - rust.len()])
+        })
 }
 
 /// The names `snwfc config print` takes: each experiment (its paper preset) and each shipped
@@ -258,6 +280,32 @@ mod tests {
         assert!(split_override("a=1\nb=2")
             .unwrap_err()
             .contains("line break"));
+    }
+
+    #[test]
+    fn a_value_of_the_wrong_type_names_its_key_and_the_type_in_words() {
+        #[derive(serde::Deserialize, Debug)]
+        #[allow(dead_code)]
+        struct Inner {
+            phase_rms_nm: f64,
+        }
+        #[derive(serde::Deserialize, Debug)]
+        #[allow(dead_code)]
+        struct Outer {
+            pupil_pixels: Option<usize>,
+            aberrations: Option<Inner>,
+        }
+        let e = parse::<Outer>("pupil_pixels = \"abc\"\n").unwrap_err();
+        assert_eq!(
+            e,
+            "line 1: pupil_pixels: invalid type: string \"abc\", expected a non-negative integer"
+        );
+        let e =
+            parse::<Outer>("pupil_pixels = 4\n[aberrations]\nphase_rms_nm = \"x\"\n").unwrap_err();
+        assert_eq!(
+            e,
+            "line 3: aberrations.phase_rms_nm: invalid type: string \"x\", expected a number"
+        );
     }
 
     #[test]
