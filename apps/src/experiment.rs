@@ -119,6 +119,14 @@ pub trait Experiment {
     /// The TOML config (strict: unknown fields are errors).
     type Config: DeserializeOwned + Serialize + Checked;
 
+    /// The subcommand's name (`snwfc <NAME>`, a sweep's `experiment`).
+    const NAME: &'static str;
+
+    /// The config's declared numeric bounds, registered here: the groups of
+    /// [`snwfc::bounds::Bound`]s its `validate` checks, in the order the parameters table
+    /// lists them ([`crate::parameters`]).
+    const BOUNDS: &'static [&'static [snwfc::bounds::Bound]];
+
     /// The parameters to reduce when the run's memory estimate does not fit, e.g.
     /// `"image_size, beam_ratio"`.
     const REDUCE: &'static str;

@@ -10,6 +10,7 @@ pub mod experiment;
 pub mod failure;
 pub mod memory;
 pub mod output;
+pub mod parameters;
 pub mod progress;
 
 use std::path::PathBuf;

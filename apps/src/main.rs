@@ -67,7 +67,7 @@ fn config_command(c: &ConfigCommand) -> anyhow::Result<()> {
                 .into())
             }
         },
-        ConfigCommand::Table => print!("{}", snwfc::bounds::readme_table()),
+        ConfigCommand::Table => print!("{}", apps::parameters::readme_table()),
     }
     Ok(())
 }

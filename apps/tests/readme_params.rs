@@ -1,11 +1,12 @@
 //! The README's "Validated parameters" table against the code (issue 7, issue 14 item 1): the
 //! table between the `params` markers is the render of the declared bounds
-//! (`snwfc::bounds::readme_table`, also printed by `snwfc config table`), and for every
+//! (`apps::parameters::readme_table`, also printed by `snwfc config table`), and for every
 //! declared bound not marked `†` (coupled to other fields) the shipped config of the
 //! subcommand with the value just inside the bound is accepted by its `validate()`, and just
 //! outside is rejected with a message naming the field. Validation only (no run).
 
-use snwfc::bounds::{all_bounds, Bound, End};
+use apps::parameters::registered;
+use snwfc::bounds::{Bound, End};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use toml::Value;
@@ -17,7 +18,7 @@ fn root() -> PathBuf {
 #[test]
 fn the_readme_table_is_the_render_of_the_declared_bounds() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let updated = snwfc::bounds::with_readme_table(&readme).expect("params markers");
+    let updated = apps::parameters::with_readme_table(&readme).expect("params markers");
     assert!(
         updated == readme,
         "the README's \"Validated parameters\" table differs from the declared bounds: \
@@ -30,7 +31,7 @@ fn the_readme_table_is_the_render_of_the_declared_bounds() {
     assert!(o.status.success());
     assert_eq!(
         String::from_utf8(o.stdout).unwrap(),
-        snwfc::bounds::readme_table()
+        apps::parameters::readme_table()
     );
 }
 
@@ -144,7 +145,7 @@ fn every_declared_bound_is_the_code_s_bound() {
     let mut checked = 0;
     let mut rows = 0;
     let mut failures = Vec::new();
-    for (sub, groups) in all_bounds() {
+    for &(sub, groups) in registered() {
         let base = shipped(sub);
         assert!(
             validate(sub, &base).is_ok(),

@@ -1,16 +1,16 @@
 //! The numeric bounds of the experiments' config fields, declared once (errors name the TOML
 //! field and the allowed range). Each config module declares one
 //! [`Bound`] per numeric field next to its type and lists them in a `BOUNDS` table; its
-//! `validate()` checks the field with that declaration ([`Bound::check`]), and the README's
-//! "Validated parameters" table is [`readme_table`], rendered from the same tables, so the
-//! check and the documented range cannot differ (`apps/tests/readme_params.rs`).
+//! `validate()` checks the field with that declaration ([`Bound::check`]). Each experiment
+//! registers its tables with its subcommand (`apps`' `Experiment::BOUNDS`), and `apps` renders
+//! the README's "Validated parameters" table from them, so the check and the documented range
+//! cannot differ (`apps/tests/readme_params.rs`).
 //!
 //! A bound that also depends on other fields (`†` in the table) is declared with an
 //! [`End::Depends`] end: the declaration renders it, and the code beside the field checks it with
 //! a message that gives the value for the config at hand.
 
 use crate::error::{config_error, Result};
-use std::fmt::Write as _;
 
 /// One end of an allowed range.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -174,62 +174,6 @@ impl Bound {
             Err(config_error(name, v, self.allowed()))
         }
     }
-}
-
-/// An experiment's name and its tables of bounds, in order.
-pub type ExperimentBounds = (&'static str, &'static [&'static [Bound]]);
-
-/// The Markdown table of `tables` (each an experiment's name and its bounds): the rows of the
-/// README's "Validated parameters" section, header included.
-pub fn markdown_table(tables: &[ExperimentBounds]) -> String {
-    let mut s = String::from("| subcommand | key | type | range | unit |\n|---|---|---|---|---|\n");
-    for (sub, groups) in tables {
-        for b in groups.iter().flat_map(|g| g.iter()) {
-            let kind = if b.integer { "int" } else { "float" };
-            let _ = writeln!(
-                s,
-                "| `{sub}` | `{}` | {kind} | {} | {} |",
-                b.key,
-                b.range(),
-                b.unit
-            );
-        }
-    }
-    s
-}
-
-/// Every experiment's declared bounds, in the README's order.
-pub fn all_bounds() -> [ExperimentBounds; 6] {
-    [
-        ("null", &[crate::null::BOUNDS, crate::null::BANDPASS_BOUNDS]),
-        ("psf", &[crate::psf::BOUNDS, crate::null::BANDPASS_BOUNDS]),
-        ("lab", &[crate::lab::BOUNDS, crate::null::BANDPASS_BOUNDS]),
-        ("slopes", &[crate::slopes::BOUNDS]),
-        ("coronagraph", crate::coronagraph::BOUNDS),
-        ("scc", crate::super_nyquist::BOUNDS),
-    ]
-}
-
-/// The README's "Validated parameters" table, rendered from [`all_bounds`].
-pub fn readme_table() -> String {
-    markdown_table(&all_bounds())
-}
-
-/// The marker lines around the table in the README.
-pub const README_MARKERS: (&str, &str) = ("<!-- params:begin -->", "<!-- params:end -->");
-
-/// `readme` with the text between [`README_MARKERS`] replaced by [`readme_table`]; `None` when
-/// a marker is missing.
-pub fn with_readme_table(readme: &str) -> Option<String> {
-    let (b, e) = README_MARKERS;
-    let start = readme.find(b)? + b.len();
-    let end = start + readme[start..].find(e)?;
-    Some(format!(
-        "{}\n{}{}",
-        &readme[..start],
-        readme_table(),
-        &readme[end..]
-    ))
 }
 
 /// `Ok` when `ok`, else the config error for `field = value` with `allowed`.

@@ -27,6 +27,9 @@ pub struct Lab;
 
 impl Experiment for Lab {
     type Config = LabConfig;
+    const NAME: &'static str = "lab";
+    const BOUNDS: &'static [&'static [snwfc::bounds::Bound]] =
+        &[snwfc::lab::BOUNDS, snwfc::null::BANDPASS_BOUNDS];
     const REDUCE: &'static str = "camera.pupil_pixels, camera.beam_ratio";
     // Calibrated camera images keep their negative pixels.
     const LOG_IMAGES: bool = false;

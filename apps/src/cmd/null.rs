@@ -15,6 +15,9 @@ pub struct Null;
 
 impl Experiment for Null {
     type Config = NullConfig;
+    const NAME: &'static str = "null";
+    const BOUNDS: &'static [&'static [snwfc::bounds::Bound]] =
+        &[snwfc::null::BOUNDS, snwfc::null::BANDPASS_BOUNDS];
     const REDUCE: &'static str = "image_size, beam_ratio";
 
     fn run(config: NullConfig, _: RunContext, progress: &dyn Progress) -> Result<Report> {

@@ -17,6 +17,9 @@ pub struct Psf;
 
 impl Experiment for Psf {
     type Config = PsfConfig;
+    const NAME: &'static str = "psf";
+    const BOUNDS: &'static [&'static [snwfc::bounds::Bound]] =
+        &[snwfc::psf::BOUNDS, snwfc::null::BANDPASS_BOUNDS];
     const REDUCE: &'static str = "image_size, beam_ratio";
 
     fn run(config: PsfConfig, _: RunContext, _: &dyn Progress) -> Result<Report> {

@@ -28,6 +28,8 @@ pub struct Scc;
 
 impl Experiment for Scc {
     type Config = SccConfig;
+    const NAME: &'static str = "scc";
+    const BOUNDS: &'static [&'static [snwfc::bounds::Bound]] = snwfc::super_nyquist::BOUNDS;
     const REDUCE: &'static str = "n_actuators, pupil_pixels, image_size";
 
     // The memory check comes before the setup, whose apodizer design takes seconds at large

@@ -43,6 +43,8 @@ pub struct Slopes;
 
 impl Experiment for Slopes {
     type Config = SlopesConfig;
+    const NAME: &'static str = "slopes";
+    const BOUNDS: &'static [&'static [snwfc::bounds::Bound]] = &[snwfc::slopes::BOUNDS];
     const REDUCE: &'static str = "subapertures_across, lattice_intervals";
     // Signed slopes.
     const LOG_IMAGES: bool = false;

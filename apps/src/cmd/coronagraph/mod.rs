@@ -527,6 +527,8 @@ pub struct Coronagraph;
 
 impl Experiment for Coronagraph {
     type Config = CoronagraphConfig;
+    const NAME: &'static str = "coronagraph";
+    const BOUNDS: &'static [&'static [snwfc::bounds::Bound]] = snwfc::coronagraph::BOUNDS;
     const REDUCE: &'static str = "pupil_pixels, image_size, aberrations.zernikes_removed";
 
     fn run(config: CoronagraphConfig, _: RunContext, progress: &dyn Progress) -> Result<Report> {

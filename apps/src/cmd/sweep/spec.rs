@@ -19,7 +19,7 @@ use toml::{Table, Value};
 pub const MAX_CASES: usize = 1_000_000;
 
 /// The experiments a sweep can run (the subcommands of the one experiment path).
-pub const EXPERIMENTS: &[&str] = &["null", "psf", "lab", "slopes", "coronagraph", "scc"];
+pub const EXPERIMENTS: &[&str] = &crate::parameters::EXPERIMENTS;
 
 /// The spec file as written (strict: unknown keys are errors).
 #[derive(Debug, Clone, Serialize, Deserialize)]
