@@ -31,6 +31,7 @@ mod bandpass;
 mod broadband;
 mod config;
 mod physics;
+mod rings;
 mod run;
 mod summary;
 
@@ -42,10 +43,11 @@ pub use config::{
     SineSpec, Supersampling, BOUNDS, IMAGE_BOUNDS,
 };
 pub use physics::{
-    anti_speckle_geometry, bessel_amplitude, bright_rings, check_band_amplitude, dark_rings,
-    eq1_amplitude, jacobi_anger_order, point_of_interest, pupil_optics, Contrasts, NullEngine,
-    NullSetup, MAX_ANTI_SPECKLE_RAD, MAX_JACOBI_ANGER_ORDER,
+    anti_speckle_geometry, bessel_amplitude, check_band_amplitude, eq1_amplitude,
+    jacobi_anger_order, point_of_interest, pupil_optics, Contrasts, NullEngine, NullSetup,
+    MAX_ANTI_SPECKLE_RAD, MAX_JACOBI_ANGER_ORDER,
 };
+pub use rings::{bright_rings, dark_rings};
 pub use run::{alternate_scans, run, run_with_progress};
 pub use summary::{
     paper_anti_speckle, AntiSpeckle, NullResult, NullSummary, Pass, PointGeometry, StageTimes,

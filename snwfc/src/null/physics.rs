@@ -10,7 +10,7 @@ use crate::instrument::{Camera, Instrument};
 use dm::{Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::bessel::{bessel_j, bessel_j_all, j0, j1};
+use optics_core::bessel::{bessel_j_all, j0, j1};
 use optics_core::{
     disc_points, ensure_finite, AmplitudeMask, Bandpass, FocalPoints, Grid, Operator, System,
     Wavefront,
@@ -114,7 +114,7 @@ pub const MAX_ANTI_SPECKLE_RAD: f64 = 20.0;
 /// (the bound falls with `n` there); the engines take two more orders for margin. One function
 /// for the engines and for the memory estimates that count their kernels ([`crate::memory`]).
 ///
-/// The bound, not [`bessel_j`] itself: the trapezoid rule's rounding leaves `|J_n|` at about
+/// The bound, not [`optics_core::bessel::bessel_j`] itself: the trapezoid rule's rounding leaves `|J_n|` at about
 /// 1e-17 for every `n >> a`, so a loop on `|bessel_j(n, a)| > 1e-17` stopped at a random
 /// order (15 at the lab's `a0 = 0.883`, but 66 to 1102 at `a0 lambda_ref / lambda_k` for the
 /// wavelengths of a 10% band, 93 at `2 a0` where the bound stops at 19), so the engines'
@@ -272,51 +272,6 @@ impl NullEngine {
         }
     }
 }
-/// The first `count` zeros of `J_n(pi r)` for `r > 0.3` (n = 1: dark rings; n = 2: bright-ring
-/// maxima of the Airy pattern), by bracketing on a 0.01 grid and bisection.
-fn bessel_zeros(bessel_order: i32, count: usize) -> Vec<f64> {
-    let f = |r: f64| bessel_j(bessel_order, PI * r);
-    let mut zeros = Vec::with_capacity(count);
-    let step = 0.01;
-    let mut r = 0.3;
-    let mut fr = f(r);
-    while zeros.len() < count && r < 1000.0 {
-        let fnext = f(r + step);
-        if fr * fnext < 0.0 {
-            let (mut lo, mut hi) = (r, r + step);
-            for _ in 0..60 {
-                let mid = 0.5 * (lo + hi);
-                if f(lo) * f(mid) <= 0.0 {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
-            }
-            zeros.push(0.5 * (lo + hi));
-        }
-        r += step;
-        fr = fnext;
-    }
-    zeros
-}
-
-pub(crate) fn nearest_ring(r: f64, bessel_order: i32) -> f64 {
-    bessel_zeros(bessel_order, r.ceil() as usize + 3)
-        .into_iter()
-        .min_by(|a, b| (a - r).abs().total_cmp(&(b - r).abs()))
-        .unwrap_or(f64::NAN)
-}
-
-/// The dark rings (zeros of `J1(pi r)`) of a clear circular pupil, lambda/D.
-pub fn dark_rings(count: usize) -> Vec<f64> {
-    bessel_zeros(1, count)
-}
-
-/// The bright rings (maxima, zeros of `J2(pi r)`) of a clear circular pupil, lambda/D.
-pub fn bright_rings(count: usize) -> Vec<f64> {
-    bessel_zeros(2, count)
-}
-
 /// The pupil-plane optics of the nulling experiment as an [`optics_core::System`]: the grey
 /// pupil `amplitude` ([`AmplitudeMask`]), then `waves` (eq. 5, about `origin`) on the DM. The
 /// focal plane is reached by a unitary [`optics_core::FftPropagator`] (full images) or by a direct DFT at a
@@ -587,17 +542,5 @@ mod tests {
         // Small-amplitude limit 2 a_speckle / a_spot.
         let a = bessel_amplitude(0.013, 0.0001).unwrap();
         assert!((a - 2.0 * 0.0001 / 0.013).abs() < 1e-4, "{a}");
-    }
-
-    #[test]
-    fn rings_of_a_clear_pupil() {
-        let d = dark_rings(3);
-        let b = bright_rings(3);
-        for (x, y) in d.iter().zip([1.2197, 2.2331, 3.2383]) {
-            assert!((x - y).abs() < 1e-4);
-        }
-        for (x, y) in b.iter().zip([1.6347, 2.6793, 3.6987]) {
-            assert!((x - y).abs() < 1e-4);
-        }
     }
 }

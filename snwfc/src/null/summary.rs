@@ -3,7 +3,8 @@
 //! them, and where the point of interest sits on the star's Airy pattern.
 
 use super::config::{FigureOfMerit, InitialAmplitude, OriginChoice, Side};
-use super::physics::{nearest_ring, Contrasts, NullSetup};
+use super::physics::{Contrasts, NullSetup};
+use super::rings::nearest_ring;
 use crate::error::Result;
 use ndarray::Array2;
 use num_complex::Complex64;
