@@ -182,6 +182,15 @@ pub(crate) fn tiles(p: usize, n: usize) -> u64 {
     C64 * p as u64 * n as u64
 }
 
+/// The per-worker buffers of an FFT propagator's scratch for an `m`-point FFT, bytes
+/// (optics-core's kernel, `FftScratch`: two workers a thread, each with a block of 128
+/// columns, 2 KiB of c64 per row, of `m + 4` values, and RustFFT's scratch, counted as `m`
+/// values), written when the scratch is made.
+pub(crate) fn fft_workers(m: usize) -> u64 {
+    let workers = 2 * threads();
+    workers * C64 * (128 * (m as u64 + 4) + m as u64)
+}
+
 /// The writing stage's buffers ([`write_buffers`]) of a run whose files are `fits` `N x N`
 /// FITS images (each with its `.npy` after it), `pngs` image PNGs and `lines` line plots.
 pub(crate) fn image_writes(n: usize, fits: usize, pngs: usize, lines: usize) -> u64 {

@@ -1,10 +1,11 @@
-//! The bench's science camera in broadband light (issue 16 part 2; the paper's conclusion:
-//! "performance in polychromatic light"), with a `[bandpass]` table
-//! ([`crate::null::BandpassConfig`]).
+//! The bench's science camera in broadband light (the paper's conclusion: "performance in
+//! polychromatic light"), with a `[bandpass]` table ([`crate::null::BandpassConfig`]).
 //!
 //! The DM is an optical path: the loop writes a surface, and its phase `phi` on the camera
 //! grid is radians at the band's centre `lambda_ref` (`wavelength_m`), so at `lambda_k` the
-//! pupil field is `A exp(i phi s_k)` with `s_k = lambda_ref / lambda_k`. Each wavelength is
+//! pupil field is `A exp(i phi s_k)` with `s_k = lambda_ref / lambda_k` (the DM is an OPD
+//! element of the camera's instrument, [`crate::instrument::Instrument`], and the images go
+//! through its band path, [`crate::instrument::Band`]). Each wavelength is
 //! imaged onto one focal grid fixed in angle (`1 / beam_ratio` `lambda_ref/D` per pixel,
 //! [`optics_core::Polychromatic`], each wavelength moved to its FFT's integer padding by at most
 //! `1 / (2 M_k)`), and the camera's image is `I = sum_k w_k I_k` with `I_k` the energy per fixed
@@ -32,14 +33,15 @@
 use super::physics::Camera;
 use crate::error::Result;
 use ndarray::Array2;
-use optics_core::{
-    ensure_finite, AmplitudeMask, Bandpass, BroadbandImage, FftPropagator, FocalPoints, Grid,
-    Operator, PhaseScreen, Polychromatic, System, Wavefront,
-};
+use optics_core::{Bandpass, FftPropagator, FocalPoints, Grid, Operator, Polychromatic};
 
-/// The camera's per-wavelength propagators and focal points (module docs).
+/// The camera's band: its propagated wavelengths and its focal points at each (module docs).
+/// The images go through the camera's instrument ([`Camera::band_image`]).
 pub(crate) struct BroadbandCamera {
-    poly: Polychromatic,
+    /// The band as requested.
+    bandpass: Bandpass,
+    /// The band actually imaged: the propagated wavelengths with the band's weights.
+    propagated: Bandpass,
     /// `lambda_ref / lambda_k` of each propagated wavelength (exactly 1 at the centre).
     scales: Vec<f64>,
     /// The camera's points at each wavelength, in `lambda_k/D`.
@@ -47,8 +49,9 @@ pub(crate) struct BroadbandCamera {
 }
 
 impl BroadbandCamera {
-    /// The propagators of `band` from the camera's pupil `grid` onto its `n_image` focal grid
-    /// (fixed in angle), and its `points` (`lambda_ref/D`) at every propagated wavelength.
+    /// The propagated wavelengths of `band` from the camera's pupil `grid` onto its `n_image`
+    /// focal grid (fixed in angle: [`optics_core::Polychromatic`]'s snapped plans, the ones
+    /// the instrument's band path makes), and its `points` (`lambda_ref/D`) at each.
     pub(crate) fn new(
         grid: &Grid,
         n_image: usize,
@@ -71,7 +74,8 @@ impl BroadbandCamera {
             })
             .collect::<optics_core::Result<Vec<_>>>()?;
         Ok(Self {
-            poly,
+            bandpass: poly.bandpass().clone(),
+            propagated: poly.propagated_bandpass()?,
             scales,
             points,
         })
@@ -79,36 +83,12 @@ impl BroadbandCamera {
 
     /// The band actually imaged (the propagated wavelengths with the band's weights).
     pub(crate) fn propagated_bandpass(&self) -> Result<Bandpass> {
-        Ok(self.poly.propagated_bandpass()?)
+        Ok(self.propagated.clone())
     }
 
     /// The requested band.
     pub(crate) fn bandpass(&self) -> &Bandpass {
-        self.poly.bandpass()
-    }
-
-    /// The pupil wavefront at the `k`-th propagated wavelength for the DM phase `phase`
-    /// (radians at the centre): `A exp(i phase s_k)`, through the camera's grey pupil.
-    fn wavefront(
-        &self,
-        camera: &Camera,
-        phase: &Array2<f64>,
-        k: usize,
-    ) -> optics_core::Result<Wavefront> {
-        let s = self.scales[k];
-        let scaled = if s == 1.0 {
-            phase.clone()
-        } else {
-            phase.mapv(|p| p * s)
-        };
-        let g = camera.grid;
-        let optics = System::new(g)
-            .then(AmplitudeMask::new(g, camera.amplitude.clone())?)?
-            .then(PhaseScreen::new(g, scaled)?)?;
-        optics.forward(&Wavefront::flat(
-            g,
-            self.poly.propagators()[k].wavelength(),
-        )?)
+        &self.bandpass
     }
 
     /// The broadband per-pixel energy at the camera's points (the order of
@@ -118,27 +98,18 @@ impl BroadbandCamera {
         camera: &Camera,
         phase: &Array2<f64>,
     ) -> Result<Vec<f64>> {
-        ensure_finite("DM phase on the camera grid", phase)?;
+        let optics = camera.with_dm(phase)?.pupil_optics()?;
         let mut sum = vec![0.0; self.points[0].points().len()];
-        for (k, w) in self.poly.bandpass().weights().iter().enumerate() {
+        let wavelengths = self.propagated.wavelengths();
+        for (k, w) in self.bandpass.weights().iter().enumerate() {
             let s = self.scales[k];
-            let f = self.points[k].field_of(self.wavefront(camera, phase, k)?.field());
+            let flat = optics_core::Wavefront::flat(camera.grid, wavelengths[k])?;
+            let f = self.points[k].field_of(optics.forward(&flat)?.field());
             for (acc, z) in sum.iter_mut().zip(&f) {
                 *acc += w * s * s * camera.scale * z.norm_sqr();
             }
         }
         Ok(sum)
-    }
-
-    /// The broadband image of the DM phase `phase` and its per-wavelength images (unweighted,
-    /// the band's order), on the camera's focal grid.
-    pub(crate) fn images(&self, camera: &Camera, phase: &Array2<f64>) -> Result<BroadbandImage> {
-        ensure_finite("DM phase on the camera grid", phase)?;
-        let lambdas = self.poly.wavelengths();
-        Ok(self.poly.intensity_cube(|l| {
-            let k = lambdas.iter().position(|&m| m == l).unwrap_or(0);
-            self.wavefront(camera, phase, k)
-        })?)
     }
 }
 
@@ -200,7 +171,7 @@ mod tests {
         let camera = Camera::new(&cfg, poi).unwrap();
         let b = camera.broadband.as_ref().unwrap();
         let phase = three_wave_phase(&cfg, &camera, 0.9, 0.7);
-        let img = b.images(&camera, &phase).unwrap().image;
+        let img = camera.band_image(&phase).unwrap().0;
         let band = b.propagated_bandpass().unwrap();
         let centre = band.centre();
         assert!(

@@ -4,23 +4,23 @@
 
 use super::config::{LabConfig, UsedRule};
 use crate::memory::{
-    fits_write_bytes, image, line_png_bytes, png_render_bytes, tiles, write_buffers, C64, F64,
-    PROCESS_BASELINE_BYTES,
+    fft_workers, fits_write_bytes, image, line_png_bytes, png_render_bytes, tiles, write_buffers,
+    C64, F64, PROCESS_BASELINE_BYTES,
 };
 use crate::null::NullConfig;
 
 impl LabConfig {
     /// Peak memory of `snwfc lab` (a validated config), bytes. With `P` the camera's pupil,
     /// `N = P x beam_ratio` its image and an `N x N` f64 image of `8 N^2` bytes, held through
-    /// the compute: the camera's grey pupil (`P x P` f64), its band's plans
-    /// ([`LabBand::plans`]) and the closed loop's two matrices ([`LabConfig::loop_bytes`]);
-    /// the largest stage is one of
+    /// the compute: the camera's grey pupil, its instrument's copy and the flat DM (three
+    /// `P x P` f64) and the closed loop's two matrices ([`LabConfig::loop_bytes`]); the largest
+    /// stage is one of
     /// - the closed loop's least squares ([`LabConfig::loop_bytes`]);
     /// - the last camera image while the first one's two images (and its per-wavelength images)
-    ///   are kept: the pupil field (`P x P` c64) with the FFT's `P x N` intermediate and the
-    ///   intensity, then (the intermediate freed) with the intensity, the electrons and the two
-    ///   contrast images; with a band, the per-wavelength images of both ([`LabBand::cube`]
-    ///   each);
+    ///   are kept: the instrument's band path (the DM's copy, `P x P` f64, and per wavelength
+    ///   its buffers, [`LabBand::channels`]) and the intensity, then (the band path freed)
+    ///   the intensity, the electrons and the two contrast images; with a band, the
+    ///   per-wavelength images of both ([`LabBand::cube`] each);
     /// - the noiseless curves (Table 1's two cases at the camera's sampling, one after the
     ///   other, [`NullConfig::setup_bytes`], with a band its engines, [`LabBand::engines`])
     ///   with the run's four images and the two per-wavelength cubes kept;
@@ -34,10 +34,9 @@ impl LabConfig {
         let n = p * self.camera.beam_ratio.max(1);
         let band = self.band();
         let (held_loop, solve) = self.loop_bytes();
-        let held = F64 * (p * p) as u64 + held_loop + band.plans;
-        let field = C64 * (p * p) as u64;
-        let exposure =
-            2 * image(n) + 2 * band.cube + field + (tiles(p, n) + image(n)).max(4 * image(n));
+        let held = 3 * F64 * (p * p) as u64 + held_loop;
+        let imaging = F64 * (p * p) as u64 + band.channels + image(n);
+        let exposure = 2 * image(n) + 2 * band.cube + imaging.max(4 * image(n));
         let setup = self
             .curve_cases()
             .iter()
@@ -102,8 +101,8 @@ impl LabConfig {
         })
     }
 
-    /// The arrays of the `[bandpass]` ([`LabBand`]; all zero without one), each wavelength
-    /// `lambda_k` at its own sizes: its FFT padding `M_k = round(N lambda_k / lambda_ref)`
+    /// The arrays of the band path ([`LabBand`]: one wavelength without a `[bandpass]`, no
+    /// cube and no engines), each wavelength `lambda_k` at its own sizes: its FFT padding `M_k = round(N lambda_k / lambda_ref)`
     /// ([`optics_core::Polychromatic`]'s snapped plans; the propagated wavelength is
     /// `lambda_ref M_k / N`, so `s_k = N / M_k`) and its Jacobi-Anger order `n_k`
     /// ([`crate::null::jacobi_anger_order`] of `a0 s_k`).
@@ -111,12 +110,18 @@ impl LabConfig {
     /// Measured (`apps/tests/memory.rs`): within 10% at 1, 5 and 9 samples of
     /// `configs/lab-broadband.toml`.
     pub fn band(&self) -> LabBand {
-        let band = match crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get()) {
-            Ok(Some(b)) => b,
-            _ => return LabBand::default(),
-        };
         let p = self.camera.pupil_pixels;
         let n = p * self.camera.beam_ratio.max(1);
+        let channel = |m: usize| 2 * C64 * (p * p) as u64 + tiles(p, m.max(n)) + fft_workers(m);
+        let band = match crate::null::optional_bandpass(&self.bandpass, self.wavelength_m.get()) {
+            Ok(Some(b)) => b,
+            _ => {
+                return LabBand {
+                    channels: channel(n),
+                    ..LabBand::default()
+                }
+            }
+        };
         let centre = band.centre();
         let paddings: Vec<usize> = band
             .wavelengths()
@@ -136,33 +141,43 @@ impl LabConfig {
             })
             .collect();
         let samples = paddings.len() as u64;
-        let plans = paddings.iter().map(|&m| tiles(p, m.max(n))).sum();
+        let channels = paddings.iter().map(|&m| channel(m)).sum();
+        let engines = if samples == 1 {
+            0
+        } else {
+            self.curve_engines(p, &scales)
+        };
+        let cube = if samples > 1 { samples * image(n) } else { 0 };
+        LabBand {
+            channels,
+            cube,
+            engines,
+        }
+    }
+
+    /// [`LabBand::engines`] for the band's phase scales `scales` on a `p`-pixel pupil.
+    fn curve_engines(&self, p: usize, scales: &[f64]) -> u64 {
         let q = self.camera.beam_ratio.max(1) as f64;
-        let engines = self
-            .curve_cases()
+        self.curve_cases()
             .iter()
             .map(|c| {
                 let disc = optics_core::disc_points((0.0, 0.0), c.disc_radius_lambda_d, 1.0 / q);
                 let a0 =
                     crate::null::bessel_amplitude(c.spot.amplitude_rad, c.speckle.amplitude_rad)
                         .unwrap_or(0.0);
-                scales
-                    .iter()
-                    .map(|&s| {
-                        let order = crate::null::jacobi_anger_order(a0 * s) as u64;
-                        let points = (3 + disc.len() as u64) * (2 * (order + 2) + 1);
-                        C64 * (p * p) as u64 + 3 * C64 * p as u64 * points
-                    })
-                    .sum::<u64>()
+                let points = scales.iter().map(|&s| {
+                    let order = crate::null::jacobi_anger_order(a0 * s) as u64;
+                    (3 + disc.len() as u64) * (2 * (order + 2) + 1)
+                });
+                let kept: u64 = points.clone().map(|k| C64 * k).sum();
+                let making = points
+                    .map(|k| C64 * (p * p) as u64 + 3 * C64 * p as u64 * k)
+                    .max()
+                    .unwrap_or(0);
+                kept + making
             })
             .max()
-            .unwrap_or(0);
-        let cube = if samples > 1 { samples * image(n) } else { 0 };
-        LabBand {
-            plans,
-            cube,
-            engines,
-        }
+            .unwrap_or(0)
     }
 }
 
@@ -170,15 +185,20 @@ impl LabConfig {
 /// bytes ([`LabConfig::band`]).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct LabBand {
-    /// The camera's per-wavelength plans, held through the compute: each wavelength's FFT
-    /// intermediate (`P x max(M_k, N)` c64, its intensity scratch).
-    pub plans: u64,
+    /// The band path's buffers while an image is made (the instrument's
+    /// [`crate::instrument::BandScratch`]), per wavelength: the entrance and pupil fields (two
+    /// `P x P` c64), the FFT's intermediate (`P x max(M_k, N)` c64, its intensity scratch) and
+    /// its workers' buffers ([`crate::memory::fft_workers`]), all made before the band is
+    /// imaged (its wavelengths in parallel).
+    pub channels: u64,
     /// One image's per-wavelength images (`samples` `N x N` f64; none for a single sample):
     /// the run keeps two, before and after, and writes them as two FITS cubes.
     pub cube: u64,
-    /// The noiseless curves' broadband engine of the larger of Table 1's two cases: per
-    /// wavelength its spot + speckle field (`P x P` c64) and its focal-point kernels `K_x^T`,
-    /// `K_y` and `E K_x^T` of `K_k = (3 + disc) (2 (n_k + 2) + 1)` points (three `P x K_k`
-    /// c64), all held while the curve is computed.
+    /// The noiseless curves' broadband engine of the larger of Table 1's two cases (none for a
+    /// one-sample band, whose curve is the monochromatic one): per
+    /// wavelength its coefficients at `K_k = (3 + disc) (2 (n_k + 2) + 1)` points (`K_k` c64,
+    /// held while the curve is computed), and while one wavelength's are made its spot +
+    /// speckle field (`P x P` c64) and its focal-point kernels `K_x^T`, `K_y` and `E K_x^T`
+    /// (three `P x K_k` c64, freed before the next wavelength's).
     pub engines: u64,
 }

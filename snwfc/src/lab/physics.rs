@@ -8,13 +8,14 @@ use super::config::{LabConfig, UsedRule};
 use super::summary::{loop_summary, LabContrast, LoopSummary, NamedCurve};
 use crate::bounded::{Int, Real};
 use crate::error::{config_error, Error, Result};
+use crate::instrument::{self, Instrument};
 use crate::null::{bessel_amplitude, optional_bandpass, BroadbandEngine, NullConfig, NullSetup};
 use dm::{SineFit, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{
-    ensure_finite, AmplitudeMask, Bandpass, Detector, FftPropagator, FocalPoints, Grid, Operator,
-    PhaseScreen, System, Wavefront,
+    ensure_finite, AmplitudeMask, Bandpass, Detector, FftPropagator, FocalPoints, Grid, OpdElement,
+    Operator, Wavefront,
 };
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
@@ -44,8 +45,12 @@ pub(crate) struct Camera {
     pub(crate) wavelength: f64,
     pub(crate) pixel_index: (usize, usize),
     pub(crate) disc_count: usize,
-    /// The band's propagators and points, with a `[bandpass]` ([`super::broadband`]).
+    /// The band's propagated wavelengths and points, with a `[bandpass]`
+    /// ([`super::broadband`]).
     pub(crate) broadband: Option<BroadbandCamera>,
+    /// The camera's optics as an instrument: the grey pupil, the DM (flat here, set per image
+    /// by [`Camera::with_dm`]) and the focal grid fixed in angle at `wavelength_m`.
+    instrument: Instrument,
 }
 
 /// A full camera image: calibrated (noisy) and noiseless contrast, and with a `[bandpass]` of
@@ -98,12 +103,21 @@ impl Camera {
             ));
         }
         let dx = grid.pixel_scale();
-        let broadband = match optional_bandpass(&cfg.bandpass, cfg.wavelength_m.get())? {
+        let wavelength = cfg.wavelength_m.get();
+        let broadband = match optional_bandpass(&cfg.bandpass, wavelength)? {
             Some(band) => Some(BroadbandCamera::new(&grid, n_image, &pts, band)?),
             None => None,
         };
+        let focal = *FftPropagator::new(&grid, n_image)?.output_grid_ref();
+        let flat_dm = OpdElement::from_phase(grid, Array2::zeros(amplitude.dim()), wavelength)?;
+        let instrument = Instrument::new(
+            AmplitudeMask::new(grid, amplitude.clone())?,
+            instrument::Camera::new(focal, wavelength)?,
+        )
+        .with_dm(flat_dm)?;
         Ok(Self {
             broadband,
+            instrument,
             points: FocalPoints::new(&grid, &pts)?,
             scale: (du / dx).powi(2),
             detector: Detector::new(
@@ -114,7 +128,7 @@ impl Camera {
                 c.calibration_frames,
             )?,
             n_image,
-            wavelength: cfg.wavelength_m.get(),
+            wavelength,
             pixel_index: ((iy + h) as usize, (ix + h) as usize),
             disc_count,
             grid,
@@ -123,21 +137,28 @@ impl Camera {
         })
     }
 
-    /// The camera's pupil-plane optics as an [`optics_core::System`]: its grey pupil, then the
-    /// DM's phase (radians, on the camera grid).
-    pub(crate) fn pupil_optics(&self, phase: &Array2<f64>) -> Result<System> {
-        Ok(System::new(self.grid)
-            .then(AmplitudeMask::new(self.grid, self.amplitude.clone())?)?
-            .then(PhaseScreen::new(self.grid, phase.clone())?)?)
+    /// The camera's instrument with the DM phase `phase` (radians at `wavelength_m` on the
+    /// camera grid, an OPD: at `lambda` the phase is `phase lambda_ref / lambda`, and
+    /// `phase` itself, bit for bit, at `wavelength_m`); stops with
+    /// [`optics_core::Error::NonFinite`] if the phase (the loop's output) holds a NaN or an
+    /// infinity. The pupil map is shared, the DM's copied.
+    pub(crate) fn with_dm(&self, phase: &Array2<f64>) -> Result<Instrument> {
+        ensure_finite("DM phase on the camera grid", phase)?;
+        let mut instrument = self.instrument.clone();
+        instrument.set_dm(0, phase)?;
+        Ok(instrument)
     }
 
-    /// The pupil field for a DM phase (a flat wavefront through [`Camera::pupil_optics`]);
-    /// stops with [`optics_core::Error::NonFinite`] if the phase (the loop's output) holds a
-    /// NaN or an infinity.
+    /// The pupil field for a DM phase at `wavelength` (metres): a flat wavefront through the
+    /// instrument's pupil optics ([`Camera::with_dm`]).
+    pub(crate) fn field_at(&self, phase: &Array2<f64>, wavelength: f64) -> Result<Wavefront> {
+        let flat = Wavefront::flat(self.grid, wavelength)?;
+        Ok(self.with_dm(phase)?.pupil_optics()?.forward(&flat)?)
+    }
+
+    /// The pupil field for a DM phase at `wavelength_m` ([`Camera::field_at`]).
     pub(crate) fn field(&self, phase: &Array2<f64>) -> Result<Array2<Complex64>> {
-        ensure_finite("DM phase on the camera grid", phase)?;
-        let flat = Wavefront::flat(self.grid, self.wavelength)?;
-        Ok(self.pupil_optics(phase)?.forward(&flat)?.into_field())
+        Ok(self.field_at(phase, self.wavelength)?.into_field())
     }
 
     /// Peak fraction of the flux in the axis pixel for this pupil field.
@@ -201,54 +222,56 @@ impl Camera {
         })
     }
 
-    /// A full calibrated image (contrast over the noisy axis pixel) and the noiseless one.
-    pub(crate) fn image(
+    /// The noiseless image of the DM phase `phase` on the camera's grid through the
+    /// instrument's band path ([`crate::instrument::Band`]): over the `[bandpass]`, or over
+    /// the one wavelength `wavelength_m` without one (the FFT image, the intensity fused into
+    /// its last pass); with more than one sample, the per-wavelength images too (unweighted,
+    /// the band's order). The band's plans and buffers are made here and freed on return.
+    pub(crate) fn band_image(
         &self,
-        field: Array2<Complex64>,
-        rng: &mut ChaCha8Rng,
-    ) -> Result<(Array2<f64>, Array2<f64>)> {
-        let fft = FftPropagator::new(&self.grid, self.n_image)?;
-        let wf = Wavefront::from_field(field, self.grid, self.wavelength)?;
-        let img = fft.intensity(&wf)?;
-        self.calibrate(img, rng)
+        phase: &Array2<f64>,
+    ) -> Result<(Array2<f64>, Option<Vec<Array2<f64>>>)> {
+        let imaged = match &self.broadband {
+            Some(b) => b.bandpass().clone(),
+            None => Bandpass::monochromatic(self.wavelength)?,
+        };
+        let band = self.with_dm(phase)?.band(&imaged)?;
+        let mut scratch = band.make_scratch()?;
+        let n = self.n_image;
+        let mut image = Array2::zeros((n, n));
+        if band.len() == 1 {
+            band.image_into(None, &mut image, &mut scratch)?;
+            return Ok((image, None));
+        }
+        let mut cube = vec![Array2::zeros((n, n)); band.len()];
+        band.cube_into(None, &mut cube, &mut image, &mut scratch)?;
+        Ok((image, Some(cube)))
     }
 
-    /// A full image of the DM phase `phase`: monochromatic, [`Camera::image`] of its field;
-    /// with a `[bandpass]`, the broadband image exposed once, and the per-wavelength images.
+    /// A full image of the DM phase `phase` ([`Camera::band_image`]), exposed once: the
+    /// calibrated (noisy) and noiseless contrasts, and with a band of more than one sample the
+    /// per-wavelength images over the band image's axis pixel (a one-sample band's only image
+    /// is the band image: no cube is written, so none is kept through the run).
     pub(crate) fn image_of_phase(
         &self,
         phase: &Array2<f64>,
         rng: &mut ChaCha8Rng,
     ) -> Result<CameraImage> {
-        match &self.broadband {
-            None => {
-                let (noisy, noiseless) = self.image(self.field(phase)?, rng)?;
-                Ok(CameraImage {
-                    noisy,
-                    noiseless,
-                    per_wavelength: None,
-                })
+        let (image, cube) = self.band_image(phase)?;
+        let c = self.n_image / 2;
+        let peak = image[[c, c]];
+        let per_wavelength = cube.map(|mut planes| {
+            for plane in &mut planes {
+                plane.mapv_inplace(|v| v / peak);
             }
-            Some(b) => {
-                let cube = b.images(self, phase)?;
-                let c = self.n_image / 2;
-                let peak = cube.image[[c, c]];
-                // A one-sample band's only image is the band image: no cube is written, so
-                // none is kept through the run.
-                let per_wavelength = (cube.per_wavelength.len() > 1).then(|| {
-                    cube.per_wavelength
-                        .into_iter()
-                        .map(|i| i.mapv(|v| v / peak))
-                        .collect()
-                });
-                let (noisy, noiseless) = self.calibrate(cube.image, rng)?;
-                Ok(CameraImage {
-                    noisy,
-                    noiseless,
-                    per_wavelength,
-                })
-            }
-        }
+            planes
+        });
+        let (noisy, noiseless) = self.calibrate(image, rng)?;
+        Ok(CameraImage {
+            noisy,
+            noiseless,
+            per_wavelength,
+        })
     }
 
     /// The calibrated exposure of the intensity `img` and `img` itself, each over its own axis
@@ -370,7 +393,9 @@ pub(crate) fn noiseless_curves_in(
         let a0 = bessel_amplitude(setup.spot.amplitude(), setup.speckle.amplitude()).unwrap_or(0.0);
         let n = cfg.scan.curve_points.get();
         let phases = (0..n).map(|i| -PI + 2.0 * PI * i as f64 / (n - 1) as f64);
-        let curve = match band {
+        // A one-sample band is the monochromatic curve: the band engine of one wavelength at
+        // the centre is the setup's own engine again.
+        let curve = match band.filter(|b| b.len() > 1) {
             None => phases
                 .map(|phi| (phi, setup.engine.contrasts(a0, phi).pixel))
                 .collect(),
@@ -409,7 +434,9 @@ mod tests {
             .expect("a non-finite field is rejected")
             .to_string();
         assert!(e.contains("camera intensities at the scan points"), "{e}");
-        let e = camera.image(field, &mut rng).unwrap_err().to_string();
+        let mut image = camera.band_image(&Array2::zeros((n, n))).unwrap().0;
+        image[[0, 0]] = f64::INFINITY;
+        let e = camera.calibrate(image, &mut rng).unwrap_err().to_string();
         assert!(e.contains("science camera intensity"), "{e}");
     }
 }
