@@ -188,7 +188,7 @@ pub struct LabBand {
     /// The band path's buffers while an image is made (the instrument's
     /// [`crate::instrument::BandScratch`]), per wavelength: the entrance and pupil fields (two
     /// `P x P` c64), the FFT's intermediate (`P x max(M_k, N)` c64, its intensity scratch) and
-    /// its workers' buffers ([`crate::memory::fft_workers`]), all made before the band is
+    /// its workers' buffers (two a thread: a 128-column block and RustFFT's scratch), all made before the band is
     /// imaged (its wavelengths in parallel).
     pub channels: u64,
     /// One image's per-wavelength images (`samples` `N x N` f64; none for a single sample):
