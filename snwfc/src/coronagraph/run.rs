@@ -120,13 +120,15 @@ fn image_and_field(
     let systems = instrument.band(band)?;
     let mut scratch = systems.make_scratch()?;
     let grid = *systems.focal_grid();
-    let mut image = Array2::zeros((grid.n(), grid.n()));
-    systems.image_into(None, &mut image, &mut scratch)?;
-    image.mapv_inplace(|v| v / peak);
-    ensure_finite(names[0], &image)?;
+    // One propagation: the one-wavelength band image is `0 + 1 |F|^2`, the field's squared
+    // modulus bit for bit.
     let mut focal = Wavefront::zeros(grid, band.centre())?;
     systems.field_into(0, None, &mut focal, &mut scratch)?;
-    let field = focal.field().mapv(|e| e * scale);
+    drop(scratch);
+    let mut field = focal.into_field();
+    let image = field.mapv(|e| e.norm_sqr() / peak);
+    ensure_finite(names[0], &image)?;
+    field.mapv_inplace(|e| e * scale);
     ensure_finite(names[1], &field)?;
     Ok((image, field))
 }
