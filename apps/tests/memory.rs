@@ -372,6 +372,15 @@ fn coronagraph_estimate_matches_the_measured_peak_at_two_sizes() {
         &shipped("gpi-vortex.toml"),
         "vortex 253 / 1012",
     );
+    // The FQPM on the instrument's band path, without the comparison APLC.
+    let fqpm = shipped("gpi-vortex.toml")
+        .replacen("\nkind = \"vortex\"", "\nkind = \"fqpm\"", 1)
+        .replacen("\ncompare_aplc = true", "\ncompare_aplc = false", 1);
+    assert!(
+        fqpm.contains("\nkind = \"fqpm\""),
+        "the shipped vortex config names its kind"
+    );
+    assert_estimate_close("coronagraph", &fqpm, "fqpm 253 / 1012");
 }
 
 #[test]

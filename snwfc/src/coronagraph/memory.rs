@@ -31,9 +31,11 @@ impl CoronagraphConfig {
     ///   ([`CoronagraphConfig::file_buffers`]);
     ///
     /// plus [`PROCESS_BASELINE_BYTES`]. With `kind = "vortex"` the image stage holds instead
-    /// the vortex: its level-0 mask and focal field (`n0 x n0` c64, `n0 = 4 P`), the FFT's
-    /// `P x n0` intermediate, four fine levels (mask, focal field, MFT matrices and buffers,
-    /// at most `258 x 258` and `4 x 258 x P` c64 each); with `compare_aplc` the APLC runs
+    /// the vortex: its masks and MFT matrices (`multiscale_engine_held_bytes`) and one scratch
+    /// as the built coronagraph reports it ([`coronagraph::Vortex::scratch_bytes_for`]: its
+    /// focal fields, its MFTs' intermediates, its two FFTs' intermediates and workers); the
+    /// FQPM, on the instrument's band path, the same and the band scratch's focal field
+    /// (`N x N` c64) and its entrance and pupil fields; with `compare_aplc` the APLC runs
     /// after the vortex's images, which it holds (the two images, their focal fields and the
     /// aberration maps) while it reaches its own peak.
     pub fn peak_memory_bytes(&self) -> u64 {
@@ -72,11 +74,31 @@ impl CoronagraphConfig {
         let p = self.pupil_pixels as u64;
         let n = self.image_size as u64;
         let (pp, nn) = (p * p, n * n);
-        let vortex = multiscale_engine_bytes(p, p);
+        // The engine's masks and MFT matrices, and one scratch as the built coronagraph
+        // reports it (its FFTs' workers included); the instrument path (the FQPM's) adds its
+        // band scratch's focal field and its entrance and pupil fields.
+        let grid = optics_core::Grid::pupil_across(self.pupil_pixels);
+        let scratch = grid
+            .ok()
+            .and_then(|g| {
+                coronagraph::Vortex::scratch_bytes_for(
+                    &g,
+                    &coronagraph::VortexSampling::default(),
+                    self.image_size,
+                )
+                .ok()
+            })
+            .unwrap_or(0) as u64;
+        let instrument = if self.kind == super::config::CoronagraphKind::Vortex {
+            0
+        } else {
+            C64 * nn + 2 * C64 * pp
+        };
+        let vortex = multiscale_engine_held_bytes(p, p) + scratch + instrument;
         let held = 4 * F64 * pp;
         let screens = screen_bytes(self.pupil_pixels) + F64 * pp;
         let zernikes = F64 * (self.aberrations.zernikes_removed as u64 + 2) * pp;
-        let images = vortex + C64 * p * n + 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
+        let images = vortex + 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
         let writing = 2 * F64 * nn + 2 * C64 * nn + 6 * F64 * pp + self.file_buffers();
         let own = held + screens.max(zernikes).max(images).max(writing);
         // The comparison APLC runs after the vortex's images, which stay (the two images, their
@@ -116,25 +138,14 @@ impl CoronagraphConfig {
     }
 }
 
-/// The vortex's (and the FQPM's) multi-scale focal-mask engine at work on a `p`-pixel entrance
-/// grid with `across` pixels across the pupil diameter (`p` itself for the `coronagraph`
-/// command, more on the SCC's grid padded for its hole), bytes: the focal field of 4 samples
-/// per lambda/D and its FFT buffer (two `n0^2` c64, `n0 = max(4 across + 2, p)`: the FFT
-/// covers the grid's whole field at that sampling), the MFT rows (`p n0` c64), the four
-/// refinement levels (two `258^2` and six `258 p` c64 each) and three `p^2` c64 fields.
-pub(crate) fn multiscale_engine_bytes(across: u64, p: u64) -> u64 {
-    let n0 = (4 * across + 2).max(p + p % 2);
-    let fine = 4 * (2 * C64 * 258 * 258 + 6 * C64 * 258 * p);
-    2 * C64 * n0 * n0 + C64 * p * n0 + fine + 3 * C64 * p * p
-}
-
-/// What the multi-scale focal-mask engine of [`multiscale_engine_bytes`] holds once, whatever
-/// the threads, bytes: the coarse mask and its window (two `n0^2` c64) and per refinement
-/// level its mask (`258^2` c64) and MFT matrices (forward and adjoint along each axis: four
-/// `258 p` c64).
+/// What the multi-scale focal-mask engine of a vortex (or an FQPM) holds once, whatever the
+/// threads, on a `p`-pixel entrance grid with `across` pixels across the pupil, bytes: the
+/// coarse mask (`n0^2` c64, `n0 = max(4 across + 2, p)`, its window multiplied in) and per
+/// refinement level its mask (`258^2` c64) and MFT matrices (forward and adjoint along each
+/// axis: four `258 p` c64).
 pub(crate) fn multiscale_engine_held_bytes(across: u64, p: u64) -> u64 {
     let n0 = (4 * across + 2).max(p + p % 2);
-    2 * C64 * n0 * n0 + 4 * (C64 * 258 * 258 + 4 * C64 * 258 * p)
+    C64 * n0 * n0 + 4 * (C64 * 258 * 258 + 4 * C64 * 258 * p)
 }
 
 #[cfg(test)]
