@@ -62,6 +62,10 @@ pub(crate) struct CameraImage {
     pub(crate) per_wavelength: Option<Vec<Array2<f64>>>,
 }
 
+/// A noiseless band image and, for a band of more than one sample, its per-wavelength images
+/// (unweighted, the band's order).
+pub(crate) type BandImage = (Array2<f64>, Option<Vec<Array2<f64>>>);
+
 /// A scan exposure: contrasts from the noisy camera and the noiseless truth.
 pub(crate) struct Exposure {
     /// From the noisy, calibrated exposure.
@@ -227,10 +231,7 @@ impl Camera {
     /// the one wavelength `wavelength_m` without one (the FFT image, the intensity fused into
     /// its last pass); with more than one sample, the per-wavelength images too (unweighted,
     /// the band's order). The band's plans and buffers are made here and freed on return.
-    pub(crate) fn band_image(
-        &self,
-        phase: &Array2<f64>,
-    ) -> Result<(Array2<f64>, Option<Vec<Array2<f64>>>)> {
+    pub(crate) fn band_image(&self, phase: &Array2<f64>) -> Result<BandImage> {
         let imaged = match &self.broadband {
             Some(b) => b.bandpass().clone(),
             None => Bandpass::monochromatic(self.wavelength)?,
