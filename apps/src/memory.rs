@@ -243,9 +243,12 @@ mod tests {
     fn the_lower_limit_wins() {
         let l = limit(Some(1)).expect("an option is a limit");
         assert_eq!((l.bytes, l.source.as_str()), (1, "--max-memory"));
-        if let Some(m) = mem_available() {
+        // Against the machine's MemAvailable, read again inside `limit`: it moves between two
+        // reads on a busy machine, so the test checks which limit won, not the bytes.
+        if mem_available().is_some() {
             let l = limit(Some(u64::MAX)).unwrap();
-            assert_eq!(l.bytes, m);
+            assert_eq!(l.source, "the MemAvailable of this machine");
+            assert!(l.bytes < u64::MAX);
         }
     }
 }
