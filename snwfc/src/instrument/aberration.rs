@@ -7,7 +7,9 @@
 //! where the phase is read at each wavefront's wavelength ([`optics_core::units`]): an OPD map
 //! in metres gives `phi = 2 pi OPD / lambda`; a map given in radians at a reference wavelength
 //! (a screen generated with its rms in radians there) gives `phi lambda_ref / lambda`, the same
-//! bits at the reference. The amplitude error is achromatic. Applying the two as one factor
+//! bits at the reference. The amplitude error is achromatic; given alone
+//! ([`EntranceAberration::amplitude_only`]) it is a real multiply and the phase can be given
+//! apart. Applying the two as one factor
 //! `from_polar(1 + a, phi)` keeps the numbers of the experiments that wrote it so. The adjoint
 //! multiplies by the conjugate factor.
 
@@ -32,6 +34,8 @@ pub struct EntranceAberration {
     path: Array2<f64>,
     unit: PathUnit,
     amplitude: Option<Array2<f64>>,
+    /// An amplitude error alone ([`EntranceAberration::amplitude_only`]): no phase is applied.
+    phase_free: bool,
 }
 
 impl EntranceAberration {
@@ -55,7 +59,27 @@ impl EntranceAberration {
     /// Adds a fractional amplitude error `a` (the field is multiplied by `1 + a`; same shape,
     /// finite).
     pub fn with_amplitude(self, amplitude: Array2<f64>) -> crate::Result<Self> {
-        Self::checked(self.grid, self.path, self.unit, Some(amplitude))
+        let phase_free = self.phase_free;
+        let mut with = Self::checked(self.grid, self.path, self.unit, Some(amplitude))?;
+        with.phase_free = phase_free;
+        Ok(with)
+    }
+
+    /// A fractional amplitude error `a` alone on `grid` (the field is multiplied by the real
+    /// `1 + a`, as an [`optics_core::AmplitudeMask`] of `1 + a` does, bit for bit): the amplitude
+    /// half of an aberration whose phase is given apart, so that the phase joins the pupil
+    /// plane's one exponential ([`super::Instrument::pupil_optics`]). Its path map is zero.
+    pub fn amplitude_only(grid: Grid, amplitude: Array2<f64>) -> crate::Result<Self> {
+        let zero = Array2::zeros((grid.n(), grid.n()));
+        let mut only = Self::checked(grid, zero, PathUnit::Metres, Some(amplitude))?;
+        only.phase_free = true;
+        Ok(only)
+    }
+
+    /// Whether the aberration is a phase alone (no amplitude map): such a phase joins the
+    /// pupil plane's one exponential.
+    pub fn is_phase_only(&self) -> bool {
+        self.amplitude.is_none()
     }
 
     fn checked(
@@ -85,6 +109,7 @@ impl EntranceAberration {
             path,
             unit,
             amplitude,
+            phase_free: false,
         })
     }
 
@@ -126,6 +151,9 @@ impl EntranceAberration {
         let lambda = wf.wavelength();
         let unit = self.unit;
         match &self.amplitude {
+            Some(amplitude) if self.phase_free => Zip::from(wf.field_mut())
+                .and(amplitude)
+                .par_for_each(|e, &a| *e *= 1.0 + a),
             Some(amplitude) => Zip::from(wf.field_mut())
                 .and(&self.path)
                 .and(amplitude)
@@ -200,6 +228,24 @@ mod tests {
                 theirs.forward(&x).unwrap().field()
             );
         }
+    }
+
+    #[test]
+    fn an_amplitude_alone_is_the_amplitude_mask_of_one_plus_it_bit_for_bit() {
+        // Regression guard: the real multiply of an AmplitudeMask, no phase, at any wavelength.
+        let g = Grid::pupil_across(8).unwrap();
+        let amplitude = ramp(8, 0.01);
+        let ours = EntranceAberration::amplitude_only(g, amplitude.clone()).unwrap();
+        let theirs = optics_core::AmplitudeMask::new(g, amplitude.mapv(|a| 1.0 + a)).unwrap();
+        assert!(!ours.is_phase_only());
+        for lambda in [1.3e-6, 1.6e-6] {
+            let x = random_wavefront(g, lambda, 9);
+            assert_eq!(
+                ours.forward(&x).unwrap().field(),
+                theirs.forward(&x).unwrap().field()
+            );
+        }
+        assert_adjoint(&ours, 1.6e-6, 10, 1e-12);
     }
 
     #[test]

@@ -9,6 +9,9 @@
 //! - the **deformable mirrors**: OPD elements ([`optics_core::OpdElement`]: a surface counts
 //!   twice, a mode set given in radians at the reference wavelength is its OPD there), in
 //!   order; [`Instrument::set_dm`] replaces one DM's map (a command as OPD);
+//! - fixed **phase plates** after the DMs (OPD elements: section 3's super-Nyquist plate); the
+//!   phase-only parts of the pupil plane (aberrations without an amplitude map, DMs, plates)
+//!   are applied as one exponential ([`pupil_phase`]);
 //! - an optional **coronagraph**: any [`coronagraph::Coronagraph`] (monochromatic: it works in
 //!   `lambda/D` of the wavefront's own wavelength, so it is imaged at the camera's reference
 //!   wavelength only) or a [`coronagraph::BroadbandCoronagraph`] (one channel per wavelength
@@ -29,11 +32,14 @@
 pub mod aberration;
 pub mod band;
 pub mod files;
+pub mod pupil_phase;
 mod shared;
 
 pub use aberration::{EntranceAberration, PathUnit};
 pub use band::{Band, BandScratch, EntranceTilt};
 pub use shared::{BandChannel, Shared};
+
+pub use pupil_phase::{PhasePart, PupilPhase};
 
 use crate::error::{Error, Result};
 use coronagraph::{BroadbandCoronagraph, Coronagraph};
@@ -125,6 +131,7 @@ pub struct Instrument {
     segmented_mirror: Option<Arc<SegmentedMirror>>,
     aberrations: Vec<Arc<EntranceAberration>>,
     dms: Vec<Arc<OpdElement>>,
+    plates: Vec<Arc<OpdElement>>,
     coronagraph: Option<CoronagraphOptics>,
     camera: Camera,
 }
@@ -155,6 +162,7 @@ impl Instrument {
             segmented_mirror: None,
             aberrations: Vec::new(),
             dms: Vec::new(),
+            plates: Vec::new(),
             coronagraph: None,
             camera,
         }
@@ -203,6 +211,22 @@ impl Instrument {
         self.check_entrance(dm.grid(), "deformable mirror")?;
         self.dms.push(Arc::new(dm));
         Ok(self)
+    }
+
+    /// With one more fixed phase plate in the pupil plane, after the DMs (the super-Nyquist
+    /// sine-wave plate of paper section 3).
+    pub fn with_plate(mut self, plate: OpdElement) -> Result<Self> {
+        self.check_entrance(plate.grid(), "phase plate")?;
+        self.plates.push(Arc::new(plate));
+        Ok(self)
+    }
+
+    /// The same instrument without its phase plates.
+    pub fn without_plates(&self) -> Self {
+        Self {
+            plates: Vec::new(),
+            ..self.clone()
+        }
     }
 
     /// Replaces DM `index`'s map by `map` (its unit: a surface in metres for a reflective
@@ -264,6 +288,11 @@ impl Instrument {
         self.dms.iter().map(|d| d.as_ref())
     }
 
+    /// The fixed phase plates, in order.
+    pub fn plates(&self) -> impl Iterator<Item = &OpdElement> {
+        self.plates.iter().map(|p| p.as_ref())
+    }
+
     /// The coronagraph, if any.
     pub fn coronagraph(&self) -> Option<&CoronagraphOptics> {
         self.coronagraph.as_ref()
@@ -274,8 +303,11 @@ impl Instrument {
         &self.camera
     }
 
-    /// The pupil-plane optics (entrance elements, then the DMs) as a system on the entrance
-    /// grid; wavelength-free (each element reads the wavefront's wavelength).
+    /// The pupil-plane optics as a system on the entrance grid, wavelength-free (each element
+    /// reads the wavefront's wavelength): the pupil, the segmented mirror, the aberrations that
+    /// carry an amplitude map (in order, each with its own phase), then the pupil plane's phase:
+    /// the phase-only aberrations, the DMs and the plates, in that order, as one exponential
+    /// ([`pupil_phase`]; a part alone is its own element).
     pub fn pupil_optics(&self) -> Result<System> {
         let grid = *self.grid();
         let mut system = System::new(grid);
@@ -283,11 +315,21 @@ impl Instrument {
         if let Some(m) = &self.segmented_mirror {
             system.push(Shared(Arc::clone(m)))?;
         }
+        let mut phase = Vec::new();
         for a in &self.aberrations {
-            system.push(Shared(Arc::clone(a)))?;
+            if a.is_phase_only() {
+                phase.push(PhasePart::Aberration(Arc::clone(a)));
+            } else {
+                system.push(Shared(Arc::clone(a)))?;
+            }
         }
-        for d in &self.dms {
-            system.push(Shared(Arc::clone(d)))?;
+        let optics = self.dms.iter().chain(&self.plates);
+        phase.extend(optics.map(|o| PhasePart::Optic(Arc::clone(o))));
+        match phase.as_slice() {
+            [] => {}
+            [PhasePart::Aberration(a)] => system.push(Shared(Arc::clone(a)))?,
+            [PhasePart::Optic(o)] => system.push(Shared(Arc::clone(o)))?,
+            _ => system.push(PupilPhase::new(grid, phase)?)?,
         }
         Ok(system)
     }
