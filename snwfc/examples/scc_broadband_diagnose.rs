@@ -21,7 +21,7 @@ use ndarray::Array2;
 use scc::{contrast, BroadbandResponse, Calibration, Extractor};
 use snwfc::null::BandpassConfig;
 use snwfc::super_nyquist::broadband::{broadband_extractor, broadband_setup, entrances};
-use snwfc::super_nyquist::{aberration_parts, CalibrationModel, CorrectionStep, SccConfig};
+use snwfc::super_nyquist::{Aberrated, CalibrationModel, CorrectionStep, SccConfig};
 use wfs::{Method, Reconstructor, Regularisation};
 
 fn norm(v: &[f64]) -> f64 {
@@ -83,12 +83,10 @@ fn main() {
         sb.lobe_radius_d,
         sb.central_radius_d
     );
-    let ab = aberration_parts(&c, s).unwrap();
-    let (amp, phase) = (&ab.amplitude, &ab.phase);
     let zero = Array2::<f64>::zeros(s.pupil.dim());
     let plate = c.phase_plate.enabled;
     let mut sc = b.scc.make_scratch();
-    let pk = entrances(&b, amp, phase, plate, &zero).unwrap();
+    let pk = entrances(&b, Aberrated::Truth, plate, &zero).unwrap();
     let peak = b
         .scc
         .image(&pk, false, false, &mut sc)
@@ -103,7 +101,7 @@ fn main() {
     let modes = &s.modes;
     // The interaction matrix, once (as `calibrate_broadband` makes it).
     let t = std::time::Instant::now();
-    let e0s = entrances(&b, &ab.static_amplitude, &ab.static_phase, plate, &zero).unwrap();
+    let e0s = entrances(&b, Aberrated::Known, plate, &zero).unwrap();
     let resp = BroadbandResponse::new(&b.scc, e0s, ex.pixels()).unwrap();
     let im = resp
         .interaction_matrix(
@@ -147,11 +145,11 @@ fn main() {
             .join(" ")
     );
     let ideal_of = |dm: &Array2<f64>| {
-        resp.ideal_measurement(&entrances(&b, amp, phase, plate, dm).unwrap())
+        resp.ideal_measurement(&entrances(&b, Aberrated::Truth, plate, dm).unwrap())
             .unwrap()
     };
     let mut report = |label: &str, dm: &Array2<f64>, ctrl: &Calibration| {
-        let e = entrances(&b, amp, phase, plate, dm).unwrap();
+        let e = entrances(&b, Aberrated::Truth, plate, dm).unwrap();
         let img = b.scc.image(&e, false, true, &mut sc).unwrap();
         let con = contrast(&img, &s.score, peak, est);
         let per: Vec<String> = b
@@ -212,10 +210,8 @@ fn main() {
     }
     // Linearity in the modes with the largest coefficients of the first solution.
     let e_static = |dm: &Array2<f64>| {
-        resp.ideal_measurement(
-            &entrances(&b, &ab.static_amplitude, &ab.static_phase, plate, dm).unwrap(),
-        )
-        .unwrap()
+        resp.ideal_measurement(&entrances(&b, Aberrated::Known, plate, dm).unwrap())
+            .unwrap()
     };
     let i0_static = e_static(&zero);
     for &k in largest.iter().take(linear) {

@@ -13,8 +13,7 @@
 //! calibration).
 
 use ndarray::Array2;
-use optics_core::{Operator, Wavefront};
-use snwfc::super_nyquist::{pupil_optics, setup, SccConfig};
+use snwfc::super_nyquist::{setup, Aberrated, SccConfig};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -32,12 +31,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         c.cache.enabled = false;
         c.reference_hole.diameter_d = d;
         let s = setup(&c)?;
-        let ab = &s.aberrations;
         let zero = Array2::zeros(s.pupil.dim());
-        let flat = Wavefront::flat(*s.model.grid(), s.model.wavelength())?;
-        let e = pupil_optics(&s, &ab.amplitude, &ab.phase, true, &zero)?
-            .forward(&flat)?
-            .into_field();
+        let e = s.entrance(Aberrated::Truth, true, &zero)?;
         let ex = s.model.extractor(&s.control)?;
         let frame = s.model.image(&e, true)?;
         let n = ex.pixels().len();

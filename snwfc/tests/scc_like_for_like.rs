@@ -14,7 +14,7 @@ use optics_core::bessel::j0;
 use optics_core::weighted_rms;
 use optics_core::{Operator, Wavefront};
 use snwfc::super_nyquist::{
-    aberration_parts, dm_stroke_nm_surface, normalisation_peak, pupil_optics, run, setup,
+    aberration_parts, dm_stroke_nm_surface, normalisation_peak, run, setup, Aberrated,
     CalibrationModel, NoProgress, Normalisation, SccConfig,
 };
 
@@ -39,13 +39,13 @@ fn on_axis(s: &snwfc::super_nyquist::Setup, e: &Array2<Complex64>) -> f64 {
 fn entrance(
     s: &snwfc::super_nyquist::Setup,
     c: &SccConfig,
-    amp: &Array2<f64>,
-    phase: &Array2<f64>,
+    aberrated: Aberrated,
     plate: bool,
 ) -> Array2<Complex64> {
     let zero = Array2::zeros(s.pupil.dim());
     let flat = Wavefront::flat(*s.model.grid(), c.wavelength_m.get()).unwrap();
-    pupil_optics(s, amp, phase, plate, &zero)
+    s.optics
+        .pupil_optics(aberrated, plate, &zero)
         .unwrap()
         .forward(&flat)
         .unwrap()
@@ -62,12 +62,10 @@ fn entrance(
 fn physics_normalisation_is_the_initial_non_coronagraphic_peak() {
     let c = small();
     let s = setup(&c).unwrap();
-    let ab = aberration_parts(&c, &s).unwrap();
-    let zero = Array2::zeros(s.pupil.dim());
-    let unaberrated = on_axis(&s, &entrance(&s, &c, &zero, &zero, false));
-    let initial = on_axis(&s, &entrance(&s, &c, &ab.amplitude, &ab.phase, true));
-    let aberrated = on_axis(&s, &entrance(&s, &c, &ab.amplitude, &ab.phase, false));
-    let plate_only = on_axis(&s, &entrance(&s, &c, &zero, &zero, true));
+    let unaberrated = on_axis(&s, &entrance(&s, &c, Aberrated::Unaberrated, false));
+    let initial = on_axis(&s, &entrance(&s, &c, Aberrated::Truth, true));
+    let aberrated = on_axis(&s, &entrance(&s, &c, Aberrated::Truth, false));
+    let plate_only = on_axis(&s, &entrance(&s, &c, Aberrated::Unaberrated, true));
     let a = 2.0 * std::f64::consts::PI * c.phase_plate.amplitude_nm * 1e-9 / c.wavelength_m.get();
     let (ratio_direct, strehl) = (initial / unaberrated, aberrated / unaberrated);
     let summary = run(&c, &NoProgress).unwrap().summary;
@@ -95,7 +93,7 @@ fn physics_normalisation_is_the_initial_non_coronagraphic_peak() {
     off.aberrations.amplitude_rms = 0.0;
     off.phase_plate.enabled = false;
     let s_off = setup(&off).unwrap();
-    let p = normalisation_peak(&off, &s_off, &zero, &zero).unwrap();
+    let p = normalisation_peak(Normalisation::Initial, &s_off).unwrap();
     let reference = s_off.model.reference_peak().unwrap();
     assert!((p / reference - 1.0).abs() < 1e-12, "{p} vs {reference}");
 }
@@ -235,7 +233,7 @@ fn physics_dm_stroke_of_a_sine() {
     let dm = Array2::from_shape_fn((n, n), |(_, col)| {
         a * (2.0 * std::f64::consts::PI * cycles * col as f64 / n as f64).sin()
     });
-    let (rms, peak) = dm_stroke_nm_surface(&c, &s, &dm);
+    let (rms, peak) = dm_stroke_nm_surface(&s, &dm);
     let scale = a * c.wavelength_m.get() * 1e9 / (4.0 * std::f64::consts::PI);
     eprintln!("sine: rms {rms} nm, peak {peak} nm (A = {scale} nm of surface)");
     // Over the pupil's disc the sine's mean and mean square differ from one period's by the

@@ -119,7 +119,7 @@ fn physics_spot_copies_move_as_lambda_over_lambda_ref() {
         .bandpass(c.wavelength_m.get())
         .unwrap();
     let bb = broadband_setup(&c, &band).unwrap();
-    let smear = spot_smear(&c, &bb).unwrap();
+    let smear = spot_smear(&bb).unwrap();
     eprintln!("{smear:?}");
     for (m, e) in smear.measured_lambda_d.iter().zip(&smear.expected_lambda_d) {
         assert!((m - e).abs() < 0.02, "{m} vs {e}");

@@ -7,7 +7,7 @@ use ndarray::Array2;
 use optics_core::bessel::j0;
 use optics_core::{Operator, Wavefront};
 use snwfc::super_nyquist::{
-    pupil_optics, run, science_image, setup, NoProgress, Normalisation, SccConfig,
+    run, science_image, setup, Aberrated, NoProgress, Normalisation, SccConfig,
 };
 
 fn small() -> SccConfig {
@@ -51,10 +51,11 @@ fn physics_the_setup_peak_is_the_initial_non_coronagraphic_peak() {
 fn the_run_divides_by_the_setup_peak() {
     let c = small();
     let s = setup(&c).unwrap();
-    let ab = &s.aberrations;
     let zero = Array2::zeros(s.pupil.dim());
     let flat = Wavefront::flat(*s.model.grid(), s.model.wavelength()).unwrap();
-    let e = pupil_optics(&s, &ab.amplitude, &ab.phase, true, &zero)
+    let e = s
+        .optics
+        .pupil_optics(Aberrated::Truth, true, &zero)
         .unwrap()
         .forward(&flat)
         .unwrap()

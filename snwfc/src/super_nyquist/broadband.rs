@@ -24,13 +24,13 @@
 //!   squared peak) of the initial SCC frame.
 
 use super::config::{Normalisation, SccConfig};
-use super::physics::{aberration_parts, calibrate, entrance, setup, Setup};
+use super::optics::Aberrated;
+use super::physics::{calibrate, setup, Setup};
 use super::run::{CorrectionStep, Progress};
 use crate::error::Result;
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::{ensure_finite, Bandpass, Grid, PhaseScreen, System, Wavefront};
-use optics_core::{AmplitudeMask, Operator};
+use optics_core::{ensure_finite, Bandpass, Grid};
 use scc::{
     contrast, BroadbandResponse, BroadbandScc, Calibration, Extractor, Method, Reconstructor,
     ReferenceHole, SccModel,
@@ -145,44 +145,20 @@ pub fn broadband_setup(c: &SccConfig, band: &Bandpass) -> Result<BroadbandSetup>
     Ok(BroadbandSetup { setup, scc })
 }
 
-/// The entrance field at `lambda_ref / lambda = scale`: pupil x `(1 + amp)` x
-/// `exp(i scale (phase + dm [+ plate]))`; at `scale = 1` the monochromatic entrance's bytes.
-fn entrance_at(
-    s: &Setup,
-    scale: f64,
-    amp: &Array2<f64>,
-    phase: &Array2<f64>,
-    plate: bool,
-    dm: &Array2<f64>,
-) -> Result<Array2<Complex64>> {
-    if scale == 1.0 {
-        return entrance(s, amp, phase, plate, dm);
-    }
-    let grid = *s.model.grid();
-    let total = ndarray::Zip::from(phase)
-        .and(dm)
-        .and(&s.plate)
-        .map_collect(|f, d, pl| scale * (f + d + if plate { *pl } else { 0.0 }));
-    let optics = System::new(grid)
-        .then(AmplitudeMask::new(grid, s.pupil.clone())?)?
-        .then(AmplitudeMask::new(grid, amp.mapv(|a| 1.0 + a))?)?
-        .then(PhaseScreen::new(grid, total)?)?;
-    let flat = Wavefront::flat(grid, s.model.wavelength())?;
-    Ok(optics.forward(&flat)?.into_field())
-}
-
-/// One entrance field per wavelength of `b` (each at its own `lambda_ref / lambda`).
+/// One entrance field per wavelength of `b`'s band, each at its own wavelength through the
+/// setup's instrument ([`super::SccOptics::entrance_at`]: the phases are radians at
+/// `wavelength_m`, so at `lambda` they are scaled by `lambda_ref / lambda`).
 pub fn entrances(
     b: &BroadbandSetup,
-    amp: &Array2<f64>,
-    phase: &Array2<f64>,
+    aberrated: Aberrated,
     plate: bool,
     dm: &Array2<f64>,
 ) -> Result<Vec<Array2<Complex64>>> {
     b.scc
-        .scales()
+        .bandpass()
+        .wavelengths()
         .iter()
-        .map(|&k| entrance_at(&b.setup, k, amp, phase, plate, dm))
+        .map(|&l| b.setup.optics.entrance_at(aberrated, plate, dm, l))
         .collect()
 }
 
@@ -193,15 +169,13 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
         .unwrap_or(Bandpass::monochromatic(c.wavelength_m.get())?);
     let b = broadband_setup(c, &band)?;
     let s = &b.setup;
-    let ab = aberration_parts(c, s)?;
-    let (amp, phase) = (&ab.amplitude, &ab.phase);
     let zero = Array2::zeros(s.pupil.dim());
     let plate = c.phase_plate.enabled;
     let mut scratch = b.scc.make_scratch();
     // Normalisation: the broadband non-coronagraphic peak (focal mask out, hole closed).
     let peak_field = match c.normalisation {
-        Normalisation::Initial => entrances(&b, amp, phase, plate, &zero)?,
-        Normalisation::Unaberrated => entrances(&b, &zero, &zero, false, &zero)?,
+        Normalisation::Initial => entrances(&b, Aberrated::Truth, plate, &zero)?,
+        Normalisation::Unaberrated => entrances(&b, Aberrated::Unaberrated, false, &zero)?,
     };
     let peak = b
         .scc
@@ -211,7 +185,7 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
     ensure_finite("broadband normalisation peak", &peak)?;
     let est = c.estimator();
     let mut science = |dm: &Array2<f64>, with_plate: bool| -> Result<Array2<f64>> {
-        let e = entrances(&b, amp, phase, with_plate, dm)?;
+        let e = entrances(&b, Aberrated::Truth, with_plate, dm)?;
         let mut img = b.scc.image(&e, false, true, &mut scratch)?;
         img.mapv_inplace(|v| v / peak);
         ensure_finite("broadband science image", &img)?;
@@ -223,13 +197,12 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
     } else {
         raw
     };
-    let spot = spot_smear(c, &b)?;
+    let spot = spot_smear(&b)?;
     // The two extractors and calibrations.
     let mono_ex = s.model.extractor(&s.control)?;
     let band_ex = broadband_extractor(&b)?;
-    let (known_amp, known_phase) = (&ab.static_amplitude, &ab.static_phase);
     let tc = Instant::now();
-    let e0 = entrance(s, known_amp, known_phase, plate, &zero)?;
+    let e0 = s.entrance(Aberrated::Known, plate, &zero)?;
     let (mono_solution, _) = calibrate(c, s, &mono_ex, e0, progress)?;
     let monochromatic_calibration_s = tc.elapsed().as_secs_f64();
     let tb = Instant::now();
@@ -239,12 +212,12 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
     let grid = *s.model.grid();
     // Fringe blurring on the initial frame.
     let frame0 = b.scc.image(
-        &entrances(&b, amp, phase, plate, &zero)?,
+        &entrances(&b, Aberrated::Truth, plate, &zero)?,
         true,
         true,
         &mut scratch,
     )?;
-    let fringe = fringe_blur(&b, &band_ex, &response, &frame0, peak, amp, phase, plate)?;
+    let fringe = fringe_blur(&b, &band_ex, &response, &frame0, peak, plate)?;
     // Corrections.
     let mut correct = |ex: &Extractor, solution: Reconstructor| -> Result<Vec<f64>> {
         let ctrl = Calibration {
@@ -256,10 +229,10 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
         let mut dm = zero.clone();
         let mut out = Vec::new();
         for _ in 0..c.control.iterations {
-            let e = entrances(&b, amp, phase, plate, &dm)?;
+            let e = entrances(&b, Aberrated::Truth, plate, &dm)?;
             let frame = b.scc.image(&e, true, true, &mut scratch)?;
             step.apply(ex, &ctrl, c.control.gain, None, &frame, &mut dm)?;
-            let e = entrances(&b, amp, phase, plate, &dm)?;
+            let e = entrances(&b, Aberrated::Truth, plate, &dm)?;
             let mut img = b.scc.image(&e, false, true, &mut scratch)?;
             img.mapv_inplace(|v| v / peak);
             ensure_finite("broadband science image", &img)?;
@@ -298,10 +271,9 @@ pub fn calibrate_broadband<'a>(
     progress: &dyn Progress,
 ) -> Result<(Reconstructor, BroadbandResponse<'a>)> {
     let s = &b.setup;
-    let ab = aberration_parts(c, s)?;
     let zero = Array2::zeros(s.pupil.dim());
     let plate = c.phase_plate.enabled;
-    let e0s = entrances(b, &ab.static_amplitude, &ab.static_phase, plate, &zero)?;
+    let e0s = entrances(b, Aberrated::Known, plate, &zero)?;
     let response = BroadbandResponse::new(&b.scc, e0s, extractor.pixels())?;
     let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
     let grid = *s.model.grid();
@@ -329,12 +301,12 @@ pub fn broadband_extractor(b: &BroadbandSetup) -> Result<Extractor> {
     )?)
 }
 
-/// Each wavelength's spot copy (plate alone, no aberrations, hole closed) located by a
+/// Each wavelength's spot copy (plate alone, no aberrations, hole closed; empty without a plate) located by a
 /// parabolic fit to its peak pixel on the fixed grid.
-pub fn spot_smear(c: &SccConfig, b: &BroadbandSetup) -> Result<SpotSmear> {
+pub fn spot_smear(b: &BroadbandSetup) -> Result<SpotSmear> {
     let s = &b.setup;
     let band = b.scc.bandpass();
-    if !c.phase_plate.enabled {
+    if !s.optics.has_plate() {
         return Ok(SpotSmear {
             measured_lambda_d: vec![],
             expected_lambda_d: vec![],
@@ -343,7 +315,7 @@ pub fn spot_smear(c: &SccConfig, b: &BroadbandSetup) -> Result<SpotSmear> {
         });
     }
     let zero = Array2::zeros(s.pupil.dim());
-    let e = entrances(b, &zero, &zero, true, &zero)?;
+    let e = entrances(b, Aberrated::Unaberrated, true, &zero)?;
     let mut scratch = b.scc.make_scratch();
     b.scc.compute_images(&e, false, true, &mut scratch)?;
     let grid = s.model.image_grid();
@@ -400,20 +372,17 @@ fn peak_near(img: &Array2<f64>, grid: &Grid, near: (f64, f64), reach: f64) -> (f
 }
 
 /// The fringe visibility and side-lobe energy of the initial frame (module docs).
-#[allow(clippy::too_many_arguments)]
 fn fringe_blur(
     b: &BroadbandSetup,
     ex: &Extractor,
     response: &BroadbandResponse<'_>,
     frame: &Array2<f64>,
     peak: f64,
-    amp: &Array2<f64>,
-    phase: &Array2<f64>,
     plate: bool,
 ) -> Result<FringeBlur> {
     let measured = ex.extract_dh(frame)?;
     let zero = Array2::zeros(b.setup.pupil.dim());
-    let e = entrances(b, amp, phase, plate, &zero)?;
+    let e = entrances(b, Aberrated::Truth, plate, &zero)?;
     let incoherent = response.fringe_amplitudes(&e)?;
     let num: f64 = measured.iter().map(|z| z.norm()).sum();
     let den: f64 = incoherent.iter().sum();

@@ -10,9 +10,8 @@
 //! is bit for bit the run's `dm_phase` (the Python package's round-trip test).
 
 use super::config::SccConfig;
-use super::physics::{
-    add_noise, calibrate, command_synthesis, entrance, science_image_with, Setup,
-};
+use super::optics::Aberrated;
+use super::physics::{add_noise, calibrate, command_synthesis, science_image_with, Setup};
 use super::run::CorrectionStep;
 use crate::coronagraph::FloatPrecision;
 use crate::error::{config_error, Result};
@@ -35,15 +34,8 @@ pub(crate) fn cached_calibration(
     preloaded: Option<scc::Result<scc::Reconstructor>>,
     progress: &dyn Progress,
 ) -> Result<(Calibration, CacheStatus, f64)> {
-    let ab = &s.aberrations;
     let zero = Array2::zeros(s.pupil.dim());
-    let e0 = entrance(
-        s,
-        &ab.static_amplitude,
-        &ab.static_phase,
-        c.phase_plate.enabled,
-        &zero,
-    )?;
+    let e0 = s.entrance(Aberrated::Known, true, &zero)?;
     ensure_finite("calibration entrance field", &e0)?;
     let key = c.calibration_key();
     let path = c.cache.dir.as_ref().map(|d| d.join(key.file_name()));
@@ -124,7 +116,7 @@ impl SccController {
     pub fn new(c: &SccConfig, s: Setup, progress: &dyn Progress) -> Result<Self> {
         let extractor = s.model.extractor(&s.control)?;
         let (calibration, cache, _) = cached_calibration(c, &s, &extractor, None, progress)?;
-        let synthesis = command_synthesis(c, &s)?;
+        let synthesis = command_synthesis(c.dm, c.phase_rad(c.control.reference_amplitude_nm), &s)?;
         let step = CorrectionStep::with_dm(&extractor, &calibration, s.model.grid(), synthesis);
         let single =
             (c.control.precision == FloatPrecision::F32).then(|| calibration.solution.to_f32());
@@ -160,13 +152,12 @@ impl SccController {
     /// `dm` (radians of wavefront on the entrance grid).
     pub fn frame(&mut self, dm: &Array2<f64>, iteration: usize) -> Result<Array2<f64>> {
         let (s, c) = (&self.setup, &self.config);
-        let ab = &s.aberrations;
-        let e = entrance(s, &ab.amplitude, &ab.phase, c.phase_plate.enabled, dm)?;
+        let e = s.entrance(Aberrated::Truth, c.phase_plate.enabled, dm)?;
         let n = s.model.image_size();
         let mut out = Array2::zeros((n, n));
         s.model
             .image_with_scratch(&e, true, &mut self.images, &mut out)?;
-        add_noise(&mut out, c, s.peak, iteration);
+        add_noise(&mut out, &c.photon_noise, s.peak, iteration);
         Ok(out)
     }
 
@@ -174,8 +165,7 @@ impl SccController {
     /// aberrated entrance with the DM phase `dm`.
     pub fn science(&mut self, dm: &Array2<f64>) -> Result<Array2<f64>> {
         let (s, c) = (&self.setup, &self.config);
-        let ab = &s.aberrations;
-        let e = entrance(s, &ab.amplitude, &ab.phase, c.phase_plate.enabled, dm)?;
+        let e = s.entrance(Aberrated::Truth, c.phase_plate.enabled, dm)?;
         science_image_with(s, &e, &mut self.images)
     }
 

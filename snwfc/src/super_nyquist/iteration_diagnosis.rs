@@ -33,9 +33,9 @@
 //! `cargo run --release -p snwfc --example iteration_divergence` prints these tables.
 
 use super::config::{FieldEstimator, SccConfig};
+use super::optics::Aberrated;
 use super::physics::{
-    command_synthesis, dm_stroke_nm_surface, entrance, interaction_matrix, science_image_with,
-    setup, solve,
+    command_synthesis, dm_stroke_nm_surface, interaction_matrix, science_image_with, setup, solve,
 };
 use crate::error::Result;
 use crate::progress::Progress;
@@ -161,7 +161,6 @@ fn first_order_change(
 pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationDiagnosis>> {
     let s = setup(c)?;
     let ex = s.model.extractor(&s.control)?;
-    let ab = &s.aberrations;
     let plate = c.phase_plate.enabled;
     let est = c.estimator();
     let truth = TrueField::new(&s.model, ex.pixels())?;
@@ -192,17 +191,16 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
             contrast(&image, &s.sub_nyquist, 1.0, est),
         ))
     };
-    let synthesis = command_synthesis(c, &s)?;
+    let amplitude_rad = c.phase_rad(c.control.reference_amplitude_nm);
+    let synthesis = command_synthesis(c.dm, amplitude_rad, &s)?;
     let mut synthesis_scratch = synthesis.make_scratch();
     let mut delta = Array2::zeros(s.pupil.dim());
     let mut dm = Array2::<f64>::zeros(s.pupil.dim());
-    let (known_amp, known_phase) = (&ab.static_amplitude, &ab.static_phase);
-    let amplitude_rad = c.phase_rad(c.control.reference_amplitude_nm);
     let mut calibrated = None;
     let mut out = Vec::with_capacity(c.control.iterations);
     for it in 1..=c.control.iterations {
         if it == 1 || c.control.recalibrate {
-            let e0 = entrance(&s, known_amp, known_phase, plate, &dm)?;
+            let e0 = s.entrance(Aberrated::Known, plate, &dm)?;
             let (im, _) = interaction_matrix(c, &s, &ex, &e0, progress)?;
             let solution = solve(c, &s, &ex, &e0, &im)?;
             let eigen = gram_eigen(&im)?;
@@ -216,7 +214,7 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
         let Some((im, ctrl, (lambda, u))) = &calibrated else {
             unreachable!("calibrated at the first iteration");
         };
-        let e = entrance(&s, &ab.amplitude, &ab.phase, plate, &dm)?;
+        let e = s.entrance(Aberrated::Truth, plate, &dm)?;
         let (contrast_before, _) = contrasts(&e)?;
         let y = measure(&e)?;
         let mut a_s = vec![0.0; 2 * npix];
@@ -239,7 +237,7 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
         let predicted_change = im.apply(&coefficients).map_err(scc::Error::from)?;
         let dy_lin = first_order_change(&mut measure, &e, &delta)?;
         dm += &delta;
-        let e_next = entrance(&s, &ab.amplitude, &ab.phase, plate, &dm)?;
+        let e_next = s.entrance(Aberrated::Truth, plate, &dm)?;
         let y_next = measure(&e_next)?;
         let mut a_s_next = vec![0.0; 2 * npix];
         truth.measure(&s.model, &e_next, &mut estimate_scratch, &mut a_s_next)?;
@@ -268,8 +266,8 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
             coefficient_norm: norm2(&coefficients).sqrt(),
             damped_share,
             weak_share,
-            increment_rms_nm: dm_stroke_nm_surface(c, &s, &delta).0,
-            dm_rms_nm: dm_stroke_nm_surface(c, &s, &dm).0,
+            increment_rms_nm: dm_stroke_nm_surface(&s, &delta).0,
+            dm_rms_nm: dm_stroke_nm_surface(&s, &dm).0,
             contrast_after,
             sub_nyquist_after,
         });
@@ -290,9 +288,10 @@ mod tests {
         c.cache.enabled = false;
         let s = setup(&c).unwrap();
         let ex = s.model.extractor(&s.control).unwrap();
-        let ab = &s.aberrations;
         let zero = Array2::zeros(s.pupil.dim());
-        let e = entrance(&s, &ab.amplitude, &ab.phase, c.phase_plate.enabled, &zero).unwrap();
+        let e = s
+            .entrance(Aberrated::Truth, c.phase_plate.enabled, &zero)
+            .unwrap();
         let mut images = s.model.make_image_scratch();
         let n = s.model.image_size();
         let mut frame = Array2::zeros((n, n));

@@ -7,6 +7,10 @@
 //! interaction matrix -> DM command -> corrected image -> robust-std contrast in the half dark
 //! hole on the far side of the plate's spot.
 //!
+//! The optics up to the SCC camera are an [`crate::instrument::Instrument`] built once by
+//! [`setup`] ([`optics`]: the pupil, the aberrations, the DM, the plate); the SCC camera
+//! ([`scc::SccModel`]) images its entrance field behind any coronagraph of the registry.
+//!
 //! ## Decisions (paper-notes.md, section 3), each a config field
 //! - Amplitudes are **wavefront** nm (phase `2 pi nm / lambda`): the 60 nm plate is 0.228 rad,
 //!   the 21 nm reference modes 0.080 rad. The plate is eq. 5 with the pupil-centre origin.
@@ -51,6 +55,7 @@ mod controller;
 pub mod iteration_diagnosis;
 mod memory;
 mod normalisation;
+pub mod optics;
 mod physics;
 mod run;
 mod sections;
@@ -66,9 +71,10 @@ pub use config::{
 };
 pub use controller::SccController;
 pub use memory::SccSizes;
+pub use optics::{Aberrated, SccOptics};
 pub use physics::{
     aberration_parts, aberrations, dm_stroke_nm_surface, non_coronagraphic_peak,
-    normalisation_peak, pupil_optics, science_image, setup, Aberrations, Setup,
+    normalisation_peak, science_image, setup, Aberrations, Setup,
 };
 pub use run::{run, run_with_fields, run_with_fields_from, CorrectionStep, NoProgress, Progress};
 pub use summary::{

@@ -1,8 +1,8 @@
 //! The optics and measurements of the super-Nyquist SCC experiment (paper section 3): the
 //! GPI pupil, the APLC and the SCC model with its reference hole built from the coronagraph
 //! crate's config builders, the phase plate, the dark-hole regions and the DM modes (the
-//! seeded aberrations are in [`super::aberrations`]), the pupil-plane optics as a `System`
-//! and the entrance field, the science image and its normalisation (the paper's "peak value
+//! seeded aberrations are in [`super::aberrations`], the instrument that makes every entrance
+//! field in [`super::optics`]), the science image and its normalisation (the paper's "peak value
 //! in the initial non-coronagraphic image"), photon noise on the SCC frame, the calibration
 //! (interaction matrix and least-squares solution) and the part of the aberrations it knows,
 //! and the costs of the control (sub-Nyquist contrast, DM stroke).
@@ -10,7 +10,8 @@
 use super::aberration_cache::{self, AberrationCache};
 use super::apodizer_cache::{self, DesignCache};
 use super::config::{
-    DarkHoleSide, DmKind, FieldEstimator, Normalisation, ReferenceResponse, SccConfig, Weighting,
+    DarkHoleSide, DmKind, FieldEstimator, Normalisation, PhotonNoiseConfig, ReferenceResponse,
+    SccConfig, Weighting,
 };
 use crate::error::Result;
 use crate::progress::Progress;
@@ -19,7 +20,7 @@ use dm::{
 };
 use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::{ensure_finite, AmplitudeMask, Grid, Operator, PhaseScreen, System, Wavefront};
+use optics_core::{ensure_finite, AmplitudeMask, Grid};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::{
@@ -29,6 +30,7 @@ use scc::{
 use std::time::Instant;
 
 pub use super::aberrations::{aberration_parts, aberrations, Aberrations};
+use super::optics::{Aberrated, SccOptics};
 
 /// The built optics of a configuration.
 pub struct Setup {
@@ -68,6 +70,9 @@ pub struct Setup {
     /// `c.normalisation` with [`Setup::aberrations`]): what every science image and frame of
     /// the run is divided by, set here once.
     pub peak: f64,
+    /// The instrument with [`Setup::aberrations`] and the plate, and what the calibration
+    /// knows of it ([`super::optics`]): every entrance field of the run comes from it.
+    pub optics: SccOptics,
 }
 
 /// Builds the optics, the regions, the modes, the aberrations and the contrast normalisation
@@ -152,6 +157,15 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
         FourierModeSet::half_nyquist(c.n_actuators, dh.direction_deg, c.control.mode_offset)?
             .filtered(|m| m.radius() >= min_f);
     let zeros = Array2::zeros(pupil.dim());
+    let unaberrated = Aberrations {
+        amplitude: zeros.clone(),
+        phase: zeros.clone(),
+        static_amplitude: zeros.clone(),
+        static_phase: zeros,
+        band_rms_after_zernikes_nm: 0.0,
+    };
+    let with_plate = c.phase_plate.enabled.then_some(&plate);
+    let optics = SccOptics::new(&model, &pupil, &unaberrated, with_plate)?;
     let mut s = Setup {
         model,
         pupil,
@@ -165,15 +179,10 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
         apodizer_eigenvalue: eig,
         apodizer_cache,
         aberration_cache: AberrationCache::Disabled,
-        aberrations: Aberrations {
-            amplitude: zeros.clone(),
-            phase: zeros.clone(),
-            static_amplitude: zeros.clone(),
-            static_phase: zeros,
-            band_rms_after_zernikes_nm: 0.0,
-        },
+        aberrations: unaberrated,
         unaberrated_peak: 0.0,
         peak: 0.0,
+        optics,
     };
     // The reference peak and the aberrations are independent: computed in parallel.
     let (unaberrated_peak, ab) = rayon::join(
@@ -189,8 +198,10 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     ensure_finite("aberrations (phase)", &ab.phase)?;
     ensure_finite("calibrated aberrations (amplitude)", &ab.static_amplitude)?;
     ensure_finite("calibrated aberrations (phase)", &ab.static_phase)?;
-    s.peak = normalisation_peak(c, &s, &ab.amplitude, &ab.phase)?;
+    let with_plate = c.phase_plate.enabled.then_some(&s.plate);
+    s.optics = SccOptics::new(&s.model, &s.pupil, &ab, with_plate)?;
     s.aberrations = ab;
+    s.peak = normalisation_peak(c.normalisation, &s)?;
     Ok(s)
 }
 
@@ -266,21 +277,16 @@ impl Setup {
     }
 }
 
-/// The contrast normalisation of `c.normalisation`: the peak of the non-coronagraphic image
-/// (focal mask removed, hole closed, apodizer and stop in place) of the initial entrance field
-/// (`initial`: `amp`, `phase` and, when enabled, the plate; DM flat) or of the unaberrated
-/// plate-free pupil (`unaberrated`: [`SccModel::reference_peak`]).
-pub fn normalisation_peak(
-    c: &SccConfig,
-    s: &Setup,
-    amp: &Array2<f64>,
-    phase: &Array2<f64>,
-) -> Result<f64> {
-    let peak = match c.normalisation {
+/// The contrast normalisation `normalisation`: the peak of the non-coronagraphic image (focal
+/// mask removed, hole closed, apodizer and stop in place) of the initial entrance field
+/// (`initial`: the true aberrations and, when enabled, the plate; DM flat) or of the
+/// unaberrated plate-free pupil (`unaberrated`: [`SccModel::reference_peak`]).
+pub fn normalisation_peak(normalisation: Normalisation, s: &Setup) -> Result<f64> {
+    let peak = match normalisation {
         Normalisation::Unaberrated => s.unaberrated_peak,
         Normalisation::Initial => {
             let zero = Array2::zeros(s.pupil.dim());
-            let e = entrance(s, amp, phase, c.phase_plate.enabled, &zero)?;
+            let e = s.entrance(Aberrated::Truth, true, &zero)?;
             non_coronagraphic_peak(s, &e)?
         }
     };
@@ -298,11 +304,11 @@ pub fn non_coronagraphic_peak(s: &Setup, entrance: &Array2<Complex64>) -> Result
     Ok(image.iter().fold(0.0, |m: f64, v| m.max(*v)))
 }
 
-/// The DM stroke of a command (radians of wavefront) over the pupil (pixels of non-zero
+/// The DM stroke of a command (radians of wavefront at the setup's wavelength) over the pupil (pixels of non-zero
 /// transmission): rms and peak `|.|` about its mean, nm of **surface** (wavefront / 2, the
 /// DM's reflection doubles its surface).
-pub fn dm_stroke_nm_surface(c: &SccConfig, s: &Setup, dm: &Array2<f64>) -> (f64, f64) {
-    let surface_nm = optics_core::units::nm_surface_per_radian(c.wavelength_m.get());
+pub fn dm_stroke_nm_surface(s: &Setup, dm: &Array2<f64>) -> (f64, f64) {
+    let surface_nm = optics_core::units::nm_surface_per_radian(s.model.wavelength());
     let inside: Vec<f64> = dm
         .iter()
         .zip(&s.pupil)
@@ -316,48 +322,6 @@ pub fn dm_stroke_nm_surface(c: &SccConfig, s: &Setup, dm: &Array2<f64>) -> (f64,
     let ms = inside.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / inside.len() as f64;
     let peak = inside.iter().fold(0.0f64, |m, d| m.max((d - mean).abs()));
     (ms.sqrt() * surface_nm, peak * surface_nm)
-}
-
-/// The pupil-plane optics of section 3 as an [`optics_core::System`], like the other
-/// experiments': the pupil ([`AmplitudeMask`]), the amplitude aberrations `(1 + amp)` (an
-/// [`AmplitudeMask`]), then the phase in the pupil plane, `phase + dm [+ plate]` (aberrations,
-/// DM command and, when `plate`, the phase plate: one [`PhaseScreen`]). The phases of the three
-/// share one element so that they add before the exponential, as the paper's
-/// `exp(i (phi + dm + plate))`: three screens in a row would multiply three rounded
-/// exponentials and move the pinned numbers by rounding. The SCC camera ([`SccModel`]) images
-/// the System's output.
-pub fn pupil_optics(
-    s: &Setup,
-    amp: &Array2<f64>,
-    phase: &Array2<f64>,
-    plate: bool,
-    dm: &Array2<f64>,
-) -> Result<System> {
-    let grid = *s.model.grid();
-    let transmission = amp.mapv(|a| 1.0 + a);
-    let total = ndarray::Zip::from(phase)
-        .and(dm)
-        .and(&s.plate)
-        .map_collect(|f, d, pl| f + d + if plate { *pl } else { 0.0 });
-    Ok(System::new(grid)
-        .then(AmplitudeMask::new(grid, s.pupil.clone())?)?
-        .then(AmplitudeMask::new(grid, transmission)?)?
-        .then(PhaseScreen::new(grid, total)?)?)
-}
-
-/// The entrance field of the SCC camera: a flat wave through [`pupil_optics`], i.e. pupil x
-/// `(1 + amp)` x `exp(i (phase + dm [+ plate]))`.
-pub(crate) fn entrance(
-    s: &Setup,
-    amp: &Array2<f64>,
-    phase: &Array2<f64>,
-    plate: bool,
-    dm: &Array2<f64>,
-) -> Result<Array2<Complex64>> {
-    let flat = Wavefront::flat(*s.model.grid(), s.model.wavelength())?;
-    Ok(pupil_optics(s, amp, phase, plate, dm)?
-        .forward(&flat)?
-        .into_field())
 }
 
 /// Calibrates around `e0` (interaction matrix and solution): the response of the configured
@@ -386,7 +350,7 @@ pub(crate) fn interaction_matrix(
     let t = Instant::now();
     let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
     let tick = || progress.tick();
-    let actuator = command_synthesis(c, s)?;
+    let actuator = command_synthesis(c.dm, amplitude, s)?;
     let grid = *s.model.grid();
     let phase_of = |m: usize, phi: &mut Array2<f64>| match &actuator {
         CommandSynthesis::Actuator(a) => a.mode_phase_into(m, phi),
@@ -441,31 +405,41 @@ pub(crate) fn solve(
     })
 }
 
-/// The DM of the configuration ([`SccConfig::dm`]) for the setup's modes.
-pub(crate) fn command_synthesis(c: &SccConfig, s: &Setup) -> Result<CommandSynthesis> {
-    let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
+/// The DM `kind` ([`SccConfig::dm`]) for the setup's modes, each poked by `amplitude_rad`
+/// (radians of wavefront: [`SccConfig::phase_rad`] of `control.reference_amplitude_nm`).
+pub(crate) fn command_synthesis(
+    kind: DmKind,
+    amplitude_rad: f64,
+    s: &Setup,
+) -> Result<CommandSynthesis> {
     let grid = s.model.grid();
-    Ok(match c.dm {
-        DmKind::Fourier => CommandSynthesis::Fourier(ModeSynthesis::new(&s.modes, grid, amplitude)),
+    Ok(match kind {
+        DmKind::Fourier => {
+            CommandSynthesis::Fourier(ModeSynthesis::new(&s.modes, grid, amplitude_rad))
+        }
         DmKind::Actuator => CommandSynthesis::Actuator(ActuatorModes::new(
             &s.modes,
             grid,
-            amplitude,
+            amplitude_rad,
             dm::actuator_modes::DEFAULT_COUPLING,
         )?),
     })
 }
 
-/// Adds photon noise (Poisson, Gaussian above 1e7 photons) to `image` in place when it is
-/// enabled, seeded per `iteration`; `peak` is the non-coronagraphic peak of `peak_photons`.
-pub(crate) fn add_noise(image: &mut Array2<f64>, c: &SccConfig, peak: f64, iteration: usize) {
-    if !c.photon_noise.enabled {
+/// Adds photon noise (Poisson, Gaussian above 1e7 photons) to `image` in place when `noise`
+/// is enabled, seeded per `iteration`; `peak` is the non-coronagraphic peak of `peak_photons`.
+pub(crate) fn add_noise(
+    image: &mut Array2<f64>,
+    noise: &PhotonNoiseConfig,
+    peak: f64,
+    iteration: usize,
+) {
+    if !noise.enabled {
         return;
     }
-    let scale = c.photon_noise.peak_photons / peak;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
-        c.photon_noise.seed.wrapping_add(iteration as u64 * 7919),
-    );
+    let scale = noise.peak_photons / peak;
+    let mut rng =
+        rand_chacha::ChaCha8Rng::seed_from_u64(noise.seed.wrapping_add(iteration as u64 * 7919));
     // Row-major order, the order the former `mapv` drew in (images are standard layout).
     image.mapv_inplace(|v| {
         let mean = (v * scale).max(0.0);

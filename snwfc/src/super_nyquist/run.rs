@@ -4,9 +4,10 @@
 
 use super::config::{FieldEstimator, Normalisation, SccConfig};
 use super::controller::{cached_calibration, preload_calibration};
+use super::optics::Aberrated;
 use super::physics::{
-    add_noise, calibrate, dm_stroke_nm_surface, entrance, normalisation_peak, science_image_with,
-    setup, Setup,
+    add_noise, calibrate, dm_stroke_nm_surface, normalisation_peak, science_image_with, setup,
+    Setup,
 };
 use super::summary::{
     CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
@@ -186,7 +187,6 @@ fn run_on(
     // `setup` made the aberrations and the contrast normalisation (paper: "the peak value in
     // the initial non-coronagraphic image").
     let ab = &s.aberrations;
-    let (amp, phase) = (&ab.amplitude, &ab.phase);
     let est = c.estimator();
     let ex = s.model.extractor(&s.control)?;
     let zero = Array2::zeros(s.pupil.dim());
@@ -195,7 +195,7 @@ fn run_on(
     // the next; dropped while the calibration holds its matrices (the run's peak).
     let mut images = s.model.make_image_scratch();
     let science = |dm: &Array2<f64>, with_plate: bool, images: &mut ImageScratch| {
-        let e = entrance(&s, amp, phase, with_plate, dm)?;
+        let e = s.entrance(Aberrated::Truth, with_plate, dm)?;
         science_image_with(&s, &e, images)
     };
     // The raw images; beside them, the calibration's cache file is read and checked (the
@@ -222,7 +222,6 @@ fn run_on(
     // (`control.calibration`); `calibration_s` is what is left of a cached read after the
     // overlap.
     let tc = Instant::now();
-    let (known_amp, known_phase) = (&ab.static_amplitude, &ab.static_phase);
     let (mut ctrl, status, rate) = cached_calibration(c, &s, &ex, preloaded, progress)?;
     let calibration_s = tc.elapsed().as_secs_f64();
     // Iterations.
@@ -234,7 +233,8 @@ fn run_on(
     let mut after = before.clone();
     let mut after_first = before.clone();
     // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
-    let dm_synthesis = super::physics::command_synthesis(c, &s)?;
+    let dm_synthesis =
+        super::physics::command_synthesis(c.dm, c.phase_rad(c.control.reference_amplitude_nm), &s)?;
     let mut step = CorrectionStep::with_dm(&ex, &ctrl, s.model.grid(), dm_synthesis);
     // The perfect estimator (`field_estimator = "perfect"`): the true field at the pixels.
     let truth = match c.field_estimator {
@@ -249,9 +249,9 @@ fn run_on(
     let mut single = (c.control.precision == FloatPrecision::F32).then(|| ctrl.solution.to_f32());
     // The SCC frame of the entrance field for `dm` (photon noise drawn for `iteration`).
     let frame = |dm: &Array2<f64>, iteration, images: &mut ImageScratch, out: &mut Array2<f64>| {
-        let e = entrance(&s, amp, phase, plate, dm)?;
+        let e = s.entrance(Aberrated::Truth, plate, dm)?;
         s.model.image_with_scratch(&e, true, images, out)?;
-        add_noise(out, c, s.peak, iteration);
+        add_noise(out, &c.photon_noise, s.peak, iteration);
         Result::Ok(())
     };
     let mut estimate_before = None;
@@ -259,7 +259,7 @@ fn run_on(
         if it > 1 && c.control.recalibrate {
             // Linearise around the current field: the current DM command on top of what the
             // first calibration knew (`control.calibration`).
-            let e0 = entrance(&s, known_amp, known_phase, plate, &dm)?;
+            let e0 = s.entrance(Aberrated::Known, plate, &dm)?;
             ctrl.solution = calibrate(c, &s, &ex, e0, &NoProgress)?.0;
             single = single.map(|_| ctrl.solution.to_f32());
         }
@@ -270,7 +270,7 @@ fn run_on(
         // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
         if let (Some(t), Some(ts)) = (&truth, truth_scratch.as_mut()) {
-            let e = entrance(&s, amp, phase, plate, &dm)?;
+            let e = s.entrance(Aberrated::Truth, plate, &dm)?;
             let gain = c.control.gain;
             step.apply_true_field(t, ts, &s.model, &e, &ctrl, gain, single.as_ref(), &mut dm)?;
         } else {
@@ -311,26 +311,24 @@ fn run_on(
         Some(ComplexFields {
             estimate_before: estimate_before.unwrap_or_else(|| estimate_after.clone()),
             estimate_after,
-            field_after: science_field(&s, &entrance(&s, amp, phase, plate, &dm)?, &mut images)?,
+            field_after: science_field(
+                &s,
+                &s.entrance(Aberrated::Truth, plate, &dm)?,
+                &mut images,
+            )?,
         })
     } else {
         None
     };
     let corrected = iterations[1].contrast;
     let sub_nyquist_after = contrast(&after_first, &s.sub_nyquist, 1.0, est);
-    let (stroke_rms, stroke_peak) = dm_stroke_nm_surface(c, &s, &dm);
+    let (stroke_rms, stroke_peak) = dm_stroke_nm_surface(&s, &dm);
     let nm = optics_core::units::nm_opd_per_radian(c.wavelength_m.get());
     let inner = 0.5 * c.coronagraph.focal_mask.diameter_lambda_d;
     let unaberrated_peak = s.unaberrated_peak;
     let initial_peak = match c.normalisation {
         Normalisation::Initial => s.peak,
-        Normalisation::Unaberrated => {
-            let initial = SccConfig {
-                normalisation: Normalisation::Initial,
-                ..c.clone()
-            };
-            normalisation_peak(&initial, &s, amp, phase)?
-        }
+        Normalisation::Unaberrated => normalisation_peak(Normalisation::Initial, &s)?,
     };
     let sb = *s.model.sideband();
     let ((x0, x1), (y0, y1)) = s.dark_hole.ranges();
@@ -349,8 +347,8 @@ fn run_on(
         calibration: CalibrationSummary {
             model: c.control.calibration.name().into(),
             static_fraction: c.control.static_fraction,
-            static_phase_rms_nm: weighted_rms(known_phase, &s.pupil) * nm,
-            target_phase_rms_nm: weighted_rms(phase, &s.pupil) * nm,
+            static_phase_rms_nm: weighted_rms(&ab.static_phase, &s.pupil) * nm,
+            target_phase_rms_nm: weighted_rms(&ab.phase, &s.pupil) * nm,
         },
         cost: ControlCost {
             sub_nyquist_before,
