@@ -33,9 +33,8 @@ impl CoronagraphConfig {
     /// plus [`PROCESS_BASELINE_BYTES`]. With `kind = "vortex"` the image stage holds instead
     /// the vortex: its masks and MFT matrices (`multiscale_engine_held_bytes`) and one scratch
     /// as the built coronagraph reports it ([`coronagraph::Vortex::scratch_bytes_for`]: its
-    /// focal fields, its MFTs' intermediates, its two FFTs' intermediates and workers); the
-    /// FQPM, on the instrument's band path, the same and the band scratch's focal field
-    /// (`N x N` c64) and its entrance and pupil fields; with `compare_aplc` the APLC runs
+    /// focal fields, its MFTs' intermediates, its two FFTs' intermediates and workers) and the
+    /// instrument's band scratch's entrance and pupil fields (the FQPM the same); with `compare_aplc` the APLC runs
     /// after the vortex's images, which it holds (the two images, their focal fields and the
     /// aberration maps) while it reaches its own peak.
     pub fn peak_memory_bytes(&self) -> u64 {
@@ -75,8 +74,8 @@ impl CoronagraphConfig {
         let n = self.image_size as u64;
         let (pp, nn) = (p * p, n * n);
         // The engine's masks and MFT matrices, and one scratch as the built coronagraph
-        // reports it (its FFTs' workers included); the instrument path (the FQPM's) adds its
-        // band scratch's focal field and its entrance and pupil fields.
+        // reports it (its FFTs' workers included); the instrument path adds its band
+        // scratch's entrance and pupil fields (the focal field is the output's).
         let grid = optics_core::Grid::pupil_across(self.pupil_pixels);
         let scratch = grid
             .ok()
@@ -89,11 +88,7 @@ impl CoronagraphConfig {
                 .ok()
             })
             .unwrap_or(0) as u64;
-        let instrument = if self.kind == super::config::CoronagraphKind::Vortex {
-            0
-        } else {
-            C64 * nn + 2 * C64 * pp
-        };
+        let instrument = 2 * C64 * pp;
         let vortex = multiscale_engine_held_bytes(p, p) + scratch + instrument;
         let held = 4 * F64 * pp;
         let screens = screen_bytes(self.pupil_pixels) + F64 * pp;

@@ -118,7 +118,7 @@ fn image_and_field(
     names: [&'static str; 2],
 ) -> Result<(Array2<f64>, Array2<num_complex::Complex64>)> {
     let systems = instrument.band(band)?;
-    let mut scratch = systems.make_scratch()?;
+    let mut scratch = systems.make_field_scratch()?;
     let grid = *systems.focal_grid();
     // One propagation: the one-wavelength band image is `0 + 1 |F|^2`, the field's squared
     // modulus bit for bit.
@@ -155,8 +155,10 @@ pub fn instrument_broadband_contrast(
     let aberrated = instrument.clone().with_aberration(aberration)?;
     let (star, ab) = (instrument.band(bandpass)?, aberrated.band(bandpass)?);
     let n = star.focal_grid().n();
+    // One-off images: one wavelength's buffers at a time (the held per-wavelength buffers
+    // would be the run's peak).
     let cube_of = |band: &crate::instrument::Band| -> Result<(Array2<f64>, Vec<Array2<f64>>)> {
-        let mut scratch = band.make_scratch()?;
+        let mut scratch = band.make_transient_scratch();
         let mut cube = vec![Array2::zeros((n, n)); band.len()];
         let mut image = Array2::zeros((n, n));
         band.cube_into(None, &mut cube, &mut image, &mut scratch)?;

@@ -63,7 +63,9 @@ struct ChannelScratch {
 /// [`Band::make_scratch`]; [`Band::image_into`] and [`Band::cube_into`] do not allocate with it
 /// (module docs: but for a band coronagraph's Lyot field).
 pub struct BandScratch {
-    channels: Vec<ChannelScratch>,
+    /// One set per wavelength; `None` where each is made when its wavelength is imaged and
+    /// dropped after ([`Band::make_transient_scratch`]).
+    channels: Vec<Option<ChannelScratch>>,
 }
 
 impl Band {
@@ -131,29 +133,67 @@ impl Band {
 
     /// Allocates the buffers of every wavelength (once; reuse them).
     pub fn make_scratch(&self) -> Result<BandScratch> {
+        self.scratch_with_focal(true)
+    }
+
+    /// Working memory for [`Band::field_into`] alone: without the coronagraph channels' focal
+    /// fields, which only the images use (an image through it makes its focal field the first
+    /// time, then reuses it).
+    pub fn make_field_scratch(&self) -> Result<BandScratch> {
+        self.scratch_with_focal(false)
+    }
+
+    /// Working memory that holds one wavelength's buffers at a time: each is made when its
+    /// wavelength is imaged and dropped after, and [`Band::cube_into`] then images the
+    /// wavelengths one after the other (one-off images of a wide band, where the held
+    /// per-wavelength buffers would be the run's peak; [`Band::make_scratch`] for loops).
+    pub fn make_transient_scratch(&self) -> BandScratch {
+        BandScratch {
+            channels: self.channels.iter().map(|_| None).collect(),
+        }
+    }
+
+    fn scratch_with_focal(&self, with_focal: bool) -> Result<BandScratch> {
         let channels = self
             .channels
             .iter()
-            .map(|c| {
-                let grid = *c.optics.input_grid();
-                let (image, focal) = match &c.image {
-                    ImageStage::Fraunhofer(p) => (p.make_intensity_scratch(), None),
-                    ImageStage::BandCoronagraph(c) => (c.make_intensity_scratch(), None),
-                    ImageStage::Coronagraph(op) => (
-                        op.make_scratch(),
-                        Some(Wavefront::zeros(*op.output_grid(), c.wavelength)?),
-                    ),
-                };
-                Ok(ChannelScratch {
-                    entrance: Wavefront::flat(grid, c.wavelength)?,
-                    pupil: Wavefront::zeros(grid, c.wavelength)?,
-                    focal,
-                    optics: c.optics.make_scratch(),
-                    image,
-                })
-            })
+            .map(|c| Self::channel_scratch(c, with_focal).map(Some))
             .collect::<Result<Vec<_>>>()?;
         Ok(BandScratch { channels })
+    }
+
+    fn channel_scratch(c: &Channel, with_focal: bool) -> Result<ChannelScratch> {
+        let grid = *c.optics.input_grid();
+        let (image, focal) = match &c.image {
+            ImageStage::Fraunhofer(p) => (p.make_intensity_scratch(), None),
+            ImageStage::BandCoronagraph(c) => (c.make_intensity_scratch(), None),
+            ImageStage::Coronagraph(op) => (
+                op.make_scratch(),
+                with_focal
+                    .then(|| Wavefront::zeros(*op.output_grid(), c.wavelength))
+                    .transpose()?,
+            ),
+        };
+        Ok(ChannelScratch {
+            entrance: Wavefront::flat(grid, c.wavelength)?,
+            pupil: Wavefront::zeros(grid, c.wavelength)?,
+            focal,
+            optics: c.optics.make_scratch(),
+            image,
+        })
+    }
+
+    /// Runs `work` on channel `c`'s buffers in `slot`, made for the call (and dropped after)
+    /// where the scratch is transient.
+    fn with_channel<R>(
+        c: &Channel,
+        slot: &mut Option<ChannelScratch>,
+        work: impl FnOnce(&mut ChannelScratch) -> Result<R>,
+    ) -> Result<R> {
+        match slot {
+            Some(s) => work(s),
+            None => work(&mut Self::channel_scratch(c, true)?),
+        }
     }
 
     fn check_output(&self, out: &Array2<f64>, context: &'static str) -> Result<()> {
@@ -180,8 +220,10 @@ impl Band {
     ) -> Result<()> {
         self.check_output(out, "Band::image_into output")?;
         out.fill(0.0);
-        for (c, s) in self.channels.iter().zip(&mut scratch.channels) {
-            self.channel_intensity(c, s, tilt, c.weight, out)?;
+        for (c, slot) in self.channels.iter().zip(&mut scratch.channels) {
+            Self::with_channel(c, slot, |s| {
+                self.channel_intensity(c, s, tilt, c.weight, out)
+            })?;
         }
         Ok(())
     }
@@ -207,14 +249,23 @@ impl Band {
         for plane in cube.iter() {
             self.check_output(plane, "Band::cube_into plane")?;
         }
-        self.channels
-            .par_iter()
-            .zip(scratch.channels.par_iter_mut())
-            .zip(cube.par_iter_mut())
-            .try_for_each(|((c, s), plane)| {
-                plane.fill(0.0);
-                self.channel_intensity(c, s, tilt, 1.0, plane)
-            })?;
+        let plane_of = |c: &Channel, slot: &mut Option<ChannelScratch>, plane: &mut Array2<f64>| {
+            plane.fill(0.0);
+            Self::with_channel(c, slot, |s| self.channel_intensity(c, s, tilt, 1.0, plane))
+        };
+        if scratch.channels.iter().any(Option::is_none) {
+            // Transient buffers: one wavelength's at a time.
+            let channels = self.channels.iter().zip(scratch.channels.iter_mut());
+            for ((c, slot), plane) in channels.zip(cube.iter_mut()) {
+                plane_of(c, slot, plane)?;
+            }
+        } else {
+            self.channels
+                .par_iter()
+                .zip(scratch.channels.par_iter_mut())
+                .zip(cube.par_iter_mut())
+                .try_for_each(|((c, slot), plane)| plane_of(c, slot, plane))?;
+        }
         out.fill(0.0);
         for (c, plane) in self.channels.iter().zip(cube.iter()) {
             let w = c.weight;
@@ -235,13 +286,23 @@ impl Band {
         scratch: &mut BandScratch,
     ) -> Result<()> {
         let count = self.len();
-        let (c, s) = self
+        let (c, slot) = self
             .channels
             .get(index)
             .zip(scratch.channels.get_mut(index))
             .ok_or_else(|| {
                 config_error("band wavelength index", index, format!("below {count}"))
             })?;
+        Self::with_channel(c, slot, |s| self.channel_field(c, s, tilt, out))
+    }
+
+    fn channel_field(
+        &self,
+        c: &Channel,
+        s: &mut ChannelScratch,
+        tilt: Option<EntranceTilt>,
+        out: &mut Wavefront,
+    ) -> Result<()> {
         if let Some(t) = tilt {
             self.fill_tilted(&mut s.entrance, t);
         }
@@ -286,12 +347,10 @@ impl Band {
                 c.add_intensity(&s.pupil, weight, out, &mut s.image)?
             }
             ImageStage::Coronagraph(op) => {
-                let focal = s
-                    .focal
-                    .as_mut()
-                    .ok_or(optics_core::Error::ScratchMismatch {
-                        context: "Band coronagraph channel",
-                    })?;
+                let focal = match &mut s.focal {
+                    Some(focal) => focal,
+                    empty => empty.insert(Wavefront::zeros(*op.output_grid(), c.wavelength)?),
+                };
                 op.forward_into(&s.pupil, focal, &mut s.image)?;
                 Zip::from(out)
                     .and(focal.field())

@@ -31,11 +31,9 @@ use num_complex::Complex64;
 use optics_core::{weighted_rms, Grid, RmsBand};
 use serde::Serialize;
 use snwfc::coronagraph::{
-    aplc_broadband, vortex_broadband, vortex_contrast_images, Aberrations, BroadbandContrast,
-    ContrastImages, CoronagraphConfig, CoronagraphKind, FloatPrecision, LyotStopKind, PupilKind,
-    RmsBandChoice, WavelengthContrast,
+    Aberrations, BroadbandContrast, ContrastImages, CoronagraphConfig, CoronagraphKind,
+    FloatPrecision, LyotStopKind, PupilKind, RmsBandChoice, WavelengthContrast,
 };
-use snwfc::null::optional_bandpass;
 use snwfc::Progress;
 
 /// `apodizer` in summary.json.
@@ -235,12 +233,9 @@ struct Built {
     broadband: Option<BroadbandContrast>,
 }
 
-/// The coronagraph of `c`: the dedicated paths for the APLC and the vortex, the instrument's
-/// band path ([`CoronagraphConfig::run_instrument`], any registry kind) for the others.
+/// The coronagraph of `c` through the instrument's band path
+/// ([`CoronagraphConfig::run_instrument`], any registry kind).
 fn build(c: &CoronagraphConfig) -> Result<Built> {
-    if matches!(c.kind, CoronagraphKind::Aplc | CoronagraphKind::Vortex) {
-        return build_dedicated(c);
-    }
     let run = c.run_instrument()?;
     let parts = run.parts;
     Ok(Built {
@@ -255,66 +250,6 @@ fn build(c: &CoronagraphConfig) -> Result<Built> {
         images: run.images,
         aberrations: run.aberrations,
         broadband: run.broadband,
-    })
-}
-
-/// The APLC's and the vortex's own paths (`CoronagraphConfig::build` / `build_vortex`): the same
-/// bytes as the instrument's band path (`snwfc/tests/instrument_paths.rs`) at a lower peak
-/// memory, which the memory estimate and `apps/tests/memory.rs` hold; the instrument path holds
-/// two band scratches with their image-sized focal fields (190.8 MiB against about 117 MiB for
-/// the 1012-px GPI run).
-fn build_dedicated(c: &CoronagraphConfig) -> Result<Built> {
-    if c.kind == CoronagraphKind::Vortex {
-        let setup = c.build_vortex()?;
-        let ab = c.aberrations_on(&setup.grid, &setup.pupil)?;
-        let v = &setup.vortex;
-        let images = vortex_contrast_images(v, c.wavelength_m.get(), &ab.phase, &ab.amplitude)?;
-        let n = setup.grid.n();
-        let (lyot_stop, image_grid) = (v.lyot_stop().transmission().clone(), *v.image_grid());
-        let (grid, pupil, aperture) = (setup.grid, setup.pupil.clone(), setup.aperture.clone());
-        let broadband = match optional_bandpass(&c.bandpass, c.wavelength_m.get())? {
-            Some(band) => Some(vortex_broadband(setup, band, &ab)?),
-            None => None,
-        };
-        return Ok(Built {
-            apodizer: Array2::ones((n, n)),
-            lyot_stop,
-            image_grid,
-            grid,
-            pupil,
-            aperture,
-            design: None,
-            design_seconds: 0.0,
-            images,
-            aberrations: ab,
-            broadband,
-        });
-    }
-    let setup = c.build()?;
-    let ab = c.aberrations(&setup)?;
-    let images = c.images(&setup, &ab)?;
-    let aplc = &setup.aplc;
-    let apodizer = aplc.apodizer().transmission().clone();
-    let lyot_stop = aplc.lyot_stop().transmission().clone();
-    let image_grid = *aplc.image_grid();
-    let (grid, pupil, aperture) = (setup.grid, setup.pupil.clone(), setup.aperture.clone());
-    let (design, design_seconds) = (setup.design.clone(), setup.design_seconds);
-    let broadband = match optional_bandpass(&c.bandpass, c.wavelength_m.get())? {
-        Some(band) => Some(aplc_broadband(setup, band, &ab)?),
-        None => None,
-    };
-    Ok(Built {
-        apodizer,
-        lyot_stop,
-        image_grid,
-        grid,
-        pupil,
-        aperture,
-        design,
-        design_seconds,
-        images,
-        aberrations: ab,
-        broadband,
     })
 }
 
