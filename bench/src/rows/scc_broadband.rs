@@ -27,7 +27,7 @@ pub fn rows(plan: &Plan, rows: &mut Vec<Row>) -> Result<()> {
     let ex = broadband_extractor(&b)?;
     let reps = plan.repeats.clamp(1, 2);
     let t = time(reps, || {
-        calibrate_broadband(&c, &b, &ex, &NoProgress)?;
+        calibrate_broadband(&c.calibration_settings(), &b, &ex, &NoProgress)?;
         Ok(())
     })?;
     rows.push(Row::ours(

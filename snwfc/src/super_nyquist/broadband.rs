@@ -23,9 +23,10 @@
 //!   extracted) and the side-lobe energy (`sum |FFT I|^2` over the union mask, over the
 //!   squared peak) of the initial SCC frame.
 
+use super::calibration::{calibrate, CalibrationSettings};
 use super::config::{Normalisation, SccConfig};
 use super::optics::Aberrated;
-use super::physics::{calibrate, setup, Setup};
+use super::physics::{setup, Setup};
 use super::run::{CorrectionStep, Progress};
 use crate::error::Result;
 use ndarray::Array2;
@@ -203,10 +204,11 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
     let band_ex = broadband_extractor(&b)?;
     let tc = Instant::now();
     let e0 = s.entrance(Aberrated::Known, plate, &zero)?;
-    let (mono_solution, _) = calibrate(c, s, &mono_ex, e0, progress)?;
+    let (mono_solution, _) = calibrate(&c.calibration_settings(), s, &mono_ex, e0, progress)?;
     let monochromatic_calibration_s = tc.elapsed().as_secs_f64();
     let tb = Instant::now();
-    let (band_solution, response) = calibrate_broadband(c, &b, &band_ex, progress)?;
+    let (band_solution, response) =
+        calibrate_broadband(&c.calibration_settings(), &b, &band_ex, progress)?;
     let broadband_calibration_s = tb.elapsed().as_secs_f64();
     let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
     let grid = *s.model.grid();
@@ -260,22 +262,22 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
     })
 }
 
-/// The broadband calibration of `c` ([`scc::BroadbandResponse`]): linearised around each
+/// The broadband calibration ([`scc::BroadbandResponse`]): linearised around each
 /// wavelength's entrance field with the aberrations the calibration knows
 /// (`control.calibration`) and the plate, measured at `extractor`'s dark-hole pixels; the
-/// interaction matrix of the setup's modes and its regularised least squares.
+/// interaction matrix of the setup's Fourier modes poked by `settings.amplitude_rad` and its
+/// least squares with `settings.regularisation` (unweighted, whatever `settings.weighting`).
 pub fn calibrate_broadband<'a>(
-    c: &SccConfig,
+    settings: &CalibrationSettings,
     b: &'a BroadbandSetup,
     extractor: &Extractor,
     progress: &dyn Progress,
 ) -> Result<(Reconstructor, BroadbandResponse<'a>)> {
     let s = &b.setup;
     let zero = Array2::zeros(s.pupil.dim());
-    let plate = c.phase_plate.enabled;
-    let e0s = entrances(b, Aberrated::Known, plate, &zero)?;
+    let e0s = entrances(b, Aberrated::Known, true, &zero)?;
     let response = BroadbandResponse::new(&b.scc, e0s, extractor.pixels())?;
-    let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
+    let amplitude = settings.amplitude_rad;
     let grid = *s.model.grid();
     let modes = &s.modes;
     progress.start("broadband calibration", modes.len() as u64);
@@ -285,7 +287,7 @@ pub fn calibrate_broadband<'a>(
         &|m, phi| phi.assign(&modes.modes()[m].phase_map(&grid)),
         &|| progress.tick(),
     )?;
-    let solution = Reconstructor::new(&im, c.regularisation(), Method::NormalEquations)
+    let solution = Reconstructor::new(&im, settings.regularisation, Method::NormalEquations)
         .map_err(scc::Error::from)?;
     Ok((solution, response))
 }

@@ -9,9 +9,10 @@
 //! [`SccController::frame`] for iterations `1..=control.iterations`, the DM after the last step
 //! is bit for bit the run's `dm_phase` (the Python package's round-trip test).
 
+use super::calibration::{calibrate, command_synthesis};
 use super::config::SccConfig;
 use super::optics::Aberrated;
-use super::physics::{add_noise, calibrate, command_synthesis, science_image_with, Setup};
+use super::physics::{add_noise, science_image_with, Setup};
 use super::run::CorrectionStep;
 use crate::coronagraph::FloatPrecision;
 use crate::error::{config_error, Result};
@@ -67,7 +68,7 @@ pub(crate) fn cached_calibration(
     let solution = match cached {
         Some(sol) => sol,
         None => {
-            let (sol, r) = calibrate(c, s, ex, e0, progress)?;
+            let (sol, r) = calibrate(&c.calibration_settings(), s, ex, e0, progress)?;
             rate = r;
             if let (Some(p), true) = (&path, c.cache.enabled) {
                 if let Some(d) = p.parent() {

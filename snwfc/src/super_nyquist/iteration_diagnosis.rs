@@ -32,11 +32,10 @@
 //! Frames are noise-free (photon noise is not drawn). The example
 //! `cargo run --release -p snwfc --example iteration_divergence` prints these tables.
 
+use super::calibration::{command_synthesis, interaction_matrix, solve};
 use super::config::{FieldEstimator, SccConfig};
 use super::optics::Aberrated;
-use super::physics::{
-    command_synthesis, dm_stroke_nm_surface, interaction_matrix, science_image_with, setup, solve,
-};
+use super::physics::{dm_stroke_nm_surface, science_image_with, setup};
 use crate::error::Result;
 use crate::progress::Progress;
 use faer::{Accum, Mat, MatRef, Par, Side};
@@ -191,8 +190,9 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
             contrast(&image, &s.sub_nyquist, 1.0, est),
         ))
     };
-    let amplitude_rad = c.phase_rad(c.control.reference_amplitude_nm);
-    let synthesis = command_synthesis(c.dm, amplitude_rad, &s)?;
+    let settings = c.calibration_settings();
+    let amplitude_rad = settings.amplitude_rad;
+    let synthesis = command_synthesis(settings.dm, amplitude_rad, &s)?;
     let mut synthesis_scratch = synthesis.make_scratch();
     let mut delta = Array2::zeros(s.pupil.dim());
     let mut dm = Array2::<f64>::zeros(s.pupil.dim());
@@ -201,8 +201,8 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
     for it in 1..=c.control.iterations {
         if it == 1 || c.control.recalibrate {
             let e0 = s.entrance(Aberrated::Known, plate, &dm)?;
-            let (im, _) = interaction_matrix(c, &s, &ex, &e0, progress)?;
-            let solution = solve(c, &s, &ex, &e0, &im)?;
+            let (im, _) = interaction_matrix(&settings, &s, &ex, &e0, progress)?;
+            let solution = solve(&settings, &s, &ex, &e0, &im)?;
             let eigen = gram_eigen(&im)?;
             let ctrl = Calibration {
                 modes: s.modes.clone(),

@@ -49,6 +49,7 @@ mod aberrations;
 pub mod apodizer_cache;
 pub mod broadband;
 pub mod budget;
+pub mod calibration;
 mod calibration_model;
 mod config;
 mod controller;
@@ -63,6 +64,7 @@ pub mod segment_phasing;
 mod sensing;
 mod summary;
 
+pub use calibration::CalibrationSettings;
 pub use config::{
     AberrationConfig, CacheConfig, CalibrationModel, ContrastEstimator, ControlConfig,
     DarkHoleConfig, DarkHoleSide, DmKind, FieldEstimator, HoleConfig, Normalisation,

@@ -3,31 +3,20 @@
 //! crate's config builders, the phase plate, the dark-hole regions and the DM modes (the
 //! seeded aberrations are in [`super::aberrations`], the instrument that makes every entrance
 //! field in [`super::optics`]), the science image and its normalisation (the paper's "peak value
-//! in the initial non-coronagraphic image"), photon noise on the SCC frame, the calibration
-//! (interaction matrix and least-squares solution) and the part of the aberrations it knows,
-//! and the costs of the control (sub-Nyquist contrast, DM stroke).
+//! in the initial non-coronagraphic image"), photon noise on the SCC frame (the calibration is
+//! in [`super::calibration`]), and the costs of the control (sub-Nyquist contrast, DM stroke).
 
 use super::aberration_cache::{self, AberrationCache};
 use super::apodizer_cache::{self, DesignCache};
-use super::config::{
-    DarkHoleSide, DmKind, FieldEstimator, Normalisation, PhotonNoiseConfig, ReferenceResponse,
-    SccConfig, Weighting,
-};
+use super::config::{DarkHoleSide, Normalisation, PhotonNoiseConfig, SccConfig};
 use crate::error::Result;
-use crate::progress::Progress;
-use dm::{
-    ActuatorModes, CommandSynthesis, FourierModeSet, ModeSynthesis, Origin, SineWave, SineWaveSet,
-};
+use dm::{FourierModeSet, Origin, SineWave, SineWaveSet};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{ensure_finite, AmplitudeMask, Grid};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
-use scc::{
-    reference_weights, Extractor, HalfDarkHole, ImageScratch, InteractionMatrix, LinearResponse,
-    Method, Reconstructor, ReferenceHole, Region, SccModel, TrueField,
-};
-use std::time::Instant;
+use scc::{HalfDarkHole, ImageScratch, ReferenceHole, Region, SccModel};
 
 pub use super::aberrations::{aberration_parts, aberrations, Aberrations};
 use super::optics::{Aberrated, SccOptics};
@@ -322,108 +311,6 @@ pub fn dm_stroke_nm_surface(s: &Setup, dm: &Array2<f64>) -> (f64, f64) {
     let ms = inside.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / inside.len() as f64;
     let peak = inside.iter().fold(0.0f64, |m, d| m.max((d - mean).abs()));
     (ms.sqrt() * surface_nm, peak * surface_nm)
-}
-
-/// Calibrates around `e0` (interaction matrix and solution): the response of the configured
-/// estimator (`I-`, or the true field: [`SccConfig::field_estimator`]) to each mode as the
-/// configured DM makes it ([`SccConfig::dm`]).
-pub(crate) fn calibrate(
-    c: &SccConfig,
-    s: &Setup,
-    ex: &Extractor,
-    e0: Array2<Complex64>,
-    progress: &dyn Progress,
-) -> Result<(Reconstructor, f64)> {
-    let (im, rate) = interaction_matrix(c, s, ex, &e0, progress)?;
-    Ok((solve(c, s, ex, &e0, &im)?, rate))
-}
-
-/// The interaction matrix of [`calibrate`] around `e0` and its rate (modes per second).
-pub(crate) fn interaction_matrix(
-    c: &SccConfig,
-    s: &Setup,
-    ex: &Extractor,
-    e0: &Array2<Complex64>,
-    progress: &dyn Progress,
-) -> Result<(InteractionMatrix, f64)> {
-    progress.start("calibration", s.modes.len() as u64);
-    let t = Instant::now();
-    let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
-    let tick = || progress.tick();
-    let actuator = command_synthesis(c.dm, amplitude, s)?;
-    let grid = *s.model.grid();
-    let phase_of = |m: usize, phi: &mut Array2<f64>| match &actuator {
-        CommandSynthesis::Actuator(a) => a.mode_phase_into(m, phi),
-        CommandSynthesis::Fourier(_) => phi.assign(&s.modes.modes()[m].phase_map(&grid)),
-    };
-    let n = s.modes.len();
-    let response = || -> Result<LinearResponse<'_>> {
-        let lr = LinearResponse::new(&s.model, ex, e0.clone())?;
-        Ok(
-            if c.control.reference_response == ReferenceResponse::Frozen {
-                lr.with_frozen_reference()
-            } else {
-                lr
-            },
-        )
-    };
-    let im = match (c.field_estimator, &actuator) {
-        (FieldEstimator::Scc, CommandSynthesis::Fourier(_)) => {
-            response()?.interaction_matrix(&s.modes, amplitude, &tick)?
-        }
-        (FieldEstimator::Scc, CommandSynthesis::Actuator(_)) => {
-            response()?.interaction_matrix_of_phases(n, amplitude, &phase_of, &tick)?
-        }
-        (FieldEstimator::Perfect, _) => TrueField::new(&s.model, ex.pixels())?
-            .interaction_matrix(&s.model, e0, n, amplitude, &phase_of, &tick)?,
-    };
-    let rate = s.modes.len() as f64 / t.elapsed().as_secs_f64().max(1e-9);
-    Ok((im, rate))
-}
-
-/// The regularised least-squares solution of the interaction matrix `im` calibrated around
-/// `e0` (`control.regularisation`, and `control.weighting`'s weights from `e0`'s reference).
-pub(crate) fn solve(
-    c: &SccConfig,
-    s: &Setup,
-    ex: &Extractor,
-    e0: &Array2<Complex64>,
-    im: &InteractionMatrix,
-) -> Result<Reconstructor> {
-    Ok(if c.control.weighting == Weighting::Reference {
-        let a_ref = s.model.reference_field(e0, ex.pixels())?;
-        Reconstructor::weighted(
-            im,
-            c.regularisation(),
-            Method::NormalEquations,
-            &reference_weights(&a_ref, 0.05),
-        )
-        .map_err(scc::Error::from)?
-    } else {
-        Reconstructor::new(im, c.regularisation(), Method::NormalEquations)
-            .map_err(scc::Error::from)?
-    })
-}
-
-/// The DM `kind` ([`SccConfig::dm`]) for the setup's modes, each poked by `amplitude_rad`
-/// (radians of wavefront: [`SccConfig::phase_rad`] of `control.reference_amplitude_nm`).
-pub(crate) fn command_synthesis(
-    kind: DmKind,
-    amplitude_rad: f64,
-    s: &Setup,
-) -> Result<CommandSynthesis> {
-    let grid = s.model.grid();
-    Ok(match kind {
-        DmKind::Fourier => {
-            CommandSynthesis::Fourier(ModeSynthesis::new(&s.modes, grid, amplitude_rad))
-        }
-        DmKind::Actuator => CommandSynthesis::Actuator(ActuatorModes::new(
-            &s.modes,
-            grid,
-            amplitude_rad,
-            dm::actuator_modes::DEFAULT_COUPLING,
-        )?),
-    })
 }
 
 /// Adds photon noise (Poisson, Gaussian above 1e7 photons) to `image` in place when `noise`

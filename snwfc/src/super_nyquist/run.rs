@@ -2,12 +2,12 @@
 //! each iteration's SCC frame, `I-` extraction, least-squares coefficients and DM command, and
 //! the corrected science image; progress is reported per calibrated mode.
 
+use super::calibration::calibrate;
 use super::config::{FieldEstimator, Normalisation, SccConfig};
 use super::controller::{cached_calibration, preload_calibration};
 use super::optics::Aberrated;
 use super::physics::{
-    add_noise, calibrate, dm_stroke_nm_surface, normalisation_peak, science_image_with, setup,
-    Setup,
+    add_noise, dm_stroke_nm_surface, normalisation_peak, science_image_with, setup, Setup,
 };
 use super::summary::{
     CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
@@ -233,8 +233,11 @@ fn run_on(
     let mut after = before.clone();
     let mut after_first = before.clone();
     // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
-    let dm_synthesis =
-        super::physics::command_synthesis(c.dm, c.phase_rad(c.control.reference_amplitude_nm), &s)?;
+    let dm_synthesis = super::calibration::command_synthesis(
+        c.dm,
+        c.phase_rad(c.control.reference_amplitude_nm),
+        &s,
+    )?;
     let mut step = CorrectionStep::with_dm(&ex, &ctrl, s.model.grid(), dm_synthesis);
     // The perfect estimator (`field_estimator = "perfect"`): the true field at the pixels.
     let truth = match c.field_estimator {
@@ -260,7 +263,7 @@ fn run_on(
             // Linearise around the current field: the current DM command on top of what the
             // first calibration knew (`control.calibration`).
             let e0 = s.entrance(Aberrated::Known, plate, &dm)?;
-            ctrl.solution = calibrate(c, &s, &ex, e0, &NoProgress)?.0;
+            ctrl.solution = calibrate(&c.calibration_settings(), &s, &ex, e0, &NoProgress)?.0;
             single = single.map(|_| ctrl.solution.to_f32());
         }
         // The simulated SCC frame (what the camera would deliver; not part of the step).
