@@ -283,6 +283,12 @@ impl Channel<'_> {
 
     /// Buffers for the operator calls.
     pub fn make_channel_scratch(&self) -> Result<ChannelScratch> {
+        self.channel_scratch(true)
+    }
+
+    /// The buffers, with the image propagator's only when `image` (the Lyot field alone does
+    /// not image: [`Channel::lyot_field`]).
+    fn channel_scratch(&self, image: bool) -> Result<ChannelScratch> {
         let wl = self.wavelength();
         let optics = match &self.coronagraph.optics {
             LyotOptics::Aplc(k) => {
@@ -293,7 +299,11 @@ impl Channel<'_> {
         Ok(ChannelScratch {
             optics,
             lyot: Wavefront::zeros(*self.coronagraph.lyot_grid(), wl)?,
-            image: self.propagator().make_scratch(),
+            image: if image {
+                self.propagator().make_scratch()
+            } else {
+                Scratch::none()
+            },
         })
     }
 
@@ -349,7 +359,7 @@ impl Channel<'_> {
 
     /// The Lyot-plane field of `entrance` before the stop (on the Lyot grid; allocating).
     pub fn lyot_field(&self, entrance: &Wavefront) -> Result<Wavefront> {
-        let mut s = self.make_channel_scratch()?;
+        let mut s = self.channel_scratch(false)?;
         self.lyot_core(entrance, true, false, &mut s)?;
         Ok(s.lyot)
     }
