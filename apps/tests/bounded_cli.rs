@@ -1,4 +1,4 @@
-//! Issue 14 item 1 end to end: a config field with a bounded newtype (`snwfc::bounded`) is
+//! End to end: a config field with a bounded newtype (`snwfc::bounded`) is
 //! checked at parse time, so a value out of its declared range given by `--set` (or in the
 //! file) is refused with the one line that names the TOML key and the allowed range, exit
 //! code 2, before anything is written.

@@ -1,4 +1,4 @@
-//! `--vmin` / `--vmax` (issue 14 item 6): the colour range of the image PNGs, in the units of
+//! `--vmin` / `--vmax`: the colour range of the image PNGs, in the units of
 //! the plotted quantity. A known value, the PSF's peak (contrast exactly 1: the image over its
 //! own peak), must show the colour the map has at that stretch; bad ranges are bad input.
 

@@ -1,4 +1,4 @@
-//! The config layer end to end (issue 14 items 1-2): `--set key.path=value` overrides on top of
+//! The config layer end to end: `--set key.path=value` overrides on top of
 //! the file (applied before validation; an unknown key or a wrong type is bad input naming the
 //! key), unknown variants rejected at parse time with serde's list of the allowed ones, and
 //! `snwfc config print` writing presets that parse back to the shipped configs.

@@ -1,4 +1,4 @@
-//! Same configuration, same bytes (issue 7): FITS files (header and data, with the same
+//! Same configuration, same bytes: FITS files (header and data, with the same
 //! `SOURCE_DATE_EPOCH` for their `DATE`), `.npy`, CSV and `summary.json` (minus timing
 //! fields) are identical across runs and across rayon thread counts, for each subcommand at a
 //! small size.
@@ -123,7 +123,7 @@ fn lab_is_deterministic_across_runs_and_threads() {
 #[test]
 fn coronagraph_is_deterministic_across_runs_and_threads() {
     // 64 px: at 48 px every one of the GPI pupil's top 4 eigenfunctions has a negative lobe,
-    // which the apodizer design now refuses (issue 15).
+    // which the apodizer design now refuses.
     check(
         "coronagraph",
         r#"

@@ -1,4 +1,4 @@
-//! Exit codes through the binary (issue 12 section 5): 2 for bad input (a config that cannot be
+//! Exit codes through the binary: 2 for bad input (a config that cannot be
 //! read or parsed, an unknown key, a value out of its range), 1 for a failure at run time
 //! (here: the output folder, or the calibration cache folder, cannot be created because a
 //! regular file is in the way). Either way one line on stderr and no panic.

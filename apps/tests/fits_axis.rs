@@ -1,4 +1,4 @@
-//! FITS world coordinates (issue 12 section 5): `CRPIX` sits on the optical axis for odd and
+//! FITS world coordinates: `CRPIX` sits on the optical axis for odd and
 //! even image sizes. Physics check: the brightest pixel of an on-axis PSF (no sine wave) read
 //! back from `snwfc psf`'s `contrast.fits` has world coordinate `(p - CRPIX) * CDELT + CRVAL =
 //! 0` along both axes, and every pixel's world coordinate is the optics' own pixel centre,

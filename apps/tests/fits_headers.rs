@@ -1,4 +1,4 @@
-//! Every FITS file each experiment writes (issue 14 items 4 and 5), opened with the FITS
+//! Every FITS file each experiment writes, opened with the FITS
 //! reader: the checksum convention (the 32-bit ones' complement sum of the whole HDU is -0,
 //! `DATASUM` is the sum of the data blocks; both recomputed here, independently of the writer),
 //! the provenance cards, `BUNIT` / `BNORM`, the world coordinates (the focal planes' `CRPIX`

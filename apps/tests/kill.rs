@@ -1,4 +1,4 @@
-//! Crash safety (issue 7; issue 12 section 3): a run killed with SIGKILL at any moment never
+//! Crash safety: a run killed with SIGKILL at any moment never
 //! leaves a truncated or invalid file under a final name in its output folder, its
 //! calibration cache included. Every writer writes a temporary dot-file
 //! (`.<name>.<host>.<pid>.<serial>.tmp`, `optics_core::atomic`) in the same folder, fsyncs it, renames it and fsyncs the folder, so the temporaries are the only

@@ -1,4 +1,4 @@
-//! `snwfc lab` and `snwfc slopes` from the command line (issue 3): the outputs of small runs,
+//! `snwfc lab` and `snwfc slopes` from the command line: the outputs of small runs,
 //! and bad input (one line on stderr naming the field, exit code 2, no panic, no output file).
 
 mod common;

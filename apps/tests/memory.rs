@@ -281,7 +281,7 @@ fn bad_max_memory_values_are_bad_input() {
     }
 }
 
-/// Issue 12's config inside the documented bounds that used to abort allocating 34 GB (the
+/// Config inside the documented bounds that used to abort allocating 34 GB (the
 /// interaction matrix alone; the least squares holds three such matrices): refused at once by
 /// the machine limit. On a machine with more memory than its estimate the same refusal is
 /// checked through a 24 GiB `--max-memory`.
@@ -469,7 +469,7 @@ fn the_lab_estimate_follows_its_band() {
     assert_eq!(r.code, 0, "{}", r.stderr);
 }
 
-/// Issue 12's unreachable bound: `coronagraph` accepted pupils its screen stage refused. The
+/// Unreachable bound: `coronagraph` accepted pupils its screen stage refused. The
 /// largest image with the largest pupil now passes validation and is refused by the memory
 /// check (its message, at once), never by an inner constructor after seconds of work; one
 /// pixel more pupil is refused by validation.

@@ -1,4 +1,4 @@
-//! The README's "Validated parameters" table against the code (issue 7, issue 14 item 1): the
+//! The README's "Validated parameters" table against the code: the
 //! table between the `params` markers is the render of the declared bounds
 //! (`apps::parameters::readme_table`, also printed by `snwfc config table`), and for every
 //! declared bound not marked `†` (coupled to other fields) the shipped config of the

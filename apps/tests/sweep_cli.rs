@@ -1,4 +1,4 @@
-//! `snwfc sweep` end to end (issue 17, part 2) on the shipped CI spec
+//! `snwfc sweep` end to end on the shipped CI spec
 //! `configs/sweeps/psf-small.toml` (8 PSF cases of a fraction of a second): a killed sweep
 //! restarted runs only the missing cases and writes the table of an uninterrupted run, byte for
 //! byte; the shards merged give the serial table; the table's rows are the case folders'

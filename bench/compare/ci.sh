@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# CI step of the independent oracles (issue 12, section 4): correctness only, no timing.
+# CI step of the independent oracles: correctness only, no timing.
 #   bash bench/compare/ci.sh SNWFC_BENCH_BINARY      (from the repository root)
 # Exports the inputs and our reference outputs of every compared row with the bench tool
 # (`snwfc-bench --export DIR`, crate bench/), then runs `run.py --check-only --require-checks`

@@ -1,4 +1,4 @@
-"""The astropy oracle of the FITS files snwfc writes (issue 14 items 4 and 5).
+"""The astropy oracle of the FITS files snwfc writes.
 
     python fits_oracle.py DIR [DIR ...]
 

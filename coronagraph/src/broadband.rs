@@ -1,6 +1,6 @@
 //! Broadband coronagraphs: the APLC ([`crate::Aplc`]) and the vortex ([`crate::Vortex`]) over a
 //! [`Bandpass`], one operator per wavelength made once (the paper's conclusion: "performance
-//! in polychromatic light"; issue 16).
+//! in polychromatic light").
 //!
 //! What changes with the wavelength `lambda` (`lambda_ref` = the band's centre):
 //! - the **occulting disk** has a fixed angular size: `d` `lambda_ref/D` is `d lambda_ref /

@@ -1,4 +1,4 @@
-//! The DM shapes as operators (issue 13 items 1 and 2): sine waves (eq. 5), Fourier mode sets
+//! The DM shapes as operators: sine waves (eq. 5), Fourier mode sets
 //! with coefficients and the actuator DM's surface are phase elements defined by an optical
 //! path; each passes the dot-product test of its adjoint, applies its inherent API's numbers
 //! at the design wavelength, and scales its phase as `1 / lambda`.

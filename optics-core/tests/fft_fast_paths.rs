@@ -1,4 +1,4 @@
-//! Issue 6: every optimised FFT path agrees with the straightforward one it replaces. The
+//! Every optimised FFT path agrees with the straightforward one it replaces. The
 //! two-pass fused propagator (column blocks, zero padding and phase factors fused, row groups,
 //! no separate transpose) against a naive DFT and against the unfused reference (pad, phase,
 //! full 2D FFT with transposes, phase: `testkit::reference_fft`), forward and backward; and the

@@ -58,7 +58,7 @@ mod tests {
 
     proptest! {
         #![proptest_config(optics_core::testkit::fixed_seed_config(6, 0x5eed0202, "proptest-regressions/circular.txt"))]
-        /// Issue 2: the grey pupil's area equals pi (D/2)^2 to 1e-4 relative for any
+        /// The grey pupil's area equals pi (D/2)^2 to 1e-4 relative for any
         /// supersampling >= 4 (here on the paper's 512-pixel pupil).
         #[test]
         fn grey_pupil_area_is_pi_over_four(s in 4usize..=12) {

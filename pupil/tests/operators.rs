@@ -1,4 +1,4 @@
-//! The apertures as operators (issue 13 item 1): each grey pupil and stop is an amplitude
+//! The apertures as operators: each grey pupil and stop is an amplitude
 //! element that passes the dot-product test of its adjoint and applies the same numbers as its
 //! mask multiplied by hand.
 

@@ -1,4 +1,4 @@
-//! Physics checks of the segmented pupils (issue 16, part 1): binned open areas against the
+//! Physics checks of the segmented pupils: binned open areas against the
 //! exact geometry, segment counts, the segmented mirror's phase (only inside the segment moved,
 //! `exp(i 2 pi m h / lambda)` there) and adjoint, Lyot stops from the same geometry, and the
 //! one-line parameter errors.
@@ -23,7 +23,7 @@ fn area_error(ap: &impl SegmentedAperture, n: usize, s: usize) -> f64 {
     (p.open_area() - exact) / exact
 }
 
-/// Issue 16: the open area to 1e-4 at supersampling 8. The binning error is set by the straight
+/// The open area to 1e-4 at supersampling 8. The binning error is set by the straight
 /// edges that run along the sampling rows and columns (the flat-top hexagons' top and bottom
 /// flats, the vertical spiders): each is off by up to half a sub-pixel, `D / (2 n s)`, times its
 /// length, and the ELT has ~1100 m of such flats. At 512 px the ELT and Keck miss 1e-4

@@ -1,5 +1,5 @@
 """Bench (not a test): cases per second of ``snwfc.sweep.run`` on a ``LocalCluster`` with two
-worker processes against one (issue 17: at least 1.7x). Each case is the 64-px GPI APLC of the
+worker processes against one (at least 1.7x). Each case is the 64-px GPI APLC of the
 CLI tests (``apps/tests/common/coronagraph-small.toml``) with its aberration seed swept, run with
 ``RAYON_NUM_THREADS=1`` (one core per worker); the two cluster sizes alternate, each on a fresh
 sweep folder, so that a load change on a shared machine falls on both.

@@ -1,4 +1,4 @@
-"""Parameter sweeps on a Dask cluster (issue 17, part 2).
+"""Parameter sweeps on a Dask cluster.
 
 ``run(spec, out, client=...)`` hands the cases of a sweep spec (the TOML that ``snwfc sweep``
 reads; README section "Sweeps") to a ``dask.distributed`` client, one task per case. Each task

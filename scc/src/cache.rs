@@ -477,7 +477,7 @@ mod tests {
 
     #[test]
     fn a_format_1_file_is_rejected_as_foreign() {
-        // The layout before issue 12 (SHA-256 line): never parsed as this format.
+        // The older layout (SHA-256 line): never parsed as this format.
         let key = CacheKey::new("a = 1", "0.1.0");
         let bytes = to_bytes(&key, &solution());
         let text = String::from_utf8_lossy(&bytes).replacen(MAGIC, "SNWFC-SCC-CALIBRATION 1", 1);

@@ -1,5 +1,5 @@
 //! One SCC iteration on a classical sub-Nyquist half dark hole (no phase plate) on a small
-//! grid lowers the contrast by at least 10x (issue 5); the fast calibration equals the
+//! grid lowers the contrast by at least 10x; the fast calibration equals the
 //! straightforward one, so does the correction it gives.
 
 mod common;

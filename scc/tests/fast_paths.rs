@@ -1,5 +1,5 @@
-//! Every optimised path of the SCC loop agrees with the straightforward one it replaces
-//! (issue 6): the restricted-pixel `I-` extraction (two real rows per complex FFT, only the
+//! Every optimised path of the SCC loop agrees with the straightforward one it replaces:
+//! the restricted-pixel `I-` extraction (two real rows per complex FFT, only the
 //! mask's columns, only the dark hole's pixels, in parallel) with the full 2D FFT extraction;
 //! the DM synthesis with precomputed exponentials with `FourierModeSet::phase`; the exact
 //! linear response with the difference of two full images. (The least-squares product's

@@ -1,6 +1,6 @@
 //! The APLC hot paths at the paper's section 3 size: one propagation (253-px GPI pupil,
 //! 5.6 lambda/D mask by MFT, 1012 x 1012 image by one FFT) and the apodizer design.
-//! Goal (issue 4): one propagation under 40 ms. Benchmarks never assert times.
+//! Goal: one propagation under 40 ms. Benchmarks never assert times.
 
 // `criterion_group!` defines a public function that cannot carry a doc comment.
 #![allow(missing_docs)]

@@ -1,4 +1,4 @@
-//! Why the iterations of section 3 diverge (README, error budget; issue 15): the default
+//! Why the iterations of section 3 diverge (README, error budget): the default
 //! configuration's loop, three iterations, instrumented per iteration
 //! ([`snwfc::super_nyquist::iteration_diagnosis`]): the SCC estimate's error against the true
 //! field, the least squares' predicted and actual residual, the step's nonlinearity and the

@@ -1,4 +1,4 @@
-//! Issue 6: the APLC image in f32 against f64 at the paper's size (section 3: GPI pupil 253 px,
+//! The APLC image in f32 against f64 at the paper's size (section 3: GPI pupil 253 px,
 //! designed apodizer for the 5.6 lambda/D mask, GPI Lyot stop 080m12_04, 1012 x 1012 image),
 //! without aberrations. The contrast the experiments report is the mean in an annulus: f32 must
 //! change it by less than 1% at the 1e-8 level (5-15 lambda/D), and (measured) also at the

@@ -1,4 +1,4 @@
-//! Ties [`CALIBRATION_VERSION`] to the code (issue 12 section 5): the SCC calibration cache is
+//! Ties [`CALIBRATION_VERSION`] to the code: the SCC calibration cache is
 //! keyed on the configuration and that version, so a change to the physics that does not bump
 //! it would reuse an old calibration. This test calibrates the small configuration of
 //! `configs/scc-small.toml` (through the cache, so the saved bytes are what is measured) and

@@ -1,5 +1,5 @@
 //! Segment phasing errors (`aberrations.segment_piston_rms_m`,
-//! `snwfc::super_nyquist::segment_phasing`; issue 16 part 4): physics checks of the applied
+//! `snwfc::super_nyquist::segment_phasing`): physics checks of the applied
 //! piston map and the refusal on a pupil without segments.
 
 use optics_core::Grid;

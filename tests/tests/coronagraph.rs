@@ -1,4 +1,4 @@
-//! Issue 4: the APLC against physics. The semi-analytic (MFT) Lyot propagation against a
+//! The APLC against physics. The semi-analytic (MFT) Lyot propagation against a
 //! brute-force padded FFT, the defining property of the eigen-apodizer, the exact small
 //! eigenproblem against a dense one, and the GPI APLC's diffraction floor in section 3's
 //! super-Nyquist dark hole (19-51 lambda/D).

@@ -1,4 +1,4 @@
-//! Issue 4: the aberrations of section 3 (power-law screens, Zernike removal) against physics.
+//! The aberrations of section 3 (power-law screens, Zernike removal) against physics.
 
 use ndarray::Array2;
 use optics_core::{weighted_rms, Grid, PowerLawScreen, RmsBand, ZernikeBasis};

@@ -1,4 +1,4 @@
-//! Reproduction of the paper's lab result (section 2.3) with the simulated bench (issue 3).
+//! Reproduction of the paper's lab result (section 2.3) with the simulated bench.
 
 use optics_core::bessel::j0;
 use snwfc::lab::{run, LabConfig};

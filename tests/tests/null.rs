@@ -1,4 +1,4 @@
-//! Issue 2 reproduction and correctness tests of the deterministic speckle nulling
+//! Reproduction and correctness tests of the deterministic speckle nulling
 //! (paper section 2.1-2.2, Table 1).
 
 use dm::SineWaveSet;

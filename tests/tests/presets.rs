@@ -1,5 +1,4 @@
-//! The shipped configs under `configs/` are the library presets they stand for (issue 12,
-//! issue 14 item 2): a preset used by `snwfc reproduce` or printed by `snwfc config print` and
+//! The shipped configs under `configs/` are the library presets they stand for: a preset used by `snwfc reproduce` or printed by `snwfc config print` and
 //! a file a user runs cannot drift apart. Each config is parsed strictly (unknown keys and
 //! unknown variants fail), must equal its preset field for field and must validate; every file
 //! under `configs/` is covered.

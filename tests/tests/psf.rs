@@ -1,4 +1,4 @@
-//! PSF physics (issue 2): the Airy pattern of the grey circular pupil, and the copies of a sine
+//! PSF physics: the Airy pattern of the grey circular pupil, and the copies of a sine
 //! wave.
 
 use dm::{Origin, SineWave, SineWaveSet};

@@ -1,4 +1,4 @@
-//! The README's generated tables, and the regression pins of its headline numbers (issue 12).
+//! The README's generated tables, and the regression pins of its headline numbers.
 //!
 //! One fast reproduction ([`snwfc::reproduce`] with `fast = true`: everything at the paper's
 //! size at seed 1 -- Table 1, the lab, the APLC, the SCC with its variants and every term of
@@ -268,7 +268,7 @@ fn regression_pin_scc_seed_1() {
     let s = &t.seeds[0].summary;
     assert_eq!(t.seeds[0].config.aberrations.seed, 1);
     // Normalised to the initial non-coronagraphic peak, calibrated around the static half of
-    // the aberrations (the defaults since issue 15).
+    // the aberrations (the defaults).
     assert_eq!(s.normalisation.kind, "initial");
     assert_eq!(s.calibration.model, "static");
     assert_eq!(sci(s.raw_contrast, 2), "1.74e-6");
@@ -312,8 +312,8 @@ fn numbers(cell: &str) -> Vec<f64> {
         .collect()
 }
 
-/// Regression pins of the numbers section 3's prose prints outside its generated tables
-/// (issue 15): each is the generated table's value (or the configuration's, or an analytic
+/// Regression pins of the numbers section 3's prose prints outside its generated tables:
+/// each is the generated table's value (or the configuration's, or an analytic
 /// value) at the prose's printed precision, so that a regenerated table whose numbers move
 /// fails here until the prose follows.
 #[test]

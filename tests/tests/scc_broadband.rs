@@ -1,4 +1,4 @@
-//! The SCC of paper section 3 in broadband light (issue 16 part 4), at `configs/scc-small.toml`'s
+//! The SCC of paper section 3 in broadband light, at `configs/scc-small.toml`'s
 //! size (64-px GPI pupil, 256^2 image, 16 x 16 DM), with the reference hole at 1.75 D and
 //! 45 degrees (clear of the central MTF peak over a 20% band, and unwrapped).
 

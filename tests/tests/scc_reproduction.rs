@@ -17,7 +17,7 @@
 //! - the same machinery on the sub-Nyquist half dark hole gains more (the variants table).
 //!
 //! Tolerances and why:
-//! - gain >= 3 (issue 5): one seed is one realisation; the gain of one iteration depends on it
+//! - gain >= 3: one seed is one realisation; the gain of one iteration depends on it
 //!   (paper-notes.md: 1.3 to 4.4 seen across seeds and variants elsewhere);
 //! - raw contrast within a factor 3 of 7.3e-7: the raw level depends on the apodizer design (ours
 //!   is designed numerically, not GPI's `GPI_H_56_10` file), the screen normalisation (DM band)
@@ -45,7 +45,7 @@ fn paper_size_super_nyquist_scc_one_iteration() {
     );
     assert!(s.gain >= 3.0, "gain {}", s.gain);
     // The f32 solution (half the bytes per correction) reports the same corrected contrast to
-    // well within 1% (issue 6: f32 is offered only where this holds), from the same cached
+    // well within 1% (f32 is offered only where this holds), from the same cached
     // calibration (the precision is not part of the cache key).
     config.control.precision = snwfc::coronagraph::FloatPrecision::F32;
     let r32 = run(&config, &NoProgress).unwrap();
@@ -59,7 +59,7 @@ fn paper_size_super_nyquist_scc_one_iteration() {
     );
 }
 
-/// Issue 6: f32 is offered for the solution only where the contrast it reports changes by less
+/// The f32 solution is offered only where the contrast it reports changes by less
 /// than 1% at the 1e-8 level. The paper-size run above corrects to 4e-7; this one corrects to
 /// the 1e-8 level: the sub-Nyquist half dark hole (no phase plate) with 10 nm of DM-band phase
 /// and 0.1% amplitude aberrations, same size and calibration otherwise. Measured: raw 7.3e-7,

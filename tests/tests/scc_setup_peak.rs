@@ -1,4 +1,4 @@
-//! The contrast normalisation a [`Setup`] holds is the one its run divides by (issue 15: the
+//! The contrast normalisation a [`Setup`] holds is the one its run divides by (the
 //! setup's `peak` used to be the unaberrated one until `run` replaced it): `setup` computes the
 //! paper's "peak value in the initial non-coronagraphic image" once, and keeps the
 //! unaberrated, plate-free peak in its own field. At `configs/scc-small.toml`'s size.

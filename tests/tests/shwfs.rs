@@ -1,4 +1,4 @@
-//! Cross-crate checks of the Shack-Hartmann model (issue 3): the imaging sensor (lenslet spots
+//! Cross-crate checks of the Shack-Hartmann model: the imaging sensor (lenslet spots
 //! and centre of gravity) against eq. 4, and the interaction matrix against the DM it pokes.
 
 use dm::{ActuatorDm, Origin, SineWave, SineWaveSet};

@@ -1,4 +1,4 @@
-//! Hot paths of the lab's closed loop (issue 3): interaction matrix and reconstructor for the
+//! Hot paths of the lab's closed loop: interaction matrix and reconstructor for the
 //! 97-actuator DM and the 29 x 29 sensor, one loop iteration, and the slopes. Goal (not
 //! asserted): one loop iteration under 1 ms.
 

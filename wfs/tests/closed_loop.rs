@@ -1,4 +1,4 @@
-//! The lab's closed loop (issue 3): a 2.5 cpa sine wave written on the 97-actuator ALPAO DM
+//! The lab's closed loop: a 2.5 cpa sine wave written on the 97-actuator ALPAO DM
 //! through the 29 x 29 Shack-Hartmann.
 
 use dm::{ActuatorDm, Origin, SineWave, SineWaveSet};

@@ -1,4 +1,4 @@
-//! Invariants of the eq. 4 slopes (issue 3): closed form against the exact numeric slopes of a
+//! Invariants of the eq. 4 slopes: closed form against the exact numeric slopes of a
 //! finely sampled sine, linearity, piston and tilt.
 
 use dm::{Origin, SineWave, SineWaveSet};

@@ -1,4 +1,4 @@
-//! The broadband SCC calibration row (issue 16 part 4's budget: "a broadband 5-wavelength SCC
+//! The broadband SCC calibration row (the budget: "a broadband 5-wavelength SCC
 //! calibration at the paper's size under 60 s on 2 cores"): `configs/scc-broadband.toml`
 //! (253-px GPI pupil, 1012^2 image, 32 x 32 DM, 10% band of 5 wavelengths), the interaction
 //! matrix with every wavelength ([`scc::BroadbandResponse`]) and its least squares; the

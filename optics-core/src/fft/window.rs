@@ -1,8 +1,8 @@
 //! The zero-padded FFT of size `M` kept on a focal window of `n` pixels (a crop for `n <= M`,
 //! the periodic continuation for `n > M`): a broadband run's plan at a wavelength whose
 //! sampling is an integer padding `M` of the pupil other than the detector's side
-//! ([`crate::FraunhoferPropagator::snapped`], issue 16's "an N-wavelength image costs at most
-//! 1.1 x N monochromatic images").
+//! ([`crate::FraunhoferPropagator::snapped`]; the design's budget: "an N-wavelength image costs
+//! at most 1.1 x N monochromatic images").
 //!
 //! The transform is [`crate::propagator`]'s convention, `F(u) = dx du sum_j E_j exp(-2 pi i u
 //! (j - o_p) dx)` with `du = 1 / (M dx)`, so it is exact at every focal pixel: the FFT gives

@@ -1,4 +1,4 @@
-//! The broadband interaction matrix (issue 16 part 4): the response of the broadband `I-` to
+//! The broadband interaction matrix: the response of the broadband `I-` to
 //! each DM mode, with every wavelength of the band.
 //!
 //! When the extraction mask holds each wavelength's whole side lobe and nothing else (what

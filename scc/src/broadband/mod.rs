@@ -1,4 +1,4 @@
-//! The SCC in broadband light (issue 16 part 4, paper section 3 beyond the paper): one
+//! The SCC in broadband light (paper section 3 beyond the paper): one
 //! [`SccModel`] per wavelength of a [`Bandpass`] and the detector image, the weighted sum of
 //! the monochromatic images on one focal grid fixed in angle (`lambda_ref/D` of the band's
 //! centre, the grid of the centre wavelength's model).

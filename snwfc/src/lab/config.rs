@@ -323,7 +323,7 @@ impl LabConfig {
     }
 
     /// `configs/lab-broadband.toml`: the paper's lab ([`LabConfig::paper`]) with the science
-    /// camera in a 10% band of 5 wavelengths about 655 nm (issue 16 part 2).
+    /// camera in a 10% band of 5 wavelengths about 655 nm.
     pub fn broadband() -> Self {
         Self {
             bandpass: Some(BandpassConfig::uniform(0.1, 5)),

@@ -1,4 +1,4 @@
-//! The vortex coronagraph beside the APLC behind the GPI pupil (issue 16 part 3, beyond the
+//! The vortex coronagraph beside the APLC behind the GPI pupil (beyond the
 //! paper's section 3: its conclusion's "using different coronagraphs"): the mean contrast in
 //! the 5-15 and 19-51 lambda/D annuli, without and with the section's aberrations (seed 1), of
 //! the APLC of [`CoronagraphConfig::gpi_paper`] and of the vortex of

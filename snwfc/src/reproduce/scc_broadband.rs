@@ -1,4 +1,4 @@
-//! Section 3 in broadband light ([`crate::super_nyquist::broadband`]; issue 16 part 4): the
+//! Section 3 in broadband light ([`crate::super_nyquist::broadband`]): the
 //! paper's set-up with the broadband hole (`configs/scc-broadband.toml`: 1.75 D at 45
 //! degrees, clear of the central MTF peak over a 20% band) at the issue's bandwidths, seed 1,
 //! and its README table (full run only). [`run`] alone regenerates it.

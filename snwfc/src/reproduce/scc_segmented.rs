@@ -1,4 +1,4 @@
-//! Section 3 with a segmented pupil (issue 16 part 4): the paper's SCC set-up behind the TMT
+//! Section 3 with a segmented pupil: the paper's SCC set-up behind the TMT
 //! pupil (492 segments, its segmented Lyot stop, a 4 lambda_ref/D occulter and the apodizer
 //! designed for this pupil, as `configs/tmt-aplc.toml`) with and without segment phasing
 //! errors ([`crate::super_nyquist::segment_phasing`]: 10 nm rms of surface piston, 20 nm of

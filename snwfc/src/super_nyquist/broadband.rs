@@ -1,4 +1,4 @@
-//! Section 3 in broadband light (issue 16 part 4): the super-Nyquist SCC run of [`super`]
+//! Section 3 in broadband light: the super-Nyquist SCC run of [`super`]
 //! with a `[bandpass]` table. Each wavelength of the band is propagated with its own phase
 //! (the aberrations, the sine plate and the DM are OPDs: radians at `lambda_ref` scale as
 //! `lambda_ref / lambda`), through an occulter of fixed angular size (5.6 `lambda_ref/D` is

@@ -1,4 +1,4 @@
-//! Why the iterations of section 3 diverge (issue 15, error-budget term 4): the loop of
+//! Why the iterations of section 3 diverge (error-budget term 4): the loop of
 //! [`super::run`] (calibration around what `control.calibration` knows plus the current DM,
 //! `I-` or the true field, `-gain S y`, DM command), instrumented per iteration with the terms
 //! that separate the estimator from the controller:

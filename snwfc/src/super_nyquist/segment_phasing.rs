@@ -1,4 +1,4 @@
-//! Segment phasing errors on a segmented pupil (issue 16 part 4; the paper's conclusion names
+//! Segment phasing errors on a segmented pupil (the paper's conclusion names
 //! "using a segmented pupil" as the next step): `aberrations.segment_piston_rms_m` puts one
 //! Gaussian piston per segment of the `[coronagraph]` table's segmented pupil (ELT, TMT,
 //! Keck, GMT) on its segment index map ([`pupil::SegmentedPupil`]), through the pupil crate's

@@ -1,4 +1,4 @@
-//! `snwfc sweep`: parameter sweeps over any experiment (issue 17, part 2).
+//! `snwfc sweep`: parameter sweeps over any experiment.
 //!
 //! `snwfc sweep --spec F --out DIR` expands the spec ([`spec`]) into its cases and checks, before
 //! anything is written, every case's config (parse and validation), that no two cases are the

@@ -1,4 +1,4 @@
-//! The sweep spec (TOML) and its cases (issue 17, part 2).
+//! The sweep spec (TOML) and its cases.
 //!
 //! A spec names a base experiment (`experiment`, a `config` file relative to the spec and/or an
 //! inline `[base]` table laid over it), the swept parameters (`[[parameter]]`: a dotted config
