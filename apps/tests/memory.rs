@@ -384,6 +384,26 @@ fn coronagraph_estimate_matches_the_measured_peak_at_two_sizes() {
 }
 
 #[test]
+fn coronagraph_estimate_follows_its_band() {
+    // A `[bandpass]` adds the reference and the two cubes (3 (K + 1) images) and the band
+    // coronagraph's own arrays above the monochromatic images; the estimate counted none of
+    // it (94 MiB estimated against 284 MiB measured for 5 samples, APLC at GPI size).
+    let band = "\n[bandpass]\nfractional_width = 0.1\nsamples = 3\n";
+    let aplc = format!("{}{band}", shipped("gpi-aplc.toml"));
+    assert_estimate_close(
+        "coronagraph",
+        &aplc,
+        "coronagraph 253 / 1012, 3-sample band",
+    );
+    let vortex = format!("{}{band}", shipped("gpi-vortex.toml"));
+    assert_estimate_close(
+        "coronagraph",
+        &vortex,
+        "vortex 253 / 1012 with its comparison APLC, 3-sample band",
+    );
+}
+
+#[test]
 fn scc_estimate_matches_the_measured_peak_at_two_sizes() {
     // Not the shipped 64-px config: there the peak is the writing stage's PNG panels over the
     // binary's baseline; from 96 px on the least squares' matrices dominate.

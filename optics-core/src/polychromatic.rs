@@ -35,9 +35,11 @@ pub struct Polychromatic {
     bandpass: Bandpass,
     focal: Grid,
     propagators: Vec<FraunhoferPropagator>,
-    /// One intensity scratch per propagator, reused by every call (a call that finds it in
-    /// use by another thread makes its own).
-    scratch: Mutex<Vec<Scratch>>,
+    /// One intensity scratch per propagator, made by the first [`Polychromatic::intensity_into`]
+    /// and reused by every later call (a call that finds it in use by another thread makes its
+    /// own); none for a user that only borrows the propagators (a broadband coronagraph's
+    /// channels have their own).
+    scratch: Mutex<Option<Vec<Scratch>>>,
 }
 
 impl std::fmt::Debug for Polychromatic {
@@ -85,15 +87,11 @@ impl Polychromatic {
             bandpass.wavelengths(),
             tolerance,
         )?;
-        let scratch = propagators
-            .iter()
-            .map(|p| p.make_intensity_scratch())
-            .collect();
         Ok(Self {
             bandpass,
             focal,
             propagators,
-            scratch: Mutex::new(scratch),
+            scratch: Mutex::new(None),
         })
     }
 
@@ -154,7 +152,8 @@ impl Polychromatic {
     }
 
     /// [`Polychromatic::intensity`] written into `out` (the focal grid's side squared, any
-    /// previous content overwritten): no allocation once the plans' scratch exists, for loops
+    /// previous content overwritten): no allocation after the first call (which makes the
+    /// plans' scratch), for loops
     /// that image the band many times (a fresh 2048^2 result costs its page faults, about as
     /// much as one wavelength's FFT, measured in the `psf_broadband` bench row).
     pub fn intensity_into(
@@ -171,12 +170,18 @@ impl Polychromatic {
             });
         }
         out.fill(0.0);
-        let mut own = Vec::new();
+        let make = || -> Vec<Scratch> {
+            self.propagators
+                .iter()
+                .map(|p| p.make_intensity_scratch())
+                .collect()
+        };
+        let mut own: Vec<Scratch>;
         let mut guard = self.scratch.try_lock().ok();
         let scratch: &mut Vec<Scratch> = match guard.as_deref_mut() {
-            Some(s) => s,
+            Some(held) => held.get_or_insert_with(make),
             None => {
-                own.extend(self.propagators.iter().map(|p| p.make_intensity_scratch()));
+                own = make();
                 &mut own
             }
         };

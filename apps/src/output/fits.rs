@@ -61,7 +61,13 @@ where
         );
     }
     let naxes: Vec<usize> = data.shape().iter().rev().copied().collect();
-    let sink = Cursor::new(Vec::with_capacity(8 * data.len() + 2 * 2880));
+    // The file's final size, reserved once: the extra cards as serialized (long strings take
+    // continuation cards), a block for the mandatory cards and `END`, the data padded to whole
+    // blocks. A short guess grows the buffer by doubling mid-write (a 41 MB cube peaked at
+    // 82 MB).
+    let extra_len = serialize_header(&extra).map_or(80 * extra.len(), |h| h.len());
+    let data_len = (8 * data.len()).div_ceil(2880) * 2880;
+    let sink = Cursor::new(Vec::with_capacity(extra_len + 2880 + data_len));
     let mut w = ImageWriter::primary(sink, -64, &naxes, &extra)
         .map_err(|e| anyhow::anyhow!("FITS header: {e:?}"))?;
     let std_layout = data.as_standard_layout();

@@ -29,14 +29,18 @@ impl CoronagraphConfig {
     ///   written (the pupil, apodizer, Lyot stop and phase as FITS, the apodizer and the stop
     ///   as PNG: six `P x P` f64) and the buffers of the files written at once
     ///   ([`CoronagraphConfig::file_buffers`]);
+    /// - with a `[bandpass]` of `K` samples, its images and its writing
+    ///   (`CoronagraphConfig::band_stages`): the band coronagraph's arrays, the reference and
+    ///   the two cubes, one wavelength's buffers; then the cubes held and written;
     ///
     /// plus [`PROCESS_BASELINE_BYTES`]. With `kind = "vortex"` the image stage holds instead
     /// the vortex: its masks and MFT matrices (`multiscale_engine_held_bytes`) and one scratch
     /// as the built coronagraph reports it ([`coronagraph::Vortex::scratch_bytes_for`]: its
     /// focal fields, its MFTs' intermediates, its two FFTs' intermediates and workers) and the
-    /// instrument's band scratch's entrance and pupil fields (the FQPM the same); with `compare_aplc` the APLC runs
-    /// after the vortex's images, which it holds (the two images, their focal fields and the
-    /// aberration maps) while it reaches its own peak.
+    /// instrument's band scratch's entrance and pupil fields (the FQPM the same); with
+    /// `compare_aplc` the APLC runs after the vortex's images, which it holds (the two images,
+    /// their focal fields, the aberration maps and a band's images and cubes) while it reaches
+    /// its own peak.
     pub fn peak_memory_bytes(&self) -> u64 {
         // The FQPM runs on the vortex's multi-scale engine: the same arrays.
         if !super::registry::entry(self.kind).uses_apodizer {
@@ -66,7 +70,47 @@ impl CoronagraphConfig {
             + 2 * C64 * nn
             + 3 * F64 * pp;
         let writing = 2 * F64 * nn + 2 * C64 * nn + 6 * F64 * pp + self.file_buffers();
-        PROCESS_BASELINE_BYTES + held + design.max(screens).max(zernikes).max(images).max(writing)
+        // A `[bandpass]`: per wavelength a Lyot kernel (its apodizer copy and its MFT matrices,
+        // four `M x P` c64, and four `M x L` with a Lyot grid of its own); one wavelength's
+        // buffers at a time (the kernel's, the band scratch's entrance and pupil fields, the
+        // image window's `P x N` intermediate).
+        let kernel = F64 * pp + 4 * C64 * side * (p + if l == p { 0 } else { l });
+        let band_held = self.band_samples() * kernel + F64 * pp + F64 * ll;
+        let channel = 3 * C64 * pp + C64 * side * side + 2 * C64 * ll + 2 * C64 * pp + C64 * p * n;
+        let (band, band_writing) = self.band_stages(band_held, channel);
+        let stage = design.max(screens).max(zernikes).max(images).max(writing);
+        PROCESS_BASELINE_BYTES + held + stage.max(band).max(band_writing)
+    }
+
+    /// The samples of the `[bandpass]` table, 0 without one.
+    fn band_samples(&self) -> u64 {
+        self.bandpass.as_ref().map_or(0, |b| {
+            b.wavelengths_m
+                .as_ref()
+                .map_or(b.samples, |list| list.len()) as u64
+        })
+    }
+
+    /// The two stages of a `[bandpass]` run, after the monochromatic images (which stay: the
+    /// two images, their focal fields and the three aberration maps); `(0, 0)` without one.
+    /// With `K` samples, the images: the band coronagraph's own arrays (`band_held`), the
+    /// unaberrated reference and the two cubes, each `K` planes and their band image
+    /// (`3 (K + 1) N x N` f64), and one wavelength's buffers (`channel`: the band scratch
+    /// holds one at a time); the writing: the two band images, the two focal fields, the two
+    /// cubes and the maps, with the cubes' FITS and `.npy` among the files written.
+    fn band_stages(&self, band_held: u64, channel: u64) -> (u64, u64) {
+        let k = self.band_samples();
+        if k == 0 {
+            return (0, 0);
+        }
+        let (p, n) = (self.pupil_pixels as u64, self.image_size as u64);
+        let (pp, nn) = (p * p, n * n);
+        let mono = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
+        let imaging = mono + band_held + 3 * (k + 1) * F64 * nn + channel;
+        let (cube, cube_npy) = (fits_write_bytes(k * nn), F64 * k * nn + 128);
+        let files = self.file_buffers_with(&[cube, cube, cube_npy, cube_npy]);
+        let writing = 2 * F64 * nn + 2 * C64 * nn + 2 * k * F64 * nn + 6 * F64 * pp + files;
+        (imaging, writing)
     }
 
     fn vortex_peak_memory_bytes(&self) -> u64 {
@@ -95,14 +139,39 @@ impl CoronagraphConfig {
         let zernikes = F64 * (self.aberrations.zernikes_removed as u64 + 2) * pp;
         let images = vortex + 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
         let writing = 2 * F64 * nn + 2 * C64 * nn + 6 * F64 * pp + self.file_buffers();
-        let own = held + screens.max(zernikes).max(images).max(writing);
+        // A `[bandpass]`: the one scale-free engine with its pupil and stop; one wavelength's
+        // buffers at a time (the engine's scratch, the Lyot field, the band scratch's entrance
+        // and pupil fields, the image window's `P x N` intermediate).
+        let mask_scratch = optics_core::Grid::pupil_across(self.pupil_pixels)
+            .ok()
+            .and_then(|g| {
+                coronagraph::VortexMask::scratch_bytes_for(
+                    &g,
+                    &coronagraph::VortexSampling::default(),
+                )
+                .ok()
+            })
+            .unwrap_or(0) as u64;
+        let band_held = multiscale_engine_held_bytes(p, p) + 2 * F64 * pp;
+        let channel = mask_scratch + 3 * C64 * pp + C64 * p * n;
+        let (band, band_writing) = self.band_stages(band_held, channel);
+        let own = held
+            + screens
+                .max(zernikes)
+                .max(images)
+                .max(writing)
+                .max(band)
+                .max(band_writing);
         // The comparison APLC runs after the vortex's images, which stay (the two images, their
         // focal fields and the aberration maps).
         let aplc = if self.vortex.as_ref().is_some_and(|v| v.compare_aplc) {
             let mut a = self.clone();
             a.kind = super::config::CoronagraphKind::Aplc;
             a.vortex = None;
-            let results = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp;
+            // With a band, its images and cubes stay too.
+            let k = self.band_samples();
+            let band = if k == 0 { 0 } else { (2 * k + 2) * F64 * nn };
+            let results = 2 * F64 * nn + 2 * C64 * nn + 3 * F64 * pp + band;
             held + results + a.peak_memory_bytes() - PROCESS_BASELINE_BYTES
         } else {
             0
@@ -114,6 +183,11 @@ impl CoronagraphConfig {
     /// focal fields' complex `.npy` (`N x N` c64), the two images' and four pupil maps' FITS,
     /// the two images' and two maps' PNG renderings and the contrast curve's plot.
     pub fn file_buffers(&self) -> u64 {
+        self.file_buffers_with(&[])
+    }
+
+    /// [`CoronagraphConfig::file_buffers`] with more files (`extra`, bytes each).
+    fn file_buffers_with(&self, extra: &[u64]) -> u64 {
         let (p, n) = (self.pupil_pixels, self.image_size);
         let (nn, pp) = ((n * n) as u64, (p * p) as u64);
         let (field, fits) = (C64 * nn + 128, fits_write_bytes(nn));
@@ -122,7 +196,7 @@ impl CoronagraphConfig {
         let files = [
             field, field, fits, fits, map, map, map, map, image_png, image_png,
         ];
-        write_buffers(&[&files[..], &[map_png, map_png, line_png_bytes()]].concat())
+        write_buffers(&[&files[..], &[map_png, map_png, line_png_bytes()], extra].concat())
     }
 
     /// [`CoronagraphConfig::peak_memory_bytes`] against a limit: the configuration error
