@@ -440,6 +440,14 @@ impl<M: FocalMask> Coronagraph for Aplc<M> {
         Aplc::reference_peak(self, wavelength)
     }
 
+    fn image(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        Aplc::image(self, entrance)
+    }
+
+    fn image_without_mask(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        Aplc::image_without_mask(self, entrance)
+    }
+
     fn lyot_field_into(
         &self,
         entrance: &Wavefront,

@@ -254,6 +254,14 @@ impl Coronagraph for Fqpm {
         Fqpm::reference_peak(self, wavelength)
     }
 
+    fn image(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        Fqpm::image(self, entrance)
+    }
+
+    fn image_without_mask(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        Fqpm::image_without_mask(self, entrance)
+    }
+
     fn lyot_field_into(
         &self,
         entrance: &Wavefront,

@@ -20,6 +20,7 @@
 
 use crate::error::Result;
 use crate::lyot::LyotStop;
+use ndarray::Array2;
 use optics_core::{AmplitudeMask, Grid, Operator, Scratch, Wavefront};
 
 /// A coronagraph: an [`Operator`] entrance field -> image-plane field with its reference peak,
@@ -53,6 +54,14 @@ pub trait Coronagraph: Operator {
     /// The contrast normalisation at `wavelength` (m): the peak of the image of the
     /// unaberrated entrance field with the focal-plane mask removed (Lyot stop in place).
     fn reference_peak(&self, wavelength: f64) -> Result<f64>;
+
+    /// The coronagraphic image `|F|^2` of `entrance` on the image grid (allocating
+    /// convenience; the squared modulus of the operator's field).
+    fn image(&self, entrance: &Wavefront) -> Result<Array2<f64>>;
+
+    /// The image of `entrance` with the focal-plane mask removed and the rest in place (what
+    /// [`Coronagraph::reference_peak`] takes the peak of, for any entrance field; allocating).
+    fn image_without_mask(&self, entrance: &Wavefront) -> Result<Array2<f64>>;
 
     /// The Lyot-plane field just before the stop, for any entrance field, into `lyot` (re-targeted
     /// to [`Coronagraph::lyot_grid`] and the entrance's wavelength). `scratch` is this

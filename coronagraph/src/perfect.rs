@@ -148,6 +148,18 @@ impl Coronagraph for PerfectCoronagraph {
         PerfectCoronagraph::reference_peak(self, wavelength)
     }
 
+    fn image(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        PerfectCoronagraph::image(self, entrance)
+    }
+
+    /// Without the projection: the entrance field's own image.
+    fn image_without_mask(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        self.pupil
+            .grid()
+            .check_same(entrance.grid(), "PerfectCoronagraph entrance")?;
+        Ok(self.fft.intensity(entrance)?)
+    }
+
     fn lyot_field_into(
         &self,
         entrance: &Wavefront,

@@ -1,7 +1,8 @@
 //! The coronagraphs and the SCC camera from Python, built from the experiments' own config
 //! tables (so a Python instrument is the one the `coronagraph` and `scc` subcommands run):
-//! [`PyCoronagraph`] is the GPI APLC of section 3 of the paper (apodizer designed for the
-//! config) or the vortex (`kind = "vortex"`) or the four-quadrant phase mask (`kind = "fqpm"`); [`PySccCamera`] is the self-coherent camera
+//! [`PyCoronagraph`] is any kind of the coronagraph registry (the GPI APLC of section 3 of the
+//! paper with its apodizer designed for the config, the vortex, the four-quadrant phase mask),
+//! built as the `coronagraph` subcommand builds it; [`PySccCamera`] is the self-coherent camera
 //! behind it (the `scc` config's optics: pupil, plate, coronagraph, reference hole).
 
 use crate::errors::IntoPy;
@@ -11,7 +12,7 @@ use numpy::{IntoPyArray, PyArray2};
 use optics_core::{Grid, Operator};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use snwfc::coronagraph::{CoronagraphConfig, CoronagraphKind};
+use snwfc::coronagraph::CoronagraphConfig;
 use snwfc::super_nyquist::{self as physics, SccConfig};
 use std::sync::Arc;
 
@@ -35,20 +36,24 @@ pub(crate) fn load_checked<C: serde::de::DeserializeOwned + Checked>(
     Ok(c)
 }
 
-/// The built coronagraph.
-enum Built {
-    Aplc(Arc<coronagraph::Aplc>),
-    Vortex(Arc<coronagraph::Vortex>),
-    Fqpm(Arc<coronagraph::Fqpm>),
-}
-
-/// A coronagraph of a `coronagraph` config: the APLC (default) or the vortex.
+/// A coronagraph of a `coronagraph` config, any kind of the registry
+/// ([`snwfc::coronagraph::registry`], the one the `coronagraph` subcommand builds from).
 #[pyclass(name = "Coronagraph", module = "snwfc", frozen)]
 pub struct PyCoronagraph {
-    built: Built,
+    coronagraph: Arc<dyn coronagraph::Coronagraph>,
+    /// The apodizer on the entrance grid, the focal mask's blocked fraction per sample and its
+    /// grid: the kinds with an apodizer (APLC) only.
+    aplc_maps: Option<AplcMaps>,
     grid: Grid,
     pupil: ndarray::Array2<f64>,
     wavelength: f64,
+}
+
+/// The APLC's own maps (module docs).
+struct AplcMaps {
+    apodizer: ndarray::Array2<f64>,
+    blocked: ndarray::Array2<f64>,
+    focal_mask_grid: Grid,
 }
 
 #[pymethods]
@@ -66,47 +71,28 @@ impl PyCoronagraph {
         let c: CoronagraphConfig = load_checked(py, "coronagraph", config, overrides)?;
         let wavelength = c.wavelength_m.get();
         py.detach(|| -> anyhow::Result<Self> {
-            Ok(match c.kind {
-                CoronagraphKind::Aplc => {
-                    let s = c.build()?;
-                    Self {
-                        built: Built::Aplc(Arc::new(s.aplc)),
-                        grid: s.grid,
-                        pupil: s.pupil,
-                        wavelength,
-                    }
-                }
-                CoronagraphKind::Vortex => {
-                    let s = c.build_vortex()?;
-                    Self {
-                        built: Built::Vortex(Arc::new(s.vortex)),
-                        grid: s.grid,
-                        pupil: s.pupil,
-                        wavelength,
-                    }
-                }
-                CoronagraphKind::Fqpm => {
-                    let parts = c.parts("fqpm")?;
-                    let fqpm = snwfc::coronagraph::registry::fqpm(&c.kind_options(), &parts)?;
-                    Self {
-                        built: Built::Fqpm(Arc::new(fqpm)),
-                        grid: parts.grid,
-                        pupil: parts.pupil,
-                        wavelength,
-                    }
-                }
+            let kind = snwfc::coronagraph::entry(c.kind);
+            let parts = c.parts(kind.name)?;
+            let built = (kind.build)(&c.kind_options(), &parts)?;
+            let aplc_maps = kind.uses_apodizer.then(|| AplcMaps {
+                apodizer: parts.apodizer.transmission().clone(),
+                blocked: parts.focal_mask.blocked().clone(),
+                focal_mask_grid: *parts.focal_mask.grid(),
+            });
+            Ok(Self {
+                coronagraph: Arc::from(built),
+                aplc_maps,
+                grid: parts.grid,
+                pupil: parts.pupil,
+                wavelength,
             })
         })
         .py()
     }
-    /// `"aplc"` or `"vortex"`.
+    /// The kind's name as configs spell it (`"aplc"`, `"vortex"`, `"fqpm"`).
     #[getter]
     fn kind(&self) -> &'static str {
-        match self.built {
-            Built::Aplc(_) => "aplc",
-            Built::Vortex(_) => "vortex",
-            Built::Fqpm(_) => "fqpm",
-        }
+        self.coronagraph.kind()
     }
     /// The entrance-pupil grid.
     #[getter]
@@ -128,22 +114,12 @@ impl PyCoronagraph {
     #[pyo3(signature = (wavelength=None))]
     fn entrance(&self, wavelength: Option<f64>) -> PyResult<PyWavefront> {
         let wl = wavelength.unwrap_or(self.wavelength);
-        match &self.built {
-            Built::Aplc(a) => a.entrance(wl),
-            Built::Vortex(v) => v.entrance(wl),
-            Built::Fqpm(f) => f.entrance(wl),
-        }
-        .py()
-        .map(PyWavefront)
+        self.coronagraph.entrance(wl).py().map(PyWavefront)
     }
     /// The coronagraphic image (intensity) of entrance wavefront `wf`.
     fn image<'py>(&self, py: Python<'py>, wf: &PyWavefront) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let w = &wf.0;
-        let img = py.detach(|| match &self.built {
-            Built::Aplc(a) => a.image(w),
-            Built::Vortex(v) => v.image(w),
-            Built::Fqpm(f) => f.image(w),
-        });
+        let img = py.detach(|| self.coronagraph.image(w));
         Ok(img.py()?.into_pyarray(py))
     }
     /// The image of `wf` without the focal mask (the contrast's reference).
@@ -153,11 +129,7 @@ impl PyCoronagraph {
         wf: &PyWavefront,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let w = &wf.0;
-        let img = py.detach(|| match &self.built {
-            Built::Aplc(a) => a.image_without_mask(w),
-            Built::Vortex(v) => v.image_without_mask(w),
-            Built::Fqpm(f) => f.image_without_mask(w),
-        });
+        let img = py.detach(|| self.coronagraph.image_without_mask(w));
         Ok(img.py()?.into_pyarray(py))
     }
     /// The peak of the unaberrated image without the mask at `wavelength` m (default: the
@@ -165,77 +137,39 @@ impl PyCoronagraph {
     #[pyo3(signature = (wavelength=None))]
     fn reference_peak(&self, py: Python<'_>, wavelength: Option<f64>) -> PyResult<f64> {
         let wl = wavelength.unwrap_or(self.wavelength);
-        py.detach(|| match &self.built {
-            Built::Aplc(a) => a.reference_peak(wl),
-            Built::Vortex(v) => v.reference_peak(wl),
-            Built::Fqpm(f) => f.reference_peak(wl),
-        })
-        .py()
+        py.detach(|| self.coronagraph.reference_peak(wl)).py()
     }
-    /// The APLC's optics as arrays: `apodizer` (on the entrance grid), `lyot_stop` (on the
-    /// Lyot grid), `blocked` (the focal mask's blocked fraction per sample); for the vortex
-    /// only `lyot_stop`.
+    /// The optics as arrays: `lyot_stop` (on the Lyot grid) and, for the APLC, `apodizer` (on
+    /// the entrance grid) and `blocked` (the focal mask's blocked fraction per sample).
     fn maps<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        match &self.built {
-            Built::Aplc(a) => {
-                d.set_item(
-                    "apodizer",
-                    a.apodizer().transmission().clone().into_pyarray(py),
-                )?;
-                d.set_item(
-                    "lyot_stop",
-                    a.lyot_stop().transmission().clone().into_pyarray(py),
-                )?;
-                d.set_item("blocked", a.focal_mask().blocked().clone().into_pyarray(py))?;
-            }
-            Built::Vortex(v) => {
-                d.set_item(
-                    "lyot_stop",
-                    v.lyot_stop().transmission().clone().into_pyarray(py),
-                )?;
-            }
-            Built::Fqpm(f) => {
-                d.set_item(
-                    "lyot_stop",
-                    f.lyot_stop().transmission().clone().into_pyarray(py),
-                )?;
-            }
+        if let Some(m) = &self.aplc_maps {
+            d.set_item("apodizer", m.apodizer.clone().into_pyarray(py))?;
+        }
+        if let Some(stop) = self.coronagraph.lyot_stop() {
+            d.set_item("lyot_stop", stop.transmission().clone().into_pyarray(py))?;
+        }
+        if let Some(m) = &self.aplc_maps {
+            d.set_item("blocked", m.blocked.clone().into_pyarray(py))?;
         }
         Ok(d)
     }
-    /// The APLC's focal-mask sampling grid (lambda/D), `None` for the vortex.
+    /// The APLC's focal-mask sampling grid (lambda/D), `None` for the other kinds.
     #[getter]
     fn focal_mask_grid(&self) -> Option<PyGrid> {
-        match &self.built {
-            Built::Aplc(a) => Some(PyGrid(*a.focal_mask().grid())),
-            Built::Vortex(_) | Built::Fqpm(_) => None,
-        }
+        self.aplc_maps.as_ref().map(|m| PyGrid(m.focal_mask_grid))
     }
-    /// The APLC's Lyot grid (the entrance grid for the vortex).
+    /// The Lyot grid (the entrance grid for the vortex and the FQPM).
     #[getter]
     fn lyot_grid(&self) -> PyGrid {
-        match &self.built {
-            Built::Aplc(a) => PyGrid(*a.lyot_grid()),
-            Built::Vortex(v) => PyGrid(*v.pupil_grid()),
-            Built::Fqpm(f) => PyGrid(*f.pupil_grid()),
-        }
+        PyGrid(*self.coronagraph.lyot_grid())
     }
     /// The coronagraph as an operator (entrance field to image field, with its adjoint).
     fn operator(&self) -> PyOperator {
-        match &self.built {
-            Built::Aplc(a) => PyOperator {
-                op: a.clone(),
-                kind: "aplc".into(),
-            },
-            Built::Vortex(v) => PyOperator {
-                op: v.clone(),
-                kind: "vortex".into(),
-            },
-            Built::Fqpm(f) => PyOperator {
-                op: f.clone(),
-                kind: "fqpm".into(),
-            },
+        let op: Arc<dyn Operator> = self.coronagraph.clone();
+        PyOperator {
+            op,
+            kind: self.coronagraph.kind().into(),
         }
     }
     fn __repr__(&self) -> String {

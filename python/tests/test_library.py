@@ -55,6 +55,21 @@ def test_aplc_and_scc_operators_have_their_adjoints():
     assert img.shape == (256, 256) and np.all(np.isfinite(img))
 
 
+@pytest.mark.parametrize("kind", ["aplc", "vortex", "fqpm"])
+def test_every_registry_kind_builds_with_its_adjoint_and_its_normalisation(kind):
+    """Each kind of the coronagraph registry comes from one constructor: its name, its adjoint
+    (dot test), and its reference peak the peak of its own image without the mask."""
+    over = {"pupil_pixels": 64, "image_size": 256, "supersampling": 2, "kind": kind}
+    c = snwfc.Coronagraph.from_config(None, over)
+    assert c.kind == kind
+    assert adjoint_error(c.operator(), c.wavelength) < 1e-10
+    star = c.entrance()
+    # The same propagation: equal to rounding.
+    assert abs(c.image_without_mask(star).max() / c.reference_peak() - 1.0) < 1e-12
+    assert "lyot_stop" in c.maps() and (("apodizer" in c.maps()) == (kind == "aplc"))
+    assert (c.focal_mask_grid is None) == (kind != "aplc")
+
+
 def test_scc_controller_steps_are_the_runs_loop_bit_for_bit(tmp_path):
     """Round trip: the section 3 loop driven from Python one correction step at a time (the
     simulated frame of each iteration, `step` updating the numpy DM in place) ends on the

@@ -343,6 +343,14 @@ impl Coronagraph for Vortex {
         Vortex::reference_peak(self, wavelength)
     }
 
+    fn image(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        Vortex::image(self, entrance)
+    }
+
+    fn image_without_mask(&self, entrance: &Wavefront) -> Result<Array2<f64>> {
+        Vortex::image_without_mask(self, entrance)
+    }
+
     fn lyot_field_into(
         &self,
         entrance: &Wavefront,
