@@ -91,26 +91,28 @@ impl PhaseScreen {
     }
 }
 
-/// The [`Element`] impl of a phase-type element (a `grid` field and an `apply(wf, sign)` that
-/// multiplies by `exp(i sign phase)`): forward with `+1`, the adjoint with `-1`.
+/// The [`Element`](crate::Element) impl of a pointwise element that multiplies by a phase: a
+/// type with a `grid: Grid` field and a method `apply(&self, wf: &mut Wavefront, sign: f64) ->
+/// Result<()>` multiplying by `exp(i sign phase)` gets `forward_in_place` with `+1` and the
+/// adjoint with `-1` (any crate's phase element: `optics_core::phase_element!(MyElement);`).
+#[macro_export]
 macro_rules! phase_element {
     ($t:ty) => {
-        impl $crate::operator::Element for $t {
-            fn grid(&self) -> &$crate::grid::Grid {
+        impl $crate::Element for $t {
+            fn grid(&self) -> &$crate::Grid {
                 &self.grid
             }
-            fn forward_in_place(&self, wf: &mut Wavefront) -> $crate::error::Result<()> {
+            fn forward_in_place(&self, wf: &mut $crate::Wavefront) -> $crate::Result<()> {
                 self.apply(wf, 1.0)
             }
-            fn backward_in_place(&self, wf: &mut Wavefront) -> $crate::error::Result<()> {
+            fn backward_in_place(&self, wf: &mut $crate::Wavefront) -> $crate::Result<()> {
                 self.apply(wf, -1.0)
             }
         }
     };
 }
-pub(crate) use phase_element;
 
-phase_element!(PhaseScreen);
+crate::phase_element!(PhaseScreen);
 
 /// `E <- exp(i phase(m)) E` per pixel, `m` the map's value there (the one pass of every
 /// phase-type element; `phase` gives radians).

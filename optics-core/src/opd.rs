@@ -157,7 +157,7 @@ impl OpdElement {
     }
 }
 
-crate::element::phase_element!(OpdElement);
+crate::phase_element!(OpdElement);
 
 #[cfg(test)]
 mod tests {

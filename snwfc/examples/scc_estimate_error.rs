@@ -32,7 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         c.reference_hole.diameter_d = d;
         let s = setup(&c)?;
         let zero = Array2::zeros(s.pupil.dim());
-        let e = s.entrance(Aberrated::Truth, true, &zero)?;
+        let e = s.optics.entrance(Aberrated::Truth, true, &zero)?;
         let ex = s.model.extractor(&s.control)?;
         let frame = s.model.image(&e, true)?;
         let n = ex.pixels().len();

@@ -1,5 +1,5 @@
 //! An entrance aberration: an optical path difference and, optionally, a fractional amplitude
-//! error, applied together as one pointwise [`Element`] (paper section 3: "phase screen ... 1%
+//! error, applied together as one pointwise [`optics_core::Element`] (paper section 3: "phase screen ... 1%
 //! amplitude errors"),
 //!
 //! `E <- (1 + a) exp(i phi(lambda)) E`,
@@ -16,7 +16,7 @@
 use ndarray::{Array2, Zip};
 use num_complex::Complex64;
 use optics_core::units::{opd_to_phase, phase_at_wavelength};
-use optics_core::{Element, Grid, Wavefront};
+use optics_core::{Grid, Wavefront};
 
 /// What the numbers of an [`EntranceAberration`]'s path map are.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -170,17 +170,7 @@ impl EntranceAberration {
     }
 }
 
-impl Element for EntranceAberration {
-    fn grid(&self) -> &Grid {
-        &self.grid
-    }
-    fn forward_in_place(&self, wf: &mut Wavefront) -> optics_core::Result<()> {
-        self.apply(wf, 1.0)
-    }
-    fn backward_in_place(&self, wf: &mut Wavefront) -> optics_core::Result<()> {
-        self.apply(wf, -1.0)
-    }
-}
+optics_core::phase_element!(EntranceAberration);
 
 #[cfg(test)]
 mod tests {

@@ -131,17 +131,7 @@ impl PupilPhase {
     }
 }
 
-impl Element for PupilPhase {
-    fn grid(&self) -> &Grid {
-        &self.grid
-    }
-    fn forward_in_place(&self, wf: &mut Wavefront) -> optics_core::Result<()> {
-        self.apply(wf, 1.0)
-    }
-    fn backward_in_place(&self, wf: &mut Wavefront) -> optics_core::Result<()> {
-        self.apply(wf, -1.0)
-    }
-}
+optics_core::phase_element!(PupilPhase);
 
 #[cfg(test)]
 mod tests {

@@ -203,7 +203,7 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
     let mono_ex = s.model.extractor(&s.control)?;
     let band_ex = broadband_extractor(&b)?;
     let tc = Instant::now();
-    let e0 = s.entrance(Aberrated::Known, plate, &zero)?;
+    let e0 = s.optics.entrance(Aberrated::Known, plate, &zero)?;
     let (mono_solution, _) = calibrate(&c.calibration_settings(), s, &mono_ex, e0, progress)?;
     let monochromatic_calibration_s = tc.elapsed().as_secs_f64();
     let tb = Instant::now();

@@ -36,7 +36,7 @@ pub(crate) fn cached_calibration(
     progress: &dyn Progress,
 ) -> Result<(Calibration, CacheStatus, f64)> {
     let zero = Array2::zeros(s.pupil.dim());
-    let e0 = s.entrance(Aberrated::Known, true, &zero)?;
+    let e0 = s.optics.entrance(Aberrated::Known, true, &zero)?;
     ensure_finite("calibration entrance field", &e0)?;
     let key = c.calibration_key();
     let path = c.cache.dir.as_ref().map(|d| d.join(key.file_name()));
@@ -153,7 +153,9 @@ impl SccController {
     /// `dm` (radians of wavefront on the entrance grid).
     pub fn frame(&mut self, dm: &Array2<f64>, iteration: usize) -> Result<Array2<f64>> {
         let (s, c) = (&self.setup, &self.config);
-        let e = s.entrance(Aberrated::Truth, c.phase_plate.enabled, dm)?;
+        let e = s
+            .optics
+            .entrance(Aberrated::Truth, c.phase_plate.enabled, dm)?;
         let n = s.model.image_size();
         let mut out = Array2::zeros((n, n));
         s.model
@@ -166,7 +168,9 @@ impl SccController {
     /// aberrated entrance with the DM phase `dm`.
     pub fn science(&mut self, dm: &Array2<f64>) -> Result<Array2<f64>> {
         let (s, c) = (&self.setup, &self.config);
-        let e = s.entrance(Aberrated::Truth, c.phase_plate.enabled, dm)?;
+        let e = s
+            .optics
+            .entrance(Aberrated::Truth, c.phase_plate.enabled, dm)?;
         science_image_with(s, &e, &mut self.images)
     }
 

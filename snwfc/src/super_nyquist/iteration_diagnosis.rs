@@ -200,7 +200,7 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
     let mut out = Vec::with_capacity(c.control.iterations);
     for it in 1..=c.control.iterations {
         if it == 1 || c.control.recalibrate {
-            let e0 = s.entrance(Aberrated::Known, plate, &dm)?;
+            let e0 = s.optics.entrance(Aberrated::Known, plate, &dm)?;
             let (im, _) = interaction_matrix(&settings, &s, &ex, &e0, progress)?;
             let solution = solve(&settings, &s, &ex, &e0, &im)?;
             let eigen = gram_eigen(&im)?;
@@ -214,7 +214,7 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
         let Some((im, ctrl, (lambda, u))) = &calibrated else {
             unreachable!("calibrated at the first iteration");
         };
-        let e = s.entrance(Aberrated::Truth, plate, &dm)?;
+        let e = s.optics.entrance(Aberrated::Truth, plate, &dm)?;
         let (contrast_before, _) = contrasts(&e)?;
         let y = measure(&e)?;
         let mut a_s = vec![0.0; 2 * npix];
@@ -237,7 +237,7 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
         let predicted_change = im.apply(&coefficients).map_err(scc::Error::from)?;
         let dy_lin = first_order_change(&mut measure, &e, &delta)?;
         dm += &delta;
-        let e_next = s.entrance(Aberrated::Truth, plate, &dm)?;
+        let e_next = s.optics.entrance(Aberrated::Truth, plate, &dm)?;
         let y_next = measure(&e_next)?;
         let mut a_s_next = vec![0.0; 2 * npix];
         truth.measure(&s.model, &e_next, &mut estimate_scratch, &mut a_s_next)?;
@@ -290,6 +290,7 @@ mod tests {
         let ex = s.model.extractor(&s.control).unwrap();
         let zero = Array2::zeros(s.pupil.dim());
         let e = s
+            .optics
             .entrance(Aberrated::Truth, c.phase_plate.enabled, &zero)
             .unwrap();
         let mut images = s.model.make_image_scratch();

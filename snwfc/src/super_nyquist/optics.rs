@@ -14,7 +14,6 @@
 //! ([`scc::SccModel`], any coronagraph) images the instrument's pupil optics.
 
 use super::aberrations::Aberrations;
-use super::physics::Setup;
 use crate::error::Result;
 use crate::instrument::{Camera, EntranceAberration, Instrument};
 use ndarray::Array2;
@@ -134,17 +133,5 @@ impl SccOptics {
         dm: &Array2<f64>,
     ) -> Result<Array2<Complex64>> {
         self.entrance_at(aberrated, plate, dm, self.wavelength)
-    }
-}
-
-impl Setup {
-    /// [`SccOptics::entrance`] of the setup's instruments.
-    pub fn entrance(
-        &self,
-        aberrated: Aberrated,
-        plate: bool,
-        dm: &Array2<f64>,
-    ) -> Result<Array2<Complex64>> {
-        self.optics.entrance(aberrated, plate, dm)
     }
 }

@@ -275,7 +275,7 @@ pub fn normalisation_peak(normalisation: Normalisation, s: &Setup) -> Result<f64
         Normalisation::Unaberrated => s.unaberrated_peak,
         Normalisation::Initial => {
             let zero = Array2::zeros(s.pupil.dim());
-            let e = s.entrance(Aberrated::Truth, true, &zero)?;
+            let e = s.optics.entrance(Aberrated::Truth, true, &zero)?;
             non_coronagraphic_peak(s, &e)?
         }
     };

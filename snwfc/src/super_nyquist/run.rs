@@ -195,7 +195,7 @@ fn run_on(
     // the next; dropped while the calibration holds its matrices (the run's peak).
     let mut images = s.model.make_image_scratch();
     let science = |dm: &Array2<f64>, with_plate: bool, images: &mut ImageScratch| {
-        let e = s.entrance(Aberrated::Truth, with_plate, dm)?;
+        let e = s.optics.entrance(Aberrated::Truth, with_plate, dm)?;
         science_image_with(&s, &e, images)
     };
     // The raw images; beside them, the calibration's cache file is read and checked (the
@@ -252,7 +252,7 @@ fn run_on(
     let mut single = (c.control.precision == FloatPrecision::F32).then(|| ctrl.solution.to_f32());
     // The SCC frame of the entrance field for `dm` (photon noise drawn for `iteration`).
     let frame = |dm: &Array2<f64>, iteration, images: &mut ImageScratch, out: &mut Array2<f64>| {
-        let e = s.entrance(Aberrated::Truth, plate, dm)?;
+        let e = s.optics.entrance(Aberrated::Truth, plate, dm)?;
         s.model.image_with_scratch(&e, true, images, out)?;
         add_noise(out, &c.photon_noise, s.peak, iteration);
         Result::Ok(())
@@ -262,7 +262,7 @@ fn run_on(
         if it > 1 && c.control.recalibrate {
             // Linearise around the current field: the current DM command on top of what the
             // first calibration knew (`control.calibration`).
-            let e0 = s.entrance(Aberrated::Known, plate, &dm)?;
+            let e0 = s.optics.entrance(Aberrated::Known, plate, &dm)?;
             ctrl.solution = calibrate(&c.calibration_settings(), &s, &ex, e0, &NoProgress)?.0;
             single = single.map(|_| ctrl.solution.to_f32());
         }
@@ -273,7 +273,7 @@ fn run_on(
         // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
         if let (Some(t), Some(ts)) = (&truth, truth_scratch.as_mut()) {
-            let e = s.entrance(Aberrated::Truth, plate, &dm)?;
+            let e = s.optics.entrance(Aberrated::Truth, plate, &dm)?;
             let gain = c.control.gain;
             step.apply_true_field(t, ts, &s.model, &e, &ctrl, gain, single.as_ref(), &mut dm)?;
         } else {
@@ -316,7 +316,7 @@ fn run_on(
             estimate_after,
             field_after: science_field(
                 &s,
-                &s.entrance(Aberrated::Truth, plate, &dm)?,
+                &s.optics.entrance(Aberrated::Truth, plate, &dm)?,
                 &mut images,
             )?,
         })
