@@ -84,12 +84,9 @@ impl SccOptics {
     /// configuration has one), its DM flat.
     pub fn instrument(&self, aberrated: Aberrated, plate: bool) -> Instrument {
         let base = match aberrated {
-            Aberrated::Truth | Aberrated::Unaberrated => &self.truth,
-            Aberrated::Known => &self.known,
-        };
-        let base = match aberrated {
-            Aberrated::Unaberrated => base.without_aberrations(),
-            _ => base.clone(),
+            Aberrated::Truth => self.truth.clone(),
+            Aberrated::Known => self.known.clone(),
+            Aberrated::Unaberrated => self.truth.without_aberrations(),
         };
         if plate {
             base
