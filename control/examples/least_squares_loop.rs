@@ -6,7 +6,7 @@
 //! Run: `cargo run --release --example least_squares_loop -p control`
 
 use control::{
-    Controller, Estimator, Integrator, InteractionMatrix, Method, Reconstructor, Regularisation,
+    Integrator, InteractionMatrix, LinearEstimator, Method, Reconstructor, Regularisation,
 };
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -37,7 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Closed loop y = R (c + a), c += -g S y.
     let gain = 0.4;
-    let mut integrator = Integrator::new(gain, 0.0)?;
+    let integrator = Integrator::new(gain, 0.0)?;
     let mut command = vec![0.0; modes];
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
     println!("step  residual rms   / first   (1 - g)^k");

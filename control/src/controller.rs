@@ -1,19 +1,21 @@
 //! Estimators and controllers: the two halves of a wavefront-control loop (HCIPy's
 //! `wavefront_control`).
 //!
-//! - An [`Estimator`] maps a measurement (Shack-Hartmann slopes, the SCC's `[Re I-, Im I-]`)
-//!   to a mode-space estimate of the residual (actuator commands, Fourier-mode coefficients).
-//!   A linear estimator is a [`crate::Reconstructor`]: `e = S y`.
-//! - A [`Controller`] turns that estimate into the next DM command. The [`Integrator`] is the
+//! - A [`LinearEstimator`] maps a measurement (Shack-Hartmann slopes, the SCC's
+//!   `[Re I-, Im I-]`) to a mode-space estimate of the residual (actuator commands,
+//!   Fourier-mode coefficients): a [`crate::Reconstructor`], `e = S y`.
+//! - A [`Controller`] of the correction loop turns an estimate into the next DM command
+//!   increment ([`crate::correction`]). The [`Integrator`] is the
 //!   classical leaky integrator `c_{k+1} = (1 - leak) c_k - gain e_k`: with a perfect
 //!   estimate of a static aberration and no leak the correctable residual falls as
 //!   `(1 - gain)^k`.
 
+use crate::correction::{Controller, Plant};
 use crate::error::{check_len, Result};
 use optics_core::error::check_range;
 
-/// Maps a measurement to a mode-space estimate (module docs).
-pub trait Estimator {
+/// Maps a measurement to a mode-space estimate linearly (module docs).
+pub trait LinearEstimator {
     /// Length of a measurement.
     fn measurements(&self) -> usize;
 
@@ -23,13 +25,6 @@ pub trait Estimator {
     /// Writes the estimate of `measurement` into `estimate` (`modes()` long), without
     /// allocating.
     fn estimate_into(&self, measurement: &[f64], estimate: &mut [f64]) -> Result<()>;
-}
-
-/// Turns a mode-space estimate of the residual into the next DM command (module docs).
-pub trait Controller {
-    /// Updates `command` in place from `estimate` (same length, same mode space), without
-    /// allocating.
-    fn update(&mut self, estimate: &[f64], command: &mut [f64]) -> Result<()>;
 }
 
 /// The leaky integrator `c <- (1 - leak) c - gain e`.
@@ -68,12 +63,33 @@ impl Integrator {
     }
 }
 
-impl Controller for Integrator {
-    fn update(&mut self, estimate: &[f64], command: &mut [f64]) -> Result<()> {
+impl Integrator {
+    /// Updates `command` in place from the mode-space `estimate` (same length), without
+    /// allocating: `c <- (1 - leak) c - gain e`.
+    pub fn update(&self, estimate: &[f64], command: &mut [f64]) -> Result<()> {
         check_len("command", estimate.len(), command.len())?;
         let keep = 1.0 - self.leak;
         for (c, e) in command.iter_mut().zip(estimate) {
             *c = keep * *c - self.gain * e;
+        }
+        Ok(())
+    }
+}
+
+/// The integrator as a loop controller on a mode-space estimate: the increment
+/// `-leak c - gain e` takes the plant's command `c` to `(1 - leak) c - gain e`.
+impl<P: Plant> Controller<P> for Integrator {
+    fn increment(
+        &mut self,
+        plant: &P,
+        estimate: &[f64],
+        increment: &mut [f64],
+    ) -> std::result::Result<(), P::Error> {
+        let command = plant.command();
+        check_len("mode estimate", command.len(), estimate.len())?;
+        check_len("DM command increment", command.len(), increment.len())?;
+        for ((d, c), e) in increment.iter_mut().zip(command).zip(estimate) {
+            *d = -self.leak * c - self.gain * e;
         }
         Ok(())
     }
@@ -89,7 +105,7 @@ mod tests {
     #[test]
     fn integrator_residual_on_a_unit_plant() {
         let a = [0.7, -1.3];
-        let mut ctrl = Integrator::new(0.4, 0.0).unwrap();
+        let ctrl = Integrator::new(0.4, 0.0).unwrap();
         let mut c = [0.0; 2];
         let mut e = [0.0; 2];
         for k in 1..=20 {
@@ -102,7 +118,7 @@ mod tests {
                 assert!(((c + a) - want).abs() < 1e-14, "step {k}");
             }
         }
-        let mut leaky = Integrator::new(0.5, 0.1).unwrap();
+        let leaky = Integrator::new(0.5, 0.1).unwrap();
         let mut c = [0.0; 2];
         for _ in 0..400 {
             for ((e, c), a) in e.iter_mut().zip(&c).zip(&a) {
@@ -121,7 +137,7 @@ mod tests {
         assert!(Integrator::new(2.5, 0.0).is_err());
         assert!(Integrator::new(1.0, -0.1).is_err());
         assert!(Integrator::new(2.0, 1.0).is_ok());
-        let mut i = Integrator::new(1.0, 0.0).unwrap();
+        let i = Integrator::new(1.0, 0.0).unwrap();
         assert!(i.update(&[1.0], &mut [0.0, 0.0]).is_err());
     }
 }

@@ -8,12 +8,15 @@
 //! - [`reconstructor`]: the regularised least squares [`Reconstructor`], computed once with
 //!   faer ([`Method::Svd`] or [`Method::NormalEquations`]) and applied as one matrix-vector
 //!   product, with an f32-storage variant;
-//! - [`controller`]: the [`Estimator`] (measurement to mode-space estimate) and
-//!   [`Controller`] (estimate to DM command) traits, and the leaky [`Integrator`].
+//! - [`controller`]: the [`LinearEstimator`] (measurement to mode-space estimate) and the
+//!   leaky [`Integrator`];
+//! - [`correction`]: the one [`CorrectionLoop`] over a [`Plant`] (DM and camera), generic over
+//!   its [`Estimator`] (the plant's state to an estimate) and [`Controller`] (estimate to DM
+//!   command increment), with the [`Recalibration`] policy.
 //!
 //! ## Quick start: calibrate, invert, close the loop on a linear plant
 //! ```
-//! use control::{Controller, Estimator, Integrator, InteractionMatrix, Method, Reconstructor,
+//! use control::{LinearEstimator, Integrator, InteractionMatrix, Method, Reconstructor,
 //!     Regularisation};
 //! // Three modes seen by five measurements (one response per mode, back to back).
 //! let responses = vec![
@@ -26,7 +29,7 @@
 //! let rec = Reconstructor::new(&im, reg, Method::Svd).unwrap();
 //! // A static aberration in mode space, seen through the plant y = R (c + a).
 //! let a = [0.3, -0.2, 0.5];
-//! let mut integrator = Integrator::new(0.5, 0.0).unwrap();
+//! let integrator = Integrator::new(0.5, 0.0).unwrap();
 //! let (mut command, mut sum, mut y, mut estimate) = ([0.0; 3], [0.0; 3], [0.0; 5], [0.0; 3]);
 //! for _ in 0..60 {
 //!     for m in 0..3 {
@@ -55,13 +58,17 @@
 //! - Every product is deterministic: the same bytes for any rayon thread count.
 
 pub mod controller;
+pub mod correction;
 pub mod error;
 pub mod interaction;
 mod product;
 pub mod reconstructor;
 pub mod regularisation;
 
-pub use controller::{Controller, Estimator, Integrator};
+pub use controller::{Integrator, LinearEstimator};
+pub use correction::{
+    Camera, Controller, CorrectionLoop, Estimator, Plant, Recalibration, TrueField,
+};
 pub use error::{Error, Result};
 pub use interaction::InteractionMatrix;
 pub use reconstructor::{Method, Reconstructor, ReconstructorF32};

@@ -23,7 +23,7 @@
 //! bytes for any thread count). [`ReconstructorF32`] stores `S` in f32 for that product (half
 //! the bytes it reads; products and sums in f64).
 
-use crate::controller::Estimator;
+use crate::controller::LinearEstimator;
 use crate::error::{check_len, Error, Result};
 use crate::interaction::InteractionMatrix;
 use crate::product::{dot, single_threaded};
@@ -222,10 +222,10 @@ fn product_into<T: Copy + Into<f64> + Sync>(
     Ok(())
 }
 
-/// Both stored solutions are [`Estimator`]s: the estimate is their product `S y`.
+/// Both stored solutions are [`LinearEstimator`]s: the estimate is their product `S y`.
 macro_rules! stored_solution_estimator {
     ($($t:ty),+) => {$(
-        impl Estimator for $t {
+        impl LinearEstimator for $t {
             fn measurements(&self) -> usize {
                 self.measurements
             }

@@ -4,7 +4,7 @@
 //! split of two identical modes, `alpha -> inf` is `R^T / (alpha lambda_max)`), the two
 //! factorisations against each other, and a property test of the linearity of the product.
 
-use control::{Estimator, InteractionMatrix, Method, Reconstructor, Regularisation};
+use control::{InteractionMatrix, LinearEstimator, Method, Reconstructor, Regularisation};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

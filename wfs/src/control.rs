@@ -23,7 +23,7 @@
 
 use crate::error::{Error, Result};
 use crate::shack_hartmann::{rms, EdgeLattice, ShackHartmann, Slopes};
-use control::{Controller, Integrator, InteractionMatrix, Method, Reconstructor, Regularisation};
+use control::{Integrator, InteractionMatrix, Method, Reconstructor, Regularisation};
 use dm::{fit_sines, ActuatorDm, SineFit, SineWaveSet};
 use ndarray::Array2;
 use optics_core::error::check_range;
