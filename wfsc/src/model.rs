@@ -265,8 +265,11 @@ impl LinearModel {
                 let buffers = buffers.as_mut().map_err(|e| e.clone())?;
                 self.modes.mode_into(m, &mut buffers.phase)?;
                 derivative_into(&field, &buffers.phase, &mut buffers.input);
-                self.operator
-                    .forward_into(&buffers.input, &mut buffers.output, &mut buffers.scratch)?;
+                self.operator.forward_into(
+                    &buffers.input,
+                    &mut buffers.output,
+                    &mut buffers.scratch,
+                )?;
                 sample_into(&buffers.output, &self.pixels, self.scale, column);
                 Ok::<(), Error>(())
             })?;

@@ -1,0 +1,286 @@
+//! Pair-wise probing (Give'on, Kern & Shaklan 2011; Potier et al. 2020): the dark-hole field
+//! estimated from camera frames taken with pairs of opposite DM probes and the model's probe
+//! fields.
+//!
+//! **Measurement.** With the DM at `c` and probe `p_k` added, the frame at a dark-hole pixel
+//! is `I_k^+- = |E(c +- p_k)|^2` (in the model's field units: the plant's frame is
+//! `s^2 |C E|^2`, the model's field is `s C E`). Writing `E(c +- p) = E + -+ dE_k + dE'_k`
+//! with `dE_k = (E(c + p_k) - E(c - p_k)) / 2` (the odd part) and `dE'_k` the even part
+//! (second order in the probe),
+//!
+//! `(I_k^+ - I_k^-) / 4 = Re(conj(E + dE'_k) dE_k) = Re E Re dE_k + Im E Im dE_k + Re(conj(dE'_k)
+//! dE_k)`.
+//!
+//! The estimator takes `dE_k` from the model ([`crate::LinearModel::field_into`] at `c + p_k`
+//! and `c - p_k`, recomputed for the current command at every iteration) and neglects the
+//! last term, so each pixel gives `K` equations (`K = 2..4` probes) in the two unknowns
+//! `(Re E, Im E)`, solved by least squares:
+//!
+//! `A [Re E, Im E]^T = d`, `A_k = [Re dE_k, Im dE_k]`, `d_k = (I_k^+ - I_k^-) / 4`.
+//!
+//! The neglected term is third order in the probe against the first-order signal
+//! `|E| |dE_k|`: the estimate's error at a pixel is of the order of `|dE'_k|`, the even
+//! probe field (`~ |C(phi_p^2 E0)| / 2` at `|phi_p| << 1`), independent of `E`; a probe
+//! large against the field reduces the noise and increases this bias.
+//!
+//! **Ill-conditioned pixels.** With `G = A^T A` (2 x 2) and its eigenvalues `g_max >=
+//! g_min`, the condition number of `A` is `sqrt(g_max / g_min)`; a pixel whose condition
+//! number exceeds `max_condition` (or whose `g_max` is zero: no probe reaches it) gets the
+//! estimate 0 and is counted ([`PairwiseProbing::ill_conditioned`]).
+//!
+//! **Frames.** Each iteration takes `2 K` exposures, the exposure of probe `k` with sign `+`
+//! (`s = 0`) or `-` (`s = 1`) at loop iteration `i` having the frame id `8 i + 2 k + s`
+//! (distinct for every exposure of the run, `K <= 4`), which numbers its noise.
+
+use crate::error::{check_len, Error, Result};
+use crate::model::LinearModel;
+use control::{Camera, Estimator};
+use optics_core::error::{check, check_size};
+
+/// The probe commands (`K = 2..4`, each as long as the DM command; module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeSet {
+    probes: Vec<Vec<f64>>,
+}
+
+/// Fewest and most probes.
+const PROBES: (usize, usize) = (2, 4);
+
+impl ProbeSet {
+    /// Arbitrary probe commands: 2 to 4, of one length (at least one mode), finite, none
+    /// zero.
+    pub fn from_commands(probes: Vec<Vec<f64>>) -> Result<Self> {
+        check_size("probe count", probes.len(), PROBES.0, PROBES.1)?;
+        let modes = probes[0].len();
+        for probe in &probes {
+            check_len("probe command", modes, probe.len())?;
+            check(
+                "probe command",
+                probe.len(),
+                probe.iter().all(|v| v.is_finite()) && probe.iter().any(|v| *v != 0.0),
+                "finite values, not all zero",
+            )?;
+        }
+        check_size("probe command length", modes, 1, usize::MAX)?;
+        Ok(Self { probes })
+    }
+
+    /// Single-mode pokes: probe `k` is mode `indices[k]` (each below `modes`) at `amplitude`
+    /// (finite, non-zero; in command units).
+    pub fn pokes(modes: usize, indices: &[usize], amplitude: f64) -> Result<Self> {
+        check(
+            "probe amplitude",
+            amplitude,
+            amplitude.is_finite() && amplitude != 0.0,
+            "finite and non-zero",
+        )?;
+        let mut probes = Vec::with_capacity(indices.len());
+        for &m in indices {
+            if m >= modes {
+                return Err(Error::ModeOutOfRange { mode: m, modes });
+            }
+            let mut probe = vec![0.0; modes];
+            probe[m] = amplitude;
+            probes.push(probe);
+        }
+        Self::from_commands(probes)
+    }
+
+    /// The probes.
+    pub fn probes(&self) -> &[Vec<f64>] {
+        &self.probes
+    }
+
+    /// Number of probes.
+    pub fn len(&self) -> usize {
+        self.probes.len()
+    }
+
+    /// Never true for a built set.
+    pub fn is_empty(&self) -> bool {
+        self.probes.is_empty()
+    }
+}
+
+/// The pair-wise probing estimator (module docs).
+#[derive(Debug, Clone)]
+pub struct PairwiseProbing {
+    model: LinearModel,
+    probes: ProbeSet,
+    max_condition: f64,
+    /// `c + p_k`, then `c - p_k` (the model's commands), then `-p_k` (the plant's probe).
+    probed: Vec<f64>,
+    /// The model's odd probe field of every probe, `K` field vectors.
+    probe_fields: Vec<f64>,
+    /// The model field at `c - p_k` (a buffer).
+    minus_field: Vec<f64>,
+    /// `(I^+ - I^-) / 4` per probe and pixel (`K x n_pix`).
+    differences: Vec<f64>,
+    ill_conditioned: usize,
+}
+
+impl PairwiseProbing {
+    /// Probing of the dark hole of `model` (its pixels and field units) with `probes` (as
+    /// long as the model's command); a pixel whose probe matrix has a condition number above
+    /// `max_condition` (finite, >= 1; module docs) is set to 0.
+    pub fn new(model: LinearModel, probes: ProbeSet, max_condition: f64) -> Result<Self> {
+        check_len(
+            "probe command",
+            model.mode_count(),
+            probes.probes()[0].len(),
+        )?;
+        check(
+            "max_condition",
+            max_condition,
+            max_condition.is_finite() && max_condition >= 1.0,
+            "finite and >= 1",
+        )?;
+        let (k, n_pix) = (probes.len(), model.pixels().len());
+        Ok(Self {
+            probed: vec![0.0; model.mode_count()],
+            probe_fields: vec![0.0; k * model.measurements()],
+            minus_field: vec![0.0; model.measurements()],
+            differences: vec![0.0; k * n_pix],
+            ill_conditioned: 0,
+            model,
+            probes,
+            max_condition,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &LinearModel {
+        &self.model
+    }
+
+    /// The probes.
+    pub fn probes(&self) -> &ProbeSet {
+        &self.probes
+    }
+
+    /// Pixels set to 0 by the last estimate for an ill-conditioned probe matrix.
+    pub fn ill_conditioned(&self) -> usize {
+        self.ill_conditioned
+    }
+
+    /// The model's odd probe fields `dE_k` of the last estimate, `K` field vectors back to
+    /// back.
+    pub fn probe_fields(&self) -> &[f64] {
+        &self.probe_fields
+    }
+
+    /// The frame id of probe `k` with sign `negative` at loop `iteration` (module docs).
+    pub fn frame_id(iteration: usize, k: usize, negative: bool) -> u64 {
+        8 * iteration as u64 + 2 * k as u64 + u64::from(negative)
+    }
+
+    /// The model's odd probe fields at `command` (`2 K` model fields).
+    fn update_probe_fields(&mut self, command: &[f64]) -> Result<()> {
+        let measurements = self.model.measurements();
+        for (probe, field) in self
+            .probes
+            .probes
+            .iter()
+            .zip(self.probe_fields.chunks_exact_mut(measurements))
+        {
+            for (q, (c, p)) in self.probed.iter_mut().zip(command.iter().zip(probe)) {
+                *q = c + p;
+            }
+            self.model.field_into(&self.probed, field)?;
+            for (q, (c, p)) in self.probed.iter_mut().zip(command.iter().zip(probe)) {
+                *q = c - p;
+            }
+            self.model.field_into(&self.probed, &mut self.minus_field)?;
+            for (f, m) in field.iter_mut().zip(&self.minus_field) {
+                *f = 0.5 * (*f - m);
+            }
+        }
+        Ok(())
+    }
+
+    /// The per-pixel least squares (module docs) into `estimate`; counts the ill-conditioned
+    /// pixels.
+    fn solve_pixels(&mut self, estimate: &mut [f64]) {
+        let n_pix = self.model.pixels().len();
+        let measurements = 2 * n_pix;
+        let min_ratio = 1.0 / (self.max_condition * self.max_condition);
+        let mut ill = 0;
+        let (re_out, im_out) = estimate.split_at_mut(n_pix);
+        for (j, (re, im)) in re_out.iter_mut().zip(im_out.iter_mut()).enumerate() {
+            let (mut aa, mut ab, mut bb, mut ad, mut bd) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for (k, field) in self.probe_fields.chunks_exact(measurements).enumerate() {
+                let (a, b) = (field[j], field[n_pix + j]);
+                let d = self.differences[k * n_pix + j];
+                aa += a * a;
+                ab += a * b;
+                bb += b * b;
+                ad += a * d;
+                bd += b * d;
+            }
+            // Eigenvalues of the symmetric 2 x 2 G = [[aa, ab], [ab, bb]].
+            let half_trace = 0.5 * (aa + bb);
+            let det = aa * bb - ab * ab;
+            let spread = (half_trace * half_trace - det).max(0.0).sqrt();
+            let (g_max, g_min) = (half_trace + spread, half_trace - spread);
+            let well_posed = g_max > 0.0 && g_min > min_ratio * g_max && det > 0.0;
+            if well_posed && det.is_finite() {
+                *re = (bb * ad - ab * bd) / det;
+                *im = (aa * bd - ab * ad) / det;
+            } else {
+                *re = 0.0;
+                *im = 0.0;
+                ill += 1;
+            }
+        }
+        self.ill_conditioned = ill;
+    }
+}
+
+impl<P: Camera> Estimator<P> for PairwiseProbing
+where
+    P::Error: From<Error>,
+{
+    fn len(&self) -> usize {
+        self.model.measurements()
+    }
+
+    fn estimate(
+        &mut self,
+        plant: &mut P,
+        iteration: usize,
+        estimate: &mut [f64],
+    ) -> std::result::Result<(), P::Error> {
+        check_len("DM command", self.model.mode_count(), plant.modes())?;
+        check_len("estimate", self.model.measurements(), estimate.len())?;
+        let side = plant.side();
+        crate::model::check_pixels(self.model.pixels(), side)?;
+        self.update_probe_fields(plant.command())?;
+        let n_pix = self.model.pixels().len();
+        for k in 0..self.probes.len() {
+            for negative in [false, true] {
+                let id = Self::frame_id(iteration, k, negative);
+                let probe = &self.probes.probes[k];
+                let frame = if negative {
+                    for (m, p) in self.probed.iter_mut().zip(probe) {
+                        *m = -p;
+                    }
+                    plant.frame(Some(&self.probed), id)?
+                } else {
+                    plant.frame(Some(probe), id)?
+                };
+                check_len("frame", side * side, frame.len())?;
+                let sign = if negative { -0.25 } else { 0.25 };
+                let row = &mut self.differences[k * n_pix..(k + 1) * n_pix];
+                for (d, &p) in row.iter_mut().zip(self.model.pixels()) {
+                    *d = if negative {
+                        *d + sign * frame[p]
+                    } else {
+                        sign * frame[p]
+                    };
+                }
+            }
+        }
+        self.solve_pixels(estimate);
+        Ok(())
+    }
+}
