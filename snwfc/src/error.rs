@@ -16,10 +16,18 @@ optics_core::error_enum! {
             /// What is wrong (the shape expected for a map).
             reason: String,
         },
+        /// A part was asked for what its kind cannot give (the single-wavelength buffers of a
+        /// band camera, a frame buffer not laid out row-major).
+        #[error("{what}")]
+        Unsupported {
+            /// What was asked, of what.
+            what: &'static str,
+        },
     }
     transparent {
         Param(optics_core::ParamError), Core(optics_core::Error), Pupil(pupil::Error),
         Dm(dm::Error), Scc(scc::Error), Coronagraph(coronagraph::Error),
+        Control(control::Error),
     }
 }
 

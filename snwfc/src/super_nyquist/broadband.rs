@@ -25,10 +25,13 @@
 
 use super::calibration::{calibrate, CalibrationSettings};
 use super::config::{Normalisation, SccConfig};
+use super::correction::{SccCamera, SccEstimate, SccLeastSquares, SccPlant};
 use super::optics::Aberrated;
 use super::physics::{setup, Setup};
-use super::run::{CorrectionStep, Progress};
+use super::run::Progress;
 use crate::error::Result;
+use control::CorrectionLoop;
+use dm::{CommandSynthesis, ModeSynthesis};
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{ensure_finite, Bandpass, Grid};
@@ -220,26 +223,32 @@ pub fn run_broadband(c: &SccConfig, progress: &dyn Progress) -> Result<Broadband
         &mut scratch,
     )?;
     let fringe = fringe_blur(&b, &band_ex, &response, &frame0, peak, plate)?;
-    // Corrections.
-    let mut correct = |ex: &Extractor, solution: Reconstructor| -> Result<Vec<f64>> {
-        let ctrl = Calibration {
+    // Corrections: the one correction loop with the band camera.
+    let correct = |ex: &Extractor, solution: Reconstructor| -> Result<Vec<f64>> {
+        let calibration = Calibration {
             modes: s.modes.clone(),
             amplitude_rad: amplitude,
             solution,
         };
-        let mut step = CorrectionStep::new(ex, &ctrl, &grid);
-        let mut dm = zero.clone();
+        let synthesis = CommandSynthesis::Fourier(ModeSynthesis::new(&s.modes, &grid, amplitude));
+        let camera = SccCamera::broadband(&b, peak);
+        let mut plant = SccPlant::new(camera, plate, synthesis, s.modes.len());
+        let estimator = SccEstimate::scc(ex);
+        let estimate_len = 2 * ex.pixels().len();
+        let controller = SccLeastSquares {
+            calibration,
+            gain: c.control.gain,
+            single: None,
+            settings: c.calibration_settings(),
+            extractor: ex,
+        };
+        let modes = s.modes.len();
+        let mut correction = CorrectionLoop::new(estimator, controller, modes, estimate_len);
         let mut out = Vec::new();
-        for _ in 0..c.control.iterations {
-            let e = entrances(&b, Aberrated::Truth, plate, &dm)?;
-            let frame = b.scc.image(&e, true, true, &mut scratch)?;
-            step.apply(ex, &ctrl, c.control.gain, None, &frame, &mut dm)?;
-            let e = entrances(&b, Aberrated::Truth, plate, &dm)?;
-            let mut img = b.scc.image(&e, false, true, &mut scratch)?;
-            img.mapv_inplace(|v| v / peak);
-            ensure_finite("broadband science image", &img)?;
-            out.push(contrast(&img, &s.score, 1.0, est));
-        }
+        correction.run(&mut plant, c.control.iterations, |_, plant| {
+            out.push(contrast(&plant.science()?, &s.score, 1.0, est));
+            Ok(())
+        })?;
         Ok(out)
     };
     let corrected_monochromatic_calibration = correct(&mono_ex, mono_solution)?;

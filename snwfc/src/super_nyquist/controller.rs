@@ -13,7 +13,7 @@ use super::calibration::{calibrate, command_synthesis};
 use super::config::SccConfig;
 use super::optics::Aberrated;
 use super::physics::{add_noise, science_image_with, Setup};
-use super::run::CorrectionStep;
+use super::step::CorrectionStep;
 use crate::coronagraph::FloatPrecision;
 use crate::error::{config_error, Result};
 use crate::progress::Progress;

@@ -53,6 +53,7 @@ pub mod calibration;
 mod calibration_model;
 mod config;
 mod controller;
+pub mod correction;
 pub mod iteration_diagnosis;
 mod memory;
 mod normalisation;
@@ -62,6 +63,7 @@ mod run;
 mod sections;
 pub mod segment_phasing;
 mod sensing;
+mod step;
 mod summary;
 
 pub use calibration::CalibrationSettings;
@@ -78,7 +80,8 @@ pub use physics::{
     aberration_parts, aberrations, dm_stroke_nm_surface, non_coronagraphic_peak,
     normalisation_peak, science_image, setup, Aberrations, Setup,
 };
-pub use run::{run, run_with_fields, run_with_fields_from, CorrectionStep, NoProgress, Progress};
+pub use run::{run, run_with_fields, run_with_fields_from, NoProgress, Progress};
+pub use step::CorrectionStep;
 pub use summary::{
     CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
     IterationContrast, NormalisationSummary, SccRun, SccSummary, SidebandSummary, StepTimes,

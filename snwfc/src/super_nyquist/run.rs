@@ -2,156 +2,26 @@
 //! each iteration's SCC frame, `I-` extraction, least-squares coefficients and DM command, and
 //! the corrected science image; progress is reported per calibrated mode.
 
-use super::calibration::calibrate;
 use super::config::{FieldEstimator, Normalisation, SccConfig};
 use super::controller::{cached_calibration, preload_calibration};
+use super::correction::{SccCamera, SccEstimate, SccLeastSquares, SccPlant};
 use super::optics::Aberrated;
-use super::physics::{
-    add_noise, dm_stroke_nm_surface, normalisation_peak, science_image_with, setup, Setup,
-};
+use super::physics::{dm_stroke_nm_surface, normalisation_peak, science_image_with, setup, Setup};
 use super::summary::{
     CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
     IterationContrast, NormalisationSummary, SccRun, SccSummary, SidebandSummary, StepTimes,
     PAPER_COMPARABLE_GAIN, PAPER_CORRECTED_CONTRAST,
 };
 use crate::coronagraph::FloatPrecision;
-use crate::error::Result;
-use dm::CommandSynthesis;
-use ndarray::{Array2, ArrayBase, AsArray, DataMut, Ix2};
+use crate::error::{Error, Result};
+use control::{CorrectionLoop, Estimator, Recalibration};
+use ndarray::Array2;
 use num_complex::Complex64;
-use optics_core::{ensure_finite, weighted_rms, Grid};
-use scc::{contrast, Calibration, Extractor, ImageScratch, ModeSynthesis};
-use scc::{TrueField, TrueFieldScratch};
+use optics_core::{ensure_finite, weighted_rms};
+use scc::{contrast, Extractor, ImageScratch};
 use std::time::Instant;
 
 pub use crate::progress::{NoProgress, Progress};
-
-/// One correction step of section 3 with its buffers (made once): `I-` from an SCC frame
-/// ([`Extractor::measure`]), the least-squares coefficients ([`Calibration::coefficients_into`])
-/// and the DM command increment ([`ModeSynthesis::phase_into`]). Each stage's output is checked
-/// as soon as it is made, and a NaN or infinity fails with an error naming that stage:
-/// `SCC frame`, `I- measurement`, `DM coefficients`, `DM command`. [`run`] feeds it the
-/// simulated frame; it is public so that a frame from elsewhere (a camera, or a test injecting
-/// non-finite values) takes the same path.
-pub struct CorrectionStep {
-    synthesis: CommandSynthesis,
-    synthesis_scratch: (Vec<f64>, Vec<f64>),
-    measure_scratch: scc::MeasureScratch,
-    y: Vec<f64>,
-    coefficients: Vec<f64>,
-    delta: Array2<f64>,
-}
-
-impl CorrectionStep {
-    /// Buffers for `extractor`'s measurements and `controller`'s modes on the entrance `grid`.
-    pub fn new(extractor: &Extractor, controller: &Calibration, grid: &Grid) -> Self {
-        let synthesis = ModeSynthesis::new(&controller.modes, grid, controller.amplitude_rad);
-        Self::with_dm(
-            extractor,
-            controller,
-            grid,
-            CommandSynthesis::Fourier(synthesis),
-        )
-    }
-
-    /// [`CorrectionStep::new`] with the DM `synthesis` (e.g. an actuator DM's) making the
-    /// command.
-    pub fn with_dm(
-        extractor: &Extractor,
-        controller: &Calibration,
-        grid: &Grid,
-        synthesis: CommandSynthesis,
-    ) -> Self {
-        Self {
-            synthesis_scratch: synthesis.make_scratch(),
-            synthesis,
-            measure_scratch: extractor.make_measure_scratch(),
-            y: vec![0.0; 2 * extractor.pixels().len()],
-            coefficients: vec![0.0; controller.modes.len()],
-            delta: Array2::zeros((grid.n(), grid.n())),
-        }
-    }
-
-    /// Adds to `dm` (radians of wavefront) the correction computed from `frame` at loop `gain`
-    /// (with `single`, the f32 copy of the solution). Errors name the first non-finite stage.
-    /// `frame` is an owned array or a view, `dm` an owned array or a mutable view (e.g. numpy
-    /// arrays borrowed without a copy).
-    pub fn apply<'a, S: DataMut<Elem = f64>>(
-        &mut self,
-        extractor: &Extractor,
-        controller: &Calibration,
-        gain: f64,
-        single: Option<&scc::ReconstructorF32>,
-        frame: impl AsArray<'a, f64, Ix2>,
-        dm: &mut ArrayBase<S, Ix2>,
-    ) -> Result<()> {
-        self.measure(extractor, frame)?;
-        self.correct(controller, gain, single, dm)
-    }
-
-    /// [`CorrectionStep::apply`] with the perfect estimator: the true science field of
-    /// `entrance` at the dark-hole pixels in place of `I-` from a frame.
-    #[allow(clippy::too_many_arguments)]
-    pub fn apply_true_field(
-        &mut self,
-        truth: &TrueField,
-        scratch: &mut TrueFieldScratch,
-        model: &scc::SccModel,
-        entrance: &Array2<Complex64>,
-        controller: &Calibration,
-        gain: f64,
-        single: Option<&scc::ReconstructorF32>,
-        dm: &mut Array2<f64>,
-    ) -> Result<()> {
-        truth.measure(model, entrance, scratch, &mut self.y)?;
-        ensure_finite("true-field measurement", &self.y[..])?;
-        self.correct(controller, gain, single, dm)
-    }
-
-    /// Least squares and DM command from the last measurement.
-    fn correct<S: DataMut<Elem = f64>>(
-        &mut self,
-        controller: &Calibration,
-        gain: f64,
-        single: Option<&scc::ReconstructorF32>,
-        dm: &mut ArrayBase<S, Ix2>,
-    ) -> Result<()> {
-        controller.coefficients_into(&self.y, gain, single, &mut self.coefficients)?;
-        ensure_finite("DM coefficients", &self.coefficients[..])?;
-        self.synthesis.phase_into(
-            &self.coefficients,
-            &mut self.synthesis_scratch,
-            &mut self.delta,
-        )?;
-        *dm += &self.delta;
-        ensure_finite("DM command", &*dm)?;
-        Ok(())
-    }
-
-    /// Measures `I-` (paper eq. 1-3) from `frame` at the extractor's dark-hole pixels, the
-    /// first half of [`CorrectionStep::apply`]; errors name the first non-finite stage.
-    pub fn measure<'a>(
-        &mut self,
-        extractor: &Extractor,
-        frame: impl AsArray<'a, f64, Ix2>,
-    ) -> Result<()> {
-        let frame = frame.into();
-        ensure_finite("SCC frame", &frame)?;
-        extractor.measure(frame, &mut self.measure_scratch, &mut self.y)?;
-        ensure_finite("I- measurement", &self.y[..])?;
-        Ok(())
-    }
-
-    /// The last `I-` measurement (real parts then imaginary parts, one per dark-hole pixel).
-    pub fn measurement(&self) -> &[f64] {
-        &self.y
-    }
-
-    /// The last least-squares coefficients (one per mode, gain applied).
-    pub fn coefficients(&self) -> &[f64] {
-        &self.coefficients
-    }
-}
 
 /// Runs the experiment (module docs) without the complex fields ([`run_with_fields`]). The
 /// cache is used when `cache.enabled` and `cache.dir` is set.
@@ -222,77 +92,56 @@ fn run_on(
     // (`control.calibration`); `calibration_s` is what is left of a cached read after the
     // overlap.
     let tc = Instant::now();
-    let (mut ctrl, status, rate) = cached_calibration(c, &s, &ex, preloaded, progress)?;
+    let (ctrl, status, rate) = cached_calibration(c, &s, &ex, preloaded, progress)?;
     let calibration_s = tc.elapsed().as_secs_f64();
-    // Iterations.
-    let mut dm = zero.clone();
+    // Iterations: the one correction loop on the simulated instrument behind the SCC.
     let mut iterations = vec![IterationContrast {
         iteration: 0,
         contrast: raw,
     }];
     let mut after = before.clone();
     let mut after_first = before.clone();
-    // The correction step's buffers, made once: the DM synthesis with the modes' exponentials.
     let dm_synthesis = super::calibration::command_synthesis(
         c.dm,
         c.phase_rad(c.control.reference_amplitude_nm),
         &s,
     )?;
-    let mut step = CorrectionStep::with_dm(&ex, &ctrl, s.model.grid(), dm_synthesis);
-    // The perfect estimator (`field_estimator = "perfect"`): the true field at the pixels.
-    let truth = match c.field_estimator {
-        FieldEstimator::Perfect => Some(TrueField::new(&s.model, ex.pixels())?),
-        FieldEstimator::Scc => None,
+    let camera = SccCamera::monochromatic(&s, &c.photon_noise);
+    let mut plant = SccPlant::new(camera, plate, dm_synthesis, ctrl.modes.len());
+    let estimator = match c.field_estimator {
+        FieldEstimator::Perfect => SccEstimate::perfect(&s, &ex)?,
+        FieldEstimator::Scc => SccEstimate::scc(&ex),
     };
-    let mut truth_scratch = truth.as_ref().map(|t| t.make_scratch(&s.model));
+    let single = (c.control.precision == FloatPrecision::F32).then(|| ctrl.solution.to_f32());
+    let controller = SccLeastSquares {
+        calibration: ctrl,
+        gain: c.control.gain,
+        single,
+        settings: c.calibration_settings(),
+        extractor: &ex,
+    };
+    let estimate_len = control::Estimator::<SccPlant>::len(&estimator);
+    let modes = control::Plant::modes(&plant);
+    let recalibration = if c.control.recalibrate {
+        Recalibration::Every { period: 1 }
+    } else {
+        Recalibration::Never
+    };
+    let mut correction = CorrectionLoop::new(estimator, controller, modes, estimate_len)
+        .with_recalibration(recalibration);
     let mut step_times = Vec::with_capacity(c.control.iterations);
-    // The SCC frame and the image buffers, made once and reused by every iteration.
-    let mut images = s.model.make_image_scratch();
-    let mut scc_image = Array2::zeros((s.model.image_size(), s.model.image_size()));
-    let mut single = (c.control.precision == FloatPrecision::F32).then(|| ctrl.solution.to_f32());
-    // The SCC frame of the entrance field for `dm` (photon noise drawn for `iteration`).
-    let frame = |dm: &Array2<f64>, iteration, images: &mut ImageScratch, out: &mut Array2<f64>| {
-        let e = s.optics.entrance(Aberrated::Truth, plate, dm)?;
-        s.model.image_with_scratch(&e, true, images, out)?;
-        add_noise(out, &c.photon_noise, s.peak, iteration);
-        Result::Ok(())
-    };
     let mut estimate_before = None;
     for it in 1..=c.control.iterations {
-        if it > 1 && c.control.recalibrate {
-            // Linearise around the current field: the current DM command on top of what the
-            // first calibration knew (`control.calibration`).
-            let e0 = s.optics.entrance(Aberrated::Known, plate, &dm)?;
-            ctrl.solution = calibrate(&c.calibration_settings(), &s, &ex, e0, &NoProgress)?.0;
-            single = single.map(|_| ctrl.solution.to_f32());
-        }
-        // The simulated SCC frame (what the camera would deliver; not part of the step).
-        let tf = Instant::now();
-        frame(&dm, it, &mut images, &mut scc_image)?;
-        let frame_s = tf.elapsed().as_secs_f64();
-        // The correction step: I- from the frame, least squares, DM command.
         let tk = Instant::now();
-        if let (Some(t), Some(ts)) = (&truth, truth_scratch.as_mut()) {
-            let e = s.optics.entrance(Aberrated::Truth, plate, &dm)?;
-            let gain = c.control.gain;
-            step.apply_true_field(t, ts, &s.model, &e, &ctrl, gain, single.as_ref(), &mut dm)?;
-        } else {
-            step.apply(
-                &ex,
-                &ctrl,
-                c.control.gain,
-                single.as_ref(),
-                &scc_image,
-                &mut dm,
-            )?;
-        }
-        let correction_s = tk.elapsed().as_secs_f64();
+        correction.step(&mut plant, it)?;
+        let frame_s = plant.take_frame_seconds();
+        let correction_s = tk.elapsed().as_secs_f64() - frame_s;
         if it == 1 && complex_fields {
-            estimate_before = Some(estimate_image(&ex, step.measurement(), &s));
+            estimate_before = Some(estimate_image(&ex, correction.last_estimate(), &s));
         }
         // The science image (hole closed), for the report.
         let ts = Instant::now();
-        after = science(&dm, plate, &mut images)?;
+        after = plant.science()?;
         step_times.push(StepTimes {
             frame_s,
             correction_s,
@@ -308,21 +157,29 @@ fn run_on(
     }
     // What the SCC measures after the correction (one more frame), and the truth.
     let fields = if complex_fields {
-        frame(&dm, c.control.iterations + 1, &mut images, &mut scc_image)?;
-        step.measure(&ex, &scc_image)?;
-        let estimate_after = estimate_image(&ex, step.measurement(), &s);
+        let mut y = vec![0.0; estimate_len];
+        let last = c.control.iterations + 1;
+        match correction.estimator_mut() {
+            scc_estimate @ SccEstimate::Scc { .. } => {
+                scc_estimate.estimate(&mut plant, last, &mut y)
+            }
+            SccEstimate::Perfect { .. } => SccEstimate::scc(&ex).estimate(&mut plant, last, &mut y),
+        }?;
+        let estimate_after = estimate_image(&ex, &y, &s);
+        let entrance = plant.entrance(Aberrated::Truth)?;
+        let images = plant.camera_mut().images().ok_or(Error::Unsupported {
+            what: "the science field of a band camera",
+        })?;
         Some(ComplexFields {
             estimate_before: estimate_before.unwrap_or_else(|| estimate_after.clone()),
             estimate_after,
-            field_after: science_field(
-                &s,
-                &s.optics.entrance(Aberrated::Truth, plate, &dm)?,
-                &mut images,
-            )?,
+            field_after: science_field(&s, &entrance, images)?,
         })
     } else {
         None
     };
+    let ctrl = &correction.controller().calibration;
+    let dm = plant.into_dm();
     let corrected = iterations[1].contrast;
     let sub_nyquist_after = contrast(&after_first, &s.sub_nyquist, 1.0, est);
     let (stroke_rms, stroke_peak) = dm_stroke_nm_surface(&s, &dm);

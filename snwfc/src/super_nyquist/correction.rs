@@ -1,0 +1,405 @@
+//! The section 3 loop as the one correction loop of `control` ([`control::CorrectionLoop`]):
+//! the plant is the simulated instrument behind the SCC camera ([`SccPlant`]: the DM as a
+//! phase map in radians of wavefront, its camera monochromatic with photon noise or over a
+//! band), the estimator the SCC's `I-` (paper eq. 1-3, [`SccEstimate::Scc`]) or the true field
+//! ([`SccEstimate::Perfect`]), the controller the least squares on the SCC's interaction
+//! matrix ([`SccLeastSquares`]: `-gain S y`, re-linearised around the current DM by the
+//! recalibration policy).
+//!
+//! The DM map is the sum of the synthesised increments (each increment's map made by the DM's
+//! [`CommandSynthesis`] and added to the map), the same arithmetic as a caller that adds each
+//! step's map to its own DM ([`super::CorrectionStep`]), so both give the same bytes.
+
+use super::broadband::{entrances, BroadbandSetup};
+use super::calibration::{calibrate, CalibrationSettings};
+use super::config::PhotonNoiseConfig;
+use super::optics::Aberrated;
+use super::physics::{add_noise, science_image_with, Setup};
+use super::step::{add_synthesised, least_squares_increment, measure_frame};
+use crate::error::{Error, Result};
+use crate::progress::NoProgress;
+use dm::CommandSynthesis;
+use ndarray::Array2;
+use num_complex::Complex64;
+use optics_core::ensure_finite;
+use scc::{Calibration, Extractor, ImageScratch, ReconstructorF32, TrueField, TrueFieldScratch};
+use std::time::Instant;
+
+/// The camera of an [`SccPlant`]: what makes its frames (reference hole open) and its science
+/// images (hole closed, over the normalisation peak).
+pub enum SccCamera<'a> {
+    /// The monochromatic SCC of the setup, with photon noise drawn per frame.
+    Monochromatic {
+        /// The setup (the SCC model, the optics, the normalisation peak).
+        setup: &'a Setup,
+        /// The photon noise of the frames.
+        noise: &'a PhotonNoiseConfig,
+        /// The image buffers, shared by frames and science images.
+        images: ImageScratch,
+    },
+    /// The SCC over a band (noise-free), its images over the band's peak.
+    Broadband {
+        /// The broadband setup.
+        setup: &'a BroadbandSetup,
+        /// The band's normalisation peak.
+        peak: f64,
+        /// The band camera's buffers.
+        scratch: scc::BroadbandScratch,
+    },
+}
+
+impl<'a> SccCamera<'a> {
+    /// The monochromatic camera of `setup`, with its own image buffers.
+    pub fn monochromatic(setup: &'a Setup, noise: &'a PhotonNoiseConfig) -> Self {
+        SccCamera::Monochromatic {
+            setup,
+            noise,
+            images: setup.model.make_image_scratch(),
+        }
+    }
+
+    /// The band camera of `setup`, its science images over `peak`.
+    pub fn broadband(setup: &'a BroadbandSetup, peak: f64) -> Self {
+        SccCamera::Broadband {
+            setup,
+            peak,
+            scratch: setup.scc.make_scratch(),
+        }
+    }
+
+    /// The monochromatic setup (the band's centre for a band camera).
+    pub fn setup(&self) -> &'a Setup {
+        match self {
+            SccCamera::Monochromatic { setup, .. } => setup,
+            SccCamera::Broadband { setup, .. } => &setup.setup,
+        }
+    }
+
+    /// The frame of the DM phase `dm` with the plate when `plate`, exposure `frame` (the
+    /// photon noise's draw), into `out` (the image size).
+    fn frame_into(
+        &mut self,
+        dm: &Array2<f64>,
+        plate: bool,
+        frame: u64,
+        out: &mut Array2<f64>,
+    ) -> Result<()> {
+        match self {
+            SccCamera::Monochromatic {
+                setup,
+                noise,
+                images,
+            } => {
+                let e = setup.optics.entrance(Aberrated::Truth, plate, dm)?;
+                setup.model.image_with_scratch(&e, true, images, out)?;
+                add_noise(out, noise, setup.peak, frame as usize);
+            }
+            SccCamera::Broadband { setup, scratch, .. } => {
+                let e = entrances(setup, Aberrated::Truth, plate, dm)?;
+                *out = setup.scc.image(&e, true, true, scratch)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The science image of the DM phase `dm` (hole closed, over the normalisation peak).
+    pub fn science(&mut self, dm: &Array2<f64>, plate: bool) -> Result<Array2<f64>> {
+        match self {
+            SccCamera::Monochromatic { setup, images, .. } => {
+                let e = setup.optics.entrance(Aberrated::Truth, plate, dm)?;
+                science_image_with(setup, &e, images)
+            }
+            SccCamera::Broadband {
+                setup,
+                peak,
+                scratch,
+            } => {
+                let e = entrances(setup, Aberrated::Truth, plate, dm)?;
+                let mut image = setup.scc.image(&e, false, true, scratch)?;
+                image.mapv_inplace(|v| v / *peak);
+                ensure_finite("broadband science image", &image)?;
+                Ok(image)
+            }
+        }
+    }
+
+    /// The monochromatic image buffers (the science focal field's), `None` for a band camera.
+    pub fn images(&mut self) -> Option<&mut ImageScratch> {
+        match self {
+            SccCamera::Monochromatic { images, .. } => Some(images),
+            SccCamera::Broadband { .. } => None,
+        }
+    }
+}
+
+/// The simulated instrument behind the SCC as the loop's plant (module docs): the DM phase,
+/// the command that made it, the camera and the seconds spent making frames.
+pub struct SccPlant<'a> {
+    camera: SccCamera<'a>,
+    plate: bool,
+    synthesis: CommandSynthesis,
+    synthesis_scratch: (Vec<f64>, Vec<f64>),
+    delta: Array2<f64>,
+    dm: Array2<f64>,
+    command: Vec<f64>,
+    probe: Option<Array2<f64>>,
+    frame: Array2<f64>,
+    frame_s: f64,
+}
+
+impl<'a> SccPlant<'a> {
+    /// A flat DM of `modes` coefficients made by `synthesis`, seen by `camera`, with the
+    /// super-Nyquist plate when `plate`.
+    pub fn new(
+        camera: SccCamera<'a>,
+        plate: bool,
+        synthesis: CommandSynthesis,
+        modes: usize,
+    ) -> Self {
+        let setup = camera.setup();
+        let (side, n) = (setup.model.grid().n(), setup.model.image_size());
+        Self {
+            synthesis_scratch: synthesis.make_scratch(),
+            synthesis,
+            plate,
+            delta: Array2::zeros((side, side)),
+            dm: Array2::zeros((side, side)),
+            command: vec![0.0; modes],
+            probe: None,
+            frame: Array2::zeros((n, n)),
+            frame_s: 0.0,
+            camera,
+        }
+    }
+
+    /// The DM phase (radians of wavefront on the entrance grid).
+    pub fn dm(&self) -> &Array2<f64> {
+        &self.dm
+    }
+
+    /// The DM phase, taken out of the plant.
+    pub fn into_dm(self) -> Array2<f64> {
+        self.dm
+    }
+
+    /// Whether the plate is in.
+    pub fn plate(&self) -> bool {
+        self.plate
+    }
+
+    /// The camera.
+    pub fn camera_mut(&mut self) -> &mut SccCamera<'a> {
+        &mut self.camera
+    }
+
+    /// The science image of the current DM.
+    pub fn science(&mut self) -> Result<Array2<f64>> {
+        self.camera.science(&self.dm, self.plate)
+    }
+
+    /// The entrance field of the current DM with the aberrations of `aberrated` and the
+    /// plant's plate.
+    pub fn entrance(&self, aberrated: Aberrated) -> Result<Array2<Complex64>> {
+        self.camera
+            .setup()
+            .optics
+            .entrance(aberrated, self.plate, &self.dm)
+    }
+
+    /// The seconds spent making frames since the last call (and resets the count).
+    pub fn take_frame_seconds(&mut self) -> f64 {
+        std::mem::take(&mut self.frame_s)
+    }
+
+    /// The last frame made.
+    pub fn last_frame(&self) -> &Array2<f64> {
+        &self.frame
+    }
+
+    /// Makes the frame of the current DM (plus `probe` when given) for exposure `frame`.
+    fn expose(&mut self, probe: Option<&[f64]>, frame: u64) -> Result<()> {
+        let started = Instant::now();
+        match probe {
+            None => {
+                let dm = &self.dm;
+                self.camera
+                    .frame_into(dm, self.plate, frame, &mut self.frame)?
+            }
+            Some(probe) => {
+                let map = self.probe.get_or_insert_with(|| self.dm.clone());
+                map.assign(&self.dm);
+                add_synthesised(
+                    &self.synthesis,
+                    &mut self.synthesis_scratch,
+                    probe,
+                    &mut self.delta,
+                    map,
+                )?;
+                self.camera
+                    .frame_into(map, self.plate, frame, &mut self.frame)?;
+            }
+        }
+        self.frame_s += started.elapsed().as_secs_f64();
+        Ok(())
+    }
+}
+
+impl control::Plant for SccPlant<'_> {
+    type Error = Error;
+
+    fn modes(&self) -> usize {
+        self.command.len()
+    }
+
+    fn command(&self) -> &[f64] {
+        &self.command
+    }
+
+    fn add_command(&mut self, increment: &[f64]) -> Result<()> {
+        add_synthesised(
+            &self.synthesis,
+            &mut self.synthesis_scratch,
+            increment,
+            &mut self.delta,
+            &mut self.dm,
+        )?;
+        for (c, d) in self.command.iter_mut().zip(increment) {
+            *c += d;
+        }
+        Ok(())
+    }
+}
+
+impl control::Camera for SccPlant<'_> {
+    fn frame(&mut self, probe: Option<&[f64]>, frame: u64) -> Result<&[f64]> {
+        self.expose(probe, frame)?;
+        self.frame.as_slice().ok_or(Error::Unsupported {
+            what: "an SCC frame not laid out row-major",
+        })
+    }
+
+    fn side(&self) -> usize {
+        self.frame.nrows()
+    }
+}
+
+/// The SCC's estimate of the residual: `I-` from a frame (paper eq. 1-3) or, for the error
+/// budget, the true science field at the dark-hole pixels.
+pub enum SccEstimate<'a> {
+    /// `I-` from the plant's frame of each iteration, at the extractor's dark-hole pixels.
+    Scc {
+        /// The extraction.
+        extractor: &'a Extractor,
+        /// Its buffers.
+        scratch: scc::MeasureScratch,
+    },
+    /// The true field (reference hole closed) at the same pixels, laid out as `I-`.
+    Perfect {
+        /// The pixels' separable DFT.
+        truth: TrueField,
+        /// Its buffers.
+        scratch: TrueFieldScratch,
+        /// The extraction whose pixels it reads.
+        extractor: &'a Extractor,
+    },
+}
+
+impl<'a> SccEstimate<'a> {
+    /// `I-` through `extractor`.
+    pub fn scc(extractor: &'a Extractor) -> Self {
+        SccEstimate::Scc {
+            scratch: extractor.make_measure_scratch(),
+            extractor,
+        }
+    }
+
+    /// The true field of `setup`'s model at `extractor`'s pixels.
+    pub fn perfect(setup: &Setup, extractor: &'a Extractor) -> Result<Self> {
+        let truth = TrueField::new(&setup.model, extractor.pixels())?;
+        Ok(SccEstimate::Perfect {
+            scratch: truth.make_scratch(&setup.model),
+            truth,
+            extractor,
+        })
+    }
+
+    fn extractor(&self) -> &'a Extractor {
+        match self {
+            SccEstimate::Scc { extractor, .. } | SccEstimate::Perfect { extractor, .. } => {
+                extractor
+            }
+        }
+    }
+}
+
+impl control::Estimator<SccPlant<'_>> for SccEstimate<'_> {
+    fn len(&self) -> usize {
+        2 * self.extractor().pixels().len()
+    }
+
+    fn estimate(
+        &mut self,
+        plant: &mut SccPlant<'_>,
+        iteration: usize,
+        estimate: &mut [f64],
+    ) -> Result<()> {
+        match self {
+            SccEstimate::Scc { extractor, scratch } => {
+                plant.expose(None, iteration as u64)?;
+                measure_frame(extractor, plant.frame.view(), scratch, estimate)
+            }
+            SccEstimate::Perfect { truth, scratch, .. } => {
+                // The frame the camera would deliver is made all the same (its time is the
+                // frame's in the report), and the estimate read from the field.
+                plant.expose(None, iteration as u64)?;
+                let e = plant.entrance(Aberrated::Truth)?;
+                let setup = plant.camera.setup();
+                truth.measure(&setup.model, &e, scratch, estimate)?;
+                ensure_finite("true-field measurement", &*estimate)?;
+                Ok(())
+            }
+        }
+    }
+}
+
+/// The least squares on the SCC's interaction matrix as the loop's controller: the increment
+/// `-gain S y` (with `single`, the f32 copy of `S`), re-linearised around the current DM (on
+/// top of what the first calibration knew) when the recalibration policy calls.
+pub struct SccLeastSquares<'a> {
+    /// The calibration (modes, amplitude, solution).
+    pub calibration: Calibration,
+    /// The loop gain.
+    pub gain: f64,
+    /// The f32 copy of the solution, when the loop runs in f32.
+    pub single: Option<ReconstructorF32>,
+    /// How a recalibration computes the interaction matrix.
+    pub settings: CalibrationSettings,
+    /// The extraction the calibration measures with.
+    pub extractor: &'a Extractor,
+}
+
+impl control::Controller<SccPlant<'_>> for SccLeastSquares<'_> {
+    fn increment(
+        &mut self,
+        _: &SccPlant<'_>,
+        estimate: &[f64],
+        increment: &mut [f64],
+    ) -> Result<()> {
+        least_squares_increment(
+            &self.calibration,
+            self.gain,
+            self.single.as_ref(),
+            estimate,
+            increment,
+        )
+    }
+
+    fn recalibrate(&mut self, plant: &SccPlant<'_>) -> Result<()> {
+        let e0 = plant.entrance(Aberrated::Known)?;
+        let setup = plant.camera.setup();
+        let solution = calibrate(&self.settings, setup, self.extractor, e0, &NoProgress)?.0;
+        self.single = self.single.as_ref().map(|_| solution.to_f32());
+        self.calibration.solution = solution;
+        Ok(())
+    }
+}
