@@ -158,6 +158,19 @@ impl PairwiseProbing {
         &self.probes
     }
 
+    /// Replaces the probes (e.g. scaled to the dark hole's current intensity between
+    /// iterations); they must have the model's command length and the same count.
+    pub fn set_probes(&mut self, probes: ProbeSet) -> Result<()> {
+        check_len(
+            "probe command",
+            self.model.mode_count(),
+            probes.probes()[0].len(),
+        )?;
+        check_len("probe count", self.probes.len(), probes.len())?;
+        self.probes = probes;
+        Ok(())
+    }
+
     /// Pixels set to 0 by the last estimate for an ill-conditioned probe matrix.
     pub fn ill_conditioned(&self) -> usize {
         self.ill_conditioned
