@@ -17,6 +17,7 @@ use ndarray::linalg::general_mat_mul;
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::{Grid, Operator, Scratch, Wavefront};
+use std::sync::Arc;
 
 /// Buffers of the [`SccModel`] operator.
 pub struct SccOperatorScratch {
@@ -75,6 +76,18 @@ impl SccModel {
         out: &mut Wavefront,
         s: &mut SccOperatorScratch,
     ) -> crate::Result<()> {
+        self.adjoint_of_windows(focal, out, s, true)
+    }
+
+    /// The adjoint with the reference hole open or closed (`hole_open = false`: the science
+    /// camera's, [`ScienceCamera`]; the hole window's term is zero).
+    fn adjoint_of_windows(
+        &self,
+        focal: &Wavefront,
+        out: &mut Wavefront,
+        s: &mut SccOperatorScratch,
+        hole_open: bool,
+    ) -> crate::Result<()> {
         self.image_grid
             .check_same(focal.grid(), "SCC adjoint input")?;
         self.grid.check_same(out.grid(), "SCC adjoint output")?;
@@ -105,7 +118,11 @@ impl SccModel {
         let (r0, c0) = self.hole_origin;
         let (hr, hc) = ((o as isize + r0) as usize, (o as isize + c0) as usize);
         for ((r, c), v) in s.hole.indexed_iter_mut() {
-            *v = x(hr + r, hc + c) * self.hole_stop[[r, c]];
+            *v = if hole_open {
+                x(hr + r, hc + c) * self.hole_stop[[r, c]]
+            } else {
+                Complex64::default()
+            };
         }
         let wavelength = focal.wavelength();
         let lyot = &mut s.image.lyot.path;
@@ -169,6 +186,58 @@ impl Operator for SccModel {
         out.retarget(self.grid, input.wavelength());
         let s = s.get_mut::<SccOperatorScratch>("SccModel")?;
         Ok(self.adjoint_with_scratch(input, out, s)?)
+    }
+}
+
+/// The SCC's science camera as an [`Operator`]: the camera with the reference hole closed
+/// (entrance field -> the science image's field on the `N x N` image grid, whose `|A|^2` is
+/// [`SccModel::image`] with `hole_open = false`), and its adjoint, so that a model-based
+/// estimator (pair-wise probing) and a controller (EFC on the field's Jacobian) see the SCC's
+/// science pixels. It shares the model ([`Arc`]).
+#[derive(Clone)]
+pub struct ScienceCamera {
+    model: Arc<SccModel>,
+}
+
+impl ScienceCamera {
+    /// The science camera of `model`.
+    pub fn new(model: Arc<SccModel>) -> Self {
+        Self { model }
+    }
+
+    /// The SCC model.
+    pub fn model(&self) -> &SccModel {
+        &self.model
+    }
+}
+
+impl Operator for ScienceCamera {
+    fn grids(&self) -> (&Grid, &Grid) {
+        (&self.model.grid, &self.model.image_grid)
+    }
+
+    fn scratch_bytes(&self) -> usize {
+        Operator::scratch_bytes(&*self.model)
+    }
+
+    fn make_scratch(&self) -> Scratch {
+        Scratch::new(self.model.make_operator_scratch())
+    }
+
+    fn forward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
+        let model = &*self.model;
+        model.grid.check_same(input.grid(), "SCC science forward input")?;
+        let s = &mut s.get_mut::<SccOperatorScratch>("ScienceCamera")?.image;
+        model.lyot_windows(input.field(), true, &mut s.lyot)?;
+        out.retarget(model.image_grid, input.wavelength());
+        Ok(model.focal_field_into(&s.lyot.pupil, None, &mut s.transform, out.field_mut())?)
+    }
+
+    fn backward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
+        let model = &*self.model;
+        out.retarget(model.grid, input.wavelength());
+        let s = s.get_mut::<SccOperatorScratch>("ScienceCamera")?;
+        Ok(model.adjoint_of_windows(input, out, s, false)?)
     }
 }
 

@@ -1,4 +1,5 @@
-//! Physics checks of the SCC camera as an operator: its adjoint (`<A x, y> = <x, A* y>` to
+//! Physics checks of the SCC camera (and of its science camera, the hole closed) as an
+//! operator: its adjoint (`<A x, y> = <x, A* y>` to
 //! 1e-12 on random fields), its image path with reused buffers, and the interaction-matrix column of a mode computed from the
 //! operator model (the forward of the linearised field, `dI = 2 Re(conj(A E0) A(i a phi E0))`,
 //! then the I- extraction) against the exact linear response of `calibration.rs`, to 1e-10.
@@ -26,6 +27,23 @@ fn scc_camera_has_an_adjoint() {
         let ax = model.forward(&x).unwrap();
         // The forward equals the model's own image path: |A E|^2 is the SCC image.
         let img = model.image(x.field(), true).unwrap();
+        for (a, i) in ax.field().iter().zip(img.iter()) {
+            assert!((a.norm_sqr() - i).abs() <= 1e-12 * i.abs().max(1e-300) + 1e-300);
+        }
+    }
+}
+
+#[test]
+fn science_camera_has_an_adjoint_and_images_the_closed_hole() {
+    for angle in [0.0, 30.0] {
+        let model = lyot_model(24, 96, 0.95, 3.0, reference_hole(1.5, 0.1, angle));
+        let camera = scc::ScienceCamera::new(std::sync::Arc::new(model));
+        assert_adjoint(&camera, 1.65e-6, 11, 1e-12);
+        let gi = *camera.input_grid();
+        let x = Wavefront::from_field(random_field(gi.n(), 5), gi, 1.65e-6).unwrap();
+        let ax = camera.forward(&x).unwrap();
+        // |A E|^2 is the science image (reference hole closed).
+        let img = camera.model().image(x.field(), false).unwrap();
         for (a, i) in ax.field().iter().zip(img.iter()) {
             assert!((a.norm_sqr() - i).abs() <= 1e-12 * i.abs().max(1e-300) + 1e-300);
         }

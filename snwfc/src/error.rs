@@ -27,7 +27,7 @@ optics_core::error_enum! {
     transparent {
         Param(optics_core::ParamError), Core(optics_core::Error), Pupil(pupil::Error),
         Dm(dm::Error), Scc(scc::Error), Coronagraph(coronagraph::Error),
-        Control(control::Error),
+        Control(control::Error), Wfsc(wfsc::Error),
     }
 }
 

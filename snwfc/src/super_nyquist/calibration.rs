@@ -97,6 +97,13 @@ pub(crate) fn interaction_matrix(
         }
         (FieldEstimator::Perfect, _) => TrueField::new(&s.model, ex.pixels())?
             .interaction_matrix(&s.model, e0, n, amplitude, &phase_of, &tick)?,
+        (FieldEstimator::Pwp, _) => {
+            return Err(crate::error::config_error(
+                "field_estimator",
+                "pwp",
+                "\"scc\" or \"perfect\" for the SCC's interaction matrix (pair-wise probing's EFC takes the model's Jacobian)",
+            ))
+        }
     };
     let rate = s.modes.len() as f64 / t.elapsed().as_secs_f64().max(1e-9);
     Ok((im, rate))

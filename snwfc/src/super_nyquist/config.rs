@@ -20,7 +20,7 @@ pub use super::calibration_model::CalibrationModel;
 pub use super::normalisation::Normalisation;
 pub use super::sections::{
     AberrationConfig, CacheConfig, ControlConfig, DarkHoleConfig, HoleConfig, PhotonNoiseConfig,
-    PlateConfig, SweepConfig,
+    PlateConfig, ProbingConfig, SweepConfig,
 };
 pub use super::sensing::{DmKind, FieldEstimator, ReferenceResponse};
 
@@ -78,6 +78,9 @@ declare_bounds! {
         ITERATIONS = Bound::int("control.iterations", Closed(1.0), Closed(20.0), "iterations");
         STATIC_FRACTION = Bound::real("control.static_fraction", Closed(0.0), Closed(1.0), "of the screens' power");
         PHOTONS = Bound::real("photon_noise.peak_photons", Closed(1.0), Closed(1e18), "photons in the peak");
+        PROBE_PAIRS = Bound::int("probing.pairs", Closed(2.0), Closed(4.0), "probe pairs");
+        PROBE_AMPLITUDE = Bound::real("probing.amplitude_nm", Open(0.0), Closed(100.0), "nm of wavefront per mode");
+        PROBE_CONDITION = Bound::real("probing.max_condition", Closed(1.0), Closed(1e12), "condition number");
     }
 }
 
@@ -212,6 +215,10 @@ pub struct SccConfig {
     /// the serialised config (and so of the monochromatic cache key) when absent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bandpass: Option<crate::null::BandpassConfig>,
+    /// Pair-wise probing's probes (`field_estimator = "pwp"`; absent: the defaults of
+    /// [`ProbingConfig`]). Left out of the serialised config when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub probing: Option<ProbingConfig>,
 }
 
 impl Default for SccConfig {
@@ -238,6 +245,7 @@ impl Default for SccConfig {
             field_estimator: FieldEstimator::Scc,
             dm: DmKind::Fourier,
             bandpass: None,
+            probing: None,
         }
     }
 }
@@ -356,6 +364,17 @@ impl SccConfig {
             ));
         }
         PHOTONS.check(c.photon_noise.peak_photons)?;
+        let probing = c.probing.clone().unwrap_or_default();
+        PROBE_PAIRS.check_int(probing.pairs)?;
+        PROBE_AMPLITUDE.check(probing.amplitude_nm)?;
+        PROBE_CONDITION.check(probing.max_condition)?;
+        if c.field_estimator == FieldEstimator::Pwp && c.bandpass.is_some() {
+            return Err(crate::error::config_error(
+                "field_estimator",
+                "pwp",
+                "\"scc\" or \"perfect\" with [bandpass] (pair-wise probing runs monochromatic)",
+            ));
+        }
         for v in &c.sweep.cpa_factors {
             CPA_FACTOR.check_named("sweep.cpa_factors", *v)?;
         }

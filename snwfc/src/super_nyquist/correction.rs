@@ -32,6 +32,9 @@ pub enum SccCamera<'a> {
     Monochromatic {
         /// The setup (the SCC model, the optics, the normalisation peak).
         setup: &'a Setup,
+        /// The reference hole is open (the SCC's frames) or closed (the science camera's,
+        /// for pair-wise probing).
+        hole_open: bool,
         /// The photon noise of the frames.
         noise: &'a PhotonNoiseConfig,
         /// The image buffers, shared by frames and science images.
@@ -49,10 +52,22 @@ pub enum SccCamera<'a> {
 }
 
 impl<'a> SccCamera<'a> {
-    /// The monochromatic camera of `setup`, with its own image buffers.
+    /// The monochromatic SCC of `setup` (reference hole open), with its own image buffers.
     pub fn monochromatic(setup: &'a Setup, noise: &'a PhotonNoiseConfig) -> Self {
         SccCamera::Monochromatic {
             setup,
+            hole_open: true,
+            noise,
+            images: setup.model.make_image_scratch(),
+        }
+    }
+
+    /// The science camera of `setup` (reference hole closed; frames unnormalised, with the
+    /// photon noise of `noise`), with its own image buffers.
+    pub fn science_frames(setup: &'a Setup, noise: &'a PhotonNoiseConfig) -> Self {
+        SccCamera::Monochromatic {
+            setup,
+            hole_open: false,
             noise,
             images: setup.model.make_image_scratch(),
         }
@@ -87,11 +102,14 @@ impl<'a> SccCamera<'a> {
         match self {
             SccCamera::Monochromatic {
                 setup,
+                hole_open,
                 noise,
                 images,
             } => {
                 let e = setup.optics.entrance(Aberrated::Truth, plate, dm)?;
-                setup.model.image_with_scratch(&e, true, images, out)?;
+                setup
+                    .model
+                    .image_with_scratch(&e, *hole_open, images, out)?;
                 add_noise(out, noise, setup.peak, frame as usize);
             }
             SccCamera::Broadband { setup, scratch, .. } => {

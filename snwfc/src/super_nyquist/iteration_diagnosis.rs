@@ -158,6 +158,13 @@ fn first_order_change(
 /// `field_estimator`, `control.reference_response`) noise-free and returns each iteration's
 /// terms (module docs).
 pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationDiagnosis>> {
+    if c.field_estimator == FieldEstimator::Pwp {
+        return Err(crate::error::config_error(
+            "field_estimator",
+            "pwp",
+            "\"scc\" or \"perfect\" (the diagnosis splits the SCC's least-squares step)",
+        ));
+    }
     let s = setup(c)?;
     let ex = s.model.extractor(&s.control)?;
     let plate = c.phase_plate.enabled;
@@ -173,7 +180,8 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
     let mut measure = |e: &Array2<Complex64>| -> Result<Vec<f64>> {
         let mut y = vec![0.0; 2 * npix];
         match c.field_estimator {
-            FieldEstimator::Scc => {
+            // Pair-wise probing is refused above.
+            FieldEstimator::Scc | FieldEstimator::Pwp => {
                 s.model
                     .image_with_scratch(e, true, &mut images, &mut frame)?;
                 ex.measure(&frame, &mut measure_scratch, &mut y)?;
@@ -222,7 +230,7 @@ pub fn diagnose(c: &SccConfig, progress: &dyn Progress) -> Result<Vec<IterationD
         let a_r = s.model.reference_field(&e, ex.pixels())?;
         let estimate_error = match c.field_estimator {
             FieldEstimator::Perfect => 0.0,
-            FieldEstimator::Scc => {
+            FieldEstimator::Scc | FieldEstimator::Pwp => {
                 let (mut signal, mut error) = (0.0, 0.0);
                 for (i, r) in a_r.iter().enumerate() {
                     let cross = Complex64::new(a_s[i], a_s[npix + i]) * r.conj();

@@ -55,10 +55,12 @@ mod config;
 mod controller;
 pub mod correction;
 pub mod iteration_diagnosis;
+mod iterations;
 mod memory;
 mod normalisation;
 pub mod optics;
 mod physics;
+pub mod probing;
 mod run;
 mod sections;
 pub mod segment_phasing;
@@ -70,8 +72,9 @@ pub use calibration::CalibrationSettings;
 pub use config::{
     AberrationConfig, CacheConfig, CalibrationModel, ContrastEstimator, ControlConfig,
     DarkHoleConfig, DarkHoleSide, DmKind, FieldEstimator, HoleConfig, Normalisation,
-    PhotonNoiseConfig, PlateConfig, ReferenceResponse, RegularisationChoice, SccConfig,
-    SweepConfig, Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION, SCC_BOUNDS,
+    PhotonNoiseConfig, PlateConfig, ProbingConfig, ReferenceResponse, RegularisationChoice,
+    SccConfig, SweepConfig, Weighting, BOUNDS, CALIBRATION_FINGERPRINT, CALIBRATION_VERSION,
+    SCC_BOUNDS,
 };
 pub use controller::SccController;
 pub use memory::SccSizes;

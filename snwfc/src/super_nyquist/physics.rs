@@ -17,6 +17,7 @@ use optics_core::{ensure_finite, AmplitudeMask, Grid};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson};
 use scc::{HalfDarkHole, ImageScratch, ReferenceHole, Region, SccModel};
+use std::sync::Arc;
 
 pub use super::aberrations::{aberration_parts, aberrations, Aberrations};
 use super::optics::{Aberrated, SccOptics};
@@ -24,7 +25,7 @@ use super::optics::{Aberrated, SccOptics};
 /// The built optics of a configuration.
 pub struct Setup {
     /// The SCC model.
-    pub model: SccModel,
+    pub model: Arc<SccModel>,
     /// Pupil amplitude on the entrance grid.
     pub pupil: Array2<f64>,
     /// Plate phase (zeros without the plate).
@@ -156,7 +157,7 @@ pub fn setup(c: &SccConfig) -> Result<Setup> {
     let with_plate = c.phase_plate.enabled.then_some(&plate);
     let optics = SccOptics::new(&model, &pupil, &unaberrated, with_plate)?;
     let mut s = Setup {
-        model,
+        model: Arc::new(model),
         pupil,
         plate,
         spot,

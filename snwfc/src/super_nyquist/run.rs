@@ -1,24 +1,22 @@
-//! The control loop of paper section 3: the raw image, the calibration (or its cache), then
-//! each iteration's SCC frame, `I-` extraction, least-squares coefficients and DM command, and
-//! the corrected science image; progress is reported per calibrated mode.
+//! The run of paper section 3: the raw images, then the iterations of the one correction loop
+//! ([`super::iterations`]: the SCC's `I-` and least squares on its cached calibration, or
+//! pair-wise probing and EFC on the model's Jacobian), the corrected science images and the
+//! report; progress is reported per calibrated mode.
 
 use super::config::{FieldEstimator, Normalisation, SccConfig};
-use super::controller::{cached_calibration, preload_calibration};
-use super::correction::{SccCamera, SccEstimate, SccLeastSquares, SccPlant};
+use super::controller::preload_calibration;
+use super::iterations::{probing_iterations, scc_iterations};
 use super::optics::Aberrated;
 use super::physics::{dm_stroke_nm_surface, normalisation_peak, science_image_with, setup, Setup};
 use super::summary::{
-    CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
-    IterationContrast, NormalisationSummary, SccRun, SccSummary, SidebandSummary, StepTimes,
-    PAPER_COMPARABLE_GAIN, PAPER_CORRECTED_CONTRAST,
+    CalibrationSummary, ControlCost, DarkHoleSummary, HoleSummary, IterationContrast,
+    NormalisationSummary, SccRun, SccSummary, SidebandSummary, PAPER_COMPARABLE_GAIN,
+    PAPER_CORRECTED_CONTRAST,
 };
-use crate::coronagraph::FloatPrecision;
-use crate::error::{Error, Result};
-use control::{CorrectionLoop, Estimator, Recalibration};
+use crate::error::Result;
 use ndarray::Array2;
-use num_complex::Complex64;
-use optics_core::{ensure_finite, weighted_rms};
-use scc::{contrast, Extractor, ImageScratch};
+use optics_core::weighted_rms;
+use scc::{contrast, ImageScratch};
 use std::time::Instant;
 
 pub use crate::progress::{NoProgress, Progress};
@@ -71,7 +69,7 @@ fn run_on(
     // The raw images; beside them, the calibration's cache file is read and checked (the
     // 113 MB of the paper's size: I/O, BLAKE3 and decoding, independent of the images).
     let (preloaded, raws) = rayon::join(
-        || preload_calibration(c),
+        || (c.field_estimator != FieldEstimator::Pwp).then(|| preload_calibration(c))?,
         || -> Result<(Array2<f64>, Option<f64>)> {
             let before = science(&zero, plate, &mut images)?;
             let raw_no_plate = if plate {
@@ -88,98 +86,23 @@ fn run_on(
     let sub_nyquist_before = contrast(&before, &s.sub_nyquist, 1.0, est);
     let raw_no_plate = raw_no_plate.unwrap_or(raw);
     drop(images);
-    // Calibration (cached), linearised around what the calibration knows
-    // (`control.calibration`); `calibration_s` is what is left of a cached read after the
-    // overlap.
-    let tc = Instant::now();
-    let (ctrl, status, rate) = cached_calibration(c, &s, &ex, preloaded, progress)?;
-    let calibration_s = tc.elapsed().as_secs_f64();
-    // Iterations: the one correction loop on the simulated instrument behind the SCC.
+    // The iterations: the one correction loop on the simulated instrument, with the SCC's
+    // estimator and least squares or with pair-wise probing and EFC.
+    let outcome = match c.field_estimator {
+        FieldEstimator::Pwp => probing_iterations(c, &s, &ex, complex_fields)?,
+        FieldEstimator::Scc | FieldEstimator::Perfect => {
+            scc_iterations(c, &s, &ex, preloaded, complex_fields, progress)?
+        }
+    };
     let mut iterations = vec![IterationContrast {
         iteration: 0,
         contrast: raw,
     }];
-    let mut after = before.clone();
-    let mut after_first = before.clone();
-    let dm_synthesis = super::calibration::command_synthesis(
-        c.dm,
-        c.phase_rad(c.control.reference_amplitude_nm),
-        &s,
-    )?;
-    let camera = SccCamera::monochromatic(&s, &c.photon_noise);
-    let mut plant = SccPlant::new(camera, plate, dm_synthesis, ctrl.modes.len());
-    let estimator = match c.field_estimator {
-        FieldEstimator::Perfect => SccEstimate::perfect(&s, &ex)?,
-        FieldEstimator::Scc => SccEstimate::scc(&ex),
-    };
-    let single = (c.control.precision == FloatPrecision::F32).then(|| ctrl.solution.to_f32());
-    let controller = SccLeastSquares {
-        calibration: ctrl,
-        gain: c.control.gain,
-        single,
-        settings: c.calibration_settings(),
-        extractor: &ex,
-    };
-    let estimate_len = control::Estimator::<SccPlant>::len(&estimator);
-    let modes = control::Plant::modes(&plant);
-    let recalibration = if c.control.recalibrate {
-        Recalibration::Every { period: 1 }
-    } else {
-        Recalibration::Never
-    };
-    let mut correction = CorrectionLoop::new(estimator, controller, modes, estimate_len)
-        .with_recalibration(recalibration);
-    let mut step_times = Vec::with_capacity(c.control.iterations);
-    let mut estimate_before = None;
-    for it in 1..=c.control.iterations {
-        let tk = Instant::now();
-        correction.step(&mut plant, it)?;
-        let frame_s = plant.take_frame_seconds();
-        let correction_s = tk.elapsed().as_secs_f64() - frame_s;
-        if it == 1 && complex_fields {
-            estimate_before = Some(estimate_image(&ex, correction.last_estimate(), &s));
-        }
-        // The science image (hole closed), for the report.
-        let ts = Instant::now();
-        after = plant.science()?;
-        step_times.push(StepTimes {
-            frame_s,
-            correction_s,
-            science_s: ts.elapsed().as_secs_f64(),
-        });
-        if it == 1 {
-            after_first = after.clone();
-        }
-        iterations.push(IterationContrast {
-            iteration: it,
-            contrast: contrast(&after, &s.score, 1.0, est),
-        });
-    }
-    // What the SCC measures after the correction (one more frame), and the truth.
-    let fields = if complex_fields {
-        let mut y = vec![0.0; estimate_len];
-        let last = c.control.iterations + 1;
-        match correction.estimator_mut() {
-            scc_estimate @ SccEstimate::Scc { .. } => {
-                scc_estimate.estimate(&mut plant, last, &mut y)
-            }
-            SccEstimate::Perfect { .. } => SccEstimate::scc(&ex).estimate(&mut plant, last, &mut y),
-        }?;
-        let estimate_after = estimate_image(&ex, &y, &s);
-        let entrance = plant.entrance(Aberrated::Truth)?;
-        let images = plant.camera_mut().images().ok_or(Error::Unsupported {
-            what: "the science field of a band camera",
-        })?;
-        Some(ComplexFields {
-            estimate_before: estimate_before.unwrap_or_else(|| estimate_after.clone()),
-            estimate_after,
-            field_after: science_field(&s, &entrance, images)?,
-        })
-    } else {
-        None
-    };
-    let ctrl = &correction.controller().calibration;
-    let dm = plant.into_dm();
+    iterations.extend(outcome.iterations);
+    let (after, after_first) = outcome
+        .after
+        .unwrap_or_else(|| (before.clone(), before.clone()));
+    let (dm, fields, step_times) = (outcome.dm, outcome.fields, outcome.step_times);
     let corrected = iterations[1].contrast;
     let sub_nyquist_after = contrast(&after_first, &s.sub_nyquist, 1.0, est);
     let (stroke_rms, stroke_peak) = dm_stroke_nm_surface(&s, &dm);
@@ -225,7 +148,7 @@ fn run_on(
         },
         iterations,
         modes: s.modes.len(),
-        modes_kept: ctrl.solution.kept(),
+        modes_kept: outcome.modes_kept,
         dark_hole: DarkHoleSummary {
             pixels: s.control.len(),
             scored_pixels: s.score.len(),
@@ -259,9 +182,9 @@ fn run_on(
         contrast_estimator: est.name().into(),
         regularisation: c.regularisation().describe(),
         apodizer_eigenvalue: s.apodizer_eigenvalue,
-        cache: status.to_string(),
-        calibration_s,
-        modes_per_s: rate,
+        cache: outcome.cache,
+        calibration_s: outcome.calibration_s,
+        modes_per_s: outcome.modes_per_s,
         correction_s: step_times.first().map_or(0.0, |t| t.correction_s),
         peak_memory_estimate_bytes,
         runtime_s: t0.elapsed().as_secs_f64(),
@@ -278,38 +201,4 @@ fn run_on(
         beam_ratio: s.model.beam_ratio(),
         step_times,
     })
-}
-
-/// The `I-` measurement `y` (real parts then imaginary parts at `extractor`'s dark-hole
-/// pixels) as an `N x N` complex image over the setup's peak (the science images'
-/// normalisation), zero outside the dark hole.
-fn estimate_image(extractor: &Extractor, y: &[f64], s: &Setup) -> Array2<Complex64> {
-    let n = s.model.image_size();
-    let (re, im) = y.split_at(extractor.pixels().len());
-    let mut out = Array2::zeros((n, n));
-    for ((&pixel, &re), &im) in extractor.pixels().iter().zip(re).zip(im) {
-        out[pixel] = Complex64::new(re, im) / s.peak;
-    }
-    out
-}
-
-/// The science focal field (reference hole closed) of an entrance field over the square root
-/// of the setup's peak, so that its `|E|^2` is the science image to rounding; through the
-/// run's image buffers `images` (a second set would hold a second Lyot scratch at the run's
-/// last stage: 24 MiB behind a vortex at 96 px).
-fn science_field(
-    s: &Setup,
-    entrance: &Array2<Complex64>,
-    images: &mut ImageScratch,
-) -> Result<Array2<Complex64>> {
-    s.model.lyot_windows(entrance, true, &mut images.lyot)?;
-    let pupil = images.lyot.pupil.clone();
-    let n = s.model.image_size();
-    let mut field = Array2::zeros((n, n));
-    s.model
-        .focal_field_with_scratch(&pupil, None, images, field.view_mut())?;
-    let scale = 1.0 / s.peak.sqrt();
-    field.mapv_inplace(|e| e * scale);
-    ensure_finite("science focal field", &field)?;
-    Ok(field)
 }

@@ -140,6 +140,32 @@ pub struct PhotonNoiseConfig {
     pub seed: u64,
 }
 
+/// Pair-wise probing (`field_estimator = "pwp"`): `pairs` sinc probes, each the sum of every
+/// DM mode at `amplitude_nm` of wavefront with the probe's phase `pi k / pairs` (a flat
+/// spectrum over the control region, so each probe lights the whole dark hole and the probes'
+/// fields differ in phase by `pi / pairs`), and the largest condition number of a pixel's
+/// probe matrix that is still solved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ProbingConfig {
+    /// Probe pairs, 2 to 4 (3).
+    pub pairs: usize,
+    /// Amplitude of each mode in a probe, nm of wavefront (0.5).
+    pub amplitude_nm: f64,
+    /// A pixel whose probe matrix has a larger condition number is left unestimated (100).
+    pub max_condition: f64,
+}
+
+impl Default for ProbingConfig {
+    fn default() -> Self {
+        Self {
+            pairs: 3,
+            amplitude_nm: 0.5,
+            max_condition: 100.0,
+        }
+    }
+}
+
 /// The calibration cache.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -13,6 +13,11 @@ pub enum FieldEstimator {
     Scc,
     /// The true science field at the dark-hole pixels ([`scc::TrueField`]).
     Perfect,
+    /// Pair-wise probing (Give'on et al. 2011; Potier et al. 2020) on the science camera
+    /// (reference hole closed): `[probing]`'s sinc probes on the DM, the estimate from the
+    /// model's probe fields, and EFC on the model's Jacobian of the science field
+    /// ([`wfsc::PairwiseProbing`], [`wfsc::Efc`]) in place of the SCC's least squares.
+    Pwp,
 }
 
 impl FieldEstimator {

@@ -1,0 +1,272 @@
+//! The iterations of the section 3 run on the one correction loop, for each estimator and
+//! controller pair: the SCC's `I-` (or the true field) with the least squares on its
+//! interaction matrix, and pair-wise probing with EFC on the model's Jacobian
+//! ([`super::probing`]). Each gives the run what its report needs ([`Iterated`]).
+
+use super::config::{FieldEstimator, SccConfig};
+use super::controller::cached_calibration;
+use super::correction::{SccCamera, SccEstimate, SccLeastSquares, SccPlant};
+use super::optics::Aberrated;
+use super::physics::Setup;
+use super::probing::{probing_loop, probing_plant};
+use super::summary::{ComplexFields, IterationContrast, StepTimes};
+use crate::coronagraph::FloatPrecision;
+use crate::error::{Error, Result};
+use crate::progress::Progress;
+use control::{Controller, CorrectionLoop, Estimator, Recalibration};
+use ndarray::Array2;
+use num_complex::Complex64;
+use optics_core::ensure_finite;
+use scc::{contrast, Extractor, ImageScratch};
+use std::time::Instant;
+
+/// What the iterations leave for the report.
+pub(crate) struct Iterated {
+    /// Contrast after each iteration (from 1).
+    pub iterations: Vec<IterationContrast>,
+    /// The science image after the last iteration and after the first.
+    pub after: Option<(Array2<f64>, Array2<f64>)>,
+    /// Per-iteration timings.
+    pub step_times: Vec<StepTimes>,
+    /// The estimate images before the first correction and after the last, and the true
+    /// science field after the last (when asked for).
+    pub fields: Option<ComplexFields>,
+    /// The DM phase after the last iteration.
+    pub dm: Array2<f64>,
+    /// Modes the least squares keeps.
+    pub modes_kept: usize,
+    /// What the calibration cache did (or why there is none).
+    pub cache: String,
+    /// Seconds of the calibration (the SCC's interaction matrix, or the model's Jacobian).
+    pub calibration_s: f64,
+    /// Modes calibrated per second (0 when read from the cache).
+    pub modes_per_s: f64,
+}
+
+/// The correction loop's iterations on `plant`, the score after each and, when `keep_first`,
+/// the first estimate; the science images after the first and the last.
+struct Run {
+    iterations: Vec<IterationContrast>,
+    after: Option<(Array2<f64>, Array2<f64>)>,
+    step_times: Vec<StepTimes>,
+    first_estimate: Option<Vec<f64>>,
+}
+
+fn iterate<'a, E, C>(
+    correction: &mut CorrectionLoop<E, C>,
+    plant: &mut SccPlant<'a>,
+    c: &SccConfig,
+    s: &Setup,
+    keep_first: bool,
+) -> Result<Run>
+where
+    E: Estimator<SccPlant<'a>>,
+    C: Controller<SccPlant<'a>>,
+{
+    let est = c.estimator();
+    let mut run = Run {
+        iterations: Vec::with_capacity(c.control.iterations),
+        after: None,
+        step_times: Vec::with_capacity(c.control.iterations),
+        first_estimate: None,
+    };
+    for it in 1..=c.control.iterations {
+        let tk = Instant::now();
+        correction.step(plant, it)?;
+        let frame_s = plant.take_frame_seconds();
+        let correction_s = tk.elapsed().as_secs_f64() - frame_s;
+        if it == 1 && keep_first {
+            run.first_estimate = Some(correction.last_estimate().to_vec());
+        }
+        // The science image (hole closed), for the report.
+        let ts = Instant::now();
+        let after = plant.science()?;
+        run.step_times.push(StepTimes {
+            frame_s,
+            correction_s,
+            science_s: ts.elapsed().as_secs_f64(),
+        });
+        run.iterations.push(IterationContrast {
+            iteration: it,
+            contrast: contrast(&after, &s.score, 1.0, est),
+        });
+        run.after = Some(match run.after.take() {
+            None => (after.clone(), after),
+            Some((_, first)) => (after, first),
+        });
+    }
+    Ok(run)
+}
+
+/// The SCC's iterations: `I-` (or the true field) and the least squares on the (cached)
+/// interaction matrix, linearised around what the calibration knows.
+pub(crate) fn scc_iterations(
+    c: &SccConfig,
+    s: &Setup,
+    ex: &Extractor,
+    preloaded: Option<scc::Result<scc::Reconstructor>>,
+    complex_fields: bool,
+    progress: &dyn Progress,
+) -> Result<Iterated> {
+    // `calibration_s` is what is left of a cached read after the overlap with the raw images.
+    let tc = Instant::now();
+    let (ctrl, status, rate) = cached_calibration(c, s, ex, preloaded, progress)?;
+    let calibration_s = tc.elapsed().as_secs_f64();
+    let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
+    let synthesis = super::calibration::command_synthesis(c.dm, amplitude, s)?;
+    let camera = SccCamera::monochromatic(s, &c.photon_noise);
+    let mut plant = SccPlant::new(camera, c.phase_plate.enabled, synthesis, ctrl.modes.len());
+    let estimator = match c.field_estimator {
+        FieldEstimator::Perfect => SccEstimate::perfect(s, ex)?,
+        FieldEstimator::Scc | FieldEstimator::Pwp => SccEstimate::scc(ex),
+    };
+    let single = (c.control.precision == FloatPrecision::F32).then(|| ctrl.solution.to_f32());
+    let controller = SccLeastSquares {
+        calibration: ctrl,
+        gain: c.control.gain,
+        single,
+        settings: c.calibration_settings(),
+        extractor: ex,
+    };
+    let estimate_len = estimator.len();
+    let modes = control::Plant::modes(&plant);
+    let mut correction = CorrectionLoop::new(estimator, controller, modes, estimate_len)
+        .with_recalibration(recalibration(c));
+    let run = iterate(&mut correction, &mut plant, c, s, complex_fields)?;
+    // What the SCC measures after the correction (one more frame), and the truth.
+    let fields = if complex_fields {
+        let mut y = vec![0.0; estimate_len];
+        let last = c.control.iterations + 1;
+        match correction.estimator_mut() {
+            scc_estimate @ SccEstimate::Scc { .. } => {
+                scc_estimate.estimate(&mut plant, last, &mut y)
+            }
+            SccEstimate::Perfect { .. } => SccEstimate::scc(ex).estimate(&mut plant, last, &mut y),
+        }?;
+        let first = run.first_estimate.as_deref().unwrap_or(&y);
+        Some(complex_fields_of(s, ex, &mut plant, first, &y, s.peak)?)
+    } else {
+        None
+    };
+    let modes_kept = correction.controller().calibration.solution.kept();
+    Ok(Iterated {
+        iterations: run.iterations,
+        after: run.after,
+        step_times: run.step_times,
+        fields,
+        dm: plant.into_dm(),
+        modes_kept,
+        cache: status.to_string(),
+        calibration_s,
+        modes_per_s: rate,
+    })
+}
+
+/// Pair-wise probing and EFC on the model's Jacobian ([`super::probing`]).
+pub(crate) fn probing_iterations(
+    c: &SccConfig,
+    s: &Setup,
+    ex: &Extractor,
+    complex_fields: bool,
+) -> Result<Iterated> {
+    let (mut correction, jacobian_s) = probing_loop(c, s, ex)?;
+    let mut plant = probing_plant(c, s)?;
+    let run = iterate(&mut correction, &mut plant, c, s, complex_fields)?;
+    // What probing estimates after the correction (one more set of probes), and the truth;
+    // the estimates are fields, over the square root of the peak.
+    let fields = if complex_fields {
+        let mut y = vec![0.0; correction.controller().model().measurements()];
+        let last = c.control.iterations + 1;
+        correction
+            .estimator_mut()
+            .estimate(&mut plant, last, &mut y)?;
+        let first = run.first_estimate.as_deref().unwrap_or(&y);
+        Some(complex_fields_of(
+            s,
+            ex,
+            &mut plant,
+            first,
+            &y,
+            s.peak.sqrt(),
+        )?)
+    } else {
+        None
+    };
+    let modes = correction.controller().model().mode_count();
+    Ok(Iterated {
+        iterations: run.iterations,
+        after: run.after,
+        step_times: run.step_times,
+        fields,
+        dm: plant.into_dm(),
+        modes_kept: correction.controller().reconstructor().kept(),
+        cache: "not used: pair-wise probing's EFC computes the model's Jacobian".into(),
+        calibration_s: jacobian_s,
+        modes_per_s: modes as f64 / jacobian_s.max(1e-9),
+    })
+}
+
+/// The recalibration policy of `control.recalibrate`: around the current DM before every
+/// iteration after the first, or never.
+fn recalibration(c: &SccConfig) -> Recalibration {
+    if c.control.recalibrate {
+        Recalibration::Every { period: 1 }
+    } else {
+        Recalibration::Never
+    }
+}
+
+/// The report's complex images: the estimates `first` and `last` over `norm` and the true
+/// science field of the plant's DM.
+fn complex_fields_of(
+    s: &Setup,
+    ex: &Extractor,
+    plant: &mut SccPlant<'_>,
+    first: &[f64],
+    last: &[f64],
+    norm: f64,
+) -> Result<ComplexFields> {
+    let entrance = plant.entrance(Aberrated::Truth)?;
+    let images = plant.camera_mut().images().ok_or(Error::Unsupported {
+        what: "the science field of a band camera",
+    })?;
+    Ok(ComplexFields {
+        estimate_before: estimate_image(ex, first, s, norm),
+        estimate_after: estimate_image(ex, last, s, norm),
+        field_after: science_field(s, &entrance, images)?,
+    })
+}
+
+/// An estimate `y` (real parts then imaginary parts at `extractor`'s dark-hole pixels) as an
+/// `N x N` complex image over `norm` (the peak for `I-`, its square root for a field), zero
+/// outside the dark hole.
+fn estimate_image(extractor: &Extractor, y: &[f64], s: &Setup, norm: f64) -> Array2<Complex64> {
+    let n = s.model.image_size();
+    let (re, im) = y.split_at(extractor.pixels().len());
+    let mut out = Array2::zeros((n, n));
+    for ((&pixel, &re), &im) in extractor.pixels().iter().zip(re).zip(im) {
+        out[pixel] = Complex64::new(re, im) / norm;
+    }
+    out
+}
+
+/// The science focal field (reference hole closed) of an entrance field over the square root
+/// of the setup's peak, so that its `|E|^2` is the science image to rounding; through the
+/// run's image buffers `images` (a second set would hold a second Lyot scratch at the run's
+/// last stage: 24 MiB behind a vortex at 96 px).
+fn science_field(
+    s: &Setup,
+    entrance: &Array2<Complex64>,
+    images: &mut ImageScratch,
+) -> Result<Array2<Complex64>> {
+    s.model.lyot_windows(entrance, true, &mut images.lyot)?;
+    let pupil = images.lyot.pupil.clone();
+    let n = s.model.image_size();
+    let mut field = Array2::zeros((n, n));
+    s.model
+        .focal_field_with_scratch(&pupil, None, images, field.view_mut())?;
+    let scale = 1.0 / s.peak.sqrt();
+    field.mapv_inplace(|e| e * scale);
+    ensure_finite("science focal field", &field)?;
+    Ok(field)
+}

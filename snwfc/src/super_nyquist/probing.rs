@@ -1,0 +1,134 @@
+//! Pair-wise probing and EFC on the section 3 instrument (`field_estimator = "pwp"`): the
+//! model-based loop that FALCO and Asterix run, beside the SCC's.
+//!
+//! - **The model** ([`wfsc::LinearModel`]) is what the calibration knows
+//!   (`control.calibration`'s aberrations, the plate, a flat DM: the SCC calibration's
+//!   linearisation point) through the SCC's science camera ([`scc::ScienceCamera`], the
+//!   reference hole closed), at the control region's pixels, in the camera's unnormalised
+//!   field units; the DM modes are the SCC's (the Fourier modes, or the actuator DM's
+//!   sampling of them) at the reference amplitude, so a command means the same to the model
+//!   and to the plant.
+//! - **The estimator** ([`wfsc::PairwiseProbing`], Give'on et al. 2011) takes `2 K` science
+//!   frames per iteration with `+-p_k` on the DM (photon noise as the SCC's frames) and solves
+//!   each pixel's `(I+ - I-) / 4 = Re(conj(E) dE_k)` for `E`, `dE_k` the model's probe field at
+//!   the current command. The probes are sinc probes in the mode space: every mode at
+//!   `probing.amplitude_nm` with the probe's phase `theta_k = pi k / K` (`cos` modes
+//!   `cos theta_k`, `sin` modes `-sin theta_k`, so that the probe is `sum cos(2 pi f.x +
+//!   theta_k)`, a flat spectrum over the control region whose fields differ in phase by
+//!   `pi / K` at every pixel).
+//! - **The controller** ([`wfsc::Efc`], Bordé & Traub 2006) is the regularised least squares
+//!   (`control.regularisation`, the SCC's spelling) on the model's Jacobian of the science
+//!   field, one propagation per mode, re-linearised around the current command when
+//!   `control.recalibrate`.
+
+use super::calibration::command_synthesis;
+use super::config::{DmKind, SccConfig};
+use super::correction::{SccCamera, SccPlant};
+use super::optics::Aberrated;
+use super::physics::Setup;
+use crate::error::Result;
+use control::{CorrectionLoop, Method, Recalibration};
+use dm::Quadrature;
+use ndarray::Array2;
+use optics_core::{Operator, Wavefront};
+use scc::{Extractor, ScienceCamera};
+use std::sync::Arc;
+use std::time::Instant;
+use wfsc::{
+    ActuatorPhaseModes, Efc, FourierPhaseModes, LinearModel, PairwiseProbing, PhaseModes, ProbeSet,
+};
+
+/// The loop of pair-wise probing and EFC.
+pub type ProbingLoop = CorrectionLoop<PairwiseProbing, Efc>;
+
+/// The model of what the calibration knows (module docs) at `extractor`'s pixels.
+pub fn known_model(c: &SccConfig, s: &Setup, extractor: &Extractor) -> Result<LinearModel> {
+    let grid = *s.model.grid();
+    let amplitude = c.phase_rad(c.control.reference_amplitude_nm);
+    let modes: Arc<dyn PhaseModes> = match c.dm {
+        DmKind::Fourier => Arc::new(FourierPhaseModes::new(s.modes.clone(), grid, amplitude)?),
+        DmKind::Actuator => {
+            let synthesis = command_synthesis(c.dm, amplitude, s)?;
+            let dm::CommandSynthesis::Actuator(actuators) = synthesis else {
+                return Err(crate::error::Error::Unsupported {
+                    what: "an actuator DM made without its actuators",
+                });
+            };
+            Arc::new(ActuatorPhaseModes::new(actuators, grid)?)
+        }
+    };
+    let zero = Array2::zeros(s.pupil.dim());
+    let known = s
+        .optics
+        .entrance(Aberrated::Known, c.phase_plate.enabled, &zero)?;
+    let entrance = Wavefront::from_field(known, grid, s.model.wavelength())?;
+    let n = s.model.image_size();
+    let pixels = extractor
+        .pixels()
+        .iter()
+        .map(|&(r, col)| r * n + col)
+        .collect();
+    let camera: Arc<dyn Operator> = Arc::new(ScienceCamera::new(s.model.clone()));
+    Ok(LinearModel::new(camera, entrance, modes, pixels, 1.0)?)
+}
+
+/// The sinc probes of `c`'s `[probing]` in the mode space of `s`'s modes (module docs).
+pub fn sinc_probes(c: &SccConfig, s: &Setup) -> Result<ProbeSet> {
+    let probing = c.probing.clone().unwrap_or_default();
+    let amplitude = probing.amplitude_nm / c.control.reference_amplitude_nm;
+    let pairs = probing.pairs;
+    let probes = (0..pairs)
+        .map(|k| {
+            let theta = std::f64::consts::PI * k as f64 / pairs as f64;
+            s.modes
+                .modes()
+                .iter()
+                .map(|mode| match mode.quadrature {
+                    Quadrature::Cos => amplitude * theta.cos(),
+                    Quadrature::Sin => -amplitude * theta.sin(),
+                })
+                .collect()
+        })
+        .collect();
+    Ok(ProbeSet::from_commands(probes)?)
+}
+
+/// The loop of `c` on `s` (module docs) and the seconds its first Jacobian took.
+pub fn probing_loop(c: &SccConfig, s: &Setup, extractor: &Extractor) -> Result<(ProbingLoop, f64)> {
+    let model = known_model(c, s, extractor)?;
+    let probing = c.probing.clone().unwrap_or_default();
+    let estimator = PairwiseProbing::new(model.clone(), sinc_probes(c, s)?, probing.max_condition)?;
+    let modes = model.mode_count();
+    let measurements = model.measurements();
+    let started = Instant::now();
+    let flat = vec![0.0; modes];
+    let controller = Efc::new(
+        model,
+        c.regularisation(),
+        Method::NormalEquations,
+        c.control.gain,
+        &flat,
+    )?;
+    let jacobian_s = started.elapsed().as_secs_f64();
+    let recalibration = if c.control.recalibrate {
+        Recalibration::Every { period: 1 }
+    } else {
+        Recalibration::Never
+    };
+    let correction = CorrectionLoop::new(estimator, controller, modes, measurements)
+        .with_recalibration(recalibration);
+    Ok((correction, jacobian_s))
+}
+
+/// The plant of pair-wise probing: the science camera (reference hole closed) with the SCC's
+/// photon noise and the run's DM.
+pub fn probing_plant<'a>(c: &'a SccConfig, s: &'a Setup) -> Result<SccPlant<'a>> {
+    let synthesis = command_synthesis(c.dm, c.phase_rad(c.control.reference_amplitude_nm), s)?;
+    let camera = SccCamera::science_frames(s, &c.photon_noise);
+    Ok(SccPlant::new(
+        camera,
+        c.phase_plate.enabled,
+        synthesis,
+        s.modes.len(),
+    ))
+}
