@@ -310,6 +310,41 @@ pub struct ActuatorPhaseModes {
     modes: ActuatorModes,
     grid: Grid,
     amplitude: f64,
+    /// `P x N`: the normalised influence `g(y_i - y_r)` of actuator row (or column) `r` at
+    /// grid row (or column) `i`, read back from the set's surfaces (the transpose's factor).
+    influence: Array2<f64>,
+}
+
+/// The set's one-dimensional influence `g` (`P x N`), read back from its surfaces: the
+/// surface of the single-actuator command `e_{r, c}` is `g[:, r] g[:, c]^T`, so with a
+/// central column `c0` and the grid sample `j0` where `g[j0, c0]` peaks, `g[:, r] =
+/// surface(e_{r, c0})[:, j0] / g[j0, c0]` and `g[j0, c0] = sqrt(surface(e_{c0, c0})[j0,
+/// j0])` (the Gaussian influence is positive). `N + 1` surfaces, once.
+fn influence_of(modes: &ActuatorModes, p: usize) -> Array2<f64> {
+    let n = modes.n_act();
+    let centre = n / 2;
+    let poke = |r: usize| {
+        let mut command = Array2::zeros((n, n));
+        command[[r, centre]] = 1.0;
+        modes.surface(&command)
+    };
+    let own = poke(centre);
+    let (peak_at, peak) =
+        (0..p).map(|j| (j, own[[j, j]])).fold(
+            (0, 0.0),
+            |best, (j, v)| if v > best.1 { (j, v) } else { best },
+        );
+    let scale = peak.max(0.0).sqrt();
+    let mut influence = Array2::zeros((p, n));
+    if scale > 0.0 {
+        for r in 0..n {
+            let surface = poke(r);
+            for i in 0..p {
+                influence[[i, r]] = surface[[i, peak_at]] / scale;
+            }
+        }
+    }
+    influence
 }
 
 impl ActuatorPhaseModes {
@@ -345,10 +380,12 @@ impl ActuatorPhaseModes {
             amplitude.is_finite() && amplitude != 0.0,
             "finite and non-zero radians (mode 0 must reach the grid)",
         )?;
+        let influence = influence_of(&modes, n);
         Ok(Self {
             modes,
             grid,
             amplitude,
+            influence,
         })
     }
 
@@ -377,6 +414,37 @@ impl PhaseModes for ActuatorPhaseModes {
         self.modes.mode_phase_into(m, out);
         out.mapv_inplace(|v| v * self.amplitude);
         Ok(())
+    }
+
+    /// Through the actuators: `phi_m = g C_m g^T` with `C_m` the mode's actuator commands
+    /// ([`ActuatorModes::commands`], amplitude included) and `g` the influence, so `<phi_m,
+    /// h> = <C_m, g^T h g>`: one `N x N` reduction of the map (`2 N P^2` products), then `N^2`
+    /// per mode, instead of a `P x P` surface per mode. Modes in parallel, one sequential sum
+    /// each (the same bytes for any thread count).
+    fn transpose_into(&self, map: &Array2<f64>, coefficients: &mut [f64]) -> Result<()> {
+        let n = self.grid.n();
+        check_len("map", n * n, map.len())?;
+        check_len("mode coefficients", self.len(), coefficients.len())?;
+        let reduced = self.influence.t().dot(map).dot(&self.influence);
+        let modes = self.modes.len();
+        coefficients
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(16)
+            .try_for_each_init(
+                || vec![0.0; modes],
+                |unit, (m, coefficient)| {
+                    unit[m] = 1.0;
+                    let commands = self.modes.commands(unit);
+                    unit[m] = 0.0;
+                    *coefficient = commands?
+                        .iter()
+                        .zip(reduced.iter())
+                        .map(|(c, k)| c * k)
+                        .sum();
+                    Ok::<(), Error>(())
+                },
+            )
     }
 
     /// The set's own synthesis ([`ActuatorModes::phase_into`]: one surface of the summed

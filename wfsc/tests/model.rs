@@ -215,7 +215,8 @@ fn the_fourier_set_matches_its_own_maps() {
 }
 
 /// The actuator set's maps carry the set's reference amplitude (read back at construction):
-/// their combination equals the set's own `phase_into` to rounding.
+/// their combination equals the set's own `phase_into` to rounding, and its transpose
+/// through the actuators equals the sums over its maps.
 #[test]
 fn the_actuator_set_means_what_its_phase_into_means() {
     let grid = Grid::pupil_across(48).unwrap();
@@ -234,6 +235,21 @@ fn the_actuator_set_means_what_its_phase_into_means() {
     }
     let worst = (&direct - &sum).iter().fold(0.0f64, |a, v| a.max(v.abs()));
     assert!(worst < 1e-12, "{worst:e}");
+    // The transpose through the actuators (the influence read back from the set's surfaces)
+    // against the sums over the explicit maps: rounding, relative to the sums of magnitudes.
+    let target = Array2::from_shape_fn((48, 48), |_| rng.gen_range(-1.0..1.0));
+    let mut fast = vec![0.0; modes.len()];
+    modes.transpose_into(&target, &mut fast).unwrap();
+    for (m, value) in fast.iter().enumerate() {
+        modes.mode_into(m, &mut map).unwrap();
+        let explicit: f64 = map.iter().zip(target.iter()).map(|(a, b)| a * b).sum();
+        let magnitude: f64 = map
+            .iter()
+            .zip(target.iter())
+            .map(|(a, b)| (a * b).abs())
+            .sum();
+        assert!((value - explicit).abs() < 1e-12 * magnitude, "mode {m}");
+    }
 }
 
 /// Bad input is an error naming the parameter, not a panic.
