@@ -150,6 +150,21 @@ fn full_jacobians(name: &str, operator: &Arc<dyn Operator>, mask: &AmplitudeMask
             jacobian.measurements(),
             jacobian.modes(),
         );
+        // The stored solution the explicit EFC builds from it (normal equations: the path
+        // for thousands of measurements per mode).
+        let start = Instant::now();
+        let regularisation = control::Regularisation::Tikhonov { alpha: 1e-6 };
+        let solution = control::Reconstructor::new(
+            &jacobian,
+            regularisation,
+            control::Method::NormalEquations,
+        )
+        .unwrap();
+        println!(
+            "{name}/solution_{label}: {:.2} s (normal equations, {} kept)",
+            start.elapsed().as_secs_f64(),
+            solution.kept()
+        );
     }
 }
 

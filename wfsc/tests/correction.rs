@@ -340,3 +340,38 @@ fn probing_numbers_its_exposures_and_flags_ill_conditioned_pixels() {
         "mode 12 of 10"
     );
 }
+
+/// Physics check: the Jacobian-free EFC (Tikhonov `alpha = 1e-6`, conjugate gradients to a
+/// relative residual of 1e-3, 30 power iterations, re-linearised before every iteration)
+/// with the perfect estimator nulls the half dark hole as the explicit EFC does, the loose
+/// CG tolerance costing only the late iterations' pace. Measured: 5.0e-6, 1.4e-9, 5.7e-12,
+/// 2.6e-13, 5.4e-14 (iterations 0 to 4; 29 CG iterations for the first increment, 595 for
+/// the fourth); asserted below 1e-10 after 2 iterations and 1e-12 after 4.
+#[test]
+fn physics_check_jacobian_free_efc_nulls_the_half_dark_hole() {
+    let setup = Setup::new();
+    let entrance = setup.aberrated_entrance(&aberration(&setup));
+    let model = setup.model(entrance.clone());
+    let mut plant = setup.plant(entrance);
+    let zero = vec![0.0; setup.modes.len()];
+    let settings = ConjugateGradient {
+        tolerance: 1e-3,
+        max_iterations: 5000,
+        power_iterations: 30,
+    };
+    let free = JacobianFreeEfc::new(model.clone(), 1e-6, 1.0, settings, &zero).unwrap();
+    let estimator = PerfectEstimator::new(setup.pixels.clone()).unwrap();
+    let mut correction = CorrectionLoop::new(estimator, free, zero.len(), model.measurements())
+        .with_recalibration(Recalibration::Every { period: 1 });
+    let history = contrasts(&mut correction, &mut plant, &setup.pixels, 4);
+    eprintln!(
+        "Jacobian-free EFC, perfect estimator: {} ({} CG iterations last)",
+        show(&history),
+        correction.controller().last_iterations()
+    );
+    assert!(
+        history[2] < 1e-10 && history[4] < 1e-12,
+        "{}",
+        show(&history)
+    );
+}
