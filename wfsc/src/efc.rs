@@ -19,15 +19,29 @@
 //!   through the matrix-free products (`J p`: one forward propagation, `J^T (J p)`: one
 //!   backward; `lambda_max` by power iterations on `J^T J`). It stores no matrix.
 //!
-//! **Crossover.** The explicit Jacobian costs `modes` forward propagations and
-//! `2 n_pix modes` f64 of memory (944 modes x 2 x 20 000 dark-hole pixels: 302 MB), then one
-//! matrix product per increment; the Jacobian-free solver costs `2 (power iterations + CG
-//! iterations) + 1` propagations per linearisation and increment and no matrix. With the
-//! model re-linearised at every iteration (the nonlinear regime), the Jacobian-free solver
-//! wins while `2 (k_power + k_cg) + 1 < modes`; with a frozen Jacobian the explicit matrix
-//! wins after a few iterations, unless it does not fit in memory. The bench
-//! (`benches/jacobian.rs`) measures the two at the sizes of the report (the numbers are in the
-//! crate's report, not asserted).
+//! **Crossover.** The explicit EFC costs, per linearisation, `modes` forward propagations
+//! and the factorisation, and holds `2 n_pix modes` f64 twice (the Jacobian and `S`); each
+//! increment is then one product. The Jacobian-free EFC holds no matrix and costs
+//! `2 (power iterations + CG iterations) + 1` propagations per linearisation and increment.
+//! Measured by `benches/jacobian.rs` (2 cores, shared with other builds: +-30% between runs):
+//!
+//! | model (930 Fourier modes, 12 826 / 12 376 dark-hole values) | perfect, 256 px -> 1024^2 | GPI APLC, 253 px -> 1012^2 |
+//! |---|---|---|
+//! | one forward / backward propagation | 5.1 / 6.3 ms | 7.8 / 8.2 ms |
+//! | `J dc` / `J^T v` | 10.1 / 7.9 ms | 13.8 / 13.2 ms |
+//! | Jacobian (`modes` propagations, in parallel) | 4.5 s | 10.2 s |
+//! | stored solution (normal equations) | 1.0 s | 1.1 s |
+//! | memory of the Jacobian (and again of `S`) | 95 MB | 92 MB |
+//!
+//! One CG iteration (`J p`, then `J^T`) is 18 ms (perfect) or 27 ms (APLC); 30 power
+//! iterations 0.5 s or 0.8 s. Re-linearising at every iteration, the Jacobian-free solver is
+//! the cheaper one while the CG needs fewer than about 275 (perfect) or 385 (APLC)
+//! iterations per increment. The CG's count grows with the conditioning, `~sqrt(1 / alpha)`,
+//! and with the tolerance: on the 256-mode test case, 29 iterations to a relative residual
+//! of 1e-3 (either `alpha`), 204 to 1e-6 at `alpha = 1e-4`, 452 at `alpha = 1e-6`. With a
+//! frozen Jacobian the explicit solver wins from its second increment, unless its two
+//! matrices do not fit in memory (a 40 000-pixel dark hole with 2 000 modes: 1.3 GB each),
+//! where the Jacobian-free one is the only choice.
 
 use crate::error::{check_len, Error, Result};
 use crate::model::{LinearModel, Linearisation};
@@ -181,8 +195,9 @@ struct CgBuffers {
     field_product: Vec<f64>,
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+/// `sum left_i right_i`, sequentially (the same bytes on every run).
+fn dot(left: &[f64], right: &[f64]) -> f64 {
+    left.iter().zip(right).map(|(x, y)| x * y).sum()
 }
 
 /// Tikhonov EFC without the Jacobian, by conjugate gradients (module docs).
@@ -253,17 +268,19 @@ impl JacobianFreeEfc {
         &self.linearisation
     }
 
-    /// `normal_product = J^T J x`, through `field_product`.
-    fn normal_product(&mut self, x_is_direction: bool) -> Result<()> {
-        let b = &mut self.buffers;
-        let x = if x_is_direction {
-            &b.direction
+    /// `normal_product = J^T J x` for `x` the CG direction (`of_direction`) or the solution
+    /// buffer (the power iterate), through `field_product`.
+    fn normal_product(&mut self, of_direction: bool) -> Result<()> {
+        let buffers = &mut self.buffers;
+        let vector = if of_direction {
+            &buffers.direction
         } else {
-            &b.solution
+            &buffers.solution
         };
-        self.linearisation.product_into(x, &mut b.field_product)?;
         self.linearisation
-            .adjoint_product_into(&b.field_product, &mut b.normal_product)
+            .product_into(vector, &mut buffers.field_product)?;
+        self.linearisation
+            .adjoint_product_into(&buffers.field_product, &mut buffers.normal_product)
     }
 
     /// Rayleigh quotients of `J^T J` on power iterates from a fixed start (an irrational
@@ -314,48 +331,49 @@ impl JacobianFreeEfc {
             increment.len(),
         )?;
         let damping = self.alpha * self.lambda_max;
-        let b = &mut self.buffers;
+        let buffers = &mut self.buffers;
         self.linearisation
-            .adjoint_product_into(estimate, &mut b.rhs)?;
-        b.solution.fill(0.0);
-        b.residual.copy_from_slice(&b.rhs);
-        b.direction.copy_from_slice(&b.rhs);
-        let rhs_norm = dot(&b.rhs, &b.rhs).sqrt();
-        let mut rr = dot(&b.residual, &b.residual);
+            .adjoint_product_into(estimate, &mut buffers.rhs)?;
+        buffers.solution.fill(0.0);
+        buffers.residual.copy_from_slice(&buffers.rhs);
+        buffers.direction.copy_from_slice(&buffers.rhs);
+        let rhs_norm = dot(&buffers.rhs, &buffers.rhs).sqrt();
+        let mut residual_squared = dot(&buffers.residual, &buffers.residual);
         let mut iterations = 0;
-        while rr.sqrt() > self.settings.tolerance * rhs_norm
+        while residual_squared.sqrt() > self.settings.tolerance * rhs_norm
             && iterations < self.settings.max_iterations
         {
             self.normal_product(true)?;
-            let b = &mut self.buffers;
-            for (a, p) in b.normal_product.iter_mut().zip(&b.direction) {
-                *a += damping * p;
+            let buffers = &mut self.buffers;
+            // A p = (J^T J + alpha lambda_max I) p.
+            for (product, p) in buffers.normal_product.iter_mut().zip(&buffers.direction) {
+                *product += damping * p;
             }
-            let curvature = dot(&b.direction, &b.normal_product);
+            let curvature = dot(&buffers.direction, &buffers.normal_product);
             if curvature <= 0.0 || !curvature.is_finite() {
                 break;
             }
-            let step = rr / curvature;
-            for ((x, r), (p, a)) in b
+            let step = residual_squared / curvature;
+            for ((x, r), (p, product)) in buffers
                 .solution
                 .iter_mut()
-                .zip(b.residual.iter_mut())
-                .zip(b.direction.iter().zip(&b.normal_product))
+                .zip(buffers.residual.iter_mut())
+                .zip(buffers.direction.iter().zip(&buffers.normal_product))
             {
                 *x += step * p;
-                *r -= step * a;
+                *r -= step * product;
             }
-            let rr_next = dot(&b.residual, &b.residual);
-            let beta = rr_next / rr;
-            for (p, r) in b.direction.iter_mut().zip(&b.residual) {
+            let next = dot(&buffers.residual, &buffers.residual);
+            let beta = next / residual_squared;
+            for (p, r) in buffers.direction.iter_mut().zip(&buffers.residual) {
                 *p = r + beta * *p;
             }
-            rr = rr_next;
+            residual_squared = next;
             iterations += 1;
         }
         self.last_iterations = iterations;
         self.last_relative_residual = if rhs_norm > 0.0 {
-            rr.sqrt() / rhs_norm
+            residual_squared.sqrt() / rhs_norm
         } else {
             0.0
         };

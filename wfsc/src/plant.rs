@@ -102,7 +102,7 @@ impl ModelPlant {
         self.scale
     }
 
-    /// The focal field of `command` (the `probed` buffer) into `focal` (unscaled).
+    /// The focal field (unscaled) of the command in the `probed` buffer, into `focal`.
     fn propagate_probed(&mut self) -> Result<()> {
         self.modes.combine_into(&self.probed, &mut self.phase)?;
         modulate_into(&self.entrance, &self.phase, &mut self.field);
