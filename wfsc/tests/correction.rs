@@ -7,6 +7,8 @@ mod common;
 
 use common::{relative_norm, Setup};
 use control::{CorrectionLoop, Estimator, Method, Recalibration, Regularisation, TrueField};
+use rand::SeedableRng;
+use rand_distr::Distribution;
 use wfsc::{
     ConjugateGradient, Efc, JacobianFreeEfc, PairwiseProbing, PerfectEstimator, PhaseModes,
     ProbeSet,
@@ -374,4 +376,74 @@ fn physics_check_jacobian_free_efc_nulls_the_half_dark_hole() {
         "{}",
         show(&history)
     );
+}
+
+/// Photon noise on every frame: `photons` photons at the peak of the non-coronagraphic image
+/// (a frame is in those units), Poisson-drawn from a generator seeded by the frame id.
+fn photon_noise(photons: f64) -> wfsc::NoiseHook {
+    Box::new(move |frame, id| {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(id);
+        for value in frame.iter_mut() {
+            let counts = *value * photons;
+            *value = match rand_distr::Poisson::new(counts) {
+                Ok(poisson) => poisson.sample(&mut rng) / photons,
+                Err(_) => 0.0,
+            };
+        }
+    })
+}
+
+/// The mean dark-hole intensity after iterations 1 to 6 of EFC with pair-wise probing under
+/// photon noise, the probe intensity `ratio` times the unprobed frame's mean.
+fn noisy_loop(setup: &Setup, photons: f64, ratio: f64) -> Vec<f64> {
+    let entrance = setup.aberrated_entrance(&aberration(setup));
+    let model = setup.model(entrance.clone());
+    let mut plant = setup.plant(entrance).with_noise(photon_noise(photons));
+    let pwp = PairwiseProbing::new(model.clone(), probes(setup, 1e-3, 2), 100.0).unwrap();
+    let modes = setup.modes.len();
+    let mut correction = CorrectionLoop::new(pwp, efc(setup, &model), modes, model.measurements())
+        .with_recalibration(Recalibration::Every { period: 1 });
+    let mut history = vec![plant.mean_intensity(&setup.pixels).unwrap()];
+    let (reference_amplitude, reference_intensity) = (1e-3, 4.2e-7);
+    for iteration in 1..=6 {
+        let frame = control::Camera::frame(&mut plant, None, 1 << 40 | iteration as u64).unwrap();
+        let mean = setup.pixels.iter().map(|p| frame[*p]).sum::<f64>() / setup.pixels.len() as f64;
+        let amplitude = reference_amplitude * (ratio * mean.max(0.0) / reference_intensity).sqrt();
+        let scaled = probes(setup, amplitude.max(1e-9), 2);
+        correction.estimator_mut().set_probes(scaled).unwrap();
+        correction.step(&mut plant, iteration).unwrap();
+        history.push(plant.mean_intensity(&setup.pixels).unwrap());
+    }
+    history
+}
+
+/// Physics check: the photon-noise floor of EFC with pair-wise probing. With `N` photons at
+/// the peak, a frame pixel of intensity `I` has variance `I / N`, so `d = (I+ - I-) / 4` has
+/// variance `(|E|^2 + |dE|^2) / (8 N)`; two probes in quadrature of intensity `|dE|^2 = r
+/// C` give the estimate an error `|dE_est|^2 = 2 var(d) / |dE|^2 = (1 + r) / (4 N r)` per
+/// pixel, whatever the contrast `C` (the probes follow it). EFC (gain 1) cancels the part of
+/// that white error in the DM's range, `modes / (2 n_pix) = 256 / 580` of it, and leaves its
+/// image as the next residual: the floor is `(1 + r) / (4 N r) x 256 / 580`, 4.8e-11 for
+/// `N = 1e10`, `r = 0.3`, inversely proportional to `N`. Measured, the mean of iterations
+/// 3 to 6: 5.4e-11 at 1e10 photons, 5.6e-13 at 1e12 (1.12 and 1.18 of the prediction);
+/// asserted within 0.7 to 1.4 of it (the floor of one iteration is a chi-square of ~256
+/// degrees of freedom, +-9%).
+#[test]
+fn physics_check_the_photon_noise_floor_of_efc_with_pairwise_probing() {
+    let setup = Setup::new();
+    let ratio = 0.3;
+    let in_range = setup.modes.len() as f64 / (2 * setup.pixels.len()) as f64;
+    for photons in [1e10, 1e12] {
+        let history = noisy_loop(&setup, photons, ratio);
+        let floor = history[3..].iter().sum::<f64>() / history[3..].len() as f64;
+        let predicted = (1.0 + ratio) / (4.0 * photons * ratio) * in_range;
+        eprintln!(
+            "EFC + PWP, {photons:e} photons: {}; floor {floor:.2e}, predicted {predicted:.2e}",
+            show(&history)
+        );
+        assert!(
+            (0.7..1.4).contains(&(floor / predicted)),
+            "floor {floor:e}, predicted {predicted:e}"
+        );
+    }
 }

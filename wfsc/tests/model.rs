@@ -275,3 +275,38 @@ fn bad_input_is_an_error() {
     let mut map = Array2::zeros((64, 64));
     assert!(setup.modes.mode_into(256, &mut map).is_err());
 }
+
+/// The controllers', the plant's and the probes' parameters are checked, each error naming
+/// its parameter.
+#[test]
+fn bad_parameters_name_themselves() {
+    use control::{Method, Regularisation};
+    let setup = Setup::new();
+    let model = setup.model(setup.aberrated_entrance(&vec![0.0; setup.modes.len()]));
+    let zero = vec![0.0; setup.modes.len()];
+    let tikhonov = Regularisation::Tikhonov { alpha: 1e-6 };
+    let gain = wfsc::Efc::new(model.clone(), tikhonov, Method::Svd, 2.5, &zero).unwrap_err();
+    assert!(gain.to_string().contains("gain"), "{gain}");
+    let short = wfsc::Efc::new(model.clone(), tikhonov, Method::Svd, 1.0, &zero[1..]);
+    assert!(short.is_err());
+    let settings = wfsc::ConjugateGradient {
+        tolerance: 2.0,
+        ..Default::default()
+    };
+    let cg = wfsc::JacobianFreeEfc::new(model.clone(), 1e-6, 1.0, settings, &zero).unwrap_err();
+    assert!(
+        cg.to_string().contains("conjugate_gradient.tolerance"),
+        "{cg}"
+    );
+    let probes = wfsc::ProbeSet::pokes(setup.modes.len(), &[3, 4], 1e-3).unwrap();
+    let condition = wfsc::PairwiseProbing::new(model, probes, 0.5).unwrap_err();
+    assert!(
+        condition.to_string().contains("max_condition"),
+        "{condition}"
+    );
+    let mut plant = setup.plant(setup.aberrated_entrance(&zero));
+    assert!(control::Plant::add_command(&mut plant, &[f64::NAN; 256]).is_err());
+    assert!(control::Camera::frame(&mut plant, Some(&[0.0; 3]), 0).is_err());
+    let mut out = vec![0.0; 2];
+    assert!(control::TrueField::true_field_into(&mut plant, &[1 << 20], &mut out).is_err());
+}
