@@ -290,12 +290,46 @@ impl PhaseModes for FourierPhaseModes {
         Ok(())
     }
 
-    /// The set's separable synthesis ([`FourierModeSet::phase`]).
+    /// Separable synthesis (the set's own [`FourierModeSet::phase`] sum, with the cached
+    /// exponentials): `phi = Re sum_fy e^{2 pi i fy y} X_fy(x)`, `X_fy = sum_{modes at fy} w_m
+    /// e^{2 pi i fx x}`, `w = a c` for a cosine and `-i a c` for a sine; rows in parallel, each
+    /// summed over the `fy` groups in one order (the same bytes for any thread count).
     fn combine_into(&self, coefficients: &[f64], out: &mut Array2<f64>) -> Result<()> {
+        let n = self.grid.n();
         check_len("mode coefficients", self.len(), coefficients.len())?;
-        check_len("phase map", self.grid.n() * self.grid.n(), out.len())?;
-        let phase = self.set.phase(&self.grid, coefficients, self.amplitude)?;
-        out.assign(&phase);
+        check_len("phase map", n * n, out.len())?;
+        if let Some(v) = coefficients.iter().find(|v| !v.is_finite()) {
+            check_finite("mode coefficients", *v)?;
+        }
+        let groups = self.along_y.len() / n;
+        let mut along_x_sums = vec![Complex64::new(0.0, 0.0); groups * n];
+        for (&c, &(gx, gy, sine)) in coefficients.iter().zip(&self.modes) {
+            if c == 0.0 {
+                continue;
+            }
+            let weight = if sine {
+                Complex64::new(0.0, -c * self.amplitude)
+            } else {
+                Complex64::new(c * self.amplitude, 0.0)
+            };
+            let along_x = &self.along_x[gx * n..(gx + 1) * n];
+            for (sum, e) in along_x_sums[gy * n..(gy + 1) * n].iter_mut().zip(along_x) {
+                *sum += weight * e;
+            }
+        }
+        let along_y = &self.along_y;
+        out.axis_iter_mut(ndarray::Axis(0))
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(r, mut row)| {
+                row.fill(0.0);
+                for (g, sums) in along_x_sums.chunks_exact(n).enumerate() {
+                    let ey = along_y[g * n + r];
+                    for (v, x) in row.iter_mut().zip(sums) {
+                        *v += ey.re * x.re - ey.im * x.im;
+                    }
+                }
+            });
         Ok(())
     }
 }

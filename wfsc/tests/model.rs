@@ -152,26 +152,39 @@ fn physics_check_matrix_free_products_on_the_coronagraphic_setup() {
     assert!(adjoint_error < 1e-10 && product_error < 1e-10);
 }
 
-/// The Jacobian's bytes do not depend on the number of threads (each column is computed by
-/// the same operations on whichever thread takes it).
+/// The Jacobian's bytes, and those of the matrix-free products, do not depend on the number
+/// of threads (each column, coefficient and synthesised row is computed by the same
+/// operations on whichever thread takes it).
 #[test]
-fn the_jacobian_has_the_same_bytes_for_any_thread_count() {
+fn the_jacobian_and_its_products_have_the_same_bytes_for_any_thread_count() {
     let setup = Setup::new();
     let model = setup.model(setup.aberrated_entrance(&setup.random_command(0.005, 8)));
     let command = setup.random_command(0.01, 9);
+    let v: Vec<f64> = (0..model.measurements())
+        .map(|i| (i as f64).sin())
+        .collect();
+    let dc = setup.random_command(1.0, 10);
     let on = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
-        pool.install(|| model.jacobian(&command).unwrap())
+        pool.install(|| {
+            let mut adjoint = vec![0.0; model.mode_count()];
+            model.adjoint_product(&command, &v, &mut adjoint).unwrap();
+            let mut product = vec![0.0; model.measurements()];
+            model.jacobian_product(&command, &dc, &mut product).unwrap();
+            let mut all = model.jacobian(&command).unwrap().data().to_vec();
+            all.extend(adjoint);
+            all.extend(product);
+            all
+        })
     };
     let one = on(1);
     let three = on(3);
     assert!(one
-        .data()
         .iter()
-        .zip(three.data())
+        .zip(&three)
         .all(|(a, b)| a.to_bits() == b.to_bits()));
 }
 
