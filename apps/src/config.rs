@@ -230,6 +230,7 @@ pub const PRESETS: &[&str] = &[
     "scc-gpi",
     "scc-small",
     "scc-broadband",
+    "scc-pwp",
     "lab-broadband",
 ];
 
@@ -258,6 +259,7 @@ pub fn preset(name: &str) -> Option<Result<String>> {
         "scc" | "scc-gpi" => text(SccConfig::default()),
         "scc-small" => text(SccConfig::small()),
         "scc-broadband" => text(SccConfig::broadband()),
+        "scc-pwp" => text(SccConfig::pair_wise_probing()),
         _ => return None,
     })
 }

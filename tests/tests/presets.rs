@@ -53,10 +53,11 @@ fn every_shipped_config_is_its_preset_and_validates() {
             "scc-gpi.toml" => same(&name, SccConfig::default(), SccConfig::validate),
             "scc-small.toml" => same(&name, SccConfig::small(), SccConfig::validate),
             "scc-broadband.toml" => same(&name, SccConfig::broadband(), SccConfig::validate),
+            "scc-pwp.toml" => same(&name, SccConfig::pair_wise_probing(), SccConfig::validate),
             other => panic!("configs/{other} needs its preset here"),
         }
     }
-    assert_eq!(files, 13, "a new configs/*.toml needs its preset here");
+    assert_eq!(files, 14, "a new configs/*.toml needs its preset here");
 }
 
 /// The coronagraph table is one type: the SCC's default optics are the paper's APLC.

@@ -28,7 +28,7 @@ pub struct ReproduceArgs {
     #[arg(long)]
     pub update_readme: Option<PathBuf>,
     /// Run only these sections (comma-separated): table1, table1-broadband, lab, aplc,
-    /// coronagraph, scc, budget, scc-broadband, scc-segmented. Default: all.
+    /// coronagraph, scc, budget, scc-broadband, scc-segmented, wfsc. Default: all.
     #[arg(long, value_delimiter = ',', value_parser = parse_section)]
     pub only: Vec<snwfc::reproduce::Section>,
     /// No progress bar.

@@ -13,7 +13,9 @@
 //!   seed 1);
 //! - [`scc_broadband`]: section 3 in broadband light, 0-20% (full run only);
 //! - [`scc_segmented`]: section 3 with the TMT pupil and segment phasing errors, monochromatic
-//!   and at 10% (full run only).
+//!   and at 10% (full run only);
+//! - [`wfsc`]: section 3's loop with each estimator and controller (the SCC's, the perfect
+//!   estimator, pair-wise probing with EFC) over ten iterations (the fast run: seed 1).
 //!
 //! [`Options::fast`] runs the subset that fits CI (everything at the paper's size at seed 1:
 //! not the SCC's seeds 2-8 nor their means, nor the bands); [`Options::only`] runs some [`Section`]s alone, so one
@@ -48,6 +50,7 @@ pub mod scc;
 pub mod scc_broadband;
 pub mod scc_segmented;
 pub mod table1;
+pub mod wfsc;
 
 use crate::{Progress, Result};
 use markdown::Table;
@@ -97,11 +100,13 @@ pub enum Section {
     /// Section 3 with the TMT pupil and segment phasing errors ([`scc_segmented`]; full run
     /// only).
     SccSegmented,
+    /// The loop's estimators and controllers ([`wfsc`]; the fast run: seed 1).
+    Wfsc,
 }
 
 impl Section {
     /// Every section, in run order.
-    pub const ALL: [Section; 9] = [
+    pub const ALL: [Section; 10] = [
         Section::Table1,
         Section::Table1Broadband,
         Section::Lab,
@@ -111,6 +116,7 @@ impl Section {
         Section::Budget,
         Section::SccBroadband,
         Section::SccSegmented,
+        Section::Wfsc,
     ];
 
     /// The name `--only` takes.
@@ -125,6 +131,7 @@ impl Section {
             Section::Budget => "budget",
             Section::SccBroadband => "scc-broadband",
             Section::SccSegmented => "scc-segmented",
+            Section::Wfsc => "wfsc",
         }
     }
 
@@ -170,6 +177,9 @@ pub fn step_count(opts: &Options) -> usize {
     if opts.wants(Section::SccSegmented) && !opts.fast {
         n += scc_segmented::step_count();
     }
+    if opts.wants(Section::Wfsc) {
+        n += wfsc::step_count(opts.fast);
+    }
     n
 }
 
@@ -199,6 +209,8 @@ pub struct Reproduction {
     pub scc_broadband: Option<scc_broadband::SccBroadband>,
     /// Section 3 with the TMT pupil and segment phasing errors (full run only).
     pub scc_segmented: Option<scc_segmented::SccSegmented>,
+    /// The loop's estimators and controllers.
+    pub wfsc: Option<wfsc::Wfsc>,
     /// Wall time of the whole reproduction, s.
     pub runtime_s: f64,
 }
@@ -257,6 +269,9 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
     let scc_segmented = (wants(Section::SccSegmented) && !opts.fast)
         .then(|| scc_segmented::run(progress))
         .transpose()?;
+    let wfsc = wants(Section::Wfsc)
+        .then(|| wfsc::run(opts.fast, &opts.cache_dir, progress))
+        .transpose()?;
     Ok(Reproduction {
         fast: opts.fast,
         only: opts.only.clone(),
@@ -269,6 +284,7 @@ pub fn run(opts: &Options, progress: &dyn Progress) -> Result<Reproduction> {
         budget,
         scc_broadband,
         scc_segmented,
+        wfsc,
         runtime_s: t0.elapsed().as_secs_f64(),
     })
 }

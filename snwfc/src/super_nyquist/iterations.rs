@@ -9,7 +9,7 @@ use super::correction::{SccCamera, SccEstimate, SccLeastSquares, SccPlant};
 use super::optics::Aberrated;
 use super::physics::Setup;
 use super::probing::{probing_loop, probing_plant};
-use super::summary::{ComplexFields, IterationContrast, StepTimes};
+use super::summary::{ComplexFields, IterationContrast, ProbingSummary, StepTimes};
 use crate::coronagraph::FloatPrecision;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
@@ -41,6 +41,8 @@ pub(crate) struct Iterated {
     pub calibration_s: f64,
     /// Modes calibrated per second (0 when read from the cache).
     pub modes_per_s: f64,
+    /// Pair-wise probing's summary (its runs only).
+    pub probing: Option<ProbingSummary>,
 }
 
 /// The correction loop's iterations on `plant`, the score after each and, when `keep_first`,
@@ -58,6 +60,7 @@ fn iterate<'a, E, C>(
     c: &SccConfig,
     s: &Setup,
     keep_first: bool,
+    mut after_step: impl FnMut(&CorrectionLoop<E, C>),
 ) -> Result<Run>
 where
     E: Estimator<SccPlant<'a>>,
@@ -73,6 +76,7 @@ where
     for it in 1..=c.control.iterations {
         let tk = Instant::now();
         correction.step(plant, it)?;
+        after_step(correction);
         let frame_s = plant.take_frame_seconds();
         let correction_s = tk.elapsed().as_secs_f64() - frame_s;
         if it == 1 && keep_first {
@@ -132,7 +136,7 @@ pub(crate) fn scc_iterations(
     let modes = control::Plant::modes(&plant);
     let mut correction = CorrectionLoop::new(estimator, controller, modes, estimate_len)
         .with_recalibration(recalibration(c));
-    let run = iterate(&mut correction, &mut plant, c, s, complex_fields)?;
+    let run = iterate(&mut correction, &mut plant, c, s, complex_fields, |_| ())?;
     // What the SCC measures after the correction (one more frame), and the truth.
     let fields = if complex_fields {
         let mut y = vec![0.0; estimate_len];
@@ -159,6 +163,7 @@ pub(crate) fn scc_iterations(
         cache: status.to_string(),
         calibration_s,
         modes_per_s: rate,
+        probing: None,
     })
 }
 
@@ -171,7 +176,11 @@ pub(crate) fn probing_iterations(
 ) -> Result<Iterated> {
     let (mut correction, jacobian_s) = probing_loop(c, s, ex)?;
     let mut plant = probing_plant(c, s)?;
-    let run = iterate(&mut correction, &mut plant, c, s, complex_fields)?;
+    let mut unestimated = Vec::with_capacity(c.control.iterations);
+    let run = iterate(&mut correction, &mut plant, c, s, complex_fields, |done| {
+        unestimated.push(done.estimator().ill_conditioned())
+    })?;
+    let probes = c.probing.clone().unwrap_or_default();
     // What probing estimates after the correction (one more set of probes), and the truth;
     // the estimates are fields, over the square root of the peak.
     let fields = if complex_fields {
@@ -203,6 +212,13 @@ pub(crate) fn probing_iterations(
         cache: "not used: pair-wise probing's EFC computes the model's Jacobian".into(),
         calibration_s: jacobian_s,
         modes_per_s: modes as f64 / jacobian_s.max(1e-9),
+        probing: Some(ProbingSummary {
+            pairs: probes.pairs,
+            amplitude_nm: probes.amplitude_nm,
+            max_condition: probes.max_condition,
+            unestimated_pixels: unestimated,
+            pixels: ex.pixels().len(),
+        }),
     })
 }
 

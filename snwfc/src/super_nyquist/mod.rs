@@ -87,6 +87,6 @@ pub use run::{run, run_with_fields, run_with_fields_from, NoProgress, Progress};
 pub use step::CorrectionStep;
 pub use summary::{
     CalibrationSummary, ComplexFields, ControlCost, DarkHoleSummary, HoleSummary,
-    IterationContrast, NormalisationSummary, SccRun, SccSummary, SidebandSummary, StepTimes,
-    PAPER_COMPARABLE_GAIN, PAPER_CORRECTED_CONTRAST,
+    IterationContrast, NormalisationSummary, ProbingSummary, SccRun, SccSummary, SidebandSummary,
+    StepTimes, PAPER_COMPARABLE_GAIN, PAPER_CORRECTED_CONTRAST,
 };

@@ -22,7 +22,7 @@
 //!   `control.recalibrate`.
 
 use super::calibration::command_synthesis;
-use super::config::{DmKind, SccConfig};
+use super::config::{DmKind, FieldEstimator, ProbingConfig, SccConfig};
 use super::correction::{SccCamera, SccPlant};
 use super::optics::Aberrated;
 use super::physics::Setup;
@@ -37,6 +37,19 @@ use std::time::Instant;
 use wfsc::{
     ActuatorPhaseModes, Efc, FourierPhaseModes, LinearModel, PairwiseProbing, PhaseModes, ProbeSet,
 };
+
+impl SccConfig {
+    /// The paper's set-up (`configs/scc-gpi.toml`) with pair-wise probing and EFC
+    /// (`field_estimator = "pwp"`, `[probing]`'s defaults) over ten iterations
+    /// (`configs/scc-pwp.toml`; the README's `wfsc` table).
+    pub fn pair_wise_probing() -> Self {
+        let mut c = Self::default();
+        c.field_estimator = FieldEstimator::Pwp;
+        c.probing = Some(ProbingConfig::default());
+        c.control.iterations = 10;
+        c
+    }
+}
 
 /// The loop of pair-wise probing and EFC.
 pub type ProbingLoop = CorrectionLoop<PairwiseProbing, Efc>;

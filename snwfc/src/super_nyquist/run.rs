@@ -187,6 +187,7 @@ fn run_on(
         modes_per_s: outcome.modes_per_s,
         correction_s: step_times.first().map_or(0.0, |t| t.correction_s),
         peak_memory_estimate_bytes,
+        probing: outcome.probing,
         runtime_s: t0.elapsed().as_secs_f64(),
     };
     Ok(SccRun {

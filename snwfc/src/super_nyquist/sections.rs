@@ -152,7 +152,9 @@ pub struct ProbingConfig {
     pub pairs: usize,
     /// Amplitude of each mode in a probe, nm of wavefront (0.5).
     pub amplitude_nm: f64,
-    /// A pixel whose probe matrix has a larger condition number is left unestimated (100).
+    /// A pixel whose probe matrix has a larger condition number is left unestimated (5: at the
+    /// paper's size 100 lets the model's probe-field errors through at the nearly degenerate
+    /// pixels and the loop diverges, 10 and 5 converge; the README's probing table).
     pub max_condition: f64,
 }
 
@@ -161,7 +163,7 @@ impl Default for ProbingConfig {
         Self {
             pairs: 3,
             amplitude_nm: 0.5,
-            max_condition: 100.0,
+            max_condition: 5.0,
         }
     }
 }

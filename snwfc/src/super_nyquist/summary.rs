@@ -171,8 +171,27 @@ pub struct SccSummary {
     pub correction_s: f64,
     /// Peak memory estimated from the config before the run (bytes; [`crate::memory`]).
     pub peak_memory_estimate_bytes: u64,
+    /// Pair-wise probing's probes and what they left unestimated (`field_estimator = "pwp"`;
+    /// absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub probing: Option<ProbingSummary>,
     /// Whole run, s.
     pub runtime_s: f64,
+}
+
+/// Pair-wise probing's probes and its unestimated pixels ([`super::probing`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProbingSummary {
+    /// Probe pairs.
+    pub pairs: usize,
+    /// Amplitude of each mode in a probe, nm of wavefront.
+    pub amplitude_nm: f64,
+    /// The largest condition number of a pixel's probe matrix that is solved.
+    pub max_condition: f64,
+    /// Dark-hole pixels left unestimated (set to 0) at each iteration's estimate.
+    pub unestimated_pixels: Vec<usize>,
+    /// Dark-hole pixels estimated (the control region's).
+    pub pixels: usize,
 }
 
 /// Everything a run produces.

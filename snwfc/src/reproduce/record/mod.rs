@@ -10,7 +10,7 @@ use super::aplc::AplcTable;
 use super::coronagraph::CoronagraphComparison;
 use super::markdown::Table;
 use super::table1::Solution;
-use super::{budget, lab, scc, scc_broadband, scc_segmented, table1, Section};
+use super::{budget, lab, scc, scc_broadband, scc_segmented, table1, wfsc, Section};
 use crate::null::{FigureOfMerit, OriginChoice, Side};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
 
@@ -42,6 +42,9 @@ pub struct Record {
     pub scc_broadband: Option<SccBroadband>,
     /// Section 3 with the TMT pupil.
     pub scc_segmented: Option<SccSegmented>,
+    /// The loop's estimators and controllers.
+    #[serde(default)]
+    pub wfsc: Option<Wfsc>,
 }
 
 /// `value` (a section of a run, or a whole [`super::Reproduction`]) read back as its record:
@@ -104,6 +107,7 @@ impl Record {
                 .as_ref()
                 .map(scc_segmented::table_from_record),
         );
+        t.extend(self.wfsc.as_ref().map(wfsc::table_from_record));
         t
     }
 }

@@ -95,6 +95,36 @@ pub struct SccSummary {
     pub reference_hole: ReferenceHole,
     /// The side lobe.
     pub sideband: Sideband,
+    /// Pair-wise probing's probes (its runs only).
+    #[serde(default)]
+    pub probing: Option<Probing>,
+}
+
+/// What pair-wise probing left unestimated ([`crate::super_nyquist::ProbingSummary`]).
+#[derive(Debug, Clone, Deserialize)]
+pub struct Probing {
+    /// Unestimated pixels at each iteration.
+    pub unestimated_pixels: Vec<usize>,
+    /// Pixels of the control region.
+    pub pixels: usize,
+}
+
+/// The loop's estimators and controllers ([`crate::reproduce::wfsc::Wfsc`]).
+#[derive(Debug, Clone, Deserialize)]
+pub struct Wfsc {
+    /// The runs, seeds outer.
+    pub runs: Vec<WfscRun>,
+}
+
+/// One run of the loop's table ([`crate::reproduce::wfsc::WfscRun`]).
+#[derive(Debug, Clone, Deserialize)]
+pub struct WfscRun {
+    /// The variant.
+    pub variant: String,
+    /// The seed.
+    pub seed: u64,
+    /// The summary's printed fields.
+    pub summary: SccSummary,
 }
 
 /// The normalisation's ratio.
