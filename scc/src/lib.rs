@@ -75,11 +75,11 @@ pub use dm::ModeSynthesis;
 pub use error::{Error, Result};
 pub use extract::{Extractor, MeasureScratch};
 pub use geometry::{ReferenceHole, SidebandReport};
-pub use operator::ScienceCamera;
 pub use model::{
     classical_lyot, lyot_side_for_hole, pad_to_side, padded_for_hole, ImageScratch, SccCoronagraph,
     SccModel,
 };
 pub use operator::SccOperatorScratch;
+pub use operator::ScienceCamera;
 pub use perfect::{TrueField, TrueFieldScratch};
 pub use region::{contrast, mean_contrast, HalfDarkHole, Region};

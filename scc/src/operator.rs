@@ -226,7 +226,9 @@ impl Operator for ScienceCamera {
 
     fn forward_into(&self, input: &Wavefront, out: &mut Wavefront, s: &mut Scratch) -> OpResult {
         let model = &*self.model;
-        model.grid.check_same(input.grid(), "SCC science forward input")?;
+        model
+            .grid
+            .check_same(input.grid(), "SCC science forward input")?;
         let s = &mut s.get_mut::<SccOperatorScratch>("ScienceCamera")?.image;
         model.lyot_windows(input.field(), true, &mut s.lyot)?;
         out.retarget(model.image_grid, input.wavelength());

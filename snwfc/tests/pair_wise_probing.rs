@@ -80,7 +80,10 @@ fn physics_with_an_exact_model_the_estimate_error_is_the_probes_even_term() {
     // way (the median's pixels change with the amplitude, and at 5 nm the p^4 terms start).
     let ratio = at_five / at_half;
     assert!((50.0..200.0).contains(&ratio), "ratio {ratio:.1}");
-    assert!(at_half < 1e-3, "median relative error {at_half:e} at 0.5 nm");
+    assert!(
+        at_half < 1e-3,
+        "median relative error {at_half:e} at 0.5 nm"
+    );
     // The pixels whose probe matrix is worse than the condition bound (5): measured 203 of
     // the control region's 1458 (14%), where the probe light arriving by two routes with
     // opposite probe phases (+theta_k, -theta_k) nearly cancels the probes' phase diversity.
@@ -110,7 +113,10 @@ fn probing_and_efc_lower_the_dark_hole_like_the_scc_in_one_iteration() {
     assert!(first < raw / 5.0, "raw {raw:e}, after one {first:e}");
     assert!(third < first, "after one {first:e}, after three {third:e}");
     // Within a factor 2 of the SCC's first step on the same case.
-    assert!(first < 2.0 * scc_first, "probing {first:e}, SCC {scc_first:e}");
+    assert!(
+        first < 2.0 * scc_first,
+        "probing {first:e}, SCC {scc_first:e}"
+    );
     let probing = run.probing.expect("a probing run reports its probes");
     assert_eq!((probing.pairs, probing.unestimated_pixels.len()), (3, 3));
 }
