@@ -33,6 +33,8 @@
 //! | stored solution (normal equations) | 1.0 s | 1.1 s |
 //! | memory of the Jacobian (and again of `S`) | 95 MB | 92 MB |
 //!
+//! (`J dc` as measured before the Fourier synthesis used its cached exponentials with rows in
+//! parallel; since, a busier run gives 1.5 forward propagations for it instead of 2.0.)
 //! One CG iteration (`J p`, then `J^T`) is 18 ms (perfect) or 27 ms (APLC); 30 power
 //! iterations 0.5 s or 0.8 s. Re-linearising at every iteration, the Jacobian-free solver is
 //! the cheaper one while the CG needs fewer than about 275 (perfect) or 385 (APLC)
