@@ -134,3 +134,41 @@ fn probing_refuses_a_band_and_the_scc_diagnosis() {
         .to_string();
     assert!(e.contains("field_estimator"), "{e}");
 }
+
+/// The relative difference `|a - b| / |b|` of two vectors.
+fn relative(a: &[f64], b: &[f64]) -> f64 {
+    let diff: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let norm: f64 = b.iter().map(|y| y * y).sum();
+    (diff / norm).sqrt()
+}
+
+#[test]
+fn physics_the_sampled_science_camera_is_the_cameras_fft_at_the_pixels() {
+    // The model's propagations through the separable DFT at the pixels (the sampler) against
+    // the science camera's whole N x N transform: the same linear map, by two computations.
+    let c = small(0.5, CalibrationModel::Static);
+    let s = sn::setup(&c).unwrap();
+    let ex = s.model.extractor(&s.control).unwrap();
+    let sampled = probing::known_model(&c, &s, &ex).unwrap();
+    assert!(sampled.is_sampled());
+    let whole = wfsc::LinearModel::new(
+        sampled.operator().clone(),
+        sampled.entrance_field().clone(),
+        sampled.modes().clone(),
+        sampled.pixels().to_vec(),
+        1.0,
+    )
+    .unwrap();
+    let command: Vec<f64> = (0..sampled.mode_count())
+        .map(|m| 0.3 * (m as f64 * 0.7).sin())
+        .collect();
+    let field = relative(&sampled.field(&command).unwrap(), &whole.field(&command).unwrap());
+    let (fast, slow) = (
+        sampled.jacobian(&command).unwrap(),
+        whole.jacobian(&command).unwrap(),
+    );
+    let jacobian = relative(fast.data(), slow.data());
+    // Both sum the same products in different orders: rounding of N = 256-point sums.
+    assert!(field < 1e-12, "field {field:e}");
+    assert!(jacobian < 1e-12, "Jacobian {jacobian:e}");
+}

@@ -35,6 +35,12 @@ optics_core::error_enum! {
             /// Number of modes.
             modes: usize,
         },
+        /// A pixel sampler of another crate failed.
+        #[error("pixel sampler: {reason}")]
+        Sampler {
+            /// Its error.
+            reason: String,
+        },
     }
     transparent {
         Param(optics_core::ParamError),

@@ -83,7 +83,7 @@ pub mod probing;
 
 pub use efc::{ConjugateGradient, Efc, JacobianFreeEfc};
 pub use error::{Error, Result};
-pub use model::{LinearModel, Linearisation};
+pub use model::{LinearModel, Linearisation, PixelSampler};
 pub use modes::{ActuatorPhaseModes, FourierPhaseModes, ModeMaps, PhaseModes};
 pub use perfect::PerfectEstimator;
 pub use plant::{ModelPlant, NoiseHook};

@@ -34,6 +34,13 @@
 //!
 //! one backward propagation and the modes' transpose ([`PhaseModes::transpose_into`]) whatever
 //! the number of modes ([`Linearisation::adjoint_product_into`]).
+//!
+//! **Sampled propagation.** The field and the Jacobian need `C` only at the pixels. An
+//! operator whose output at a few pixels costs less than its whole focal plane (a separable
+//! DFT over the pixels' rows and columns in place of an `N^2` FFT) gives a
+//! [`PixelSampler`]; [`LinearModel::with_sampler`] then makes every forward propagation of
+//! the field and of the Jacobian through it (the adjoint product keeps the operator's
+//! backward propagation).
 
 use crate::error::{check_len, Error, Result};
 use crate::modes::PhaseModes;
@@ -41,12 +48,26 @@ use control::InteractionMatrix;
 use ndarray::Array2;
 use num_complex::Complex64;
 use optics_core::error::check;
-use optics_core::{Operator, Scratch, Wavefront};
+use optics_core::{Grid, Operator, Scratch, Wavefront};
 use rayon::prelude::*;
 use std::sync::Arc;
 
+/// The output of a linear operator at a fixed set of pixels, computed without its whole focal
+/// plane (module docs: sampled propagation).
+pub trait PixelSampler: Send + Sync {
+    /// The pixels it samples (flat row-major indices of the operator's output grid).
+    fn pixels(&self) -> &[usize];
+
+    /// Buffers for [`PixelSampler::sample_into`] (one per thread).
+    fn make_scratch(&self) -> Scratch;
+
+    /// `out = [Re F_p, Im F_p]` of `F = C(input)` at the pixels (unscaled; `2 pixels().len()`
+    /// values), through `scratch`.
+    fn sample_into(&self, input: &Wavefront, out: &mut [f64], scratch: &mut Scratch) -> Result<()>;
+}
+
 /// The instrument model (module docs): operator, entrance field, DM modes, dark-hole pixels
-/// and the frame's scale.
+/// and the frame's scale, and optionally a sampled propagation of the operator.
 #[derive(Clone)]
 pub struct LinearModel {
     operator: Arc<dyn Operator>,
@@ -54,6 +75,7 @@ pub struct LinearModel {
     modes: Arc<dyn PhaseModes>,
     pixels: Vec<usize>,
     scale: f64,
+    sampler: Option<Arc<dyn PixelSampler>>,
 }
 
 impl std::fmt::Debug for LinearModel {
@@ -64,6 +86,7 @@ impl std::fmt::Debug for LinearModel {
             .field("modes", &self.modes.len())
             .field("pixels", &self.pixels.len())
             .field("scale", &self.scale)
+            .field("sampled", &self.sampler.is_some())
             .finish()
     }
 }
@@ -124,12 +147,56 @@ pub(crate) fn sample_into(focal: &Wavefront, pixels: &[usize], scale: f64, out: 
     }
 }
 
-/// One task's buffers for a forward propagation of a mode's derivative.
+/// One task's buffers for a forward propagation of a mode's derivative (the output and the
+/// operator's scratch, or the sampler's).
 struct ModeBuffers {
     phase: Array2<f64>,
     input: Wavefront,
     output: Wavefront,
     scratch: Scratch,
+}
+
+impl ModeBuffers {
+    /// The buffers of `model` at `wavelength`: a full output plane only without a sampler.
+    fn new(model: &LinearModel, wavelength: f64) -> Result<Self> {
+        let n = model.entrance.grid().n();
+        let (output, scratch) = match &model.sampler {
+            Some(sampler) => (
+                Wavefront::zeros(Grid::pupil_across(1)?, wavelength)?,
+                sampler.make_scratch(),
+            ),
+            None => (
+                Wavefront::zeros(*model.operator.output_grid(), wavelength)?,
+                model.operator.make_scratch(),
+            ),
+        };
+        Ok(Self {
+            phase: Array2::zeros((n, n)),
+            input: Wavefront::zeros(*model.entrance.grid(), wavelength)?,
+            output,
+            scratch,
+        })
+    }
+
+    /// `out = [Re s F_p, Im s F_p]` of `F = C(input)` at the model's pixels, by the sampler or
+    /// by the whole propagation.
+    fn propagate(&mut self, model: &LinearModel, out: &mut [f64]) -> Result<()> {
+        match &model.sampler {
+            Some(sampler) => {
+                sampler.sample_into(&self.input, out, &mut self.scratch)?;
+                for v in out.iter_mut() {
+                    *v *= model.scale;
+                }
+            }
+            None => {
+                model
+                    .operator
+                    .forward_into(&self.input, &mut self.output, &mut self.scratch)?;
+                sample_into(&self.output, &model.pixels, model.scale, out);
+            }
+        }
+        Ok(())
+    }
 }
 
 impl LinearModel {
@@ -171,7 +238,28 @@ impl LinearModel {
             modes,
             pixels,
             scale,
+            sampler: None,
         })
+    }
+
+    /// The model with its forward propagations (field and Jacobian) through `sampler`, which
+    /// must sample the model's operator at the model's pixels (its pixels are checked; its
+    /// values are the caller's to test against the operator).
+    pub fn with_sampler(mut self, sampler: Arc<dyn PixelSampler>) -> Result<Self> {
+        if sampler.pixels() != self.pixels.as_slice() {
+            return Err(Error::Shape {
+                what: "pixel sampler (the model's pixels, in order)",
+                expected: self.pixels.len(),
+                found: sampler.pixels().len(),
+            });
+        }
+        self.sampler = Some(sampler);
+        Ok(self)
+    }
+
+    /// Whether forward propagations go through a [`PixelSampler`].
+    pub fn is_sampled(&self) -> bool {
+        self.sampler.is_some()
     }
 
     /// The operator.
@@ -228,9 +316,9 @@ impl LinearModel {
     /// into `out` (`measurements()` long).
     pub fn field_into(&self, command: &[f64], out: &mut [f64]) -> Result<()> {
         check_len("field vector", self.measurements(), out.len())?;
-        let focal = self.focal_field(command)?;
-        sample_into(&focal, &self.pixels, self.scale, out);
-        Ok(())
+        let mut buffers = ModeBuffers::new(self, self.entrance.wavelength())?;
+        buffers.input = self.entrance(command)?;
+        buffers.propagate(self, out)
     }
 
     /// [`LinearModel::field_into`], allocated.
@@ -247,16 +335,8 @@ impl LinearModel {
         let field = self.entrance(command)?;
         let measurements = self.measurements();
         let mut jacobian = InteractionMatrix::zeros(measurements, self.modes.len())?;
-        let n = self.entrance.grid().n();
         let wavelength = self.entrance.wavelength();
-        let make_buffers = || -> Result<ModeBuffers> {
-            Ok(ModeBuffers {
-                phase: Array2::zeros((n, n)),
-                input: Wavefront::zeros(*self.entrance.grid(), wavelength)?,
-                output: Wavefront::zeros(*self.operator.output_grid(), wavelength)?,
-                scratch: self.operator.make_scratch(),
-            })
-        };
+        let make_buffers = || ModeBuffers::new(self, wavelength);
         jacobian
             .responses_mut()
             .par_chunks_mut(measurements)
@@ -265,13 +345,7 @@ impl LinearModel {
                 let buffers = buffers.as_mut().map_err(|e| e.clone())?;
                 self.modes.mode_into(m, &mut buffers.phase)?;
                 derivative_into(&field, &buffers.phase, &mut buffers.input);
-                self.operator.forward_into(
-                    &buffers.input,
-                    &mut buffers.output,
-                    &mut buffers.scratch,
-                )?;
-                sample_into(&buffers.output, &self.pixels, self.scale, column);
-                Ok::<(), Error>(())
+                buffers.propagate(self, column)
             })?;
         Ok(jacobian)
     }

@@ -30,12 +30,13 @@ use crate::error::Result;
 use control::{CorrectionLoop, Method, Recalibration};
 use dm::Quadrature;
 use ndarray::Array2;
-use optics_core::{Operator, Wavefront};
-use scc::{Extractor, ScienceCamera};
+use optics_core::{Operator, Scratch, Wavefront};
+use scc::{Extractor, SccModel, ScienceCamera, TrueField, TrueFieldScratch};
 use std::sync::Arc;
 use std::time::Instant;
 use wfsc::{
-    ActuatorPhaseModes, Efc, FourierPhaseModes, LinearModel, PairwiseProbing, PhaseModes, ProbeSet,
+    ActuatorPhaseModes, Efc, FourierPhaseModes, LinearModel, PairwiseProbing, PhaseModes,
+    PixelSampler, ProbeSet,
 };
 
 impl SccConfig {
@@ -82,7 +83,60 @@ pub fn known_model(c: &SccConfig, s: &Setup, extractor: &Extractor) -> Result<Li
         .map(|&(r, col)| r * n + col)
         .collect();
     let camera: Arc<dyn Operator> = Arc::new(ScienceCamera::new(s.model.clone()));
-    Ok(LinearModel::new(camera, entrance, modes, pixels, 1.0)?)
+    let sampler = Arc::new(SciencePixels::new(s.model.clone(), extractor)?);
+    Ok(LinearModel::new(camera, entrance, modes, pixels, 1.0)?.with_sampler(sampler)?)
+}
+
+/// The SCC's science camera at the dark-hole pixels (the model's [`PixelSampler`]): scc's
+/// [`TrueField`], the image transform of the stopped Lyot pupil window evaluated at the
+/// pixels as a separable DFT over their rows and columns, in place of the camera's `N x N`
+/// FFT (the paper's 944-mode Jacobian: 5.8 s against 14.1 s, the same run).
+pub struct SciencePixels {
+    model: Arc<SccModel>,
+    truth: TrueField,
+    pixels: Vec<usize>,
+}
+
+impl SciencePixels {
+    /// The science camera of `model` at `extractor`'s dark-hole pixels.
+    pub fn new(model: Arc<SccModel>, extractor: &Extractor) -> Result<Self> {
+        let n = model.image_size();
+        let pixels = extractor
+            .pixels()
+            .iter()
+            .map(|&(r, col)| r * n + col)
+            .collect();
+        let truth = TrueField::new(&model, extractor.pixels())?;
+        Ok(Self {
+            model,
+            truth,
+            pixels,
+        })
+    }
+}
+
+impl PixelSampler for SciencePixels {
+    fn pixels(&self) -> &[usize] {
+        &self.pixels
+    }
+
+    fn make_scratch(&self) -> Scratch {
+        Scratch::new(self.truth.make_scratch(&self.model))
+    }
+
+    fn sample_into(
+        &self,
+        input: &Wavefront,
+        out: &mut [f64],
+        scratch: &mut Scratch,
+    ) -> wfsc::Result<()> {
+        let buffers = scratch.get_mut::<TrueFieldScratch>("SciencePixels")?;
+        self.truth
+            .measure(&self.model, input.field(), buffers, out)
+            .map_err(|e| wfsc::Error::Sampler {
+                reason: e.to_string(),
+            })
+    }
 }
 
 /// The sinc probes of `c`'s `[probing]` in the mode space of `s`'s modes (module docs).
