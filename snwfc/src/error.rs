@@ -27,7 +27,15 @@ optics_core::error_enum! {
     transparent {
         Param(optics_core::ParamError), Core(optics_core::Error), Pupil(pupil::Error),
         Dm(dm::Error), Scc(scc::Error), Coronagraph(coronagraph::Error),
-        Control(control::Error), Wfsc(wfsc::Error),
+        Control(control::Error), Wfsc(Box<wfsc::Error>),
+    }
+}
+
+/// A model-based control error, boxed (it wraps every lower crate's errors, so inline it would
+/// double the size of every `Result` of the crate).
+impl From<wfsc::Error> for Error {
+    fn from(e: wfsc::Error) -> Self {
+        Error::Wfsc(Box::new(e))
     }
 }
 

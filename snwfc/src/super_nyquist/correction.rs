@@ -38,7 +38,7 @@ pub enum SccCamera<'a> {
         /// The photon noise of the frames.
         noise: &'a PhotonNoiseConfig,
         /// The image buffers, shared by frames and science images.
-        images: ImageScratch,
+        images: Box<ImageScratch>,
     },
     /// The SCC over a band (noise-free), its images over the band's peak.
     Broadband {
@@ -58,7 +58,7 @@ impl<'a> SccCamera<'a> {
             setup,
             hole_open: true,
             noise,
-            images: setup.model.make_image_scratch(),
+            images: Box::new(setup.model.make_image_scratch()),
         }
     }
 
@@ -69,7 +69,7 @@ impl<'a> SccCamera<'a> {
             setup,
             hole_open: false,
             noise,
-            images: setup.model.make_image_scratch(),
+            images: Box::new(setup.model.make_image_scratch()),
         }
     }
 
@@ -144,7 +144,7 @@ impl<'a> SccCamera<'a> {
     /// The monochromatic image buffers (the science focal field's), `None` for a band camera.
     pub fn images(&mut self) -> Option<&mut ImageScratch> {
         match self {
-            SccCamera::Monochromatic { images, .. } => Some(images),
+            SccCamera::Monochromatic { images, .. } => Some(&mut **images),
             SccCamera::Broadband { .. } => None,
         }
     }
@@ -314,9 +314,9 @@ pub enum SccEstimate<'a> {
     /// The true field (reference hole closed) at the same pixels, laid out as `I-`.
     Perfect {
         /// The pixels' separable DFT.
-        truth: TrueField,
+        truth: Box<TrueField>,
         /// Its buffers.
-        scratch: TrueFieldScratch,
+        scratch: Box<TrueFieldScratch>,
         /// The extraction whose pixels it reads.
         extractor: &'a Extractor,
     },
@@ -335,8 +335,8 @@ impl<'a> SccEstimate<'a> {
     pub fn perfect(setup: &Setup, extractor: &'a Extractor) -> Result<Self> {
         let truth = TrueField::new(&setup.model, extractor.pixels())?;
         Ok(SccEstimate::Perfect {
-            scratch: truth.make_scratch(&setup.model),
-            truth,
+            scratch: Box::new(truth.make_scratch(&setup.model)),
+            truth: Box::new(truth),
             extractor,
         })
     }

@@ -44,9 +44,11 @@ impl SccConfig {
     /// (`field_estimator = "pwp"`, `[probing]`'s defaults) over ten iterations
     /// (`configs/scc-pwp.toml`; the README's `wfsc` table).
     pub fn pair_wise_probing() -> Self {
-        let mut c = Self::default();
-        c.field_estimator = FieldEstimator::Pwp;
-        c.probing = Some(ProbingConfig::default());
+        let mut c = Self {
+            field_estimator: FieldEstimator::Pwp,
+            probing: Some(ProbingConfig::default()),
+            ..Self::default()
+        };
         c.control.iterations = 10;
         c
     }
