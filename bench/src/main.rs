@@ -106,6 +106,7 @@ fn run(args: &BenchArgs) -> Result<()> {
     rows::scc::rows(&plan, &mut rows)?;
     rows::scc_cached::rows(&plan, &mut rows)?;
     rows::scc_broadband::rows(&plan, &mut rows)?;
+    rows::wfsc::rows(&plan, &mut rows)?;
     rows::end_to_end::null_row(&plan, &mut rows)?;
 
     let comparison = if args.compare {

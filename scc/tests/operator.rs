@@ -1,8 +1,9 @@
 //! Physics checks of the SCC camera (and of its science camera, the hole closed) as an
-//! operator: its adjoint (`<A x, y> = <x, A* y>` to
-//! 1e-12 on random fields), its image path with reused buffers, and the interaction-matrix column of a mode computed from the
-//! operator model (the forward of the linearised field, `dI = 2 Re(conj(A E0) A(i a phi E0))`,
-//! then the I- extraction) against the exact linear response of `calibration.rs`, to 1e-10.
+//! operator: its adjoint (`<A x, y> = <x, A* y>` to 1e-12 on random fields), its image path
+//! with reused buffers, and the interaction matrix computed from the operator model (the
+//! forward of each mode's linearised field, `dI = 2 Re(conj(A E0) A(i a phi E0))`, then the
+//! I- extraction: the model's Jacobian of `I-`, one propagation per mode) against the exact
+//! linear response of `calibration.rs` (the SCC's fast path), every mode to 1e-10.
 
 mod common;
 
@@ -65,7 +66,8 @@ fn interaction_matrix_column_from_the_operator_equals_the_linear_response() {
         .forward(&Wavefront::from_field(e0.clone(), grid, wl).unwrap())
         .unwrap();
     let amplitude = 0.08;
-    for k in [0, modes.len() / 3, modes.len() - 1] {
+    // Every mode: the fast path is the model's Jacobian of I-, one propagation per mode.
+    for k in 0..modes.len() {
         let phi = modes.modes()[k].phase_map(&grid);
         let de: Array2<Complex64> = ndarray::Zip::from(&e0)
             .and(&phi)

@@ -49,14 +49,16 @@ fn readme_tables_equal_what_the_code_produces() {
 
 /// The paths (object keys, `*` for an array index) whose arrays the fast run holds the first
 /// entries of: the SCC's seeds 1-4 and the models' seeds 1-8 (seed 1 in the fast run), each
-/// budget term's seeds and their summaries (the first), Table 1's bands (none).
-const SEED_PREFIXES: [&str; 6] = [
+/// budget term's seeds and their summaries (the first), Table 1's bands (none), the loop
+/// table's runs (seed 1's SCC, perfect and probing runs first).
+const SEED_PREFIXES: [&str; 7] = [
     "scc.seeds",
     "scc.truncated",
     "scc.models.*",
     "budget.terms.*.seeds",
     "budget.terms.*.summaries",
     "table1_broadband.rows",
+    "wfsc.runs",
 ];
 
 /// Wall times (`*_s`, `stage_times_s`), the cache's status (`computed` or `reused` depends on

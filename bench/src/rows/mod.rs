@@ -1,7 +1,8 @@
 //! The rows of the report, one module per part of the paper's pipeline: Fourier propagation
 //! ([`fourier`]: the 2048^2 FFT and the PSF of eq. 5's pupil), the section 3 coronagraph
 //! ([`aplc`]), the Shack-Hartmann loop of section 2.3 ([`shwfs`]), the self-coherent camera of
-//! section 3 ([`mod@scc`], and the parts of its cached run, [`scc_cached`]), the ELT's segmented pupil ([`segmented`]), whole `snwfc` runs
+//! section 3 ([`mod@scc`], and the parts of its cached run, [`scc_cached`]), model-based control
+//! ([`wfsc`]: the model's Jacobian), the ELT's segmented pupil ([`segmented`]), whole `snwfc` runs
 //! ([`end_to_end`]) and a broadband PSF ([`broadband`]).
 
 pub mod aplc;
@@ -13,6 +14,7 @@ pub mod scc_broadband;
 pub mod scc_cached;
 pub mod segmented;
 pub mod shwfs;
+pub mod wfsc;
 
 use std::path::Path;
 

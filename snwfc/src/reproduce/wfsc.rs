@@ -1,17 +1,20 @@
 //! Section 3's closed loop with each estimator and controller of the one correction loop
-//! (`configs/scc-pwp.toml` for the third): the SCC's `I-` with the least squares on its
-//! interaction matrix (the paper's), the perfect estimator with the same least squares (the
-//! floor of the controller and the DM basis), and pair-wise probing with EFC on the model's
-//! Jacobian ([`crate::super_nyquist::probing`]), at the paper's size over
-//! [`ITERATIONS`] iterations, noise-free, the calibration and the model knowing the static part
-//! of the aberrations (`control.calibration = "static"`), the DM flat at the start; seeds 1-4
-//! (the fast run: seed 1), and the README table `wfsc`.
+//! ([`VARIANTS`]): the SCC's `I-` with the least squares on its interaction matrix (the
+//! paper's), the same with the reference's response frozen, the perfect estimator with the
+//! same least squares (the floor of the controller and the DM basis), and pair-wise probing
+//! with EFC on the model's Jacobian ([`crate::super_nyquist::probing`],
+//! `configs/scc-pwp.toml`), with a fixed and a re-linearised Jacobian; at the paper's size
+//! over [`ITERATIONS`] iterations, noise-free, the calibration and the model knowing the
+//! static part of the aberrations (`control.calibration = "static"`), the DM flat at the
+//! start; seeds 1-4 (the fast run: seed 1's [`FAST`] variants). Two probing variants run seed 1
+//! only: the condition bound at 100, and the exact model (what the estimate's model error
+//! costs). The README table `wfsc`.
 
 use super::markdown::{fixed, sci, Table};
 use super::record;
 use super::step;
 use crate::super_nyquist::{
-    self, FieldEstimator, NoProgress, ReferenceResponse, SccConfig, SccSummary,
+    self, CalibrationModel, FieldEstimator, NoProgress, ReferenceResponse, SccConfig, SccSummary,
 };
 use crate::{Progress, Result};
 use serde::Serialize;
@@ -40,17 +43,26 @@ pub struct Variant {
     /// Re-linearised around the current DM before every iteration after the first
     /// (`control.recalibrate`).
     pub recalibrate: bool,
+    /// Pair-wise probing's condition bound (`probing.max_condition`; `None`: the default).
+    pub max_condition: Option<f64>,
+    /// What the calibration and the model know (`control.calibration`).
+    pub model: CalibrationModel,
+    /// How many of [`SEEDS`] it runs (the first ones).
+    pub seeds: usize,
     /// The table's description, and what the model knows.
     pub describe: (&'static str, &'static str),
 }
 
 /// The variants, in table order.
-pub const VARIANTS: [Variant; 5] = [
+pub const VARIANTS: [Variant; 7] = [
     Variant {
         name: "scc",
         estimator: FieldEstimator::Scc,
         frozen_reference: false,
         recalibrate: false,
+        max_condition: None,
+        model: CalibrationModel::Static,
+        seeds: SEEDS.len(),
         describe: (
             "SCC I- (eq. 1-3), least squares on its interaction matrix",
             "static part (calibration)",
@@ -61,6 +73,9 @@ pub const VARIANTS: [Variant; 5] = [
         estimator: FieldEstimator::Scc,
         frozen_reference: true,
         recalibrate: false,
+        max_condition: None,
+        model: CalibrationModel::Static,
+        seeds: SEEDS.len(),
         describe: (
             "SCC I-, least squares, the reference's response frozen",
             "static part (calibration)",
@@ -71,6 +86,9 @@ pub const VARIANTS: [Variant; 5] = [
         estimator: FieldEstimator::Perfect,
         frozen_reference: false,
         recalibrate: false,
+        max_condition: None,
+        model: CalibrationModel::Static,
+        seeds: SEEDS.len(),
         describe: (
             "true field, least squares on its interaction matrix",
             "static part (calibration)",
@@ -81,6 +99,9 @@ pub const VARIANTS: [Variant; 5] = [
         estimator: FieldEstimator::Pwp,
         frozen_reference: false,
         recalibrate: false,
+        max_condition: None,
+        model: CalibrationModel::Static,
+        seeds: SEEDS.len(),
         describe: (
             "pair-wise probing (3 sinc pairs), EFC on the model's Jacobian",
             "static part (probe fields, Jacobian)",
@@ -91,9 +112,38 @@ pub const VARIANTS: [Variant; 5] = [
         estimator: FieldEstimator::Pwp,
         frozen_reference: false,
         recalibrate: true,
+        max_condition: None,
+        model: CalibrationModel::Static,
+        seeds: SEEDS.len(),
         describe: (
             "pair-wise probing, EFC re-linearised every iteration",
             "static part (probe fields, Jacobian)",
+        ),
+    },
+    Variant {
+        name: "pwp-condition-100",
+        estimator: FieldEstimator::Pwp,
+        frozen_reference: false,
+        recalibrate: false,
+        max_condition: Some(100.0),
+        model: CalibrationModel::Static,
+        seeds: 1,
+        describe: (
+            "pair-wise probing, EFC, probing.max_condition = 100",
+            "static part (probe fields, Jacobian)",
+        ),
+    },
+    Variant {
+        name: "pwp-exact-model",
+        estimator: FieldEstimator::Pwp,
+        frozen_reference: false,
+        recalibrate: false,
+        max_condition: None,
+        model: CalibrationModel::Full,
+        seeds: 1,
+        describe: (
+            "pair-wise probing, EFC",
+            "the truth (control.calibration = \"full\")",
         ),
     },
 ];
@@ -113,7 +163,7 @@ pub struct WfscRun {
 }
 
 /// The section's runs: the fast run's first (seed 1, [`FAST`]), then the rest of seed 1, then
-/// seeds 2-4, each in [`VARIANTS`] order.
+/// seeds 2-4 of the variants that run them, each in [`VARIANTS`] order.
 #[derive(Debug, Clone, Serialize)]
 pub struct Wfsc {
     /// The runs.
@@ -131,8 +181,8 @@ fn cases(fast: bool) -> Vec<(Variant, u64)> {
     if !fast {
         let rest = VARIANTS.iter().filter(|v| !in_fast(v));
         cases.extend(rest.map(|v| (*v, SEEDS[0])));
-        for &seed in &SEEDS[1..] {
-            cases.extend(VARIANTS.iter().map(|v| (*v, seed)));
+        for (k, &seed) in SEEDS.iter().enumerate().skip(1) {
+            cases.extend(VARIANTS.iter().filter(|v| v.seeds > k).map(|v| (*v, seed)));
         }
     }
     cases
@@ -158,6 +208,10 @@ pub fn config(variant: &Variant, seed: u64, cache: &Path) -> SccConfig {
         c.control.reference_response = ReferenceResponse::Frozen;
     }
     c.control.recalibrate = variant.recalibrate;
+    c.control.calibration = variant.model;
+    if let (Some(bound), Some(probing)) = (variant.max_condition, c.probing.as_mut()) {
+        probing.max_condition = bound;
+    }
     c.aberrations.seed = seed;
     c.control.iterations = ITERATIONS;
     c.cache.enabled = true;
