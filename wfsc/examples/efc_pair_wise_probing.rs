@@ -79,7 +79,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut probed = CorrectionLoop::new(
         PairwiseProbing::new(
             model.clone(),
-            ProbeSet::from_commands(vec![sinc(0.0, 1e-3), sinc(1.5708, 1e-3)])?,
+            ProbeSet::from_commands(vec![
+                sinc(0.0, 1e-3),
+                sinc(std::f64::consts::FRAC_PI_2, 1e-3),
+            ])?,
             100.0,
         )?,
         efc(&model)?,
@@ -108,7 +111,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .estimator_mut()
             .set_probes(ProbeSet::from_commands(vec![
                 sinc(0.0, amplitude),
-                sinc(1.5708, amplitude),
+                sinc(std::f64::consts::FRAC_PI_2, amplitude),
             ])?)?;
         probed.step(&mut probing_plant, iteration)?;
         perfect.step(&mut perfect_plant, iteration)?;
