@@ -111,6 +111,36 @@ pub(crate) fn check_pixels(pixels: &[usize], side: usize) -> Result<()> {
     }
 }
 
+/// Checks the parts of a model or a plant: the entrance field and the modes on the operator's
+/// input grid (named `names[0]` and `names[1]` in the error), the entrance finite, at least one
+/// mode, the scale finite and positive.
+pub(crate) fn check_parts(
+    operator: &dyn Operator,
+    entrance: &Wavefront,
+    modes: &dyn PhaseModes,
+    scale: f64,
+    names: [&'static str; 2],
+) -> Result<()> {
+    let input = operator.input_grid();
+    input.check_same(entrance.grid(), names[0])?;
+    input.check_same(modes.grid(), names[1])?;
+    entrance.check_finite(names[0])?;
+    check(
+        "scale",
+        scale,
+        scale.is_finite() && scale > 0.0,
+        "finite and > 0",
+    )?;
+    if modes.is_empty() {
+        return Err(Error::Shape {
+            what: "DM modes (at least one)",
+            expected: 1,
+            found: 0,
+        });
+    }
+    Ok(())
+}
+
 /// `out = e0 exp(i phase)`, sample by sample (`out` on `e0`'s grid and wavelength).
 pub(crate) fn modulate_into(e0: &Wavefront, phase: &Array2<f64>, out: &mut Wavefront) {
     out.retarget(*e0.grid(), e0.wavelength());
@@ -211,27 +241,9 @@ impl LinearModel {
         pixels: Vec<usize>,
         scale: f64,
     ) -> Result<Self> {
-        operator
-            .input_grid()
-            .check_same(entrance.grid(), "LinearModel entrance field")?;
-        operator
-            .input_grid()
-            .check_same(modes.grid(), "LinearModel mode grid")?;
-        entrance.check_finite("LinearModel entrance field")?;
+        let names = ["LinearModel entrance field", "LinearModel mode grid"];
+        check_parts(operator.as_ref(), &entrance, modes.as_ref(), scale, names)?;
         check_pixels(&pixels, operator.output_grid().n())?;
-        check(
-            "scale",
-            scale,
-            scale.is_finite() && scale > 0.0,
-            "finite and > 0",
-        )?;
-        if modes.is_empty() {
-            return Err(Error::Shape {
-                what: "DM modes (at least one)",
-                expected: 1,
-                found: 0,
-            });
-        }
         Ok(Self {
             operator,
             entrance,

@@ -14,7 +14,6 @@ use crate::model::{check_pixels, modulate_into, sample_into};
 use crate::modes::PhaseModes;
 use control::{Camera, Plant, TrueField};
 use ndarray::Array2;
-use optics_core::error::check;
 use optics_core::{Operator, Scratch, Wavefront};
 use std::sync::Arc;
 
@@ -59,19 +58,8 @@ impl ModelPlant {
         modes: Arc<dyn PhaseModes>,
         scale: f64,
     ) -> Result<Self> {
-        operator
-            .input_grid()
-            .check_same(entrance.grid(), "ModelPlant entrance field")?;
-        operator
-            .input_grid()
-            .check_same(modes.grid(), "ModelPlant mode grid")?;
-        entrance.check_finite("ModelPlant entrance field")?;
-        check(
-            "scale",
-            scale,
-            scale.is_finite() && scale > 0.0,
-            "finite and > 0",
-        )?;
+        let names = ["ModelPlant entrance field", "ModelPlant mode grid"];
+        crate::model::check_parts(operator.as_ref(), &entrance, modes.as_ref(), scale, names)?;
         let n = entrance.grid().n();
         let side = operator.output_grid().n();
         let wavelength = entrance.wavelength();
