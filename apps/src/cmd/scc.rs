@@ -6,7 +6,9 @@
 //! iteration), and `sweep.csv` when a sweep is configured; every FITS has its `.npy` twin.
 //! Complex fields (complex128 `.npy`, no FITS twin): `i_minus_before.npy` / `i_minus_after.npy`,
 //! the SCC estimate `I-` (eq. 1-3) of the first frame and of one frame after the last
-//! iteration on the control dark hole (contrast units, zero elsewhere), and `after_field.npy`,
+//! iteration on the control dark hole (contrast units, zero elsewhere; with pair-wise probing,
+//! `field_estimate_before.npy` / `field_estimate_after.npy`, its estimate of the science field
+//! over the square root of the peak, whose `|E|^2` is contrast), and `after_field.npy`,
 //! the true science field after correction (`|E|^2` is `after.fits`). The calibration is cached in
 //! `<out>/cache` (or `cache.dir`) keyed by a BLAKE3 of the configuration and the calibration
 //! format version.
@@ -20,7 +22,9 @@ use anyhow::{Context, Result};
 use ndarray::ArcArray2;
 use optics_core::Grid;
 use pupil::gpi;
-use snwfc::super_nyquist::{run as run_scc, run_with_fields_from, setup, SccConfig, SccRun};
+use snwfc::super_nyquist::{
+    run as run_scc, run_with_fields_from, setup, FieldEstimator, SccConfig, SccRun,
+};
 use snwfc::{NoProgress, Progress};
 
 /// The super-Nyquist SCC experiment.
@@ -393,10 +397,15 @@ fn artefacts(config: &SccConfig, r: SccRun) -> Result<Vec<Artefact>> {
         Artefact::fits("dm_phase", r.dm_phase, dm_header),
     ];
     all.extend(out);
+    // Pair-wise probing estimates the field itself (over the square root of the peak).
+    let estimate = match config.field_estimator {
+        FieldEstimator::Pwp => "field_estimate",
+        FieldEstimator::Scc | FieldEstimator::Perfect => "i_minus",
+    };
     if let Some(f) = r.fields {
         all.extend([
-            Artefact::complex_npy("i_minus_before", f.estimate_before),
-            Artefact::complex_npy("i_minus_after", f.estimate_after),
+            Artefact::complex_npy(&format!("{estimate}_before"), f.estimate_before),
+            Artefact::complex_npy(&format!("{estimate}_after"), f.estimate_after),
             Artefact::complex_npy("after_field", f.field_after),
         ]);
     }
