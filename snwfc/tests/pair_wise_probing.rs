@@ -162,7 +162,10 @@ fn physics_the_sampled_science_camera_is_the_cameras_fft_at_the_pixels() {
     let command: Vec<f64> = (0..sampled.mode_count())
         .map(|m| 0.3 * (m as f64 * 0.7).sin())
         .collect();
-    let field = relative(&sampled.field(&command).unwrap(), &whole.field(&command).unwrap());
+    let field = relative(
+        &sampled.field(&command).unwrap(),
+        &whole.field(&command).unwrap(),
+    );
     let (fast, slow) = (
         sampled.jacobian(&command).unwrap(),
         whole.jacobian(&command).unwrap(),
