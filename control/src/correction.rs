@@ -131,6 +131,7 @@ impl Recalibration {
 
 /// The one correction loop (module docs): an estimator, a controller, their buffers and the
 /// recalibration policy.
+#[derive(Debug, Clone)]
 pub struct CorrectionLoop<E, C> {
     estimator: E,
     controller: C,

@@ -23,7 +23,10 @@
 
 use crate::error::{Error, Result};
 use crate::shack_hartmann::{rms, EdgeLattice, ShackHartmann, Slopes};
-use control::{Integrator, InteractionMatrix, Method, Reconstructor, Regularisation};
+use control::{
+    CorrectionLoop, Estimator, Integrator, InteractionMatrix, Method, Plant, Reconstructor,
+    Regularisation,
+};
 use dm::{fit_sines, ActuatorDm, SineFit, SineWaveSet};
 use ndarray::Array2;
 use optics_core::error::check_range;
@@ -171,25 +174,99 @@ pub struct LoopReport {
     pub clipped: usize,
 }
 
-/// The lab's SHWFS + DM closed loop.
+/// The lab's SHWFS + DM closed loop: control's one correction loop ([`CorrectionLoop`]) with the
+/// DM seen by the sensor as its plant ([`LabPlant`]), the reference- and target-subtracted
+/// slopes through the reconstructor as its estimator ([`SlopeEstimate`]) and the leak-free
+/// [`Integrator`] as its controller.
 #[derive(Debug, Clone)]
 pub struct ClosedLoop {
     config: LoopConfig,
     sensor: ShackHartmann,
+    im: InteractionMatrix,
+    plant: LabPlant,
+    correction: CorrectionLoop<SlopeEstimate, Integrator>,
+    /// The correctable part of the last step's error, `M R e` (made once).
+    buf_seen: Vec<f64>,
+}
+
+/// The DM as the loop's plant: its commands (metres of surface, clipped to the stroke), and the
+/// sensor that sees it (numeric slopes on the edge lattice, plus the sensor noise).
+#[derive(Debug, Clone)]
+pub struct LabPlant {
     dm: ActuatorDm,
     model: DmOnSensor,
-    im: InteractionMatrix,
-    recon: Reconstructor,
-    integrator: Integrator,
-    reference: Vec<f64>,
     rng: ChaCha8Rng,
     noise: Option<Normal<f64>>,
     buf_slopes: Slopes,
-    /// Per-step buffers (made once): slope error, command change, its slopes, next command.
-    buf_error: Vec<f64>,
-    buf_change: Vec<f64>,
-    buf_seen: Vec<f64>,
     buf_command: Vec<f64>,
+    clipped: usize,
+}
+
+impl LabPlant {
+    /// One sensor frame of the current DM into `out` (`[x..., y...]`): numeric slopes plus the
+    /// sensor noise (no reference subtracted).
+    fn measure_raw_into(&mut self, out: &mut [f64]) {
+        self.model
+            .slopes_into(&self.dm, self.dm.commands(), &mut self.buf_slopes);
+        let nu = self.buf_slopes.x.len();
+        out[..nu].copy_from_slice(&self.buf_slopes.x);
+        out[nu..].copy_from_slice(&self.buf_slopes.y);
+        if let Some(n) = self.noise {
+            for s in out.iter_mut() {
+                *s += n.sample(&mut self.rng);
+            }
+        }
+    }
+}
+
+/// The DM's command is the actuators' (after the stroke's clip); an increment is added to it
+/// and the sum set on the DM, the clipped actuators counted.
+impl Plant for LabPlant {
+    type Error = Error;
+
+    fn modes(&self) -> usize {
+        self.dm.n_actuators()
+    }
+
+    fn command(&self) -> &[f64] {
+        self.dm.commands()
+    }
+
+    fn add_command(&mut self, increment: &[f64]) -> Result<()> {
+        let now = self.dm.commands();
+        for ((c, now), d) in self.buf_command.iter_mut().zip(now).zip(increment) {
+            *c = now + d;
+        }
+        self.clipped += self.dm.set_commands(&self.buf_command)?.clipped;
+        Ok(())
+    }
+}
+
+/// The lab's estimator: a frame's slopes minus the flat DM's reference and the target, through
+/// the reconstructor (actuator commands, metres per slope), `e = R ((s - s_ref) - s_target)`.
+#[derive(Debug, Clone)]
+pub struct SlopeEstimate {
+    recon: Reconstructor,
+    reference: Vec<f64>,
+    target: Vec<f64>,
+    /// The last step's slope error `(s - s_ref) - s_target`.
+    error: Vec<f64>,
+}
+
+impl Estimator<LabPlant> for SlopeEstimate {
+    fn len(&self) -> usize {
+        self.recon.modes()
+    }
+
+    fn estimate(&mut self, plant: &mut LabPlant, _: usize, estimate: &mut [f64]) -> Result<()> {
+        plant.measure_raw_into(&mut self.error);
+        let (reference, target) = (&self.reference, &self.target);
+        for ((a, r), t) in self.error.iter_mut().zip(reference).zip(target) {
+            *a -= r;
+            *a -= t;
+        }
+        Ok(self.recon.apply_into(&self.error, estimate)?)
+    }
 }
 
 impl ClosedLoop {
@@ -218,32 +295,37 @@ impl ClosedLoop {
             None
         };
         let (nm, na) = (2 * sensor.n_used(), dm.n_actuators());
-        let mut lp = Self {
-            config,
-            sensor: sensor.clone(),
-            model,
-            im,
-            recon,
-            integrator,
-            reference: vec![0.0; nm],
+        let mut plant = LabPlant {
             rng: ChaCha8Rng::seed_from_u64(config.seed),
             noise,
             buf_slopes: Slopes::zeros(sensor.n_used()),
-            buf_error: vec![0.0; nm],
-            buf_change: vec![0.0; na],
-            buf_seen: vec![0.0; nm],
             buf_command: vec![0.0; na],
+            clipped: 0,
+            model,
             dm,
         };
-        lp.dm.flatten();
+        plant.dm.flatten();
         let mut acc = vec![0.0; nm];
+        let mut frame = vec![0.0; nm];
         for _ in 0..config.reference_frames {
-            let s = lp.measure_raw();
-            acc.iter_mut().zip(&s).for_each(|(a, b)| *a += b);
+            plant.measure_raw_into(&mut frame);
+            acc.iter_mut().zip(&frame).for_each(|(a, b)| *a += b);
         }
         let f = config.reference_frames as f64;
-        lp.reference = acc.into_iter().map(|a| a / f).collect();
-        Ok(lp)
+        let estimate = SlopeEstimate {
+            recon,
+            reference: acc.into_iter().map(|a| a / f).collect(),
+            target: vec![0.0; nm],
+            error: vec![0.0; nm],
+        };
+        Ok(Self {
+            config,
+            sensor: sensor.clone(),
+            im,
+            plant,
+            correction: CorrectionLoop::new(estimate, integrator, na, na),
+            buf_seen: vec![0.0; nm],
+        })
     }
 
     /// The loop's parameters.
@@ -258,12 +340,12 @@ impl ClosedLoop {
 
     /// The DM in its current state.
     pub fn dm(&self) -> &ActuatorDm {
-        &self.dm
+        &self.plant.dm
     }
 
     /// Mutable access to the DM (e.g. to flatten it between experiments).
     pub fn dm_mut(&mut self) -> &mut ActuatorDm {
-        &mut self.dm
+        &mut self.plant.dm
     }
 
     /// The interaction matrix.
@@ -273,48 +355,35 @@ impl ClosedLoop {
 
     /// The reconstructor (commands in metres per slope).
     pub fn reconstructor(&self) -> &Reconstructor {
-        &self.recon
+        &self.correction.estimator().recon
     }
 
     /// The reference slopes of the flat DM.
     pub fn reference(&self) -> &[f64] {
-        &self.reference
+        &self.correction.estimator().reference
     }
 
     /// Target slopes for a sine-wave set: the eq. 4 closed form. Errors if a wave is at or
     /// beyond the DM's Nyquist frequency.
     pub fn target_for(&self, set: &SineWaveSet) -> Result<Vec<f64>> {
-        self.dm.check_sines(set)?;
+        self.plant.dm.check_sines(set)?;
         Ok(self.sensor.closed_form_slopes(set).to_vector())
-    }
-
-    /// One sensor frame of the current DM into `out` (`[x..., y...]`): numeric slopes plus the
-    /// sensor noise (no reference subtracted).
-    fn measure_raw_into(&mut self, out: &mut [f64]) {
-        self.model
-            .slopes_into(&self.dm, self.dm.commands(), &mut self.buf_slopes);
-        let nu = self.buf_slopes.x.len();
-        out[..nu].copy_from_slice(&self.buf_slopes.x);
-        out[nu..].copy_from_slice(&self.buf_slopes.y);
-        if let Some(n) = self.noise {
-            for s in out.iter_mut() {
-                *s += n.sample(&mut self.rng);
-            }
-        }
     }
 
     /// One sensor frame of the current DM: numeric slopes plus the sensor noise (no reference
     /// subtracted).
     pub fn measure_raw(&mut self) -> Vec<f64> {
-        let mut v = vec![0.0; self.reference.len()];
-        self.measure_raw_into(&mut v);
+        let mut v = vec![0.0; self.reference().len()];
+        self.plant.measure_raw_into(&mut v);
         v
     }
 
     /// Measured slopes minus the reference.
     pub fn measure(&mut self) -> Vec<f64> {
         let mut v = self.measure_raw();
-        v.iter_mut().zip(&self.reference).for_each(|(a, r)| *a -= r);
+        v.iter_mut()
+            .zip(self.reference())
+            .for_each(|(a, r)| *a -= r);
         v
     }
 
@@ -322,28 +391,22 @@ impl ClosedLoop {
     /// correctable and of the whole error before the step, and the number of clipped
     /// actuators. No allocation: the buffers are the loop's.
     pub fn step(&mut self, target: &[f64]) -> Result<(f64, f64, usize)> {
-        if target.len() != self.reference.len() {
+        let expected = self.reference().len();
+        if target.len() != expected {
             return Err(Error::Shape {
                 what: "target slopes",
-                expected: format!("{}", self.reference.len()),
+                expected: format!("{expected}"),
                 found: format!("{}", target.len()),
             });
         }
-        let mut e = std::mem::take(&mut self.buf_error);
-        self.measure_raw_into(&mut e);
-        for ((a, r), t) in e.iter_mut().zip(&self.reference).zip(target) {
-            *a -= r;
-            *a -= t;
-        }
-        self.buf_error = e;
-        self.recon
-            .apply_into(&self.buf_error, &mut self.buf_change)?;
-        self.im.apply_into(&self.buf_change, &mut self.buf_seen)?;
-        self.buf_command.copy_from_slice(self.dm.commands());
-        self.integrator
-            .update(&self.buf_change, &mut self.buf_command)?;
-        let report = self.dm.set_commands(&self.buf_command)?;
-        Ok((rms(&self.buf_seen), rms(&self.buf_error), report.clipped))
+        let estimator = self.correction.estimator_mut();
+        estimator.target.copy_from_slice(target);
+        self.plant.clipped = 0;
+        self.correction.step(&mut self.plant, 1)?;
+        let change = self.correction.last_estimate();
+        self.im.apply_into(change, &mut self.buf_seen)?;
+        let error = &self.correction.estimator().error;
+        Ok((rms(&self.buf_seen), rms(error), self.plant.clipped))
     }
 
     /// Runs `iterations` steps towards `target` from the DM's current state.
@@ -364,11 +427,11 @@ impl ClosedLoop {
 
     /// The noiseless residual of the current DM against `target`: (correctable, whole) rms.
     pub fn residual(&self, target: &[f64]) -> Result<(f64, f64)> {
+        let (dm, model) = (&self.plant.dm, &self.plant.model);
         let mut s = Slopes::zeros(self.sensor.n_used());
-        self.model.slopes_into(&self.dm, self.dm.commands(), &mut s);
+        model.slopes_into(dm, dm.commands(), &mut s);
         let mut flat = Slopes::zeros(self.sensor.n_used());
-        self.model
-            .slopes_into(&self.dm, &vec![0.0; self.dm.n_actuators()], &mut flat);
+        model.slopes_into(dm, &vec![0.0; dm.n_actuators()], &mut flat);
         let e: Vec<f64> = s
             .to_vector()
             .iter()
@@ -376,14 +439,14 @@ impl ClosedLoop {
             .zip(target)
             .map(|((a, f), t)| a - f - t)
             .collect();
-        let dc = self.recon.apply(&e)?;
+        let dc = self.reconstructor().apply(&e)?;
         let seen = self.im.apply(&dc)?;
         Ok((rms(&seen), rms(&e)))
     }
 
     /// The DM's wavefront phase (radians) on a pupil `grid` (centred coordinates).
     pub fn dm_phase(&self, grid: &Grid) -> Array2<f64> {
-        self.dm.phase_map(grid, self.config.wavelength)
+        self.plant.dm.phase_map(grid, self.config.wavelength)
     }
 
     /// The achieved amplitude and phase of each wave of `set` on the DM: least-squares

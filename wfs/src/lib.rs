@@ -32,7 +32,7 @@ pub mod error;
 pub mod lenslet;
 pub mod shack_hartmann;
 
-pub use self::control::{ClosedLoop, DmOnSensor, LoopConfig, LoopReport};
+pub use self::control::{ClosedLoop, DmOnSensor, LabPlant, LoopConfig, LoopReport, SlopeEstimate};
 /// The `control` crate's types the loop is built from, re-exported for its callers.
 pub use ::control::{InteractionMatrix, Method, Reconstructor, Regularisation};
 pub use error::{Error, Result};
