@@ -14,7 +14,8 @@
 //! need (the perfect estimator needs a plant that exposes its field, [`TrueField`]). The
 //! command lives in the controller's mode space (Fourier modes, actuators); the plant keeps
 //! the sum of the increments ([`Plant::command`]) and makes its DM map from the increments in
-//! whatever way it makes maps.
+//! whatever way it makes maps. The SCC's loop (crate `snwfc`), pair-wise probing with EFC
+//! (crate `wfsc`) and the lab's Shack-Hartmann loop (crate `wfs`) all run it.
 
 use crate::error::{Error, Result};
 
@@ -27,7 +28,8 @@ pub trait Plant {
     /// Length of the DM command (modes or actuators).
     fn modes(&self) -> usize;
 
-    /// The DM command: the sum of every increment applied so far (zero at the start).
+    /// The DM command: the increments applied so far, summed as the plant applied them (a
+    /// plant with limits, a DM's stroke, holds the clipped sum).
     fn command(&self) -> &[f64];
 
     /// Adds `increment` (`modes()` long) to the DM command.
