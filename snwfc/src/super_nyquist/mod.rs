@@ -10,6 +10,9 @@
 //! The optics up to the SCC camera are an [`crate::instrument::Instrument`] built once by
 //! [`setup`] ([`optics`]: the pupil, the aberrations, the DM, the plate); the SCC camera
 //! ([`scc::SccModel`]) images its entrance field behind any coronagraph of the registry.
+//! The iterations are control's one correction loop ([`correction`]: the instrument behind the
+//! SCC as its plant, `I-` or the true field, the least squares on the interaction matrix), or
+//! pair-wise probing with EFC on the model's Jacobian ([`probing`], `field_estimator = "pwp"`).
 //!
 //! ## Decisions (paper-notes.md, section 3), each a config field
 //! - Amplitudes are **wavefront** nm (phase `2 pi nm / lambda`): the 60 nm plate is 0.228 rad,
